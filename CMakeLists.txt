@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.25)
+
+# Version: scikit-build-core passes SKBUILD_PROJECT_VERSION; a plain CMake build reads pyproject.toml.
+if(DEFINED SKBUILD_PROJECT_VERSION)
+  set(CGOPT_VERSION ${SKBUILD_PROJECT_VERSION})
+else()
+  file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml" _version_line REGEX "^version = ")
+  string(REGEX REPLACE "^version = \"([^\"]+)\"" "\\1" CGOPT_VERSION "${_version_line}")
+endif()
+
+project(cgopt VERSION ${CGOPT_VERSION} LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CGOPT_BUILD_TESTS "Build the C++ tests (GoogleTest, run by CTest)" ON)
+option(CGOPT_BUILD_PYTHON "Build the pybind11 module cgopt._core" ON)
+option(CGOPT_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(CGOPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6.4 CONFIG REQUIRED COMPONENTS cvode nvecserial sunnonlinsolfixedpoint)
+find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Odeint
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+if(CGOPT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+configure_file(cpp/include/cgopt/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/cgopt/version.hpp @ONLY)
+
+# The numerical core: one static library linked by the module, cg_solve, tests and benchmarks.
+file(GLOB CGOPT_CORE_SOURCES CONFIGURE_DEPENDS cpp/src/*.cpp)
+add_library(cgopt_core STATIC ${CGOPT_CORE_SOURCES})
+target_include_directories(cgopt_core PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(cgopt_core PUBLIC
+  Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX
+  SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint)
+target_compile_options(cgopt_core PRIVATE -Wall -Wextra -Wpedantic)
+
+add_executable(cg_solve apps/cg_solve.cpp)
+target_link_libraries(cg_solve PRIVATE cgopt_core)
+
+if(CGOPT_BUILD_PYTHON)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG REQUIRED)
+  file(GLOB CGOPT_BINDING_SOURCES CONFIGURE_DEPENDS bindings/*.cpp)
+  pybind11_add_module(_core ${CGOPT_BINDING_SOURCES})
+  target_link_libraries(_core PRIVATE cgopt_core)
+  install(TARGETS _core DESTINATION cgopt)
+endif()
+
+if(DEFINED SKBUILD_SCRIPTS_DIR)
+  install(TARGETS cg_solve RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
+else()
+  install(TARGETS cg_solve RUNTIME DESTINATION bin)
+endif()
+
+if(CGOPT_BUILD_BENCH)
+  add_executable(bench_step bench/bench_step.cpp)
+  target_link_libraries(bench_step PRIVATE cgopt_core)
+endif()
+
+if(CGOPT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB CGOPT_TEST_SOURCES CONFIGURE_DEPENDS tests/cpp/*.cpp)
+  add_executable(cgopt_tests ${CGOPT_TEST_SOURCES})
+  target_link_libraries(cgopt_tests PRIVATE cgopt_core GTest::gtest GTest::gtest_main)
+  include(GoogleTest)
+  gtest_discover_tests(cgopt_tests DISCOVERY_TIMEOUT 60)
+endif()

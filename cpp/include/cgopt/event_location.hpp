@@ -1,0 +1,108 @@
+#pragma once
+/// @file
+/// Event location on an integrator's dense output, shared by the integrators: sign changes at the
+/// ends of a step, interior samples of the graze function, and bracketed root refinement.
+
+#include <array>
+#include <cmath>
+#include <optional>
+
+#include "cgopt/swing_integrator.hpp"
+#include "cgopt/swing_system.hpp"
+
+namespace cgopt {
+
+struct EventHit {
+  int event = -1;
+  double t = 0.0;
+  SwingVector y{};
+};
+
+/// The root of event `e` in [ta, tb], where it fires between g(ta) = ga and g(tb) = gb, refined by
+/// the Illinois method on the interpolant `interp(t, y)` to |dt| <= 1e-13 s.
+template <class Interpolate>
+EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, double tb, double gb,
+                      Interpolate&& interp) {
+  std::array<double, SwingSystem::kNumEvents> g{};
+  SwingVector y{};
+  int side = 0;
+  double t = tb;
+  for (int it = 0; it < 100 && tb - ta > 1e-13; ++it) {
+    t = (ta * gb - tb * ga) / (gb - ga);
+    if (!(t > ta && t < tb)) t = 0.5 * (ta + tb);
+    interp(t, y);
+    sys.events(y, g);
+    const double gt = g[e];
+    if (sys.fires(e, ga, gt)) {  // root in [ta, t]
+      tb = t;
+      gb = gt;
+      if (side == -1) ga *= 0.5;
+      side = -1;
+    } else {
+      ta = t;
+      ga = gt;
+      if (side == +1) gb *= 0.5;
+      side = +1;
+    }
+    if (gt == 0.0) break;
+  }
+  EventHit hit;
+  hit.event = e;
+  hit.t = tb;  // the fired side of the bracket
+  interp(tb, hit.y);
+  return hit;
+}
+
+/// The first interior crossing of the graze function (the swing-toe clearance) in (ta, tb) found by
+/// `samples` evenly spaced checks, given the clearance ga >= 0 at ta; refined as above.
+template <class Interpolate>
+std::optional<EventHit> locate_graze(const SwingSystem& sys, double ta, double ga, double tb,
+                                     int samples, Interpolate&& interp) {
+  if (sys.phase != SwingPhase::kControlled || samples <= 0 || !(ga >= 0.0)) return std::nullopt;
+  SwingVector y{};
+  double t_prev = ta, g_prev = ga;
+  for (int j = 1; j <= samples; ++j) {
+    const double t = ta + (tb - ta) * j / (samples + 1);
+    interp(t, y);
+    const double gt = sys.swing_toe_clearance(y);
+    if (sys.fires(SwingSystem::kGrazeEvent, g_prev, gt))
+      return refine_event(sys, SwingSystem::kGrazeEvent, t_prev, g_prev, t, gt, interp);
+    t_prev = t;
+    g_prev = gt;
+  }
+  return std::nullopt;
+}
+
+/// The earliest event in the step [ta, tb] with event values ga, gb at its ends.
+template <class Interpolate>
+std::optional<EventHit> locate_first_event(const SwingSystem& sys, double ta,
+                                           const std::array<double, SwingSystem::kNumEvents>& ga,
+                                           double tb,
+                                           const std::array<double, SwingSystem::kNumEvents>& gb,
+                                           int graze_samples, Interpolate&& interp) {
+  std::optional<EventHit> best = locate_graze(sys, ta, ga[SwingSystem::kGrazeEvent], tb,
+                                              graze_samples, interp);
+  for (int e = 0; e < SwingSystem::kNumEvents; ++e) {
+    if (!sys.fires(e, ga[e], gb[e])) continue;
+    EventHit hit = refine_event(sys, e, ta, ga[e], tb, gb[e], interp);
+    if (!best || hit.t < best->t) best = hit;
+  }
+  return best;
+}
+
+/// Appends trajectory samples at multiples of trajectory.dt in (t_from, t_to].
+template <class Interpolate>
+void sample_trajectory(const SwingSystem& sys, double t_from, double t_to, Trajectory& trajectory,
+                       Interpolate&& interp) {
+  SwingVector y{};
+  double next = trajectory.t.empty() ? t_from : trajectory.t.back() + trajectory.dt;
+  for (; next <= t_to; next += trajectory.dt) {
+    if (next < t_from) continue;
+    interp(next, y);
+    trajectory.t.push_back(next);
+    trajectory.y.push_back(y);
+    trajectory.torque.push_back(sys.torque(y));
+  }
+}
+
+}  // namespace cgopt

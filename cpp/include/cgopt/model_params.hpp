@@ -1,0 +1,50 @@
+#pragma once
+/// @file
+/// Physical parameters of the compass gait walker, its low-level controller and the high-level action.
+///
+/// The model is the one of Byl & Tedrake, "Approximate Optimal Control of the Compass Gait on Rough
+/// Terrain" (ICRA 2008), Section II-A, itself from Goswami, Espiau & Keramane (1996): two rigid legs
+/// of length l = a + b, a point mass m on each leg at distance a from its toe (b from the hip), and a
+/// point mass mh at the hip. Defaults are the paper's values.
+
+#include <string>
+
+namespace cgopt {
+
+/// Masses, lengths and gravity. SI units.
+struct ModelParams {
+  double m = 2.0;    ///< mass of each leg [kg], a point at distance a from the toe
+  double mh = 2.0;   ///< hip mass [kg]
+  double a = 0.5;    ///< toe-to-leg-mass distance [m]
+  double b = 0.5;    ///< leg-mass-to-hip distance [m]
+  double g = 9.81;   ///< gravitational acceleration [m/s^2]
+
+  double leg_length() const { return a + b; }
+  double total_mass() const { return 2.0 * m + mh; }
+  /// The classical passive walker of Goswami et al. (m = 5, mh = 10, a = b = 0.5).
+  static ModelParams goswami();
+  /// Throws std::invalid_argument naming the field when a value is non-finite or non-positive.
+  void validate() const;
+};
+
+/// Gains of the PD hip torque of the paper's Eq. 2: tau = kp (alpha_des - alpha) - kd alpha_dot,
+/// applied only once the stance leg has passed vertical (theta1 < pi/2). kp = kd = 0 is the
+/// "toe-off only" walker of Section III-B.
+struct ControlParams {
+  double kp = 100.0;  ///< proportional gain [N m / rad]
+  double kd = 10.0;   ///< derivative gain [N m s / rad]
+
+  /// No hip torque at all (the paper's impulse-only strategy).
+  static ControlParams passive() { return ControlParams{0.0, 0.0}; }
+  bool hip_torque_enabled() const { return kp != 0.0 || kd != 0.0; }
+  void validate() const;
+};
+
+/// The high-level action chosen once per step, at a post-collision state.
+struct Action {
+  double alpha_des = 0.4887;  ///< desired inter-leg angle for the PD law [rad] (28 deg: the paper's nominal)
+  double impulse = 2.0;       ///< axial toe-off impulse before the next heel strike [kg m/s], >= 0
+  void validate() const;
+};
+
+}  // namespace cgopt

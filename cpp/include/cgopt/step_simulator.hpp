@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// One step of the walker: from a post-collision state and an action to the next post-collision
+/// state (the paper's step-to-step map, Sections II-A, II-D and DESIGN.md "One transition").
+///
+/// 1. With impulse P > 0, rewind s to its pre-collision state s-, apply the toe-off at the trailing
+///    toe, check the leading toe still moves into the ground (else: airborne), and strike again:
+///    s+(P). With P = 0, s+ = s exactly.
+/// 2. Passive phase from s+ until the stance leg is vertical (theta1 = pi/2); the swing toe is
+///    retracted. Then the toe extends (if it is then below the ground: scuff) and the PD torque acts.
+/// 3. Controlled phase until the swing toe crosses the ground downward. Ahead of the stance toe it
+///    is a heel strike (in a gap: failure); behind or at it, a scuff.
+/// 4. The heel strike without toe-off gives the next mesh state s'; distance = x(s') - x(s).
+
+#include <memory>
+#include <string>
+
+#include "cgopt/model_params.hpp"
+#include "cgopt/swing_integrator.hpp"
+#include "cgopt/terrain.hpp"
+#include "cgopt/walker_state.hpp"
+
+namespace cgopt {
+
+/// Why a step did not complete. Names (to_string) are stable: files and Python use them.
+enum class StepFailure {
+  kNone = 0,
+  kFellBackward,       ///< the stance leg did not pass vertical (or came back over it)
+  kHipHitGround,       ///< the hip reached the terrain
+  kTimeLimit,          ///< no heel strike within SimulatorParams::max_step_time
+  kLandedInGap,        ///< the heel strike lies in a no-go gap
+  kScuff,              ///< the swing toe extended into the ground or swept through it at/behind the stance toe
+  kAirborne,           ///< after the toe-off impulse the leading toe moves away from the ground
+  kIntegratorFailure,  ///< the integrator reported an error
+};
+inline constexpr int kNumStepFailures = 8;
+std::string to_string(StepFailure failure);
+
+struct SimulatorParams {
+  IntegratorParams integrator;
+  double max_step_time = 3.0;  ///< a step taking longer fails with kTimeLimit [s]
+  void validate() const;
+};
+
+struct StepOutcome {
+  bool ok = false;                       ///< the step ended in a heel strike
+  StepFailure failure = StepFailure::kNone;
+  WalkerState start;        ///< s: the post-collision state the step began from (mesh state)
+  WalkerState launch;       ///< s+(P): the state after toe-off and re-strike, where the swing starts
+  WalkerState end;          ///< the state where the step ended (pre-collision state on success)
+  WalkerState next;         ///< s': post-collision state after the strike (valid if ok)
+  double gate_time = -1.0;  ///< time the stance leg passed vertical [s], -1 if never
+  double duration = 0.0;    ///< [s]
+  double distance = 0.0;    ///< x(s') - x(s) [m], 0 unless ok
+  std::string message;      ///< integrator diagnostics, if any
+};
+
+/// The walker swing up to the gate (theta1 = pi/2), which does not depend on alpha_des: computed
+/// once and continued with several set points by StepSimulator::finish().
+struct PassiveSwing {
+  StepOutcome outcome;  ///< filled as far as the gate; outcome.failure set if it failed already
+  SwingVector gate_y{};
+  bool reached_gate = false;
+};
+
+class StepSimulator {
+ public:
+  StepSimulator(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                const SimulatorParams& params = {});
+
+  /// One step from post-collision state s under action a; trajectory samples if requested.
+  StepOutcome step(const WalkerState& s, const Action& a, Trajectory* trajectory = nullptr);
+  /// Steps 1-2 only: toe-off and passive swing up to the gate.
+  PassiveSwing begin(const WalkerState& s, double impulse, Trajectory* trajectory = nullptr);
+  /// Steps 3-4 from the gate with set point alpha_des.
+  StepOutcome finish(const PassiveSwing& passive, double alpha_des, Trajectory* trajectory = nullptr);
+
+  const ModelParams& model() const { return model_; }
+  const ControlParams& control() const { return control_; }
+  const Terrain& terrain() const { return terrain_; }
+  const SimulatorParams& params() const { return params_; }
+
+ private:
+  SwingSystem system(double toe_x, SwingPhase phase, double alpha_des) const;
+
+  ModelParams model_;
+  ControlParams control_;
+  Terrain terrain_;
+  SimulatorParams params_;
+  std::unique_ptr<SwingIntegrator> integrator_;
+};
+
+}  // namespace cgopt

@@ -1,0 +1,64 @@
+#pragma once
+/// @file
+/// One interface over the integrators that carry a swing phase to its first event.
+///
+/// Two implementations: CVODE (SUNDIALS; Adams with fixed-point iteration, its own root-finding,
+/// the accuracy reference) and Boost.Odeint's dense-output Dormand-Prince 5(4) with the events
+/// located on its dense output (the fast default). Both check the swing-toe clearance inside each
+/// step on the dense output, so a toe that dips into a bump and out again within one integrator
+/// step is caught (a graze).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cgopt/swing_system.hpp"
+
+namespace cgopt {
+
+enum class IntegratorKind { kOdeint, kCvode };
+
+/// "odeint" or "cvode"; throws std::invalid_argument otherwise.
+IntegratorKind integrator_kind_from_string(const std::string& name);
+std::string to_string(IntegratorKind kind);
+
+struct IntegratorParams {
+  IntegratorKind kind = IntegratorKind::kOdeint;
+  double rtol = 1e-8;        ///< relative tolerance
+  double atol = 1e-9;        ///< absolute tolerance [rad, rad/s]
+  double max_step = 0.05;    ///< largest internal step [s]
+  int graze_samples = 4;     ///< interior clearance checks per internal step (0: off)
+  long max_internal_steps = 100000;  ///< per phase, before reporting an integrator failure
+  void validate() const;
+};
+
+/// Samples of a swing for plots: time [s], state, hip torque [N m].
+struct Trajectory {
+  std::vector<double> t;
+  std::vector<SwingVector> y;
+  std::vector<double> torque;
+  double dt = 0.005;  ///< sampling interval [s]
+  void clear() { t.clear(); y.clear(); torque.clear(); }
+};
+
+struct PhaseResult {
+  enum class End { kEvent, kTimeLimit, kIntegratorFailure };
+  End end = End::kTimeLimit;
+  int event = -1;     ///< index of the event that fired (SwingSystem's numbering)
+  double t = 0.0;     ///< time at the end [s]
+  SwingVector y{};    ///< state at the end
+  std::string message;  ///< integrator diagnostics on failure
+};
+
+class SwingIntegrator {
+ public:
+  virtual ~SwingIntegrator() = default;
+  /// Integrate `system` from (t0, y0) until its first event or t_end. If `trajectory` is given,
+  /// append samples every trajectory->dt (and the end point).
+  virtual PhaseResult integrate(const SwingSystem& system, double t0, const SwingVector& y0,
+                                double t_end, Trajectory* trajectory) = 0;
+};
+
+std::unique_ptr<SwingIntegrator> make_integrator(const IntegratorParams& params);
+
+}  // namespace cgopt

@@ -1,0 +1,146 @@
+#include "cgopt/step_simulator.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "cgopt/impact.hpp"
+
+namespace cgopt {
+
+std::string to_string(StepFailure failure) {
+  switch (failure) {
+    case StepFailure::kNone: return "none";
+    case StepFailure::kFellBackward: return "fell_backward";
+    case StepFailure::kHipHitGround: return "hip_hit_ground";
+    case StepFailure::kTimeLimit: return "time_limit";
+    case StepFailure::kLandedInGap: return "landed_in_gap";
+    case StepFailure::kScuff: return "scuff";
+    case StepFailure::kAirborne: return "airborne";
+    case StepFailure::kIntegratorFailure: return "integrator_failure";
+  }
+  return "unknown";
+}
+
+void SimulatorParams::validate() const {
+  integrator.validate();
+  if (!std::isfinite(max_step_time) || max_step_time <= 0.0)
+    throw std::invalid_argument("simulator.max_step_time must be > 0 s");
+}
+
+StepSimulator::StepSimulator(const ModelParams& model, const ControlParams& control,
+                             const Terrain& terrain, const SimulatorParams& params)
+    : model_(model), control_(control), terrain_(terrain), params_(params) {
+  model_.validate();
+  control_.validate();
+  params_.validate();
+  integrator_ = make_integrator(params_.integrator);
+}
+
+SwingSystem StepSimulator::system(double toe_x, SwingPhase phase, double alpha_des) const {
+  SwingSystem sys;
+  sys.model = &model_;
+  sys.control = &control_;
+  sys.terrain = &terrain_;
+  sys.toe_x = toe_x;
+  sys.toe_y = terrain_.height(toe_x);
+  sys.alpha_des = alpha_des;
+  sys.phase = phase;
+  return sys;
+}
+
+namespace {
+StepFailure failure_of_phase_end(const PhaseResult& r, StepFailure event_failure_1,
+                                 StepFailure event_failure_2) {
+  if (r.end == PhaseResult::End::kTimeLimit) return StepFailure::kTimeLimit;
+  if (r.end == PhaseResult::End::kIntegratorFailure) return StepFailure::kIntegratorFailure;
+  return r.event == 1 ? event_failure_1 : event_failure_2;
+}
+}  // namespace
+
+PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajectory* trajectory) {
+  if (!(impulse >= 0.0) || !std::isfinite(impulse))
+    throw std::invalid_argument("impulse must be finite and >= 0 kg m/s");
+  PassiveSwing out;
+  StepOutcome& o = out.outcome;
+  o.start = s;
+  o.launch = s;
+  if (impulse > 0.0) {
+    const WalkerState pre = rewind(model_, s);
+    const Eigen::Vector2d v = leading_toe_velocity_after_toe_off(model_, pre, impulse);
+    const Eigen::Vector2d normal(-terrain_.slope(s.x), 1.0);
+    if (v.dot(normal) >= 0.0) {
+      o.failure = StepFailure::kAirborne;
+      o.end = pre;
+      return out;
+    }
+    o.launch = heel_strike(model_, pre, impulse);
+    o.launch.x = s.x;  // the strike point is s's stance toe by construction
+  }
+  const SwingVector y0{o.launch.theta1, o.launch.theta2, o.launch.dtheta1, o.launch.dtheta2};
+  if (y0[0] <= M_PI / 2) {  // already past vertical at the strike: the gate is open at once
+    out.gate_y = y0;
+    out.reached_gate = true;
+    o.gate_time = 0.0;
+    return out;
+  }
+  if (y0[2] >= 0.0) {  // rotating backward from the start
+    o.failure = StepFailure::kFellBackward;
+    o.end = o.launch;
+    return out;
+  }
+  const SwingSystem sys = system(s.x, SwingPhase::kPassive, 0.0);
+  const PhaseResult r = integrator_->integrate(sys, 0.0, y0, params_.max_step_time, trajectory);
+  o.duration = r.t;
+  o.end = WalkerState::from_y(s.x, Eigen::Vector4d(r.y[0], r.y[1], r.y[2], r.y[3]));
+  o.message = r.message;
+  if (r.end == PhaseResult::End::kEvent && r.event == 0) {
+    out.gate_y = r.y;
+    out.reached_gate = true;
+    o.gate_time = r.t;
+    return out;
+  }
+  o.failure = failure_of_phase_end(r, StepFailure::kFellBackward, StepFailure::kHipHitGround);
+  return out;
+}
+
+StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des, Trajectory* trajectory) {
+  StepOutcome o = passive.outcome;
+  if (!passive.reached_gate) return o;
+  const double x = o.start.x;
+  const SwingSystem sys = system(x, SwingPhase::kControlled, alpha_des);
+  // The toe extends as the stance leg passes vertical: it must not extend into the ground.
+  if (sys.swing_toe_clearance(passive.gate_y) < 0.0 && o.gate_time > 0.0) {
+    o.failure = StepFailure::kScuff;
+    o.end = WalkerState::from_y(x, Eigen::Vector4d(passive.gate_y.data()));
+    return o;
+  }
+  const PhaseResult r =
+      integrator_->integrate(sys, o.gate_time, passive.gate_y, params_.max_step_time, trajectory);
+  o.duration = r.t;
+  o.end = WalkerState::from_y(x, Eigen::Vector4d(r.y[0], r.y[1], r.y[2], r.y[3]));
+  o.message = r.message;
+  if (r.end != PhaseResult::End::kEvent || r.event != 0) {
+    o.failure = failure_of_phase_end(r, StepFailure::kFellBackward, StepFailure::kHipHitGround);
+    return o;
+  }
+  const double dx = sys.swing_toe_dx(r.y);
+  if (dx <= 0.0) {
+    o.failure = StepFailure::kScuff;
+    return o;
+  }
+  if (terrain_.in_gap(x + dx)) {
+    o.failure = StepFailure::kLandedInGap;
+    return o;
+  }
+  o.next = heel_strike(model_, o.end);
+  o.ok = true;
+  o.distance = o.next.x - o.start.x;
+  return o;
+}
+
+StepOutcome StepSimulator::step(const WalkerState& s, const Action& a, Trajectory* trajectory) {
+  if (!std::isfinite(a.alpha_des)) throw std::invalid_argument("alpha_des must be finite");
+  return finish(begin(s, a.impulse, trajectory), a.alpha_des, trajectory);
+}
+
+}  // namespace cgopt

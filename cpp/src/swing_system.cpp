@@ -1,0 +1,51 @@
+#include "cgopt/swing_system.hpp"
+
+#include <cmath>
+
+#include "cgopt/compass_gait.hpp"
+
+namespace cgopt {
+
+double SwingSystem::torque(const SwingVector& y) const {
+  if (phase == SwingPhase::kPassive) return 0.0;
+  const double alpha = y[1] - M_PI;
+  return control->kp * (alpha_des - alpha) - control->kd * y[3];
+}
+
+void SwingSystem::rhs(const SwingVector& y, SwingVector& dy) const {
+  dy[0] = y[2];
+  dy[1] = y[3];
+  accelerations(*model, y[0], y[1], y[2], y[3], torque(y), dy[2], dy[3]);
+}
+
+double SwingSystem::swing_toe_dx(const SwingVector& y) const {
+  const double l = model->leg_length();
+  return l * (std::cos(y[0]) + std::cos(y[0] + y[1]));
+}
+
+double SwingSystem::swing_toe_clearance(const SwingVector& y) const {
+  const double l = model->leg_length();
+  const double x = toe_x + l * (std::cos(y[0]) + std::cos(y[0] + y[1]));
+  const double h = toe_y + l * (std::sin(y[0]) + std::sin(y[0] + y[1]));
+  return h - terrain->height(x);
+}
+
+void SwingSystem::events(const SwingVector& y, std::array<double, kNumEvents>& g) const {
+  const double l = model->leg_length();
+  const double hip_clearance =
+      toe_y + l * std::sin(y[0]) - terrain->height(toe_x + l * std::cos(y[0]));
+  if (phase == SwingPhase::kPassive) {
+    g[0] = y[0] - M_PI / 2;
+    g[1] = y[2];
+  } else {
+    g[0] = swing_toe_clearance(y);
+    g[1] = y[0] - M_PI / 2;
+  }
+  g[2] = hip_clearance;
+}
+
+bool SwingSystem::fires(int e, double g0, double g1) const {
+  return kDirections[e] < 0 ? (g0 >= 0.0 && g1 < 0.0) : (g0 <= 0.0 && g1 > 0.0);
+}
+
+}  // namespace cgopt
