@@ -24,8 +24,11 @@ option(CGOPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 CONFIG REQUIRED COMPONENTS cvode nvecserial sunnonlinsolfixedpoint)
-find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Odeint
+find_package(Boost 1.74 CONFIG REQUIRED)  # header-only: Boost.Odeint
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(CLI11 2.0 CONFIG REQUIRED)  # cg_solve's command line
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)  # INI parsing (Config)
 
 if(CGOPT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -41,12 +44,12 @@ add_library(cgopt_core STATIC ${CGOPT_CORE_SOURCES})
 target_include_directories(cgopt_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(cgopt_core PUBLIC
-  Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX
+  Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX PkgConfig::INIH
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint)
 target_compile_options(cgopt_core PRIVATE -Wall -Wextra -Wpedantic)
 
 add_executable(cg_solve apps/cg_solve.cpp)
-target_link_libraries(cg_solve PRIVATE cgopt_core)
+target_link_libraries(cg_solve PRIVATE cgopt_core CLI11::CLI11)
 
 if(CGOPT_BUILD_PYTHON)
   set(PYBIND11_FINDPYTHON ON)

@@ -49,6 +49,8 @@ SwingSystem StepSimulator::system(double toe_x, SwingPhase phase, double alpha_d
 }
 
 namespace {
+constexpr double kScuffTolerance = 1e-6;  // [m]
+
 StepFailure failure_of_phase_end(const PhaseResult& r, StepFailure event_failure_1,
                                  StepFailure event_failure_2) {
   if (r.end == PhaseResult::End::kTimeLimit) return StepFailure::kTimeLimit;
@@ -123,8 +125,10 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
     o.failure = failure_of_phase_end(r, StepFailure::kFellBackward, StepFailure::kHipHitGround);
     return o;
   }
+  // With equal legs, a swing toe that passes the stance leg after the gate sweeps through the
+  // stance toe's own point while moving down: the crossing at (or behind) the stance toe is a scuff.
   const double dx = sys.swing_toe_dx(r.y);
-  if (dx <= 0.0) {
+  if (dx <= kScuffTolerance) {
     o.failure = StepFailure::kScuff;
     return o;
   }

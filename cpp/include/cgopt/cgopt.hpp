@@ -8,3 +8,4 @@
 #include "cgopt/terrain.hpp"
 #include "cgopt/version.hpp"
 #include "cgopt/walker_state.hpp"
+#include "cgopt/trial.hpp"

@@ -1,0 +1,9 @@
+#pragma once
+#include <pybind11/pybind11.h>
+
+namespace cgopt::python {
+void expose_model(pybind11::module_& m);
+void expose_terrain(pybind11::module_& m);
+void expose_step(pybind11::module_& m);
+void expose_trial(pybind11::module_& m);
+}  // namespace cgopt::python

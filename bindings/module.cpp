@@ -1,0 +1,14 @@
+// cgopt._core: the pybind11 module. Each area is exposed by its own expose_<area>.cpp.
+#include <pybind11/pybind11.h>
+
+#include "cgopt/version.hpp"
+#include "expose.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "cgopt C++ core: compass gait step simulator, terrain, and the step-to-step MDP";
+  m.attr("__version__") = cgopt::kVersion;
+  cgopt::python::expose_model(m);
+  cgopt::python::expose_terrain(m);
+  cgopt::python::expose_step(m);
+  cgopt::python::expose_trial(m);
+}

@@ -1,0 +1,48 @@
+#pragma once
+/// @file
+/// A trial: the walker on the continuous dynamics, step after step, a high-level controller
+/// choosing the action at every post-collision state, until a time limit or a fall.
+
+#include <functional>
+#include <vector>
+
+#include "cgopt/step_simulator.hpp"
+
+namespace cgopt {
+
+/// Chooses the action at a post-collision (mesh) state.
+using Controller = std::function<Action(const WalkerState&)>;
+
+/// A controller that always returns the same action.
+Controller fixed_action(const Action& action);
+
+struct TrialParams {
+  double duration = 60.0;       ///< stop once this much time has been walked [s]
+  long max_steps = 1000000;     ///< and after this many steps
+  bool record_trajectory = false;
+  double trajectory_dt = 0.01;  ///< sampling interval of the recorded trajectory [s]
+  void validate() const;
+};
+
+struct TrialStep {
+  double t_start = 0.0;  ///< trial time at the start of the step [s]
+  Action action;
+  StepOutcome outcome;
+};
+
+struct TrialResult {
+  std::vector<TrialStep> steps;   ///< every step taken, the failed last one included
+  bool fell = false;
+  StepFailure failure = StepFailure::kNone;
+  double time = 0.0;              ///< time walked [s]
+  double distance = 0.0;          ///< x of the last stance toe minus x of the first [m]
+  long successful_steps() const { return static_cast<long>(steps.size()) - (fell ? 1 : 0); }
+  /// Samples with trial time (if recorded); the stance toe x of each sample is in `stance_x`.
+  Trajectory trajectory;
+  std::vector<double> trajectory_stance_x;
+};
+
+TrialResult run_trial(StepSimulator& simulator, const WalkerState& initial,
+                      const Controller& controller, const TrialParams& params = {});
+
+}  // namespace cgopt

@@ -1,0 +1,57 @@
+#include "cgopt/trial.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace cgopt {
+
+Controller fixed_action(const Action& action) {
+  action.validate();
+  return [action](const WalkerState&) { return action; };
+}
+
+void TrialParams::validate() const {
+  if (!std::isfinite(duration) || duration <= 0.0) throw std::invalid_argument("trial.duration must be > 0 s");
+  if (max_steps <= 0) throw std::invalid_argument("trial.max_steps must be > 0");
+  if (!std::isfinite(trajectory_dt) || trajectory_dt <= 0.0)
+    throw std::invalid_argument("trial.trajectory_dt must be > 0 s");
+}
+
+TrialResult run_trial(StepSimulator& simulator, const WalkerState& initial,
+                      const Controller& controller, const TrialParams& params) {
+  params.validate();
+  TrialResult result;
+  WalkerState s = initial;
+  Trajectory step_samples;
+  step_samples.dt = params.trajectory_dt;
+  while (result.time < params.duration && static_cast<long>(result.steps.size()) < params.max_steps) {
+    TrialStep step;
+    step.t_start = result.time;
+    step.action = controller(s);
+    step.action.validate();
+    step_samples.clear();
+    step.outcome = simulator.step(s, step.action, params.record_trajectory ? &step_samples : nullptr);
+    result.time += step.outcome.duration;
+    if (params.record_trajectory) {
+      for (std::size_t i = 0; i < step_samples.t.size(); ++i) {
+        result.trajectory.t.push_back(step.t_start + step_samples.t[i]);
+        result.trajectory.y.push_back(step_samples.y[i]);
+        result.trajectory.torque.push_back(step_samples.torque[i]);
+        result.trajectory_stance_x.push_back(s.x);
+      }
+    }
+    const bool ok = step.outcome.ok;
+    if (ok) s = step.outcome.next;
+    result.steps.push_back(std::move(step));
+    if (!ok) {
+      result.fell = true;
+      result.failure = result.steps.back().outcome.failure;
+      break;
+    }
+  }
+  result.trajectory.dt = params.trajectory_dt;
+  result.distance = s.x - initial.x;
+  return result;
+}
+
+}  // namespace cgopt
