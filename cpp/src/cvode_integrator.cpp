@@ -98,7 +98,13 @@ class CvodeIntegrator final : public SwingIntegrator {
     std::array<double, SwingSystem::kNumEvents> ga{};
     sys.events(y0, ga);
     double ta = t0;
-    while (true) {
+    for (long n = 0;; ++n) {
+      if (n >= params_.max_internal_steps) {
+        result.end = PhaseResult::End::kIntegratorFailure;
+        result.message = "cvode: more than max_internal_steps steps in one phase";
+        result.t = ta;
+        return result;
+      }
       sunrealtype t = ta;
       const int flag = CVode(mem_, t_end, y_, &t, CV_ONE_STEP);
       if (flag < 0) return fail("CVode");

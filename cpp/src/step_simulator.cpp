@@ -118,6 +118,11 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
   }
   const PhaseResult r =
       integrator_->integrate(sys, o.gate_time, passive.gate_y, params_.max_step_time, trajectory);
+  if (trajectory && (trajectory->t.empty() || trajectory->t.back() < r.t)) {  // the step's end point
+    trajectory->t.push_back(r.t);
+    trajectory->y.push_back(r.y);
+    trajectory->torque.push_back(sys.torque(r.y));
+  }
   o.duration = r.t;
   o.end = WalkerState::from_y(x, Eigen::Vector4d(r.y[0], r.y[1], r.y[2], r.y[3]));
   o.message = r.message;

@@ -18,22 +18,25 @@ struct EventHit {
   SwingVector y{};
 };
 
-/// The root of event `e` in [ta, tb], where it fires between g(ta) = ga and g(tb) = gb, refined by
-/// the Illinois method on the interpolant `interp(t, y)` to |dt| <= 1e-13 s.
+/// The root of event `e` in [ta, tb], where it fires between g(ta) = ga and g(tb) = gb, refined on
+/// the interpolant `interp(t, y)` by the Illinois method, with a bisection whenever the bracket
+/// fails to halve, until the bracket is below 1e-13 s (the hit is then its fired end) or g
+/// vanishes to rounding (the hit is that point).
 template <class Interpolate>
 EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, double tb, double gb,
                       Interpolate&& interp) {
   std::array<double, SwingSystem::kNumEvents> g{};
   SwingVector y{};
   int side = 0;
-  double t = tb;
-  for (int it = 0; it < 100 && tb - ta > 1e-13; ++it) {
-    t = (ta * gb - tb * ga) / (gb - ga);
+  double t_hit = tb;  // the fired end of the bracket, or a point where g vanished to rounding
+  for (int it = 0; it < 200 && tb - ta > 1e-13; ++it) {
+    const double width = tb - ta;
+    double t = (ta * gb - tb * ga) / (gb - ga);
     if (!(t > ta && t < tb)) t = 0.5 * (ta + tb);
     interp(t, y);
     sys.events(y, g);
     const double gt = g[e];
-    if (sys.fires(e, ga, gt)) {  // root in [ta, t]
+    if (sys.fires(e, ga, gt)) {  // root in (ta, t]
       tb = t;
       gb = gt;
       if (side == -1) ga *= 0.5;
@@ -44,12 +47,30 @@ EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, doubl
       if (side == +1) gb *= 0.5;
       side = +1;
     }
-    if (gt == 0.0) break;
+    t_hit = tb;
+    if (std::abs(gt) <= 1e-15) {
+      t_hit = t;
+      break;
+    }
+    if (tb - ta > 0.5 * width) {  // slow progress: bisect once
+      const double tm = 0.5 * (ta + tb);
+      interp(tm, y);
+      sys.events(y, g);
+      if (sys.fires(e, ga, g[e])) {
+        tb = tm;
+        gb = g[e];
+      } else {
+        ta = tm;
+        ga = g[e];
+      }
+      side = 0;
+      t_hit = tb;
+    }
   }
   EventHit hit;
   hit.event = e;
-  hit.t = tb;  // the fired side of the bracket
-  interp(tb, hit.y);
+  hit.t = t_hit;
+  interp(t_hit, hit.y);
   return hit;
 }
 
