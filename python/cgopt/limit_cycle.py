@@ -66,33 +66,54 @@ def _jacobian(sim, z, alpha_des, impulse, h):
     return J
 
 
+def _newton(sim, z, alpha_des, impulse, tol, max_newton, h):
+    pz, outcome = return_map(sim, z, alpha_des, impulse)
+    if pz is None:
+        return None
+    r = pz - z
+    for _ in range(max_newton):
+        try:
+            J = _jacobian(sim, z, alpha_des, impulse, h)
+        except RuntimeError:
+            return None
+        if np.linalg.norm(r) < tol:
+            return FixedPoint(z, J, np.linalg.eigvals(J), float(np.linalg.norm(r)), outcome)
+        try:
+            dz = np.linalg.solve(J - np.eye(3), -r)
+        except np.linalg.LinAlgError:
+            return None
+        for lam in 0.5 ** np.arange(12):
+            zt = z + lam * dz
+            if zt[0] >= 0.0:
+                continue
+            try:
+                pt, ot = return_map(sim, zt, alpha_des, impulse)
+            except ValueError:  # not a valid post-collision state
+                continue
+            if pt is not None and np.linalg.norm(pt - zt) < np.linalg.norm(r):
+                z, r, outcome = zt, pt - zt, ot
+                break
+        else:
+            return None
+    return None
+
+
 def find_fixed_point(sim: StepSimulator, z0, alpha_des: float, impulse: float, *,
-                     warmup_steps: int = 30, tol: float = 1e-9, max_newton: int = 30,
+                     warmup_steps: int = 30, tol: float = 1e-9, max_newton: int = 40,
                      h: float = 1e-6) -> FixedPoint | None:
-    """Newton's method on P(z) - z from z0 (after `warmup_steps` of plain iteration, which pulls a
-    stable gait close). Returns None if a step fails or Newton does not converge."""
-    z = np.asarray(z0, dtype=float)
+    """A fixed point of the step-to-step map near z0, by Newton's method on P(z) - z with
+    backtracking (failed steps, such as scuffs and falls, bound the region where P is defined).
+    Newton starts at z0; if it fails there, it starts again after up to `warmup_steps` of plain
+    iteration (stopping before a failed step), which pulls a stable gait close.
+    Returns None if no fixed point is reached."""
+    z0 = np.asarray(z0, dtype=float)
+    fp = _newton(sim, z0, alpha_des, impulse, tol, max_newton, h)
+    if fp is not None:
+        return fp
+    z = z0
     for _ in range(warmup_steps):
         zn, _ = return_map(sim, z, alpha_des, impulse)
         if zn is None:
             break
         z = zn
-    for _ in range(max_newton):
-        try:
-            pz, outcome = return_map(sim, z, alpha_des, impulse)
-            if pz is None:
-                return None
-            r = pz - z
-            if np.linalg.norm(r) < tol:
-                J = _jacobian(sim, z, alpha_des, impulse, h)
-                return FixedPoint(z, J, np.linalg.eigvals(J), float(np.linalg.norm(r)), outcome)
-            J = _jacobian(sim, z, alpha_des, impulse, h)
-            dz = np.linalg.solve(J - np.eye(3), -r)
-        except (RuntimeError, ValueError, np.linalg.LinAlgError):
-            return None
-        # damp steps that would leave the physically meaningful region
-        scale = min(1.0, 0.1 / max(np.max(np.abs(dz)), 1e-300))
-        z = z + scale * dz
-        if z[0] >= 0.0:
-            return None
-    return None
+    return _newton(sim, z, alpha_des, impulse, tol, max_newton, h)

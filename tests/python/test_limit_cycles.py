@@ -1,0 +1,118 @@
+"""Period-one gaits: the passive walker's limit cycle, and the paper's three low-level strategies
+on flat ground (paper Sections II-D and III)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import cgopt
+
+
+def test_passive_walker_has_a_stable_limit_cycle_on_a_3_degree_slope(tight):
+    model = cgopt.ModelParams.goswami()
+    slope = math.radians(3.0)
+    terrain = cgopt.Terrain.slope(-slope)
+    sim = cgopt.StepSimulator(model, cgopt.ControlParams.passive(), terrain, tight)
+    # The guess is within a few cm and 0.1 rad/s of the gait; from farther away the legs do not
+    # cross before the stance leg is vertical and the first step scuffs (see docs/model.md).
+    fp = cgopt.find_fixed_point(sim, [-0.55, -1.05, 0.75], alpha_des=0.0, impulse=0.0)
+    assert fp is not None
+    assert fp.residual < 1e-9
+    assert fp.stable, fp.eigenvalues
+    assert np.max(np.abs(fp.eigenvalues)) < 0.9
+    assert fp.step_length == pytest.approx(0.535, abs=0.005)
+
+    # Energy: the swing conserves it, so the kinetic energy lost at the strike must equal the
+    # potential energy released by the step down the slope.
+    o = fp.outcome
+    pre, post = o.end, o.next
+    impact_loss = cgopt.kinetic_energy(model, pre) - cgopt.kinetic_energy(model, post)
+    drop = terrain.height(o.start.x) - terrain.height(o.next.x)
+    released = model.total_mass * model.g * drop
+    assert drop == pytest.approx(o.distance * math.tan(slope), rel=1e-12)
+    assert impact_loss == pytest.approx(released, rel=1e-7)
+    # ... and the post-collision kinetic energy repeats.
+    assert cgopt.kinetic_energy(model, post) == pytest.approx(cgopt.kinetic_energy(model, o.start), rel=1e-8)
+
+
+def test_passive_walker_cannot_walk_on_flat_ground(tight):
+    model = cgopt.ModelParams.goswami()
+    terrain = cgopt.Terrain.flat()
+    sim = cgopt.StepSimulator(model, cgopt.ControlParams.passive(), terrain, tight)
+    assert cgopt.find_fixed_point(sim, [-0.5, -1.1, 0.7], alpha_des=0.0, impulse=0.0) is None
+
+
+def stable_gait(sim, z0, alpha, impulse):
+    fp = cgopt.find_fixed_point(sim, z0, alpha_des=alpha, impulse=impulse)
+    return fp if fp is not None and fp.stable else None
+
+
+def test_pd_plus_toe_off_has_stable_gaits_for_a_range_of_set_points(paper_model, tight):
+    terrain = cgopt.Terrain.flat()
+    sim = cgopt.StepSimulator(paper_model, cgopt.ControlParams(), terrain, tight)
+    stable = {}
+    z = [-0.49, -1.03, 0.65]
+    for deg in (30, 31, 32, 33, 34, 35):
+        fp = stable_gait(sim, z, math.radians(deg), 2.0)
+        assert fp is not None, f"no stable gait at alpha_des = {deg} deg"
+        stable[deg] = fp
+        z = fp.z  # continuation
+    # Larger set points give longer steps on flat ground.
+    lengths = [stable[d].step_length for d in sorted(stable)]
+    assert all(a < b for a, b in zip(lengths, lengths[1:]))
+    # The PD law regulates the inter-leg angle: at the strike alpha is near its set point.
+    for deg, fp in stable.items():
+        assert abs(fp.outcome.end.alpha - math.radians(deg)) < math.radians(6)
+
+
+def search_gait(sim, alpha, impulse):
+    """A stable gait reached from a small grid of post-collision states by iterating the map."""
+    for x2 in np.linspace(-0.85, -0.15, 6):
+        for d1 in np.linspace(-3.0, -0.4, 6):
+            for d2 in np.linspace(-0.1, 5.1, 6):
+                fp = stable_gait(sim, [x2, d1, d2], alpha, impulse)
+                if fp is not None:
+                    return fp
+    return None
+
+
+def test_toe_off_alone_has_stable_but_fragile_gaits(paper_model, tight):
+    terrain = cgopt.Terrain.flat()
+    sim = cgopt.StepSimulator(paper_model, cgopt.ControlParams.passive(), terrain, tight)
+    lengths = []
+    for P in (0.4, 0.6, 0.8):
+        fp = search_gait(sim, 0.0, P)
+        assert fp is not None, f"no stable toe-off-only gait at impulse {P}"
+        lengths.append(fp.step_length)
+        # Without hip torque the swing is time-reversible and the gait symmetric: the legs cross
+        # exactly as the stance leg passes vertical, on the boundary where a later crossing scuffs.
+        assert fp.outcome.gate_time == pytest.approx(fp.period / 2, rel=1e-6)
+        # One millimetre of step length decides: shorter scuffs, longer walks on.
+        _, shorter = cgopt.return_map(sim, fp.z + np.array([1e-3, 0.0, 0.0]), 0.0, P)
+        _, longer = cgopt.return_map(sim, fp.z - np.array([1e-3, 0.0, 0.0]), 0.0, P)
+        assert (shorter.failure, longer.failure) == ("scuff", "none")
+    assert all(a < b for a, b in zip(lengths, lengths[1:]))  # more impulse, longer steps
+    # With neither hip torque nor toe-off, nothing makes up the impact loss on flat ground.
+    assert search_gait(sim, 0.0, 0.0) is None
+
+
+def test_a_fixed_action_walks_for_a_minute_on_flat_ground(paper_model):
+    terrain = cgopt.Terrain.flat()
+    sim = cgopt.StepSimulator(paper_model, cgopt.ControlParams(), terrain)
+    s0 = cgopt.WalkerState.from_mesh(paper_model, terrain, 0.0, -0.49, -1.03, 0.65)
+    trial = cgopt.run_trial(sim, s0, cgopt.Action(math.radians(30), 2.0), cgopt.TrialParams(duration=60.0))
+    assert not trial.fell
+    assert trial.time >= 60.0
+    assert trial.distance == pytest.approx(sum(s.outcome.distance for s in trial.steps), rel=1e-12)
+    assert trial.distance > 40.0
+
+
+def test_pd_alone_has_a_stable_gait_with_short_steps(paper_model, tight):
+    # Without toe-off the hip torque alone must make up the impact loss: only short steps work.
+    terrain = cgopt.Terrain.flat()
+    sim = cgopt.StepSimulator(paper_model, cgopt.ControlParams(), terrain, tight)
+    fp = stable_gait(sim, [-0.16, -0.45, 0.03], math.radians(10), 0.0)
+    assert fp is not None
+    assert fp.step_length < 0.25
+    assert stable_gait(sim, [-0.49, -1.03, 0.65], math.radians(30), 0.0) is None
