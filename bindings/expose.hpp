@@ -6,4 +6,5 @@ void expose_model(pybind11::module_& m);
 void expose_terrain(pybind11::module_& m);
 void expose_step(pybind11::module_& m);
 void expose_trial(pybind11::module_& m);
+void expose_mdp(pybind11::module_& m);
 }  // namespace cgopt::python

@@ -5,8 +5,22 @@ analysis helpers (limit cycles, plots). See README.md and docs/.
 """
 
 from ._core import (  # noqa: F401
+    INVALID_NODE,
+    LEFT_MESH,
     STEP_FAILURES,
     Action,
+    ActionSet,
+    Mesh,
+    MeshSpec,
+    Solution,
+    SolverMethod,
+    SolverParams,
+    Transitions,
+    TransitionsFileError,
+    build_transitions,
+    transitions_identity,
+    value_iteration,
+    walking_set,
     ControlParams,
     Gap,
     IntegratorKind,

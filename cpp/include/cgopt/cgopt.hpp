@@ -9,3 +9,8 @@
 #include "cgopt/version.hpp"
 #include "cgopt/walker_state.hpp"
 #include "cgopt/trial.hpp"
+#include "cgopt/action_set.hpp"
+#include "cgopt/mesh.hpp"
+#include "cgopt/transition_builder.hpp"
+#include "cgopt/transitions.hpp"
+#include "cgopt/value_iteration.hpp"

@@ -1,0 +1,235 @@
+#include <Python.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "cgopt/action_set.hpp"
+#include "cgopt/mesh.hpp"
+#include "cgopt/transition_builder.hpp"
+#include "cgopt/transitions.hpp"
+#include "cgopt/value_iteration.hpp"
+#include "expose.hpp"
+
+namespace py = pybind11;
+
+namespace cgopt::python {
+namespace {
+template <class T>
+py::array_t<T> view(py::object owner, const std::vector<T>& v, std::vector<py::ssize_t> shape) {
+  std::vector<py::ssize_t> strides(shape.size(), sizeof(T));
+  for (int i = static_cast<int>(shape.size()) - 2; i >= 0; --i) strides[i] = strides[i + 1] * shape[i + 1];
+  py::array_t<T> a(shape, strides, v.data(), owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+template <class T>
+py::array_t<T> copy(const std::vector<T>& v) {
+  return py::array_t<T>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
+/// Progress hook for long C++ work with the GIL released: checks Ctrl-C and calls the user's
+/// callback from the calling (main) thread; never throws into OpenMP code.
+struct ProgressHook {
+  py::object callback;
+  bool interrupted = false;
+  std::exception_ptr error;
+  bool operator()(std::int64_t done, std::int64_t total) {
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) {
+      interrupted = true;
+      return false;
+    }
+    if (callback.is_none()) return true;
+    try {
+      py::object r = callback(done, total);
+      return r.is_none() || r.cast<bool>();
+    } catch (...) {
+      error = std::current_exception();
+      return false;
+    }
+  }
+  void rethrow() {
+    if (interrupted) throw py::error_already_set();
+    if (error) std::rethrow_exception(error);
+  }
+};
+}  // namespace
+
+void expose_mdp(py::module_& m) {
+  py::class_<MeshSpec>(m, "MeshSpec",
+                       "Mesh over (X1m, X2m, X3m, X4m): node counts and ranges. X1m is periodic over "
+                       "[0, max[0]) (the terrain period); the others include both ends.")
+      .def(py::init([](std::array<int, 4> count, std::array<double, 4> min, std::array<double, 4> max) {
+             MeshSpec s{count, min, max};
+             s.validate();
+             return s;
+           }),
+           py::arg("count") = MeshSpec{}.count, py::arg("min") = MeshSpec{}.min, py::arg("max") = MeshSpec{}.max)
+      .def_static("paper", &MeshSpec::paper, "The paper's table: 140 x 15 x 14 x 14 nodes.")
+      .def_readwrite("count", &MeshSpec::count)
+      .def_readwrite("min", &MeshSpec::min)
+      .def_readwrite("max", &MeshSpec::max)
+      .def_property_readonly("num_nodes", &MeshSpec::num_nodes)
+      .def_property_readonly("period", &MeshSpec::period)
+      .def("describe", &MeshSpec::describe);
+
+  py::class_<Mesh>(m, "Mesh")
+      .def(py::init<const MeshSpec&>(), py::arg("spec"))
+      .def_property_readonly("spec", &Mesh::spec)
+      .def_property_readonly("num_nodes", &Mesh::num_nodes)
+      .def("spacing", &Mesh::spacing, py::arg("dim"))
+      .def("node_coords", [](const Mesh& mesh, py::array_t<std::int64_t> nodes) {
+             auto v = nodes.unchecked<1>();
+             py::array_t<double> out({v.shape(0), py::ssize_t{4}});
+             auto o = out.mutable_unchecked<2>();
+             for (py::ssize_t i = 0; i < v.shape(0); ++i) {
+               if (v(i) < 0 || v(i) >= mesh.num_nodes()) throw py::index_error("node index out of range");
+               const MeshCoords c = mesh.node_coords(v(i));
+               o(i, 0) = c.x1; o(i, 1) = c.x2; o(i, 2) = c.dtheta1; o(i, 3) = c.dtheta2;
+             }
+             return out;
+           }, py::arg("nodes"), "Mesh coordinates (n, 4) of node indices (n,).")
+      .def("interpolate", [](const Mesh& mesh, std::array<double, 4> x) -> py::object {
+             Barycentric b;
+             if (!mesh.interpolate(x, b)) return py::none();
+             return py::make_tuple(py::array_t<std::int32_t>(5, b.node.data()), py::array_t<double>(5, b.weight.data()));
+           }, py::arg("x"), "(nodes, weights) of the simplex holding x, or None outside the mesh (the fall state).")
+      .def("nearest_node", &Mesh::nearest_node, py::arg("x"));
+
+  py::class_<ActionSet>(m, "ActionSet", "alpha_des grid [rad] x impulse set [kg m/s]; index = i_alpha + n_alpha i_impulse.")
+      .def(py::init([](std::vector<double> alpha, std::vector<double> impulse) {
+             ActionSet a{std::move(alpha), std::move(impulse)};
+             a.validate();
+             return a;
+           }),
+           py::arg("alpha_des"), py::arg("impulse"))
+      .def_static("paper_default", &ActionSet::paper_default)
+      .def_readonly("alpha_des", &ActionSet::alpha_des)
+      .def_readonly("impulse", &ActionSet::impulse)
+      .def_property_readonly("size", &ActionSet::size)
+      .def("action", &ActionSet::action, py::arg("index"))
+      .def("__len__", &ActionSet::size);
+
+  py::class_<Transitions>(m, "Transitions",
+                          "Sparse MDP rows (node, action): reward [m] and <= 5 (successor, weight), or fall.")
+      .def_readonly("num_nodes", &Transitions::num_nodes)
+      .def_readonly("num_actions", &Transitions::num_actions)
+      .def_property_readonly("num_rows", &Transitions::num_rows)
+      .def_readonly("identity", &Transitions::identity)
+      .def_property_readonly("successor", [](py::object self) {
+        const auto& t = self.cast<const Transitions&>();
+        return view(self, t.successor, {t.num_nodes, t.num_actions, kSimplexVertices});
+      }, "(nodes, actions, 5) successor node indices; -1 in slot 0 marks a fall row (read-only view)")
+      .def_property_readonly("weight", [](py::object self) {
+        const auto& t = self.cast<const Transitions&>();
+        return view(self, t.weight, {t.num_nodes, t.num_actions, kSimplexVertices});
+      })
+      .def_property_readonly("reward", [](py::object self) {
+        const auto& t = self.cast<const Transitions&>();
+        return view(self, t.reward, {t.num_nodes, t.num_actions});
+      })
+      .def_property_readonly("outcome", [](py::object self) {
+        const auto& t = self.cast<const Transitions&>();
+        return view(self, t.outcome, {t.num_nodes, t.num_actions});
+      }, "(nodes, actions) StepFailure code (index into STEP_FAILURES), LEFT_MESH or INVALID_NODE")
+      .def_property_readonly("memory_bytes", &Transitions::memory_bytes)
+      .def("save", &Transitions::save, py::arg("path"))
+      .def_static("load", &Transitions::load, py::arg("path"), py::arg("expected_identity") = "");
+  m.attr("LEFT_MESH") = kLeftMesh;
+  m.attr("INVALID_NODE") = kInvalidNode;
+  py::register_exception<TransitionsFileError>(m, "TransitionsFileError", PyExc_IOError);
+
+  m.def("transitions_identity", &transitions_identity, py::arg("model"), py::arg("control"),
+        py::arg("terrain"), py::arg("simulator"), py::arg("mesh"), py::arg("actions"));
+  m.def("build_transitions",
+        [](const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+           const MeshSpec& mesh, const ActionSet& actions, const SimulatorParams& simulator,
+           int threads, py::object progress) {
+          ProgressHook hook{progress};
+          BuildOptions opts;
+          opts.threads = threads;
+          opts.progress = [&hook](std::int64_t d, std::int64_t t) { return hook(d, t); };
+          Transitions T;
+          bool cancelled = false;
+          {
+            py::gil_scoped_release release;
+            try {
+              T = build_transitions(model, control, terrain, simulator, mesh, actions, opts);
+            } catch (const BuildCancelled&) {
+              cancelled = true;
+            }
+          }
+          hook.rethrow();
+          if (cancelled) throw py::value_error("transition build stopped by the progress callback");
+          return T;
+        },
+        py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
+        py::arg("simulator") = SimulatorParams{}, py::arg("threads") = 0, py::arg("progress") = py::none(),
+        "Simulate one step from every node under every action (OpenMP; Ctrl-C stops it). "
+        "progress(done_rows, total_rows) -> bool|None is called about twice a second.");
+
+  py::enum_<SolverMethod>(m, "SolverMethod")
+      .value("jacobi", SolverMethod::kJacobi)
+      .value("gauss_seidel", SolverMethod::kGaussSeidel)
+      .value("mpi", SolverMethod::kModifiedPolicyIteration);
+
+  py::class_<SolverParams>(m, "SolverParams")
+      .def(py::init([](double gamma, double tol, int max_iterations, const std::string& method,
+                       int evaluation_sweeps, int threads) {
+             SolverParams p;
+             p.gamma = gamma;
+             p.tol = tol;
+             p.max_iterations = max_iterations;
+             p.method = solver_method_from_string(method);
+             p.evaluation_sweeps = evaluation_sweeps;
+             p.threads = threads;
+             p.validate();
+             return p;
+           }),
+           py::arg("gamma") = 0.99, py::arg("tol") = 1e-6, py::arg("max_iterations") = 5000,
+           py::arg("method") = "mpi", py::arg("evaluation_sweeps") = 20, py::arg("threads") = 0)
+      .def_readwrite("gamma", &SolverParams::gamma)
+      .def_readwrite("tol", &SolverParams::tol)
+      .def_readwrite("max_iterations", &SolverParams::max_iterations)
+      .def_property("method", [](const SolverParams& p) { return to_string(p.method); },
+                    [](SolverParams& p, const std::string& s) { p.method = solver_method_from_string(s); })
+      .def_readwrite("evaluation_sweeps", &SolverParams::evaluation_sweeps)
+      .def_readwrite("threads", &SolverParams::threads);
+
+  py::class_<Solution>(m, "Solution")
+      .def_property_readonly("value", [](const Solution& s) { return copy(s.value); }, "J per node [m]")
+      .def_property_readonly("policy", [](const Solution& s) { return copy(s.policy); }, "greedy action per node")
+      .def_property_readonly("residuals", [](const Solution& s) { return copy(s.residuals); })
+      .def_readonly("iterations", &Solution::iterations)
+      .def_readonly("converged", &Solution::converged)
+      .def_readonly("seconds", &Solution::seconds);
+
+  m.def("value_iteration",
+        [](const Transitions& T, const SolverParams& params) {
+          SolverParams p = params;
+          ProgressHook hook{py::none()};
+          p.progress = [&hook](int it, double) { return hook(it, 0); };
+          Solution s;
+          {
+            py::gil_scoped_release release;
+            s = value_iteration(T, p);
+          }
+          hook.rethrow();
+          return s;
+        },
+        py::arg("transitions"), py::arg("params") = SolverParams{},
+        "Solve the MDP (see SolverParams.method); Ctrl-C stops it.");
+  m.def("walking_set",
+        [](const Transitions& T, std::vector<std::int32_t> policy) {
+          std::vector<bool> in = walking_set(T, policy);
+          py::array_t<bool> out(static_cast<py::ssize_t>(in.size()));
+          auto o = out.mutable_unchecked<1>();
+          for (std::size_t i = 0; i < in.size(); ++i) o(i) = in[i];
+          return out;
+        },
+        py::arg("transitions"), py::arg("policy"),
+        "Nodes from which the policy never reaches the fall state on the discretized dynamics.");
+}
+
+}  // namespace cgopt::python

@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// The step-to-step MDP on the mesh as a sparse matrix: one row per (node, action), holding the
+/// reward (the stance toe's advance, m) and up to five (node, weight) successors from barycentric
+/// interpolation of the next post-collision state, or the absorbing fall state.
+///
+/// Row index = node * num_actions + action. A fall row has successor[0] = kFall and reward 0;
+/// `outcome` says why: a StepFailure code (0 = the step succeeded), kLeftMesh (the step succeeded
+/// but left the mesh), or kInvalidNode (no post-collision state has those mesh coordinates).
+///
+/// Files: save() writes a binary file (see docs/transitions.md) through a temporary name and a
+/// rename, with a header naming everything the transitions were built from (`identity`) and an
+/// FNV-1a checksum; load() refuses a file whose identity differs from the expected one, or that is
+/// truncated or corrupted, with TransitionsFileError.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cgopt/mesh.hpp"
+
+namespace cgopt {
+
+inline constexpr std::int32_t kFall = -1;
+inline constexpr std::uint8_t kLeftMesh = 250;
+inline constexpr std::uint8_t kInvalidNode = 251;
+
+class TransitionsFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Transitions {
+  std::int64_t num_nodes = 0;
+  int num_actions = 0;
+  std::vector<std::int32_t> successor;  ///< rows * 5 node indices (kFall in slot 0 for a fall row)
+  std::vector<float> weight;            ///< rows * 5 barycentric weights
+  std::vector<double> reward;           ///< rows: distance [m], 0 for fall rows
+  std::vector<std::uint8_t> outcome;    ///< rows: StepFailure code, kLeftMesh or kInvalidNode
+  std::string identity;                 ///< what they were built from (canonical text)
+
+  std::int64_t num_rows() const { return num_nodes * num_actions; }
+  std::int64_t row(std::int64_t node, int action) const { return node * num_actions + action; }
+  bool falls(std::int64_t row) const { return successor[kSimplexVertices * row] == kFall; }
+  /// Allocates rows for num_nodes x num_actions, all falls.
+  void resize(std::int64_t nodes, int actions);
+  /// Bytes held by the arrays.
+  std::size_t memory_bytes() const;
+
+  void save(const std::string& path) const;
+  /// Loads and verifies a file. If expected_identity is non-empty, it must match exactly.
+  static Transitions load(const std::string& path, const std::string& expected_identity = "");
+};
+
+}  // namespace cgopt
