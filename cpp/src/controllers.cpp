@@ -1,0 +1,161 @@
+#include "cgopt/controllers.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace cgopt {
+
+void PolicyTable::validate() const {
+  mesh.validate();
+  actions.validate();
+  const auto n = static_cast<std::size_t>(mesh.num_nodes());
+  if (policy.size() != n)
+    throw std::invalid_argument("policy table: policy has " + std::to_string(policy.size()) +
+                                " entries, the mesh " + std::to_string(n) + " nodes");
+  if (!value.empty() && value.size() != n)
+    throw std::invalid_argument("policy table: value has " + std::to_string(value.size()) +
+                                " entries, the mesh " + std::to_string(n) + " nodes");
+  for (std::int32_t a : policy)
+    if (a < 0 || a >= actions.size()) throw std::invalid_argument("policy table: action index out of range");
+}
+
+namespace {
+std::array<double, kMeshDims> mesh_point(const ModelParams& model, const Terrain& terrain, const WalkerState& s) {
+  const MeshCoords m = s.to_mesh(model, terrain);
+  return {m.x1, m.x2, m.dtheta1, m.dtheta2};
+}
+
+/// Interpolated value of a post-collision state (0 outside the mesh: the fall state).
+double interpolated_value(const Mesh& mesh, const PolicyTable& table, const ModelParams& model,
+                          const Terrain& terrain, const WalkerState& s) {
+  Barycentric b;
+  if (!mesh.interpolate(mesh_point(model, terrain, s), b)) return 0.0;
+  double v = 0.0;
+  for (int k = 0; k < kSimplexVertices; ++k) v += b.weight[k] * table.value[b.node[k]];
+  return v;
+}
+}  // namespace
+
+Controller policy_controller(const ModelParams& model, const Terrain& terrain,
+                             std::shared_ptr<const PolicyTable> table, PolicyInterpolation mode,
+                             const Action& fallback) {
+  table->validate();
+  auto mesh = std::make_shared<const Mesh>(table->mesh);
+  return [model, terrain, table, mesh, mode, fallback](const WalkerState& s) {
+    const auto x = mesh_point(model, terrain, s);
+    if (mode == PolicyInterpolation::kNearest) {
+      const std::int64_t k = mesh->nearest_node(x);
+      return k < 0 ? fallback : table->actions.action(table->policy[k]);
+    }
+    Barycentric b;
+    if (!mesh->interpolate(x, b)) return fallback;
+    const bool skip_failing = mode == PolicyInterpolation::kBarycentric && !table->value.empty();
+    Action a{0.0, 0.0};
+    double total = 0.0;
+    for (int v = 0; v < kSimplexVertices; ++v) {
+      if (skip_failing && table->value[b.node[v]] <= 0.0) continue;
+      const Action av = table->actions.action(table->policy[b.node[v]]);
+      a.alpha_des += b.weight[v] * av.alpha_des;
+      a.impulse += b.weight[v] * av.impulse;
+      total += b.weight[v];
+    }
+    if (total <= 0.0) return fallback;
+    a.alpha_des /= total;
+    a.impulse /= total;
+    return a;
+  };
+}
+
+Controller value_lookahead_controller(const StepSimulator& simulator, std::shared_ptr<const PolicyTable> table) {
+  table->validate();
+  if (table->value.empty()) throw std::invalid_argument("value lookahead needs the value function");
+  auto mesh = std::make_shared<const Mesh>(table->mesh);
+  auto sim = std::make_shared<StepSimulator>(simulator.model(), simulator.control(), simulator.terrain(),
+                                             simulator.params());
+  return [sim, mesh, table](const WalkerState& s) {
+    double best = -1.0;
+    Action best_action = table->actions.action(0);
+    for (int j = 0; j < table->actions.num_impulse(); ++j) {
+      const PassiveSwing passive = sim->begin(s, table->actions.impulse[j]);
+      for (int i = 0; i < table->actions.num_alpha(); ++i) {
+        const StepOutcome o = sim->finish(passive, table->actions.alpha_des[i]);
+        const double q = o.ok ? o.distance + table->gamma * interpolated_value(*mesh, *table, sim->model(),
+                                                                               sim->terrain(), o.next)
+                              : 0.0;
+        if (q > best) {
+          best = q;
+          best_action = Action{table->actions.alpha_des[i], table->actions.impulse[j]};
+        }
+      }
+    }
+    return best_action;
+  };
+}
+
+std::vector<double> paper_one_step_sequence(double nominal_deg, double spread_deg, double step_deg) {
+  if (!(step_deg > 0.0) || !(spread_deg >= 0.0)) throw std::invalid_argument("one-step sequence: need step > 0, spread >= 0");
+  constexpr double kDeg = M_PI / 180.0;
+  std::vector<double> seq{nominal_deg * kDeg};
+  for (double d = step_deg; d <= spread_deg + 1e-9; d += step_deg) {
+    seq.push_back((nominal_deg - d) * kDeg);
+    seq.push_back((nominal_deg + d) * kDeg);
+  }
+  return seq;
+}
+
+Controller one_step_planner(const StepSimulator& simulator, std::vector<double> alpha_sequence, double impulse) {
+  if (alpha_sequence.empty()) throw std::invalid_argument("one-step planner: empty alpha sequence");
+  for (double a : alpha_sequence) Action{a, impulse}.validate();
+  auto sim = std::make_shared<StepSimulator>(simulator.model(), simulator.control(), simulator.terrain(),
+                                             simulator.params());
+  return [sim, alpha_sequence, impulse](const WalkerState& s) {
+    const PassiveSwing passive = sim->begin(s, impulse);
+    for (double a : alpha_sequence)
+      if (sim->finish(passive, a).ok) return Action{a, impulse};
+    return Action{alpha_sequence.front(), impulse};
+  };
+}
+
+namespace {
+/// Best distance over `depth` more steps from s (a failed step ends the sequence).
+double best_distance(StepSimulator& sim, const ActionSet& actions, const WalkerState& s, int depth) {
+  if (depth == 0) return 0.0;
+  double best = 0.0;
+  for (int j = 0; j < actions.num_impulse(); ++j) {
+    const PassiveSwing passive = sim.begin(s, actions.impulse[j]);
+    for (int i = 0; i < actions.num_alpha(); ++i) {
+      const StepOutcome o = sim.finish(passive, actions.alpha_des[i]);
+      if (!o.ok) continue;
+      best = std::max(best, o.distance + best_distance(sim, actions, o.next, depth - 1));
+    }
+  }
+  return best;
+}
+}  // namespace
+
+Controller n_step_planner(const StepSimulator& simulator, const ActionSet& actions, int horizon) {
+  actions.validate();
+  if (horizon < 1 || horizon > 3) throw std::invalid_argument("n-step planner: horizon must be 1, 2 or 3");
+  auto sim = std::make_shared<StepSimulator>(simulator.model(), simulator.control(), simulator.terrain(),
+                                             simulator.params());
+  return [sim, actions, horizon](const WalkerState& s) {
+    double best = -1.0;
+    Action best_action = actions.action(0);
+    for (int j = 0; j < actions.num_impulse(); ++j) {
+      const PassiveSwing passive = sim->begin(s, actions.impulse[j]);
+      for (int i = 0; i < actions.num_alpha(); ++i) {
+        const StepOutcome o = sim->finish(passive, actions.alpha_des[i]);
+        if (!o.ok) continue;
+        // Prefer sequences that survive all n steps, then longer distance.
+        const double d = o.distance + best_distance(*sim, actions, o.next, horizon - 1);
+        if (d > best) {
+          best = d;
+          best_action = Action{actions.alpha_des[i], actions.impulse[j]};
+        }
+      }
+    }
+    return best_action;
+  };
+}
+
+}  // namespace cgopt
