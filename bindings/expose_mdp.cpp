@@ -221,15 +221,20 @@ void expose_mdp(py::module_& m) {
         py::arg("transitions"), py::arg("params") = SolverParams{},
         "Solve the MDP (see SolverParams.method); Ctrl-C stops it.");
   m.def("walking_set",
-        [](const Transitions& T, std::vector<std::int32_t> policy) {
-          std::vector<bool> in = walking_set(T, policy);
+        [](const Transitions& T, std::vector<std::int32_t> policy, const std::string& rule) {
+          WalkingRule r;
+          if (rule == "most_likely") r = WalkingRule::kMostLikely;
+          else if (rule == "all_successors") r = WalkingRule::kAllSuccessors;
+          else throw py::value_error("rule must be 'most_likely' or 'all_successors', got '" + rule + "'");
+          std::vector<bool> in = walking_set(T, policy, r);
           py::array_t<bool> out(static_cast<py::ssize_t>(in.size()));
           auto o = out.mutable_unchecked<1>();
           for (std::size_t i = 0; i < in.size(); ++i) o(i) = in[i];
           return out;
         },
-        py::arg("transitions"), py::arg("policy"),
-        "Nodes from which the policy never reaches the fall state on the discretized dynamics.");
+        py::arg("transitions"), py::arg("policy"), py::arg("rule") = "most_likely",
+        "Nodes from which the policy never reaches the fall state on the discretized dynamics, "
+        "following the most likely successor or all successors (see value_iteration.hpp).");
 }
 
 }  // namespace cgopt::python

@@ -158,7 +158,7 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
   return sol;
 }
 
-std::vector<bool> walking_set(const Transitions& T, const std::vector<std::int32_t>& policy) {
+std::vector<bool> walking_set(const Transitions& T, const std::vector<std::int32_t>& policy, WalkingRule rule) {
   const std::int64_t n = T.num_nodes;
   if (static_cast<std::int64_t>(policy.size()) != n)
     throw std::invalid_argument("walking_set: policy has " + std::to_string(policy.size()) +
@@ -168,8 +168,17 @@ std::vector<bool> walking_set(const Transitions& T, const std::vector<std::int32
   auto for_each_successor = [&](std::int64_t k, auto&& f) {
     const std::int64_t r = T.row(k, policy[k]);
     if (T.falls(r)) return;
+    const float* w = &T.weight[kSimplexVertices * r];
+    const std::int32_t* s = &T.successor[kSimplexVertices * r];
+    if (rule == WalkingRule::kMostLikely) {
+      int best = 0;  // the first of equal weights
+      for (int v = 1; v < kSimplexVertices; ++v)
+        if (w[v] > w[best]) best = v;
+      f(s[best]);
+      return;
+    }
     for (int v = 0; v < kSimplexVertices; ++v)
-      if (T.weight[kSimplexVertices * r + v] > 0.0f) f(T.successor[kSimplexVertices * r + v]);
+      if (w[v] > 0.0f) f(s[v]);
   };
   for (std::int64_t k = 0; k < n; ++k) for_each_successor(k, [&](std::int32_t s) { ++start[s + 1]; });
   for (std::int64_t k = 0; k < n; ++k) start[k + 1] += start[k];

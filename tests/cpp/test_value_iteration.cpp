@@ -165,6 +165,9 @@ TEST(WalkingSet, KeepsExactlyTheNodesThatNeverReachAFall) {
   link(1, {{0, 1.0f}});
   link(2, {{0, 0.9f}, {3, 0.1f}});
   link(4, {{4, 1.0f}, {3, 0.0f}});  // a zero weight does not count
-  const std::vector<bool> in = walking_set(T, {0, 0, 0, 0, 0});
+  const std::vector<bool> in = walking_set(T, {0, 0, 0, 0, 0}, WalkingRule::kAllSuccessors);
   EXPECT_EQ(in, (std::vector<bool>{true, true, false, false, true}));
+  // Following the most likely successor, node 2 goes to 0 and walks on.
+  EXPECT_EQ(walking_set(T, {0, 0, 0, 0, 0}, WalkingRule::kMostLikely),
+            (std::vector<bool>{true, true, true, false, true}));
 }

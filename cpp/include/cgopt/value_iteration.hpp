@@ -52,8 +52,17 @@ struct Solution {
 
 Solution value_iteration(const Transitions& transitions, const SolverParams& params = {});
 
+/// Which successors of a row count for the walking set.
+enum class WalkingRule {
+  kMostLikely,     ///< the successor with the largest weight (the nearest-vertex dynamics)
+  kAllSuccessors,  ///< every successor with weight > 0 (walking with certainty on the chain)
+};
+
 /// The nodes from which the walker keeps walking under `policy` on the discretized dynamics: the
-/// largest set whose policy rows are not falls and whose successors (weight > 0) all lie in it.
-std::vector<bool> walking_set(const Transitions& transitions, const std::vector<std::int32_t>& policy);
+/// largest set whose policy rows are not falls and whose counted successors all lie in it. With
+/// kAllSuccessors this is empty on the paper's mesh: interpolation spreads some weight onto
+/// nodes that fall from almost every cell. kMostLikely follows the dominant vertex.
+std::vector<bool> walking_set(const Transitions& transitions, const std::vector<std::int32_t>& policy,
+                              WalkingRule rule = WalkingRule::kMostLikely);
 
 }  // namespace cgopt
