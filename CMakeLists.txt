@@ -27,6 +27,7 @@ find_package(SUNDIALS 6.4 CONFIG REQUIRED COMPONENTS cvode nvecserial sunnonlins
 find_package(Boost 1.74 CONFIG REQUIRED)  # header-only: Boost.Odeint
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(CLI11 2.0 CONFIG REQUIRED)  # cg_solve's command line
+find_package(nlohmann_json 3.10 CONFIG REQUIRED)  # summary.json
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)  # INI parsing (Config)
 
@@ -44,7 +45,7 @@ add_library(cgopt_core STATIC ${CGOPT_CORE_SOURCES})
 target_include_directories(cgopt_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(cgopt_core PUBLIC
-  Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX PkgConfig::INIH
+  Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX PkgConfig::INIH nlohmann_json::nlohmann_json
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint)
 target_compile_options(cgopt_core PRIVATE -Wall -Wextra -Wpedantic)
 
@@ -69,6 +70,8 @@ endif()
 if(CGOPT_BUILD_BENCH)
   add_executable(bench_step bench/bench_step.cpp)
   target_link_libraries(bench_step PRIVATE cgopt_core)
+  add_executable(bench_sweep bench/bench_sweep.cpp)
+  target_link_libraries(bench_sweep PRIVATE cgopt_core)
 endif()
 
 if(CGOPT_BUILD_TESTS)

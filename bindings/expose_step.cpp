@@ -57,8 +57,9 @@ void expose_step(py::module_& m) {
              p.validate();
              return p;
            }),
-           py::arg("kind") = "odeint", py::arg("rtol") = 1e-8, py::arg("atol") = 1e-9,
-           py::arg("max_step") = 0.05, py::arg("graze_samples") = 4)
+           py::arg("kind") = "odeint", py::arg("rtol") = IntegratorParams{}.rtol,
+           py::arg("atol") = IntegratorParams{}.atol, py::arg("max_step") = IntegratorParams{}.max_step,
+           py::arg("graze_samples") = IntegratorParams{}.graze_samples)
       .def_property("kind", [](const IntegratorParams& p) { return to_string(p.kind); },
                     [](IntegratorParams& p, const std::string& k) { p.kind = integrator_kind_from_string(k); })
       .def_readwrite("rtol", &IntegratorParams::rtol)

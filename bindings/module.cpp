@@ -12,4 +12,5 @@ PYBIND11_MODULE(_core, m) {
   cgopt::python::expose_step(m);
   cgopt::python::expose_trial(m);
   cgopt::python::expose_mdp(m);
+  cgopt::python::expose_analysis(m);
 }

@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-apt_packages=(g++ pkg-config libeigen3-dev libsundials-dev libboost-dev libgtest-dev libinih-dev libcli11-dev)
+apt_packages=(g++ pkg-config libeigen3-dev libsundials-dev libboost-dev libgtest-dev libinih-dev libcli11-dev nlohmann-json3-dev)
 python3 -m venv --help >/dev/null 2>&1 || apt_packages+=(python3-venv)
 missing=()
 for p in "${apt_packages[@]}"; do

@@ -17,6 +17,7 @@ std::string to_string(StepFailure failure) {
     case StepFailure::kScuff: return "scuff";
     case StepFailure::kAirborne: return "airborne";
     case StepFailure::kIntegratorFailure: return "integrator_failure";
+    case StepFailure::kTrip: return "trip";
   }
   return "unknown";
 }
@@ -50,6 +51,7 @@ SwingSystem StepSimulator::system(double toe_x, SwingPhase phase, double alpha_d
 
 namespace {
 constexpr double kScuffTolerance = 1e-6;  // [m]
+constexpr double kTripTolerance = 1e-6;   // [m] toe to riser distance, toe below the upper edge
 
 StepFailure failure_of_phase_end(const PhaseResult& r, StepFailure event_failure_1,
                                  StepFailure event_failure_2) {
@@ -126,6 +128,10 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
   o.duration = r.t;
   o.end = WalkerState::from_y(x, Eigen::Vector4d(r.y[0], r.y[1], r.y[2], r.y[3]));
   o.message = r.message;
+  if (r.end == PhaseResult::End::kEvent && r.event == 3) {  // legs crossed after the gate
+    o.failure = StepFailure::kScuff;
+    return o;
+  }
   if (r.end != PhaseResult::End::kEvent || r.event != 0) {
     o.failure = failure_of_phase_end(r, StepFailure::kFellBackward, StepFailure::kHipHitGround);
     return o;
@@ -136,6 +142,15 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
   if (dx <= kScuffTolerance) {
     o.failure = StepFailure::kScuff;
     return o;
+  }
+  // At a riser the clearance jumps, so the located "strike" sits on the discontinuity: a toe
+  // there below the step's upper edge hit the riser (a toe landing on the top is at clearance 0).
+  if (const auto riser = terrain_.riser_near(x + dx, kTripTolerance)) {
+    const double toe_y = sys.swing_toe_clearance(r.y) + terrain_.height(x + dx);
+    if (toe_y < riser->upper() - kTripTolerance) {
+      o.failure = StepFailure::kTrip;
+      return o;
+    }
   }
   if (terrain_.in_gap(x + dx)) {
     o.failure = StepFailure::kLandedInGap;

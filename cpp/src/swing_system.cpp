@@ -23,23 +23,34 @@ double SwingSystem::swing_toe_dx(const SwingVector& y) const {
   return l * (std::cos(y[0]) + std::cos(y[0] + y[1]));
 }
 
+namespace {
+/// The swing-toe clearance given sin and cos of theta1 (shared with the hip clearance in events()).
+double swing_toe_clearance_with(const SwingSystem& sys, const SwingVector& y, double s1,
+                                double c1) {
+  const double l = sys.model->leg_length();
+  const double phi = y[0] + y[1];
+  const double x = sys.toe_x + l * (c1 + std::cos(phi));
+  const double h = sys.toe_y + l * (s1 + std::sin(phi));
+  return h - sys.terrain->height(x);
+}
+}  // namespace
+
 double SwingSystem::swing_toe_clearance(const SwingVector& y) const {
-  const double l = model->leg_length();
-  const double x = toe_x + l * (std::cos(y[0]) + std::cos(y[0] + y[1]));
-  const double h = toe_y + l * (std::sin(y[0]) + std::sin(y[0] + y[1]));
-  return h - terrain->height(x);
+  return swing_toe_clearance_with(*this, y, std::sin(y[0]), std::cos(y[0]));
 }
 
 void SwingSystem::events(const SwingVector& y, std::array<double, kNumEvents>& g) const {
   const double l = model->leg_length();
-  const double hip_clearance =
-      toe_y + l * std::sin(y[0]) - terrain->height(toe_x + l * std::cos(y[0]));
+  const double s1 = std::sin(y[0]), c1 = std::cos(y[0]);  // one sincos for both clearances
+  const double hip_clearance = toe_y + l * s1 - terrain->height(toe_x + l * c1);
   if (phase == SwingPhase::kPassive) {
     g[0] = y[0] - M_PI / 2;
     g[1] = y[2];
+    g[3] = 1.0;
   } else {
-    g[0] = swing_toe_clearance(y);
+    g[0] = swing_toe_clearance_with(*this, y, s1, c1);
     g[1] = y[0] - M_PI / 2;
+    g[3] = y[1] - M_PI;  // alpha: the swing leg passes the stance leg
   }
   g[2] = hip_clearance;
 }

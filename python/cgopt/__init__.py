@@ -39,9 +39,30 @@ from ._core import (  # noqa: F401
     StepOutcome,
     StepSimulator,
     Terrain,
+    TERRAIN_FAMILIES,
+    TERRAIN_PRESETS,
+    FamilySpec,
+    FootholdStats,
+    HeightStats,
+    PaperFigures,
+    Riser,
+    StatsOptions,
+    Step,
+    TerrainPreset,
+    TerrainStats,
+    add_random_gaps,
+    foothold_stats,
+    load_terrain_csv,
+    make_terrain,
+    save_terrain_csv,
+    terrain_preset,
+    terrain_stats,
     TrialParams,
     TrialResult,
     TrialStep,
+    TrialMetrics,
+    trial_metrics,
+    trial_table,
     WalkerState,
     __version__,
     dynamics_bias,
@@ -57,3 +78,12 @@ from ._core import (  # noqa: F401
     walker_points,
 )
 from .limit_cycle import FixedPoint, find_fixed_point, return_map  # noqa: F401
+from .terrain_plot import plot_terrain, save_terrain_plot, terrain_figure  # noqa: F401
+from . import plots  # noqa: F401  (cgopt.plots.plot_terrain returns a Figure)
+from .plots import (  # noqa: F401
+    animate_walker,
+    plot_dynamic_states,
+    plot_footholds,
+    plot_policy_slice,
+    plot_value_slice,
+)

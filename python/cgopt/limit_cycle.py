@@ -17,8 +17,8 @@ from ._core import StepOutcome, StepSimulator, WalkerState
 
 def _require_uniform(sim: StepSimulator) -> None:
     t = sim.terrain
-    if len(t.knot_x) != 1 or len(t.gaps) != 0:
-        raise ValueError("return_map needs flat or constant-slope terrain (one knot, no gaps)")
+    if len(t.knot_x) != 1 or len(t.gaps) != 0 or len(t.steps) != 0:
+        raise ValueError("return_map needs flat or constant-slope terrain (one knot, no gaps, no steps)")
 
 
 def return_map(sim: StepSimulator, z, alpha_des: float, impulse: float) -> tuple[np.ndarray | None, StepOutcome]:

@@ -77,24 +77,45 @@ def search_gait(sim, alpha, impulse):
     return None
 
 
-def test_toe_off_alone_has_stable_but_fragile_gaits(paper_model, tight):
+def longest_walk(sim, alpha, impulse, limit=200):
+    """The longest run of steps from a small grid of post-collision states, with its step records."""
+    best = (0, [], None)
+    for x2 in np.linspace(-0.85, -0.15, 6):
+        for d1 in np.linspace(-3.0, -0.4, 6):
+            for d2 in np.linspace(-0.1, 5.1, 6):
+                z, steps = np.array([x2, d1, d2]), []
+                while len(steps) < limit:
+                    zn, o = cgopt.return_map(sim, z, alpha, impulse)
+                    steps.append(o)
+                    if zn is None:
+                        break
+                    z = zn
+                n = sum(o.ok for o in steps)
+                if n > best[0]:
+                    best = (n, steps, steps[-1].failure)
+    return best
+
+
+def test_toe_off_alone_walks_only_a_few_steps_before_it_scuffs(paper_model, tight):
+    # Without hip torque the swing is time-reversible, so a period-one gait is symmetric: the legs
+    # would cross exactly as the stance leg passes vertical, on the boundary beyond which the toe
+    # sweeps through the ground. The walker converges onto that boundary and trips: the paper's
+    # "surprisingly fragile walking cycle" (Section III-B).
     terrain = cgopt.Terrain.flat()
     sim = cgopt.StepSimulator(paper_model, cgopt.ControlParams.passive(), terrain, tight)
-    lengths = []
-    for P in (0.4, 0.6, 0.8):
-        fp = search_gait(sim, 0.0, P)
-        assert fp is not None, f"no stable toe-off-only gait at impulse {P}"
-        lengths.append(fp.step_length)
-        # Without hip torque the swing is time-reversible and the gait symmetric: the legs cross
-        # exactly as the stance leg passes vertical, on the boundary where a later crossing scuffs.
-        assert fp.outcome.gate_time == pytest.approx(fp.period / 2, rel=1e-6)
-        # One millimetre of step length decides: shorter scuffs, longer walks on.
-        _, shorter = cgopt.return_map(sim, fp.z + np.array([1e-3, 0.0, 0.0]), 0.0, P)
-        _, longer = cgopt.return_map(sim, fp.z - np.array([1e-3, 0.0, 0.0]), 0.0, P)
-        assert (shorter.failure, longer.failure) == ("scuff", "none")
-    assert all(a < b for a, b in zip(lengths, lengths[1:]))  # more impulse, longer steps
-    # With neither hip torque nor toe-off, nothing makes up the impact loss on flat ground.
-    assert search_gait(sim, 0.0, 0.0) is None
+    for P in (0.8, 1.2, 2.0):
+        n, steps, failure = longest_walk(sim, 0.0, P)
+        assert 3 <= n < 30, (P, n)
+        assert failure == "scuff"
+    # At a small impulse it converges slowly onto the boundary: how long before mid-step the legs
+    # cross (half the step time minus the gate time) shrinks toward zero, then it trips.
+    n, steps, failure = longest_walk(sim, 0.0, 0.4)
+    margins = [o.duration / 2 - o.gate_time for o in steps if o.ok]
+    assert n >= 30 and abs(margins[-1]) < 1e-4
+    # With neither hip torque nor toe-off the impact losses are never made up: the steps shrink.
+    n, steps, _ = longest_walk(sim, 0.0, 0.0, limit=40)
+    lengths = [o.distance for o in steps if o.ok][5:]
+    assert all(b < a for a, b in zip(lengths, lengths[1:]))
 
 
 def test_a_fixed_action_walks_for_a_minute_on_flat_ground(paper_model):

@@ -9,7 +9,8 @@
 /// 2. Passive phase from s+ until the stance leg is vertical (theta1 = pi/2); the swing toe is
 ///    retracted. Then the toe extends (if it is then below the ground: scuff) and the PD torque acts.
 /// 3. Controlled phase until the swing toe crosses the ground downward. Ahead of the stance toe it
-///    is a heel strike (in a gap: failure); behind or at it, a scuff.
+///    is a heel strike (in a gap: failure; against a step's riser below its top edge: a trip);
+///    behind or at it, a scuff.
 /// 4. The heel strike without toe-off gives the next mesh state s'; distance = x(s') - x(s).
 
 #include <memory>
@@ -32,8 +33,9 @@ enum class StepFailure {
   kScuff,              ///< the swing toe extended into the ground or swept through it at/behind the stance toe
   kAirborne,           ///< after the toe-off impulse the leading toe moves away from the ground
   kIntegratorFailure,  ///< the integrator reported an error
+  kTrip,               ///< the swing toe met a step's riser below its top edge
 };
-inline constexpr int kNumStepFailures = 8;
+inline constexpr int kNumStepFailures = 9;
 std::string to_string(StepFailure failure);
 
 struct SimulatorParams {

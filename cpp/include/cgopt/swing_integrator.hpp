@@ -24,10 +24,12 @@ std::string to_string(IntegratorKind kind);
 
 struct IntegratorParams {
   IntegratorKind kind = IntegratorKind::kOdeint;
-  double rtol = 1e-8;        ///< relative tolerance
-  double atol = 1e-9;        ///< absolute tolerance [rad, rad/s]
+  // Defaults: the fastest odeint setting whose next-state error stays below 1e-6 against a 1e-12
+  // reference with no outcome mismatch over 1000 paper-mesh states (docs/benchmarks.md).
+  double rtol = 5e-8;        ///< relative tolerance
+  double atol = 5e-9;        ///< absolute tolerance [rad, rad/s]
   double max_step = 0.05;    ///< largest internal step [s]
-  int graze_samples = 4;     ///< interior clearance checks per internal step (0: off)
+  int graze_samples = 2;     ///< interior clearance checks per internal step (0: off)
   long max_internal_steps = 100000;  ///< per phase, before reporting an integrator failure
   void validate() const;
 };

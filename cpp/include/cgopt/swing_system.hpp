@@ -5,13 +5,16 @@
 /// A swing has two phases. Passive: the stance leg has not yet passed vertical (theta1 > pi/2),
 /// no hip torque, and the swing toe is retracted (it cannot touch the ground). Controlled: once
 /// theta1 < pi/2 the PD hip torque of the paper's Eq. 2 acts and the swing toe is extended.
-/// Each phase has three event functions; an event fires when its function crosses zero in the
+/// Each phase has four event functions; an event fires when its function crosses zero in the
 /// given direction (-1: decreasing, +1: increasing).
 ///
 ///   passive:    0 theta1 - pi/2 (-1): the gate opens      1 dtheta1 (+1): falls backward
-///               2 hip clearance (-1): hip hits the ground
+///               2 hip clearance (-1): hip hits the ground 3 (constant 1: never fires)
 ///   controlled: 0 swing-toe clearance (-1): heel strike or scuff
 ///               1 theta1 - pi/2 (+1): falls backward     2 hip clearance (-1)
+///               3 alpha = theta2 - pi (+1): the legs cross after the gate. With equal legs the
+///                 swing toe is then exactly at the stance toe, moving into the ground: a scuff,
+///                 caught exactly here rather than by sampling the clearance.
 /// The swing-toe clearance is also the graze function: integrators check it inside each step.
 
 #include <array>
@@ -27,7 +30,7 @@ enum class SwingPhase { kPassive, kControlled };
 using SwingVector = std::array<double, 4>;
 
 struct SwingSystem {
-  static constexpr int kNumEvents = 3;
+  static constexpr int kNumEvents = 4;
   static constexpr int kGrazeEvent = 0;  ///< in the controlled phase
 
   const ModelParams* model = nullptr;
@@ -45,7 +48,7 @@ struct SwingSystem {
   /// The phase's event functions at y.
   void events(const SwingVector& y, std::array<double, kNumEvents>& g) const;
   /// Root directions of the events (the same in both phases).
-  static constexpr std::array<int, kNumEvents> kDirections{-1, +1, -1};
+  static constexpr std::array<int, kNumEvents> kDirections{-1, +1, -1, +1};
   /// Swing-toe height above the terrain [m] (vertical distance).
   double swing_toe_clearance(const SwingVector& y) const;
   /// Swing-toe x minus stance-toe x [m].

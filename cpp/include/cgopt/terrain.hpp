@@ -1,18 +1,32 @@
 #pragma once
 /// @file
 /// The ground under the walker: a height profile that repeats every `period` metres, plus a
-/// constant grade, plus bottomless no-go intervals (gaps).
+/// constant grade, plus bottomless no-go intervals (gaps) and discontinuities (steps).
 ///
 ///   h(x) = profile(x mod P) + grade * x
 ///
 /// `profile` is piecewise linear through knots (x_i, h_i), 0 = x_0 < x_1 < ... < x_{n-1} < P, and
-/// closes periodically (the segment after the last knot runs to (P, h_0)). The walker's dynamics
-/// do not depend on absolute height, so a terrain with a grade is still periodic for the mesh:
-/// the state seen from the stance toe repeats every P.
+/// jumps by `jump` at each step (s_j, jump_j), 0 <= s_j < P: it is right-continuous, so at a step
+/// h(s_j) is the height after the jump and the left limit h(s_j^-) = h(s_j) - jump_j. A knot's
+/// h_i is the ground height at x_i (after the jump when a step sits on the knot). Between two knots
+/// the profile is linear except for the jumps of the steps strictly between them. The profile
+/// closes periodically: the piece after the last knot runs to h(P^-) = h_0 - (the jump at x = 0, if
+/// any), so that h(P^-) = h(0^-). A knot at exactly x = P may be passed to check that closure: it
+/// must equal h(P^-), else the profile "does not close" and is refused; it is not stored.
 ///
-/// Cost: height() and slope() are O(log n) (binary search over the knots); in_gap() is O(log g)
-/// over the gaps. Both sit inside the heel-strike root function.
+/// The walker's dynamics do not depend on absolute height, so a terrain with a grade is still
+/// periodic for the mesh: the state seen from the stance toe repeats every P.
+///
+/// Cost (n knots + steps, g gaps, k steps):
+///   wrap() O(1); height(), height_left(), slope() O(log n) (one binary search over the merged
+///   knot/step breakpoints; O(1) for flat and constant-slope ground); in_gap() O(log g);
+///   riser_near() and riser_between() O(log k). These sit inside the heel-strike root function
+///   and do not allocate (measured: 5-40 ns for height(), docs/terrain.md).
+///   gaps_between(), outline() and sample() allocate their output: O(output + log n).
+///   Construction is O(n log n).
 
+#include <cstddef>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -22,45 +36,114 @@ namespace cgopt {
 struct Gap {
   double start = 0.0;
   double end = 0.0;
+  double width() const { return end - start; }
+};
+
+/// A discontinuity of the profile at x (one period's coordinates, 0 <= x < P): the height jumps by
+/// `jump` [m] (> 0: a step up when walking toward +x) and is right-continuous there.
+struct Step {
+  double x = 0.0;
+  double jump = 0.0;
+};
+
+/// A step's riser at an absolute position: the vertical face between `lower` and `upper`.
+struct Riser {
+  double x = 0.0;      ///< absolute x of the discontinuity [m]
+  double jump = 0.0;   ///< height after minus height before [m]
+  double left = 0.0;   ///< h(x^-), absolute [m]
+  double right = 0.0;  ///< h(x), absolute [m]
+  double lower() const { return left < right ? left : right; }
+  double upper() const { return left < right ? right : left; }
+};
+
+/// Exact vertices of the profile over an interval (a step gives two vertices at the same x).
+struct Polyline {
+  std::vector<double> x;  ///< [m], non-decreasing
+  std::vector<double> h;  ///< [m]
 };
 
 class Terrain {
  public:
   /// Flat ground at height 0.
   static Terrain flat(double period = 7.0);
-  /// Constant slope: h(x) = x tan(angle). angle in rad; negative is downhill (walking is toward +x).
+  /// Constant slope: h(x) = x tan(angle). angle in rad; negative is downhill (walking is toward
+  /// +x).
   static Terrain constant_slope(double angle, double period = 7.0);
-  /// Periodic piecewise-linear profile through knots, plus grade (dh/dx) and gaps. Throws
-  /// std::invalid_argument naming the problem for unsorted or duplicate knots, knots outside
-  /// [0, period), NaN, a non-positive period, or gaps that overlap or leave the period.
+  /// Periodic piecewise-linear profile through knots, plus grade (dh/dx), gaps and steps. Gaps
+  /// and steps may come in any order (they are sorted). Throws std::invalid_argument naming the
+  /// problem for: a non-positive or non-finite period; NaN or infinite values; knot arrays of
+  /// different lengths; no knot at x = 0; unsorted or duplicate knots; knots outside [0, period)
+  /// (except a closing knot at x = period, see the file comment); a profile that does not close;
+  /// gaps that are empty, overlap or leave [0, period]; steps outside [0, period), two steps at one
+  /// x, or a zero jump.
   static Terrain from_knots(std::vector<double> xs, std::vector<double> hs, double period,
-                            double grade = 0.0, std::vector<Gap> gaps = {});
+                            double grade = 0.0, std::vector<Gap> gaps = {},
+                            std::vector<Step> steps = {});
 
   double period() const { return period_; }
   double grade() const { return grade_; }
+  /// Knots of the profile in [0, period) (heights exclude the grade).
   const std::vector<double>& knot_x() const { return xs_; }
   const std::vector<double>& knot_h() const { return hs_; }
+  /// Gaps sorted by start, one period's coordinates.
   const std::vector<Gap>& gaps() const { return gaps_; }
+  /// Steps sorted by x, one period's coordinates.
+  const std::vector<Step>& steps() const { return steps_; }
 
   /// x reduced to [0, period).
   double wrap(double x) const;
-  /// Ground height at x [m].
+  /// Ground height at x [m] (right-continuous at a step).
   double height(double x) const;
-  /// dh/dx at x (right derivative at a knot).
+  /// Left limit h(x^-) [m]: differs from height(x) only exactly at a step.
+  double height_left(double x) const;
+  /// dh/dx at x (right derivative at a knot or step).
   double slope(double x) const;
   /// Whether x lies in a no-go gap.
   bool in_gap(double x) const;
+  /// The gaps meeting [x_begin, x_end], in absolute x, clipped to it, in order. O(log g + output).
+  std::vector<Gap> gaps_between(double x_begin, double x_end) const;
+
+  /// The step whose riser is nearest to x if it lies within `tol` [m] of x (periodic distance).
+  std::optional<Riser> riser_near(double x, double tol) const;
+  /// The first step's riser at absolute s with x_a < s <= x_b, if any (x_a <= x_b).
+  std::optional<Riser> riser_between(double x_a, double x_b) const;
+
+  /// Exact vertices of h over [x_begin, x_end] (absolute x, grade included): the ends, every knot
+  /// and, at each step, its left limit then its right value.
+  Polyline outline(double x_begin, double x_end) const;
+  /// One period [0, period] as exact vertices: outline(0, period).
+  Polyline one_period() const { return outline(0.0, period_); }
+  /// h at n evenly spaced x in [x_begin, x_end] (both included; n >= 2).
+  Polyline sample(double x_begin, double x_end, std::size_t n) const;
+
+  /// A copy whose profile heights and step jumps are multiplied by `factor` (grade and gaps kept):
+  /// rescales the detrended profile.
+  Terrain scaled_profile(double factor) const;
+  /// A copy with these gaps added to the existing ones (validated as in from_knots).
+  Terrain with_gaps(const std::vector<Gap>& extra) const;
+  /// A copy with another grade.
+  Terrain with_grade(double grade) const;
 
  private:
   Terrain() = default;
-  /// Index i of the profile segment [x_i, x_{i+1}) holding the wrapped coordinate u.
-  std::size_t segment(double u) const;
+  /// Index k of the linear piece [b_k, b_{k+1}) holding the wrapped coordinate u.
+  std::size_t piece(double u) const;
+  /// Riser of step j placed at absolute x = s_abs.
+  Riser riser(std::size_t j, double s_abs) const;
 
   double period_ = 7.0;
   double grade_ = 0.0;
   std::vector<double> xs_{0.0};
   std::vector<double> hs_{0.0};
   std::vector<Gap> gaps_;
+  std::vector<Step> steps_;
+  // Derived: linear pieces between the merged breakpoints (knots and steps), b_0 = 0.
+  std::vector<double> bx_{0.0};          ///< breakpoint x
+  std::vector<double> bv_{0.0};          ///< profile value just right of the breakpoint
+  std::vector<double> bs_{0.0};          ///< slope of the piece starting there (without the grade)
+  std::vector<double> bj_{0.0};          ///< jump of the step at the breakpoint (0: a knot only)
+  std::vector<double> step_x_;           ///< steps_[j].x, for binary search
+  std::vector<std::size_t> step_piece_;  ///< breakpoint index of step j
 };
 
 }  // namespace cgopt

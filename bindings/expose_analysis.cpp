@@ -1,0 +1,125 @@
+// Trial metrics and the per-step table of a trial (trial_metrics.hpp), as numpy arrays.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "cgopt/trial_metrics.hpp"
+#include "expose.hpp"
+
+namespace py = pybind11;
+
+namespace cgopt::python {
+namespace {
+
+template <class T>
+py::array_t<T> to_array(const std::vector<T>& v) {
+  return py::array_t<T>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
+py::array_t<bool> to_bool_array(const std::vector<std::uint8_t>& v) {
+  py::array_t<bool> out(static_cast<py::ssize_t>(v.size()));
+  auto o = out.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < v.size(); ++i) o(static_cast<py::ssize_t>(i)) = v[i] != 0;
+  return out;
+}
+
+py::dict metrics_dict(const TrialMetrics& m) {
+  py::dict d;
+  d["time"] = m.time;
+  d["steps"] = m.steps;
+  d["distance"] = m.distance;
+  d["speed"] = m.speed;
+  d["fell"] = m.fell;
+  d["failure"] = to_string(m.failure);
+  d["foothold_x"] = to_array(m.foothold_x);
+  d["foothold_h"] = to_array(m.foothold_h);
+  d["foothold_phase"] = to_array(m.foothold_phase);
+  d["step_height_mean"] = m.step_height_mean;
+  d["step_height_sd"] = m.step_height_sd;
+  d["step_length_mean"] = m.step_length_mean;
+  d["step_length_sd"] = m.step_length_sd;
+  d["alpha_at_strike"] = to_array(m.alpha_at_strike);
+  d["alpha_mean"] = m.alpha_mean;
+  d["alpha_sd"] = m.alpha_sd;
+  d["alpha_des"] = to_array(m.alpha_des);
+  d["alpha_des_mean"] = m.alpha_des_mean;
+  d["alpha_des_sd"] = m.alpha_des_sd;
+  return d;
+}
+
+}  // namespace
+
+void expose_analysis(py::module_& m) {
+  py::class_<TrialMetrics>(m, "TrialMetrics",
+                           "What a trial achieved (trial_metrics.hpp): SI units, angles in rad; SDs are "
+                           "population SDs; NaN where there is no successful step.")
+      .def_readonly("time", &TrialMetrics::time, "time walked [s]")
+      .def_readonly("steps", &TrialMetrics::steps, "successful steps n")
+      .def_readonly("distance", &TrialMetrics::distance, "x_n - x_0 [m]")
+      .def_readonly("speed", &TrialMetrics::speed, "distance / time [m/s]")
+      .def_readonly("fell", &TrialMetrics::fell)
+      .def_property_readonly("failure", [](const TrialMetrics& t) { return to_string(t.failure); },
+                             "why the last step failed ('none' if it did not)")
+      .def_property_readonly("foothold_x", [](const TrialMetrics& t) { return to_array(t.foothold_x); },
+                             "absolute x of every stance toe, the initial one first (n + 1) [m]")
+      .def_property_readonly("foothold_h", [](const TrialMetrics& t) { return to_array(t.foothold_h); },
+                             "terrain height at each foothold [m]")
+      .def_property_readonly("foothold_phase",
+                             [](const TrialMetrics& t) { return to_array(t.foothold_phase); },
+                             "foothold x mod the terrain period [m] (the pattern of Figs 6 and 8)")
+      .def_readonly("step_height_mean", &TrialMetrics::step_height_mean, "mean of h_{i+1} - h_i [m]")
+      .def_readonly("step_height_sd", &TrialMetrics::step_height_sd,
+                    "SD of step-to-step foothold heights h_{i+1} - h_i [m] (paper: 3.3 / 5.0 cm)")
+      .def_readonly("step_length_mean", &TrialMetrics::step_length_mean, "mean of x_{i+1} - x_i [m]")
+      .def_readonly("step_length_sd", &TrialMetrics::step_length_sd, "SD of x_{i+1} - x_i [m]")
+      .def_property_readonly("alpha_at_strike",
+                             [](const TrialMetrics& t) { return to_array(t.alpha_at_strike); },
+                             "inter-leg angle theta2 - pi before each heel strike (n) [rad]")
+      .def_readonly("alpha_mean", &TrialMetrics::alpha_mean, "[rad]")
+      .def_readonly("alpha_sd", &TrialMetrics::alpha_sd, "SD of alpha at strike [rad] (paper: 5.9 / 8.8 deg)")
+      .def_property_readonly("alpha_des", [](const TrialMetrics& t) { return to_array(t.alpha_des); },
+                             "commanded alpha_des of each successful step (n) [rad]")
+      .def_readonly("alpha_des_mean", &TrialMetrics::alpha_des_mean, "[rad]")
+      .def_readonly("alpha_des_sd", &TrialMetrics::alpha_des_sd, "SD of the commanded alpha_des [rad]")
+      .def("as_dict", &metrics_dict, "All fields; arrays as numpy arrays.")
+      .def("__repr__", [](const TrialMetrics& t) {
+        return "TrialMetrics(time=" + std::to_string(t.time) + ", steps=" + std::to_string(t.steps) +
+               ", distance=" + std::to_string(t.distance) + ", fell=" + (t.fell ? "True" : "False") +
+               ", failure='" + to_string(t.failure) + "')";
+      });
+
+  m.def("trial_metrics", &trial_metrics, py::arg("trial"), py::arg("terrain"),
+        "Metrics of a trial walked on `terrain` (see TrialMetrics and docs/analysis.md).");
+
+  m.def("trial_table",
+        [](const TrialResult& trial, const ModelParams& model, const Terrain& terrain) {
+          const TrialTable t = trial_table(trial, model, terrain);
+          py::dict d;
+          d["t_start"] = to_array(t.t_start);
+          d["duration"] = to_array(t.duration);
+          d["x"] = to_array(t.x);
+          d["foothold_h"] = to_array(t.foothold_h);
+          d["step_length"] = to_array(t.step_length);
+          d["alpha_des"] = to_array(t.alpha_des);
+          d["impulse"] = to_array(t.impulse);
+          d["alpha_at_strike"] = to_array(t.alpha_at_strike);
+          d["x1"] = to_array(t.x1);
+          d["x2"] = to_array(t.x2);
+          d["dtheta1"] = to_array(t.dtheta1);
+          d["dtheta2"] = to_array(t.dtheta2);
+          d["ok"] = to_bool_array(t.ok);
+          d["failure"] = to_array(t.failure);
+          return d;
+        },
+        py::arg("trial"), py::arg("model"), py::arg("terrain"),
+        "The trial step by step, one row per step taken (the failed last one included), as a dict of "
+        "numpy arrays: t_start, duration [s]; x (stance toe at the start), foothold_h, step_length [m]; "
+        "alpha_des [rad], impulse [kg m/s]; alpha_at_strike (theta2 - pi before the heel strike) [rad]; "
+        "x1, x2, dtheta1, dtheta2: mesh coordinates of the post-collision state the step started "
+        "from; ok (bool); failure (index into STEP_FAILURES). step_length and alpha_at_strike are "
+        "NaN in a failed row.");
+}
+
+}  // namespace cgopt::python

@@ -1,0 +1,38 @@
+#pragma once
+/// @file
+/// The whole job behind cg_solve, stage by stage, writing a run folder:
+///   build     transitions for the configured model, terrain, mesh and actions (or reuse the cache
+///             file when its identity matches; a cache that does not match, or is corrupted, is
+///             rebuilt, never loaded)
+///   solve     value iteration -> value.npy, policy.npy, walking.npy, residuals.npy
+///   simulate  the configured trial -> steps.csv
+/// Every run writes config.resolved.ini and summary.json (metrics, timings, versions). All files
+/// are written atomically (temporary name + rename).
+
+#include <functional>
+#include <iosfwd>
+#include <string>
+
+#include "cgopt/config.hpp"
+
+namespace cgopt {
+
+struct RunOptions {
+  std::string output_dir;          ///< the run folder
+  bool build = true, solve = true, simulate = true;
+  int threads = 0;                 ///< 0: OpenMP's default
+  int verbosity = 1;               ///< 0 quiet, 1 progress and summary, 2 every trial step
+  bool progress_bar = false;       ///< a redrawn bar (terminal) instead of periodic lines
+  std::function<bool()> interrupted;  ///< polled during long work; true stops the run
+};
+
+/// Thrown when `interrupted` stopped the run (nothing half-written is left behind).
+class RunInterrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs the stages; returns the summary JSON text that it also writes to summary.json.
+std::string run_pipeline(const Config& config, const RunOptions& options, std::ostream& log);
+
+}  // namespace cgopt

@@ -1,0 +1,130 @@
+#pragma once
+/// @file
+/// Seeded terrain generators (families) and the paper's terrains (presets).
+///
+/// Every family draws from std::mt19937_64 seeded with FamilySpec::seed and turns its 64-bit
+/// outputs into uniform and normal numbers with this file's own transforms (53-bit uniforms,
+/// Box-Muller), not std::uniform_real_distribution / std::normal_distribution, whose algorithms
+/// the standard leaves to the library: the same seed gives the same terrain with any compiler.
+/// Every family has a `scale` >= 0 that makes its features more dramatic (the paper scales each
+/// terrain until no walking policy exists): heights, jumps and gap widths grow linearly with it,
+/// and scale = 0 leaves flat ground (with the family's grade). The seed fixes the layout, so
+/// terrains of one seed and different scales have the same shape.
+///
+/// Families (FamilySpec fields each one reads; all read period, seed, scale):
+///   flat              h = 0.
+///   slope             constant slope atan(scale tan(grade_deg)).
+///   piecewise_slopes  linear pieces of random length in [0.5, 1.5] segment_length between knots of
+///                     independent normal heights (so random slopes), no net slope, detrended
+///                     SD = scale height_sd.
+///   gaps              flat ground with random gaps in [gap_begin, gap_end): their widths have
+///                     sample mean exactly scale gap_mean and maximum exactly scale gap_max, and
+///                     the solid ground between them averages gap_spacing at scale 1.
+///   bumpy_grade       a constant grade_deg plus smooth random bumps (a periodic Gaussian random
+///                     field of correlation length correlation_length) with detrended SD
+///                     scale height_sd.
+///   rolling_bumps     a sum of `waves` sinusoids with whole numbers of cycles per period
+///   (distinct,
+///                     in [min_cycles, max_cycles]), random phases and amplitudes, SD scale
+///                     height_sd.
+///   steps             flat treads between risers spaced [0.5, 1.5] tread apart with normally
+///                     distributed jumps of SD scale step_height (summing to zero over a period).
+///   stairs            flights of 1..flight steps up, a landing, as many down, a landing, ...; rise
+///                     scale step_height, treads in [0.8, 1.2] tread, landings in [1.5, 3] tread.
+///   rough             a periodic Gaussian random field (Gaussian covariance, correlation length
+///                     correlation_length), SD scale height_sd: random rough ground.
+/// Sampled families (bumpy_grade, rolling_bumps, rough) are piecewise linear through knots every
+/// sample_spacing. Their SD targets are met exactly (the exact SD of the piecewise-linear profile).
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cgopt/terrain.hpp"
+#include "cgopt/terrain_stats.hpp"
+
+namespace cgopt {
+
+enum class TerrainFamily {
+  kFlat = 0,
+  kSlope,
+  kPiecewiseSlopes,
+  kGaps,
+  kBumpyGrade,
+  kRollingBumps,
+  kSteps,
+  kStairs,
+  kRough,
+};
+inline constexpr int kNumTerrainFamilies = 9;
+/// Stable names: "flat", "slope", "piecewise_slopes", "gaps", "bumpy_grade", "rolling_bumps",
+/// "steps", "stairs", "rough".
+std::string to_string(TerrainFamily family);
+/// Throws std::invalid_argument listing the allowed names.
+TerrainFamily terrain_family_from_string(const std::string& name);
+std::vector<std::string> terrain_family_names();
+
+/// Parameters of every family; each family reads the fields listed in the file comment.
+struct FamilySpec {
+  double period = 7.0;              ///< [m]
+  std::uint64_t seed = 1;           ///< seeds std::mt19937_64
+  double scale = 1.0;               ///< >= 0: multiplies the size of the features
+  double grade_deg = -4.0;          ///< slope, bumpy_grade: grade [deg], < 0 downhill
+  double height_sd = 0.01;          ///< target SD of the detrended profile [m]
+  double segment_length = 0.25;     ///< piecewise_slopes: mean length of a piece [m]
+  double correlation_length = 0.4;  ///< bumpy_grade, rough: correlation length [m]
+  int waves = 4;                    ///< rolling_bumps: number of sinusoids
+  int min_cycles = 2;               ///< rolling_bumps: fewest cycles per period of one sinusoid
+  int max_cycles = 14;              ///< rolling_bumps: most cycles per period
+  double gap_mean = 0.11;           ///< gaps: mean width at scale 1 [m]
+  double gap_max = 0.18;            ///< gaps: largest width at scale 1 [m]
+  double gap_spacing = 0.45;        ///< gaps: mean solid ground between gaps at scale 1 [m]
+  double gap_begin = 1.0;           ///< gaps: the region holding gaps starts here [m]
+  double gap_end = 6.5;             ///< ... and ends here (<= period) [m]
+  double step_height = 0.03;        ///< steps: SD of the jumps; stairs: the rise [m]
+  double tread = 0.4;               ///< steps: mean riser spacing; stairs: mean tread [m]
+  int flight = 4;                   ///< stairs: most steps in one flight
+  double sample_spacing = 0.01;     ///< sampled families: knot spacing [m]
+  /// Checks the fields every family reads (period, scale); make_terrain() checks the rest of
+  /// what the family reads. Throws std::invalid_argument naming the field and its allowed range.
+  void validate() const;
+};
+
+/// One terrain of `family`; throws std::invalid_argument for a bad spec or a layout that does not
+/// fit (e.g. gaps wider than their region).
+Terrain make_terrain(TerrainFamily family, const FamilySpec& spec);
+Terrain make_terrain(const std::string& family, const FamilySpec& spec);
+
+/// `base` with the random gaps of the `gaps` family (spec's gap fields, seed and scale) added.
+Terrain add_random_gaps(const Terrain& base, const FamilySpec& spec);
+
+/// The numbers the paper gives for a terrain (NaN where it gives none), at scale 1.
+struct PaperFigures {
+  double sd = std::numeric_limits<double>::quiet_NaN();          ///< height SD [m]
+  double max_to_min = std::numeric_limits<double>::quiet_NaN();  ///< [m]
+  double detrended_sd =
+      std::numeric_limits<double>::quiet_NaN();  ///< after removing the net slope [m]
+  double detrended_max_to_min = std::numeric_limits<double>::quiet_NaN();  ///< [m]
+  double grade_deg = std::numeric_limits<double>::quiet_NaN();             ///< net slope [deg]
+  double gap_mean = std::numeric_limits<double>::quiet_NaN();              ///< [m]
+  double gap_max = std::numeric_limits<double>::quiet_NaN();               ///< [m]
+};
+
+/// A terrain of the paper, built from a fixed seed and calibrated so that its statistics (over
+/// `stats`) land on the paper's numbers at scale 1.
+struct TerrainPreset {
+  std::string name;
+  std::string description;  ///< what the paper says and where
+  Terrain terrain = Terrain::flat();
+  StatsOptions stats;  ///< the part of the terrain the paper's numbers describe
+  PaperFigures paper;
+  double scale = 1.0;  ///< features multiplied by this (heights and gap widths)
+};
+
+/// "flat_gaps", "piecewise_gaps", "downhill", "rough", "mild_bumps".
+std::vector<std::string> terrain_preset_names();
+/// Throws std::invalid_argument for an unknown name (listing the allowed ones) or scale < 0.
+TerrainPreset terrain_preset(const std::string& name, double scale = 1.0);
+
+}  // namespace cgopt

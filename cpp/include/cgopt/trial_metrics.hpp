@@ -1,0 +1,83 @@
+#pragma once
+/// @file
+/// What a trial achieved, as the paper reports it (Byl & Tedrake 2008, Section III and Figs 6-9):
+/// time walked, steps, distance, whether and why the walker fell, the footholds and their pattern
+/// on the periodic terrain, the SD of step-to-step foothold heights and the SD of the inter-leg
+/// angle; and the trial as a per-step table for analysis and plots.
+///
+/// Definitions (n = number of successful steps, i = 0 .. n-1; SDs are population SDs, dividing by
+/// the number of values, as in terrain_stats.hpp):
+///  - footholds x_0 .. x_n: absolute x of every stance toe, x_0 the initial one, x_{i+1} the stance
+///    toe after successful step i (= steps[i].outcome.next.x); heights h_k = terrain.height(x_k).
+///  - step-to-step foothold height of step i: dh_i = h_{i+1} - h_i [m]; step length dx_i = x_{i+1} - x_i.
+///    step_height_sd = SD of (dh_0 .. dh_{n-1}) (the paper's "step-to-step heights between footholds",
+///    3.3 cm for the optimal policy, 5.0 cm for the one-step planner), computed by foothold_stats().
+///  - alpha at strike of step i: the inter-leg angle of the pre-collision state of its heel strike,
+///    alpha_i = theta2 - pi of steps[i].outcome.end (> 0: the leading leg ahead). alpha_sd = SD of
+///    (alpha_0 .. alpha_{n-1}) (the paper's "SD in alpha", 5.9 deg and 8.8 deg).
+///  - commanded alpha_des_i = steps[i].action.alpha_des of the same successful steps; alpha_des_sd
+///    its SD (the set point, which Fig. 9 shows varying little under the one-step planner).
+///  - foothold pattern: phase_k = x_k mod period in [0, period) (Figs 6 and 8).
+/// A statistic of an empty set is NaN (no successful step: every SD and mean is NaN).
+
+#include <cstdint>
+#include <vector>
+
+#include "cgopt/model_params.hpp"
+#include "cgopt/step_simulator.hpp"
+#include "cgopt/terrain.hpp"
+#include "cgopt/trial.hpp"
+
+namespace cgopt {
+
+struct TrialMetrics {
+  double time = 0.0;           ///< time walked [s] (the failed last step's duration included)
+  long steps = 0;              ///< successful steps n
+  double distance = 0.0;       ///< x_n - x_0 [m]
+  double speed = 0.0;          ///< distance / time [m/s] (0 if time is 0)
+  bool fell = false;
+  StepFailure failure = StepFailure::kNone;  ///< why the last step failed (kNone if it did not)
+
+  std::vector<double> foothold_x;      ///< x_0 .. x_n, absolute [m] (n + 1 values)
+  std::vector<double> foothold_h;      ///< h_0 .. h_n [m]
+  std::vector<double> foothold_phase;  ///< x_k mod period, in [0, period) [m]
+
+  double step_height_mean = 0.0;  ///< mean of dh_i [m]
+  double step_height_sd = 0.0;    ///< SD of dh_i [m]
+  double step_length_mean = 0.0;  ///< mean of dx_i [m]
+  double step_length_sd = 0.0;    ///< SD of dx_i [m]
+
+  std::vector<double> alpha_at_strike;  ///< alpha_i [rad] (n values)
+  double alpha_mean = 0.0;              ///< [rad]
+  double alpha_sd = 0.0;                ///< [rad]
+  std::vector<double> alpha_des;        ///< commanded alpha_des_i [rad] (n values)
+  double alpha_des_mean = 0.0;          ///< [rad]
+  double alpha_des_sd = 0.0;            ///< [rad]
+};
+
+/// Metrics of `trial` walked on `terrain` (the terrain its simulator used). A trial without any
+/// step (none recorded) has no initial foothold: its foothold arrays are empty.
+TrialMetrics trial_metrics(const TrialResult& trial, const Terrain& terrain);
+
+/// The trial step by step: row j is steps[j], the failed last step included. Columns that need a
+/// heel strike (step_length, alpha_at_strike) are NaN in a failed row.
+struct TrialTable {
+  std::vector<double> t_start;          ///< trial time at the start of the step [s]
+  std::vector<double> duration;         ///< [s]
+  std::vector<double> x;                ///< stance-toe x at the start (the foothold stepped from) [m]
+  std::vector<double> foothold_h;       ///< terrain height at x [m]
+  std::vector<double> step_length;      ///< outcome.distance = x of the next stance toe - x [m]
+  std::vector<double> alpha_des;        ///< commanded set point [rad]
+  std::vector<double> impulse;          ///< commanded toe-off impulse [kg m/s]
+  std::vector<double> alpha_at_strike;  ///< theta2 - pi of the pre-collision state [rad]
+  /// Mesh coordinates of the post-collision state the step started from (where the controller
+  /// chose the action): X1m = x mod period is `x1`, X2m the swing toe relative to the stance toe.
+  std::vector<double> x1, x2, dtheta1, dtheta2;  ///< [m], [m], [rad/s], [rad/s]
+  std::vector<std::uint8_t> ok;         ///< 1 if the step ended in a heel strike
+  std::vector<int> failure;             ///< static_cast<int>(StepFailure), 0 = kNone
+  std::size_t size() const { return t_start.size(); }
+};
+
+TrialTable trial_table(const TrialResult& trial, const ModelParams& model, const Terrain& terrain);
+
+}  // namespace cgopt

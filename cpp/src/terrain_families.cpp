@@ -1,0 +1,505 @@
+#include "cgopt/terrain_families.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+namespace cgopt {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+[[noreturn]] void fail(const std::string& what) {
+  throw std::invalid_argument("terrain family: " + what);
+}
+
+template <class... Parts>
+std::string cat(const Parts&... parts) {
+  std::ostringstream s;
+  s.precision(12);
+  (s << ... << parts);
+  return s.str();
+}
+
+void require(bool ok, const char* field, double value, const char* allowed) {
+  if (!ok) fail(cat(field, " = ", value, " is not allowed: ", allowed));
+}
+
+/// std::mt19937_64 with portable transforms: uniform() has 53 random bits in [0, 1); normal() is
+/// Box-Muller on two uniforms (one normal per pair: the sequence does not depend on call parity).
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : engine_(seed) {}
+  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  double normal() {
+    const double u1 = 1.0 - uniform();  // (0, 1]
+    const double u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+  /// Uniform integer in [lo, hi].
+  int integer(int lo, int hi) {
+    const int v = lo + static_cast<int>(uniform() * (hi - lo + 1));
+    return std::min(v, hi);
+  }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+std::size_t sample_count(const FamilySpec& s) {
+  return std::max<std::size_t>(16,
+                               static_cast<std::size_t>(std::lround(s.period / s.sample_spacing)));
+}
+
+/// The terrain with its detrended profile rescaled to SD `target` over `options`.
+Terrain with_detrended_sd(const Terrain& t, double target, const StatsOptions& options = {}) {
+  const double sd = terrain_stats(t, options).detrended.sd;
+  if (!(sd > 0.0)) fail("the generated profile is flat: cannot rescale it to an SD");
+  return t.scaled_profile(target / sd);
+}
+
+/// Values at x_i = i P / n of a periodic Gaussian random field with covariance
+/// exp(-d^2 / (2 ell^2)) (up to scale): Fourier modes k = 1..K with normal coefficients of SD
+/// exp(-(omega_k ell)^2 / 4), omega_k = 2 pi k / P, cut where that falls below 1e-4 or at Nyquist.
+std::vector<double> gaussian_field(Rng& rng, double period, double ell, std::size_t n) {
+  std::vector<double> h(n, 0.0);
+  const std::size_t k_nyquist = n / 2;
+  for (std::size_t k = 1; k < k_nyquist; ++k) {
+    const double w = 2.0 * M_PI * static_cast<double>(k) / period;
+    const double c = std::exp(-(w * ell) * (w * ell) / 4.0);
+    if (c < 1e-4) break;
+    const double a = c * rng.normal(), b = c * rng.normal();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = period * static_cast<double>(i) / static_cast<double>(n);
+      h[i] += a * std::cos(w * x) + b * std::sin(w * x);
+    }
+  }
+  return h;
+}
+
+std::vector<double> grid(double period, std::size_t n) {
+  std::vector<double> x(n);
+  for (std::size_t i = 0; i < n; ++i)
+    x[i] = period * static_cast<double>(i) / static_cast<double>(n);
+  return x;
+}
+
+void check_sampling(const FamilySpec& s) {
+  require(std::isfinite(s.height_sd) && s.height_sd >= 0.0, "height_sd", s.height_sd, ">= 0 m");
+  require(std::isfinite(s.sample_spacing) && s.sample_spacing > 0.0 &&
+              s.sample_spacing <= s.period / 16,
+          "sample_spacing", s.sample_spacing, "in (0, period / 16] m");
+}
+
+Terrain flat_family(const FamilySpec& s) { return Terrain::flat(s.period); }
+
+Terrain slope_family(const FamilySpec& s) {
+  require(std::isfinite(s.grade_deg) && std::abs(s.grade_deg) < 80.0, "grade_deg", s.grade_deg,
+          "in (-80, 80) deg");
+  return Terrain::constant_slope(std::atan(s.scale * std::tan(s.grade_deg * kDeg)), s.period);
+}
+
+Terrain piecewise_slopes_family(const FamilySpec& s) {
+  require(
+      std::isfinite(s.segment_length) && s.segment_length > 0.0 && s.segment_length <= s.period / 4,
+      "segment_length", s.segment_length, "in (0, period / 4] m");
+  require(std::isfinite(s.height_sd) && s.height_sd >= 0.0, "height_sd", s.height_sd, ">= 0 m");
+  Rng rng(s.seed);
+  std::vector<double> d;
+  double total = 0.0;
+  while (total < s.period) {
+    d.push_back(s.segment_length * (0.5 + rng.uniform()));
+    total += d.back();
+  }
+  for (double& v : d) v *= s.period / total;
+  // Independent normal knot heights: the slopes between them are random and, the profile being
+  // periodic, there is no net slope.
+  std::vector<double> xs(d.size()), hs(d.size());
+  double x = 0.0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    xs[i] = x;
+    hs[i] = rng.normal();
+    x += d[i];
+  }
+  return with_detrended_sd(Terrain::from_knots(xs, hs, s.period), s.scale * s.height_sd);
+}
+
+Terrain bumpy_grade_family(const FamilySpec& s) {
+  require(std::isfinite(s.grade_deg) && std::abs(s.grade_deg) < 80.0, "grade_deg", s.grade_deg,
+          "in (-80, 80) deg");
+  require(std::isfinite(s.correlation_length) && s.correlation_length > 0.0, "correlation_length",
+          s.correlation_length, "> 0 m");
+  check_sampling(s);
+  Rng rng(s.seed);
+  const std::size_t n = sample_count(s);
+  const Terrain t =
+      Terrain::from_knots(grid(s.period, n), gaussian_field(rng, s.period, s.correlation_length, n),
+                          s.period, std::tan(s.grade_deg * kDeg));
+  return with_detrended_sd(t, s.scale * s.height_sd);
+}
+
+Terrain rolling_bumps_family(const FamilySpec& s) {
+  require(s.min_cycles >= 1, "min_cycles", s.min_cycles, ">= 1");
+  require(s.max_cycles >= s.min_cycles, "max_cycles", s.max_cycles, ">= min_cycles");
+  require(s.waves >= 1 && s.waves <= s.max_cycles - s.min_cycles + 1, "waves", s.waves,
+          "in [1, max_cycles - min_cycles + 1] (distinct cycle counts)");
+  check_sampling(s);
+  Rng rng(s.seed);
+  std::vector<int> pool(static_cast<std::size_t>(s.max_cycles - s.min_cycles + 1));
+  std::iota(pool.begin(), pool.end(), s.min_cycles);
+  const std::size_t n = sample_count(s);
+  require(static_cast<std::size_t>(2 * s.max_cycles) < n, "max_cycles", s.max_cycles,
+          "< period / (2 sample_spacing): every wave needs several knots per cycle");
+  const std::vector<double> xs = grid(s.period, n);
+  std::vector<double> hs(n, 0.0);
+  for (int w = 0; w < s.waves; ++w) {
+    const int pick = rng.integer(w, static_cast<int>(pool.size()) - 1);  // partial Fisher-Yates
+    std::swap(pool[static_cast<std::size_t>(w)], pool[static_cast<std::size_t>(pick)]);
+    const double k = pool[static_cast<std::size_t>(w)];
+    const double amplitude = 0.5 + 0.5 * rng.uniform();
+    const double phase = 2.0 * M_PI * rng.uniform();
+    for (std::size_t i = 0; i < n; ++i)
+      hs[i] += amplitude * std::sin(2.0 * M_PI * k * xs[i] / s.period + phase);
+  }
+  return with_detrended_sd(Terrain::from_knots(xs, hs, s.period), s.scale * s.height_sd);
+}
+
+Terrain steps_family(const FamilySpec& s) {
+  require(std::isfinite(s.tread) && s.tread > 0.0 && s.tread <= s.period / 4, "tread", s.tread,
+          "in (0, period / 4] m");
+  require(std::isfinite(s.step_height) && s.step_height >= 0.0, "step_height", s.step_height,
+          ">= 0 m");
+  Rng rng(s.seed);
+  std::vector<Step> steps;
+  for (double x = s.tread * (0.5 + rng.uniform()); x < s.period;
+       x += s.tread * (0.5 + rng.uniform()))
+    steps.push_back({x, rng.normal()});
+  double mean = 0.0;
+  for (const Step& st : steps) mean += st.jump / static_cast<double>(steps.size());
+  double var = 0.0;
+  for (Step& st : steps) {
+    st.jump -= mean;  // the jumps sum to zero: the profile closes without a slope
+    var += st.jump * st.jump / static_cast<double>(steps.size());
+  }
+  const double target = s.scale * s.step_height;
+  if (target == 0.0) return Terrain::flat(s.period);
+  for (Step& st : steps) st.jump *= target / std::sqrt(var);
+  return Terrain::from_knots({0.0}, {0.0}, s.period, 0.0, {}, std::move(steps));
+}
+
+Terrain stairs_family(const FamilySpec& s) {
+  require(std::isfinite(s.tread) && s.tread > 0.0 && s.tread <= s.period / 8, "tread", s.tread,
+          "in (0, period / 8] m");
+  require(std::isfinite(s.step_height) && s.step_height >= 0.0, "step_height", s.step_height,
+          ">= 0 m");
+  require(s.flight >= 1, "flight", s.flight, ">= 1");
+  Rng rng(s.seed);
+  std::vector<Step> steps;
+  const double rise = s.scale * s.step_height;
+  double pos = s.tread * (1.0 + rng.uniform());  // the first landing
+  while (true) {
+    const int m = rng.integer(1, s.flight);
+    std::vector<double> up(static_cast<std::size_t>(m)), down(static_cast<std::size_t>(m));
+    for (double& t : up) t = s.tread * (0.8 + 0.4 * rng.uniform());
+    for (double& t : down) t = s.tread * (0.8 + 0.4 * rng.uniform());
+    const double top = s.tread * (1.5 + 1.5 * rng.uniform());
+    const double bottom = s.tread * (1.5 + 1.5 * rng.uniform());
+    double need = top + bottom;
+    for (int j = 0; j + 1 < m; ++j)
+      need += up[static_cast<std::size_t>(j)] + down[static_cast<std::size_t>(j)];
+    if (pos + need > s.period) break;
+    for (int j = 0; j < m; ++j) {
+      steps.push_back({pos, rise});
+      pos += j + 1 < m ? up[static_cast<std::size_t>(j)] : top;
+    }
+    for (int j = 0; j < m; ++j) {
+      steps.push_back({pos, -rise});
+      pos += j + 1 < m ? down[static_cast<std::size_t>(j)] : bottom;
+    }
+  }
+  if (steps.empty())
+    fail(cat("no flight of stairs fits in the period ", s.period, " m with tread ", s.tread, " m"));
+  if (rise == 0.0) return Terrain::flat(s.period);
+  return Terrain::from_knots({0.0}, {0.0}, s.period, 0.0, {}, std::move(steps));
+}
+
+Terrain rough_family(const FamilySpec& s) {
+  require(std::isfinite(s.correlation_length) && s.correlation_length > 0.0, "correlation_length",
+          s.correlation_length, "> 0 m");
+  check_sampling(s);
+  Rng rng(s.seed);
+  const std::size_t n = sample_count(s);
+  const Terrain t = Terrain::from_knots(
+      grid(s.period, n), gaussian_field(rng, s.period, s.correlation_length, n), s.period);
+  return with_detrended_sd(t, s.scale * s.height_sd);
+}
+
+}  // namespace
+
+std::string to_string(TerrainFamily family) {
+  switch (family) {
+    case TerrainFamily::kFlat: return "flat";
+    case TerrainFamily::kSlope: return "slope";
+    case TerrainFamily::kPiecewiseSlopes: return "piecewise_slopes";
+    case TerrainFamily::kGaps: return "gaps";
+    case TerrainFamily::kBumpyGrade: return "bumpy_grade";
+    case TerrainFamily::kRollingBumps: return "rolling_bumps";
+    case TerrainFamily::kSteps: return "steps";
+    case TerrainFamily::kStairs: return "stairs";
+    case TerrainFamily::kRough: return "rough";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> terrain_family_names() {
+  std::vector<std::string> names;
+  for (int i = 0; i < kNumTerrainFamilies; ++i)
+    names.push_back(to_string(static_cast<TerrainFamily>(i)));
+  return names;
+}
+
+TerrainFamily terrain_family_from_string(const std::string& name) {
+  std::string allowed;
+  for (int i = 0; i < kNumTerrainFamilies; ++i) {
+    const auto f = static_cast<TerrainFamily>(i);
+    if (to_string(f) == name) return f;
+    allowed += (i ? ", " : "") + to_string(f);
+  }
+  throw std::invalid_argument("unknown terrain family '" + name + "' (allowed: " + allowed + ")");
+}
+
+void FamilySpec::validate() const {
+  require(std::isfinite(period) && period > 0.0, "period", period, "> 0 m");
+  require(std::isfinite(scale) && scale >= 0.0, "scale", scale, ">= 0");
+}
+
+Terrain make_terrain(TerrainFamily family, const FamilySpec& spec) {
+  spec.validate();
+  switch (family) {
+    case TerrainFamily::kFlat: return flat_family(spec);
+    case TerrainFamily::kSlope: return slope_family(spec);
+    case TerrainFamily::kPiecewiseSlopes: return piecewise_slopes_family(spec);
+    case TerrainFamily::kGaps: return add_random_gaps(Terrain::flat(spec.period), spec);
+    case TerrainFamily::kBumpyGrade: return bumpy_grade_family(spec);
+    case TerrainFamily::kRollingBumps: return rolling_bumps_family(spec);
+    case TerrainFamily::kSteps: return steps_family(spec);
+    case TerrainFamily::kStairs: return stairs_family(spec);
+    case TerrainFamily::kRough: return rough_family(spec);
+  }
+  fail("unknown family");
+}
+
+Terrain make_terrain(const std::string& family, const FamilySpec& spec) {
+  return make_terrain(terrain_family_from_string(family), spec);
+}
+
+Terrain add_random_gaps(const Terrain& base, const FamilySpec& s) {
+  s.validate();
+  if (base.period() != s.period)
+    fail(cat("the gaps' period ", s.period, " differs from the terrain's ", base.period()));
+  require(std::isfinite(s.gap_mean) && s.gap_mean > 0.0, "gap_mean", s.gap_mean, "> 0 m");
+  require(std::isfinite(s.gap_max) && s.gap_max >= s.gap_mean, "gap_max", s.gap_max, ">= gap_mean");
+  require(std::isfinite(s.gap_spacing) && s.gap_spacing > 0.0, "gap_spacing", s.gap_spacing,
+          "> 0 m");
+  require(std::isfinite(s.gap_begin) && s.gap_begin >= 0.0, "gap_begin", s.gap_begin, ">= 0 m");
+  require(std::isfinite(s.gap_end) && s.gap_end > s.gap_begin && s.gap_end <= s.period, "gap_end",
+          s.gap_end, "in (gap_begin, period] m");
+  const double region = s.gap_end - s.gap_begin;
+  const auto n = static_cast<std::size_t>(std::floor(region / (s.gap_spacing + s.gap_mean)));
+  const bool spread = s.gap_max > s.gap_mean;
+  if (n < (spread ? 2u : 1u))
+    fail(cat("the region [", s.gap_begin, ", ", s.gap_end, ") holds ", n, " gap(s) of mean width ",
+             s.gap_mean, " m spaced ", s.gap_spacing, " m apart; ", spread ? 2 : 1,
+             " are needed for the given mean and max widths"));
+  Rng rng(s.seed);
+  // Widths lo + (max - lo) u^k have mean `gap_mean`; an affine map then makes the sample mean and
+  // maximum exactly gap_mean and gap_max.
+  std::vector<double> w(n, s.gap_mean);
+  if (spread) {
+    const double lo = std::max(2.0 * s.gap_mean - s.gap_max, 0.25 * s.gap_mean);
+    const double k = (s.gap_max - lo) / (s.gap_mean - lo) - 1.0;
+    for (double& v : w) v = lo + (s.gap_max - lo) * std::pow(rng.uniform(), k);
+    const double mean = std::accumulate(w.begin(), w.end(), 0.0) / static_cast<double>(n);
+    const double top = *std::max_element(w.begin(), w.end());
+    if (!(top - mean > 1e-12 * s.gap_max)) fail("could not draw gap widths (all equal)");
+    for (double& v : w) v = s.gap_mean + (v - mean) * (s.gap_max - s.gap_mean) / (top - mean);
+    const double least = *std::min_element(w.begin(), w.end());
+    if (!(least > 0.0))
+      fail(cat("gap widths with mean ", s.gap_mean, " m and max ", s.gap_max,
+               " m came out non-positive for seed ", s.seed,
+               "; choose a gap_max closer to the mean"));
+  }
+  std::vector<double> solid(n + 1);
+  double weights = 0.0;
+  for (double& v : solid) {
+    v = 0.5 + rng.uniform();
+    weights += v;
+  }
+  if (s.scale == 0.0) return base;
+  double widths = 0.0;
+  for (double& v : w) widths += (v *= s.scale);
+  const double room = region - widths;
+  if (!(room > 0.0))
+    fail(cat("gaps of total width ", widths, " m do not fit in [", s.gap_begin, ", ", s.gap_end,
+             ") at scale ", s.scale));
+  std::vector<Gap> gaps;
+  double x = s.gap_begin;
+  for (std::size_t i = 0; i < n; ++i) {
+    x += room * solid[i] / weights;
+    gaps.push_back({x, x + w[i]});
+    x += w[i];
+  }
+  gaps.back().end = std::min(gaps.back().end, s.gap_end);
+  return base.with_gaps(gaps);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Presets. Seeds were chosen once so that the max-to-min difference of each calibrated profile
+// lands near the paper's (its SD and gap widths are met exactly by construction).
+
+namespace {
+
+constexpr double kCm = 0.01;
+
+TerrainPreset flat_gaps_preset(double scale) {
+  TerrainPreset p;
+  p.name = "flat_gaps";
+  p.description =
+      "Flat ground with bottomless gaps, the top terrain of Fig. 4 (PD control only): gap width "
+      "about 11 cm on average, up to 18 cm (Section III-A).";
+  FamilySpec s;
+  s.seed = 11;
+  s.scale = scale;
+  s.gap_mean = 11 * kCm;
+  s.gap_max = 18 * kCm;
+  s.gap_spacing = 0.45;
+  s.gap_begin = 1.0;
+  s.gap_end = 6.5;
+  p.terrain = add_random_gaps(Terrain::flat(s.period), s);
+  p.paper.sd = 0.0;
+  p.paper.max_to_min = 0.0;
+  p.paper.gap_mean = 11 * kCm;
+  p.paper.gap_max = 18 * kCm;
+  return p;
+}
+
+TerrainPreset piecewise_gaps_preset(double scale) {
+  TerrainPreset p;
+  p.name = "piecewise_gaps";
+  p.description =
+      "Piecewise slopes with a stretch of gaps, the bottom terrain of Figs. 4 and 5 (PD control "
+      "only): excluding the part with gaps, height SD 1.07 cm and max-to-min 5.15 cm; gaps 8 cm "
+      "on average, up to about 10 cm (Section III-A).";
+  FamilySpec s;
+  s.seed = 176;
+  s.height_sd = 1.07 * kCm;
+  s.gap_mean = 8 * kCm;
+  s.gap_max = 10 * kCm;
+  s.gap_spacing = 0.45;
+  s.gap_begin = 4.5;
+  s.gap_end = 7.0;
+  p.stats.exclude = {{s.gap_begin, s.gap_end}};
+  const Terrain profile =
+      with_detrended_sd(make_terrain(TerrainFamily::kPiecewiseSlopes, s), s.height_sd, p.stats);
+  s.scale = scale;
+  p.terrain = add_random_gaps(profile.scaled_profile(scale), s);
+  p.paper.sd = 1.07 * kCm;
+  p.paper.max_to_min = 5.15 * kCm;
+  p.paper.detrended_sd = 1.07 * kCm;
+  p.paper.detrended_max_to_min = 5.15 * kCm;
+  p.paper.grade_deg = 0.0;
+  p.paper.gap_mean = 8 * kCm;
+  p.paper.gap_max = 10 * kCm;
+  return p;
+}
+
+TerrainPreset downhill_preset(double scale) {
+  TerrainPreset p;
+  p.name = "downhill";
+  p.description =
+      "Piecewise slopes on a 4 deg downhill grade, the middle terrain of Fig. 4 (PD control only): "
+      "after subtracting the net slope, height SD 1.26 cm and max-to-min 6.15 cm (Section III-A).";
+  FamilySpec s;
+  s.seed = 168;
+  s.height_sd = 1.26 * kCm;
+  const Terrain profile = make_terrain(TerrainFamily::kPiecewiseSlopes, s);
+  p.terrain = profile.scaled_profile(scale).with_grade(std::tan(-4.0 * kDeg));
+  p.paper.detrended_sd = 1.26 * kCm;
+  p.paper.detrended_max_to_min = 6.15 * kCm;
+  p.paper.grade_deg = -4.0;
+  return p;
+}
+
+Terrain rough_profile(double scale) {
+  FamilySpec s;
+  s.seed = 127;
+  s.height_sd = 4.7 * kCm;
+  s.correlation_length = 0.4;
+  s.scale = scale;
+  return make_terrain(TerrainFamily::kRough, s);
+}
+
+TerrainPreset rough_preset(double scale) {
+  TerrainPreset p;
+  p.name = "rough";
+  p.description =
+      "Rough terrain of the PD-plus-impulse result, Fig. 8: height SD 4.7 cm, max-to-min 19.1 cm "
+      "(Section III-C).";
+  p.terrain = rough_profile(scale);
+  p.paper.sd = 4.7 * kCm;
+  p.paper.max_to_min = 19.1 * kCm;
+  p.paper.detrended_sd = 4.7 * kCm;
+  p.paper.detrended_max_to_min = 19.1 * kCm;
+  p.paper.grade_deg = 0.0;
+  return p;
+}
+
+TerrainPreset mild_bumps_preset(double scale) {
+  TerrainPreset p;
+  p.name = "mild_bumps";
+  p.description =
+      "Slight rolling bumps for the impulse-only trial, 1/12 the magnitude of the Fig. 8 terrain "
+      "(Section III-B): the rough preset's profile divided by 12.";
+  p.terrain = rough_profile(scale / 12.0);
+  p.paper.sd = 4.7 / 12.0 * kCm;
+  p.paper.max_to_min = 19.1 / 12.0 * kCm;
+  p.paper.detrended_sd = p.paper.sd;
+  p.paper.detrended_max_to_min = p.paper.max_to_min;
+  p.paper.grade_deg = 0.0;
+  return p;
+}
+
+}  // namespace
+
+std::vector<std::string> terrain_preset_names() {
+  return {"flat_gaps", "piecewise_gaps", "downhill", "rough", "mild_bumps"};
+}
+
+TerrainPreset terrain_preset(const std::string& name, double scale) {
+  if (!std::isfinite(scale) || scale < 0.0)
+    throw std::invalid_argument(cat("terrain preset: scale must be finite and >= 0, got ", scale));
+  TerrainPreset p;
+  if (name == "flat_gaps")
+    p = flat_gaps_preset(scale);
+  else if (name == "piecewise_gaps")
+    p = piecewise_gaps_preset(scale);
+  else if (name == "downhill")
+    p = downhill_preset(scale);
+  else if (name == "rough")
+    p = rough_preset(scale);
+  else if (name == "mild_bumps")
+    p = mild_bumps_preset(scale);
+  else {
+    std::string allowed;
+    for (const std::string& n : terrain_preset_names())
+      allowed += (allowed.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("unknown terrain preset '" + name + "' (allowed: " + allowed + ")");
+  }
+  p.scale = scale;
+  return p;
+}
+
+}  // namespace cgopt

@@ -1,0 +1,90 @@
+#include "cgopt/trial_metrics.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "cgopt/terrain_stats.hpp"
+
+namespace cgopt {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// Mean and population SD of v (NaN for an empty v).
+void mean_sd(const std::vector<double>& v, double& mean, double& sd) {
+  if (v.empty()) {
+    mean = sd = kNaN;
+    return;
+  }
+  const double n = static_cast<double>(v.size());
+  double s = 0.0;
+  for (double x : v) s += x;
+  mean = s / n;
+  double s2 = 0.0;
+  for (double x : v) s2 += (x - mean) * (x - mean);
+  sd = std::sqrt(s2 / n);
+}
+
+}  // namespace
+
+TrialMetrics trial_metrics(const TrialResult& trial, const Terrain& terrain) {
+  TrialMetrics m;
+  m.time = trial.time;
+  m.steps = trial.successful_steps();
+  m.distance = trial.distance;
+  m.speed = trial.time > 0.0 ? trial.distance / trial.time : 0.0;
+  m.fell = trial.fell;
+  m.failure = trial.failure;
+
+  if (!trial.steps.empty()) m.foothold_x.push_back(trial.steps.front().outcome.start.x);
+  for (const TrialStep& step : trial.steps) {
+    if (!step.outcome.ok) break;
+    m.foothold_x.push_back(step.outcome.next.x);
+    m.alpha_at_strike.push_back(step.outcome.end.alpha());
+    m.alpha_des.push_back(step.action.alpha_des);
+  }
+  m.foothold_h.reserve(m.foothold_x.size());
+  m.foothold_phase.reserve(m.foothold_x.size());
+  for (double x : m.foothold_x) {
+    m.foothold_h.push_back(terrain.height(x));
+    m.foothold_phase.push_back(terrain.wrap(x));
+  }
+
+  if (m.foothold_x.size() >= 2) {
+    const FootholdStats f = foothold_stats(terrain, m.foothold_x);
+    m.step_height_mean = f.step_height_mean;
+    m.step_height_sd = f.step_height_sd;
+    m.step_length_mean = f.step_length_mean;
+    m.step_length_sd = f.step_length_sd;
+  } else {
+    m.step_height_mean = m.step_height_sd = m.step_length_mean = m.step_length_sd = kNaN;
+  }
+  mean_sd(m.alpha_at_strike, m.alpha_mean, m.alpha_sd);
+  mean_sd(m.alpha_des, m.alpha_des_mean, m.alpha_des_sd);
+  return m;
+}
+
+TrialTable trial_table(const TrialResult& trial, const ModelParams& model, const Terrain& terrain) {
+  TrialTable t;
+  for (const TrialStep& step : trial.steps) {
+    const StepOutcome& o = step.outcome;
+    const MeshCoords mc = o.start.to_mesh(model, terrain);
+    t.t_start.push_back(step.t_start);
+    t.duration.push_back(o.duration);
+    t.x.push_back(o.start.x);
+    t.foothold_h.push_back(terrain.height(o.start.x));
+    t.step_length.push_back(o.ok ? o.distance : kNaN);
+    t.alpha_des.push_back(step.action.alpha_des);
+    t.impulse.push_back(step.action.impulse);
+    t.alpha_at_strike.push_back(o.ok ? o.end.alpha() : kNaN);
+    t.x1.push_back(mc.x1);
+    t.x2.push_back(mc.x2);
+    t.dtheta1.push_back(mc.dtheta1);
+    t.dtheta2.push_back(mc.dtheta2);
+    t.ok.push_back(o.ok ? 1 : 0);
+    t.failure.push_back(static_cast<int>(o.failure));
+  }
+  return t;
+}
+
+}  // namespace cgopt

@@ -1,0 +1,389 @@
+"""Figures in the manner of Byl & Tedrake 2008: footholds on the periodic terrain (Figs 4, 6, 8),
+dynamic states against time (Figs 7, 9), slices of the value function and policy, and an animated
+GIF of the walker on its terrain.
+
+Every function draws with matplotlib's object API on an Agg canvas (no pyplot, no change of the
+global backend), takes an optional Axes (or sequence of Axes) to draw into and returns the Figure.
+The numbers come from the C++ core (``trial_metrics``, ``Terrain.outline``/``gaps_between``/
+``wrap``, ``Mesh.nearest_node``/``node_coords``, ``walker_points``); this module only reshapes and
+draws. matplotlib is imported on first use, so ``import cgopt`` works without it.
+
+Units: x and heights in metres, angles in rad (``degrees=True`` where offered), angular velocities
+in rad/s, alpha_des in the policy plots in degrees.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from . import _core
+from .terrain_plot import FILL_COLOR, GAP_COLOR, GROUND_COLOR, _new_figure, _solid_intervals
+from .terrain_plot import plot_terrain as _draw_terrain
+
+#: Axis labels of the four meshing variables (paper, Section II-B).
+MESH_LABELS = (
+    "$X_{1m}$: stance-toe x on the terrain [m]",
+    "$X_{2m}$: swing toe x relative to stance toe [m]",
+    r"$X_{3m} = \dot\theta_1$ [rad/s]",
+    r"$X_{4m} = \dot\theta_2$ [rad/s]",
+)
+MESH_SHORT = ("X1m", "X2m", "X3m", "X4m")
+MESH_UNITS = ("m", "m", "rad/s", "rad/s")
+
+STANCE_COLOR = "tab:blue"
+SWING_COLOR = "tab:orange"
+FOOTHOLD_COLOR = "tab:blue"
+
+
+def _figure_and_axes(ax, width: float, height: float):
+    if ax is None:
+        ax = _new_figure(width, height).subplots()
+    return ax.figure, ax
+
+
+def _shade_gaps(ax, terrain, x_begin: float, x_end: float, label: bool = True):
+    """Red hatched vertical bands over the terrain's gaps in [x_begin, x_end]."""
+    for i, (start, end) in enumerate(terrain.gaps_between(x_begin, x_end)):
+        ax.axvspan(start, end, facecolor=GAP_COLOR, alpha=0.25, edgecolor=GAP_COLOR, hatch="//",
+                   linewidth=0, zorder=0, label="gap" if (label and i == 0) else None)
+
+
+# ---------------------------------------------------------------------------------------------
+# Terrain and footholds
+
+
+def plot_terrain(terrain, periods: float = 1.0, ax=None, x_begin: float = 0.0, footholds=None,
+                 title: str | None = None, legend: bool = True):
+    """The terrain's profile over ``periods`` periods from ``x_begin``, gaps as red hatched columns
+    and risers vertical (drawn by :func:`cgopt.terrain_plot.plot_terrain`). footholds: absolute x
+    of stance toes to mark on the ground. Returns the Figure."""
+    fig, ax = _figure_and_axes(ax, 10.0, 2.6)
+    _draw_terrain(terrain, periods=periods, x_begin=x_begin, ax=ax, footholds=footholds,
+                  title=title, legend=legend)
+    return fig
+
+
+def _footholds_of(terrain, trial_or_footholds) -> np.ndarray:
+    """Absolute foothold x of a TrialResult, a TrialMetrics or an array of x."""
+    if isinstance(trial_or_footholds, _core.TrialResult):
+        return np.asarray(_core.trial_metrics(trial_or_footholds, terrain).foothold_x)
+    if isinstance(trial_or_footholds, _core.TrialMetrics):
+        return np.asarray(trial_or_footholds.foothold_x)
+    return np.asarray(trial_or_footholds, dtype=float).reshape(-1)
+
+
+def plot_footholds(terrain, trial_or_footholds, periods: int = 1, ax=None, title: str | None = None,
+                   markersize: float = 3.0):
+    """The paper's Figs 6 and 8: where on the periodic terrain the walker put its feet.
+
+    trial_or_footholds: a TrialResult (its footholds via ``trial_metrics``), a TrialMetrics, or the
+    absolute x of the footholds in walking order. Upper panel: one dot per foothold at x mod period
+    (repeated in each of ``periods`` periods), at height = its step number, the earliest lowest;
+    gaps are shaded. Lower panel: the terrain over the same periods with the footholds on it.
+    ax: None (a new two-panel figure), a pair (dots Axes, terrain Axes), or one Axes (dots only).
+    Returns the Figure.
+    """
+    if periods < 1:
+        raise ValueError(f"periods must be >= 1, got {periods}")
+    x = _footholds_of(terrain, trial_or_footholds)
+    period = terrain.period
+    phase = np.asarray(terrain.wrap(x), dtype=float).reshape(-1)
+    index = np.arange(len(x))
+    if ax is None:
+        fig = _new_figure(10.0, 5.0)
+        dots_ax, ground_ax = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2.2, 1]})
+    elif hasattr(ax, "plot"):
+        fig, dots_ax, ground_ax = ax.figure, ax, None
+    else:
+        dots_ax, ground_ax = ax
+        fig = dots_ax.figure
+    x_end = periods * period
+
+    _shade_gaps(dots_ax, terrain, 0.0, x_end)
+    for k in range(periods):
+        dots_ax.plot(phase + k * period, index, "o", color=FOOTHOLD_COLOR, markersize=markersize,
+                     linestyle="none", label="footholds" if k == 0 else None, zorder=2)
+    for k in range(1, periods):
+        dots_ax.axvline(k * period, color="0.5", linestyle=":", linewidth=1)
+    dots_ax.set_xlim(0.0, x_end)
+    dots_ax.set_ylim(-1, max(len(x), 1))
+    dots_ax.set_ylabel("step number\n(earliest lowest)")
+    dots_ax.legend(loc="upper right", fontsize="small", framealpha=0.8)
+    if title:
+        dots_ax.set_title(title)
+    if ground_ax is None:
+        dots_ax.set_xlabel(f"x mod {period:g} m [m]")
+    else:
+        repeated = np.concatenate([phase + k * period for k in range(periods)]) if len(x) else []
+        _draw_terrain(terrain, periods=periods, x_begin=0.0, ax=ground_ax, footholds=repeated,
+                      legend=False, show_periods=periods > 1)
+        ground_ax.set_xlabel(f"x mod {period:g} m [m]")
+    if ax is None:
+        fig.tight_layout()
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------
+# Dynamic states
+
+
+def _trajectory_of(trial):
+    traj = trial.trajectory
+    if len(traj["t"]) == 0:
+        raise ValueError("the trial has no trajectory: run it with TrialParams(record_trajectory=True)")
+    return traj
+
+
+def _break_at_steps(t, y, stance_x):
+    """t and y with a NaN row inserted wherever the stance toe changes (a heel strike), so lines do
+    not join the pre-strike sample to the post-strike one."""
+    cut = np.flatnonzero(np.diff(stance_x) != 0) + 1
+    t = np.insert(np.asarray(t, dtype=float), cut, np.nan)
+    y = np.insert(np.asarray(y, dtype=float), cut, np.nan, axis=0)
+    return t, y
+
+
+def plot_dynamic_states(trial, ax=None, degrees: bool = False, t_range=None,
+                        title: str | None = None, show_set_point: bool = True):
+    """The paper's Figs 7 and 9: theta1, theta2, dtheta1 and dtheta2 of a trial against time.
+
+    trial: a TrialResult run with ``record_trajectory=True``. Heel strikes are thin vertical lines;
+    a fall is a red cross at the end. With show_set_point the commanded set point of each step,
+    alpha_des + pi (the paper's "selected set-point for alpha (X2 = alpha + pi)"), is drawn dashed in
+    the theta2 panel. degrees: angles in degrees (rates stay in rad/s). t_range: (t0, t1) to zoom.
+    ax: None or a sequence of four Axes. Returns the Figure.
+    """
+    traj = _trajectory_of(trial)
+    t, y = _break_at_steps(traj["t"], traj["y"], traj["stance_x"])
+    if ax is None:
+        fig = _new_figure(10.0, 7.5)
+        axes = fig.subplots(4, 1, sharex=True)
+    else:
+        axes = list(ax)
+        if len(axes) != 4:
+            raise ValueError(f"plot_dynamic_states needs 4 Axes, got {len(axes)}")
+        fig = axes[0].figure
+    scale = 180.0 / np.pi if degrees else 1.0
+    unit = "deg" if degrees else "rad"
+    labels = (rf"$X_1 = \theta_1$ [{unit}]", rf"$X_2 = \theta_2$ [{unit}]",
+              r"$X_4 = \dot\theta_1$ [rad/s]", r"$X_3 = \dot\theta_2$ [rad/s]")
+    scales = (scale, scale, 1.0, 1.0)
+    colors = (STANCE_COLOR, SWING_COLOR, STANCE_COLOR, SWING_COLOR)
+    for j, a in enumerate(axes):
+        a.plot(t, y[:, j] * scales[j], color=colors[j], linewidth=1.2)
+        a.set_ylabel(labels[j])
+        a.grid(True, alpha=0.3)
+
+    strikes = [s.t_start + s.outcome.duration for s in trial.steps if s.outcome.ok]
+    for a in axes:
+        for ts in strikes:
+            a.axvline(ts, color="0.6", linewidth=0.6, zorder=0)
+    if show_set_point and trial.steps:
+        t_set, v_set = [], []
+        for s in trial.steps:
+            t_set += [s.t_start, s.t_start + s.outcome.duration, np.nan]
+            v_set += [s.action.alpha_des + np.pi] * 2 + [np.nan]
+        axes[1].plot(t_set, np.asarray(v_set) * scale, "--", color="k", linewidth=1,
+                     label=r"set point $\alpha_{des} + \pi$")
+        axes[1].legend(loc="best", fontsize="small", framealpha=0.8)
+    if trial.fell:
+        t_end = trial.steps[-1].t_start + trial.steps[-1].outcome.duration
+        for j, a in enumerate(axes):
+            a.plot([t_end], [y[-1, j] * scales[j]], "x", color="tab:red", markersize=8,
+                   label=f"fell: {trial.failure}" if j == 0 else None)
+        axes[0].legend(loc="upper right", fontsize="small", framealpha=0.8)
+    axes[-1].set_xlabel("time [s]")
+    if t_range is not None:
+        axes[-1].set_xlim(*t_range)
+    if title:
+        axes[0].set_title(title)
+    if ax is None:
+        fig.tight_layout()
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------
+# Value function and policy slices
+
+
+def _slice(spec, dims, fixed):
+    """Node indices (n_b, n_a) and node coordinates of a 2-D slice of the mesh.
+
+    dims = (a, b): the free dimensions (a along x, b along y). fixed: {dim: value} or a sequence of
+    four values (free entries ignored) for the other two dimensions, snapped to the nearest node by
+    the C++ Mesh; default: the middle node. Returns (nodes, xa, xb, fixed_coords).
+    """
+    mesh = _core.Mesh(spec)
+    a, b = dims
+    if a == b or not {a, b} <= {0, 1, 2, 3}:
+        raise ValueError(f"dims must be two different mesh dimensions in 0..3, got {dims}")
+    count = list(spec.count)
+    lo, hi = list(spec.min), list(spec.max)
+    point = [0.5 * (lo[d] + hi[d]) for d in range(4)]
+    if fixed is not None:
+        items = fixed.items() if isinstance(fixed, Mapping) else enumerate(fixed)
+        for d, v in items:
+            if v is not None and d not in (a, b):
+                point[int(d)] = float(v)
+    node = mesh.nearest_node(point)
+    if node < 0:
+        raise ValueError(f"the fixed values {point} lie outside the mesh")
+    # Node index = i0 + n0 (i1 + n1 (i2 + n2 i3)): C order over (i3, i2, i1, i0).
+    shape = tuple(reversed(count))
+    base = list(reversed(np.unravel_index(node, shape)))  # (i0, i1, i2, i3)
+    ib, ia = np.meshgrid(np.arange(count[b]), np.arange(count[a]), indexing="ij")
+    idx = [np.full(ia.shape, base[d]) for d in range(4)]
+    idx[a], idx[b] = ia, ib
+    nodes = np.ravel_multi_index(tuple(reversed(idx)), shape)
+    coords = mesh.node_coords(nodes.reshape(-1).astype(np.int64)).reshape(*nodes.shape, 4)
+    return nodes, coords[0, :, a], coords[:, 0, b], coords[0, 0]
+
+
+def _slice_title(dims, fixed_coords):
+    others = [d for d in range(4) if d not in dims]
+    return ", ".join(f"{MESH_SHORT[d]} = {fixed_coords[d]:.3g} {MESH_UNITS[d]}" for d in others)
+
+
+def plot_value_slice(spec, values, dims=(0, 1), fixed=None, ax=None, terrain=None,
+                     title: str | None = None, cmap: str = "viridis"):
+    """A 2-D slice of the value function J over the mesh (paper, Section II-B).
+
+    spec: the MeshSpec the values belong to; values: J per node [m] (``Solution.value``).
+    dims: the two free dimensions (0 X1m, 1 X2m, 2 X3m = dtheta1, 3 X4m = dtheta2), first along x.
+    fixed: the values of the other two ({dim: value}), snapped to the nearest node; default the
+    middle. terrain: if given and X1m is a free dimension, its gaps are marked along that axis.
+    Returns the Figure.
+    """
+    values = np.asarray(values, dtype=float).reshape(-1)
+    if values.size != spec.num_nodes:
+        raise ValueError(f"values has {values.size} entries, the mesh has {spec.num_nodes} nodes")
+    nodes, xa, xb, fixed_coords = _slice(spec, dims, fixed)
+    fig, ax = _figure_and_axes(ax, 7.0, 4.5)
+    mesh = ax.pcolormesh(xa, xb, values[nodes], shading="nearest", cmap=cmap)
+    fig.colorbar(mesh, ax=ax, label="value J [m]")
+    _label_slice(ax, dims, fixed_coords, title, terrain)
+    return fig
+
+
+def plot_policy_slice(spec, policy, actions, dims=(0, 1), fixed=None, values=None, ax=None,
+                      terrain=None, title: str | None = None, cmap: str = "viridis"):
+    """A 2-D slice of the policy: the alpha_des [deg] each node commands.
+
+    policy: action index per node (``Solution.policy``); actions: the ActionSet it indexes.
+    values: J per node, optional: nodes with J = 0 (every action falls; their action is only the
+    tie-break) are drawn grey. dims, fixed, terrain: as in plot_value_slice. Returns the Figure.
+    """
+    policy = np.asarray(policy).reshape(-1)
+    if policy.size != spec.num_nodes:
+        raise ValueError(f"policy has {policy.size} entries, the mesh has {spec.num_nodes} nodes")
+    alpha_deg = np.degrees([actions.action(i).alpha_des for i in range(actions.size)])
+    nodes, xa, xb, fixed_coords = _slice(spec, dims, fixed)
+    p = policy[nodes]
+    shown = np.where((p >= 0) & (p < actions.size), alpha_deg[np.clip(p, 0, actions.size - 1)], np.nan)
+    if values is not None:
+        v = np.asarray(values, dtype=float).reshape(-1)[nodes]
+        shown = np.where(v > 0, shown, np.nan)
+    fig, ax = _figure_and_axes(ax, 7.0, 4.5)
+    ax.set_facecolor("0.8")  # masked nodes: every action falls
+    mesh = ax.pcolormesh(xa, xb, np.ma.masked_invalid(shown), shading="nearest", cmap=cmap,
+                         vmin=alpha_deg.min(), vmax=alpha_deg.max())
+    fig.colorbar(mesh, ax=ax, label=r"$\alpha_{des}$ [deg]")
+    _label_slice(ax, dims, fixed_coords, title, terrain)
+    if values is not None:
+        ax.text(0.99, 0.01, "grey: falls under every action", transform=ax.transAxes, ha="right",
+                va="bottom", fontsize="small")
+    return fig
+
+
+def _label_slice(ax, dims, fixed_coords, title, terrain):
+    a, b = dims
+    ax.set_xlabel(MESH_LABELS[a])
+    ax.set_ylabel(MESH_LABELS[b])
+    ax.set_title(title if title else _slice_title(dims, fixed_coords), fontsize="medium")
+    if terrain is not None and 0 in dims:
+        for start, end in terrain.gaps_between(0.0, terrain.period):
+            if a == 0:
+                ax.axvspan(start, end, facecolor="none", edgecolor=GAP_COLOR, hatch="//", linewidth=0)
+            else:
+                ax.axhspan(start, end, facecolor="none", edgecolor=GAP_COLOR, hatch="//", linewidth=0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Animation
+
+
+def _ground(ax, terrain, x_begin: float, x_end: float, floor: float):
+    """The ground over [x_begin, x_end] filled down to ``floor``; gaps open down to it, red."""
+    gaps = terrain.gaps_between(x_begin, x_end)
+    for a, b in _solid_intervals(x_begin, x_end, gaps):
+        xs, hs = terrain.outline(a, b)
+        ax.fill_between(xs, hs, floor, color=FILL_COLOR, linewidth=0, zorder=1)
+        ax.plot(xs, hs, color=GROUND_COLOR, linewidth=1.5, zorder=3)
+    for start, end in gaps:
+        ax.axvspan(start, end, facecolor=GAP_COLOR, alpha=0.3, hatch="//", edgecolor=GAP_COLOR,
+                   linewidth=0, zorder=2)
+
+
+def animate_walker(model, terrain, trial, path, fps: float = 20.0, speed: float = 1.0,
+                   window: float = 2.5, max_frames: int | None = None, dpi: int = 80,
+                   size=(6.0, 4.0)):
+    """Write an animated GIF of the walker (stick figure: stance leg blue, swing leg orange, point
+    masses as dots) on its terrain, following it along, with matplotlib's PillowWriter.
+
+    trial: a TrialResult with a trajectory (``record_trajectory=True``); frames are the samples
+    nearest to every ``speed / fps`` seconds of trial time (at most ``max_frames``). window: width
+    of the view [m]. Returns the Figure (of the last frame).
+    """
+    from matplotlib.animation import PillowWriter
+
+    traj = _trajectory_of(trial)
+    t = np.asarray(traj["t"], dtype=float)
+    y = np.asarray(traj["y"], dtype=float)
+    stance_x = np.asarray(traj["stance_x"], dtype=float)
+    frame_t = np.arange(t[0], t[-1] + 1e-12, speed / fps)
+    if max_frames is not None:
+        frame_t = frame_t[:max_frames]
+    samples = np.minimum(np.searchsorted(t, frame_t), len(t) - 1)
+
+    points = []
+    for i in samples:
+        state = _core.WalkerState(stance_x[i], *y[i])
+        toe_y = float(terrain.height(stance_x[i]))
+        points.append((toe_y, _core.walker_points(model, state, toe_y)))
+
+    fig = _new_figure(*size)
+    ax = fig.subplots()
+    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.14, top=0.97)
+    leg = model.leg_length
+    x_lo = float(stance_x.min()) - window
+    x_hi = float(stance_x.max()) + window
+    toe_heights = np.array([p[0] for p in points])
+    _ground(ax, terrain, x_lo, x_hi, floor=float(toe_heights.min()) - 2.0 * leg)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("height [m]")
+    ax.set_aspect("equal")
+    stance_line, = ax.plot([], [], "-", color=STANCE_COLOR, linewidth=2.5, zorder=5)
+    swing_line, = ax.plot([], [], "-", color=SWING_COLOR, linewidth=2.5, zorder=5)
+    legs_mass, = ax.plot([], [], "o", color="k", markersize=4, zorder=6)
+    hip_mass, = ax.plot([], [], "o", color="k", markersize=7, zorder=6)
+    clock = ax.text(0.02, 0.95, "", transform=ax.transAxes, va="top", fontsize="small")
+
+    writer = PillowWriter(fps=fps)
+    with writer.saving(fig, str(path), dpi):
+        for k, (toe_y, p) in enumerate(points):
+            st, sm, hip, wm, wt = (p["stance_toe"], p["stance_mass"], p["hip"], p["swing_mass"],
+                                   p["swing_toe"])
+            stance_line.set_data([st[0], hip[0]], [st[1], hip[1]])
+            swing_line.set_data([hip[0], wt[0]], [hip[1], wt[1]])
+            legs_mass.set_data([sm[0], wm[0]], [sm[1], wm[1]])
+            hip_mass.set_data([hip[0]], [hip[1]])
+            ax.set_xlim(hip[0] - window / 2, hip[0] + window / 2)
+            ax.set_ylim(toe_y - 0.45 * leg, toe_y + 1.25 * leg)
+            status = f"t = {frame_t[k]:5.2f} s"
+            if trial.fell and k == len(points) - 1:
+                status += f"   fell: {trial.failure}"
+            clock.set_text(status)
+            writer.grab_frame()
+    return fig
