@@ -58,7 +58,7 @@ void expose_model(py::module_& m) {
              a.validate();
              return a;
            }),
-           py::arg("alpha_des") = 0.4887, py::arg("impulse") = 2.0)
+           py::arg("alpha_des") = Action{}.alpha_des, py::arg("impulse") = Action{}.impulse)
       .def_readwrite("alpha_des", &Action::alpha_des)
       .def_readwrite("impulse", &Action::impulse);
 

@@ -3,6 +3,8 @@
 #include <ini.h>
 
 #include <algorithm>
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -25,10 +27,11 @@ struct Key {
   std::function<std::string(const Config&)> get;
 };
 
+/// The shortest text that reads back as exactly v.
 std::string format(double v) {
-  std::ostringstream s;
-  s << std::setprecision(17) << v;
-  return s.str();
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 double parse_double(const std::string& text) {
@@ -202,8 +205,8 @@ const std::vector<Key>& keys() {
     num("initial", "dtheta2", "swing-leg relative angular velocity [rad/s]", [](Config& c) -> double& { return c.initial.dtheta2; }, -inf, inf);
     num("trial", "duration", "time to walk [s]", [](Config& c) -> double& { return c.trial.duration; }, 0, inf, true);
     // [mesh]: counts and ranges of X2m..X4m; X1m's range is the terrain period.
-    auto count_key = [&](const char* name, int d, int least) {
-      Key k{"mesh", name, std::string("node count of ") + name, nullptr, nullptr};
+    auto count_key = [&](const char* name, const char* help, int d, int least) {
+      Key k{"mesh", name, std::string("nodes along ") + help, nullptr, nullptr};
       k.set = [d, least](Config& c, const std::string& v) {
         const long n = parse_long(v);
         if (n < least || n > 100000) throw std::invalid_argument("allowed: " + std::to_string(least) + " to 100000");
@@ -212,14 +215,14 @@ const std::vector<Key>& keys() {
       k.get = [d](const Config& c) { return std::to_string(c.mesh.count[d]); };
       t.push_back(k);
     };
-    count_key("x1_count", 0, 1);
-    count_key("x2_count", 1, 2);
+    count_key("x1_count", "X1m, the stance-toe x over one terrain period (wraps)", 0, 1);
+    count_key("x2_count", "X2m, swing-toe x relative to the stance toe", 1, 2);
     num("mesh", "x2_min", "X2m lower end [m]", [](Config& c) -> double& { return c.mesh.min[1]; }, -inf, 0);
     num("mesh", "x2_max", "X2m upper end [m]", [](Config& c) -> double& { return c.mesh.max[1]; }, -inf, 0);
-    count_key("dtheta1_count", 2, 2);
+    count_key("dtheta1_count", "X3m, the stance-leg angular velocity", 2, 2);
     num("mesh", "dtheta1_min", "X3m lower end [rad/s]", [](Config& c) -> double& { return c.mesh.min[2]; }, -inf, inf);
     num("mesh", "dtheta1_max", "X3m upper end [rad/s]", [](Config& c) -> double& { return c.mesh.max[2]; }, -inf, inf);
-    count_key("dtheta2_count", 3, 2);
+    count_key("dtheta2_count", "X4m, the swing-leg relative angular velocity", 3, 2);
     num("mesh", "dtheta2_min", "X4m lower end [rad/s]", [](Config& c) -> double& { return c.mesh.min[3]; }, -inf, inf);
     num("mesh", "dtheta2_max", "X4m upper end [rad/s]", [](Config& c) -> double& { return c.mesh.max[3]; }, -inf, inf);
     // [actions]: evenly spaced grids, rebuilt from these keys in Config::parse.
@@ -422,14 +425,14 @@ Config Config::load(const std::string& path) {
 }
 
 std::string Config::to_ini() const {
+  std::vector<std::string> sections;  // in order of first appearance
+  for (const Key& k : keys())
+    if (std::find(sections.begin(), sections.end(), k.section) == sections.end()) sections.push_back(k.section);
   std::ostringstream out;
-  std::string section;
-  for (const Key& k : keys()) {
-    if (k.section != section) {
-      out << (section.empty() ? "" : "\n") << "[" << k.section << "]\n";
-      section = k.section;
-    }
-    out << k.name << " = " << k.get(*this) << "    ; " << k.help << "\n";
+  for (std::size_t i = 0; i < sections.size(); ++i) {
+    out << (i ? "\n" : "") << "[" << sections[i] << "]\n";
+    for (const Key& k : keys())
+      if (k.section == sections[i]) out << k.name << " = " << k.get(*this) << "    ; " << k.help << "\n";
   }
   return out.str();
 }

@@ -13,6 +13,7 @@
 #include "cgopt/controllers.hpp"
 #include "cgopt/run_files.hpp"
 #include "cgopt/transition_builder.hpp"
+#include "cgopt/trial_metrics.hpp"
 #include "cgopt/version.hpp"
 
 namespace cgopt {
@@ -215,8 +216,12 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
     const auto t0 = std::chrono::steady_clock::now();
     const TrialResult r = run_trial(sim, s0, controller, c.trial);
     write_file_atomically((dir / "steps.csv").string(), steps_csv(r, c.model, terrain));
+    const TrialMetrics tm = trial_metrics(r, terrain);
     summary["trial"] = {{"controller", to_string(c.controller)}, {"time", r.time}, {"steps", r.successful_steps()},
                         {"distance", r.distance}, {"fell", r.fell}, {"failure", to_string(r.failure)},
+                        {"speed", tm.speed}, {"step_height_sd", tm.step_height_sd},
+                        {"step_length_mean", tm.step_length_mean}, {"alpha_sd", tm.alpha_sd},
+                        {"alpha_des_mean", tm.alpha_des_mean}, {"alpha_des_sd", tm.alpha_des_sd},
                         {"seconds", seconds_since(t0)}};
     if (opt.verbosity > 1)
       for (std::size_t i = 0; i < r.steps.size(); ++i) {

@@ -7,6 +7,7 @@
 /// of length l = a + b, a point mass m on each leg at distance a from its toe (b from the hip), and a
 /// point mass mh at the hip. Defaults are the paper's values.
 
+#include <cmath>
 #include <string>
 
 namespace cgopt {
@@ -42,7 +43,7 @@ struct ControlParams {
 
 /// The high-level action chosen once per step, at a post-collision state.
 struct Action {
-  double alpha_des = 0.4887;  ///< desired inter-leg angle for the PD law [rad] (28 deg: the paper's nominal)
+  double alpha_des = 28.0 * M_PI / 180.0;  ///< desired inter-leg angle for the PD law [rad] (the paper's nominal 28 deg)
   double impulse = 2.0;       ///< axial toe-off impulse before the next heel strike [kg m/s], >= 0
   void validate() const;
 };
