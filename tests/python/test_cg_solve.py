@@ -1,0 +1,124 @@
+"""cg_solve end to end on a small configuration: exit codes, run-folder files, errors, round trip."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cgopt
+
+
+def cg_solve_path():
+    candidates = [os.environ.get("CGOPT_CG_SOLVE"), str(Path(sys.executable).parent / "cg_solve"), shutil.which("cg_solve")]
+    for c in candidates:
+        if c and Path(c).exists():
+            return c
+    pytest.skip("cg_solve not found (set CGOPT_CG_SOLVE)")
+
+
+SMALL = """
+[mesh]
+x1_count = 28
+x2_count = 8
+dtheta1_count = 8
+dtheta2_count = 8
+[actions]
+alpha_min_deg = 25
+alpha_max_deg = 40
+alpha_count = 7
+[trial]
+duration = 10
+[output]
+dir = {dir}
+"""
+
+
+def run(args, **kw):
+    return subprocess.run([cg_solve_path(), *args], capture_output=True, text=True, **kw)
+
+
+def test_version_and_help():
+    assert cgopt.__version__ in run(["--version"]).stdout
+    out = run(["--help"]).stdout
+    assert "--stage" in out and "config" in out
+
+
+def test_full_run_writes_the_run_folder(tmp_path):
+    cfg = tmp_path / "small.ini"
+    cfg.write_text(SMALL.format(dir=tmp_path / "run"))
+    r = run([str(cfg)])
+    assert r.returncode == 0, r.stderr
+    run_dir = tmp_path / "run"
+    names = {p.name for p in run_dir.iterdir()}
+    assert {"config.resolved.ini", "transitions.trn", "value.npy", "policy.npy", "walking.npy",
+            "residuals.npy", "steps.csv", "summary.json"} <= names
+    assert not any(n.endswith(".tmp") for n in names)
+    n = 28 * 8 * 8 * 8
+    value, policy, walking = (np.load(run_dir / f) for f in ("value.npy", "policy.npy", "walking.npy"))
+    assert value.shape == (n,) and value.dtype == np.float64
+    assert policy.dtype == np.int32 and policy.min() >= 0 and policy.max() < 7
+    assert walking.dtype == np.uint8 and walking.sum() > 0
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["solve"]["converged"]
+    assert summary["trial"]["time"] >= 10.0 and not summary["trial"]["fell"]
+    assert summary["transitions"]["rows"] == n * 7
+    rows = (run_dir / "steps.csv").read_text().strip().splitlines()
+    assert rows[0].startswith("step,") and len(rows) - 1 == summary["trial"]["steps"]
+    # The same numbers from Python on the same transitions.
+    T = cgopt.Transitions.load(str(run_dir / "transitions.trn"))
+    sol = cgopt.value_iteration(T, cgopt.SolverParams())
+    np.testing.assert_array_equal(sol.value, value)
+    # A second run reuses the cache.
+    r2 = run([str(cfg)])
+    assert r2.returncode == 0 and "loaded" in r2.stderr
+    assert json.loads((run_dir / "summary.json").read_text())["transitions"]["source"] == "cache"
+
+
+def test_resolved_configuration_reproduces_the_run(tmp_path):
+    cfg = tmp_path / "small.ini"
+    cfg.write_text(SMALL.format(dir=tmp_path / "a"))
+    assert run([str(cfg), "--stage", "all"]).returncode == 0
+    resolved = (tmp_path / "a" / "config.resolved.ini").read_text().replace(str(tmp_path / "a"), str(tmp_path / "b"))
+    (tmp_path / "resolved.ini").write_text(resolved)
+    assert run([str(tmp_path / "resolved.ini")]).returncode == 0
+    for f in ("value.npy", "policy.npy"):
+        np.testing.assert_array_equal(np.load(tmp_path / "a" / f), np.load(tmp_path / "b" / f))
+    assert (tmp_path / "b" / "steps.csv").read_text() == (tmp_path / "a" / "steps.csv").read_text()
+
+
+def test_stages_run_alone(tmp_path):
+    cfg = tmp_path / "small.ini"
+    cfg.write_text(SMALL.format(dir=tmp_path / "run"))
+    r = run([str(cfg), "--stage", "solve"])
+    assert r.returncode == 1 and "build stage first" in r.stderr
+    assert run([str(cfg), "--stage", "build"]).returncode == 0
+    assert (tmp_path / "run" / "transitions.trn").exists() and not (tmp_path / "run" / "value.npy").exists()
+    assert run([str(cfg), "--stage", "solve"]).returncode == 0
+    assert (tmp_path / "run" / "value.npy").exists() and not (tmp_path / "run" / "steps.csv").exists()
+    assert run([str(cfg), "--stage", "simulate"]).returncode == 0
+    assert (tmp_path / "run" / "steps.csv").exists()
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[model]\nm = -1\n", "m: value -1 out of range"),
+    ("[model]\nmass = 2\n", "unknown key 'mass' in [model]"),
+    ("[modle]\n", "unknown section [modle]"),
+    ("[solver]\ngamma = abc\n", "expected a number"),
+    ("[solver]\nmethod = newton\n", "jacobi, gauss_seidel or mpi"),
+    ("[trial]\ncontroller = magic\n", "policy_barycentric"),
+    ("[mesh]\nx2_count = 1\n", "allowed: 2 to 100000"),
+    ("[actions]\nalpha_min_deg = 40\nalpha_max_deg = 30\n", "alpha_max_deg must exceed"),
+    ("just text\n", "malformed line"),
+])
+def test_configuration_errors_name_the_problem_and_write_nothing(tmp_path, text, message):
+    cfg = tmp_path / "bad.ini"
+    cfg.write_text(text + f"[output]\ndir = {tmp_path / 'run'}\n")
+    r = run([str(cfg)])
+    assert r.returncode == 2
+    assert message in r.stderr and "bad.ini:" in r.stderr
+    assert not (tmp_path / "run").exists()
