@@ -270,6 +270,15 @@ const std::vector<Key>& keys() {
       t.push_back(k);
     }
     {
+      Key k{"trial", "start", "given ([initial]) | best_node (the mesh node of largest value)", nullptr, nullptr};
+      k.set = [](Config& c, const std::string& v) {
+        if (v != "given" && v != "best_node") throw std::invalid_argument("allowed: given, best_node; got '" + v + "'");
+        c.start_from_best_node = v == "best_node";
+      };
+      k.get = [](const Config& c) { return std::string(c.start_from_best_node ? "best_node" : "given"); };
+      t.push_back(k);
+    }
+    {
       Key k{"trial", "horizon", "steps of lookahead for controller = n_step (1 to 3)", nullptr, nullptr};
       k.set = [](Config& c, const std::string& v) {
         const long n = parse_long(v);

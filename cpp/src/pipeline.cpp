@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -170,7 +171,8 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   summary["stages"] = {{"build", opt.build}, {"solve", opt.solve}, {"simulate", opt.simulate}};
   const auto t_run = std::chrono::steady_clock::now();
 
-  const bool policy_needed = opt.solve || (opt.simulate && needs_policy(c.controller));
+  const bool policy_needed =
+      opt.solve || (opt.simulate && (needs_policy(c.controller) || c.start_from_best_node));
   std::shared_ptr<PolicyTable> table;
   if (opt.build || policy_needed) {
     const Transitions T = obtain_transitions(c, terrain, opt, dir, log, summary, opt.build);
@@ -212,17 +214,23 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   if (opt.simulate) {
     StepSimulator sim(c.model, c.control, terrain, c.simulator);
     const Controller controller = make_controller(c, sim, terrain, table);
-    const WalkerState s0 = WalkerState::from_mesh(c.model, terrain, c.initial);
+    MeshCoords start = c.initial;
+    if (c.start_from_best_node) {
+      const auto best = std::max_element(table->value.begin(), table->value.end()) - table->value.begin();
+      start = Mesh(c.mesh).node_coords(best);
+      summary["trial"]["start_node"] = best;
+    }
+    const WalkerState s0 = WalkerState::from_mesh(c.model, terrain, start);
     const auto t0 = std::chrono::steady_clock::now();
     const TrialResult r = run_trial(sim, s0, controller, c.trial);
     write_file_atomically((dir / "steps.csv").string(), steps_csv(r, c.model, terrain));
     const TrialMetrics tm = trial_metrics(r, terrain);
-    summary["trial"] = {{"controller", to_string(c.controller)}, {"time", r.time}, {"steps", r.successful_steps()},
+    summary["trial"].update({{"controller", to_string(c.controller)}, {"time", r.time}, {"steps", r.successful_steps()},
                         {"distance", r.distance}, {"fell", r.fell}, {"failure", to_string(r.failure)},
                         {"speed", tm.speed}, {"step_height_sd", tm.step_height_sd},
                         {"step_length_mean", tm.step_length_mean}, {"alpha_sd", tm.alpha_sd},
                         {"alpha_des_mean", tm.alpha_des_mean}, {"alpha_des_sd", tm.alpha_des_sd},
-                        {"seconds", seconds_since(t0)}};
+                        {"seconds", seconds_since(t0)}});
     if (opt.verbosity > 1)
       for (std::size_t i = 0; i < r.steps.size(); ++i) {
         const auto& st = r.steps[i];

@@ -34,91 +34,187 @@ void SolverParams::validate() const {
 
 namespace {
 
-/// r(s, a) + gamma sum w J(s') for one row (0 for a fall row).
-inline double row_value(const Transitions& T, std::int64_t r, const double* J, double gamma) {
-  const std::int32_t* s = &T.successor[kSimplexVertices * r];
-  if (s[0] == kFall) return 0.0;
-  const float* w = &T.weight[kSimplexVertices * r];
-  double acc = 0.0;
-  for (int v = 0; v < kSimplexVertices; ++v) acc += static_cast<double>(w[v]) * J[s[v]];
-  return T.reward[r] + gamma * acc;
+/// The rows that do not fall, packed node by node in action order: all that a sweep has to read.
+/// A fall row is worth 0 whatever J is, so a node's fall rows count as one candidate, 0 at its
+/// lowest fall action. On the paper's mesh 70-80 % of the rows fall; skipping them (and the branch
+/// on each) makes a sweep several times faster than a scan of every row, with the same arithmetic
+/// in the same order, so the same values and policies to the last bit (docs/benchmarks.md).
+struct LiveRows {
+  std::vector<std::int64_t> begin;       ///< nodes + 1: node k's live rows are [begin[k], begin[k + 1])
+  std::vector<std::int32_t> first_fall;  ///< per node: the lowest action whose row falls, -1 if none
+  std::vector<std::int32_t> action;      ///< per live row: its action index
+  std::vector<std::int32_t> successor;   ///< 5 per live row
+  std::vector<float> weight;             ///< 5 per live row
+  std::vector<double> reward;            ///< per live row
+};
+
+LiveRows pack_live_rows(const Transitions& T, int threads) {
+  const std::int64_t n = T.num_nodes;
+  const int A = T.num_actions;
+  LiveRows L;
+  L.begin.assign(static_cast<std::size_t>(n + 1), 0);
+  L.first_fall.assign(static_cast<std::size_t>(n), -1);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t k = 0; k < n; ++k) {
+    std::int64_t live = 0;
+    for (int a = 0; a < A; ++a) {
+      if (!T.falls(T.row(k, a))) {
+        ++live;
+      } else if (L.first_fall[k] < 0) {
+        L.first_fall[k] = a;
+      }
+    }
+    L.begin[k + 1] = live;
+  }
+  for (std::int64_t k = 0; k < n; ++k) L.begin[k + 1] += L.begin[k];
+  const auto live = static_cast<std::size_t>(L.begin[n]);
+  L.action.resize(live);
+  L.successor.resize(kSimplexVertices * live);
+  L.weight.resize(kSimplexVertices * live);
+  L.reward.resize(live);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t k = 0; k < n; ++k) {
+    std::int64_t i = L.begin[k];
+    for (int a = 0; a < A; ++a) {
+      const std::int64_t r = T.row(k, a);
+      if (T.falls(r)) continue;
+      L.action[i] = a;
+      for (int v = 0; v < kSimplexVertices; ++v) {
+        L.successor[kSimplexVertices * i + v] = T.successor[kSimplexVertices * r + v];
+        L.weight[kSimplexVertices * i + v] = T.weight[kSimplexVertices * r + v];
+      }
+      L.reward[i] = T.reward[r];
+      ++i;
+    }
+  }
+  return L;
 }
 
-/// max over actions; ties go to the lowest action index.
-inline double greedy(const Transitions& T, std::int64_t k, const double* J, double gamma, std::int32_t& best_action) {
+/// Node ranges, one per thread, with about equal work (live rows plus nodes). The Jacobi and
+/// evaluation sweeps do not depend on the split; Gauss-Seidel keeps OpenMP's static split.
+std::vector<std::int64_t> balanced_ranges(const LiveRows& L, int threads) {
+  const auto n = static_cast<std::int64_t>(L.first_fall.size());
+  const double total = static_cast<double>(L.begin[n] + n);
+  std::vector<std::int64_t> bounds(threads + 1, n);
+  bounds[0] = 0;
+  std::int64_t k = 0;
+  for (int t = 1; t < threads; ++t) {
+    const double target = total * t / threads;
+    while (k < n && static_cast<double>(L.begin[k] + k) < target) ++k;
+    bounds[t] = k;
+  }
+  return bounds;
+}
+
+/// Plain load of J (Jacobi and evaluation sweeps read values nobody writes).
+struct PlainLoad {
+  const double* J;
+  double operator()(std::int32_t s) const { return J[s]; }
+};
+
+/// Relaxed atomic load (Gauss-Seidel reads values other threads write).
+struct RelaxedLoad {
+  double* J;
+  double operator()(std::int32_t s) const {
+    double x;
+#pragma omp atomic read relaxed
+    x = J[s];
+    return x;
+  }
+};
+
+/// r(s, a) + gamma sum w J(s') for live row i.
+template <class Load>
+inline double live_value(const LiveRows& L, std::int64_t i, const Load& J, double gamma) {
+  const std::int32_t* s = &L.successor[kSimplexVertices * i];
+  const float* w = &L.weight[kSimplexVertices * i];
+  double acc = 0.0;
+  for (int v = 0; v < kSimplexVertices; ++v) acc += static_cast<double>(w[v]) * J(s[v]);
+  return L.reward[i] + gamma * acc;
+}
+
+/// max over node k's actions (its live rows and its fall candidate); ties go to the lowest action
+/// index, as a scan over all the actions in order gives. best_action and best_row (the live row,
+/// -1 for a fall) are left unchanged if no action beats -infinity.
+template <class Load>
+inline double greedy(const LiveRows& L, std::int64_t k, const Load& J, double gamma,
+                     std::int32_t& best_action, std::int64_t& best_row) {
   double best = -std::numeric_limits<double>::infinity();
-  const std::int64_t first = T.row(k, 0);
-  for (int a = 0; a < T.num_actions; ++a) {
-    const double q = row_value(T, first + a, J, gamma);
+  const std::int32_t first_fall = L.first_fall[k];
+  bool fall_pending = first_fall >= 0;
+  for (std::int64_t i = L.begin[k]; i < L.begin[k + 1]; ++i) {
+    if (fall_pending && L.action[i] > first_fall) {
+      fall_pending = false;
+      if (0.0 > best) {
+        best = 0.0;
+        best_action = first_fall;
+        best_row = -1;
+      }
+    }
+    const double q = live_value(L, i, J, gamma);
     if (q > best) {
       best = q;
-      best_action = a;
+      best_action = L.action[i];
+      best_row = i;
     }
+  }
+  if (fall_pending && 0.0 > best) {
+    best = 0.0;
+    best_action = first_fall;
+    best_row = -1;
   }
   return best;
 }
 
-/// One Jacobi greedy sweep J -> out; returns the residual.
-double jacobi_sweep(const Transitions& T, const std::vector<double>& J, std::vector<double>& out,
-                    std::vector<std::int32_t>& policy, double gamma, int threads) {
-  const std::int64_t n = T.num_nodes;
+/// One Jacobi greedy sweep J -> out; returns the residual. chosen[k]: the policy's live row.
+double jacobi_sweep(const LiveRows& L, const std::vector<std::int64_t>& ranges, const std::vector<double>& J,
+                    std::vector<double>& out, std::vector<std::int32_t>& policy,
+                    std::vector<std::int64_t>& chosen, double gamma) {
+  const int threads = static_cast<int>(ranges.size()) - 1;
+  const PlainLoad load{J.data()};
   double residual = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : residual) num_threads(threads)
-  for (std::int64_t k = 0; k < n; ++k) {
-    out[k] = greedy(T, k, J.data(), gamma, policy[k]);
-    residual = std::max(residual, std::abs(out[k] - J[k]));
+#pragma omp parallel num_threads(threads) reduction(max : residual)
+  {
+    const int t = omp_get_thread_num();
+    for (std::int64_t k = ranges[t]; k < ranges[t + 1]; ++k) {
+      out[k] = greedy(L, k, load, gamma, policy[k], chosen[k]);
+      residual = std::max(residual, std::abs(out[k] - J[k]));
+    }
   }
   return residual;
 }
 
 /// One in-place greedy sweep; returns the largest change.
-double gauss_seidel_sweep(const Transitions& T, std::vector<double>& J, std::vector<std::int32_t>& policy,
-                          double gamma, int threads) {
-  const std::int64_t n = T.num_nodes;
+double gauss_seidel_sweep(const LiveRows& L, std::vector<double>& J, std::vector<std::int32_t>& policy,
+                          std::vector<std::int64_t>& chosen, double gamma, int threads) {
+  const auto n = static_cast<std::int64_t>(J.size());
   double residual = 0.0;
   double* Jp = J.data();
+  const RelaxedLoad load{Jp};
 #pragma omp parallel for schedule(static) reduction(max : residual) num_threads(threads)
   for (std::int64_t k = 0; k < n; ++k) {
-    double best = -std::numeric_limits<double>::infinity();
-    std::int32_t best_a = 0;
-    const std::int64_t first = T.row(k, 0);
-    for (int a = 0; a < T.num_actions; ++a) {
-      const std::int64_t r = first + a;
-      const std::int32_t* s = &T.successor[kSimplexVertices * r];
-      double q = 0.0;
-      if (s[0] != kFall) {
-        const float* w = &T.weight[kSimplexVertices * r];
-        double acc = 0.0;
-        for (int v = 0; v < kSimplexVertices; ++v) {
-          double x;
-#pragma omp atomic read relaxed
-          x = Jp[s[v]];
-          acc += static_cast<double>(w[v]) * x;
-        }
-        q = T.reward[r] + gamma * acc;
-      }
-      if (q > best) {
-        best = q;
-        best_a = a;
-      }
-    }
+    const double best = greedy(L, k, load, gamma, policy[k], chosen[k]);
     double old;
 #pragma omp atomic read relaxed
     old = Jp[k];
 #pragma omp atomic write relaxed
     Jp[k] = best;
-    policy[k] = best_a;
     residual = std::max(residual, std::abs(best - old));
   }
   return residual;
 }
 
-/// Policy evaluation sweep (Jacobi) J -> out under a fixed policy.
-void evaluation_sweep(const Transitions& T, const std::vector<double>& J, std::vector<double>& out,
-                      const std::vector<std::int32_t>& policy, double gamma, int threads) {
-  const std::int64_t n = T.num_nodes;
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::int64_t k = 0; k < n; ++k) out[k] = row_value(T, T.row(k, policy[k]), J.data(), gamma);
+/// Policy evaluation sweep (Jacobi) J -> out under the fixed policy whose rows are `chosen`.
+void evaluation_sweep(const LiveRows& L, const std::vector<std::int64_t>& ranges, const std::vector<double>& J,
+                      std::vector<double>& out, const std::vector<std::int64_t>& chosen, double gamma) {
+  const int threads = static_cast<int>(ranges.size()) - 1;
+  const PlainLoad load{J.data()};
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    for (std::int64_t k = ranges[t]; k < ranges[t + 1]; ++k)
+      out[k] = chosen[k] < 0 ? 0.0 : live_value(L, chosen[k], load, gamma);
+  }
 }
 }  // namespace
 
@@ -128,20 +224,26 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
   const auto start = std::chrono::steady_clock::now();
   const int threads = p.threads > 0 ? p.threads : omp_get_max_threads();
   const auto n = static_cast<std::size_t>(T.num_nodes);
+  const LiveRows L = pack_live_rows(T, threads);
+  const std::vector<std::int64_t> ranges = balanced_ranges(L, threads);
   Solution sol;
   sol.value.assign(n, 0.0);
   sol.policy.assign(n, 0);
+  // The live row of each node's policy action (-1: it falls), kept in step with sol.policy.
+  std::vector<std::int64_t> chosen(n);
+  for (std::size_t k = 0; k < n; ++k)
+    chosen[k] = L.first_fall[k] == 0 ? -1 : L.begin[k];  // action 0
   std::vector<double> next(n, 0.0);
   for (int it = 0; it < p.max_iterations; ++it) {
     double residual;
     if (p.method == SolverMethod::kGaussSeidel) {
-      residual = gauss_seidel_sweep(T, sol.value, sol.policy, p.gamma, threads);
+      residual = gauss_seidel_sweep(L, sol.value, sol.policy, chosen, p.gamma, threads);
     } else {
-      residual = jacobi_sweep(T, sol.value, next, sol.policy, p.gamma, threads);
+      residual = jacobi_sweep(L, ranges, sol.value, next, sol.policy, chosen, p.gamma);
       sol.value.swap(next);
       if (p.method == SolverMethod::kModifiedPolicyIteration && residual > p.tol) {
         for (int e = 0; e < p.evaluation_sweeps; ++e) {
-          evaluation_sweep(T, sol.value, next, sol.policy, p.gamma, threads);
+          evaluation_sweep(L, ranges, sol.value, next, chosen, p.gamma);
           sol.value.swap(next);
         }
       }

@@ -70,6 +70,8 @@ struct Config {
   MeshCoords initial{0.0, -0.4916, -1.0293, 0.6516};  ///< initial post-collision state ([initial])
   TrialParams trial;
   ControllerKind controller = ControllerKind::kPolicyBarycentric;  ///< [trial] controller
+  bool start_from_best_node = false;   ///< [trial] start = best_node: the trial starts from the
+                                       ///< mesh node of largest value instead of [initial]
   int planner_horizon = 2;             ///< [trial] horizon of controller = n_step
   double one_step_nominal_deg = 28.0;  ///< [trial] first alpha_des the one-step planner tries
   double one_step_spread_deg = 15.0;   ///< [trial] how far its sequence goes from the nominal
