@@ -33,5 +33,5 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$requirements" ]; then
 fi
 
 # Editable install: the build directory (build/py) persists, so rebuilding is incremental.
-echo "setup: building cgopt"
+echo "setup: building cgopt (a few minutes the first time, incremental afterwards)"
 python -m pip install -q --no-build-isolation --no-deps -e .
