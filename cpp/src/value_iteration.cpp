@@ -34,6 +34,9 @@ void SolverParams::validate() const {
 
 namespace {
 
+/// Below this many nodes a loop runs on one thread: OpenMP's fork and barrier would cost more.
+constexpr std::int64_t kParallelMin = 4096;
+
 /// The rows that do not fall, packed node by node in action order: all that a sweep has to read.
 /// A fall row is worth 0 whatever J is, so a node's fall rows count as one candidate, 0 at its
 /// lowest fall action. On the paper's mesh 70-80 % of the rows fall; skipping them (and the branch
@@ -54,7 +57,7 @@ LiveRows pack_live_rows(const Transitions& T, int threads) {
   LiveRows L;
   L.begin.assign(static_cast<std::size_t>(n + 1), 0);
   L.first_fall.assign(static_cast<std::size_t>(n), -1);
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(static) num_threads(threads) if (n >= kParallelMin)
   for (std::int64_t k = 0; k < n; ++k) {
     std::int64_t live = 0;
     for (int a = 0; a < A; ++a) {
@@ -72,7 +75,7 @@ LiveRows pack_live_rows(const Transitions& T, int threads) {
   L.successor.resize(kSimplexVertices * live);
   L.weight.resize(kSimplexVertices * live);
   L.reward.resize(live);
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(static) num_threads(threads) if (n >= kParallelMin)
   for (std::int64_t k = 0; k < n; ++k) {
     std::int64_t i = L.begin[k];
     for (int a = 0; a < A; ++a) {
@@ -191,7 +194,7 @@ double gauss_seidel_sweep(const LiveRows& L, std::vector<double>& J, std::vector
   double residual = 0.0;
   double* Jp = J.data();
   const RelaxedLoad load{Jp};
-#pragma omp parallel for schedule(static) reduction(max : residual) num_threads(threads)
+#pragma omp parallel for schedule(static) reduction(max : residual) num_threads(threads) if (n >= kParallelMin)
   for (std::int64_t k = 0; k < n; ++k) {
     const double best = greedy(L, k, load, gamma, policy[k], chosen[k]);
     double old;

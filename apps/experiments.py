@@ -1,0 +1,601 @@
+#!/usr/bin/env python3
+"""The experiments of Byl & Tedrake 2008 (ICRA), Sections III and IV, on this project's model.
+
+    python apps/experiments.py strategies     [--quick] [--out DIR] [--mesh 140x15x14x14]
+    python apps/experiments.py one_step       [--quick] [--out DIR]
+    python apps/experiments.py interpolation  [--quick] [--out DIR] [--starts 200]
+    python apps/experiments.py scan           [--quick] [--out DIR] [--mesh 70x15x14x14] [--iterations 5]
+    python apps/experiments.py all            [--quick] [--out DIR]
+
+Each subcommand writes <out>/<experiment>/results.csv and results.md (one row per case) and its
+figures (PNG; the strategies experiment also writes one GIF of its best trial). Transitions are
+cached in <out>/cache/<sha1 of transitions_identity>.trn and reused when the identity matches, so a
+rerun only re-solves and re-simulates. --quick runs a small-mesh smoke version (about a minute).
+
+Python orchestrates and draws; every number comes from the cgopt core (build_transitions,
+value_iteration, walking_set, run_trial, trial_metrics, terrain_stats). The model is never changed
+here: the strategies are the paper's three low-level controllers with the paper's gains.
+
+Conventions (see docs/results.md):
+- The start of every policy trial is a mesh node of largest value (the first of the `--starts-top`
+  highest-value nodes that walks longest is reported as "best of k"; "argmax" is the single best
+  node).
+- "walks" means a trial reached the full duration without a fall.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import hashlib
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+import cgopt
+
+PAPER_MESH = (140, 15, 14, 14)
+DEFAULT_MESH = (70, 15, 14, 14)  # the paper's, with half the X1m nodes (10 cm apart): fits the time budget
+QUICK_MESH = (35, 10, 10, 10)
+
+
+def counts_for(tname: str, counts):
+    """On flat ground X1m is irrelevant (every X1m node has the same transitions), so 4 nodes do."""
+    return (4,) + tuple(counts[1:]) if tname == "flat" else tuple(counts)
+
+# ---------------------------------------------------------------------------------------------
+# Strategies and terrains
+
+
+def paper_alphas() -> list[float]:
+    return list(cgopt.ActionSet.paper_default().alpha_des)
+
+
+def strategy(name: str):
+    """(ControlParams, ActionSet) of a low-level strategy (paper, Section II-D)."""
+    if name == "pd_only":
+        return cgopt.ControlParams(100.0, 10.0), cgopt.ActionSet(paper_alphas(), [0.0])
+    if name == "toe_only":  # no torque: alpha_des is irrelevant, one constant impulse
+        return cgopt.ControlParams.passive(), cgopt.ActionSet([math.radians(30.0)], [2.0])
+    if name == "toe_only_grid":  # the paper's first setting: 21 impulses 0..2
+        return cgopt.ControlParams.passive(), cgopt.ActionSet([math.radians(30.0)],
+                                                              list(np.linspace(0.0, 2.0, 21)))
+    if name == "pd_toe":
+        return cgopt.ControlParams(), cgopt.ActionSet.paper_default()
+    raise ValueError(f"unknown strategy {name!r}")
+
+
+STRATEGY_LABEL = {
+    "pd_only": "PD only (21 alpha_des, P = 0)",
+    "toe_only": "toe-off only (P = 2)",
+    "toe_only_grid": "toe-off only (21 P in 0..2)",
+    "pd_toe": "PD + toe-off (21 alpha_des, P = 2)",
+}
+
+
+def terrain_of(name: str, scale: float = 1.0):
+    """A preset (the paper's terrains, fixed by their statistics), 'flat', or 'family:<name>'."""
+    if name == "flat":
+        return cgopt.Terrain.flat(7.0)
+    if name.startswith("family:"):
+        return cgopt.make_terrain(name.split(":", 1)[1], seed=1, scale=scale)
+    return cgopt.terrain_preset(name, scale).terrain
+
+
+def terrain_statistics(name: str, scale: float = 1.0) -> dict:
+    """SD, max-to-min (detrended, over the part the paper's numbers describe) and gaps."""
+    if name == "flat":
+        return {"sd_cm": 0.0, "max_to_min_cm": 0.0, "gap_mean_cm": 0.0, "gap_max_cm": 0.0, "grade_deg": 0.0}
+    if name.startswith("family:"):
+        s = cgopt.terrain_stats(terrain_of(name, scale))
+    else:
+        s = cgopt.terrain_preset(name, scale).measured()
+    return {"sd_cm": 100 * s.detrended.sd, "max_to_min_cm": 100 * s.detrended.max_to_min,
+            "gap_mean_cm": 100 * s.gap_mean if s.gap_count else 0.0,
+            "gap_max_cm": 100 * s.gap_max if s.gap_count else 0.0, "grade_deg": s.net_slope_deg}
+
+
+def parse_mesh(text: str) -> tuple[int, int, int, int]:
+    parts = tuple(int(p) for p in text.lower().split("x"))
+    if len(parts) != 4 or min(parts) < 2:
+        raise argparse.ArgumentTypeError(f"--mesh wants N1xN2xN3xN4 (each >= 2), got {text!r}")
+    return parts
+
+
+def mesh_spec(counts) -> "cgopt.MeshSpec":
+    p = cgopt.MeshSpec.paper()
+    return cgopt.MeshSpec(list(counts), p.min, p.max)
+
+
+def failure_name(code: int) -> str:
+    if code == cgopt.LEFT_MESH:
+        return "left_mesh"
+    if code == cgopt.INVALID_NODE:
+        return "invalid_node"
+    return cgopt.STEP_FAILURES[code]
+
+
+# ---------------------------------------------------------------------------------------------
+# Pipeline pieces with a transitions cache
+
+
+@dataclass
+class Solved:
+    terrain: object
+    control: object
+    actions: object
+    spec: object
+    T: object
+    sol: object
+    table: object
+    sim: object
+    gamma: float
+    build_seconds: float = 0.0
+    cached: bool = False
+
+    @property
+    def model(self):
+        return self.sim.model
+
+
+def log(msg: str) -> None:
+    print(f"[{time.strftime('%H:%M:%S')}] {msg}", flush=True)
+
+
+def transitions(model, control, terrain, spec, actions, cache_dir: Path | None, threads: int = 0):
+    simp = cgopt.SimulatorParams()
+    ident = cgopt.transitions_identity(model, control, terrain, simp, spec, actions)
+    path = None
+    if cache_dir is not None:
+        cache_dir.mkdir(parents=True, exist_ok=True)
+        path = cache_dir / (hashlib.sha1(ident.encode()).hexdigest()[:20] + ".trn")
+        if path.exists():
+            try:
+                return cgopt.Transitions.load(str(path), ident), 0.0, True
+            except Exception as e:  # a stale or broken file is rebuilt, never used
+                log(f"cache {path.name} not used: {e}")
+    t0 = time.time()
+    T = cgopt.build_transitions(model, control, terrain, spec, actions, simp, threads)
+    dt = time.time() - t0
+    if path is not None:
+        T.save(str(path))
+    return T, dt, False
+
+
+def solve(terrain, control, actions, counts, cache_dir, gamma=0.99, T=None) -> Solved:
+    model = cgopt.ModelParams()
+    spec = mesh_spec(counts)
+    build_s, cached = 0.0, True
+    if T is None:
+        T, build_s, cached = transitions(model, control, terrain, spec, actions, cache_dir)
+    sol = cgopt.value_iteration(T, cgopt.SolverParams(gamma=gamma, tol=1e-6))
+    table = cgopt.PolicyTable(spec, actions, list(sol.policy), list(sol.value), gamma)
+    sim = cgopt.StepSimulator(model, control, terrain)
+    return Solved(terrain, control, actions, spec, T, sol, table, sim, gamma, build_s, cached)
+
+
+def top_nodes(sol, k: int) -> np.ndarray:
+    v = np.asarray(sol.value)
+    k = min(k, v.size)
+    idx = np.argpartition(-v, k - 1)[:k]
+    return idx[np.argsort(-v[idx])]
+
+
+def start_state(s: Solved, node: int):
+    c = cgopt.Mesh(s.spec).node_coords(np.array([node], dtype=np.int64))[0]
+    return cgopt.WalkerState.from_mesh(s.model, s.terrain, *[float(v) for v in c])
+
+
+def controller(s: Solved, kind: str):
+    if kind in ("barycentric", "barycentric_raw", "nearest"):
+        return cgopt.policy_controller(s.model, s.terrain, s.table, kind)
+    if kind == "lookahead":
+        return cgopt.value_lookahead_controller(s.sim, s.table)
+    raise ValueError(kind)
+
+
+def trial_summary(trial, terrain) -> dict:
+    m = cgopt.trial_metrics(trial, terrain)
+    return {"time_s": m.time, "steps": m.steps, "distance_m": m.distance, "failure": m.failure,
+            "step_height_sd_cm": 100 * m.step_height_sd, "step_length_mean_cm": 100 * m.step_length_mean,
+            "alpha_sd_deg": math.degrees(m.alpha_sd), "alpha_des_sd_deg": math.degrees(m.alpha_des_sd),
+            "alpha_des_mean_deg": math.degrees(m.alpha_des_mean)}
+
+
+def best_trial(s: Solved, kind: str, duration: float, k: int, record=False):
+    """Trial from the argmax node and the best of the k highest-value nodes (longest time)."""
+    ctl = controller(s, kind)
+    nodes = top_nodes(s.sol, k)
+    best, first = None, None
+    for n in nodes:
+        tr = cgopt.run_trial(s.sim, start_state(s, int(n)), ctl, cgopt.TrialParams(duration=duration))
+        if first is None:
+            first = tr
+        if best is None or (tr.time, tr.distance) > (best[1].time, best[1].distance):
+            best = (int(n), tr)
+        if not tr.fell:
+            break
+    if record:  # re-run the best with its trajectory
+        tr = cgopt.run_trial(s.sim, start_state(s, best[0]), ctl,
+                             cgopt.TrialParams(duration=duration, record_trajectory=True))
+        best = (best[0], tr)
+    return first, best
+
+
+def outcome_breakdown(T, nodes_mask=None) -> dict:
+    """Fractions of the (node, action) rows by outcome, over valid nodes (or the masked ones)."""
+    out = np.asarray(T.outcome)
+    mask = out[:, 0] != cgopt.INVALID_NODE
+    if nodes_mask is not None:
+        mask &= np.asarray(nodes_mask, dtype=bool)
+    rows = out[mask]
+    if rows.size == 0:
+        return {}
+    codes, counts = np.unique(rows.ravel(), return_counts=True)
+    total = counts.sum()
+    return {failure_name(int(c)): float(n) / total for c, n in zip(codes, counts)}
+
+
+def fmt_breakdown(b: dict, top: int = 4) -> str:
+    items = sorted(b.items(), key=lambda kv: -kv[1])[:top]
+    return ", ".join(f"{k} {100 * v:.0f}%" for k, v in items)
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables
+
+
+def write_table(folder: Path, rows: list[dict], title: str, notes: str = "") -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    if not rows:
+        return
+    keys = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(folder / "results.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k, "") for k in keys})
+
+    def cell(v):
+        if isinstance(v, float):
+            return "nan" if math.isnan(v) else f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
+        return str(v)
+
+    lines = [f"# {title}", ""]
+    if notes:
+        lines += [notes, ""]
+    lines += ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    for r in rows:
+        lines.append("| " + " | ".join(cell(r.get(k, "")) for k in keys) + " |")
+    (folder / "results.md").write_text("\n".join(lines) + "\n")
+
+
+def savefig(fig, path: Path, dpi: int = 80) -> None:
+    fig.savefig(path, dpi=dpi)
+
+
+# ---------------------------------------------------------------------------------------------
+# Experiment 1: the three low-level strategies on the paper's terrains
+
+
+STRATEGY_CASES = [  # in order of priority (the paper's headline result first)
+    ("pd_toe", ["rough", "flat", "flat_gaps", "piecewise_gaps", "downhill", "mild_bumps"]),
+    ("toe_only", ["flat", "mild_bumps", "flat_gaps", "piecewise_gaps", "downhill", "rough"]),
+    ("pd_only", ["flat_gaps", "piecewise_gaps", "downhill", "flat", "mild_bumps", "rough"]),
+    ("toe_only_grid", ["flat", "mild_bumps"]),
+]
+
+PAPER_CLAIM = {
+    ("pd_toe", "rough"): "walks 60 s (SD 4.7 cm, max-to-min 19.1 cm)",
+    ("pd_only", "flat_gaps"): "negotiated (gaps 11 cm mean, 18 max)",
+    ("pd_only", "piecewise_gaps"): "negotiated (SD 1.07 cm, gaps 8/10 cm)",
+    ("pd_only", "downhill"): "negotiated (4 deg, SD 1.26 cm)",
+    ("toe_only", "mild_bumps"): "trips within a few steps",
+    ("toe_only_grid", "mild_bumps"): "quickly falls even with P chosen",
+    ("toe_only", "flat"): "fragile but steady limit cycle",
+}
+
+
+def run_strategies(args) -> list[dict]:
+    out = args.out / "strategies"
+    out.mkdir(parents=True, exist_ok=True)
+    counts = args.mesh or (QUICK_MESH if args.quick else DEFAULT_MESH)
+    duration = 20.0 if args.quick else 60.0
+    cases = STRATEGY_CASES
+    if args.quick:
+        cases = [("pd_toe", ["flat", "rough"]), ("toe_only", ["flat", "mild_bumps"]), ("pd_only", ["flat_gaps"])]
+    rows, best_overall = [], None
+    for strat, terrains in cases:
+        control, actions = strategy(strat)
+        for tname in terrains:
+            terrain = terrain_of(tname)
+            s = solve(terrain, control, actions, counts_for(tname, counts), args.cache)
+            ws = np.asarray(cgopt.walking_set(s.T, list(s.sol.policy)))
+            st = terrain_statistics(tname)
+            row = {"strategy": strat, "terrain": tname, "mesh": "x".join(map(str, counts_for(tname, counts))),
+                   "terrain_sd_cm": st["sd_cm"], "terrain_max_to_min_cm": st["max_to_min_cm"],
+                   "J_max_m": float(np.max(s.sol.value)), "walking_nodes": int(ws.sum()),
+                   "build_s": s.build_seconds}
+            for kind in ("barycentric", "lookahead"):
+                first, (node, best) = best_trial(s, kind, duration, args.starts_top,
+                                                 record=(kind == "lookahead"))
+                row[f"{kind}_argmax_time_s"] = first.time
+                b = trial_summary(best, terrain)
+                row[f"{kind}_best_time_s"] = b["time_s"]
+                row[f"{kind}_best_steps"] = b["steps"]
+                row[f"{kind}_failure"] = b["failure"]
+                if kind == "lookahead":
+                    row["step_height_sd_cm"] = b["step_height_sd_cm"]
+                    row["alpha_sd_deg"] = b["alpha_sd_deg"]
+                    fig = cgopt.plot_footholds(terrain, best, title=f"{STRATEGY_LABEL[strat]} on {tname}: "
+                                               f"{b['steps']} steps, {b['time_s']:.1f} s, {b['failure']}")
+                    savefig(fig, out / f"footholds_{strat}_{tname}.png")
+                    if strat == "toe_only" or (strat == "pd_toe" and tname in ("flat", "rough")):
+                        fig = cgopt.plot_dynamic_states(best, t_range=(0.0, min(best.time, 10.0)),
+                                                        show_set_point=strat.startswith("pd"))
+                        savefig(fig, out / f"states_{strat}_{tname}.png")
+                    score = (b["time_s"] >= duration - 1e-9, tname != "flat", b["distance_m"])
+                    if strat == "pd_toe" and (best_overall is None or score > best_overall[0]):
+                        best_overall = (score, terrain, best, f"{strat}_{tname}")
+            row["outcomes_all_rows"] = fmt_breakdown(outcome_breakdown(s.T))
+            out_codes = np.asarray(s.T.outcome)
+            viable = (out_codes == 0).any(axis=1)
+            row["valid_nodes"] = int((out_codes[:, 0] != cgopt.INVALID_NODE).sum())
+            row["viable_nodes"] = int(viable.sum())
+            row["outcomes_viable_rows"] = fmt_breakdown(outcome_breakdown(s.T, viable))
+            row["paper"] = PAPER_CLAIM.get((strat, tname), "")
+            rows.append(row)
+            log(f"strategies {strat} {tname}: J_max {row['J_max_m']:.2f} m, bary {row['barycentric_best_time_s']:.1f} s "
+                f"({row['barycentric_failure']}), lookahead {row['lookahead_best_time_s']:.1f} s ({row['lookahead_failure']})")
+            if strat == "pd_toe" and tname in ("rough", "flat_gaps"):
+                fixed = {}
+                c = cgopt.Mesh(s.spec).node_coords(np.array([int(top_nodes(s.sol, 1)[0])], dtype=np.int64))[0]
+                fixed = {2: float(c[2]), 3: float(c[3])}
+                savefig(cgopt.plot_value_slice(s.spec, s.sol.value, dims=(0, 1), fixed=fixed, terrain=terrain),
+                        out / f"value_slice_{strat}_{tname}.png")
+                savefig(cgopt.plot_policy_slice(s.spec, s.sol.policy, s.actions, dims=(0, 1), fixed=fixed,
+                                                values=s.sol.value, terrain=terrain),
+                        out / f"policy_slice_{strat}_{tname}.png")
+            write_table(out, rows, "Low-level strategies on the paper's terrains",
+                        _strategies_notes(counts, duration, args.starts_top))
+    if best_overall is not None and not args.no_gif:
+        _, terrain, tr, label = best_overall
+        cgopt.animate_walker(cgopt.ModelParams(), terrain, tr, str(out / f"walker_{label}.gif"),
+                             fps=12, max_frames=120 if not args.quick else 30, dpi=50, size=(5.0, 3.0))
+    return rows
+
+
+def _strategies_notes(counts, duration, k):
+    return (f"Mesh {'x'.join(map(str, counts))}, gamma 0.99, trials of {duration:g} s. "
+            f"`*_argmax_time_s`: from the node of largest value; `*_best_*`: the best of the {k} "
+            "highest-value nodes. lookahead = value_lookahead_controller. Outcomes: fractions of "
+            "(node, action) rows over valid nodes (a node is invalid when no heel strike can produce it), "
+            "and over viable nodes (some action completes a step).")
+
+
+# ---------------------------------------------------------------------------------------------
+# Experiment 2: the one-step planner against the optimal policy
+
+
+def run_one_step(args) -> list[dict]:
+    out = args.out / "one_step"
+    out.mkdir(parents=True, exist_ok=True)
+    counts = args.mesh or (QUICK_MESH if args.quick else DEFAULT_MESH)
+    duration = 20.0 if args.quick else 60.0
+    scales = [1.0] if args.quick else [1.0, 0.25, 0.1]
+    control, actions = strategy("pd_toe")
+    rows = []
+    for scale in scales:
+        terrain = terrain_of("rough", scale)
+        s = solve(terrain, control, actions, counts, args.cache)
+        st = terrain_statistics("rough", scale)
+        node = int(top_nodes(s.sol, 1)[0])
+        planners = {
+            "optimal_barycentric": controller(s, "barycentric"),
+            "optimal_lookahead": controller(s, "lookahead"),
+            "one_step_28": cgopt.one_step_planner(s.sim, cgopt.paper_one_step_sequence(28, 15, 1), 2.0),
+            "one_step_30": cgopt.one_step_planner(s.sim, cgopt.paper_one_step_sequence(30, 15, 1), 2.0),
+        }
+        if not args.quick:
+            planners["n_step_2"] = cgopt.n_step_planner(s.sim, actions, 2)
+        s999 = solve(terrain, control, actions, counts, args.cache, gamma=0.999, T=s.T)
+        planners["optimal_lookahead_gamma0.999"] = controller(s999, "lookahead")
+        planners["optimal_barycentric_gamma0.999"] = controller(s999, "barycentric")
+        trials = {}
+        for name, ctl in planners.items():
+            tr = cgopt.run_trial(s.sim, start_state(s, node), ctl,
+                                 cgopt.TrialParams(duration=duration, record_trajectory=True))
+            trials[name] = tr
+            r = {"terrain": "rough", "scale": scale, "terrain_sd_cm": st["sd_cm"],
+                 "terrain_max_to_min_cm": st["max_to_min_cm"], "controller": name,
+                 "J_max_m": float(np.max((s999 if "0.999" in name else s).sol.value))}
+            r.update(trial_summary(tr, terrain))
+            rows.append(r)
+            log(f"one_step rough x{scale}: {name} {r['time_s']:.1f} s, {r['steps']} steps, {r['failure']}")
+            savefig(cgopt.plot_footholds(terrain, tr, title=f"rough x{scale:g}, {name}: {r['steps']} steps, "
+                                         f"{r['time_s']:.1f} s"), out / f"footholds_rough{scale:g}_{name}.png")
+        for name in ("optimal_lookahead", "one_step_30"):
+            tr = trials[name]
+            savefig(cgopt.plot_dynamic_states(tr, t_range=(0.0, min(tr.time, 10.0))),
+                    out / f"states_rough{scale:g}_{name}.png")
+        write_table(out, rows, "One-step planner vs the optimal policy on the rough terrain",
+                    f"PD + toe-off, mesh {'x'.join(map(str, counts))}, gamma 0.99, all from the node of "
+                    f"largest value, {duration:g} s. Paper: optimal SD 3.3 cm / alpha 5.9 deg; one-step "
+                    "5.0 cm / 8.8 deg, both > 60 s at SD 4.7 cm.")
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# Experiment 3: interpolation study on the gaps
+
+
+def gap_study(s: Solved, kind: str, starts, duration: float) -> dict:
+    """Trials of one controller from each start node: how many end with a foot in a gap.
+
+    A trial ends at its first fall, so `landed_in_gap` counts trials (= gap landings). For each
+    such trial the stance-toe x of the failed step and its swing toe's x at the strike (from the
+    pre-strike state `outcome.end`) are kept; the latter lies in a gap.
+    """
+    ctl = controller(s, kind)
+    fails, times, steps, toe_x = {}, [], 0, []
+    for n in starts:
+        tr = cgopt.run_trial(s.sim, start_state(s, int(n)), ctl, cgopt.TrialParams(duration=duration))
+        fails[tr.failure] = fails.get(tr.failure, 0) + 1
+        times.append(tr.time)
+        steps += tr.successful_steps
+        if tr.failure == "landed_in_gap":
+            end = tr.steps[-1].outcome.end
+            leg = s.model.a + s.model.b
+            toe_x.append(end.x + leg * (math.cos(end.theta1) + math.cos(end.theta1 + end.theta2)))
+    return {"starts": len(starts), "failures": fails, "landed_in_gap": fails.get("landed_in_gap", 0),
+            "walked_full": fails.get("none", 0), "median_time_s": float(np.median(times)) if times else float("nan"),
+            "steps_total": steps, "gap_toe_x": toe_x}
+
+
+def run_interpolation(args) -> list[dict]:
+    out = args.out / "interpolation"
+    out.mkdir(parents=True, exist_ok=True)
+    counts = args.mesh or (QUICK_MESH if args.quick else DEFAULT_MESH)
+    duration = 10.0 if args.quick else 30.0
+    n_starts = args.starts or (20 if args.quick else 200)
+    rng = np.random.default_rng(1)
+    rows = []
+    strategies = ["pd_toe"] if args.quick else ["pd_only", "pd_toe"]
+    for strat in strategies:
+        control, actions = strategy(strat)
+        terrain = terrain_of("flat_gaps")
+        s = solve(terrain, control, actions, counts, args.cache)
+        ws = np.flatnonzero(np.asarray(cgopt.walking_set(s.T, list(s.sol.policy))))
+        pool = ws if ws.size else top_nodes(s.sol, 1000)
+        starts = rng.choice(pool, size=min(n_starts, pool.size), replace=False)
+        for kind in ("barycentric", "barycentric_raw", "nearest", "lookahead"):
+            g = gap_study(s, kind, starts, duration)
+            r = {"strategy": strat, "controller": kind, "starts": g["starts"],
+                 "start_pool": "walking set" if ws.size else "top-value nodes",
+                 "landed_in_gap": g["landed_in_gap"],
+                 "landed_in_gap_pct": 100.0 * g["landed_in_gap"] / max(g["starts"], 1),
+                 "walked_full": g["walked_full"], "median_time_s": g["median_time_s"],
+                 "steps_total": g["steps_total"],
+                 "gap_landings_per_1000_steps": 1000.0 * g["landed_in_gap"] / max(g["steps_total"], 1),
+                 "other_failures": ", ".join(f"{k} {v}" for k, v in sorted(g["failures"].items())
+                                             if k not in ("none", "landed_in_gap"))}
+            rows.append(r)
+            log(f"interpolation {strat} {kind}: gap {r['landed_in_gap']}/{r['starts']}, full {r['walked_full']}")
+        write_table(out, rows, "Interpolation study on flat_gaps",
+                    f"Mesh {'x'.join(map(str, counts))}, gamma 0.99; starts drawn (seed 1) from the "
+                    f"walking set of the policy; trials of {duration:g} s; a trial ends at its first fall.")
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# Experiment 4: terrain scan (bisection on the scale)
+
+
+def walks_at(strat: str, tname: str, scale: float, counts, args, duration: float) -> tuple[bool, dict]:
+    control, actions = strategy(strat)
+    terrain = terrain_of(tname, scale)
+    s = solve(terrain, control, actions, counts, args.cache)
+    info = {"J_max_m": float(np.max(s.sol.value))}
+    ok = False
+    for kind in ("barycentric", "lookahead"):
+        _, (_, tr) = best_trial(s, kind, duration, args.starts_top)
+        info[f"{kind}_time_s"] = tr.time
+        info[f"{kind}_failure"] = tr.failure
+        ok = ok or not tr.fell
+    return ok, info
+
+
+def bisect_scale(strat, tname, counts, args, duration, hi=2.0, iterations=5, log_fn=log):
+    """Largest scale in [0, hi_cap] at which walks_at holds, by bisection (walking assumed monotone)."""
+    evals = []
+
+    def test(sc):
+        ok, info = walks_at(strat, tname, sc, counts, args, duration)
+        evals.append((sc, ok, info))
+        log_fn(f"scan {strat} {tname} scale {sc:.4g}: {'walks' if ok else 'falls'} {info}")
+        return ok
+
+    if not test(0.0):
+        return 0.0, None, evals
+    lo = 0.0
+    while test(hi):  # grow the bracket
+        lo, hi = hi, 2 * hi
+        if hi > 16:
+            return lo, None, evals
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        if test(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi, evals
+
+
+def run_scan(args) -> list[dict]:
+    out = args.out / "scan"
+    out.mkdir(parents=True, exist_ok=True)
+    counts = args.mesh or ((20, 8, 8, 8) if args.quick else (35, 15, 14, 14))
+    duration = 15.0 if args.quick else 30.0
+    iters = args.iterations if args.iterations is not None else (2 if args.quick else 4)
+    cases = [(s, t) for s in (args.scan_strategies or ["pd_toe", "pd_only"])
+             for t in (args.scan_terrains or ["flat_gaps", "piecewise_gaps", "downhill", "rough"])]
+    if args.quick:
+        cases = [("pd_toe", "rough")]
+    rows = []
+    for strat, tname in cases:
+        lo, hi, evals = bisect_scale(strat, tname, counts, args, duration, hi=args.scan_hi, iterations=iters)
+        st = terrain_statistics(tname, lo)
+        r = {"strategy": strat, "terrain": tname, "mesh": "x".join(map(str, counts)),
+             "largest_walking_scale": lo, "smallest_failing_scale": hi if hi is not None else float("nan"),
+             "sd_cm_at_scale": st["sd_cm"], "max_to_min_cm_at_scale": st["max_to_min_cm"],
+             "gap_mean_cm_at_scale": st["gap_mean_cm"], "gap_max_cm_at_scale": st["gap_max_cm"],
+             "evaluations": len(evals),
+             "trace": "; ".join(f"{sc:.3g}:{'W' if ok else 'F'}" for sc, ok, _ in evals)}
+        rows.append(r)
+        write_table(out, rows, "Terrain scan: the largest scale with continuous walking",
+                    f"Mesh {'x'.join(map(str, counts))}, gamma 0.99; walking = the barycentric policy or the "
+                    f"value lookahead walks {duration:g} s from one of the {args.starts_top} highest-value "
+                    f"nodes; bisection with {iters} halvings after bracketing from scale {args.scan_hi:g}.")
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("experiment", choices=["strategies", "one_step", "interpolation", "scan", "all"])
+    ap.add_argument("--quick", action="store_true", help="small-mesh smoke version (about a minute)")
+    ap.add_argument("--out", type=Path, default=Path("runs/experiments"))
+    ap.add_argument("--cache", type=Path, default=None, help="transitions cache (default <out>/cache)")
+    ap.add_argument("--mesh", type=parse_mesh, default=None, help="mesh counts N1xN2xN3xN4")
+    ap.add_argument("--starts", type=int, default=None, help="interpolation: number of starts")
+    ap.add_argument("--starts-top", type=int, default=5, help="trials start from the k best nodes")
+    ap.add_argument("--iterations", type=int, default=None, help="scan: bisection halvings")
+    ap.add_argument("--scan-hi", type=float, default=1.0, help="scan: first upper scale tried")
+    ap.add_argument("--scan-strategies", nargs="*", default=None)
+    ap.add_argument("--scan-terrains", nargs="*", default=None,
+                    help="presets, or family:<name> for cgopt.make_terrain families")
+    ap.add_argument("--no-gif", action="store_true")
+    args = ap.parse_args(argv)
+    args.cache = args.cache or args.out / "cache"
+    args.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    todo = ["strategies", "one_step", "interpolation", "scan"] if args.experiment == "all" else [args.experiment]
+    for name in todo:
+        {"strategies": run_strategies, "one_step": run_one_step, "interpolation": run_interpolation,
+         "scan": run_scan}[name](args)
+    log(f"done in {time.time() - t0:.0f} s; results in {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
