@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import cgopt
 
@@ -145,3 +147,29 @@ def test_policy_controllers_walk_on_flat_ground(flat_problem, mode):
     trial = cgopt.run_trial(sim, s0, ctl, cgopt.TrialParams(duration=20.0))
     assert not trial.fell, trial.failure
     assert trial.distance > 10.0
+
+
+@settings(max_examples=200, deadline=None)
+@given(x=st.lists(st.floats(0.0, 1.0), min_size=4, max_size=4), wraps=st.integers(-3, 3))
+def test_barycentric_weights_property_based(x, wraps):
+    mesh = cgopt.Mesh(SMALL)
+    lo, hi = np.array(SMALL.min), np.array(SMALL.max)
+    p = lo + np.array(x) * (hi - lo)
+    p[0] = min(p[0], 6.999)  # X1m in [0, period)
+    out = mesh.interpolate(p.tolist())
+    assert out is not None
+    nodes, w = out
+    assert np.all(w >= -1e-15) and abs(w.sum() - 1.0) < 1e-12
+    coords = mesh.node_coords(nodes.astype(np.int64))
+    # affine exactness in the non-periodic coordinates, and X1m up to the wrap
+    np.testing.assert_allclose(w @ coords[:, 1:], p[1:], atol=1e-12)
+    shifted = p.copy()
+    shifted[0] += wraps * SMALL.period
+    nodes2, w2 = mesh.interpolate(shifted.tolist())
+    np.testing.assert_array_equal(nodes2, nodes)
+    np.testing.assert_allclose(w2, w, atol=1e-9)
+    # outside a non-periodic range: the fall state, never clamped
+    for d in (1, 2, 3):
+        q = p.copy()
+        q[d] = hi[d] + 1e-9
+        assert mesh.interpolate(q.tolist()) is None
