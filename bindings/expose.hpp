@@ -7,5 +7,6 @@ void expose_terrain(pybind11::module_& m);
 void expose_step(pybind11::module_& m);
 void expose_trial(pybind11::module_& m);
 void expose_mdp(pybind11::module_& m);
+void expose_config(pybind11::module_& m);
 void expose_analysis(pybind11::module_& m);
 }  // namespace cgopt::python

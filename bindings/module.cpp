@@ -12,5 +12,6 @@ PYBIND11_MODULE(_core, m) {
   cgopt::python::expose_step(m);
   cgopt::python::expose_trial(m);
   cgopt::python::expose_mdp(m);
+  cgopt::python::expose_config(m);
   cgopt::python::expose_analysis(m);
 }

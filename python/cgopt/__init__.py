@@ -5,6 +5,9 @@ analysis helpers (limit cycles, plots). See README.md and docs/.
 """
 
 from ._core import (  # noqa: F401
+    Config,
+    ConfigError,
+    run_config,
     INVALID_NODE,
     LEFT_MESH,
     STEP_FAILURES,
@@ -87,3 +90,4 @@ from .plots import (  # noqa: F401
     plot_policy_slice,
     plot_value_slice,
 )
+from .run_folder import RunFolder, load_config, load_run, plot_run, run  # noqa: F401

@@ -122,3 +122,20 @@ def test_configuration_errors_name_the_problem_and_write_nothing(tmp_path, text,
     assert r.returncode == 2
     assert message in r.stderr and "bad.ini:" in r.stderr
     assert not (tmp_path / "run").exists()
+
+
+def test_python_front_end_gives_the_same_run(tmp_path):
+    cfg = tmp_path / "small.ini"
+    cfg.write_text(SMALL.format(dir=tmp_path / "shell"))
+    assert run([str(cfg)]).returncode == 0
+    from_python = cgopt.run(cgopt.load_config(cfg), tmp_path / "python")
+    from_shell = cgopt.load_run(tmp_path / "shell")
+    np.testing.assert_array_equal(from_python.value, from_shell.value)
+    np.testing.assert_array_equal(from_python.policy, from_shell.policy)
+    for k in from_shell.steps:
+        np.testing.assert_array_equal(from_python.steps[k], from_shell.steps[k])
+    assert from_python.summary["trial"] == {**from_shell.summary["trial"], "seconds": from_python.summary["trial"]["seconds"]}
+    assert from_shell.transitions().num_rows == 28 * 8 * 8 * 8 * 7
+    pngs = cgopt.plot_run(from_shell)
+    assert [p.name for p in pngs] == ["footholds.png", "value_slice.png", "policy_slice.png"]
+    assert all(p.stat().st_size > 1000 for p in pngs)

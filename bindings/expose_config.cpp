@@ -1,0 +1,65 @@
+// The configuration and the cg_solve pipeline from Python: the same INI file, the same run folder.
+#include <pybind11/stl.h>
+
+#include <iostream>
+#include <sstream>
+
+#include "cgopt/config.hpp"
+#include "cgopt/pipeline.hpp"
+#include "expose.hpp"
+
+namespace py = pybind11;
+
+namespace cgopt::python {
+
+void expose_config(py::module_& m) {
+  py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
+
+  py::class_<Config>(m, "Config", "A parsed cg_solve configuration (docs/configuration.md).")
+      .def_static("load", &Config::load, py::arg("path"), "Parse an INI file (raises ConfigError).")
+      .def_static("parse", &Config::parse, py::arg("text"), py::arg("source") = "<string>",
+                  "Parse INI text (raises ConfigError naming the line and key).")
+      .def("to_ini", &Config::to_ini, "Every key with its resolved value.")
+      .def_readwrite("model", &Config::model)
+      .def_readwrite("control", &Config::control)
+      .def_readwrite("simulator", &Config::simulator)
+      .def_readwrite("mesh", &Config::mesh)
+      .def_readonly("actions", &Config::actions)
+      .def_readwrite("solver", &Config::solver)
+      .def_readwrite("trial", &Config::trial)
+      .def_readwrite("initial", &Config::initial)
+      .def_readwrite("output_dir", &Config::output_dir)
+      .def("terrain", [](const Config& c) { return c.terrain.build(); }, "The configured terrain.");
+
+  m.def("run_config",
+        [](const Config& c, const std::string& output_dir, const std::string& stage, int threads, int verbosity) {
+          RunOptions o;
+          o.output_dir = output_dir;
+          o.build = stage == "all" || stage == "build";
+          o.solve = stage == "all" || stage == "solve";
+          o.simulate = stage == "all" || stage == "simulate";
+          if (!(o.build || o.solve || o.simulate))
+            throw py::value_error("stage must be all, build, solve or simulate, got '" + stage + "'");
+          o.threads = threads;
+          o.verbosity = verbosity;
+          o.interrupted = [] {
+            py::gil_scoped_acquire gil;
+            return PyErr_CheckSignals() != 0;
+          };
+          std::string summary;
+          try {
+            py::gil_scoped_release release;
+            std::ostringstream log;
+            summary = run_pipeline(c, o, verbosity > 0 ? std::cerr : log);
+          } catch (const RunInterrupted&) {
+            throw py::error_already_set();
+          }
+          return summary;
+        },
+        py::arg("config"), py::arg("output_dir") = "", py::arg("stage") = "all", py::arg("threads") = 0,
+        py::arg("verbosity") = 0,
+        "Run cg_solve's pipeline on a Config into a run folder (default: the configuration's); returns "
+        "summary.json's text. Ctrl-C stops it.");
+}
+
+}  // namespace cgopt::python
