@@ -21,6 +21,7 @@ option(CGOPT_BUILD_TESTS "Build the C++ tests (GoogleTest, run by CTest)" ON)
 option(CGOPT_BUILD_PYTHON "Build the pybind11 module cgopt._core" ON)
 option(CGOPT_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(CGOPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CGOPT_FUZZ "Build the libFuzzer target tests/fuzz (clang; implies the sanitizers)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 CONFIG REQUIRED COMPONENTS cvode nvecserial sunnonlinsolfixedpoint)
@@ -31,9 +32,17 @@ find_package(nlohmann_json 3.10 CONFIG REQUIRED)  # summary.json
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)  # INI parsing (Config)
 
-if(CGOPT_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
+if(CGOPT_SANITIZE OR CGOPT_FUZZ)
+  # float-cast-overflow: GCC's "undefined" leaves it out (clang's includes it).
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
+if(CGOPT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CGOPT_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer in the whole core
 endif()
 
 configure_file(cpp/include/cgopt/version.hpp.in
@@ -72,6 +81,12 @@ if(CGOPT_BUILD_BENCH)
   target_link_libraries(bench_step PRIVATE cgopt_core)
   add_executable(bench_sweep bench/bench_sweep.cpp)
   target_link_libraries(bench_sweep PRIVATE cgopt_core)
+endif()
+
+if(CGOPT_FUZZ)
+  add_executable(fuzz_inputs tests/fuzz/fuzz_inputs.cpp)
+  target_link_libraries(fuzz_inputs PRIVATE cgopt_core)
+  target_link_options(fuzz_inputs PRIVATE -fsanitize=fuzzer)
 endif()
 
 if(CGOPT_BUILD_TESTS)

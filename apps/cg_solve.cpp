@@ -4,7 +4,8 @@
 //   cg_solve config.ini --stage build    one stage alone (build | solve | simulate)
 //
 // Exit status: 0 success, 2 bad configuration or input (nothing written), 130 interrupted
-// (Ctrl-C; nothing half-written), 1 any other error.
+// (Ctrl-C or SIGTERM; nothing half-written, a build's finished nodes stay in its checkpoint and
+// the next run resumes from them), 1 any other error.
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("cg_solve (cgopt) ") + cgopt::kVersion);
   std::string config_path, out_dir, stage = "all";
   int threads = 0, verbose = 0;
+  double checkpoint_interval = 30.0;
   bool quiet = false;
   bool print_defaults = false, print_resolved = false;
   app.add_option("config", config_path, "configuration file (INI); every key: docs/configuration.md")
@@ -39,6 +41,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"all", "build", "solve", "simulate"}));
   app.add_option("-o,--output", out_dir, "run folder (default: [output] dir of the configuration)");
   app.add_option("-j,--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--checkpoint-interval", checkpoint_interval,
+                 "seconds between writes of the build checkpoint <cache>.partial (default 30)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("-v,--verbose", verbose, "more output (-v: every solver sweep and trial step)");
   app.add_flag("-q,--quiet", quiet, "only errors");
   CLI11_PARSE(app, argc, argv);
@@ -71,7 +76,9 @@ int main(int argc, char** argv) {
   opt.solve = stage == "all" || stage == "solve";
   opt.simulate = stage == "all" || stage == "simulate";
   opt.interrupted = [] { return g_interrupted.load(); };
+  opt.checkpoint_interval = checkpoint_interval;
   std::signal(SIGINT, on_sigint);
+  std::signal(SIGTERM, on_sigint);  // kill: stop as for Ctrl-C, writing the checkpoint first
   try {
     cgopt::run_pipeline(cfg, opt, std::cerr);
     return 0;

@@ -1,11 +1,19 @@
 #!/usr/bin/env python3
 """The experiments of Byl & Tedrake 2008 (ICRA), Sections III and IV, on this project's model.
 
-    python apps/experiments.py strategies     [--quick] [--out DIR] [--mesh 140x15x14x14]
-    python apps/experiments.py one_step       [--quick] [--out DIR]
-    python apps/experiments.py interpolation  [--quick] [--out DIR] [--starts 200]
-    python apps/experiments.py scan           [--quick] [--out DIR] [--mesh 70x15x14x14] [--iterations 5]
+    python apps/experiments.py strategies     [--quick] [--out DIR] [--mesh N1xN2xN3xN4]
+    python apps/experiments.py one_step       [--quick] [--out DIR] [--mesh ...]
+    python apps/experiments.py rough_limits   [--quick] [--out DIR] [--rough-scales 1 0.25]
+    python apps/experiments.py interpolation  [--quick] [--out DIR] [--mesh ...] [--starts 200]
+    python apps/experiments.py scan           [--quick] [--out DIR] [--mesh 35x15x14x14] [--iterations 3]
+                                              [--scan-strategies pd_toe pd_only] [--scan-terrains rough ...]
     python apps/experiments.py all            [--quick] [--out DIR]
+
+Meshes: strategies, one_step and interpolation default to 70x15x14x14 (the paper's table with half
+its X1m nodes, 10 cm apart; --mesh 140x15x14x14 is the paper's); flat ground always uses 4 X1m
+nodes (X1m is irrelevant there). rough_limits compares meshes (70x15x14x14, finer velocities
+70x15x21x21, finer X2m 70x22x14x14, the paper's) and gamma 0.99 / 0.999. The scan defaults to
+35x15x14x14.
 
 Each subcommand writes <out>/<experiment>/results.csv and results.md (one row per case) and its
 figures (PNG; the strategies experiment also writes one GIF of its best trial). Transitions are
@@ -61,6 +69,8 @@ def strategy(name: str):
     """(ControlParams, ActionSet) of a low-level strategy (paper, Section II-D)."""
     if name == "pd_only":
         return cgopt.ControlParams(100.0, 10.0), cgopt.ActionSet(paper_alphas(), [0.0])
+    if name == "pd_only_wide":  # PD only with smaller set points too: 21 alpha_des 5..45 deg
+        return cgopt.ControlParams(100.0, 10.0), cgopt.ActionSet(list(np.radians(np.linspace(5, 45, 21))), [0.0])
     if name == "toe_only":  # no torque: alpha_des is irrelevant, one constant impulse
         return cgopt.ControlParams.passive(), cgopt.ActionSet([math.radians(30.0)], [2.0])
     if name == "toe_only_grid":  # the paper's first setting: 21 impulses 0..2
@@ -73,6 +83,7 @@ def strategy(name: str):
 
 STRATEGY_LABEL = {
     "pd_only": "PD only (21 alpha_des, P = 0)",
+    "pd_only_wide": "PD only (21 alpha_des 5..45 deg, P = 0)",
     "toe_only": "toe-off only (P = 2)",
     "toe_only_grid": "toe-off only (21 P in 0..2)",
     "pd_toe": "PD + toe-off (21 alpha_des, P = 2)",
@@ -161,7 +172,7 @@ def transitions(model, control, terrain, spec, actions, cache_dir: Path | None, 
             except Exception as e:  # a stale or broken file is rebuilt, never used
                 log(f"cache {path.name} not used: {e}")
     t0 = time.time()
-    T = cgopt.build_transitions(model, control, terrain, spec, actions, simp, threads)
+    T = cgopt.build_transitions(model, control, terrain, spec, actions, simulator=simp, threads=threads)
     dt = time.time() - t0
     if path is not None:
         T.save(str(path))
@@ -286,11 +297,12 @@ def savefig(fig, path: Path, dpi: int = 80) -> None:
 # Experiment 1: the three low-level strategies on the paper's terrains
 
 
-STRATEGY_CASES = [  # in order of priority (the paper's headline result first)
+STRATEGY_CASES = [  # in order of priority (the paper's headline result first); pd_only_wide is ours
     ("pd_toe", ["rough", "flat", "flat_gaps", "piecewise_gaps", "downhill", "mild_bumps"]),
     ("toe_only", ["flat", "mild_bumps", "flat_gaps", "piecewise_gaps", "downhill", "rough"]),
     ("pd_only", ["flat_gaps", "piecewise_gaps", "downhill", "flat", "mild_bumps", "rough"]),
     ("toe_only_grid", ["flat", "mild_bumps"]),
+    ("pd_only_wide", ["flat", "flat_gaps", "piecewise_gaps"]),
 ]
 
 PAPER_CLAIM = {
@@ -298,6 +310,8 @@ PAPER_CLAIM = {
     ("pd_only", "flat_gaps"): "negotiated (gaps 11 cm mean, 18 max)",
     ("pd_only", "piecewise_gaps"): "negotiated (SD 1.07 cm, gaps 8/10 cm)",
     ("pd_only", "downhill"): "negotiated (4 deg, SD 1.26 cm)",
+    ("pd_only_wide", "flat_gaps"): "negotiated (gaps 11 cm mean, 18 max)",
+    ("pd_only_wide", "piecewise_gaps"): "negotiated (SD 1.07 cm, gaps 8/10 cm)",
     ("toe_only", "mild_bumps"): "trips within a few steps",
     ("toe_only_grid", "mild_bumps"): "quickly falls even with P chosen",
     ("toe_only", "flat"): "fragile but steady limit cycle",
@@ -369,7 +383,7 @@ def run_strategies(args) -> list[dict]:
     if best_overall is not None and not args.no_gif:
         _, terrain, tr, label = best_overall
         cgopt.animate_walker(cgopt.ModelParams(), terrain, tr, str(out / f"walker_{label}.gif"),
-                             fps=12, max_frames=120 if not args.quick else 30, dpi=50, size=(5.0, 3.0))
+                             fps=10, max_frames=80 if not args.quick else 30, dpi=50, size=(4.5, 2.8))
     return rows
 
 
@@ -385,51 +399,86 @@ def _strategies_notes(counts, duration, k):
 # Experiment 2: the one-step planner against the optimal policy
 
 
+def flat_cycle_coords(nominal_deg: float = 30.0, steps: int = 30):
+    """(X2m, X3m, X4m) of the flat-ground PD + toe-off gait the one-step planner settles into
+    (30 deg: this model's gait, docs/model.md), after `steps` steps from the default start."""
+    model, control = cgopt.ModelParams(), cgopt.ControlParams()
+    flat = cgopt.Terrain.flat(7.0)
+    sim = cgopt.StepSimulator(model, control, flat)
+    s0 = cgopt.WalkerState.from_mesh(model, flat, 0.0, -0.4916, -1.0293, 0.6516)
+    planner = cgopt.one_step_planner(sim, cgopt.paper_one_step_sequence(nominal_deg, 15, 1), 2.0)
+    tr = cgopt.run_trial(sim, s0, planner, cgopt.TrialParams(duration=1e9, max_steps=steps))
+    c = tr.steps[-1].outcome.next.to_mesh(model, flat)
+    return c.x2, c.dtheta1, c.dtheta2
+
+
 def run_one_step(args) -> list[dict]:
+    """The one-step planner (paper Section II-E) beside the optimal policy on the rough preset.
+
+    Two kinds of start: (a) the mesh node of largest value (the optimal policy's best start), and
+    (b) "cycle" starts: the flat-ground gait's post-collision state (flat_cycle_coords) put down at
+    14 places along the terrain (every 0.5 m), like the paper's walker that first reached a limit
+    cycle; every controller walks from each, and the table gives the median and the best trial.
+    """
     out = args.out / "one_step"
     out.mkdir(parents=True, exist_ok=True)
     counts = args.mesh or (QUICK_MESH if args.quick else DEFAULT_MESH)
     duration = 20.0 if args.quick else 60.0
     scales = [1.0] if args.quick else [1.0, 0.25, 0.1]
+    n_places = 4 if args.quick else 14
     control, actions = strategy("pd_toe")
+    cyc = flat_cycle_coords()
     rows = []
     for scale in scales:
         terrain = terrain_of("rough", scale)
         s = solve(terrain, control, actions, counts, args.cache)
+        s999 = solve(terrain, control, actions, counts, args.cache, gamma=0.999, T=s.T)
         st = terrain_statistics("rough", scale)
-        node = int(top_nodes(s.sol, 1)[0])
         planners = {
             "optimal_barycentric": controller(s, "barycentric"),
             "optimal_lookahead": controller(s, "lookahead"),
+            "optimal_lookahead_gamma0.999": controller(s999, "lookahead"),
             "one_step_28": cgopt.one_step_planner(s.sim, cgopt.paper_one_step_sequence(28, 15, 1), 2.0),
             "one_step_30": cgopt.one_step_planner(s.sim, cgopt.paper_one_step_sequence(30, 15, 1), 2.0),
         }
         if not args.quick:
             planners["n_step_2"] = cgopt.n_step_planner(s.sim, actions, 2)
-        s999 = solve(terrain, control, actions, counts, args.cache, gamma=0.999, T=s.T)
-        planners["optimal_lookahead_gamma0.999"] = controller(s999, "lookahead")
-        planners["optimal_barycentric_gamma0.999"] = controller(s999, "barycentric")
-        trials = {}
+        argmax_start = start_state(s, int(top_nodes(s.sol, 1)[0]))
+        cycle_starts = [cgopt.WalkerState.from_mesh(s.model, terrain, float(x1), *cyc)
+                        for x1 in np.arange(n_places) * terrain.period / n_places]
+        best_trials = {}
         for name, ctl in planners.items():
-            tr = cgopt.run_trial(s.sim, start_state(s, node), ctl,
-                                 cgopt.TrialParams(duration=duration, record_trajectory=True))
-            trials[name] = tr
-            r = {"terrain": "rough", "scale": scale, "terrain_sd_cm": st["sd_cm"],
-                 "terrain_max_to_min_cm": st["max_to_min_cm"], "controller": name,
-                 "J_max_m": float(np.max((s999 if "0.999" in name else s).sol.value))}
-            r.update(trial_summary(tr, terrain))
-            rows.append(r)
-            log(f"one_step rough x{scale}: {name} {r['time_s']:.1f} s, {r['steps']} steps, {r['failure']}")
-            savefig(cgopt.plot_footholds(terrain, tr, title=f"rough x{scale:g}, {name}: {r['steps']} steps, "
-                                         f"{r['time_s']:.1f} s"), out / f"footholds_rough{scale:g}_{name}.png")
-        for name in ("optimal_lookahead", "one_step_30"):
-            tr = trials[name]
-            savefig(cgopt.plot_dynamic_states(tr, t_range=(0.0, min(tr.time, 10.0))),
-                    out / f"states_rough{scale:g}_{name}.png")
+            for start_kind, starts in (("argmax", [argmax_start]), ("cycle", cycle_starts)):
+                trials = [cgopt.run_trial(s.sim, s0, ctl, cgopt.TrialParams(duration=duration)) for s0 in starts]
+                k = int(np.argmax([t.time + 1e-6 * t.distance for t in trials]))
+                best = cgopt.run_trial(s.sim, starts[k], ctl,
+                                       cgopt.TrialParams(duration=duration, record_trajectory=True))
+                r = {"terrain": "rough", "scale": scale, "terrain_sd_cm": st["sd_cm"],
+                     "terrain_max_to_min_cm": st["max_to_min_cm"], "controller": name, "start": start_kind,
+                     "starts": len(starts), "walked_full": sum(not t.fell for t in trials),
+                     "median_time_s": float(np.median([t.time for t in trials]))}
+                r.update({("best_" + k2 if k2 in ("time_s", "steps", "failure") else k2): v
+                          for k2, v in trial_summary(best, terrain).items()})
+                rows.append(r)
+                log(f"one_step rough x{scale}: {name} [{start_kind}] best {r['best_time_s']:.1f} s, "
+                    f"median {r['median_time_s']:.1f} s, full {r['walked_full']}/{len(starts)}")
+                if start_kind == "cycle" or name.startswith("optimal"):
+                    prev = best_trials.get(name)
+                    if prev is None or best.time > prev.time:
+                        best_trials[name] = best
+        for name, tr in best_trials.items():
+            m = trial_summary(tr, terrain)
+            savefig(cgopt.plot_footholds(terrain, tr, title=f"rough x{scale:g}, {name}: {m['steps']} steps, "
+                                         f"{m['time_s']:.1f} s"), out / f"footholds_rough{scale:g}_{name}.png")
+            if name in ("optimal_lookahead", "one_step_30", "one_step_28"):
+                savefig(cgopt.plot_dynamic_states(tr, t_range=(0.0, min(tr.time, 10.0))),
+                        out / f"states_rough{scale:g}_{name}.png")
         write_table(out, rows, "One-step planner vs the optimal policy on the rough terrain",
-                    f"PD + toe-off, mesh {'x'.join(map(str, counts))}, gamma 0.99, all from the node of "
-                    f"largest value, {duration:g} s. Paper: optimal SD 3.3 cm / alpha 5.9 deg; one-step "
-                    "5.0 cm / 8.8 deg, both > 60 s at SD 4.7 cm.")
+                    f"PD + toe-off, mesh {'x'.join(map(str, counts))}, gamma 0.99 (and 0.999), {duration:g} s. "
+                    "start argmax: the node of largest value; start cycle: the flat-ground 30 deg gait's "
+                    f"post-collision state put down at {n_places} places along the terrain (median and best "
+                    "over them; the best trial's metrics). Paper: optimal SD 3.3 cm / alpha 5.9 deg; "
+                    "one-step 5.0 cm / 8.8 deg, both > 60 s at SD 4.7 cm.")
     return rows
 
 
@@ -492,6 +541,80 @@ def run_interpolation(args) -> list[dict]:
         write_table(out, rows, "Interpolation study on flat_gaps",
                     f"Mesh {'x'.join(map(str, counts))}, gamma 0.99; starts drawn (seed 1) from the "
                     f"walking set of the policy; trials of {duration:g} s; a trial ends at its first fall.")
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# Experiment 2b: what limits walking on the rough terrain (the model is never changed)
+
+
+def last_step_context(trial, terrain) -> dict:
+    """Where the trial fell: the failed step's start foothold and the height change of its last
+    completed step (+ uphill)."""
+    if not trial.fell or not trial.steps:
+        return {}
+    x = [st.outcome.start.x for st in trial.steps]
+    r = {"fall_x_mod_period": float(terrain.wrap(x[-1]))}
+    if len(x) >= 2:
+        r["last_step_rise_cm"] = 100 * float(terrain.height(x[-1]) - terrain.height(x[-2]))
+    return r
+
+
+def dead_end_mass(T, viable) -> float:
+    """Over the successful rows of viable nodes: the mean interpolation weight on successor nodes
+    from which no action completes a step [%]. High = steps succeed but lead nowhere."""
+    succ = np.asarray(T.successor)[viable]
+    w = np.asarray(T.weight)[viable]
+    ok = np.asarray(T.outcome)[viable] == 0
+    s, w = succ[ok], w[ok]
+    valid = s >= 0
+    dead = np.zeros_like(w)
+    dead[valid] = (~np.asarray(viable)[s[valid]]).astype(float)
+    return float(100.0 * (w * dead).sum(axis=1).mean()) if len(w) else float("nan")
+
+
+def run_rough_limits(args) -> list[dict]:
+    out = args.out / "rough_limits"
+    out.mkdir(parents=True, exist_ok=True)
+    duration = 20.0 if args.quick else 60.0
+    control, actions = strategy("pd_toe")
+    if args.quick:
+        variants = [("coarse", (20, 8, 8, 8), 0.99), ("coarse", (20, 8, 8, 8), 0.999)]
+    else:
+        variants = [("default", (70, 15, 14, 14), 0.99), ("default", (70, 15, 14, 14), 0.999),
+                    ("finer velocities", (70, 15, 21, 21), 0.99), ("finer velocities", (70, 15, 21, 21), 0.999),
+                    ("finer X2m", (70, 22, 14, 14), 0.99), ("paper", PAPER_MESH, 0.99), ("paper", PAPER_MESH, 0.999)]
+        if args.mesh:
+            variants = [("given", tuple(args.mesh), 0.99), ("given", tuple(args.mesh), 0.999)]
+    rows = []
+    for scale in ([1.0] if args.quick else args.rough_scales):
+        terrain = terrain_of("rough", scale)
+        for label, counts, gamma in variants:
+            s = solve(terrain, control, actions, counts, args.cache, gamma=gamma)
+            codes = np.asarray(s.T.outcome)
+            viable = (codes == 0).any(axis=1)
+            r = {"scale": scale, "variant": label, "mesh": "x".join(map(str, counts)), "gamma": gamma,
+                 "J_max_m": float(np.max(s.sol.value)),
+                 "walking_nodes": int(np.asarray(cgopt.walking_set(s.T, list(s.sol.policy))).sum()),
+                 "viable_nodes": int(viable.sum()),
+                 "valid_nodes": int((codes[:, 0] != cgopt.INVALID_NODE).sum())}
+            for kind in ("barycentric", "lookahead"):
+                _, (_, tr) = best_trial(s, kind, duration, args.starts_top)
+                r[f"{kind}_time_s"] = tr.time
+                r[f"{kind}_steps"] = tr.successful_steps
+                r[f"{kind}_failure"] = tr.failure
+                if kind == "lookahead":
+                    r.update(last_step_context(tr, terrain))
+            r["outcomes_all_rows"] = fmt_breakdown(outcome_breakdown(s.T), 5)
+            r["outcomes_viable_rows"] = fmt_breakdown(outcome_breakdown(s.T, viable), 5)
+            r["viable_steps_into_dead_nodes_pct"] = dead_end_mass(s.T, viable)
+            rows.append(r)
+            log(f"rough_limits x{scale} {label} {r['mesh']} gamma {gamma}: J_max {r['J_max_m']:.2f}, "
+                f"bary {r['barycentric_time_s']:.1f} s ({r['barycentric_failure']}), lookahead "
+                f"{r['lookahead_time_s']:.1f} s ({r['lookahead_failure']})")
+            write_table(out, rows, "What limits PD + toe-off on the rough terrain",
+                        f"Trials of {duration:g} s from the best of the {args.starts_top} highest-value nodes. "
+                        "Outcome fractions over valid nodes' rows and over viable nodes' rows.")
     return rows
 
 
@@ -572,7 +695,7 @@ def run_scan(args) -> list[dict]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["strategies", "one_step", "interpolation", "scan", "all"])
+    ap.add_argument("experiment", choices=["strategies", "one_step", "rough_limits", "interpolation", "scan", "all"])
     ap.add_argument("--quick", action="store_true", help="small-mesh smoke version (about a minute)")
     ap.add_argument("--out", type=Path, default=Path("runs/experiments"))
     ap.add_argument("--cache", type=Path, default=None, help="transitions cache (default <out>/cache)")
@@ -585,13 +708,16 @@ def main(argv=None) -> int:
     ap.add_argument("--scan-terrains", nargs="*", default=None,
                     help="presets, or family:<name> for cgopt.make_terrain families")
     ap.add_argument("--no-gif", action="store_true")
+    ap.add_argument("--rough-scales", type=float, nargs="*", default=[1.0],
+                    help="rough_limits: scales of the rough preset")
     args = ap.parse_args(argv)
     args.cache = args.cache or args.out / "cache"
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
-    todo = ["strategies", "one_step", "interpolation", "scan"] if args.experiment == "all" else [args.experiment]
+    todo = ["strategies", "one_step", "rough_limits", "interpolation", "scan"] if args.experiment == "all" else [args.experiment]
     for name in todo:
-        {"strategies": run_strategies, "one_step": run_one_step, "interpolation": run_interpolation,
+        {"strategies": run_strategies, "one_step": run_one_step, "rough_limits": run_rough_limits,
+         "interpolation": run_interpolation,
          "scan": run_scan}[name](args)
     log(f"done in {time.time() - t0:.0f} s; results in {args.out}")
     return 0

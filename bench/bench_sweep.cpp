@@ -4,8 +4,9 @@
 /// bound (bytes a sweep has to move divided by a measured copy bandwidth).
 ///
 /// Sweep time: value_iteration(method = jacobi, tol = 0) run for 1 and for 1 + K greedy sweeps;
-/// the difference divided by K is the marginal time of one sweep (the solver's set-up, its
-/// allocations and the first touch of its vectors fall out). Best of --reps, median reported too.
+/// (best time of the long run - best time of the short one) / K is the marginal time of one sweep
+/// (the solver's set-up, its allocations and the first touch of its vectors fall out). K is chosen
+/// so that the long run lasts about 0.3 s unless --sweeps is given. Medians reported too.
 ///
 /// Copy bandwidth: dst[i] = src[i] over two arrays of --bandwidth-mb each (far beyond the last-level
 /// cache), the OpenMP threads each copying a contiguous part; bytes counted as STREAM does (read
@@ -44,7 +45,7 @@ namespace {
 struct Options {
   std::string transitions;
   std::vector<int> threads{1, 2};
-  int sweeps = 20;  // K
+  int sweeps = 0;  // K; 0: auto (the long run lasts about 0.3 s)
   int reps = 5;
   double bandwidth_mb = 512.0;
   std::string json;
@@ -54,7 +55,8 @@ const char* kUsage =
     "usage: bench_sweep --transitions FILE [options]\n"
     "  --transitions F   a transitions file (Transitions::save, e.g. written by run_benchmarks.py)\n"
     "  --threads a,b     thread counts to time (default 1,2)\n"
-    "  --sweeps K        greedy sweeps in the long run; marginal = (t(1+K) - t(1)) / K (default 20)\n"
+    "  --sweeps K        greedy sweeps in the long run; marginal = (t(1+K) - t(1)) / K\n"
+    "                    (default 0: chosen so that the long run lasts about 0.3 s)\n"
     "  --reps R          repetitions, best taken (default 5)\n"
     "  --bandwidth-mb M  size of each copy array [MB] (default 512)\n"
     "  --json PATH       also write the results as JSON\n";
@@ -92,7 +94,7 @@ Options parse_options(int argc, char** argv) {
   if (o.threads.empty()) throw std::invalid_argument("--threads needs at least one value");
   for (int t : o.threads)
     if (t < 1) throw std::invalid_argument("--threads: counts must be >= 1");
-  if (o.sweeps < 1 || o.reps < 1) throw std::invalid_argument("--sweeps and --reps must be >= 1");
+  if (o.sweeps < 0 || o.reps < 1) throw std::invalid_argument("--sweeps must be >= 0, --reps >= 1");
   if (!(o.bandwidth_mb >= 1.0)) throw std::invalid_argument("--bandwidth-mb must be >= 1");
   return o;
 }
@@ -158,37 +160,47 @@ struct SweepTiming {
   double best = 0.0, median = 0.0;  // marginal seconds per sweep
   double one_call_best = 0.0;       // value_iteration with one sweep, all included
   std::uint64_t value_hash = 0, policy_hash = 0;  // after 1 + K sweeps
+  int sweeps = 0;  // K
 };
 
-SweepTiming time_sweeps(const cgopt::Transitions& T, int threads, int sweeps, int reps) {
+/// `sweeps` (K): 0 chooses it (and sets it, so the next thread count uses the same K).
+SweepTiming time_sweeps(const cgopt::Transitions& T, int threads, int& sweeps, int reps) {
   cgopt::SolverParams p;
   p.method = cgopt::SolverMethod::kJacobi;
   p.tol = 1e-300;  // never converged: exactly max_iterations sweeps
   p.threads = threads;
-  std::vector<double> one, many, marginal;
+  auto run = [&](int iterations, double& seconds) {
+    p.max_iterations = iterations;
+    const auto t0 = std::chrono::steady_clock::now();
+    cgopt::Solution s = cgopt::value_iteration(T, p);
+    seconds = seconds_since(t0);
+    return s;
+  };
   SweepTiming out;
   out.threads = threads;
-  for (int r = 0; r < reps + 1; ++r) {  // the first round warms up
-    p.max_iterations = 1;
-    auto t0 = std::chrono::steady_clock::now();
-    cgopt::Solution s1 = cgopt::value_iteration(T, p);
-    const double t1 = seconds_since(t0);
-    p.max_iterations = 1 + sweeps;
-    t0 = std::chrono::steady_clock::now();
-    cgopt::Solution sk = cgopt::value_iteration(T, p);
-    const double tk = seconds_since(t0);
+  double t1 = 0.0, tk = 0.0;
+  run(1, t1);  // warm up
+  run(11, tk);
+  if (sweeps <= 0) {  // auto: the long run lasts about 0.3 s
+    const double per = std::max((tk - t1) / 10.0, 1e-6);
+    sweeps = static_cast<int>(std::clamp(0.3 / per, 10.0, 2000.0));
+  }
+  out.sweeps = sweeps;
+  std::vector<double> one, many;
+  for (int r = 0; r < reps; ++r) {
+    run(1, t1);
+    const cgopt::Solution sk = run(1 + sweeps, tk);
     if (r == 0) {
       out.value_hash = fnv1a(sk.value);
       out.policy_hash = fnv1a(sk.policy);
-      continue;
     }
     one.push_back(t1);
     many.push_back(tk);
-    marginal.push_back((tk - t1) / sweeps);
   }
-  out.best = *std::min_element(marginal.begin(), marginal.end());
-  out.median = median(marginal);
+  // Best of each run length, then the difference: robust to a slow repetition of either.
   out.one_call_best = *std::min_element(one.begin(), one.end());
+  out.best = (*std::min_element(many.begin(), many.end()) - out.one_call_best) / sweeps;
+  out.median = (median(many) - median(one)) / sweeps;
   return out;
 }
 
@@ -240,7 +252,8 @@ int main(int argc, char** argv) try {
   dst.shrink_to_fit();
 
   std::vector<SweepTiming> timings;
-  for (int th : opt.threads) timings.push_back(time_sweeps(T, th, opt.sweeps, opt.reps));
+  int sweeps = opt.sweeps;
+  for (int th : opt.threads) timings.push_back(time_sweeps(T, th, sweeps, opt.reps));
 
   std::printf("\n  %7s %10s %10s %10s %10s %10s %10s %10s %10s\n", "threads", "copy GB/s", "read GB/s",
               "sweep ms", "median ms", "1-call ms", "bound ms", "x bound", "live GB/s");
@@ -255,7 +268,7 @@ int main(int argc, char** argv) try {
       "\n  sweep ms: marginal time of one Jacobi greedy sweep, best of %d; bound: all-rows bytes /\n"
       "  copy bandwidth at the same thread count; x bound: sweep / bound (< 1: faster than streaming\n"
       "  every row); live GB/s: live-row bytes / sweep time. Values after %d sweeps: hash %016llx\n",
-      opt.reps, 1 + opt.sweeps, static_cast<unsigned long long>(timings.front().value_hash));
+      opt.reps, 1 + timings.front().sweeps, static_cast<unsigned long long>(timings.front().value_hash));
   for (const SweepTiming& s : timings)
     if (s.value_hash != timings.front().value_hash || s.policy_hash != timings.front().policy_hash)
       std::printf("  NOTE: %d threads gave different values or policy than %d\n", s.threads,
@@ -268,7 +281,7 @@ int main(int argc, char** argv) try {
       << ", \"memory_bytes\": " << T.memory_bytes() << "},\n"
       << "  \"bytes_per_sweep\": {\"all_rows\": " << num(bytes_all) << ", \"live_rows\": " << num(bytes_live)
       << ", \"row_bytes\": " << num(kRowBytes) << ", \"node_bytes\": " << num(kNodeBytes) << "},\n"
-      << "  \"sweeps\": " << opt.sweeps << ", \"reps\": " << opt.reps
+      << "  \"sweeps\": " << timings.front().sweeps << ", \"reps\": " << opt.reps
       << ", \"bandwidth_array_mb\": " << num(opt.bandwidth_mb) << ",\n  \"results\": [\n";
     for (std::size_t i = 0; i < timings.size(); ++i) {
       const SweepTiming& s = timings[i];

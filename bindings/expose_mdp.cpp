@@ -3,6 +3,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
+
 #include "cgopt/action_set.hpp"
 #include "cgopt/mesh.hpp"
 #include "cgopt/transition_builder.hpp"
@@ -26,6 +28,12 @@ py::array_t<T> view(py::object owner, const std::vector<T>& v, std::vector<py::s
 template <class T>
 py::array_t<T> copy(const std::vector<T>& v) {
   return py::array_t<T>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
+/// A point's mesh coordinates must be numbers (a state outside the mesh is fine: the fall state).
+void require_finite(const std::array<double, 4>& x) {
+  for (double v : x)
+    if (!std::isfinite(v)) throw py::value_error("mesh point must be finite, got NaN or infinity");
 }
 
 /// Progress hook for long C++ work with the GIL released: checks Ctrl-C and calls the user's
@@ -91,11 +99,15 @@ void expose_mdp(py::module_& m) {
              return out;
            }, py::arg("nodes"), "Mesh coordinates (n, 4) of node indices (n,).")
       .def("interpolate", [](const Mesh& mesh, std::array<double, 4> x) -> py::object {
+             require_finite(x);
              Barycentric b;
              if (!mesh.interpolate(x, b)) return py::none();
              return py::make_tuple(py::array_t<std::int32_t>(5, b.node.data()), py::array_t<double>(5, b.weight.data()));
            }, py::arg("x"), "(nodes, weights) of the simplex holding x, or None outside the mesh (the fall state).")
-      .def("nearest_node", &Mesh::nearest_node, py::arg("x"));
+      .def("nearest_node", [](const Mesh& mesh, std::array<double, 4> x) {
+             require_finite(x);
+             return mesh.nearest_node(x);
+           }, py::arg("x"), "The node nearest to x, or -1 outside the mesh.");
 
   py::class_<ActionSet>(m, "ActionSet", "alpha_des grid [rad] x impulse set [kg m/s]; index = i_alpha + n_alpha i_impulse.")
       .def(py::init([](std::vector<double> alpha, std::vector<double> impulse) {
@@ -142,32 +154,68 @@ void expose_mdp(py::module_& m) {
 
   m.def("transitions_identity", &transitions_identity, py::arg("model"), py::arg("control"),
         py::arg("terrain"), py::arg("simulator"), py::arg("mesh"), py::arg("actions"));
+  py::class_<BuildReport>(m, "BuildReport",
+                          "What build_transitions did besides its rows (pass one as report=).")
+      .def(py::init<>())
+      .def_readonly("resumed_nodes", &BuildReport::resumed_nodes, "nodes taken from the checkpoint")
+      .def_readonly("built_nodes", &BuildReport::built_nodes, "nodes simulated by this call")
+      .def_readonly("checkpoint_records", &BuildReport::checkpoint_records,
+                    "records appended to the checkpoint by this call")
+      .def_readonly("checkpoint_nodes", &BuildReport::checkpoint_nodes,
+                    "nodes the checkpoint holds when the call returned or stopped")
+      .def_readonly("checkpoint", &BuildReport::checkpoint, "what happened to the checkpoint")
+      .def_readonly("exceptions", &BuildReport::exceptions,
+                    "(node, impulse) pairs whose simulation threw (their rows are integrator failures)")
+      .def_readonly("first_failure_row", &BuildReport::first_failure_row,
+                    "lowest row (node * num_actions + action) built here that failed in the integrator, -1 if none")
+      .def_readonly("first_failure_message", &BuildReport::first_failure_message);
+
   m.def("build_transitions",
         [](const ModelParams& model, const ControlParams& control, const Terrain& terrain,
            const MeshSpec& mesh, const ActionSet& actions, const SimulatorParams& simulator,
-           int threads, py::object progress) {
+           int threads, py::object progress, py::object checkpoint, double checkpoint_interval,
+           double progress_interval, py::object log, py::object report) {
           ProgressHook hook{progress};
           BuildOptions opts;
           opts.threads = threads;
           opts.progress = [&hook](std::int64_t d, std::int64_t t) { return hook(d, t); };
+          opts.progress_interval = progress_interval;
+          if (!checkpoint.is_none())
+            opts.checkpoint_path = py::module_::import("os").attr("fspath")(checkpoint).cast<std::string>();
+          opts.checkpoint_interval = checkpoint_interval;
+          if (!log.is_none())
+            opts.log = [&log](const std::string& message) {
+              py::gil_scoped_acquire gil;
+              log(message);
+            };
+          BuildReport local;
+          opts.report = report.is_none() ? &local : report.cast<BuildReport*>();
           Transitions T;
-          bool cancelled = false;
+          std::string cancelled;
           {
             py::gil_scoped_release release;
             try {
               T = build_transitions(model, control, terrain, simulator, mesh, actions, opts);
-            } catch (const BuildCancelled&) {
-              cancelled = true;
+            } catch (const BuildCancelled& e) {
+              cancelled = e.what();
             }
           }
           hook.rethrow();
-          if (cancelled) throw py::value_error("transition build stopped by the progress callback");
+          if (!cancelled.empty())
+            throw py::value_error("transition build stopped by the progress callback (" + cancelled + ")");
           return T;
         },
         py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
         py::arg("simulator") = SimulatorParams{}, py::arg("threads") = 0, py::arg("progress") = py::none(),
+        py::arg("checkpoint") = py::none(), py::arg("checkpoint_interval") = 30.0,
+        py::arg("progress_interval") = 0.5, py::arg("log") = py::none(), py::arg("report") = py::none(),
         "Simulate one step from every node under every action (OpenMP; Ctrl-C stops it). "
-        "progress(done_rows, total_rows) -> bool|None is called about twice a second.");
+        "progress(done_rows, total_rows) -> bool|None is called every progress_interval seconds; "
+        "returning False stops the build (ValueError). checkpoint: a file path: finished nodes are "
+        "appended to it every checkpoint_interval seconds and when the build stops, a later call "
+        "with the same inputs resumes from it (bit-identical result), and it is deleted when the "
+        "build completes (build_checkpoint.hpp). log(message) receives the checkpoint messages; "
+        "report (a BuildReport) is filled in.");
 
   py::enum_<SolverMethod>(m, "SolverMethod")
       .value("jacobi", SolverMethod::kJacobi)

@@ -135,7 +135,14 @@ void expose_step(py::module_& m) {
              auto sv = states.unchecked<2>();
              auto av = alpha_des.unchecked<1>();
              auto pv = impulse.unchecked<1>();
-             for (py::ssize_t i = 0; i < n; ++i) Action{av(i), pv(i)}.validate();
+             for (py::ssize_t i = 0; i < n; ++i) {  // every input checked before any step runs
+               try {
+                 Action{av(i), pv(i)}.validate();
+                 sim.check_start_state(WalkerState{sv(i, 0), sv(i, 1), sv(i, 2), sv(i, 3), sv(i, 4)});
+               } catch (const std::invalid_argument& e) {
+                 throw py::value_error("step_batch row " + std::to_string(i) + ": " + e.what());
+               }
+             }
              py::array_t<bool> ok(n);
              py::array_t<int> failure(n);
              py::array_t<double> next({n, py::ssize_t{5}}), end({n, py::ssize_t{5}}), duration(n), distance(n);

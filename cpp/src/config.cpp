@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "cgopt/terrain_csv.hpp"
+#include "utf8.hpp"
 
 namespace cgopt {
 namespace {
@@ -50,6 +51,9 @@ double parse_double(const std::string& text) {
 long parse_long(const std::string& text) {
   const double v = parse_double(text);
   if (v != std::floor(v)) throw std::invalid_argument("expected an integer, got '" + text + "'");
+  // Beyond 2^53 doubles skip integers, and beyond long's range the cast is undefined behaviour.
+  if (std::abs(v) > 9007199254740992.0)
+    throw std::invalid_argument("integer out of range (|n| <= 2^53), got '" + text + "'");
   return static_cast<long>(v);
 }
 
@@ -395,6 +399,9 @@ Terrain TerrainConfig::build() const {
 }
 
 Config Config::parse(const std::string& text, const std::string& source) {
+  if (const std::size_t bad = detail::first_bad_utf8(text); bad != std::string::npos)
+    throw ConfigError(source + ": line " + detail::line_and_column(text, bad) +
+                      ": not UTF-8 text (a NUL byte or an invalid UTF-8 sequence)");
   Config c;
   ParseState st{&c, source, &text, 0, 0, {}};
   const int rc = ini_parse_stream(read_line, &st, on_entry, &st);

@@ -17,6 +17,9 @@ void PolicyTable::validate() const {
                                 " entries, the mesh " + std::to_string(n) + " nodes");
   for (std::int32_t a : policy)
     if (a < 0 || a >= actions.size()) throw std::invalid_argument("policy table: action index out of range");
+  for (double v : value)
+    if (!std::isfinite(v)) throw std::invalid_argument("policy table: value must be finite");
+  if (!(gamma > 0.0 && gamma < 1.0)) throw std::invalid_argument("policy table: gamma must be in (0, 1)");
 }
 
 namespace {
@@ -94,6 +97,8 @@ Controller value_lookahead_controller(const StepSimulator& simulator, std::share
 
 std::vector<double> paper_one_step_sequence(double nominal_deg, double spread_deg, double step_deg) {
   if (!(step_deg > 0.0) || !(spread_deg >= 0.0)) throw std::invalid_argument("one-step sequence: need step > 0, spread >= 0");
+  if (!std::isfinite(nominal_deg) || !(spread_deg / step_deg <= 10000.0))
+    throw std::invalid_argument("one-step sequence: need a finite nominal and at most 10000 steps each way");
   constexpr double kDeg = M_PI / 180.0;
   std::vector<double> seq{nominal_deg * kDeg};
   for (double d = step_deg; d <= spread_deg + 1e-9; d += step_deg) {

@@ -5,6 +5,8 @@
 #include <sundials/sundials_context.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -20,8 +22,12 @@ int cvode_rhs(sunrealtype, N_Vector y, N_Vector dy, void* data) {
   SwingVector in{yv[0], yv[1], yv[2], yv[3]}, out{};
   sys->rhs(in, out);
   sunrealtype* dv = N_VGetArrayPointer(dy);
-  for (int i = 0; i < 4; ++i) dv[i] = out[i];
-  return 0;
+  bool finite = true;
+  for (int i = 0; i < 4; ++i) {
+    dv[i] = out[i];
+    finite = finite && std::isfinite(out[i]);
+  }
+  return finite ? 0 : 1;  // recoverable: CVODE retries with a smaller step, then reports it
 }
 
 int cvode_roots(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
@@ -29,8 +35,12 @@ int cvode_roots(sunrealtype, N_Vector y, sunrealtype* g, void* data) {
   const sunrealtype* yv = N_VGetArrayPointer(y);
   std::array<double, SwingSystem::kNumEvents> gv{};
   sys->events(SwingVector{yv[0], yv[1], yv[2], yv[3]}, gv);
-  for (int i = 0; i < SwingSystem::kNumEvents; ++i) g[i] = gv[i];
-  return 0;
+  bool finite = true;
+  for (int i = 0; i < SwingSystem::kNumEvents; ++i) {
+    g[i] = gv[i];
+    finite = finite && std::isfinite(gv[i]);
+  }
+  return finite ? 0 : -1;  // CVODE stops with CV_RTFUNC_FAIL
 }
 
 void cvode_silent_errors(int, const char* module, const char* function, char* msg, void* data) {
@@ -75,18 +85,25 @@ class CvodeIntegrator final : public SwingIntegrator {
     sunrealtype* yv = N_VGetArrayPointer(y_);
     for (int i = 0; i < 4; ++i) yv[i] = y0[i];
     PhaseResult result;
-    auto fail = [&](const char* what) {
+    // Every CVODE error in the step path ends the phase as an integrator failure (never a
+    // throw): the flag's name and CVODE's own message go into the step's message.
+    auto fail = [&](const char* what, int flag) {
       result.end = PhaseResult::End::kIntegratorFailure;
-      result.message = std::string(what) + (last_error_.empty() ? "" : ": " + last_error_);
+      char* name = CVodeGetReturnFlagName(flag);  // malloc'ed by SUNDIALS: the caller frees it
+      result.message = std::string("cvode: ") + what + " returned " + (name ? name : "?") +
+                       (last_error_.empty() ? "" : " (" + last_error_ + ")");
+      std::free(name);
       return result;
     };
     last_error_.clear();
-    if (CVodeReInit(mem_, t0, y_) < 0) return fail("CVodeReInit");
-    if (CVodeSetUserData(mem_, const_cast<SwingSystem*>(&sys)) < 0) return fail("CVodeSetUserData");
-    if (CVodeSetStopTime(mem_, t_end) < 0) return fail("CVodeSetStopTime");
+    if (int f = CVodeReInit(mem_, t0, y_); f < 0) return fail("CVodeReInit", f);
+    if (int f = CVodeSetUserData(mem_, const_cast<SwingSystem*>(&sys)); f < 0) return fail("CVodeSetUserData", f);
+    if (int f = CVodeSetStopTime(mem_, t_end); f < 0) return fail("CVodeSetStopTime", f);
 
-    auto interp = [this](double t, SwingVector& y) {
-      CVodeGetDky(mem_, t, 0, dky_);
+    int dky_flag = CV_SUCCESS;  // the first failure of the dense output, if any
+    auto interp = [this, &dky_flag](double t, SwingVector& y) {
+      const int f = CVodeGetDky(mem_, t, 0, dky_);
+      if (f < 0 && dky_flag == CV_SUCCESS) dky_flag = f;
       const sunrealtype* d = N_VGetArrayPointer(dky_);
       y = {d[0], d[1], d[2], d[3]};
     };
@@ -107,9 +124,23 @@ class CvodeIntegrator final : public SwingIntegrator {
       }
       sunrealtype t = ta;
       const int flag = CVode(mem_, t_end, y_, &t, CV_ONE_STEP);
-      if (flag < 0) return fail("CVode");
+      if (flag < 0) {
+        result.t = ta;
+        return fail("CVode", flag);
+      }
+      if (!std::isfinite(yv[0] + yv[1] + yv[2] + yv[3])) {
+        result.end = PhaseResult::End::kIntegratorFailure;
+        result.message = "cvode: non-finite state";
+        result.t = t;
+        return result;
+      }
       // A toe that dips into the ground and out again inside this step.
-      if (auto graze = locate_graze(sys, ta, ga[SwingSystem::kGrazeEvent], t, params_.graze_samples, interp)) {
+      auto graze = locate_graze(sys, ta, ga[SwingSystem::kGrazeEvent], t, params_.graze_samples, interp);
+      if (dky_flag != CV_SUCCESS) {
+        result.t = ta;
+        return fail("CVodeGetDky", dky_flag);
+      }
+      if (graze) {
         if (trajectory) sample_trajectory(sys, ta, graze->t, *trajectory, interp);
         result.end = PhaseResult::End::kEvent;
         result.event = graze->event;

@@ -1,6 +1,8 @@
 // Boost.Odeint's dense-output Dormand-Prince 5(4) with the events located on its dense output.
 #include <boost/numeric/odeint.hpp>
 
+#include <cmath>
+
 #include "cgopt/event_location.hpp"
 #include "cgopt/swing_integrator.hpp"
 
@@ -38,6 +40,12 @@ class OdeintIntegrator final : public SwingIntegrator {
         return result;
       }
       sys.events(yb, gb);
+      if (!std::isfinite(gb[0] + gb[1] + gb[2] + gb[3])) {
+        result.end = PhaseResult::End::kIntegratorFailure;
+        result.message = "odeint: non-finite event function";
+        result.t = tb;
+        return result;
+      }
       if (auto hit = locate_first_event(sys, ta, ga, tb, gb, params_.graze_samples, interp);
           hit && hit->t <= t_end) {
         if (trajectory) sample_trajectory(sys, ta, hit->t, *trajectory, interp);

@@ -73,6 +73,9 @@ Transitions obtain_transitions(const Config& c, const Terrain& terrain, const Ru
                                const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
   const std::string identity = transitions_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions);
   const std::string cache = transitions_cache_path(c, dir);
+  // An interrupted build leaves its finished nodes here (build_checkpoint.hpp); kept until the
+  // cache file is written, so a kill at any moment loses at most checkpoint_interval of work.
+  const std::string checkpoint = cache.empty() ? "" : cache + ".partial";
   json& info = summary["transitions"];
   if (!cache.empty() && fs::exists(cache)) {
     try {
@@ -81,6 +84,8 @@ Transitions obtain_transitions(const Config& c, const Terrain& terrain, const Ru
       info["source"] = "cache";
       info["load_seconds"] = seconds_since(t0);
       if (opt.verbosity > 0) log << "transitions: loaded " << cache << "\n";
+      std::error_code ec;
+      fs::remove(checkpoint, ec);  // a stale checkpoint of a finished build
       return T;
     } catch (const TransitionsFileError& e) {
       info["cache_rejected"] = e.what();
@@ -90,28 +95,52 @@ Transitions obtain_transitions(const Config& c, const Terrain& terrain, const Ru
   if (!may_build) throw std::runtime_error("no transitions cache matching this configuration at '" + cache +
                                            "': run the build stage first");
   ProgressReporter progress(log, "build", opt.progress_bar, opt.verbosity);
+  BuildReport report;
   BuildOptions bo;
   bo.threads = opt.threads;
   bo.progress = [&](std::int64_t done, std::int64_t total) {
-    progress.update(static_cast<double>(done), static_cast<double>(total), "steps");
+    const std::int64_t resumed = report.resumed_nodes * c.actions.size();  // set before the first call
+    progress.update(static_cast<double>(done - resumed), static_cast<double>(total - resumed), "steps");
     return !(opt.interrupted && opt.interrupted());
   };
+  bo.checkpoint_path = checkpoint;
+  bo.checkpoint_interval = opt.checkpoint_interval;
+  bo.remove_checkpoint = false;
+  bo.log = [&](const std::string& m) {
+    if (opt.verbosity > 0) log << "transitions: " << m << "\n";
+  };
+  bo.report = &report;
   const auto t0 = std::chrono::steady_clock::now();
   Transitions T;
   try {
     T = build_transitions(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, bo);
   } catch (const BuildCancelled&) {
     progress.done();
-    throw RunInterrupted("interrupted during the transition build; nothing was saved");
+    throw RunInterrupted(
+        "interrupted during the transition build; " +
+        (report.checkpoint_nodes > 0 ? std::to_string(report.checkpoint_nodes) + " of " +
+                                           std::to_string(c.mesh.num_nodes()) + " nodes are saved in the checkpoint " +
+                                           checkpoint + " (the next run resumes from it)"
+                                     : std::string("nothing was saved")));
   }
   progress.done();
   const double secs = seconds_since(t0);
-  info["source"] = "built";
+  info["source"] = report.resumed_nodes > 0 ? "resumed" : "built";
   info["build_seconds"] = secs;
-  info["steps_per_second"] = static_cast<double>(T.num_rows()) / secs;
+  info["steps_per_second"] = static_cast<double>(report.built_nodes) * T.num_actions / secs;
+  info["built_nodes"] = report.built_nodes;
+  info["resumed_nodes"] = report.resumed_nodes;
+  if (!report.checkpoint.empty()) info["checkpoint"] = report.checkpoint;
+  if (report.exceptions > 0) info["exceptions"] = report.exceptions;
+  if (report.first_failure_row >= 0)
+    info["first_integrator_failure"] = {{"node", report.first_failure_row / T.num_actions},
+                                        {"action", report.first_failure_row % T.num_actions},
+                                        {"message", report.first_failure_message}};
   if (!cache.empty()) {
     T.save(cache);
     info["cache"] = cache;
+    std::error_code ec;
+    fs::remove(checkpoint, ec);
   }
   return T;
 }

@@ -1,6 +1,7 @@
 #include "cgopt/step_simulator.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "cgopt/impact.hpp"
@@ -61,9 +62,37 @@ StepFailure failure_of_phase_end(const PhaseResult& r, StepFailure event_failure
 }
 }  // namespace
 
+void StepSimulator::check_start_state(const WalkerState& s) const {
+  if (!std::isfinite(s.x) || !std::isfinite(s.theta1) || !std::isfinite(s.theta2) ||
+      !std::isfinite(s.dtheta1) || !std::isfinite(s.dtheta2)) {
+    std::ostringstream m;
+    m << "state must be finite, got x = " << s.x << ", theta1 = " << s.theta1
+      << ", theta2 = " << s.theta2 << ", dtheta1 = " << s.dtheta1 << ", dtheta2 = " << s.dtheta2;
+    throw std::invalid_argument(m.str());
+  }
+  // The stance toe is at (x, h(x)) by definition; the swing toe must be on the ground too.
+  const double l = model_.leg_length();
+  const double phi = s.theta1 + s.theta2;
+  const double xt = s.x + l * (std::cos(s.theta1) + std::cos(phi));
+  const double yt = terrain_.height(s.x) + l * (std::sin(s.theta1) + std::sin(phi));
+  const double tol = kGroundTolerance;
+  if (std::abs(yt - terrain_.height(xt)) <= tol || std::abs(yt - terrain_.height_left(xt)) <= tol)
+    return;
+  if (const auto riser = terrain_.riser_near(xt, tol))  // at a step: anywhere on its riser
+    if (yt >= riser->lower() - tol && yt <= riser->upper() + tol) return;
+  std::ostringstream m;
+  m.precision(9);
+  m << "state: the swing toe is " << yt - terrain_.height(xt) << " m "
+    << (yt > terrain_.height(xt) ? "above" : "below") << " the ground at x = " << xt
+    << "; a step starts from a post-collision state with both feet on the ground (within "
+    << tol << " m), e.g. WalkerState::from_mesh";
+  throw std::invalid_argument(m.str());
+}
+
 PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajectory* trajectory) {
   if (!(impulse >= 0.0) || !std::isfinite(impulse))
     throw std::invalid_argument("impulse must be finite and >= 0 kg m/s");
+  check_start_state(s);
   PassiveSwing out;
   StepOutcome& o = out.outcome;
   o.start = s;
@@ -108,6 +137,7 @@ PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajecto
 }
 
 StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des, Trajectory* trajectory) {
+  if (!std::isfinite(alpha_des)) throw std::invalid_argument("alpha_des must be finite");
   StepOutcome o = passive.outcome;
   if (!passive.reached_gate) return o;
   const double x = o.start.x;

@@ -155,6 +155,15 @@ Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, doub
       t.bj_.push_back(st.jump);
     }
   }
+  // Heights over a period must stay far inside the range of double, or height() overflows.
+  double bound = std::abs(grade) * period;
+  for (std::size_t k = 0; k < t.bx_.size(); ++k) {
+    if (!std::isfinite(t.bv_[k]) || !std::isfinite(t.bs_[k]))
+      fail(cat("the profile near x = ", t.bx_[k],
+               " overflows (heights or slopes beyond the range of double)"));
+    bound = std::max(bound, std::abs(t.bv_[k]) + std::abs(t.bs_[k]) * period + std::abs(grade) * period);
+  }
+  if (!(bound <= 1e300)) fail("the profile overflows: heights over one period must stay within 1e300 m");
   return t;
 }
 
@@ -200,9 +209,19 @@ bool Terrain::in_gap(double x) const {
   return u < it->end;
 }
 
+namespace {
+/// Queries that walk period by period refuse spans whose output would exceed this many vertices
+/// or gaps (they would take too long or too much memory).
+constexpr double kMaxOutput = 1e8;
+}  // namespace
+
 std::vector<Gap> Terrain::gaps_between(double x_begin, double x_end) const {
   std::vector<Gap> out;
   if (gaps_.empty() || !(x_end >= x_begin)) return out;
+  if (!std::isfinite(x_begin) || !std::isfinite(x_end) ||
+      (x_end - x_begin) / period_ * static_cast<double>(gaps_.size()) > kMaxOutput)
+    fail(cat("gaps_between needs finite x and at most ", kMaxOutput, " gaps, got [", x_begin, ", ",
+             x_end, "]"));
   const double u = wrap(x_begin);
   double base = x_begin - u;
   // The first gap that ends after u.
@@ -270,6 +289,9 @@ std::optional<Riser> Terrain::riser_between(double x_a, double x_b) const {
 Polyline Terrain::outline(double x_begin, double x_end) const {
   if (!std::isfinite(x_begin) || !std::isfinite(x_end) || x_end < x_begin)
     fail(cat("outline needs finite x_begin <= x_end, got [", x_begin, ", ", x_end, "]"));
+  if ((x_end - x_begin) / period_ * static_cast<double>(2 * bx_.size() + 1) > kMaxOutput)
+    fail(cat("outline over [", x_begin, ", ", x_end, "] would have more than ", kMaxOutput,
+             " vertices"));
   Polyline out;
   out.x.push_back(x_begin);
   out.h.push_back(height(x_begin));
@@ -302,8 +324,8 @@ Polyline Terrain::outline(double x_begin, double x_end) const {
 }
 
 Polyline Terrain::sample(double x_begin, double x_end, std::size_t n) const {
-  if (!std::isfinite(x_begin) || !std::isfinite(x_end) || x_end < x_begin || n < 2)
-    fail(cat("sample needs finite x_begin <= x_end and n >= 2, got [", x_begin, ", ", x_end,
+  if (!std::isfinite(x_begin) || !std::isfinite(x_end) || x_end < x_begin || n < 2 || n > 100000000)
+    fail(cat("sample needs finite x_begin <= x_end and 2 <= n <= 1e8, got [", x_begin, ", ", x_end,
              "], n = ", n));
   Polyline out;
   out.x.resize(n);

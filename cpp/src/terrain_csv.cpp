@@ -1,11 +1,14 @@
 #include "cgopt/terrain_csv.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "utf8.hpp"
 
 namespace cgopt {
 namespace {
@@ -51,6 +54,9 @@ bool is_number(const std::string& text) {
 }  // namespace
 
 Terrain terrain_from_csv(const std::string& text, double period, const std::string& source) {
+  if (const std::size_t bad = detail::first_bad_utf8(text); bad != std::string::npos)
+    throw std::invalid_argument(source + ": line " + detail::line_and_column(text, bad) +
+                                ": not UTF-8 text (a NUL byte or an invalid UTF-8 sequence)");
   std::vector<double> xs, hs;
   std::vector<int> knot_line;
   std::vector<Gap> gaps;
@@ -143,6 +149,14 @@ Terrain terrain_from_csv(const std::string& text, double period, const std::stri
 }
 
 Terrain load_terrain_csv(const std::string& path, double period) {
+  // A device or a FIFO (/dev/zero, /dev/stdin) would never end; a huge file is not a terrain.
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw std::invalid_argument(path + ": cannot open the terrain CSV file (no such file)");
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw std::invalid_argument(path + ": not a regular file (the terrain CSV file)");
+  if (std::filesystem::file_size(path, ec) > (std::uintmax_t{64} << 20))
+    throw std::invalid_argument(path + ": larger than 64 MB, not a terrain CSV file");
   std::ifstream in(path);
   if (!in) throw std::invalid_argument(path + ": cannot open the terrain CSV file");
   std::stringstream buf;

@@ -3,7 +3,10 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+
+#include "fnv1a.hpp"
 
 namespace cgopt {
 namespace {
@@ -11,17 +14,7 @@ namespace {
 constexpr char kMagic[8] = {'C', 'G', 'O', 'P', 'T', 'T', 'R', 'N'};
 constexpr std::uint32_t kFormatVersion = 1;
 
-/// FNV-1a, 64 bit, over a running byte stream.
-struct Fnv1a {
-  std::uint64_t h = 1469598103934665603ull;
-  void add(const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) {
-      h ^= p[i];
-      h *= 1099511628211ull;
-    }
-  }
-};
+using detail::Fnv1a;
 
 class Writer {
  public:
@@ -143,14 +136,42 @@ Transitions Transitions::load(const std::string& path, const std::string& expect
     throw TransitionsFileError(path + ": built from a different configuration (identity differs)");
   t.num_nodes = r.value<std::int64_t>();
   t.num_actions = r.value<std::int32_t>();
-  if (t.num_nodes <= 0 || t.num_actions <= 0) throw TransitionsFileError(path + ": corrupted header");
+  if (t.num_nodes <= 0 || t.num_nodes > kMaxNodes || t.num_actions <= 0 || t.num_actions > kMaxActions)
+    throw TransitionsFileError(path + ": corrupted header");
   const auto rows = static_cast<std::size_t>(t.num_rows());
   r.array(t.successor, rows * kSimplexVertices);
   r.array(t.weight, rows * kSimplexVertices);
   r.array(t.reward, rows);
   r.array(t.outcome, rows);
   r.finish();
+  try {
+    t.validate();
+  } catch (const std::invalid_argument& e) {
+    throw TransitionsFileError(path + ": " + e.what());
+  }
   return t;
+}
+
+void Transitions::validate() const {
+  if (num_nodes <= 0 || num_nodes > kMaxNodes || num_actions <= 0 || num_actions > kMaxActions)
+    throw std::invalid_argument("transitions: bad size (" + std::to_string(num_nodes) + " nodes, " +
+                                std::to_string(num_actions) + " actions)");
+  const auto rows = static_cast<std::size_t>(num_rows());
+  if (successor.size() != rows * kSimplexVertices || weight.size() != rows * kSimplexVertices ||
+      reward.size() != rows || outcome.size() != rows)
+    throw std::invalid_argument("transitions: array sizes do not match " + std::to_string(rows) + " rows");
+  for (std::size_t r = 0; r < rows; ++r) {
+    const std::int32_t* s = &successor[kSimplexVertices * r];
+    const float* w = &weight[kSimplexVertices * r];
+    bool ok = std::isfinite(reward[r]);
+    if (s[0] != kFall)
+      for (int v = 0; v < kSimplexVertices; ++v)
+        ok = ok && s[v] >= 0 && s[v] < num_nodes && w[v] >= 0.0f && w[v] <= 1.0f;
+    if (!ok)
+      throw std::invalid_argument("transitions: row " + std::to_string(r) +
+                                  " has a successor out of range, a weight outside [0, 1] or a "
+                                  "non-finite reward");
+  }
 }
 
 }  // namespace cgopt

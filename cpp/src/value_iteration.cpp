@@ -1,11 +1,16 @@
 #include "cgopt/value_iteration.hpp"
 
 #include <omp.h>
+#include <sys/mman.h>  // madvise
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <memory>
+#include <new>
 #include <stdexcept>
+#include <utility>
 
 namespace cgopt {
 
@@ -36,6 +41,53 @@ namespace {
 
 /// Below this many nodes a loop runs on one thread: OpenMP's fork and barrier would cost more.
 constexpr std::int64_t kParallelMin = 4096;
+/// Nodes (or policy rows) per chunk of the dynamically scheduled sweeps. On a shared machine a
+/// thread may be descheduled for milliseconds; a static split then waits for its whole half.
+constexpr std::int64_t kChunk = 1024;
+
+/// Allocator of the packed arrays: resize() leaves new elements uninitialized (they are filled in
+/// parallel right after; zeroing them first, on one thread, only costs time), and a large block is
+/// 2 MB-aligned and marked for transparent huge pages where Linux offers them, so that first
+/// touching it costs a few dozen page faults instead of tens of thousands (~40 ms per solve on the
+/// paper's mesh in a virtual machine).
+template <class T>
+struct PackedAllocator {
+  using value_type = T;
+  static constexpr std::size_t kHugePage = std::size_t{2} << 20;
+  PackedAllocator() = default;
+  template <class U>
+  PackedAllocator(const PackedAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < 4 * kHugePage) return std::allocator<T>{}.allocate(n);
+    const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    madvise(p, rounded, MADV_HUGEPAGE);  // a hint: without huge pages the block still works
+#endif
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    if (n * sizeof(T) < 4 * kHugePage) {
+      std::allocator<T>{}.deallocate(p, n);
+    } else {
+      std::free(p);
+    }
+  }
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;  // default-initialized: no zeroing
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+  friend bool operator==(const PackedAllocator&, const PackedAllocator&) { return true; }
+  friend bool operator!=(const PackedAllocator&, const PackedAllocator&) { return false; }
+};
+template <class T>
+using PackedArray = std::vector<T, PackedAllocator<T>>;
 
 /// The rows that do not fall, packed node by node in action order: all that a sweep has to read.
 /// A fall row is worth 0 whatever J is, so a node's fall rows count as one candidate, 0 at its
@@ -45,10 +97,10 @@ constexpr std::int64_t kParallelMin = 4096;
 struct LiveRows {
   std::vector<std::int64_t> begin;       ///< nodes + 1: node k's live rows are [begin[k], begin[k + 1])
   std::vector<std::int32_t> first_fall;  ///< per node: the lowest action whose row falls, -1 if none
-  std::vector<std::int32_t> action;      ///< per live row: its action index
-  std::vector<std::int32_t> successor;   ///< 5 per live row
-  std::vector<float> weight;             ///< 5 per live row
-  std::vector<double> reward;            ///< per live row
+  PackedArray<std::int32_t> action;      ///< per live row: its action index
+  PackedArray<std::int32_t> successor;   ///< 5 per live row
+  PackedArray<float> weight;             ///< 5 per live row
+  PackedArray<double> reward;            ///< per live row
 };
 
 LiveRows pack_live_rows(const Transitions& T, int threads) {
@@ -93,8 +145,8 @@ LiveRows pack_live_rows(const Transitions& T, int threads) {
   return L;
 }
 
-/// Node ranges, one per thread, with about equal work (live rows plus nodes). The Jacobi and
-/// evaluation sweeps do not depend on the split; Gauss-Seidel keeps OpenMP's static split.
+/// Node ranges, one per thread, with about equal work (live rows plus nodes), for packing the
+/// policy's rows in node order.
 std::vector<std::int64_t> balanced_ranges(const LiveRows& L, int threads) {
   const auto n = static_cast<std::int64_t>(L.first_fall.size());
   const double total = static_cast<double>(L.begin[n] + n);
@@ -169,20 +221,18 @@ inline double greedy(const LiveRows& L, std::int64_t k, const Load& J, double ga
   return best;
 }
 
-/// One Jacobi greedy sweep J -> out; returns the residual. chosen[k]: the policy's live row.
-double jacobi_sweep(const LiveRows& L, const std::vector<std::int64_t>& ranges, const std::vector<double>& J,
-                    std::vector<double>& out, std::vector<std::int32_t>& policy,
-                    std::vector<std::int64_t>& chosen, double gamma) {
-  const int threads = static_cast<int>(ranges.size()) - 1;
+/// One Jacobi greedy sweep J -> out; returns the residual. chosen[k]: the policy's live row. The
+/// result does not depend on the threads or the schedule (each node is independent; max is exact).
+double jacobi_sweep(const LiveRows& L, const std::vector<double>& J, std::vector<double>& out,
+                    std::vector<std::int32_t>& policy, std::vector<std::int64_t>& chosen,
+                    double gamma, int threads) {
+  const auto n = static_cast<std::int64_t>(J.size());
   const PlainLoad load{J.data()};
   double residual = 0.0;
-#pragma omp parallel num_threads(threads) reduction(max : residual)
-  {
-    const int t = omp_get_thread_num();
-    for (std::int64_t k = ranges[t]; k < ranges[t + 1]; ++k) {
-      out[k] = greedy(L, k, load, gamma, policy[k], chosen[k]);
-      residual = std::max(residual, std::abs(out[k] - J[k]));
-    }
+#pragma omp parallel for schedule(dynamic, kChunk) reduction(max : residual) num_threads(threads) if (n >= kParallelMin)
+  for (std::int64_t k = 0; k < n; ++k) {
+    out[k] = greedy(L, k, load, gamma, policy[k], chosen[k]);
+    residual = std::max(residual, std::abs(out[k] - J[k]));
   }
   return residual;
 }
@@ -207,16 +257,72 @@ double gauss_seidel_sweep(const LiveRows& L, std::vector<double>& J, std::vector
   return residual;
 }
 
-/// Policy evaluation sweep (Jacobi) J -> out under the fixed policy whose rows are `chosen`.
-void evaluation_sweep(const LiveRows& L, const std::vector<std::int64_t>& ranges, const std::vector<double>& J,
-                      std::vector<double>& out, const std::vector<std::int64_t>& chosen, double gamma) {
-  const int threads = static_cast<int>(ranges.size()) - 1;
-  const PlainLoad load{J.data()};
+/// The policy's live rows, one per node whose policy action does not fall, in node order, split
+/// by thread: all that an evaluation sweep reads (nodes whose policy falls are worth 0 under it).
+struct PolicyRows {
+  std::vector<std::int32_t> node;
+  std::vector<std::int32_t> successor;  ///< 5 per entry
+  std::vector<float> weight;            ///< 5 per entry
+  std::vector<double> reward;
+  std::vector<std::int64_t> ranges;     ///< entries packed by thread t: [ranges[t], ranges[t + 1])
+};
+
+/// Packs the rows `chosen` (-1: the policy falls) and sets out[k] = 0 where the policy falls, so
+/// that evaluation sweeps into `out` need to write the other nodes only.
+void pack_policy_rows(const LiveRows& L, const std::vector<std::int64_t>& node_ranges,
+                      const std::vector<std::int64_t>& chosen, std::vector<double>& out, PolicyRows& P) {
+  const int threads = static_cast<int>(node_ranges.size()) - 1;
+  P.ranges.assign(threads + 1, 0);
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num();
-    for (std::int64_t k = ranges[t]; k < ranges[t + 1]; ++k)
-      out[k] = chosen[k] < 0 ? 0.0 : live_value(L, chosen[k], load, gamma);
+    std::int64_t count = 0;
+    for (std::int64_t k = node_ranges[t]; k < node_ranges[t + 1]; ++k) {
+      if (chosen[k] >= 0) {
+        ++count;
+      } else {
+        out[k] = 0.0;
+      }
+    }
+    P.ranges[t + 1] = count;
+#pragma omp barrier
+#pragma omp single
+    {
+      for (int u = 0; u < threads; ++u) P.ranges[u + 1] += P.ranges[u];
+      const auto m = static_cast<std::size_t>(P.ranges[threads]);
+      P.node.resize(m);
+      P.successor.resize(kSimplexVertices * m);
+      P.weight.resize(kSimplexVertices * m);
+      P.reward.resize(m);
+    }
+    std::int64_t j = P.ranges[t];
+    for (std::int64_t k = node_ranges[t]; k < node_ranges[t + 1]; ++k) {
+      const std::int64_t i = chosen[k];
+      if (i < 0) continue;
+      P.node[j] = static_cast<std::int32_t>(k);
+      for (int v = 0; v < kSimplexVertices; ++v) {
+        P.successor[kSimplexVertices * j + v] = L.successor[kSimplexVertices * i + v];
+        P.weight[kSimplexVertices * j + v] = L.weight[kSimplexVertices * i + v];
+      }
+      P.reward[j] = L.reward[i];
+      ++j;
+    }
+  }
+}
+
+/// Policy evaluation sweep (Jacobi) J -> out under the policy packed in P; out must already hold 0
+/// where the policy falls (pack_policy_rows sets it; the greedy sweep leaves 0 there in J).
+void evaluation_sweep(const PolicyRows& P, const std::vector<double>& J, std::vector<double>& out,
+                      double gamma, int threads) {
+  const auto m = static_cast<std::int64_t>(P.node.size());
+  const double* Jp = J.data();
+#pragma omp parallel for schedule(dynamic, kChunk) num_threads(threads) if (m >= kParallelMin)
+  for (std::int64_t i = 0; i < m; ++i) {
+    const std::int32_t* s = &P.successor[kSimplexVertices * i];
+    const float* w = &P.weight[kSimplexVertices * i];
+    double acc = 0.0;
+    for (int v = 0; v < kSimplexVertices; ++v) acc += static_cast<double>(w[v]) * Jp[s[v]];
+    out[P.node[i]] = P.reward[i] + gamma * acc;
   }
 }
 }  // namespace
@@ -228,7 +334,9 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
   const int threads = p.threads > 0 ? p.threads : omp_get_max_threads();
   const auto n = static_cast<std::size_t>(T.num_nodes);
   const LiveRows L = pack_live_rows(T, threads);
-  const std::vector<std::int64_t> ranges = balanced_ranges(L, threads);
+  // Node ranges for packing the policy's rows: one per thread (one in all for a small mesh).
+  const std::vector<std::int64_t> ranges =
+      balanced_ranges(L, T.num_nodes >= kParallelMin ? threads : 1);
   Solution sol;
   sol.value.assign(n, 0.0);
   sol.policy.assign(n, 0);
@@ -237,16 +345,20 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
   for (std::size_t k = 0; k < n; ++k)
     chosen[k] = L.first_fall[k] == 0 ? -1 : L.begin[k];  // action 0
   std::vector<double> next(n, 0.0);
+  PolicyRows policy_rows;
   for (int it = 0; it < p.max_iterations; ++it) {
     double residual;
     if (p.method == SolverMethod::kGaussSeidel) {
       residual = gauss_seidel_sweep(L, sol.value, sol.policy, chosen, p.gamma, threads);
     } else {
-      residual = jacobi_sweep(L, ranges, sol.value, next, sol.policy, chosen, p.gamma);
+      residual = jacobi_sweep(L, sol.value, next, sol.policy, chosen, p.gamma, threads);
       sol.value.swap(next);
-      if (p.method == SolverMethod::kModifiedPolicyIteration && residual > p.tol) {
+      if (p.method == SolverMethod::kModifiedPolicyIteration && residual > p.tol &&
+          p.evaluation_sweeps > 0) {
+        // The greedy sweep left 0 in sol.value where the policy falls; packing puts 0 in next.
+        pack_policy_rows(L, ranges, chosen, next, policy_rows);
         for (int e = 0; e < p.evaluation_sweeps; ++e) {
-          evaluation_sweep(L, ranges, sol.value, next, chosen, p.gamma);
+          evaluation_sweep(policy_rows, sol.value, next, p.gamma, threads);
           sol.value.swap(next);
         }
       }
@@ -268,6 +380,11 @@ std::vector<bool> walking_set(const Transitions& T, const std::vector<std::int32
   if (static_cast<std::int64_t>(policy.size()) != n)
     throw std::invalid_argument("walking_set: policy has " + std::to_string(policy.size()) +
                                 " entries, the transitions " + std::to_string(n) + " nodes");
+  for (std::int64_t k = 0; k < n; ++k)
+    if (policy[k] < 0 || policy[k] >= T.num_actions)
+      throw std::invalid_argument("walking_set: policy[" + std::to_string(k) + "] = " +
+                                  std::to_string(policy[k]) + " is not an action index in [0, " +
+                                  std::to_string(T.num_actions) + ")");
   // Predecessor lists (CSR) of the policy's rows, over successors with positive weight.
   std::vector<std::int64_t> start(n + 1, 0);
   auto for_each_successor = [&](std::int64_t k, auto&& f) {

@@ -28,6 +28,7 @@ from ._core import (  # noqa: F401
     SolverParams,
     Transitions,
     TransitionsFileError,
+    BuildReport,
     build_transitions,
     transitions_identity,
     value_iteration,

@@ -166,8 +166,15 @@ def test_barycentric_weights_property_based(x, wraps):
     shifted = p.copy()
     shifted[0] += wraps * SMALL.period
     nodes2, w2 = mesh.interpolate(shifted.tolist())
-    np.testing.assert_array_equal(nodes2, nodes)
-    np.testing.assert_allclose(w2, w, atol=1e-9)
+
+    def weight_per_node(ns, ws):  # vertices of (near-)zero weight may differ by rounding
+        out = {}
+        for n, v in zip(ns.tolist(), ws.tolist()):
+            out[n] = out.get(n, 0.0) + v
+        return {n: v for n, v in out.items() if v > 1e-9}
+
+    a, b = weight_per_node(nodes, w), weight_per_node(nodes2, w2)
+    assert a.keys() == b.keys() and all(abs(a[n] - b[n]) < 1e-9 for n in a)
     # outside a non-periodic range: the fall state, never clamped
     for d in (1, 2, 3):
         q = p.copy()

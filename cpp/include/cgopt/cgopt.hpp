@@ -13,6 +13,7 @@
 #include "cgopt/mesh.hpp"
 #include "cgopt/transition_builder.hpp"
 #include "cgopt/transitions.hpp"
+#include "cgopt/build_checkpoint.hpp"
 #include "cgopt/value_iteration.hpp"
 #include "cgopt/config.hpp"
 #include "cgopt/controllers.hpp"

@@ -3,7 +3,9 @@
 /// The whole job behind cg_solve, stage by stage, writing a run folder:
 ///   build     transitions for the configured model, terrain, mesh and actions (or reuse the cache
 ///             file when its identity matches; a cache that does not match, or is corrupted, is
-///             rebuilt, never loaded)
+///             rebuilt, never loaded). With a cache configured, the build keeps a checkpoint
+///             "<cache>.partial" (build_checkpoint.hpp): an interrupted or killed build resumes
+///             from it; it is deleted once the cache is written.
 ///   solve     value iteration -> value.npy, policy.npy, walking.npy, residuals.npy
 ///   simulate  the configured trial -> steps.csv
 /// Every run writes config.resolved.ini and summary.json (metrics, timings, versions). All files
@@ -24,9 +26,11 @@ struct RunOptions {
   int verbosity = 1;               ///< 0 quiet, 1 progress and summary, 2 every trial step
   bool progress_bar = false;       ///< a redrawn bar (terminal) instead of periodic lines
   std::function<bool()> interrupted;  ///< polled during long work; true stops the run
+  double checkpoint_interval = 30.0;  ///< [s] between writes of the build checkpoint
 };
 
-/// Thrown when `interrupted` stopped the run (nothing half-written is left behind).
+/// Thrown when `interrupted` stopped the run (nothing half-written is left behind; a build's
+/// finished nodes are in its checkpoint).
 class RunInterrupted : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -12,6 +12,12 @@
 ///    is a heel strike (in a gap: failure; against a step's riser below its top edge: a trip);
 ///    behind or at it, a scuff.
 /// 4. The heel strike without toe-off gives the next mesh state s'; distance = x(s') - x(s).
+///
+/// Input: a step starts from a post-collision state with both feet on the ground. step() and
+/// begin() refuse (std::invalid_argument) a state with a non-finite value or whose swing toe is
+/// more than kGroundTolerance off the terrain (the stance toe is on the ground by construction).
+/// WalkerState::from_mesh gives such states, and the simulator's own next states satisfy the check
+/// to the event location's accuracy (~1e-10 m), so a trial can pass them back in.
 
 #include <memory>
 #include <string>
@@ -36,6 +42,8 @@ enum class StepFailure {
   kTrip,               ///< the swing toe met a step's riser below its top edge
 };
 inline constexpr int kNumStepFailures = 9;
+/// How far the swing toe of a step's start state may be off the terrain [m].
+inline constexpr double kGroundTolerance = 1e-6;
 std::string to_string(StepFailure failure);
 
 struct SimulatorParams {
@@ -76,6 +84,10 @@ class StepSimulator {
   PassiveSwing begin(const WalkerState& s, double impulse, Trajectory* trajectory = nullptr);
   /// Steps 3-4 from the gate with set point alpha_des.
   StepOutcome finish(const PassiveSwing& passive, double alpha_des, Trajectory* trajectory = nullptr);
+  /// Throws std::invalid_argument (naming the value) unless s can start a step: every value
+  /// finite and the swing toe on the terrain within kGroundTolerance (on either side of a step's
+  /// riser, or on the riser itself).
+  void check_start_state(const WalkerState& s) const;
 
   const ModelParams& model() const { return model_; }
   const ControlParams& control() const { return control_; }

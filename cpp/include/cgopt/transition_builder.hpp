@@ -12,6 +12,16 @@
 /// the toe-off is applied to the rewound pre-collision state, and a node whose leading toe then
 /// moves away from the ground is a fall (airborne) for that impulse. Nodes whose toes cannot both
 /// touch the ground (farther apart than two legs) are falls for every action (kInvalidNode).
+///
+/// Faults: a step the integrator cannot finish is a kIntegratorFailure row (never an abort), and
+/// so is a step whose simulation throws (counted in BuildReport::exceptions); nothing thrown inside
+/// the parallel loop escapes it. The report names the lowest such row and its message.
+///
+/// Checkpoints (BuildOptions::checkpoint_path, see build_checkpoint.hpp): nodes are built in
+/// chunks of kBuildChunkNodes; every checkpoint_interval seconds, when the build is cancelled and
+/// when it ends, the chunks finished since the last write are appended to the checkpoint. A build
+/// that finds a checkpoint of the same identity builds only the nodes it lacks; rows depend only
+/// on their node and action, so a resumed build is bit-identical to an uninterrupted one.
 
 #include <cstdint>
 #include <functional>
@@ -27,18 +37,43 @@
 
 namespace cgopt {
 
-/// Thrown when the progress callback asks to stop.
+/// Thrown when the progress callback asks to stop (after the checkpoint, if any, is written).
 class BuildCancelled : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
+/// Nodes per unit of work (and per checkpoint record).
+inline constexpr std::int64_t kBuildChunkNodes = 16;
+
+/// What a build did besides its rows.
+struct BuildReport {
+  std::int64_t resumed_nodes = 0;      ///< nodes taken from the checkpoint
+  std::int64_t built_nodes = 0;        ///< nodes simulated by this call
+  std::int64_t checkpoint_records = 0; ///< records appended to the checkpoint by this call
+  std::int64_t checkpoint_nodes = 0;   ///< nodes the checkpoint holds when the call returns or throws
+  std::string checkpoint;              ///< what happened to the checkpoint ("" if none was asked)
+  std::int64_t exceptions = 0;         ///< (node, impulse) pairs whose simulation threw
+  std::int64_t first_failure_row = -1; ///< lowest row built here that failed in the integrator
+  std::string first_failure_message;   ///< its message
+};
+
 struct BuildOptions {
-  int threads = 0;  ///< 0: OpenMP's default
-  /// Called from one thread about every `progress_interval` seconds with (rows done, rows total);
-  /// return false to stop the build (BuildCancelled is thrown).
+  int threads = 0;  ///< 0: OpenMP's default (at most 1024)
+  /// Called from the calling thread about every `progress_interval` seconds with (rows done,
+  /// rows total); return false to stop the build (BuildCancelled is thrown after the checkpoint,
+  /// if any, has been written). An exception it throws stops the build and is rethrown.
   std::function<bool(std::int64_t, std::int64_t)> progress;
   double progress_interval = 0.5;  ///< [s]
+  /// Checkpoint file ("" for none): resumed from if it matches, appended to while building.
+  std::string checkpoint_path;
+  double checkpoint_interval = 30.0;  ///< [s] between checkpoint writes
+  /// Delete the checkpoint when the build completes. The pipeline keeps it until the cache file
+  /// is written, so that no moment exists at which neither holds the work.
+  bool remove_checkpoint = true;
+  /// Messages about the checkpoint, from the calling thread (optional).
+  std::function<void(const std::string&)> log;
+  BuildReport* report = nullptr;  ///< filled in if given
 };
 
 /// Canonical text naming everything a set of transitions depends on (stored in their files).

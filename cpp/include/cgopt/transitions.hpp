@@ -11,7 +11,7 @@
 /// Files: save() writes a binary file (see docs/transitions.md) through a temporary name and a
 /// rename, with a header naming everything the transitions were built from (`identity`) and an
 /// FNV-1a checksum; load() refuses a file whose identity differs from the expected one, or that is
-/// truncated or corrupted, with TransitionsFileError.
+/// truncated or corrupted, or whose rows fail validate(), with TransitionsFileError.
 
 #include <cstdint>
 #include <stdexcept>
@@ -25,6 +25,8 @@ namespace cgopt {
 inline constexpr std::int32_t kFall = -1;
 inline constexpr std::uint8_t kLeftMesh = 250;
 inline constexpr std::uint8_t kInvalidNode = 251;
+inline constexpr std::int64_t kMaxNodes = (std::int64_t{1} << 31) - 1;  ///< MeshSpec's limit
+inline constexpr int kMaxActions = 65535;                               ///< ActionSet's limit
 
 class TransitionsFileError : public std::runtime_error {
  public:
@@ -47,6 +49,10 @@ struct Transitions {
   void resize(std::int64_t nodes, int actions);
   /// Bytes held by the arrays.
   std::size_t memory_bytes() const;
+
+  /// Throws std::invalid_argument unless the arrays have num_rows() rows and every row is a fall
+  /// or has successors in [0, num_nodes), weights in [0, 1] and a finite reward.
+  void validate() const;
 
   void save(const std::string& path) const;
   /// Loads and verifies a file. If expected_identity is non-empty, it must match exactly.

@@ -1,0 +1,118 @@
+"""Small-mesh versions of the experiments' claims (apps/experiments.py, docs/results.md).
+
+They assert what this model does on cheap meshes, not the paper's numbers where the model differs
+(docs/model.md): the full-size runs are the experiments themselves.
+"""
+
+import math
+import sys
+from argparse import Namespace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cgopt
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "apps"))
+import experiments as ex  # noqa: E402
+
+FLAT_MESH = (2, 8, 8, 8)  # X1m is irrelevant on flat ground
+GAP_MESH = (35, 8, 8, 8)
+SCAN_MESH = (20, 8, 8, 8)
+
+
+@pytest.fixture(scope="module")
+def flat_pd_toe():
+    control, actions = ex.strategy("pd_toe")
+    return ex.solve(ex.terrain_of("flat"), control, actions, FLAT_MESH, None)
+
+
+@pytest.fixture(scope="module")
+def gaps_pd_toe():
+    control, actions = ex.strategy("pd_toe")
+    return ex.solve(ex.terrain_of("flat_gaps"), control, actions, GAP_MESH, None)
+
+
+def test_strategies_are_the_papers_low_level_controllers():
+    c, a = ex.strategy("pd_toe")
+    assert (c.kp, c.kd) == (100.0, 10.0) and a.size == 21 and set(a.impulse) == {2.0}
+    c, a = ex.strategy("pd_only")
+    assert (c.kp, c.kd) == (100.0, 10.0) and list(a.impulse) == [0.0] and len(a.alpha_des) == 21
+    c, a = ex.strategy("toe_only")
+    assert (c.kp, c.kd) == (0.0, 0.0) and a.size == 1 and list(a.impulse) == [2.0]
+    c, a = ex.strategy("toe_only_grid")
+    assert a.size == 21 and min(a.impulse) == 0.0 and max(a.impulse) == 2.0
+
+
+@pytest.mark.parametrize("kind", ["barycentric", "nearest", "lookahead"])
+def test_pd_plus_toe_off_optimal_policy_walks_60_s_on_flat_ground(flat_pd_toe, kind):
+    first, (_, best) = ex.best_trial(flat_pd_toe, kind, 60.0, 1)
+    assert not first.fell and first.time >= 60.0
+    assert ex.trial_summary(first, flat_pd_toe.terrain)["step_length_mean_cm"] > 30.0
+
+
+def test_toe_off_only_trips_on_mild_bumps_within_a_few_steps():
+    # Toe-off only has one action: the policy is the constant P = 2; the solve gives the start.
+    control, actions = ex.strategy("toe_only")
+    flat = ex.solve(ex.terrain_of("flat"), control, actions, (4, 8, 8, 8), None)
+    bumps = ex.terrain_of("mild_bumps")
+    sim = cgopt.StepSimulator(cgopt.ModelParams(), control, bumps)
+    node = int(ex.top_nodes(flat.sol, 1)[0])
+    coords = cgopt.Mesh(flat.spec).node_coords(np.array([node]))[0]
+    s0 = cgopt.WalkerState.from_mesh(cgopt.ModelParams(), bumps, *[float(v) for v in coords])  # feet on the bumps
+    trial = cgopt.run_trial(sim, s0, cgopt.Action(math.radians(30), 2.0), cgopt.TrialParams(duration=60))
+    assert trial.fell and trial.successful_steps <= 10
+    # ... and already on flat ground in this model (docs/model.md: the passive swing is symmetric).
+    _, (_, on_flat) = ex.best_trial(flat, "barycentric", 60.0, 5)
+    assert on_flat.fell and on_flat.successful_steps <= 15
+
+
+def test_one_step_planner_walks_flat_ground_from_30_deg_but_not_from_the_papers_28_deg():
+    # docs/model.md: this model's flat-ground gait exists for alpha_des ~ 30-35 deg. From 28 deg the
+    # planner's first choice completes a step but leaves a state no candidate can step from.
+    control, _ = ex.strategy("pd_toe")
+    terrain = ex.terrain_of("flat")
+    model = cgopt.ModelParams()
+    sim = cgopt.StepSimulator(model, control, terrain)
+    s0 = cgopt.WalkerState.from_mesh(model, terrain, 0.0, -0.4916, -1.0293, 0.6516)
+    p30 = cgopt.one_step_planner(sim, cgopt.paper_one_step_sequence(30, 15, 1), 2.0)
+    walked = cgopt.run_trial(sim, s0, p30, cgopt.TrialParams(duration=20))
+    assert not walked.fell
+    assert {round(math.degrees(st.action.alpha_des)) for st in walked.steps} == {30}
+    p28 = cgopt.one_step_planner(sim, cgopt.paper_one_step_sequence(28, 15, 1), 2.0)
+    tripped = cgopt.run_trial(sim, s0, p28, cgopt.TrialParams(duration=20))
+    assert tripped.fell and tripped.successful_steps <= 3
+
+
+def test_barycentric_policy_lands_in_gaps_where_value_lookahead_does_not(gaps_pd_toe):
+    s = gaps_pd_toe
+    ws = np.flatnonzero(np.asarray(cgopt.walking_set(s.T, list(s.sol.policy))))
+    assert ws.size > 0
+    starts = np.random.default_rng(1).choice(ws, size=20, replace=False)
+    bary = ex.gap_study(s, "barycentric", starts, 10.0)
+    look = ex.gap_study(s, "lookahead", starts, 10.0)
+    for g in (bary, look):  # counted consistently: one count per trial, each toe in a gap
+        assert sum(g["failures"].values()) == g["starts"] == 20
+        assert g["landed_in_gap"] == len(g["gap_toe_x"])
+        assert all(s.terrain.in_gap(x) for x in g["gap_toe_x"])
+    assert bary["landed_in_gap"] >= 5
+    assert look["landed_in_gap"] < bary["landed_in_gap"]
+
+
+def test_scan_bisection_brackets_the_largest_walking_scale():
+    args = Namespace(cache=None, starts_top=3)
+    lo, hi, evals = ex.bisect_scale("pd_toe", "flat_gaps", SCAN_MESH, args, 10.0, hi=1.0, iterations=1,
+                                    log_fn=lambda msg: None)
+    assert hi is not None and 0.0 < lo < hi
+    result = {sc: ok for sc, ok, _ in evals}
+    assert result[lo] and not result[hi]
+    assert [sc for sc, _, _ in evals] == [0.0, 1.0, 0.5]
+
+
+def test_tables_are_written(tmp_path):
+    rows = [{"a": 1.0, "b": "x"}, {"a": float("nan"), "c": 3}]
+    ex.write_table(tmp_path, rows, "t")
+    assert (tmp_path / "results.csv").read_text().splitlines()[0] == "a,b,c"
+    md = (tmp_path / "results.md").read_text()
+    assert "| a | b | c |" in md and "nan" in md
