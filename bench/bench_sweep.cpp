@@ -8,9 +8,10 @@
 /// (the solver's set-up, its allocations and the first touch of its vectors fall out). K is chosen
 /// so that the long run lasts about 0.3 s unless --sweeps is given. Medians reported too.
 ///
-/// Copy bandwidth: dst[i] = src[i] over two arrays of --bandwidth-mb each (far beyond the last-level
-/// cache), the OpenMP threads each copying a contiguous part; bytes counted as STREAM does (read
-/// + write, 2 x size per copy). Best of --reps.
+/// Copy bandwidth: dst[i] = src[i] over two arrays of --bandwidth-mb each (far beyond the
+/// last-level cache), the OpenMP threads each copying a contiguous part; bytes counted as STREAM
+/// does (read + write, 2 x size per copy). Read bandwidth: an integer sum over one array. Best of
+/// --reps each.
 ///
 /// Bytes per sweep (printed and in the JSON, see docs/benchmarks.md):
 ///  - all_rows: every row's 5 successors (int32) and 5 weights (float32) and its reward (double),
@@ -19,7 +20,8 @@
 ///  - live_rows: the same for the rows that do not fall only (48 B per live row + 20 B per node):
 ///    what a sweep has to read at the least, since a fall row contributes 0.
 ///
-/// Output: a table on stdout and JSON (--json, default: none). `bench_sweep --help` lists the options.
+/// Output: a table on stdout and JSON (--json, default: none). `bench_sweep --help` lists the
+/// options.
 
 #include <omp.h>
 
@@ -53,7 +55,8 @@ struct Options {
 
 const char* kUsage =
     "usage: bench_sweep --transitions FILE [options]\n"
-    "  --transitions F   a transitions file (Transitions::save, e.g. written by run_benchmarks.py)\n"
+    "  --transitions F   a transitions file (Transitions::save, e.g. written by "
+    "run_benchmarks.py)\n"
     "  --threads a,b     thread counts to time (default 1,2)\n"
     "  --sweeps K        greedy sweeps in the long run; marginal = (t(1+K) - t(1)) / K\n"
     "                    (default 0: chosen so that the long run lasts about 0.3 s)\n"
@@ -90,7 +93,8 @@ Options parse_options(int argc, char** argv) {
       throw std::invalid_argument("unknown option " + arg + "\n" + kUsage);
     }
   }
-  if (o.transitions.empty()) throw std::invalid_argument("--transitions is required\n" + std::string(kUsage));
+  if (o.transitions.empty())
+    throw std::invalid_argument("--transitions is required\n" + std::string(kUsage));
   if (o.threads.empty()) throw std::invalid_argument("--threads needs at least one value");
   for (int t : o.threads)
     if (t < 1) throw std::invalid_argument("--threads: counts must be >= 1");
@@ -119,7 +123,8 @@ double copy_bandwidth(std::vector<double>& src, std::vector<double>& dst, int th
     {
       const int t = omp_get_thread_num(), nt = omp_get_num_threads();
       const std::int64_t lo = n * t / nt, hi = n * (t + 1) / nt;
-      std::memcpy(dst.data() + lo, src.data() + lo, static_cast<std::size_t>(hi - lo) * sizeof(double));
+      std::memcpy(dst.data() + lo, src.data() + lo,
+                  static_cast<std::size_t>(hi - lo) * sizeof(double));
     }
     const double s = seconds_since(t0);
     if (r > 0) best = std::min(best, s);
@@ -157,10 +162,10 @@ std::uint64_t fnv1a(const std::vector<T>& v) {
 
 struct SweepTiming {
   int threads = 0;
-  double best = 0.0, median = 0.0;  // marginal seconds per sweep
-  double one_call_best = 0.0;       // value_iteration with one sweep, all included
+  double best = 0.0, median = 0.0;                // marginal seconds per sweep
+  double one_call_best = 0.0;                     // value_iteration with one sweep, all included
   std::uint64_t value_hash = 0, policy_hash = 0;  // after 1 + K sweeps
-  int sweeps = 0;  // K
+  int sweeps = 0;                                 // K
 };
 
 /// `sweeps` (K): 0 chooses it (and sets it, so the next thread count uses the same K).
@@ -227,16 +232,20 @@ int main(int argc, char** argv) try {
   std::int64_t live = 0;
   for (std::int64_t r = 0; r < rows; ++r) live += T.falls(r) ? 0 : 1;
   constexpr double kRowBytes = 5 * 4 + 5 * 4 + 8;  // successors, weights, reward
-  constexpr double kNodeBytes = 8 + 8 + 4;        // J read, J written, policy written
-  const double bytes_all = kRowBytes * static_cast<double>(rows) + kNodeBytes * static_cast<double>(nodes);
-  const double bytes_live = kRowBytes * static_cast<double>(live) + kNodeBytes * static_cast<double>(nodes);
+  constexpr double kNodeBytes = 8 + 8 + 4;         // J read, J written, policy written
+  const double bytes_all =
+      kRowBytes * static_cast<double>(rows) + kNodeBytes * static_cast<double>(nodes);
+  const double bytes_live =
+      kRowBytes * static_cast<double>(live) + kNodeBytes * static_cast<double>(nodes);
 
   std::printf("bench_sweep: %s (loaded in %.2f s)\n", opt.transitions.c_str(), load_s);
-  std::printf("  %lld nodes x %d actions = %lld rows, %lld live (%.1f %%), %.1f MB of transitions\n",
-              static_cast<long long>(nodes), T.num_actions, static_cast<long long>(rows),
-              static_cast<long long>(live), 100.0 * static_cast<double>(live) / static_cast<double>(rows),
-              static_cast<double>(T.memory_bytes()) / 1e6);
-  std::printf("  bytes per sweep: all rows %.1f MB, live rows %.1f MB\n", bytes_all / 1e6, bytes_live / 1e6);
+  std::printf(
+      "  %lld nodes x %d actions = %lld rows, %lld live (%.1f %%), %.1f MB of transitions\n",
+      static_cast<long long>(nodes), T.num_actions, static_cast<long long>(rows),
+      static_cast<long long>(live), 100.0 * static_cast<double>(live) / static_cast<double>(rows),
+      static_cast<double>(T.memory_bytes()) / 1e6);
+  std::printf("  bytes per sweep: all rows %.1f MB, live rows %.1f MB\n", bytes_all / 1e6,
+              bytes_live / 1e6);
 
   const auto n = static_cast<std::size_t>(opt.bandwidth_mb * 1e6 / sizeof(double));
   std::vector<double> src(n, 1.0), dst(n, 0.0);
@@ -255,8 +264,9 @@ int main(int argc, char** argv) try {
   int sweeps = opt.sweeps;
   for (int th : opt.threads) timings.push_back(time_sweeps(T, th, sweeps, opt.reps));
 
-  std::printf("\n  %7s %10s %10s %10s %10s %10s %10s %10s %10s\n", "threads", "copy GB/s", "read GB/s",
-              "sweep ms", "median ms", "1-call ms", "bound ms", "x bound", "live GB/s");
+  std::printf("\n  %7s %10s %10s %10s %10s %10s %10s %10s %10s\n", "threads", "copy GB/s",
+              "read GB/s", "sweep ms", "median ms", "1-call ms", "bound ms", "x bound",
+              "live GB/s");
   for (std::size_t i = 0; i < timings.size(); ++i) {
     const SweepTiming& s = timings[i];
     const double bound = bytes_all / copy_bw[i];
@@ -265,10 +275,14 @@ int main(int argc, char** argv) try {
                 s.one_call_best * 1e3, bound * 1e3, s.best / bound, bytes_live / s.best / 1e9);
   }
   std::printf(
-      "\n  sweep ms: marginal time of one Jacobi greedy sweep, best of %d; bound: all-rows bytes /\n"
-      "  copy bandwidth at the same thread count; x bound: sweep / bound (< 1: faster than streaming\n"
-      "  every row); live GB/s: live-row bytes / sweep time. Values after %d sweeps: hash %016llx\n",
-      opt.reps, 1 + timings.front().sweeps, static_cast<unsigned long long>(timings.front().value_hash));
+      "\n  sweep ms: marginal time of one Jacobi greedy sweep, best of %d; bound: all-rows bytes "
+      "/\n"
+      "  copy bandwidth at the same thread count; x bound: sweep / bound (< 1: faster than "
+      "streaming\n"
+      "  every row); live GB/s: live-row bytes / sweep time. Values after %d sweeps: hash "
+      "%016llx\n",
+      opt.reps, 1 + timings.front().sweeps,
+      static_cast<unsigned long long>(timings.front().value_hash));
   for (const SweepTiming& s : timings)
     if (s.value_hash != timings.front().value_hash || s.policy_hash != timings.front().policy_hash)
       std::printf("  NOTE: %d threads gave different values or policy than %d\n", s.threads,
@@ -279,19 +293,21 @@ int main(int argc, char** argv) try {
     j << "{\n  \"benchmark\": \"bench_sweep\",\n  \"transitions\": {\"nodes\": " << nodes
       << ", \"actions\": " << T.num_actions << ", \"rows\": " << rows << ", \"live_rows\": " << live
       << ", \"memory_bytes\": " << T.memory_bytes() << "},\n"
-      << "  \"bytes_per_sweep\": {\"all_rows\": " << num(bytes_all) << ", \"live_rows\": " << num(bytes_live)
-      << ", \"row_bytes\": " << num(kRowBytes) << ", \"node_bytes\": " << num(kNodeBytes) << "},\n"
+      << "  \"bytes_per_sweep\": {\"all_rows\": " << num(bytes_all)
+      << ", \"live_rows\": " << num(bytes_live) << ", \"row_bytes\": " << num(kRowBytes)
+      << ", \"node_bytes\": " << num(kNodeBytes) << "},\n"
       << "  \"sweeps\": " << timings.front().sweeps << ", \"reps\": " << opt.reps
       << ", \"bandwidth_array_mb\": " << num(opt.bandwidth_mb) << ",\n  \"results\": [\n";
     for (std::size_t i = 0; i < timings.size(); ++i) {
       const SweepTiming& s = timings[i];
       j << "    {\"threads\": " << s.threads << ", \"copy_bandwidth_Bps\": " << num(copy_bw[i])
         << ", \"read_bandwidth_Bps\": " << num(read_bw[i]) << ", \"sweep_s_best\": " << num(s.best)
-        << ", \"sweep_s_median\": " << num(s.median) << ", \"one_call_s_best\": " << num(s.one_call_best)
+        << ", \"sweep_s_median\": " << num(s.median)
+        << ", \"one_call_s_best\": " << num(s.one_call_best)
         << ", \"bound_all_rows_s\": " << num(bytes_all / copy_bw[i])
         << ", \"bound_live_rows_s\": " << num(bytes_live / copy_bw[i])
-        << ", \"value_hash\": " << hex(s.value_hash) << ", \"policy_hash\": " << hex(s.policy_hash) << "}"
-        << (i + 1 < timings.size() ? ",\n" : "\n");
+        << ", \"value_hash\": " << hex(s.value_hash) << ", \"policy_hash\": " << hex(s.policy_hash)
+        << "}" << (i + 1 < timings.size() ? ",\n" : "\n");
     }
     j << "  ],\n  \"sink\": " << (sink % 1000) << "\n}\n";
     const std::filesystem::path path(opt.json);

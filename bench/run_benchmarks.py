@@ -20,10 +20,11 @@ load average is recorded at the start and the end.
 
 The C++ sweep timing and the copy bandwidth come from the bench_sweep program (bench/bench_sweep.cpp,
 built with the project when CGOPT_BUILD_BENCH is ON). It is looked up in --bench-dir, then
-$CGOPT_BENCH_DIR, then build/*/ under the repository (the most recently built). Without it the
-sweep is timed through cgopt.value_iteration and the bandwidth with a numpy copy (both noted).
+$CGOPT_BENCH_DIR, then the build folder of the cgopt._core in use, then build/py (where
+scripts/setup.sh builds), then the most recently built build/*/. Without it the sweep is timed
+through cgopt.value_iteration and the bandwidth with a numpy copy (both noted in the JSON).
 
-  .venv/bin/python bench/run_benchmarks.py              # full run, ~6 min on 2 cores
+  .venv/bin/python bench/run_benchmarks.py              # full run, 1.5-3 min on 2 cores
   .venv/bin/python bench/run_benchmarks.py --quick      # smoke run, < 1 min
   .venv/bin/python bench/run_benchmarks.py --sections step,sweep --bench-dir build/release
 
@@ -115,13 +116,18 @@ def mesh_spec(counts, terrain) -> "cgopt.MeshSpec":
 
 
 def find_bench_dir(arg: str | None) -> Path | None:
-    """The folder holding bench_sweep: --bench-dir, $CGOPT_BENCH_DIR, else the newest build/*/."""
+    """The folder holding bench_sweep: --bench-dir, $CGOPT_BENCH_DIR, the build folder of the loaded
+    cgopt._core, build/py (the editable install's, scripts/setup.sh), else the newest build/*/."""
     for cand in (arg, os.environ.get("CGOPT_BENCH_DIR")):
         if cand:
             p = Path(cand)
             if (p / "bench_sweep").is_file():
                 return p
             raise SystemExit(f"run_benchmarks: no bench_sweep in {p} (build it: ninja -C {p} bench_sweep)")
+    core = Path(os.path.realpath(cgopt._core.__file__)).parent
+    for p in (core, REPO / "build" / "py"):
+        if (p / "bench_sweep").is_file():
+            return p
     found = sorted((REPO / "build").glob("*/bench_sweep"), key=lambda p: p.stat().st_mtime)
     return found[-1].parent if found else None
 
@@ -333,9 +339,21 @@ def section_build(args) -> dict:
 # 4. The paper-scale pipeline, in a subprocess
 
 
+def peak_rss_bytes() -> int:
+    """This process's peak resident set size: VmHWM (ru_maxrss would include the parent's RSS at
+    fork time, which Linux carries across execve)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
 def pipeline_child(cfg: dict) -> dict:
     """Runs in its own process: build, then solve by each method; peak RSS; save the transitions."""
-    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    rss0 = peak_rss_bytes()
     model, control = cgopt.ModelParams(), cgopt.ControlParams()
     terrain = make_terrain(cfg["terrain"])
     actions = cgopt.ActionSet.paper_default()
@@ -345,7 +363,7 @@ def pipeline_child(cfg: dict) -> dict:
     t0 = time.perf_counter()
     T = cgopt.build_transitions(model, control, terrain, spec, actions, threads=cfg["threads"])
     build_s = time.perf_counter() - t0
-    rss_build = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    rss_build = peak_rss_bytes()
     solves = {}
     for method in ("jacobi", "gauss_seidel", "mpi"):
         p = cgopt.SolverParams(method=method, threads=cfg["threads"])
@@ -355,7 +373,7 @@ def pipeline_child(cfg: dict) -> dict:
                           "iterations": s.iterations, "converged": bool(s.converged),
                           "residual": float(s.residuals[-1]),
                           "walking_nodes": int(cgopt.walking_set(T, s.policy).sum())}
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    peak = peak_rss_bytes()
     default_method = cgopt.SolverParams().method
     outcome = T.outcome.reshape(-1)
     counts = np.bincount(outcome, minlength=256)
@@ -464,8 +482,8 @@ def section_sweep(args, transitions_path: str | None, bench_dir: Path | None) ->
            "nnz": int(P.nnz), "gamma": gamma, "scipy": {"sweep_s_best": scipy_best, "sweep_s_median": scipy_med,
            "csr_build_s": csr_s, "reps": args.sweep_reps, "threads": 1},
            "values_after_5_sweeps_max_difference": agree}
-    log(f"  {source}: {n} nodes x {A} actions, {live} live rows; scipy.sparse sweep {scipy_best * 1e3:.1f} ms; "
-        f"C++ and scipy values after {K} sweeps differ by {agree:.1e}")
+    log(f"  {source}: {n} nodes x {A} actions, {live} live rows; C++ and scipy values after {K} sweeps "
+        f"differ by {agree:.1e}")
 
     exe = bench_dir / "bench_sweep" if bench_dir else None
     cpp = {}
@@ -483,11 +501,14 @@ def section_sweep(args, transitions_path: str | None, bench_dir: Path | None) ->
                     raise SystemExit(f"run_benchmarks: {' '.join(cmd)} failed:\n{proc.stderr}")
                 bs = json.loads(Path(js.name).read_text())
             for r in bs["results"]:
-                if r["threads"] not in cpp or r["sweep_s_best"] < cpp[r["threads"]]["sweep_s_best"]:
-                    cpp[r["threads"]] = {"sweep_s_best": r["sweep_s_best"], "sweep_s_median": r["sweep_s_median"],
-                                         "one_call_s_best": r["one_call_s_best"],
-                                         "copy_bandwidth_Bps": r["copy_bandwidth_Bps"],
-                                         "read_bandwidth_Bps": r["read_bandwidth_Bps"], "round": rnd}
+                c = cpp.setdefault(r["threads"], {"sweep_s_best": math.inf, "copy_bandwidth_Bps": 0.0,
+                                                  "read_bandwidth_Bps": 0.0})
+                if r["sweep_s_best"] < c["sweep_s_best"]:
+                    c.update(sweep_s_best=r["sweep_s_best"], sweep_s_median=r["sweep_s_median"],
+                             one_call_s_best=r["one_call_s_best"], round=rnd)
+                # the machine's bandwidth: the best seen in any round
+                c["copy_bandwidth_Bps"] = max(c["copy_bandwidth_Bps"], r["copy_bandwidth_Bps"])
+                c["read_bandwidth_Bps"] = max(c["read_bandwidth_Bps"], r["read_bandwidth_Bps"])
             if rnd + 1 < args.sweep_rounds:
                 b, _, _ = best_time(lambda: sweep(J), args.sweep_reps)
                 scipy_best = min(scipy_best, b)
@@ -510,6 +531,7 @@ def section_sweep(args, transitions_path: str | None, bench_dir: Path | None) ->
             cpp[th] = {"sweep_s_best": (tk - t1) / 20, "sweep_s_median": None, "one_call_s_best": t1,
                        "copy_bandwidth_Bps": bw, "read_bandwidth_Bps": None}
     b_all, b_live = out["bytes_per_sweep"]["all_rows"], out["bytes_per_sweep"]["live_rows"]
+    log(f"  scipy.sparse sweep {scipy_best * 1e3:.1f} ms (CSR built in {csr_s:.1f} s)")
     for th, c in cpp.items():
         c["ratio_vs_scipy"] = scipy_best / c["sweep_s_best"]
         c["bound_all_rows_s"] = b_all / c["copy_bandwidth_Bps"]
@@ -609,7 +631,8 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="small smoke run (< 1 min): small meshes, few states")
     ap.add_argument("--sections", default=",".join(SECTIONS), help="comma list of step, build, pipeline, sweep")
     ap.add_argument("--json", help="output JSON (default bench/results/benchmarks.json; --quick: benchmarks_quick.json)")
-    ap.add_argument("--bench-dir", help="build folder holding bench_sweep (default: $CGOPT_BENCH_DIR, build/*/)")
+    ap.add_argument("--bench-dir", help="build folder holding bench_sweep (default: $CGOPT_BENCH_DIR, the folder of the "
+                    "cgopt._core in use, build/py, the newest build/*/)")
     ap.add_argument("--terrain", default="flat", help="flat or a preset (cgopt.TERRAIN_PRESETS) for build, pipeline, sweep")
     ap.add_argument("--threads", type=int, default=2, help="threads of the pipeline and of the headline sweep")
     ap.add_argument("--states", type=int, help="benchmark states of the step section (default 200; quick 40)")
@@ -677,6 +700,8 @@ def main(argv=None) -> int:
     res["machine"]["load_average_at_end"] = load_average()
     res["total_seconds"] = time.perf_counter() - start
     rows, met = summarize(res, args)
+    if args.quick:  # small meshes, few states: the targets are for the full run
+        met = {}
     res["targets_met"] = met
     json_path.parent.mkdir(parents=True, exist_ok=True)
     json_path.write_text(json.dumps(res, indent=1, default=float) + "\n")
@@ -686,6 +711,8 @@ def main(argv=None) -> int:
     print_table(rows)
     if met:
         log("  targets: " + ", ".join(f"{k} {'met' if v else 'NOT met'}" for k, v in met.items()))
+    elif args.quick:
+        log("  (--quick: small meshes and few states, targets not judged)")
     log(f"  JSON: {json_path}")
     return 0
 

@@ -44,6 +44,11 @@ constexpr std::int64_t kParallelMin = 4096;
 /// Nodes (or policy rows) per chunk of the dynamically scheduled sweeps. On a shared machine a
 /// thread may be descheduled for milliseconds; a static split then waits for its whole half.
 constexpr std::int64_t kChunk = 1024;
+/// Below this much work per sweep (live rows + nodes) the Jacobi and evaluation sweeps run on one
+/// thread: such a sweep takes well under a millisecond, while on a loaded machine each parallel
+/// region can wait milliseconds for its second thread (a 5120-node Jacobi solve, 137 sweeps, took
+/// 1 s on 2 threads there, 0.04 s on one). Their results do not depend on the number of threads.
+constexpr std::int64_t kParallelWork = std::int64_t{1} << 17;
 
 /// Allocator of the packed arrays: resize() leaves new elements uninitialized (they are filled in
 /// parallel right after; zeroing them first, on one thread, only costs time), and a large block is
@@ -95,8 +100,8 @@ using PackedArray = std::vector<T, PackedAllocator<T>>;
 /// on each) makes a sweep several times faster than a scan of every row, with the same arithmetic
 /// in the same order, so the same values and policies to the last bit (docs/benchmarks.md).
 struct LiveRows {
-  std::vector<std::int64_t> begin;       ///< nodes + 1: node k's live rows are [begin[k], begin[k + 1])
-  std::vector<std::int32_t> first_fall;  ///< per node: the lowest action whose row falls, -1 if none
+  std::vector<std::int64_t> begin;       ///< nodes + 1: node k's rows: [begin[k], begin[k + 1])
+  std::vector<std::int32_t> first_fall;  ///< per node: its lowest action whose row falls, or -1
   PackedArray<std::int32_t> action;      ///< per live row: its action index
   PackedArray<std::int32_t> successor;   ///< 5 per live row
   PackedArray<float> weight;             ///< 5 per live row
@@ -229,7 +234,8 @@ double jacobi_sweep(const LiveRows& L, const std::vector<double>& J, std::vector
   const auto n = static_cast<std::int64_t>(J.size());
   const PlainLoad load{J.data()};
   double residual = 0.0;
-#pragma omp parallel for schedule(dynamic, kChunk) reduction(max : residual) num_threads(threads) if (n >= kParallelMin)
+#pragma omp parallel for schedule(dynamic, kChunk) reduction(max : residual) num_threads(threads) \
+    if (n >= kParallelMin)
   for (std::int64_t k = 0; k < n; ++k) {
     out[k] = greedy(L, k, load, gamma, policy[k], chosen[k]);
     residual = std::max(residual, std::abs(out[k] - J[k]));
@@ -238,8 +244,9 @@ double jacobi_sweep(const LiveRows& L, const std::vector<double>& J, std::vector
 }
 
 /// One in-place greedy sweep; returns the largest change.
-double gauss_seidel_sweep(const LiveRows& L, std::vector<double>& J, std::vector<std::int32_t>& policy,
-                          std::vector<std::int64_t>& chosen, double gamma, int threads) {
+double gauss_seidel_sweep(const LiveRows& L, std::vector<double>& J,
+                          std::vector<std::int32_t>& policy, std::vector<std::int64_t>& chosen,
+                          double gamma, int threads) {
   const auto n = static_cast<std::int64_t>(J.size());
   double residual = 0.0;
   double* Jp = J.data();
@@ -270,7 +277,8 @@ struct PolicyRows {
 /// Packs the rows `chosen` (-1: the policy falls) and sets out[k] = 0 where the policy falls, so
 /// that evaluation sweeps into `out` need to write the other nodes only.
 void pack_policy_rows(const LiveRows& L, const std::vector<std::int64_t>& node_ranges,
-                      const std::vector<std::int64_t>& chosen, std::vector<double>& out, PolicyRows& P) {
+                      const std::vector<std::int64_t>& chosen, std::vector<double>& out,
+                      PolicyRows& P) {
   const int threads = static_cast<int>(node_ranges.size()) - 1;
   P.ranges.assign(threads + 1, 0);
 #pragma omp parallel num_threads(threads)
@@ -334,9 +342,9 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
   const int threads = p.threads > 0 ? p.threads : omp_get_max_threads();
   const auto n = static_cast<std::size_t>(T.num_nodes);
   const LiveRows L = pack_live_rows(T, threads);
-  // Node ranges for packing the policy's rows: one per thread (one in all for a small mesh).
-  const std::vector<std::int64_t> ranges =
-      balanced_ranges(L, T.num_nodes >= kParallelMin ? threads : 1);
+  const int sweep_threads = L.begin[T.num_nodes] + T.num_nodes >= kParallelWork ? threads : 1;
+  // Node ranges for packing the policy's rows: one per sweep thread.
+  const std::vector<std::int64_t> ranges = balanced_ranges(L, sweep_threads);
   Solution sol;
   sol.value.assign(n, 0.0);
   sol.policy.assign(n, 0);
@@ -351,14 +359,14 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
     if (p.method == SolverMethod::kGaussSeidel) {
       residual = gauss_seidel_sweep(L, sol.value, sol.policy, chosen, p.gamma, threads);
     } else {
-      residual = jacobi_sweep(L, sol.value, next, sol.policy, chosen, p.gamma, threads);
+      residual = jacobi_sweep(L, sol.value, next, sol.policy, chosen, p.gamma, sweep_threads);
       sol.value.swap(next);
       if (p.method == SolverMethod::kModifiedPolicyIteration && residual > p.tol &&
           p.evaluation_sweeps > 0) {
         // The greedy sweep left 0 in sol.value where the policy falls; packing puts 0 in next.
         pack_policy_rows(L, ranges, chosen, next, policy_rows);
         for (int e = 0; e < p.evaluation_sweeps; ++e) {
-          evaluation_sweep(policy_rows, sol.value, next, p.gamma, threads);
+          evaluation_sweep(policy_rows, sol.value, next, p.gamma, sweep_threads);
           sol.value.swap(next);
         }
       }
