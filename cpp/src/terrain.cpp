@@ -6,18 +6,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "message.hpp"
+
 namespace cgopt {
 namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("terrain: " + what); }
 
-template <class... Parts>
-std::string cat(const Parts&... parts) {
-  std::ostringstream s;
-  s.precision(12);
-  (s << ... << parts);
-  return s.str();
-}
+using detail::cat;
 
 }  // namespace
 

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "message.hpp"
+
 namespace cgopt {
 namespace {
 
@@ -16,13 +18,7 @@ constexpr double kDeg = M_PI / 180.0;
   throw std::invalid_argument("terrain family: " + what);
 }
 
-template <class... Parts>
-std::string cat(const Parts&... parts) {
-  std::ostringstream s;
-  s.precision(12);
-  (s << ... << parts);
-  return s.str();
-}
+using detail::cat;
 
 void require(bool ok, const char* field, double value, const char* allowed) {
   if (!ok) fail(cat(field, " = ", value, " is not allowed: ", allowed));
