@@ -37,8 +37,8 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_flag("--defaults", print_defaults, "print every key with its default value and unit, then exit");
   app.add_flag("--resolved", print_resolved, "print the configuration with every value resolved, then exit");
-  app.add_option("--stage", stage, "all | build | solve | simulate")
-      ->check(CLI::IsMember({"all", "build", "solve", "simulate"}));
+  app.add_option("--stage", stage, "all | build | solve | simulate | scan (bisection on the terrain scale)")
+      ->check(CLI::IsMember({"all", "build", "solve", "simulate", "scan"}));
   app.add_option("-o,--output", out_dir, "run folder (default: [output] dir of the configuration)");
   app.add_option("-j,--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
   app.add_option("--checkpoint-interval", checkpoint_interval,
@@ -80,7 +80,10 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);  // kill: stop as for Ctrl-C, writing the checkpoint first
   try {
-    cgopt::run_pipeline(cfg, opt, std::cerr);
+    if (stage == "scan")
+      cgopt::run_scan(cfg, opt, std::cerr);
+    else
+      cgopt::run_pipeline(cfg, opt, std::cerr);
     return 0;
   } catch (const cgopt::RunInterrupted& e) {
     std::fprintf(stderr, "\ncg_solve: %s\n", e.what());

@@ -273,6 +273,18 @@ const std::vector<Key>& keys() {
       k.get = [](const Config& c) { return to_string(c.controller); };
       t.push_back(k);
     }
+    num("scan", "max_scale", "the largest terrain scale the scan probes", [](Config& c) -> double& { return c.scan_max_scale; },
+        0, 1000, true);
+    {
+      Key k{"scan", "iterations", "bisection halvings after the end points (0 to 30)", nullptr, nullptr};
+      k.set = [](Config& c, const std::string& v) {
+        const long n = parse_long(v);
+        if (n < 0 || n > 30) throw std::invalid_argument("allowed: 0 to 30");
+        c.scan_iterations = static_cast<int>(n);
+      };
+      k.get = [](const Config& c) { return std::to_string(c.scan_iterations); };
+      t.push_back(k);
+    }
     {
       Key k{"trial", "start", "given ([initial]) | best_node (the mesh node of largest value)", nullptr, nullptr};
       k.set = [](Config& c, const std::string& v) {

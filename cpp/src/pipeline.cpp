@@ -13,6 +13,7 @@
 
 #include "cgopt/controllers.hpp"
 #include "cgopt/run_files.hpp"
+#include "cgopt/terrain_stats.hpp"
 #include "cgopt/transition_builder.hpp"
 #include "cgopt/trial_metrics.hpp"
 #include "cgopt/version.hpp"
@@ -275,6 +276,63 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   const std::string text = summary.dump(2) + "\n";
   write_file_atomically((dir / "summary.json").string(), text);
   if (opt.verbosity > 0) log << "run folder: " << dir.string() << "\n";
+  return text;
+}
+
+std::string run_scan(const Config& c, const RunOptions& opt, std::ostream& log) {
+  const fs::path dir(opt.output_dir.empty() ? c.output_dir : opt.output_dir);
+  fs::create_directories(dir);
+  write_file_atomically((dir / "config.resolved.ini").string(), c.to_ini());
+  json probes = json::array();
+  std::ostringstream csv;
+  csv.precision(10);
+  csv << "scale,walks,time,steps,failure,value_max,height_sd,max_to_min,gap_mean,gap_max\n";
+  // One probe: a full run at this scale, judged by the trial from the best node.
+  auto walks_at = [&](double scale) {
+    Config cc = c;
+    cc.terrain.family.scale = scale;
+    cc.start_from_best_node = true;
+    std::ostringstream name;
+    name << "scale_" << scale;
+    RunOptions o = opt;
+    o.output_dir = (dir / "scan" / name.str()).string();
+    o.build = o.solve = o.simulate = true;
+    o.verbosity = std::max(0, opt.verbosity - 1);
+    const json summary = json::parse(run_pipeline(cc, o, log));
+    const TerrainStats st = terrain_stats(cc.terrain.build());
+    const json& trial = summary["trial"];
+    const bool walks = !trial["fell"].get<bool>();
+    probes.push_back({{"scale", scale}, {"walks", walks}, {"time", trial["time"]}, {"steps", trial["steps"]},
+                      {"failure", trial["failure"]}, {"value_max", summary["solve"]["value_max"]},
+                      {"height_sd", st.detrended.sd}, {"max_to_min", st.detrended.max_to_min},
+                      {"gap_mean", st.gap_mean}, {"gap_max", st.gap_max}});
+    csv << scale << "," << walks << "," << trial["time"].get<double>() << "," << trial["steps"].get<long>() << ","
+        << trial["failure"].get<std::string>() << "," << summary["solve"]["value_max"].get<double>() << ","
+        << st.detrended.sd << "," << st.detrended.max_to_min << "," << st.gap_mean << "," << st.gap_max << "\n";
+    if (opt.verbosity > 0)
+      log << "scan: scale " << scale << (walks ? " walks" : " falls") << " (" << trial["time"].get<double>() << " s)\n";
+    return walks;
+  };
+  double best = 0.0, first_fail = -1.0;
+  if (!walks_at(0.0)) {
+    first_fail = 0.0;
+  } else if (walks_at(c.scan_max_scale)) {
+    best = c.scan_max_scale;
+  } else {
+    double lo = 0.0, hi = c.scan_max_scale;
+    for (int i = 0; i < c.scan_iterations; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (walks_at(mid) ? lo : hi) = mid;
+    }
+    best = lo;
+    first_fail = hi;
+  }
+  json out = {{"cgopt_version", kVersion}, {"terrain_type", c.terrain.type}, {"largest_walking_scale", best},
+              {"first_failing_scale", first_fail < 0 ? json(nullptr) : json(first_fail)}, {"probes", probes}};
+  const std::string text = out.dump(2) + "\n";
+  write_file_atomically((dir / "scan.csv").string(), csv.str());
+  write_file_atomically((dir / "scan.json").string(), text);
+  if (opt.verbosity > 0) log << "scan: largest walking scale " << best << "; run folder " << dir.string() << "\n";
   return text;
 }
 

@@ -139,3 +139,19 @@ def test_python_front_end_gives_the_same_run(tmp_path):
     pngs = cgopt.plot_run(from_shell)
     assert [p.name for p in pngs] == ["footholds.png", "value_slice.png", "policy_slice.png"]
     assert all(p.stat().st_size > 1000 for p in pngs)
+
+
+def test_scan_stage_brackets_the_largest_walking_scale(tmp_path):
+    cfg = tmp_path / "scan.ini"
+    cfg.write_text(SMALL.format(dir=tmp_path / "scan") + "[terrain]\ntype = preset\npreset = flat_gaps\n"
+                   "[scan]\nmax_scale = 3\niterations = 2\n")
+    r = run([str(cfg), "--stage", "scan"])
+    assert r.returncode == 0, r.stderr
+    scan = json.loads((tmp_path / "scan" / "scan.json").read_text())
+    probes = {p["scale"]: p for p in scan["probes"]}
+    assert probes[0.0]["walks"] and probes[0.0]["gap_max"] == 0.0  # scale 0: the gaps vanish
+    assert probes[scan["largest_walking_scale"]]["walks"]
+    assert not probes[scan["first_failing_scale"]]["walks"]
+    assert scan["largest_walking_scale"] < scan["first_failing_scale"]
+    assert probes[3.0]["gap_max"] == pytest.approx(3 * 0.18)  # the preset's 18 cm gap, scaled
+    assert len((tmp_path / "scan" / "scan.csv").read_text().strip().splitlines()) == len(probes) + 1

@@ -75,6 +75,8 @@ struct Config {
   int planner_horizon = 2;             ///< [trial] horizon of controller = n_step
   double one_step_nominal_deg = 28.0;  ///< [trial] first alpha_des the one-step planner tries
   double one_step_spread_deg = 15.0;   ///< [trial] how far its sequence goes from the nominal
+  double scan_max_scale = 2.0;  ///< [scan] the largest terrain scale probed
+  int scan_iterations = 4;      ///< [scan] halvings of the bracket after the end points
   std::string output_dir = "runs/default";
   std::string transitions_cache = "auto";  ///< [output] auto: <dir>/transitions.trn; none: no cache
 

@@ -36,6 +36,13 @@ class RunInterrupted : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The terrain scan ([scan] section): bisection on the terrain's scale for the largest scale at
+/// which the solved policy, started from the node of largest value, walks the whole trial. Scale 0
+/// is probed first (if it fails, the answer is 0), then [scan] max_scale, then `iterations`
+/// halvings. Each probe is a full run (build, solve, simulate) in <dir>/scan/scale_<s>/; scan.csv
+/// and scan.json in <dir> list every probe with the terrain's statistics. Returns scan.json's text.
+std::string run_scan(const Config& config, const RunOptions& options, std::ostream& log);
+
 /// Runs the stages; returns the summary JSON text that it also writes to summary.json.
 std::string run_pipeline(const Config& config, const RunOptions& options, std::ostream& log);
 
