@@ -18,3 +18,17 @@ def tight():
 
 def deg(x):
     return math.radians(x)
+
+
+def cg_solve_path():
+    """The cg_solve executable: $CGOPT_CG_SOLVE, beside this Python (the venv), or on PATH."""
+    import os
+    import shutil
+    import sys
+    from pathlib import Path
+
+    for c in (os.environ.get("CGOPT_CG_SOLVE"), str(Path(sys.executable).parent / "cg_solve"),
+              shutil.which("cg_solve")):
+        if c and Path(c).exists():
+            return c
+    pytest.skip("cg_solve not found (set CGOPT_CG_SOLVE)")

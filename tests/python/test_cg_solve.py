@@ -1,24 +1,14 @@
 """cg_solve end to end on a small configuration: exit codes, run-folder files, errors, round trip."""
 
 import json
-import os
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import cgopt
-
-
-def cg_solve_path():
-    candidates = [os.environ.get("CGOPT_CG_SOLVE"), str(Path(sys.executable).parent / "cg_solve"), shutil.which("cg_solve")]
-    for c in candidates:
-        if c and Path(c).exists():
-            return c
-    pytest.skip("cg_solve not found (set CGOPT_CG_SOLVE)")
+from conftest import cg_solve_path
 
 
 SMALL = """

@@ -5,11 +5,9 @@ kill -9), corrupted files rebuilt, and the same results for any number of thread
 import json
 import math
 import os
-import shutil
 import signal
 import struct
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -17,6 +15,7 @@ import numpy as np
 import pytest
 
 import cgopt
+from conftest import cg_solve_path
 
 MESH = cgopt.MeshSpec([14, 6, 6, 6], [0.0, -0.85, -3.0, -0.1], [7.0, -0.15, -0.4, 5.1])
 
@@ -288,13 +287,6 @@ def test_a_checkpoint_of_another_configuration_is_ignored(tmp_path):
 
 
 # --- cg_solve: kill -9, corrupted caches, thread counts -------------------------------------------
-
-def cg_solve_path():
-    for c in (os.environ.get("CGOPT_CG_SOLVE"), str(Path(sys.executable).parent / "cg_solve"),
-              shutil.which("cg_solve")):
-        if c and Path(c).exists():
-            return c
-    pytest.skip("cg_solve not found (set CGOPT_CG_SOLVE)")
 
 
 JOB = """
