@@ -22,6 +22,9 @@ option(CGOPT_BUILD_PYTHON "Build the pybind11 module cgopt._core" ON)
 option(CGOPT_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(CGOPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CGOPT_FUZZ "Build the libFuzzer target tests/fuzz (clang; implies the sanitizers)" OFF)
+option(CGOPT_NATIVE "Tune for the building machine's CPU (-march=native): FMA and AVX2 make a step \
+~25 % faster. Turn off for a binary that must run on other x86-64 machines." ON)
+option(CGOPT_LTO "Link-time optimisation (inlines the right-hand side into the integrators)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 CONFIG REQUIRED COMPONENTS cvode nvecserial sunnonlinsolfixedpoint)
@@ -43,6 +46,31 @@ if(CGOPT_FUZZ)
     message(FATAL_ERROR "CGOPT_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer in the whole core
+endif()
+
+if(CGOPT_NATIVE AND NOT (CGOPT_SANITIZE OR CGOPT_FUZZ))
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native CGOPT_HAS_MARCH_NATIVE)
+  if(CGOPT_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+    # Fused multiply-adds only where they pay (the swing's right-hand side, events and stepping):
+    # elsewhere results stay bit-identical to a portable build (terrain heights at knots agree
+    # exactly from both sides, which the riser detection relies on).
+    add_compile_options(-ffp-contract=off)
+    set_source_files_properties(cpp/src/compass_gait.cpp cpp/src/swing_system.cpp
+                                cpp/src/odeint_integrator.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
+  else()
+    message(STATUS "cgopt: the compiler does not take -march=native; building for its default CPU")
+  endif()
+endif()
+if(CGOPT_LTO AND NOT (CGOPT_SANITIZE OR CGOPT_FUZZ))
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT CGOPT_HAS_IPO OUTPUT _ipo_output LANGUAGES CXX)
+  if(CGOPT_HAS_IPO)
+    set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+  else()
+    message(STATUS "cgopt: link-time optimisation unavailable: ${_ipo_output}")
+  endif()
 endif()
 
 configure_file(cpp/include/cgopt/version.hpp.in

@@ -47,6 +47,11 @@ import tempfile
 import time
 from pathlib import Path
 
+# numpy's OpenBLAS worker threads spin between calls and take a core from the single-threaded timed
+# loops (measured: 17 instead of 12 us per C++ step while another process used the second core);
+# nothing here uses a multithreaded BLAS. Set before numpy is imported.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import numpy as np
 
 HERE = Path(__file__).resolve().parent

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "cgopt/fast_sincos.hpp"
+
 namespace cgopt {
 namespace {
 Eigen::Vector2d unit(double t) { return {std::cos(t), std::sin(t)}; }
@@ -69,8 +71,9 @@ Eigen::Vector2d dynamics_bias(const ModelParams& p, const Eigen::Vector2d& q, co
 void accelerations(const ModelParams& p, double theta1, double theta2, double dtheta1,
                    double dtheta2, double tau, double& ddtheta1, double& ddtheta2) {
   const double l = p.leg_length();
-  const double s1 = std::sin(theta1), c1 = std::cos(theta1);
-  const double s2 = std::sin(theta2), c2 = std::cos(theta2);
+  double s1, c1, s2, c2;
+  fast_sincos(theta1, s1, c1);
+  fast_sincos(theta2, s2, c2);
   const double cphi = c1 * c2 - s1 * s2;  // cos(theta1 + theta2) without another cos
   const double mlb = p.m * l * p.b, mbb = p.m * p.b * p.b;
   const double M11 = p.m * p.a * p.a + (p.mh + p.m) * l * l + mbb + 2.0 * mlb * c2;
@@ -80,9 +83,9 @@ void accelerations(const ModelParams& p, double theta1, double theta2, double dt
   const double f1 = -(h * (2.0 * dtheta1 * dtheta2 + dtheta2 * dtheta2) +
                       p.g * ((p.m * p.a + p.mh * l + p.m * l) * c1 + p.m * p.b * cphi));
   const double f2 = tau - (-h * dtheta1 * dtheta1 + p.g * p.m * p.b * cphi);
-  const double det = M11 * M22 - M12 * M12;
-  ddtheta1 = (M22 * f1 - M12 * f2) / det;
-  ddtheta2 = (M11 * f2 - M12 * f1) / det;
+  const double inv_det = 1.0 / (M11 * M22 - M12 * M12);
+  ddtheta1 = (M22 * f1 - M12 * f2) * inv_det;
+  ddtheta2 = (M11 * f2 - M12 * f1) * inv_det;
 }
 
 WalkerPoints walker_points(const ModelParams& p, const WalkerState& s, double toe_y) {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cgopt/compass_gait.hpp"
+#include "cgopt/fast_sincos.hpp"
 
 namespace cgopt {
 
@@ -28,20 +29,24 @@ namespace {
 double swing_toe_clearance_with(const SwingSystem& sys, const SwingVector& y, double s1,
                                 double c1) {
   const double l = sys.model->leg_length();
-  const double phi = y[0] + y[1];
-  const double x = sys.toe_x + l * (c1 + std::cos(phi));
-  const double h = sys.toe_y + l * (s1 + std::sin(phi));
+  double sphi, cphi;
+  fast_sincos(y[0] + y[1], sphi, cphi);
+  const double x = sys.toe_x + l * (c1 + cphi);
+  const double h = sys.toe_y + l * (s1 + sphi);
   return h - sys.terrain->height(x);
 }
 }  // namespace
 
 double SwingSystem::swing_toe_clearance(const SwingVector& y) const {
-  return swing_toe_clearance_with(*this, y, std::sin(y[0]), std::cos(y[0]));
+  double s1, c1;
+  fast_sincos(y[0], s1, c1);
+  return swing_toe_clearance_with(*this, y, s1, c1);
 }
 
 void SwingSystem::events(const SwingVector& y, std::array<double, kNumEvents>& g) const {
   const double l = model->leg_length();
-  const double s1 = std::sin(y[0]), c1 = std::cos(y[0]);  // one sincos for both clearances
+  double s1, c1;  // one sincos for both clearances
+  fast_sincos(y[0], s1, c1);
   const double hip_clearance = toe_y + l * s1 - terrain->height(toe_x + l * c1);
   if (phase == SwingPhase::kPassive) {
     g[0] = y[0] - M_PI / 2;

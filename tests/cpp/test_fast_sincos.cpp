@@ -1,0 +1,81 @@
+// fast_sincos against glibc's sin and cos: within 2 ulp everywhere a walker's angles go, exact
+// fallbacks outside, and the quadrant boundaries handled.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "cgopt/fast_sincos.hpp"
+
+using cgopt::fast_sincos;
+
+namespace {
+constexpr double kUlp1 = std::numeric_limits<double>::epsilon();  // 1 ulp at 1
+
+/// Error in units of the larger of 1 ulp at the true value and 1 ulp at 0.5 (so that values near a
+/// zero of sin or cos are held to an absolute 1.1e-16, which is all a sum with O(1) terms keeps).
+double ulps(double got, double want) {
+  const double unit = std::max(std::abs(want), 0.5) * kUlp1;
+  return std::abs(got - want) / unit;
+}
+}  // namespace
+
+TEST(FastSincos, WithinTwoUlpOfLibmOverTheWalkersRange) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-4.0 * M_PI, 4.0 * M_PI);
+  double worst = 0.0;
+  for (int i = 0; i < 2'000'000; ++i) {
+    const double x = angle(rng);
+    double s, c;
+    fast_sincos(x, s, c);
+    worst = std::max({worst, ulps(s, std::sin(x)), ulps(c, std::cos(x))});
+  }
+  EXPECT_LE(worst, 2.0);
+}
+
+TEST(FastSincos, WithinTwoUlpUpToTheFallback) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> angle(-1e5, 1e5);
+  double worst = 0.0;
+  for (int i = 0; i < 200'000; ++i) {
+    const double x = angle(rng);
+    double s, c;
+    fast_sincos(x, s, c);
+    worst = std::max({worst, ulps(s, std::sin(x)), ulps(c, std::cos(x))});
+  }
+  EXPECT_LE(worst, 2.0);
+}
+
+TEST(FastSincos, QuadrantBoundariesAndSmallArguments) {
+  for (int k = -8; k <= 8; ++k) {
+    for (double d : {-1e-9, -1e-15, 0.0, 1e-15, 1e-9}) {
+      const double x = k * M_PI / 4 + d;
+      double s, c;
+      fast_sincos(x, s, c);
+      EXPECT_LE(ulps(s, std::sin(x)), 2.0) << x;
+      EXPECT_LE(ulps(c, std::cos(x)), 2.0) << x;
+    }
+  }
+  double s, c;
+  fast_sincos(1e-300, s, c);
+  EXPECT_EQ(s, 1e-300);
+  EXPECT_EQ(c, 1.0);
+  fast_sincos(-0.0, s, c);
+  EXPECT_EQ(s, 0.0);
+  EXPECT_EQ(c, 1.0);
+}
+
+TEST(FastSincos, FallsBackToLibmForHugeAndNonFiniteArguments) {
+  for (double x : {1e6, -3.7e12, 1e300}) {
+    double s, c;
+    fast_sincos(x, s, c);
+    EXPECT_EQ(s, std::sin(x)) << x;
+    EXPECT_EQ(c, std::cos(x)) << x;
+  }
+  double s, c;
+  fast_sincos(std::numeric_limits<double>::quiet_NaN(), s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+  fast_sincos(std::numeric_limits<double>::infinity(), s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}
