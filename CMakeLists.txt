@@ -85,6 +85,9 @@ target_link_libraries(cgopt_core PUBLIC
   Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX PkgConfig::INIH nlohmann_json::nlohmann_json
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint)
 target_compile_options(cgopt_core PRIVATE -Wall -Wextra -Wpedantic)
+# Linked statically everywhere: hidden symbols let the compiler inline and call directly inside the
+# Python module too (default visibility in a shared object routes every call through the PLT).
+set_target_properties(cgopt_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
 add_executable(cg_solve apps/cg_solve.cpp)
 target_link_libraries(cg_solve PRIVATE cgopt_core CLI11::CLI11)

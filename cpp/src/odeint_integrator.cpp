@@ -17,8 +17,9 @@ class OdeintIntegrator final : public SwingIntegrator {
         stepper_(odeint::make_dense_output(p.atol, p.rtol, p.max_step,
                                            odeint::runge_kutta_dopri5<SwingVector>())) {}
 
-  PhaseResult integrate(const SwingSystem& sys, double t0, const SwingVector& y0, double t_end,
-                        Trajectory* trajectory) override {
+  // flatten: inline the right-hand side, events and stepper into this loop (with LTO, across files).
+  [[gnu::flatten]] PhaseResult integrate(const SwingSystem& sys, double t0, const SwingVector& y0,
+                                         double t_end, Trajectory* trajectory) override {
     auto rhs = [&sys](const SwingVector& y, SwingVector& dy, double) { sys.rhs(y, dy); };
     auto interp = [this](double t, SwingVector& y) { stepper_.calc_state(t, y); };
     std::array<double, SwingSystem::kNumEvents> ga{}, gb{};
