@@ -6,8 +6,16 @@
 
 namespace cgopt {
 namespace {
-Eigen::Vector2d unit(double t) { return {std::cos(t), std::sin(t)}; }
-Eigen::Vector2d unit_perp(double t) { return {-std::sin(t), std::cos(t)}; }  // d unit(t) / dt
+Eigen::Vector2d unit(double t) {
+  double s, c;
+  fast_sincos(t, s, c);
+  return {c, s};
+}
+Eigen::Vector2d unit_perp(double t) {  // d unit(t) / dt
+  double s, c;
+  fast_sincos(t, s, c);
+  return {-s, c};
+}
 double cross(const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); }
 
 /// Positions relative to the stance toe and velocity Jacobians (columns: d/dtheta1, d/dtheta2) of

@@ -14,7 +14,9 @@
 
 namespace cgopt {
 
-inline void fast_sincos(double x, double& s, double& c) {
+/// Always inlined: each call site is compiled with its own file's floating-point flags (the swing's
+/// files contract multiply-adds, the rest do not), so no out-of-line copy is shared between them.
+[[gnu::always_inline]] inline void fast_sincos(double x, double& s, double& c) {
   if (!(std::abs(x) <= 1e5)) {
     s = std::sin(x);
     c = std::cos(x);
