@@ -160,7 +160,21 @@ Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, doub
     bound = std::max(bound, std::abs(t.bv_[k]) + std::abs(t.bs_[k]) * period + std::abs(grade) * period);
   }
   if (!(bound <= 1e300)) fail("the profile overflows: heights over one period must stay within 1e300 m");
+  t.index_pieces();
   return t;
+}
+
+void Terrain::index_pieces() {
+  bucket_piece_.clear();
+  if (bx_.size() <= 1) return;
+  const std::size_t buckets = 2 * bx_.size();
+  bucket_scale_ = static_cast<double>(buckets) / period_;
+  bucket_piece_.resize(buckets);
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const double x = static_cast<double>(b) / bucket_scale_;
+    bucket_piece_[b] = static_cast<std::uint32_t>(
+        std::upper_bound(bx_.begin(), bx_.end(), x) - bx_.begin() - 1);
+  }
 }
 
 double Terrain::wrap(double x) const {
@@ -172,8 +186,16 @@ double Terrain::wrap(double x) const {
 }
 
 std::size_t Terrain::piece(double u) const {
-  auto it = std::upper_bound(bx_.begin(), bx_.end(), u);
-  return static_cast<std::size_t>(it - bx_.begin()) - 1;
+  // The last k with b_k <= u (u in [0, period)): start from u's bucket, then walk; the walk both
+  // ways makes the answer independent of rounding in the bucket's position.
+  if (bucket_piece_.empty()) return 0;
+  const double f = u * bucket_scale_;
+  const std::size_t last = bucket_piece_.size() - 1;  // also for a NaN u (no cast of NaN)
+  const std::size_t b = f < static_cast<double>(last) ? (f > 0.0 ? static_cast<std::size_t>(f) : 0) : last;
+  std::size_t k = bucket_piece_[b];
+  while (k > 0 && bx_[k] > u) --k;
+  while (k + 1 < bx_.size() && bx_[k + 1] <= u) ++k;
+  return k;
 }
 
 double Terrain::slope(double x) const {

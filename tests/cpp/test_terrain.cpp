@@ -497,3 +497,32 @@ TEST(TerrainStrike, GrazeCanBeMissedWithoutInteriorChecksAndLongSteps) {
     EXPECT_EQ(bumps_caught(ip), 31) << to_string(kind);
   }
 }
+
+TEST(TerrainQueries, BucketedPieceLookupMatchesTheKnotsExactly) {
+  // 700 uneven knots (as the rough preset): every query lands on the piece a binary search finds,
+  // so heights are the knot interpolation bit for bit, at and next to every knot too.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> gap(0.001, 0.019), height(-0.1, 0.1);
+  std::vector<double> xs{0.0}, hs{height(rng)};
+  while (xs.back() + 0.02 < 7.0) {
+    xs.push_back(xs.back() + gap(rng));
+    hs.push_back(height(rng));
+  }
+  const Terrain t = Terrain::from_knots(xs, hs, 7.0);
+  auto reference = [&](double u) {
+    const std::size_t i = std::upper_bound(xs.begin(), xs.end(), u) - xs.begin() - 1;
+    const double x1 = i + 1 < xs.size() ? xs[i + 1] : 7.0, h1 = i + 1 < xs.size() ? hs[i + 1] : hs[0];
+    return hs[i] + (h1 - hs[i]) / (x1 - xs[i]) * (u - xs[i]);
+  };
+  std::vector<double> queries;
+  std::uniform_real_distribution<double> anywhere(0.0, 7.0);
+  for (int i = 0; i < 20000; ++i) queries.push_back(anywhere(rng));
+  for (double x : xs) {
+    queries.push_back(x);
+    if (x > 0.0) queries.push_back(std::nextafter(x, 0.0));
+    queries.push_back(std::nextafter(x, 7.0));
+  }
+  for (double u : queries) ASSERT_EQ(t.height(u), reference(u)) << u;
+  EXPECT_EQ(t.height(std::nextafter(7.0, 0.0)), reference(std::nextafter(7.0, 0.0)));
+  EXPECT_TRUE(std::isnan(t.height(kNaN)));
+}

@@ -28,6 +28,7 @@
 #include <cstddef>
 #include <optional>
 #include <utility>
+#include <cstdint>
 #include <vector>
 
 namespace cgopt {
@@ -144,6 +145,11 @@ class Terrain {
   std::vector<double> bj_{0.0};          ///< jump of the step at the breakpoint (0: a knot only)
   std::vector<double> step_x_;           ///< steps_[j].x, for binary search
   std::vector<std::size_t> step_piece_;  ///< breakpoint index of step j
+  // O(1) piece lookup: the piece holding x = b * period / buckets, for a start near u (a binary
+  // search over 700 knots was a tenth of a rough terrain's transition build).
+  std::vector<std::uint32_t> bucket_piece_;
+  double bucket_scale_ = 0.0;  ///< buckets / period
+  void index_pieces();
 };
 
 }  // namespace cgopt
