@@ -54,8 +54,8 @@ if(CGOPT_NATIVE AND NOT (CGOPT_SANITIZE OR CGOPT_FUZZ))
   if(CGOPT_HAS_MARCH_NATIVE)
     add_compile_options(-march=native)
     # Fused multiply-adds only where they pay (the swing's right-hand side, events and stepping):
-    # elsewhere results stay bit-identical to a portable build (terrain heights at knots agree
-    # exactly from both sides, which the riser detection relies on).
+    # elsewhere exact identities must hold (a terrain knot's height is the same from both sides,
+    # which the riser detection relies on).
     add_compile_options(-ffp-contract=off)
     set_source_files_properties(cpp/src/compass_gait.cpp cpp/src/swing_system.cpp
                                 cpp/src/odeint_integrator.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
