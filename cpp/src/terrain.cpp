@@ -186,16 +186,21 @@ double Terrain::wrap(double x) const {
 }
 
 std::size_t Terrain::piece(double u) const {
-  // The last k with b_k <= u (u in [0, period)): start from u's bucket, then walk; the walk both
-  // ways makes the answer independent of rounding in the bucket's position.
+  // The last k with b_k <= u (u in [0, period)). u lies in bucket b = floor(u * scale), up to
+  // rounding: the pieces of buckets b-1 .. b+1 bracket it, and a binary search over those few
+  // pieces gives the same answer as one over all of them (clustered knots cost O(log) still).
+  // A NaN u fails every comparison and lands on the last piece, as a full binary search would.
   if (bucket_piece_.empty()) return 0;
   const double f = u * bucket_scale_;
   const std::size_t last = bucket_piece_.size() - 1;  // also for a NaN u (no cast of NaN)
   const std::size_t b = f < static_cast<double>(last) ? (f > 0.0 ? static_cast<std::size_t>(f) : 0) : last;
-  std::size_t k = bucket_piece_[b];
-  while (k > 0 && bx_[k] > u) --k;
-  while (k + 1 < bx_.size() && bx_[k + 1] <= u) ++k;
-  return k;
+  const std::size_t k = bucket_piece_[b];  // usually the answer: two comparisons
+  if (bx_[k] <= u && (k + 1 == bx_.size() || u < bx_[k + 1])) return k;
+  const std::size_t lo = bucket_piece_[b > 0 ? b - 1 : 0];
+  const std::size_t hi = b + 2 <= last ? bucket_piece_[b + 2] + 1 : bx_.size();
+  const auto it = std::upper_bound(bx_.begin() + static_cast<std::ptrdiff_t>(lo),
+                                   bx_.begin() + static_cast<std::ptrdiff_t>(hi), u);
+  return static_cast<std::size_t>(it - bx_.begin()) - 1;
 }
 
 double Terrain::slope(double x) const {

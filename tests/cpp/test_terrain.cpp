@@ -499,30 +499,35 @@ TEST(TerrainStrike, GrazeCanBeMissedWithoutInteriorChecksAndLongSteps) {
 }
 
 TEST(TerrainQueries, BucketedPieceLookupMatchesTheKnotsExactly) {
-  // 700 uneven knots (as the rough preset): every query lands on the piece a binary search finds,
-  // so heights are the knot interpolation bit for bit, at and next to every knot too.
+  // 700 uneven knots (as the rough preset), and knots clustered far closer than the buckets: every
+  // query lands on the piece a binary search finds, so heights are the knot interpolation bit for
+  // bit, at and next to every knot too.
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> gap(0.001, 0.019), height(-0.1, 0.1);
-  std::vector<double> xs{0.0}, hs{height(rng)};
-  while (xs.back() + 0.02 < 7.0) {
-    xs.push_back(xs.back() + gap(rng));
-    hs.push_back(height(rng));
+  std::vector<double> uneven{0.0};
+  while (uneven.back() + 0.02 < 7.0) uneven.push_back(uneven.back() + gap(rng));
+  std::vector<double> clustered{0.0, 0.5};
+  for (int i = 1; i <= 300; ++i) clustered.push_back(1.0 + 1e-5 * i);
+  clustered.push_back(6.0);
+  for (const std::vector<double>& xs : {uneven, clustered}) {
+    std::vector<double> hs;
+    for (std::size_t i = 0; i < xs.size(); ++i) hs.push_back(height(rng));
+    const Terrain t = Terrain::from_knots(xs, hs, 7.0);
+    auto reference = [&](double u) {
+      const std::size_t i = std::upper_bound(xs.begin(), xs.end(), u) - xs.begin() - 1;
+      const double x1 = i + 1 < xs.size() ? xs[i + 1] : 7.0, h1 = i + 1 < xs.size() ? hs[i + 1] : hs[0];
+      return hs[i] + (h1 - hs[i]) / (x1 - xs[i]) * (u - xs[i]);
+    };
+    std::vector<double> queries;
+    std::uniform_real_distribution<double> anywhere(0.0, 7.0), cluster(0.999, 1.004);
+    for (int i = 0; i < 20000; ++i) queries.push_back(i % 2 ? anywhere(rng) : cluster(rng));
+    for (double x : xs) {
+      queries.push_back(x);
+      if (x > 0.0) queries.push_back(std::nextafter(x, 0.0));
+      queries.push_back(std::nextafter(x, 7.0));
+    }
+    queries.push_back(std::nextafter(7.0, 0.0));
+    for (double u : queries) ASSERT_EQ(t.height(u), reference(u)) << u << " (" << xs.size() << " knots)";
+    EXPECT_TRUE(std::isnan(t.height(kNaN)));
   }
-  const Terrain t = Terrain::from_knots(xs, hs, 7.0);
-  auto reference = [&](double u) {
-    const std::size_t i = std::upper_bound(xs.begin(), xs.end(), u) - xs.begin() - 1;
-    const double x1 = i + 1 < xs.size() ? xs[i + 1] : 7.0, h1 = i + 1 < xs.size() ? hs[i + 1] : hs[0];
-    return hs[i] + (h1 - hs[i]) / (x1 - xs[i]) * (u - xs[i]);
-  };
-  std::vector<double> queries;
-  std::uniform_real_distribution<double> anywhere(0.0, 7.0);
-  for (int i = 0; i < 20000; ++i) queries.push_back(anywhere(rng));
-  for (double x : xs) {
-    queries.push_back(x);
-    if (x > 0.0) queries.push_back(std::nextafter(x, 0.0));
-    queries.push_back(std::nextafter(x, 7.0));
-  }
-  for (double u : queries) ASSERT_EQ(t.height(u), reference(u)) << u;
-  EXPECT_EQ(t.height(std::nextafter(7.0, 0.0)), reference(std::nextafter(7.0, 0.0)));
-  EXPECT_TRUE(std::isnan(t.height(kNaN)));
 }

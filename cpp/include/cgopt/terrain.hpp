@@ -27,8 +27,8 @@
 
 #include <cstddef>
 #include <optional>
-#include <utility>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace cgopt {
@@ -145,8 +145,8 @@ class Terrain {
   std::vector<double> bj_{0.0};          ///< jump of the step at the breakpoint (0: a knot only)
   std::vector<double> step_x_;           ///< steps_[j].x, for binary search
   std::vector<std::size_t> step_piece_;  ///< breakpoint index of step j
-  // O(1) piece lookup: the piece holding x = b * period / buckets, for a start near u (a binary
-  // search over 700 knots was a tenth of a rough terrain's transition build).
+  // Bucketed piece lookup: the piece holding x = b * period / buckets narrows the search to a few
+  // pieces (a binary search over all 700 knots was a tenth of a rough terrain's transition build).
   std::vector<std::uint32_t> bucket_piece_;
   double bucket_scale_ = 0.0;  ///< buckets / period
   void index_pieces();
