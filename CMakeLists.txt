@@ -22,8 +22,8 @@ option(CGOPT_BUILD_PYTHON "Build the pybind11 module cgopt._core" ON)
 option(CGOPT_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(CGOPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CGOPT_FUZZ "Build the libFuzzer target tests/fuzz (clang; implies the sanitizers)" OFF)
-option(CGOPT_NATIVE "Tune for the building machine's CPU (-march=native): FMA and AVX2 make a step \
-~25 % faster. Turn off for a binary that must run on other x86-64 machines." ON)
+option(CGOPT_NATIVE "Tune for the building machine's CPU (-march=native): fused multiply-adds make a \
+step ~25 % faster. Turn off for a binary that must run on other x86-64 machines." ON)
 option(CGOPT_LTO "Link-time optimisation (inlines the right-hand side into the integrators)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
