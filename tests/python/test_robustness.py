@@ -319,7 +319,7 @@ def cg_solve(*args):
 
 
 def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
-    cfg, run = job(tmp_path, "killed", x1=84)
+    cfg, run = job(tmp_path, "killed", x1=168)  # ~600k rows: long enough to be killed mid-build
     partial = run / "transitions.trn.partial"
     p = subprocess.Popen([cg_solve_path(), str(cfg), "-j2", "-q", "--checkpoint-interval", "0.05"],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -339,13 +339,13 @@ def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
     summary = json.loads((run / "summary.json").read_text())["transitions"]
     assert summary["source"] == "resumed" and summary["resumed_nodes"] > 0
     assert not partial.exists()
-    ref_cfg, ref = job(tmp_path, "reference", x1=84)
+    ref_cfg, ref = job(tmp_path, "reference", x1=168)
     assert cg_solve(ref_cfg, "-j2", "--stage", "build", "-q").returncode == 0
     assert (run / "transitions.trn").read_bytes() == (ref / "transitions.trn").read_bytes()
 
 
 def test_cg_solve_ctrl_c_mid_build_keeps_a_checkpoint_and_exits_130(tmp_path):
-    cfg, run = job(tmp_path, "sigint", x1=56)
+    cfg, run = job(tmp_path, "sigint", x1=224)  # ~800k rows: 1.5-5 s of build, so that Ctrl-C lands in it
     partial = run / "transitions.trn.partial"
     p = subprocess.Popen([cg_solve_path(), str(cfg), "-j2", "--checkpoint-interval", "1000"],
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
