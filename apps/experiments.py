@@ -12,8 +12,8 @@
 Meshes: strategies, one_step and interpolation default to 70x15x14x14 (the paper's table with half
 its X1m nodes, 10 cm apart; --mesh 140x15x14x14 is the paper's); flat ground always uses 4 X1m
 nodes (X1m is irrelevant there). rough_limits compares meshes (70x15x14x14, finer velocities
-70x15x21x21, finer X2m 70x22x14x14, the paper's) and gamma 0.99 / 0.999. The scan defaults to
-35x15x14x14.
+70x15x21x21, finer X2m 70x22x14x14, the paper's), gamma 0.99 / 0.999, and two larger action sets
+(the impulse chosen per step in 0..2, or in 2, 3, 4 kg m/s). The scan defaults to 35x15x14x14.
 
 Each subcommand writes <out>/<experiment>/results.csv and results.md (one row per case) and its
 figures (PNG; the strategies experiment also writes one GIF of its best trial). Transitions are
@@ -78,6 +78,10 @@ def strategy(name: str):
                                                               list(np.linspace(0.0, 2.0, 21)))
     if name == "pd_toe":
         return cgopt.ControlParams(), cgopt.ActionSet.paper_default()
+    if name == "pd_toe_p_grid":  # ours: both of the paper's control choices at once, P chosen per step
+        return cgopt.ControlParams(), cgopt.ActionSet(paper_alphas(), [0.0, 0.5, 1.0, 1.5, 2.0])
+    if name == "pd_toe_strong":  # ours: impulses beyond the paper's 2 kg m/s
+        return cgopt.ControlParams(), cgopt.ActionSet(paper_alphas(), [2.0, 3.0, 4.0])
     raise ValueError(f"unknown strategy {name!r}")
 
 
@@ -87,6 +91,8 @@ STRATEGY_LABEL = {
     "toe_only": "toe-off only (P = 2)",
     "toe_only_grid": "toe-off only (21 P in 0..2)",
     "pd_toe": "PD + toe-off (21 alpha_des, P = 2)",
+    "pd_toe_p_grid": "PD + toe-off (21 alpha_des x P in 0, 0.5, .., 2)",
+    "pd_toe_strong": "PD + toe-off (21 alpha_des x P in 2, 3, 4)",
 }
 
 
@@ -577,23 +583,27 @@ def run_rough_limits(args) -> list[dict]:
     out = args.out / "rough_limits"
     out.mkdir(parents=True, exist_ok=True)
     duration = 20.0 if args.quick else 60.0
-    control, actions = strategy("pd_toe")
     if args.quick:
         variants = [("coarse", (20, 8, 8, 8), 0.99), ("coarse", (20, 8, 8, 8), 0.999)]
     else:
-        variants = [("default", (70, 15, 14, 14), 0.99), ("default", (70, 15, 14, 14), 0.999),
+        default = (70, 15, 14, 14)
+        variants = [("default", default, 0.99), ("default", default, 0.999),
                     ("finer velocities", (70, 15, 21, 21), 0.99), ("finer velocities", (70, 15, 21, 21), 0.999),
-                    ("finer X2m", (70, 22, 14, 14), 0.99), ("paper", PAPER_MESH, 0.99), ("paper", PAPER_MESH, 0.999)]
+                    ("finer X2m", (70, 22, 14, 14), 0.99), ("paper", PAPER_MESH, 0.99), ("paper", PAPER_MESH, 0.999),
+                    ("P chosen in 0..2", default, 0.99, "pd_toe_p_grid"),
+                    ("P in 2, 3, 4", default, 0.99, "pd_toe_strong")]
         if args.mesh:
             variants = [("given", tuple(args.mesh), 0.99), ("given", tuple(args.mesh), 0.999)]
     rows = []
     for scale in ([1.0] if args.quick else args.rough_scales):
         terrain = terrain_of("rough", scale)
-        for label, counts, gamma in variants:
+        for label, counts, gamma, *strat in variants:
+            control, actions = strategy(strat[0] if strat else "pd_toe")
             s = solve(terrain, control, actions, counts, args.cache, gamma=gamma)
             codes = np.asarray(s.T.outcome)
             viable = (codes == 0).any(axis=1)
             r = {"scale": scale, "variant": label, "mesh": "x".join(map(str, counts)), "gamma": gamma,
+                 "actions": actions.size,
                  "J_max_m": float(np.max(s.sol.value)),
                  "walking_nodes": int(np.asarray(cgopt.walking_set(s.T, list(s.sol.policy))).sum()),
                  "viable_nodes": int(viable.sum()),
