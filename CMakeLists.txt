@@ -48,15 +48,17 @@ if(CGOPT_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer in the whole core
 endif()
 
+# No fused multiply-adds by default (GCC contracts wherever the target has FMA, e.g. on aarch64 or
+# with -march=native): the terrain must satisfy exact identities, such as a knot's height being the
+# same from both sides, and a sum of the knots' rescaled features staying exactly zero.
+add_compile_options(-ffp-contract=off)
+file(GLOB CGOPT_TERRAIN_SOURCES CONFIGURE_DEPENDS cpp/src/terrain*.cpp)
 if(CGOPT_NATIVE AND NOT (CGOPT_SANITIZE OR CGOPT_FUZZ))
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native CGOPT_HAS_MARCH_NATIVE)
   if(CGOPT_HAS_MARCH_NATIVE)
     add_compile_options(-march=native)
-    # Fused multiply-adds only where they pay (the swing's right-hand side, events and stepping):
-    # elsewhere exact identities must hold (a terrain knot's height is the same from both sides,
-    # which the riser detection relies on).
-    add_compile_options(-ffp-contract=off)
+    # Fused multiply-adds where they pay: the swing's right-hand side, events and stepping.
     set_source_files_properties(cpp/src/compass_gait.cpp cpp/src/swing_system.cpp
                                 cpp/src/odeint_integrator.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
   else()
@@ -68,6 +70,10 @@ if(CGOPT_LTO AND NOT (CGOPT_SANITIZE OR CGOPT_FUZZ))
   check_ipo_supported(RESULT CGOPT_HAS_IPO OUTPUT _ipo_output LANGUAGES CXX)
   if(CGOPT_HAS_IPO)
     set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+    # The terrain stays out of link-time inlining: a function inlined by LTO takes its caller's
+    # floating-point contraction, so a height inlined into the swing's loop would differ in the
+    # last bit from the same height computed anywhere else.
+    set_source_files_properties(${CGOPT_TERRAIN_SOURCES} PROPERTIES COMPILE_OPTIONS -fno-lto)
   else()
     message(STATUS "cgopt: link-time optimisation unavailable: ${_ipo_output}")
   endif()

@@ -18,8 +18,9 @@
 /// periodic for the mesh: the state seen from the stance toe repeats every P.
 ///
 /// Cost (n knots + steps, g gaps, k steps):
-///   wrap() O(1); height(), height_left(), slope() O(log n) (one binary search over the merged
-///   knot/step breakpoints; O(1) for flat and constant-slope ground); in_gap() O(log g);
+///   wrap() O(1); height(), height_left(), slope() O(1) on evenly spread knots (a bucket table
+///   over the merged knot/step breakpoints, then two comparisons; a binary search bracketed by
+///   the neighbouring buckets where knots cluster); in_gap() O(log g);
 ///   riser_near() and riser_between() O(log k). These sit inside the heel-strike root function
 ///   and do not allocate (measured: 5-40 ns for height(), docs/terrain.md).
 ///   gaps_between(), outline() and sample() allocate their output: O(output + log n).
