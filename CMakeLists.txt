@@ -59,8 +59,10 @@ if(CGOPT_NATIVE AND NOT (CGOPT_SANITIZE OR CGOPT_FUZZ))
   if(CGOPT_HAS_MARCH_NATIVE)
     add_compile_options(-march=native)
     # Fused multiply-adds where they pay: the swing's right-hand side, events and stepping.
+    # (fast_sincos' test is compiled as its callers are.)
     set_source_files_properties(cpp/src/compass_gait.cpp cpp/src/swing_system.cpp
-                                cpp/src/odeint_integrator.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
+                                cpp/src/odeint_integrator.cpp tests/cpp/test_fast_sincos.cpp
+                                PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
   else()
     message(STATUS "cgopt: the compiler does not take -march=native; building for its default CPU")
   endif()

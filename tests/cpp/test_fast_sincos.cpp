@@ -1,5 +1,6 @@
-// fast_sincos against glibc's sin and cos: within 2 ulp everywhere a walker's angles go, exact
-// fallbacks outside, and the quadrant boundaries handled.
+// fast_sincos against glibc's sin and cos: within 2 ulp where |value| >= 0.5 and 2.2e-16 absolute
+// below, everywhere a walker's angles go; exact fallbacks outside; the quadrant boundaries handled.
+// Compiled with the same floating-point flags as the swing's files that use it (CMakeLists.txt).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -21,7 +22,7 @@ double ulps(double got, double want) {
 }
 }  // namespace
 
-TEST(FastSincos, WithinTwoUlpOfLibmOverTheWalkersRange) {
+TEST(FastSincos, WithinTwoUlpOfOneHalfOverTheWalkersRange) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> angle(-4.0 * M_PI, 4.0 * M_PI);
   double worst = 0.0;
@@ -34,7 +35,7 @@ TEST(FastSincos, WithinTwoUlpOfLibmOverTheWalkersRange) {
   EXPECT_LE(worst, 2.0);
 }
 
-TEST(FastSincos, WithinTwoUlpUpToTheFallback) {
+TEST(FastSincos, WithinTwoUlpOfOneHalfUpToTheFallback) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> angle(-1e5, 1e5);
   double worst = 0.0;
