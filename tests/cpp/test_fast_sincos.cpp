@@ -1,5 +1,5 @@
-// fast_sincos against glibc's sin and cos: within 2 ulp where |value| >= 0.5 and 2.2e-16 absolute
-// below, everywhere a walker's angles go; exact fallbacks outside; the quadrant boundaries handled.
+// fast_sincos against glibc's sin and cos: error below 2 max(|value|, 1/2) 2^-52 everywhere a
+// walker's angles go; exact fallbacks outside; the quadrant boundaries handled.
 // Compiled with the same floating-point flags as the swing's files that use it (CMakeLists.txt).
 #include <gtest/gtest.h>
 
@@ -12,17 +12,17 @@
 using cgopt::fast_sincos;
 
 namespace {
-constexpr double kUlp1 = std::numeric_limits<double>::epsilon();  // 1 ulp at 1
+constexpr double kUlp1 = std::numeric_limits<double>::epsilon();  // 2^-52
 
-/// Error in units of the larger of 1 ulp at the true value and 1 ulp at 0.5 (so that values near a
-/// zero of sin or cos are held to an absolute 1.1e-16, which is all a sum with O(1) terms keeps).
-double ulps(double got, double want) {
+/// Error in units of max(|true value|, 1/2) * 2^-52: relative where the value is large, absolute
+/// (1.1e-16 per unit) near a zero of sin or cos, which is all a sum with O(1) terms keeps.
+double error_units(double got, double want) {
   const double unit = std::max(std::abs(want), 0.5) * kUlp1;
   return std::abs(got - want) / unit;
 }
 }  // namespace
 
-TEST(FastSincos, WithinTwoUlpOfOneHalfOverTheWalkersRange) {
+TEST(FastSincos, ErrorBelowTwoEpsilonOverTheWalkersRange) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> angle(-4.0 * M_PI, 4.0 * M_PI);
   double worst = 0.0;
@@ -30,12 +30,12 @@ TEST(FastSincos, WithinTwoUlpOfOneHalfOverTheWalkersRange) {
     const double x = angle(rng);
     double s, c;
     fast_sincos(x, s, c);
-    worst = std::max({worst, ulps(s, std::sin(x)), ulps(c, std::cos(x))});
+    worst = std::max({worst, error_units(s, std::sin(x)), error_units(c, std::cos(x))});
   }
   EXPECT_LE(worst, 2.0);
 }
 
-TEST(FastSincos, WithinTwoUlpOfOneHalfUpToTheFallback) {
+TEST(FastSincos, ErrorBelowTwoEpsilonUpToTheFallback) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> angle(-1e5, 1e5);
   double worst = 0.0;
@@ -43,7 +43,7 @@ TEST(FastSincos, WithinTwoUlpOfOneHalfUpToTheFallback) {
     const double x = angle(rng);
     double s, c;
     fast_sincos(x, s, c);
-    worst = std::max({worst, ulps(s, std::sin(x)), ulps(c, std::cos(x))});
+    worst = std::max({worst, error_units(s, std::sin(x)), error_units(c, std::cos(x))});
   }
   EXPECT_LE(worst, 2.0);
 }
@@ -54,8 +54,8 @@ TEST(FastSincos, QuadrantBoundariesAndSmallArguments) {
       const double x = k * M_PI / 4 + d;
       double s, c;
       fast_sincos(x, s, c);
-      EXPECT_LE(ulps(s, std::sin(x)), 2.0) << x;
-      EXPECT_LE(ulps(c, std::cos(x)), 2.0) << x;
+      EXPECT_LE(error_units(s, std::sin(x)), 2.0) << x;
+      EXPECT_LE(error_units(c, std::cos(x)), 2.0) << x;
     }
   }
   double s, c;

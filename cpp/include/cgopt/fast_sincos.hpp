@@ -6,10 +6,10 @@
 /// out-of-line sincos was a third of a step's time (perf, docs/benchmarks.md). No vectorised or
 /// inline math library is packaged for Debian 12 (SLEEF, VDT), so this is the classic fdlibm scheme:
 /// Cody-Waite reduction by pi/2 with a two-part pi/2 (exact head products for |k| < 2^20), then the
-/// fdlibm kernel polynomials on [-pi/4, pi/4]. Absolute error below 1.2e-16 for |x| <= 1e5: within
-/// 2 ulp where |value| >= 0.5 and within 2.2e-16 below (near the zeros of sin and cos the relative
-/// error is large, which no sum with O(1) terms can see); tested against glibc in
-/// tests/cpp/test_fast_sincos.cpp. sin(-0) is +0. Outside |x| <= 1e5 (never reached by a
+/// fdlibm kernel polynomials on [-pi/4, pi/4]. For |x| <= 1e5 the error is below
+/// 2 max(|value|, 1/2) 2^-52 (tested against glibc in tests/cpp/test_fast_sincos.cpp; measured:
+/// below 1.2e-16 absolute, 1.5 ulp relative on [-4 pi, 4 pi] away from the zeros of sin and cos,
+/// where the relative error is large but no sum with O(1) terms can see it). sin(-0) is +0. Outside |x| <= 1e5 (never reached by a
 /// walker's angles) or for non-finite x it falls back to the library.
 
 #include <cmath>
