@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
 
@@ -22,31 +23,25 @@ double error_units(double got, double want) {
 }
 }  // namespace
 
-TEST(FastSincos, ErrorBelowTwoEpsilonOverTheWalkersRange) {
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> angle(-4.0 * M_PI, 4.0 * M_PI);
+/// The largest error_units of sin and cos over n angles drawn uniformly from [-bound, bound].
+static double worst_error(double bound, int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> angle(-bound, bound);
   double worst = 0.0;
-  for (int i = 0; i < 2'000'000; ++i) {
+  for (int i = 0; i < n; ++i) {
     const double x = angle(rng);
     double s, c;
     fast_sincos(x, s, c);
     worst = std::max({worst, error_units(s, std::sin(x)), error_units(c, std::cos(x))});
   }
-  EXPECT_LE(worst, 2.0);
+  return worst;
 }
 
-TEST(FastSincos, ErrorBelowTwoEpsilonUpToTheFallback) {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> angle(-1e5, 1e5);
-  double worst = 0.0;
-  for (int i = 0; i < 200'000; ++i) {
-    const double x = angle(rng);
-    double s, c;
-    fast_sincos(x, s, c);
-    worst = std::max({worst, error_units(s, std::sin(x)), error_units(c, std::cos(x))});
-  }
-  EXPECT_LE(worst, 2.0);
+TEST(FastSincos, ErrorBelowTwoEpsilonOverTheWalkersRange) {
+  EXPECT_LE(worst_error(4.0 * M_PI, 2'000'000, 7), 2.0);
 }
+
+TEST(FastSincos, ErrorBelowTwoEpsilonUpToTheFallback) { EXPECT_LE(worst_error(1e5, 200'000, 11), 2.0); }
 
 TEST(FastSincos, QuadrantBoundariesAndSmallArguments) {
   for (int k = -8; k <= 8; ++k) {
