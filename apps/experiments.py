@@ -161,6 +161,15 @@ class Solved:
         return self.sim.model
 
 
+# The model conventions every experiment of this run uses (--toe-extension, --toe-off).
+MODEL_OPTIONS = {"toe_extension": cgopt.ModelParams().toe_extension, "toe_off": cgopt.ModelParams().toe_off}
+
+
+def model_params():
+    """The paper's walker with this run's contact conventions."""
+    return cgopt.ModelParams(**MODEL_OPTIONS)
+
+
 def log(msg: str) -> None:
     print(f"[{time.strftime('%H:%M:%S')}] {msg}", flush=True)
 
@@ -186,7 +195,7 @@ def transitions(model, control, terrain, spec, actions, cache_dir: Path | None, 
 
 
 def solve(terrain, control, actions, counts, cache_dir, gamma=0.99, T=None) -> Solved:
-    model = cgopt.ModelParams()
+    model = model_params()
     spec = mesh_spec(counts)
     build_s, cached = 0.0, True
     if T is None:
@@ -388,7 +397,7 @@ def run_strategies(args) -> list[dict]:
                         _strategies_notes(counts, duration, args.starts_top))
     if best_overall is not None and not args.no_gif:
         _, terrain, tr, label = best_overall
-        cgopt.animate_walker(cgopt.ModelParams(), terrain, tr, str(out / f"walker_{label}.gif"),
+        cgopt.animate_walker(model_params(), terrain, tr, str(out / f"walker_{label}.gif"),
                              fps=10, max_frames=80 if not args.quick else 30, dpi=50, size=(4.5, 2.8))
     return rows
 
@@ -408,7 +417,7 @@ def _strategies_notes(counts, duration, k):
 def flat_cycle_coords(nominal_deg: float = 30.0, steps: int = 30):
     """(X2m, X3m, X4m) of the flat-ground PD + toe-off gait the one-step planner settles into
     (30 deg: this model's gait, docs/model.md), after `steps` steps from the default start."""
-    model, control = cgopt.ModelParams(), cgopt.ControlParams()
+    model, control = model_params(), cgopt.ControlParams()
     flat = cgopt.Terrain.flat(7.0)
     sim = cgopt.StepSimulator(model, control, flat)
     s0 = cgopt.WalkerState.from_mesh(model, flat, 0.0, -0.4916, -1.0293, 0.6516)
@@ -720,7 +729,13 @@ def main(argv=None) -> int:
     ap.add_argument("--no-gif", action="store_true")
     ap.add_argument("--rough-scales", type=float, nargs="*", default=[1.0],
                     help="rough_limits: scales of the rough preset")
+    ap.add_argument("--toe-extension", choices=["at_vertical", "when_clear"], default=MODEL_OPTIONS["toe_extension"],
+                    help="when the swing toe extends (docs/model.md)")
+    ap.add_argument("--toe-off", choices=["sequential", "simultaneous", "unchecked"], default=MODEL_OPTIONS["toe_off"],
+                    help="the toe-off's impulse model (docs/model.md)")
     args = ap.parse_args(argv)
+    MODEL_OPTIONS.update(toe_extension=args.toe_extension, toe_off=args.toe_off)
+    log(f"model: toe_extension = {args.toe_extension}, toe_off = {args.toe_off}")
     args.cache = args.cache or args.out / "cache"
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()

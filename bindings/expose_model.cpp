@@ -6,6 +6,7 @@
 #include "cgopt/impact.hpp"
 #include "cgopt/model_params.hpp"
 #include "cgopt/terrain.hpp"
+#include "cgopt/toe_off.hpp"
 #include "cgopt/walker_state.hpp"
 #include "expose.hpp"
 
@@ -16,14 +17,26 @@ namespace cgopt::python {
 void expose_model(py::module_& m) {
   py::class_<ModelParams>(m, "ModelParams",
                           "Masses [kg], lengths [m] and gravity [m/s^2]; paper defaults "
-                          "(m = 2, mh = 2, a = b = 0.5, g = 9.81).")
-      .def(py::init([](double mass, double mh, double a, double b, double g) {
-             ModelParams p{mass, mh, a, b, g};
+                          "(m = 2, mh = 2, a = b = 0.5, g = 9.81). toe_extension: when the swing "
+                          "toe extends ('at_vertical' or 'when_clear'); toe_off: the toe-off's "
+                          "impulse model ('sequential', 'simultaneous' or 'unchecked'); "
+                          "docs/model.md.")
+      .def(py::init([](double mass, double mh, double a, double b, double g,
+                       const std::string& toe_extension, const std::string& toe_off) {
+             ModelParams p{mass, mh, a, b, g, toe_extension_from_string(toe_extension),
+                           toe_off_model_from_string(toe_off)};
              p.validate();
              return p;
            }),
            py::arg("m") = 2.0, py::arg("mh") = 2.0, py::arg("a") = 0.5, py::arg("b") = 0.5,
-           py::arg("g") = 9.81)
+           py::arg("g") = 9.81, py::arg("toe_extension") = to_string(ModelParams{}.toe_extension),
+           py::arg("toe_off") = to_string(ModelParams{}.toe_off))
+      .def_property(
+          "toe_extension", [](const ModelParams& p) { return to_string(p.toe_extension); },
+          [](ModelParams& p, const std::string& v) { p.toe_extension = toe_extension_from_string(v); })
+      .def_property(
+          "toe_off", [](const ModelParams& p) { return to_string(p.toe_off); },
+          [](ModelParams& p, const std::string& v) { p.toe_off = toe_off_model_from_string(v); })
       .def_readwrite("m", &ModelParams::m)
       .def_readwrite("mh", &ModelParams::mh)
       .def_readwrite("a", &ModelParams::a)
@@ -36,7 +49,8 @@ void expose_model(py::module_& m) {
       .def("__repr__", [](const ModelParams& p) {
         return "ModelParams(m=" + std::to_string(p.m) + ", mh=" + std::to_string(p.mh) +
                ", a=" + std::to_string(p.a) + ", b=" + std::to_string(p.b) +
-               ", g=" + std::to_string(p.g) + ")";
+               ", g=" + std::to_string(p.g) + ", toe_extension='" + to_string(p.toe_extension) +
+               "', toe_off='" + to_string(p.toe_off) + "')";
       });
 
   py::class_<ControlParams>(m, "ControlParams",
@@ -130,6 +144,22 @@ void expose_model(py::module_& m) {
         "The pre-collision state whose heel strike without toe-off gives `post`.");
   m.def("leading_toe_velocity_after_toe_off", &leading_toe_velocity_after_toe_off,
         py::arg("model"), py::arg("pre"), py::arg("impulse"));
+
+  py::class_<ToeOffStrike>(m, "ToeOffStrike",
+                           "The toe-off and heel strike as one impulsive event (toe_off.hpp).")
+      .def_readonly("post", &ToeOffStrike::post)
+      .def_property_readonly("airborne", [](const ToeOffStrike& k) { return to_string(k.airborne); },
+                             "'none' or why the model's test fails")
+      .def_readonly("lead_velocity_after_push", &ToeOffStrike::lead_velocity_after_push)
+      .def_readonly("ground_impulse", &ToeOffStrike::ground_impulse)
+      .def_readonly("trail_velocity_after", &ToeOffStrike::trail_velocity_after)
+      .def_readonly("velocity_after", &ToeOffStrike::velocity_after)
+      .def_readonly("toe_off_work", &ToeOffStrike::toe_off_work)
+      .def_readonly("collision_loss", &ToeOffStrike::collision_loss);
+  m.def("toe_off_strike", &toe_off_strike, py::arg("model"), py::arg("pre"), py::arg("impulse"),
+        py::arg("lead_normal"), py::arg("trail_normal"),
+        "Toe-off P [kg m/s] and heel strike from a pre-collision state under model.toe_off; the "
+        "normals are the terrain's upward normals at the leading and trailing toe.");
 }
 
 }  // namespace cgopt::python

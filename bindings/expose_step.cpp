@@ -86,6 +86,11 @@ void expose_step(py::module_& m) {
       .def_readonly("end", &StepOutcome::end)
       .def_readonly("next", &StepOutcome::next)
       .def_readonly("gate_time", &StepOutcome::gate_time)
+      .def_readonly("extension_time", &StepOutcome::extension_time,
+                    "time the swing toe extended [s], -1 if never")
+      .def_readonly("legs_crossed_after_gate", &StepOutcome::legs_crossed_after_gate)
+      .def_readonly("hip_work", &StepOutcome::hip_work,
+                    "work of the hip torque [J] (StepSimulator.measure_hip_work)")
       .def_readonly("duration", &StepOutcome::duration)
       .def_readonly("distance", &StepOutcome::distance)
       .def_readonly("message", &StepOutcome::message)
@@ -177,6 +182,9 @@ void expose_step(py::module_& m) {
            py::arg("states"), py::arg("alpha_des"), py::arg("impulse"),
            "Batched steps. states: (n, 5) array; alpha_des, impulse: (n,). Returns a dict of arrays: "
            "ok, failure (index into STEP_FAILURES), next (n, 5), end (n, 5), duration, distance.")
+      .def_property("measure_hip_work", &StepSimulator::measure_hip_work,
+                    &StepSimulator::set_measure_hip_work,
+                    "whether steps add up the hip torque's work (StepOutcome.hip_work)")
       .def_property_readonly("model", &StepSimulator::model)
       .def_property_readonly("control", &StepSimulator::control)
       .def_property_readonly("terrain", &StepSimulator::terrain)

@@ -93,6 +93,24 @@ const std::vector<Key>& keys() {
     num("model", "a", "toe to leg mass [m]", [](Config& c) -> double& { return c.model.a; }, 0, inf, true);
     num("model", "b", "leg mass to hip [m]", [](Config& c) -> double& { return c.model.b; }, 0, inf, true);
     num("model", "g", "gravity [m/s^2]", [](Config& c) -> double& { return c.model.g; }, 0, inf, true);
+    {
+      Key k{"model", "toe_extension",
+            "when the swing toe extends: at_vertical (as the stance leg passes vertical) | "
+            "when_clear (after vertical, once ahead of the stance toe and above the terrain)",
+            nullptr, nullptr};
+      k.set = [](Config& c, const std::string& v) { c.model.toe_extension = toe_extension_from_string(v); };
+      k.get = [](const Config& c) { return to_string(c.model.toe_extension); };
+      t.push_back(k);
+    }
+    {
+      Key k{"model", "toe_off",
+            "the toe-off's impulse model: sequential (push, then strike) | simultaneous (one "
+            "impulsive event) | unchecked (no airborne test; diagnostic)",
+            nullptr, nullptr};
+      k.set = [](Config& c, const std::string& v) { c.model.toe_off = toe_off_model_from_string(v); };
+      k.get = [](const Config& c) { return to_string(c.model.toe_off); };
+      t.push_back(k);
+    }
     num("control", "kp", "PD proportional gain [N m/rad]", [](Config& c) -> double& { return c.control.kp; }, 0, inf);
     num("control", "kd", "PD derivative gain [N m s/rad]", [](Config& c) -> double& { return c.control.kd; }, 0, inf);
     {

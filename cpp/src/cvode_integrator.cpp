@@ -135,13 +135,16 @@ class CvodeIntegrator final : public SwingIntegrator {
         return result;
       }
       // A toe that dips into the ground and out again inside this step.
-      auto graze = locate_graze(sys, ta, ga[SwingSystem::kGrazeEvent], t, params_.graze_samples, interp);
+      const int graze_event = sys.graze_event();
+      auto graze = graze_event < 0 ? std::nullopt
+                                   : locate_graze(sys, ta, ga[graze_event], t, params_.graze_samples, interp);
       if (dky_flag != CV_SUCCESS) {
         result.t = ta;
         return fail("CVodeGetDky", dky_flag);
       }
       if (graze) {
         if (trajectory) sample_trajectory(sys, ta, graze->t, *trajectory, interp);
+        if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, graze->t, interp);
         result.end = PhaseResult::End::kEvent;
         result.event = graze->event;
         result.t = graze->t;
@@ -149,6 +152,7 @@ class CvodeIntegrator final : public SwingIntegrator {
         return result;
       }
       if (trajectory) sample_trajectory(sys, ta, t, *trajectory, interp);
+      if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, t, interp);
       result.t = t;
       result.y = {yv[0], yv[1], yv[2], yv[3]};
       if (flag == CV_ROOT_RETURN) {

@@ -43,26 +43,4 @@ WalkerState rewind(const ModelParams& p, const WalkerState& post) {
   return pre;
 }
 
-Eigen::Vector2d leading_toe_velocity_after_toe_off(const ModelParams& p, const WalkerState& pre,
-                                                   double impulse) {
-  // Floating base: generalized coordinates (x_toe, y_toe, theta1, theta2), toe initially at rest.
-  const double l = p.leg_length();
-  const double t1 = pre.theta1, phi = pre.theta1 + pre.theta2;
-  const Eigen::Vector2d e1p(-std::sin(t1), std::cos(t1)), efp(-std::sin(phi), std::cos(phi));
-  Eigen::Matrix<double, 2, 4> J[3];
-  J[0] << 1, 0, p.a * e1p.x(), 0, 0, 1, p.a * e1p.y(), 0;
-  J[1] << 1, 0, l * e1p.x(), 0, 0, 1, l * e1p.y(), 0;
-  J[2] << 1, 0, l * e1p.x() + p.b * efp.x(), p.b * efp.x(), 0, 1, l * e1p.y() + p.b * efp.y(),
-      p.b * efp.y();
-  const double mass[3] = {p.m, p.mh, p.m};
-  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-  for (int i = 0; i < 3; ++i) M += mass[i] * J[i].transpose() * J[i];
-  Eigen::Vector4d v(0.0, 0.0, pre.dtheta1, pre.dtheta2);
-  Eigen::Vector4d generalized_impulse(impulse * std::cos(t1), impulse * std::sin(t1), 0.0, 0.0);
-  v += M.ldlt().solve(generalized_impulse);
-  Eigen::Matrix<double, 2, 4> J_lead;
-  J_lead << 1, 0, l * e1p.x() + l * efp.x(), l * efp.x(), 0, 1, l * e1p.y() + l * efp.y(), l * efp.y();
-  return J_lead * v;
-}
-
 }  // namespace cgopt

@@ -18,6 +18,34 @@ void require_finite_nonnegative(double value, const char* name) {
 }
 }  // namespace
 
+std::string to_string(ToeExtension option) {
+  return option == ToeExtension::kAtVertical ? "at_vertical" : "when_clear";
+}
+
+ToeExtension toe_extension_from_string(const std::string& name) {
+  if (name == "at_vertical") return ToeExtension::kAtVertical;
+  if (name == "when_clear") return ToeExtension::kWhenClear;
+  throw std::invalid_argument("model.toe_extension must be 'at_vertical' or 'when_clear', got '" +
+                              name + "'");
+}
+
+std::string to_string(ToeOffModel model) {
+  switch (model) {
+    case ToeOffModel::kSequential: return "sequential";
+    case ToeOffModel::kSimultaneous: return "simultaneous";
+    case ToeOffModel::kUnchecked: return "unchecked";
+  }
+  return "unknown";
+}
+
+ToeOffModel toe_off_model_from_string(const std::string& name) {
+  if (name == "sequential") return ToeOffModel::kSequential;
+  if (name == "simultaneous") return ToeOffModel::kSimultaneous;
+  if (name == "unchecked") return ToeOffModel::kUnchecked;
+  throw std::invalid_argument(
+      "model.toe_off must be 'sequential', 'simultaneous' or 'unchecked', got '" + name + "'");
+}
+
 ModelParams ModelParams::goswami() {
   ModelParams p;
   p.m = 5.0;

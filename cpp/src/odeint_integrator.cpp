@@ -41,7 +41,7 @@ class OdeintIntegrator final : public SwingIntegrator {
         return result;
       }
       sys.events(yb, gb);
-      if (!std::isfinite(gb[0] + gb[1] + gb[2] + gb[3])) {
+      if (!std::isfinite(gb[0] + gb[1] + gb[2] + gb[3] + gb[4])) {
         result.end = PhaseResult::End::kIntegratorFailure;
         result.message = "odeint: non-finite event function";
         result.t = tb;
@@ -50,6 +50,7 @@ class OdeintIntegrator final : public SwingIntegrator {
       if (auto hit = locate_first_event(sys, ta, ga, tb, gb, params_.graze_samples, interp);
           hit && hit->t <= t_end) {
         if (trajectory) sample_trajectory(sys, ta, hit->t, *trajectory, interp);
+        if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, hit->t, interp);
         result.end = PhaseResult::End::kEvent;
         result.event = hit->event;
         result.t = hit->t;
@@ -58,12 +59,14 @@ class OdeintIntegrator final : public SwingIntegrator {
       }
       if (tb >= t_end) {
         if (trajectory) sample_trajectory(sys, ta, t_end, *trajectory, interp);
+        if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, t_end, interp);
         result.end = PhaseResult::End::kTimeLimit;
         result.t = t_end;
         interp(t_end, result.y);
         return result;
       }
       if (trajectory) sample_trajectory(sys, ta, tb, *trajectory, interp);
+      if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, tb, interp);
       ga = gb;
     }
     result.end = PhaseResult::End::kIntegratorFailure;

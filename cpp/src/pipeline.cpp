@@ -199,6 +199,8 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   json summary;
   summary["cgopt_version"] = kVersion;
   summary["stages"] = {{"build", opt.build}, {"solve", opt.solve}, {"simulate", opt.simulate}};
+  summary["model"] = {{"toe_extension", to_string(c.model.toe_extension)},
+                      {"toe_off", to_string(c.model.toe_off)}};
   const auto t_run = std::chrono::steady_clock::now();
 
   const bool policy_needed =

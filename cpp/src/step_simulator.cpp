@@ -1,10 +1,13 @@
 #include "cgopt/step_simulator.hpp"
 
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
+#include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
+#include "cgopt/toe_off.hpp"
 
 namespace cgopt {
 
@@ -19,6 +22,7 @@ std::string to_string(StepFailure failure) {
     case StepFailure::kAirborne: return "airborne";
     case StepFailure::kIntegratorFailure: return "integrator_failure";
     case StepFailure::kTrip: return "trip";
+    case StepFailure::kFellForward: return "fell_forward";
   }
   return "unknown";
 }
@@ -47,6 +51,7 @@ SwingSystem StepSimulator::system(double toe_x, SwingPhase phase, double alpha_d
   sys.toe_y = terrain_.height(toe_x);
   sys.alpha_des = alpha_des;
   sys.phase = phase;
+  sys.measure_hip_work = measure_hip_work_;
   return sys;
 }
 
@@ -54,11 +59,24 @@ namespace {
 constexpr double kScuffTolerance = 1e-6;  // [m]
 constexpr double kTripTolerance = 1e-6;   // [m] toe to riser distance, toe below the upper edge
 
-StepFailure failure_of_phase_end(const PhaseResult& r, StepFailure event_failure_1,
-                                 StepFailure event_failure_2) {
+constexpr double kHipTieTolerance = 1e-9;  // [m] hip clearance counted as touching the ground
+
+/// The failure a phase of `sys` ended in, other than the events that continue the step.
+StepFailure failure_of_phase_end(const SwingSystem& sys, const PhaseResult& r) {
   if (r.end == PhaseResult::End::kTimeLimit) return StepFailure::kTimeLimit;
   if (r.end == PhaseResult::End::kIntegratorFailure) return StepFailure::kIntegratorFailure;
-  return r.event == 1 ? event_failure_1 : event_failure_2;
+  switch (r.event) {
+    case SwingSystem::kBackwardEvent: return StepFailure::kFellBackward;
+    case SwingSystem::kHipEvent: return StepFailure::kHipHitGround;
+    case SwingSystem::kHorizontalEvent: {  // theta1 left (0, pi): forward past 0, or back past pi
+      // On level ground the hip reaches the ground exactly as the leg is horizontal: call it that.
+      std::array<double, SwingSystem::kNumEvents> g{};
+      sys.events(r.y, g);
+      if (g[SwingSystem::kHipEvent] <= kHipTieTolerance) return StepFailure::kHipHitGround;
+      return r.y[0] < M_PI / 2 ? StepFailure::kFellForward : StepFailure::kFellBackward;
+    }
+    default: return StepFailure::kIntegratorFailure;  // not reached: the caller handles the rest
+  }
 }
 }  // namespace
 
@@ -99,17 +117,24 @@ PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajecto
   o.launch = s;
   if (impulse > 0.0) {
     const WalkerState pre = rewind(model_, s);
-    const Eigen::Vector2d v = leading_toe_velocity_after_toe_off(model_, pre, impulse);
-    const Eigen::Vector2d normal(-terrain_.slope(s.x), 1.0);
-    if (v.dot(normal) >= 0.0) {
+    const Eigen::Vector2d lead_normal(-terrain_.slope(s.x), 1.0);
+    const Eigen::Vector2d trail_normal(-terrain_.slope(pre.x), 1.0);
+    const ToeOffStrike strike = toe_off_strike(model_, pre, impulse, lead_normal, trail_normal);
+    if (strike.airborne != AirborneReason::kNone) {
       o.failure = StepFailure::kAirborne;
+      o.message = "airborne: " + to_string(strike.airborne);
       o.end = pre;
       return out;
     }
-    o.launch = heel_strike(model_, pre, impulse);
+    o.launch = strike.post;
     o.launch.x = s.x;  // the strike point is s's stance toe by construction
   }
   const SwingVector y0{o.launch.theta1, o.launch.theta2, o.launch.dtheta1, o.launch.dtheta2};
+  if (!(y0[0] > 0.0 && y0[0] < M_PI)) {  // the stance leg starts past horizontal
+    o.failure = y0[0] >= M_PI ? StepFailure::kFellBackward : StepFailure::kFellForward;
+    o.end = o.launch;
+    return out;
+  }
   if (y0[0] <= M_PI / 2) {  // already past vertical at the strike: the gate is open at once
     out.gate_y = y0;
     out.reached_gate = true;
@@ -126,14 +151,23 @@ PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajecto
   o.duration = r.t;
   o.end = WalkerState::from_y(s.x, Eigen::Vector4d(r.y[0], r.y[1], r.y[2], r.y[3]));
   o.message = r.message;
-  if (r.end == PhaseResult::End::kEvent && r.event == 0) {
+  if (r.end == PhaseResult::End::kEvent && r.event == 0) {  // the gate opens
     out.gate_y = r.y;
     out.reached_gate = true;
     o.gate_time = r.t;
     return out;
   }
-  o.failure = failure_of_phase_end(r, StepFailure::kFellBackward, StepFailure::kHipHitGround);
+  o.failure = failure_of_phase_end(sys, r);
   return out;
+}
+
+bool StepSimulator::toe_clears_at_crossing(const SwingSystem& sys, const SwingVector& y) const {
+  // The swing toe sits at the stance toe (equal legs), so its velocity is that of a point of the
+  // swing leg at the stance toe: -l dtheta2 e_perp(theta1), i.e. forward and down along the
+  // direction perpendicular to the stance leg. The clearance grows iff v_y - h'(x+) v_x > 0.
+  const WalkerState w = WalkerState::from_y(sys.toe_x, Eigen::Vector4d(y[0], y[1], y[2], y[3]));
+  const Eigen::Vector2d v = swing_toe_velocity(model_, w);
+  return v.y() - terrain_.slope(sys.toe_x) * v.x() > 0.0;
 }
 
 StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des, Trajectory* trajectory) {
@@ -141,15 +175,51 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
   StepOutcome o = passive.outcome;
   if (!passive.reached_gate) return o;
   const double x = o.start.x;
-  const SwingSystem sys = system(x, SwingPhase::kControlled, alpha_des);
-  // The toe extends as the stance leg passes vertical: it must not extend into the ground.
-  if (sys.swing_toe_clearance(passive.gate_y) < 0.0 && o.gate_time > 0.0) {
-    o.failure = StepFailure::kScuff;
-    o.end = WalkerState::from_y(x, Eigen::Vector4d(passive.gate_y.data()));
-    return o;
+  SwingSystem sys = system(x, SwingPhase::kControlled, alpha_des);
+  const SwingVector& gate_y = passive.gate_y;
+  o.legs_crossed_after_gate = gate_y[1] < M_PI;
+  // When the toe extends: at_vertical at the gate, when it must not be in the ground; when_clear
+  // at the gate only if it is ahead of the stance toe and above the terrain, else later (event 3).
+  const double gate_clearance = sys.swing_toe_clearance(gate_y);
+  if (model_.toe_extension == ToeExtension::kAtVertical) {
+    if (gate_clearance < 0.0 && o.gate_time > 0.0) {
+      o.failure = StepFailure::kScuff;
+      o.end = WalkerState::from_y(x, Eigen::Vector4d(gate_y.data()));
+      return o;
+    }
+  } else if (!(sys.swing_toe_dx(gate_y) > 0.0 && gate_clearance > 0.0)) {
+    sys.phase = SwingPhase::kRetracted;
   }
-  const PhaseResult r =
-      integrator_->integrate(sys, o.gate_time, passive.gate_y, params_.max_step_time, trajectory);
+  if (sys.phase == SwingPhase::kControlled) o.extension_time = o.gate_time;
+
+  double t = o.gate_time;
+  SwingVector y = gate_y;
+  PhaseResult r;
+  int crossings = 0;
+  for (;;) {
+    r = integrator_->integrate(sys, t, y, params_.max_step_time, trajectory);
+    o.hip_work += r.hip_work;
+    t = r.t;
+    y = r.y;
+    if (r.end != PhaseResult::End::kEvent) break;
+    if (sys.phase == SwingPhase::kRetracted && r.event == SwingSystem::kExtensionEvent) {
+      sys.phase = SwingPhase::kControlled;  // ahead of the stance toe and clear: the toe extends
+      o.extension_time = t;
+      continue;
+    }
+    // The legs cross with the toe extended: it passes the stance toe's point, where its clearance
+    // touches zero too (so an integrator may report either event first, or both at once).
+    const bool at_crossing =
+        r.event == SwingSystem::kCrossingEvent ||
+        (r.event == SwingSystem::kStrikeEvent && sys.watch_crossing &&
+         std::abs(sys.swing_toe_dx(y)) <= kScuffTolerance);
+    if (sys.phase == SwingPhase::kControlled && at_crossing && ++crossings <= 2 &&
+        toe_clears_at_crossing(sys, y)) {
+      sys.watch_crossing = false;  // the toe passed the stance toe above the falling ground
+      continue;
+    }
+    break;
+  }
   if (trajectory && (trajectory->t.empty() || trajectory->t.back() < r.t)) {  // the step's end point
     trajectory->t.push_back(r.t);
     trajectory->y.push_back(r.y);
@@ -158,12 +228,12 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
   o.duration = r.t;
   o.end = WalkerState::from_y(x, Eigen::Vector4d(r.y[0], r.y[1], r.y[2], r.y[3]));
   o.message = r.message;
-  if (r.end == PhaseResult::End::kEvent && r.event == 3) {  // legs crossed after the gate
-    o.failure = StepFailure::kScuff;
+  if (r.end == PhaseResult::End::kEvent && r.event == SwingSystem::kCrossingEvent) {
+    o.failure = StepFailure::kScuff;  // the legs crossed and the toe entered the ground
     return o;
   }
-  if (r.end != PhaseResult::End::kEvent || r.event != 0) {
-    o.failure = failure_of_phase_end(r, StepFailure::kFellBackward, StepFailure::kHipHitGround);
+  if (r.end != PhaseResult::End::kEvent || r.event != SwingSystem::kStrikeEvent) {
+    o.failure = failure_of_phase_end(sys, r);
     return o;
   }
   // With equal legs, a swing toe that passes the stance leg after the gate sweeps through the

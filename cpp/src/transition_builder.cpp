@@ -22,7 +22,8 @@ std::string transitions_identity(const ModelParams& model, const ControlParams& 
   s.precision(17);
   s << "cgopt-transitions format=1 cgopt=" << kVersion << "\n";
   s << "model m=" << model.m << " mh=" << model.mh << " a=" << model.a << " b=" << model.b
-    << " g=" << model.g << "\n";
+    << " g=" << model.g << " toe_extension=" << to_string(model.toe_extension)
+    << " toe_off=" << to_string(model.toe_off) << "\n";
   s << "control kp=" << control.kp << " kd=" << control.kd << "\n";
   s << "terrain period=" << terrain.period() << " grade=" << terrain.grade() << " knots=";
   for (std::size_t i = 0; i < terrain.knot_x().size(); ++i)

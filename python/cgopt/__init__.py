@@ -73,6 +73,8 @@ from ._core import (  # noqa: F401
     heel_strike,
     kinetic_energy,
     leading_toe_velocity_after_toe_off,
+    toe_off_strike,
+    ToeOffStrike,
     mass_matrix,
     potential_energy,
     post_strike_momentum_map,

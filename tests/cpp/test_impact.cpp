@@ -6,6 +6,7 @@
 
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
+#include "cgopt/toe_off.hpp"
 #include "cgopt/terrain.hpp"
 
 using namespace cgopt;

@@ -7,6 +7,7 @@
 
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
+#include "cgopt/toe_off.hpp"
 #include "cgopt/step_simulator.hpp"
 
 using namespace cgopt;

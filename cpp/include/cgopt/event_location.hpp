@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// Event location on an integrator's dense output, shared by the integrators: sign changes at the
-/// ends of a step, interior samples of the graze function, and bracketed root refinement.
+/// What the integrators do with their dense output, shared by both: event location (sign changes
+/// at the ends of a step, interior samples of the graze function, bracketed root refinement), the
+/// hip torque's work, and trajectory samples.
 
 #include <array>
 #include <cmath>
@@ -74,20 +75,24 @@ EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, doubl
   return hit;
 }
 
-/// The first interior crossing of the graze function (the swing-toe clearance) in (ta, tb) found by
-/// `samples` evenly spaced checks, given the clearance ga >= 0 at ta; refined as above.
+/// The first interior crossing of the phase's graze function (SwingSystem::graze_event: the
+/// swing-toe clearance when the toe is extended, the extension margin when it is retracted) in
+/// (ta, tb), found by `samples` evenly spaced checks given its value ga at ta; refined as above.
+/// If ga is already past the event's side (e.g. a clearance a rounding error below zero as a phase
+/// starts on the ground), the end-of-step test cannot fire, so the last sample to tb is checked too.
 template <class Interpolate>
 std::optional<EventHit> locate_graze(const SwingSystem& sys, double ta, double ga, double tb,
                                      int samples, Interpolate&& interp) {
-  if (sys.phase != SwingPhase::kControlled || samples <= 0 || !(ga >= 0.0)) return std::nullopt;
+  const int e = sys.graze_event();
+  if (e < 0 || samples <= 0 || !std::isfinite(ga)) return std::nullopt;
+  const bool armed = SwingSystem::kDirections[e] < 0 ? ga >= 0.0 : ga <= 0.0;
   SwingVector y{};
   double t_prev = ta, g_prev = ga;
-  for (int j = 1; j <= samples; ++j) {
-    const double t = ta + (tb - ta) * j / (samples + 1);
+  for (int j = 1; j <= samples + (armed ? 0 : 1); ++j) {
+    const double t = j <= samples ? ta + (tb - ta) * j / (samples + 1) : tb;
     interp(t, y);
-    const double gt = sys.swing_toe_clearance(y);
-    if (sys.fires(SwingSystem::kGrazeEvent, g_prev, gt))
-      return refine_event(sys, SwingSystem::kGrazeEvent, t_prev, g_prev, t, gt, interp);
+    const double gt = sys.graze_function(y);
+    if (sys.fires(e, g_prev, gt)) return refine_event(sys, e, t_prev, g_prev, t, gt, interp);
     t_prev = t;
     g_prev = gt;
   }
@@ -101,14 +106,34 @@ std::optional<EventHit> locate_first_event(const SwingSystem& sys, double ta,
                                            double tb,
                                            const std::array<double, SwingSystem::kNumEvents>& gb,
                                            int graze_samples, Interpolate&& interp) {
-  std::optional<EventHit> best = locate_graze(sys, ta, ga[SwingSystem::kGrazeEvent], tb,
-                                              graze_samples, interp);
+  const int graze = sys.graze_event();
+  std::optional<EventHit> best =
+      graze < 0 ? std::nullopt : locate_graze(sys, ta, ga[graze], tb, graze_samples, interp);
   for (int e = 0; e < SwingSystem::kNumEvents; ++e) {
     if (!sys.fires(e, ga[e], gb[e])) continue;
     EventHit hit = refine_event(sys, e, ta, ga[e], tb, gb[e], interp);
     if (!best || hit.t < best->t) best = hit;
   }
   return best;
+}
+
+/// Work of the hip torque over [ta, tb] [J]: the integral of tau * dtheta2 (the torque acts on the
+/// relative angle) by 3-point Gauss-Legendre quadrature on the dense output (exact for a degree-5
+/// integrand; the interpolants are of degree 4-5).
+template <class Interpolate>
+double hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& interp) {
+  if (sys.phase == SwingPhase::kPassive || !(tb > ta)) return 0.0;
+  static constexpr double kNode = 0.7745966692414834;  // sqrt(3/5)
+  static constexpr double kWeight[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+  const double mid = 0.5 * (ta + tb), half = 0.5 * (tb - ta);
+  const double nodes[3] = {mid - half * kNode, mid, mid + half * kNode};
+  SwingVector y{};
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    interp(nodes[i], y);
+    sum += kWeight[i] * sys.torque(y) * y[3];
+  }
+  return half * sum;
 }
 
 /// Appends trajectory samples at multiples of trajectory.dt in (t_from, t_to].

@@ -11,7 +11,8 @@
 /// The toe-off is an impulse of magnitude P applied at the trailing toe along its leg (toe -> hip)
 /// just before the strike, with the walker free of the ground. It passes through the hip, so it
 /// leaves the trailing leg's momentum about the hip unchanged and adds (r_trail - r_lead) x P e(theta1)
-/// to the whole walker's about the leading toe.
+/// to the whole walker's about the leading toe. toe_off.hpp solves the same event on the free walker,
+/// with its impulses, energies and the airborne tests.
 
 #include <Eigen/Core>
 
@@ -27,10 +28,5 @@ WalkerState heel_strike(const ModelParams& p, const WalkerState& pre);
 WalkerState heel_strike(const ModelParams& p, const WalkerState& pre, double impulse);
 /// The pre-collision state whose strike without toe-off gives `post`.
 WalkerState rewind(const ModelParams& p, const WalkerState& post);
-
-/// Velocity [m/s] of the leading (swing) toe just after a toe-off impulse P applied to the
-/// pre-collision state `pre`, the walker being free of the ground (floating base, 4 DOF).
-Eigen::Vector2d leading_toe_velocity_after_toe_off(const ModelParams& p, const WalkerState& pre,
-                                                   double impulse);
 
 }  // namespace cgopt

@@ -12,13 +12,50 @@
 
 namespace cgopt {
 
-/// Masses, lengths and gravity. SI units.
+/// When the retracted swing toe extends (paper, Section II-A: "retracted once a ground collision
+/// occurs and remains so until the stance leg reaches a vertical position, at which time it extends
+/// instantaneously"). The sentence has two readings; both are options (docs/model.md).
+enum class ToeExtension {
+  /// The toe extends at the instant the stance leg is vertical (theta1 = pi/2), wherever it is: a
+  /// toe then below the ground, or a swing leg that later sweeps its toe into the ground as it
+  /// passes the stance leg, is a scuff.
+  kAtVertical,
+  /// A telescoping toe: after the stance leg is vertical it extends at the first instant at which
+  /// the swing toe is ahead of the stance toe and the full-length toe is above the terrain; until
+  /// then it cannot touch the ground.
+  kWhenClear,
+};
+/// "at_vertical" or "when_clear".
+std::string to_string(ToeExtension option);
+/// Throws std::invalid_argument naming the allowed values.
+ToeExtension toe_extension_from_string(const std::string& name);
+
+/// How the toe-off impulse and the heel strike that follows it are modelled (toe_off.hpp). All
+/// three give the same post-collision state; they differ in which steps they call airborne.
+enum class ToeOffModel {
+  /// The push acts on the free walker first, then the leading toe strikes; airborne when the
+  /// leading toe's velocity after the push no longer points into the ground (the paper's test).
+  kSequential,
+  /// Push and heel strike in one instant, the leading toe in contact: airborne when the ground
+  /// impulse at the leading toe would have to pull, or the trailing toe does not leave the ground.
+  kSimultaneous,
+  /// The same momentum balance with no airborne test at all: a diagnostic, not a physical model.
+  kUnchecked,
+};
+/// "sequential", "simultaneous" or "unchecked".
+std::string to_string(ToeOffModel model);
+/// Throws std::invalid_argument naming the allowed values.
+ToeOffModel toe_off_model_from_string(const std::string& name);
+
+/// Masses, lengths and gravity (SI units), and the two contact conventions of the model.
 struct ModelParams {
   double m = 2.0;    ///< mass of each leg [kg], a point at distance a from the toe
   double mh = 2.0;   ///< hip mass [kg]
   double a = 0.5;    ///< toe-to-leg-mass distance [m]
   double b = 0.5;    ///< leg-mass-to-hip distance [m]
   double g = 9.81;   ///< gravitational acceleration [m/s^2]
+  ToeExtension toe_extension = ToeExtension::kAtVertical;  ///< when the swing toe extends
+  ToeOffModel toe_off = ToeOffModel::kSequential;          ///< the toe-off's impulse model
 
   double leg_length() const { return a + b; }
   double total_mass() const { return 2.0 * m + mh; }

@@ -7,11 +7,16 @@
 ///    toe, check the leading toe still moves into the ground (else: airborne), and strike again:
 ///    s+(P). With P = 0, s+ = s exactly.
 /// 2. Passive phase from s+ until the stance leg is vertical (theta1 = pi/2); the swing toe is
-///    retracted. Then the toe extends (if it is then below the ground: scuff) and the PD torque acts.
-/// 3. Controlled phase until the swing toe crosses the ground downward. Ahead of the stance toe it
-///    is a heel strike (in a gap: failure; against a step's riser below its top edge: a trip);
-///    behind or at it, a scuff.
+///    retracted. Then the PD torque acts, and the toe extends (ModelParams::toe_extension):
+///    at_vertical: at once (if it is then below the ground: scuff); when_clear: at once if it is
+///    ahead of the stance toe and above the terrain, else at the first instant it is (an event).
+/// 3. Controlled phase until the extended swing toe crosses the ground downward. Ahead of the
+///    stance toe it is a heel strike (in a gap: failure; against a step's riser below its top
+///    edge: a trip); behind or at it, a scuff. If the legs cross with the toe extended, the toe
+///    passes through the stance toe's point: a scuff unless the ground ahead falls away faster than
+///    the toe moves down (then the swing goes on).
 /// 4. The heel strike without toe-off gives the next mesh state s'; distance = x(s') - x(s).
+/// A stance leg that leaves (0, pi) (past horizontal) is a fall, never a heel strike.
 ///
 /// Input: a step starts from a post-collision state with both feet on the ground. step() and
 /// begin() refuse (std::invalid_argument) a state with a non-finite value or whose swing toe is
@@ -40,8 +45,9 @@ enum class StepFailure {
   kAirborne,           ///< after the toe-off impulse the leading toe moves away from the ground
   kIntegratorFailure,  ///< the integrator reported an error
   kTrip,               ///< the swing toe met a step's riser below its top edge
+  kFellForward,        ///< the stance leg passed horizontal (theta1 <= 0) before a heel strike
 };
-inline constexpr int kNumStepFailures = 9;
+inline constexpr int kNumStepFailures = 10;
 /// How far the swing toe of a step's start state may be off the terrain [m].
 inline constexpr double kGroundTolerance = 1e-6;
 std::string to_string(StepFailure failure);
@@ -60,6 +66,9 @@ struct StepOutcome {
   WalkerState end;          ///< the state where the step ended (pre-collision state on success)
   WalkerState next;         ///< s': post-collision state after the strike (valid if ok)
   double gate_time = -1.0;  ///< time the stance leg passed vertical [s], -1 if never
+  double extension_time = -1.0;  ///< time the swing toe extended [s], -1 if never
+  bool legs_crossed_after_gate = false;  ///< the swing leg was behind the stance leg at the gate
+  double hip_work = 0.0;    ///< work of the hip torque over the step [J] (if measured, see below)
   double duration = 0.0;    ///< [s]
   double distance = 0.0;    ///< x(s') - x(s) [m], 0 unless ok
   std::string message;      ///< integrator diagnostics, if any
@@ -93,15 +102,23 @@ class StepSimulator {
   const ControlParams& control() const { return control_; }
   const Terrain& terrain() const { return terrain_; }
   const SimulatorParams& params() const { return params_; }
+  /// Whether steps add up the hip torque's work (StepOutcome::hip_work; for energy ledgers).
+  /// Off by default: the quadrature costs time and changes no outcome.
+  void set_measure_hip_work(bool on) { measure_hip_work_ = on; }
+  bool measure_hip_work() const { return measure_hip_work_; }
 
  private:
   SwingSystem system(double toe_x, SwingPhase phase, double alpha_des) const;
+  /// Whether an extended toe that reaches the stance toe's point as the legs cross (state y)
+  /// clears the ground ahead: it moves down less steeply than the terrain falls away.
+  bool toe_clears_at_crossing(const SwingSystem& sys, const SwingVector& y) const;
 
   ModelParams model_;
   ControlParams control_;
   Terrain terrain_;
   SimulatorParams params_;
   std::unique_ptr<SwingIntegrator> integrator_;
+  bool measure_hip_work_ = false;
 };
 
 }  // namespace cgopt

@@ -49,6 +49,7 @@ struct PhaseResult {
   int event = -1;     ///< index of the event that fired (SwingSystem's numbering)
   double t = 0.0;     ///< time at the end [s]
   SwingVector y{};    ///< state at the end
+  double hip_work = 0.0;  ///< work of the hip torque over the phase [J] (if measure_hip_work)
   std::string message;  ///< integrator diagnostics on failure
 };
 
