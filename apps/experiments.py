@@ -295,7 +295,8 @@ def write_table(folder: Path, rows: list[dict], title: str, notes: str = "") -> 
             return "nan" if math.isnan(v) else f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
         return str(v)
 
-    lines = [f"# {title}", ""]
+    lines = [f"# {title}", "",
+             f"Model: toe_extension = {MODEL_OPTIONS['toe_extension']}, toe_off = {MODEL_OPTIONS['toe_off']}.", ""]
     if notes:
         lines += [notes, ""]
     lines += ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
@@ -439,7 +440,7 @@ def run_one_step(args) -> list[dict]:
     out.mkdir(parents=True, exist_ok=True)
     counts = args.mesh or (QUICK_MESH if args.quick else DEFAULT_MESH)
     duration = 20.0 if args.quick else 60.0
-    scales = [1.0] if args.quick else [1.0, 0.25, 0.1]
+    scales = [1.0] if args.quick else args.one_step_scales
     n_places = 4 if args.quick else 14
     control, actions = strategy("pd_toe")
     cyc = flat_cycle_coords()
@@ -727,6 +728,8 @@ def main(argv=None) -> int:
     ap.add_argument("--scan-terrains", nargs="*", default=None,
                     help="presets, or family:<name> for cgopt.make_terrain families")
     ap.add_argument("--no-gif", action="store_true")
+    ap.add_argument("--one-step-scales", type=float, nargs="*", default=[1.0, 0.25, 0.1],
+                    help="one_step: scales of the rough preset")
     ap.add_argument("--rough-scales", type=float, nargs="*", default=[1.0],
                     help="rough_limits: scales of the rough preset")
     ap.add_argument("--toe-extension", choices=["at_vertical", "when_clear"], default=MODEL_OPTIONS["toe_extension"],

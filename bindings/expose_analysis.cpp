@@ -109,6 +109,15 @@ void expose_analysis(py::module_& m) {
           d["x2"] = to_array(t.x2);
           d["dtheta1"] = to_array(t.dtheta1);
           d["dtheta2"] = to_array(t.dtheta2);
+          d["energy_pre_strike"] = to_array(t.energy_pre_strike);
+          d["toe_off_work"] = to_array(t.toe_off_work);
+          d["collision_loss"] = to_array(t.collision_loss);
+          d["launch_kinetic"] = to_array(t.launch_kinetic);
+          d["launch_potential"] = to_array(t.launch_potential);
+          d["hip_work"] = to_array(t.hip_work);
+          d["energy_end"] = to_array(t.energy_end);
+          d["rise"] = to_array(t.rise);
+          d["ledger_residual"] = to_array(t.ledger_residual);
           d["ok"] = to_bool_array(t.ok);
           d["failure"] = to_array(t.failure);
           return d;
@@ -118,8 +127,10 @@ void expose_analysis(py::module_& m) {
         "numpy arrays: t_start, duration [s]; x (stance toe at the start), foothold_h, step_length [m]; "
         "alpha_des [rad], impulse [kg m/s]; alpha_at_strike (theta2 - pi before the heel strike) [rad]; "
         "x1, x2, dtheta1, dtheta2: mesh coordinates of the post-collision state the step started "
-        "from; ok (bool); failure (index into STEP_FAILURES). step_length and alpha_at_strike are "
-        "NaN in a failed row.");
+        "from; the energy ledger [J] (energy_pre_strike, toe_off_work, collision_loss, "
+        "launch_kinetic, launch_potential, hip_work, energy_end, ledger_residual; see "
+        "energy_ledger.hpp) and rise [m]; ok (bool); failure (index into STEP_FAILURES). "
+        "step_length, alpha_at_strike and rise are NaN in a failed row.");
 }
 
 }  // namespace cgopt::python

@@ -30,10 +30,28 @@ void expose_trial(py::module_& m) {
       .def_readwrite("record_trajectory", &TrialParams::record_trajectory)
       .def_readwrite("trajectory_dt", &TrialParams::trajectory_dt);
 
+  py::class_<StepEnergy>(m, "StepEnergy",
+                         "A step's energy ledger [J] (energy_ledger.hpp): end = pre_strike + "
+                         "toe_off_work - collision_loss + hip_work to the integrator's tolerance.")
+      .def_readonly("pre_strike", &StepEnergy::pre_strike)
+      .def_readonly("toe_off_work", &StepEnergy::toe_off_work)
+      .def_readonly("collision_loss", &StepEnergy::collision_loss)
+      .def_readonly("launch_kinetic", &StepEnergy::launch_kinetic)
+      .def_readonly("launch_potential", &StepEnergy::launch_potential)
+      .def_readonly("hip_work", &StepEnergy::hip_work)
+      .def_readonly("end", &StepEnergy::end)
+      .def_readonly("rise", &StepEnergy::rise, "next stance toe's height minus this one's [m]")
+      .def("residual", &StepEnergy::residual);
+  m.def("step_energy", &step_energy, py::arg("model"), py::arg("terrain"), py::arg("outcome"),
+        py::arg("impulse"),
+        "The energy ledger of a step taken with hip-work measurement on "
+        "(StepSimulator.measure_hip_work).");
+
   py::class_<TrialStep>(m, "TrialStep")
       .def_readonly("t_start", &TrialStep::t_start)
       .def_readonly("action", &TrialStep::action)
-      .def_readonly("outcome", &TrialStep::outcome);
+      .def_readonly("outcome", &TrialStep::outcome)
+      .def_readonly("energy", &TrialStep::energy);
 
   py::class_<TrialResult>(m, "TrialResult")
       .def_readonly("steps", &TrialResult::steps)

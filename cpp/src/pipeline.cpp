@@ -178,14 +178,20 @@ Controller make_controller(const Config& c, const StepSimulator& sim, const Terr
 std::string steps_csv(const TrialResult& r, const ModelParams& model, const Terrain& terrain) {
   std::ostringstream csv;
   csv.precision(12);
-  csv << "step,t_start,duration,x,foothold_h,step_length,alpha_des,impulse,ok,failure,x2,dtheta1,dtheta2\n";
+  csv << "step,t_start,duration,x,foothold_h,step_length,alpha_des,impulse,ok,failure,x2,dtheta1,"
+         "dtheta2,energy_pre_strike,toe_off_work,collision_loss,launch_kinetic,launch_potential,"
+         "hip_work,energy_end,rise,ledger_residual\n";
   for (std::size_t i = 0; i < r.steps.size(); ++i) {
     const TrialStep& st = r.steps[i];
     const StepOutcome& o = st.outcome;
+    const StepEnergy& e = st.energy;
     const MeshCoords m = o.start.to_mesh(model, terrain);
     csv << i << "," << st.t_start << "," << o.duration << "," << o.start.x << "," << terrain.height(o.start.x)
         << "," << o.distance << "," << st.action.alpha_des << "," << st.action.impulse << "," << (o.ok ? 1 : 0)
-        << "," << to_string(o.failure) << "," << m.x2 << "," << m.dtheta1 << "," << m.dtheta2 << "\n";
+        << "," << to_string(o.failure) << "," << m.x2 << "," << m.dtheta1 << "," << m.dtheta2 << ","
+        << e.pre_strike << "," << e.toe_off_work << "," << e.collision_loss << "," << e.launch_kinetic
+        << "," << e.launch_potential << "," << e.hip_work << "," << e.end << "," << e.rise << ","
+        << e.residual() << "\n";
   }
   return csv.str();
 }

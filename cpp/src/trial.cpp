@@ -20,6 +20,13 @@ void TrialParams::validate() const {
 TrialResult run_trial(StepSimulator& simulator, const WalkerState& initial,
                       const Controller& controller, const TrialParams& params) {
   params.validate();
+  // The ledger needs the hip work; restore the simulator's setting however the trial ends.
+  struct HipWorkOn {
+    StepSimulator& sim;
+    bool was;
+    ~HipWorkOn() { sim.set_measure_hip_work(was); }
+  } restore{simulator, simulator.measure_hip_work()};
+  simulator.set_measure_hip_work(true);
   TrialResult result;
   WalkerState s = initial;
   Trajectory step_samples;
@@ -31,6 +38,7 @@ TrialResult run_trial(StepSimulator& simulator, const WalkerState& initial,
     step.action.validate();
     step_samples.clear();
     step.outcome = simulator.step(s, step.action, params.record_trajectory ? &step_samples : nullptr);
+    step.energy = step_energy(simulator.model(), simulator.terrain(), step.outcome, step.action.impulse);
     result.time += step.outcome.duration;
     if (params.record_trajectory) {
       for (std::size_t i = 0; i < step_samples.t.size(); ++i) {

@@ -81,6 +81,16 @@ TrialTable trial_table(const TrialResult& trial, const ModelParams& model, const
     t.x2.push_back(mc.x2);
     t.dtheta1.push_back(mc.dtheta1);
     t.dtheta2.push_back(mc.dtheta2);
+    const StepEnergy& e = step.energy;
+    t.energy_pre_strike.push_back(e.pre_strike);
+    t.toe_off_work.push_back(e.toe_off_work);
+    t.collision_loss.push_back(e.collision_loss);
+    t.launch_kinetic.push_back(e.launch_kinetic);
+    t.launch_potential.push_back(e.launch_potential);
+    t.hip_work.push_back(e.hip_work);
+    t.energy_end.push_back(e.end);
+    t.rise.push_back(e.rise);
+    t.ledger_residual.push_back(e.residual());
     t.ok.push_back(o.ok ? 1 : 0);
     t.failure.push_back(static_cast<int>(o.failure));
   }

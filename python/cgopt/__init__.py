@@ -74,6 +74,8 @@ from ._core import (  # noqa: F401
     kinetic_energy,
     leading_toe_velocity_after_toe_off,
     toe_off_strike,
+    step_energy,
+    StepEnergy,
     ToeOffStrike,
     mass_matrix,
     potential_energy,

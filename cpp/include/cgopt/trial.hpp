@@ -6,6 +6,7 @@
 #include <functional>
 #include <vector>
 
+#include "cgopt/energy_ledger.hpp"
 #include "cgopt/step_simulator.hpp"
 
 namespace cgopt {
@@ -28,6 +29,7 @@ struct TrialStep {
   double t_start = 0.0;  ///< trial time at the start of the step [s]
   Action action;
   StepOutcome outcome;
+  StepEnergy energy;     ///< the step's energy ledger (energy_ledger.hpp)
 };
 
 struct TrialResult {
@@ -42,6 +44,8 @@ struct TrialResult {
   std::vector<double> trajectory_stance_x;
 };
 
+/// Walks from `initial` until params.duration or a fall. The simulator measures the hip work
+/// during the trial (for the energy ledger) and is left as it was.
 TrialResult run_trial(StepSimulator& simulator, const WalkerState& initial,
                       const Controller& controller, const TrialParams& params = {});
 

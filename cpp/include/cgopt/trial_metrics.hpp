@@ -73,6 +73,9 @@ struct TrialTable {
   /// Mesh coordinates of the post-collision state the step started from (where the controller
   /// chose the action): X1m = x mod period is `x1`, X2m the swing toe relative to the stance toe.
   std::vector<double> x1, x2, dtheta1, dtheta2;  ///< [m], [m], [rad/s], [rad/s]
+  /// The step's energy ledger (energy_ledger.hpp) [J]; rise [m] is NaN in a failed row.
+  std::vector<double> energy_pre_strike, toe_off_work, collision_loss, launch_kinetic,
+      launch_potential, hip_work, energy_end, rise, ledger_residual;
   std::vector<std::uint8_t> ok;         ///< 1 if the step ended in a heel strike
   std::vector<int> failure;             ///< static_cast<int>(StepFailure), 0 = kNone
   std::size_t size() const { return t_start.size(); }
