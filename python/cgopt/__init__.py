@@ -91,6 +91,7 @@ from . import plots  # noqa: F401  (cgopt.plots.plot_terrain returns a Figure)
 from .plots import (  # noqa: F401
     animate_walker,
     plot_dynamic_states,
+    plot_energy_ledger,
     plot_footholds,
     plot_policy_slice,
     plot_value_slice,

@@ -208,6 +208,54 @@ def plot_dynamic_states(trial, ax=None, degrees: bool = False, t_range=None,
 # Value function and policy slices
 
 
+def plot_energy_ledger(trial, model, ax=None, title: str | None = None):
+    """The energy ledger of a trial, step by step (energy_ledger.hpp; ``TrialStep.energy``).
+
+    Top: what moves energy in each step [J]: toe-off work and hip work (in), the opening strike's
+    collision loss (out), and, as dots, the potential energy the terrain's rise takes,
+    m_total g rise (NaN for a failed last step). Bottom: the mechanical energy before each step's
+    opening strike and, on the right axis, |ledger residual| = |end - (start + work - loss)|,
+    which stays at the integrator's tolerance. A walker that falls backward shows the rise it
+    could not pay for. model: the ModelParams of the trial. ax: None or two Axes. Returns the Figure.
+    """
+    steps = list(trial.steps)
+    if not steps:
+        raise ValueError("plot_energy_ledger needs a trial with at least one step")
+    e = [s.energy for s in steps]
+    k = np.arange(len(steps))
+    if ax is None:
+        fig = _new_figure(9.0, 6.0)
+        axes = fig.subplots(2, 1, sharex=True)
+    else:
+        axes = list(ax)
+        if len(axes) != 2:
+            raise ValueError(f"plot_energy_ledger needs 2 Axes, got {len(axes)}")
+        fig = axes[0].figure
+    top, bottom = axes
+    width = 0.27
+    top.bar(k - width, [x.toe_off_work for x in e], width, label="toe-off work", color="tab:green")
+    top.bar(k, [x.hip_work for x in e], width, label="hip work", color="tab:blue")
+    top.bar(k + width, [-x.collision_loss for x in e], width, label="collision loss", color="tab:red")
+    weight = model.total_mass * model.g
+    top.plot(k, [weight * x.rise for x in e], "k.", label=r"$m_{total}\,g$ rise")
+    top.axhline(0.0, color="0.5", linewidth=0.6)
+    top.set_ylabel("energy per step [J]")
+    top.legend(fontsize=8, loc="best")
+    top.grid(True, alpha=0.3)
+    bottom.plot(k, [x.pre_strike for x in e], "o-", color="k", markersize=3)
+    bottom.set_ylabel("energy before the strike [J]")
+    bottom.set_xlabel("step")
+    bottom.grid(True, alpha=0.3)
+    twin = bottom.twinx()
+    twin.semilogy(k, [max(abs(x.residual()), 1e-16) for x in e], "x", color="tab:purple", markersize=4)
+    twin.set_ylabel("|ledger residual| [J]", color="tab:purple")
+    if title is None:
+        title = (f"energy ledger: fell in step {len(steps) - 1} ({trial.failure})" if trial.fell
+                 else f"energy ledger: {len(steps)} steps")
+    top.set_title(title)
+    return fig
+
+
 def _slice(spec, dims, fixed):
     """Node indices (n_b, n_a) and node coordinates of a 2-D slice of the mesh.
 

@@ -100,6 +100,7 @@ def test_stages_run_alone(tmp_path):
     ("[modle]\n", "unknown section [modle]"),
     ("[solver]\ngamma = abc\n", "expected a number"),
     ("[solver]\nmethod = newton\n", "jacobi, gauss_seidel or mpi"),
+    ("[model]\ntoe_extension = sometimes\n", "'at_vertical' or 'when_clear'"),
     ("[trial]\ncontroller = magic\n", "policy_barycentric"),
     ("[mesh]\nx2_count = 1\n", "allowed: 2 to 100000"),
     ("[actions]\nalpha_min_deg = 40\nalpha_max_deg = 30\n", "alpha_max_deg must exceed"),

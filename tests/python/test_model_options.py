@@ -1,0 +1,101 @@
+"""The model's two contact conventions end to end: ModelParams, the INI file, the transitions
+identity, cg_solve's summary, and the gaits each convention has on flat ground."""
+
+import json
+import math
+import subprocess
+
+import numpy as np
+import pytest
+
+import cgopt
+from conftest import cg_solve_path
+
+
+def test_model_params_take_both_options_and_refuse_unknown_names():
+    m = cgopt.ModelParams(toe_extension="when_clear", toe_off="simultaneous")
+    assert (m.toe_extension, m.toe_off) == ("when_clear", "simultaneous")
+    assert "when_clear" in repr(m)
+    m.toe_off = "unchecked"
+    assert m.toe_off == "unchecked"
+    with pytest.raises(ValueError, match="'at_vertical' or 'when_clear'"):
+        cgopt.ModelParams(toe_extension="sometimes")
+    with pytest.raises(ValueError, match="'sequential', 'simultaneous' or 'unchecked'"):
+        m.toe_off = "later"
+
+
+def test_configuration_reads_writes_and_checks_the_options():
+    c = cgopt.Config.parse("[model]\ntoe_extension = when_clear\ntoe_off = simultaneous\n")
+    assert (c.model.toe_extension, c.model.toe_off) == ("when_clear", "simultaneous")
+    again = cgopt.Config.parse(c.to_ini())
+    assert (again.model.toe_extension, again.model.toe_off) == ("when_clear", "simultaneous")
+    with pytest.raises(cgopt.ConfigError, match="toe_extension"):
+        cgopt.Config.parse("[model]\ntoe_extension = telescoping\n")
+
+
+def test_every_option_has_its_own_transitions_identity():
+    terrain, spec, actions = cgopt.Terrain.flat(), cgopt.MeshSpec.paper(), cgopt.ActionSet.paper_default()
+    idents = {cgopt.transitions_identity(cgopt.ModelParams(toe_extension=e, toe_off=o), cgopt.ControlParams(),
+                                         terrain, cgopt.SimulatorParams(), spec, actions)
+              for e in ("at_vertical", "when_clear") for o in ("sequential", "simultaneous", "unchecked")}
+    assert len(idents) == 6
+
+
+def test_cg_solve_records_the_model_and_the_energy_ledger(tmp_path):
+    cfg = tmp_path / "wc.ini"
+    cfg.write_text("[model]\ntoe_extension = when_clear\n[mesh]\nx1_count = 4\nx2_count = 8\n"
+                   "dtheta1_count = 8\ndtheta2_count = 8\n[actions]\nalpha_min_deg = 25\nalpha_max_deg = 40\n"
+                   "alpha_count = 7\n[trial]\nduration = 10\ncontroller = fixed\n[action]\nalpha_des_deg = 28\n"
+                   "[initial]\nx2 = -0.465\ndtheta1 = -1.0659\ndtheta2 = 0.6028\n"
+                   f"[output]\ndir = {tmp_path / 'run'}\n")
+    r = subprocess.run([cg_solve_path(), str(cfg)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["model"] == {"toe_extension": "when_clear", "toe_off": "sequential"}
+    assert "toe_extension=when_clear" in cgopt.Transitions.load(str(tmp_path / "run" / "transitions.trn")).identity
+    steps = cgopt.load_run(tmp_path / "run").steps
+    assert summary["trial"]["time"] >= 10 and not summary["trial"]["fell"]  # the 28 deg gait walks
+    assert np.all(np.abs(steps["ledger_residual"]) < 1e-5)
+    assert np.all(steps["toe_off_work"] > 0) and np.all(steps["collision_loss"] > 0)
+
+
+def _gait(toe_extension, alpha_deg, impulse, kp=100.0):
+    model = cgopt.ModelParams(toe_extension=toe_extension)
+    sim = cgopt.StepSimulator(model, cgopt.ControlParams(kp=kp, kd=kp / 10), cgopt.Terrain.flat())
+    for z0 in ([-0.47, -1.07, 0.6], [-0.24, -0.66, 0.08], [-0.49, -1.03, 0.65]):
+        fp = cgopt.find_fixed_point(sim, z0, alpha_des=math.radians(alpha_deg), impulse=impulse)
+        if fp is not None:
+            return fp
+    return None
+
+
+def test_the_28_degree_gait_exists_only_with_the_telescoping_toe():
+    # Its legs cross after the stance leg is vertical: an extended toe would be driven into the ground.
+    fp = _gait("when_clear", 28.0, 2.0)
+    assert fp is not None and fp.stable and fp.outcome.legs_crossed_after_gate
+    assert fp.outcome.extension_time > fp.outcome.gate_time
+    assert _gait("at_vertical", 28.0, 2.0) is None
+    # Where the legs cross before vertical (30 deg) the two conventions give the same gait.
+    a, b = _gait("at_vertical", 30.0, 2.0), _gait("when_clear", 30.0, 2.0)
+    assert a is not None and b is not None
+    np.testing.assert_allclose(a.z, b.z, atol=1e-8)  # Newton may take other paths to it
+
+
+def test_toe_off_alone_has_a_stable_gait_only_with_the_telescoping_toe():
+    fp = _gait("when_clear", 30.0, 0.5, kp=0.0)
+    assert fp is not None and fp.stable and fp.outcome.legs_crossed_after_gate
+    assert _gait("at_vertical", 30.0, 0.5, kp=0.0) is None
+
+
+def test_energy_ledger_plot(tmp_path):
+    model = cgopt.ModelParams(toe_extension="when_clear")
+    terrain = cgopt.terrain_preset("mild_bumps").terrain
+    sim = cgopt.StepSimulator(model, cgopt.ControlParams(), terrain)
+    s0 = cgopt.WalkerState.from_mesh(model, terrain, 0.0, -0.465, -1.0659, 0.6028)
+    trial = cgopt.run_trial(sim, s0, cgopt.Action(math.radians(28), 2.0), cgopt.TrialParams(duration=8))
+    table = cgopt.trial_table(trial, model, terrain)
+    assert np.all(np.abs(table["ledger_residual"]) < 1e-6)
+    np.testing.assert_allclose(table["energy_end"][:-1], table["energy_pre_strike"][1:], atol=1e-10)
+    fig = cgopt.plot_energy_ledger(trial, model)
+    fig.savefig(tmp_path / "ledger.png")
+    assert (tmp_path / "ledger.png").stat().st_size > 5000
