@@ -7,7 +7,10 @@
     python apps/experiments.py interpolation  [--quick] [--out DIR] [--mesh ...] [--starts 200]
     python apps/experiments.py scan           [--quick] [--out DIR] [--mesh 35x15x14x14] [--iterations 3]
                                               [--scan-strategies pd_toe pd_only] [--scan-terrains rough ...]
+    python apps/experiments.py gaits          [--quick] [--out DIR]   (flat-ground period-one gaits)
+    python apps/experiments.py airborne       [--quick] [--out DIR]   (mesh states a toe-off lifts)
     python apps/experiments.py all            [--quick] [--out DIR]
+    every subcommand: [--toe-extension at_vertical|when_clear] [--toe-off sequential|simultaneous|unchecked]
 
 Meshes: strategies, one_step and interpolation default to 70x15x14x14 (the paper's table with half
 its X1m nodes, 10 cm apart; --mesh 140x15x14x14 is the paper's); flat ground always uses 4 X1m
@@ -639,6 +642,198 @@ def run_rough_limits(args) -> list[dict]:
 
 
 # ---------------------------------------------------------------------------------------------
+# Experiment 5: period-one gaits on flat ground, and the toe-off-only gait's basin
+
+# Seeds for the fixed-point search: near the gaits of both toe conventions, and a coarse grid.
+GAIT_SEEDS = [np.array(z) for z in ([-0.49, -1.03, 0.65], [-0.465, -1.07, 0.60], [-0.24, -0.66, 0.08],
+                                     [-0.35, -0.9, 0.4], [-0.6, -1.3, 1.0], [-0.3, -0.8, 0.2])]
+GAIT_SEEDS += [np.array([x2, d1, d2]) for x2 in (-0.3, -0.45, -0.6) for d1 in (-0.8, -1.1, -1.4)
+               for d2 in (0.2, 0.6, 1.0)]
+
+
+def flat_gait(sim, alpha: float, impulse: float, near=()):
+    """A period-one gait of `sim` on flat ground, searched from the given nearby gaits' states first
+    (continuation in alpha_des), then from GAIT_SEEDS. None if no seed reaches one."""
+    for z0 in list(near) + GAIT_SEEDS:
+        try:
+            fp = cgopt.find_fixed_point(sim, z0, alpha_des=alpha, impulse=impulse)
+        except (ValueError, RuntimeError):
+            fp = None
+        if fp is not None:
+            return fp
+    return None
+
+
+def converges(sim, z, alpha: float, impulse: float, z_star, steps: int = 300) -> bool:
+    """Whether `steps` steps from z succeed and end at least 10 times closer to the gait z_star."""
+    d0 = np.linalg.norm(z - z_star)
+    for _ in range(steps):
+        try:
+            z, _ = cgopt.return_map(sim, z, alpha, impulse)
+        except ValueError:  # not a post-collision state (e.g. the feet too far apart)
+            return False
+        if z is None:
+            return False
+    return bool(np.linalg.norm(z - z_star) <= 0.1 * d0 + 1e-9)
+
+
+def basin(sim, fp, alpha: float, impulse: float, radii, samples: int, rng) -> dict:
+    """Fraction of starts that converge onto the gait, at each relative perturbation radius r: each
+    mesh coordinate of the fixed point multiplied by (1 + r u), u uniform in [-1, 1]."""
+    out = {}
+    for r in radii:
+        ok = 0
+        for _ in range(samples):
+            z = fp.z * (1.0 + r * rng.uniform(-1.0, 1.0, 3))
+            ok += converges(sim, z, alpha, impulse, fp.z)
+        out[r] = ok / samples
+    return out
+
+
+def run_gaits(args) -> list[dict]:
+    out = args.out / "gaits"
+    out.mkdir(parents=True, exist_ok=True)
+    alphas_deg = [24, 28, 32] if args.quick else list(range(20, 41, 2))
+    impulses = [0.0, 2.0] if args.quick else [0.0, 0.5, 1.0, 1.5, 2.0, 2.5]
+    terrain = cgopt.Terrain.flat()
+    model = model_params()
+    rows = []
+    for strat, kp in (("pd_toe", 100.0), ("toe_only", 0.0)):
+        sim = cgopt.StepSimulator(model, cgopt.ControlParams(kp=kp, kd=kp / 10), terrain)
+        for impulse in impulses:
+            if strat == "toe_only" and impulse == 0.0:
+                continue  # no energy input on flat ground: no gait
+            grid = alphas_deg if strat == "pd_toe" else [30]
+            found = {}
+            for a_deg in grid:  # continuation upward, then downward for the set points still missing
+                fp = flat_gait(sim, math.radians(a_deg), impulse, [f.z for f in found.values()][-1:])
+                if fp is not None:
+                    found[a_deg] = fp
+            for a_deg in reversed(grid):
+                if a_deg not in found and found:
+                    nearest = min(found, key=lambda a: abs(a - a_deg))
+                    fp = flat_gait(sim, math.radians(a_deg), impulse, [found[nearest].z])
+                    if fp is not None:
+                        found[a_deg] = fp
+            for a_deg in grid:
+                fp = found.get(a_deg)
+                row = {"strategy": strat, "impulse": impulse, "alpha_des_deg": a_deg if kp else "(none)",
+                       "exists": fp is not None}
+                if fp is not None:
+                    row.update(stable=fp.stable, max_abs_eig=float(np.max(np.abs(fp.eigenvalues))),
+                               step_length_m=fp.step_length, period_s=fp.period,
+                               speed_m_s=fp.step_length / fp.period,
+                               crossed_after_vertical=fp.outcome.legs_crossed_after_gate,
+                               x2=float(fp.z[0]), dtheta1=float(fp.z[1]), dtheta2=float(fp.z[2]))
+                    if fp.stable and (strat == "toe_only" or impulse == 2.0):  # the paper's impulse
+                        radii = [0.01, 0.03] if args.quick else [0.01, 0.02, 0.05, 0.1, 0.2]
+                        frac = basin(sim, fp, math.radians(a_deg), impulse, radii,
+                                     10 if args.quick else 100, np.random.default_rng(0))
+                        row.update({f"basin_{r:g}": v for r, v in frac.items()})
+                rows.append(row)
+                log(f"gaits {strat} P={impulse} alpha={a_deg}: " + (
+                    f"step {fp.step_length:.3f} m, |lambda| {row['max_abs_eig']:.3f}, crossed after vertical "
+                    f"{row['crossed_after_vertical']}" if fp is not None else "none"))
+    write_table(out, rows, "Period-one gaits on flat ground",
+                "Fixed points of the step-to-step map (cgopt.find_fixed_point, continued in alpha_des up "
+                "and down from the neighbouring set points' gaits, then from 33 fixed seeds). toe_only: no hip torque (alpha_des has no effect). basin_r (toe_only, and "
+                "PD + toe-off at the paper's 2 kg m/s): fraction of 100 starts that walk 300 steps and end at least 10 times closer to the gait "
+                "than they started, when each mesh coordinate of the fixed point is multiplied by (1 + r u), u uniform in [-1, 1].")
+    return rows
+
+
+# ---------------------------------------------------------------------------------------------
+# Experiment 6: which mesh states a toe-off sends airborne, under each toe-off model
+
+
+def airborne_map(terrain, counts, impulse: float) -> dict:
+    """Per toe-off model, which valid mesh nodes a push of `impulse` sends airborne (the test does
+    not depend on alpha_des or on the toe extension: it acts before the swing)."""
+    spec = mesh_spec(counts)
+    mesh = cgopt.Mesh(spec)
+    coords = mesh.node_coords(np.arange(mesh.num_nodes, dtype=np.int64))
+    base = model_params()
+    models = {m: cgopt.ModelParams(toe_extension=base.toe_extension, toe_off=m)
+              for m in ("sequential", "simultaneous")}
+    valid, flags, reasons = [], {m: [] for m in models}, {m: {} for m in models}
+    for c in coords:
+        try:
+            s = cgopt.WalkerState.from_mesh(base, terrain, *map(float, c))
+        except ValueError:
+            continue
+        pre = cgopt.rewind(base, s)
+        n_lead = np.array([-float(terrain.slope_at(s.x)), 1.0])
+        n_trail = np.array([-float(terrain.slope_at(pre.x)), 1.0])
+        valid.append(c)
+        for m, model in models.items():
+            k = cgopt.toe_off_strike(model, pre, impulse, n_lead, n_trail)
+            flags[m].append(k.airborne != "none")
+            reasons[m][k.airborne] = reasons[m].get(k.airborne, 0) + 1
+    return {"coords": np.array(valid), "flags": {m: np.array(v) for m, v in flags.items()},
+            "reasons": reasons}
+
+
+def run_airborne(args) -> list[dict]:
+    out = args.out / "airborne"
+    out.mkdir(parents=True, exist_ok=True)
+    counts = (4, 15, 14, 14) if not args.quick else (4, 6, 6, 6)
+    rows = []
+    for tname in ("flat", "rough"):
+        terrain = terrain_of(tname)
+        c = counts if tname == "flat" else ((35 if args.quick else 140),) + counts[1:]
+        for impulse in (1e-9, 1.0, 2.0):  # 1e-9: whether the node could come out of a heel strike at all
+            a = airborne_map(terrain, c, impulse)
+            coords = a["coords"]
+            for m, f in a["flags"].items():
+                row = {"terrain": tname, "mesh": "x".join(map(str, c)), "impulse": impulse, "toe_off": m,
+                       "valid_nodes": len(f), "airborne_pct": 100.0 * f.mean(),
+                       "reasons": ", ".join(f"{k} {v}" for k, v in sorted(a["reasons"][m].items()))}
+                if f.any():
+                    for j, name in ((1, "x2"), (2, "dtheta1"), (3, "dtheta2")):
+                        row[f"{name}_range_airborne"] = f"{coords[f, j].min():.3g} .. {coords[f, j].max():.3g}"
+                    # the share of nodes airborne in each third of the X3m = dtheta1 range
+                    d1 = coords[:, 2]
+                    edges = np.quantile(d1, [0, 1 / 3, 2 / 3, 1])
+                    for lo, hi, lab in zip(edges[:-1], edges[1:], ("fast", "medium", "slow")):
+                        sel = (d1 >= lo) & (d1 <= hi)
+                        row[f"airborne_pct_{lab}_dtheta1"] = 100.0 * f[sel].mean()
+                seq, sim = a["flags"]["sequential"], a["flags"]["simultaneous"]
+                row["differs_from_sequential_pct"] = 100.0 * (f != seq).mean()
+                rows.append(row)
+                log(f"airborne {tname} P={impulse} {m}: {row['airborne_pct']:.1f} % of {len(f)} nodes")
+            if tname == "flat" and impulse == 2.0:
+                fig = _airborne_figure(coords, a["flags"], impulse)
+                savefig(fig, out / "airborne_flat_P2.png")
+    write_table(out, rows, "Mesh states a toe-off sends airborne",
+                "Every valid mesh node (a post-collision state with both feet on the ground) rewound to its "
+                "pre-collision state and pushed with P. sequential: the leading toe's velocity after the push "
+                "no longer points into the ground (the paper's test); simultaneous: the ground impulse at the "
+                "leading toe would pull, or the trailing toe would not leave the ground. impulse 1e-9: the test "
+                "at a vanishing push, i.e. whether the node's own pre-collision state strikes at all (a node "
+                "whose rewound leading toe moves up, or whose plain strike leaves the trailing toe on the "
+                "ground, is no outcome of a heel strike: with P = 0 no test is made). 'fast/medium/slow "
+                "dtheta1': thirds of the X3m range (fast = most negative).")
+    return rows
+
+
+def _airborne_figure(coords, flags, impulse):
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(10, 4))
+    for i, (m, f) in enumerate(flags.items()):
+        ax = fig.add_subplot(1, len(flags), i + 1)
+        grid = {}
+        for c, v in zip(coords, f):
+            grid.setdefault((c[2], c[3]), []).append(v)
+        keys = sorted(grid)
+        ax.scatter([k[0] for k in keys], [k[1] for k in keys], c=[np.mean(grid[k]) for k in keys],
+                   cmap="Reds", vmin=0, vmax=1, s=40, marker="s")
+        ax.set_xlabel(r"$X_{3m} = \dot\theta_1$ [rad/s]")
+        ax.set_ylabel(r"$X_{4m} = \dot\theta_2$ [rad/s]")
+        ax.set_title(f"{m}: share of X2m nodes airborne (P = {impulse:g})", fontsize=9)
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------
 # Experiment 4: terrain scan (bisection on the scale)
 
 
@@ -715,7 +910,8 @@ def run_scan(args) -> list[dict]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("experiment", choices=["strategies", "one_step", "rough_limits", "interpolation", "scan", "all"])
+    ap.add_argument("experiment", choices=["strategies", "one_step", "rough_limits", "interpolation", "scan",
+                                           "gaits", "airborne", "all"])
     ap.add_argument("--quick", action="store_true", help="small-mesh smoke version (about a minute)")
     ap.add_argument("--out", type=Path, default=Path("runs/experiments"))
     ap.add_argument("--cache", type=Path, default=None, help="transitions cache (default <out>/cache)")
@@ -742,11 +938,13 @@ def main(argv=None) -> int:
     args.cache = args.cache or args.out / "cache"
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
-    todo = ["strategies", "one_step", "rough_limits", "interpolation", "scan"] if args.experiment == "all" else [args.experiment]
+    todo = (["strategies", "one_step", "rough_limits", "interpolation", "scan", "gaits", "airborne"]
+            if args.experiment == "all" else [args.experiment])
     for name in todo:
         {"strategies": run_strategies, "one_step": run_one_step, "rough_limits": run_rough_limits,
          "interpolation": run_interpolation,
-         "scan": run_scan}[name](args)
+         "scan": run_scan, "gaits": run_gaits,
+         "airborne": run_airborne}[name](args)
     log(f"done in {time.time() - t0:.0f} s; results in {args.out}")
     return 0
 

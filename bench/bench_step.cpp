@@ -57,6 +57,7 @@ constexpr double kTargetStepsPerSecond = 50000.0;  // issue 2: per core
 constexpr double kTargetError = 1e-6;              // issue 2: next-state error
 
 struct Options {
+  cgopt::ToeExtension toe_extension = cgopt::ModelParams{}.toe_extension;
   int states = 200;
   std::uint64_t seed = 20080519;
   int reps = 15;
@@ -84,7 +85,8 @@ const char* kUsage =
     "  --ref-tol t       reference rtol = atol (default 1e-12)\n"
     "  --graze-samples n graze checks per internal step of the timed configurations\n"
     "                    (default: IntegratorParams' default; the reference keeps the default)\n"
-    "  --json PATH       JSON output (default bench/results/bench_step.json)\n";
+    "  --json PATH       JSON output (default bench/results/bench_step.json)\n"
+    "  --toe-extension E at_vertical or when_clear (default: the model's default)\n";
 
 std::vector<std::string> split(const std::string& text, const std::string& option) {
   std::vector<std::string> out;
@@ -105,7 +107,8 @@ Options parse_options(int argc, char** argv) {
     }
     static const char* const kOptions[] = {
         "--states",      "--seed",       "--reps",    "--impulse",       "--alpha-deg", "--rtols",
-        "--integrators", "--atol-ratio", "--ref-tol", "--graze-samples", "--json"};
+        "--integrators", "--atol-ratio", "--ref-tol", "--graze-samples", "--json",
+        "--toe-extension"};
     if (std::find(std::begin(kOptions), std::end(kOptions), arg) == std::end(kOptions))
       throw std::invalid_argument("unknown option " + arg + "\n" + kUsage);
     if (i + 1 >= argc) throw std::invalid_argument("option " + arg + " needs a value\n" + kUsage);
@@ -133,6 +136,8 @@ Options parse_options(int argc, char** argv) {
       o.ref_tol = std::stod(v);
     } else if (arg == "--graze-samples") {
       o.graze_samples = std::stoi(v);
+    } else if (arg == "--toe-extension") {
+      o.toe_extension = cgopt::toe_extension_from_string(v);
     } else if (arg == "--json") {
       o.json = v;
     } else {
@@ -352,7 +357,8 @@ std::string num(double v) {
 int main(int argc, char** argv) try {
   const Options opt = parse_options(argc, argv);
   const std::string load_at_start = load_average();
-  const cgopt::ModelParams model;      // paper: m = mh = 2 kg, a = b = 0.5 m
+  cgopt::ModelParams model;            // paper: m = mh = 2 kg, a = b = 0.5 m
+  model.toe_extension = opt.toe_extension;
   const cgopt::ControlParams control;  // paper: kp = 100, kd = 10
   const cgopt::Terrain terrain = cgopt::Terrain::flat();
   Action action;

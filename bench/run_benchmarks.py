@@ -359,7 +359,7 @@ def peak_rss_bytes() -> int:
 def pipeline_child(cfg: dict) -> dict:
     """Runs in its own process: build, then solve by each method; peak RSS; save the transitions."""
     rss0 = peak_rss_bytes()
-    model, control = cgopt.ModelParams(), cgopt.ControlParams()
+    model, control = cgopt.ModelParams(toe_extension=cfg["toe_extension"]), cgopt.ControlParams()
     terrain = make_terrain(cfg["terrain"])
     actions = cgopt.ActionSet.paper_default()
     spec = cgopt.MeshSpec.paper() if cfg["counts"] is None else mesh_spec(cfg["counts"], terrain)
@@ -403,7 +403,7 @@ def pipeline_child(cfg: dict) -> dict:
 
 
 def section_pipeline(args, save_path: str | None) -> dict:
-    cfg = {"terrain": args.terrain, "threads": args.threads,
+    cfg = {"terrain": args.terrain, "threads": args.threads, "toe_extension": args.toe_extension,
            "counts": [10, 8, 8, 8] if args.quick else None, "save": save_path}
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--pipeline-child",
@@ -643,6 +643,8 @@ def main(argv=None) -> int:
     ap.add_argument("--states", type=int, help="benchmark states of the step section (default 200; quick 40)")
     ap.add_argument("--seed", type=int, default=20080519)
     ap.add_argument("--alpha-deg", type=float, default=30.0)
+    ap.add_argument("--toe-extension", choices=["at_vertical", "when_clear"],
+                    default=cgopt.ModelParams().toe_extension, help="the model's toe convention (pipeline)")
     ap.add_argument("--impulse", type=float, default=2.0)
     ap.add_argument("--keep-transitions", help="keep the pipeline's transitions file at this path")
     ap.add_argument("--transitions", help="transitions file for the sweep section (default: the pipeline's, "
