@@ -342,7 +342,7 @@ def run_strategies(args) -> list[dict]:
     out.mkdir(parents=True, exist_ok=True)
     counts = args.mesh or (QUICK_MESH if args.quick else DEFAULT_MESH)
     duration = 20.0 if args.quick else 60.0
-    cases = STRATEGY_CASES
+    cases = [c for c in STRATEGY_CASES if not args.strategies or c[0] in args.strategies]
     if args.quick:
         cases = [("pd_toe", ["flat", "rough"]), ("toe_only", ["flat", "mild_bumps"]), ("pd_only", ["flat_gaps"])]
     rows, best_overall = [], None
@@ -924,6 +924,8 @@ def main(argv=None) -> int:
     ap.add_argument("--scan-terrains", nargs="*", default=None,
                     help="presets, or family:<name> for cgopt.make_terrain families")
     ap.add_argument("--no-gif", action="store_true")
+    ap.add_argument("--strategies", nargs="*", default=None,
+                    help="strategies: only these strategies (default: all of STRATEGY_CASES)")
     ap.add_argument("--one-step-scales", type=float, nargs="*", default=[1.0, 0.25, 0.1],
                     help="one_step: scales of the rough preset")
     ap.add_argument("--rough-scales", type=float, nargs="*", default=[1.0],

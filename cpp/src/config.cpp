@@ -93,24 +93,21 @@ const std::vector<Key>& keys() {
     num("model", "a", "toe to leg mass [m]", [](Config& c) -> double& { return c.model.a; }, 0, inf, true);
     num("model", "b", "leg mass to hip [m]", [](Config& c) -> double& { return c.model.b; }, 0, inf, true);
     num("model", "g", "gravity [m/s^2]", [](Config& c) -> double& { return c.model.g; }, 0, inf, true);
-    {
-      Key k{"model", "toe_extension",
-            "when the swing toe extends: at_vertical (as the stance leg passes vertical) | "
-            "when_clear (after vertical, once ahead of the stance toe and above the terrain)",
-            nullptr, nullptr};
-      k.set = [](Config& c, const std::string& v) { c.model.toe_extension = toe_extension_from_string(v); };
-      k.get = [](const Config& c) { return to_string(c.model.toe_extension); };
+    // A key naming one value of an enumeration: its from_string throws naming the allowed ones.
+    auto named = [&](const char* s, const char* n, const char* h, auto field, auto from_string) {
+      Key k{s, n, h, nullptr, nullptr};
+      k.set = [field, from_string](Config& c, const std::string& v) { field(c) = from_string(v); };
+      k.get = [field](const Config& c) { return to_string(field(const_cast<Config&>(c))); };
       t.push_back(k);
-    }
-    {
-      Key k{"model", "toe_off",
-            "the toe-off's impulse model: sequential (push, then strike) | simultaneous (one "
-            "impulsive event) | unchecked (no airborne test; diagnostic)",
-            nullptr, nullptr};
-      k.set = [](Config& c, const std::string& v) { c.model.toe_off = toe_off_model_from_string(v); };
-      k.get = [](const Config& c) { return to_string(c.model.toe_off); };
-      t.push_back(k);
-    }
+    };
+    named("model", "toe_extension",
+          "when the swing toe extends: at_vertical (as the stance leg passes vertical) | "
+          "when_clear (after vertical, once ahead of the stance toe and above the terrain)",
+          [](Config& c) -> ToeExtension& { return c.model.toe_extension; }, toe_extension_from_string);
+    named("model", "toe_off",
+          "the toe-off's impulse model: sequential (push, then strike) | simultaneous (one "
+          "impulsive event) | unchecked (no airborne test; diagnostic)",
+          [](Config& c) -> ToeOffModel& { return c.model.toe_off; }, toe_off_model_from_string);
     num("control", "kp", "PD proportional gain [N m/rad]", [](Config& c) -> double& { return c.control.kp; }, 0, inf);
     num("control", "kd", "PD derivative gain [N m s/rad]", [](Config& c) -> double& { return c.control.kd; }, 0, inf);
     {
@@ -190,12 +187,9 @@ const std::vector<Key>& keys() {
     fam("tread", "steps: mean riser spacing; stairs: mean tread [m]", &FamilySpec::tread, 0, inf, true);
     terrain_int("flight", "stairs: most steps in a flight", &FamilySpec::flight, 1, 1000);
     fam("sample_spacing", "bumpy_grade, rolling_bumps, rough: knot spacing [m]", &FamilySpec::sample_spacing, 0, inf, true);
-    {
-      Key k{"integrator", "kind", "odeint | cvode", nullptr, nullptr};
-      k.set = [](Config& c, const std::string& v) { c.simulator.integrator.kind = integrator_kind_from_string(v); };
-      k.get = [](const Config& c) { return to_string(c.simulator.integrator.kind); };
-      t.push_back(k);
-    }
+    named("integrator", "kind", "odeint | cvode",
+          [](Config& c) -> IntegratorKind& { return c.simulator.integrator.kind; },
+          integrator_kind_from_string);
     num("integrator", "rtol", "relative tolerance", [](Config& c) -> double& { return c.simulator.integrator.rtol; }, 0, 1, true);
     num("integrator", "atol", "absolute tolerance", [](Config& c) -> double& { return c.simulator.integrator.atol; }, 0, 1, true);
     num("integrator", "max_step", "largest internal step [s]", [](Config& c) -> double& { return c.simulator.integrator.max_step; }, 0, inf, true);

@@ -43,6 +43,17 @@ def _figure_and_axes(ax, width: float, height: float):
     return ax.figure, ax
 
 
+def _stacked_axes(ax, n: int, width: float, height: float, who: str):
+    """n Axes stacked with a shared x axis on a new figure, or the n Axes the caller gave."""
+    if ax is None:
+        fig = _new_figure(width, height)
+        return fig, list(fig.subplots(n, 1, sharex=True))
+    axes = list(ax)
+    if len(axes) != n:
+        raise ValueError(f"{who} needs {n} Axes, got {len(axes)}")
+    return axes[0].figure, axes
+
+
 def _shade_gaps(ax, terrain, x_begin: float, x_end: float, label: bool = True):
     """Red hatched vertical bands over the terrain's gaps in [x_begin, x_end]."""
     for i, (start, end) in enumerate(terrain.gaps_between(x_begin, x_end)):
@@ -157,14 +168,7 @@ def plot_dynamic_states(trial, ax=None, degrees: bool = False, t_range=None,
     """
     traj = _trajectory_of(trial)
     t, y = _break_at_steps(traj["t"], traj["y"], traj["stance_x"])
-    if ax is None:
-        fig = _new_figure(10.0, 7.5)
-        axes = fig.subplots(4, 1, sharex=True)
-    else:
-        axes = list(ax)
-        if len(axes) != 4:
-            raise ValueError(f"plot_dynamic_states needs 4 Axes, got {len(axes)}")
-        fig = axes[0].figure
+    fig, axes = _stacked_axes(ax, 4, 10.0, 7.5, "plot_dynamic_states")
     scale = 180.0 / np.pi if degrees else 1.0
     unit = "deg" if degrees else "rad"
     labels = (rf"$X_1 = \theta_1$ [{unit}]", rf"$X_2 = \theta_2$ [{unit}]",
@@ -223,14 +227,7 @@ def plot_energy_ledger(trial, model, ax=None, title: str | None = None):
         raise ValueError("plot_energy_ledger needs a trial with at least one step")
     e = [s.energy for s in steps]
     k = np.arange(len(steps))
-    if ax is None:
-        fig = _new_figure(9.0, 6.0)
-        axes = fig.subplots(2, 1, sharex=True)
-    else:
-        axes = list(ax)
-        if len(axes) != 2:
-            raise ValueError(f"plot_energy_ledger needs 2 Axes, got {len(axes)}")
-        fig = axes[0].figure
+    fig, axes = _stacked_axes(ax, 2, 9.0, 6.0, "plot_energy_ledger")
     top, bottom = axes
     width = 0.27
     top.bar(k - width, [x.toe_off_work for x in e], width, label="toe-off work", color="tab:green")
