@@ -651,6 +651,9 @@ GAIT_SEEDS += [np.array([x2, d1, d2]) for x2 in (-0.3, -0.45, -0.6) for d1 in (-
                for d2 in (0.2, 0.6, 1.0)]
 
 
+TIGHT = cgopt.SimulatorParams(cgopt.IntegratorParams(rtol=1e-11, atol=1e-12))
+
+
 def flat_gait(sim, alpha: float, impulse: float, near=()):
     """A period-one gait of `sim` on flat ground, searched from the given nearby gaits' states first
     (continuation in alpha_des), then from GAIT_SEEDS. None if no seed reaches one."""
@@ -690,6 +693,22 @@ def basin(sim, fp, alpha: float, impulse: float, radii, samples: int, rng) -> di
     return out
 
 
+def bumps_trial(model, control, fp, alpha: float, impulse: float, n_places: int) -> dict:
+    """The gait's post-collision state put down on the mild_bumps preset at n_places places (every
+    period / n_places m): steps walked before a fall (60 s at most) and why the walks ended."""
+    terrain = terrain_of("mild_bumps")
+    sim = cgopt.StepSimulator(model, control, terrain, TIGHT)
+    steps, failures = [], {}
+    for x1 in np.arange(n_places) * terrain.period / n_places:
+        s0 = cgopt.WalkerState.from_mesh(model, terrain, float(x1), *map(float, fp.z))
+        tr = cgopt.run_trial(sim, s0, cgopt.Action(alpha, impulse), cgopt.TrialParams(duration=60.0))
+        steps.append(tr.successful_steps)
+        failures[tr.failure] = failures.get(tr.failure, 0) + 1
+    return {"bumps_median_steps": float(np.median(steps)), "bumps_max_steps": int(max(steps)),
+            "bumps_walked_60s": failures.get("none", 0),
+            "bumps_failures": ", ".join(f"{k} {v}" for k, v in sorted(failures.items()))}
+
+
 def run_gaits(args) -> list[dict]:
     out = args.out / "gaits"
     out.mkdir(parents=True, exist_ok=True)
@@ -699,7 +718,8 @@ def run_gaits(args) -> list[dict]:
     model = model_params()
     rows = []
     for strat, kp in (("pd_toe", 100.0), ("toe_only", 0.0)):
-        sim = cgopt.StepSimulator(model, cgopt.ControlParams(kp=kp, kd=kp / 10), terrain)
+        # Tolerances tight enough for Newton and for a finite-difference Jacobian (h = 1e-6).
+        sim = cgopt.StepSimulator(model, cgopt.ControlParams(kp=kp, kd=kp / 10), terrain, TIGHT)
         for impulse in impulses:
             if strat == "toe_only" and impulse == 0.0:
                 continue  # no energy input on flat ground: no gait
@@ -730,15 +750,20 @@ def run_gaits(args) -> list[dict]:
                         frac = basin(sim, fp, math.radians(a_deg), impulse, radii,
                                      10 if args.quick else 100, np.random.default_rng(0))
                         row.update({f"basin_{r:g}": v for r, v in frac.items()})
+                    if strat == "toe_only":  # the paper's test: the flat-ground cycle meets mild bumps
+                        row.update(bumps_trial(model, sim.control, fp, math.radians(a_deg), impulse,
+                                               4 if args.quick else 14))
                 rows.append(row)
                 log(f"gaits {strat} P={impulse} alpha={a_deg}: " + (
                     f"step {fp.step_length:.3f} m, |lambda| {row['max_abs_eig']:.3f}, crossed after vertical "
                     f"{row['crossed_after_vertical']}" if fp is not None else "none"))
     write_table(out, rows, "Period-one gaits on flat ground",
-                "Fixed points of the step-to-step map (cgopt.find_fixed_point, continued in alpha_des up "
+                "Fixed points of the step-to-step map at rtol 1e-11 (cgopt.find_fixed_point, continued in alpha_des up "
                 "and down from the neighbouring set points' gaits, then from 33 fixed seeds). toe_only: no hip torque (alpha_des has no effect). basin_r (toe_only, and "
                 "PD + toe-off at the paper's 2 kg m/s): fraction of 100 starts that walk 300 steps and end at least 10 times closer to the gait "
-                "than they started, when each mesh coordinate of the fixed point is multiplied by (1 + r u), u uniform in [-1, 1].")
+                "than they started, when each mesh coordinate of the fixed point is multiplied by (1 + r u), u uniform in [-1, 1]. "
+                "bumps_*: the toe-only gait's state put down at 14 places on mild_bumps (the paper's Section III-B "
+                "test, bumps 1/12 of the rough terrain's): median and most steps before a fall, and why the walks ended.")
     return rows
 
 

@@ -165,18 +165,25 @@ TEST(StepFailures, LandedInGap) {
 }
 
 TEST(StepFailures, ScuffWhenTheLegsCrossAfterTheGate) {
-  const ModelParams p;
+  ModelParams p;
+  p.toe_extension = ToeExtension::kAtVertical;  // the toe is extended as the legs cross
   const Terrain t = Terrain::flat();
   StepSimulator sim(p, ControlParams{}, t);
-  const StepOutcome o = sim.step(WalkerState::from_mesh(p, t, {0.0, -0.5, -1.8, 3.0}), {0.49, 2.0});
+  const WalkerState s = WalkerState::from_mesh(p, t, {0.0, -0.5, -1.8, 3.0});
+  const StepOutcome o = sim.step(s, {0.49, 2.0});
   EXPECT_EQ(o.failure, StepFailure::kScuff);
   EXPECT_GT(o.gate_time, 0.0);
   EXPECT_LE(o.end.swing_toe_dx(p), 1e-6);  // the toe met the ground at the stance toe
+  // A telescoping toe passes the stance toe retracted.
+  p.toe_extension = ToeExtension::kWhenClear;
+  StepSimulator telescoping(p, ControlParams{}, t);
+  EXPECT_NE(telescoping.step(s, {0.49, 2.0}).failure, StepFailure::kScuff);
 }
 
 TEST(StepFailures, ScuffWhenTheToeExtendsIntoTheGround) {
   // A bump under the swing toe's path, higher than the toe when the stance leg passes vertical.
-  const ModelParams p;
+  ModelParams p;
+  p.toe_extension = ToeExtension::kAtVertical;
   const Terrain flat = Terrain::flat();
   StepSimulator probe(p, ControlParams{}, flat);
   const WalkerState s = WalkerState::from_mesh(p, flat, {1.0, -0.7, -1.9, 3.6});
@@ -196,6 +203,11 @@ TEST(StepFailures, ScuffWhenTheToeExtendsIntoTheGround) {
   ASSERT_NEAR(bump.height(s.x), 0.0, 1e-12);
   StepSimulator sim(p, ControlParams{}, bump);
   EXPECT_EQ(sim.step(s, {30 * kDeg, 2.0}).failure, StepFailure::kScuff);
+  // A telescoping toe waits until it is clear of the bump.
+  p.toe_extension = ToeExtension::kWhenClear;
+  StepSimulator telescoping(p, ControlParams{}, bump);
+  const StepOutcome later = telescoping.step(s, {30 * kDeg, 2.0});
+  EXPECT_GT(later.extension_time, later.gate_time);
 }
 
 TEST(StepFailures, AirborneAfterAHugeToeOff) {

@@ -68,12 +68,16 @@ def test_toe_off_only_trips_on_mild_bumps_within_a_few_steps():
     assert on_flat.fell and on_flat.successful_steps <= 15
 
 
-def test_one_step_planner_walks_flat_ground_from_30_deg_but_not_from_the_papers_28_deg():
-    # docs/model.md: this model's flat-ground gait exists for alpha_des ~ 30-35 deg. From 28 deg the
-    # planner's first choice completes a step but leaves a state no candidate can step from.
+@pytest.mark.parametrize("toe_extension, walks_from_28", [("at_vertical", False), ("when_clear", True)])
+def test_one_step_planner_from_the_papers_28_deg_walks_flat_ground_only_with_a_telescoping_toe(
+        toe_extension, walks_from_28):
+    # docs/results.md: with the toe extended at vertical the flat-ground gait exists for alpha_des
+    # 30-34 deg only; from 28 deg the planner's first choice completes a step but leaves a state no
+    # candidate can step from. With the telescoping toe the 28 deg gait exists (its legs cross after
+    # vertical) and the planner walks from 28 deg as from 30 deg.
     control, _ = ex.strategy("pd_toe")
     terrain = ex.terrain_of("flat")
-    model = cgopt.ModelParams()
+    model = cgopt.ModelParams(toe_extension=toe_extension)
     sim = cgopt.StepSimulator(model, control, terrain)
     s0 = cgopt.WalkerState.from_mesh(model, terrain, 0.0, -0.4916, -1.0293, 0.6516)
     p30 = cgopt.one_step_planner(sim, cgopt.paper_one_step_sequence(30, 15, 1), 2.0)
@@ -81,8 +85,12 @@ def test_one_step_planner_walks_flat_ground_from_30_deg_but_not_from_the_papers_
     assert not walked.fell
     assert {round(math.degrees(st.action.alpha_des)) for st in walked.steps} == {30}
     p28 = cgopt.one_step_planner(sim, cgopt.paper_one_step_sequence(28, 15, 1), 2.0)
-    tripped = cgopt.run_trial(sim, s0, p28, cgopt.TrialParams(duration=20))
-    assert tripped.fell and tripped.successful_steps <= 3
+    from_28 = cgopt.run_trial(sim, s0, p28, cgopt.TrialParams(duration=20))
+    if walks_from_28:
+        assert not from_28.fell
+        assert {round(math.degrees(st.action.alpha_des)) for st in from_28.steps} == {28}
+    else:
+        assert from_28.fell and from_28.successful_steps <= 3
 
 
 def test_barycentric_policy_lands_in_gaps_where_value_lookahead_does_not(gaps_pd_toe):
@@ -100,7 +108,9 @@ def test_barycentric_policy_lands_in_gaps_where_value_lookahead_does_not(gaps_pd
     assert look["landed_in_gap"] < bary["landed_in_gap"]
 
 
-def test_scan_bisection_brackets_the_largest_walking_scale():
+def test_scan_bisection_brackets_the_largest_walking_scale(monkeypatch):
+    # A case known to walk at scale 0 and fall at 1 on this small mesh (the toe extended at vertical).
+    monkeypatch.setitem(ex.MODEL_OPTIONS, "toe_extension", "at_vertical")
     args = Namespace(cache=None, starts_top=3)
     lo, hi, evals = ex.bisect_scale("pd_toe", "flat_gaps", SCAN_MESH, args, 10.0, hi=1.0, iterations=1,
                                     log_fn=lambda msg: None)

@@ -96,13 +96,14 @@ def longest_walk(sim, alpha, impulse, limit=200):
     return best
 
 
-def test_toe_off_alone_walks_only_a_few_steps_before_it_scuffs(paper_model, tight):
+def test_toe_off_alone_walks_only_a_few_steps_before_it_scuffs_with_the_toe_extended_at_vertical(tight):
     # Without hip torque the swing is time-reversible, so a period-one gait is symmetric: the legs
-    # would cross exactly as the stance leg passes vertical, on the boundary beyond which the toe
-    # sweeps through the ground. The walker converges onto that boundary and trips: the paper's
-    # "surprisingly fragile walking cycle" (Section III-B).
+    # would cross exactly as the stance leg passes vertical, on the boundary beyond which an
+    # extended toe sweeps through the ground. The walker converges onto that boundary and trips.
+    # (With a telescoping toe the cycle exists: test_model_options.)
     terrain = cgopt.Terrain.flat()
-    sim = cgopt.StepSimulator(paper_model, cgopt.ControlParams.passive(), terrain, tight)
+    model = cgopt.ModelParams(toe_extension="at_vertical")
+    sim = cgopt.StepSimulator(model, cgopt.ControlParams.passive(), terrain, tight)
     for P in (0.8, 1.2, 2.0):
         n, steps, failure = longest_walk(sim, 0.0, P)
         assert 3 <= n < 30, (P, n)

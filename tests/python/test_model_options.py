@@ -59,10 +59,14 @@ def test_cg_solve_records_the_model_and_the_energy_ledger(tmp_path):
     assert np.all(steps["toe_off_work"] > 0) and np.all(steps["collision_loss"] > 0)
 
 
-def _gait(toe_extension, alpha_deg, impulse, kp=100.0):
+TIGHT = cgopt.SimulatorParams(cgopt.IntegratorParams(rtol=1e-11, atol=1e-12))  # for Newton's Jacobian
+
+
+def _gait(toe_extension, alpha_deg, impulse, kp=100.0, seeds=([-0.47, -1.07, 0.6], [-0.24, -0.66, 0.08],
+                                                                [-0.49, -1.03, 0.65])):
     model = cgopt.ModelParams(toe_extension=toe_extension)
-    sim = cgopt.StepSimulator(model, cgopt.ControlParams(kp=kp, kd=kp / 10), cgopt.Terrain.flat())
-    for z0 in ([-0.47, -1.07, 0.6], [-0.24, -0.66, 0.08], [-0.49, -1.03, 0.65]):
+    sim = cgopt.StepSimulator(model, cgopt.ControlParams(kp=kp, kd=kp / 10), cgopt.Terrain.flat(), TIGHT)
+    for z0 in seeds:
         fp = cgopt.find_fixed_point(sim, z0, alpha_des=math.radians(alpha_deg), impulse=impulse)
         if fp is not None:
             return fp
@@ -99,3 +103,22 @@ def test_energy_ledger_plot(tmp_path):
     fig = cgopt.plot_energy_ledger(trial, model)
     fig.savefig(tmp_path / "ledger.png")
     assert (tmp_path / "ledger.png").stat().st_size > 5000
+
+
+def test_toe_off_alone_cycle_trips_on_mild_bumps_within_a_few_steps():
+    # The paper's Section III-B test: the impulse-only walker (P = 2) on its flat-ground cycle meets
+    # bumps 1/12 of the rough terrain's and trips after a few steps. (Its map has a second, unstable
+    # fixed point nearby, at X2m = -0.492, X3m = -1.076, X4m = 0.542, |lambda| = 1.67.)
+    fp = _gait("when_clear", 30.0, 2.0, kp=0.0, seeds=([-0.49, -1.05, 0.575],))
+    assert fp is not None and fp.stable
+    model = cgopt.ModelParams(toe_extension="when_clear")
+    bumps = cgopt.terrain_preset("mild_bumps").terrain
+    sim = cgopt.StepSimulator(model, cgopt.ControlParams.passive(), bumps, TIGHT)
+    flat = cgopt.StepSimulator(model, cgopt.ControlParams.passive(), cgopt.Terrain.flat(), TIGHT)
+    for x1 in (0.0, 2.5, 5.0):
+        s0 = cgopt.WalkerState.from_mesh(model, bumps, x1, *map(float, fp.z))
+        trial = cgopt.run_trial(sim, s0, cgopt.Action(0.5, 2.0), cgopt.TrialParams(duration=60))
+        assert trial.fell and trial.successful_steps < 15
+    on_flat = cgopt.run_trial(flat, cgopt.WalkerState.from_mesh(model, cgopt.Terrain.flat(), 0.0, *map(float, fp.z)),
+                              cgopt.Action(0.5, 2.0), cgopt.TrialParams(duration=60))
+    assert not on_flat.fell  # on the cycle itself it walks

@@ -54,7 +54,7 @@ struct ModelParams {
   double a = 0.5;    ///< toe-to-leg-mass distance [m]
   double b = 0.5;    ///< leg-mass-to-hip distance [m]
   double g = 9.81;   ///< gravitational acceleration [m/s^2]
-  ToeExtension toe_extension = ToeExtension::kAtVertical;  ///< when the swing toe extends
+  ToeExtension toe_extension = ToeExtension::kWhenClear;  ///< when the swing toe extends
   ToeOffModel toe_off = ToeOffModel::kSequential;          ///< the toe-off's impulse model
 
   double leg_length() const { return a + b; }
