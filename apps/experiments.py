@@ -9,6 +9,7 @@
                                               [--scan-strategies pd_toe pd_only] [--scan-terrains rough ...]
     python apps/experiments.py gaits          [--quick] [--out DIR]   (flat-ground period-one gaits)
     python apps/experiments.py airborne       [--quick] [--out DIR]   (mesh states a toe-off lifts)
+    python apps/experiments.py ledger         [--quick] [--out DIR] [--mesh ...] [--one-step-scales ...]
     python apps/experiments.py all            [--quick] [--out DIR]
     every subcommand: [--toe-extension at_vertical|when_clear] [--toe-off sequential|simultaneous|unchecked]
 
@@ -855,7 +856,45 @@ def _airborne_figure(coords, flags, impulse):
         ax.set_xlabel(r"$X_{3m} = \dot\theta_1$ [rad/s]")
         ax.set_ylabel(r"$X_{4m} = \dot\theta_2$ [rad/s]")
         ax.set_title(f"{m}: share of X2m nodes airborne (P = {impulse:g})", fontsize=9)
+    fig.subplots_adjust(bottom=0.16, wspace=0.3)
     return fig
+
+
+# ---------------------------------------------------------------------------------------------
+# Experiment 7: the energy ledger of the optimal policy's walk on the rough terrain
+
+
+def run_ledger(args) -> list[dict]:
+    """Step by step, where the energy of the optimal policy's longest walk on the rough preset
+    goes, and what the step it falls in would have needed (energy_ledger.hpp)."""
+    out = args.out / "ledger"
+    out.mkdir(parents=True, exist_ok=True)
+    counts = args.mesh or (QUICK_MESH if args.quick else DEFAULT_MESH)
+    control, actions = strategy("pd_toe")
+    rows = []
+    for scale in ([1.0] if args.quick else args.one_step_scales):
+        terrain = terrain_of("rough", scale)
+        s = solve(terrain, control, actions, counts, args.cache)
+        _, (_, trial) = best_trial(s, "lookahead", 60.0, args.starts_top)
+        weight = s.model.total_mass * s.model.g
+        for i, st in enumerate(trial.steps):
+            e, o = st.energy, st.outcome
+            rows.append({"scale": scale, "step": i, "x1": o.start.x % terrain.period, "failure": o.failure,
+                         "alpha_des_deg": math.degrees(st.action.alpha_des),
+                         "kinetic_after_strike_J": e.launch_kinetic, "toe_off_work_J": e.toe_off_work,
+                         "collision_loss_J": e.collision_loss, "hip_work_J": e.hip_work,
+                         "rise_cm": 100 * e.rise, "rise_energy_J": weight * e.rise,
+                         "energy_change_J": e.end - e.pre_strike, "residual_J": e.residual()})
+        savefig(cgopt.plot_energy_ledger(trial, s.model,
+                                         title=f"rough x{scale:g}: optimal (lookahead), {trial.successful_steps} "
+                                               f"steps, {trial.failure}"),
+                out / f"ledger_rough{scale:g}.png")
+        log(f"ledger rough x{scale}: {trial.successful_steps} steps, {trial.failure}")
+    write_table(out, rows, "Energy ledger of the optimal policy on the rough terrain",
+                "PD + toe-off, value lookahead from the best of the highest-value nodes, one row per step "
+                "(the last one is the failed step). rise_energy = m_total g rise, the potential energy a step's "
+                "rise takes; the kinetic energy after the strike is what the walker has to pay it with.")
+    return rows
 
 
 # ---------------------------------------------------------------------------------------------
@@ -936,7 +975,7 @@ def run_scan(args) -> list[dict]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("experiment", choices=["strategies", "one_step", "rough_limits", "interpolation", "scan",
-                                           "gaits", "airborne", "all"])
+                                           "gaits", "airborne", "ledger", "all"])
     ap.add_argument("--quick", action="store_true", help="small-mesh smoke version (about a minute)")
     ap.add_argument("--out", type=Path, default=Path("runs/experiments"))
     ap.add_argument("--cache", type=Path, default=None, help="transitions cache (default <out>/cache)")
@@ -965,13 +1004,13 @@ def main(argv=None) -> int:
     args.cache = args.cache or args.out / "cache"
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
-    todo = (["strategies", "one_step", "rough_limits", "interpolation", "scan", "gaits", "airborne"]
+    todo = (["strategies", "one_step", "rough_limits", "interpolation", "scan", "gaits", "airborne", "ledger"]
             if args.experiment == "all" else [args.experiment])
     for name in todo:
         {"strategies": run_strategies, "one_step": run_one_step, "rough_limits": run_rough_limits,
          "interpolation": run_interpolation,
          "scan": run_scan, "gaits": run_gaits,
-         "airborne": run_airborne}[name](args)
+         "airborne": run_airborne, "ledger": run_ledger}[name](args)
     log(f"done in {time.time() - t0:.0f} s; results in {args.out}")
     return 0
 
