@@ -171,9 +171,10 @@ def scipy_outcomes(walker, states, alpha, impulse, integ):
 
 
 def section_step(args) -> dict:
-    model, control, terrain = cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat()
+    model = cgopt.ModelParams(toe_extension=args.toe_extension)
+    control, terrain = cgopt.ControlParams(), cgopt.Terrain.flat()
     walker = ref.Walker(m=model.m, mh=model.mh, a=model.a, b=model.b, g=model.g, kp=control.kp,
-                        kd=control.kd)
+                        kd=control.kd, toe_extension=model.toe_extension)
     alpha, impulse = math.radians(args.alpha_deg), args.impulse
     mc = draw_mesh_states(args.states, args.seed)
     S = cpp_states(model, terrain, mc)
@@ -644,7 +645,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=20080519)
     ap.add_argument("--alpha-deg", type=float, default=30.0)
     ap.add_argument("--toe-extension", choices=["at_vertical", "when_clear"],
-                    default=cgopt.ModelParams().toe_extension, help="the model's toe convention (pipeline)")
+                    default=cgopt.ModelParams().toe_extension, help="the model's toe convention (step and pipeline sections)")
     ap.add_argument("--impulse", type=float, default=2.0)
     ap.add_argument("--keep-transitions", help="keep the pipeline's transitions file at this path")
     ap.add_argument("--transitions", help="transitions file for the sweep section (default: the pipeline's, "

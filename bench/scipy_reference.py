@@ -51,6 +51,7 @@ class Walker:
     kp: float = 100.0
     kd: float = 10.0
     max_step_time: float = 3.0  # [s] a step lasting longer fails (time_limit)
+    toe_extension: str = "when_clear"  # or "at_vertical" (docs/model.md)
 
     @property
     def l(self) -> float:  # noqa: E743 (the leg length)
@@ -200,6 +201,19 @@ def _passive_events(w: Walker):
     ]
 
 
+def _swing_toe(w: Walker, y):
+    """Swing toe relative to the stance toe on flat ground: (dx, height)."""
+    return (w.l * (math.cos(y[0]) + math.cos(y[0] + y[1])), w.l * (math.sin(y[0]) + math.sin(y[0] + y[1])))
+
+
+def _retracted_events(w: Walker):
+    return [
+        _event(lambda t, y: min(_swing_toe(w, y)), +1.0),  # ahead of the stance toe and clear: extends
+        _event(lambda t, y: y[0] - HALF_PI, +1.0),  # back over vertical: falls backward
+        _event(lambda t, y: w.l * math.sin(y[0]), -1.0),  # hip on the ground
+    ]
+
+
 def _controlled_events(w: Walker):
     return [
         _event(lambda t, y: w.l * (math.sin(y[0]) + math.sin(y[0] + y[1])), -1.0),  # swing toe height
@@ -262,9 +276,18 @@ def step(w: Walker, s: tuple, alpha_des: float, impulse: float, it: Integrator) 
                               duration=t)
         if ev != 0:
             return StepResult(False, "fell_backward" if ev == 1 else "hip_hit_ground", duration=t)
-        # the swing toe extends: it must not extend into the ground
-        if w.l * (math.sin(y[0]) + math.sin(y[0] + y[1])) < 0.0:
-            return StepResult(False, "scuff", duration=t)
+        dx, height = _swing_toe(w, y)
+        if w.toe_extension == "at_vertical":
+            if height < 0.0:  # the swing toe extends: it must not extend into the ground
+                return StepResult(False, "scuff", duration=t)
+        elif not (dx > 0.0 and height > 0.0):  # retracted until ahead of the stance toe and clear
+            status, ev, t, y = _integrate(_controlled_rhs(w, alpha_des), _retracted_events(w), t, y,
+                                          w.max_step_time, it)
+            if status != "event":
+                return StepResult(False, "time_limit" if status == "time_limit" else "integrator_failure",
+                                  duration=t)
+            if ev != 0:
+                return StepResult(False, "fell_backward" if ev == 1 else "hip_hit_ground", duration=t)
     status, ev, t, y = _integrate(_controlled_rhs(w, alpha_des), _controlled_events(w), t, y,
                                   w.max_step_time, it)
     if status != "event":
