@@ -879,9 +879,14 @@ def run_ledger(args) -> list[dict]:
         weight = s.model.total_mass * s.model.g
         for i, st in enumerate(trial.steps):
             e, o = st.energy, st.outcome
+            # The potential energy the stance leg must gain to reach vertical with the legs as at launch:
+            # a lower bound on the kinetic energy the step needs (the swing leg's motion aside).
+            up = cgopt.WalkerState(o.launch.x, math.pi / 2, o.launch.theta2, 0.0, 0.0)
+            vault = cgopt.potential_energy(s.model, up, float(terrain.height(o.launch.x))) - e.launch_potential
             rows.append({"scale": scale, "step": i, "x1": o.start.x % terrain.period, "failure": o.failure,
                          "alpha_des_deg": math.degrees(st.action.alpha_des),
-                         "kinetic_after_strike_J": e.launch_kinetic, "toe_off_work_J": e.toe_off_work,
+                         "kinetic_after_strike_J": e.launch_kinetic, "vault_energy_J": vault,
+                         "toe_off_work_J": e.toe_off_work,
                          "collision_loss_J": e.collision_loss, "hip_work_J": e.hip_work,
                          "rise_cm": 100 * e.rise, "rise_energy_J": weight * e.rise,
                          "energy_change_J": e.end - e.pre_strike, "residual_J": e.residual()})
@@ -893,7 +898,9 @@ def run_ledger(args) -> list[dict]:
     write_table(out, rows, "Energy ledger of the optimal policy on the rough terrain",
                 "PD + toe-off, value lookahead from the best of the highest-value nodes, one row per step "
                 "(the last one is the failed step). rise_energy = m_total g rise, the potential energy a step's "
-                "rise takes; the kinetic energy after the strike is what the walker has to pay it with.")
+                "rise takes; the kinetic energy after the strike is what the walker has to pay it with. vault_energy: "
+                "the potential energy the stance leg gains in reaching vertical with the legs as at the strike "
+                "(a lower bound on the kinetic energy a step needs, the swing leg's motion aside).")
     return rows
 
 

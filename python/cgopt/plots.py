@@ -212,7 +212,7 @@ def plot_dynamic_states(trial, ax=None, degrees: bool = False, t_range=None,
 # Value function and policy slices
 
 
-def plot_energy_ledger(trial, model, ax=None, title: str | None = None):
+def plot_energy_ledger(trial, model, ax=None, title: str | None = None, include_first: bool = False):
     """The energy ledger of a trial, step by step (energy_ledger.hpp; ``TrialStep.energy``).
 
     Top: what moves energy in each step [J]: toe-off work and hip work (in), the opening strike's
@@ -220,13 +220,16 @@ def plot_energy_ledger(trial, model, ax=None, title: str | None = None):
     m_total g rise (NaN for a failed last step). Bottom: the mechanical energy before each step's
     opening strike and, on the right axis, |ledger residual| = |end - (start + work - loss)|,
     which stays at the integrator's tolerance. A walker that falls backward shows the rise it
-    could not pay for. model: the ModelParams of the trial. ax: None or two Axes. Returns the Figure.
+    could not pay for. model: the ModelParams of the trial. ax: None or two Axes. The first step's
+    opening strike is the start state rewound (the trial starts at a post-collision state), not a
+    strike the walker made: it is left out unless include_first. Returns the Figure.
     """
     steps = list(trial.steps)
     if not steps:
         raise ValueError("plot_energy_ledger needs a trial with at least one step")
-    e = [s.energy for s in steps]
-    k = np.arange(len(steps))
+    first = 0 if include_first or len(steps) == 1 else 1
+    e = [s.energy for s in steps][first:]
+    k = np.arange(first, len(steps))
     fig, axes = _stacked_axes(ax, 2, 9.0, 6.0, "plot_energy_ledger")
     top, bottom = axes
     width = 0.27
