@@ -4,8 +4,9 @@
 /// impulse magnitudes. Action index = i_alpha + n_alpha * i_impulse.
 ///
 /// Default: alpha_des from 15 to 45 deg in 1.5 deg steps (21 values, around the paper's nominal
-/// 28 deg; the flat-ground period-one gaits of this model lie at 30-35 deg, and rough terrain needs
-/// both shorter and longer steps), with the paper's constant impulse of 2 kg m/s. The paper's
+/// 28 deg; at 2 kg m/s the flat-ground period-one gaits of this model lie at 26-34 deg with the
+/// telescoping toe and at 30-34 deg with the toe extended at vertical, and rough terrain needs both
+/// shorter and longer steps), with the paper's constant impulse of 2 kg m/s. The paper's
 /// first setting, 21 impulses from 0 to 2, is ActionSet::with_impulse_grid(21, 0, 2).
 
 #include <string>
