@@ -60,6 +60,7 @@ constexpr double kScuffTolerance = 1e-6;  // [m]
 constexpr double kTripTolerance = 1e-6;   // [m] toe to riser distance, toe below the upper edge
 
 constexpr double kHipTieTolerance = 1e-9;  // [m] hip clearance counted as touching the ground
+constexpr double kSlopeProbe = 1e-9;  // [m] behind the stance toe: where its left-hand slope is read
 
 /// The failure a phase of `sys` ended in, other than the events that continue the step.
 StepFailure failure_of_phase_end(const SwingSystem& sys, const PhaseResult& r) {
@@ -165,9 +166,14 @@ bool StepSimulator::toe_clears_at_crossing(const SwingSystem& sys, const SwingVe
   // The swing toe sits at the stance toe (equal legs), so its velocity is that of a point of the
   // swing leg at the stance toe: -l dtheta2 e_perp(theta1), i.e. forward and down along the
   // direction perpendicular to the stance leg. The clearance grows iff v_y - h'(x+) v_x > 0.
+  // It clears only where the ground bends down at the stance toe (a convex edge): the clearance
+  // fell as the toe came from behind (v_y - h'(x-) v_x <= 0) and grows ahead (v_y - h'(x+) v_x > 0).
+  // On ground with one slope through the stance toe, a toe that "clears" ahead was already below
+  // the ground just behind it (a graze an integrator step may hide): that is a scuff.
   const WalkerState w = WalkerState::from_y(sys.toe_x, Eigen::Vector4d(y[0], y[1], y[2], y[3]));
   const Eigen::Vector2d v = swing_toe_velocity(model_, w);
-  return v.y() - terrain_.slope(sys.toe_x) * v.x() > 0.0;
+  const double slope_behind = terrain_.slope(sys.toe_x - kSlopeProbe);
+  return v.y() - slope_behind * v.x() <= 0.0 && v.y() - terrain_.slope(sys.toe_x) * v.x() > 0.0;
 }
 
 StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des, Trajectory* trajectory) {
@@ -187,7 +193,7 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
       o.end = WalkerState::from_y(x, Eigen::Vector4d(gate_y.data()));
       return o;
     }
-  } else if (!(sys.swing_toe_dx(gate_y) > 0.0 && gate_clearance > 0.0)) {
+  } else if (!(sys.extension_margin(gate_y) > 0.0)) {  // the retracted phase's own event function
     sys.phase = SwingPhase::kRetracted;
   }
   if (sys.phase == SwingPhase::kControlled) o.extension_time = o.gate_time;
@@ -195,8 +201,7 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
   double t = o.gate_time;
   SwingVector y = gate_y;
   PhaseResult r;
-  int crossings = 0;
-  for (;;) {
+  for (;;) {  // ends: each continue leaves kRetracted or turns watch_crossing off, once each
     r = integrator_->integrate(sys, t, y, params_.max_step_time, trajectory);
     o.hip_work += r.hip_work;
     t = r.t;
@@ -204,6 +209,7 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
     if (r.end != PhaseResult::End::kEvent) break;
     if (sys.phase == SwingPhase::kRetracted && r.event == SwingSystem::kExtensionEvent) {
       sys.phase = SwingPhase::kControlled;  // ahead of the stance toe and clear: the toe extends
+      sys.watch_crossing = false;  // the legs have crossed (dx > 0); going back is a scuff at dx = 0
       o.extension_time = t;
       continue;
     }
@@ -213,8 +219,7 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
         r.event == SwingSystem::kCrossingEvent ||
         (r.event == SwingSystem::kStrikeEvent && sys.watch_crossing &&
          std::abs(sys.swing_toe_dx(y)) <= kScuffTolerance);
-    if (sys.phase == SwingPhase::kControlled && at_crossing && ++crossings <= 2 &&
-        toe_clears_at_crossing(sys, y)) {
+    if (sys.phase == SwingPhase::kControlled && at_crossing && toe_clears_at_crossing(sys, y)) {
       sys.watch_crossing = false;  // the toe passed the stance toe above the falling ground
       continue;
     }

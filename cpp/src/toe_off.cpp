@@ -60,7 +60,6 @@ ToeOffStrike toe_off_strike(const ModelParams& p, const WalkerState& pre, double
                             const Eigen::Vector2d& lead_normal, const Eigen::Vector2d& trail_normal) {
   const FloatingBase f = floating_base(p, pre);
   const Eigen::LDLT<Eigen::Matrix4d> M(f.M);
-  const Eigen::Vector4d v_minus(0.0, 0.0, pre.dtheta1, pre.dtheta2);
   const Eigen::Vector4d v_push = velocity_after_push(f, M, pre, impulse);
   // The leading toe's impulse stops it: L = -(J_l M^-1 J_l')^-1 J_l v'.
   const Eigen::Matrix<double, 4, 2> MinvJl = M.solve(f.J_lead.transpose());
@@ -70,7 +69,9 @@ ToeOffStrike toe_off_strike(const ModelParams& p, const WalkerState& pre, double
   out.ground_impulse = -A.ldlt().solve(out.lead_velocity_after_push);
   out.velocity_after = v_push + MinvJl * out.ground_impulse;
   out.trail_velocity_after = f.J_trail * out.velocity_after;
-  out.toe_off_work = 0.5 * (v_push - v_minus).dot(f.M * (v_push + v_minus));
+  // The push's work: P e1 times the mean of the trailing toe's velocity before (at rest) and after.
+  const Eigen::Vector2d e1(std::cos(pre.theta1), std::sin(pre.theta1));
+  out.toe_off_work = 0.5 * impulse * e1.dot(f.J_trail * v_push);
   const Eigen::Vector4d jump = v_push - out.velocity_after;
   out.collision_loss = 0.5 * jump.dot(f.M * jump);
   out.post = heel_strike(p, pre, impulse);

@@ -13,6 +13,9 @@
 
 namespace cgopt {
 
+/// Below this an event function's value at the start of a step is taken as zero (see at_start).
+inline constexpr double kStartZero = 1e-12;
+
 struct EventHit {
   int event = -1;
   double t = 0.0;
@@ -22,7 +25,8 @@ struct EventHit {
 /// The root of event `e` in [ta, tb], where it fires between g(ta) = ga and g(tb) = gb, refined on
 /// the interpolant `interp(t, y)` by the Illinois method, with a bisection whenever the bracket
 /// fails to halve, until the bracket is below 1e-13 s (the hit is then its fired end) or g
-/// vanishes to rounding (the hit is that point).
+/// vanishes to rounding at a point where the event has fired (the hit is that point; a point at
+/// rounding level on the other side, as next to a phase restart, is not a root).
 template <class Interpolate>
 EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, double tb, double gb,
                       Interpolate&& interp) {
@@ -49,7 +53,7 @@ EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, doubl
       side = +1;
     }
     t_hit = tb;
-    if (std::abs(gt) <= 1e-15) {
+    if (side == -1 && std::abs(gt) <= 1e-15) {  // g vanished to rounding on the fired side
       t_hit = t;
       break;
     }
@@ -80,11 +84,16 @@ EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, doubl
 /// (ta, tb), found by `samples` evenly spaced checks given its value ga at ta; refined as above.
 /// If ga is already past the event's side (e.g. a clearance a rounding error below zero as a phase
 /// starts on the ground), the end-of-step test cannot fire, so the last sample to tb is checked too.
+/// An event value at rounding level counts as zero at the start of a step, so that a function
+/// that starts on its root (a phase restarting on the ground) fires as soon as it crosses.
+inline double at_start(double g) { return std::abs(g) <= kStartZero ? 0.0 : g; }
+
 template <class Interpolate>
 std::optional<EventHit> locate_graze(const SwingSystem& sys, double ta, double ga, double tb,
                                      int samples, Interpolate&& interp) {
   const int e = sys.graze_event();
   if (e < 0 || samples <= 0 || !std::isfinite(ga)) return std::nullopt;
+  ga = at_start(ga);
   const bool armed = SwingSystem::kDirections[e] < 0 ? ga >= 0.0 : ga <= 0.0;
   SwingVector y{};
   double t_prev = ta, g_prev = ga;
@@ -110,16 +119,18 @@ std::optional<EventHit> locate_first_event(const SwingSystem& sys, double ta,
   std::optional<EventHit> best =
       graze < 0 ? std::nullopt : locate_graze(sys, ta, ga[graze], tb, graze_samples, interp);
   for (int e = 0; e < SwingSystem::kNumEvents; ++e) {
-    if (!sys.fires(e, ga[e], gb[e])) continue;
-    EventHit hit = refine_event(sys, e, ta, ga[e], tb, gb[e], interp);
+    const double g0 = at_start(ga[e]);
+    if (!sys.fires(e, g0, gb[e])) continue;
+    EventHit hit = refine_event(sys, e, ta, g0, tb, gb[e], interp);
     if (!best || hit.t < best->t) best = hit;
   }
   return best;
 }
 
 /// Work of the hip torque over [ta, tb] [J]: the integral of tau * dtheta2 (the torque acts on the
-/// relative angle) by 3-point Gauss-Legendre quadrature on the dense output (exact for a degree-5
-/// integrand; the interpolants are of degree 4-5).
+/// relative angle) by 3-point Gauss-Legendre quadrature on the dense output (order 6 in the step;
+/// the integrand is a product of interpolants, so not integrated exactly, but its error is far
+/// below the integrator's own: the ledger's residual shrinks with the tolerance, as tested).
 template <class Interpolate>
 double hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& interp) {
   if (sys.phase == SwingPhase::kPassive || !(tb > ta)) return 0.0;
