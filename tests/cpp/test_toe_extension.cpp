@@ -211,3 +211,19 @@ TEST(ToeExtension, StanceLegPastHorizontalIsAFallNeverAStrike) {
   }
   EXPECT_EQ(to_string(StepFailure::kFellForward), "fell_forward");
 }
+
+TEST(ToeExtension, AStrikeRightAfterTheExtensionIsFoundByBothIntegrators) {
+  // The toe extends and comes down again within one integrator step: the strike must be located
+  // from a clearance that starts at rounding level, not taken at the restart (regression: odeint
+  // reported a scuff at dx ~ 1e-13 here, CVODE a step).
+  const ModelParams wc = with_extension(ToeExtension::kWhenClear);
+  const Terrain t = terrain_preset("piecewise_gaps").terrain;
+  const WalkerState s = WalkerState::from_mesh(wc, t, {4.9515, -0.3682, -2.8396, 4.9205});
+  StepSimulator a(wc, ControlParams{}, t, integrator(IntegratorKind::kOdeint));
+  StepSimulator b(wc, ControlParams{}, t, integrator(IntegratorKind::kCvode));
+  const StepOutcome oa = a.step(s, {0.7444, 0.0}), ob = b.step(s, {0.7444, 0.0});
+  ASSERT_TRUE(oa.ok) << to_string(oa.failure);
+  ASSERT_TRUE(ob.ok) << to_string(ob.failure);
+  EXPECT_NEAR(oa.duration, ob.duration, 1e-6);
+  EXPECT_NEAR(oa.next.x, ob.next.x, 1e-6);
+}
