@@ -164,9 +164,8 @@ PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajecto
 
 bool StepSimulator::toe_clears_at_crossing(const SwingSystem& sys, const SwingVector& y) const {
   // The swing toe sits at the stance toe (equal legs), so its velocity is that of a point of the
-  // swing leg at the stance toe: -l dtheta2 e_perp(theta1), i.e. forward and down along the
-  // direction perpendicular to the stance leg. The clearance grows iff v_y - h'(x+) v_x > 0.
-  // It clears only where the ground bends down at the stance toe (a convex edge): the clearance
+  // swing leg at the stance toe: -l dtheta2 e_perp(theta1), forward and down, perpendicular to
+  // the stance leg. It clears only where the ground bends down at the stance toe (a convex edge): the clearance
   // fell as the toe came from behind (v_y - h'(x-) v_x <= 0) and grows ahead (v_y - h'(x+) v_x > 0).
   // On ground with one slope through the stance toe, a toe that "clears" ahead was already below
   // the ground just behind it (a graze an integrator step may hide): that is a scuff.
@@ -186,9 +185,8 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
   o.legs_crossed_after_gate = gate_y[1] < M_PI;
   // When the toe extends: at_vertical at the gate, when it must not be in the ground; when_clear
   // at the gate only if it is ahead of the stance toe and above the terrain, else later (event 3).
-  const double gate_clearance = sys.swing_toe_clearance(gate_y);
   if (model_.toe_extension == ToeExtension::kAtVertical) {
-    if (gate_clearance < 0.0 && o.gate_time > 0.0) {
+    if (sys.swing_toe_clearance(gate_y) < 0.0 && o.gate_time > 0.0) {
       o.failure = StepFailure::kScuff;
       o.end = WalkerState::from_y(x, Eigen::Vector4d(gate_y.data()));
       return o;

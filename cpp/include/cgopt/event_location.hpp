@@ -79,15 +79,15 @@ EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, doubl
   return hit;
 }
 
+/// An event value at rounding level counts as zero at the start of a step, so that a function
+/// that starts on its root (a phase restarting on the ground) fires as soon as it crosses.
+inline double at_start(double g) { return std::abs(g) <= kStartZero ? 0.0 : g; }
+
 /// The first interior crossing of the phase's graze function (SwingSystem::graze_event: the
 /// swing-toe clearance when the toe is extended, the extension margin when it is retracted) in
 /// (ta, tb), found by `samples` evenly spaced checks given its value ga at ta; refined as above.
 /// If ga is already past the event's side (e.g. a clearance a rounding error below zero as a phase
 /// starts on the ground), the end-of-step test cannot fire, so the last sample to tb is checked too.
-/// An event value at rounding level counts as zero at the start of a step, so that a function
-/// that starts on its root (a phase restarting on the ground) fires as soon as it crosses.
-inline double at_start(double g) { return std::abs(g) <= kStartZero ? 0.0 : g; }
-
 template <class Interpolate>
 std::optional<EventHit> locate_graze(const SwingSystem& sys, double ta, double ga, double tb,
                                      int samples, Interpolate&& interp) {

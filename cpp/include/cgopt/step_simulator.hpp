@@ -13,8 +13,8 @@
 /// 3. Controlled phase until the extended swing toe crosses the ground downward. Ahead of the
 ///    stance toe it is a heel strike (in a gap: failure; against a step's riser below its top
 ///    edge: a trip); behind or at it, a scuff. If the legs cross with the toe extended, the toe
-///    passes through the stance toe's point: a scuff unless the ground ahead falls away faster than
-///    the toe moves down (then the swing goes on).
+///    passes through the stance toe's point: a scuff unless the ground bends down there (a convex
+///    edge) more steeply than the toe's path (then the swing goes on).
 /// 4. The heel strike without toe-off gives the next mesh state s'; distance = x(s') - x(s).
 /// A stance leg that leaves (0, pi) (past horizontal) is a fall, never a heel strike.
 ///
@@ -110,7 +110,8 @@ class StepSimulator {
  private:
   SwingSystem system(double toe_x, SwingPhase phase, double alpha_des) const;
   /// Whether an extended toe that reaches the stance toe's point as the legs cross (state y)
-  /// clears the ground ahead: it moves down less steeply than the terrain falls away.
+  /// passes above the ground: it came down onto the point from above and the ground ahead falls
+  /// away more steeply than it moves down (a convex edge).
   bool toe_clears_at_crossing(const SwingSystem& sys, const SwingVector& y) const;
 
   ModelParams model_;

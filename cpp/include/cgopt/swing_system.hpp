@@ -23,7 +23,8 @@
 ///               1 theta1 - pi/2 (+1): falls backward     2 hip clearance (-1)
 ///               3 alpha = theta2 - pi (+1): the legs cross with the toe extended (inactive once
 ///                 `watch_crossing` is false). With equal legs the swing toe is then exactly at the
-///                 stance toe: a scuff unless the ground ahead falls away faster than the toe moves.
+///                 stance toe: a scuff unless the ground bends down there more steeply than the
+///                 toe's path (a convex edge; StepSimulator decides).
 ///               4 theta1 (-1): the stance leg passes horizontal forward (a fall)
 /// The graze function, checked by the integrators inside each step, is the phase's contact
 /// event: the clearance (event 0) when extended, the extension margin (event 3) when retracted.
