@@ -10,6 +10,7 @@
 #include "cgopt/transition_builder.hpp"
 #include "cgopt/transitions.hpp"
 #include "cgopt/value_iteration.hpp"
+#include "described_class.hpp"
 #include "expose.hpp"
 
 namespace py = pybind11;
@@ -222,28 +223,9 @@ void expose_mdp(py::module_& m) {
       .value("gauss_seidel", SolverMethod::kGaussSeidel)
       .value("mpi", SolverMethod::kModifiedPolicyIteration);
 
-  py::class_<SolverParams>(m, "SolverParams")
-      .def(py::init([](double gamma, double tol, int max_iterations, const std::string& method,
-                       int evaluation_sweeps, int threads) {
-             SolverParams p;
-             p.gamma = gamma;
-             p.tol = tol;
-             p.max_iterations = max_iterations;
-             p.method = solver_method_from_string(method);
-             p.evaluation_sweeps = evaluation_sweeps;
-             p.threads = threads;
-             p.validate();
-             return p;
-           }),
-           py::arg("gamma") = 0.99, py::arg("tol") = 1e-6, py::arg("max_iterations") = 5000,
-           py::arg("method") = "mpi", py::arg("evaluation_sweeps") = 20, py::arg("threads") = 0)
-      .def_readwrite("gamma", &SolverParams::gamma)
-      .def_readwrite("tol", &SolverParams::tol)
-      .def_readwrite("max_iterations", &SolverParams::max_iterations)
-      .def_property("method", [](const SolverParams& p) { return to_string(p.method); },
-                    [](SolverParams& p, const std::string& s) { p.method = solver_method_from_string(s); })
-      .def_readwrite("evaluation_sweeps", &SolverParams::evaluation_sweeps)
-      .def_readwrite("threads", &SolverParams::threads);
+  py::class_<SolverParams> solver(m, "SolverParams",
+                                  described_doc<SolverParams>("Value iteration's settings.").c_str());
+  def_described(solver);
 
   py::class_<Solution>(m, "Solution")
       .def_property_readonly("value", [](const Solution& s) { return copy(s.value); }, "J per node [m]")

@@ -4,10 +4,12 @@
 
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
+#include "cgopt/action.hpp"
 #include "cgopt/model_params.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/toe_off.hpp"
 #include "cgopt/walker_state.hpp"
+#include "described_class.hpp"
 #include "expose.hpp"
 
 namespace py = pybind11;
@@ -15,66 +17,25 @@ namespace py = pybind11;
 namespace cgopt::python {
 
 void expose_model(py::module_& m) {
-  py::class_<ModelParams>(m, "ModelParams",
-                          "Masses [kg], lengths [m] and gravity [m/s^2]; paper defaults "
-                          "(m = 2, mh = 2, a = b = 0.5, g = 9.81). toe_extension: when the swing "
-                          "toe extends ('at_vertical' or 'when_clear'); toe_off: the toe-off's "
-                          "impulse model ('sequential', 'simultaneous' or 'unchecked'); "
-                          "docs/model.md.")
-      .def(py::init([](double mass, double mh, double a, double b, double g,
-                       const std::string& toe_extension, const std::string& toe_off) {
-             ModelParams p{mass, mh, a, b, g, toe_extension_from_string(toe_extension),
-                           toe_off_model_from_string(toe_off)};
-             p.validate();
-             return p;
-           }),
-           py::arg("m") = 2.0, py::arg("mh") = 2.0, py::arg("a") = 0.5, py::arg("b") = 0.5,
-           py::arg("g") = 9.81, py::arg("toe_extension") = to_string(ModelParams{}.toe_extension),
-           py::arg("toe_off") = to_string(ModelParams{}.toe_off))
-      .def_property(
-          "toe_extension", [](const ModelParams& p) { return to_string(p.toe_extension); },
-          [](ModelParams& p, const std::string& v) { p.toe_extension = toe_extension_from_string(v); })
-      .def_property(
-          "toe_off", [](const ModelParams& p) { return to_string(p.toe_off); },
-          [](ModelParams& p, const std::string& v) { p.toe_off = toe_off_model_from_string(v); })
-      .def_readwrite("m", &ModelParams::m)
-      .def_readwrite("mh", &ModelParams::mh)
-      .def_readwrite("a", &ModelParams::a)
-      .def_readwrite("b", &ModelParams::b)
-      .def_readwrite("g", &ModelParams::g)
+  py::class_<ModelParams> model(
+      m, "ModelParams",
+      described_doc<ModelParams>("Masses, lengths and gravity, and the model's two contact conventions "
+                                 "(docs/model.md); defaults are the paper's.")
+          .c_str());
+  def_described(model)
       .def_property_readonly("leg_length", &ModelParams::leg_length)
       .def_property_readonly("total_mass", &ModelParams::total_mass)
       .def_static("goswami", &ModelParams::goswami, "The classical passive walker (m = 5, mh = 10).")
-      .def("validate", &ModelParams::validate)
-      .def("__repr__", [](const ModelParams& p) {
-        return "ModelParams(m=" + std::to_string(p.m) + ", mh=" + std::to_string(p.mh) +
-               ", a=" + std::to_string(p.a) + ", b=" + std::to_string(p.b) +
-               ", g=" + std::to_string(p.g) + ", toe_extension='" + to_string(p.toe_extension) +
-               "', toe_off='" + to_string(p.toe_off) + "')";
-      });
+      .def("validate", &ModelParams::validate);
 
-  py::class_<ControlParams>(m, "ControlParams",
-                            "PD hip-torque gains of the paper's Eq. 2 (kp [N m/rad], kd [N m s/rad]).")
-      .def(py::init([](double kp, double kd) {
-             ControlParams c{kp, kd};
-             c.validate();
-             return c;
-           }),
-           py::arg("kp") = 100.0, py::arg("kd") = 10.0)
-      .def_readwrite("kp", &ControlParams::kp)
-      .def_readwrite("kd", &ControlParams::kd)
+  py::class_<ControlParams> control(
+      m, "ControlParams", described_doc<ControlParams>("PD hip-torque gains of the paper's Eq. 2.").c_str());
+  def_described(control)
       .def_static("passive", &ControlParams::passive, "No hip torque (toe-off only).")
       .def_property_readonly("hip_torque_enabled", &ControlParams::hip_torque_enabled);
 
-  py::class_<Action>(m, "Action", "High-level action: alpha_des [rad] and toe-off impulse [kg m/s].")
-      .def(py::init([](double alpha_des, double impulse) {
-             Action a{alpha_des, impulse};
-             a.validate();
-             return a;
-           }),
-           py::arg("alpha_des") = Action{}.alpha_des, py::arg("impulse") = Action{}.impulse)
-      .def_readwrite("alpha_des", &Action::alpha_des)
-      .def_readwrite("impulse", &Action::impulse);
+  py::class_<Action> action(m, "Action", described_doc<Action>("The high-level action of one step.").c_str());
+  def_described(action);
 
   py::class_<MeshCoords>(m, "MeshCoords", "The paper's meshing variables X1m..X4m.")
       .def(py::init<double, double, double, double>(), py::arg("x1"), py::arg("x2"),

@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include "cgopt/step_simulator.hpp"
+#include "described_class.hpp"
 #include "expose.hpp"
 
 namespace py = pybind11;
@@ -45,28 +46,9 @@ void expose_step(py::module_& m) {
       .value("odeint", IntegratorKind::kOdeint)
       .value("cvode", IntegratorKind::kCvode);
 
-  py::class_<IntegratorParams>(m, "IntegratorParams", "Integrator choice and tolerances.")
-      .def(py::init([](const std::string& kind, double rtol, double atol, double max_step,
-                       int graze_samples) {
-             IntegratorParams p;
-             p.kind = integrator_kind_from_string(kind);
-             p.rtol = rtol;
-             p.atol = atol;
-             p.max_step = max_step;
-             p.graze_samples = graze_samples;
-             p.validate();
-             return p;
-           }),
-           py::arg("kind") = "odeint", py::arg("rtol") = IntegratorParams{}.rtol,
-           py::arg("atol") = IntegratorParams{}.atol, py::arg("max_step") = IntegratorParams{}.max_step,
-           py::arg("graze_samples") = IntegratorParams{}.graze_samples)
-      .def_property("kind", [](const IntegratorParams& p) { return to_string(p.kind); },
-                    [](IntegratorParams& p, const std::string& k) { p.kind = integrator_kind_from_string(k); })
-      .def_readwrite("rtol", &IntegratorParams::rtol)
-      .def_readwrite("atol", &IntegratorParams::atol)
-      .def_readwrite("max_step", &IntegratorParams::max_step)
-      .def_readwrite("graze_samples", &IntegratorParams::graze_samples)
-      .def_readwrite("max_internal_steps", &IntegratorParams::max_internal_steps);
+  py::class_<IntegratorParams> integrator(
+      m, "IntegratorParams", described_doc<IntegratorParams>("Integrator choice and tolerances.").c_str());
+  def_described(integrator);
 
   py::class_<SimulatorParams>(m, "SimulatorParams")
       .def(py::init([](const IntegratorParams& integrator, double max_step_time) {

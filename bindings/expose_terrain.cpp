@@ -10,6 +10,7 @@
 #include "cgopt/terrain_csv.hpp"
 #include "cgopt/terrain_families.hpp"
 #include "cgopt/terrain_stats.hpp"
+#include "described_class.hpp"
 #include "expose.hpp"
 
 namespace py = pybind11;
@@ -55,44 +56,10 @@ std::vector<T> pairs_from(const py::object& obj, const char* what) {
   return out;
 }
 
-const std::vector<std::string>& family_spec_fields() {
-  static const std::vector<std::string> names{"period",
-                                              "seed",
-                                              "scale",
-                                              "grade_deg",
-                                              "height_sd",
-                                              "segment_length",
-                                              "correlation_length",
-                                              "waves",
-                                              "min_cycles",
-                                              "max_cycles",
-                                              "gap_mean",
-                                              "gap_max",
-                                              "gap_spacing",
-                                              "gap_begin",
-                                              "gap_end",
-                                              "step_height",
-                                              "tread",
-                                              "flight",
-                                              "sample_spacing"};
-  return names;
-}
-
 /// A FamilySpec from an optional base spec and keyword overrides (unknown names are refused).
 FamilySpec spec_from(const py::object& base, const py::kwargs& kw) {
   FamilySpec spec = base.is_none() ? FamilySpec{} : base.cast<FamilySpec>();
-  py::object handle = py::cast(&spec, py::return_value_policy::reference);
-  const auto& names = family_spec_fields();
-  for (const auto& [key, value] : kw) {
-    const std::string name = py::str(key);
-    if (std::find(names.begin(), names.end(), name) == names.end()) {
-      std::string allowed;
-      for (const auto& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
-      throw py::type_error("unknown terrain family parameter '" + name + "' (allowed: " + allowed +
-                           ")");
-    }
-    handle.attr(key) = value;
-  }
+  set_fields(spec, py::args(), kw, "FamilySpec", "terrain family parameter");
   return spec;
 }
 
@@ -330,29 +297,9 @@ void expose_terrain(py::module_& m) {
            "Step-to-step statistics of successive stance-toe x (absolute).")
       .def("__repr__", &terrain_repr);
 
-  py::class_<FamilySpec>(m, "FamilySpec",
-                         "Parameters of the terrain families (terrain_families.hpp).")
-      .def(py::init([](const py::kwargs& kw) { return spec_from(py::none(), kw); }))
-      .def_readwrite("period", &FamilySpec::period)
-      .def_readwrite("seed", &FamilySpec::seed)
-      .def_readwrite("scale", &FamilySpec::scale)
-      .def_readwrite("grade_deg", &FamilySpec::grade_deg)
-      .def_readwrite("height_sd", &FamilySpec::height_sd)
-      .def_readwrite("segment_length", &FamilySpec::segment_length)
-      .def_readwrite("correlation_length", &FamilySpec::correlation_length)
-      .def_readwrite("waves", &FamilySpec::waves)
-      .def_readwrite("min_cycles", &FamilySpec::min_cycles)
-      .def_readwrite("max_cycles", &FamilySpec::max_cycles)
-      .def_readwrite("gap_mean", &FamilySpec::gap_mean)
-      .def_readwrite("gap_max", &FamilySpec::gap_max)
-      .def_readwrite("gap_spacing", &FamilySpec::gap_spacing)
-      .def_readwrite("gap_begin", &FamilySpec::gap_begin)
-      .def_readwrite("gap_end", &FamilySpec::gap_end)
-      .def_readwrite("step_height", &FamilySpec::step_height)
-      .def_readwrite("tread", &FamilySpec::tread)
-      .def_readwrite("flight", &FamilySpec::flight)
-      .def_readwrite("sample_spacing", &FamilySpec::sample_spacing)
-      .def("validate", &FamilySpec::validate);
+  py::class_<FamilySpec> family(
+      m, "FamilySpec", described_doc<FamilySpec>("Parameters of the terrain families (terrain_families.hpp).").c_str());
+  def_described(family).def("validate", &FamilySpec::validate);
 
   py::class_<PaperFigures>(m, "PaperFigures",
                            "The paper's numbers for a terrain (NaN: not reported) [m, deg].")

@@ -8,6 +8,7 @@
 
 #include "cgopt/controllers.hpp"
 #include "cgopt/trial.hpp"
+#include "described_class.hpp"
 #include "expose.hpp"
 
 namespace py = pybind11;
@@ -17,18 +18,8 @@ namespace cgopt::python {
 py::dict trajectory_dict(const Trajectory& tr);
 
 void expose_trial(py::module_& m) {
-  py::class_<TrialParams>(m, "TrialParams")
-      .def(py::init([](double duration, long max_steps, bool record_trajectory, double trajectory_dt) {
-             TrialParams p{duration, max_steps, record_trajectory, trajectory_dt};
-             p.validate();
-             return p;
-           }),
-           py::arg("duration") = 60.0, py::arg("max_steps") = 1000000,
-           py::arg("record_trajectory") = false, py::arg("trajectory_dt") = 0.01)
-      .def_readwrite("duration", &TrialParams::duration)
-      .def_readwrite("max_steps", &TrialParams::max_steps)
-      .def_readwrite("record_trajectory", &TrialParams::record_trajectory)
-      .def_readwrite("trajectory_dt", &TrialParams::trajectory_dt);
+  py::class_<TrialParams> trial(m, "TrialParams", described_doc<TrialParams>("How long a trial walks.").c_str());
+  def_described(trial);
 
   py::class_<StepEnergy>(m, "StepEnergy",
                          "A step's energy ledger [J] (energy_ledger.hpp): end = pre_strike + "

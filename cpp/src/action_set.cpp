@@ -1,5 +1,7 @@
 #include "cgopt/action_set.hpp"
 
+#include "cgopt/units.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -14,7 +16,6 @@ std::vector<double> ActionSet::linspace(double lo, double hi, int n) {
 }
 
 ActionSet ActionSet::paper_default() {
-  constexpr double kDeg = M_PI / 180.0;
   return ActionSet{linspace(15 * kDeg, 45 * kDeg, 21), {2.0}};
 }
 

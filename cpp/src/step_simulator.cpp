@@ -27,12 +27,6 @@ std::string to_string(StepFailure failure) {
   return "unknown";
 }
 
-void SimulatorParams::validate() const {
-  integrator.validate();
-  if (!std::isfinite(max_step_time) || max_step_time <= 0.0)
-    throw std::invalid_argument("simulator.max_step_time must be > 0 s");
-}
-
 StepSimulator::StepSimulator(const ModelParams& model, const ControlParams& control,
                              const Terrain& terrain, const SimulatorParams& params)
     : model_(model), control_(control), terrain_(terrain), params_(params) {

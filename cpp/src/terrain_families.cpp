@@ -1,3 +1,4 @@
+#include "cgopt/units.hpp"
 #include "cgopt/terrain_families.hpp"
 
 #include <algorithm>
@@ -12,7 +13,6 @@
 namespace cgopt {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 [[noreturn]] void fail(const std::string& what) {
   throw std::invalid_argument("terrain family: " + what);
@@ -84,7 +84,6 @@ std::vector<double> grid(double period, std::size_t n) {
 }
 
 void check_sampling(const FamilySpec& s) {
-  require(std::isfinite(s.height_sd) && s.height_sd >= 0.0, "height_sd", s.height_sd, ">= 0 m");
   require(std::isfinite(s.sample_spacing) && s.sample_spacing > 0.0 &&
               s.sample_spacing <= s.period / 16,
           "sample_spacing", s.sample_spacing, "in (0, period / 16] m");
@@ -93,8 +92,6 @@ void check_sampling(const FamilySpec& s) {
 Terrain flat_family(const FamilySpec& s) { return Terrain::flat(s.period); }
 
 Terrain slope_family(const FamilySpec& s) {
-  require(std::isfinite(s.grade_deg) && std::abs(s.grade_deg) < 80.0, "grade_deg", s.grade_deg,
-          "in (-80, 80) deg");
   return Terrain::constant_slope(std::atan(s.scale * std::tan(s.grade_deg * kDeg)), s.period);
 }
 
@@ -102,7 +99,6 @@ Terrain piecewise_slopes_family(const FamilySpec& s) {
   require(
       std::isfinite(s.segment_length) && s.segment_length > 0.0 && s.segment_length <= s.period / 4,
       "segment_length", s.segment_length, "in (0, period / 4] m");
-  require(std::isfinite(s.height_sd) && s.height_sd >= 0.0, "height_sd", s.height_sd, ">= 0 m");
   Rng rng(s.seed);
   std::vector<double> d;
   double total = 0.0;
@@ -124,10 +120,6 @@ Terrain piecewise_slopes_family(const FamilySpec& s) {
 }
 
 Terrain bumpy_grade_family(const FamilySpec& s) {
-  require(std::isfinite(s.grade_deg) && std::abs(s.grade_deg) < 80.0, "grade_deg", s.grade_deg,
-          "in (-80, 80) deg");
-  require(std::isfinite(s.correlation_length) && s.correlation_length > 0.0, "correlation_length",
-          s.correlation_length, "> 0 m");
   check_sampling(s);
   Rng rng(s.seed);
   const std::size_t n = sample_count(s);
@@ -138,7 +130,6 @@ Terrain bumpy_grade_family(const FamilySpec& s) {
 }
 
 Terrain rolling_bumps_family(const FamilySpec& s) {
-  require(s.min_cycles >= 1, "min_cycles", s.min_cycles, ">= 1");
   require(s.max_cycles >= s.min_cycles, "max_cycles", s.max_cycles, ">= min_cycles");
   require(s.waves >= 1 && s.waves <= s.max_cycles - s.min_cycles + 1, "waves", s.waves,
           "in [1, max_cycles - min_cycles + 1] (distinct cycle counts)");
@@ -166,8 +157,6 @@ Terrain rolling_bumps_family(const FamilySpec& s) {
 Terrain steps_family(const FamilySpec& s) {
   require(std::isfinite(s.tread) && s.tread > 0.0 && s.tread <= s.period / 4, "tread", s.tread,
           "in (0, period / 4] m");
-  require(std::isfinite(s.step_height) && s.step_height >= 0.0, "step_height", s.step_height,
-          ">= 0 m");
   Rng rng(s.seed);
   std::vector<Step> steps;
   for (double x = s.tread * (0.5 + rng.uniform()); x < s.period;
@@ -189,9 +178,6 @@ Terrain steps_family(const FamilySpec& s) {
 Terrain stairs_family(const FamilySpec& s) {
   require(std::isfinite(s.tread) && s.tread > 0.0 && s.tread <= s.period / 8, "tread", s.tread,
           "in (0, period / 8] m");
-  require(std::isfinite(s.step_height) && s.step_height >= 0.0, "step_height", s.step_height,
-          ">= 0 m");
-  require(s.flight >= 1, "flight", s.flight, ">= 1");
   Rng rng(s.seed);
   std::vector<Step> steps;
   const double rise = s.scale * s.step_height;
@@ -223,8 +209,6 @@ Terrain stairs_family(const FamilySpec& s) {
 }
 
 Terrain rough_family(const FamilySpec& s) {
-  require(std::isfinite(s.correlation_length) && s.correlation_length > 0.0, "correlation_length",
-          s.correlation_length, "> 0 m");
   check_sampling(s);
   Rng rng(s.seed);
   const std::size_t n = sample_count(s);
@@ -267,10 +251,6 @@ TerrainFamily terrain_family_from_string(const std::string& name) {
   throw std::invalid_argument("unknown terrain family '" + name + "' (allowed: " + allowed + ")");
 }
 
-void FamilySpec::validate() const {
-  require(std::isfinite(period) && period > 0.0, "period", period, "> 0 m");
-  require(std::isfinite(scale) && scale >= 0.0, "scale", scale, ">= 0");
-}
 
 Terrain make_terrain(TerrainFamily family, const FamilySpec& spec) {
   spec.validate();
@@ -296,11 +276,7 @@ Terrain add_random_gaps(const Terrain& base, const FamilySpec& s) {
   s.validate();
   if (base.period() != s.period)
     fail(cat("the gaps' period ", s.period, " differs from the terrain's ", base.period()));
-  require(std::isfinite(s.gap_mean) && s.gap_mean > 0.0, "gap_mean", s.gap_mean, "> 0 m");
   require(std::isfinite(s.gap_max) && s.gap_max >= s.gap_mean, "gap_max", s.gap_max, ">= gap_mean");
-  require(std::isfinite(s.gap_spacing) && s.gap_spacing > 0.0, "gap_spacing", s.gap_spacing,
-          "> 0 m");
-  require(std::isfinite(s.gap_begin) && s.gap_begin >= 0.0, "gap_begin", s.gap_begin, ">= 0 m");
   require(std::isfinite(s.gap_end) && s.gap_end > s.gap_begin && s.gap_end <= s.period, "gap_end",
           s.gap_end, "in (gap_begin, period] m");
   const double region = s.gap_end - s.gap_begin;

@@ -21,10 +21,8 @@ std::string transitions_identity(const ModelParams& model, const ControlParams& 
   std::ostringstream s;
   s.precision(17);
   s << "cgopt-transitions format=1 cgopt=" << kVersion << "\n";
-  s << "model m=" << model.m << " mh=" << model.mh << " a=" << model.a << " b=" << model.b
-    << " g=" << model.g << " toe_extension=" << to_string(model.toe_extension)
-    << " toe_off=" << to_string(model.toe_off) << "\n";
-  s << "control kp=" << control.kp << " kd=" << control.kd << "\n";
+  s << "model " << fields_text(model) << "\n";
+  s << "control " << fields_text(control) << "\n";
   s << "terrain period=" << terrain.period() << " grade=" << terrain.grade() << " knots=";
   for (std::size_t i = 0; i < terrain.knot_x().size(); ++i)
     s << (i ? "," : "") << terrain.knot_x()[i] << ":" << terrain.knot_h()[i];
@@ -35,10 +33,7 @@ std::string transitions_identity(const ModelParams& model, const ControlParams& 
   for (std::size_t i = 0; i < terrain.steps().size(); ++i)
     s << (i ? "," : "") << terrain.steps()[i].x << ":" << terrain.steps()[i].jump;
   s << "\n";
-  const IntegratorParams& ip = sim.integrator;
-  s << "simulator integrator=" << to_string(ip.kind) << " rtol=" << ip.rtol << " atol=" << ip.atol
-    << " max_step=" << ip.max_step << " graze_samples=" << ip.graze_samples
-    << " max_internal_steps=" << ip.max_internal_steps << " max_step_time=" << sim.max_step_time << "\n";
+  s << "simulator " << fields_text(sim.integrator) << " " << fields_text(sim) << "\n";
   s << "mesh " << mesh.describe() << "\n";
   s << "actions " << actions.describe() << "\n";
   return s.str();

@@ -10,13 +10,6 @@ Controller fixed_action(const Action& action) {
   return [action](const WalkerState&) { return action; };
 }
 
-void TrialParams::validate() const {
-  if (!std::isfinite(duration) || duration <= 0.0) throw std::invalid_argument("trial.duration must be > 0 s");
-  if (max_steps <= 0) throw std::invalid_argument("trial.max_steps must be > 0");
-  if (!std::isfinite(trajectory_dt) || trajectory_dt <= 0.0)
-    throw std::invalid_argument("trial.trajectory_dt must be > 0 s");
-}
-
 TrialResult run_trial(StepSimulator& simulator, const WalkerState& initial,
                       const Controller& controller, const TrialParams& params) {
   params.validate();

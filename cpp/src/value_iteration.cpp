@@ -14,29 +14,6 @@
 
 namespace cgopt {
 
-SolverMethod solver_method_from_string(const std::string& name) {
-  if (name == "jacobi") return SolverMethod::kJacobi;
-  if (name == "gauss_seidel") return SolverMethod::kGaussSeidel;
-  if (name == "mpi") return SolverMethod::kModifiedPolicyIteration;
-  throw std::invalid_argument("solver method must be jacobi, gauss_seidel or mpi, got '" + name + "'");
-}
-
-std::string to_string(SolverMethod m) {
-  switch (m) {
-    case SolverMethod::kJacobi: return "jacobi";
-    case SolverMethod::kGaussSeidel: return "gauss_seidel";
-    case SolverMethod::kModifiedPolicyIteration: return "mpi";
-  }
-  return "unknown";
-}
-
-void SolverParams::validate() const {
-  if (!(gamma > 0.0 && gamma < 1.0)) throw std::invalid_argument("solver.gamma must be in (0, 1)");
-  if (!(tol > 0.0) || !std::isfinite(tol)) throw std::invalid_argument("solver.tol must be > 0");
-  if (max_iterations < 1) throw std::invalid_argument("solver.max_iterations must be >= 1");
-  if (evaluation_sweeps < 0) throw std::invalid_argument("solver.evaluation_sweeps must be >= 0");
-}
-
 namespace {
 
 /// Below this many nodes a loop runs on one thread: OpenMP's fork and barrier would cost more.

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "cgopt/units.hpp"
 #include "cgopt/energy_ledger.hpp"
 #include "cgopt/terrain_families.hpp"
 #include "cgopt/trial.hpp"
@@ -11,7 +12,6 @@
 using namespace cgopt;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 SimulatorParams tolerance(double rtol) {
   SimulatorParams sp;

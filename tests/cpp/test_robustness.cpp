@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cgopt/units.hpp"
 #include "cgopt/build_checkpoint.hpp"
 #include "cgopt/config.hpp"
 #include "cgopt/step_simulator.hpp"
@@ -24,7 +25,6 @@ using namespace cgopt;
 namespace fs = std::filesystem;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const double kInf = std::numeric_limits<double>::infinity();
 

@@ -5,6 +5,7 @@
 #include <random>
 #include <set>
 
+#include "cgopt/units.hpp"
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
 #include "cgopt/toe_off.hpp"
@@ -13,7 +14,6 @@
 using namespace cgopt;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 SimulatorParams params(IntegratorKind kind, double rtol = 1e-8) {
   SimulatorParams sp;

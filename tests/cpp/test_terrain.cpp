@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "cgopt/units.hpp"
 #include "cgopt/config.hpp"
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
@@ -20,7 +21,6 @@
 using namespace cgopt;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Knots, two steps (one on a knot, one between knots), a grade and two gaps.
@@ -389,7 +389,7 @@ TEST(TerrainConfig, BadValuesNameTheKeyAndWhatIsAllowed) {
   e = config_error("[terrain]\n\nscale = -1\n");
   EXPECT_NE(e.find("c.ini:3: [terrain] scale: value -1 out of range"), std::string::npos) << e;
   e = config_error("[terrain]\nwaves = 0\n");
-  EXPECT_NE(e.find("c.ini:2: [terrain] waves: allowed: 1 to"), std::string::npos) << e;
+  EXPECT_NE(e.find("c.ini:2: [terrain] waves: value 0 out of range; allowed: 1 to"), std::string::npos) << e;
   e = config_error("[terrain]\ntype = csv\n");
   EXPECT_NE(e.find("[terrain] type = csv: the csv key must name a file"), std::string::npos) << e;
   e = config_error("[terrain]\ntype = csv\ncsv = /nonexistent.csv\n");

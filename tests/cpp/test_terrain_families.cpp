@@ -9,13 +9,13 @@
 #include <random>
 #include <string>
 
+#include "cgopt/units.hpp"
 #include "cgopt/terrain_families.hpp"
 #include "cgopt/terrain_stats.hpp"
 
 using namespace cgopt;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kCm = 0.01;
 
 /// Mean, SD, min and max of h over [a, b) by dense midpoint sampling, skipping `skip`(x).
@@ -299,9 +299,9 @@ TEST(TerrainFamilies, BadSpecsAreRefusedNamingTheField) {
     EXPECT_NE(e.find(text), std::string::npos) << to_string(f) << ": '" << e << "'";
   };
   refused(
-      TerrainFamily::kRough, [](FamilySpec& s) { s.scale = -1; }, "scale = -1");
+      TerrainFamily::kRough, [](FamilySpec& s) { s.scale = -1; }, "terrain.scale: value -1 out of range");
   refused(
-      TerrainFamily::kFlat, [](FamilySpec& s) { s.period = 0; }, "period = 0");
+      TerrainFamily::kFlat, [](FamilySpec& s) { s.period = 0; }, "terrain.period: value 0 out of range");
   refused(
       TerrainFamily::kGaps, [](FamilySpec& s) { s.gap_max = 0.05; }, "gap_max = 0.05");
   refused(
@@ -314,16 +314,16 @@ TEST(TerrainFamilies, BadSpecsAreRefusedNamingTheField) {
       TerrainFamily::kRollingBumps, [](FamilySpec& s) { s.waves = 20; }, "waves = 20");
   refused(
       TerrainFamily::kRough, [](FamilySpec& s) { s.correlation_length = 0; },
-      "correlation_length = 0");
+      "terrain.correlation_length: value 0 out of range");
   refused(
       TerrainFamily::kPiecewiseSlopes, [](FamilySpec& s) { s.segment_length = 5; },
       "segment_length = 5");
   refused(
-      TerrainFamily::kSlope, [](FamilySpec& s) { s.grade_deg = 85; }, "grade_deg = 85");
+      TerrainFamily::kSlope, [](FamilySpec& s) { s.grade_deg = 85; }, "terrain.grade_deg: value 85 out of range");
   refused(
       TerrainFamily::kStairs, [](FamilySpec& s) { s.tread = 2; }, "tread = 2");
   refused(
-      TerrainFamily::kRough, [](FamilySpec& s) { s.height_sd = -0.01; }, "height_sd = -0.01");
+      TerrainFamily::kRough, [](FamilySpec& s) { s.height_sd = -0.01; }, "terrain.height_sd: value -0.01 out of range");
 }
 
 // ------------------------------------------------------------------------------------------------

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "cgopt/units.hpp"
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain_families.hpp"
@@ -12,7 +13,6 @@
 using namespace cgopt;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 ModelParams with_extension(ToeExtension option) {
   ModelParams p;

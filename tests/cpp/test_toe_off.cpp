@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "cgopt/units.hpp"
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
 #include "cgopt/step_simulator.hpp"
@@ -15,7 +16,6 @@
 using namespace cgopt;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 const ToeOffModel kModels[] = {ToeOffModel::kSequential, ToeOffModel::kSimultaneous,
                                ToeOffModel::kUnchecked};
 const Eigen::Vector2d kUp(0.0, 1.0);

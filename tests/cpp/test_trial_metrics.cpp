@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "cgopt/units.hpp"
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/trial.hpp"
@@ -13,7 +14,6 @@
 using namespace cgopt;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 /// A bumpy periodic terrain with a grade (period 2 m), so footholds have varied heights.
 Terrain bumpy() {

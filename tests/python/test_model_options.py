@@ -18,9 +18,9 @@ def test_model_params_take_both_options_and_refuse_unknown_names():
     assert "when_clear" in repr(m)
     m.toe_off = "unchecked"
     assert m.toe_off == "unchecked"
-    with pytest.raises(ValueError, match="'at_vertical' or 'when_clear'"):
+    with pytest.raises(ValueError, match="allowed: at_vertical, when_clear; got 'sometimes'"):
         cgopt.ModelParams(toe_extension="sometimes")
-    with pytest.raises(ValueError, match="'sequential', 'simultaneous' or 'unchecked'"):
+    with pytest.raises(ValueError, match="allowed: sequential, simultaneous, unchecked; got 'later'"):
         m.toe_off = "later"
 
 

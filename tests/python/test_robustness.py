@@ -139,7 +139,7 @@ def test_policy_tables_and_walking_sets_refuse_mismatched_input(reference):
 
 def test_parameters_meshes_and_terrains_refuse_degenerate_values():
     for kw in ({"m": 0.0}, {"mh": -1.0}, {"a": math.nan}, {"b": 0.0}, {"g": math.inf}):
-        with pytest.raises(ValueError, match="model"):
+        with pytest.raises(ValueError, match="ModelParams"):
             cgopt.ModelParams(**kw)
     with pytest.raises(ValueError, match="count"):
         cgopt.MeshSpec([14, 1, 6, 6], MESH.min, MESH.max)

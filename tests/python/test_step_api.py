@@ -47,7 +47,7 @@ def test_from_mesh_rejects_impossible_states():
 
 
 def test_bad_parameters_are_refused_with_their_name():
-    with pytest.raises(ValueError, match="model.m"):
+    with pytest.raises(ValueError, match=r"ModelParams\.m"):
         cgopt.ModelParams(m=-1.0)
     with pytest.raises(ValueError, match="impulse"):
         cgopt.Action(0.5, -1.0)

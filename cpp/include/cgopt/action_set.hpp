@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "cgopt/action.hpp"
 #include "cgopt/model_params.hpp"
 
 namespace cgopt {

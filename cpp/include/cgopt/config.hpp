@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cgopt/action_set.hpp"
+#include "cgopt/controller_kind.hpp"
 #include "cgopt/mesh.hpp"
 #include "cgopt/model_params.hpp"
 #include "cgopt/step_simulator.hpp"
@@ -28,34 +29,52 @@ class ConfigError : public std::runtime_error {
 
 /// Terrain as configured ([terrain] section; docs/terrain.md lists its keys).
 struct TerrainConfig {
-  /// flat | slope | preset | csv | a family of terrain_families.hpp (piecewise_slopes, gaps,
-  /// bumpy_grade, rolling_bumps, steps, stairs, rough)
   std::string type = "flat";
-  double period = 7.0;        ///< [m]
-  double slope_deg = 0.0;     ///< type = slope: the slope; bumpy_grade: the grade; < 0 downhill [deg]
-  std::string preset = "rough";  ///< type = preset: one of terrain_preset_names()
-  std::string csv;            ///< type = csv: the file (a relative path is resolved against the
-                              ///< configuration file's folder when loaded from a file)
-  FamilySpec family;          ///< seed, scale and family parameters (period and grade_deg are
-                              ///< taken from `period` and `slope_deg`); scale also applies to
-                              ///< presets and to a CSV profile
+  double period = 7.0;
+  double slope_deg = 0.0;
+  std::string preset = "rough";
+  /// A relative path is resolved against the configuration file's folder when loaded from a file.
+  std::string csv;
+  /// Seed, scale and family parameters (its period and grade_deg are taken from `period` and
+  /// `slope_deg`); scale also applies to presets and to a CSV profile.
+  FamilySpec family;
+
+  /// preset, csv and the families of terrain_families.hpp.
+  static std::vector<std::string> type_names();
+  /// The section's own keys; the family's fields follow them in [terrain].
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using P = TerrainConfig;
+    visit(&P::type, Field{"type", "terrain type (docs/terrain.md)"}.one_of(&P::type_names));
+    visit(&P::period, Field{"period", "terrain period", "m"}.positive());
+    visit(&P::slope_deg, Field{"slope_deg", "type = slope: the slope; bumpy_grade: the grade; negative downhill", "deg"}.between(-45, 45));
+    visit(&P::preset, Field{"preset", "for type = preset"}.one_of(&terrain_preset_names));
+    visit(&P::csv, Field{"csv", "for type = csv: knots x,h plus gap/step/grade lines (docs/terrain.md)"});
+  }
   Terrain build() const;
 };
 
 /// The [actions] section: evenly spaced alpha_des and impulse grids (defaults: the paper default
 /// of ActionSet::paper_default(), 15 to 45 deg in 21 values, impulse 2 kg m/s).
 struct ActionGrid {
-  double alpha_min_deg = 15.0, alpha_max_deg = 45.0, alpha_count = 21;
-  double impulse_min = 2.0, impulse_max = 2.0, impulse_count = 1;
+  double alpha_min_deg = 15.0, alpha_max_deg = 45.0;
+  int alpha_count = 21;
+  double impulse_min = 2.0, impulse_max = 2.0;
+  int impulse_count = 1;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using P = ActionGrid;
+    visit(&P::alpha_min_deg, Field{"alpha_min_deg", "smallest alpha_des", "deg"}.between(-179, 179));
+    visit(&P::alpha_max_deg, Field{"alpha_max_deg", "largest alpha_des", "deg"}.between(-179, 179));
+    visit(&P::alpha_count, Field{"alpha_count", "number of alpha_des values"}.between(1, 10000));
+    visit(&P::impulse_min, Field{"impulse_min", "smallest impulse", "kg m/s"}.non_negative());
+    visit(&P::impulse_max, Field{"impulse_max", "largest impulse", "kg m/s"}.non_negative());
+    visit(&P::impulse_count, Field{"impulse_count", "number of impulse values"}.between(1, 10000));
+  }
   ActionSet build() const;
 };
 
-/// How trials choose actions ([trial] controller).
-enum class ControllerKind { kPolicyBarycentric, kPolicyBarycentricRaw, kPolicyNearest, kValueLookahead, kOneStep, kNStep, kFixed };
-ControllerKind controller_kind_from_string(const std::string& name);
-std::string to_string(ControllerKind kind);
-/// Whether a controller needs the solved policy.
-bool needs_policy(ControllerKind kind);
 
 struct Config {
   ModelParams model;
@@ -79,6 +98,31 @@ struct Config {
   int scan_iterations = 4;      ///< [scan] halvings of the bracket after the end points
   std::string output_dir = "runs/default";
   std::string transitions_cache = "auto";  ///< [output] auto: <dir>/transitions.trn; none: no cache
+
+  /// Config's own keys of [trial] (after TrialParams'), [scan] and [output]; config.cpp lists the
+  /// sections and the struct each one describes.
+  template <class Visit>
+  static void describe_trial(Visit&& visit) {
+    using C = Config;
+    visit(&C::controller, Field{"controller", "how the trial chooses actions (docs/controllers.md)"});
+    visit(&C::start_from_best_node, Field{"start", "where the trial starts (given: [initial]; best_node: the mesh node of largest value)"}
+                                        .words("given", "best_node"));
+    visit(&C::planner_horizon, Field{"horizon", "steps of lookahead for controller = n_step"}.between(1, 3));
+    visit(&C::one_step_nominal_deg, Field{"one_step_nominal_deg", "first alpha_des of the one-step planner", "deg"}
+                                        .between(-179, 179));
+    visit(&C::one_step_spread_deg,
+          Field{"one_step_spread_deg", "the one-step planner tries nominal -+ 1, 2, ... up to this", "deg"}.between(0, 179));
+  }
+  template <class Visit>
+  static void describe_scan(Visit&& visit) {
+    visit(&Config::scan_max_scale, Field{"max_scale", "the largest terrain scale the scan probes"}.above(0, 1000));
+    visit(&Config::scan_iterations, Field{"iterations", "bisection halvings after the end points"}.between(0, 30));
+  }
+  template <class Visit>
+  static void describe_output(Visit&& visit) {
+    visit(&Config::output_dir, Field{"dir", "run folder"}.required());
+    visit(&Config::transitions_cache, Field{"transitions_cache", "auto (<dir>/transitions.trn), none, or a file path"}.required());
+  }
 
   /// Parse INI text; `source` names the file in messages.
   static Config parse(const std::string& text, const std::string& source = "<string>");

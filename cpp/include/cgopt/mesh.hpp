@@ -23,6 +23,8 @@
 
 #include "cgopt/walker_state.hpp"
 
+#include "cgopt/parameter_fields.hpp"
+
 namespace cgopt {
 
 inline constexpr int kMeshDims = 4;
@@ -32,6 +34,27 @@ struct MeshSpec {
   std::array<int, kMeshDims> count{140, 15, 14, 14};
   std::array<double, kMeshDims> min{0.0, -0.85, -3.0, -0.1};
   std::array<double, kMeshDims> max{7.0, -0.15, -0.4, 5.1};  ///< max[0] is the period (excluded)
+
+  /// The INI keys of [mesh]: counts and ranges of X2m..X4m, the count of X1m (its range is the
+  /// terrain period).
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using S = MeshSpec;
+    visit([](S& s) -> int& { return s.count[0]; },
+          Field{"x1_count", "nodes along X1m, the stance-toe x over one terrain period (wraps)"}.between(1, 100000));
+    visit([](S& s) -> int& { return s.count[1]; },
+          Field{"x2_count", "nodes along X2m, swing-toe x relative to the stance toe"}.between(2, 100000));
+    visit([](S& s) -> double& { return s.min[1]; }, Field{"x2_min", "X2m lower end", "m"}.at_most(0));
+    visit([](S& s) -> double& { return s.max[1]; }, Field{"x2_max", "X2m upper end", "m"}.at_most(0));
+    visit([](S& s) -> int& { return s.count[2]; },
+          Field{"dtheta1_count", "nodes along X3m, the stance-leg angular velocity"}.between(2, 100000));
+    visit([](S& s) -> double& { return s.min[2]; }, Field{"dtheta1_min", "X3m lower end", "rad/s"});
+    visit([](S& s) -> double& { return s.max[2]; }, Field{"dtheta1_max", "X3m upper end", "rad/s"});
+    visit([](S& s) -> int& { return s.count[3]; },
+          Field{"dtheta2_count", "nodes along X4m, the swing-leg relative angular velocity"}.between(2, 100000));
+    visit([](S& s) -> double& { return s.min[3]; }, Field{"dtheta2_min", "X4m lower end", "rad/s"});
+    visit([](S& s) -> double& { return s.max[3]; }, Field{"dtheta2_max", "X4m upper end", "rad/s"});
+  }
 
   /// The paper's table (411,600 nodes).
   static MeshSpec paper();

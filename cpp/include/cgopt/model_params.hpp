@@ -1,14 +1,15 @@
 #pragma once
 /// @file
-/// Physical parameters of the compass gait walker, its low-level controller and the high-level action.
+/// Physical parameters of the compass gait walker and its low-level controller.
 ///
 /// The model is the one of Byl & Tedrake, "Approximate Optimal Control of the Compass Gait on Rough
 /// Terrain" (ICRA 2008), Section II-A, itself from Goswami, Espiau & Keramane (1996): two rigid legs
 /// of length l = a + b, a point mass m on each leg at distance a from its toe (b from the hip), and a
 /// point mass mh at the hip. Defaults are the paper's values.
 
-#include <cmath>
 #include <string>
+
+#include "cgopt/parameter_fields.hpp"
 
 namespace cgopt {
 
@@ -25,10 +26,14 @@ enum class ToeExtension {
   /// then it cannot touch the ground.
   kWhenClear,
 };
-/// "at_vertical" or "when_clear".
-std::string to_string(ToeExtension option);
+template <>
+struct EnumNames<ToeExtension> {
+  static constexpr std::pair<ToeExtension, const char*> kNames[] = {
+      {ToeExtension::kAtVertical, "at_vertical"}, {ToeExtension::kWhenClear, "when_clear"}};
+};
+inline std::string to_string(ToeExtension option) { return enum_name(option); }
 /// Throws std::invalid_argument naming the allowed values.
-ToeExtension toe_extension_from_string(const std::string& name);
+inline ToeExtension toe_extension_from_string(const std::string& name) { return enum_from_name<ToeExtension>(name); }
 
 /// How the toe-off impulse and the heel strike that follows it are modelled (toe_off.hpp). All
 /// three give the same post-collision state; they differ in which steps they call airborne.
@@ -42,47 +47,63 @@ enum class ToeOffModel {
   /// The same momentum balance with no airborne test at all: a diagnostic, not a physical model.
   kUnchecked,
 };
-/// "sequential", "simultaneous" or "unchecked".
-std::string to_string(ToeOffModel model);
+template <>
+struct EnumNames<ToeOffModel> {
+  static constexpr std::pair<ToeOffModel, const char*> kNames[] = {
+      {ToeOffModel::kSequential, "sequential"},
+      {ToeOffModel::kSimultaneous, "simultaneous"},
+      {ToeOffModel::kUnchecked, "unchecked"}};
+};
+inline std::string to_string(ToeOffModel model) { return enum_name(model); }
 /// Throws std::invalid_argument naming the allowed values.
-ToeOffModel toe_off_model_from_string(const std::string& name);
+inline ToeOffModel toe_off_model_from_string(const std::string& name) { return enum_from_name<ToeOffModel>(name); }
 
 /// Masses, lengths and gravity (SI units), and the two contact conventions of the model.
 struct ModelParams {
-  double m = 2.0;    ///< mass of each leg [kg], a point at distance a from the toe
-  double mh = 2.0;   ///< hip mass [kg]
-  double a = 0.5;    ///< toe-to-leg-mass distance [m]
-  double b = 0.5;    ///< leg-mass-to-hip distance [m]
-  double g = 9.81;   ///< gravitational acceleration [m/s^2]
-  ToeExtension toe_extension = ToeExtension::kWhenClear;  ///< when the swing toe extends
-  ToeOffModel toe_off = ToeOffModel::kSequential;          ///< the toe-off's impulse model
+  double m = 2.0;
+  double mh = 2.0;
+  double a = 0.5;
+  double b = 0.5;
+  double g = 9.81;
+  ToeExtension toe_extension = ToeExtension::kWhenClear;
+  ToeOffModel toe_off = ToeOffModel::kSequential;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    visit(&ModelParams::m, Field{"m", "mass of each leg, a point at distance a from its toe", "kg"}.positive());
+    visit(&ModelParams::mh, Field{"mh", "hip mass", "kg"}.positive());
+    visit(&ModelParams::a, Field{"a", "toe to leg mass", "m"}.positive());
+    visit(&ModelParams::b, Field{"b", "leg mass to hip", "m"}.positive());
+    visit(&ModelParams::g, Field{"g", "gravitational acceleration", "m/s^2"}.positive());
+    visit(&ModelParams::toe_extension, Field{"toe_extension", "when the swing toe extends (docs/model.md)"});
+    visit(&ModelParams::toe_off, Field{"toe_off", "the toe-off's impulse model (docs/model.md)"});
+  }
 
   double leg_length() const { return a + b; }
   double total_mass() const { return 2.0 * m + mh; }
   /// The classical passive walker of Goswami et al. (m = 5, mh = 10, a = b = 0.5).
   static ModelParams goswami();
-  /// Throws std::invalid_argument naming the field when a value is non-finite or non-positive.
-  void validate() const;
+  /// Throws std::invalid_argument naming the field when a value is outside its description.
+  void validate() const { validate_fields(*this, "model"); }
 };
 
 /// Gains of the PD hip torque of the paper's Eq. 2: tau = kp (alpha_des - alpha) - kd alpha_dot,
 /// applied only once the stance leg has passed vertical (theta1 < pi/2). kp = kd = 0 is the
 /// "toe-off only" walker of Section III-B.
 struct ControlParams {
-  double kp = 100.0;  ///< proportional gain [N m / rad]
-  double kd = 10.0;   ///< derivative gain [N m s / rad]
+  double kp = 100.0;
+  double kd = 10.0;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    visit(&ControlParams::kp, Field{"kp", "PD proportional gain", "N m/rad"}.non_negative());
+    visit(&ControlParams::kd, Field{"kd", "PD derivative gain", "N m s/rad"}.non_negative());
+  }
 
   /// No hip torque at all (the paper's impulse-only strategy).
   static ControlParams passive() { return ControlParams{0.0, 0.0}; }
   bool hip_torque_enabled() const { return kp != 0.0 || kd != 0.0; }
-  void validate() const;
-};
-
-/// The high-level action chosen once per step, at a post-collision state.
-struct Action {
-  double alpha_des = 28.0 * M_PI / 180.0;  ///< desired inter-leg angle for the PD law [rad] (the paper's nominal 28 deg)
-  double impulse = 2.0;       ///< axial toe-off impulse before the next heel strike [kg m/s], >= 0
-  void validate() const;
+  void validate() const { validate_fields(*this, "control"); }
 };
 
 }  // namespace cgopt

@@ -27,6 +27,7 @@
 #include <memory>
 #include <string>
 
+#include "cgopt/action.hpp"
 #include "cgopt/model_params.hpp"
 #include "cgopt/swing_integrator.hpp"
 #include "cgopt/terrain.hpp"
@@ -53,9 +54,17 @@ inline constexpr double kGroundTolerance = 1e-6;
 std::string to_string(StepFailure failure);
 
 struct SimulatorParams {
-  IntegratorParams integrator;
-  double max_step_time = 3.0;  ///< a step taking longer fails with kTimeLimit [s]
-  void validate() const;
+  IntegratorParams integrator;  ///< described on its own (the [integrator] section)
+  double max_step_time = 3.0;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    visit(&SimulatorParams::max_step_time, Field{"max_step_time", "a step longer than this fails", "s"}.positive());
+  }
+  void validate() const {
+    integrator.validate();
+    validate_fields(*this, "simulator");
+  }
 };
 
 struct StepOutcome {

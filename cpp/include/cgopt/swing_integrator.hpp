@@ -12,26 +12,42 @@
 #include <string>
 #include <vector>
 
+#include "cgopt/parameter_fields.hpp"
 #include "cgopt/swing_system.hpp"
 
 namespace cgopt {
 
 enum class IntegratorKind { kOdeint, kCvode };
-
+template <>
+struct EnumNames<IntegratorKind> {
+  static constexpr std::pair<IntegratorKind, const char*> kNames[] = {
+      {IntegratorKind::kOdeint, "odeint"}, {IntegratorKind::kCvode, "cvode"}};
+};
 /// "odeint" or "cvode"; throws std::invalid_argument otherwise.
-IntegratorKind integrator_kind_from_string(const std::string& name);
-std::string to_string(IntegratorKind kind);
+inline IntegratorKind integrator_kind_from_string(const std::string& name) { return enum_from_name<IntegratorKind>(name); }
+inline std::string to_string(IntegratorKind kind) { return enum_name(kind); }
 
 struct IntegratorParams {
   IntegratorKind kind = IntegratorKind::kOdeint;
   // Defaults: the fastest odeint setting whose next-state error stays below 1e-6 against a 1e-12
   // reference with no outcome mismatch over 1000 paper-mesh states (docs/benchmarks.md).
-  double rtol = 5e-8;        ///< relative tolerance
-  double atol = 5e-9;        ///< absolute tolerance [rad, rad/s]
-  double max_step = 0.05;    ///< largest internal step [s]
-  int graze_samples = 2;     ///< interior clearance checks per internal step (0: off)
-  long max_internal_steps = 100000;  ///< per phase, before reporting an integrator failure
-  void validate() const;
+  double rtol = 5e-8;
+  double atol = 5e-9;
+  double max_step = 0.05;
+  int graze_samples = 2;
+  long max_internal_steps = 100000;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using P = IntegratorParams;
+    visit(&P::kind, Field{"kind", "the integrator (docs/benchmarks.md)"});
+    visit(&P::rtol, Field{"rtol", "relative tolerance"}.strictly_between(0, 1));
+    visit(&P::atol, Field{"atol", "absolute tolerance", "rad, rad/s"}.strictly_between(0, 1));
+    visit(&P::max_step, Field{"max_step", "largest internal step", "s"}.positive());
+    visit(&P::graze_samples, Field{"graze_samples", "interior clearance checks per internal step (0: off)"}.between(0, 1000));
+    visit(&P::max_internal_steps, Field{"max_internal_steps", "internal steps per phase before an integrator failure"}.between(1, 1e9));
+  }
+  void validate() const { validate_fields(*this, "integrator"); }
 };
 
 /// Samples of a swing for plots: time [s], state, hip torque [N m].

@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "cgopt/parameter_fields.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_stats.hpp"
 
@@ -67,28 +68,53 @@ std::vector<std::string> terrain_family_names();
 
 /// Parameters of every family; each family reads the fields listed in the file comment.
 struct FamilySpec {
-  double period = 7.0;              ///< [m]
-  std::uint64_t seed = 1;           ///< seeds std::mt19937_64
-  double scale = 1.0;               ///< >= 0: multiplies the size of the features
-  double grade_deg = -4.0;          ///< slope, bumpy_grade: grade [deg], < 0 downhill
-  double height_sd = 0.01;          ///< target SD of the detrended profile [m]
-  double segment_length = 0.25;     ///< piecewise_slopes: mean length of a piece [m]
-  double correlation_length = 0.4;  ///< bumpy_grade, rough: correlation length [m]
-  int waves = 4;                    ///< rolling_bumps: number of sinusoids
-  int min_cycles = 2;               ///< rolling_bumps: fewest cycles per period of one sinusoid
-  int max_cycles = 14;              ///< rolling_bumps: most cycles per period
-  double gap_mean = 0.11;           ///< gaps: mean width at scale 1 [m]
-  double gap_max = 0.18;            ///< gaps: largest width at scale 1 [m]
-  double gap_spacing = 0.45;        ///< gaps: mean solid ground between gaps at scale 1 [m]
-  double gap_begin = 1.0;           ///< gaps: the region holding gaps starts here [m]
-  double gap_end = 6.5;             ///< ... and ends here (<= period) [m]
-  double step_height = 0.03;        ///< steps: SD of the jumps; stairs: the rise [m]
-  double tread = 0.4;               ///< steps: mean riser spacing; stairs: mean tread [m]
-  int flight = 4;                   ///< stairs: most steps in one flight
-  double sample_spacing = 0.01;     ///< sampled families: knot spacing [m]
-  /// Checks the fields every family reads (period, scale); make_terrain() checks the rest of
-  /// what the family reads. Throws std::invalid_argument naming the field and its allowed range.
-  void validate() const;
+  double period = 7.0;
+  std::uint64_t seed = 1;
+  double scale = 1.0;
+  double grade_deg = -4.0;
+  double height_sd = 0.01;
+  double segment_length = 0.25;
+  double correlation_length = 0.4;
+  int waves = 4;
+  int min_cycles = 2;
+  int max_cycles = 14;
+  double gap_mean = 0.11;
+  double gap_max = 0.18;
+  double gap_spacing = 0.45;
+  double gap_begin = 1.0;
+  double gap_end = 6.5;
+  double step_height = 0.03;
+  double tread = 0.4;
+  int flight = 4;
+  double sample_spacing = 0.01;
+
+  /// Each field's own range; make_terrain() checks what a family reads against the others (e.g.
+  /// gap_max >= gap_mean, tread <= period / 4).
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using F = FamilySpec;
+    visit(&F::period, Field{"period", "terrain period", "m"}.positive());
+    visit(&F::seed, Field{"seed", "seed of the generated terrain (std::mt19937_64)"}.between(0, 9007199254740992.0));
+    visit(&F::scale, Field{"scale", "feature size multiplier (families, presets, csv profile)"}.non_negative());
+    visit(&F::grade_deg, Field{"grade_deg", "slope, bumpy_grade: the grade; negative downhill", "deg"}.strictly_between(-80, 80));
+    visit(&F::height_sd, Field{"height_sd", "target SD of the detrended profile", "m"}.non_negative());
+    visit(&F::segment_length, Field{"segment_length", "piecewise_slopes: mean piece length", "m"}.positive());
+    visit(&F::correlation_length, Field{"correlation_length", "bumpy_grade, rough: correlation length", "m"}.positive());
+    visit(&F::waves, Field{"waves", "rolling_bumps: number of sinusoids"}.between(1, 1000));
+    visit(&F::min_cycles, Field{"min_cycles", "rolling_bumps: fewest cycles per period of one sinusoid"}.between(1, 100000));
+    visit(&F::max_cycles, Field{"max_cycles", "rolling_bumps: most cycles per period"}.between(1, 100000));
+    visit(&F::gap_mean, Field{"gap_mean", "gaps: mean width at scale 1", "m"}.positive());
+    visit(&F::gap_max, Field{"gap_max", "gaps: largest width at scale 1", "m"}.positive());
+    visit(&F::gap_spacing, Field{"gap_spacing", "gaps: mean solid ground between gaps at scale 1", "m"}.positive());
+    visit(&F::gap_begin, Field{"gap_begin", "gaps: start of the region with gaps", "m"}.non_negative());
+    visit(&F::gap_end, Field{"gap_end", "gaps: end of the region with gaps (<= period)", "m"}.positive());
+    visit(&F::step_height, Field{"step_height", "steps: SD of the jumps; stairs: the rise", "m"}.non_negative());
+    visit(&F::tread, Field{"tread", "steps: mean riser spacing; stairs: mean tread", "m"}.positive());
+    visit(&F::flight, Field{"flight", "stairs: most steps in one flight"}.between(1, 1000));
+    visit(&F::sample_spacing, Field{"sample_spacing", "bumpy_grade, rolling_bumps, rough: knot spacing", "m"}.positive());
+  }
+  /// Throws std::invalid_argument naming the field and its allowed range.
+  void validate() const { validate_fields(*this, "terrain"); }
 };
 
 /// One terrain of `family`; throws std::invalid_argument for a bad spec or a layout that does not

@@ -18,11 +18,20 @@ using Controller = std::function<Action(const WalkerState&)>;
 Controller fixed_action(const Action& action);
 
 struct TrialParams {
-  double duration = 60.0;       ///< stop once this much time has been walked [s]
-  long max_steps = 1000000;     ///< and after this many steps
+  double duration = 60.0;
+  long max_steps = 1000000;
   bool record_trajectory = false;
-  double trajectory_dt = 0.01;  ///< sampling interval of the recorded trajectory [s]
-  void validate() const;
+  double trajectory_dt = 0.01;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using P = TrialParams;
+    visit(&P::duration, Field{"duration", "time to walk", "s"}.positive());
+    visit(&P::max_steps, Field{"max_steps", "steps to walk at most"}.between(1, 9007199254740992.0));
+    visit(&P::record_trajectory, Field{"record_trajectory", "sample the swing for plots"}.not_in_config());
+    visit(&P::trajectory_dt, Field{"trajectory_dt", "sampling interval of the recorded trajectory", "s"}.positive().not_in_config());
+  }
+  void validate() const { validate_fields(*this, "trial"); }
 };
 
 struct TrialStep {

@@ -21,24 +21,43 @@
 #include <string>
 #include <vector>
 
+#include "cgopt/parameter_fields.hpp"
 #include "cgopt/transitions.hpp"
 
 namespace cgopt {
 
 enum class SolverMethod { kJacobi, kGaussSeidel, kModifiedPolicyIteration };
-SolverMethod solver_method_from_string(const std::string& name);  ///< jacobi | gauss_seidel | mpi
-std::string to_string(SolverMethod method);
+template <>
+struct EnumNames<SolverMethod> {
+  static constexpr std::pair<SolverMethod, const char*> kNames[] = {
+      {SolverMethod::kJacobi, "jacobi"},
+      {SolverMethod::kGaussSeidel, "gauss_seidel"},
+      {SolverMethod::kModifiedPolicyIteration, "mpi"}};
+};
+inline SolverMethod solver_method_from_string(const std::string& name) { return enum_from_name<SolverMethod>(name); }
+inline std::string to_string(SolverMethod method) { return enum_name(method); }
 
 struct SolverParams {
-  double gamma = 0.99;  ///< discount per step (horizon ~ 1/(1-gamma) = 100 steps, ~50 m)
-  double tol = 1e-6;    ///< Bellman residual to stop at [m]
-  int max_iterations = 5000;  ///< greedy sweeps
+  double gamma = 0.99;  // horizon ~ 1/(1-gamma) = 100 steps, ~50 m
+  double tol = 1e-6;
+  int max_iterations = 5000;
   SolverMethod method = SolverMethod::kModifiedPolicyIteration;
-  int evaluation_sweeps = 20;  ///< policy-evaluation sweeps per greedy sweep (MPI)
-  int threads = 0;             ///< 0: OpenMP's default
+  int evaluation_sweeps = 20;
+  int threads = 0;
   /// Called after each greedy sweep with (iteration, residual); return false to stop.
   std::function<bool(int, double)> progress;
-  void validate() const;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using P = SolverParams;
+    visit(&P::gamma, Field{"gamma", "discount per step"}.strictly_between(0, 1));
+    visit(&P::tol, Field{"tol", "Bellman residual to stop at", "m"}.positive());
+    visit(&P::method, Field{"method", "value iteration sweep (jacobi, gauss_seidel) or modified policy iteration (mpi)"});
+    visit(&P::max_iterations, Field{"max_iterations", "greedy sweeps at most"}.between(1, 10000000));
+    visit(&P::evaluation_sweeps, Field{"evaluation_sweeps", "policy-evaluation sweeps per greedy sweep (mpi)"}.between(0, 100000));
+    visit(&P::threads, Field{"threads", "OpenMP threads (0: all cores)"}.between(0, 1024).not_in_config());
+  }
+  void validate() const { validate_fields(*this, "solver"); }
 };
 
 struct Solution {

@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "cgopt/parameter_fields.hpp"
+
 namespace cgopt {
 
 class Terrain;
@@ -17,10 +19,18 @@ struct ModelParams;
 
 /// The paper's four meshing variables of a post-collision state (Section II-B).
 struct MeshCoords {
-  double x1 = 0.0;       ///< X1m: stance-toe x on the periodic terrain, in [0, period) [m]
-  double x2 = -0.45;     ///< X2m: swing-toe x relative to the stance toe [m] (< 0: behind)
-  double dtheta1 = -1.4; ///< X3m: stance-leg angular velocity [rad/s]
-  double dtheta2 = 0.4;  ///< X4m: swing-leg relative angular velocity [rad/s]
+  double x1 = 0.0;
+  double x2 = -0.45;
+  double dtheta1 = -1.4;
+  double dtheta2 = 0.4;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    visit(&MeshCoords::x1, Field{"x1", "X1m: stance-toe x on the periodic terrain", "m"});
+    visit(&MeshCoords::x2, Field{"x2", "X2m: swing-toe x relative to the stance toe (< 0: behind)", "m"}.at_most(0));
+    visit(&MeshCoords::dtheta1, Field{"dtheta1", "X3m: stance-leg angular velocity", "rad/s"});
+    visit(&MeshCoords::dtheta2, Field{"dtheta2", "X4m: swing-leg relative angular velocity", "rad/s"});
+  }
 };
 
 struct WalkerState {
