@@ -7,16 +7,12 @@
 
 #include "cgopt/trial_metrics.hpp"
 #include "expose.hpp"
+#include "numpy_arrays.hpp"
 
 namespace py = pybind11;
 
 namespace cgopt::python {
 namespace {
-
-template <class T>
-py::array_t<T> to_array(const std::vector<T>& v) {
-  return py::array_t<T>(static_cast<py::ssize_t>(v.size()), v.data());
-}
 
 py::array_t<bool> to_bool_array(const std::vector<std::uint8_t>& v) {
   py::array_t<bool> out(static_cast<py::ssize_t>(v.size()));
@@ -33,17 +29,17 @@ py::dict metrics_dict(const TrialMetrics& m) {
   d["speed"] = m.speed;
   d["fell"] = m.fell;
   d["failure"] = to_string(m.failure);
-  d["foothold_x"] = to_array(m.foothold_x);
-  d["foothold_h"] = to_array(m.foothold_h);
-  d["foothold_phase"] = to_array(m.foothold_phase);
+  d["foothold_x"] = to_numpy(m.foothold_x);
+  d["foothold_h"] = to_numpy(m.foothold_h);
+  d["foothold_phase"] = to_numpy(m.foothold_phase);
   d["step_height_mean"] = m.step_height_mean;
   d["step_height_sd"] = m.step_height_sd;
   d["step_length_mean"] = m.step_length_mean;
   d["step_length_sd"] = m.step_length_sd;
-  d["alpha_at_strike"] = to_array(m.alpha_at_strike);
+  d["alpha_at_strike"] = to_numpy(m.alpha_at_strike);
   d["alpha_mean"] = m.alpha_mean;
   d["alpha_sd"] = m.alpha_sd;
-  d["alpha_des"] = to_array(m.alpha_des);
+  d["alpha_des"] = to_numpy(m.alpha_des);
   d["alpha_des_mean"] = m.alpha_des_mean;
   d["alpha_des_sd"] = m.alpha_des_sd;
   return d;
@@ -62,12 +58,12 @@ void expose_analysis(py::module_& m) {
       .def_readonly("fell", &TrialMetrics::fell)
       .def_property_readonly("failure", [](const TrialMetrics& t) { return to_string(t.failure); },
                              "why the last step failed ('none' if it did not)")
-      .def_property_readonly("foothold_x", [](const TrialMetrics& t) { return to_array(t.foothold_x); },
+      .def_property_readonly("foothold_x", [](const TrialMetrics& t) { return to_numpy(t.foothold_x); },
                              "absolute x of every stance toe, the initial one first (n + 1) [m]")
-      .def_property_readonly("foothold_h", [](const TrialMetrics& t) { return to_array(t.foothold_h); },
+      .def_property_readonly("foothold_h", [](const TrialMetrics& t) { return to_numpy(t.foothold_h); },
                              "terrain height at each foothold [m]")
       .def_property_readonly("foothold_phase",
-                             [](const TrialMetrics& t) { return to_array(t.foothold_phase); },
+                             [](const TrialMetrics& t) { return to_numpy(t.foothold_phase); },
                              "foothold x mod the terrain period [m] (the pattern of Figs 6 and 8)")
       .def_readonly("step_height_mean", &TrialMetrics::step_height_mean, "mean of h_{i+1} - h_i [m]")
       .def_readonly("step_height_sd", &TrialMetrics::step_height_sd,
@@ -75,11 +71,11 @@ void expose_analysis(py::module_& m) {
       .def_readonly("step_length_mean", &TrialMetrics::step_length_mean, "mean of x_{i+1} - x_i [m]")
       .def_readonly("step_length_sd", &TrialMetrics::step_length_sd, "SD of x_{i+1} - x_i [m]")
       .def_property_readonly("alpha_at_strike",
-                             [](const TrialMetrics& t) { return to_array(t.alpha_at_strike); },
+                             [](const TrialMetrics& t) { return to_numpy(t.alpha_at_strike); },
                              "inter-leg angle theta2 - pi before each heel strike (n) [rad]")
       .def_readonly("alpha_mean", &TrialMetrics::alpha_mean, "[rad]")
       .def_readonly("alpha_sd", &TrialMetrics::alpha_sd, "SD of alpha at strike [rad] (paper: 5.9 / 8.8 deg)")
-      .def_property_readonly("alpha_des", [](const TrialMetrics& t) { return to_array(t.alpha_des); },
+      .def_property_readonly("alpha_des", [](const TrialMetrics& t) { return to_numpy(t.alpha_des); },
                              "commanded alpha_des of each successful step (n) [rad]")
       .def_readonly("alpha_des_mean", &TrialMetrics::alpha_des_mean, "[rad]")
       .def_readonly("alpha_des_sd", &TrialMetrics::alpha_des_sd, "SD of the commanded alpha_des [rad]")
@@ -97,29 +93,29 @@ void expose_analysis(py::module_& m) {
         [](const TrialResult& trial, const ModelParams& model, const Terrain& terrain) {
           const TrialTable t = trial_table(trial, model, terrain);
           py::dict d;
-          d["t_start"] = to_array(t.t_start);
-          d["duration"] = to_array(t.duration);
-          d["x"] = to_array(t.x);
-          d["foothold_h"] = to_array(t.foothold_h);
-          d["step_length"] = to_array(t.step_length);
-          d["alpha_des"] = to_array(t.alpha_des);
-          d["impulse"] = to_array(t.impulse);
-          d["alpha_at_strike"] = to_array(t.alpha_at_strike);
-          d["x1"] = to_array(t.x1);
-          d["x2"] = to_array(t.x2);
-          d["dtheta1"] = to_array(t.dtheta1);
-          d["dtheta2"] = to_array(t.dtheta2);
-          d["energy_pre_strike"] = to_array(t.energy_pre_strike);
-          d["toe_off_work"] = to_array(t.toe_off_work);
-          d["collision_loss"] = to_array(t.collision_loss);
-          d["launch_kinetic"] = to_array(t.launch_kinetic);
-          d["launch_potential"] = to_array(t.launch_potential);
-          d["hip_work"] = to_array(t.hip_work);
-          d["energy_end"] = to_array(t.energy_end);
-          d["rise"] = to_array(t.rise);
-          d["ledger_residual"] = to_array(t.ledger_residual);
+          d["t_start"] = to_numpy(t.t_start);
+          d["duration"] = to_numpy(t.duration);
+          d["x"] = to_numpy(t.x);
+          d["foothold_h"] = to_numpy(t.foothold_h);
+          d["step_length"] = to_numpy(t.step_length);
+          d["alpha_des"] = to_numpy(t.alpha_des);
+          d["impulse"] = to_numpy(t.impulse);
+          d["alpha_at_strike"] = to_numpy(t.alpha_at_strike);
+          d["x1"] = to_numpy(t.x1);
+          d["x2"] = to_numpy(t.x2);
+          d["dtheta1"] = to_numpy(t.dtheta1);
+          d["dtheta2"] = to_numpy(t.dtheta2);
+          d["energy_pre_strike"] = to_numpy(t.energy_pre_strike);
+          d["toe_off_work"] = to_numpy(t.toe_off_work);
+          d["collision_loss"] = to_numpy(t.collision_loss);
+          d["launch_kinetic"] = to_numpy(t.launch_kinetic);
+          d["launch_potential"] = to_numpy(t.launch_potential);
+          d["hip_work"] = to_numpy(t.hip_work);
+          d["energy_end"] = to_numpy(t.energy_end);
+          d["rise"] = to_numpy(t.rise);
+          d["ledger_residual"] = to_numpy(t.ledger_residual);
           d["ok"] = to_bool_array(t.ok);
-          d["failure"] = to_array(t.failure);
+          d["failure"] = to_numpy(t.failure);
           return d;
         },
         py::arg("trial"), py::arg("model"), py::arg("terrain"),

@@ -12,6 +12,7 @@
 #include "cgopt/value_iteration.hpp"
 #include "described_class.hpp"
 #include "expose.hpp"
+#include "numpy_arrays.hpp"
 
 namespace py = pybind11;
 
@@ -24,11 +25,6 @@ py::array_t<T> view(py::object owner, const std::vector<T>& v, std::vector<py::s
   py::array_t<T> a(shape, strides, v.data(), owner);
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
-}
-
-template <class T>
-py::array_t<T> copy(const std::vector<T>& v) {
-  return py::array_t<T>(static_cast<py::ssize_t>(v.size()), v.data());
 }
 
 /// A point's mesh coordinates must be numbers (a state outside the mesh is fine: the fall state).
@@ -228,9 +224,9 @@ void expose_mdp(py::module_& m) {
   def_described(solver);
 
   py::class_<Solution>(m, "Solution")
-      .def_property_readonly("value", [](const Solution& s) { return copy(s.value); }, "J per node [m]")
-      .def_property_readonly("policy", [](const Solution& s) { return copy(s.policy); }, "greedy action per node")
-      .def_property_readonly("residuals", [](const Solution& s) { return copy(s.residuals); })
+      .def_property_readonly("value", [](const Solution& s) { return to_numpy(s.value); }, "J per node [m]")
+      .def_property_readonly("policy", [](const Solution& s) { return to_numpy(s.policy); }, "greedy action per node")
+      .def_property_readonly("residuals", [](const Solution& s) { return to_numpy(s.residuals); })
       .def_readonly("iterations", &Solution::iterations)
       .def_readonly("converged", &Solution::converged)
       .def_readonly("seconds", &Solution::seconds);

@@ -12,19 +12,14 @@
 #include "cgopt/terrain_stats.hpp"
 #include "described_class.hpp"
 #include "expose.hpp"
+#include "numpy_arrays.hpp"
 
 namespace py = pybind11;
 
 namespace cgopt::python {
 namespace {
 
-py::array_t<double> to_numpy(const std::vector<double>& v) {
-  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
-
-py::tuple to_numpy(const Polyline& p) { return py::make_tuple(to_numpy(p.x), to_numpy(p.h)); }
+py::tuple to_numpy(const Polyline& p) { return py::make_tuple(python::to_numpy(p.x), python::to_numpy(p.h)); }
 
 /// (n, 2) array of interval pairs.
 template <class T, class First, class Second>
