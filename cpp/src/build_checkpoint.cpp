@@ -1,6 +1,5 @@
 #include "cgopt/build_checkpoint.hpp"
 
-#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -122,15 +121,9 @@ std::string read_record(Input& in, Transitions& T, std::vector<std::uint8_t>& do
   std::uint64_t stored = 0;
   if (!in.value(stored)) return "truncated record";
   if (stored != expected) return "corrupted record (checksum mismatch)";
-  for (std::uint64_t r = 0; r < rows; ++r) {
-    const std::int32_t* s = &successor[kSimplexVertices * r];
-    const float* w = &weight[kSimplexVertices * r];
-    bool ok = std::isfinite(reward[r]);
-    if (s[0] != kFall)
-      for (int v = 0; v < kSimplexVertices; ++v)
-        ok = ok && s[v] >= 0 && s[v] < T.num_nodes && w[v] >= 0.0f && w[v] <= 1.0f;
-    if (!ok) return "corrupted record (row out of range)";
-  }
+  for (std::uint64_t r = 0; r < rows; ++r)
+    if (!row_is_valid(&successor[kSimplexVertices * r], &weight[kSimplexVertices * r], reward[r], T.num_nodes))
+      return "corrupted record (row out of range)";
   const auto row0 = static_cast<std::size_t>(first * T.num_actions);
   std::copy(successor.begin(), successor.end(), T.successor.begin() + kSimplexVertices * row0);
   std::copy(weight.begin(), weight.end(), T.weight.begin() + kSimplexVertices * row0);

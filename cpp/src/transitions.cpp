@@ -160,18 +160,19 @@ void Transitions::validate() const {
   if (successor.size() != rows * kSimplexVertices || weight.size() != rows * kSimplexVertices ||
       reward.size() != rows || outcome.size() != rows)
     throw std::invalid_argument("transitions: array sizes do not match " + std::to_string(rows) + " rows");
-  for (std::size_t r = 0; r < rows; ++r) {
-    const std::int32_t* s = &successor[kSimplexVertices * r];
-    const float* w = &weight[kSimplexVertices * r];
-    bool ok = std::isfinite(reward[r]);
-    if (s[0] != kFall)
-      for (int v = 0; v < kSimplexVertices; ++v)
-        ok = ok && s[v] >= 0 && s[v] < num_nodes && w[v] >= 0.0f && w[v] <= 1.0f;
-    if (!ok)
+  for (std::size_t r = 0; r < rows; ++r)
+    if (!row_is_valid(&successor[kSimplexVertices * r], &weight[kSimplexVertices * r], reward[r], num_nodes))
       throw std::invalid_argument("transitions: row " + std::to_string(r) +
                                   " has a successor out of range, a weight outside [0, 1] or a "
                                   "non-finite reward");
-  }
+}
+
+bool row_is_valid(const std::int32_t* successor, const float* weight, double reward, std::int64_t num_nodes) {
+  bool ok = std::isfinite(reward);
+  if (successor[0] != kFall)
+    for (int v = 0; v < kSimplexVertices; ++v)
+      ok = ok && successor[v] >= 0 && successor[v] < num_nodes && weight[v] >= 0.0f && weight[v] <= 1.0f;
+  return ok;
 }
 
 }  // namespace cgopt

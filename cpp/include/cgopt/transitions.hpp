@@ -59,4 +59,9 @@ struct Transitions {
   static Transitions load(const std::string& path, const std::string& expected_identity = "");
 };
 
+/// Whether one row is well formed: a finite reward, and either a fall (successor[0] == kFall) or
+/// successors in [0, num_nodes) with weights in [0, 1]. `successor` and `weight` point at the
+/// row's kSimplexVertices entries. (Transitions::validate and the build checkpoint's reader.)
+bool row_is_valid(const std::int32_t* successor, const float* weight, double reward, std::int64_t num_nodes);
+
 }  // namespace cgopt
