@@ -1,7 +1,11 @@
 #include "cgopt/controllers.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+
+#include "cgopt/action_steps.hpp"
+#include "cgopt/units.hpp"
 
 namespace cgopt {
 
@@ -23,6 +27,12 @@ void PolicyTable::validate() const {
 }
 
 namespace {
+/// The planners' own simulator: the parameters of `like`, its own integrator (hip-work
+/// measurement off), so that planning does not disturb the trial's simulator.
+std::shared_ptr<StepSimulator> own_simulator(const StepSimulator& like) {
+  return std::make_shared<StepSimulator>(like.model(), like.control(), like.terrain(), like.params());
+}
+
 std::array<double, kMeshDims> mesh_point(const ModelParams& model, const Terrain& terrain, const WalkerState& s) {
   const MeshCoords m = s.to_mesh(model, terrain);
   return {m.x1, m.x2, m.dtheta1, m.dtheta2};
@@ -73,24 +83,19 @@ Controller value_lookahead_controller(const StepSimulator& simulator, std::share
   table->validate();
   if (table->value.empty()) throw std::invalid_argument("value lookahead needs the value function");
   auto mesh = std::make_shared<const Mesh>(table->mesh);
-  auto sim = std::make_shared<StepSimulator>(simulator.model(), simulator.control(), simulator.terrain(),
-                                             simulator.params());
+  auto sim = own_simulator(simulator);
   return [sim, mesh, table](const WalkerState& s) {
     double best = -1.0;
     Action best_action = table->actions.action(0);
-    for (int j = 0; j < table->actions.num_impulse(); ++j) {
-      const PassiveSwing passive = sim->begin(s, table->actions.impulse[j]);
-      for (int i = 0; i < table->actions.num_alpha(); ++i) {
-        const StepOutcome o = sim->finish(passive, table->actions.alpha_des[i]);
-        const double q = o.ok ? o.distance + table->gamma * interpolated_value(*mesh, *table, sim->model(),
-                                                                               sim->terrain(), o.next)
-                              : 0.0;
-        if (q > best) {
-          best = q;
-          best_action = Action{table->actions.alpha_des[i], table->actions.impulse[j]};
-        }
+    for_each_action_step(*sim, s, table->actions, [&](int i, int j, const StepOutcome& o) {
+      const double q = o.ok ? o.distance + table->gamma * interpolated_value(*mesh, *table, sim->model(),
+                                                                             sim->terrain(), o.next)
+                            : 0.0;
+      if (q > best) {
+        best = q;
+        best_action = Action{table->actions.alpha_des[i], table->actions.impulse[j]};
       }
-    }
+    });
     return best_action;
   };
 }
@@ -99,7 +104,6 @@ std::vector<double> paper_one_step_sequence(double nominal_deg, double spread_de
   if (!(step_deg > 0.0) || !(spread_deg >= 0.0)) throw std::invalid_argument("one-step sequence: need step > 0, spread >= 0");
   if (!std::isfinite(nominal_deg) || !(spread_deg / step_deg <= 10000.0))
     throw std::invalid_argument("one-step sequence: need a finite nominal and at most 10000 steps each way");
-  constexpr double kDeg = M_PI / 180.0;
   std::vector<double> seq{nominal_deg * kDeg};
   for (double d = step_deg; d <= spread_deg + 1e-9; d += step_deg) {
     seq.push_back((nominal_deg - d) * kDeg);
@@ -111,13 +115,14 @@ std::vector<double> paper_one_step_sequence(double nominal_deg, double spread_de
 Controller one_step_planner(const StepSimulator& simulator, std::vector<double> alpha_sequence, double impulse) {
   if (alpha_sequence.empty()) throw std::invalid_argument("one-step planner: empty alpha sequence");
   for (double a : alpha_sequence) Action{a, impulse}.validate();
-  auto sim = std::make_shared<StepSimulator>(simulator.model(), simulator.control(), simulator.terrain(),
-                                             simulator.params());
+  auto sim = own_simulator(simulator);
   return [sim, alpha_sequence, impulse](const WalkerState& s) {
-    const PassiveSwing passive = sim->begin(s, impulse);
-    for (double a : alpha_sequence)
-      if (sim->finish(passive, a).ok) return Action{a, impulse};
-    return Action{alpha_sequence.front(), impulse};
+    Action chosen{alpha_sequence.front(), impulse};
+    for_each_alpha_step(*sim, s, impulse, alpha_sequence, [&](int i, const StepOutcome& o) {
+      if (o.ok) chosen.alpha_des = alpha_sequence[i];
+      return !o.ok;  // the first that completes the step
+    });
+    return chosen;
   };
 }
 
@@ -126,14 +131,9 @@ namespace {
 double best_distance(StepSimulator& sim, const ActionSet& actions, const WalkerState& s, int depth) {
   if (depth == 0) return 0.0;
   double best = 0.0;
-  for (int j = 0; j < actions.num_impulse(); ++j) {
-    const PassiveSwing passive = sim.begin(s, actions.impulse[j]);
-    for (int i = 0; i < actions.num_alpha(); ++i) {
-      const StepOutcome o = sim.finish(passive, actions.alpha_des[i]);
-      if (!o.ok) continue;
-      best = std::max(best, o.distance + best_distance(sim, actions, o.next, depth - 1));
-    }
-  }
+  for_each_action_step(sim, s, actions, [&](int, int, const StepOutcome& o) {
+    if (o.ok) best = std::max(best, o.distance + best_distance(sim, actions, o.next, depth - 1));
+  });
   return best;
 }
 }  // namespace
@@ -141,24 +141,19 @@ double best_distance(StepSimulator& sim, const ActionSet& actions, const WalkerS
 Controller n_step_planner(const StepSimulator& simulator, const ActionSet& actions, int horizon) {
   actions.validate();
   if (horizon < 1 || horizon > 3) throw std::invalid_argument("n-step planner: horizon must be 1, 2 or 3");
-  auto sim = std::make_shared<StepSimulator>(simulator.model(), simulator.control(), simulator.terrain(),
-                                             simulator.params());
+  auto sim = own_simulator(simulator);
   return [sim, actions, horizon](const WalkerState& s) {
     double best = -1.0;
     Action best_action = actions.action(0);
-    for (int j = 0; j < actions.num_impulse(); ++j) {
-      const PassiveSwing passive = sim->begin(s, actions.impulse[j]);
-      for (int i = 0; i < actions.num_alpha(); ++i) {
-        const StepOutcome o = sim->finish(passive, actions.alpha_des[i]);
-        if (!o.ok) continue;
-        // Prefer sequences that survive all n steps, then longer distance.
-        const double d = o.distance + best_distance(*sim, actions, o.next, horizon - 1);
-        if (d > best) {
-          best = d;
-          best_action = Action{actions.alpha_des[i], actions.impulse[j]};
-        }
+    for_each_action_step(*sim, s, actions, [&](int i, int j, const StepOutcome& o) {
+      if (!o.ok) return;
+      // Prefer sequences that survive all n steps, then longer distance.
+      const double d = o.distance + best_distance(*sim, actions, o.next, horizon - 1);
+      if (d > best) {
+        best = d;
+        best_action = Action{actions.alpha_des[i], actions.impulse[j]};
       }
-    }
+    });
     return best_action;
   };
 }
