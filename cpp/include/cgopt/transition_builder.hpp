@@ -22,6 +22,9 @@
 /// when it ends, the chunks finished since the last write are appended to the checkpoint. A build
 /// that finds a checkpoint of the same identity builds only the nodes it lacks; rows depend only
 /// on their node and action, so a resumed build is bit-identical to an uninterrupted one.
+///
+/// Inside (cpp/src): a node's rows are transition_rows.hpp, the chunks, threads, checkpoint writes
+/// and progress around them chunked_build.hpp.
 
 #include <cstdint>
 #include <functional>

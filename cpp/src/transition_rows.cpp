@@ -1,0 +1,80 @@
+#include "transition_rows.hpp"
+
+#include <exception>
+#include <new>
+#include <stdexcept>
+
+#include "cgopt/action_steps.hpp"
+
+namespace cgopt::detail {
+
+void RowFaults::note(std::int64_t row, const std::string& message) {
+  if (first_row < 0 || row < first_row) {
+    first_row = row;
+    first_message = message;
+  }
+}
+
+void RowFaults::merge(const RowFaults& other) {
+  exceptions += other.exceptions;
+  if (other.first_row >= 0) note(other.first_row, other.first_message);
+}
+
+void NodeRows::store(std::int64_t r, const StepOutcome& o, RowFaults& faults) const {
+  if (!o.ok) {
+    T_.outcome[r] = static_cast<std::uint8_t>(o.failure);
+    if (o.failure == StepFailure::kIntegratorFailure) faults.note(r, o.message);
+    return;
+  }
+  Barycentric b;
+  if (!mesh_.interpolate(o.next.to_mesh(model_, terrain_), b)) {
+    T_.outcome[r] = kLeftMesh;
+    return;
+  }
+  for (int v = 0; v < kSimplexVertices; ++v) {
+    T_.successor[kSimplexVertices * r + v] = b.node[v];
+    T_.weight[kSimplexVertices * r + v] = static_cast<float>(b.weight[v]);
+  }
+  T_.reward[r] = o.distance;
+  T_.outcome[r] = static_cast<std::uint8_t>(StepFailure::kNone);
+}
+
+void NodeRows::build(StepSimulator& sim, std::int64_t k, RowFaults& faults) const {
+  const int n_alpha = actions_.num_alpha();
+  const MeshCoords mc = mesh_.node_coords(k);
+  WalkerState s;
+  bool valid = true;
+  try {
+    s = WalkerState::from_mesh(model_, terrain_, mc);
+  } catch (const std::invalid_argument&) {
+    valid = false;
+  }
+  for (int j = 0; j < actions_.num_impulse(); ++j) {
+    const std::int64_t row0 = T_.row(k, n_alpha * j);  // the rows of impulse j: row0 + i_alpha
+    if (!valid) {
+      for (int i = 0; i < n_alpha; ++i) T_.outcome[row0 + i] = kInvalidNode;
+      continue;
+    }
+    try {
+      for_each_alpha_step(sim, s, actions_.impulse[j], actions_.alpha_des,
+                          [&](int i, const StepOutcome& o) { store(row0 + i, o, faults); });
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const std::exception& e) {
+      // The step could not be simulated: every row of this (node, impulse) is a failure.
+      ++faults.exceptions;
+      for (int i = 0; i < n_alpha; ++i) {
+        const std::int64_t r = row0 + i;
+        for (int v = 0; v < kSimplexVertices; ++v) {
+          T_.successor[kSimplexVertices * r + v] = v == 0 ? kFall : 0;
+          T_.weight[kSimplexVertices * r + v] = 0.0f;
+        }
+        T_.reward[r] = 0.0;
+        T_.outcome[r] = static_cast<std::uint8_t>(StepFailure::kIntegratorFailure);
+        faults.note(r, std::string("exception: ") + e.what());
+      }
+    }
+  }
+}
+
+}  // namespace cgopt::detail

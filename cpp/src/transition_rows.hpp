@@ -1,0 +1,55 @@
+#pragma once
+/// @file
+/// The rows of one mesh node of the transitions: one simulated step per action, the next state
+/// interpolated on the mesh (transition_builder.hpp says how invalid nodes and faults are treated).
+/// Private to the transition build; chunked_build.hpp runs it over the nodes.
+
+#include <cstdint>
+#include <string>
+
+#include "cgopt/action_set.hpp"
+#include "cgopt/mesh.hpp"
+#include "cgopt/model_params.hpp"
+#include "cgopt/step_simulator.hpp"
+#include "cgopt/terrain.hpp"
+#include "cgopt/transitions.hpp"
+
+namespace cgopt::detail {
+
+/// Faults met while building rows (one per thread): steps whose simulation threw, and the lowest
+/// row that failed in the integrator, with its message.
+struct RowFaults {
+  std::int64_t exceptions = 0;  ///< (node, impulse) pairs whose simulation threw
+  std::int64_t first_row = -1;  ///< lowest integrator-failure row, -1 if none
+  std::string first_message;
+  /// Row `row` failed in the integrator with `message`.
+  void note(std::int64_t row, const std::string& message);
+  /// Adds `other`'s exceptions and keeps the lower of the two first rows.
+  void merge(const RowFaults& other);
+};
+
+/// Fills the rows of mesh nodes into transitions T (sized by Transitions::resize, all falls).
+/// Every row depends only on its node and action, so nodes may be built in any order and on
+/// any thread, each with its own simulator.
+class NodeRows {
+ public:
+  NodeRows(const ModelParams& model, const Terrain& terrain, const Mesh& mesh, const ActionSet& actions,
+           Transitions& T)
+      : model_(model), terrain_(terrain), mesh_(mesh), actions_(actions), T_(T) {}
+
+  /// The rows of node k for every action, stepped with `sim` (whose model and terrain are this
+  /// builder's). Throws only std::bad_alloc.
+  void build(StepSimulator& sim, std::int64_t k, RowFaults& faults) const;
+
+ private:
+  /// Row r from the step's outcome: its successors and reward, or a fall and why.
+  void store(std::int64_t r, const StepOutcome& o, RowFaults& faults) const;
+
+  const ModelParams& model_;
+  const Terrain& terrain_;
+  const Mesh& mesh_;
+  const ActionSet& actions_;
+  Transitions& T_;
+};
+
+}  // namespace cgopt::detail
