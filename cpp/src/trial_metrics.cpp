@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "cgopt/terrain_stats.hpp"
 
@@ -95,6 +96,25 @@ TrialTable trial_table(const TrialResult& trial, const ModelParams& model, const
     t.failure.push_back(static_cast<int>(o.failure));
   }
   return t;
+}
+
+std::string steps_csv(const TrialTable& t) {
+  std::ostringstream csv;
+  csv.precision(12);
+  csv << "step,t_start,duration,x,foothold_h,step_length,alpha_des,impulse,ok,failure,x2,dtheta1,"
+         "dtheta2,energy_pre_strike,toe_off_work,collision_loss,launch_kinetic,launch_potential,"
+         "hip_work,energy_end,rise,ledger_residual\n";
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    // A failed step's length is StepOutcome::distance's 0 in the file (the table holds NaN).
+    const double step_length = t.ok[i] ? t.step_length[i] : 0.0;
+    csv << i << "," << t.t_start[i] << "," << t.duration[i] << "," << t.x[i] << "," << t.foothold_h[i] << ","
+        << step_length << "," << t.alpha_des[i] << "," << t.impulse[i] << "," << (t.ok[i] ? 1 : 0) << ","
+        << to_string(static_cast<StepFailure>(t.failure[i])) << "," << t.x2[i] << "," << t.dtheta1[i] << ","
+        << t.dtheta2[i] << "," << t.energy_pre_strike[i] << "," << t.toe_off_work[i] << ","
+        << t.collision_loss[i] << "," << t.launch_kinetic[i] << "," << t.launch_potential[i] << ","
+        << t.hip_work[i] << "," << t.energy_end[i] << "," << t.rise[i] << "," << t.ledger_residual[i] << "\n";
+  }
+  return csv.str();
 }
 
 }  // namespace cgopt

@@ -10,6 +10,8 @@
 ///   simulate  the configured trial -> steps.csv
 /// Every run writes config.resolved.ini and summary.json (metrics, timings, versions). All files
 /// are written atomically (temporary name + rename).
+/// Each stage is one function in a file of its own (cpp/src/pipeline_stages.hpp lists them); the
+/// scan is scan.cpp.
 
 #include <functional>
 #include <iosfwd>

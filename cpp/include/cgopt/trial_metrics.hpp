@@ -21,6 +21,7 @@
 /// A statistic of an empty set is NaN (no successful step: every SD and mean is NaN).
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "cgopt/model_params.hpp"
@@ -82,5 +83,12 @@ struct TrialTable {
 };
 
 TrialTable trial_table(const TrialResult& trial, const ModelParams& model, const Terrain& terrain);
+
+/// The table as CSV text, a run folder's steps.csv: a header line, then one line per row, numbers
+/// with 12 significant digits. Columns: step (the row index), t_start, duration, x, foothold_h,
+/// step_length (0, not NaN, in a failed row), alpha_des, impulse, ok (1 or 0), failure (the
+/// StepFailure's name), x2, dtheta1, dtheta2, then the ledger: energy_pre_strike, toe_off_work,
+/// collision_loss, launch_kinetic, launch_potential, hip_work, energy_end, rise, ledger_residual.
+std::string steps_csv(const TrialTable& table);
 
 }  // namespace cgopt

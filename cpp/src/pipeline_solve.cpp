@@ -1,0 +1,45 @@
+// The pipeline's solve stage: value iteration and the policy's files.
+#include <algorithm>
+#include <ostream>
+#include <vector>
+
+#include "cgopt/run_files.hpp"
+#include "cgopt/value_iteration.hpp"
+#include "pipeline_stages.hpp"
+
+namespace cgopt::detail {
+
+std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
+                                         const std::filesystem::path& dir, std::ostream& log,
+                                         nlohmann::json& summary) {
+  SolverParams sp = c.solver;
+  sp.threads = opt.threads;
+  sp.progress = [&](int it, double residual) {
+    if (opt.verbosity > 1) log << "solve: sweep " << it << " residual " << residual << "\n";
+    return !(opt.interrupted && opt.interrupted());
+  };
+  const Solution sol = value_iteration(T, sp);
+  if (opt.interrupted && opt.interrupted()) throw RunInterrupted("interrupted during value iteration");
+  const std::vector<bool> walking = walking_set(T, sol.policy);
+  std::vector<std::uint8_t> walking_u8(walking.begin(), walking.end());
+  const auto n = static_cast<std::int64_t>(sol.value.size());
+  write_file_atomically((dir / "value.npy").string(), npy_bytes(sol.value, {n}));
+  write_file_atomically((dir / "policy.npy").string(), npy_bytes(sol.policy, {n}));
+  write_file_atomically((dir / "walking.npy").string(), npy_bytes(walking_u8, {n}));
+  write_file_atomically((dir / "residuals.npy").string(),
+                        npy_bytes(sol.residuals, {static_cast<std::int64_t>(sol.residuals.size())}));
+  std::int64_t walking_count = 0;
+  for (bool w : walking) walking_count += w;
+  double vmax = 0.0;
+  for (double v : sol.value) vmax = std::max(vmax, v);
+  summary["solve"] = {{"method", to_string(c.solver.method)}, {"iterations", sol.iterations},
+                      {"converged", sol.converged}, {"residual", sol.residuals.empty() ? 0.0 : sol.residuals.back()},
+                      {"seconds", sol.seconds}, {"walking_nodes", walking_count}, {"value_max", vmax}};
+  if (opt.verbosity > 0)
+    log << "solve: " << to_string(c.solver.method) << " " << sol.iterations << " sweeps, residual "
+        << (sol.residuals.empty() ? 0.0 : sol.residuals.back()) << (sol.converged ? " (converged)" : " (NOT converged)")
+        << ", " << walking_count << " walking nodes, " << sol.seconds << " s\n";
+  return std::make_shared<PolicyTable>(PolicyTable{c.mesh, c.actions, sol.policy, sol.value, c.solver.gamma});
+}
+
+}  // namespace cgopt::detail
