@@ -117,9 +117,9 @@ endif()
 
 if(CGOPT_BUILD_BENCH)
   add_executable(bench_step bench/bench_step.cpp)
-  target_link_libraries(bench_step PRIVATE cgopt_core)
+  target_link_libraries(bench_step PRIVATE cgopt_core CLI11::CLI11)
   add_executable(bench_sweep bench/bench_sweep.cpp)
-  target_link_libraries(bench_sweep PRIVATE cgopt_core)
+  target_link_libraries(bench_sweep PRIVATE cgopt_core CLI11::CLI11)
 endif()
 
 if(CGOPT_FUZZ)

@@ -19,8 +19,9 @@
 /// and would flatter the timing); the all-states time is reported separately.
 ///
 /// Output: a table on stdout and JSON (--json, default bench/results/bench_step.json, relative to
-/// the current directory; its folder is created). `bench_step --help` lists the options.
+/// the current directory; its folder is created). `bench_step --help` lists the options (CLI11).
 
+#include <CLI/CLI.hpp>
 #include <sundials/sundials_config.h>
 
 #include <algorithm>
@@ -34,7 +35,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <iterator>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -43,9 +43,13 @@
 #include <thread>
 #include <vector>
 
+#include "bench_util.hpp"
 #include "cgopt/cgopt.hpp"
+#include "cgopt/units.hpp"
 
 namespace {
+using cgopt_bench::median;
+using cgopt_bench::json_number;
 using cgopt::Action;
 using cgopt::IntegratorKind;
 using cgopt::SimulatorParams;
@@ -72,78 +76,37 @@ struct Options {
   std::string json = "bench/results/bench_step.json";
 };
 
-const char* kUsage =
-    "usage: bench_step [options]\n"
-    "  --states N        number of post-collision states drawn (default 200)\n"
-    "  --seed S          RNG seed of the states (default 20080519)\n"
-    "  --reps R          timing repetitions per configuration (default 15)\n"
-    "  --impulse P       toe-off impulse [kg m/s] (default 2; 0 allowed)\n"
-    "  --alpha-deg A     PD set point alpha_des [deg] (default 30)\n"
-    "  --rtols a,b,...   relative tolerances to time (default 1e-6,1e-8,1e-10)\n"
-    "  --integrators a,b integrators to time: odeint, cvode (default odeint,cvode)\n"
-    "  --atol-ratio r    atol = r * rtol (default 0.1)\n"
-    "  --ref-tol t       reference rtol = atol (default 1e-12)\n"
-    "  --graze-samples n graze checks per internal step of the timed configurations\n"
-    "                    (default: IntegratorParams' default; the reference keeps the default)\n"
-    "  --json PATH       JSON output (default bench/results/bench_step.json)\n"
-    "  --toe-extension E at_vertical or when_clear (default: the model's default)\n";
-
-std::vector<std::string> split(const std::string& text, const std::string& option) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
-  if (out.empty()) throw std::invalid_argument(option + " needs at least one value");
-  return out;
-}
-
 Options parse_options(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    static const char* const kOptions[] = {
-        "--states",      "--seed",       "--reps",    "--impulse",       "--alpha-deg", "--rtols",
-        "--integrators", "--atol-ratio", "--ref-tol", "--graze-samples", "--json",
-        "--toe-extension"};
-    if (std::find(std::begin(kOptions), std::end(kOptions), arg) == std::end(kOptions))
-      throw std::invalid_argument("unknown option " + arg + "\n" + kUsage);
-    if (i + 1 >= argc) throw std::invalid_argument("option " + arg + " needs a value\n" + kUsage);
-    const std::string v = argv[++i];
-    if (arg == "--states") {
-      o.states = std::stoi(v);
-    } else if (arg == "--seed") {
-      o.seed = std::stoull(v);
-    } else if (arg == "--reps") {
-      o.reps = std::stoi(v);
-    } else if (arg == "--impulse") {
-      o.impulse = std::stod(v);
-    } else if (arg == "--alpha-deg") {
-      o.alpha_deg = std::stod(v);
-    } else if (arg == "--rtols") {
-      o.rtols.clear();
-      for (const std::string& item : split(v, arg)) o.rtols.push_back(std::stod(item));
-    } else if (arg == "--integrators") {
-      o.kinds.clear();
-      for (const std::string& item : split(v, arg))
-        o.kinds.push_back(cgopt::integrator_kind_from_string(item));
-    } else if (arg == "--atol-ratio") {
-      o.atol_ratio = std::stod(v);
-    } else if (arg == "--ref-tol") {
-      o.ref_tol = std::stod(v);
-    } else if (arg == "--graze-samples") {
-      o.graze_samples = std::stoi(v);
-    } else if (arg == "--toe-extension") {
-      o.toe_extension = cgopt::toe_extension_from_string(v);
-    } else if (arg == "--json") {
-      o.json = v;
-    } else {
-      throw std::invalid_argument("unknown option " + arg + "\n" + kUsage);
-    }
+  CLI::App app{"bench_step: speed and accuracy of the swing integrators over one step of the paper walker"};
+  app.option_defaults()->always_capture_default();
+  std::vector<std::string> integrators;
+  for (IntegratorKind kind : o.kinds) integrators.push_back(cgopt::to_string(kind));
+  std::string toe_extension = cgopt::to_string(o.toe_extension);
+  app.add_option("--states", o.states, "number of post-collision states drawn");
+  app.add_option("--seed", o.seed, "RNG seed of the states");
+  app.add_option("--reps", o.reps, "timing repetitions per configuration");
+  app.add_option("--impulse", o.impulse, "toe-off impulse [kg m/s] (0 allowed)");
+  app.add_option("--alpha-deg", o.alpha_deg, "PD set point alpha_des [deg]");
+  app.add_option("--rtols", o.rtols, "relative tolerances to time: a,b,...")->delimiter(',');
+  app.add_option("--integrators", integrators, "integrators to time: odeint, cvode")->delimiter(',');
+  app.add_option("--atol-ratio", o.atol_ratio, "atol = r * rtol");
+  app.add_option("--ref-tol", o.ref_tol, "reference rtol = atol");
+  app.add_option("--graze-samples", o.graze_samples,
+                 "graze checks per internal step of the timed configurations (the reference keeps "
+                 "IntegratorParams' default)");
+  app.add_option("--json", o.json, "JSON output");
+  app.add_option("--toe-extension", toe_extension, "at_vertical or when_clear (default: the model's)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::exit(app.exit(e));
   }
+  o.kinds.clear();
+  for (const std::string& name : integrators) o.kinds.push_back(cgopt::integrator_kind_from_string(name));
+  o.toe_extension = cgopt::toe_extension_from_string(toe_extension);
+  if (o.rtols.empty() || o.kinds.empty())
+    throw std::invalid_argument("--rtols and --integrators need at least one value");
   if (o.states <= 0) throw std::invalid_argument("--states must be > 0");
   if (o.reps <= 0) throw std::invalid_argument("--reps must be > 0");
   if (!(o.impulse >= 0.0)) throw std::invalid_argument("--impulse must be >= 0");
@@ -204,12 +167,6 @@ double state_difference(const WalkerState& p, const WalkerState& q) {
   return std::max({std::abs(p.x - q.x), std::abs(p.theta1 - q.theta1),
                    std::abs(p.theta2 - q.theta2), std::abs(p.dtheta1 - q.dtheta1),
                    std::abs(p.dtheta2 - q.dtheta2)});
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 struct Comparison {
@@ -345,13 +302,6 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) try {
@@ -362,7 +312,7 @@ int main(int argc, char** argv) try {
   const cgopt::ControlParams control;  // paper: kp = 100, kd = 10
   const cgopt::Terrain terrain = cgopt::Terrain::flat();
   Action action;
-  action.alpha_des = opt.alpha_deg * M_PI / 180.0;
+  action.alpha_des = opt.alpha_deg * cgopt::kDeg;
   action.impulse = opt.impulse;
 
   const std::vector<WalkerState> states = draw_states(model, terrain, opt.states, opt.seed);
@@ -477,8 +427,8 @@ int main(int argc, char** argv) try {
   // ---- JSON ----
   std::ostringstream j;
   j << "{\n  \"benchmark\": \"bench_step\",\n  \"date_utc\": " << json_string(date)
-    << ",\n  \"target\": {\"steps_per_s_per_core\": " << num(kTargetStepsPerSecond)
-    << ", \"max_error\": " << num(kTargetError) << ", \"mismatches\": 0}"
+    << ",\n  \"target\": {\"steps_per_s_per_core\": " << json_number(kTargetStepsPerSecond)
+    << ", \"max_error\": " << json_number(kTargetError) << ", \"mismatches\": 0}"
     << ",\n  \"machine\": {\"cpu_model\": " << json_string(cpu) << ", \"nproc\": " << ncores
     << ", \"load_average_at_start\": " << json_string(load_at_start) << "},\n"
     << "  \"build\": {\"type\": " << json_string(build_type())
@@ -486,14 +436,14 @@ int main(int argc, char** argv) try {
     << ", \"cgopt\": " << json_string(cgopt::kVersion)
     << ", \"sundials\": " << json_string(SUNDIALS_VERSION)
     << ", \"boost\": " << json_string(BOOST_LIB_VERSION) << "},\n"
-    << "  \"setup\": {\"terrain\": \"flat\", \"model\": \"paper\", \"kp\": " << num(control.kp)
-    << ", \"kd\": " << num(control.kd) << ", \"alpha_des_deg\": " << num(opt.alpha_deg)
-    << ", \"impulse\": " << num(opt.impulse) << ", \"states\": " << opt.states
+    << "  \"setup\": {\"terrain\": \"flat\", \"model\": \"paper\", \"kp\": " << json_number(control.kp)
+    << ", \"kd\": " << json_number(control.kd) << ", \"alpha_des_deg\": " << json_number(opt.alpha_deg)
+    << ", \"impulse\": " << json_number(opt.impulse) << ", \"states\": " << opt.states
     << ", \"seed\": " << opt.seed << ", \"reps\": " << opt.reps << ", \"threads\": 1"
-    << ", \"max_step\": " << num(defaults.max_step) << ", \"graze_samples\": " << opt.graze_samples
+    << ", \"max_step\": " << json_number(defaults.max_step) << ", \"graze_samples\": " << opt.graze_samples
     << "},\n"
-    << "  \"reference\": {\"integrator\": \"cvode\", \"rtol\": " << num(opt.ref_tol)
-    << ", \"atol\": " << num(opt.ref_tol) << ", \"ok_states\": " << kept.size()
+    << "  \"reference\": {\"integrator\": \"cvode\", \"rtol\": " << json_number(opt.ref_tol)
+    << ", \"atol\": " << json_number(opt.ref_tol) << ", \"ok_states\": " << kept.size()
     << ", \"outcomes\": {";
   bool first = true;
   for (int f = 0; f < cgopt::kNumStepFailures; ++f)
@@ -502,23 +452,23 @@ int main(int argc, char** argv) try {
         << ": " << reason_counts[f];
       first = false;
     }
-  j << "},\n    \"check_against_odeint_same_tol\": {\"max_error\": " << num(ref_check.max_error)
+  j << "},\n    \"check_against_odeint_same_tol\": {\"max_error\": " << json_number(ref_check.max_error)
     << ", \"mismatches\": " << ref_check.mismatches
     << ", \"agree\": " << (ref_agrees ? "true" : "false") << "}},\n  \"configurations\": [\n";
   for (std::size_t k = 0; k < results.size(); ++k) {
     const Result& r = results[k];
     j << "    {\"integrator\": " << json_string(cgopt::to_string(r.config.kind))
-      << ", \"rtol\": " << num(r.config.rtol) << ", \"atol\": " << num(r.config.atol)
+      << ", \"rtol\": " << json_number(r.config.rtol) << ", \"atol\": " << json_number(r.config.atol)
       << ", \"default\": " << (r.config.is_default ? "true" : "false")
       << ", \"meets_target\": " << (r.meets_target() ? "true" : "false")
-      << ", \"us_per_step_best\": " << num(r.kept.best_us)
-      << ", \"us_per_step_median\": " << num(r.kept.median_us)
-      << ", \"steps_per_s_per_core_best\": " << num(1e6 / r.kept.best_us)
-      << ", \"steps_per_s_per_core_median\": " << num(1e6 / r.kept.median_us)
-      << ", \"all_states_us_per_step_best\": " << num(r.all.best_us)
-      << ", \"all_states_us_per_step_median\": " << num(r.all.median_us)
-      << ", \"max_error\": " << num(r.error.max_error)
-      << ", \"median_error\": " << num(r.error.median_error)
+      << ", \"us_per_step_best\": " << json_number(r.kept.best_us)
+      << ", \"us_per_step_median\": " << json_number(r.kept.median_us)
+      << ", \"steps_per_s_per_core_best\": " << json_number(1e6 / r.kept.best_us)
+      << ", \"steps_per_s_per_core_median\": " << json_number(1e6 / r.kept.median_us)
+      << ", \"all_states_us_per_step_best\": " << json_number(r.all.best_us)
+      << ", \"all_states_us_per_step_median\": " << json_number(r.all.median_us)
+      << ", \"max_error\": " << json_number(r.error.max_error)
+      << ", \"median_error\": " << json_number(r.error.median_error)
       << ", \"worst_state\": " << r.error.worst_state << ", \"compared\": " << r.error.compared
       << ", \"mismatches\": " << r.error.mismatches << ", \"mismatch_states\": [";
     for (std::size_t m = 0; m < r.error.mismatch_list.size(); ++m) {
@@ -529,7 +479,7 @@ int main(int argc, char** argv) try {
     }
     j << "]}" << (k + 1 < results.size() ? ",\n" : "\n");
   }
-  j << "  ],\n  \"sink\": " << num(sink) << "\n}\n";
+  j << "  ],\n  \"sink\": " << json_number(sink) << "\n}\n";
 
   const std::filesystem::path path(opt.json);
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());

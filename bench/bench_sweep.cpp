@@ -21,8 +21,9 @@
 ///    what a sweep has to read at the least, since a fall row contributes 0.
 ///
 /// Output: a table on stdout and JSON (--json, default: none). `bench_sweep --help` lists the
-/// options.
+/// options (CLI11).
 
+#include <CLI/CLI.hpp>
 #include <omp.h>
 
 #include <algorithm>
@@ -39,10 +40,13 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.hpp"
 #include "cgopt/transitions.hpp"
 #include "cgopt/value_iteration.hpp"
 
 namespace {
+using cgopt_bench::json_number;
+using cgopt_bench::median;
 
 struct Options {
   std::string transitions;
@@ -53,48 +57,25 @@ struct Options {
   std::string json;
 };
 
-const char* kUsage =
-    "usage: bench_sweep --transitions FILE [options]\n"
-    "  --transitions F   a transitions file (Transitions::save, e.g. written by "
-    "run_benchmarks.py)\n"
-    "  --threads a,b     thread counts to time (default 1,2)\n"
-    "  --sweeps K        greedy sweeps in the long run; marginal = (t(1+K) - t(1)) / K\n"
-    "                    (default 0: chosen so that the long run lasts about 0.3 s)\n"
-    "  --reps R          repetitions, best taken (default 5)\n"
-    "  --bandwidth-mb M  size of each copy array [MB] (default 512)\n"
-    "  --json PATH       also write the results as JSON\n";
-
 Options parse_options(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    if (i + 1 >= argc) throw std::invalid_argument("option " + arg + " needs a value\n" + kUsage);
-    const std::string v = argv[++i];
-    if (arg == "--transitions") {
-      o.transitions = v;
-    } else if (arg == "--threads") {
-      o.threads.clear();
-      std::stringstream ss(v);
-      std::string item;
-      while (std::getline(ss, item, ',')) o.threads.push_back(std::stoi(item));
-    } else if (arg == "--sweeps") {
-      o.sweeps = std::stoi(v);
-    } else if (arg == "--reps") {
-      o.reps = std::stoi(v);
-    } else if (arg == "--bandwidth-mb") {
-      o.bandwidth_mb = std::stod(v);
-    } else if (arg == "--json") {
-      o.json = v;
-    } else {
-      throw std::invalid_argument("unknown option " + arg + "\n" + kUsage);
-    }
+  CLI::App app{"bench_sweep: the time of one Jacobi Bellman sweep against the memory-bandwidth bound"};
+  app.option_defaults()->always_capture_default();
+  app.add_option("--transitions", o.transitions,
+                 "a transitions file (Transitions::save, e.g. written by run_benchmarks.py)")
+      ->required();
+  app.add_option("--threads", o.threads, "thread counts to time: a,b,...")->delimiter(',');
+  app.add_option("--sweeps", o.sweeps,
+                 "greedy sweeps K in the long run; marginal = (t(1+K) - t(1)) / K (0: chosen so that the "
+                 "long run lasts about 0.3 s)");
+  app.add_option("--reps", o.reps, "repetitions, best taken");
+  app.add_option("--bandwidth-mb", o.bandwidth_mb, "size of each copy array [MB]");
+  app.add_option("--json", o.json, "also write the results as JSON (default: none)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::exit(app.exit(e));
   }
-  if (o.transitions.empty())
-    throw std::invalid_argument("--transitions is required\n" + std::string(kUsage));
   if (o.threads.empty()) throw std::invalid_argument("--threads needs at least one value");
   for (int t : o.threads)
     if (t < 1) throw std::invalid_argument("--threads: counts must be >= 1");
@@ -105,12 +86,6 @@ Options parse_options(int argc, char** argv) {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /// Best copy bandwidth [B/s, read + write] on `threads` threads.
@@ -209,12 +184,6 @@ SweepTiming time_sweeps(const cgopt::Transitions& T, int threads, int& sweeps, i
   return out;
 }
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 std::string hex(std::uint64_t v) {
   char buf[24];
   std::snprintf(buf, sizeof buf, "\"%016llx\"", static_cast<unsigned long long>(v));
@@ -293,19 +262,19 @@ int main(int argc, char** argv) try {
     j << "{\n  \"benchmark\": \"bench_sweep\",\n  \"transitions\": {\"nodes\": " << nodes
       << ", \"actions\": " << T.num_actions << ", \"rows\": " << rows << ", \"live_rows\": " << live
       << ", \"memory_bytes\": " << T.memory_bytes() << "},\n"
-      << "  \"bytes_per_sweep\": {\"all_rows\": " << num(bytes_all)
-      << ", \"live_rows\": " << num(bytes_live) << ", \"row_bytes\": " << num(kRowBytes)
-      << ", \"node_bytes\": " << num(kNodeBytes) << "},\n"
+      << "  \"bytes_per_sweep\": {\"all_rows\": " << json_number(bytes_all)
+      << ", \"live_rows\": " << json_number(bytes_live) << ", \"row_bytes\": " << json_number(kRowBytes)
+      << ", \"node_bytes\": " << json_number(kNodeBytes) << "},\n"
       << "  \"sweeps\": " << timings.front().sweeps << ", \"reps\": " << opt.reps
-      << ", \"bandwidth_array_mb\": " << num(opt.bandwidth_mb) << ",\n  \"results\": [\n";
+      << ", \"bandwidth_array_mb\": " << json_number(opt.bandwidth_mb) << ",\n  \"results\": [\n";
     for (std::size_t i = 0; i < timings.size(); ++i) {
       const SweepTiming& s = timings[i];
-      j << "    {\"threads\": " << s.threads << ", \"copy_bandwidth_Bps\": " << num(copy_bw[i])
-        << ", \"read_bandwidth_Bps\": " << num(read_bw[i]) << ", \"sweep_s_best\": " << num(s.best)
-        << ", \"sweep_s_median\": " << num(s.median)
-        << ", \"one_call_s_best\": " << num(s.one_call_best)
-        << ", \"bound_all_rows_s\": " << num(bytes_all / copy_bw[i])
-        << ", \"bound_live_rows_s\": " << num(bytes_live / copy_bw[i])
+      j << "    {\"threads\": " << s.threads << ", \"copy_bandwidth_Bps\": " << json_number(copy_bw[i])
+        << ", \"read_bandwidth_Bps\": " << json_number(read_bw[i]) << ", \"sweep_s_best\": " << json_number(s.best)
+        << ", \"sweep_s_median\": " << json_number(s.median)
+        << ", \"one_call_s_best\": " << json_number(s.one_call_best)
+        << ", \"bound_all_rows_s\": " << json_number(bytes_all / copy_bw[i])
+        << ", \"bound_live_rows_s\": " << json_number(bytes_live / copy_bw[i])
         << ", \"value_hash\": " << hex(s.value_hash) << ", \"policy_hash\": " << hex(s.policy_hash)
         << "}" << (i + 1 < timings.size() ? ",\n" : "\n");
     }
