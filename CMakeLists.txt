@@ -17,9 +17,17 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(CGOPT_BUILD_TESTS "Build the C++ tests (GoogleTest, run by CTest)" ON)
+# Tests and benchmarks: on in a plain CMake build (a developer's), off by default in `pip install .`
+# (scikit-build-core sets SKBUILD), which then needs no GoogleTest; scripts/test.sh turns them on
+# (scripts/setup.sh --tests). Once set, the build folder's cache keeps the choice.
+if(SKBUILD)
+  set(_cgopt_developer_default OFF)
+else()
+  set(_cgopt_developer_default ON)
+endif()
+option(CGOPT_BUILD_TESTS "Build the C++ tests (GoogleTest, run by CTest)" ${_cgopt_developer_default})
 option(CGOPT_BUILD_PYTHON "Build the pybind11 module cgopt._core" ON)
-option(CGOPT_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(CGOPT_BUILD_BENCH "Build the benchmarks in bench/" ${_cgopt_developer_default})
 option(CGOPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CGOPT_FUZZ "Build the libFuzzer target tests/fuzz (clang; implies the sanitizers)" OFF)
 option(CGOPT_NATIVE "Tune for the building machine's CPU (-march=native): fused multiply-adds make a \
@@ -52,17 +60,13 @@ endif()
 # with -march=native): the terrain must satisfy exact identities, such as a knot's height being the
 # same from both sides, and a sum of the knots' rescaled features staying exactly zero.
 add_compile_options(-ffp-contract=off)
-file(GLOB CGOPT_TERRAIN_SOURCES CONFIGURE_DEPENDS cpp/src/terrain*.cpp)
+set(CGOPT_FUSED_MULTIPLY_ADDS OFF)
 if(CGOPT_NATIVE AND NOT (CGOPT_SANITIZE OR CGOPT_FUZZ))
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native CGOPT_HAS_MARCH_NATIVE)
   if(CGOPT_HAS_MARCH_NATIVE)
     add_compile_options(-march=native)
-    # Fused multiply-adds where they pay: the swing's right-hand side, events and stepping.
-    # (fast_sincos' test is compiled as its callers are.)
-    set_source_files_properties(cpp/src/compass_gait.cpp cpp/src/swing_system.cpp
-                                cpp/src/odeint_integrator.cpp tests/cpp/test_fast_sincos.cpp
-                                PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
+    set(CGOPT_FUSED_MULTIPLY_ADDS ON)  # in the swing kernel (below)
   else()
     message(STATUS "cgopt: the compiler does not take -march=native; building for its default CPU")
   endif()
@@ -72,10 +76,6 @@ if(CGOPT_LTO AND NOT (CGOPT_SANITIZE OR CGOPT_FUZZ))
   check_ipo_supported(RESULT CGOPT_HAS_IPO OUTPUT _ipo_output LANGUAGES CXX)
   if(CGOPT_HAS_IPO)
     set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
-    # The terrain stays out of link-time inlining: a function inlined by LTO takes its caller's
-    # floating-point contraction, so a height inlined into the swing's loop would differ in the
-    # last bit from the same height computed anywhere else.
-    set_source_files_properties(${CGOPT_TERRAIN_SOURCES} PROPERTIES COMPILE_OPTIONS -fno-lto)
   else()
     message(STATUS "cgopt: link-time optimisation unavailable: ${_ipo_output}")
   endif()
@@ -84,18 +84,61 @@ endif()
 configure_file(cpp/include/cgopt/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/cgopt/version.hpp @ONLY)
 
-# The numerical core: one static library linked by the module, cg_solve, tests and benchmarks.
-file(GLOB CGOPT_CORE_SOURCES CONFIGURE_DEPENDS cpp/src/*.cpp)
-add_library(cgopt_core STATIC ${CGOPT_CORE_SOURCES})
-target_include_directories(cgopt_core PUBLIC
+# The numerical core: one static library linked by the module, cg_solve, tests and benchmarks,
+# made of one object library per layer, each source listed by name. A layer's compile flags are
+# set on its target (never by a file name pattern): a new source goes into the list of its layer.
+add_library(cgopt_deps INTERFACE)  # what the core's headers need, for the layers and every user
+target_include_directories(cgopt_deps INTERFACE
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(cgopt_core PUBLIC
+target_link_libraries(cgopt_deps INTERFACE
   Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX PkgConfig::INIH nlohmann_json::nlohmann_json
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint)
-target_compile_options(cgopt_core PRIVATE -Wall -Wextra -Wpedantic)
-# Linked statically everywhere: hidden symbols let the compiler inline and call directly inside the
-# Python module too (default visibility in a shared object routes every call through the PLT).
-set_target_properties(cgopt_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+set(CGOPT_LAYERS)
+function(cgopt_layer name)
+  list(TRANSFORM ARGN PREPEND cpp/src/)
+  add_library(${name} OBJECT ${ARGN})
+  target_link_libraries(${name} PUBLIC cgopt_deps)
+  # cpp/src holds the core's private headers (event_location.hpp, fast_sincos.hpp, ...).
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
+  # Linked statically everywhere: hidden symbols let the compiler inline and call directly inside
+  # the Python module too (default visibility in a shared object routes every call through the PLT).
+  set_target_properties(${name} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  set(CGOPT_LAYERS ${CGOPT_LAYERS} ${name} PARENT_SCOPE)
+endfunction()
+
+# model: the walker's parameters, coordinates, impacts and toe-off
+cgopt_layer(cgopt_model model_params.cpp walker_state.cpp impact.cpp toe_off.cpp)
+# the swing kernel: the swing's right-hand side (mass matrix, accelerations, kinematics), its
+# events and the Dormand-Prince stepping, where fused multiply-adds pay (with CGOPT_NATIVE)
+cgopt_layer(cgopt_swing_kernel compass_gait.cpp swing_system.cpp odeint_integrator.cpp)
+if(CGOPT_FUSED_MULTIPLY_ADDS)
+  target_compile_options(cgopt_swing_kernel PRIVATE -ffp-contract=fast)
+endif()
+# terrain: profiles, generators and presets, statistics, CSV. Kept out of link-time inlining: a
+# function inlined by LTO takes its caller's floating-point contraction, so a height inlined into
+# the swing's loop would differ in the last bit from the same height computed anywhere else.
+cgopt_layer(cgopt_terrain terrain.cpp terrain_families.cpp terrain_stats.cpp terrain_csv.cpp)
+set_target_properties(cgopt_terrain PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
+# simulation: the integrators' interface, CVODE, one step, its energy ledger
+cgopt_layer(cgopt_simulation swing_integrator.cpp cvode_integrator.cpp step_simulator.cpp
+            energy_ledger.cpp)
+# mdp: mesh, actions, transitions (rows, chunked build, checkpoint, file), value iteration
+cgopt_layer(cgopt_mdp mesh.cpp action_set.cpp transitions.cpp build_checkpoint.cpp
+            transition_rows.cpp chunked_build.cpp transition_builder.cpp value_iteration.cpp)
+# control: high-level controllers, trials, their metrics
+cgopt_layer(cgopt_control controllers.cpp trial.cpp trial_metrics.cpp)
+# job: the configuration and cg_solve's pipeline (a file per stage), the scan, run-folder files
+cgopt_layer(cgopt_job config.cpp controller_factory.cpp pipeline.cpp pipeline_transitions.cpp
+            pipeline_solve.cpp pipeline_simulate.cpp scan.cpp progress_reporter.cpp run_files.cpp)
+
+set(_cgopt_objects)
+foreach(layer IN LISTS CGOPT_LAYERS)
+  list(APPEND _cgopt_objects $<TARGET_OBJECTS:${layer}>)
+endforeach()
+add_library(cgopt_core STATIC ${_cgopt_objects})
+target_link_libraries(cgopt_core PUBLIC cgopt_deps)
 
 add_executable(cg_solve apps/cg_solve.cpp)
 target_link_libraries(cg_solve PRIVATE cgopt_core CLI11::CLI11)
@@ -134,6 +177,12 @@ if(CGOPT_BUILD_TESTS)
   file(GLOB CGOPT_TEST_SOURCES CONFIGURE_DEPENDS tests/cpp/*.cpp)
   add_executable(cgopt_tests ${CGOPT_TEST_SOURCES})
   target_link_libraries(cgopt_tests PRIVATE cgopt_core GTest::gtest GTest::gtest_main)
+  # Tests of the core's private headers (fast_sincos.hpp) see cpp/src too.
+  target_include_directories(cgopt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+  if(CGOPT_FUSED_MULTIPLY_ADDS)
+    # fast_sincos' test is compiled as its callers in the swing kernel are.
+    set_source_files_properties(tests/cpp/test_fast_sincos.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
+  endif()
   include(GoogleTest)
   gtest_discover_tests(cgopt_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -1,10 +1,24 @@
 #!/usr/bin/env bash
 # Sets up a Debian 12 machine for cgopt: system packages (skipped when present), a virtual
 # environment in .venv with the Python tools, and an editable build of cgopt (incremental).
+#
+#   ./scripts/setup.sh           the module and cg_solve
+#   ./scripts/setup.sh --tests   also the C++ tests (GoogleTest) and the benchmarks (scripts/test.sh)
+# The build folder (build/py) remembers --tests: a later plain run keeps building them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-apt_packages=(g++ pkg-config libeigen3-dev libsundials-dev libboost-dev libgtest-dev libinih-dev libcli11-dev nlohmann-json3-dev)
+with_tests=0
+for arg in "$@"; do
+  case "$arg" in
+    --tests) with_tests=1 ;;
+    -h|--help) sed -n '2,7s/^# \{0,1\}//p' "$0"; exit 0 ;;
+    *) echo "setup: unknown option $arg (see --help)" >&2; exit 2 ;;
+  esac
+done
+
+apt_packages=(g++ pkg-config libeigen3-dev libsundials-dev libboost-dev libinih-dev libcli11-dev nlohmann-json3-dev)
+[ "$with_tests" -eq 0 ] || apt_packages+=(libgtest-dev)
 python3 -m venv --help >/dev/null 2>&1 || apt_packages+=(python3-venv)
 missing=()
 for p in "${apt_packages[@]}"; do
@@ -33,5 +47,9 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$requirements" ]; then
 fi
 
 # Editable install: the build directory (build/py) persists, so rebuilding is incremental.
+build_options=()
+if [ "$with_tests" -eq 1 ]; then
+  build_options=(-C cmake.define.CGOPT_BUILD_TESTS=ON -C cmake.define.CGOPT_BUILD_BENCH=ON)
+fi
 echo "setup: building cgopt (a few minutes the first time, incremental afterwards)"
-python -m pip install -q --no-build-isolation --no-deps -e .
+python -m pip install -q --no-build-isolation --no-deps "${build_options[@]}" -e .

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "cgopt/fast_sincos.hpp"
+#include "fast_sincos.hpp"
 
 namespace cgopt {
 namespace {

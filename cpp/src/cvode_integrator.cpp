@@ -10,8 +10,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "cgopt/event_location.hpp"
 #include "cgopt/swing_integrator.hpp"
+#include "event_location.hpp"
 
 namespace cgopt {
 namespace {

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "cgopt/event_location.hpp"
 #include "cgopt/swing_integrator.hpp"
+#include "event_location.hpp"
 
 namespace cgopt {
 namespace {

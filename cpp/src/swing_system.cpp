@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "cgopt/compass_gait.hpp"
-#include "cgopt/fast_sincos.hpp"
+#include "fast_sincos.hpp"
 
 namespace cgopt {
 

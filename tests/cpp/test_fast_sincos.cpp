@@ -8,7 +8,7 @@
 #include <limits>
 #include <random>
 
-#include "cgopt/fast_sincos.hpp"
+#include "fast_sincos.hpp"
 
 using cgopt::fast_sincos;
 
