@@ -2,11 +2,17 @@
 
 The same INI file drives ``cg_solve`` and :func:`run`; both call the C++ pipeline
 (``cgopt._core.run_config``), so the same configuration gives the same files.
+
+``cgopt-plot-run RUN_DIR [--gif]`` (:func:`main`; scripts/run.sh calls it after cg_solve) draws a
+run folder's figures into it: footholds.png, states.png (the trial's dynamic states), the value and
+policy slices when the run solved, and walker.gif with --gif.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -82,8 +88,47 @@ def load_run(path) -> RunFolder:
     return run
 
 
-def plot_run(run: RunFolder | str | Path, out_dir=None) -> list[Path]:
-    """The standard figures of a run folder (footholds, value and policy slices) as PNGs."""
+def replay_trial(run: RunFolder | str | Path):
+    """The run's trial again, with its trajectory (cgopt.TrialResult).
+
+    The simulate stage keeps the trial's steps (steps.csv), not its continuous motion. This walks
+    the same walker, terrain and integrator ([model], [terrain], [simulator] of the run's
+    configuration) from the same start ([initial], or the node `summary.json` names as the start)
+    with the actions steps.csv recorded, one per step, through the same C++ trial code with the
+    trajectory recorded. steps.csv stores the actions to 12 digits, so the replay can differ from
+    the run at rounding level; ValueError if its footholds or outcome do not match steps.csv.
+    """
+    if not isinstance(run, RunFolder):
+        run = load_run(run)
+    if not run.steps or len(run.steps["x"]) == 0:
+        raise ValueError(f"{run.path}: no trial steps (steps.csv): was the simulate stage run?")
+    cfg, terrain = run.config, run.terrain
+    sim = _core.StepSimulator(cfg.model, cfg.control, terrain, cfg.simulator)
+    node = run.summary.get("trial", {}).get("start_node")
+    if node is not None:
+        start = _core.Mesh(cfg.mesh).node_coords(np.array([node], dtype=np.int64))[0]
+    else:
+        start = cfg.initial.as_array()
+    s0 = _core.WalkerState.from_mesh(cfg.model, terrain, *[float(v) for v in start])
+    actions = [_core.Action(float(a), float(p)) for a, p in zip(run.steps["alpha_des"], run.steps["impulse"])]
+    taken = iter(actions)
+    params = _core.TrialParams(duration=cfg.trial.duration, max_steps=len(actions), record_trajectory=True,
+                               trajectory_dt=cfg.trial.trajectory_dt)
+    trial = _core.run_trial(sim, s0, lambda state: next(taken), params)
+    x = np.array([st.outcome.start.x for st in trial.steps])
+    recorded = run.steps["x"]
+    if len(x) != len(recorded) or not np.allclose(x, recorded, rtol=0, atol=1e-6) or \
+            bool(trial.steps[-1].outcome.ok) != bool(run.steps["ok"][-1]):
+        raise ValueError(f"{run.path}: the replayed trial ({len(x)} steps) does not match steps.csv "
+                         f"({len(recorded)} steps)")
+    return trial
+
+
+def plot_run(run: RunFolder | str | Path, out_dir=None, states: bool = False, gif: bool = False) -> list[Path]:
+    """The standard figures of a run folder as PNGs: footholds, and the value and policy slices when
+    the run solved; with states, the trial's dynamic states (states.png, the first 10 s); with gif,
+    an animation of the walker (walker.gif, the first 15 s at 10 frames per second). Both replay the
+    trial (:func:`replay_trial`)."""
     from . import plots
 
     if not isinstance(run, RunFolder):
@@ -103,4 +148,38 @@ def plot_run(run: RunFolder | str | Path, out_dir=None) -> list[Path]:
                                       terrain=run.terrain)
         written.append(out / "policy_slice.png")
         fig.savefig(written[-1], dpi=100)
+    if run.steps and (states or gif):
+        trial = replay_trial(run)
+        if states:
+            t = run.summary.get("trial", {})
+            title = f"{t.get('controller', 'trial')}: {trial.time:.1f} s, {trial.successful_steps} steps" + (
+                f", fell: {trial.failure}" if trial.fell else "")
+            fig = plots.plot_dynamic_states(trial, t_range=(0.0, min(trial.time, 10.0)), title=title)
+            written.append(out / "states.png")
+            fig.savefig(written[-1], dpi=100)
+        if gif:
+            written.append(out / "walker.gif")
+            plots.animate_walker(run.config.model, run.terrain, trial, written[-1], fps=10, max_frames=150,
+                                 dpi=60)
     return written
+
+
+def main(argv=None) -> int:
+    """cgopt-plot-run: a run folder's figures, written into it."""
+    ap = argparse.ArgumentParser(prog="cgopt-plot-run", description="Draw a cg_solve run folder's figures into it: "
+                                 "footholds.png, states.png (dynamic states), value_slice.png and policy_slice.png "
+                                 "(when the run solved), walker.gif with --gif.")
+    ap.add_argument("run", type=Path, help="the run folder, or a configuration file (its [output] dir)")
+    ap.add_argument("--gif", action="store_true", help="also walker.gif (the first 15 s)")
+    ap.add_argument("--out", type=Path, default=None, help="write the figures here instead")
+    args = ap.parse_args(argv)
+    try:
+        folder = Path(load_config(args.run).output_dir) if args.run.is_file() else args.run
+        run = load_run(folder)
+        written = plot_run(run, args.out, states=bool(run.steps), gif=args.gif)
+    except (OSError, ValueError) as e:  # cgopt.ConfigError is a ValueError
+        print(f"cgopt-plot-run: {e}", file=sys.stderr)
+        return 2
+    for p in written:
+        print(p)
+    return 0

@@ -1,21 +1,16 @@
-"""Small-mesh versions of the experiments' claims (apps/experiments.py, docs/results.md).
+"""Small-mesh versions of the experiments' claims (cgopt.experiments, docs/results.md).
 
 They assert what this model does on cheap meshes, not the paper's numbers where the model differs
 (docs/model.md): the full-size runs are the experiments themselves.
 """
 
 import math
-import sys
-from argparse import Namespace
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import cgopt
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "apps"))
-import experiments as ex  # noqa: E402
+from cgopt import experiments as ex
 
 FLAT_MESH = (2, 8, 8, 8)  # X1m is irrelevant on flat ground
 GAP_MESH = (35, 8, 8, 8)
@@ -25,13 +20,13 @@ SCAN_MESH = (20, 8, 8, 8)
 @pytest.fixture(scope="module")
 def flat_pd_toe():
     control, actions = ex.strategy("pd_toe")
-    return ex.solve(ex.terrain_of("flat"), control, actions, FLAT_MESH, None)
+    return ex.solve(ex.Context(), ex.terrain_of("flat"), control, actions, FLAT_MESH)
 
 
 @pytest.fixture(scope="module")
 def gaps_pd_toe():
     control, actions = ex.strategy("pd_toe")
-    return ex.solve(ex.terrain_of("flat_gaps"), control, actions, GAP_MESH, None)
+    return ex.solve(ex.Context(), ex.terrain_of("flat_gaps"), control, actions, GAP_MESH)
 
 
 def test_strategies_are_the_papers_low_level_controllers():
@@ -55,7 +50,7 @@ def test_pd_plus_toe_off_optimal_policy_walks_60_s_on_flat_ground(flat_pd_toe, k
 def test_toe_off_only_trips_on_mild_bumps_within_a_few_steps():
     # Toe-off only has one action: the policy is the constant P = 2; the solve gives the start.
     control, actions = ex.strategy("toe_only")
-    flat = ex.solve(ex.terrain_of("flat"), control, actions, (4, 8, 8, 8), None)
+    flat = ex.solve(ex.Context(), ex.terrain_of("flat"), control, actions, (4, 8, 8, 8))
     bumps = ex.terrain_of("mild_bumps")
     sim = cgopt.StepSimulator(cgopt.ModelParams(), control, bumps)
     node = int(ex.top_nodes(flat.sol, 1)[0])
@@ -108,16 +103,33 @@ def test_barycentric_policy_lands_in_gaps_where_value_lookahead_does_not(gaps_pd
     assert look["landed_in_gap"] < bary["landed_in_gap"]
 
 
-def test_scan_bisection_brackets_the_largest_walking_scale(monkeypatch):
+def test_scan_bisection_brackets_the_largest_walking_scale():
     # A case known to walk at scale 0 and fall at 1 on this small mesh (the toe extended at vertical).
-    monkeypatch.setitem(ex.MODEL_OPTIONS, "toe_extension", "at_vertical")
-    args = Namespace(cache=None, starts_top=3)
-    lo, hi, evals = ex.bisect_scale("pd_toe", "flat_gaps", SCAN_MESH, args, 10.0, hi=1.0, iterations=1,
-                                    log_fn=lambda msg: None)
+    ctx = ex.Context(model=ex.model_params("at_vertical"), starts_top=3)
+    lo, hi, evals = ex.bisect_scale(lambda sc: ex.walks_at(ctx, "pd_toe", "flat_gaps", sc, SCAN_MESH, 10.0)[0],
+                                    1.0, iterations=1, grow=True)
     assert hi is not None and 0.0 < lo < hi
-    result = {sc: ok for sc, ok, _ in evals}
+    result = dict(evals)
     assert result[lo] and not result[hi]
-    assert [sc for sc, _, _ in evals] == [0.0, 1.0, 0.5]
+    assert [sc for sc, _ in evals] == [0.0, 1.0, 0.5]
+
+
+@pytest.mark.parametrize("verdicts, grow, expected", [
+    # run_scan (pipeline.cpp): 0, then max_scale, then halvings of [0, max_scale]
+    ({0.0: False}, False, (0.0, 0.0, [0.0])),
+    ({0.0: True, 2.0: True}, False, (2.0, None, [0.0, 2.0])),
+    ({0.0: True, 2.0: False, 1.0: True, 1.5: False}, False, (1.0, 1.5, [0.0, 2.0, 1.0, 1.5])),
+    # the scan study's growth: doubling while it walks, then halvings of [last walking, first failing]
+    ({0.0: True, 1.0: True, 2.0: True, 4.0: False, 3.0: False, 2.5: True}, True,
+     (2.5, 3.0, [0.0, 1.0, 2.0, 4.0, 3.0, 2.5])),
+    ({0.0: True, 1.0: True, 2.0: True, 4.0: True, 8.0: True, 16.0: True}, True,
+     (16.0, None, [0.0, 1.0, 2.0, 4.0, 8.0, 16.0])),
+])
+def test_scan_bisection_probes_as_cg_solve_scan(verdicts, grow, expected):
+    max_scale = 2.0 if not grow else 1.0
+    lo, hi, probes = ex.bisect_scale(lambda sc: verdicts[sc], max_scale, iterations=2, grow=grow)
+    assert (lo, hi, [sc for sc, _ in probes]) == expected
+    assert all(ok == verdicts[sc] for sc, ok in probes)
 
 
 def test_tables_are_written(tmp_path):
