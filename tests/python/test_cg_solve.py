@@ -146,3 +146,35 @@ def test_scan_stage_brackets_the_largest_walking_scale(tmp_path):
     assert scan["largest_walking_scale"] < scan["first_failing_scale"]
     assert probes[3.0]["gap_max"] == pytest.approx(3 * 0.18)  # the preset's 18 cm gap, scaled
     assert len((tmp_path / "scan" / "scan.csv").read_text().strip().splitlines()) == len(probes) + 1
+
+
+def plot_run_command():
+    """The cgopt-plot-run console script beside this Python (the venv), or on PATH."""
+    import shutil
+    import sys
+
+    for c in (str(Path(sys.executable).parent / "cgopt-plot-run"), shutil.which("cgopt-plot-run")):
+        if c and Path(c).exists():
+            return c
+    pytest.skip("cgopt-plot-run not installed (pip install -e .)")
+
+
+@pytest.mark.parametrize("start", ["given", "best_node"])
+def test_plot_run_draws_the_trial_of_a_run_folder(tmp_path, start):
+    cfg = tmp_path / "small.ini"
+    cfg.write_text(SMALL.format(dir=tmp_path / "run").replace("duration = 10", f"duration = 3\nstart = {start}"))
+    assert run([str(cfg), "-q"]).returncode == 0
+    gif = start == "given"  # the GIF once: it takes a few seconds
+    r = subprocess.run([plot_run_command(), str(tmp_path / "run")] + ["--gif"] * gif, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    names = ["footholds.png", "value_slice.png", "policy_slice.png", "states.png"] + ["walker.gif"] * gif
+    assert [Path(line).name for line in r.stdout.split()] == names
+    assert all((tmp_path / "run" / n).stat().st_size > 1000 for n in names)
+    # The replayed trial is the run's: same footholds and outcome as steps.csv.
+    folder = cgopt.load_run(tmp_path / "run")
+    trial = cgopt.run_folder.replay_trial(folder)
+    np.testing.assert_allclose([s.outcome.start.x for s in trial.steps], folder.steps["x"], atol=1e-9, rtol=0)
+    assert trial.time == pytest.approx(folder.summary["trial"]["time"], abs=1e-9)
+    # A configuration file names its run folder; a folder without a trial is refused.
+    assert subprocess.run([plot_run_command(), str(cfg)], capture_output=True).returncode == 0
+    assert subprocess.run([plot_run_command(), str(tmp_path)], capture_output=True).returncode == 2

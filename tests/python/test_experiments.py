@@ -4,7 +4,11 @@ They assert what this model does on cheap meshes, not the paper's numbers where 
 (docs/model.md): the full-size runs are the experiments themselves.
 """
 
+import json
 import math
+import re
+import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +19,7 @@ from cgopt import experiments as ex
 FLAT_MESH = (2, 8, 8, 8)  # X1m is irrelevant on flat ground
 GAP_MESH = (35, 8, 8, 8)
 SCAN_MESH = (20, 8, 8, 8)
+PAPER_SUBSET = ("gaits", "airborne")  # the paper's sections the reproducibility test runs (--quick)
 
 
 @pytest.fixture(scope="module")
@@ -138,3 +143,123 @@ def test_tables_are_written(tmp_path):
     assert (tmp_path / "results.csv").read_text().splitlines()[0] == "a,b,c"
     md = (tmp_path / "results.md").read_text()
     assert "| a | b | c |" in md and "nan" in md
+
+
+SCAN_INI = """
+[terrain]
+type = preset
+preset = flat_gaps
+[mesh]
+x1_count = 14
+x2_count = 6
+dtheta1_count = 6
+dtheta2_count = 6
+[actions]
+alpha_min_deg = 25
+alpha_max_deg = 40
+alpha_count = 4
+[trial]
+duration = 10
+[scan]
+max_scale = 3
+iterations = 3
+[output]
+dir = {dir}
+"""
+
+
+def test_scan_bisection_probes_the_scales_cg_solve_scan_probes(tmp_path):
+    # Given cg_solve's own verdicts, bisect_scale (grow=False) probes the same scales in the same
+    # order and reaches the same bracket: the two bisections are one procedure.
+    from conftest import cg_solve_path
+
+    cfg = tmp_path / "scan.ini"
+    cfg.write_text(SCAN_INI.format(dir=tmp_path / "scan"))
+    r = subprocess.run([cg_solve_path(), str(cfg), "--stage", "scan", "-q"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    scan = json.loads((tmp_path / "scan" / "scan.json").read_text())
+    verdicts = {p["scale"]: p["walks"] for p in scan["probes"]}
+    lo, hi, probes = ex.bisect_scale(lambda sc: verdicts[sc], 3.0, iterations=3)
+    assert [sc for sc, _ in probes] == [p["scale"] for p in scan["probes"]]
+    assert (lo, hi) == (scan["largest_walking_scale"], scan["first_failing_scale"])
+
+
+def test_transitions_store_uses_a_cache_file_only_when_its_identity_matches(tmp_path):
+    control, actions = ex.strategy("pd_toe")
+    flat, spec = ex.terrain_of("flat"), ex.mesh_spec((2, 6, 6, 6))
+    model = ex.model_params()
+    store = ex.TransitionsStore(tmp_path, memory_bytes=0, log_fn=ex.quiet)
+    built = store.obtain(model, control, flat, spec, actions)
+    files = list(tmp_path.glob("*.trn"))
+    assert len(files) == 1 and not list(tmp_path.glob("*.partial"))  # the checkpoint is gone
+    again = ex.TransitionsStore(tmp_path, log_fn=ex.quiet).obtain(model, control, flat, spec, actions)
+    assert np.array_equal(np.asarray(again.successor), np.asarray(built.successor))
+    other = ex.model_params("at_vertical")
+    store.obtain(other, control, flat, spec, actions)  # another identity: another file
+    assert len(list(tmp_path.glob("*.trn"))) == 2
+    files[0].write_bytes(files[0].read_bytes()[:1000])  # a truncated file is rebuilt, never used
+    fresh = ex.TransitionsStore(tmp_path, log_fn=ex.quiet)
+    rebuilt = fresh.obtain(model, control, flat, spec, actions)
+    assert [r.source for r in store.requests] == ["built", "built"]
+    assert [r.source for r in fresh.requests] == ["built"]
+    assert np.array_equal(np.asarray(rebuilt.weight), np.asarray(built.weight))
+    assert cgopt.Transitions.load(str(files[0]), built.identity).num_rows == built.num_rows
+
+
+def test_transitions_store_keeps_recent_transitions_in_memory():
+    control, actions = ex.strategy("toe_only")
+    spec, model = ex.mesh_spec((2, 5, 5, 5)), ex.model_params()
+    store = ex.TransitionsStore(None, memory_bytes=2**30, log_fn=ex.quiet)
+    a = store.obtain(model, control, ex.terrain_of("flat"), spec, actions)
+    b = store.obtain(model, control, ex.terrain_of("flat"), spec, actions)
+    assert a is b and [r.source for r in store.requests] == ["built", "memory"]
+    none_kept = ex.TransitionsStore(None, memory_bytes=0, log_fn=ex.quiet)
+    none_kept.obtain(model, control, ex.terrain_of("flat"), spec, actions)
+    none_kept.obtain(model, control, ex.terrain_of("flat"), spec, actions)
+    assert [r.source for r in none_kept.requests] == ["built", "built"]
+
+
+def test_marked_tables_are_replaced_and_the_prose_kept():
+    begin, end = ex.tables.markers("t")
+    page = f"intro\n{begin}\n| old |\n{end}\nprose\n"
+    new = ex.replace_marked(page, "t", "| new |\n|---|")
+    assert new == f"intro\n{begin}\n| new |\n|---|\n{end}\nprose\n"
+    assert ex.replace_marked(new, "t", "| new |\n|---|") == new
+    with pytest.raises(ValueError):
+        ex.replace_marked("no markers", "t", "x")
+
+
+def test_every_marked_table_of_results_md_has_a_renderer():
+    from cgopt.experiments import paper, paper_tables
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "results.md").read_text()
+    names = ex.tables.marked_names(text)
+    assert sorted(names) == sorted(paper_tables.RENDERERS)
+    assert {paper_tables.SECTION_OF[n] for n in names} <= set(paper.SECTIONS)
+
+
+def test_paper_quick_subset_writes_the_same_tables_twice(tmp_path):
+    # The paper command on a cheap subset, run twice from scratch: byte-identical tables and
+    # docs/results.md (which keeps its prose: only the marked tables change).
+    from cgopt.experiments import cli
+
+    page = (Path(__file__).resolve().parents[2] / "docs" / "results.md").read_text()
+    written = {}
+    for name in ("a", "b"):
+        docs = tmp_path / name / "docs"
+        docs.mkdir(parents=True)
+        (docs / "results.md").write_text(page)
+        assert cli.main(["paper", "--quick", "--only", *PAPER_SUBSET, "--out", str(tmp_path / name / "runs"),
+                         "--docs", str(docs)]) == 0
+        written[name] = {p.relative_to(docs): p.read_bytes() for p in sorted(docs.rglob("*"))
+                         if p.suffix in (".csv", ".md")}
+    assert written["a"] == written["b"]
+    assert {str(p) for p in written["a"]} >= {f"data/{s}/results.csv" for s in PAPER_SUBSET}
+    new_page = written["a"][Path("results.md")].decode()
+
+    def prose(text):
+        return re.sub(r"<!-- cgopt-experiments:(\w+):begin -->.*?<!-- cgopt-experiments:\1:end -->", "", text,
+                      flags=re.S)
+
+    assert prose(new_page) == prose(page)
+    assert new_page != page  # the subset's tables were rewritten

@@ -149,14 +149,15 @@ def run_plan(ctx: Context, out: Path, jobs: list[Job], quick: bool = False) -> l
         jctx = ctx.with_conventions(job.toe_extension, job.toe_off)
         ctx.log(f"paper [{i + 1}/{len(jobs)}] {job.section} ({job.study}, {job.variant})")
         first_request = len(ctx.store.requests)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         STUDIES[job.study](jctx, job.folder(out), quick=quick, **job.kwargs(quick))
-        seconds = time.perf_counter() - t0
+        seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
         req = ctx.store.requests[first_request:]
         built = [r for r in req if r.source in ("built", "resumed")]
         timings.append({"section": job.section, "study": job.study, "variant": job.variant,
-                        "seconds": round(seconds, 1), "transitions_built": len(built),
-                        "build_seconds": round(sum(r.seconds for r in built), 1),
+                        "seconds": round(seconds, 1), "cpu_seconds": round(cpu, 1),
+                        "transitions_built": len(built), "build_seconds": round(sum(r.seconds for r in built), 1),
+                        "build_cpu_seconds": round(sum(r.cpu_seconds for r in built), 1),
                         "from_memory": sum(r.source == "memory" for r in req),
                         "from_cache": sum(r.source == "cache" for r in req),
                         "other_seconds": round(seconds - sum(r.seconds for r in req), 1)})
@@ -164,7 +165,8 @@ def run_plan(ctx: Context, out: Path, jobs: list[Job], quick: bool = False) -> l
                 f"({timings[-1]['build_seconds']:.0f} s), {timings[-1]['from_memory']} from memory")
         _write_rows(out / "timings.csv", timings)
     _write_rows(out / "transitions.csv", [{"label": r.label, "identity_sha1": r.identity_sha1, "rows": r.rows,
-                                           "source": r.source, "seconds": round(r.seconds, 2)}
+                                           "source": r.source, "seconds": round(r.seconds, 2),
+                                           "cpu_seconds": round(r.cpu_seconds, 2)}
                                           for r in ctx.store.requests])
     ctx.log(f"paper: {len(jobs)} runs in {time.perf_counter() - t_all:.0f} s; timings in {out / 'timings.csv'}")
     return timings

@@ -39,7 +39,8 @@ def _signed(v: float, digits: int) -> str:
 
 
 def _pct(v) -> str:
-    return f"{100 * _num(v):.0f} %"
+    x = _num(v)
+    return DASH if math.isnan(x) else f"{100 * x:.0f} %"
 
 
 def _deg_runs(values, step: float = 2.0) -> str:
@@ -286,12 +287,12 @@ def scan_table(rows) -> str:
     body = []
     for t in _cases(rows, "terrain"):
         wc = _one(rows, toe_extension=WHEN_CLEAR, terrain=t)
-        if wc is None:
-            stats = DASH
-        elif _num(wc["gap_mean_cm_at_scale"]) > 0:
-            stats = f"gaps mean {_num(wc['gap_mean_cm_at_scale']):.1f} cm, max {_num(wc['gap_max_cm_at_scale']):.1f} cm"
-        else:
-            stats = f"SD {_num(wc['sd_cm_at_scale']):.2f} cm, max-min {_num(wc['max_to_min_cm_at_scale']):.1f} cm"
+        stats = []
+        if wc is not None and _num(wc["sd_cm_at_scale"]) > 0:
+            stats.append(f"SD {_num(wc['sd_cm_at_scale']):.2f} cm, max-min {_num(wc['max_to_min_cm_at_scale']):.1f} cm")
+        if wc is not None and _num(wc["gap_mean_cm_at_scale"]) > 0:
+            stats.append(f"gaps mean {_num(wc['gap_mean_cm_at_scale']):.1f} cm, max {_num(wc['gap_max_cm_at_scale']):.1f} cm")
+        stats = "; ".join(stats) or DASH
         body.append([t] + [_scale_cell(_one(rows, toe_extension=e, terrain=t)) for e in BOTH] + [stats])
     return markdown_table(["terrain", "`at_vertical`: largest walking scale (first failing)",
                            "`when_clear`: largest walking scale (first failing)",
@@ -343,7 +344,7 @@ def airborne_table(rows) -> str:
                 c = _counts(sim["reasons"])
                 sim_cell = (f"{_num(sim['airborne_pct']):.1f} % ({c.get('ground_pulls', 0)} / "
                             f"{c.get('trailing_toe_stays', 0)})")
-            body.append([f"{t} ({(seq or sim)['mesh']})", f"→ 0 ({p:g})" if p < 1e-6 else f"{p:g}",
+            body.append([f"{t} ({(seq or sim)['mesh']})", f"→ 0 ({p:.0e})".replace("e-0", "e-") if p < 1e-6 else f"{p:g}",
                          f"{_num(seq['airborne_pct']):.1f} %" if seq else DASH, sim_cell,
                          f"{_num(sim['differs_from_sequential_pct']):.1f} %" if sim else DASH])
     return markdown_table(["terrain (mesh)", "push P [kg·m/s]", "`sequential`: airborne nodes",

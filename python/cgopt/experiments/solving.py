@@ -57,7 +57,8 @@ class Obtained:
     identity_sha1: str
     rows: int
     source: str          #: memory | cache | built | resumed
-    seconds: float       #: building or loading
+    seconds: float       #: building or loading (wall clock)
+    cpu_seconds: float   #: the process's CPU time meanwhile (every thread's)
     label: str = ""      #: who asked (the study's description of the case)
 
 
@@ -91,7 +92,7 @@ class TransitionsStore:
         simulator = simulator if simulator is not None else cgopt.SimulatorParams()
         identity = cgopt.transitions_identity(model, control, terrain, simulator, spec, actions)
         sha = hashlib.sha1(identity.encode()).hexdigest()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         T, source = self._memory.get(identity), "memory"
         if T is not None:
             self._memory.move_to_end(identity)
@@ -100,7 +101,8 @@ class TransitionsStore:
         if T is None:
             T, source = self._build(model, control, terrain, spec, actions, simulator, identity)
         self._remember(identity, T)
-        self.requests.append(Obtained(sha[:20], int(T.num_rows), source, time.perf_counter() - t0, label))
+        self.requests.append(Obtained(sha[:20], int(T.num_rows), source, time.perf_counter() - t0,
+                                      time.process_time() - c0, label))
         return T
 
     def _from_folder(self, identity: str):
