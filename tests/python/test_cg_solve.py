@@ -165,7 +165,8 @@ def test_plot_run_draws_the_trial_of_a_run_folder(tmp_path, start):
     cfg.write_text(SMALL.format(dir=tmp_path / "run").replace("duration = 10", f"duration = 3\nstart = {start}"))
     assert run([str(cfg), "-q"]).returncode == 0
     gif = start == "given"  # the GIF once: it takes a few seconds
-    r = subprocess.run([plot_run_command(), str(tmp_path / "run")] + ["--gif"] * gif, capture_output=True, text=True)
+    r = subprocess.run([plot_run_command(), str(tmp_path / "run")] + ["--gif"] * gif,
+                       capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     names = ["footholds.png", "value_slice.png", "policy_slice.png", "states.png"] + ["walker.gif"] * gif
     assert [Path(line).name for line in r.stdout.split()] == names

@@ -70,7 +70,8 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=DEFAULT_
             for start_kind, starts in (("argmax", [argmax_start]), ("cycle", cycle_starts)):
                 trials = [cgopt.run_trial(s.sim, s0, ctl, cgopt.TrialParams(duration=duration)) for s0 in starts]
                 k = int(np.argmax([t.time + 1e-6 * t.distance for t in trials]))
-                best = cgopt.run_trial(s.sim, starts[k], ctl, cgopt.TrialParams(duration=duration, record_trajectory=True))
+                best = cgopt.run_trial(s.sim, starts[k], ctl,
+                                       cgopt.TrialParams(duration=duration, record_trajectory=True))
                 r = {"terrain": "rough", "scale": scale, "terrain_sd_cm": st["sd_cm"],
                      "terrain_max_to_min_cm": st["max_to_min_cm"], "controller": name, "start": start_kind,
                      "starts": len(starts), "walked_full": sum(not t.fell for t in trials),

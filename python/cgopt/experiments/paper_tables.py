@@ -191,20 +191,26 @@ def _cases(rows, key: str) -> list:
     return seen
 
 
+def _nested(rows, outer: str, inner: str):
+    """The (outer, inner) pairs of values the rows hold, in order of first appearance."""
+    for a in _cases(rows, outer):
+        for b in _cases(_where(rows, **{outer: a}), inner):
+            yield a, b
+
+
 def one_step_table(rows) -> str:
     """Per scale and controller: the argmax start's trial and the cycle starts, per convention; the
     when_clear cycle starts' longest trial's step-height and alpha SDs."""
     rows = _where(rows, toe_off="sequential")
     body = []
-    for scale in _cases(rows, "scale"):
-        for name in _cases(_where(rows, scale=scale), "controller"):
-            cells = []
-            for e in BOTH:
-                m = {"toe_extension": e, "scale": scale, "controller": name}
-                cells += [_argmax(_one(rows, start="argmax", **m)), _cycle(_one(rows, start="cycle", **m))]
-            c = _one(rows, toe_extension=WHEN_CLEAR, scale=scale, controller=name, start="cycle")
-            sds = f"{_num(c['step_height_sd_cm']):.2f} cm, {_num(c['alpha_sd_deg']):.1f}°" if c else DASH
-            body.append([f"{scale}", name] + cells + [sds])
+    for scale, name in _nested(rows, "scale", "controller"):
+        cells = []
+        for e in BOTH:
+            m = {"toe_extension": e, "scale": scale, "controller": name}
+            cells += [_argmax(_one(rows, start="argmax", **m)), _cycle(_one(rows, start="cycle", **m))]
+        c = _one(rows, toe_extension=WHEN_CLEAR, scale=scale, controller=name, start="cycle")
+        sds = f"{_num(c['step_height_sd_cm']):.2f} cm, {_num(c['alpha_sd_deg']):.1f}°" if c else DASH
+        body.append([f"{scale}", name] + cells + [sds])
     header = ["scale", "controller", "at_vertical: argmax", "at_vertical: cycle starts median / walked 60 s",
               "when_clear: argmax", "when_clear: cycle starts median / walked 60 s",
               "when_clear: longest cycle-start trial's SDs (step height, α)"]
@@ -224,13 +230,12 @@ def toe_off_table(rows) -> str:
     for the optimal policy and the one-step planners."""
     body = []
     for e in (WHEN_CLEAR, AT_VERTICAL):
-        for p in _cases(_where(rows, toe_extension=e), "toe_off"):
-            sub = _where(rows, toe_extension=e, toe_off=p)
-            for scale in _cases(sub, "scale"):
-                cells = [_argmax_and_cycle(sub, scale=scale, controller=name)
-                         for name in ("optimal_barycentric", "optimal_lookahead", "one_step_28", "one_step_30")]
-                c = _one(sub, scale=scale, controller="optimal_barycentric", start="cycle")
-                body.append([e, p, f"{scale}"] + cells + [c["best_failure"] if c else DASH])
+        for p, scale in _nested(_where(rows, toe_extension=e), "toe_off", "scale"):
+            sub = _where(rows, toe_extension=e, toe_off=p, scale=scale)
+            cells = [_argmax_and_cycle(sub, controller=name)
+                     for name in ("optimal_barycentric", "optimal_lookahead", "one_step_28", "one_step_30")]
+            c = _one(sub, controller="optimal_barycentric", start="cycle")
+            body.append([e, p, f"{scale}"] + cells + [c["best_failure"] if c else DASH])
     return markdown_table(["toe extension", "toe-off model", "scale",
                            "optimal (barycentric): argmax / cycle starts walked 60 s", "optimal (lookahead)",
                            "one-step from 28°", "one-step from 30°",
@@ -260,15 +265,14 @@ def interpolation_table(rows) -> str:
     """Per strategy and controller: trials that landed in a gap / walked 30 s / other falls."""
     rows = _where(rows, toe_off="sequential")
     body = []
-    for strat in _cases(rows, "strategy"):
-        for kind in _cases(_where(rows, strategy=strat), "controller"):
-            cells = []
-            for e in BOTH:
-                r = _one(rows, toe_extension=e, strategy=strat, controller=kind)
-                cells.append(DASH if r is None else
-                             f"{r['landed_in_gap']} ({_num(r['landed_in_gap_pct']):.1f} %) / {r['walked_full']} / "
-                             f"{r['other_failures'] or 'none'}")
-            body.append([strat, kind] + cells)
+    for strat, kind in _nested(rows, "strategy", "controller"):
+        cells = []
+        for e in BOTH:
+            r = _one(rows, toe_extension=e, strategy=strat, controller=kind)
+            cells.append(DASH if r is None else
+                         f"{r['landed_in_gap']} ({_num(r['landed_in_gap_pct']):.1f} %) / {r['walked_full']} / "
+                         f"{r['other_failures'] or 'none'}")
+        body.append([strat, kind] + cells)
     return markdown_table(["strategy", "controller", "at_vertical: in a gap / walked 30 s / other falls",
                            "when_clear: in a gap / walked 30 s / other falls"], body)
 
@@ -291,7 +295,8 @@ def scan_table(rows) -> str:
         if wc is not None and _num(wc["sd_cm_at_scale"]) > 0:
             stats.append(f"SD {_num(wc['sd_cm_at_scale']):.2f} cm, max-min {_num(wc['max_to_min_cm_at_scale']):.1f} cm")
         if wc is not None and _num(wc["gap_mean_cm_at_scale"]) > 0:
-            stats.append(f"gaps mean {_num(wc['gap_mean_cm_at_scale']):.1f} cm, max {_num(wc['gap_max_cm_at_scale']):.1f} cm")
+            stats.append(f"gaps mean {_num(wc['gap_mean_cm_at_scale']):.1f} cm, "
+                         f"max {_num(wc['gap_max_cm_at_scale']):.1f} cm")
         stats = "; ".join(stats) or DASH
         body.append([t] + [_scale_cell(_one(rows, toe_extension=e, terrain=t)) for e in BOTH] + [stats])
     return markdown_table(["terrain", "`at_vertical`: largest walking scale (first failing)",
@@ -335,18 +340,17 @@ def ledger_table(rows) -> str:
 def airborne_table(rows) -> str:
     """Per terrain and push: the share of valid nodes each toe-off model calls airborne."""
     body = []
-    for t in _cases(rows, "terrain"):
-        for p in _cases(_where(rows, terrain=t), "impulse"):
-            seq = _one(rows, terrain=t, impulse=p, toe_off_model="sequential")
-            sim = _one(rows, terrain=t, impulse=p, toe_off_model="simultaneous")
-            sim_cell = DASH
-            if sim is not None:
-                c = _counts(sim["reasons"])
-                sim_cell = (f"{_num(sim['airborne_pct']):.1f} % ({c.get('ground_pulls', 0)} / "
-                            f"{c.get('trailing_toe_stays', 0)})")
-            body.append([f"{t} ({(seq or sim)['mesh']})", f"→ 0 ({p:.0e})".replace("e-0", "e-") if p < 1e-6 else f"{p:g}",
-                         f"{_num(seq['airborne_pct']):.1f} %" if seq else DASH, sim_cell,
-                         f"{_num(sim['differs_from_sequential_pct']):.1f} %" if sim else DASH])
+    for t, p in _nested(rows, "terrain", "impulse"):
+        seq = _one(rows, terrain=t, impulse=p, toe_off_model="sequential")
+        sim = _one(rows, terrain=t, impulse=p, toe_off_model="simultaneous")
+        sim_cell = DASH
+        if sim is not None:
+            c = _counts(sim["reasons"])
+            sim_cell = (f"{_num(sim['airborne_pct']):.1f} % ({c.get('ground_pulls', 0)} / "
+                        f"{c.get('trailing_toe_stays', 0)})")
+        body.append([f"{t} ({(seq or sim)['mesh']})", f"→ 0 ({p:.0e})".replace("e-0", "e-") if p < 1e-6 else f"{p:g}",
+                     f"{_num(seq['airborne_pct']):.1f} %" if seq else DASH, sim_cell,
+                     f"{_num(sim['differs_from_sequential_pct']):.1f} %" if sim else DASH])
     return markdown_table(["terrain (mesh)", "push P [kg·m/s]", "`sequential`: airborne nodes",
                            "`simultaneous`: airborne nodes (ground pulls / trailing toe stays)",
                            "the two verdicts differ"], body)

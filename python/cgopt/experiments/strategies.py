@@ -61,13 +61,13 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, strategies=None
             row["outcomes_viable_rows"] = fmt_breakdown(outcome_breakdown(s.T, viable))
             row["paper"] = PAPER_CLAIM.get((strat, tname), "")
             rows.append(row)
-            ctx.log(f"strategies {strat} {tname}: J_max {row['J_max_m']:.2f} m, bary {row['barycentric_best_time_s']:.1f} s "
-                    f"({row['barycentric_failure']}), lookahead {row['lookahead_best_time_s']:.1f} s "
-                    f"({row['lookahead_failure']})")
+            ctx.log(f"strategies {strat} {tname}: J_max {row['J_max_m']:.2f} m, bary "
+                    f"{row['barycentric_best_time_s']:.1f} s ({row['barycentric_failure']}), lookahead "
+                    f"{row['lookahead_best_time_s']:.1f} s ({row['lookahead_failure']})")
             if strat == "pd_toe" and tname in ("rough", "flat_gaps"):
                 _slice_figures(out, s, strat, tname)
-            write_table(out, rows, "Low-level strategies on the paper's terrains", _notes(counts, duration, ctx.starts_top),
-                        ctx.conventions)
+            write_table(out, rows, "Low-level strategies on the paper's terrains",
+                        _notes(counts, duration, ctx.starts_top), ctx.conventions)
     if best_overall is not None and gif:
         _, terrain, tr, label = best_overall
         cgopt.animate_walker(ctx.model, terrain, tr, str(out / f"walker_{label}.gif"),
