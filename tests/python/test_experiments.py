@@ -1,37 +1,37 @@
-"""Small-mesh versions of the experiments' claims (apps/experiments.py, docs/results.md).
+"""Small-mesh versions of the experiments' claims (cgopt.experiments, docs/results.md).
 
 They assert what this model does on cheap meshes, not the paper's numbers where the model differs
 (docs/model.md): the full-size runs are the experiments themselves.
 """
 
+import json
 import math
-import sys
-from argparse import Namespace
+import re
+import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import cgopt
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "apps"))
-import experiments as ex  # noqa: E402
+from cgopt import experiments as ex
 
 FLAT_MESH = (2, 8, 8, 8)  # X1m is irrelevant on flat ground
 GAP_MESH = (35, 8, 8, 8)
 SCAN_MESH = (20, 8, 8, 8)
+PAPER_SUBSET = ("gaits", "airborne")  # the paper's sections the reproducibility test runs (--quick)
 
 
 @pytest.fixture(scope="module")
 def flat_pd_toe():
     control, actions = ex.strategy("pd_toe")
-    return ex.solve(ex.terrain_of("flat"), control, actions, FLAT_MESH, None)
+    return ex.solve(ex.Context(), ex.terrain_of("flat"), control, actions, FLAT_MESH)
 
 
 @pytest.fixture(scope="module")
 def gaps_pd_toe():
     control, actions = ex.strategy("pd_toe")
-    return ex.solve(ex.terrain_of("flat_gaps"), control, actions, GAP_MESH, None)
+    return ex.solve(ex.Context(), ex.terrain_of("flat_gaps"), control, actions, GAP_MESH)
 
 
 def test_strategies_are_the_papers_low_level_controllers():
@@ -55,7 +55,7 @@ def test_pd_plus_toe_off_optimal_policy_walks_60_s_on_flat_ground(flat_pd_toe, k
 def test_toe_off_only_trips_on_mild_bumps_within_a_few_steps():
     # Toe-off only has one action: the policy is the constant P = 2; the solve gives the start.
     control, actions = ex.strategy("toe_only")
-    flat = ex.solve(ex.terrain_of("flat"), control, actions, (4, 8, 8, 8), None)
+    flat = ex.solve(ex.Context(), ex.terrain_of("flat"), control, actions, (4, 8, 8, 8))
     bumps = ex.terrain_of("mild_bumps")
     sim = cgopt.StepSimulator(cgopt.ModelParams(), control, bumps)
     node = int(ex.top_nodes(flat.sol, 1)[0])
@@ -108,16 +108,33 @@ def test_barycentric_policy_lands_in_gaps_where_value_lookahead_does_not(gaps_pd
     assert look["landed_in_gap"] < bary["landed_in_gap"]
 
 
-def test_scan_bisection_brackets_the_largest_walking_scale(monkeypatch):
+def test_scan_bisection_brackets_the_largest_walking_scale():
     # A case known to walk at scale 0 and fall at 1 on this small mesh (the toe extended at vertical).
-    monkeypatch.setitem(ex.MODEL_OPTIONS, "toe_extension", "at_vertical")
-    args = Namespace(cache=None, starts_top=3)
-    lo, hi, evals = ex.bisect_scale("pd_toe", "flat_gaps", SCAN_MESH, args, 10.0, hi=1.0, iterations=1,
-                                    log_fn=lambda msg: None)
+    ctx = ex.Context(model=ex.model_params("at_vertical"), starts_top=3)
+    lo, hi, evals = ex.bisect_scale(lambda sc: ex.walks_at(ctx, "pd_toe", "flat_gaps", sc, SCAN_MESH, 10.0)[0],
+                                    1.0, iterations=1, grow=True)
     assert hi is not None and 0.0 < lo < hi
-    result = {sc: ok for sc, ok, _ in evals}
+    result = dict(evals)
     assert result[lo] and not result[hi]
-    assert [sc for sc, _, _ in evals] == [0.0, 1.0, 0.5]
+    assert [sc for sc, _ in evals] == [0.0, 1.0, 0.5]
+
+
+@pytest.mark.parametrize("verdicts, grow, expected", [
+    # run_scan (pipeline.cpp): 0, then max_scale, then halvings of [0, max_scale]
+    ({0.0: False}, False, (0.0, 0.0, [0.0])),
+    ({0.0: True, 2.0: True}, False, (2.0, None, [0.0, 2.0])),
+    ({0.0: True, 2.0: False, 1.0: True, 1.5: False}, False, (1.0, 1.5, [0.0, 2.0, 1.0, 1.5])),
+    # the scan study's growth: doubling while it walks, then halvings of [last walking, first failing]
+    ({0.0: True, 1.0: True, 2.0: True, 4.0: False, 3.0: False, 2.5: True}, True,
+     (2.5, 3.0, [0.0, 1.0, 2.0, 4.0, 3.0, 2.5])),
+    ({0.0: True, 1.0: True, 2.0: True, 4.0: True, 8.0: True, 16.0: True}, True,
+     (16.0, None, [0.0, 1.0, 2.0, 4.0, 8.0, 16.0])),
+])
+def test_scan_bisection_probes_as_cg_solve_scan(verdicts, grow, expected):
+    max_scale = 2.0 if not grow else 1.0
+    lo, hi, probes = ex.bisect_scale(lambda sc: verdicts[sc], max_scale, iterations=2, grow=grow)
+    assert (lo, hi, [sc for sc, _ in probes]) == expected
+    assert all(ok == verdicts[sc] for sc, ok in probes)
 
 
 def test_tables_are_written(tmp_path):
@@ -126,3 +143,123 @@ def test_tables_are_written(tmp_path):
     assert (tmp_path / "results.csv").read_text().splitlines()[0] == "a,b,c"
     md = (tmp_path / "results.md").read_text()
     assert "| a | b | c |" in md and "nan" in md
+
+
+SCAN_INI = """
+[terrain]
+type = preset
+preset = flat_gaps
+[mesh]
+x1_count = 14
+x2_count = 6
+dtheta1_count = 6
+dtheta2_count = 6
+[actions]
+alpha_min_deg = 25
+alpha_max_deg = 40
+alpha_count = 4
+[trial]
+duration = 10
+[scan]
+max_scale = 3
+iterations = 3
+[output]
+dir = {dir}
+"""
+
+
+def test_scan_bisection_probes_the_scales_cg_solve_scan_probes(tmp_path):
+    # Given cg_solve's own verdicts, bisect_scale (grow=False) probes the same scales in the same
+    # order and reaches the same bracket: the two bisections are one procedure.
+    from conftest import cg_solve_path
+
+    cfg = tmp_path / "scan.ini"
+    cfg.write_text(SCAN_INI.format(dir=tmp_path / "scan"))
+    r = subprocess.run([cg_solve_path(), str(cfg), "--stage", "scan", "-q"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    scan = json.loads((tmp_path / "scan" / "scan.json").read_text())
+    verdicts = {p["scale"]: p["walks"] for p in scan["probes"]}
+    lo, hi, probes = ex.bisect_scale(lambda sc: verdicts[sc], 3.0, iterations=3)
+    assert [sc for sc, _ in probes] == [p["scale"] for p in scan["probes"]]
+    assert (lo, hi) == (scan["largest_walking_scale"], scan["first_failing_scale"])
+
+
+def test_transitions_store_uses_a_cache_file_only_when_its_identity_matches(tmp_path):
+    control, actions = ex.strategy("pd_toe")
+    flat, spec = ex.terrain_of("flat"), ex.mesh_spec((2, 6, 6, 6))
+    model = ex.model_params()
+    store = ex.TransitionsStore(tmp_path, memory_bytes=0, log_fn=ex.quiet)
+    built = store.obtain(model, control, flat, spec, actions)
+    files = list(tmp_path.glob("*.trn"))
+    assert len(files) == 1 and not list(tmp_path.glob("*.partial"))  # the checkpoint is gone
+    again = ex.TransitionsStore(tmp_path, log_fn=ex.quiet).obtain(model, control, flat, spec, actions)
+    assert np.array_equal(np.asarray(again.successor), np.asarray(built.successor))
+    other = ex.model_params("at_vertical")
+    store.obtain(other, control, flat, spec, actions)  # another identity: another file
+    assert len(list(tmp_path.glob("*.trn"))) == 2
+    files[0].write_bytes(files[0].read_bytes()[:1000])  # a truncated file is rebuilt, never used
+    fresh = ex.TransitionsStore(tmp_path, log_fn=ex.quiet)
+    rebuilt = fresh.obtain(model, control, flat, spec, actions)
+    assert [r.source for r in store.requests] == ["built", "built"]
+    assert [r.source for r in fresh.requests] == ["built"]
+    assert np.array_equal(np.asarray(rebuilt.weight), np.asarray(built.weight))
+    assert cgopt.Transitions.load(str(files[0]), built.identity).num_rows == built.num_rows
+
+
+def test_transitions_store_keeps_recent_transitions_in_memory():
+    control, actions = ex.strategy("toe_only")
+    spec, model = ex.mesh_spec((2, 5, 5, 5)), ex.model_params()
+    store = ex.TransitionsStore(None, memory_bytes=2**30, log_fn=ex.quiet)
+    a = store.obtain(model, control, ex.terrain_of("flat"), spec, actions)
+    b = store.obtain(model, control, ex.terrain_of("flat"), spec, actions)
+    assert a is b and [r.source for r in store.requests] == ["built", "memory"]
+    none_kept = ex.TransitionsStore(None, memory_bytes=0, log_fn=ex.quiet)
+    none_kept.obtain(model, control, ex.terrain_of("flat"), spec, actions)
+    none_kept.obtain(model, control, ex.terrain_of("flat"), spec, actions)
+    assert [r.source for r in none_kept.requests] == ["built", "built"]
+
+
+def test_marked_tables_are_replaced_and_the_prose_kept():
+    begin, end = ex.tables.markers("t")
+    page = f"intro\n{begin}\n| old |\n{end}\nprose\n"
+    new = ex.replace_marked(page, "t", "| new |\n|---|")
+    assert new == f"intro\n{begin}\n| new |\n|---|\n{end}\nprose\n"
+    assert ex.replace_marked(new, "t", "| new |\n|---|") == new
+    with pytest.raises(ValueError):
+        ex.replace_marked("no markers", "t", "x")
+
+
+def test_every_marked_table_of_results_md_has_a_renderer():
+    from cgopt.experiments import paper, paper_tables
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "results.md").read_text()
+    names = ex.tables.marked_names(text)
+    assert sorted(names) == sorted(paper_tables.RENDERERS)
+    assert {paper_tables.SECTION_OF[n] for n in names} <= set(paper.SECTIONS)
+
+
+def test_paper_quick_subset_writes_the_same_tables_twice(tmp_path):
+    # The paper command on a cheap subset, run twice from scratch: byte-identical tables and
+    # docs/results.md (which keeps its prose: only the marked tables change).
+    from cgopt.experiments import cli
+
+    page = (Path(__file__).resolve().parents[2] / "docs" / "results.md").read_text()
+    written = {}
+    for name in ("a", "b"):
+        docs = tmp_path / name / "docs"
+        docs.mkdir(parents=True)
+        (docs / "results.md").write_text(page)
+        assert cli.main(["paper", "--quick", "--only", *PAPER_SUBSET, "--out", str(tmp_path / name / "runs"),
+                         "--docs", str(docs)]) == 0
+        written[name] = {p.relative_to(docs): p.read_bytes() for p in sorted(docs.rglob("*"))
+                         if p.suffix in (".csv", ".md")}
+    assert written["a"] == written["b"]
+    assert {str(p) for p in written["a"]} >= {f"data/{s}/results.csv" for s in PAPER_SUBSET}
+    new_page = written["a"][Path("results.md")].decode()
+
+    def prose(text):
+        return re.sub(r"<!-- cgopt-experiments:(\w+):begin -->.*?<!-- cgopt-experiments:\1:end -->", "", text,
+                      flags=re.S)
+
+    assert prose(new_page) == prose(page)
+    assert new_page != page  # the subset's tables were rewritten
