@@ -72,9 +72,7 @@ int main(int argc, char** argv) {
   opt.threads = threads;
   opt.verbosity = quiet ? 0 : 1 + verbose;
   opt.progress_bar = isatty(fileno(stderr)) != 0;
-  opt.build = stage == "all" || stage == "build";
-  opt.solve = stage == "all" || stage == "solve";
-  opt.simulate = stage == "all" || stage == "simulate";
+  if (stage != "scan") opt.select_stages(stage);
   opt.interrupted = [] { return g_interrupted.load(); };
   opt.checkpoint_interval = checkpoint_interval;
   std::signal(SIGINT, on_sigint);

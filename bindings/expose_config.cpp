@@ -35,11 +35,7 @@ void expose_config(py::module_& m) {
         [](const Config& c, const std::string& output_dir, const std::string& stage, int threads, int verbosity) {
           RunOptions o;
           o.output_dir = output_dir;
-          o.build = stage == "all" || stage == "build";
-          o.solve = stage == "all" || stage == "solve";
-          o.simulate = stage == "all" || stage == "simulate";
-          if (!(o.build || o.solve || o.simulate))
-            throw py::value_error("stage must be all, build, solve or simulate, got '" + stage + "'");
+          o.select_stages(stage);
           o.threads = threads;
           o.verbosity = verbosity;
           o.interrupted = [] {

@@ -1,5 +1,7 @@
 #include "cgopt/pipeline.hpp"
 
+#include "cgopt/parameter_json.hpp"
+
 #include <chrono>
 #include <memory>
 #include <ostream>
@@ -10,6 +12,14 @@
 #include "stopwatch.hpp"
 
 namespace cgopt {
+
+void RunOptions::select_stages(const std::string& stage) {
+  if (stage != "all" && stage != "build" && stage != "solve" && stage != "simulate")
+    throw std::invalid_argument("stage must be all, build, solve or simulate, got '" + stage + "'");
+  build = stage == "all" || stage == "build";
+  solve = stage == "all" || stage == "solve";
+  simulate = stage == "all" || stage == "simulate";
+}
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
@@ -28,8 +38,8 @@ json summary_header(const Config& c, const RunOptions& opt) {
   json summary;
   summary["cgopt_version"] = kVersion;
   summary["stages"] = {{"build", opt.build}, {"solve", opt.solve}, {"simulate", opt.simulate}};
-  summary["model"] = {{"toe_extension", to_string(c.model.toe_extension)},
-                      {"toe_off", to_string(c.model.toe_off)}};
+  summary["model"] = fields_json(c.model);
+  summary["control"] = fields_json(c.control);
   return summary;
 }
 

@@ -51,7 +51,8 @@ def test_cg_solve_records_the_model_and_the_energy_ledger(tmp_path):
     r = subprocess.run([cg_solve_path(), str(cfg)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert summary["model"] == {"toe_extension": "when_clear", "toe_off": "sequential"}
+    assert summary["model"] == cgopt.ModelParams(toe_extension="when_clear", toe_off="sequential").to_dict()
+    assert summary["control"] == cgopt.ControlParams().to_dict()
     assert "toe_extension=when_clear" in cgopt.Transitions.load(str(tmp_path / "run" / "transitions.trn")).identity
     steps = cgopt.load_run(tmp_path / "run").steps
     assert summary["trial"]["time"] >= 10 and not summary["trial"]["fell"]  # the 28 deg gait walks

@@ -29,6 +29,10 @@ struct RunOptions {
   bool progress_bar = false;       ///< a redrawn bar (terminal) instead of periodic lines
   std::function<bool()> interrupted;  ///< polled during long work; true stops the run
   double checkpoint_interval = 30.0;  ///< [s] between writes of the build checkpoint
+
+  /// The stages to run: "all", "build", "solve" or "simulate" (the scan is run_scan); throws
+  /// std::invalid_argument naming the allowed values.
+  void select_stages(const std::string& stage);
 };
 
 /// Thrown when `interrupted` stopped the run (nothing half-written is left behind; a build's
