@@ -6,14 +6,13 @@
 // Exit status: 0 success, 2 bad configuration or input (nothing written), 130 interrupted
 // (Ctrl-C or SIGTERM; nothing half-written, a build's finished nodes stay in its checkpoint and
 // the next run resumes from them), 1 any other error.
-#include <CLI/CLI.hpp>
-
-#include <unistd.h>
-
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <unistd.h>
 
 #include "cgopt/config.hpp"
 #include "cgopt/pipeline.hpp"
@@ -25,8 +24,9 @@ extern "C" void on_sigint(int) { g_interrupted = true; }
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"cg_solve: approximate optimal control of the compass gait walker on rough terrain (cgopt)\n"
-               "Runs the configured job and writes a run folder (see docs/cg_solve.md)."};
+  CLI::App app{
+      "cg_solve: approximate optimal control of the compass gait walker on rough terrain (cgopt)\n"
+      "Runs the configured job and writes a run folder (see docs/cg_solve.md)."};
   app.set_version_flag("--version", std::string("cg_solve (cgopt) ") + cgopt::kVersion);
   std::string config_path, out_dir, stage = "all";
   int threads = 0, verbose = 0;
@@ -40,7 +40,8 @@ int main(int argc, char** argv) {
   app.add_option("--stage", stage, "all | build | solve | simulate | scan (bisection on the terrain scale)")
       ->check(CLI::IsMember({"all", "build", "solve", "simulate", "scan"}));
   app.add_option("-o,--output", out_dir, "run folder (default: [output] dir of the configuration)");
-  app.add_option("-j,--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("-j,--threads", threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--checkpoint-interval", checkpoint_interval,
                  "seconds between writes of the build checkpoint <cache>.partial (default 30)")
       ->check(CLI::NonNegativeNumber);

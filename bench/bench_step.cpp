@@ -21,11 +21,7 @@
 /// Output: a table on stdout and JSON (--json, default bench/results/bench_step.json, relative to
 /// the current directory; its folder is created). `bench_step --help` lists the options (CLI11).
 
-#include <CLI/CLI.hpp>
-#include <sundials/sundials_config.h>
-
 #include <algorithm>
-#include <boost/version.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -43,19 +39,24 @@
 #include <thread>
 #include <vector>
 
-#include "bench_util.hpp"
+#include <CLI/CLI.hpp>
+#include <boost/version.hpp>
+#include <sundials/sundials_config.h>
+
 #include "cgopt/cgopt.hpp"
 #include "cgopt/units.hpp"
 
+#include "bench_util.hpp"
+
 namespace {
-using cgopt_bench::median;
-using cgopt_bench::json_number;
 using cgopt::Action;
 using cgopt::IntegratorKind;
 using cgopt::SimulatorParams;
 using cgopt::StepOutcome;
 using cgopt::StepSimulator;
 using cgopt::WalkerState;
+using cgopt_bench::json_number;
+using cgopt_bench::median;
 
 constexpr double kTargetStepsPerSecond = 50000.0;  // issue 2: per core
 constexpr double kTargetError = 1e-6;              // issue 2: next-state error
@@ -122,8 +123,8 @@ double uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo + (hi - lo) * u;
 }
 
-std::vector<WalkerState> draw_states(const cgopt::ModelParams& model, const cgopt::Terrain& terrain,
-                                     int n, std::uint64_t seed) {
+std::vector<WalkerState> draw_states(const cgopt::ModelParams& model, const cgopt::Terrain& terrain, int n,
+                                     std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::vector<WalkerState> states;
   states.reserve(n);
@@ -164,9 +165,8 @@ std::vector<StepOutcome> run_all(StepSimulator& sim, const std::vector<WalkerSta
 }
 
 double state_difference(const WalkerState& p, const WalkerState& q) {
-  return std::max({std::abs(p.x - q.x), std::abs(p.theta1 - q.theta1),
-                   std::abs(p.theta2 - q.theta2), std::abs(p.dtheta1 - q.dtheta1),
-                   std::abs(p.dtheta2 - q.dtheta2)});
+  return std::max({std::abs(p.x - q.x), std::abs(p.theta1 - q.theta1), std::abs(p.theta2 - q.theta2),
+                   std::abs(p.dtheta1 - q.dtheta1), std::abs(p.dtheta2 - q.dtheta2)});
 }
 
 struct Comparison {
@@ -209,8 +209,7 @@ Comparison compare(const std::vector<StepOutcome>& test, const std::vector<StepO
 }
 
 /// Seconds for one pass over `states`; `sink` keeps the work observable.
-double time_pass(StepSimulator& sim, const std::vector<WalkerState>& states, const Action& a,
-                 double& sink) {
+double time_pass(StepSimulator& sim, const std::vector<WalkerState>& states, const Action& a, double& sink) {
   const auto t0 = std::chrono::steady_clock::now();
   for (const WalkerState& s : states) {
     const StepOutcome o = sim.step(s, a);
@@ -307,7 +306,7 @@ std::string json_string(const std::string& s) {
 int main(int argc, char** argv) try {
   const Options opt = parse_options(argc, argv);
   const std::string load_at_start = load_average();
-  cgopt::ModelParams model;            // paper: m = mh = 2 kg, a = b = 0.5 m
+  cgopt::ModelParams model;  // paper: m = mh = 2 kg, a = b = 0.5 m
   model.toe_extension = opt.toe_extension;
   const cgopt::ControlParams control;  // paper: kp = 100, kd = 10
   const cgopt::Terrain terrain = cgopt::Terrain::flat();
@@ -376,38 +375,33 @@ int main(int argc, char** argv) try {
   const unsigned ncores = std::thread::hardware_concurrency();
   const std::string date = utc_now();
   std::printf("bench_step: one step of the paper walker, flat ground, one thread\n");
-  std::printf("  %s | %u cores | %s | cgopt %s | SUNDIALS %s | Boost %s | %s\n", cpu.c_str(),
-              ncores, build_type().c_str(), cgopt::kVersion, SUNDIALS_VERSION, BOOST_LIB_VERSION,
-              date.c_str());
-  std::printf(
-      "  load average at start: %s (timings are best of %d passes; other load makes them noisy)\n",
-      load_at_start.c_str(), opt.reps);
+  std::printf("  %s | %u cores | %s | cgopt %s | SUNDIALS %s | Boost %s | %s\n", cpu.c_str(), ncores,
+              build_type().c_str(), cgopt::kVersion, SUNDIALS_VERSION, BOOST_LIB_VERSION, date.c_str());
+  std::printf("  load average at start: %s (timings are best of %d passes; other load makes them noisy)\n",
+              load_at_start.c_str(), opt.reps);
   std::printf(
       "  %d states (seed %llu), alpha_des = %g deg, impulse = %g kg m/s, max_step = %g s, "
       "graze_samples = %d\n",
-      opt.states, static_cast<unsigned long long>(opt.seed), opt.alpha_deg, opt.impulse,
-      defaults.max_step, opt.graze_samples);
+      opt.states, static_cast<unsigned long long>(opt.seed), opt.alpha_deg, opt.impulse, defaults.max_step,
+      opt.graze_samples);
   std::printf("  reference outcomes (cvode %.0e):", opt.ref_tol);
   for (int f = 0; f < cgopt::kNumStepFailures; ++f)
     if (reason_counts[f])
-      std::printf(" %s %d", outcome_name(static_cast<cgopt::StepFailure>(f)).c_str(),
-                  reason_counts[f]);
+      std::printf(" %s %d", outcome_name(static_cast<cgopt::StepFailure>(f)).c_str(), reason_counts[f]);
   std::printf("\n  timed: the %zu states whose reference step succeeds\n", kept.size());
   std::printf(
       "  reference check: odeint %.0e vs cvode %.0e: max next-state difference %.2e over %d "
       "steps, %d outcome mismatches: %s %.0e\n\n",
       opt.ref_tol, opt.ref_tol, ref_check.max_error, ref_check.compared, ref_check.mismatches,
-      ref_agrees ? "they agree to" : "they DISAGREE: the reference is not trustworthy to",
-      kAgreement);
-  std::printf("  %-10s %7s %7s %8s %9s %8s %9s %9s %9s %5s %6s\n", "integrator", "rtol", "atol",
-              "best us", "median us", "steps/s", "all-st us", "error", "med. err", "mism.",
-              "target");
+      ref_agrees ? "they agree to" : "they DISAGREE: the reference is not trustworthy to", kAgreement);
+  std::printf("  %-10s %7s %7s %8s %9s %8s %9s %9s %9s %5s %6s\n", "integrator", "rtol", "atol", "best us",
+              "median us", "steps/s", "all-st us", "error", "med. err", "mism.", "target");
   for (const Result& r : results)
     std::printf("  %-10s %7.0e %7.0e %8.2f %9.2f %8.0f %9.2f %9.2e %9.2e %5d %6s%s\n",
-                cgopt::to_string(r.config.kind).c_str(), r.config.rtol, r.config.atol,
-                r.kept.best_us, r.kept.median_us, 1e6 / r.kept.best_us, r.all.best_us,
-                r.error.max_error, r.error.median_error, r.error.mismatches,
-                r.meets_target() ? "met" : "-", r.config.is_default ? "  (default)" : "");
+                cgopt::to_string(r.config.kind).c_str(), r.config.rtol, r.config.atol, r.kept.best_us,
+                r.kept.median_us, 1e6 / r.kept.best_us, r.all.best_us, r.error.max_error,
+                r.error.median_error, r.error.mismatches, r.meets_target() ? "met" : "-",
+                r.config.is_default ? "  (default)" : "");
   for (const Result& r : results)
     for (const Comparison::Mismatch& m : r.error.mismatch_list)
       std::printf("  mismatch: %s %.0e, state %d: reference %s, this %s\n",
@@ -432,8 +426,7 @@ int main(int argc, char** argv) try {
     << ",\n  \"machine\": {\"cpu_model\": " << json_string(cpu) << ", \"nproc\": " << ncores
     << ", \"load_average_at_start\": " << json_string(load_at_start) << "},\n"
     << "  \"build\": {\"type\": " << json_string(build_type())
-    << ", \"compiler\": " << json_string(__VERSION__)
-    << ", \"cgopt\": " << json_string(cgopt::kVersion)
+    << ", \"compiler\": " << json_string(__VERSION__) << ", \"cgopt\": " << json_string(cgopt::kVersion)
     << ", \"sundials\": " << json_string(SUNDIALS_VERSION)
     << ", \"boost\": " << json_string(BOOST_LIB_VERSION) << "},\n"
     << "  \"setup\": {\"terrain\": \"flat\", \"model\": \"paper\", \"kp\": " << json_number(control.kp)
@@ -448,13 +441,13 @@ int main(int argc, char** argv) try {
   bool first = true;
   for (int f = 0; f < cgopt::kNumStepFailures; ++f)
     if (reason_counts[f]) {
-      j << (first ? "" : ", ") << json_string(outcome_name(static_cast<cgopt::StepFailure>(f)))
-        << ": " << reason_counts[f];
+      j << (first ? "" : ", ") << json_string(outcome_name(static_cast<cgopt::StepFailure>(f))) << ": "
+        << reason_counts[f];
       first = false;
     }
   j << "},\n    \"check_against_odeint_same_tol\": {\"max_error\": " << json_number(ref_check.max_error)
-    << ", \"mismatches\": " << ref_check.mismatches
-    << ", \"agree\": " << (ref_agrees ? "true" : "false") << "}},\n  \"configurations\": [\n";
+    << ", \"mismatches\": " << ref_check.mismatches << ", \"agree\": " << (ref_agrees ? "true" : "false")
+    << "}},\n  \"configurations\": [\n";
   for (std::size_t k = 0; k < results.size(); ++k) {
     const Result& r = results[k];
     j << "    {\"integrator\": " << json_string(cgopt::to_string(r.config.kind))

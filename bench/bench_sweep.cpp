@@ -23,9 +23,6 @@
 /// Output: a table on stdout and JSON (--json, default: none). `bench_sweep --help` lists the
 /// options (CLI11).
 
-#include <CLI/CLI.hpp>
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -40,9 +37,13 @@
 #include <string>
 #include <vector>
 
-#include "bench_util.hpp"
+#include <CLI/CLI.hpp>
+#include <omp.h>
+
 #include "cgopt/transitions.hpp"
 #include "cgopt/value_iteration.hpp"
+
+#include "bench_util.hpp"
 
 namespace {
 using cgopt_bench::json_number;
@@ -98,8 +99,7 @@ double copy_bandwidth(std::vector<double>& src, std::vector<double>& dst, int th
     {
       const int t = omp_get_thread_num(), nt = omp_get_num_threads();
       const std::int64_t lo = n * t / nt, hi = n * (t + 1) / nt;
-      std::memcpy(dst.data() + lo, src.data() + lo,
-                  static_cast<std::size_t>(hi - lo) * sizeof(double));
+      std::memcpy(dst.data() + lo, src.data() + lo, static_cast<std::size_t>(hi - lo) * sizeof(double));
     }
     const double s = seconds_since(t0);
     if (r > 0) best = std::min(best, s);
@@ -202,19 +202,15 @@ int main(int argc, char** argv) try {
   for (std::int64_t r = 0; r < rows; ++r) live += T.falls(r) ? 0 : 1;
   constexpr double kRowBytes = 5 * 4 + 5 * 4 + 8;  // successors, weights, reward
   constexpr double kNodeBytes = 8 + 8 + 4;         // J read, J written, policy written
-  const double bytes_all =
-      kRowBytes * static_cast<double>(rows) + kNodeBytes * static_cast<double>(nodes);
-  const double bytes_live =
-      kRowBytes * static_cast<double>(live) + kNodeBytes * static_cast<double>(nodes);
+  const double bytes_all = kRowBytes * static_cast<double>(rows) + kNodeBytes * static_cast<double>(nodes);
+  const double bytes_live = kRowBytes * static_cast<double>(live) + kNodeBytes * static_cast<double>(nodes);
 
   std::printf("bench_sweep: %s (loaded in %.2f s)\n", opt.transitions.c_str(), load_s);
-  std::printf(
-      "  %lld nodes x %d actions = %lld rows, %lld live (%.1f %%), %.1f MB of transitions\n",
-      static_cast<long long>(nodes), T.num_actions, static_cast<long long>(rows),
-      static_cast<long long>(live), 100.0 * static_cast<double>(live) / static_cast<double>(rows),
-      static_cast<double>(T.memory_bytes()) / 1e6);
-  std::printf("  bytes per sweep: all rows %.1f MB, live rows %.1f MB\n", bytes_all / 1e6,
-              bytes_live / 1e6);
+  std::printf("  %lld nodes x %d actions = %lld rows, %lld live (%.1f %%), %.1f MB of transitions\n",
+              static_cast<long long>(nodes), T.num_actions, static_cast<long long>(rows),
+              static_cast<long long>(live), 100.0 * static_cast<double>(live) / static_cast<double>(rows),
+              static_cast<double>(T.memory_bytes()) / 1e6);
+  std::printf("  bytes per sweep: all rows %.1f MB, live rows %.1f MB\n", bytes_all / 1e6, bytes_live / 1e6);
 
   const auto n = static_cast<std::size_t>(opt.bandwidth_mb * 1e6 / sizeof(double));
   std::vector<double> src(n, 1.0), dst(n, 0.0);
@@ -233,15 +229,14 @@ int main(int argc, char** argv) try {
   int sweeps = opt.sweeps;
   for (int th : opt.threads) timings.push_back(time_sweeps(T, th, sweeps, opt.reps));
 
-  std::printf("\n  %7s %10s %10s %10s %10s %10s %10s %10s %10s\n", "threads", "copy GB/s",
-              "read GB/s", "sweep ms", "median ms", "1-call ms", "bound ms", "x bound",
-              "live GB/s");
+  std::printf("\n  %7s %10s %10s %10s %10s %10s %10s %10s %10s\n", "threads", "copy GB/s", "read GB/s",
+              "sweep ms", "median ms", "1-call ms", "bound ms", "x bound", "live GB/s");
   for (std::size_t i = 0; i < timings.size(); ++i) {
     const SweepTiming& s = timings[i];
     const double bound = bytes_all / copy_bw[i];
     std::printf("  %7d %10.2f %10.2f %10.3f %10.3f %10.3f %10.3f %10.2f %10.2f\n", s.threads,
-                copy_bw[i] / 1e9, read_bw[i] / 1e9, s.best * 1e3, s.median * 1e3,
-                s.one_call_best * 1e3, bound * 1e3, s.best / bound, bytes_live / s.best / 1e9);
+                copy_bw[i] / 1e9, read_bw[i] / 1e9, s.best * 1e3, s.median * 1e3, s.one_call_best * 1e3,
+                bound * 1e3, s.best / bound, bytes_live / s.best / 1e9);
   }
   std::printf(
       "\n  sweep ms: marginal time of one Jacobi greedy sweep, best of %d; bound: all-rows bytes "
@@ -250,8 +245,7 @@ int main(int argc, char** argv) try {
       "streaming\n"
       "  every row); live GB/s: live-row bytes / sweep time. Values after %d sweeps: hash "
       "%016llx\n",
-      opt.reps, 1 + timings.front().sweeps,
-      static_cast<unsigned long long>(timings.front().value_hash));
+      opt.reps, 1 + timings.front().sweeps, static_cast<unsigned long long>(timings.front().value_hash));
   for (const SweepTiming& s : timings)
     if (s.value_hash != timings.front().value_hash || s.policy_hash != timings.front().policy_hash)
       std::printf("  NOTE: %d threads gave different values or policy than %d\n", s.threads,
@@ -270,13 +264,13 @@ int main(int argc, char** argv) try {
     for (std::size_t i = 0; i < timings.size(); ++i) {
       const SweepTiming& s = timings[i];
       j << "    {\"threads\": " << s.threads << ", \"copy_bandwidth_Bps\": " << json_number(copy_bw[i])
-        << ", \"read_bandwidth_Bps\": " << json_number(read_bw[i]) << ", \"sweep_s_best\": " << json_number(s.best)
-        << ", \"sweep_s_median\": " << json_number(s.median)
+        << ", \"read_bandwidth_Bps\": " << json_number(read_bw[i])
+        << ", \"sweep_s_best\": " << json_number(s.best) << ", \"sweep_s_median\": " << json_number(s.median)
         << ", \"one_call_s_best\": " << json_number(s.one_call_best)
         << ", \"bound_all_rows_s\": " << json_number(bytes_all / copy_bw[i])
         << ", \"bound_live_rows_s\": " << json_number(bytes_live / copy_bw[i])
-        << ", \"value_hash\": " << hex(s.value_hash) << ", \"policy_hash\": " << hex(s.policy_hash)
-        << "}" << (i + 1 < timings.size() ? ",\n" : "\n");
+        << ", \"value_hash\": " << hex(s.value_hash) << ", \"policy_hash\": " << hex(s.policy_hash) << "}"
+        << (i + 1 < timings.size() ? ",\n" : "\n");
     }
     j << "  ],\n  \"sink\": " << (sink % 1000) << "\n}\n";
     const std::filesystem::path path(opt.json);

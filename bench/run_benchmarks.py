@@ -58,20 +58,21 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path.insert(0, str(HERE))
 
-import cgopt  # noqa: E402
 import scipy  # noqa: E402
 import scipy.sparse as sp  # noqa: E402
+
+import cgopt  # noqa: E402
 import scipy_reference as ref  # noqa: E402
 
 SECTIONS = ("step", "build", "pipeline", "sweep")
 
 # Targets (issue 7 and the speed part of issue 4).
 TARGETS = {
-    "step_ratio_min": 200.0,          # C++ step (default integrator) vs scipy at matched accuracy
-    "build_scaling_min": 1.8,         # 2 threads vs 1
-    "sweep_ratio_min": 10.0,          # one sweep vs scipy.sparse
-    "sweep_bound_factor_max": 2.0,    # one sweep vs bytes / copy bandwidth
-    "pipeline_seconds_max": 120.0,    # paper-scale build + solve
+    "step_ratio_min": 200.0,  # C++ step (default integrator) vs scipy at matched accuracy
+    "build_scaling_min": 1.8,  # 2 threads vs 1
+    "sweep_ratio_min": 10.0,  # one sweep vs scipy.sparse
+    "sweep_bound_factor_max": 2.0,  # one sweep vs bytes / copy bandwidth
+    "pipeline_seconds_max": 120.0,  # paper-scale build + solve
     "build_rows_per_s_min": 100000.0,
     "value_iteration_seconds_max": 10.0,
     "transitions_bytes_max": 2e9,
@@ -115,7 +116,7 @@ def make_terrain(name: str):
     return cgopt.Terrain.flat() if name == "flat" else cgopt.terrain_preset(name).terrain
 
 
-def mesh_spec(counts, terrain) -> "cgopt.MeshSpec":
+def mesh_spec(counts, terrain) -> cgopt.MeshSpec:
     lo, hi = MESH_RANGES
     return cgopt.MeshSpec(list(counts), lo, [terrain.period] + hi[1:])
 
@@ -173,8 +174,16 @@ def scipy_outcomes(walker, states, alpha, impulse, integ):
 def section_step(args) -> dict:
     model = cgopt.ModelParams(toe_extension=args.toe_extension)
     control, terrain = cgopt.ControlParams(), cgopt.Terrain.flat()
-    walker = ref.Walker(m=model.m, mh=model.mh, a=model.a, b=model.b, g=model.g, kp=control.kp,
-                        kd=control.kd, toe_extension=model.toe_extension)
+    walker = ref.Walker(
+        m=model.m,
+        mh=model.mh,
+        a=model.a,
+        b=model.b,
+        g=model.g,
+        kp=control.kp,
+        kd=control.kd,
+        toe_extension=model.toe_extension,
+    )
     alpha, impulse = math.radians(args.alpha_deg), args.impulse
     mc = draw_mesh_states(args.states, args.seed)
     S = cpp_states(model, terrain, mc)
@@ -200,8 +209,10 @@ def section_step(args) -> dict:
     ok_idx = np.array([i for i, f in enumerate(ref_names) if f == "none"])
     if len(ok_idx) == 0:
         raise SystemExit("run_benchmarks: no benchmark state completes its step; nothing to time")
-    log(f"  {n} states, {len(ok_idx)} whose reference step completes; reference CVODE 1e-12 vs "
-        f"odeint 1e-12: {ref_err:.1e} max difference, {len(ref_mism)} outcome mismatches")
+    log(
+        f"  {n} states, {len(ok_idx)} whose reference step completes; reference CVODE 1e-12 vs "
+        f"odeint 1e-12: {ref_err:.1e} max difference, {len(ref_mism)} outcome mismatches"
+    )
 
     # The physics cross-check: the independent scipy model at a tight tolerance.
     tight = ref.Integrator("DOP853", 1e-13, 1e-13, 0.05)
@@ -209,8 +220,10 @@ def section_step(args) -> dict:
     tight_names, tight_next = scipy_outcomes(walker, S, alpha, impulse, tight)
     tight_s = time.perf_counter() - t0
     phys_mism, phys_err, phys_n = compare_outcomes(ref_names, ref_next, tight_names, tight_next)
-    log(f"  physics cross-check, scipy DOP853 1e-13 vs C++ CVODE 1e-12: {len(phys_mism)} outcome "
-        f"mismatches of {n}, max next-state difference {phys_err:.1e} over {phys_n} steps")
+    log(
+        f"  physics cross-check, scipy DOP853 1e-13 vs C++ CVODE 1e-12: {len(phys_mism)} outcome "
+        f"mismatches of {n}, max next-state difference {phys_err:.1e} over {phys_n} steps"
+    )
 
     # C++ configurations: both integrators at the default tolerances.
     defaults = cgopt.IntegratorParams()
@@ -223,25 +236,37 @@ def section_step(args) -> dict:
         sim.step_batch(X, Aok, Pok)  # warm up
         best, med, _ = best_time(lambda: sim.step_batch(X, Aok, Pok), args.cpp_reps)
         best_all, _, _ = best_time(lambda: sim.step_batch(S, A, P), max(3, args.cpp_reps // 3))
-        cpp.append({
-            "integrator": kind, "rtol": defaults.rtol, "atol": defaults.atol,
-            "max_step": defaults.max_step, "graze_samples": defaults.graze_samples,
-            "default": kind == defaults.kind,
-            "us_per_step_best": best / len(ok_idx) * 1e6, "us_per_step_median": med / len(ok_idx) * 1e6,
-            "all_states_us_per_step_best": best_all / n * 1e6,
-            "max_error": err, "mismatches": len(mism), "mismatch_states": mism,
-            "names": nm, "next": nx,
-        })
-        log(f"  C++ {kind:6s} rtol {defaults.rtol:.0e}: {cpp[-1]['us_per_step_best']:8.1f} us/step, "
-            f"error {err:.1e}, {len(mism)} mismatches")
+        cpp.append(
+            {
+                "integrator": kind,
+                "rtol": defaults.rtol,
+                "atol": defaults.atol,
+                "max_step": defaults.max_step,
+                "graze_samples": defaults.graze_samples,
+                "default": kind == defaults.kind,
+                "us_per_step_best": best / len(ok_idx) * 1e6,
+                "us_per_step_median": med / len(ok_idx) * 1e6,
+                "all_states_us_per_step_best": best_all / n * 1e6,
+                "max_error": err,
+                "mismatches": len(mism),
+                "mismatch_states": mism,
+                "names": nm,
+                "next": nx,
+            }
+        )
+        log(
+            f"  C++ {kind:6s} rtol {defaults.rtol:.0e}: {cpp[-1]['us_per_step_best']:8.1f} us/step, "
+            f"error {err:.1e}, {len(mism)} mismatches"
+        )
 
     # scipy configurations: error and time of each; the cheapest one at each C++ accuracy.
     if args.quick:
         grid = [("DOP853", r, 0.05) for r in (1e-7, 1e-8, 1e-9)]
     else:
         # DOP853 is scipy's fastest here at these accuracies; RK45 is shown for reference
-        grid = [("DOP853", r, ms) for r in (1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 1e-9, 1e-10)
-                for ms in (0.05, math.inf)]
+        grid = [
+            ("DOP853", r, ms) for r in (1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 1e-9, 1e-10) for ms in (0.05, math.inf)
+        ]
         grid += [("RK45", r, 0.05) for r in (1e-6, 1e-7, 1e-8, 1e-9)]
     scan = []
     for method, rtol, max_step in grid:
@@ -249,51 +274,100 @@ def section_step(args) -> dict:
         nm, nx = scipy_outcomes(walker, S, alpha, impulse, integ)
         mism, err, _ = compare_outcomes(ref_names, ref_next, nm, nx)
         ok_states = S[ok_idx]
-        t_ok, _, _ = best_time(lambda: ref.step_many(walker, ok_states, alpha, impulse, integ),
-                               args.scan_reps)
-        scan.append({"method": method, "rtol": rtol, "atol": rtol * 0.1,
-                     "max_step": None if math.isinf(max_step) else max_step,
-                     "us_per_step_best": t_ok / len(ok_idx) * 1e6, "max_error": err,
-                     "mismatches": len(mism), "mismatch_states": mism, "names": nm, "next": nx,
-                     "integ": integ})
-        log(f"  scipy {method:6s} rtol {rtol:.0e} max_step {max_step:5}: "
-            f"{scan[-1]['us_per_step_best']:8.1f} us/step, error {err:.1e}, {len(mism)} mismatches")
+        t_ok, _, _ = best_time(
+            lambda: ref.step_many(walker, ok_states, alpha, impulse, integ), args.scan_reps
+        )
+        scan.append(
+            {
+                "method": method,
+                "rtol": rtol,
+                "atol": rtol * 0.1,
+                "max_step": None if math.isinf(max_step) else max_step,
+                "us_per_step_best": t_ok / len(ok_idx) * 1e6,
+                "max_error": err,
+                "mismatches": len(mism),
+                "mismatch_states": mism,
+                "names": nm,
+                "next": nx,
+                "integ": integ,
+            }
+        )
+        log(
+            f"  scipy {method:6s} rtol {rtol:.0e} max_step {max_step:5}: "
+            f"{scan[-1]['us_per_step_best']:8.1f} us/step, error {err:.1e}, {len(mism)} mismatches"
+        )
 
     comparisons = []
     for c in cpp:
         fits = [s for s in scan if s["max_error"] <= c["max_error"] and s["mismatches"] <= c["mismatches"]]
-        matched = min(fits, key=lambda s: s["us_per_step_best"]) if fits else min(scan, key=lambda s: s["max_error"])
+        matched = (
+            min(fits, key=lambda s: s["us_per_step_best"])
+            if fits
+            else min(scan, key=lambda s: s["max_error"])
+        )
         if not matched.get("timed"):
             ok_states = S[ok_idx]
-            best, med, _ = best_time(lambda: ref.step_many(walker, ok_states, alpha, impulse, matched["integ"]),
-                                     args.scipy_reps)
-            matched.update(us_per_step_best=min(matched["us_per_step_best"], best / len(ok_idx) * 1e6),
-                           us_per_step_median=med / len(ok_idx) * 1e6, timed=True)
-        agree_mism, agree_err, agree_n = compare_outcomes(c["names"], c["next"], matched["names"], matched["next"])
-        comparisons.append({
-            "cpp_integrator": c["integrator"], "cpp_us_per_step": c["us_per_step_best"],
-            "cpp_max_error": c["max_error"],
-            "scipy": {k: matched[k] for k in ("method", "rtol", "atol", "max_step", "max_error", "mismatches")},
-            "scipy_accuracy_matched": bool(fits),
-            "scipy_us_per_step": matched["us_per_step_best"],
-            "ratio": matched["us_per_step_best"] / c["us_per_step_best"],
-            "agreement": {"outcome_mismatches": len(agree_mism), "mismatch_states": agree_mism,
-                          "max_next_state_difference": agree_err, "compared": agree_n,
-                          "within_accuracy": bool(agree_err <= c["max_error"] + matched["max_error"] + 1e-12)},
-        })
+            best, med, _ = best_time(
+                lambda: ref.step_many(walker, ok_states, alpha, impulse, matched["integ"]), args.scipy_reps
+            )
+            matched.update(
+                us_per_step_best=min(matched["us_per_step_best"], best / len(ok_idx) * 1e6),
+                us_per_step_median=med / len(ok_idx) * 1e6,
+                timed=True,
+            )
+        agree_mism, agree_err, agree_n = compare_outcomes(
+            c["names"], c["next"], matched["names"], matched["next"]
+        )
+        comparisons.append(
+            {
+                "cpp_integrator": c["integrator"],
+                "cpp_us_per_step": c["us_per_step_best"],
+                "cpp_max_error": c["max_error"],
+                "scipy": {
+                    k: matched[k] for k in ("method", "rtol", "atol", "max_step", "max_error", "mismatches")
+                },
+                "scipy_accuracy_matched": bool(fits),
+                "scipy_us_per_step": matched["us_per_step_best"],
+                "ratio": matched["us_per_step_best"] / c["us_per_step_best"],
+                "agreement": {
+                    "outcome_mismatches": len(agree_mism),
+                    "mismatch_states": agree_mism,
+                    "max_next_state_difference": agree_err,
+                    "compared": agree_n,
+                    "within_accuracy": bool(agree_err <= c["max_error"] + matched["max_error"] + 1e-12),
+                },
+            }
+        )
     strip = ("names", "next", "integ", "timed")
     return {
-        "setup": {"terrain": "flat", "states": n, "seed": args.seed, "alpha_des_deg": args.alpha_deg,
-                  "impulse": impulse, "completing_states": int(len(ok_idx)),
-                  "timed": "the states whose reference step completes", "cpp_reps": args.cpp_reps,
-                  "scipy_reps": args.scipy_reps},
-        "reference": {"integrator": "cvode", "tol": 1e-12,
-                      "outcomes": {f: ref_names.count(f) for f in sorted(set(ref_names))},
-                      "odeint_1e-12_max_difference": ref_err, "odeint_1e-12_mismatches": len(ref_mism)},
-        "physics_cross_check": {"scipy": "DOP853 1e-13", "cpp": "cvode 1e-12", "states": n,
-                                "outcome_mismatches": len(phys_mism), "mismatch_states": phys_mism,
-                                "max_next_state_difference": phys_err, "compared": phys_n,
-                                "scipy_seconds": tight_s},
+        "setup": {
+            "terrain": "flat",
+            "states": n,
+            "seed": args.seed,
+            "alpha_des_deg": args.alpha_deg,
+            "impulse": impulse,
+            "completing_states": int(len(ok_idx)),
+            "timed": "the states whose reference step completes",
+            "cpp_reps": args.cpp_reps,
+            "scipy_reps": args.scipy_reps,
+        },
+        "reference": {
+            "integrator": "cvode",
+            "tol": 1e-12,
+            "outcomes": {f: ref_names.count(f) for f in sorted(set(ref_names))},
+            "odeint_1e-12_max_difference": ref_err,
+            "odeint_1e-12_mismatches": len(ref_mism),
+        },
+        "physics_cross_check": {
+            "scipy": "DOP853 1e-13",
+            "cpp": "cvode 1e-12",
+            "states": n,
+            "outcome_mismatches": len(phys_mism),
+            "mismatch_states": phys_mism,
+            "max_next_state_difference": phys_err,
+            "compared": phys_n,
+            "scipy_seconds": tight_s,
+        },
         "cpp": [{k: v for k, v in c.items() if k not in strip} for c in cpp],
         "scipy_scan": [{k: v for k, v in s.items() if k not in strip} for s in scan],
         "comparisons": comparisons,
@@ -320,24 +394,35 @@ def section_build(args) -> dict:
             times[th].append(t1 - t0)
             cpu[th].append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
             results.setdefault(th, T)
-    same = all(np.array_equal(getattr(results[1], a), getattr(results[2], a))
-               for a in ("successor", "weight", "reward", "outcome"))
+    same = all(
+        np.array_equal(getattr(results[1], a), getattr(results[2], a))
+        for a in ("successor", "weight", "reward", "outcome")
+    )
     rows = results[1].num_rows
     t1, t2 = min(times[1]), min(times[2])
-    out = {"terrain": args.terrain, "mesh_counts": counts, "actions": len(actions), "rows": rows,
-           "reps": args.build_reps, "seconds": {"1": t1, "2": t2},
-           "seconds_all": {"1": times[1], "2": times[2]},
-           "rows_per_s": {"1": rows / t1, "2": rows / t2}, "scaling": t1 / t2,
-           # CPU seconds of the best run of each: equal per row means the code scales and a
-           # wall-time ratio below 2 is the machine's other load, not the build
-           "cpu_seconds": {"1": cpu[1][times[1].index(t1)], "2": cpu[2][times[2].index(t2)]},
-           "cpu_per_row_ratio_2_vs_1": (cpu[2][times[2].index(t2)] / cpu[1][times[1].index(t1)]),
-           "load_average_after": load_average(),
-           "identical_for_1_and_2_threads": bool(same),
-           "completing_fraction": float(np.mean(results[1].outcome == 0))}
-    log(f"  {rows} rows: 1 thread {t1:.2f} s ({rows / t1:,.0f} rows/s), 2 threads {t2:.2f} s "
+    out = {
+        "terrain": args.terrain,
+        "mesh_counts": counts,
+        "actions": len(actions),
+        "rows": rows,
+        "reps": args.build_reps,
+        "seconds": {"1": t1, "2": t2},
+        "seconds_all": {"1": times[1], "2": times[2]},
+        "rows_per_s": {"1": rows / t1, "2": rows / t2},
+        "scaling": t1 / t2,
+        # CPU seconds of the best run of each: equal per row means the code scales and a
+        # wall-time ratio below 2 is the machine's other load, not the build
+        "cpu_seconds": {"1": cpu[1][times[1].index(t1)], "2": cpu[2][times[2].index(t2)]},
+        "cpu_per_row_ratio_2_vs_1": (cpu[2][times[2].index(t2)] / cpu[1][times[1].index(t1)]),
+        "load_average_after": load_average(),
+        "identical_for_1_and_2_threads": bool(same),
+        "completing_fraction": float(np.mean(results[1].outcome == 0)),
+    }
+    log(
+        f"  {rows} rows: 1 thread {t1:.2f} s ({rows / t1:,.0f} rows/s), 2 threads {t2:.2f} s "
         f"({rows / t2:,.0f} rows/s): scaling {t1 / t2:.2f}; CPU time 2 vs 1 thread "
-        f"{out['cpu_per_row_ratio_2_vs_1']:.2f}; identical: {same}")
+        f"{out['cpu_per_row_ratio_2_vs_1']:.2f}; identical: {same}"
+    )
     return out
 
 
@@ -375,26 +460,50 @@ def pipeline_child(cfg: dict) -> dict:
         p = cgopt.SolverParams(method=method, threads=cfg["threads"])
         t1 = time.perf_counter()
         s = cgopt.value_iteration(T, p)
-        solves[method] = {"seconds": time.perf_counter() - t1, "solver_seconds": s.seconds,
-                          "iterations": s.iterations, "converged": bool(s.converged),
-                          "residual": float(s.residuals[-1]),
-                          "walking_nodes": int(cgopt.walking_set(T, s.policy).sum())}
+        solves[method] = {
+            "seconds": time.perf_counter() - t1,
+            "solver_seconds": s.seconds,
+            "iterations": s.iterations,
+            "converged": bool(s.converged),
+            "residual": float(s.residuals[-1]),
+            "walking_nodes": int(cgopt.walking_set(T, s.policy).sum()),
+        }
     peak = peak_rss_bytes()
     default_method = cgopt.SolverParams().method
     outcome = T.outcome.reshape(-1)
     counts = np.bincount(outcome, minlength=256)
     labels = list(cgopt.STEP_FAILURES)
     out = {
-        "terrain": cfg["terrain"], "mesh": spec.describe(), "nodes": spec.num_nodes,
-        "actions": len(actions), "rows": T.num_rows, "threads": cfg["threads"],
-        "build_seconds": build_s, "build_rows_per_s": T.num_rows / build_s,
+        "terrain": cfg["terrain"],
+        "mesh": spec.describe(),
+        "nodes": spec.num_nodes,
+        "actions": len(actions),
+        "rows": T.num_rows,
+        "threads": cfg["threads"],
+        "build_seconds": build_s,
+        "build_rows_per_s": T.num_rows / build_s,
         "transitions_bytes": T.memory_bytes,
-        "outcomes": {(labels[i] if i < len(labels) else ("left_mesh" if i == cgopt.LEFT_MESH else
-                      "invalid_node" if i == cgopt.INVALID_NODE else str(i))): int(c)
-                     for i, c in enumerate(counts) if c},
-        "solves": solves, "default_method": default_method,
+        "outcomes": {
+            (
+                labels[i]
+                if i < len(labels)
+                else (
+                    "left_mesh"
+                    if i == cgopt.LEFT_MESH
+                    else "invalid_node"
+                    if i == cgopt.INVALID_NODE
+                    else str(i)
+                )
+            ): int(c)
+            for i, c in enumerate(counts)
+            if c
+        },
+        "solves": solves,
+        "default_method": default_method,
         "pipeline_seconds": build_s + solves[default_method]["seconds"],
-        "rss_at_start_bytes": rss0, "peak_rss_after_build_bytes": rss_build, "peak_rss_bytes": peak,
+        "rss_at_start_bytes": rss0,
+        "peak_rss_after_build_bytes": rss_build,
+        "peak_rss_bytes": peak,
     }
     if cfg.get("save"):
         t2 = time.perf_counter()
@@ -404,21 +513,31 @@ def pipeline_child(cfg: dict) -> dict:
 
 
 def section_pipeline(args, save_path: str | None) -> dict:
-    cfg = {"terrain": args.terrain, "threads": args.threads, "toe_extension": args.toe_extension,
-           "counts": [10, 8, 8, 8] if args.quick else None, "save": save_path}
+    cfg = {
+        "terrain": args.terrain,
+        "threads": args.threads,
+        "toe_extension": args.toe_extension,
+        "counts": [10, 8, 8, 8] if args.quick else None,
+        "save": save_path,
+    }
     t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--pipeline-child",
-                           json.dumps(cfg)], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, str(Path(__file__).resolve()), "--pipeline-child", json.dumps(cfg)],
+        capture_output=True,
+        text=True,
+    )
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
         raise SystemExit(f"run_benchmarks: the pipeline subprocess failed:\n{proc.stderr}")
     out = json.loads(proc.stdout.strip().splitlines()[-1])
     out["process_wall_seconds"] = wall
     out["paper_scale"] = not args.quick
-    log(f"  {out['nodes']:,} nodes x {out['actions']} actions on {out['terrain']}: build {out['build_seconds']:.1f} s ({out['build_rows_per_s']:,.0f} rows/s), "
+    log(
+        f"  {out['nodes']:,} nodes x {out['actions']} actions on {out['terrain']}: build {out['build_seconds']:.1f} s ({out['build_rows_per_s']:,.0f} rows/s), "
         + ", ".join(f"{m} {s['seconds']:.2f} s / {s['iterations']} it" for m, s in out["solves"].items())
         + f"; pipeline {out['pipeline_seconds']:.1f} s; peak RSS {out['peak_rss_bytes'] / 1e6:.0f} MB, "
-        f"transitions {out['transitions_bytes'] / 1e6:.0f} MB")
+        f"transitions {out['transitions_bytes'] / 1e6:.0f} MB"
+    )
     return out
 
 
@@ -434,8 +553,10 @@ def scipy_bellman(T, gamma):
     live = succ[:, 0] >= 0
     indptr = np.zeros(n * A + 1, dtype=np.int64)
     np.cumsum(np.where(live, 5, 0), out=indptr[1:])
-    P = sp.csr_matrix((T.weight.reshape(-1, 5)[live].astype(np.float64).ravel(), succ[live].ravel(),
-                       indptr), shape=(n * A, n))
+    P = sp.csr_matrix(
+        (T.weight.reshape(-1, 5)[live].astype(np.float64).ravel(), succ[live].ravel(), indptr),
+        shape=(n * A, n),
+    )
     r = np.ascontiguousarray(T.reward.reshape(-1))
 
     def sweep(J):
@@ -457,8 +578,9 @@ def section_sweep(args, transitions_path: str | None, bench_dir: Path | None) ->
         model, control = cgopt.ModelParams(), cgopt.ControlParams()
         terrain = make_terrain(args.terrain)
         spec = mesh_spec([10, 8, 8, 8] if args.quick else [28, 15, 14, 14], terrain)
-        T = cgopt.build_transitions(model, control, terrain, spec, cgopt.ActionSet.paper_default(),
-                                    threads=args.threads)
+        T = cgopt.build_transitions(
+            model, control, terrain, spec, cgopt.ActionSet.paper_default(), threads=args.threads
+        )
         tmp = tempfile.NamedTemporaryFile(suffix=".cgt", delete=False)
         tmp.close()
         T.save(tmp.name)
@@ -480,16 +602,32 @@ def section_sweep(args, transitions_path: str | None, bench_dir: Path | None) ->
     Js = np.zeros(n)
     for _ in range(K):
         Js = sweep(Js)
-    sol = cgopt.value_iteration(T, cgopt.SolverParams(method="jacobi", max_iterations=K, tol=1e-300,
-                                                      threads=args.threads))
+    sol = cgopt.value_iteration(
+        T, cgopt.SolverParams(method="jacobi", max_iterations=K, tol=1e-300, threads=args.threads)
+    )
     agree = float(np.max(np.abs(Js - sol.value)))
     live = int(P.shape[0] - np.count_nonzero(np.diff(P.indptr) == 0))
-    out = {"source": source, "nodes": n, "actions": A, "rows": n * A, "live_rows": live,
-           "nnz": int(P.nnz), "gamma": gamma, "scipy": {"sweep_s_best": scipy_best, "sweep_s_median": scipy_med,
-           "csr_build_s": csr_s, "reps": args.sweep_reps, "threads": 1},
-           "values_after_5_sweeps_max_difference": agree}
-    log(f"  {source}: {n} nodes x {A} actions, {live} live rows; C++ and scipy values after {K} sweeps "
-        f"differ by {agree:.1e}")
+    out = {
+        "source": source,
+        "nodes": n,
+        "actions": A,
+        "rows": n * A,
+        "live_rows": live,
+        "nnz": int(P.nnz),
+        "gamma": gamma,
+        "scipy": {
+            "sweep_s_best": scipy_best,
+            "sweep_s_median": scipy_med,
+            "csr_build_s": csr_s,
+            "reps": args.sweep_reps,
+            "threads": 1,
+        },
+        "values_after_5_sweeps_max_difference": agree,
+    }
+    log(
+        f"  {source}: {n} nodes x {A} actions, {live} live rows; C++ and scipy values after {K} sweeps "
+        f"differ by {agree:.1e}"
+    )
 
     exe = bench_dir / "bench_sweep" if bench_dir else None
     cpp = {}
@@ -499,19 +637,35 @@ def section_sweep(args, transitions_path: str | None, bench_dir: Path | None) ->
         # C++ side the bandwidth measured in that round).
         for rnd in range(args.sweep_rounds):
             with tempfile.NamedTemporaryFile(suffix=".json") as js:
-                cmd = [str(exe), "--transitions", transitions_path, "--threads", "1,2",
-                       "--reps", str(args.sweep_reps), "--bandwidth-mb", str(128 if args.quick else 512),
-                       "--json", js.name]
+                cmd = [
+                    str(exe),
+                    "--transitions",
+                    transitions_path,
+                    "--threads",
+                    "1,2",
+                    "--reps",
+                    str(args.sweep_reps),
+                    "--bandwidth-mb",
+                    str(128 if args.quick else 512),
+                    "--json",
+                    js.name,
+                ]
                 proc = subprocess.run(cmd, capture_output=True, text=True)
                 if proc.returncode != 0:
                     raise SystemExit(f"run_benchmarks: {' '.join(cmd)} failed:\n{proc.stderr}")
                 bs = json.loads(Path(js.name).read_text())
             for r in bs["results"]:
-                c = cpp.setdefault(r["threads"], {"sweep_s_best": math.inf, "copy_bandwidth_Bps": 0.0,
-                                                  "read_bandwidth_Bps": 0.0})
+                c = cpp.setdefault(
+                    r["threads"],
+                    {"sweep_s_best": math.inf, "copy_bandwidth_Bps": 0.0, "read_bandwidth_Bps": 0.0},
+                )
                 if r["sweep_s_best"] < c["sweep_s_best"]:
-                    c.update(sweep_s_best=r["sweep_s_best"], sweep_s_median=r["sweep_s_median"],
-                             one_call_s_best=r["one_call_s_best"], round=rnd)
+                    c.update(
+                        sweep_s_best=r["sweep_s_best"],
+                        sweep_s_median=r["sweep_s_median"],
+                        one_call_s_best=r["one_call_s_best"],
+                        round=rnd,
+                    )
                 # the machine's bandwidth: the best seen in any round
                 c["copy_bandwidth_Bps"] = max(c["copy_bandwidth_Bps"], r["copy_bandwidth_Bps"])
                 c["read_bandwidth_Bps"] = max(c["read_bandwidth_Bps"], r["read_bandwidth_Bps"])
@@ -525,17 +679,29 @@ def section_sweep(args, transitions_path: str | None, bench_dir: Path | None) ->
     else:  # through the Python API: marginal time of value_iteration's sweeps, numpy copy bandwidth
         out["cpp_tool"] = "cgopt.value_iteration (bench_sweep not found)"
         row_b, node_b = 48.0, 20.0
-        out["bytes_per_sweep"] = {"all_rows": row_b * n * A + node_b * n, "live_rows": row_b * live + node_b * n,
-                                  "row_bytes": row_b, "node_bytes": node_b}
+        out["bytes_per_sweep"] = {
+            "all_rows": row_b * n * A + node_b * n,
+            "live_rows": row_b * live + node_b * n,
+            "row_bytes": row_b,
+            "node_bytes": node_b,
+        }
         bw = numpy_copy_bandwidth(args.sweep_reps)
         for th in (1, 2):
+
             def run(k, th=th):
-                return cgopt.value_iteration(T, cgopt.SolverParams(method="jacobi", max_iterations=k,
-                                                                   tol=1e-300, threads=th))
+                return cgopt.value_iteration(
+                    T, cgopt.SolverParams(method="jacobi", max_iterations=k, tol=1e-300, threads=th)
+                )
+
             t1, _, _ = best_time(lambda: run(1), args.sweep_reps)
             tk, _, _ = best_time(lambda: run(21), args.sweep_reps)
-            cpp[th] = {"sweep_s_best": (tk - t1) / 20, "sweep_s_median": None, "one_call_s_best": t1,
-                       "copy_bandwidth_Bps": bw, "read_bandwidth_Bps": None}
+            cpp[th] = {
+                "sweep_s_best": (tk - t1) / 20,
+                "sweep_s_median": None,
+                "one_call_s_best": t1,
+                "copy_bandwidth_Bps": bw,
+                "read_bandwidth_Bps": None,
+            }
     b_all, b_live = out["bytes_per_sweep"]["all_rows"], out["bytes_per_sweep"]["live_rows"]
     log(f"  scipy.sparse sweep {scipy_best * 1e3:.1f} ms (CSR built in {csr_s:.1f} s)")
     for th, c in cpp.items():
@@ -547,9 +713,11 @@ def section_sweep(args, transitions_path: str | None, bench_dir: Path | None) ->
         if c.get("read_bandwidth_Bps"):  # a sweep mostly reads: its tightest bound
             c["bound_live_rows_read_s"] = b_live / c["read_bandwidth_Bps"]
             c["x_bound_live_rows_read"] = c["sweep_s_best"] / c["bound_live_rows_read_s"]
-        log(f"  C++ {th} thread(s): sweep {c['sweep_s_best'] * 1e3:.2f} ms ({c['ratio_vs_scipy']:.1f}x scipy), "
+        log(
+            f"  C++ {th} thread(s): sweep {c['sweep_s_best'] * 1e3:.2f} ms ({c['ratio_vs_scipy']:.1f}x scipy), "
             f"copy {c['copy_bandwidth_Bps'] / 1e9:.1f} GB/s: {c['x_bound_all_rows']:.2f}x the all-rows bound, "
-            f"{c['x_bound_live_rows']:.2f}x the live-rows bound")
+            f"{c['x_bound_live_rows']:.2f}x the live-rows bound"
+        )
     out["cpp"] = {str(k): v for k, v in cpp.items()}
     if source.startswith("built here"):
         os.unlink(transitions_path)
@@ -567,34 +735,68 @@ def summarize(res: dict, args) -> tuple[list, dict]:
         for c in res["step"]["comparisons"]:
             s = c["scipy"]
             name = f"step: C++ {c['cpp_integrator']} vs scipy {s['method']} {s['rtol']:.0e}"
-            target = TARGETS["step_ratio_min"] if c["cpp_integrator"] == cgopt.IntegratorParams().kind else None
-            rows.append((name, f"{c['ratio']:.0f}x", f">= {target:.0f}x" if target else "",
-                         f"{c['cpp_us_per_step']:.1f} us vs {c['scipy_us_per_step']:.0f} us; error "
-                         f"{c['cpp_max_error']:.1e} vs {s['max_error']:.1e}"))
+            target = (
+                TARGETS["step_ratio_min"] if c["cpp_integrator"] == cgopt.IntegratorParams().kind else None
+            )
+            rows.append(
+                (
+                    name,
+                    f"{c['ratio']:.0f}x",
+                    f">= {target:.0f}x" if target else "",
+                    f"{c['cpp_us_per_step']:.1f} us vs {c['scipy_us_per_step']:.0f} us; error "
+                    f"{c['cpp_max_error']:.1e} vs {s['max_error']:.1e}",
+                )
+            )
             if target:
                 met["step_ratio"] = c["ratio"] >= target
         pc = res["step"]["physics_cross_check"]
-        rows.append(("physics: scipy 1e-13 vs C++ CVODE 1e-12", f"{pc['max_next_state_difference']:.1e}",
-                     "", f"{pc['outcome_mismatches']} outcome mismatches of {pc['states']} states"))
+        rows.append(
+            (
+                "physics: scipy 1e-13 vs C++ CVODE 1e-12",
+                f"{pc['max_next_state_difference']:.1e}",
+                "",
+                f"{pc['outcome_mismatches']} outcome mismatches of {pc['states']} states",
+            )
+        )
     if "build" in res:
         b = res["build"]
-        rows.append(("build: 2 threads vs 1", f"{b['scaling']:.2f}x", f">= {TARGETS['build_scaling_min']}x",
-                     f"{b['rows_per_s']['1']:,.0f} vs {b['rows_per_s']['2']:,.0f} rows/s ({b['rows']:,} rows); "
-                     f"CPU s per row 2 vs 1 thread {b['cpu_per_row_ratio_2_vs_1']:.2f}"))
+        rows.append(
+            (
+                "build: 2 threads vs 1",
+                f"{b['scaling']:.2f}x",
+                f">= {TARGETS['build_scaling_min']}x",
+                f"{b['rows_per_s']['1']:,.0f} vs {b['rows_per_s']['2']:,.0f} rows/s ({b['rows']:,} rows); "
+                f"CPU s per row 2 vs 1 thread {b['cpu_per_row_ratio_2_vs_1']:.2f}",
+            )
+        )
         met["build_scaling"] = b["scaling"] >= TARGETS["build_scaling_min"]
     if "sweep" in res:
         sw = res["sweep"]
         for th, c in sw["cpp"].items():
-            rows.append((f"sweep: C++ {th} thr vs scipy.sparse", f"{c['ratio_vs_scipy']:.1f}x",
-                         f">= {TARGETS['sweep_ratio_min']:.0f}x" if th == str(args.threads) else "",
-                         f"{c['sweep_s_best'] * 1e3:.2f} ms vs {sw['scipy']['sweep_s_best'] * 1e3:.1f} ms"))
-            rows.append((f"sweep: C++ {th} thr / bandwidth bound", f"{c['x_bound_all_rows']:.2f}x",
-                         f"<= {TARGETS['sweep_bound_factor_max']:.0f}x" if th == str(args.threads) else "",
-                         f"bound {c['bound_all_rows_s'] * 1e3:.1f} ms (all rows), "
-                         f"{c['x_bound_live_rows']:.2f}x of {c['bound_live_rows_s'] * 1e3:.1f} ms (live rows); "
-                         f"copy {c['copy_bandwidth_Bps'] / 1e9:.1f} GB/s"
-                         + (f"; {c['x_bound_live_rows_read']:.2f}x live rows / read "
-                            f"{c['read_bandwidth_Bps'] / 1e9:.1f} GB/s" if c.get("x_bound_live_rows_read") else "")))
+            rows.append(
+                (
+                    f"sweep: C++ {th} thr vs scipy.sparse",
+                    f"{c['ratio_vs_scipy']:.1f}x",
+                    f">= {TARGETS['sweep_ratio_min']:.0f}x" if th == str(args.threads) else "",
+                    f"{c['sweep_s_best'] * 1e3:.2f} ms vs {sw['scipy']['sweep_s_best'] * 1e3:.1f} ms",
+                )
+            )
+            rows.append(
+                (
+                    f"sweep: C++ {th} thr / bandwidth bound",
+                    f"{c['x_bound_all_rows']:.2f}x",
+                    f"<= {TARGETS['sweep_bound_factor_max']:.0f}x" if th == str(args.threads) else "",
+                    f"bound {c['bound_all_rows_s'] * 1e3:.1f} ms (all rows), "
+                    f"{c['x_bound_live_rows']:.2f}x of {c['bound_live_rows_s'] * 1e3:.1f} ms (live rows); "
+                    f"copy {c['copy_bandwidth_Bps'] / 1e9:.1f} GB/s"
+                    + (
+                        f"; {c['x_bound_live_rows_read']:.2f}x live rows / read "
+                        f"{c['read_bandwidth_Bps'] / 1e9:.1f} GB/s"
+                        if c.get("x_bound_live_rows_read")
+                        else ""
+                    ),
+                )
+            )
         c = sw["cpp"].get(str(args.threads))
         if c:
             met["sweep_ratio"] = c["ratio_vs_scipy"] >= TARGETS["sweep_ratio_min"]
@@ -602,25 +804,47 @@ def summarize(res: dict, args) -> tuple[list, dict]:
     if "pipeline" in res:
         p = res["pipeline"]
         scale = "paper-scale" if p["paper_scale"] else "quick (small mesh)"
-        rows.append((f"pipeline ({scale}, {p['terrain']})", f"{p['pipeline_seconds']:.1f} s",
-                     f"<= {TARGETS['pipeline_seconds_max']:.0f} s",
-                     f"build {p['build_seconds']:.1f} s + {p['default_method']} "
-                     f"{p['solves'][p['default_method']]['seconds']:.2f} s; peak RSS {p['peak_rss_bytes'] / 1e6:.0f} MB"))
-        rows.append(("pipeline: build throughput", f"{p['build_rows_per_s']:,.0f} rows/s",
-                     f">= {TARGETS['build_rows_per_s_min']:,.0f}", f"{p['rows']:,} rows on {p['threads']} threads"))
-        rows.append(("pipeline: transitions memory", f"{p['transitions_bytes'] / 1e6:.0f} MB",
-                     f"<= {TARGETS['transitions_bytes_max'] / 1e9:.0f} GB",
-                     f"peak RSS after build {p['peak_rss_after_build_bytes'] / 1e6:.0f} MB"))
+        rows.append(
+            (
+                f"pipeline ({scale}, {p['terrain']})",
+                f"{p['pipeline_seconds']:.1f} s",
+                f"<= {TARGETS['pipeline_seconds_max']:.0f} s",
+                f"build {p['build_seconds']:.1f} s + {p['default_method']} "
+                f"{p['solves'][p['default_method']]['seconds']:.2f} s; peak RSS {p['peak_rss_bytes'] / 1e6:.0f} MB",
+            )
+        )
+        rows.append(
+            (
+                "pipeline: build throughput",
+                f"{p['build_rows_per_s']:,.0f} rows/s",
+                f">= {TARGETS['build_rows_per_s_min']:,.0f}",
+                f"{p['rows']:,} rows on {p['threads']} threads",
+            )
+        )
+        rows.append(
+            (
+                "pipeline: transitions memory",
+                f"{p['transitions_bytes'] / 1e6:.0f} MB",
+                f"<= {TARGETS['transitions_bytes_max'] / 1e9:.0f} GB",
+                f"peak RSS after build {p['peak_rss_after_build_bytes'] / 1e6:.0f} MB",
+            )
+        )
         for m, s in p["solves"].items():
-            rows.append((f"pipeline: value iteration {m}", f"{s['seconds']:.2f} s",
-                         f"<= {TARGETS['value_iteration_seconds_max']:.0f} s",
-                         f"{s['iterations']} greedy sweeps, residual {s['residual']:.1e}"))
+            rows.append(
+                (
+                    f"pipeline: value iteration {m}",
+                    f"{s['seconds']:.2f} s",
+                    f"<= {TARGETS['value_iteration_seconds_max']:.0f} s",
+                    f"{s['iterations']} greedy sweeps, residual {s['residual']:.1e}",
+                )
+            )
         if p["paper_scale"]:
             met["pipeline_seconds"] = p["pipeline_seconds"] <= TARGETS["pipeline_seconds_max"]
             met["build_rows_per_s"] = p["build_rows_per_s"] >= TARGETS["build_rows_per_s_min"]
             met["transitions_bytes"] = p["transitions_bytes"] <= TARGETS["transitions_bytes_max"]
-            met["value_iteration_seconds"] = all(s["seconds"] <= TARGETS["value_iteration_seconds_max"]
-                                                 for s in p["solves"].values())
+            met["value_iteration_seconds"] = all(
+                s["seconds"] <= TARGETS["value_iteration_seconds_max"] for s in p["solves"].values()
+            )
     return rows, met
 
 
@@ -632,24 +856,49 @@ def print_table(rows) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    ap.add_argument("--quick", action="store_true", help="small smoke run (< 1 min): small meshes, few states")
-    ap.add_argument("--sections", default=",".join(SECTIONS), help="comma list of step, build, pipeline, sweep")
-    ap.add_argument("--json", help="output JSON (default bench/results/benchmarks.json; --quick: benchmarks_quick.json)")
-    ap.add_argument("--bench-dir", help="build folder holding bench_sweep (default: $CGOPT_BENCH_DIR, the folder of the "
-                    "cgopt._core in use, build/py, the newest build/*/)")
-    ap.add_argument("--terrain", default="flat", help="flat or a preset (cgopt.TERRAIN_PRESETS) for build, pipeline, sweep")
-    ap.add_argument("--threads", type=int, default=2, help="threads of the pipeline and of the headline sweep")
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=__doc__,
+    )
+    ap.add_argument(
+        "--quick", action="store_true", help="small smoke run (< 1 min): small meshes, few states"
+    )
+    ap.add_argument(
+        "--sections", default=",".join(SECTIONS), help="comma list of step, build, pipeline, sweep"
+    )
+    ap.add_argument(
+        "--json", help="output JSON (default bench/results/benchmarks.json; --quick: benchmarks_quick.json)"
+    )
+    ap.add_argument(
+        "--bench-dir",
+        help="build folder holding bench_sweep (default: $CGOPT_BENCH_DIR, the folder of the "
+        "cgopt._core in use, build/py, the newest build/*/)",
+    )
+    ap.add_argument(
+        "--terrain",
+        default="flat",
+        help="flat or a preset (cgopt.TERRAIN_PRESETS) for build, pipeline, sweep",
+    )
+    ap.add_argument(
+        "--threads", type=int, default=2, help="threads of the pipeline and of the headline sweep"
+    )
     ap.add_argument("--states", type=int, help="benchmark states of the step section (default 200; quick 40)")
     ap.add_argument("--seed", type=int, default=20080519)
     ap.add_argument("--alpha-deg", type=float, default=30.0)
-    ap.add_argument("--toe-extension", choices=["at_vertical", "when_clear"],
-                    default=cgopt.ModelParams().toe_extension, help="the model's toe convention (step and pipeline sections)")
+    ap.add_argument(
+        "--toe-extension",
+        choices=["at_vertical", "when_clear"],
+        default=cgopt.ModelParams().toe_extension,
+        help="the model's toe convention (step and pipeline sections)",
+    )
     ap.add_argument("--impulse", type=float, default=2.0)
     ap.add_argument("--keep-transitions", help="keep the pipeline's transitions file at this path")
-    ap.add_argument("--transitions", help="transitions file for the sweep section (default: the pipeline's, "
-                    "or a 28 x 15 x 14 x 14 mesh built there when the pipeline is not run)")
+    ap.add_argument(
+        "--transitions",
+        help="transitions file for the sweep section (default: the pipeline's, "
+        "or a 28 x 15 x 14 x 14 mesh built there when the pipeline is not run)",
+    )
     ap.add_argument("--pipeline-child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.pipeline_child:
@@ -666,21 +915,38 @@ def main(argv=None) -> int:
     args.build_reps = 1 if args.quick else 3
     args.sweep_reps = 3 if args.quick else 10
     args.sweep_rounds = 1 if args.quick else 3
-    json_path = Path(args.json) if args.json else HERE / "results" / ("benchmarks_quick.json" if args.quick
-                                                                      else "benchmarks.json")
+    json_path = (
+        Path(args.json)
+        if args.json
+        else HERE / "results" / ("benchmarks_quick.json" if args.quick else "benchmarks.json")
+    )
     bench_dir = find_bench_dir(args.bench_dir) if "sweep" in sections else None
 
     start = time.perf_counter()
-    res = {"benchmark": "run_benchmarks", "quick": args.quick,
-           "date_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-           "machine": {"cpu_model": cpu_model(), "nproc": os.cpu_count(), "load_average_at_start": load_average()},
-           "versions": {"cgopt": cgopt.__version__, "python": platform.python_version(),
-                        "numpy": np.__version__, "scipy": scipy.__version__},
-           "cgopt_module": cgopt.__file__, "bench_dir": str(bench_dir) if bench_dir else None,
-           "targets": TARGETS,
-           "note": "times are the best of several repetitions on a shared machine; ratios are the headline"}
-    log(f"run_benchmarks{' --quick' if args.quick else ''}: {res['machine']['cpu_model']}, "
-        f"{res['machine']['nproc']} cores, load {res['machine']['load_average_at_start']}; cgopt from {cgopt.__file__}")
+    res = {
+        "benchmark": "run_benchmarks",
+        "quick": args.quick,
+        "date_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "machine": {
+            "cpu_model": cpu_model(),
+            "nproc": os.cpu_count(),
+            "load_average_at_start": load_average(),
+        },
+        "versions": {
+            "cgopt": cgopt.__version__,
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+            "scipy": scipy.__version__,
+        },
+        "cgopt_module": cgopt.__file__,
+        "bench_dir": str(bench_dir) if bench_dir else None,
+        "targets": TARGETS,
+        "note": "times are the best of several repetitions on a shared machine; ratios are the headline",
+    }
+    log(
+        f"run_benchmarks{' --quick' if args.quick else ''}: {res['machine']['cpu_model']}, "
+        f"{res['machine']['nproc']} cores, load {res['machine']['load_average_at_start']}; cgopt from {cgopt.__file__}"
+    )
     workdir = tempfile.mkdtemp(prefix="cgopt_bench_")
     try:
         transitions_path = args.transitions
@@ -714,8 +980,10 @@ def main(argv=None) -> int:
     json_path.parent.mkdir(parents=True, exist_ok=True)
     json_path.write_text(json.dumps(res, indent=1, default=float) + "\n")
 
-    log(f"\nSummary (best of repeated runs; load average {res['machine']['load_average_at_start']} at start, "
-        f"{res['machine']['load_average_at_end']} at end; {res['total_seconds']:.0f} s in all)")
+    log(
+        f"\nSummary (best of repeated runs; load average {res['machine']['load_average_at_start']} at start, "
+        f"{res['machine']['load_average_at_end']} at end; {res['total_seconds']:.0f} s in all)"
+    )
     print_table(rows)
     if met:
         log("  targets: " + ", ".join(f"{k} {'met' if v else 'NOT met'}" for k, v in met.items()))

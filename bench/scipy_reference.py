@@ -84,8 +84,9 @@ def _floating_mass_matrix(masses, jacobians) -> np.ndarray:
     return M
 
 
-def _impact_velocities(w: Walker, th1: float, th2: float, dth1: float, dth2: float,
-                       impulse: float) -> tuple[float, float]:
+def _impact_velocities(
+    w: Walker, th1: float, th2: float, dth1: float, dth2: float, impulse: float
+) -> tuple[float, float]:
     """Angular velocities (dtheta1, dtheta2), still in the pre-strike labelling, just after the
     leading toe strikes (and the trailing toe pushes off with `impulse` along its leg)."""
     masses, jacobians, J_lead, _ = _jacobians(w, th1, th2)
@@ -176,6 +177,7 @@ def _passive_rhs(w: Walker):
     def f(t, y):
         dd1, dd2 = _accelerations(w, y[0], y[1], y[2], y[3], 0.0)
         return (y[2], y[3], dd1, dd2)
+
     return f
 
 
@@ -184,6 +186,7 @@ def _controlled_rhs(w: Walker, alpha_des: float):
         tau = w.kp * (alpha_des - (y[1] - math.pi)) - w.kd * y[3]
         dd1, dd2 = _accelerations(w, y[0], y[1], y[2], y[3], tau)
         return (y[2], y[3], dd1, dd2)
+
     return f
 
 
@@ -233,8 +236,16 @@ class Integrator:
 
 def _integrate(fun, events, t0, y0, t_end, it: Integrator):
     """(status, event index or -1, t, y): status 'event', 'time_limit' or 'failure'."""
-    sol = solve_ivp(fun, (t0, t_end), y0, method=it.method, rtol=it.rtol, atol=it.atol,
-                    max_step=it.max_step, events=events)
+    sol = solve_ivp(
+        fun,
+        (t0, t_end),
+        y0,
+        method=it.method,
+        rtol=it.rtol,
+        atol=it.atol,
+        max_step=it.max_step,
+        events=events,
+    )
     if sol.status == -1:
         return "failure", -1, sol.t[-1], sol.y[:, -1]
     if sol.status == 1:
@@ -272,8 +283,9 @@ def step(w: Walker, s: tuple, alpha_des: float, impulse: float, it: Integrator) 
             return StepResult(False, "fell_backward")
         status, ev, t, y = _integrate(_passive_rhs(w), _passive_events(w), 0.0, y, w.max_step_time, it)
         if status != "event":
-            return StepResult(False, "time_limit" if status == "time_limit" else "integrator_failure",
-                              duration=t)
+            return StepResult(
+                False, "time_limit" if status == "time_limit" else "integrator_failure", duration=t
+            )
         if ev != 0:
             return StepResult(False, "fell_backward" if ev == 1 else "hip_hit_ground", duration=t)
         dx, height = _swing_toe(w, y)
@@ -281,18 +293,20 @@ def step(w: Walker, s: tuple, alpha_des: float, impulse: float, it: Integrator) 
             if height < 0.0:  # the swing toe extends: it must not extend into the ground
                 return StepResult(False, "scuff", duration=t)
         elif not (dx > 0.0 and height > 0.0):  # retracted until ahead of the stance toe and clear
-            status, ev, t, y = _integrate(_controlled_rhs(w, alpha_des), _retracted_events(w), t, y,
-                                          w.max_step_time, it)
+            status, ev, t, y = _integrate(
+                _controlled_rhs(w, alpha_des), _retracted_events(w), t, y, w.max_step_time, it
+            )
             if status != "event":
-                return StepResult(False, "time_limit" if status == "time_limit" else "integrator_failure",
-                                  duration=t)
+                return StepResult(
+                    False, "time_limit" if status == "time_limit" else "integrator_failure", duration=t
+                )
             if ev != 0:
                 return StepResult(False, "fell_backward" if ev == 1 else "hip_hit_ground", duration=t)
-    status, ev, t, y = _integrate(_controlled_rhs(w, alpha_des), _controlled_events(w), t, y,
-                                  w.max_step_time, it)
+    status, ev, t, y = _integrate(
+        _controlled_rhs(w, alpha_des), _controlled_events(w), t, y, w.max_step_time, it
+    )
     if status != "event":
-        return StepResult(False, "time_limit" if status == "time_limit" else "integrator_failure",
-                          duration=t)
+        return StepResult(False, "time_limit" if status == "time_limit" else "integrator_failure", duration=t)
     if ev == 1:
         return StepResult(False, "fell_backward", duration=t)
     if ev == 2:

@@ -4,11 +4,11 @@
 // by keyword (defaults: the C++ initializers); __repr__; to_dict(); and a docstring listing every
 // field with its unit, range and default. Nothing here names a field.
 
-#include <pybind11/pybind11.h>
-
 #include <string>
 #include <type_traits>
 #include <vector>
+
+#include <pybind11/pybind11.h>
 
 #include "cgopt/parameter_fields.hpp"
 
@@ -19,8 +19,10 @@ namespace py = pybind11;
 /// A field's value as Python sees it: enumerations by name, numbers and strings as themselves.
 template <class T>
 py::object field_to_python(const T& value) {
-  if constexpr (std::is_enum_v<T>) return py::str(enum_name(value));
-  else return py::cast(value);
+  if constexpr (std::is_enum_v<T>)
+    return py::str(enum_name(value));
+  else
+    return py::cast(value);
 }
 
 /// A Python value for a field, converted and checked; raises TypeError or ValueError naming it.
@@ -28,9 +30,12 @@ template <class T>
 T field_from_python(const py::handle& h, const Field& f, const std::string& owner) {
   T value{};
   try {
-    if constexpr (std::is_enum_v<T>) value = enum_from_name<T>(h.cast<std::string>());
-    else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) value = h.cast<T>();
-    else value = h.cast<T>();
+    if constexpr (std::is_enum_v<T>)
+      value = enum_from_name<T>(h.cast<std::string>());
+    else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>)
+      value = h.cast<T>();
+    else
+      value = h.cast<T>();
     check_field(value, f);
   } catch (const py::cast_error&) {
     throw py::type_error(owner + "." + f.name + ": cannot take " + std::string(py::str(py::type::of(h))));
@@ -54,8 +59,8 @@ void set_fields(T& p, const py::args& args, const py::kwargs& kwargs, const std:
                 const std::string& what) {
   const std::vector<std::string> names = field_names<T>();
   if (args.size() > names.size())
-    throw py::type_error(owner + " takes at most " + std::to_string(names.size()) + " positional values, got " +
-                         std::to_string(args.size()));
+    throw py::type_error(owner + " takes at most " + std::to_string(names.size()) +
+                         " positional values, got " + std::to_string(args.size()));
   for (const auto& item : kwargs) {
     const std::string name = py::str(item.first);
     if (std::find(names.begin(), names.end(), name) == names.end()) {
@@ -114,18 +119,24 @@ py::class_<T, Options...>& def_described(py::class_<T, Options...>& cls) {
     using V = field_type_t<T, decltype(get)>;
     cls.def_property(
         f.name, [get](const T& p) { return field_to_python(std::invoke(get, const_cast<T&>(p))); },
-        [get, f, owner](T& p, const py::object& v) { std::invoke(get, p) = field_from_python<V>(v, f, owner); },
+        [get, f, owner](T& p, const py::object& v) {
+          std::invoke(get, p) = field_from_python<V>(v, f, owner);
+        },
         field_summary<V>(f, false).c_str());
   });
-  cls.def("to_dict", [](const T& p) {
-    py::dict d;
-    for_each_field(p, [&](const auto& value, const Field& f) { d[f.name] = field_to_python(value); });
-    return d;
-  }, "Every field by name.");
+  cls.def(
+      "to_dict",
+      [](const T& p) {
+        py::dict d;
+        for_each_field(p, [&](const auto& value, const Field& f) { d[f.name] = field_to_python(value); });
+        return d;
+      },
+      "Every field by name.");
   cls.def("__repr__", [owner](const T& p) {
     std::string s;
     for_each_field(p, [&](const auto& value, const Field& f) {
-      s += (s.empty() ? "" : ", ") + std::string(f.name) + "=" + std::string(py::repr(field_to_python(value)));
+      s +=
+          (s.empty() ? "" : ", ") + std::string(f.name) + "=" + std::string(py::repr(field_to_python(value)));
     });
     return owner + "(" + s + ")";
   });

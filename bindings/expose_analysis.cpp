@@ -1,11 +1,12 @@
 // Trial metrics and the per-step table of a trial (trial_metrics.hpp), as numpy arrays.
-#include <pybind11/numpy.h>
-#include <pybind11/stl.h>
-
 #include <cstdint>
 #include <vector>
 
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
 #include "cgopt/trial_metrics.hpp"
+
 #include "expose.hpp"
 #include "numpy_arrays.hpp"
 
@@ -56,27 +57,31 @@ void expose_analysis(py::module_& m) {
       .def_readonly("distance", &TrialMetrics::distance, "x_n - x_0 [m]")
       .def_readonly("speed", &TrialMetrics::speed, "distance / time [m/s]")
       .def_readonly("fell", &TrialMetrics::fell)
-      .def_property_readonly("failure", [](const TrialMetrics& t) { return to_string(t.failure); },
-                             "why the last step failed ('none' if it did not)")
-      .def_property_readonly("foothold_x", [](const TrialMetrics& t) { return to_numpy(t.foothold_x); },
-                             "absolute x of every stance toe, the initial one first (n + 1) [m]")
-      .def_property_readonly("foothold_h", [](const TrialMetrics& t) { return to_numpy(t.foothold_h); },
-                             "terrain height at each foothold [m]")
-      .def_property_readonly("foothold_phase",
-                             [](const TrialMetrics& t) { return to_numpy(t.foothold_phase); },
-                             "foothold x mod the terrain period [m] (the pattern of Figs 6 and 8)")
+      .def_property_readonly(
+          "failure", [](const TrialMetrics& t) { return to_string(t.failure); },
+          "why the last step failed ('none' if it did not)")
+      .def_property_readonly(
+          "foothold_x", [](const TrialMetrics& t) { return to_numpy(t.foothold_x); },
+          "absolute x of every stance toe, the initial one first (n + 1) [m]")
+      .def_property_readonly(
+          "foothold_h", [](const TrialMetrics& t) { return to_numpy(t.foothold_h); },
+          "terrain height at each foothold [m]")
+      .def_property_readonly(
+          "foothold_phase", [](const TrialMetrics& t) { return to_numpy(t.foothold_phase); },
+          "foothold x mod the terrain period [m] (the pattern of Figs 6 and 8)")
       .def_readonly("step_height_mean", &TrialMetrics::step_height_mean, "mean of h_{i+1} - h_i [m]")
       .def_readonly("step_height_sd", &TrialMetrics::step_height_sd,
                     "SD of step-to-step foothold heights h_{i+1} - h_i [m] (paper: 3.3 / 5.0 cm)")
       .def_readonly("step_length_mean", &TrialMetrics::step_length_mean, "mean of x_{i+1} - x_i [m]")
       .def_readonly("step_length_sd", &TrialMetrics::step_length_sd, "SD of x_{i+1} - x_i [m]")
-      .def_property_readonly("alpha_at_strike",
-                             [](const TrialMetrics& t) { return to_numpy(t.alpha_at_strike); },
-                             "inter-leg angle theta2 - pi before each heel strike (n) [rad]")
+      .def_property_readonly(
+          "alpha_at_strike", [](const TrialMetrics& t) { return to_numpy(t.alpha_at_strike); },
+          "inter-leg angle theta2 - pi before each heel strike (n) [rad]")
       .def_readonly("alpha_mean", &TrialMetrics::alpha_mean, "[rad]")
       .def_readonly("alpha_sd", &TrialMetrics::alpha_sd, "SD of alpha at strike [rad] (paper: 5.9 / 8.8 deg)")
-      .def_property_readonly("alpha_des", [](const TrialMetrics& t) { return to_numpy(t.alpha_des); },
-                             "commanded alpha_des of each successful step (n) [rad]")
+      .def_property_readonly(
+          "alpha_des", [](const TrialMetrics& t) { return to_numpy(t.alpha_des); },
+          "commanded alpha_des of each successful step (n) [rad]")
       .def_readonly("alpha_des_mean", &TrialMetrics::alpha_des_mean, "[rad]")
       .def_readonly("alpha_des_sd", &TrialMetrics::alpha_des_sd, "SD of the commanded alpha_des [rad]")
       .def("as_dict", &metrics_dict, "All fields; arrays as numpy arrays.")
@@ -89,44 +94,45 @@ void expose_analysis(py::module_& m) {
   m.def("trial_metrics", &trial_metrics, py::arg("trial"), py::arg("terrain"),
         "Metrics of a trial walked on `terrain` (see TrialMetrics and docs/analysis.md).");
 
-  m.def("trial_table",
-        [](const TrialResult& trial, const ModelParams& model, const Terrain& terrain) {
-          const TrialTable t = trial_table(trial, model, terrain);
-          py::dict d;
-          d["t_start"] = to_numpy(t.t_start);
-          d["duration"] = to_numpy(t.duration);
-          d["x"] = to_numpy(t.x);
-          d["foothold_h"] = to_numpy(t.foothold_h);
-          d["step_length"] = to_numpy(t.step_length);
-          d["alpha_des"] = to_numpy(t.alpha_des);
-          d["impulse"] = to_numpy(t.impulse);
-          d["alpha_at_strike"] = to_numpy(t.alpha_at_strike);
-          d["x1"] = to_numpy(t.x1);
-          d["x2"] = to_numpy(t.x2);
-          d["dtheta1"] = to_numpy(t.dtheta1);
-          d["dtheta2"] = to_numpy(t.dtheta2);
-          d["energy_pre_strike"] = to_numpy(t.energy_pre_strike);
-          d["toe_off_work"] = to_numpy(t.toe_off_work);
-          d["collision_loss"] = to_numpy(t.collision_loss);
-          d["launch_kinetic"] = to_numpy(t.launch_kinetic);
-          d["launch_potential"] = to_numpy(t.launch_potential);
-          d["hip_work"] = to_numpy(t.hip_work);
-          d["energy_end"] = to_numpy(t.energy_end);
-          d["rise"] = to_numpy(t.rise);
-          d["ledger_residual"] = to_numpy(t.ledger_residual);
-          d["ok"] = to_bool_array(t.ok);
-          d["failure"] = to_numpy(t.failure);
-          return d;
-        },
-        py::arg("trial"), py::arg("model"), py::arg("terrain"),
-        "The trial step by step, one row per step taken (the failed last one included), as a dict of "
-        "numpy arrays: t_start, duration [s]; x (stance toe at the start), foothold_h, step_length [m]; "
-        "alpha_des [rad], impulse [kg m/s]; alpha_at_strike (theta2 - pi before the heel strike) [rad]; "
-        "x1, x2, dtheta1, dtheta2: mesh coordinates of the post-collision state the step started "
-        "from; the energy ledger [J] (energy_pre_strike, toe_off_work, collision_loss, "
-        "launch_kinetic, launch_potential, hip_work, energy_end, ledger_residual; see "
-        "energy_ledger.hpp) and rise [m]; ok (bool); failure (index into STEP_FAILURES). "
-        "step_length, alpha_at_strike and rise are NaN in a failed row.");
+  m.def(
+      "trial_table",
+      [](const TrialResult& trial, const ModelParams& model, const Terrain& terrain) {
+        const TrialTable t = trial_table(trial, model, terrain);
+        py::dict d;
+        d["t_start"] = to_numpy(t.t_start);
+        d["duration"] = to_numpy(t.duration);
+        d["x"] = to_numpy(t.x);
+        d["foothold_h"] = to_numpy(t.foothold_h);
+        d["step_length"] = to_numpy(t.step_length);
+        d["alpha_des"] = to_numpy(t.alpha_des);
+        d["impulse"] = to_numpy(t.impulse);
+        d["alpha_at_strike"] = to_numpy(t.alpha_at_strike);
+        d["x1"] = to_numpy(t.x1);
+        d["x2"] = to_numpy(t.x2);
+        d["dtheta1"] = to_numpy(t.dtheta1);
+        d["dtheta2"] = to_numpy(t.dtheta2);
+        d["energy_pre_strike"] = to_numpy(t.energy_pre_strike);
+        d["toe_off_work"] = to_numpy(t.toe_off_work);
+        d["collision_loss"] = to_numpy(t.collision_loss);
+        d["launch_kinetic"] = to_numpy(t.launch_kinetic);
+        d["launch_potential"] = to_numpy(t.launch_potential);
+        d["hip_work"] = to_numpy(t.hip_work);
+        d["energy_end"] = to_numpy(t.energy_end);
+        d["rise"] = to_numpy(t.rise);
+        d["ledger_residual"] = to_numpy(t.ledger_residual);
+        d["ok"] = to_bool_array(t.ok);
+        d["failure"] = to_numpy(t.failure);
+        return d;
+      },
+      py::arg("trial"), py::arg("model"), py::arg("terrain"),
+      "The trial step by step, one row per step taken (the failed last one included), as a dict of "
+      "numpy arrays: t_start, duration [s]; x (stance toe at the start), foothold_h, step_length [m]; "
+      "alpha_des [rad], impulse [kg m/s]; alpha_at_strike (theta2 - pi before the heel strike) [rad]; "
+      "x1, x2, dtheta1, dtheta2: mesh coordinates of the post-collision state the step started "
+      "from; the energy ledger [J] (energy_pre_strike, toe_off_work, collision_loss, "
+      "launch_kinetic, launch_potential, hip_work, energy_end, ledger_residual; see "
+      "energy_ledger.hpp) and rise [m]; ok (bool); failure (index into STEP_FAILURES). "
+      "step_length, alpha_at_strike and rise are NaN in a failed row.");
 }
 
 }  // namespace cgopt::python

@@ -1,11 +1,12 @@
 // The configuration and the cg_solve pipeline from Python: the same INI file, the same run folder.
-#include <pybind11/stl.h>
-
 #include <iostream>
 #include <sstream>
 
+#include <pybind11/stl.h>
+
 #include "cgopt/config.hpp"
 #include "cgopt/pipeline.hpp"
+
 #include "expose.hpp"
 
 namespace py = pybind11;
@@ -29,33 +30,36 @@ void expose_config(py::module_& m) {
       .def_readwrite("trial", &Config::trial)
       .def_readwrite("initial", &Config::initial)
       .def_readwrite("output_dir", &Config::output_dir)
-      .def("terrain", [](const Config& c) { return c.terrain.build(); }, "The configured terrain.");
+      .def(
+          "terrain", [](const Config& c) { return c.terrain.build(); }, "The configured terrain.");
 
-  m.def("run_config",
-        [](const Config& c, const std::string& output_dir, const std::string& stage, int threads, int verbosity) {
-          RunOptions o;
-          o.output_dir = output_dir;
-          o.select_stages(stage);
-          o.threads = threads;
-          o.verbosity = verbosity;
-          o.interrupted = [] {
-            py::gil_scoped_acquire gil;
-            return PyErr_CheckSignals() != 0;
-          };
-          std::string summary;
-          try {
-            py::gil_scoped_release release;
-            std::ostringstream log;
-            summary = run_pipeline(c, o, verbosity > 0 ? std::cerr : log);
-          } catch (const RunInterrupted&) {
-            throw py::error_already_set();
-          }
-          return summary;
-        },
-        py::arg("config"), py::arg("output_dir") = "", py::arg("stage") = "all", py::arg("threads") = 0,
-        py::arg("verbosity") = 0,
-        "Run cg_solve's pipeline on a Config into a run folder (default: the configuration's); returns "
-        "summary.json's text. Ctrl-C stops it.");
+  m.def(
+      "run_config",
+      [](const Config& c, const std::string& output_dir, const std::string& stage, int threads,
+         int verbosity) {
+        RunOptions o;
+        o.output_dir = output_dir;
+        o.select_stages(stage);
+        o.threads = threads;
+        o.verbosity = verbosity;
+        o.interrupted = [] {
+          py::gil_scoped_acquire gil;
+          return PyErr_CheckSignals() != 0;
+        };
+        std::string summary;
+        try {
+          py::gil_scoped_release release;
+          std::ostringstream log;
+          summary = run_pipeline(c, o, verbosity > 0 ? std::cerr : log);
+        } catch (const RunInterrupted&) {
+          throw py::error_already_set();
+        }
+        return summary;
+      },
+      py::arg("config"), py::arg("output_dir") = "", py::arg("stage") = "all", py::arg("threads") = 0,
+      py::arg("verbosity") = 0,
+      "Run cg_solve's pipeline on a Config into a run folder (default: the configuration's); returns "
+      "summary.json's text. Ctrl-C stops it.");
 }
 
 }  // namespace cgopt::python

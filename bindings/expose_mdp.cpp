@@ -1,15 +1,16 @@
+#include <cmath>
+
 #include <Python.h>
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
-
-#include <cmath>
 
 #include "cgopt/action_set.hpp"
 #include "cgopt/mesh.hpp"
 #include "cgopt/transition_builder.hpp"
 #include "cgopt/transitions.hpp"
 #include "cgopt/value_iteration.hpp"
+
 #include "described_class.hpp"
 #include "expose.hpp"
 #include "numpy_arrays.hpp"
@@ -70,7 +71,8 @@ void expose_mdp(py::module_& m) {
              s.validate();
              return s;
            }),
-           py::arg("count") = MeshSpec{}.count, py::arg("min") = MeshSpec{}.min, py::arg("max") = MeshSpec{}.max)
+           py::arg("count") = MeshSpec{}.count, py::arg("min") = MeshSpec{}.min,
+           py::arg("max") = MeshSpec{}.max)
       .def_static("paper", &MeshSpec::paper, "The paper's table: 140 x 15 x 14 x 14 nodes.")
       .def_readwrite("count", &MeshSpec::count)
       .def_readwrite("min", &MeshSpec::min)
@@ -84,29 +86,44 @@ void expose_mdp(py::module_& m) {
       .def_property_readonly("spec", &Mesh::spec)
       .def_property_readonly("num_nodes", &Mesh::num_nodes)
       .def("spacing", &Mesh::spacing, py::arg("dim"))
-      .def("node_coords", [](const Mesh& mesh, py::array_t<std::int64_t> nodes) {
-             auto v = nodes.unchecked<1>();
-             py::array_t<double> out({v.shape(0), py::ssize_t{4}});
-             auto o = out.mutable_unchecked<2>();
-             for (py::ssize_t i = 0; i < v.shape(0); ++i) {
-               if (v(i) < 0 || v(i) >= mesh.num_nodes()) throw py::index_error("node index out of range");
-               const MeshCoords c = mesh.node_coords(v(i));
-               o(i, 0) = c.x1; o(i, 1) = c.x2; o(i, 2) = c.dtheta1; o(i, 3) = c.dtheta2;
-             }
-             return out;
-           }, py::arg("nodes"), "Mesh coordinates (n, 4) of node indices (n,).")
-      .def("interpolate", [](const Mesh& mesh, std::array<double, 4> x) -> py::object {
-             require_finite(x);
-             Barycentric b;
-             if (!mesh.interpolate(x, b)) return py::none();
-             return py::make_tuple(py::array_t<std::int32_t>(5, b.node.data()), py::array_t<double>(5, b.weight.data()));
-           }, py::arg("x"), "(nodes, weights) of the simplex holding x, or None outside the mesh (the fall state).")
-      .def("nearest_node", [](const Mesh& mesh, std::array<double, 4> x) {
-             require_finite(x);
-             return mesh.nearest_node(x);
-           }, py::arg("x"), "The node nearest to x, or -1 outside the mesh.");
+      .def(
+          "node_coords",
+          [](const Mesh& mesh, py::array_t<std::int64_t> nodes) {
+            auto v = nodes.unchecked<1>();
+            py::array_t<double> out({v.shape(0), py::ssize_t{4}});
+            auto o = out.mutable_unchecked<2>();
+            for (py::ssize_t i = 0; i < v.shape(0); ++i) {
+              if (v(i) < 0 || v(i) >= mesh.num_nodes()) throw py::index_error("node index out of range");
+              const MeshCoords c = mesh.node_coords(v(i));
+              o(i, 0) = c.x1;
+              o(i, 1) = c.x2;
+              o(i, 2) = c.dtheta1;
+              o(i, 3) = c.dtheta2;
+            }
+            return out;
+          },
+          py::arg("nodes"), "Mesh coordinates (n, 4) of node indices (n,).")
+      .def(
+          "interpolate",
+          [](const Mesh& mesh, std::array<double, 4> x) -> py::object {
+            require_finite(x);
+            Barycentric b;
+            if (!mesh.interpolate(x, b)) return py::none();
+            return py::make_tuple(py::array_t<std::int32_t>(5, b.node.data()),
+                                  py::array_t<double>(5, b.weight.data()));
+          },
+          py::arg("x"),
+          "(nodes, weights) of the simplex holding x, or None outside the mesh (the fall state).")
+      .def(
+          "nearest_node",
+          [](const Mesh& mesh, std::array<double, 4> x) {
+            require_finite(x);
+            return mesh.nearest_node(x);
+          },
+          py::arg("x"), "The node nearest to x, or -1 outside the mesh.");
 
-  py::class_<ActionSet>(m, "ActionSet", "alpha_des grid [rad] x impulse set [kg m/s]; index = i_alpha + n_alpha i_impulse.")
+  py::class_<ActionSet>(m, "ActionSet",
+                        "alpha_des grid [rad] x impulse set [kg m/s]; index = i_alpha + n_alpha i_impulse.")
       .def(py::init([](std::vector<double> alpha, std::vector<double> impulse) {
              ActionSet a{std::move(alpha), std::move(impulse)};
              a.validate();
@@ -126,22 +143,30 @@ void expose_mdp(py::module_& m) {
       .def_readonly("num_actions", &Transitions::num_actions)
       .def_property_readonly("num_rows", &Transitions::num_rows)
       .def_readonly("identity", &Transitions::identity)
-      .def_property_readonly("successor", [](py::object self) {
-        const auto& t = self.cast<const Transitions&>();
-        return view(self, t.successor, {t.num_nodes, t.num_actions, kSimplexVertices});
-      }, "(nodes, actions, 5) successor node indices; -1 in slot 0 marks a fall row (read-only view)")
-      .def_property_readonly("weight", [](py::object self) {
-        const auto& t = self.cast<const Transitions&>();
-        return view(self, t.weight, {t.num_nodes, t.num_actions, kSimplexVertices});
-      })
-      .def_property_readonly("reward", [](py::object self) {
-        const auto& t = self.cast<const Transitions&>();
-        return view(self, t.reward, {t.num_nodes, t.num_actions});
-      })
-      .def_property_readonly("outcome", [](py::object self) {
-        const auto& t = self.cast<const Transitions&>();
-        return view(self, t.outcome, {t.num_nodes, t.num_actions});
-      }, "(nodes, actions) StepFailure code (index into STEP_FAILURES), LEFT_MESH or INVALID_NODE")
+      .def_property_readonly(
+          "successor",
+          [](py::object self) {
+            const auto& t = self.cast<const Transitions&>();
+            return view(self, t.successor, {t.num_nodes, t.num_actions, kSimplexVertices});
+          },
+          "(nodes, actions, 5) successor node indices; -1 in slot 0 marks a fall row (read-only view)")
+      .def_property_readonly("weight",
+                             [](py::object self) {
+                               const auto& t = self.cast<const Transitions&>();
+                               return view(self, t.weight, {t.num_nodes, t.num_actions, kSimplexVertices});
+                             })
+      .def_property_readonly("reward",
+                             [](py::object self) {
+                               const auto& t = self.cast<const Transitions&>();
+                               return view(self, t.reward, {t.num_nodes, t.num_actions});
+                             })
+      .def_property_readonly(
+          "outcome",
+          [](py::object self) {
+            const auto& t = self.cast<const Transitions&>();
+            return view(self, t.outcome, {t.num_nodes, t.num_actions});
+          },
+          "(nodes, actions) StepFailure code (index into STEP_FAILURES), LEFT_MESH or INVALID_NODE")
       .def_property_readonly("memory_bytes", &Transitions::memory_bytes)
       .def("save", &Transitions::save, py::arg("path"))
       .def_static("load", &Transitions::load, py::arg("path"), py::arg("expected_identity") = "");
@@ -163,56 +188,58 @@ void expose_mdp(py::module_& m) {
       .def_readonly("checkpoint", &BuildReport::checkpoint, "what happened to the checkpoint")
       .def_readonly("exceptions", &BuildReport::exceptions,
                     "(node, impulse) pairs whose simulation threw (their rows are integrator failures)")
-      .def_readonly("first_failure_row", &BuildReport::first_failure_row,
-                    "lowest row (node * num_actions + action) built here that failed in the integrator, -1 if none")
+      .def_readonly(
+          "first_failure_row", &BuildReport::first_failure_row,
+          "lowest row (node * num_actions + action) built here that failed in the integrator, -1 if none")
       .def_readonly("first_failure_message", &BuildReport::first_failure_message);
 
-  m.def("build_transitions",
-        [](const ModelParams& model, const ControlParams& control, const Terrain& terrain,
-           const MeshSpec& mesh, const ActionSet& actions, const SimulatorParams& simulator,
-           int threads, py::object progress, py::object checkpoint, double checkpoint_interval,
-           double progress_interval, py::object log, py::object report) {
-          ProgressHook hook{progress};
-          BuildOptions opts;
-          opts.threads = threads;
-          opts.progress = [&hook](std::int64_t d, std::int64_t t) { return hook(d, t); };
-          opts.progress_interval = progress_interval;
-          if (!checkpoint.is_none())
-            opts.checkpoint_path = py::module_::import("os").attr("fspath")(checkpoint).cast<std::string>();
-          opts.checkpoint_interval = checkpoint_interval;
-          if (!log.is_none())
-            opts.log = [&log](const std::string& message) {
-              py::gil_scoped_acquire gil;
-              log(message);
-            };
-          BuildReport local;
-          opts.report = report.is_none() ? &local : report.cast<BuildReport*>();
-          Transitions T;
-          std::string cancelled;
-          {
-            py::gil_scoped_release release;
-            try {
-              T = build_transitions(model, control, terrain, simulator, mesh, actions, opts);
-            } catch (const BuildCancelled& e) {
-              cancelled = e.what();
-            }
+  m.def(
+      "build_transitions",
+      [](const ModelParams& model, const ControlParams& control, const Terrain& terrain, const MeshSpec& mesh,
+         const ActionSet& actions, const SimulatorParams& simulator, int threads, py::object progress,
+         py::object checkpoint, double checkpoint_interval, double progress_interval, py::object log,
+         py::object report) {
+        ProgressHook hook{progress};
+        BuildOptions opts;
+        opts.threads = threads;
+        opts.progress = [&hook](std::int64_t d, std::int64_t t) { return hook(d, t); };
+        opts.progress_interval = progress_interval;
+        if (!checkpoint.is_none())
+          opts.checkpoint_path = py::module_::import("os").attr("fspath")(checkpoint).cast<std::string>();
+        opts.checkpoint_interval = checkpoint_interval;
+        if (!log.is_none())
+          opts.log = [&log](const std::string& message) {
+            py::gil_scoped_acquire gil;
+            log(message);
+          };
+        BuildReport local;
+        opts.report = report.is_none() ? &local : report.cast<BuildReport*>();
+        Transitions T;
+        std::string cancelled;
+        {
+          py::gil_scoped_release release;
+          try {
+            T = build_transitions(model, control, terrain, simulator, mesh, actions, opts);
+          } catch (const BuildCancelled& e) {
+            cancelled = e.what();
           }
-          hook.rethrow();
-          if (!cancelled.empty())
-            throw py::value_error("transition build stopped by the progress callback (" + cancelled + ")");
-          return T;
-        },
-        py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
-        py::arg("simulator") = SimulatorParams{}, py::arg("threads") = 0, py::arg("progress") = py::none(),
-        py::arg("checkpoint") = py::none(), py::arg("checkpoint_interval") = 30.0,
-        py::arg("progress_interval") = 0.5, py::arg("log") = py::none(), py::arg("report") = py::none(),
-        "Simulate one step from every node under every action (OpenMP; Ctrl-C stops it). "
-        "progress(done_rows, total_rows) -> bool|None is called every progress_interval seconds; "
-        "returning False stops the build (ValueError). checkpoint: a file path: finished nodes are "
-        "appended to it every checkpoint_interval seconds and when the build stops, a later call "
-        "with the same inputs resumes from it (bit-identical result), and it is deleted when the "
-        "build completes (build_checkpoint.hpp). log(message) receives the checkpoint messages; "
-        "report (a BuildReport) is filled in.");
+        }
+        hook.rethrow();
+        if (!cancelled.empty())
+          throw py::value_error("transition build stopped by the progress callback (" + cancelled + ")");
+        return T;
+      },
+      py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
+      py::arg("simulator") = SimulatorParams{}, py::arg("threads") = 0, py::arg("progress") = py::none(),
+      py::arg("checkpoint") = py::none(), py::arg("checkpoint_interval") = 30.0,
+      py::arg("progress_interval") = 0.5, py::arg("log") = py::none(), py::arg("report") = py::none(),
+      "Simulate one step from every node under every action (OpenMP; Ctrl-C stops it). "
+      "progress(done_rows, total_rows) -> bool|None is called every progress_interval seconds; "
+      "returning False stops the build (ValueError). checkpoint: a file path: finished nodes are "
+      "appended to it every checkpoint_interval seconds and when the build stops, a later call "
+      "with the same inputs resumes from it (bit-identical result), and it is deleted when the "
+      "build completes (build_checkpoint.hpp). log(message) receives the checkpoint messages; "
+      "report (a BuildReport) is filled in.");
 
   py::enum_<SolverMethod>(m, "SolverMethod")
       .value("jacobi", SolverMethod::kJacobi)
@@ -224,43 +251,50 @@ void expose_mdp(py::module_& m) {
   def_described(solver);
 
   py::class_<Solution>(m, "Solution")
-      .def_property_readonly("value", [](const Solution& s) { return to_numpy(s.value); }, "J per node [m]")
-      .def_property_readonly("policy", [](const Solution& s) { return to_numpy(s.policy); }, "greedy action per node")
+      .def_property_readonly(
+          "value", [](const Solution& s) { return to_numpy(s.value); }, "J per node [m]")
+      .def_property_readonly(
+          "policy", [](const Solution& s) { return to_numpy(s.policy); }, "greedy action per node")
       .def_property_readonly("residuals", [](const Solution& s) { return to_numpy(s.residuals); })
       .def_readonly("iterations", &Solution::iterations)
       .def_readonly("converged", &Solution::converged)
       .def_readonly("seconds", &Solution::seconds);
 
-  m.def("value_iteration",
-        [](const Transitions& T, const SolverParams& params) {
-          SolverParams p = params;
-          ProgressHook hook{py::none()};
-          p.progress = [&hook](int it, double) { return hook(it, 0); };
-          Solution s;
-          {
-            py::gil_scoped_release release;
-            s = value_iteration(T, p);
-          }
-          hook.rethrow();
-          return s;
-        },
-        py::arg("transitions"), py::arg("params") = SolverParams{},
-        "Solve the MDP (see SolverParams.method); Ctrl-C stops it.");
-  m.def("walking_set",
-        [](const Transitions& T, std::vector<std::int32_t> policy, const std::string& rule) {
-          WalkingRule r;
-          if (rule == "most_likely") r = WalkingRule::kMostLikely;
-          else if (rule == "all_successors") r = WalkingRule::kAllSuccessors;
-          else throw py::value_error("rule must be 'most_likely' or 'all_successors', got '" + rule + "'");
-          std::vector<bool> in = walking_set(T, policy, r);
-          py::array_t<bool> out(static_cast<py::ssize_t>(in.size()));
-          auto o = out.mutable_unchecked<1>();
-          for (std::size_t i = 0; i < in.size(); ++i) o(i) = in[i];
-          return out;
-        },
-        py::arg("transitions"), py::arg("policy"), py::arg("rule") = "most_likely",
-        "Nodes from which the policy never reaches the fall state on the discretized dynamics, "
-        "following the most likely successor or all successors (see value_iteration.hpp).");
+  m.def(
+      "value_iteration",
+      [](const Transitions& T, const SolverParams& params) {
+        SolverParams p = params;
+        ProgressHook hook{py::none()};
+        p.progress = [&hook](int it, double) { return hook(it, 0); };
+        Solution s;
+        {
+          py::gil_scoped_release release;
+          s = value_iteration(T, p);
+        }
+        hook.rethrow();
+        return s;
+      },
+      py::arg("transitions"), py::arg("params") = SolverParams{},
+      "Solve the MDP (see SolverParams.method); Ctrl-C stops it.");
+  m.def(
+      "walking_set",
+      [](const Transitions& T, std::vector<std::int32_t> policy, const std::string& rule) {
+        WalkingRule r;
+        if (rule == "most_likely")
+          r = WalkingRule::kMostLikely;
+        else if (rule == "all_successors")
+          r = WalkingRule::kAllSuccessors;
+        else
+          throw py::value_error("rule must be 'most_likely' or 'all_successors', got '" + rule + "'");
+        std::vector<bool> in = walking_set(T, policy, r);
+        py::array_t<bool> out(static_cast<py::ssize_t>(in.size()));
+        auto o = out.mutable_unchecked<1>();
+        for (std::size_t i = 0; i < in.size(); ++i) o(i) = in[i];
+        return out;
+      },
+      py::arg("transitions"), py::arg("policy"), py::arg("rule") = "most_likely",
+      "Nodes from which the policy never reaches the fall state on the discretized dynamics, "
+      "following the most likely successor or all successors (see value_iteration.hpp).");
 }
 
 }  // namespace cgopt::python

@@ -2,13 +2,14 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include "cgopt/action.hpp"
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
-#include "cgopt/action.hpp"
 #include "cgopt/model_params.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/toe_off.hpp"
 #include "cgopt/walker_state.hpp"
+
 #include "described_class.hpp"
 #include "expose.hpp"
 
@@ -38,15 +39,13 @@ void expose_model(py::module_& m) {
   def_described(action);
 
   py::class_<MeshCoords>(m, "MeshCoords", "The paper's meshing variables X1m..X4m.")
-      .def(py::init<double, double, double, double>(), py::arg("x1"), py::arg("x2"),
-           py::arg("dtheta1"), py::arg("dtheta2"))
+      .def(py::init<double, double, double, double>(), py::arg("x1"), py::arg("x2"), py::arg("dtheta1"),
+           py::arg("dtheta2"))
       .def_readwrite("x1", &MeshCoords::x1)
       .def_readwrite("x2", &MeshCoords::x2)
       .def_readwrite("dtheta1", &MeshCoords::dtheta1)
       .def_readwrite("dtheta2", &MeshCoords::dtheta2)
-      .def("as_array", [](const MeshCoords& c) {
-        return Eigen::Vector4d(c.x1, c.x2, c.dtheta1, c.dtheta2);
-      })
+      .def("as_array", [](const MeshCoords& c) { return Eigen::Vector4d(c.x1, c.x2, c.dtheta1, c.dtheta2); })
       .def("__repr__", [](const MeshCoords& c) {
         return "MeshCoords(x1=" + std::to_string(c.x1) + ", x2=" + std::to_string(c.x2) +
                ", dtheta1=" + std::to_string(c.dtheta1) + ", dtheta2=" + std::to_string(c.dtheta2) + ")";
@@ -63,19 +62,22 @@ void expose_model(py::module_& m) {
       .def_readwrite("dtheta1", &WalkerState::dtheta1)
       .def_readwrite("dtheta2", &WalkerState::dtheta2)
       .def_property_readonly("alpha", &WalkerState::alpha)
-      .def_static("from_mesh",
-                  [](const ModelParams& model, const Terrain& terrain, double x1, double x2,
-                     double dtheta1, double dtheta2) {
-                    return WalkerState::from_mesh(model, terrain, {x1, x2, dtheta1, dtheta2});
-                  },
-                  py::arg("model"), py::arg("terrain"), py::arg("x1"), py::arg("x2"),
-                  py::arg("dtheta1"), py::arg("dtheta2"),
-                  "Post-collision state with both toes on the terrain from mesh coordinates.")
+      .def_static(
+          "from_mesh",
+          [](const ModelParams& model, const Terrain& terrain, double x1, double x2, double dtheta1,
+             double dtheta2) {
+            return WalkerState::from_mesh(model, terrain, {x1, x2, dtheta1, dtheta2});
+          },
+          py::arg("model"), py::arg("terrain"), py::arg("x1"), py::arg("x2"), py::arg("dtheta1"),
+          py::arg("dtheta2"), "Post-collision state with both toes on the terrain from mesh coordinates.")
       .def("to_mesh", &WalkerState::to_mesh, py::arg("model"), py::arg("terrain"))
       .def("swing_toe_dx", &WalkerState::swing_toe_dx, py::arg("model"))
-      .def("as_array", [](const WalkerState& s) {
-        return Eigen::Matrix<double, 5, 1>(s.x, s.theta1, s.theta2, s.dtheta1, s.dtheta2);
-      }, "(x, theta1, theta2, dtheta1, dtheta2)")
+      .def(
+          "as_array",
+          [](const WalkerState& s) {
+            return Eigen::Matrix<double, 5, 1>(s.x, s.theta1, s.theta2, s.dtheta1, s.dtheta2);
+          },
+          "(x, theta1, theta2, dtheta1, dtheta2)")
       .def("__repr__", [](const WalkerState& s) {
         return "WalkerState(x=" + std::to_string(s.x) + ", theta1=" + std::to_string(s.theta1) +
                ", theta2=" + std::to_string(s.theta2) + ", dtheta1=" + std::to_string(s.dtheta1) +
@@ -86,16 +88,19 @@ void expose_model(py::module_& m) {
   m.def("dynamics_bias", &dynamics_bias, py::arg("model"), py::arg("q"), py::arg("dq"));
   m.def("kinetic_energy", &kinetic_energy, py::arg("model"), py::arg("state"));
   m.def("potential_energy", &potential_energy, py::arg("model"), py::arg("state"), py::arg("toe_y"));
-  m.def("walker_points", [](const ModelParams& p, const WalkerState& s, double toe_y) {
-    const WalkerPoints w = walker_points(p, s, toe_y);
-    py::dict d;
-    d["stance_toe"] = w.stance_toe;
-    d["stance_mass"] = w.stance_mass;
-    d["hip"] = w.hip;
-    d["swing_mass"] = w.swing_mass;
-    d["swing_toe"] = w.swing_toe;
-    return d;
-  }, py::arg("model"), py::arg("state"), py::arg("toe_y"), "Absolute positions of the walker's points.");
+  m.def(
+      "walker_points",
+      [](const ModelParams& p, const WalkerState& s, double toe_y) {
+        const WalkerPoints w = walker_points(p, s, toe_y);
+        py::dict d;
+        d["stance_toe"] = w.stance_toe;
+        d["stance_mass"] = w.stance_mass;
+        d["hip"] = w.hip;
+        d["swing_mass"] = w.swing_mass;
+        d["swing_toe"] = w.swing_toe;
+        return d;
+      },
+      py::arg("model"), py::arg("state"), py::arg("toe_y"), "Absolute positions of the walker's points.");
   m.def("pre_strike_momentum_map", &pre_strike_momentum_map, py::arg("model"), py::arg("q"));
   m.def("post_strike_momentum_map", &post_strike_momentum_map, py::arg("model"), py::arg("q"));
   m.def("heel_strike", py::overload_cast<const ModelParams&, const WalkerState&, double>(&heel_strike),
@@ -103,14 +108,15 @@ void expose_model(py::module_& m) {
         "Pre-collision state -> post-collision state, with an optional toe-off impulse first.");
   m.def("rewind", &rewind, py::arg("model"), py::arg("post"),
         "The pre-collision state whose heel strike without toe-off gives `post`.");
-  m.def("leading_toe_velocity_after_toe_off", &leading_toe_velocity_after_toe_off,
-        py::arg("model"), py::arg("pre"), py::arg("impulse"));
+  m.def("leading_toe_velocity_after_toe_off", &leading_toe_velocity_after_toe_off, py::arg("model"),
+        py::arg("pre"), py::arg("impulse"));
 
   py::class_<ToeOffStrike>(m, "ToeOffStrike",
                            "The toe-off and heel strike as one impulsive event (toe_off.hpp).")
       .def_readonly("post", &ToeOffStrike::post)
-      .def_property_readonly("airborne", [](const ToeOffStrike& k) { return to_string(k.airborne); },
-                             "'none' or why the model's test fails")
+      .def_property_readonly(
+          "airborne", [](const ToeOffStrike& k) { return to_string(k.airborne); },
+          "'none' or why the model's test fails")
       .def_readonly("lead_velocity_after_push", &ToeOffStrike::lead_velocity_after_push)
       .def_readonly("ground_impulse", &ToeOffStrike::ground_impulse)
       .def_readonly("trail_velocity_after", &ToeOffStrike::trail_velocity_after)

@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include "cgopt/step_simulator.hpp"
+
 #include "described_class.hpp"
 #include "expose.hpp"
 
@@ -92,78 +93,80 @@ void expose_step(py::module_& m) {
                             "Simulates single steps of the walker on a terrain (not thread-safe: one "
                             "per thread).")
       .def(py::init<const ModelParams&, const ControlParams&, const Terrain&, const SimulatorParams&>(),
-           py::arg("model"), py::arg("control"), py::arg("terrain"),
-           py::arg("params") = SimulatorParams{})
-      .def("step",
-           [](StepSimulator& sim, const WalkerState& s, double alpha_des, double impulse,
-              bool trajectory, double dt) -> py::tuple {
-             Action a{alpha_des, impulse};
-             a.validate();
-             if (!trajectory) return py::make_tuple(sim.step(s, a), py::none());
-             Trajectory tr;
-             tr.dt = dt;
-             StepOutcome o = sim.step(s, a, &tr);
-             return py::make_tuple(o, trajectory_to_dict(tr));
-           },
-           py::arg("state"), py::arg("alpha_des"), py::arg("impulse"), py::arg("trajectory") = false,
-           py::arg("dt") = 0.005,
-           "One step; returns (StepOutcome, trajectory dict or None). The trajectory has t [s], "
-           "y (theta1, theta2, dtheta1, dtheta2) and torque [N m].")
-      .def("step_batch",
-           [](StepSimulator& sim, py::array_t<double, py::array::c_style | py::array::forcecast> states,
-              py::array_t<double, py::array::c_style | py::array::forcecast> alpha_des,
-              py::array_t<double, py::array::c_style | py::array::forcecast> impulse) {
-             if (states.ndim() != 2 || states.shape(1) != 5)
-               throw std::invalid_argument("states must have shape (n, 5): x, theta1, theta2, dtheta1, dtheta2");
-             const py::ssize_t n = states.shape(0);
-             if (alpha_des.ndim() != 1 || alpha_des.shape(0) != n || impulse.ndim() != 1 ||
-                 impulse.shape(0) != n)
-               throw std::invalid_argument("alpha_des and impulse must have shape (n,) with n = len(states)");
-             auto sv = states.unchecked<2>();
-             auto av = alpha_des.unchecked<1>();
-             auto pv = impulse.unchecked<1>();
-             for (py::ssize_t i = 0; i < n; ++i) {  // every input checked before any step runs
-               try {
-                 Action{av(i), pv(i)}.validate();
-                 sim.check_start_state(WalkerState{sv(i, 0), sv(i, 1), sv(i, 2), sv(i, 3), sv(i, 4)});
-               } catch (const std::invalid_argument& e) {
-                 throw py::value_error("step_batch row " + std::to_string(i) + ": " + e.what());
-               }
-             }
-             py::array_t<bool> ok(n);
-             py::array_t<int> failure(n);
-             py::array_t<double> next({n, py::ssize_t{5}}), end({n, py::ssize_t{5}}), duration(n), distance(n);
-             auto okv = ok.mutable_unchecked<1>();
-             auto fv = failure.mutable_unchecked<1>();
-             auto nv = next.mutable_unchecked<2>();
-             auto ev = end.mutable_unchecked<2>();
-             auto dv = duration.mutable_unchecked<1>();
-             auto xv = distance.mutable_unchecked<1>();
-             {
-               py::gil_scoped_release release;
-               for (py::ssize_t i = 0; i < n; ++i) {
-                 const WalkerState s{sv(i, 0), sv(i, 1), sv(i, 2), sv(i, 3), sv(i, 4)};
-                 const StepOutcome o = sim.step(s, Action{av(i), pv(i)});
-                 okv(i) = o.ok;
-                 fv(i) = static_cast<int>(o.failure);
-                 write_state(nv, i, o.next);
-                 write_state(ev, i, o.end);
-                 dv(i) = o.duration;
-                 xv(i) = o.distance;
-               }
-             }
-             py::dict d;
-             d["ok"] = ok;
-             d["failure"] = failure;
-             d["next"] = next;
-             d["end"] = end;
-             d["duration"] = duration;
-             d["distance"] = distance;
-             return d;
-           },
-           py::arg("states"), py::arg("alpha_des"), py::arg("impulse"),
-           "Batched steps. states: (n, 5) array; alpha_des, impulse: (n,). Returns a dict of arrays: "
-           "ok, failure (index into STEP_FAILURES), next (n, 5), end (n, 5), duration, distance.")
+           py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("params") = SimulatorParams{})
+      .def(
+          "step",
+          [](StepSimulator& sim, const WalkerState& s, double alpha_des, double impulse, bool trajectory,
+             double dt) -> py::tuple {
+            Action a{alpha_des, impulse};
+            a.validate();
+            if (!trajectory) return py::make_tuple(sim.step(s, a), py::none());
+            Trajectory tr;
+            tr.dt = dt;
+            StepOutcome o = sim.step(s, a, &tr);
+            return py::make_tuple(o, trajectory_to_dict(tr));
+          },
+          py::arg("state"), py::arg("alpha_des"), py::arg("impulse"), py::arg("trajectory") = false,
+          py::arg("dt") = 0.005,
+          "One step; returns (StepOutcome, trajectory dict or None). The trajectory has t [s], "
+          "y (theta1, theta2, dtheta1, dtheta2) and torque [N m].")
+      .def(
+          "step_batch",
+          [](StepSimulator& sim, py::array_t<double, py::array::c_style | py::array::forcecast> states,
+             py::array_t<double, py::array::c_style | py::array::forcecast> alpha_des,
+             py::array_t<double, py::array::c_style | py::array::forcecast> impulse) {
+            if (states.ndim() != 2 || states.shape(1) != 5)
+              throw std::invalid_argument(
+                  "states must have shape (n, 5): x, theta1, theta2, dtheta1, dtheta2");
+            const py::ssize_t n = states.shape(0);
+            if (alpha_des.ndim() != 1 || alpha_des.shape(0) != n || impulse.ndim() != 1 ||
+                impulse.shape(0) != n)
+              throw std::invalid_argument("alpha_des and impulse must have shape (n,) with n = len(states)");
+            auto sv = states.unchecked<2>();
+            auto av = alpha_des.unchecked<1>();
+            auto pv = impulse.unchecked<1>();
+            for (py::ssize_t i = 0; i < n; ++i) {  // every input checked before any step runs
+              try {
+                Action{av(i), pv(i)}.validate();
+                sim.check_start_state(WalkerState{sv(i, 0), sv(i, 1), sv(i, 2), sv(i, 3), sv(i, 4)});
+              } catch (const std::invalid_argument& e) {
+                throw py::value_error("step_batch row " + std::to_string(i) + ": " + e.what());
+              }
+            }
+            py::array_t<bool> ok(n);
+            py::array_t<int> failure(n);
+            py::array_t<double> next({n, py::ssize_t{5}}), end({n, py::ssize_t{5}}), duration(n), distance(n);
+            auto okv = ok.mutable_unchecked<1>();
+            auto fv = failure.mutable_unchecked<1>();
+            auto nv = next.mutable_unchecked<2>();
+            auto ev = end.mutable_unchecked<2>();
+            auto dv = duration.mutable_unchecked<1>();
+            auto xv = distance.mutable_unchecked<1>();
+            {
+              py::gil_scoped_release release;
+              for (py::ssize_t i = 0; i < n; ++i) {
+                const WalkerState s{sv(i, 0), sv(i, 1), sv(i, 2), sv(i, 3), sv(i, 4)};
+                const StepOutcome o = sim.step(s, Action{av(i), pv(i)});
+                okv(i) = o.ok;
+                fv(i) = static_cast<int>(o.failure);
+                write_state(nv, i, o.next);
+                write_state(ev, i, o.end);
+                dv(i) = o.duration;
+                xv(i) = o.distance;
+              }
+            }
+            py::dict d;
+            d["ok"] = ok;
+            d["failure"] = failure;
+            d["next"] = next;
+            d["end"] = end;
+            d["duration"] = duration;
+            d["distance"] = distance;
+            return d;
+          },
+          py::arg("states"), py::arg("alpha_des"), py::arg("impulse"),
+          "Batched steps. states: (n, 5) array; alpha_des, impulse: (n,). Returns a dict of arrays: "
+          "ok, failure (index into STEP_FAILURES), next (n, 5), end (n, 5), duration, distance.")
       .def_property("measure_hip_work", &StepSimulator::measure_hip_work,
                     &StepSimulator::set_measure_hip_work,
                     "whether steps add up the hip torque's work (StepOutcome.hip_work)")

@@ -1,15 +1,16 @@
 // Terrain, its families and presets, CSV files and statistics (terrain*.hpp). Arrays in and out
 // are numpy float64; point queries are vectorized (py::vectorize) over any array shape.
-#include <pybind11/numpy.h>
-#include <pybind11/stl.h>
-
 #include <sstream>
 #include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
 
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_csv.hpp"
 #include "cgopt/terrain_families.hpp"
 #include "cgopt/terrain_stats.hpp"
+
 #include "described_class.hpp"
 #include "expose.hpp"
 #include "numpy_arrays.hpp"
@@ -44,8 +45,7 @@ std::vector<T> pairs_from(const py::object& obj, const char* what) {
       continue;
     }
     const auto pair = py::cast<std::vector<double>>(item);
-    if (pair.size() != 2)
-      throw py::value_error(std::string(what) + " must be pairs of two numbers");
+    if (pair.size() != 2) throw py::value_error(std::string(what) + " must be pairs of two numbers");
     out.push_back(T{pair[0], pair[1]});
   }
   return out;
@@ -124,10 +124,9 @@ void expose_terrain(py::module_& m) {
         return "Gap(" + std::to_string(g.start) + ", " + std::to_string(g.end) + ")";
       });
 
-  py::class_<Step>(
-      m, "Step",
-      "A discontinuity at x (one period's coordinates): the height jumps by `jump` [m] "
-      "and is right-continuous.")
+  py::class_<Step>(m, "Step",
+                   "A discontinuity at x (one period's coordinates): the height jumps by `jump` [m] "
+                   "and is right-continuous.")
       .def(py::init<double, double>(), py::arg("x"), py::arg("jump"))
       .def_readonly("x", &Step::x)
       .def_readonly("jump", &Step::jump)
@@ -135,8 +134,7 @@ void expose_terrain(py::module_& m) {
         return "Step(x=" + std::to_string(s.x) + ", jump=" + std::to_string(s.jump) + ")";
       });
 
-  py::class_<Riser>(m, "Riser",
-                    "A step's vertical face at absolute x, from h(x^-) = left to h(x) = right.")
+  py::class_<Riser>(m, "Riser", "A step's vertical face at absolute x, from h(x^-) = left to h(x) = right.")
       .def_readonly("x", &Riser::x)
       .def_readonly("jump", &Riser::jump)
       .def_readonly("left", &Riser::left)
@@ -166,8 +164,7 @@ void expose_terrain(py::module_& m) {
       .def_readonly("gap_fraction", &TerrainStats::gap_fraction)
       .def("as_dict", &stats_dict);
 
-  py::class_<FootholdStats>(m, "FootholdStats",
-                            "Step-to-step statistics of a list of footholds [m].")
+  py::class_<FootholdStats>(m, "FootholdStats", "Step-to-step statistics of a list of footholds [m].")
       .def_readonly("steps", &FootholdStats::steps)
       .def_readonly("step_height_mean", &FootholdStats::step_height_mean)
       .def_readonly("step_height_sd", &FootholdStats::step_height_sd)
@@ -182,10 +179,9 @@ void expose_terrain(py::module_& m) {
       .def_readonly("exclude", &StatsOptions::exclude)
       .def_readonly("exclude_gaps", &StatsOptions::exclude_gaps);
 
-  py::class_<Terrain>(
-      m, "Terrain",
-      "Periodic terrain: h(x) = profile(x mod period) + grade x, with gaps and steps "
-      "(terrain.hpp). Point queries take floats or numpy arrays.")
+  py::class_<Terrain>(m, "Terrain",
+                      "Periodic terrain: h(x) = profile(x mod period) + grade x, with gaps and steps "
+                      "(terrain.hpp). Point queries take floats or numpy arrays.")
       .def_static("flat", &Terrain::flat, py::arg("period") = 7.0)
       .def_static("slope", &Terrain::constant_slope, py::arg("angle"), py::arg("period") = 7.0,
                   "Constant slope h = x tan(angle); angle [rad] < 0 is downhill.")
@@ -194,8 +190,7 @@ void expose_terrain(py::module_& m) {
           [](std::vector<double> xs, std::vector<double> hs, double period, double grade,
              const py::object& gaps, const py::object& steps) {
             return Terrain::from_knots(std::move(xs), std::move(hs), period, grade,
-                                       pairs_from<Gap>(gaps, "gaps"),
-                                       pairs_from<Step>(steps, "steps"));
+                                       pairs_from<Gap>(gaps, "gaps"), pairs_from<Step>(steps, "steps"));
           },
           py::arg("xs"), py::arg("hs"), py::arg("period") = 7.0, py::arg("grade") = 0.0,
           py::arg("gaps") = py::none(), py::arg("steps") = py::none(),
@@ -209,11 +204,9 @@ void expose_terrain(py::module_& m) {
           [](const std::string& name, const py::kwargs& kw) {
             return make_terrain(name, spec_from(py::none(), kw));
           },
-          py::arg("name"),
-          "A seeded terrain of a family (TERRAIN_FAMILIES); keywords set FamilySpec fields.")
+          py::arg("name"), "A seeded terrain of a family (TERRAIN_FAMILIES); keywords set FamilySpec fields.")
       .def_static(
-          "preset",
-          [](const std::string& name, double scale) { return terrain_preset(name, scale).terrain; },
+          "preset", [](const std::string& name, double scale) { return terrain_preset(name, scale).terrain; },
           py::arg("name"), py::arg("scale") = 1.0, "One of the paper's terrains (TERRAIN_PRESETS).")
       .def_static("from_csv", &load_terrain_csv, py::arg("path"), py::arg("period") = 7.0,
                   "Read a CSV terrain file (docs/terrain.md).")
@@ -227,24 +220,18 @@ void expose_terrain(py::module_& m) {
       .def_property_readonly("grade", &Terrain::grade)
       .def_property_readonly("knot_x", [](const Terrain& t) { return to_numpy(t.knot_x()); })
       .def_property_readonly("knot_h", [](const Terrain& t) { return to_numpy(t.knot_h()); })
-      .def_property_readonly("gaps", &Terrain::gaps,
-                             "list of Gap, sorted, one period's coordinates")
-      .def_property_readonly("steps", &Terrain::steps,
-                             "list of Step, sorted, one period's coordinates")
+      .def_property_readonly("gaps", &Terrain::gaps, "list of Gap, sorted, one period's coordinates")
+      .def_property_readonly("steps", &Terrain::steps, "list of Step, sorted, one period's coordinates")
       .def_property_readonly(
-          "gap_array",
-          [](const Terrain& t) { return pairs_to_numpy(t.gaps(), &Gap::start, &Gap::end); },
+          "gap_array", [](const Terrain& t) { return pairs_to_numpy(t.gaps(), &Gap::start, &Gap::end); },
           "(n, 2) array of gap [start, end)")
       .def_property_readonly(
-          "step_array",
-          [](const Terrain& t) { return pairs_to_numpy(t.steps(), &Step::x, &Step::jump); },
+          "step_array", [](const Terrain& t) { return pairs_to_numpy(t.steps(), &Step::x, &Step::jump); },
           "(n, 2) array of step (x, jump)")
       .def("wrap", py::vectorize(&Terrain::wrap), py::arg("x"), "x reduced to [0, period).")
       .def("height", py::vectorize(&Terrain::height), py::arg("x"), "Ground height [m] at x [m].")
-      .def("height_left", py::vectorize(&Terrain::height_left), py::arg("x"),
-           "Left limit h(x^-) [m].")
-      .def("slope_at", py::vectorize(&Terrain::slope), py::arg("x"),
-           "dh/dx at x (right derivative).")
+      .def("height_left", py::vectorize(&Terrain::height_left), py::arg("x"), "Left limit h(x^-) [m].")
+      .def("slope_at", py::vectorize(&Terrain::slope), py::arg("x"), "dh/dx at x (right derivative).")
       .def("in_gap", py::vectorize(&Terrain::in_gap), py::arg("x"))
       .def("riser_near", &Terrain::riser_near, py::arg("x"), py::arg("tol"),
            "The step riser within tol of x, or None.")
@@ -267,17 +254,13 @@ void expose_terrain(py::module_& m) {
           "(x, h) arrays of the exact vertices over [0, period].")
       .def(
           "sample",
-          [](const Terrain& t, double a, double b, std::size_t n) {
-            return to_numpy(t.sample(a, b, n));
-          },
+          [](const Terrain& t, double a, double b, std::size_t n) { return to_numpy(t.sample(a, b, n)); },
           py::arg("x_begin"), py::arg("x_end"), py::arg("n"), "(x, h) at n evenly spaced x.")
       .def("scaled_profile", &Terrain::scaled_profile, py::arg("factor"),
            "A copy with profile heights and step jumps times factor (grade and gaps kept).")
       .def(
           "with_gaps",
-          [](const Terrain& t, const py::object& gaps) {
-            return t.with_gaps(pairs_from<Gap>(gaps, "gaps"));
-          },
+          [](const Terrain& t, const py::object& gaps) { return t.with_gaps(pairs_from<Gap>(gaps, "gaps")); },
           py::arg("gaps"))
       .def("with_grade", &Terrain::with_grade, py::arg("grade"))
       .def(
@@ -293,7 +276,8 @@ void expose_terrain(py::module_& m) {
       .def("__repr__", &terrain_repr);
 
   py::class_<FamilySpec> family(
-      m, "FamilySpec", described_doc<FamilySpec>("Parameters of the terrain families (terrain_families.hpp).").c_str());
+      m, "FamilySpec",
+      described_doc<FamilySpec>("Parameters of the terrain families (terrain_families.hpp).").c_str());
   def_described(family).def("validate", &FamilySpec::validate);
 
   py::class_<PaperFigures>(m, "PaperFigures",
@@ -307,8 +291,7 @@ void expose_terrain(py::module_& m) {
       .def_readonly("gap_max", &PaperFigures::gap_max)
       .def("as_dict", &paper_dict);
 
-  py::class_<TerrainPreset>(m, "TerrainPreset",
-                            "A terrain of the paper with the numbers it reports.")
+  py::class_<TerrainPreset>(m, "TerrainPreset", "A terrain of the paper with the numbers it reports.")
       .def_readonly("name", &TerrainPreset::name)
       .def_readonly("description", &TerrainPreset::description)
       .def_readonly("terrain", &TerrainPreset::terrain)
@@ -339,9 +322,7 @@ void expose_terrain(py::module_& m) {
   m.def(
       "terrain_stats",
       [](const Terrain& t, double begin, std::optional<double> end, const py::object& exclude,
-         bool exclude_gaps) {
-        return terrain_stats(t, stats_options(begin, end, exclude, exclude_gaps));
-      },
+         bool exclude_gaps) { return terrain_stats(t, stats_options(begin, end, exclude, exclude_gaps)); },
       py::arg("terrain"), py::arg("begin") = 0.0, py::arg("end") = py::none(),
       py::arg("exclude") = py::none(), py::arg("exclude_gaps") = true);
   m.def("foothold_stats", &foothold_stats, py::arg("terrain"), py::arg("footholds"));

@@ -1,13 +1,13 @@
-#include <pybind11/functional.h>
-#include <pybind11/stl.h>
-
 #include <memory>
 #include <string>
+
+#include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
 #include "cgopt/controllers.hpp"
 #include "cgopt/trial.hpp"
+
 #include "described_class.hpp"
 #include "expose.hpp"
 
@@ -18,7 +18,8 @@ namespace cgopt::python {
 py::dict trajectory_dict(const Trajectory& tr);
 
 void expose_trial(py::module_& m) {
-  py::class_<TrialParams> trial(m, "TrialParams", described_doc<TrialParams>("How long a trial walks.").c_str());
+  py::class_<TrialParams> trial(m, "TrialParams",
+                                described_doc<TrialParams>("How long a trial walks.").c_str());
   def_described(trial);
 
   py::class_<StepEnergy>(m, "StepEnergy",
@@ -64,15 +65,18 @@ void expose_trial(py::module_& m) {
     std::string name;
   };
   py::class_<NativeController>(m, "Controller", "A high-level controller implemented in C++.")
-      .def("__call__", [](const NativeController& c, const WalkerState& s) { return c.f(s); }, py::arg("state"))
+      .def(
+          "__call__", [](const NativeController& c, const WalkerState& s) { return c.f(s); },
+          py::arg("state"))
       .def_readonly("name", &NativeController::name)
       .def("__repr__", [](const NativeController& c) { return "Controller(" + c.name + ")"; });
 
-  py::class_<PolicyTable, std::shared_ptr<PolicyTable>>(m, "PolicyTable",
-                                                        "A solved policy: mesh, actions, action index and value per node.")
+  py::class_<PolicyTable, std::shared_ptr<PolicyTable>>(
+      m, "PolicyTable", "A solved policy: mesh, actions, action index and value per node.")
       .def(py::init([](const MeshSpec& mesh, const ActionSet& actions, std::vector<std::int32_t> policy,
                        std::vector<double> value, double gamma) {
-             auto t = std::make_shared<PolicyTable>(PolicyTable{mesh, actions, std::move(policy), std::move(value), gamma});
+             auto t = std::make_shared<PolicyTable>(
+                 PolicyTable{mesh, actions, std::move(policy), std::move(value), gamma});
              t->validate();
              return t;
            }),
@@ -81,55 +85,68 @@ void expose_trial(py::module_& m) {
       .def_readonly("actions", &PolicyTable::actions)
       .def_readonly("gamma", &PolicyTable::gamma);
 
-  m.def("fixed_action_controller", [](const Action& a) { return NativeController{fixed_action(a), "fixed"}; },
-        py::arg("action"));
-  m.def("policy_controller",
-        [](const ModelParams& model, const Terrain& terrain, std::shared_ptr<PolicyTable> table,
-           const std::string& mode, const Action& fallback) {
-          PolicyInterpolation pi;
-          if (mode == "barycentric") pi = PolicyInterpolation::kBarycentric;
-          else if (mode == "barycentric_raw") pi = PolicyInterpolation::kBarycentricRaw;
-          else if (mode == "nearest") pi = PolicyInterpolation::kNearest;
-          else throw py::value_error("mode must be 'barycentric', 'barycentric_raw' or 'nearest', got '" + mode + "'");
-          return NativeController{policy_controller(model, terrain, table, pi, fallback), "policy_" + mode};
-        },
-        py::arg("model"), py::arg("terrain"), py::arg("table"), py::arg("mode") = "barycentric",
-        py::arg("fallback") = Action{});
-  m.def("value_lookahead_controller",
-        [](const StepSimulator& sim, std::shared_ptr<PolicyTable> table) {
-          return NativeController{value_lookahead_controller(sim, table), "value_lookahead"};
-        },
-        py::arg("simulator"), py::arg("table"));
+  m.def(
+      "fixed_action_controller",
+      [](const Action& a) {
+        return NativeController{fixed_action(a), "fixed"};
+      },
+      py::arg("action"));
+  m.def(
+      "policy_controller",
+      [](const ModelParams& model, const Terrain& terrain, std::shared_ptr<PolicyTable> table,
+         const std::string& mode, const Action& fallback) {
+        PolicyInterpolation pi;
+        if (mode == "barycentric")
+          pi = PolicyInterpolation::kBarycentric;
+        else if (mode == "barycentric_raw")
+          pi = PolicyInterpolation::kBarycentricRaw;
+        else if (mode == "nearest")
+          pi = PolicyInterpolation::kNearest;
+        else
+          throw py::value_error("mode must be 'barycentric', 'barycentric_raw' or 'nearest', got '" + mode +
+                                "'");
+        return NativeController{policy_controller(model, terrain, table, pi, fallback), "policy_" + mode};
+      },
+      py::arg("model"), py::arg("terrain"), py::arg("table"), py::arg("mode") = "barycentric",
+      py::arg("fallback") = Action{});
+  m.def(
+      "value_lookahead_controller",
+      [](const StepSimulator& sim, std::shared_ptr<PolicyTable> table) {
+        return NativeController{value_lookahead_controller(sim, table), "value_lookahead"};
+      },
+      py::arg("simulator"), py::arg("table"));
   m.def("paper_one_step_sequence", &paper_one_step_sequence, py::arg("nominal_deg") = 28.0,
         py::arg("spread_deg") = 15.0, py::arg("step_deg") = 1.0);
-  m.def("one_step_planner",
-        [](const StepSimulator& sim, std::vector<double> alphas, double impulse) {
-          return NativeController{one_step_planner(sim, std::move(alphas), impulse), "one_step"};
-        },
-        py::arg("simulator"), py::arg("alpha_sequence"), py::arg("impulse") = 2.0);
-  m.def("n_step_planner",
-        [](const StepSimulator& sim, const ActionSet& actions, int horizon) {
-          return NativeController{n_step_planner(sim, actions, horizon), "n_step_" + std::to_string(horizon)};
-        },
-        py::arg("simulator"), py::arg("actions"), py::arg("horizon"));
+  m.def(
+      "one_step_planner",
+      [](const StepSimulator& sim, std::vector<double> alphas, double impulse) {
+        return NativeController{one_step_planner(sim, std::move(alphas), impulse), "one_step"};
+      },
+      py::arg("simulator"), py::arg("alpha_sequence"), py::arg("impulse") = 2.0);
+  m.def(
+      "n_step_planner",
+      [](const StepSimulator& sim, const ActionSet& actions, int horizon) {
+        return NativeController{n_step_planner(sim, actions, horizon), "n_step_" + std::to_string(horizon)};
+      },
+      py::arg("simulator"), py::arg("actions"), py::arg("horizon"));
 
-  m.def("run_trial",
-        [](StepSimulator& sim, const WalkerState& initial, py::object controller,
-           const TrialParams& params) {
-          if (py::isinstance<Action>(controller) || py::isinstance<NativeController>(controller)) {
-            const Controller c = py::isinstance<Action>(controller)
-                                     ? fixed_action(controller.cast<Action>())
-                                     : controller.cast<const NativeController&>().f;
-            py::gil_scoped_release release;
-            return run_trial(sim, initial, c, params);
-          }
-          auto f = controller.cast<std::function<Action(const WalkerState&)>>();
-          return run_trial(sim, initial, f, params);
-        },
-        py::arg("simulator"), py::arg("initial"), py::arg("controller"),
-        py::arg("params") = TrialParams{},
-        "Walk from `initial` until params.duration or a fall. `controller` is an Action (fixed) or "
-        "Controller (from policy_controller, one_step_planner, ...) or a Python callable WalkerState -> Action.");
+  m.def(
+      "run_trial",
+      [](StepSimulator& sim, const WalkerState& initial, py::object controller, const TrialParams& params) {
+        if (py::isinstance<Action>(controller) || py::isinstance<NativeController>(controller)) {
+          const Controller c = py::isinstance<Action>(controller)
+                                   ? fixed_action(controller.cast<Action>())
+                                   : controller.cast<const NativeController&>().f;
+          py::gil_scoped_release release;
+          return run_trial(sim, initial, c, params);
+        }
+        auto f = controller.cast<std::function<Action(const WalkerState&)>>();
+        return run_trial(sim, initial, f, params);
+      },
+      py::arg("simulator"), py::arg("initial"), py::arg("controller"), py::arg("params") = TrialParams{},
+      "Walk from `initial` until params.duration or a fall. `controller` is an Action (fixed) or "
+      "Controller (from policy_controller, one_step_planner, ...) or a Python callable WalkerState -> "
+      "Action.");
 }
 
 }  // namespace cgopt::python

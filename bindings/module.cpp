@@ -2,6 +2,7 @@
 #include <pybind11/pybind11.h>
 
 #include "cgopt/version.hpp"
+
 #include "expose.hpp"
 
 PYBIND11_MODULE(_core, m) {

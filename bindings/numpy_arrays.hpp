@@ -1,9 +1,9 @@
 #pragma once
 // C++ vectors as NumPy arrays: one copy helper for every binding file.
 
-#include <pybind11/numpy.h>
-
 #include <vector>
+
+#include <pybind11/numpy.h>
 
 namespace cgopt::python {
 

@@ -1,10 +1,10 @@
 #include "cgopt/action_set.hpp"
 
-#include "cgopt/units.hpp"
-
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "cgopt/units.hpp"
 
 namespace cgopt {
 
@@ -15,9 +15,7 @@ std::vector<double> ActionSet::linspace(double lo, double hi, int n) {
   return v;
 }
 
-ActionSet ActionSet::paper_default() {
-  return ActionSet{linspace(15 * kDeg, 45 * kDeg, 21), {2.0}};
-}
+ActionSet ActionSet::paper_default() { return ActionSet{linspace(15 * kDeg, 45 * kDeg, 21), {2.0}}; }
 
 Action ActionSet::action(int index) const {
   if (index < 0 || index >= size()) throw std::out_of_range("action index out of range");

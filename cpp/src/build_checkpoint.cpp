@@ -16,9 +16,10 @@ constexpr char kMagic[8] = {'C', 'G', 'O', 'P', 'T', 'C', 'K', 'P'};
 constexpr std::uint32_t kFormatVersion = 1;
 constexpr std::uint32_t kRecordTag = 0x31434552;  // "REC1"
 /// Bytes per row in a record: 5 successors, 5 weights, reward, outcome.
-constexpr std::uint64_t kRowBytes = kSimplexVertices * (sizeof(std::int32_t) + sizeof(float)) +
-                                    sizeof(double) + sizeof(std::uint8_t);
-constexpr std::uint64_t kRecordOverhead = sizeof(std::uint32_t) + 2 * sizeof(std::int64_t) + sizeof(std::uint64_t);
+constexpr std::uint64_t kRowBytes =
+    kSimplexVertices * (sizeof(std::int32_t) + sizeof(float)) + sizeof(double) + sizeof(std::uint8_t);
+constexpr std::uint64_t kRecordOverhead =
+    sizeof(std::uint32_t) + 2 * sizeof(std::int64_t) + sizeof(std::uint64_t);
 
 template <class T>
 void put(std::string& buf, const T& v) {
@@ -66,8 +67,12 @@ class Input {
     pos_ += n;
     return true;
   }
-  template <class T> bool value(T& v) { return read(&v, sizeof v); }
-  template <class T> bool array(std::vector<T>& v, std::size_t n) {
+  template <class T>
+  bool value(T& v) {
+    return read(&v, sizeof v);
+  }
+  template <class T>
+  bool array(std::vector<T>& v, std::size_t n) {
     v.resize(n);
     return read(v.data(), n * sizeof(T));
   }
@@ -122,7 +127,8 @@ std::string read_record(Input& in, Transitions& T, std::vector<std::uint8_t>& do
   if (!in.value(stored)) return "truncated record";
   if (stored != expected) return "corrupted record (checksum mismatch)";
   for (std::uint64_t r = 0; r < rows; ++r)
-    if (!row_is_valid(&successor[kSimplexVertices * r], &weight[kSimplexVertices * r], reward[r], T.num_nodes))
+    if (!row_is_valid(&successor[kSimplexVertices * r], &weight[kSimplexVertices * r], reward[r],
+                      T.num_nodes))
       return "corrupted record (row out of range)";
   const auto row0 = static_cast<std::size_t>(first * T.num_actions);
   std::copy(successor.begin(), successor.end(), T.successor.begin() + kSimplexVertices * row0);
@@ -144,7 +150,8 @@ void write_new(const std::string& path, const Transitions& T) {
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
-  if (ec) throw TransitionsFileError("checkpoint: cannot rename " + tmp + " to " + path + ": " + ec.message());
+  if (ec)
+    throw TransitionsFileError("checkpoint: cannot rename " + tmp + " to " + path + ": " + ec.message());
 }
 
 }  // namespace

@@ -1,9 +1,9 @@
 #include "chunked_build.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
+
+#include <omp.h>
 
 namespace cgopt::detail {
 

@@ -51,8 +51,8 @@ class ChunkedBuild {
   std::int64_t nodes_ = 0;
   std::unique_ptr<BuildCheckpoint> checkpoint_;
   std::atomic<bool> checkpointing_{false};  // false once a write failed
-  std::vector<std::int64_t> todo_;      // chunks with a node still to build
-  std::vector<std::int64_t> finished_;  // chunks built since the last checkpoint write
+  std::vector<std::int64_t> todo_;          // chunks with a node still to build
+  std::vector<std::int64_t> finished_;      // chunks built since the last checkpoint write
   std::string checkpoint_error_;
   std::int64_t records_ = 0, nodes_written_ = 0;
   bool cancelled_ = false;

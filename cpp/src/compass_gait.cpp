@@ -76,8 +76,8 @@ Eigen::Vector2d dynamics_bias(const ModelParams& p, const Eigen::Vector2d& q, co
   return bias;
 }
 
-void accelerations(const ModelParams& p, double theta1, double theta2, double dtheta1,
-                   double dtheta2, double tau, double& ddtheta1, double& ddtheta2) {
+void accelerations(const ModelParams& p, double theta1, double theta2, double dtheta1, double dtheta2,
+                   double tau, double& ddtheta1, double& ddtheta2) {
   const double l = p.leg_length();
   double s1, c1, s2, c2;
   fast_sincos(theta1, s1, c1);
@@ -137,8 +137,7 @@ Eigen::Vector2d swing_toe_velocity(const ModelParams& p, const WalkerState& s,
                                    const Eigen::Vector2d& toe_velocity) {
   const double l = p.leg_length();
   const double phi = s.theta1 + s.theta2;
-  return toe_velocity + l * unit_perp(s.theta1) * s.dtheta1 +
-         l * unit_perp(phi) * (s.dtheta1 + s.dtheta2);
+  return toe_velocity + l * unit_perp(s.theta1) * s.dtheta1 + l * unit_perp(phi) * (s.dtheta1 + s.dtheta2);
 }
 
 }  // namespace cgopt

@@ -1,7 +1,5 @@
 #include "cgopt/config.hpp"
 
-#include <ini.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -12,8 +10,11 @@
 #include <limits>
 #include <sstream>
 
+#include <ini.h>
+
 #include "cgopt/terrain_csv.hpp"
 #include "cgopt/units.hpp"
+
 #include "utf8.hpp"
 
 namespace cgopt {
@@ -69,7 +70,8 @@ void add_section(std::vector<Key>& table, const std::string& section, Sub sub, D
 template <class P, class Sub>
 void add_struct(std::vector<Key>& table, const std::string& section, Sub sub,
                 const std::vector<std::string>& skip = {}) {
-  add_section<P>(table, section, sub, [](auto&& visit) { P::describe_fields(visit); }, skip);
+  add_section<P>(
+      table, section, sub, [](auto&& visit) { P::describe_fields(visit); }, skip);
 }
 
 /// Every key, section by section. Each struct's description (parameter_fields.hpp) is the one
@@ -194,12 +196,15 @@ Config Config::parse(const std::string& text, const std::string& source) {
   ParseState st{&c, source, &text, 0, 0, {}};
   const int rc = ini_parse_stream(read_line, &st, on_entry, &st);
   if (!st.error.empty()) throw ConfigError(st.error);
-  if (rc > 0) throw ConfigError(source + ":" + std::to_string(rc) + ": malformed line (expected [section] or key = value)");
+  if (rc > 0)
+    throw ConfigError(source + ":" + std::to_string(rc) +
+                      ": malformed line (expected [section] or key = value)");
   if (rc < 0) throw ConfigError(source + ": could not be read");
   // A relative terrain CSV path is relative to the configuration file's folder.
   if (!c.terrain.csv.empty() && std::filesystem::path(c.terrain.csv).is_relative() &&
       std::filesystem::is_regular_file(source))
-    c.terrain.csv = std::filesystem::absolute(std::filesystem::path(source).parent_path() / c.terrain.csv).string();
+    c.terrain.csv =
+        std::filesystem::absolute(std::filesystem::path(source).parent_path() / c.terrain.csv).string();
   try {
     c.actions = c.action_grid.build();
     c.mesh.max[0] = c.terrain.period;  // X1m spans one terrain period
@@ -231,7 +236,8 @@ Config Config::load(const std::string& path) {
 std::string Config::to_ini() const {
   std::vector<std::string> sections;  // in order of first appearance
   for (const Key& k : keys())
-    if (std::find(sections.begin(), sections.end(), k.section) == sections.end()) sections.push_back(k.section);
+    if (std::find(sections.begin(), sections.end(), k.section) == sections.end())
+      sections.push_back(k.section);
   std::ostringstream out;
   for (std::size_t i = 0; i < sections.size(); ++i) {
     out << (i ? "\n" : "") << "[" << sections[i] << "]\n";
@@ -247,8 +253,10 @@ namespace cgopt {
 
 ActionSet ActionGrid::build() const {
   const int na = alpha_count, ni = impulse_count;
-  if (na > 1 && !(alpha_max_deg > alpha_min_deg)) throw std::invalid_argument("actions: alpha_max_deg must exceed alpha_min_deg");
-  if (ni > 1 && !(impulse_max > impulse_min)) throw std::invalid_argument("actions: impulse_max must exceed impulse_min");
+  if (na > 1 && !(alpha_max_deg > alpha_min_deg))
+    throw std::invalid_argument("actions: alpha_max_deg must exceed alpha_min_deg");
+  if (ni > 1 && !(impulse_max > impulse_min))
+    throw std::invalid_argument("actions: impulse_max must exceed impulse_min");
   ActionSet a{ActionSet::linspace(alpha_min_deg * kDeg, alpha_max_deg * kDeg, na),
               ActionSet::linspace(impulse_min, impulse_max, ni)};
   a.validate();

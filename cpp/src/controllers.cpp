@@ -33,7 +33,8 @@ std::shared_ptr<StepSimulator> own_simulator(const StepSimulator& like) {
   return std::make_shared<StepSimulator>(like.model(), like.control(), like.terrain(), like.params());
 }
 
-std::array<double, kMeshDims> mesh_point(const ModelParams& model, const Terrain& terrain, const WalkerState& s) {
+std::array<double, kMeshDims> mesh_point(const ModelParams& model, const Terrain& terrain,
+                                         const WalkerState& s) {
   const MeshCoords m = s.to_mesh(model, terrain);
   return {m.x1, m.x2, m.dtheta1, m.dtheta2};
 }
@@ -79,7 +80,8 @@ Controller policy_controller(const ModelParams& model, const Terrain& terrain,
   };
 }
 
-Controller value_lookahead_controller(const StepSimulator& simulator, std::shared_ptr<const PolicyTable> table) {
+Controller value_lookahead_controller(const StepSimulator& simulator,
+                                      std::shared_ptr<const PolicyTable> table) {
   table->validate();
   if (table->value.empty()) throw std::invalid_argument("value lookahead needs the value function");
   auto mesh = std::make_shared<const Mesh>(table->mesh);
@@ -101,7 +103,8 @@ Controller value_lookahead_controller(const StepSimulator& simulator, std::share
 }
 
 std::vector<double> paper_one_step_sequence(double nominal_deg, double spread_deg, double step_deg) {
-  if (!(step_deg > 0.0) || !(spread_deg >= 0.0)) throw std::invalid_argument("one-step sequence: need step > 0, spread >= 0");
+  if (!(step_deg > 0.0) || !(spread_deg >= 0.0))
+    throw std::invalid_argument("one-step sequence: need step > 0, spread >= 0");
   if (!std::isfinite(nominal_deg) || !(spread_deg / step_deg <= 10000.0))
     throw std::invalid_argument("one-step sequence: need a finite nominal and at most 10000 steps each way");
   std::vector<double> seq{nominal_deg * kDeg};
@@ -112,7 +115,8 @@ std::vector<double> paper_one_step_sequence(double nominal_deg, double spread_de
   return seq;
 }
 
-Controller one_step_planner(const StepSimulator& simulator, std::vector<double> alpha_sequence, double impulse) {
+Controller one_step_planner(const StepSimulator& simulator, std::vector<double> alpha_sequence,
+                            double impulse) {
   if (alpha_sequence.empty()) throw std::invalid_argument("one-step planner: empty alpha sequence");
   for (double a : alpha_sequence) Action{a, impulse}.validate();
   auto sim = own_simulator(simulator);

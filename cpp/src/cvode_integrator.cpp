@@ -1,16 +1,17 @@
 // SUNDIALS CVODE: Adams-Moulton with fixed-point iteration and CVODE's own root-finding for the
 // events; the swing-toe clearance is also checked inside each step on CVODE's dense output.
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
 
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
 #include "cgopt/swing_integrator.hpp"
+
 #include "event_location.hpp"
 
 namespace cgopt {
@@ -97,7 +98,8 @@ class CvodeIntegrator final : public SwingIntegrator {
     };
     last_error_.clear();
     if (int f = CVodeReInit(mem_, t0, y_); f < 0) return fail("CVodeReInit", f);
-    if (int f = CVodeSetUserData(mem_, const_cast<SwingSystem*>(&sys)); f < 0) return fail("CVodeSetUserData", f);
+    if (int f = CVodeSetUserData(mem_, const_cast<SwingSystem*>(&sys)); f < 0)
+      return fail("CVodeSetUserData", f);
     if (int f = CVodeSetStopTime(mem_, t_end); f < 0) return fail("CVodeSetStopTime", f);
 
     int dky_flag = CV_SUCCESS;  // the first failure of the dense output, if any

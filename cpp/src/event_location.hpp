@@ -89,8 +89,8 @@ inline double at_start(double g) { return std::abs(g) <= kStartZero ? 0.0 : g; }
 /// If ga is already past the event's side (e.g. a clearance a rounding error below zero as a phase
 /// starts on the ground), the end-of-step test cannot fire, so the last sample to tb is checked too.
 template <class Interpolate>
-std::optional<EventHit> locate_graze(const SwingSystem& sys, double ta, double ga, double tb,
-                                     int samples, Interpolate&& interp) {
+std::optional<EventHit> locate_graze(const SwingSystem& sys, double ta, double ga, double tb, int samples,
+                                     Interpolate&& interp) {
   const int e = sys.graze_event();
   if (e < 0 || samples <= 0 || !std::isfinite(ga)) return std::nullopt;
   ga = at_start(ga);
@@ -111,8 +111,7 @@ std::optional<EventHit> locate_graze(const SwingSystem& sys, double ta, double g
 /// The earliest event in the step [ta, tb] with event values ga, gb at its ends.
 template <class Interpolate>
 std::optional<EventHit> locate_first_event(const SwingSystem& sys, double ta,
-                                           const std::array<double, SwingSystem::kNumEvents>& ga,
-                                           double tb,
+                                           const std::array<double, SwingSystem::kNumEvents>& ga, double tb,
                                            const std::array<double, SwingSystem::kNumEvents>& gb,
                                            int graze_samples, Interpolate&& interp) {
   const int graze = sys.graze_event();

@@ -9,8 +9,8 @@
 /// fdlibm kernel polynomials on [-pi/4, pi/4]. For |x| <= 1e5 the error is below
 /// 2 max(|value|, 1/2) 2^-52 (tested against glibc in tests/cpp/test_fast_sincos.cpp; measured:
 /// below 1.2e-16 absolute, 1.5 ulp relative on [-4 pi, 4 pi] away from the zeros of sin and cos,
-/// where the relative error is large but no sum with O(1) terms can see it). sin(-0) is +0. Outside |x| <= 1e5 (never reached by a
-/// walker's angles) or for non-finite x it falls back to the library.
+/// where the relative error is large but no sum with O(1) terms can see it). sin(-0) is +0. Outside |x| <=
+/// 1e5 (never reached by a walker's angles) or for non-finite x it falls back to the library.
 
 #include <cmath>
 
@@ -45,10 +45,22 @@ namespace cgopt {
   const double w = 1.0 - hz;
   const double cr = w + (((1.0 - w) - hz) + z2 * pc);  // fdlibm's compensated 1 - z/2 + z^2 pc
   switch (static_cast<long>(k) & 3) {
-    case 0: s = sr; c = cr; break;
-    case 1: s = cr; c = -sr; break;
-    case 2: s = -sr; c = -cr; break;
-    default: s = -cr; c = sr; break;
+    case 0:
+      s = sr;
+      c = cr;
+      break;
+    case 1:
+      s = cr;
+      c = -sr;
+      break;
+    case 2:
+      s = -sr;
+      c = -cr;
+      break;
+    default:
+      s = -cr;
+      c = sr;
+      break;
   }
 }
 

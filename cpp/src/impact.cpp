@@ -24,8 +24,8 @@ WalkerState heel_strike(const ModelParams& p, const WalkerState& pre, double imp
   if (impulse != 0.0) {
     const double l = p.leg_length();
     const Eigen::Vector2d e1(std::cos(pre.theta1), std::sin(pre.theta1));
-    const Eigen::Vector2d lead = l * e1 + l * Eigen::Vector2d(std::cos(pre.theta1 + pre.theta2),
-                                                              std::sin(pre.theta1 + pre.theta2));
+    const Eigen::Vector2d lead =
+        l * e1 + l * Eigen::Vector2d(std::cos(pre.theta1 + pre.theta2), std::sin(pre.theta1 + pre.theta2));
     // Trailing toe at the origin; the impulse acts along e1, through the hip.
     momenta[0] += cross(-lead, impulse * e1);
   }

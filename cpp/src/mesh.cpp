@@ -105,7 +105,8 @@ bool Mesh::interpolate(const std::array<double, kMeshDims>& x, Barycentric& out)
       return false;
   // Dimensions by decreasing fraction; ties broken by dimension index (deterministic).
   std::array<int, kMeshDims> order{0, 1, 2, 3};
-  std::sort(order.begin(), order.end(), [&f](int a, int b) { return f[a] > f[b] || (f[a] == f[b] && a < b); });
+  std::sort(order.begin(), order.end(),
+            [&f](int a, int b) { return f[a] > f[b] || (f[a] == f[b] && a < b); });
   std::array<int, kMeshDims> v = cell;
   out.node[0] = static_cast<std::int32_t>(node_index(v));
   out.weight[0] = 1.0 - f[order[0]];

@@ -1,9 +1,10 @@
 // Boost.Odeint's dense-output Dormand-Prince 5(4) with the events located on its dense output.
-#include <boost/numeric/odeint.hpp>
-
 #include <cmath>
 
+#include <boost/numeric/odeint.hpp>
+
 #include "cgopt/swing_integrator.hpp"
+
 #include "event_location.hpp"
 
 namespace cgopt {

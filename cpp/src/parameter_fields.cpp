@@ -71,8 +71,8 @@ long parse_integer(const std::string& text) {
 void check_number(double v, const Field& f, bool integer, double display_scale) {
   if (f.range.contains(v)) return;
   std::ostringstream s;
-  s << "value " << format_number(v * display_scale) << " out of range; allowed: "
-    << f.range.describe(integer, display_scale);
+  s << "value " << format_number(v * display_scale)
+    << " out of range; allowed: " << f.range.describe(integer, display_scale);
   throw std::invalid_argument(s.str());
 }
 

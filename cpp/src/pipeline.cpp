@@ -1,13 +1,13 @@
 #include "cgopt/pipeline.hpp"
 
-#include "cgopt/parameter_json.hpp"
-
 #include <chrono>
 #include <memory>
 #include <ostream>
 
+#include "cgopt/parameter_json.hpp"
 #include "cgopt/run_files.hpp"
 #include "cgopt/version.hpp"
+
 #include "pipeline_stages.hpp"
 #include "stopwatch.hpp"
 

@@ -5,6 +5,7 @@
 
 #include "cgopt/run_files.hpp"
 #include "cgopt/value_iteration.hpp"
+
 #include "pipeline_stages.hpp"
 
 namespace cgopt::detail {
@@ -32,13 +33,18 @@ std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, 
   for (bool w : walking) walking_count += w;
   double vmax = 0.0;
   for (double v : sol.value) vmax = std::max(vmax, v);
-  summary["solve"] = {{"method", to_string(c.solver.method)}, {"iterations", sol.iterations},
-                      {"converged", sol.converged}, {"residual", sol.residuals.empty() ? 0.0 : sol.residuals.back()},
-                      {"seconds", sol.seconds}, {"walking_nodes", walking_count}, {"value_max", vmax}};
+  summary["solve"] = {{"method", to_string(c.solver.method)},
+                      {"iterations", sol.iterations},
+                      {"converged", sol.converged},
+                      {"residual", sol.residuals.empty() ? 0.0 : sol.residuals.back()},
+                      {"seconds", sol.seconds},
+                      {"walking_nodes", walking_count},
+                      {"value_max", vmax}};
   if (opt.verbosity > 0)
     log << "solve: " << to_string(c.solver.method) << " " << sol.iterations << " sweeps, residual "
-        << (sol.residuals.empty() ? 0.0 : sol.residuals.back()) << (sol.converged ? " (converged)" : " (NOT converged)")
-        << ", " << walking_count << " walking nodes, " << sol.seconds << " s\n";
+        << (sol.residuals.empty() ? 0.0 : sol.residuals.back())
+        << (sol.converged ? " (converged)" : " (NOT converged)") << ", " << walking_count
+        << " walking nodes, " << sol.seconds << " s\n";
   return std::make_shared<PolicyTable>(PolicyTable{c.mesh, c.actions, sol.policy, sol.value, c.solver.gamma});
 }
 

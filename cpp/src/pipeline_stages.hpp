@@ -4,11 +4,11 @@
 /// Each stage writes its files into the run folder `dir` and its part of summary.json into
 /// `summary`; `log` gets what RunOptions::verbosity asks for.
 
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <iosfwd>
 #include <memory>
+
+#include <nlohmann/json.hpp>
 
 #include "cgopt/config.hpp"
 #include "cgopt/controllers.hpp"

@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "cgopt/transition_builder.hpp"
+
 #include "pipeline_stages.hpp"
 #include "progress_reporter.hpp"
 #include "stopwatch.hpp"
@@ -23,7 +24,8 @@ std::string transitions_cache_path(const Config& c, const fs::path& dir) {
 /// The transitions: from the cache when it matches, else built (and cached).
 Transitions obtain_transitions(const Config& c, const Terrain& terrain, const RunOptions& opt,
                                const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
-  const std::string identity = transitions_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions);
+  const std::string identity =
+      transitions_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions);
   const std::string cache = transitions_cache_path(c, dir);
   // An interrupted build leaves its finished nodes here (build_checkpoint.hpp); kept until the
   // cache file is written, so a kill at any moment loses at most checkpoint_interval of work.
@@ -44,8 +46,9 @@ Transitions obtain_transitions(const Config& c, const Terrain& terrain, const Ru
       if (opt.verbosity > 0) log << "transitions: cache not used (" << e.what() << "), rebuilding\n";
     }
   }
-  if (!may_build) throw std::runtime_error("no transitions cache matching this configuration at '" + cache +
-                                           "': run the build stage first");
+  if (!may_build)
+    throw std::runtime_error("no transitions cache matching this configuration at '" + cache +
+                             "': run the build stage first");
   ProgressReporter progress(log, "build", opt.progress_bar, opt.verbosity);
   BuildReport report;
   BuildOptions bo;
@@ -70,10 +73,10 @@ Transitions obtain_transitions(const Config& c, const Terrain& terrain, const Ru
     progress.done();
     throw RunInterrupted(
         "interrupted during the transition build; " +
-        (report.checkpoint_nodes > 0 ? std::to_string(report.checkpoint_nodes) + " of " +
-                                           std::to_string(c.mesh.num_nodes()) + " nodes are saved in the checkpoint " +
-                                           checkpoint + " (the next run resumes from it)"
-                                     : std::string("nothing was saved")));
+        (report.checkpoint_nodes > 0
+             ? std::to_string(report.checkpoint_nodes) + " of " + std::to_string(c.mesh.num_nodes()) +
+                   " nodes are saved in the checkpoint " + checkpoint + " (the next run resumes from it)"
+             : std::string("nothing was saved")));
   }
   progress.done();
   const double secs = seconds_since(t0);
@@ -108,8 +111,8 @@ json outcome_summary(const Transitions& T) {
 }
 }  // namespace
 
-Transitions transitions_stage(const Config& c, const Terrain& terrain, const RunOptions& opt, const fs::path& dir,
-                              std::ostream& log, json& summary, bool may_build) {
+Transitions transitions_stage(const Config& c, const Terrain& terrain, const RunOptions& opt,
+                              const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
   Transitions T = obtain_transitions(c, terrain, opt, dir, log, summary, may_build);
   summary["transitions"]["rows"] = T.num_rows();
   summary["transitions"]["memory_bytes"] = T.memory_bytes();

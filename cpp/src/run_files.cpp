@@ -30,7 +30,8 @@ std::string npy(const std::vector<T>& data, const std::vector<std::int64_t>& sha
     throw std::invalid_argument("npy: shape does not match the data");
   std::ostringstream dict;
   dict << "{'descr': '" << descr << "', 'fortran_order': False, 'shape': (";
-  for (std::size_t i = 0; i < shape.size(); ++i) dict << shape[i] << (shape.size() == 1 || i + 1 < shape.size() ? ", " : "");
+  for (std::size_t i = 0; i < shape.size(); ++i)
+    dict << shape[i] << (shape.size() == 1 || i + 1 < shape.size() ? ", " : "");
   dict << "), }";
   std::string header = dict.str();
   // magic (6) + version (2) + header length (2) + header, padded with spaces to a multiple of 64,
@@ -48,8 +49,14 @@ std::string npy(const std::vector<T>& data, const std::vector<std::int64_t>& sha
 }
 }  // namespace
 
-std::string npy_bytes(const std::vector<double>& d, const std::vector<std::int64_t>& s) { return npy(d, s, "<f8"); }
-std::string npy_bytes(const std::vector<std::int32_t>& d, const std::vector<std::int64_t>& s) { return npy(d, s, "<i4"); }
-std::string npy_bytes(const std::vector<std::uint8_t>& d, const std::vector<std::int64_t>& s) { return npy(d, s, "|u1"); }
+std::string npy_bytes(const std::vector<double>& d, const std::vector<std::int64_t>& s) {
+  return npy(d, s, "<f8");
+}
+std::string npy_bytes(const std::vector<std::int32_t>& d, const std::vector<std::int64_t>& s) {
+  return npy(d, s, "<i4");
+}
+std::string npy_bytes(const std::vector<std::uint8_t>& d, const std::vector<std::int64_t>& s) {
+  return npy(d, s, "|u1");
+}
 
 }  // namespace cgopt

@@ -7,6 +7,7 @@
 #include "cgopt/run_files.hpp"
 #include "cgopt/terrain_stats.hpp"
 #include "cgopt/version.hpp"
+
 #include "pipeline_stages.hpp"
 
 namespace cgopt {
@@ -34,15 +35,23 @@ std::string run_scan(const Config& c, const RunOptions& opt, std::ostream& log) 
     const TerrainStats st = terrain_stats(cc.terrain.build());
     const json& trial = summary["trial"];
     const bool walks = !trial["fell"].get<bool>();
-    probes.push_back({{"scale", scale}, {"walks", walks}, {"time", trial["time"]}, {"steps", trial["steps"]},
-                      {"failure", trial["failure"]}, {"value_max", summary["solve"]["value_max"]},
-                      {"height_sd", st.detrended.sd}, {"max_to_min", st.detrended.max_to_min},
-                      {"gap_mean", st.gap_mean}, {"gap_max", st.gap_max}});
-    csv << scale << "," << walks << "," << trial["time"].get<double>() << "," << trial["steps"].get<long>() << ","
-        << trial["failure"].get<std::string>() << "," << summary["solve"]["value_max"].get<double>() << ","
-        << st.detrended.sd << "," << st.detrended.max_to_min << "," << st.gap_mean << "," << st.gap_max << "\n";
+    probes.push_back({{"scale", scale},
+                      {"walks", walks},
+                      {"time", trial["time"]},
+                      {"steps", trial["steps"]},
+                      {"failure", trial["failure"]},
+                      {"value_max", summary["solve"]["value_max"]},
+                      {"height_sd", st.detrended.sd},
+                      {"max_to_min", st.detrended.max_to_min},
+                      {"gap_mean", st.gap_mean},
+                      {"gap_max", st.gap_max}});
+    csv << scale << "," << walks << "," << trial["time"].get<double>() << "," << trial["steps"].get<long>()
+        << "," << trial["failure"].get<std::string>() << "," << summary["solve"]["value_max"].get<double>()
+        << "," << st.detrended.sd << "," << st.detrended.max_to_min << "," << st.gap_mean << "," << st.gap_max
+        << "\n";
     if (opt.verbosity > 0)
-      log << "scan: scale " << scale << (walks ? " walks" : " falls") << " (" << trial["time"].get<double>() << " s)\n";
+      log << "scan: scale " << scale << (walks ? " walks" : " falls") << " (" << trial["time"].get<double>()
+          << " s)\n";
     return walks;
   };
   double best = 0.0, first_fail = -1.0;
@@ -59,12 +68,16 @@ std::string run_scan(const Config& c, const RunOptions& opt, std::ostream& log) 
     best = lo;
     first_fail = hi;
   }
-  json out = {{"cgopt_version", kVersion}, {"terrain_type", c.terrain.type}, {"largest_walking_scale", best},
-              {"first_failing_scale", first_fail < 0 ? json(nullptr) : json(first_fail)}, {"probes", probes}};
+  json out = {{"cgopt_version", kVersion},
+              {"terrain_type", c.terrain.type},
+              {"largest_walking_scale", best},
+              {"first_failing_scale", first_fail < 0 ? json(nullptr) : json(first_fail)},
+              {"probes", probes}};
   const std::string text = out.dump(2) + "\n";
   write_file_atomically((dir / "scan.csv").string(), csv.str());
   write_file_atomically((dir / "scan.json").string(), text);
-  if (opt.verbosity > 0) log << "scan: largest walking scale " << best << "; run folder " << dir.string() << "\n";
+  if (opt.verbosity > 0)
+    log << "scan: largest walking scale " << best << "; run folder " << dir.string() << "\n";
   return text;
 }
 

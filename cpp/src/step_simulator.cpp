@@ -13,22 +13,32 @@ namespace cgopt {
 
 std::string to_string(StepFailure failure) {
   switch (failure) {
-    case StepFailure::kNone: return "none";
-    case StepFailure::kFellBackward: return "fell_backward";
-    case StepFailure::kHipHitGround: return "hip_hit_ground";
-    case StepFailure::kTimeLimit: return "time_limit";
-    case StepFailure::kLandedInGap: return "landed_in_gap";
-    case StepFailure::kScuff: return "scuff";
-    case StepFailure::kAirborne: return "airborne";
-    case StepFailure::kIntegratorFailure: return "integrator_failure";
-    case StepFailure::kTrip: return "trip";
-    case StepFailure::kFellForward: return "fell_forward";
+    case StepFailure::kNone:
+      return "none";
+    case StepFailure::kFellBackward:
+      return "fell_backward";
+    case StepFailure::kHipHitGround:
+      return "hip_hit_ground";
+    case StepFailure::kTimeLimit:
+      return "time_limit";
+    case StepFailure::kLandedInGap:
+      return "landed_in_gap";
+    case StepFailure::kScuff:
+      return "scuff";
+    case StepFailure::kAirborne:
+      return "airborne";
+    case StepFailure::kIntegratorFailure:
+      return "integrator_failure";
+    case StepFailure::kTrip:
+      return "trip";
+    case StepFailure::kFellForward:
+      return "fell_forward";
   }
   return "unknown";
 }
 
-StepSimulator::StepSimulator(const ModelParams& model, const ControlParams& control,
-                             const Terrain& terrain, const SimulatorParams& params)
+StepSimulator::StepSimulator(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                             const SimulatorParams& params)
     : model_(model), control_(control), terrain_(terrain), params_(params) {
   model_.validate();
   control_.validate();
@@ -54,15 +64,17 @@ constexpr double kScuffTolerance = 1e-6;  // [m]
 constexpr double kTripTolerance = 1e-6;   // [m] toe to riser distance, toe below the upper edge
 
 constexpr double kHipTieTolerance = 1e-9;  // [m] hip clearance counted as touching the ground
-constexpr double kSlopeProbe = 1e-9;  // [m] behind the stance toe: where its left-hand slope is read
+constexpr double kSlopeProbe = 1e-9;       // [m] behind the stance toe: where its left-hand slope is read
 
 /// The failure a phase of `sys` ended in, other than the events that continue the step.
 StepFailure failure_of_phase_end(const SwingSystem& sys, const PhaseResult& r) {
   if (r.end == PhaseResult::End::kTimeLimit) return StepFailure::kTimeLimit;
   if (r.end == PhaseResult::End::kIntegratorFailure) return StepFailure::kIntegratorFailure;
   switch (r.event) {
-    case SwingSystem::kBackwardEvent: return StepFailure::kFellBackward;
-    case SwingSystem::kHipEvent: return StepFailure::kHipHitGround;
+    case SwingSystem::kBackwardEvent:
+      return StepFailure::kFellBackward;
+    case SwingSystem::kHipEvent:
+      return StepFailure::kHipHitGround;
     case SwingSystem::kHorizontalEvent: {  // theta1 left (0, pi): forward past 0, or back past pi
       // On level ground the hip reaches the ground exactly as the leg is horizontal: call it that.
       std::array<double, SwingSystem::kNumEvents> g{};
@@ -70,7 +82,8 @@ StepFailure failure_of_phase_end(const SwingSystem& sys, const PhaseResult& r) {
       if (g[SwingSystem::kHipEvent] <= kHipTieTolerance) return StepFailure::kHipHitGround;
       return r.y[0] < M_PI / 2 ? StepFailure::kFellForward : StepFailure::kFellBackward;
     }
-    default: return StepFailure::kIntegratorFailure;  // not reached: the caller handles the rest
+    default:
+      return StepFailure::kIntegratorFailure;  // not reached: the caller handles the rest
   }
 }
 }  // namespace
@@ -79,8 +92,8 @@ void StepSimulator::check_start_state(const WalkerState& s) const {
   if (!std::isfinite(s.x) || !std::isfinite(s.theta1) || !std::isfinite(s.theta2) ||
       !std::isfinite(s.dtheta1) || !std::isfinite(s.dtheta2)) {
     std::ostringstream m;
-    m << "state must be finite, got x = " << s.x << ", theta1 = " << s.theta1
-      << ", theta2 = " << s.theta2 << ", dtheta1 = " << s.dtheta1 << ", dtheta2 = " << s.dtheta2;
+    m << "state must be finite, got x = " << s.x << ", theta1 = " << s.theta1 << ", theta2 = " << s.theta2
+      << ", dtheta1 = " << s.dtheta1 << ", dtheta2 = " << s.dtheta2;
     throw std::invalid_argument(m.str());
   }
   // The stance toe is at (x, h(x)) by definition; the swing toe must be on the ground too.
@@ -89,16 +102,15 @@ void StepSimulator::check_start_state(const WalkerState& s) const {
   const double xt = s.x + l * (std::cos(s.theta1) + std::cos(phi));
   const double yt = terrain_.height(s.x) + l * (std::sin(s.theta1) + std::sin(phi));
   const double tol = kGroundTolerance;
-  if (std::abs(yt - terrain_.height(xt)) <= tol || std::abs(yt - terrain_.height_left(xt)) <= tol)
-    return;
+  if (std::abs(yt - terrain_.height(xt)) <= tol || std::abs(yt - terrain_.height_left(xt)) <= tol) return;
   if (const auto riser = terrain_.riser_near(xt, tol))  // at a step: anywhere on its riser
     if (yt >= riser->lower() - tol && yt <= riser->upper() + tol) return;
   std::ostringstream m;
   m.precision(9);
   m << "state: the swing toe is " << yt - terrain_.height(xt) << " m "
     << (yt > terrain_.height(xt) ? "above" : "below") << " the ground at x = " << xt
-    << "; a step starts from a post-collision state with both feet on the ground (within "
-    << tol << " m), e.g. WalkerState::from_mesh";
+    << "; a step starts from a post-collision state with both feet on the ground (within " << tol
+    << " m), e.g. WalkerState::from_mesh";
   throw std::invalid_argument(m.str());
 }
 
@@ -159,10 +171,10 @@ PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajecto
 bool StepSimulator::toe_clears_at_crossing(const SwingSystem& sys, const SwingVector& y) const {
   // The swing toe sits at the stance toe (equal legs), so its velocity is that of a point of the
   // swing leg at the stance toe: -l dtheta2 e_perp(theta1), forward and down, perpendicular to
-  // the stance leg. It clears only where the ground bends down at the stance toe (a convex edge): the clearance
-  // fell as the toe came from behind (v_y - h'(x-) v_x <= 0) and grows ahead (v_y - h'(x+) v_x > 0).
-  // On ground with one slope through the stance toe, a toe that "clears" ahead was already below
-  // the ground just behind it (a graze an integrator step may hide): that is a scuff.
+  // the stance leg. It clears only where the ground bends down at the stance toe (a convex edge): the
+  // clearance fell as the toe came from behind (v_y - h'(x-) v_x <= 0) and grows ahead (v_y - h'(x+) v_x >
+  // 0). On ground with one slope through the stance toe, a toe that "clears" ahead was already below the
+  // ground just behind it (a graze an integrator step may hide): that is a scuff.
   const WalkerState w = WalkerState::from_y(sys.toe_x, Eigen::Vector4d(y[0], y[1], y[2], y[3]));
   const Eigen::Vector2d v = swing_toe_velocity(model_, w);
   const double slope_behind = terrain_.slope(sys.toe_x - kSlopeProbe);
@@ -201,16 +213,15 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
     if (r.end != PhaseResult::End::kEvent) break;
     if (sys.phase == SwingPhase::kRetracted && r.event == SwingSystem::kExtensionEvent) {
       sys.phase = SwingPhase::kControlled;  // ahead of the stance toe and clear: the toe extends
-      sys.watch_crossing = false;  // the legs have crossed (dx > 0); going back is a scuff at dx = 0
+      sys.watch_crossing = false;           // the legs have crossed (dx > 0); going back is a scuff at dx = 0
       o.extension_time = t;
       continue;
     }
     // The legs cross with the toe extended: it passes the stance toe's point, where its clearance
     // touches zero too (so an integrator may report either event first, or both at once).
-    const bool at_crossing =
-        r.event == SwingSystem::kCrossingEvent ||
-        (r.event == SwingSystem::kStrikeEvent && sys.watch_crossing &&
-         std::abs(sys.swing_toe_dx(y)) <= kScuffTolerance);
+    const bool at_crossing = r.event == SwingSystem::kCrossingEvent ||
+                             (r.event == SwingSystem::kStrikeEvent && sys.watch_crossing &&
+                              std::abs(sys.swing_toe_dx(y)) <= kScuffTolerance);
     if (sys.phase == SwingPhase::kControlled && at_crossing && toe_clears_at_crossing(sys, y)) {
       sys.watch_crossing = false;  // the toe passed the stance toe above the falling ground
       continue;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "cgopt/compass_gait.hpp"
+
 #include "fast_sincos.hpp"
 
 namespace cgopt {
@@ -39,8 +40,7 @@ SwingToe swing_toe_with(const SwingSystem& sys, const SwingVector& y, double s1,
   const double h = sys.toe_y + l * (s1 + sphi);
   return {dx, h - sys.terrain->height(sys.toe_x + dx)};
 }
-double swing_toe_clearance_with(const SwingSystem& sys, const SwingVector& y, double s1,
-                                double c1) {
+double swing_toe_clearance_with(const SwingSystem& sys, const SwingVector& y, double s1, double c1) {
   return swing_toe_with(sys, y, s1, c1).clearance;
 }
 double extension_margin_with(const SwingSystem& sys, const SwingVector& y, double s1, double c1) {
@@ -63,9 +63,12 @@ double SwingSystem::extension_margin(const SwingVector& y) const {
 
 int SwingSystem::graze_event() const {
   switch (phase) {
-    case SwingPhase::kPassive: return -1;
-    case SwingPhase::kRetracted: return kExtensionEvent;
-    case SwingPhase::kControlled: return kStrikeEvent;
+    case SwingPhase::kPassive:
+      return -1;
+    case SwingPhase::kRetracted:
+      return kExtensionEvent;
+    case SwingPhase::kControlled:
+      return kStrikeEvent;
   }
   return -1;
 }

@@ -25,10 +25,9 @@ Terrain Terrain::constant_slope(double angle, double period) {
   return from_knots({0.0}, {0.0}, period, std::tan(angle));
 }
 
-Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, double period,
-                            double grade, std::vector<Gap> gaps, std::vector<Step> steps) {
-  if (!std::isfinite(period) || period <= 0.0)
-    fail(cat("period must be finite and > 0, got ", period));
+Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, double period, double grade,
+                            std::vector<Gap> gaps, std::vector<Step> steps) {
+  if (!std::isfinite(period) || period <= 0.0) fail(cat("period must be finite and > 0, got ", period));
   if (!std::isfinite(grade)) fail("grade must be finite");
   if (xs.empty()) fail("at least one knot is needed");
   if (xs.size() != hs.size())
@@ -43,8 +42,7 @@ Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, doub
       fail(cat("duplicate knot: x[", i, "] = x[", i - 1, "] = ", xs[i],
                " (give a discontinuity as a step (x, jump))"));
     if (xs[i] < xs[i - 1])
-      fail(cat("knots are not sorted by x: x[", i, "] = ", xs[i], " < x[", i - 1,
-               "] = ", xs[i - 1]));
+      fail(cat("knots are not sorted by x: x[", i, "] = ", xs[i], " < x[", i - 1, "] = ", xs[i - 1]));
   }
   for (std::size_t i = 0; i < xs.size(); ++i) {
     const bool closing = i + 1 == xs.size() && i > 0 && xs[i] == period;
@@ -62,8 +60,7 @@ Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, doub
     if (st.x < 0.0 || st.x >= period)
       fail(cat("step at x = ", st.x, " is not inside [0, period = ", period, ")"));
     if (st.jump == 0.0) fail(cat("step at x = ", st.x, " has a zero jump"));
-    if (j > 0 && st.x == steps[j - 1].x)
-      fail(cat("two steps at x = ", st.x, " (merge their jumps)"));
+    if (j > 0 && st.x == steps[j - 1].x) fail(cat("two steps at x = ", st.x, " (merge their jumps)"));
   }
   const double jump0 = !steps.empty() && steps.front().x == 0.0 ? steps.front().jump : 0.0;
 
@@ -86,11 +83,10 @@ Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, doub
     if (!std::isfinite(gp.start) || !std::isfinite(gp.end))
       fail(cat("gap [", gp.start, ", ", gp.end, ") is not finite"));
     if (gp.start < 0.0 || gp.end > period || gp.end <= gp.start)
-      fail(cat("gap [", gp.start, ", ", gp.end,
-               ") must satisfy 0 <= start < end <= period = ", period));
+      fail(cat("gap [", gp.start, ", ", gp.end, ") must satisfy 0 <= start < end <= period = ", period));
     if (i > 0 && gp.start < gaps[i - 1].end)
-      fail(cat("gaps [", gaps[i - 1].start, ", ", gaps[i - 1].end, ") and [", gp.start, ", ",
-               gp.end, ") overlap"));
+      fail(cat("gaps [", gaps[i - 1].start, ", ", gaps[i - 1].end, ") and [", gp.start, ", ", gp.end,
+               ") overlap"));
   }
 
   Terrain t;
@@ -172,8 +168,8 @@ void Terrain::index_pieces() {
   bucket_piece_.resize(buckets);
   for (std::size_t b = 0; b < buckets; ++b) {
     const double x = static_cast<double>(b) / bucket_scale_;
-    bucket_piece_[b] = static_cast<std::uint32_t>(
-        std::upper_bound(bx_.begin(), bx_.end(), x) - bx_.begin() - 1);
+    bucket_piece_[b] =
+        static_cast<std::uint32_t>(std::upper_bound(bx_.begin(), bx_.end(), x) - bx_.begin() - 1);
   }
 }
 
@@ -225,8 +221,8 @@ double Terrain::height_left(double x) const {
 bool Terrain::in_gap(double x) const {
   if (gaps_.empty()) return false;
   const double u = wrap(x);
-  auto it = std::upper_bound(gaps_.begin(), gaps_.end(), u,
-                             [](double v, const Gap& gp) { return v < gp.start; });
+  auto it =
+      std::upper_bound(gaps_.begin(), gaps_.end(), u, [](double v, const Gap& gp) { return v < gp.start; });
   if (it == gaps_.begin()) return false;
   --it;
   return u < it->end;
@@ -243,14 +239,13 @@ std::vector<Gap> Terrain::gaps_between(double x_begin, double x_end) const {
   if (gaps_.empty() || !(x_end >= x_begin)) return out;
   if (!std::isfinite(x_begin) || !std::isfinite(x_end) ||
       (x_end - x_begin) / period_ * static_cast<double>(gaps_.size()) > kMaxOutput)
-    fail(cat("gaps_between needs finite x and at most ", kMaxOutput, " gaps, got [", x_begin, ", ",
-             x_end, "]"));
+    fail(cat("gaps_between needs finite x and at most ", kMaxOutput, " gaps, got [", x_begin, ", ", x_end,
+             "]"));
   const double u = wrap(x_begin);
   double base = x_begin - u;
   // The first gap that ends after u.
   std::size_t i = static_cast<std::size_t>(
-      std::upper_bound(gaps_.begin(), gaps_.end(), u,
-                       [](double v, const Gap& gp) { return v < gp.end; }) -
+      std::upper_bound(gaps_.begin(), gaps_.end(), u, [](double v, const Gap& gp) { return v < gp.end; }) -
       gaps_.begin());
   while (true) {
     if (i == gaps_.size()) {
@@ -260,8 +255,7 @@ std::vector<Gap> Terrain::gaps_between(double x_begin, double x_end) const {
     const double a = base + gaps_[i].start;
     const double b = base + gaps_[i].end;
     if (a > x_end) break;
-    if (std::min(b, x_end) > std::max(a, x_begin))
-      out.push_back({std::max(a, x_begin), std::min(b, x_end)});
+    if (std::min(b, x_end) > std::max(a, x_begin)) out.push_back({std::max(a, x_begin), std::min(b, x_end)});
     ++i;
   }
   return out;
@@ -280,8 +274,8 @@ std::optional<Riser> Terrain::riser_near(double x, double tol) const {
   if (step_x_.empty()) return std::nullopt;
   const double u = wrap(x);
   const std::size_t k = step_x_.size();
-  const std::size_t j = static_cast<std::size_t>(
-      std::lower_bound(step_x_.begin(), step_x_.end(), u) - step_x_.begin());
+  const std::size_t j =
+      static_cast<std::size_t>(std::lower_bound(step_x_.begin(), step_x_.end(), u) - step_x_.begin());
   // Signed offsets (step - u) of the neighbours on either side, periodically.
   const std::size_t ja = j < k ? j : 0;
   const double da = j < k ? step_x_[j] - u : step_x_[0] + period_ - u;
@@ -297,8 +291,8 @@ std::optional<Riser> Terrain::riser_between(double x_a, double x_b) const {
   if (step_x_.empty() || !(x_b >= x_a)) return std::nullopt;
   const double u = wrap(x_a);
   const double base = x_a - u;
-  std::size_t j = static_cast<std::size_t>(std::upper_bound(step_x_.begin(), step_x_.end(), u) -
-                                           step_x_.begin());
+  std::size_t j =
+      static_cast<std::size_t>(std::upper_bound(step_x_.begin(), step_x_.end(), u) - step_x_.begin());
   double s = j < step_x_.size() ? base + step_x_[j] : base + period_ + step_x_[0];
   if (j == step_x_.size()) j = 0;
   if (!(s > x_a)) {  // rounding of base + x: take the next one
@@ -313,8 +307,7 @@ Polyline Terrain::outline(double x_begin, double x_end) const {
   if (!std::isfinite(x_begin) || !std::isfinite(x_end) || x_end < x_begin)
     fail(cat("outline needs finite x_begin <= x_end, got [", x_begin, ", ", x_end, "]"));
   if ((x_end - x_begin) / period_ * static_cast<double>(2 * bx_.size() + 1) > kMaxOutput)
-    fail(cat("outline over [", x_begin, ", ", x_end, "] would have more than ", kMaxOutput,
-             " vertices"));
+    fail(cat("outline over [", x_begin, ", ", x_end, "] would have more than ", kMaxOutput, " vertices"));
   Polyline out;
   out.x.push_back(x_begin);
   out.h.push_back(height(x_begin));
@@ -354,8 +347,7 @@ Polyline Terrain::sample(double x_begin, double x_end, std::size_t n) const {
   out.x.resize(n);
   out.h.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const double x =
-        i + 1 == n ? x_end : x_begin + (x_end - x_begin) * static_cast<double>(i) / (n - 1);
+    const double x = i + 1 == n ? x_end : x_begin + (x_end - x_begin) * static_cast<double>(i) / (n - 1);
     out.x[i] = x;
     out.h[i] = height(x);
   }

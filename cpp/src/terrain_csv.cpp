@@ -25,8 +25,7 @@ std::vector<std::string> split(const std::string& line) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = line.find(',', start);
-    out.push_back(
-        trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    out.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -85,8 +84,7 @@ Terrain terrain_from_csv(const std::string& text, double period, const std::stri
       } catch (const std::exception&) {
         used = std::string::npos;
       }
-      if (used != t.size())
-        error(std::string("expected a number for ") + what + ", got '" + t + "'");
+      if (used != t.size()) error(std::string("expected a number for ") + what + ", got '" + t + "'");
       if (!std::isfinite(v)) error(std::string(what) + " must be finite, got '" + t + "'");
       return v;
     };
@@ -98,15 +96,14 @@ Terrain terrain_from_csv(const std::string& text, double period, const std::stri
     const bool first = !seen_record;
     seen_record = true;
     if (is_number(f[0])) {
-      if (f.size() != 2)
-        error("a knot is 'x,h' (two numbers), got " + std::to_string(f.size()) + " fields");
+      if (f.size() != 2) error("a knot is 'x,h' (two numbers), got " + std::to_string(f.size()) + " fields");
       const double x = number(0, "knot x"), h = number(1, "knot h");
       if (!xs.empty() && x == xs.back())
         error("duplicate knot at x = " + f[0] + " (line " + std::to_string(knot_line.back()) +
               " has it too; give a discontinuity as 'step,x,jump')");
       if (!xs.empty() && x < xs.back())
-        error("knots are not sorted: x = " + f[0] + " comes after x = " + fmt(xs.back()) +
-              " (line " + std::to_string(knot_line.back()) + ")");
+        error("knots are not sorted: x = " + f[0] + " comes after x = " + fmt(xs.back()) + " (line " +
+              std::to_string(knot_line.back()) + ")");
       xs.push_back(x);
       hs.push_back(h);
       knot_line.push_back(line);
@@ -120,8 +117,7 @@ Terrain terrain_from_csv(const std::string& text, double period, const std::stri
       steps.push_back({number(1, "step x"), number(2, "step jump")});
     } else if (f[0] == "grade" || f[0] == "grade_deg") {
       arity(2, "grade,dh/dx or grade_deg,degrees");
-      if (grade_line)
-        error("a second grade (the first is on line " + std::to_string(grade_line) + ")");
+      if (grade_line) error("a second grade (the first is on line " + std::to_string(grade_line) + ")");
       const double v = number(1, f[0] == "grade" ? "grade" : "grade_deg");
       if (f[0] == "grade_deg" && !(std::abs(v) < 90.0)) error("grade_deg must be in (-90, 90)");
       grade = f[0] == "grade" ? v : std::tan(v * M_PI / 180.0);
@@ -167,14 +163,12 @@ Terrain load_terrain_csv(const std::string& path, double period) {
 std::string terrain_to_csv(const Terrain& t) {
   std::ostringstream out;
   out << std::setprecision(17);
-  out << "# cgopt terrain, period " << t.period()
-      << " m: knots x,h (ground height, grade included)\n";
+  out << "# cgopt terrain, period " << t.period() << " m: knots x,h (ground height, grade included)\n";
   out << "x,h\n";
   const double g = t.grade();
   for (std::size_t i = 0; i < t.knot_x().size(); ++i)
     out << t.knot_x()[i] << "," << t.knot_h()[i] + g * t.knot_x()[i] << "\n";
-  const double jump0 =
-      !t.steps().empty() && t.steps().front().x == 0.0 ? t.steps().front().jump : 0.0;
+  const double jump0 = !t.steps().empty() && t.steps().front().x == 0.0 ? t.steps().front().jump : 0.0;
   out << t.period() << "," << t.knot_h().front() - jump0 + g * t.period() << "\n";
   for (const Step& s : t.steps()) out << "step," << s.x << "," << s.jump << "\n";
   for (const Gap& gp : t.gaps()) out << "gap," << gp.start << "," << gp.end << "\n";

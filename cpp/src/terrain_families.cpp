@@ -1,4 +1,3 @@
-#include "cgopt/units.hpp"
 #include "cgopt/terrain_families.hpp"
 
 #include <algorithm>
@@ -8,15 +7,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cgopt/units.hpp"
+
 #include "message.hpp"
 
 namespace cgopt {
 namespace {
 
-
-[[noreturn]] void fail(const std::string& what) {
-  throw std::invalid_argument("terrain family: " + what);
-}
+[[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("terrain family: " + what); }
 
 using detail::cat;
 
@@ -46,8 +44,7 @@ class Rng {
 };
 
 std::size_t sample_count(const FamilySpec& s) {
-  return std::max<std::size_t>(16,
-                               static_cast<std::size_t>(std::lround(s.period / s.sample_spacing)));
+  return std::max<std::size_t>(16, static_cast<std::size_t>(std::lround(s.period / s.sample_spacing)));
 }
 
 /// The terrain with its detrended profile rescaled to SD `target` over `options`.
@@ -78,14 +75,12 @@ std::vector<double> gaussian_field(Rng& rng, double period, double ell, std::siz
 
 std::vector<double> grid(double period, std::size_t n) {
   std::vector<double> x(n);
-  for (std::size_t i = 0; i < n; ++i)
-    x[i] = period * static_cast<double>(i) / static_cast<double>(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = period * static_cast<double>(i) / static_cast<double>(n);
   return x;
 }
 
 void check_sampling(const FamilySpec& s) {
-  require(std::isfinite(s.sample_spacing) && s.sample_spacing > 0.0 &&
-              s.sample_spacing <= s.period / 16,
+  require(std::isfinite(s.sample_spacing) && s.sample_spacing > 0.0 && s.sample_spacing <= s.period / 16,
           "sample_spacing", s.sample_spacing, "in (0, period / 16] m");
 }
 
@@ -96,9 +91,8 @@ Terrain slope_family(const FamilySpec& s) {
 }
 
 Terrain piecewise_slopes_family(const FamilySpec& s) {
-  require(
-      std::isfinite(s.segment_length) && s.segment_length > 0.0 && s.segment_length <= s.period / 4,
-      "segment_length", s.segment_length, "in (0, period / 4] m");
+  require(std::isfinite(s.segment_length) && s.segment_length > 0.0 && s.segment_length <= s.period / 4,
+          "segment_length", s.segment_length, "in (0, period / 4] m");
   Rng rng(s.seed);
   std::vector<double> d;
   double total = 0.0;
@@ -124,8 +118,8 @@ Terrain bumpy_grade_family(const FamilySpec& s) {
   Rng rng(s.seed);
   const std::size_t n = sample_count(s);
   const Terrain t =
-      Terrain::from_knots(grid(s.period, n), gaussian_field(rng, s.period, s.correlation_length, n),
-                          s.period, std::tan(s.grade_deg * kDeg));
+      Terrain::from_knots(grid(s.period, n), gaussian_field(rng, s.period, s.correlation_length, n), s.period,
+                          std::tan(s.grade_deg * kDeg));
   return with_detrended_sd(t, s.scale * s.height_sd);
 }
 
@@ -159,8 +153,7 @@ Terrain steps_family(const FamilySpec& s) {
           "in (0, period / 4] m");
   Rng rng(s.seed);
   std::vector<Step> steps;
-  for (double x = s.tread * (0.5 + rng.uniform()); x < s.period;
-       x += s.tread * (0.5 + rng.uniform()))
+  for (double x = s.tread * (0.5 + rng.uniform()); x < s.period; x += s.tread * (0.5 + rng.uniform()))
     steps.push_back({x, rng.normal()});
   double mean = 0.0;
   for (const Step& st : steps) mean += st.jump / static_cast<double>(steps.size());
@@ -212,8 +205,8 @@ Terrain rough_family(const FamilySpec& s) {
   check_sampling(s);
   Rng rng(s.seed);
   const std::size_t n = sample_count(s);
-  const Terrain t = Terrain::from_knots(
-      grid(s.period, n), gaussian_field(rng, s.period, s.correlation_length, n), s.period);
+  const Terrain t = Terrain::from_knots(grid(s.period, n),
+                                        gaussian_field(rng, s.period, s.correlation_length, n), s.period);
   return with_detrended_sd(t, s.scale * s.height_sd);
 }
 
@@ -221,23 +214,31 @@ Terrain rough_family(const FamilySpec& s) {
 
 std::string to_string(TerrainFamily family) {
   switch (family) {
-    case TerrainFamily::kFlat: return "flat";
-    case TerrainFamily::kSlope: return "slope";
-    case TerrainFamily::kPiecewiseSlopes: return "piecewise_slopes";
-    case TerrainFamily::kGaps: return "gaps";
-    case TerrainFamily::kBumpyGrade: return "bumpy_grade";
-    case TerrainFamily::kRollingBumps: return "rolling_bumps";
-    case TerrainFamily::kSteps: return "steps";
-    case TerrainFamily::kStairs: return "stairs";
-    case TerrainFamily::kRough: return "rough";
+    case TerrainFamily::kFlat:
+      return "flat";
+    case TerrainFamily::kSlope:
+      return "slope";
+    case TerrainFamily::kPiecewiseSlopes:
+      return "piecewise_slopes";
+    case TerrainFamily::kGaps:
+      return "gaps";
+    case TerrainFamily::kBumpyGrade:
+      return "bumpy_grade";
+    case TerrainFamily::kRollingBumps:
+      return "rolling_bumps";
+    case TerrainFamily::kSteps:
+      return "steps";
+    case TerrainFamily::kStairs:
+      return "stairs";
+    case TerrainFamily::kRough:
+      return "rough";
   }
   return "unknown";
 }
 
 std::vector<std::string> terrain_family_names() {
   std::vector<std::string> names;
-  for (int i = 0; i < kNumTerrainFamilies; ++i)
-    names.push_back(to_string(static_cast<TerrainFamily>(i)));
+  for (int i = 0; i < kNumTerrainFamilies; ++i) names.push_back(to_string(static_cast<TerrainFamily>(i)));
   return names;
 }
 
@@ -251,19 +252,27 @@ TerrainFamily terrain_family_from_string(const std::string& name) {
   throw std::invalid_argument("unknown terrain family '" + name + "' (allowed: " + allowed + ")");
 }
 
-
 Terrain make_terrain(TerrainFamily family, const FamilySpec& spec) {
   spec.validate();
   switch (family) {
-    case TerrainFamily::kFlat: return flat_family(spec);
-    case TerrainFamily::kSlope: return slope_family(spec);
-    case TerrainFamily::kPiecewiseSlopes: return piecewise_slopes_family(spec);
-    case TerrainFamily::kGaps: return add_random_gaps(Terrain::flat(spec.period), spec);
-    case TerrainFamily::kBumpyGrade: return bumpy_grade_family(spec);
-    case TerrainFamily::kRollingBumps: return rolling_bumps_family(spec);
-    case TerrainFamily::kSteps: return steps_family(spec);
-    case TerrainFamily::kStairs: return stairs_family(spec);
-    case TerrainFamily::kRough: return rough_family(spec);
+    case TerrainFamily::kFlat:
+      return flat_family(spec);
+    case TerrainFamily::kSlope:
+      return slope_family(spec);
+    case TerrainFamily::kPiecewiseSlopes:
+      return piecewise_slopes_family(spec);
+    case TerrainFamily::kGaps:
+      return add_random_gaps(Terrain::flat(spec.period), spec);
+    case TerrainFamily::kBumpyGrade:
+      return bumpy_grade_family(spec);
+    case TerrainFamily::kRollingBumps:
+      return rolling_bumps_family(spec);
+    case TerrainFamily::kSteps:
+      return steps_family(spec);
+    case TerrainFamily::kStairs:
+      return stairs_family(spec);
+    case TerrainFamily::kRough:
+      return rough_family(spec);
   }
   fail("unknown family");
 }
@@ -277,8 +286,8 @@ Terrain add_random_gaps(const Terrain& base, const FamilySpec& s) {
   if (base.period() != s.period)
     fail(cat("the gaps' period ", s.period, " differs from the terrain's ", base.period()));
   require(std::isfinite(s.gap_max) && s.gap_max >= s.gap_mean, "gap_max", s.gap_max, ">= gap_mean");
-  require(std::isfinite(s.gap_end) && s.gap_end > s.gap_begin && s.gap_end <= s.period, "gap_end",
-          s.gap_end, "in (gap_begin, period] m");
+  require(std::isfinite(s.gap_end) && s.gap_end > s.gap_begin && s.gap_end <= s.period, "gap_end", s.gap_end,
+          "in (gap_begin, period] m");
   const double region = s.gap_end - s.gap_begin;
   const auto n = static_cast<std::size_t>(std::floor(region / (s.gap_spacing + s.gap_mean)));
   const bool spread = s.gap_max > s.gap_mean;
@@ -301,8 +310,7 @@ Terrain add_random_gaps(const Terrain& base, const FamilySpec& s) {
     const double least = *std::min_element(w.begin(), w.end());
     if (!(least > 0.0))
       fail(cat("gap widths with mean ", s.gap_mean, " m and max ", s.gap_max,
-               " m came out non-positive for seed ", s.seed,
-               "; choose a gap_max closer to the mean"));
+               " m came out non-positive for seed ", s.seed, "; choose a gap_max closer to the mean"));
   }
   std::vector<double> solid(n + 1);
   double weights = 0.0;
@@ -466,8 +474,7 @@ TerrainPreset terrain_preset(const std::string& name, double scale) {
     p = mild_bumps_preset(scale);
   else {
     std::string allowed;
-    for (const std::string& n : terrain_preset_names())
-      allowed += (allowed.empty() ? "" : ", ") + n;
+    for (const std::string& n : terrain_preset_names()) allowed += (allowed.empty() ? "" : ", ") + n;
     throw std::invalid_argument("unknown terrain preset '" + name + "' (allowed: " + allowed + ")");
   }
   p.scale = scale;

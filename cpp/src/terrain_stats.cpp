@@ -145,8 +145,7 @@ FootholdStats foothold_stats(const Terrain& terrain, const std::vector<double>& 
   f.step_height_mean = sh / n;
   f.step_length_mean = sl / n;
   for (std::size_t i = 0; i < f.steps; ++i) {
-    const double dh =
-        terrain.height(footholds[i + 1]) - terrain.height(footholds[i]) - f.step_height_mean;
+    const double dh = terrain.height(footholds[i + 1]) - terrain.height(footholds[i]) - f.step_height_mean;
     const double dl = footholds[i + 1] - footholds[i] - f.step_length_mean;
     sh2 += dh * dh;
     sl2 += dl * dl;

@@ -11,10 +11,14 @@ namespace cgopt {
 
 std::string to_string(AirborneReason reason) {
   switch (reason) {
-    case AirborneReason::kNone: return "none";
-    case AirborneReason::kLeadingToeLeaves: return "leading_toe_leaves";
-    case AirborneReason::kGroundPulls: return "ground_pulls";
-    case AirborneReason::kTrailingToeStays: return "trailing_toe_stays";
+    case AirborneReason::kNone:
+      return "none";
+    case AirborneReason::kLeadingToeLeaves:
+      return "leading_toe_leaves";
+    case AirborneReason::kGroundPulls:
+      return "ground_pulls";
+    case AirborneReason::kTrailingToeStays:
+      return "trailing_toe_stays";
   }
   return "unknown";
 }
@@ -35,15 +39,13 @@ FloatingBase floating_base(const ModelParams& p, const WalkerState& s) {
   Jacobian J[3];  // stance-leg mass, hip, swing-leg mass
   J[0] << 1, 0, p.a * e1p.x(), 0, 0, 1, p.a * e1p.y(), 0;
   J[1] << 1, 0, l * e1p.x(), 0, 0, 1, l * e1p.y(), 0;
-  J[2] << 1, 0, l * e1p.x() + p.b * efp.x(), p.b * efp.x(), 0, 1, l * e1p.y() + p.b * efp.y(),
-      p.b * efp.y();
+  J[2] << 1, 0, l * e1p.x() + p.b * efp.x(), p.b * efp.x(), 0, 1, l * e1p.y() + p.b * efp.y(), p.b * efp.y();
   const double mass[3] = {p.m, p.mh, p.m};
   FloatingBase f;
   f.M.setZero();
   for (int i = 0; i < 3; ++i) f.M += mass[i] * J[i].transpose() * J[i];
   f.J_trail << 1, 0, 0, 0, 0, 1, 0, 0;
-  f.J_lead << 1, 0, l * e1p.x() + l * efp.x(), l * efp.x(), 0, 1, l * e1p.y() + l * efp.y(),
-      l * efp.y();
+  f.J_lead << 1, 0, l * e1p.x() + l * efp.x(), l * efp.x(), 0, 1, l * e1p.y() + l * efp.y(), l * efp.y();
   return f;
 }
 
@@ -86,7 +88,8 @@ ToeOffStrike toe_off_strike(const ModelParams& p, const WalkerState& pre, double
       else if (out.trail_velocity_after.dot(trail_normal) <= 0.0)
         out.airborne = AirborneReason::kTrailingToeStays;
       break;
-    case ToeOffModel::kUnchecked: break;
+    case ToeOffModel::kUnchecked:
+      break;
   }
   return out;
 }

@@ -1,20 +1,21 @@
 #include "cgopt/transition_builder.hpp"
 
-#include <omp.h>
-
 #include <cmath>
 #include <memory>
 #include <sstream>
 
+#include <omp.h>
+
 #include "cgopt/version.hpp"
+
 #include "chunked_build.hpp"
 #include "transition_rows.hpp"
 
 namespace cgopt {
 
 std::string transitions_identity(const ModelParams& model, const ControlParams& control,
-                                 const Terrain& terrain, const SimulatorParams& sim,
-                                 const MeshSpec& mesh, const ActionSet& actions) {
+                                 const Terrain& terrain, const SimulatorParams& sim, const MeshSpec& mesh,
+                                 const ActionSet& actions) {
   std::ostringstream s;
   s.precision(17);
   s << "cgopt-transitions format=1 cgopt=" << kVersion << "\n";
@@ -36,10 +37,9 @@ std::string transitions_identity(const ModelParams& model, const ControlParams& 
   return s.str();
 }
 
-Transitions build_transitions(const ModelParams& model, const ControlParams& control,
-                              const Terrain& terrain, const SimulatorParams& simulator,
-                              const MeshSpec& mesh_spec, const ActionSet& actions,
-                              const BuildOptions& options) {
+Transitions build_transitions(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                              const SimulatorParams& simulator, const MeshSpec& mesh_spec,
+                              const ActionSet& actions, const BuildOptions& options) {
   model.validate();
   control.validate();
   simulator.validate();
@@ -47,8 +47,7 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
   const Mesh mesh(mesh_spec);
   if (std::abs(mesh_spec.period() - terrain.period()) > 1e-12 * terrain.period()) {
     std::ostringstream s;
-    s << "mesh x1 range [0, " << mesh_spec.period() << ") must equal the terrain period "
-      << terrain.period();
+    s << "mesh x1 range [0, " << mesh_spec.period() << ") must equal the terrain period " << terrain.period();
     throw std::invalid_argument(s.str());
   }
   if (options.threads < 0 || options.threads > 1024)
@@ -68,7 +67,8 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
   // One simulator (one integrator) per thread, made here so a setup error throws outside OpenMP.
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
   std::vector<std::unique_ptr<StepSimulator>> pool;
-  for (int t = 0; t < threads; ++t) pool.push_back(std::make_unique<StepSimulator>(model, control, terrain, simulator));
+  for (int t = 0; t < threads; ++t)
+    pool.push_back(std::make_unique<StepSimulator>(model, control, terrain, simulator));
   std::vector<detail::RowFaults> faults(threads);
   const detail::NodeRows rows(model, terrain, mesh, actions, T);
   chunks.run(threads, [&](int thread, std::int64_t k) { rows.build(*pool[thread], k, faults[thread]); });

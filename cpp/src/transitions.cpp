@@ -1,9 +1,9 @@
 #include "cgopt/transitions.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <cmath>
 #include <fstream>
 
 #include "fnv1a.hpp"
@@ -25,8 +25,14 @@ class Writer {
     out_.write(static_cast<const char*>(data), static_cast<std::streamsize>(n));
     sum_.add(data, n);
   }
-  template <class T> void value(const T& v) { write(&v, sizeof v); }
-  template <class T> void array(const std::vector<T>& v) { write(v.data(), v.size() * sizeof(T)); }
+  template <class T>
+  void value(const T& v) {
+    write(&v, sizeof v);
+  }
+  template <class T>
+  void array(const std::vector<T>& v) {
+    write(v.data(), v.size() * sizeof(T));
+  }
   void finish(const std::string& path) {
     const std::uint64_t checksum = sum_.h;
     out_.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
@@ -54,12 +60,14 @@ class Reader {
     sum_.add(data, n);
     consumed_ += n;
   }
-  template <class T> T value() {
+  template <class T>
+  T value() {
     T v{};
     read(&v, sizeof v);
     return v;
   }
-  template <class T> void array(std::vector<T>& v, std::size_t n) {
+  template <class T>
+  void array(std::vector<T>& v, std::size_t n) {
     if (n * sizeof(T) > size_) throw TransitionsFileError(path_ + ": truncated");
     v.resize(n);
     read(v.data(), n * sizeof(T));

@@ -10,8 +10,8 @@ Controller fixed_action(const Action& action) {
   return [action](const WalkerState&) { return action; };
 }
 
-TrialResult run_trial(StepSimulator& simulator, const WalkerState& initial,
-                      const Controller& controller, const TrialParams& params) {
+TrialResult run_trial(StepSimulator& simulator, const WalkerState& initial, const Controller& controller,
+                      const TrialParams& params) {
   params.validate();
   // The ledger needs the hip work; restore the simulator's setting however the trial ends.
   struct HipWorkOn {

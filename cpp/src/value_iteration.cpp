@@ -1,8 +1,5 @@
 #include "cgopt/value_iteration.hpp"
 
-#include <omp.h>
-#include <sys/mman.h>  // madvise
-
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -11,6 +8,9 @@
 #include <new>
 #include <stdexcept>
 #include <utility>
+
+#include <omp.h>
+#include <sys/mman.h>  // madvise
 
 namespace cgopt {
 
@@ -206,13 +206,14 @@ inline double greedy(const LiveRows& L, std::int64_t k, const Load& J, double ga
 /// One Jacobi greedy sweep J -> out; returns the residual. chosen[k]: the policy's live row. The
 /// result does not depend on the threads or the schedule (each node is independent; max is exact).
 double jacobi_sweep(const LiveRows& L, const std::vector<double>& J, std::vector<double>& out,
-                    std::vector<std::int32_t>& policy, std::vector<std::int64_t>& chosen,
-                    double gamma, int threads) {
+                    std::vector<std::int32_t>& policy, std::vector<std::int64_t>& chosen, double gamma,
+                    int threads) {
   const auto n = static_cast<std::int64_t>(J.size());
   const PlainLoad load{J.data()};
   double residual = 0.0;
-#pragma omp parallel for schedule(dynamic, kChunk) reduction(max : residual) num_threads(threads) \
-    if (n >= kParallelMin)
+#pragma omp parallel for schedule(dynamic, kChunk) reduction(max         \
+                                                             : residual) \
+    num_threads(threads) if (n >= kParallelMin)
   for (std::int64_t k = 0; k < n; ++k) {
     out[k] = greedy(L, k, load, gamma, policy[k], chosen[k]);
     residual = std::max(residual, std::abs(out[k] - J[k]));
@@ -221,14 +222,14 @@ double jacobi_sweep(const LiveRows& L, const std::vector<double>& J, std::vector
 }
 
 /// One in-place greedy sweep; returns the largest change.
-double gauss_seidel_sweep(const LiveRows& L, std::vector<double>& J,
-                          std::vector<std::int32_t>& policy, std::vector<std::int64_t>& chosen,
-                          double gamma, int threads) {
+double gauss_seidel_sweep(const LiveRows& L, std::vector<double>& J, std::vector<std::int32_t>& policy,
+                          std::vector<std::int64_t>& chosen, double gamma, int threads) {
   const auto n = static_cast<std::int64_t>(J.size());
   double residual = 0.0;
   double* Jp = J.data();
   const RelaxedLoad load{Jp};
-#pragma omp parallel for schedule(static) reduction(max : residual) num_threads(threads) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) reduction(max \
+                                                    : residual) num_threads(threads) if (n >= kParallelMin)
   for (std::int64_t k = 0; k < n; ++k) {
     const double best = greedy(L, k, load, gamma, policy[k], chosen[k]);
     double old;
@@ -248,14 +249,13 @@ struct PolicyRows {
   std::vector<std::int32_t> successor;  ///< 5 per entry
   std::vector<float> weight;            ///< 5 per entry
   std::vector<double> reward;
-  std::vector<std::int64_t> ranges;     ///< entries packed by thread t: [ranges[t], ranges[t + 1])
+  std::vector<std::int64_t> ranges;  ///< entries packed by thread t: [ranges[t], ranges[t + 1])
 };
 
 /// Packs the rows `chosen` (-1: the policy falls) and sets out[k] = 0 where the policy falls, so
 /// that evaluation sweeps into `out` need to write the other nodes only.
 void pack_policy_rows(const LiveRows& L, const std::vector<std::int64_t>& node_ranges,
-                      const std::vector<std::int64_t>& chosen, std::vector<double>& out,
-                      PolicyRows& P) {
+                      const std::vector<std::int64_t>& chosen, std::vector<double>& out, PolicyRows& P) {
   const int threads = static_cast<int>(node_ranges.size()) - 1;
   P.ranges.assign(threads + 1, 0);
 #pragma omp parallel num_threads(threads)
@@ -314,7 +314,8 @@ void evaluation_sweep(const PolicyRows& P, const std::vector<double>& J, std::ve
 
 Solution value_iteration(const Transitions& T, const SolverParams& p) {
   p.validate();
-  if (T.num_nodes <= 0 || T.num_actions <= 0) throw std::invalid_argument("value_iteration: empty transitions");
+  if (T.num_nodes <= 0 || T.num_actions <= 0)
+    throw std::invalid_argument("value_iteration: empty transitions");
   const auto start = std::chrono::steady_clock::now();
   const int threads = p.threads > 0 ? p.threads : omp_get_max_threads();
   const auto n = static_cast<std::size_t>(T.num_nodes);
@@ -327,8 +328,7 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
   sol.policy.assign(n, 0);
   // The live row of each node's policy action (-1: it falls), kept in step with sol.policy.
   std::vector<std::int64_t> chosen(n);
-  for (std::size_t k = 0; k < n; ++k)
-    chosen[k] = L.first_fall[k] == 0 ? -1 : L.begin[k];  // action 0
+  for (std::size_t k = 0; k < n; ++k) chosen[k] = L.first_fall[k] == 0 ? -1 : L.begin[k];  // action 0
   std::vector<double> next(n, 0.0);
   PolicyRows policy_rows;
   for (int it = 0; it < p.max_iterations; ++it) {
@@ -338,8 +338,7 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
     } else {
       residual = jacobi_sweep(L, sol.value, next, sol.policy, chosen, p.gamma, sweep_threads);
       sol.value.swap(next);
-      if (p.method == SolverMethod::kModifiedPolicyIteration && residual > p.tol &&
-          p.evaluation_sweeps > 0) {
+      if (p.method == SolverMethod::kModifiedPolicyIteration && residual > p.tol && p.evaluation_sweeps > 0) {
         // The greedy sweep left 0 in sol.value where the policy falls; packing puts 0 in next.
         pack_policy_rows(L, ranges, chosen, next, policy_rows);
         for (int e = 0; e < p.evaluation_sweeps; ++e) {
@@ -360,15 +359,16 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
   return sol;
 }
 
-std::vector<bool> walking_set(const Transitions& T, const std::vector<std::int32_t>& policy, WalkingRule rule) {
+std::vector<bool> walking_set(const Transitions& T, const std::vector<std::int32_t>& policy,
+                              WalkingRule rule) {
   const std::int64_t n = T.num_nodes;
   if (static_cast<std::int64_t>(policy.size()) != n)
     throw std::invalid_argument("walking_set: policy has " + std::to_string(policy.size()) +
                                 " entries, the transitions " + std::to_string(n) + " nodes");
   for (std::int64_t k = 0; k < n; ++k)
     if (policy[k] < 0 || policy[k] >= T.num_actions)
-      throw std::invalid_argument("walking_set: policy[" + std::to_string(k) + "] = " +
-                                  std::to_string(policy[k]) + " is not an action index in [0, " +
+      throw std::invalid_argument("walking_set: policy[" + std::to_string(k) +
+                                  "] = " + std::to_string(policy[k]) + " is not an action index in [0, " +
                                   std::to_string(T.num_actions) + ")");
   // Predecessor lists (CSR) of the policy's rows, over successors with positive weight.
   std::vector<std::int64_t> start(n + 1, 0);

@@ -16,10 +16,8 @@ double WalkerState::swing_toe_dx(const ModelParams& model) const {
   return l * (std::cos(theta1) + std::cos(theta1 + theta2));
 }
 
-WalkerState WalkerState::from_mesh(const ModelParams& model, const Terrain& terrain,
-                                   const MeshCoords& m) {
-  if (!std::isfinite(m.x1) || !std::isfinite(m.x2) || !std::isfinite(m.dtheta1) ||
-      !std::isfinite(m.dtheta2))
+WalkerState WalkerState::from_mesh(const ModelParams& model, const Terrain& terrain, const MeshCoords& m) {
+  if (!std::isfinite(m.x1) || !std::isfinite(m.x2) || !std::isfinite(m.dtheta1) || !std::isfinite(m.dtheta2))
     throw std::invalid_argument("mesh coordinates must be finite");
   if (m.x2 >= 0.0)
     throw std::invalid_argument("mesh coordinate x2 (swing toe relative to stance toe) must be < 0, got " +

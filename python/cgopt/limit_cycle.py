@@ -21,7 +21,9 @@ def _require_uniform(sim: StepSimulator) -> None:
         raise ValueError("return_map needs flat or constant-slope terrain (one knot, no gaps, no steps)")
 
 
-def return_map(sim: StepSimulator, z, alpha_des: float, impulse: float) -> tuple[np.ndarray | None, StepOutcome]:
+def return_map(
+    sim: StepSimulator, z, alpha_des: float, impulse: float
+) -> tuple[np.ndarray | None, StepOutcome]:
     """One step from reduced state z; returns (next z or None if the step failed, outcome)."""
     _require_uniform(sim)
     s = WalkerState.from_mesh(sim.model, sim.terrain, 0.0, float(z[0]), float(z[1]), float(z[2]))
@@ -34,11 +36,11 @@ def return_map(sim: StepSimulator, z, alpha_des: float, impulse: float) -> tuple
 
 @dataclass
 class FixedPoint:
-    z: np.ndarray              #: (X2m, X3m, X4m) of the post-collision state
-    jacobian: np.ndarray       #: dP/dz at z (3 x 3)
-    eigenvalues: np.ndarray    #: of the Jacobian
-    residual: float            #: |P(z) - z|
-    outcome: StepOutcome       #: the step from z
+    z: np.ndarray  #: (X2m, X3m, X4m) of the post-collision state
+    jacobian: np.ndarray  #: dP/dz at z (3 x 3)
+    eigenvalues: np.ndarray  #: of the Jacobian
+    residual: float  #: |P(z) - z|
+    outcome: StepOutcome  #: the step from z
 
     @property
     def stable(self) -> bool:
@@ -98,9 +100,17 @@ def _newton(sim, z, alpha_des, impulse, tol, max_newton, h):
     return None
 
 
-def find_fixed_point(sim: StepSimulator, z0, alpha_des: float, impulse: float, *,
-                     warmup_steps: int = 30, tol: float = 1e-9, max_newton: int = 40,
-                     h: float = 1e-6) -> FixedPoint | None:
+def find_fixed_point(
+    sim: StepSimulator,
+    z0,
+    alpha_des: float,
+    impulse: float,
+    *,
+    warmup_steps: int = 30,
+    tol: float = 1e-9,
+    max_newton: int = 40,
+    h: float = 1e-6,
+) -> FixedPoint | None:
     """A fixed point of the step-to-step map near z0, by Newton's method on P(z) - z with
     backtracking (failed steps, such as scuffs and falls, bound the region where P is defined).
     Newton starts at z0; if it fails there, it starts again after up to `warmup_steps` of plain

@@ -57,22 +57,39 @@ def _stacked_axes(ax, n: int, width: float, height: float, who: str):
 def _shade_gaps(ax, terrain, x_begin: float, x_end: float, label: bool = True):
     """Red hatched vertical bands over the terrain's gaps in [x_begin, x_end]."""
     for i, (start, end) in enumerate(terrain.gaps_between(x_begin, x_end)):
-        ax.axvspan(start, end, facecolor=GAP_COLOR, alpha=0.25, edgecolor=GAP_COLOR, hatch="//",
-                   linewidth=0, zorder=0, label="gap" if (label and i == 0) else None)
+        ax.axvspan(
+            start,
+            end,
+            facecolor=GAP_COLOR,
+            alpha=0.25,
+            edgecolor=GAP_COLOR,
+            hatch="//",
+            linewidth=0,
+            zorder=0,
+            label="gap" if (label and i == 0) else None,
+        )
 
 
 # ---------------------------------------------------------------------------------------------
 # Terrain and footholds
 
 
-def plot_terrain(terrain, periods: float = 1.0, ax=None, x_begin: float = 0.0, footholds=None,
-                 title: str | None = None, legend: bool = True):
+def plot_terrain(
+    terrain,
+    periods: float = 1.0,
+    ax=None,
+    x_begin: float = 0.0,
+    footholds=None,
+    title: str | None = None,
+    legend: bool = True,
+):
     """The terrain's profile over ``periods`` periods from ``x_begin``, gaps as red hatched columns
     and risers vertical (drawn by :func:`cgopt.terrain_plot.plot_terrain`). footholds: absolute x
     of stance toes to mark on the ground. Returns the Figure."""
     fig, ax = _figure_and_axes(ax, 10.0, 2.6)
-    _draw_terrain(terrain, periods=periods, x_begin=x_begin, ax=ax, footholds=footholds,
-                  title=title, legend=legend)
+    _draw_terrain(
+        terrain, periods=periods, x_begin=x_begin, ax=ax, footholds=footholds, title=title, legend=legend
+    )
     return fig
 
 
@@ -85,8 +102,9 @@ def _footholds_of(terrain, trial_or_footholds) -> np.ndarray:
     return np.asarray(trial_or_footholds, dtype=float).reshape(-1)
 
 
-def plot_footholds(terrain, trial_or_footholds, periods: int = 1, ax=None, title: str | None = None,
-                   markersize: float = 3.0):
+def plot_footholds(
+    terrain, trial_or_footholds, periods: int = 1, ax=None, title: str | None = None, markersize: float = 3.0
+):
     """The paper's Figs 6 and 8: where on the periodic terrain the walker put its feet.
 
     trial_or_footholds: a TrialResult (its footholds via ``trial_metrics``), a TrialMetrics, or the
@@ -114,8 +132,16 @@ def plot_footholds(terrain, trial_or_footholds, periods: int = 1, ax=None, title
 
     _shade_gaps(dots_ax, terrain, 0.0, x_end)
     for k in range(periods):
-        dots_ax.plot(phase + k * period, index, "o", color=FOOTHOLD_COLOR, markersize=markersize,
-                     linestyle="none", label="footholds" if k == 0 else None, zorder=2)
+        dots_ax.plot(
+            phase + k * period,
+            index,
+            "o",
+            color=FOOTHOLD_COLOR,
+            markersize=markersize,
+            linestyle="none",
+            label="footholds" if k == 0 else None,
+            zorder=2,
+        )
     for k in range(1, periods):
         dots_ax.axvline(k * period, color="0.5", linestyle=":", linewidth=1)
     dots_ax.set_xlim(0.0, x_end)
@@ -128,8 +154,15 @@ def plot_footholds(terrain, trial_or_footholds, periods: int = 1, ax=None, title
         dots_ax.set_xlabel(f"x mod {period:g} m [m]")
     else:
         repeated = np.concatenate([phase + k * period for k in range(periods)]) if len(x) else []
-        _draw_terrain(terrain, periods=periods, x_begin=0.0, ax=ground_ax, footholds=repeated,
-                      legend=False, show_periods=periods > 1)
+        _draw_terrain(
+            terrain,
+            periods=periods,
+            x_begin=0.0,
+            ax=ground_ax,
+            footholds=repeated,
+            legend=False,
+            show_periods=periods > 1,
+        )
         ground_ax.set_xlabel(f"x mod {period:g} m [m]")
     if ax is None:
         fig.tight_layout()
@@ -156,8 +189,9 @@ def _break_at_steps(t, y, stance_x):
     return t, y
 
 
-def plot_dynamic_states(trial, ax=None, degrees: bool = False, t_range=None,
-                        title: str | None = None, show_set_point: bool = True):
+def plot_dynamic_states(
+    trial, ax=None, degrees: bool = False, t_range=None, title: str | None = None, show_set_point: bool = True
+):
     """The paper's Figs 7 and 9: theta1, theta2, dtheta1 and dtheta2 of a trial against time.
 
     trial: a TrialResult run with ``record_trajectory=True``. Heel strikes are thin vertical lines;
@@ -171,8 +205,12 @@ def plot_dynamic_states(trial, ax=None, degrees: bool = False, t_range=None,
     fig, axes = _stacked_axes(ax, 4, 10.0, 7.5, "plot_dynamic_states")
     scale = 180.0 / np.pi if degrees else 1.0
     unit = "deg" if degrees else "rad"
-    labels = (rf"$X_1 = \theta_1$ [{unit}]", rf"$X_2 = \theta_2$ [{unit}]",
-              r"$X_4 = \dot\theta_1$ [rad/s]", r"$X_3 = \dot\theta_2$ [rad/s]")
+    labels = (
+        rf"$X_1 = \theta_1$ [{unit}]",
+        rf"$X_2 = \theta_2$ [{unit}]",
+        r"$X_4 = \dot\theta_1$ [rad/s]",
+        r"$X_3 = \dot\theta_2$ [rad/s]",
+    )
     scales = (scale, scale, 1.0, 1.0)
     colors = (STANCE_COLOR, SWING_COLOR, STANCE_COLOR, SWING_COLOR)
     for j, a in enumerate(axes):
@@ -189,14 +227,26 @@ def plot_dynamic_states(trial, ax=None, degrees: bool = False, t_range=None,
         for s in trial.steps:
             t_set += [s.t_start, s.t_start + s.outcome.duration, np.nan]
             v_set += [s.action.alpha_des + np.pi] * 2 + [np.nan]
-        axes[1].plot(t_set, np.asarray(v_set) * scale, "--", color="k", linewidth=1,
-                     label=r"set point $\alpha_{des} + \pi$")
+        axes[1].plot(
+            t_set,
+            np.asarray(v_set) * scale,
+            "--",
+            color="k",
+            linewidth=1,
+            label=r"set point $\alpha_{des} + \pi$",
+        )
         axes[1].legend(loc="best", fontsize="small", framealpha=0.8)
     if trial.fell:
         t_end = trial.steps[-1].t_start + trial.steps[-1].outcome.duration
         for j, a in enumerate(axes):
-            a.plot([t_end], [y[-1, j] * scales[j]], "x", color="tab:red", markersize=8,
-                   label=f"fell: {trial.failure}" if j == 0 else None)
+            a.plot(
+                [t_end],
+                [y[-1, j] * scales[j]],
+                "x",
+                color="tab:red",
+                markersize=8,
+                label=f"fell: {trial.failure}" if j == 0 else None,
+            )
         axes[0].legend(loc="upper right", fontsize="small", framealpha=0.8)
     axes[-1].set_xlabel("time [s]")
     if t_range is not None:
@@ -250,8 +300,11 @@ def plot_energy_ledger(trial, model, ax=None, title: str | None = None, include_
     twin.semilogy(k, [max(abs(x.residual()), 1e-16) for x in e], "x", color="tab:purple", markersize=4)
     twin.set_ylabel("|ledger residual| [J]", color="tab:purple")
     if title is None:
-        title = (f"energy ledger: fell in step {len(steps) - 1} ({trial.failure})" if trial.fell
-                 else f"energy ledger: {len(steps)} steps")
+        title = (
+            f"energy ledger: fell in step {len(steps) - 1} ({trial.failure})"
+            if trial.fell
+            else f"energy ledger: {len(steps)} steps"
+        )
     top.set_title(title)
     return fig
 
@@ -294,8 +347,16 @@ def _slice_title(dims, fixed_coords):
     return ", ".join(f"{MESH_SHORT[d]} = {fixed_coords[d]:.3g} {MESH_UNITS[d]}" for d in others)
 
 
-def plot_value_slice(spec, values, dims=(0, 1), fixed=None, ax=None, terrain=None,
-                     title: str | None = None, cmap: str = "viridis"):
+def plot_value_slice(
+    spec,
+    values,
+    dims=(0, 1),
+    fixed=None,
+    ax=None,
+    terrain=None,
+    title: str | None = None,
+    cmap: str = "viridis",
+):
     """A 2-D slice of the value function J over the mesh (paper, Section II-B).
 
     spec: the MeshSpec the values belong to; values: J per node [m] (``Solution.value``).
@@ -315,8 +376,18 @@ def plot_value_slice(spec, values, dims=(0, 1), fixed=None, ax=None, terrain=Non
     return fig
 
 
-def plot_policy_slice(spec, policy, actions, dims=(0, 1), fixed=None, values=None, ax=None,
-                      terrain=None, title: str | None = None, cmap: str = "viridis"):
+def plot_policy_slice(
+    spec,
+    policy,
+    actions,
+    dims=(0, 1),
+    fixed=None,
+    values=None,
+    ax=None,
+    terrain=None,
+    title: str | None = None,
+    cmap: str = "viridis",
+):
     """A 2-D slice of the policy: the alpha_des [deg] each node commands.
 
     policy: action index per node (``Solution.policy``); actions: the ActionSet it indexes.
@@ -335,13 +406,27 @@ def plot_policy_slice(spec, policy, actions, dims=(0, 1), fixed=None, values=Non
         shown = np.where(v > 0, shown, np.nan)
     fig, ax = _figure_and_axes(ax, 7.0, 4.5)
     ax.set_facecolor("0.8")  # masked nodes: every action falls
-    mesh = ax.pcolormesh(xa, xb, np.ma.masked_invalid(shown), shading="nearest", cmap=cmap,
-                         vmin=alpha_deg.min(), vmax=alpha_deg.max())
+    mesh = ax.pcolormesh(
+        xa,
+        xb,
+        np.ma.masked_invalid(shown),
+        shading="nearest",
+        cmap=cmap,
+        vmin=alpha_deg.min(),
+        vmax=alpha_deg.max(),
+    )
     fig.colorbar(mesh, ax=ax, label=r"$\alpha_{des}$ [deg]")
     _label_slice(ax, dims, fixed_coords, title, terrain)
     if values is not None:
-        ax.text(0.99, 0.01, "grey: falls under every action", transform=ax.transAxes, ha="right",
-                va="bottom", fontsize="small")
+        ax.text(
+            0.99,
+            0.01,
+            "grey: falls under every action",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize="small",
+        )
     return fig
 
 
@@ -370,13 +455,23 @@ def _ground(ax, terrain, x_begin: float, x_end: float, floor: float):
         ax.fill_between(xs, hs, floor, color=FILL_COLOR, linewidth=0, zorder=1)
         ax.plot(xs, hs, color=GROUND_COLOR, linewidth=1.5, zorder=3)
     for start, end in gaps:
-        ax.axvspan(start, end, facecolor=GAP_COLOR, alpha=0.3, hatch="//", edgecolor=GAP_COLOR,
-                   linewidth=0, zorder=2)
+        ax.axvspan(
+            start, end, facecolor=GAP_COLOR, alpha=0.3, hatch="//", edgecolor=GAP_COLOR, linewidth=0, zorder=2
+        )
 
 
-def animate_walker(model, terrain, trial, path, fps: float = 20.0, speed: float = 1.0,
-                   window: float = 2.5, max_frames: int | None = None, dpi: int = 80,
-                   size=(6.0, 4.0)):
+def animate_walker(
+    model,
+    terrain,
+    trial,
+    path,
+    fps: float = 20.0,
+    speed: float = 1.0,
+    window: float = 2.5,
+    max_frames: int | None = None,
+    dpi: int = 80,
+    size=(6.0, 4.0),
+):
     """Write an animated GIF of the walker (stick figure: stance leg blue, swing leg orange, point
     masses as dots) on its terrain, following it along, with matplotlib's PillowWriter.
 
@@ -412,17 +507,22 @@ def animate_walker(model, terrain, trial, path, fps: float = 20.0, speed: float 
     ax.set_xlabel("x [m]")
     ax.set_ylabel("height [m]")
     ax.set_aspect("equal")
-    stance_line, = ax.plot([], [], "-", color=STANCE_COLOR, linewidth=2.5, zorder=5)
-    swing_line, = ax.plot([], [], "-", color=SWING_COLOR, linewidth=2.5, zorder=5)
-    legs_mass, = ax.plot([], [], "o", color="k", markersize=4, zorder=6)
-    hip_mass, = ax.plot([], [], "o", color="k", markersize=7, zorder=6)
+    (stance_line,) = ax.plot([], [], "-", color=STANCE_COLOR, linewidth=2.5, zorder=5)
+    (swing_line,) = ax.plot([], [], "-", color=SWING_COLOR, linewidth=2.5, zorder=5)
+    (legs_mass,) = ax.plot([], [], "o", color="k", markersize=4, zorder=6)
+    (hip_mass,) = ax.plot([], [], "o", color="k", markersize=7, zorder=6)
     clock = ax.text(0.02, 0.95, "", transform=ax.transAxes, va="top", fontsize="small")
 
     writer = PillowWriter(fps=fps)
     with writer.saving(fig, str(path), dpi):
         for k, (toe_y, p) in enumerate(points):
-            st, sm, hip, wm, wt = (p["stance_toe"], p["stance_mass"], p["hip"], p["swing_mass"],
-                                   p["swing_toe"])
+            st, sm, hip, wm, wt = (
+                p["stance_toe"],
+                p["stance_mass"],
+                p["hip"],
+                p["swing_mass"],
+                p["swing_toe"],
+            )
             stance_line.set_data([st[0], hip[0]], [st[1], hip[1]])
             swing_line.set_data([hip[0], wt[0]], [hip[1], wt[1]])
             legs_mass.set_data([sm[0], wm[0]], [sm[1], wm[1]])

@@ -26,7 +26,7 @@ def load_config(path) -> _core.Config:
     return _core.Config.load(str(path))
 
 
-def run(config, output_dir=None, stage: str = "all", threads: int = 0, verbosity: int = 0) -> "RunFolder":
+def run(config, output_dir=None, stage: str = "all", threads: int = 0, verbosity: int = 0) -> RunFolder:
     """Run the pipeline (stage: all | build | solve | simulate) and load the run folder."""
     if not isinstance(config, _core.Config):
         config = load_config(config)
@@ -42,9 +42,9 @@ class RunFolder:
     path: Path
     config: _core.Config
     summary: dict
-    value: np.ndarray | None = None      #: J per node [m]
-    policy: np.ndarray | None = None     #: action index per node
-    walking: np.ndarray | None = None    #: bool per node
+    value: np.ndarray | None = None  #: J per node [m]
+    policy: np.ndarray | None = None  #: action index per node
+    walking: np.ndarray | None = None  #: bool per node
     residuals: np.ndarray | None = None  #: Bellman residual per greedy sweep
     steps: dict = field(default_factory=dict)  #: steps.csv columns as arrays
 
@@ -55,8 +55,9 @@ class RunFolder:
     def transitions(self):
         """The cached transitions, verified against this configuration."""
         cfg = self.config
-        identity = _core.transitions_identity(cfg.model, cfg.control, cfg.terrain(), cfg.simulator,
-                                              cfg.mesh, cfg.actions)
+        identity = _core.transitions_identity(
+            cfg.model, cfg.control, cfg.terrain(), cfg.simulator, cfg.mesh, cfg.actions
+        )
         return _core.Transitions.load(str(self.path / "transitions.trn"), identity)
 
     def footholds(self) -> np.ndarray:
@@ -112,19 +113,30 @@ def replay_trial(run: RunFolder | str | Path):
     s0 = _core.WalkerState.from_mesh(cfg.model, terrain, *[float(v) for v in start])
     actions = [_core.Action(float(a), float(p)) for a, p in zip(run.steps["alpha_des"], run.steps["impulse"])]
     taken = iter(actions)
-    params = _core.TrialParams(duration=cfg.trial.duration, max_steps=len(actions), record_trajectory=True,
-                               trajectory_dt=cfg.trial.trajectory_dt)
+    params = _core.TrialParams(
+        duration=cfg.trial.duration,
+        max_steps=len(actions),
+        record_trajectory=True,
+        trajectory_dt=cfg.trial.trajectory_dt,
+    )
     trial = _core.run_trial(sim, s0, lambda state: next(taken), params)
     x = np.array([st.outcome.start.x for st in trial.steps])
     recorded = run.steps["x"]
-    if len(x) != len(recorded) or not np.allclose(x, recorded, rtol=0, atol=1e-6) or \
-            bool(trial.steps[-1].outcome.ok) != bool(run.steps["ok"][-1]):
-        raise ValueError(f"{run.path}: the replayed trial ({len(x)} steps) does not match steps.csv "
-                         f"({len(recorded)} steps)")
+    if (
+        len(x) != len(recorded)
+        or not np.allclose(x, recorded, rtol=0, atol=1e-6)
+        or bool(trial.steps[-1].outcome.ok) != bool(run.steps["ok"][-1])
+    ):
+        raise ValueError(
+            f"{run.path}: the replayed trial ({len(x)} steps) does not match steps.csv "
+            f"({len(recorded)} steps)"
+        )
     return trial
 
 
-def plot_run(run: RunFolder | str | Path, out_dir=None, states: bool = False, gif: bool = False) -> list[Path]:
+def plot_run(
+    run: RunFolder | str | Path, out_dir=None, states: bool = False, gif: bool = False
+) -> list[Path]:
     """The standard figures of a run folder as PNGs: footholds, and the value and policy slices when
     the run solved; with states, the trial's dynamic states (states.png, the first 10 s); with gif,
     an animation of the walker (walker.gif, the first 15 s at 10 frames per second). Both replay the
@@ -144,8 +156,9 @@ def plot_run(run: RunFolder | str | Path, out_dir=None, states: bool = False, gi
         fig = plots.plot_value_slice(spec, run.value, dims=(0, 1), terrain=run.terrain)
         written.append(out / "value_slice.png")
         fig.savefig(written[-1], dpi=100)
-        fig = plots.plot_policy_slice(spec, run.policy, run.config.actions, dims=(0, 1), values=run.value,
-                                      terrain=run.terrain)
+        fig = plots.plot_policy_slice(
+            spec, run.policy, run.config.actions, dims=(0, 1), values=run.value, terrain=run.terrain
+        )
         written.append(out / "policy_slice.png")
         fig.savefig(written[-1], dpi=100)
     if run.steps and (states or gif):
@@ -153,22 +166,27 @@ def plot_run(run: RunFolder | str | Path, out_dir=None, states: bool = False, gi
         if states:
             t = run.summary.get("trial", {})
             title = f"{t.get('controller', 'trial')}: {trial.time:.1f} s, {trial.successful_steps} steps" + (
-                f", fell: {trial.failure}" if trial.fell else "")
+                f", fell: {trial.failure}" if trial.fell else ""
+            )
             fig = plots.plot_dynamic_states(trial, t_range=(0.0, min(trial.time, 10.0)), title=title)
             written.append(out / "states.png")
             fig.savefig(written[-1], dpi=100)
         if gif:
             written.append(out / "walker.gif")
-            plots.animate_walker(run.config.model, run.terrain, trial, written[-1], fps=10, max_frames=150,
-                                 dpi=60)
+            plots.animate_walker(
+                run.config.model, run.terrain, trial, written[-1], fps=10, max_frames=150, dpi=60
+            )
     return written
 
 
 def main(argv=None) -> int:
     """cgopt-plot-run: a run folder's figures, written into it."""
-    ap = argparse.ArgumentParser(prog="cgopt-plot-run", description="Draw a cg_solve run folder's figures into it: "
-                                 "footholds.png, states.png (dynamic states), value_slice.png and policy_slice.png "
-                                 "(when the run solved), walker.gif with --gif.")
+    ap = argparse.ArgumentParser(
+        prog="cgopt-plot-run",
+        description="Draw a cg_solve run folder's figures into it: "
+        "footholds.png, states.png (dynamic states), value_slice.png and policy_slice.png "
+        "(when the run solved), walker.gif with --gif.",
+    )
     ap.add_argument("run", type=Path, help="the run folder, or a configuration file (its [output] dir)")
     ap.add_argument("--gif", action="store_true", help="also walker.gif (the first 15 s)")
     ap.add_argument("--out", type=Path, default=None, help="write the figures here instead")

@@ -46,9 +46,16 @@ def _solid_intervals(x_begin: float, x_end: float, gaps: np.ndarray) -> list[tup
     return out
 
 
-def plot_terrain(terrain: Terrain, periods: float = 2.0, x_begin: float = 0.0, ax=None,
-                 footholds: Sequence[float] | np.ndarray | None = None, title: str | None = None,
-                 show_periods: bool = True, legend: bool = True):
+def plot_terrain(
+    terrain: Terrain,
+    periods: float = 2.0,
+    x_begin: float = 0.0,
+    ax=None,
+    footholds: Sequence[float] | np.ndarray | None = None,
+    title: str | None = None,
+    show_periods: bool = True,
+    legend: bool = True,
+):
     """Draw ``terrain`` over [x_begin, x_begin + periods * period] into ``ax``.
 
     ax: a matplotlib Axes; None makes a new Agg figure (``ax.figure``). footholds: absolute x of
@@ -69,27 +76,36 @@ def plot_terrain(terrain: Terrain, periods: float = 2.0, x_begin: float = 0.0, a
     for i, (a, b) in enumerate(_solid_intervals(x_begin, x_end, gaps)):
         xs, hs = terrain.outline(a, b)
         ax.fill_between(xs, hs, floor, color=FILL_COLOR, linewidth=0, zorder=1)
-        ax.plot(xs, hs, color=GROUND_COLOR, linewidth=1.5, zorder=3,
-                label="ground" if i == 0 else None)
+        ax.plot(xs, hs, color=GROUND_COLOR, linewidth=1.5, zorder=3, label="ground" if i == 0 else None)
     for i, (start, end) in enumerate(gaps):
-        ax.axvspan(start, end, facecolor=GAP_COLOR, alpha=0.3, edgecolor=GAP_COLOR, hatch="//",
-                   linewidth=0, zorder=2, label="gap" if i == 0 else None)
+        ax.axvspan(
+            start,
+            end,
+            facecolor=GAP_COLOR,
+            alpha=0.3,
+            edgecolor=GAP_COLOR,
+            hatch="//",
+            linewidth=0,
+            zorder=2,
+            label="gap" if i == 0 else None,
+        )
         # The walls of the gap, from the ground at each edge down to the bottom of the plot.
         walls = [x for x in (start, end) if x_begin < x < x_end]
         if walls:
-            ax.vlines(walls, floor, terrain.height(np.array(walls)), color=GROUND_COLOR,
-                      linewidth=1.5, zorder=3)
+            ax.vlines(
+                walls, floor, terrain.height(np.array(walls)), color=GROUND_COLOR, linewidth=1.5, zorder=3
+            )
     if show_periods:
         first = np.ceil(x_begin / period) * period
         bounds = [x for x in np.arange(first, x_end + 1e-9, period) if x_begin < x < x_end]
         for j, x in enumerate(bounds):
-            ax.axvline(x, color="0.4", linestyle=":", linewidth=1, zorder=2.5,
-                       label="period" if j == 0 else None)
+            ax.axvline(
+                x, color="0.4", linestyle=":", linewidth=1, zorder=2.5, label="period" if j == 0 else None
+            )
     if footholds is not None and len(footholds) > 0:
         f = np.asarray(footholds, dtype=float)
         f = f[(f >= x_begin) & (f <= x_end)]
-        ax.plot(f, terrain.height(f), "o", color="tab:blue", markersize=4, zorder=4,
-                label="footholds")
+        ax.plot(f, terrain.height(f), "o", color="tab:blue", markersize=4, zorder=4, label="footholds")
     ax.set_xlim(x_begin, x_end)
     ax.set_ylim(floor, hi + 0.25 * span)
     ax.set_xlabel("x [m]")
@@ -101,9 +117,15 @@ def plot_terrain(terrain: Terrain, periods: float = 2.0, x_begin: float = 0.0, a
     return ax
 
 
-def terrain_figure(terrains: Terrain | Sequence[Terrain], periods: float = 2.0,
-                   x_begin: float = 0.0, titles: Sequence[str] | None = None, footholds=None,
-                   width: float = 12.0, row_height: float = 2.6):
+def terrain_figure(
+    terrains: Terrain | Sequence[Terrain],
+    periods: float = 2.0,
+    x_begin: float = 0.0,
+    titles: Sequence[str] | None = None,
+    footholds=None,
+    width: float = 12.0,
+    row_height: float = 2.6,
+):
     """A Figure (Agg canvas) with one row per terrain, each over ``periods`` periods.
 
     footholds: None, or one sequence of absolute x per terrain. Returns the Figure.
@@ -115,15 +137,22 @@ def terrain_figure(terrains: Terrain | Sequence[Terrain], periods: float = 2.0,
     fig = _new_figure(width, row_height * len(terrains))
     axes = fig.subplots(len(terrains), 1, squeeze=False)[:, 0]
     for i, (t, ax) in enumerate(zip(terrains, axes)):
-        plot_terrain(t, periods=periods, x_begin=x_begin, ax=ax,
-                     footholds=None if footholds is None else footholds[i],
-                     title=None if titles is None else titles[i], legend=i == 0)
+        plot_terrain(
+            t,
+            periods=periods,
+            x_begin=x_begin,
+            ax=ax,
+            footholds=None if footholds is None else footholds[i],
+            title=None if titles is None else titles[i],
+            legend=i == 0,
+        )
     fig.tight_layout()
     return fig
 
 
-def save_terrain_plot(terrains: Terrain | Sequence[Terrain], path, periods: float = 2.0,
-                      dpi: int = 120, **kwargs):
+def save_terrain_plot(
+    terrains: Terrain | Sequence[Terrain], path, periods: float = 2.0, dpi: int = 120, **kwargs
+):
     """Write terrain_figure(terrains, periods, **kwargs) to ``path`` (PNG, PDF, SVG by suffix)."""
     fig = terrain_figure(terrains, periods=periods, **kwargs)
     fig.savefig(path, dpi=dpi)

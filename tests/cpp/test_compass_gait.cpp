@@ -1,9 +1,8 @@
 // Equations of motion: consistency of mass matrix, bias and accelerations; energy conservation.
-#include <gtest/gtest.h>
-
 #include <cmath>
 
 #include <Eigen/Dense>
+#include <gtest/gtest.h>
 
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/step_simulator.hpp"
@@ -51,7 +50,8 @@ TEST(CompassGait, AccelerationsSolveTheEquationsOfMotion) {
   const double tau = 3.7;
   double dd1, dd2;
   accelerations(p, s.theta1, s.theta2, s.dtheta1, s.dtheta2, tau, dd1, dd2);
-  const Eigen::Vector2d lhs = mass_matrix(p, s.theta2) * Eigen::Vector2d(dd1, dd2) + dynamics_bias(p, s.q(), s.dq());
+  const Eigen::Vector2d lhs =
+      mass_matrix(p, s.theta2) * Eigen::Vector2d(dd1, dd2) + dynamics_bias(p, s.q(), s.dq());
   EXPECT_NEAR(lhs[0], 0.0, 1e-12);
   EXPECT_NEAR(lhs[1], tau, 1e-12);
 }

@@ -1,13 +1,13 @@
 // The energy ledger of a step (energy_ledger.hpp): it closes to the integrator's tolerance, links
 // one step to the next, and its terms have the right signs.
-#include <gtest/gtest.h>
-
 #include <cmath>
 
-#include "cgopt/units.hpp"
+#include <gtest/gtest.h>
+
 #include "cgopt/energy_ledger.hpp"
 #include "cgopt/terrain_families.hpp"
 #include "cgopt/trial.hpp"
+#include "cgopt/units.hpp"
 
 using namespace cgopt;
 
@@ -54,10 +54,10 @@ TEST(EnergyLedger, EachStepStartsWithTheEnergyThePreviousOneEnded) {
     EXPECT_NEAR(r.steps[i + 1].energy.pre_strike, r.steps[i].energy.end, 1e-11);
   for (const TrialStep& st : r.steps) {
     const StepEnergy& e = st.energy;
-    EXPECT_GT(e.toe_off_work, 0.0);   // a 2 kg m/s push adds energy
-    EXPECT_GT(e.collision_loss, 0.0); // a plastic strike removes it
-    EXPECT_NEAR(e.launch_kinetic + e.launch_potential,
-                e.pre_strike + e.toe_off_work - e.collision_loss, 1e-10);
+    EXPECT_GT(e.toe_off_work, 0.0);    // a 2 kg m/s push adds energy
+    EXPECT_GT(e.collision_loss, 0.0);  // a plastic strike removes it
+    EXPECT_NEAR(e.launch_kinetic + e.launch_potential, e.pre_strike + e.toe_off_work - e.collision_loss,
+                1e-10);
     if (st.outcome.ok) {
       EXPECT_TRUE(std::isfinite(e.rise));
     } else {

@@ -1,12 +1,12 @@
 // fast_sincos against glibc's sin and cos: error below 2 max(|value|, 1/2) 2^-52 everywhere a
 // walker's angles go; exact fallbacks outside; the quadrant boundaries handled.
 // Compiled with the same floating-point flags as the swing's files that use it (CMakeLists.txt).
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "fast_sincos.hpp"
 

@@ -1,13 +1,13 @@
 // Heel strike and toe-off: conserved momenta computed independently from point positions and
 // velocities; positions continuous; rewind and collide inverse to each other.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
-#include "cgopt/toe_off.hpp"
 #include "cgopt/terrain.hpp"
+#include "cgopt/toe_off.hpp"
 
 using namespace cgopt;
 
@@ -27,7 +27,9 @@ PointVelocities point_velocities(const ModelParams& p, const WalkerState& s) {
   b.theta1 -= h * s.dtheta1;
   b.theta2 -= h * s.dtheta2;
   const WalkerPoints pa = walker_points(p, a, 0.0), pb = walker_points(p, b, 0.0);
-  auto d = [h](const Eigen::Vector2d& x, const Eigen::Vector2d& y) -> Eigen::Vector2d { return (x - y) / (2 * h); };
+  auto d = [h](const Eigen::Vector2d& x, const Eigen::Vector2d& y) -> Eigen::Vector2d {
+    return (x - y) / (2 * h);
+  };
   PointVelocities out;
   out.r = walker_points(p, s, 0.0);
   out.v = {d(pa.stance_toe, pb.stance_toe), d(pa.stance_mass, pb.stance_mass), d(pa.hip, pb.hip),

@@ -1,8 +1,8 @@
 // Mesh indexing and barycentric interpolation on the Kuhn triangulation.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "cgopt/mesh.hpp"
 
@@ -23,7 +23,9 @@ std::array<double, 4> random_point(const MeshSpec& s, std::mt19937_64& rng) {
   return x;
 }
 
-double affine(const std::array<double, 4>& x) { return 0.3 + 1.5 * x[0] - 2.0 * x[1] + 0.7 * x[2] + 0.25 * x[3]; }
+double affine(const std::array<double, 4>& x) {
+  return 0.3 + 1.5 * x[0] - 2.0 * x[1] + 0.7 * x[2] + 0.25 * x[3];
+}
 }  // namespace
 
 TEST(Mesh, PaperTableHas411600Nodes) {

@@ -1,8 +1,8 @@
 // The parameter descriptions (parameter_fields.hpp) are the one place a field's name, range and
 // unit are written: the INI keys, validate() and the text forms all follow them.
-#include <gtest/gtest.h>
-
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "cgopt/config.hpp"
 #include "cgopt/parameter_fields.hpp"
@@ -30,11 +30,14 @@ std::string invalid_argument_of(const std::function<void()>& f) {
 
 TEST(ParameterFields, TheIniKeyAndValidateAllowTheSameRange) {
   // rtol = 1 once passed the key's check and was refused later by validate(), without a line.
-  EXPECT_NE(config_error("[integrator]\nrtol = 1\n").find("c.ini:2: [integrator] rtol: value 1 out of range; allowed: (0, 1)"),
+  EXPECT_NE(config_error("[integrator]\nrtol = 1\n")
+                .find("c.ini:2: [integrator] rtol: value 1 out of range; allowed: (0, 1)"),
             std::string::npos);
   IntegratorParams p;
   p.rtol = 1.0;
-  EXPECT_NE(invalid_argument_of([&] { p.validate(); }).find("integrator.rtol: value 1 out of range; allowed: (0, 1)"),
+  EXPECT_NE(invalid_argument_of([&] {
+              p.validate();
+            }).find("integrator.rtol: value 1 out of range; allowed: (0, 1)"),
             std::string::npos);
   p.rtol = 0.5;
   EXPECT_NO_THROW(p.validate());
@@ -55,22 +58,26 @@ TEST(ParameterFields, TextFormsReadBackExactly) {
   EXPECT_EQ(field_text(100000.0, f), "100000");
   const Field n = Field{"n", "a count"}.between(2, 10);
   EXPECT_EQ(parse_field<int>("7", n), 7);
-  EXPECT_NE(invalid_argument_of([&] { parse_field<int>("7.5", n); }).find("expected an integer"), std::string::npos);
-  EXPECT_NE(invalid_argument_of([&] { parse_field<int>("11", n); }).find("allowed: 2 to 10"), std::string::npos);
+  EXPECT_NE(invalid_argument_of([&] { parse_field<int>("7.5", n); }).find("expected an integer"),
+            std::string::npos);
+  EXPECT_NE(invalid_argument_of([&] { parse_field<int>("11", n); }).find("allowed: 2 to 10"),
+            std::string::npos);
   const Field e{"toe_off", "model"};
   EXPECT_EQ(parse_field<ToeOffModel>(field_text(ToeOffModel::kUnchecked, e), e), ToeOffModel::kUnchecked);
   const Field b = Field{"start", "where"}.words("given", "best_node");
   EXPECT_EQ(field_text(true, b), "best_node");
   EXPECT_FALSE(parse_field<bool>("given", b));
-  EXPECT_NE(invalid_argument_of([&] { parse_field<bool>("yes", b); }).find("allowed: given, best_node"), std::string::npos);
+  EXPECT_NE(invalid_argument_of([&] { parse_field<bool>("yes", b); }).find("allowed: given, best_node"),
+            std::string::npos);
 }
 
 TEST(ParameterFields, AnglesAreWrittenInDegreesAndStoredInRadians) {
   const Config c = Config::parse("[action]\nalpha_des_deg = 30\n");
   EXPECT_DOUBLE_EQ(c.action.alpha_des, 30.0 * M_PI / 180.0);
   EXPECT_NE(c.to_ini().find("alpha_des_deg = 30 "), std::string::npos);
-  EXPECT_NE(config_error("[action]\nalpha_des_deg = 180\n").find("value 180 out of range; allowed: (-180, 180)"),
-            std::string::npos);
+  EXPECT_NE(
+      config_error("[action]\nalpha_des_deg = 180\n").find("value 180 out of range; allowed: (-180, 180)"),
+      std::string::npos);
 }
 
 TEST(ParameterFields, EveryKeyRoundTripsThroughTheIniText) {

@@ -1,9 +1,6 @@
 // Bad input, integrator faults, checkpoints and file checks (docs/robustness.md): every public
 // entry refuses bad input with a clear exception, integrator trouble becomes a failure reason,
 // an interrupted build resumes bit-identically, and corrupted files are detected.
-#include <gtest/gtest.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,13 +9,16 @@
 #include <stdexcept>
 #include <string>
 
-#include "cgopt/units.hpp"
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include "cgopt/build_checkpoint.hpp"
 #include "cgopt/config.hpp"
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_families.hpp"
 #include "cgopt/transition_builder.hpp"
+#include "cgopt/units.hpp"
 #include "cgopt/value_iteration.hpp"
 
 using namespace cgopt;
@@ -51,7 +51,8 @@ ActionSet two_actions() { return ActionSet{{28 * kDeg, 34 * kDeg}, {2.0}}; }
 
 /// A fresh scratch directory under the test temp dir.
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("cgopt_robustness_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("cgopt_robustness_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -79,7 +80,8 @@ TEST(StepInput, NonFiniteStatesAreRefused) {
       WalkerState s = good;
       double* v[5] = {&s.x, &s.theta1, &s.theta2, &s.dtheta1, &s.dtheta2};
       *v[field] = bad;
-      EXPECT_NE(invalid_argument_message([&] { sim.step(s, Action{}); }).find("must be finite"), std::string::npos);
+      EXPECT_NE(invalid_argument_message([&] { sim.step(s, Action{}); }).find("must be finite"),
+                std::string::npos);
       EXPECT_THROW(sim.begin(s, 2.0), std::invalid_argument);
     }
   }
@@ -99,7 +101,8 @@ TEST(StepInput, AStateWhoseSwingToeIsOffTheGroundIsRefused) {
   EXPECT_NE(above.find("swing toe"), std::string::npos) << above;
   EXPECT_NE(above.find("above the ground"), std::string::npos) << above;
   s.theta2 += 0.1;  // ... or sinks in
-  EXPECT_NE(invalid_argument_message([&] { sim.step(s, Action{}); }).find("below the ground"), std::string::npos);
+  EXPECT_NE(invalid_argument_message([&] { sim.step(s, Action{}); }).find("below the ground"),
+            std::string::npos);
   // A state made for another terrain does not stand on this one.
   const Terrain bump = Terrain::from_knots({0.0, 1.0, 1.5, 2.0}, {0.0, 0.0, 0.1, 0.0}, 7.0);
   const WalkerState on_flat = WalkerState::from_mesh(p, t, {2.0, -0.5, -1.2, 0.8});
@@ -170,7 +173,8 @@ TEST(IntegratorFaults, CvodeErrorsBecomeIntegratorFailuresNamingTheFlag) {
   const Case cases[] = {
       {"too much work", ControlParams{}, 3, "max_internal_steps"},
       {"corrector convergence (stiff derivative gain)", ControlParams{0.0, 1e100}, 100000, "CV_CONV_FAILURE"},
-      {"right-hand side overflows at the first call", ControlParams{1.7e308, 10.0}, 100000, "CV_FIRST_RHSFUNC_ERR"},
+      {"right-hand side overflows at the first call", ControlParams{1.7e308, 10.0}, 100000,
+       "CV_FIRST_RHSFUNC_ERR"},
   };
   for (const Case& c : cases) {
     const StepOutcome o = step_with(IntegratorKind::kCvode, c.control, c.max_internal_steps);
@@ -202,7 +206,8 @@ TEST(IntegratorFaults, RootFunctionFailureAndIllegalInputAreReported) {
     sys.toe_y = kNaN;  // every clearance is NaN: the root function fails
     const PhaseResult r = integrator->integrate(sys, 0.0, y0, 1.0, nullptr);
     EXPECT_EQ(r.end, PhaseResult::End::kIntegratorFailure) << to_string(kind);
-    if (kind == IntegratorKind::kCvode) EXPECT_NE(r.message.find("CV_RTFUNC_FAIL"), std::string::npos) << r.message;
+    if (kind == IntegratorKind::kCvode)
+      EXPECT_NE(r.message.find("CV_RTFUNC_FAIL"), std::string::npos) << r.message;
   }
   ip.kind = IntegratorKind::kCvode;
   auto cvode = make_integrator(ip);
@@ -409,20 +414,24 @@ TEST(OtherEntries, BuildRefusesBadOptionsAndDegenerateMeshes) {
   EXPECT_THROW(f.build(o), std::invalid_argument);
   MeshSpec empty = tiny_mesh();
   empty.count[2] = 1;
-  EXPECT_THROW(build_transitions(f.model, f.control, f.terrain, f.sim, empty, f.actions), std::invalid_argument);
+  EXPECT_THROW(build_transitions(f.model, f.control, f.terrain, f.sim, empty, f.actions),
+               std::invalid_argument);
   MeshSpec flat_range = tiny_mesh();
   flat_range.max[3] = flat_range.min[3];
-  EXPECT_THROW(build_transitions(f.model, f.control, f.terrain, f.sim, flat_range, f.actions), std::invalid_argument);
+  EXPECT_THROW(build_transitions(f.model, f.control, f.terrain, f.sim, flat_range, f.actions),
+               std::invalid_argument);
   EXPECT_THROW(build_transitions(f.model, f.control, f.terrain, f.sim, f.mesh, ActionSet{{}, {2.0}}),
                std::invalid_argument);
   ModelParams no_mass = f.model;
   no_mass.m = 0.0;
-  EXPECT_THROW(build_transitions(no_mass, f.control, f.terrain, f.sim, f.mesh, f.actions), std::invalid_argument);
+  EXPECT_THROW(build_transitions(no_mass, f.control, f.terrain, f.sim, f.mesh, f.actions),
+               std::invalid_argument);
 }
 
 TEST(OtherEntries, TerrainRefusesOverflowAndUnboundedQueries) {
-  EXPECT_NE(invalid_argument_message([] { Terrain::from_knots({0.0, 1e-300}, {1e308, -1e308}, 7.0); })
-                .find("overflows"),
+  EXPECT_NE(invalid_argument_message([] {
+              Terrain::from_knots({0.0, 1e-300}, {1e308, -1e308}, 7.0);
+            }).find("overflows"),
             std::string::npos);
   const Terrain t = terrain_preset("rough").terrain;
   EXPECT_THROW(t.outline(0.0, 1e12), std::invalid_argument);

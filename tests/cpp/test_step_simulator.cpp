@@ -1,15 +1,15 @@
 // The step simulator: strike location, agreement of the two integrators, every failure reason.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
 #include <set>
 
-#include "cgopt/units.hpp"
+#include <gtest/gtest.h>
+
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
-#include "cgopt/toe_off.hpp"
 #include "cgopt/step_simulator.hpp"
+#include "cgopt/toe_off.hpp"
+#include "cgopt/units.hpp"
 
 using namespace cgopt;
 
@@ -40,7 +40,8 @@ std::vector<MeshCoords> mesh_samples(int n, unsigned seed) {
 
 TEST(StepSimulator, HeelStrikeLiesOnTheTerrain) {
   const ModelParams p;
-  for (const Terrain& t : {Terrain::flat(), Terrain::constant_slope(-4 * kDeg), Terrain::constant_slope(3 * kDeg)})
+  for (const Terrain& t :
+       {Terrain::flat(), Terrain::constant_slope(-4 * kDeg), Terrain::constant_slope(3 * kDeg)})
     for (IntegratorKind kind : {IntegratorKind::kOdeint, IntegratorKind::kCvode}) {
       StepSimulator sim(p, ControlParams{}, t, params(kind));
       int strikes = 0;
@@ -198,8 +199,8 @@ TEST(StepFailures, ScuffWhenTheToeExtendsIntoTheGround) {
   const double xt = flat.wrap(w.swing_toe.x()), ht = w.swing_toe.y();
   const double half_width = 0.5 * std::abs(xt - s.x);
   ASSERT_GT(half_width, 0.002);
-  const Terrain bump = Terrain::from_knots({0.0, xt - half_width, xt, xt + half_width},
-                                           {0.0, 0.0, ht + 0.05, 0.0}, 7.0);
+  const Terrain bump =
+      Terrain::from_knots({0.0, xt - half_width, xt, xt + half_width}, {0.0, 0.0, ht + 0.05, 0.0}, 7.0);
   ASSERT_NEAR(bump.height(s.x), 0.0, 1e-12);
   StepSimulator sim(p, ControlParams{}, bump);
   EXPECT_EQ(sim.step(s, {30 * kDeg, 2.0}).failure, StepFailure::kScuff);

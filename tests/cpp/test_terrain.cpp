@@ -1,7 +1,5 @@
 // The terrain: queries (periodicity, continuity except at steps, gaps, risers), validation of every
 // bad input, CSV files, the [terrain] configuration, and heel strikes on steps and narrow bumps.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,11 +10,13 @@
 #include <sstream>
 #include <string>
 
-#include "cgopt/units.hpp"
+#include <gtest/gtest.h>
+
 #include "cgopt/config.hpp"
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_csv.hpp"
+#include "cgopt/units.hpp"
 
 using namespace cgopt;
 
@@ -150,8 +150,7 @@ TEST(TerrainQueries, GapsAreHalfOpenAndRepeat) {
   EXPECT_DOUBLE_EQ(g[3].end, 13.1);
   for (double x : random_x(500, -7.0, 14.0, 6)) {
     bool inside = false;
-    for (const Gap& gp : t.gaps_between(-7.0, 14.0))
-      inside = inside || (x >= gp.start && x < gp.end);
+    for (const Gap& gp : t.gaps_between(-7.0, 14.0)) inside = inside || (x >= gp.start && x < gp.end);
     EXPECT_EQ(inside, t.in_gap(x)) << x;
   }
 }
@@ -249,10 +248,8 @@ TEST(TerrainValidation, EachBadInputIsRefusedWithItsReason) {
   EXPECT_REFUSED(Terrain::from_knots({}, {}, P), "at least one knot");
   EXPECT_REFUSED(Terrain::from_knots({0.0}, {0.0}, P, 0.0, {{6.0, 7.5}}), "start < end <= period");
   EXPECT_REFUSED(Terrain::from_knots({0.0}, {0.0}, P, 0.0, {{2.0, 2.0}}), "start < end <= period");
-  EXPECT_REFUSED(Terrain::from_knots({0.0}, {0.0}, P, 0.0, {}, {{7.0, 0.1}}),
-                 "not inside [0, period");
-  EXPECT_REFUSED(Terrain::from_knots({0.0}, {0.0}, P, 0.0, {}, {{1.0, 0.1}, {1.0, -0.1}}),
-                 "two steps");
+  EXPECT_REFUSED(Terrain::from_knots({0.0}, {0.0}, P, 0.0, {}, {{7.0, 0.1}}), "not inside [0, period");
+  EXPECT_REFUSED(Terrain::from_knots({0.0}, {0.0}, P, 0.0, {}, {{1.0, 0.1}, {1.0, -0.1}}), "two steps");
   EXPECT_REFUSED(Terrain::from_knots({0.0}, {0.0}, P, 0.0, {}, {{1.0, 0.0}}), "zero jump");
   EXPECT_REFUSED(Terrain::constant_slope(M_PI / 2), "slope angle");
 }
@@ -261,8 +258,7 @@ TEST(TerrainValidation, AClosingKnotThatMeetsTheStartIsAccepted) {
   const Terrain t = Terrain::from_knots({0.0, 3.0, 7.0}, {0.1, 0.2, 0.1}, 7.0);
   EXPECT_EQ(t.knot_x().size(), 2u);  // the closing knot is not stored
   // With a step at x = 0 the profile arrives at h(0) - jump.
-  const Terrain s =
-      Terrain::from_knots({0.0, 3.0, 7.0}, {0.1, 0.2, 0.06}, 7.0, 0.0, {}, {{0.0, 0.04}});
+  const Terrain s = Terrain::from_knots({0.0, 3.0, 7.0}, {0.1, 0.2, 0.06}, 7.0, 0.0, {}, {{0.0, 0.04}});
   EXPECT_NEAR(s.height_left(7.0), 0.06, 1e-12);
   EXPECT_NEAR(s.height(7.0), 0.1, 1e-12);
 }
@@ -303,34 +299,27 @@ TEST(TerrainCsv, RoundTripsThroughText) {
     EXPECT_EQ(u.in_gap(x), t.in_gap(x));
   }
   EXPECT_EQ(u.steps().size(), t.steps().size());
-  const std::string path =
-      (std::filesystem::temp_directory_path() / "cgopt_terrain_roundtrip.csv").string();
+  const std::string path = (std::filesystem::temp_directory_path() / "cgopt_terrain_roundtrip.csv").string();
   save_terrain_csv(t, path);
   EXPECT_NEAR(load_terrain_csv(path).height(5.0), t.height(5.0), 1e-12);
   std::remove(path.c_str());
 }
 
 TEST(TerrainCsv, ErrorsNameTheFileAndLine) {
-  EXPECT_REFUSED(terrain_from_csv("0,0\n2,0\n1,0\n", 7.0, "f.csv"),
-                 "f.csv:3: knots are not sorted");
+  EXPECT_REFUSED(terrain_from_csv("0,0\n2,0\n1,0\n", 7.0, "f.csv"), "f.csv:3: knots are not sorted");
   EXPECT_REFUSED(terrain_from_csv("0,0\n2,0\n2,0.1\n", 7.0, "f.csv"), "f.csv:3: duplicate knot");
   EXPECT_REFUSED(terrain_from_csv("0,0\nnan,0\n", 7.0, "f.csv"), "f.csv:2:");
   EXPECT_REFUSED(terrain_from_csv("0,0\n1,inf\n", 7.0, "f.csv"), "f.csv:2: knot h must be finite");
-  EXPECT_REFUSED(terrain_from_csv("0,0\n1,abc\n", 7.0, "f.csv"),
-                 "f.csv:2: expected a number for knot h");
-  EXPECT_REFUSED(terrain_from_csv("0,0\nhill,1,2\n", 7.0, "f.csv"),
-                 "f.csv:2: unknown record 'hill'");
+  EXPECT_REFUSED(terrain_from_csv("0,0\n1,abc\n", 7.0, "f.csv"), "f.csv:2: expected a number for knot h");
+  EXPECT_REFUSED(terrain_from_csv("0,0\nhill,1,2\n", 7.0, "f.csv"), "f.csv:2: unknown record 'hill'");
   EXPECT_REFUSED(terrain_from_csv("0,0\ngap,1\n", 7.0, "f.csv"), "f.csv:2: 'gap' takes 2 value(s)");
   EXPECT_REFUSED(terrain_from_csv("0,0\n3,0.1\n7,0.3\n", 7.0, "f.csv"),
                  "f.csv:3: terrain: the profile does not close");
-  EXPECT_REFUSED(terrain_from_csv("0,0\ngap,1,2\ngap,1.5,3\n", 7.0, "f.csv"),
-                 "f.csv: terrain: gaps");
-  EXPECT_REFUSED(terrain_from_csv("0,0\ngrade,0.1\ngrade,0.2\n", 7.0, "f.csv"),
-                 "f.csv:3: a second grade");
+  EXPECT_REFUSED(terrain_from_csv("0,0\ngap,1,2\ngap,1.5,3\n", 7.0, "f.csv"), "f.csv: terrain: gaps");
+  EXPECT_REFUSED(terrain_from_csv("0,0\ngrade,0.1\ngrade,0.2\n", 7.0, "f.csv"), "f.csv:3: a second grade");
   EXPECT_REFUSED(terrain_from_csv("# nothing\n", 7.0, "f.csv"), "f.csv: no knots");
   EXPECT_REFUSED(terrain_from_csv("0,0\n", 0.0, "f.csv"), "period must be finite and > 0");
-  EXPECT_REFUSED(load_terrain_csv("/nonexistent/terrain.csv"),
-                 "/nonexistent/terrain.csv: cannot open");
+  EXPECT_REFUSED(load_terrain_csv("/nonexistent/terrain.csv"), "/nonexistent/terrain.csv: cannot open");
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -339,14 +328,12 @@ TEST(TerrainCsv, ErrorsNameTheFileAndLine) {
 TEST(TerrainConfig, EveryTypeBuildsFromItsKeys) {
   Config c = Config::parse("[terrain]\ntype = preset\npreset = downhill\nscale = 2\n");
   EXPECT_NEAR(c.terrain.build().grade(), std::tan(-4 * kDeg), 1e-15);
-  c = Config::parse(
-      "[terrain]\ntype = rough\nseed = 5\nheight_sd = 0.02\ncorrelation_length = 0.3\n");
+  c = Config::parse("[terrain]\ntype = rough\nseed = 5\nheight_sd = 0.02\ncorrelation_length = 0.3\n");
   EXPECT_EQ(c.terrain.family.seed, 5u);
   EXPECT_GT(c.terrain.build().knot_x().size(), 100u);
   c = Config::parse("[terrain]\ntype = bumpy_grade\nslope_deg = -3\n");
   EXPECT_NEAR(c.terrain.build().grade(), std::tan(-3 * kDeg), 1e-15);
-  c = Config::parse(
-      "[terrain]\ntype = gaps\ngap_mean = 0.1\ngap_max = 0.15\nperiod = 6\ngap_end = 5.5\n");
+  c = Config::parse("[terrain]\ntype = gaps\ngap_mean = 0.1\ngap_max = 0.15\nperiod = 6\ngap_end = 5.5\n");
   EXPECT_EQ(c.terrain.build().period(), 6.0);
   EXPECT_FALSE(c.terrain.build().gaps().empty());
   c = Config::parse("[terrain]\ntype = slope\nslope_deg = 3\n");
@@ -382,8 +369,7 @@ TEST(TerrainConfig, BadValuesNameTheKeyAndWhatIsAllowed) {
     return std::string();
   };
   std::string e = config_error("[terrain]\ntype = moon\n");
-  EXPECT_NE(e.find("c.ini:2: [terrain] type: allowed: preset, csv, flat, slope"), std::string::npos)
-      << e;
+  EXPECT_NE(e.find("c.ini:2: [terrain] type: allowed: preset, csv, flat, slope"), std::string::npos) << e;
   e = config_error("[terrain]\npreset = everest\n");
   EXPECT_NE(e.find("c.ini:2: [terrain] preset: allowed: flat_gaps"), std::string::npos) << e;
   e = config_error("[terrain]\n\nscale = -1\n");

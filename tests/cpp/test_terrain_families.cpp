@@ -1,7 +1,5 @@
 // Terrain statistics (against independent computations), the seeded families and the paper's
 // presets (their statistics against the numbers printed in the paper).
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -9,9 +7,11 @@
 #include <random>
 #include <string>
 
-#include "cgopt/units.hpp"
+#include <gtest/gtest.h>
+
 #include "cgopt/terrain_families.hpp"
 #include "cgopt/terrain_stats.hpp"
+#include "cgopt/units.hpp"
 
 using namespace cgopt;
 
@@ -74,8 +74,8 @@ std::string error_of(const std::function<void()>& f) {
 TEST(TerrainStats, HeightStatisticsAgreeWithDenseSampling) {
   const Terrain t = test_terrain();
   const TerrainStats st = terrain_stats(t);  // one period, gaps left out
-  const Sampled raw = sample_stats([&](double x) { return t.height(x); }, 0.0, 7.0,
-                                   [&](double x) { return t.in_gap(x); });
+  const Sampled raw =
+      sample_stats([&](double x) { return t.height(x); }, 0.0, 7.0, [&](double x) { return t.in_gap(x); });
   const Sampled flat = sample_stats([&](double x) { return t.height(x) - t.grade() * x; }, 0.0, 7.0,
                                     [&](double x) { return t.in_gap(x); });
   EXPECT_NEAR(st.length, 7.0 - 0.2 - 0.5, 1e-12);
@@ -101,8 +101,7 @@ TEST(TerrainStats, IntervalsAndExclusionsAreHonoured) {
     const double u = t.wrap(x);
     return t.in_gap(x) || (u >= 1.0 && u < 2.0);
   };
-  const Sampled s =
-      sample_stats([&](double x) { return t.height(x) - t.grade() * x; }, -3.0, 12.0, skip);
+  const Sampled s = sample_stats([&](double x) { return t.height(x) - t.grade() * x; }, -3.0, 12.0, skip);
   EXPECT_NEAR(st.detrended.sd, s.sd, 1e-6);
   EXPECT_NEAR(st.detrended.mean, s.mean, 1e-6);
   // The excluded stretch and the gaps, three times (parts of periods -1, 0, 1).
@@ -159,8 +158,7 @@ TEST(TerrainStats, FootholdStepHeightsMatchADirectComputation) {
 // Families
 
 TEST(TerrainFamilies, NamesRoundTrip) {
-  for (const std::string& n : terrain_family_names())
-    EXPECT_EQ(to_string(terrain_family_from_string(n)), n);
+  for (const std::string& n : terrain_family_names()) EXPECT_EQ(to_string(terrain_family_from_string(n)), n);
   EXPECT_EQ(terrain_family_names().size(), static_cast<std::size_t>(kNumTerrainFamilies));
   EXPECT_NE(error_of([] { terrain_family_from_string("moon"); }).find("allowed: flat, slope"),
             std::string::npos);
@@ -278,8 +276,7 @@ TEST(TerrainFamilies, GapsHaveExactlyTheRequestedMeanAndMaximum) {
     EXPECT_GT(st.gap_min, 0.0);
     EXPECT_GE(t.gaps().front().start, 0.5);
     EXPECT_LE(t.gaps().back().end, 6.8);
-    for (std::size_t i = 0; i + 1 < t.gaps().size(); ++i)
-      EXPECT_GT(t.gaps()[i + 1].start, t.gaps()[i].end);
+    for (std::size_t i = 0; i + 1 < t.gaps().size(); ++i) EXPECT_GT(t.gaps()[i + 1].start, t.gaps()[i].end);
   }
   // Added to another terrain, gaps keep its profile.
   FamilySpec s;
@@ -316,14 +313,15 @@ TEST(TerrainFamilies, BadSpecsAreRefusedNamingTheField) {
       TerrainFamily::kRough, [](FamilySpec& s) { s.correlation_length = 0; },
       "terrain.correlation_length: value 0 out of range");
   refused(
-      TerrainFamily::kPiecewiseSlopes, [](FamilySpec& s) { s.segment_length = 5; },
-      "segment_length = 5");
+      TerrainFamily::kPiecewiseSlopes, [](FamilySpec& s) { s.segment_length = 5; }, "segment_length = 5");
   refused(
-      TerrainFamily::kSlope, [](FamilySpec& s) { s.grade_deg = 85; }, "terrain.grade_deg: value 85 out of range");
+      TerrainFamily::kSlope, [](FamilySpec& s) { s.grade_deg = 85; },
+      "terrain.grade_deg: value 85 out of range");
   refused(
       TerrainFamily::kStairs, [](FamilySpec& s) { s.tread = 2; }, "tread = 2");
   refused(
-      TerrainFamily::kRough, [](FamilySpec& s) { s.height_sd = -0.01; }, "terrain.height_sd: value -0.01 out of range");
+      TerrainFamily::kRough, [](FamilySpec& s) { s.height_sd = -0.01; },
+      "terrain.height_sd: value -0.01 out of range");
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -386,8 +384,7 @@ TEST(TerrainPresets, StatisticsMatchThePaper) {
     EXPECT_NEAR(12 * st.height.sd, 4.7 * kCm, 0.01 * 4.7 * kCm);
     EXPECT_NEAR(12 * st.height.max_to_min, 19.1 * kCm, 0.02 * 19.1 * kCm);
     const Terrain rough = terrain_preset("rough").terrain;
-    for (double x = 0.0; x < 7.0; x += 0.37)
-      EXPECT_NEAR(12 * p.terrain.height(x), rough.height(x), 1e-12);
+    for (double x = 0.0; x < 7.0; x += 0.37) EXPECT_NEAR(12 * p.terrain.height(x), rough.height(x), 1e-12);
   }
 }
 
@@ -408,15 +405,13 @@ TEST(TerrainPresets, AreReproducibleAndScaleTheirFeatures) {
     const TerrainPreset a = terrain_preset(n), b = terrain_preset(n);
     EXPECT_TRUE(same_terrain(a.terrain, b.terrain)) << n;
     const TerrainPreset c = terrain_preset(n, 1.5);
-    const TerrainStats s1 = terrain_stats(a.terrain, a.stats),
-                       s2 = terrain_stats(c.terrain, c.stats);
+    const TerrainStats s1 = terrain_stats(a.terrain, a.stats), s2 = terrain_stats(c.terrain, c.stats);
     EXPECT_NEAR(s2.detrended.sd, 1.5 * s1.detrended.sd, 1e-12) << n;
     EXPECT_NEAR(s2.gap_mean, 1.5 * s1.gap_mean, 1e-12) << n;
     EXPECT_EQ(s2.net_slope, s1.net_slope) << n;
     EXPECT_EQ(c.scale, 1.5);
   }
-  EXPECT_NE(error_of([] { terrain_preset("everest"); }).find("allowed: flat_gaps"),
-            std::string::npos);
+  EXPECT_NE(error_of([] { terrain_preset("everest"); }).find("allowed: flat_gaps"), std::string::npos);
   EXPECT_NE(error_of([] { terrain_preset("rough", -1.0); }).find("scale"), std::string::npos);
 }
 

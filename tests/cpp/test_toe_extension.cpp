@@ -1,14 +1,14 @@
 // When the swing toe extends (ModelParams::toe_extension), the exact geometry of a leg crossing
 // with the toe extended, and a stance leg past horizontal as a fall.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
 
-#include "cgopt/units.hpp"
+#include <gtest/gtest.h>
+
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain_families.hpp"
+#include "cgopt/units.hpp"
 
 using namespace cgopt;
 
@@ -38,8 +38,7 @@ Toe swing_toe(const ModelParams& p, const Terrain& t, const WalkerState& s) {
 /// Random post-collision states over the paper's mesh ranges on terrain t (seeded).
 std::vector<WalkerState> mesh_states(const ModelParams& p, const Terrain& t, int n, unsigned seed) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> x1(0.0, t.period()), x2(-0.85, -0.15), d1(-3.0, -0.4),
-      d2(-0.1, 5.1);
+  std::uniform_real_distribution<double> x1(0.0, t.period()), x2(-0.85, -0.15), d1(-3.0, -0.4), d2(-0.1, 5.1);
   std::vector<WalkerState> out;
   while (static_cast<int>(out.size()) < n) {
     try {
@@ -69,8 +68,8 @@ TEST(ToeExtension, NamesRoundTrip) {
 TEST(ToeExtension, BothOptionsGiveBitIdenticalStepsWhenTheToeIsClearAtVertical) {
   const ModelParams av = with_extension(ToeExtension::kAtVertical);
   const ModelParams wc = with_extension(ToeExtension::kWhenClear);
-  for (const Terrain& t : {Terrain::flat(), terrain_preset("rough").terrain,
-                           terrain_preset("downhill").terrain}) {
+  for (const Terrain& t :
+       {Terrain::flat(), terrain_preset("rough").terrain, terrain_preset("downhill").terrain}) {
     StepSimulator a(av, ControlParams{}, t), b(wc, ControlParams{}, t);
     int compared = 0;
     for (const WalkerState& s : mesh_states(av, t, 400, 3)) {
@@ -161,8 +160,7 @@ TEST(ToeExtension, AtVerticalCrossingScuffsUnlessTheGroundAheadFallsAwayFaster) 
   const MeshCoords start{1.0, -0.75, -3.0, 1.633};
   for (IntegratorKind kind : {IntegratorKind::kOdeint, IntegratorKind::kCvode}) {
     for (const auto& [terrain, clears] :
-         {std::pair{Terrain::flat(), false}, {drop_at_1m(5 * kDeg), false},
-          {drop_at_1m(45 * kDeg), true}}) {
+         {std::pair{Terrain::flat(), false}, {drop_at_1m(5 * kDeg), false}, {drop_at_1m(45 * kDeg), true}}) {
       StepSimulator sim(av, ControlParams{}, terrain, integrator(kind));
       const StepOutcome o = sim.step(WalkerState::from_mesh(av, terrain, start), {30 * kDeg, 0.0});
       EXPECT_TRUE(o.legs_crossed_after_gate);
@@ -196,17 +194,17 @@ TEST(ToeExtension, StanceLegPastHorizontalIsAFallNeverAStrike) {
       for (double d1 : {-1.0, -1.5, -2.5})
         for (double d2 : {0.5, 3.0, 5.0})
           for (double alpha : {20.0, 30.0, 45.0}) {
-          const StepOutcome o =
-              sim.step(WalkerState::from_mesh(p, cliff, {1.0, x2, d1, d2}), {alpha * kDeg, 0.0});
-          if (o.ok) {
-            EXPECT_GT(o.end.theta1, 0.0);
-            EXPECT_LT(o.next.x, 1.05);  // any strike is on the upper level
+            const StepOutcome o =
+                sim.step(WalkerState::from_mesh(p, cliff, {1.0, x2, d1, d2}), {alpha * kDeg, 0.0});
+            if (o.ok) {
+              EXPECT_GT(o.end.theta1, 0.0);
+              EXPECT_LT(o.next.x, 1.05);  // any strike is on the upper level
+            }
+            if (o.failure == StepFailure::kFellForward) {
+              ++forward;
+              EXPECT_NEAR(o.end.theta1, 0.0, 1e-9);
+            }
           }
-          if (o.failure == StepFailure::kFellForward) {
-            ++forward;
-            EXPECT_NEAR(o.end.theta1, 0.0, 1e-9);
-          }
-        }
     EXPECT_GT(forward, 30) << to_string(option);
   }
   EXPECT_EQ(to_string(StepFailure::kFellForward), "fell_forward");

@@ -1,23 +1,22 @@
 // The toe-off models (toe_off.hpp): one post-collision state for all three, the plain heel strike
 // at P = 0, impulses and energies from the free walker's impulse equations, and each airborne test
 // as defined.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <random>
 
-#include "cgopt/units.hpp"
+#include <gtest/gtest.h>
+
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain_families.hpp"
 #include "cgopt/toe_off.hpp"
+#include "cgopt/units.hpp"
 
 using namespace cgopt;
 
 namespace {
-const ToeOffModel kModels[] = {ToeOffModel::kSequential, ToeOffModel::kSimultaneous,
-                               ToeOffModel::kUnchecked};
+const ToeOffModel kModels[] = {ToeOffModel::kSequential, ToeOffModel::kSimultaneous, ToeOffModel::kUnchecked};
 const Eigen::Vector2d kUp(0.0, 1.0);
 
 ModelParams with_toe_off(ToeOffModel model) {
@@ -51,7 +50,9 @@ WalkerPoints points_at(const ModelParams& p, const Eigen::Vector4d& q) {
 Eigen::Vector2d momenta(const ModelParams& p, const Eigen::Vector4d& q, const Eigen::Vector4d& v) {
   const double h = 1e-6;
   const WalkerPoints r = points_at(p, q), a = points_at(p, q + h * v), b = points_at(p, q - h * v);
-  auto vel = [h](const Eigen::Vector2d& x, const Eigen::Vector2d& y) -> Eigen::Vector2d { return (x - y) / (2 * h); };
+  auto vel = [h](const Eigen::Vector2d& x, const Eigen::Vector2d& y) -> Eigen::Vector2d {
+    return (x - y) / (2 * h);
+  };
   const Eigen::Vector2d lead = r.swing_toe;
   const double whole = p.m * cross(r.stance_mass - lead, vel(a.stance_mass, b.stance_mass)) +
                        p.mh * cross(r.hip - lead, vel(a.hip, b.hip)) +
@@ -100,7 +101,8 @@ TEST(ToeOff, ImpulsesBalanceTheAngularMomenta) {
     EXPECT_NEAR(after[0] - before[0], cross(w.stance_toe - w.swing_toe, P * e1), 1e-7);
     EXPECT_NEAR(after[1], before[1], 1e-7);
     // The leading toe ends at rest.
-    const WalkerPoints a = points_at(p, q + 1e-6 * k.velocity_after), b = points_at(p, q - 1e-6 * k.velocity_after);
+    const WalkerPoints a = points_at(p, q + 1e-6 * k.velocity_after),
+                       b = points_at(p, q - 1e-6 * k.velocity_after);
     EXPECT_NEAR(((a.swing_toe - b.swing_toe) / 2e-6).norm(), 0.0, 1e-7);
   }
 }
@@ -154,14 +156,16 @@ TEST(ToeOff, EachAirborneTestIsAsDefined) {
   for (const WalkerState& pre : pre_states(ModelParams{}, 300, 5))
     for (double P : {0.5, 1.0, 2.0, 3.0}) {
       const ToeOffStrike a = toe_off_strike(with_toe_off(ToeOffModel::kSequential), pre, P, lead_n, trail_n);
-      const ToeOffStrike b = toe_off_strike(with_toe_off(ToeOffModel::kSimultaneous), pre, P, lead_n, trail_n);
+      const ToeOffStrike b =
+          toe_off_strike(with_toe_off(ToeOffModel::kSimultaneous), pre, P, lead_n, trail_n);
       const ToeOffStrike c = toe_off_strike(with_toe_off(ToeOffModel::kUnchecked), pre, P, lead_n, trail_n);
       ++total;
       EXPECT_EQ(a.airborne != AirborneReason::kNone, a.lead_velocity_after_push.dot(lead_n) >= 0.0);
       const bool pulls = b.ground_impulse.dot(lead_n) <= 0.0;
       const bool stays = b.trail_velocity_after.dot(trail_n) <= 0.0;
-      EXPECT_EQ(b.airborne, pulls ? AirborneReason::kGroundPulls
-                                  : stays ? AirborneReason::kTrailingToeStays : AirborneReason::kNone);
+      EXPECT_EQ(b.airborne, pulls   ? AirborneReason::kGroundPulls
+                            : stays ? AirborneReason::kTrailingToeStays
+                                    : AirborneReason::kNone);
       EXPECT_EQ(c.airborne, AirborneReason::kNone);
       // The impulses and energies do not depend on the model, only the verdict does.
       EXPECT_EQ(a.ground_impulse, b.ground_impulse);

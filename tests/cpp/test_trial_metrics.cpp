@@ -1,24 +1,22 @@
 // Trial metrics and the per-step table: hand-made trials whose numbers are known, and real trials
 // checked against what each step recorded.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <vector>
 
-#include "cgopt/units.hpp"
+#include <gtest/gtest.h>
+
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/trial.hpp"
 #include "cgopt/trial_metrics.hpp"
+#include "cgopt/units.hpp"
 
 using namespace cgopt;
 
 namespace {
 
 /// A bumpy periodic terrain with a grade (period 2 m), so footholds have varied heights.
-Terrain bumpy() {
-  return Terrain::from_knots({0.0, 0.5, 1.0, 1.5}, {0.0, 0.04, -0.03, 0.02}, 2.0, -0.02);
-}
+Terrain bumpy() { return Terrain::from_knots({0.0, 0.5, 1.0, 1.5}, {0.0, 0.04, -0.03, 0.02}, 2.0, -0.02); }
 
 /// A trial of successful steps between the given footholds, with the given inter-leg angles
 /// before each strike and commanded set points; optionally a failed last step.

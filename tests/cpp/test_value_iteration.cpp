@@ -1,8 +1,8 @@
 // Value iteration against an independent dense solver (exact policy iteration), and the walking set.
-#include <gtest/gtest.h>
+#include <random>
 
 #include <Eigen/Dense>
-#include <random>
+#include <gtest/gtest.h>
 
 #include "cgopt/value_iteration.hpp"
 

@@ -67,9 +67,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size == 0) return 0;
   const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
   switch (data[0] % 3) {
-    case 0: fuzz_config(text); break;
-    case 1: fuzz_csv(text); break;
-    default: fuzz_knots(data + 1, size - 1); break;
+    case 0:
+      fuzz_config(text);
+      break;
+    case 1:
+      fuzz_csv(text);
+      break;
+    default:
+      fuzz_knots(data + 1, size - 1);
+      break;
   }
   return 0;
 }

@@ -27,8 +27,11 @@ def cg_solve_path():
     import sys
     from pathlib import Path
 
-    for c in (os.environ.get("CGOPT_CG_SOLVE"), str(Path(sys.executable).parent / "cg_solve"),
-              shutil.which("cg_solve")):
+    for c in (
+        os.environ.get("CGOPT_CG_SOLVE"),
+        str(Path(sys.executable).parent / "cg_solve"),
+        shutil.which("cg_solve"),
+    ):
         if c and Path(c).exists():
             return c
     pytest.skip("cg_solve not found (set CGOPT_CG_SOLVE)")

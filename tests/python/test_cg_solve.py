@@ -10,7 +10,6 @@ import pytest
 import cgopt
 from conftest import cg_solve_path
 
-
 SMALL = """
 [mesh]
 x1_count = 28
@@ -45,8 +44,16 @@ def test_full_run_writes_the_run_folder(tmp_path):
     assert r.returncode == 0, r.stderr
     run_dir = tmp_path / "run"
     names = {p.name for p in run_dir.iterdir()}
-    assert {"config.resolved.ini", "transitions.trn", "value.npy", "policy.npy", "walking.npy",
-            "residuals.npy", "steps.csv", "summary.json"} <= names
+    assert {
+        "config.resolved.ini",
+        "transitions.trn",
+        "value.npy",
+        "policy.npy",
+        "walking.npy",
+        "residuals.npy",
+        "steps.csv",
+        "summary.json",
+    } <= names
     assert not any(n.endswith(".tmp") for n in names)
     n = 28 * 8 * 8 * 8
     value, policy, walking = (np.load(run_dir / f) for f in ("value.npy", "policy.npy", "walking.npy"))
@@ -73,7 +80,9 @@ def test_resolved_configuration_reproduces_the_run(tmp_path):
     cfg = tmp_path / "small.ini"
     cfg.write_text(SMALL.format(dir=tmp_path / "a"))
     assert run([str(cfg), "--stage", "all"]).returncode == 0
-    resolved = (tmp_path / "a" / "config.resolved.ini").read_text().replace(str(tmp_path / "a"), str(tmp_path / "b"))
+    resolved = (
+        (tmp_path / "a" / "config.resolved.ini").read_text().replace(str(tmp_path / "a"), str(tmp_path / "b"))
+    )
     (tmp_path / "resolved.ini").write_text(resolved)
     assert run([str(tmp_path / "resolved.ini")]).returncode == 0
     for f in ("value.npy", "policy.npy"):
@@ -94,18 +103,21 @@ def test_stages_run_alone(tmp_path):
     assert (tmp_path / "run" / "steps.csv").exists()
 
 
-@pytest.mark.parametrize("text, message", [
-    ("[model]\nm = -1\n", "m: value -1 out of range"),
-    ("[model]\nmass = 2\n", "unknown key 'mass' in [model]"),
-    ("[modle]\n", "unknown section [modle]"),
-    ("[solver]\ngamma = abc\n", "expected a number"),
-    ("[solver]\nmethod = newton\n", "allowed: jacobi, gauss_seidel, mpi"),
-    ("[model]\ntoe_extension = sometimes\n", "allowed: at_vertical, when_clear; got 'sometimes'"),
-    ("[trial]\ncontroller = magic\n", "policy_barycentric"),
-    ("[mesh]\nx2_count = 1\n", "allowed: 2 to 100000"),
-    ("[actions]\nalpha_min_deg = 40\nalpha_max_deg = 30\n", "alpha_max_deg must exceed"),
-    ("just text\n", "malformed line"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("[model]\nm = -1\n", "m: value -1 out of range"),
+        ("[model]\nmass = 2\n", "unknown key 'mass' in [model]"),
+        ("[modle]\n", "unknown section [modle]"),
+        ("[solver]\ngamma = abc\n", "expected a number"),
+        ("[solver]\nmethod = newton\n", "allowed: jacobi, gauss_seidel, mpi"),
+        ("[model]\ntoe_extension = sometimes\n", "allowed: at_vertical, when_clear; got 'sometimes'"),
+        ("[trial]\ncontroller = magic\n", "policy_barycentric"),
+        ("[mesh]\nx2_count = 1\n", "allowed: 2 to 100000"),
+        ("[actions]\nalpha_min_deg = 40\nalpha_max_deg = 30\n", "alpha_max_deg must exceed"),
+        ("just text\n", "malformed line"),
+    ],
+)
 def test_configuration_errors_name_the_problem_and_write_nothing(tmp_path, text, message):
     cfg = tmp_path / "bad.ini"
     cfg.write_text(text + f"[output]\ndir = {tmp_path / 'run'}\n")
@@ -125,7 +137,10 @@ def test_python_front_end_gives_the_same_run(tmp_path):
     np.testing.assert_array_equal(from_python.policy, from_shell.policy)
     for k in from_shell.steps:
         np.testing.assert_array_equal(from_python.steps[k], from_shell.steps[k])
-    assert from_python.summary["trial"] == {**from_shell.summary["trial"], "seconds": from_python.summary["trial"]["seconds"]}
+    assert from_python.summary["trial"] == {
+        **from_shell.summary["trial"],
+        "seconds": from_python.summary["trial"]["seconds"],
+    }
     assert from_shell.transitions().num_rows == 28 * 8 * 8 * 8 * 7
     pngs = cgopt.plot_run(from_shell)
     assert [p.name for p in pngs] == ["footholds.png", "value_slice.png", "policy_slice.png"]
@@ -134,8 +149,10 @@ def test_python_front_end_gives_the_same_run(tmp_path):
 
 def test_scan_stage_brackets_the_largest_walking_scale(tmp_path):
     cfg = tmp_path / "scan.ini"
-    cfg.write_text(SMALL.format(dir=tmp_path / "scan") + "[terrain]\ntype = preset\npreset = flat_gaps\n"
-                   "[scan]\nmax_scale = 3\niterations = 2\n")
+    cfg.write_text(
+        SMALL.format(dir=tmp_path / "scan") + "[terrain]\ntype = preset\npreset = flat_gaps\n"
+        "[scan]\nmax_scale = 3\niterations = 2\n"
+    )
     r = run([str(cfg), "--stage", "scan"])
     assert r.returncode == 0, r.stderr
     scan = json.loads((tmp_path / "scan" / "scan.json").read_text())
@@ -162,11 +179,14 @@ def plot_run_command():
 @pytest.mark.parametrize("start", ["given", "best_node"])
 def test_plot_run_draws_the_trial_of_a_run_folder(tmp_path, start):
     cfg = tmp_path / "small.ini"
-    cfg.write_text(SMALL.format(dir=tmp_path / "run").replace("duration = 10", f"duration = 3\nstart = {start}"))
+    cfg.write_text(
+        SMALL.format(dir=tmp_path / "run").replace("duration = 10", f"duration = 3\nstart = {start}")
+    )
     assert run([str(cfg), "-q"]).returncode == 0
     gif = start == "given"  # the GIF once: it takes a few seconds
-    r = subprocess.run([plot_run_command(), str(tmp_path / "run")] + ["--gif"] * gif,
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [plot_run_command(), str(tmp_path / "run")] + ["--gif"] * gif, capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stderr
     names = ["footholds.png", "value_slice.png", "policy_slice.png", "states.png"] + ["walker.gif"] * gif
     assert [Path(line).name for line in r.stdout.split()] == names

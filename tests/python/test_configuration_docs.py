@@ -14,4 +14,5 @@ def test_the_configuration_reference_is_current():
     assert block, "docs/configuration.md lost its ```ini block of every key"
     expected = cgopt.Config.parse("", "<defaults>").to_ini()
     assert block.group(1) == expected, (
-        "docs/configuration.md is stale: replace its ```ini block with the output of `cg_solve --defaults`")
+        "docs/configuration.md is stale: replace its ```ini block with the output of `cg_solve --defaults`"
+    )

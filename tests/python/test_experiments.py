@@ -60,7 +60,9 @@ def test_toe_off_only_trips_on_mild_bumps_within_a_few_steps():
     sim = cgopt.StepSimulator(cgopt.ModelParams(), control, bumps)
     node = int(ex.top_nodes(flat.sol, 1)[0])
     coords = cgopt.Mesh(flat.spec).node_coords(np.array([node]))[0]
-    s0 = cgopt.WalkerState.from_mesh(cgopt.ModelParams(), bumps, *[float(v) for v in coords])  # feet on the bumps
+    s0 = cgopt.WalkerState.from_mesh(
+        cgopt.ModelParams(), bumps, *[float(v) for v in coords]
+    )  # feet on the bumps
     trial = cgopt.run_trial(sim, s0, cgopt.Action(math.radians(30), 2.0), cgopt.TrialParams(duration=60))
     assert trial.fell and trial.successful_steps <= 10
     # ... and already on flat ground in this model (docs/model.md: the passive swing is symmetric).
@@ -70,7 +72,8 @@ def test_toe_off_only_trips_on_mild_bumps_within_a_few_steps():
 
 @pytest.mark.parametrize("toe_extension, walks_from_28", [("at_vertical", False), ("when_clear", True)])
 def test_one_step_planner_from_the_papers_28_deg_walks_flat_ground_only_with_a_telescoping_toe(
-        toe_extension, walks_from_28):
+    toe_extension, walks_from_28
+):
     # docs/results.md: with the toe extended at vertical the flat-ground gait exists for alpha_des
     # 30-34 deg only; from 28 deg the planner's first choice completes a step but leaves a state no
     # candidate can step from. With the telescoping toe the 28 deg gait exists (its legs cross after
@@ -111,25 +114,38 @@ def test_barycentric_policy_lands_in_gaps_where_value_lookahead_does_not(gaps_pd
 def test_scan_bisection_brackets_the_largest_walking_scale():
     # A case known to walk at scale 0 and fall at 1 on this small mesh (the toe extended at vertical).
     ctx = ex.Context(model=ex.model_params("at_vertical"), starts_top=3)
-    lo, hi, evals = ex.bisect_scale(lambda sc: ex.walks_at(ctx, "pd_toe", "flat_gaps", sc, SCAN_MESH, 10.0)[0],
-                                    1.0, iterations=1, grow=True)
+    lo, hi, evals = ex.bisect_scale(
+        lambda sc: ex.walks_at(ctx, "pd_toe", "flat_gaps", sc, SCAN_MESH, 10.0)[0],
+        1.0,
+        iterations=1,
+        grow=True,
+    )
     assert hi is not None and 0.0 < lo < hi
     result = dict(evals)
     assert result[lo] and not result[hi]
     assert [sc for sc, _ in evals] == [0.0, 1.0, 0.5]
 
 
-@pytest.mark.parametrize("verdicts, grow, expected", [
-    # run_scan (pipeline.cpp): 0, then max_scale, then halvings of [0, max_scale]
-    ({0.0: False}, False, (0.0, 0.0, [0.0])),
-    ({0.0: True, 2.0: True}, False, (2.0, None, [0.0, 2.0])),
-    ({0.0: True, 2.0: False, 1.0: True, 1.5: False}, False, (1.0, 1.5, [0.0, 2.0, 1.0, 1.5])),
-    # the scan study's growth: doubling while it walks, then halvings of [last walking, first failing]
-    ({0.0: True, 1.0: True, 2.0: True, 4.0: False, 3.0: False, 2.5: True}, True,
-     (2.5, 3.0, [0.0, 1.0, 2.0, 4.0, 3.0, 2.5])),
-    ({0.0: True, 1.0: True, 2.0: True, 4.0: True, 8.0: True, 16.0: True}, True,
-     (16.0, None, [0.0, 1.0, 2.0, 4.0, 8.0, 16.0])),
-])
+@pytest.mark.parametrize(
+    "verdicts, grow, expected",
+    [
+        # run_scan (pipeline.cpp): 0, then max_scale, then halvings of [0, max_scale]
+        ({0.0: False}, False, (0.0, 0.0, [0.0])),
+        ({0.0: True, 2.0: True}, False, (2.0, None, [0.0, 2.0])),
+        ({0.0: True, 2.0: False, 1.0: True, 1.5: False}, False, (1.0, 1.5, [0.0, 2.0, 1.0, 1.5])),
+        # the scan study's growth: doubling while it walks, then halvings of [last walking, first failing]
+        (
+            {0.0: True, 1.0: True, 2.0: True, 4.0: False, 3.0: False, 2.5: True},
+            True,
+            (2.5, 3.0, [0.0, 1.0, 2.0, 4.0, 3.0, 2.5]),
+        ),
+        (
+            {0.0: True, 1.0: True, 2.0: True, 4.0: True, 8.0: True, 16.0: True},
+            True,
+            (16.0, None, [0.0, 1.0, 2.0, 4.0, 8.0, 16.0]),
+        ),
+    ],
+)
 def test_scan_bisection_probes_as_cg_solve_scan(verdicts, grow, expected):
     max_scale = 2.0 if not grow else 1.0
     lo, hi, probes = ex.bisect_scale(lambda sc: verdicts[sc], max_scale, iterations=2, grow=grow)
@@ -249,17 +265,37 @@ def test_paper_quick_subset_writes_the_same_tables_twice(tmp_path):
         docs = tmp_path / name / "docs"
         docs.mkdir(parents=True)
         (docs / "results.md").write_text(page)
-        assert cli.main(["paper", "--quick", "--only", *PAPER_SUBSET, "--out", str(tmp_path / name / "runs"),
-                         "--docs", str(docs)]) == 0
-        written[name] = {p.relative_to(docs): p.read_bytes() for p in sorted(docs.rglob("*"))
-                         if p.suffix in (".csv", ".md")}
+        assert (
+            cli.main(
+                [
+                    "paper",
+                    "--quick",
+                    "--only",
+                    *PAPER_SUBSET,
+                    "--out",
+                    str(tmp_path / name / "runs"),
+                    "--docs",
+                    str(docs),
+                ]
+            )
+            == 0
+        )
+        written[name] = {
+            p.relative_to(docs): p.read_bytes()
+            for p in sorted(docs.rglob("*"))
+            if p.suffix in (".csv", ".md")
+        }
     assert written["a"] == written["b"]
     assert {str(p) for p in written["a"]} >= {f"data/{s}/results.csv" for s in PAPER_SUBSET}
     new_page = written["a"][Path("results.md")].decode()
 
     def prose(text):
-        return re.sub(r"<!-- cgopt-experiments:(\w+):begin -->.*?<!-- cgopt-experiments:\1:end -->", "", text,
-                      flags=re.S)
+        return re.sub(
+            r"<!-- cgopt-experiments:(\w+):begin -->.*?<!-- cgopt-experiments:\1:end -->",
+            "",
+            text,
+            flags=re.S,
+        )
 
     assert prose(new_page) == prose(page)
     assert new_page != page  # the subset's tables were rewritten

@@ -27,14 +27,57 @@ for block in DEFAULTS.split("\n["):
     KEYS[name] = re.findall(r"^(\w+) = ", block, re.M)
 
 numbers = st.one_of(
-    st.integers(-10**20, 10**20).map(str),
+    st.integers(-(10**20), 10**20).map(str),
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
-    st.sampled_from(["0", "-0", "1e308", "1e309", "-1e400", "nan", "inf", "-inf", "0x10", "1e-320",
-                     "9.3e18", "2e9", "1.5", " 7 ", "", "1,2", "٣", "1_000"]),
+    st.sampled_from(
+        [
+            "0",
+            "-0",
+            "1e308",
+            "1e309",
+            "-1e400",
+            "nan",
+            "inf",
+            "-inf",
+            "0x10",
+            "1e-320",
+            "9.3e18",
+            "2e9",
+            "1.5",
+            " 7 ",
+            "",
+            "1,2",
+            "٣",
+            "1_000",
+        ]
+    ),
 )
-words = st.sampled_from(["flat", "slope", "preset", "csv", "rough", "steps", "stairs", "gaps", "odeint",
-                         "cvode", "jacobi", "mpi", "gauss_seidel", "fixed", "n_step", "best_node", "auto",
-                         "none", "given", "policy_nearest", "value_lookahead", "/nonexistent.csv"])
+words = st.sampled_from(
+    [
+        "flat",
+        "slope",
+        "preset",
+        "csv",
+        "rough",
+        "steps",
+        "stairs",
+        "gaps",
+        "odeint",
+        "cvode",
+        "jacobi",
+        "mpi",
+        "gauss_seidel",
+        "fixed",
+        "n_step",
+        "best_node",
+        "auto",
+        "none",
+        "given",
+        "policy_nearest",
+        "value_lookahead",
+        "/nonexistent.csv",
+    ]
+)
 junk = st.text(st.characters(blacklist_categories=("Cs",)), max_size=30)
 
 
@@ -109,8 +152,14 @@ def test_every_key_takes_any_value_or_names_itself(section, value, data):
 
 
 def test_very_long_lines_and_many_lines_are_handled():
-    for text in ("[model]\nm = " + "1" * 10000 + "\n", "[model]\n" + "m = 2\n" * 20000,
-                 "[" * 5000, "x" * 100000, "[model]\n" + "\n" * 100000 + "m = 2\n", "\0" * 100):
+    for text in (
+        "[model]\nm = " + "1" * 10000 + "\n",
+        "[model]\n" + "m = 2\n" * 20000,
+        "[" * 5000,
+        "x" * 100000,
+        "[model]\n" + "\n" * 100000 + "m = 2\n",
+        "\0" * 100,
+    ):
         parse_or_config_error(text)
 
 
@@ -130,10 +179,14 @@ def check_terrain(t):
 
 
 @fuzz
-@given(xs=st.lists(st.one_of(tame, wild), max_size=8), hs=st.lists(st.one_of(tame, wild), max_size=8),
-       period=st.one_of(st.floats(0.1, 20.0), wild), grade=st.one_of(st.floats(-1, 1), wild),
-       gaps=st.lists(st.tuples(st.one_of(tame, wild), st.one_of(tame, wild)), max_size=3),
-       steps=st.lists(st.tuples(st.one_of(tame, wild), st.one_of(tame, wild)), max_size=3))
+@given(
+    xs=st.lists(st.one_of(tame, wild), max_size=8),
+    hs=st.lists(st.one_of(tame, wild), max_size=8),
+    period=st.one_of(st.floats(0.1, 20.0), wild),
+    grade=st.one_of(st.floats(-1, 1), wild),
+    gaps=st.lists(st.tuples(st.one_of(tame, wild), st.one_of(tame, wild)), max_size=3),
+    steps=st.lists(st.tuples(st.one_of(tame, wild), st.one_of(tame, wild)), max_size=3),
+)
 def test_terrain_from_random_knots_is_valid_or_a_value_error(xs, hs, period, grade, gaps, steps):
     try:
         t = cgopt.Terrain.from_knots(xs, hs, period, grade, gaps, steps)
@@ -203,8 +256,9 @@ ACTIONS = cgopt.ActionSet([math.radians(28), math.radians(34)], [2.0])
 
 
 def tiny_build(**kw):
-    return cgopt.build_transitions(cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(), TINY, ACTIONS,
-                                   **kw)
+    return cgopt.build_transitions(
+        cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(), TINY, ACTIONS, **kw
+    )
 
 
 @pytest.fixture(scope="module")
@@ -216,11 +270,16 @@ def tiny(tmp_path_factory):
 
 
 def same(a, b):
-    return all(np.array_equal(getattr(a, n), getattr(b, n)) for n in ("successor", "weight", "reward", "outcome"))
+    return all(
+        np.array_equal(getattr(a, n), getattr(b, n)) for n in ("successor", "weight", "reward", "outcome")
+    )
 
 
-@settings(max_examples=max(20, EXAMPLES // 3), deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=max(20, EXAMPLES // 3),
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
+)
 @given(data=st.data())
 def test_a_damaged_transitions_file_is_refused(tiny, tmp_path, data):
     T, good = tiny
@@ -241,16 +300,24 @@ def test_a_damaged_transitions_file_is_refused(tiny, tmp_path, data):
         cgopt.Transitions.load(str(path), T.identity)
 
 
-@settings(max_examples=max(10, EXAMPLES // 10), deadline=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=max(10, EXAMPLES // 10),
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
+)
 @given(data=st.data())
 def test_a_damaged_checkpoint_never_changes_the_result(tiny, tmp_path, data):
     T, _ = tiny
     path = tmp_path / "t.partial"
     path.unlink(missing_ok=True)
     with pytest.raises(ValueError, match="stopped"):
-        tiny_build(threads=1, checkpoint=path, checkpoint_interval=0.0, progress_interval=0.0,
-                   progress=lambda done, total: done < 0.5 * total)
+        tiny_build(
+            threads=1,
+            checkpoint=path,
+            checkpoint_interval=0.0,
+            progress_interval=0.0,
+            progress=lambda done, total: done < 0.5 * total,
+        )
     bad = bytearray(path.read_bytes())  # its length depends on where the build stopped:
     at = st.floats(0.0, 1.0, exclude_max=True)  # so positions are drawn as fractions
     for f, flip in data.draw(st.lists(st.tuples(at, st.integers(1, 255)), max_size=3)):

@@ -61,7 +61,10 @@ def test_flat_ground_policy_walks(flat_problem):
 
 def test_solver_methods_agree(flat_problem):
     *_, T = flat_problem
-    sols = {m: cgopt.value_iteration(T, cgopt.SolverParams(method=m, tol=1e-9)) for m in ("jacobi", "gauss_seidel", "mpi")}
+    sols = {
+        m: cgopt.value_iteration(T, cgopt.SolverParams(method=m, tol=1e-9))
+        for m in ("jacobi", "gauss_seidel", "mpi")
+    }
     for m in ("gauss_seidel", "mpi"):
         np.testing.assert_allclose(sols[m].value, sols["jacobi"].value, atol=1e-6)
     assert sols["mpi"].iterations < sols["jacobi"].iterations
@@ -76,7 +79,9 @@ def test_transitions_file_round_trip_and_refusals(flat_problem, tmp_path):
     U = cgopt.Transitions.load(str(path), ident)
     np.testing.assert_array_equal(U.successor, T.successor)
     np.testing.assert_array_equal(U.reward, T.reward)
-    other = cgopt.transitions_identity(cgopt.ModelParams(m=3.0), control, terrain, cgopt.SimulatorParams(), SMALL, acts)
+    other = cgopt.transitions_identity(
+        cgopt.ModelParams(m=3.0), control, terrain, cgopt.SimulatorParams(), SMALL, acts
+    )
     with pytest.raises(cgopt.TransitionsFileError, match="different configuration"):
         cgopt.Transitions.load(str(path), other)
     data = path.read_bytes()
@@ -104,8 +109,9 @@ def test_paper_impulse_grid_of_21_values_works():
 
 def test_mesh_period_must_match_the_terrain():
     with pytest.raises(ValueError, match="terrain period"):
-        cgopt.build_transitions(cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(period=5.0),
-                                SMALL, actions())
+        cgopt.build_transitions(
+            cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(period=5.0), SMALL, actions()
+        )
 
 
 def test_progress_can_stop_a_build():
@@ -117,8 +123,14 @@ def test_progress_can_stop_a_build():
 
     big = cgopt.MeshSpec([140, 15, 14, 14], SMALL.min, SMALL.max)
     with pytest.raises(ValueError, match="stopped"):
-        cgopt.build_transitions(cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(), big,
-                                actions(), progress=progress)
+        cgopt.build_transitions(
+            cgopt.ModelParams(),
+            cgopt.ControlParams(),
+            cgopt.Terrain.flat(),
+            big,
+            actions(),
+            progress=progress,
+        )
     assert calls and calls[0][1] == big.num_nodes * 7
 
 
@@ -128,8 +140,14 @@ def test_progress_exceptions_propagate():
 
     big = cgopt.MeshSpec([140, 15, 14, 14], SMALL.min, SMALL.max)
     with pytest.raises(RuntimeError, match="boom"):
-        cgopt.build_transitions(cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(), big,
-                                actions(), progress=progress)
+        cgopt.build_transitions(
+            cgopt.ModelParams(),
+            cgopt.ControlParams(),
+            cgopt.Terrain.flat(),
+            big,
+            actions(),
+            progress=progress,
+        )
 
 
 @pytest.mark.parametrize("mode", ["barycentric", "lookahead"])

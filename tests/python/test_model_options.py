@@ -35,25 +35,39 @@ def test_configuration_reads_writes_and_checks_the_options():
 
 def test_every_option_has_its_own_transitions_identity():
     terrain, spec, actions = cgopt.Terrain.flat(), cgopt.MeshSpec.paper(), cgopt.ActionSet.paper_default()
-    idents = {cgopt.transitions_identity(cgopt.ModelParams(toe_extension=e, toe_off=o), cgopt.ControlParams(),
-                                         terrain, cgopt.SimulatorParams(), spec, actions)
-              for e in ("at_vertical", "when_clear") for o in ("sequential", "simultaneous", "unchecked")}
+    idents = {
+        cgopt.transitions_identity(
+            cgopt.ModelParams(toe_extension=e, toe_off=o),
+            cgopt.ControlParams(),
+            terrain,
+            cgopt.SimulatorParams(),
+            spec,
+            actions,
+        )
+        for e in ("at_vertical", "when_clear")
+        for o in ("sequential", "simultaneous", "unchecked")
+    }
     assert len(idents) == 6
 
 
 def test_cg_solve_records_the_model_and_the_energy_ledger(tmp_path):
     cfg = tmp_path / "wc.ini"
-    cfg.write_text("[model]\ntoe_extension = when_clear\n[mesh]\nx1_count = 4\nx2_count = 8\n"
-                   "dtheta1_count = 8\ndtheta2_count = 8\n[actions]\nalpha_min_deg = 25\nalpha_max_deg = 40\n"
-                   "alpha_count = 7\n[trial]\nduration = 10\ncontroller = fixed\n[action]\nalpha_des_deg = 28\n"
-                   "[initial]\nx2 = -0.465\ndtheta1 = -1.0659\ndtheta2 = 0.6028\n"
-                   f"[output]\ndir = {tmp_path / 'run'}\n")
+    cfg.write_text(
+        "[model]\ntoe_extension = when_clear\n[mesh]\nx1_count = 4\nx2_count = 8\n"
+        "dtheta1_count = 8\ndtheta2_count = 8\n[actions]\nalpha_min_deg = 25\nalpha_max_deg = 40\n"
+        "alpha_count = 7\n[trial]\nduration = 10\ncontroller = fixed\n[action]\nalpha_des_deg = 28\n"
+        "[initial]\nx2 = -0.465\ndtheta1 = -1.0659\ndtheta2 = 0.6028\n"
+        f"[output]\ndir = {tmp_path / 'run'}\n"
+    )
     r = subprocess.run([cg_solve_path(), str(cfg)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["model"] == cgopt.ModelParams(toe_extension="when_clear", toe_off="sequential").to_dict()
     assert summary["control"] == cgopt.ControlParams().to_dict()
-    assert "toe_extension=when_clear" in cgopt.Transitions.load(str(tmp_path / "run" / "transitions.trn")).identity
+    assert (
+        "toe_extension=when_clear"
+        in cgopt.Transitions.load(str(tmp_path / "run" / "transitions.trn")).identity
+    )
     steps = cgopt.load_run(tmp_path / "run").steps
     assert summary["trial"]["time"] >= 10 and not summary["trial"]["fell"]  # the 28 deg gait walks
     assert np.all(np.abs(steps["ledger_residual"]) < 1e-5)
@@ -63,8 +77,13 @@ def test_cg_solve_records_the_model_and_the_energy_ledger(tmp_path):
 TIGHT = cgopt.SimulatorParams(cgopt.IntegratorParams(rtol=1e-11, atol=1e-12))  # for Newton's Jacobian
 
 
-def _gait(toe_extension, alpha_deg, impulse, kp=100.0, seeds=([-0.47, -1.07, 0.6], [-0.24, -0.66, 0.08],
-                                                                [-0.49, -1.03, 0.65])):
+def _gait(
+    toe_extension,
+    alpha_deg,
+    impulse,
+    kp=100.0,
+    seeds=([-0.47, -1.07, 0.6], [-0.24, -0.66, 0.08], [-0.49, -1.03, 0.65]),
+):
     model = cgopt.ModelParams(toe_extension=toe_extension)
     sim = cgopt.StepSimulator(model, cgopt.ControlParams(kp=kp, kd=kp / 10), cgopt.Terrain.flat(), TIGHT)
     for z0 in seeds:
@@ -120,6 +139,10 @@ def test_toe_off_alone_cycle_trips_on_mild_bumps_within_a_few_steps():
         s0 = cgopt.WalkerState.from_mesh(model, bumps, x1, *map(float, fp.z))
         trial = cgopt.run_trial(sim, s0, cgopt.Action(0.5, 2.0), cgopt.TrialParams(duration=60))
         assert trial.fell and trial.successful_steps < 15
-    on_flat = cgopt.run_trial(flat, cgopt.WalkerState.from_mesh(model, cgopt.Terrain.flat(), 0.0, *map(float, fp.z)),
-                              cgopt.Action(0.5, 2.0), cgopt.TrialParams(duration=60))
+    on_flat = cgopt.run_trial(
+        flat,
+        cgopt.WalkerState.from_mesh(model, cgopt.Terrain.flat(), 0.0, *map(float, fp.z)),
+        cgopt.Action(0.5, 2.0),
+        cgopt.TrialParams(duration=60),
+    )
     assert not on_flat.fell  # on the cycle itself it walks

@@ -21,8 +21,9 @@ def setup():
     terrain = cgopt.Terrain.flat().with_gaps([GAP])
     sim = cgopt.StepSimulator(model, cgopt.ControlParams(), terrain)
     s0 = cgopt.WalkerState.from_mesh(model, terrain, 0.0, -0.49, -1.03, 0.65)
-    trial = cgopt.run_trial(sim, s0, cgopt.Action(math.radians(30), 2.0),
-                            cgopt.TrialParams(duration=6.0, record_trajectory=True))
+    trial = cgopt.run_trial(
+        sim, s0, cgopt.Action(math.radians(30), 2.0), cgopt.TrialParams(duration=6.0, record_trajectory=True)
+    )
     return model, terrain, trial
 
 
@@ -69,7 +70,17 @@ def test_trial_metrics_agree_with_the_table(setup):
     assert m.alpha_des_sd == 0.0  # a fixed action
     d = m.as_dict()
     assert d["steps"] == m.steps and d["failure"] == "landed_in_gap"
-    for key in ("t_start", "duration", "foothold_h", "alpha_des", "impulse", "x1", "x2", "dtheta1", "dtheta2"):
+    for key in (
+        "t_start",
+        "duration",
+        "foothold_h",
+        "alpha_des",
+        "impulse",
+        "x1",
+        "x2",
+        "dtheta1",
+        "dtheta2",
+    ):
         assert tab[key].shape == (len(trial.steps),)
 
 
@@ -83,8 +94,11 @@ def test_plot_terrain_writes_png(setup, tmp_path):
 @pytest.mark.parametrize("kind", ["trial", "metrics", "array"])
 def test_plot_footholds_takes_trials_metrics_or_positions(setup, tmp_path, kind):
     model, terrain, trial = setup
-    data = {"trial": trial, "metrics": cgopt.trial_metrics(trial, terrain),
-            "array": cgopt.trial_metrics(trial, terrain).foothold_x}[kind]
+    data = {
+        "trial": trial,
+        "metrics": cgopt.trial_metrics(trial, terrain),
+        "array": cgopt.trial_metrics(trial, terrain).foothold_x,
+    }[kind]
     fig = cgopt.plot_footholds(terrain, data, periods=2, title="footholds")
     dots_ax, ground_ax = fig.axes
     x_dots, y_dots = dots_ax.lines[0].get_data()
@@ -128,8 +142,9 @@ def test_plot_value_and_policy_slices_write_png(small_solution, tmp_path):
     assert image.shape == (spec.count[1], spec.count[0])
     assert np.nanmax(image) <= np.max(sol.value) + 1e-12
     check_png(fig, tmp_path / "value.png")
-    fig = cgopt.plot_policy_slice(spec, sol.policy, actions, dims=(2, 3), fixed={0: 1.0, 1: -0.5},
-                                  values=sol.value)
+    fig = cgopt.plot_policy_slice(
+        spec, sol.policy, actions, dims=(2, 3), fixed={0: 1.0, 1: -0.5}, values=sol.value
+    )
     shown = fig.axes[0].collections[0].get_array()
     assert shown.shape == (spec.count[3], spec.count[2])
     allowed = np.degrees(actions.alpha_des)

@@ -9,7 +9,6 @@ import signal
 import struct
 import subprocess
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,8 +24,9 @@ def acts():
 
 
 def build(**kw):
-    return cgopt.build_transitions(cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(), MESH,
-                                   acts(), **kw)
+    return cgopt.build_transitions(
+        cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(), MESH, acts(), **kw
+    )
 
 
 def assert_identical(a, b):
@@ -42,14 +42,16 @@ def reference():
 
 # --- validation ---------------------------------------------------------------------------------
 
+
 @pytest.fixture
 def sim():
     return cgopt.StepSimulator(cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat())
 
 
 def start(model=None, terrain=None):
-    return cgopt.WalkerState.from_mesh(model or cgopt.ModelParams(), terrain or cgopt.Terrain.flat(),
-                                       0.0, -0.49, -1.03, 0.65)
+    return cgopt.WalkerState.from_mesh(
+        model or cgopt.ModelParams(), terrain or cgopt.Terrain.flat(), 0.0, -0.49, -1.03, 0.65
+    )
 
 
 @pytest.mark.parametrize("field", ["x", "theta1", "theta2", "dtheta1", "dtheta2"])
@@ -148,8 +150,9 @@ def test_parameters_meshes_and_terrains_refuse_degenerate_values():
     with pytest.raises(ValueError, match="at least one"):
         cgopt.ActionSet([], [2.0])
     with pytest.raises(ValueError, match="terrain period"):
-        cgopt.build_transitions(cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(period=6.0),
-                                MESH, acts())
+        cgopt.build_transitions(
+            cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(period=6.0), MESH, acts()
+        )
     with pytest.raises(ValueError, match="overflows"):
         cgopt.Terrain.from_knots([0.0, 1e-300], [1e308, -1e308])
     with pytest.raises(ValueError, match="vertices"):
@@ -181,15 +184,18 @@ def test_a_transitions_file_with_rows_out_of_range_is_refused_despite_its_checks
 
 # --- integrator failures ------------------------------------------------------------------------
 
+
 def test_integrator_failures_are_step_outcomes_with_the_cvode_message():
     model, terrain = cgopt.ModelParams(), cgopt.Terrain.flat()
     cvode = cgopt.IntegratorParams(kind="cvode")
     few = cgopt.IntegratorParams(kind="cvode")
     few.max_internal_steps = 3
-    cases = [(cgopt.ControlParams(), few, "max_internal_steps"),
-             (cgopt.ControlParams(kp=0.0, kd=1e100), cvode, "CV_CONV_FAILURE"),
-             (cgopt.ControlParams(kp=1.7e308, kd=10.0), cvode, "CV_FIRST_RHSFUNC_ERR"),
-             (cgopt.ControlParams(kp=1e20, kd=10.0), cgopt.IntegratorParams(), "odeint: non-finite")]
+    cases = [
+        (cgopt.ControlParams(), few, "max_internal_steps"),
+        (cgopt.ControlParams(kp=0.0, kd=1e100), cvode, "CV_CONV_FAILURE"),
+        (cgopt.ControlParams(kp=1.7e308, kd=10.0), cvode, "CV_FIRST_RHSFUNC_ERR"),
+        (cgopt.ControlParams(kp=1e20, kd=10.0), cgopt.IntegratorParams(), "odeint: non-finite"),
+    ]
     for control, integrator, message in cases:
         sim = cgopt.StepSimulator(model, control, terrain, cgopt.SimulatorParams(integrator))
         o, _ = sim.step(start(), math.radians(30), 2.0)
@@ -200,8 +206,9 @@ def test_a_build_with_integrator_failures_completes_and_reports_them():
     stiff = cgopt.ControlParams(kp=0.0, kd=1e100)
     sp = cgopt.SimulatorParams(cgopt.IntegratorParams(kind="cvode"))
     report = cgopt.BuildReport()
-    T = cgopt.build_transitions(cgopt.ModelParams(), stiff, cgopt.Terrain.flat(), MESH, acts(), sp,
-                                threads=2, report=report)
+    T = cgopt.build_transitions(
+        cgopt.ModelParams(), stiff, cgopt.Terrain.flat(), MESH, acts(), sp, threads=2, report=report
+    )
     failed = T.outcome == cgopt.STEP_FAILURES.index("integrator_failure")
     assert failed.any() and (~failed).any()  # the other rows fail for their own reasons
     assert report.first_failure_row == int(np.flatnonzero(failed.ravel())[0])
@@ -228,12 +235,18 @@ def test_a_trial_from_a_state_off_the_ground_is_a_value_error(sim):
 
 # --- checkpoints ----------------------------------------------------------------------------------
 
+
 def interrupted(path, fraction=0.4):
     """A build stopped by its progress callback once `fraction` of the rows are done (one thread:
     the callback then runs after every chunk, so the stop is certain on a loaded machine)."""
     with pytest.raises(ValueError, match="stopped.*saved in the checkpoint"):
-        build(threads=1, checkpoint=path, checkpoint_interval=0.0, progress_interval=0.0,
-              progress=lambda done, total: done < fraction * total)
+        build(
+            threads=1,
+            checkpoint=path,
+            checkpoint_interval=0.0,
+            progress_interval=0.0,
+            progress=lambda done, total: done < fraction * total,
+        )
     assert path.exists()
 
 
@@ -249,12 +262,15 @@ def test_a_build_stopped_by_its_callback_resumes_bit_identically(reference, tmp_
     assert not path.exists()
 
 
-@pytest.mark.parametrize("damage, message", [
-    ("truncate", "truncated record"),
-    ("flip", "corrupted record"),
-    ("header", "not used"),
-    ("garbage", "not used"),
-])
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        ("truncate", "truncated record"),
+        ("flip", "corrupted record"),
+        ("header", "not used"),
+        ("garbage", "not used"),
+    ],
+)
 def test_a_damaged_checkpoint_is_detected_and_its_nodes_rebuilt(reference, tmp_path, damage, message):
     path = tmp_path / "t.partial"
     interrupted(path, 0.6)
@@ -279,11 +295,22 @@ def test_a_checkpoint_of_another_configuration_is_ignored(tmp_path):
     interrupted(path)
     messages = []
     other = cgopt.ActionSet(np.radians([26.0, 30.0, 34.0, 39.0]).tolist(), [2.0])
-    T = cgopt.build_transitions(cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(), MESH, other,
-                                checkpoint=path, log=messages.append)
+    T = cgopt.build_transitions(
+        cgopt.ModelParams(),
+        cgopt.ControlParams(),
+        cgopt.Terrain.flat(),
+        MESH,
+        other,
+        checkpoint=path,
+        log=messages.append,
+    )
     assert "different configuration" in messages[0]
-    assert_identical(T, cgopt.build_transitions(cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(),
-                                                MESH, other))
+    assert_identical(
+        T,
+        cgopt.build_transitions(
+            cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat(), MESH, other
+        ),
+    )
 
 
 # --- cg_solve: kill -9, corrupted caches, thread counts -------------------------------------------
@@ -321,8 +348,11 @@ def cg_solve(*args):
 def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
     cfg, run = job(tmp_path, "killed", x1=168)  # ~600k rows: long enough to be killed mid-build
     partial = run / "transitions.trn.partial"
-    p = subprocess.Popen([cg_solve_path(), str(cfg), "-j2", "-q", "--checkpoint-interval", "0.05"],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    p = subprocess.Popen(
+        [cg_solve_path(), str(cfg), "-j2", "-q", "--checkpoint-interval", "0.05"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.time() + 60
     while time.time() < deadline and p.poll() is None:
         if partial.exists() and partial.stat().st_size > 200_000:  # a few dozen records
@@ -347,8 +377,12 @@ def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
 def test_cg_solve_ctrl_c_mid_build_keeps_a_checkpoint_and_exits_130(tmp_path):
     cfg, run = job(tmp_path, "sigint", x1=224)  # ~800k rows: 1.5-5 s of build, so that Ctrl-C lands in it
     partial = run / "transitions.trn.partial"
-    p = subprocess.Popen([cg_solve_path(), str(cfg), "-j2", "--checkpoint-interval", "1000"],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(
+        [cg_solve_path(), str(cfg), "-j2", "--checkpoint-interval", "1000"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.time() + 60
     while time.time() < deadline and not partial.exists():
         time.sleep(0.01)
@@ -368,8 +402,11 @@ def test_cg_solve_rebuilds_a_corrupted_cache(tmp_path):
     cfg, run = job(tmp_path, "cache")
     assert cg_solve(cfg, "--stage", "build", "-q").returncode == 0
     good = (run / "transitions.trn").read_bytes()
-    for damaged in (good[: len(good) // 3], good[:-1] + bytes([good[-1] ^ 1]),
-                    good[:100] + bytes([good[100] ^ 4]) + good[101:]):
+    for damaged in (
+        good[: len(good) // 3],
+        good[:-1] + bytes([good[-1] ^ 1]),
+        good[:100] + bytes([good[100] ^ 4]) + good[101:],
+    ):
         (run / "transitions.trn").write_bytes(damaged)
         r = cg_solve(cfg, "--stage", "build")
         assert r.returncode == 0 and "cache not used" in r.stderr and "rebuilding" in r.stderr, r.stderr
@@ -382,12 +419,16 @@ def test_cg_solve_gives_identical_files_for_one_and_two_threads(tmp_path):
     for threads in (1, 2):
         cfg, run = job(tmp_path, f"j{threads}")
         assert cg_solve(cfg, f"-j{threads}", "-q").returncode == 0
-        outputs[threads, "mpi"] = {f: (run / f).read_bytes() for f in
-                                   ("transitions.trn", "value.npy", "policy.npy", "walking.npy", "steps.csv")}
+        outputs[threads, "mpi"] = {
+            f: (run / f).read_bytes()
+            for f in ("transitions.trn", "value.npy", "policy.npy", "walking.npy", "steps.csv")
+        }
         # Jacobi on the cached transitions (the cache's identity does not depend on the solver).
         cfg.write_text(cfg.read_text().replace("method = mpi", "method = jacobi"))
         assert cg_solve(cfg, f"-j{threads}", "-q").returncode == 0
-        outputs[threads, "jacobi"] = {f: (run / f).read_bytes() for f in ("value.npy", "policy.npy", "steps.csv")}
+        outputs[threads, "jacobi"] = {
+            f: (run / f).read_bytes() for f in ("value.npy", "policy.npy", "steps.csv")
+        }
     for method in ("mpi", "jacobi"):
         for f, data in outputs[1, method].items():
             assert outputs[2, method][f] == data, (method, f)

@@ -3,11 +3,11 @@
 import math
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
+import tomllib
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -22,8 +22,13 @@ def test_version_matches_pyproject():
 
 
 @settings(max_examples=60, deadline=None)
-@given(x1=st.floats(0, 6.99), x2=st.floats(-0.85, -0.15), d1=st.floats(-3, -0.4), d2=st.floats(-0.1, 5.1),
-       slope=st.floats(-0.1, 0.1))
+@given(
+    x1=st.floats(0, 6.99),
+    x2=st.floats(-0.85, -0.15),
+    d1=st.floats(-3, -0.4),
+    d2=st.floats(-0.1, 5.1),
+    slope=st.floats(-0.1, 0.1),
+)
 def test_mesh_coordinates_round_trip(x1, x2, d1, d2, slope):
     model = cgopt.ModelParams()
     terrain = cgopt.Terrain.slope(slope)
@@ -59,9 +64,14 @@ def test_batched_steps_equal_single_steps():
     model, terrain = cgopt.ModelParams(), cgopt.Terrain.flat()
     sim = cgopt.StepSimulator(model, cgopt.ControlParams(), terrain)
     rng = np.random.default_rng(0)
-    states = np.array([cgopt.WalkerState.from_mesh(model, terrain, 0.0, rng.uniform(-0.85, -0.15),
-                                                   rng.uniform(-3, -0.4), rng.uniform(-0.1, 5.1)).as_array()
-                       for _ in range(40)])
+    states = np.array(
+        [
+            cgopt.WalkerState.from_mesh(
+                model, terrain, 0.0, rng.uniform(-0.85, -0.15), rng.uniform(-3, -0.4), rng.uniform(-0.1, 5.1)
+            ).as_array()
+            for _ in range(40)
+        ]
+    )
     alpha = np.full(40, math.radians(30))
     impulse = np.full(40, 2.0)
     out = sim.step_batch(states, alpha, impulse)

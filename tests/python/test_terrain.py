@@ -13,8 +13,13 @@ CM = 0.01
 
 def stepped():
     return cgopt.Terrain.from_knots(
-        np.array([0.0, 1.0, 2.5, 4.0, 5.5]), np.array([0.0, 0.05, -0.02, 0.03, 0.01]), 7.0,
-        grade=-0.05, gaps=[(3.0, 3.2), (6.0, 6.5)], steps=np.array([[2.5, 0.04], [4.7, -0.06]]))
+        np.array([0.0, 1.0, 2.5, 4.0, 5.5]),
+        np.array([0.0, 0.05, -0.02, 0.03, 0.01]),
+        7.0,
+        grade=-0.05,
+        gaps=[(3.0, 3.2), (6.0, 6.5)],
+        steps=np.array([[2.5, 0.04], [4.7, -0.06]]),
+    )
 
 
 def dense_stats(terrain, a, b, n=200_001, skip=None, detrend=False):
@@ -67,18 +72,21 @@ def test_height_is_periodic_up_to_the_grade_and_jumps_only_at_steps():
     assert t.riser_between(0.0, 2.4) is None
 
 
-@pytest.mark.parametrize("build, reason", [
-    (lambda: cgopt.Terrain.from_knots([0, 2, 1], [0, 0, 0]), "not sorted"),
-    (lambda: cgopt.Terrain.from_knots([0, 1, 1], [0, 0, 0]), "duplicate knot"),
-    (lambda: cgopt.Terrain.from_knots([0, 3, 7], [0, 0.1, 0.2]), "does not close"),
-    (lambda: cgopt.Terrain.from_knots([0], [0], gaps=[(1, 2), (1.5, 2.5)]), "overlap"),
-    (lambda: cgopt.Terrain.from_knots([0, np.nan], [0, 0]), "not finite"),
-    (lambda: cgopt.Terrain.from_knots([0], [0], steps=[(1.0, np.nan)]), "not finite"),
-    (lambda: cgopt.Terrain.from_knots([0], [0], period=0.0), "period must be finite and > 0"),
-    (lambda: cgopt.Terrain.from_knots([0], [0], period=-7.0), "period must be finite and > 0"),
-    (lambda: cgopt.Terrain.from_knots([0], [0], steps=[(1.0, 0.0)]), "zero jump"),
-    (lambda: cgopt.Terrain.from_knots([0], [0], gaps=[(1, 2, 3)]), "pairs of two numbers"),
-])
+@pytest.mark.parametrize(
+    "build, reason",
+    [
+        (lambda: cgopt.Terrain.from_knots([0, 2, 1], [0, 0, 0]), "not sorted"),
+        (lambda: cgopt.Terrain.from_knots([0, 1, 1], [0, 0, 0]), "duplicate knot"),
+        (lambda: cgopt.Terrain.from_knots([0, 3, 7], [0, 0.1, 0.2]), "does not close"),
+        (lambda: cgopt.Terrain.from_knots([0], [0], gaps=[(1, 2), (1.5, 2.5)]), "overlap"),
+        (lambda: cgopt.Terrain.from_knots([0, np.nan], [0, 0]), "not finite"),
+        (lambda: cgopt.Terrain.from_knots([0], [0], steps=[(1.0, np.nan)]), "not finite"),
+        (lambda: cgopt.Terrain.from_knots([0], [0], period=0.0), "period must be finite and > 0"),
+        (lambda: cgopt.Terrain.from_knots([0], [0], period=-7.0), "period must be finite and > 0"),
+        (lambda: cgopt.Terrain.from_knots([0], [0], steps=[(1.0, 0.0)]), "zero jump"),
+        (lambda: cgopt.Terrain.from_knots([0], [0], gaps=[(1, 2, 3)]), "pairs of two numbers"),
+    ],
+)
 def test_bad_input_is_refused_with_its_reason(build, reason):
     with pytest.raises(ValueError, match=reason):
         build()
@@ -155,9 +163,17 @@ def test_presets_match_the_paper(name):
 
 
 def test_families_are_seeded_and_scaled():
-    assert set(cgopt.TERRAIN_FAMILIES) >= {"flat", "slope", "piecewise_slopes", "gaps",
-                                           "bumpy_grade", "rolling_bumps", "steps", "stairs",
-                                           "rough"}
+    assert set(cgopt.TERRAIN_FAMILIES) >= {
+        "flat",
+        "slope",
+        "piecewise_slopes",
+        "gaps",
+        "bumpy_grade",
+        "rolling_bumps",
+        "steps",
+        "stairs",
+        "rough",
+    }
     x = np.linspace(0, 7, 701)
     for name in cgopt.TERRAIN_FAMILIES:
         a = cgopt.make_terrain(name, seed=3)
@@ -221,6 +237,7 @@ def test_plot_draws_several_periods_with_gaps(tmp_path):
     assert {"ground", "gap", "footholds"} <= set(labels)
     spans = [p for p in ax.patches if p.get_hatch() == "//"]
     assert len(spans) == len(gaps)
-    out = cgopt.save_terrain_plot([t, cgopt.Terrain.preset("rough")], tmp_path / "terrain.png",
-                                  periods=2, titles=["piecewise", "rough"])
+    out = cgopt.save_terrain_plot(
+        [t, cgopt.Terrain.preset("rough")], tmp_path / "terrain.png", periods=2, titles=["piecewise", "rough"]
+    )
     assert out.stat().st_size > 10_000

@@ -16,8 +16,8 @@ struct Action {
     visit(&Action::alpha_des, Field{"alpha_des", "PD set point of the inter-leg angle", "rad"}
                                   .strictly_between(-M_PI, M_PI)
                                   .in_degrees());
-    visit(&Action::impulse, Field{"impulse", "axial toe-off impulse before the next heel strike", "kg m/s"}
-                                .non_negative());
+    visit(&Action::impulse,
+          Field{"impulse", "axial toe-off impulse before the next heel strike", "kg m/s"}.non_negative());
   }
   void validate() const { validate_fields(*this, "action"); }
 };

@@ -36,8 +36,7 @@ void for_each_alpha_step(StepSimulator& sim, const WalkerState& s, double impuls
 /// Steps from post-collision state s with every action of `actions`, impulse by impulse, calling
 /// visit(i_alpha, i_impulse, outcome) (action index i_alpha + num_alpha * i_impulse) in that order.
 template <class Visit>
-void for_each_action_step(StepSimulator& sim, const WalkerState& s, const ActionSet& actions,
-                          Visit&& visit) {
+void for_each_action_step(StepSimulator& sim, const WalkerState& s, const ActionSet& actions, Visit&& visit) {
   for (int j = 0; j < actions.num_impulse(); ++j)
     for_each_alpha_step(sim, s, actions.impulse[j], actions.alpha_des,
                         [&](int i, const StepOutcome& o) { visit(i, j, o); });

@@ -32,8 +32,8 @@ Eigen::Matrix2d mass_matrix(const ModelParams& p, double theta2);
 /// Dynamics bias C(q, dq) dq + G(q) (2-vector).
 Eigen::Vector2d dynamics_bias(const ModelParams& p, const Eigen::Vector2d& q, const Eigen::Vector2d& dq);
 /// Accelerations ddq under hip torque tau [N m] (2-vector). Allocation-free, scalar arithmetic.
-void accelerations(const ModelParams& p, double theta1, double theta2, double dtheta1,
-                   double dtheta2, double tau, double& ddtheta1, double& ddtheta2);
+void accelerations(const ModelParams& p, double theta1, double theta2, double dtheta1, double dtheta2,
+                   double tau, double& ddtheta1, double& ddtheta2);
 
 /// Absolute positions of the walker's points, stance toe at (x, toe_y).
 WalkerPoints walker_points(const ModelParams& p, const WalkerState& s, double toe_y);

@@ -47,7 +47,9 @@ struct TerrainConfig {
     using P = TerrainConfig;
     visit(&P::type, Field{"type", "terrain type (docs/terrain.md)"}.one_of(&P::type_names));
     visit(&P::period, Field{"period", "terrain period", "m"}.positive());
-    visit(&P::slope_deg, Field{"slope_deg", "type = slope: the slope; bumpy_grade: the grade; negative downhill", "deg"}.between(-45, 45));
+    visit(&P::slope_deg,
+          Field{"slope_deg", "type = slope: the slope; bumpy_grade: the grade; negative downhill", "deg"}
+              .between(-45, 45));
     visit(&P::preset, Field{"preset", "for type = preset"}.one_of(&terrain_preset_names));
     visit(&P::csv, Field{"csv", "for type = csv: knots x,h plus gap/step/grade lines (docs/terrain.md)"});
   }
@@ -75,17 +77,16 @@ struct ActionGrid {
   ActionSet build() const;
 };
 
-
 struct Config {
   ModelParams model;
   ControlParams control;
   TerrainConfig terrain;
   SimulatorParams simulator;
-  MeshSpec mesh;                                  ///< [mesh]; x1 spans the terrain period
-  ActionGrid action_grid;                         ///< [actions] as written
-  ActionSet actions = ActionSet::paper_default();  ///< [actions] as built from action_grid
-  SolverParams solver;                            ///< [solver]
-  Action action;             ///< the fixed action of controller = fixed ([action])
+  MeshSpec mesh;                                      ///< [mesh]; x1 spans the terrain period
+  ActionGrid action_grid;                             ///< [actions] as written
+  ActionSet actions = ActionSet::paper_default();     ///< [actions] as built from action_grid
+  SolverParams solver;                                ///< [solver]
+  Action action;                                      ///< the fixed action of controller = fixed ([action])
   MeshCoords initial{0.0, -0.4916, -1.0293, 0.6516};  ///< initial post-collision state ([initial])
   TrialParams trial;
   ControllerKind controller = ControllerKind::kPolicyBarycentric;  ///< [trial] controller
@@ -94,8 +95,8 @@ struct Config {
   int planner_horizon = 2;             ///< [trial] horizon of controller = n_step
   double one_step_nominal_deg = 28.0;  ///< [trial] first alpha_des the one-step planner tries
   double one_step_spread_deg = 15.0;   ///< [trial] how far its sequence goes from the nominal
-  double scan_max_scale = 2.0;  ///< [scan] the largest terrain scale probed
-  int scan_iterations = 4;      ///< [scan] halvings of the bracket after the end points
+  double scan_max_scale = 2.0;         ///< [scan] the largest terrain scale probed
+  int scan_iterations = 4;             ///< [scan] halvings of the bracket after the end points
   std::string output_dir = "runs/default";
   std::string transitions_cache = "auto";  ///< [output] auto: <dir>/transitions.trn; none: no cache
 
@@ -105,23 +106,29 @@ struct Config {
   static void describe_trial(Visit&& visit) {
     using C = Config;
     visit(&C::controller, Field{"controller", "how the trial chooses actions (docs/controllers.md)"});
-    visit(&C::start_from_best_node, Field{"start", "where the trial starts (given: [initial]; best_node: the mesh node of largest value)"}
-                                        .words("given", "best_node"));
+    visit(
+        &C::start_from_best_node,
+        Field{"start", "where the trial starts (given: [initial]; best_node: the mesh node of largest value)"}
+            .words("given", "best_node"));
     visit(&C::planner_horizon, Field{"horizon", "steps of lookahead for controller = n_step"}.between(1, 3));
-    visit(&C::one_step_nominal_deg, Field{"one_step_nominal_deg", "first alpha_des of the one-step planner", "deg"}
-                                        .between(-179, 179));
+    visit(&C::one_step_nominal_deg,
+          Field{"one_step_nominal_deg", "first alpha_des of the one-step planner", "deg"}.between(-179, 179));
     visit(&C::one_step_spread_deg,
-          Field{"one_step_spread_deg", "the one-step planner tries nominal -+ 1, 2, ... up to this", "deg"}.between(0, 179));
+          Field{"one_step_spread_deg", "the one-step planner tries nominal -+ 1, 2, ... up to this", "deg"}
+              .between(0, 179));
   }
   template <class Visit>
   static void describe_scan(Visit&& visit) {
-    visit(&Config::scan_max_scale, Field{"max_scale", "the largest terrain scale the scan probes"}.above(0, 1000));
-    visit(&Config::scan_iterations, Field{"iterations", "bisection halvings after the end points"}.between(0, 30));
+    visit(&Config::scan_max_scale,
+          Field{"max_scale", "the largest terrain scale the scan probes"}.above(0, 1000));
+    visit(&Config::scan_iterations,
+          Field{"iterations", "bisection halvings after the end points"}.between(0, 30));
   }
   template <class Visit>
   static void describe_output(Visit&& visit) {
     visit(&Config::output_dir, Field{"dir", "run folder"}.required());
-    visit(&Config::transitions_cache, Field{"transitions_cache", "auto (<dir>/transitions.trn), none, or a file path"}.required());
+    visit(&Config::transitions_cache,
+          Field{"transitions_cache", "auto (<dir>/transitions.trn), none, or a file path"}.required());
   }
 
   /// Parse INI text; `source` names the file in messages.

@@ -28,7 +28,9 @@ struct EnumNames<ControllerKind> {
       {ControllerKind::kFixed, "fixed"},
   };
 };
-inline ControllerKind controller_kind_from_string(const std::string& name) { return enum_from_name<ControllerKind>(name); }
+inline ControllerKind controller_kind_from_string(const std::string& name) {
+  return enum_from_name<ControllerKind>(name);
+}
 inline std::string to_string(ControllerKind kind) { return enum_name(kind); }
 
 /// Whether a controller needs the solved policy (or value).

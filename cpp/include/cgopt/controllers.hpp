@@ -49,7 +49,8 @@ Controller value_lookahead_controller(const StepSimulator& simulator,
 
 /// Candidate alpha_des values, tried in order; the impulse is fixed. If none completes the step,
 /// the first (nominal) one is returned.
-Controller one_step_planner(const StepSimulator& simulator, std::vector<double> alpha_sequence, double impulse);
+Controller one_step_planner(const StepSimulator& simulator, std::vector<double> alpha_sequence,
+                            double impulse);
 /// The paper's sequence: 28 deg, then 28 -+ 1, -+ 2, ... deg up to `spread` degrees away.
 std::vector<double> paper_one_step_sequence(double nominal_deg = 28.0, double spread_deg = 15.0,
                                             double step_deg = 1.0);

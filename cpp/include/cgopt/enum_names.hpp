@@ -40,7 +40,8 @@ std::vector<std::string> enum_names() {
 template <class E>
 std::string enum_names_joined(const char* separator = ", ") {
   std::string joined;
-  for (const auto& entry : EnumNames<E>::kNames) joined += (joined.empty() ? "" : separator) + std::string(entry.second);
+  for (const auto& entry : EnumNames<E>::kNames)
+    joined += (joined.empty() ? "" : separator) + std::string(entry.second);
   return joined;
 }
 

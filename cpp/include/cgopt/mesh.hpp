@@ -21,9 +21,8 @@
 #include <cstdint>
 #include <string>
 
-#include "cgopt/walker_state.hpp"
-
 #include "cgopt/parameter_fields.hpp"
+#include "cgopt/walker_state.hpp"
 
 namespace cgopt {
 
@@ -41,7 +40,8 @@ struct MeshSpec {
   static void describe_fields(Visit&& visit) {
     using S = MeshSpec;
     visit([](S& s) -> int& { return s.count[0]; },
-          Field{"x1_count", "nodes along X1m, the stance-toe x over one terrain period (wraps)"}.between(1, 100000));
+          Field{"x1_count", "nodes along X1m, the stance-toe x over one terrain period (wraps)"}.between(
+              1, 100000));
     visit([](S& s) -> int& { return s.count[1]; },
           Field{"x2_count", "nodes along X2m, swing-toe x relative to the stance toe"}.between(2, 100000));
     visit([](S& s) -> double& { return s.min[1]; }, Field{"x2_min", "X2m lower end", "m"}.at_most(0));
@@ -51,7 +51,8 @@ struct MeshSpec {
     visit([](S& s) -> double& { return s.min[2]; }, Field{"dtheta1_min", "X3m lower end", "rad/s"});
     visit([](S& s) -> double& { return s.max[2]; }, Field{"dtheta1_max", "X3m upper end", "rad/s"});
     visit([](S& s) -> int& { return s.count[3]; },
-          Field{"dtheta2_count", "nodes along X4m, the swing-leg relative angular velocity"}.between(2, 100000));
+          Field{"dtheta2_count", "nodes along X4m, the swing-leg relative angular velocity"}.between(2,
+                                                                                                     100000));
     visit([](S& s) -> double& { return s.min[3]; }, Field{"dtheta2_min", "X4m lower end", "rad/s"});
     visit([](S& s) -> double& { return s.max[3]; }, Field{"dtheta2_max", "X4m upper end", "rad/s"});
   }

@@ -33,7 +33,9 @@ struct EnumNames<ToeExtension> {
 };
 inline std::string to_string(ToeExtension option) { return enum_name(option); }
 /// Throws std::invalid_argument naming the allowed values.
-inline ToeExtension toe_extension_from_string(const std::string& name) { return enum_from_name<ToeExtension>(name); }
+inline ToeExtension toe_extension_from_string(const std::string& name) {
+  return enum_from_name<ToeExtension>(name);
+}
 
 /// How the toe-off impulse and the heel strike that follows it are modelled (toe_off.hpp). All
 /// three give the same post-collision state; they differ in which steps they call airborne.
@@ -56,7 +58,9 @@ struct EnumNames<ToeOffModel> {
 };
 inline std::string to_string(ToeOffModel model) { return enum_name(model); }
 /// Throws std::invalid_argument naming the allowed values.
-inline ToeOffModel toe_off_model_from_string(const std::string& name) { return enum_from_name<ToeOffModel>(name); }
+inline ToeOffModel toe_off_model_from_string(const std::string& name) {
+  return enum_from_name<ToeOffModel>(name);
+}
 
 /// Masses, lengths and gravity (SI units), and the two contact conventions of the model.
 struct ModelParams {
@@ -70,7 +74,8 @@ struct ModelParams {
 
   template <class Visit>
   static void describe_fields(Visit&& visit) {
-    visit(&ModelParams::m, Field{"m", "mass of each leg, a point at distance a from its toe", "kg"}.positive());
+    visit(&ModelParams::m,
+          Field{"m", "mass of each leg, a point at distance a from its toe", "kg"}.positive());
     visit(&ModelParams::mh, Field{"mh", "hip mass", "kg"}.positive());
     visit(&ModelParams::a, Field{"a", "toe to leg mass", "m"}.positive());
     visit(&ModelParams::b, Field{"b", "leg mass to hip", "m"}.positive());

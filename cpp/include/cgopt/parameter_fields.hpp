@@ -47,26 +47,41 @@ struct Field {
   const char* help = "";  ///< one line: what the field means
   const char* unit = "";  ///< SI unit of the stored value ("" for dimensionless, names and counts)
   Range range;
-  bool degrees = false;  ///< an angle stored in rad and written in degrees as the INI key <name>_deg
+  bool degrees = false;    ///< an angle stored in rad and written in degrees as the INI key <name>_deg
   bool config_key = true;  ///< false: an execution setting, not read from an INI file
   std::vector<std::string> (*choices)() = nullptr;  ///< strings: the allowed values
-  bool non_empty = false;                            ///< strings: must not be empty
-  const char* false_word = "false";                  ///< bools: the words for the two values
+  bool non_empty = false;                           ///< strings: must not be empty
+  const char* false_word = "false";                 ///< bools: the words for the two values
   const char* true_word = "true";
 
   Field(const char* n, const char* h, const char* u = "") : name(n), help(h), unit(u) {}
   Field& positive() { return range_of(0.0, kInf, true, false); }
   Field& non_negative() { return range_of(0.0, kInf, false, false); }
-  Field& at_most(double hi) { range.hi = hi; return *this; }
+  Field& at_most(double hi) {
+    range.hi = hi;
+    return *this;
+  }
   Field& between(double lo, double hi) { return range_of(lo, hi, false, false); }
   /// (lo, hi]
   Field& above(double lo, double hi) { return range_of(lo, hi, true, false); }
   /// (lo, hi)
   Field& strictly_between(double lo, double hi) { return range_of(lo, hi, true, true); }
-  Field& in_degrees() { degrees = true; return *this; }
-  Field& not_in_config() { config_key = false; return *this; }
-  Field& one_of(std::vector<std::string> (*allowed)()) { choices = allowed; return *this; }
-  Field& required() { non_empty = true; return *this; }
+  Field& in_degrees() {
+    degrees = true;
+    return *this;
+  }
+  Field& not_in_config() {
+    config_key = false;
+    return *this;
+  }
+  Field& one_of(std::vector<std::string> (*allowed)()) {
+    choices = allowed;
+    return *this;
+  }
+  Field& required() {
+    non_empty = true;
+    return *this;
+  }
   Field& words(const char* when_false, const char* when_true) {
     false_word = when_false;
     true_word = when_true;
@@ -112,11 +127,16 @@ void check_field(const T& value, const Field& f) {
 /// The value as text, in its stored unit (numbers read back exactly; enumerations by name).
 template <class T>
 std::string field_text(const T& value, const Field& f) {
-  if constexpr (std::is_same_v<T, bool>) return value ? f.true_word : f.false_word;
-  else if constexpr (std::is_enum_v<T>) return enum_name(value);
-  else if constexpr (std::is_same_v<T, std::string>) return value;
-  else if constexpr (detail::is_integer_field<T>) return std::to_string(value);
-  else return detail::format_number(value);
+  if constexpr (std::is_same_v<T, bool>)
+    return value ? f.true_word : f.false_word;
+  else if constexpr (std::is_enum_v<T>)
+    return enum_name(value);
+  else if constexpr (std::is_same_v<T, std::string>)
+    return value;
+  else if constexpr (detail::is_integer_field<T>)
+    return std::to_string(value);
+  else
+    return detail::format_number(value);
 }
 
 /// Reads a value of f's type from text in its stored unit and checks it against f; throws
@@ -125,9 +145,13 @@ template <class T>
 T parse_field(const std::string& text, const Field& f) {
   T value{};
   if constexpr (std::is_same_v<T, bool>) {
-    if (text == f.true_word) value = true;
-    else if (text == f.false_word) value = false;
-    else throw std::invalid_argument(std::string("allowed: ") + f.false_word + ", " + f.true_word + "; got '" + text + "'");
+    if (text == f.true_word)
+      value = true;
+    else if (text == f.false_word)
+      value = false;
+    else
+      throw std::invalid_argument(std::string("allowed: ") + f.false_word + ", " + f.true_word + "; got '" +
+                                  text + "'");
   } else if constexpr (std::is_enum_v<T>) {
     value = enum_from_name<T>(text);
   } else if constexpr (std::is_same_v<T, std::string>) {

@@ -14,8 +14,10 @@ nlohmann::json fields_json(const P& p) {
   nlohmann::json j = nlohmann::json::object();
   for_each_field(p, [&](const auto& value, const Field& f) {
     using T = std::decay_t<decltype(value)>;
-    if constexpr (std::is_enum_v<T>) j[f.name] = enum_name(value);
-    else j[f.name] = value;
+    if constexpr (std::is_enum_v<T>)
+      j[f.name] = enum_name(value);
+    else
+      j[f.name] = value;
   });
   return j;
 }

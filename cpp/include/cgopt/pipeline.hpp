@@ -22,11 +22,11 @@
 namespace cgopt {
 
 struct RunOptions {
-  std::string output_dir;          ///< the run folder
+  std::string output_dir;  ///< the run folder
   bool build = true, solve = true, simulate = true;
-  int threads = 0;                 ///< 0: OpenMP's default
-  int verbosity = 1;               ///< 0 quiet, 1 progress and summary, 2 every trial step
-  bool progress_bar = false;       ///< a redrawn bar (terminal) instead of periodic lines
+  int threads = 0;                    ///< 0: OpenMP's default
+  int verbosity = 1;                  ///< 0 quiet, 1 progress and summary, 2 every trial step
+  bool progress_bar = false;          ///< a redrawn bar (terminal) instead of periodic lines
   std::function<bool()> interrupted;  ///< polled during long work; true stops the run
   double checkpoint_interval = 30.0;  ///< [s] between writes of the build checkpoint
 

@@ -38,12 +38,12 @@ namespace cgopt {
 /// Why a step did not complete. Names (to_string) are stable: files and Python use them.
 enum class StepFailure {
   kNone = 0,
-  kFellBackward,       ///< the stance leg did not pass vertical (or came back over it)
-  kHipHitGround,       ///< the hip reached the terrain
-  kTimeLimit,          ///< no heel strike within SimulatorParams::max_step_time
-  kLandedInGap,        ///< the heel strike lies in a no-go gap
-  kScuff,              ///< the swing toe extended into the ground or swept through it at/behind the stance toe
-  kAirborne,           ///< after the toe-off impulse the leading toe moves away from the ground
+  kFellBackward,  ///< the stance leg did not pass vertical (or came back over it)
+  kHipHitGround,  ///< the hip reached the terrain
+  kTimeLimit,     ///< no heel strike within SimulatorParams::max_step_time
+  kLandedInGap,   ///< the heel strike lies in a no-go gap
+  kScuff,         ///< the swing toe extended into the ground or swept through it at/behind the stance toe
+  kAirborne,      ///< after the toe-off impulse the leading toe moves away from the ground
   kIntegratorFailure,  ///< the integrator reported an error
   kTrip,               ///< the swing toe met a step's riser below its top edge
   kFellForward,        ///< the stance leg passed horizontal (theta1 <= 0) before a heel strike
@@ -59,7 +59,8 @@ struct SimulatorParams {
 
   template <class Visit>
   static void describe_fields(Visit&& visit) {
-    visit(&SimulatorParams::max_step_time, Field{"max_step_time", "a step longer than this fails", "s"}.positive());
+    visit(&SimulatorParams::max_step_time,
+          Field{"max_step_time", "a step longer than this fails", "s"}.positive());
   }
   void validate() const {
     integrator.validate();
@@ -68,19 +69,19 @@ struct SimulatorParams {
 };
 
 struct StepOutcome {
-  bool ok = false;                       ///< the step ended in a heel strike
+  bool ok = false;  ///< the step ended in a heel strike
   StepFailure failure = StepFailure::kNone;
-  WalkerState start;        ///< s: the post-collision state the step began from (mesh state)
-  WalkerState launch;       ///< s+(P): the state after toe-off and re-strike, where the swing starts
-  WalkerState end;          ///< the state where the step ended (pre-collision state on success)
-  WalkerState next;         ///< s': post-collision state after the strike (valid if ok)
-  double gate_time = -1.0;  ///< time the stance leg passed vertical [s], -1 if never
+  WalkerState start;             ///< s: the post-collision state the step began from (mesh state)
+  WalkerState launch;            ///< s+(P): the state after toe-off and re-strike, where the swing starts
+  WalkerState end;               ///< the state where the step ended (pre-collision state on success)
+  WalkerState next;              ///< s': post-collision state after the strike (valid if ok)
+  double gate_time = -1.0;       ///< time the stance leg passed vertical [s], -1 if never
   double extension_time = -1.0;  ///< time the swing toe extended [s], -1 if never
   bool legs_crossed_after_gate = false;  ///< the swing leg was behind the stance leg at the gate
-  double hip_work = 0.0;    ///< work of the hip torque over the step [J] (if measured, see below)
-  double duration = 0.0;    ///< [s]
-  double distance = 0.0;    ///< x(s') - x(s) [m], 0 unless ok
-  std::string message;      ///< integrator diagnostics, if any
+  double hip_work = 0.0;  ///< work of the hip torque over the step [J] (if measured, see below)
+  double duration = 0.0;  ///< [s]
+  double distance = 0.0;  ///< x(s') - x(s) [m], 0 unless ok
+  std::string message;    ///< integrator diagnostics, if any
 };
 
 /// The walker swing up to the gate (theta1 = pi/2), which does not depend on alpha_des: computed

@@ -20,11 +20,13 @@ namespace cgopt {
 enum class IntegratorKind { kOdeint, kCvode };
 template <>
 struct EnumNames<IntegratorKind> {
-  static constexpr std::pair<IntegratorKind, const char*> kNames[] = {
-      {IntegratorKind::kOdeint, "odeint"}, {IntegratorKind::kCvode, "cvode"}};
+  static constexpr std::pair<IntegratorKind, const char*> kNames[] = {{IntegratorKind::kOdeint, "odeint"},
+                                                                      {IntegratorKind::kCvode, "cvode"}};
 };
 /// "odeint" or "cvode"; throws std::invalid_argument otherwise.
-inline IntegratorKind integrator_kind_from_string(const std::string& name) { return enum_from_name<IntegratorKind>(name); }
+inline IntegratorKind integrator_kind_from_string(const std::string& name) {
+  return enum_from_name<IntegratorKind>(name);
+}
 inline std::string to_string(IntegratorKind kind) { return enum_name(kind); }
 
 struct IntegratorParams {
@@ -44,8 +46,11 @@ struct IntegratorParams {
     visit(&P::rtol, Field{"rtol", "relative tolerance"}.strictly_between(0, 1));
     visit(&P::atol, Field{"atol", "absolute tolerance", "rad, rad/s"}.strictly_between(0, 1));
     visit(&P::max_step, Field{"max_step", "largest internal step", "s"}.positive());
-    visit(&P::graze_samples, Field{"graze_samples", "interior clearance checks per internal step (0: off)"}.between(0, 1000));
-    visit(&P::max_internal_steps, Field{"max_internal_steps", "internal steps per phase before an integrator failure"}.between(1, 1e9));
+    visit(&P::graze_samples,
+          Field{"graze_samples", "interior clearance checks per internal step (0: off)"}.between(0, 1000));
+    visit(
+        &P::max_internal_steps,
+        Field{"max_internal_steps", "internal steps per phase before an integrator failure"}.between(1, 1e9));
   }
   void validate() const { validate_fields(*this, "integrator"); }
 };
@@ -56,17 +61,21 @@ struct Trajectory {
   std::vector<SwingVector> y;
   std::vector<double> torque;
   double dt = 0.005;  ///< sampling interval [s]
-  void clear() { t.clear(); y.clear(); torque.clear(); }
+  void clear() {
+    t.clear();
+    y.clear();
+    torque.clear();
+  }
 };
 
 struct PhaseResult {
   enum class End { kEvent, kTimeLimit, kIntegratorFailure };
   End end = End::kTimeLimit;
-  int event = -1;     ///< index of the event that fired (SwingSystem's numbering)
-  double t = 0.0;     ///< time at the end [s]
-  SwingVector y{};    ///< state at the end
+  int event = -1;         ///< index of the event that fired (SwingSystem's numbering)
+  double t = 0.0;         ///< time at the end [s]
+  SwingVector y{};        ///< state at the end
   double hip_work = 0.0;  ///< work of the hip torque over the phase [J] (if measure_hip_work)
-  std::string message;  ///< integrator diagnostics on failure
+  std::string message;    ///< integrator diagnostics on failure
 };
 
 class SwingIntegrator {
@@ -74,8 +83,8 @@ class SwingIntegrator {
   virtual ~SwingIntegrator() = default;
   /// Integrate `system` from (t0, y0) until its first event or t_end. If `trajectory` is given,
   /// append samples every trajectory->dt (and the end point).
-  virtual PhaseResult integrate(const SwingSystem& system, double t0, const SwingVector& y0,
-                                double t_end, Trajectory* trajectory) = 0;
+  virtual PhaseResult integrate(const SwingSystem& system, double t0, const SwingVector& y0, double t_end,
+                                Trajectory* trajectory) = 0;
 };
 
 std::unique_ptr<SwingIntegrator> make_integrator(const IntegratorParams& params);

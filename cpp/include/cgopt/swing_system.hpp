@@ -43,21 +43,21 @@ using SwingVector = std::array<double, 4>;
 
 struct SwingSystem {
   static constexpr int kNumEvents = 5;
-  static constexpr int kStrikeEvent = 0;     ///< controlled: the swing toe reaches the ground
-  static constexpr int kBackwardEvent = 1;   ///< falls backward
-  static constexpr int kHipEvent = 2;        ///< the hip reaches the ground
-  static constexpr int kCrossingEvent = 3;   ///< controlled: the legs cross
-  static constexpr int kExtensionEvent = 3;  ///< retracted: the toe extends
-  static constexpr int kHorizontalEvent = 4; ///< the stance leg passes horizontal
+  static constexpr int kStrikeEvent = 0;      ///< controlled: the swing toe reaches the ground
+  static constexpr int kBackwardEvent = 1;    ///< falls backward
+  static constexpr int kHipEvent = 2;         ///< the hip reaches the ground
+  static constexpr int kCrossingEvent = 3;    ///< controlled: the legs cross
+  static constexpr int kExtensionEvent = 3;   ///< retracted: the toe extends
+  static constexpr int kHorizontalEvent = 4;  ///< the stance leg passes horizontal
 
   const ModelParams* model = nullptr;
   const ControlParams* control = nullptr;
   const Terrain* terrain = nullptr;
-  double toe_x = 0.0;      ///< stance toe, absolute [m]
+  double toe_x = 0.0;  ///< stance toe, absolute [m]
   double toe_y = 0.0;
   double alpha_des = 0.0;  ///< PD set point [rad]
   SwingPhase phase = SwingPhase::kPassive;
-  bool watch_crossing = true;  ///< controlled phase: whether event 3 (legs cross) is active
+  bool watch_crossing = true;     ///< controlled phase: whether event 3 (legs cross) is active
   bool measure_hip_work = false;  ///< integrators add up the hip torque's work (PhaseResult)
 
   /// Hip torque [N m] at state y (zero in the passive phase).

@@ -27,8 +27,8 @@
 ///   Construction is O(n log n).
 
 #include <cstddef>
-#include <optional>
 #include <cstdint>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -78,9 +78,8 @@ class Terrain {
   /// (except a closing knot at x = period, see the file comment); a profile that does not close;
   /// gaps that are empty, overlap or leave [0, period]; steps outside [0, period), two steps at one
   /// x, or a zero jump.
-  static Terrain from_knots(std::vector<double> xs, std::vector<double> hs, double period,
-                            double grade = 0.0, std::vector<Gap> gaps = {},
-                            std::vector<Step> steps = {});
+  static Terrain from_knots(std::vector<double> xs, std::vector<double> hs, double period, double grade = 0.0,
+                            std::vector<Gap> gaps = {}, std::vector<Step> steps = {});
 
   double period() const { return period_; }
   double grade() const { return grade_; }

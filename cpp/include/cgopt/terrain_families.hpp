@@ -94,24 +94,33 @@ struct FamilySpec {
   static void describe_fields(Visit&& visit) {
     using F = FamilySpec;
     visit(&F::period, Field{"period", "terrain period", "m"}.positive());
-    visit(&F::seed, Field{"seed", "seed of the generated terrain (std::mt19937_64)"}.between(0, 9007199254740992.0));
-    visit(&F::scale, Field{"scale", "feature size multiplier (families, presets, csv profile)"}.non_negative());
-    visit(&F::grade_deg, Field{"grade_deg", "slope, bumpy_grade: the grade; negative downhill", "deg"}.strictly_between(-80, 80));
+    visit(&F::seed,
+          Field{"seed", "seed of the generated terrain (std::mt19937_64)"}.between(0, 9007199254740992.0));
+    visit(&F::scale,
+          Field{"scale", "feature size multiplier (families, presets, csv profile)"}.non_negative());
+    visit(&F::grade_deg,
+          Field{"grade_deg", "slope, bumpy_grade: the grade; negative downhill", "deg"}.strictly_between(-80,
+                                                                                                         80));
     visit(&F::height_sd, Field{"height_sd", "target SD of the detrended profile", "m"}.non_negative());
     visit(&F::segment_length, Field{"segment_length", "piecewise_slopes: mean piece length", "m"}.positive());
-    visit(&F::correlation_length, Field{"correlation_length", "bumpy_grade, rough: correlation length", "m"}.positive());
+    visit(&F::correlation_length,
+          Field{"correlation_length", "bumpy_grade, rough: correlation length", "m"}.positive());
     visit(&F::waves, Field{"waves", "rolling_bumps: number of sinusoids"}.between(1, 1000));
-    visit(&F::min_cycles, Field{"min_cycles", "rolling_bumps: fewest cycles per period of one sinusoid"}.between(1, 100000));
+    visit(&F::min_cycles,
+          Field{"min_cycles", "rolling_bumps: fewest cycles per period of one sinusoid"}.between(1, 100000));
     visit(&F::max_cycles, Field{"max_cycles", "rolling_bumps: most cycles per period"}.between(1, 100000));
     visit(&F::gap_mean, Field{"gap_mean", "gaps: mean width at scale 1", "m"}.positive());
     visit(&F::gap_max, Field{"gap_max", "gaps: largest width at scale 1", "m"}.positive());
-    visit(&F::gap_spacing, Field{"gap_spacing", "gaps: mean solid ground between gaps at scale 1", "m"}.positive());
+    visit(&F::gap_spacing,
+          Field{"gap_spacing", "gaps: mean solid ground between gaps at scale 1", "m"}.positive());
     visit(&F::gap_begin, Field{"gap_begin", "gaps: start of the region with gaps", "m"}.non_negative());
     visit(&F::gap_end, Field{"gap_end", "gaps: end of the region with gaps (<= period)", "m"}.positive());
-    visit(&F::step_height, Field{"step_height", "steps: SD of the jumps; stairs: the rise", "m"}.non_negative());
+    visit(&F::step_height,
+          Field{"step_height", "steps: SD of the jumps; stairs: the rise", "m"}.non_negative());
     visit(&F::tread, Field{"tread", "steps: mean riser spacing; stairs: mean tread", "m"}.positive());
     visit(&F::flight, Field{"flight", "stairs: most steps in one flight"}.between(1, 1000));
-    visit(&F::sample_spacing, Field{"sample_spacing", "bumpy_grade, rolling_bumps, rough: knot spacing", "m"}.positive());
+    visit(&F::sample_spacing,
+          Field{"sample_spacing", "bumpy_grade, rolling_bumps, rough: knot spacing", "m"}.positive());
   }
   /// Throws std::invalid_argument naming the field and its allowed range.
   void validate() const { validate_fields(*this, "terrain"); }
@@ -127,10 +136,9 @@ Terrain add_random_gaps(const Terrain& base, const FamilySpec& spec);
 
 /// The numbers the paper gives for a terrain (NaN where it gives none), at scale 1.
 struct PaperFigures {
-  double sd = std::numeric_limits<double>::quiet_NaN();          ///< height SD [m]
-  double max_to_min = std::numeric_limits<double>::quiet_NaN();  ///< [m]
-  double detrended_sd =
-      std::numeric_limits<double>::quiet_NaN();  ///< after removing the net slope [m]
+  double sd = std::numeric_limits<double>::quiet_NaN();            ///< height SD [m]
+  double max_to_min = std::numeric_limits<double>::quiet_NaN();    ///< [m]
+  double detrended_sd = std::numeric_limits<double>::quiet_NaN();  ///< after removing the net slope [m]
   double detrended_max_to_min = std::numeric_limits<double>::quiet_NaN();  ///< [m]
   double grade_deg = std::numeric_limits<double>::quiet_NaN();             ///< net slope [deg]
   double gap_mean = std::numeric_limits<double>::quiet_NaN();              ///< [m]

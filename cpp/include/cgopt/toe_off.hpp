@@ -34,9 +34,9 @@ namespace cgopt {
 /// Why a toe-off sends the walker airborne (kNone: it does not, or the model does not test).
 enum class AirborneReason {
   kNone = 0,
-  kLeadingToeLeaves,   ///< sequential: after the push the leading toe moves away from the ground
-  kGroundPulls,        ///< simultaneous: the ground impulse at the leading toe is not compressive
-  kTrailingToeStays,   ///< simultaneous: the trailing toe does not leave the ground
+  kLeadingToeLeaves,  ///< sequential: after the push the leading toe moves away from the ground
+  kGroundPulls,       ///< simultaneous: the ground impulse at the leading toe is not compressive
+  kTrailingToeStays,  ///< simultaneous: the trailing toe does not leave the ground
 };
 /// "none", "leading_toe_leaves", "ground_pulls" or "trailing_toe_stays".
 std::string to_string(AirborneReason reason);
@@ -46,10 +46,10 @@ struct ToeOffStrike {
   WalkerState post;  ///< s+(P): the post-collision state, as heel_strike(p, pre, P)
   AirborneReason airborne = AirborneReason::kNone;  ///< the model's test (kNone: it passes)
   Eigen::Vector2d lead_velocity_after_push = Eigen::Vector2d::Zero();  ///< J_l v' [m/s]
-  Eigen::Vector2d ground_impulse = Eigen::Vector2d::Zero();  ///< L at the leading toe [N s]
-  Eigen::Vector2d trail_velocity_after = Eigen::Vector2d::Zero();  ///< J_t v+ [m/s]
-  Eigen::Vector4d velocity_after = Eigen::Vector4d::Zero();  ///< v+ (floating base) [m/s, rad/s]
-  double toe_off_work = 0.0;    ///< energy the push adds [J], >= 0
+  Eigen::Vector2d ground_impulse = Eigen::Vector2d::Zero();            ///< L at the leading toe [N s]
+  Eigen::Vector2d trail_velocity_after = Eigen::Vector2d::Zero();      ///< J_t v+ [m/s]
+  Eigen::Vector4d velocity_after = Eigen::Vector4d::Zero();            ///< v+ (floating base) [m/s, rad/s]
+  double toe_off_work = 0.0;                                           ///< energy the push adds [J], >= 0
   double collision_loss = 0.0;  ///< kinetic energy the strike removes [J], >= 0
 };
 

@@ -51,14 +51,14 @@ inline constexpr std::int64_t kBuildChunkNodes = 16;
 
 /// What a build did besides its rows.
 struct BuildReport {
-  std::int64_t resumed_nodes = 0;      ///< nodes taken from the checkpoint
-  std::int64_t built_nodes = 0;        ///< nodes simulated by this call
-  std::int64_t checkpoint_records = 0; ///< records appended to the checkpoint by this call
-  std::int64_t checkpoint_nodes = 0;   ///< nodes the checkpoint holds when the call returns or throws
-  std::string checkpoint;              ///< what happened to the checkpoint ("" if none was asked)
-  std::int64_t exceptions = 0;         ///< (node, impulse) pairs whose simulation threw
-  std::int64_t first_failure_row = -1; ///< lowest row built here that failed in the integrator
-  std::string first_failure_message;   ///< its message
+  std::int64_t resumed_nodes = 0;       ///< nodes taken from the checkpoint
+  std::int64_t built_nodes = 0;         ///< nodes simulated by this call
+  std::int64_t checkpoint_records = 0;  ///< records appended to the checkpoint by this call
+  std::int64_t checkpoint_nodes = 0;    ///< nodes the checkpoint holds when the call returns or throws
+  std::string checkpoint;               ///< what happened to the checkpoint ("" if none was asked)
+  std::int64_t exceptions = 0;          ///< (node, impulse) pairs whose simulation threw
+  std::int64_t first_failure_row = -1;  ///< lowest row built here that failed in the integrator
+  std::string first_failure_message;    ///< its message
 };
 
 struct BuildOptions {
@@ -84,10 +84,9 @@ std::string transitions_identity(const ModelParams& model, const ControlParams& 
                                  const Terrain& terrain, const SimulatorParams& simulator,
                                  const MeshSpec& mesh, const ActionSet& actions);
 
-Transitions build_transitions(const ModelParams& model, const ControlParams& control,
-                              const Terrain& terrain, const SimulatorParams& simulator,
-                              const MeshSpec& mesh, const ActionSet& actions,
-                              const BuildOptions& options = {});
+Transitions build_transitions(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                              const SimulatorParams& simulator, const MeshSpec& mesh,
+                              const ActionSet& actions, const BuildOptions& options = {});
 
 /// Number of rows per outcome code (index: StepFailure code, kLeftMesh, kInvalidNode; size 256).
 std::vector<std::int64_t> outcome_counts(const Transitions& transitions);

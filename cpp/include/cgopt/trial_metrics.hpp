@@ -32,10 +32,10 @@
 namespace cgopt {
 
 struct TrialMetrics {
-  double time = 0.0;           ///< time walked [s] (the failed last step's duration included)
-  long steps = 0;              ///< successful steps n
-  double distance = 0.0;       ///< x_n - x_0 [m]
-  double speed = 0.0;          ///< distance / time [m/s] (0 if time is 0)
+  double time = 0.0;      ///< time walked [s] (the failed last step's duration included)
+  long steps = 0;         ///< successful steps n
+  double distance = 0.0;  ///< x_n - x_0 [m]
+  double speed = 0.0;     ///< distance / time [m/s] (0 if time is 0)
   bool fell = false;
   StepFailure failure = StepFailure::kNone;  ///< why the last step failed (kNone if it did not)
 
@@ -75,10 +75,10 @@ struct TrialTable {
   /// chose the action): X1m = x mod period is `x1`, X2m the swing toe relative to the stance toe.
   std::vector<double> x1, x2, dtheta1, dtheta2;  ///< [m], [m], [rad/s], [rad/s]
   /// The step's energy ledger (energy_ledger.hpp) [J]; rise [m] is NaN in a failed row.
-  std::vector<double> energy_pre_strike, toe_off_work, collision_loss, launch_kinetic,
-      launch_potential, hip_work, energy_end, rise, ledger_residual;
-  std::vector<std::uint8_t> ok;         ///< 1 if the step ended in a heel strike
-  std::vector<int> failure;             ///< static_cast<int>(StepFailure), 0 = kNone
+  std::vector<double> energy_pre_strike, toe_off_work, collision_loss, launch_kinetic, launch_potential,
+      hip_work, energy_end, rise, ledger_residual;
+  std::vector<std::uint8_t> ok;  ///< 1 if the step ended in a heel strike
+  std::vector<int> failure;      ///< static_cast<int>(StepFailure), 0 = kNone
   std::size_t size() const { return t_start.size(); }
 };
 

@@ -34,7 +34,9 @@ struct EnumNames<SolverMethod> {
       {SolverMethod::kGaussSeidel, "gauss_seidel"},
       {SolverMethod::kModifiedPolicyIteration, "mpi"}};
 };
-inline SolverMethod solver_method_from_string(const std::string& name) { return enum_from_name<SolverMethod>(name); }
+inline SolverMethod solver_method_from_string(const std::string& name) {
+  return enum_from_name<SolverMethod>(name);
+}
 inline std::string to_string(SolverMethod method) { return enum_name(method); }
 
 struct SolverParams {
@@ -52,19 +54,21 @@ struct SolverParams {
     using P = SolverParams;
     visit(&P::gamma, Field{"gamma", "discount per step"}.strictly_between(0, 1));
     visit(&P::tol, Field{"tol", "Bellman residual to stop at", "m"}.positive());
-    visit(&P::method, Field{"method", "value iteration sweep (jacobi, gauss_seidel) or modified policy iteration (mpi)"});
+    visit(&P::method,
+          Field{"method", "value iteration sweep (jacobi, gauss_seidel) or modified policy iteration (mpi)"});
     visit(&P::max_iterations, Field{"max_iterations", "greedy sweeps at most"}.between(1, 10000000));
-    visit(&P::evaluation_sweeps, Field{"evaluation_sweeps", "policy-evaluation sweeps per greedy sweep (mpi)"}.between(0, 100000));
+    visit(&P::evaluation_sweeps,
+          Field{"evaluation_sweeps", "policy-evaluation sweeps per greedy sweep (mpi)"}.between(0, 100000));
     visit(&P::threads, Field{"threads", "OpenMP threads (0: all cores)"}.between(0, 1024).not_in_config());
   }
   void validate() const { validate_fields(*this, "solver"); }
 };
 
 struct Solution {
-  std::vector<double> value;       ///< J per node [m]
+  std::vector<double> value;         ///< J per node [m]
   std::vector<std::int32_t> policy;  ///< greedy action index per node
-  std::vector<double> residuals;   ///< Bellman residual after each greedy sweep
-  int iterations = 0;              ///< greedy sweeps done
+  std::vector<double> residuals;     ///< Bellman residual after each greedy sweep
+  int iterations = 0;                ///< greedy sweeps done
   bool converged = false;
   double seconds = 0.0;
 };

@@ -27,7 +27,8 @@ struct MeshCoords {
   template <class Visit>
   static void describe_fields(Visit&& visit) {
     visit(&MeshCoords::x1, Field{"x1", "X1m: stance-toe x on the periodic terrain", "m"});
-    visit(&MeshCoords::x2, Field{"x2", "X2m: swing-toe x relative to the stance toe (< 0: behind)", "m"}.at_most(0));
+    visit(&MeshCoords::x2,
+          Field{"x2", "X2m: swing-toe x relative to the stance toe (< 0: behind)", "m"}.at_most(0));
     visit(&MeshCoords::dtheta1, Field{"dtheta1", "X3m: stance-leg angular velocity", "rad/s"});
     visit(&MeshCoords::dtheta2, Field{"dtheta2", "X4m: swing-leg relative angular velocity", "rad/s"});
   }
@@ -40,7 +41,7 @@ struct WalkerState {
   double dtheta1 = 0.0;  ///< [rad/s]
   double dtheta2 = 0.0;  ///< [rad/s]
 
-  double alpha() const;      ///< inter-leg angle theta2 - pi [rad]
+  double alpha() const;  ///< inter-leg angle theta2 - pi [rad]
   Eigen::Vector2d q() const { return {theta1, theta2}; }
   Eigen::Vector2d dq() const { return {dtheta1, dtheta2}; }
   /// (theta1, theta2, dtheta1, dtheta2), the integrator's state vector.

@@ -21,6 +21,7 @@ single best node); "walks" means a trial reached the full duration without a fal
     first, (node, best) = ex.best_trial(s, "lookahead", 60.0, 5)
 """
 
+from . import airborne, gaits, interpolation, ledger, one_step, rough_limits, scan, strategies  # noqa: E402
 from .interpolation import gap_study  # noqa: F401
 from .scan import bisect_scale, walks_at  # noqa: F401
 from .solving import (  # noqa: F401
@@ -52,17 +53,22 @@ from .vocabulary import (  # noqa: F401
     mesh_name,
     mesh_spec,
     model_params,
-    parse_mesh,
     paper_alphas,
+    parse_mesh,
     strategy,
     terrain_of,
     terrain_statistics,
 )
 
-from . import airborne, gaits, interpolation, ledger, one_step, rough_limits, scan, strategies  # noqa: E402
-
 #: The studies by the name the command and docs/results.md use: name -> run(ctx, out, quick=False, ...),
 #: which writes <out>/<name>/results.csv, results.md and figures and returns the rows.
-STUDIES = {"strategies": strategies.run, "one_step": one_step.run, "rough_limits": rough_limits.run,
-           "interpolation": interpolation.run, "scan": scan.run, "gaits": gaits.run, "airborne": airborne.run,
-           "ledger": ledger.run}
+STUDIES = {
+    "strategies": strategies.run,
+    "one_step": one_step.run,
+    "rough_limits": rough_limits.run,
+    "interpolation": interpolation.run,
+    "scan": scan.run,
+    "gaits": gaits.run,
+    "airborne": airborne.run,
+    "ledger": ledger.run,
+}

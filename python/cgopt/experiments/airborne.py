@@ -38,8 +38,11 @@ def airborne_map(model, terrain, counts, impulse: float) -> dict:
             k = cgopt.toe_off_strike(mp, pre, impulse, n_lead, n_trail)
             flags[m].append(k.airborne != "none")
             reasons[m][k.airborne] = reasons[m].get(k.airborne, 0) + 1
-    return {"coords": np.array(valid), "flags": {m: np.array(v) for m, v in flags.items()},
-            "reasons": reasons}
+    return {
+        "coords": np.array(valid),
+        "flags": {m: np.array(v) for m, v in flags.items()},
+        "reasons": reasons,
+    }
 
 
 def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
@@ -56,12 +59,20 @@ def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
             a = airborne_map(ctx.model, terrain, c, impulse)
             coords = a["coords"]
             for m, f in a["flags"].items():
-                row = {"terrain": tname, "mesh": mesh_name(c), "impulse": impulse, "toe_off_model": m,
-                       "valid_nodes": len(f), "airborne_pct": 100.0 * f.mean(),
-                       "reasons": count_text(a["reasons"][m])}
+                row = {
+                    "terrain": tname,
+                    "mesh": mesh_name(c),
+                    "impulse": impulse,
+                    "toe_off_model": m,
+                    "valid_nodes": len(f),
+                    "airborne_pct": 100.0 * f.mean(),
+                    "reasons": count_text(a["reasons"][m]),
+                }
                 if f.any():
                     for j, name in ((1, "x2"), (2, "dtheta1"), (3, "dtheta2")):
-                        row[f"{name}_range_airborne"] = f"{coords[f, j].min():.3g} .. {coords[f, j].max():.3g}"
+                        row[f"{name}_range_airborne"] = (
+                            f"{coords[f, j].min():.3g} .. {coords[f, j].max():.3g}"
+                        )
                     # the share of nodes airborne in each third of the X3m = dtheta1 range
                     d1 = coords[:, 2]
                     edges = np.quantile(d1, [0, 1 / 3, 2 / 3, 1])
@@ -73,20 +84,26 @@ def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
                 ctx.log(f"airborne {tname} P={impulse} {m}: {row['airborne_pct']:.1f} % of {len(f)} nodes")
             if tname == "flat" and impulse == 2.0:
                 savefig(_figure(coords, a["flags"], impulse), out / "airborne_flat_P2.png")
-    write_table(out, rows, "Mesh states a toe-off sends airborne",
-                "Every valid mesh node (a post-collision state with both feet on the ground) rewound to its "
-                "pre-collision state and pushed with P. sequential: the leading toe's velocity after the push "
-                "no longer points into the ground (the paper's test); simultaneous: the ground impulse at the "
-                "leading toe would pull, or the trailing toe would not leave the ground. impulse 1e-9: the test "
-                "at a vanishing push, i.e. whether the node's own pre-collision state strikes at all (a node "
-                "whose rewound leading toe moves up, or whose plain strike leaves the trailing toe on the "
-                "ground, is no outcome of a heel strike: with P = 0 no test is made). 'fast/medium/slow "
-                "dtheta1': thirds of the X3m range (fast = most negative).", {"toe_extension": ctx.model.toe_extension})
+    write_table(
+        out,
+        rows,
+        "Mesh states a toe-off sends airborne",
+        "Every valid mesh node (a post-collision state with both feet on the ground) rewound to its "
+        "pre-collision state and pushed with P. sequential: the leading toe's velocity after the push "
+        "no longer points into the ground (the paper's test); simultaneous: the ground impulse at the "
+        "leading toe would pull, or the trailing toe would not leave the ground. impulse 1e-9: the test "
+        "at a vanishing push, i.e. whether the node's own pre-collision state strikes at all (a node "
+        "whose rewound leading toe moves up, or whose plain strike leaves the trailing toe on the "
+        "ground, is no outcome of a heel strike: with P = 0 no test is made). 'fast/medium/slow "
+        "dtheta1': thirds of the X3m range (fast = most negative).",
+        {"toe_extension": ctx.model.toe_extension},
+    )
     return rows
 
 
 def _figure(coords, flags, impulse):
     from matplotlib.figure import Figure
+
     fig = Figure(figsize=(10, 4))
     for i, (m, f) in enumerate(flags.items()):
         ax = fig.add_subplot(1, len(flags), i + 1)
@@ -94,8 +111,16 @@ def _figure(coords, flags, impulse):
         for c, v in zip(coords, f):
             grid.setdefault((c[2], c[3]), []).append(v)
         keys = sorted(grid)
-        ax.scatter([k[0] for k in keys], [k[1] for k in keys], c=[np.mean(grid[k]) for k in keys],
-                   cmap="Reds", vmin=0, vmax=1, s=40, marker="s")
+        ax.scatter(
+            [k[0] for k in keys],
+            [k[1] for k in keys],
+            c=[np.mean(grid[k]) for k in keys],
+            cmap="Reds",
+            vmin=0,
+            vmax=1,
+            s=40,
+            marker="s",
+        )
         ax.set_xlabel(r"$X_{3m} = \dot\theta_1$ [rad/s]")
         ax.set_ylabel(r"$X_{4m} = \dot\theta_2$ [rad/s]")
         ax.set_title(f"{m}: share of X2m nodes airborne (P = {impulse:g})", fontsize=9)

@@ -47,16 +47,24 @@ def _mesh(text: str):
 
 def parser() -> argparse.ArgumentParser:
     default_model = model_params()
-    ap = argparse.ArgumentParser(prog="cgopt-experiments", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="cgopt-experiments", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("experiment", choices=list(STUDIES) + ["all", "paper"])
     ap.add_argument("--quick", action="store_true", help="small-mesh smoke version")
-    ap.add_argument("--out", type=Path, default=None, help="results folder (runs/experiments; paper: runs/paper)")
-    ap.add_argument("--cache", type=Path, default=None,
-                    help="transitions cache folder (default <out>/cache; paper: none)")
+    ap.add_argument(
+        "--out", type=Path, default=None, help="results folder (runs/experiments; paper: runs/paper)"
+    )
+    ap.add_argument(
+        "--cache", type=Path, default=None, help="transitions cache folder (default <out>/cache; paper: none)"
+    )
     ap.add_argument("--no-cache", action="store_true", help="keep no transitions files")
-    ap.add_argument("--memory-gb", type=float, default=4.0,
-                    help="transitions kept in memory for the next studies [GB] (default 4)")
+    ap.add_argument(
+        "--memory-gb",
+        type=float,
+        default=4.0,
+        help="transitions kept in memory for the next studies [GB] (default 4)",
+    )
     ap.add_argument("--threads", type=int, default=0, help="transition build threads (0: every core)")
     ap.add_argument("--mesh", type=_mesh, default=None, help="mesh counts N1xN2xN3xN4")
     ap.add_argument("--starts", type=int, default=None, help="interpolation: number of starts")
@@ -64,25 +72,63 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--iterations", type=int, default=None, help="scan: bisection halvings")
     ap.add_argument("--scan-hi", type=float, default=1.0, help="scan: first upper scale tried")
     ap.add_argument("--scan-strategies", nargs="*", default=None)
-    ap.add_argument("--scan-terrains", nargs="*", default=None,
-                    help="presets, or family:<name> for cgopt.make_terrain families")
+    ap.add_argument(
+        "--scan-terrains",
+        nargs="*",
+        default=None,
+        help="presets, or family:<name> for cgopt.make_terrain families",
+    )
     ap.add_argument("--no-gif", action="store_true")
-    ap.add_argument("--strategies", nargs="*", default=None,
-                    help="strategies: only these strategies (default: all of STRATEGY_CASES)")
-    ap.add_argument("--one-step-scales", type=float, nargs="*", default=[1.0, 0.25, 0.1],
-                    help="one_step, ledger: scales of the rough preset")
-    ap.add_argument("--rough-scales", type=float, nargs="*", default=[1.0],
-                    help="rough_limits: scales of the rough preset")
-    ap.add_argument("--toe-extension", choices=["at_vertical", "when_clear"], default=default_model.toe_extension,
-                    help="when the swing toe extends (docs/model.md; paper: both)")
-    ap.add_argument("--toe-off", choices=["sequential", "simultaneous", "unchecked"], default=default_model.toe_off,
-                    help="the toe-off's impulse model (docs/model.md; paper: as documented)")
-    ap.add_argument("--docs", type=Path, default=None,
-                    help="paper: the docs folder to rewrite (default docs; with --quick <out>/docs)")
-    ap.add_argument("--only", nargs="*", default=None, metavar="SECTION",
-                    help=f"paper: only these sections ({', '.join(paper.SECTIONS)})")
-    ap.add_argument("--publish-only", action="store_true",
-                    help="paper: rewrite the docs from the results already in --out, running nothing")
+    ap.add_argument(
+        "--strategies",
+        nargs="*",
+        default=None,
+        help="strategies: only these strategies (default: all of STRATEGY_CASES)",
+    )
+    ap.add_argument(
+        "--one-step-scales",
+        type=float,
+        nargs="*",
+        default=[1.0, 0.25, 0.1],
+        help="one_step, ledger: scales of the rough preset",
+    )
+    ap.add_argument(
+        "--rough-scales",
+        type=float,
+        nargs="*",
+        default=[1.0],
+        help="rough_limits: scales of the rough preset",
+    )
+    ap.add_argument(
+        "--toe-extension",
+        choices=["at_vertical", "when_clear"],
+        default=default_model.toe_extension,
+        help="when the swing toe extends (docs/model.md; paper: both)",
+    )
+    ap.add_argument(
+        "--toe-off",
+        choices=["sequential", "simultaneous", "unchecked"],
+        default=default_model.toe_off,
+        help="the toe-off's impulse model (docs/model.md; paper: as documented)",
+    )
+    ap.add_argument(
+        "--docs",
+        type=Path,
+        default=None,
+        help="paper: the docs folder to rewrite (default docs; with --quick <out>/docs)",
+    )
+    ap.add_argument(
+        "--only",
+        nargs="*",
+        default=None,
+        metavar="SECTION",
+        help=f"paper: only these sections ({', '.join(paper.SECTIONS)})",
+    )
+    ap.add_argument(
+        "--publish-only",
+        action="store_true",
+        help="paper: rewrite the docs from the results already in --out, running nothing",
+    )
     return ap
 
 
@@ -97,8 +143,13 @@ def study_options(name: str, args) -> dict:
     if name == "rough_limits":
         return {"mesh": args.mesh, "scales": args.rough_scales}
     if name == "scan":
-        return {"mesh": args.mesh, "iterations": args.iterations, "max_scale": args.scan_hi,
-                "strategies": args.scan_strategies, "terrains": args.scan_terrains}
+        return {
+            "mesh": args.mesh,
+            "iterations": args.iterations,
+            "max_scale": args.scan_hi,
+            "strategies": args.scan_strategies,
+            "terrains": args.scan_terrains,
+        }
     return {}
 
 
@@ -108,7 +159,9 @@ def main(argv=None) -> int:
     out = args.out or Path("runs/paper" if is_paper else "runs/experiments")
     cache = None if args.no_cache else (args.cache or (None if is_paper else out / "cache"))
     store = TransitionsStore(cache, memory_bytes=int(args.memory_gb * 2**30), threads=args.threads)
-    ctx = Context(model=model_params(args.toe_extension, args.toe_off), store=store, starts_top=args.starts_top)
+    ctx = Context(
+        model=model_params(args.toe_extension, args.toe_off), store=store, starts_top=args.starts_top
+    )
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     if is_paper:
@@ -118,7 +171,7 @@ def main(argv=None) -> int:
         paper.publish(out, args.docs or (out / "docs" if args.quick else Path("docs")), jobs, log=log)
     else:
         log(f"model: toe_extension = {args.toe_extension}, toe_off = {args.toe_off}")
-        for name in (STUDIES if args.experiment == "all" else [args.experiment]):
+        for name in STUDIES if args.experiment == "all" else [args.experiment]:
             STUDIES[name](ctx, out, quick=args.quick, **study_options(name, args))
     log(f"done in {time.time() - t0:.0f} s; results in {out}")
     return 0

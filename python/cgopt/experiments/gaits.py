@@ -16,10 +16,23 @@ from .tables import write_table
 from .vocabulary import terrain_of
 
 # Seeds for the fixed-point search: near the gaits of both toe conventions, and a coarse grid.
-GAIT_SEEDS = [np.array(z) for z in ([-0.49, -1.03, 0.65], [-0.465, -1.07, 0.60], [-0.24, -0.66, 0.08],
-                                     [-0.35, -0.9, 0.4], [-0.6, -1.3, 1.0], [-0.3, -0.8, 0.2])]
-GAIT_SEEDS += [np.array([x2, d1, d2]) for x2 in (-0.3, -0.45, -0.6) for d1 in (-0.8, -1.1, -1.4)
-               for d2 in (0.2, 0.6, 1.0)]
+GAIT_SEEDS = [
+    np.array(z)
+    for z in (
+        [-0.49, -1.03, 0.65],
+        [-0.465, -1.07, 0.60],
+        [-0.24, -0.66, 0.08],
+        [-0.35, -0.9, 0.4],
+        [-0.6, -1.3, 1.0],
+        [-0.3, -0.8, 0.2],
+    )
+]
+GAIT_SEEDS += [
+    np.array([x2, d1, d2])
+    for x2 in (-0.3, -0.45, -0.6)
+    for d1 in (-0.8, -1.1, -1.4)
+    for d2 in (0.2, 0.6, 1.0)
+]
 
 #: Tolerances tight enough for Newton and for a finite-difference Jacobian (h = 1e-6).
 TIGHT = cgopt.SimulatorParams(cgopt.IntegratorParams(rtol=1e-11, atol=1e-12))
@@ -75,8 +88,12 @@ def bumps_trial(model, control, fp, alpha: float, impulse: float, n_places: int)
         tr = cgopt.run_trial(sim, s0, cgopt.Action(alpha, impulse), cgopt.TrialParams(duration=60.0))
         steps.append(tr.successful_steps)
         failures[tr.failure] = failures.get(tr.failure, 0) + 1
-    return {"bumps_median_steps": float(np.median(steps)), "bumps_max_steps": int(max(steps)),
-            "bumps_walked_60s": failures.get("none", 0), "bumps_failures": count_text(failures)}
+    return {
+        "bumps_median_steps": float(np.median(steps)),
+        "bumps_max_steps": int(max(steps)),
+        "bumps_walked_60s": failures.get("none", 0),
+        "bumps_failures": count_text(failures),
+    }
 
 
 def _gaits_of(sim, grid, impulse: float) -> dict:
@@ -115,33 +132,63 @@ def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
             found = _gaits_of(sim, grid, impulse)
             for a_deg in grid:
                 fp = found.get(a_deg)
-                row = {"strategy": strat, "impulse": impulse, "alpha_des_deg": a_deg if kp else "(none)",
-                       "exists": fp is not None}
+                row = {
+                    "strategy": strat,
+                    "impulse": impulse,
+                    "alpha_des_deg": a_deg if kp else "(none)",
+                    "exists": fp is not None,
+                }
                 if fp is not None:
-                    row.update(stable=fp.stable, max_abs_eig=float(np.max(np.abs(fp.eigenvalues))),
-                               step_length_m=fp.step_length, period_s=fp.period,
-                               speed_m_s=fp.step_length / fp.period,
-                               crossed_after_vertical=fp.outcome.legs_crossed_after_gate,
-                               x2=float(fp.z[0]), dtheta1=float(fp.z[1]), dtheta2=float(fp.z[2]))
+                    row.update(
+                        stable=fp.stable,
+                        max_abs_eig=float(np.max(np.abs(fp.eigenvalues))),
+                        step_length_m=fp.step_length,
+                        period_s=fp.period,
+                        speed_m_s=fp.step_length / fp.period,
+                        crossed_after_vertical=fp.outcome.legs_crossed_after_gate,
+                        x2=float(fp.z[0]),
+                        dtheta1=float(fp.z[1]),
+                        dtheta2=float(fp.z[2]),
+                    )
                     if fp.stable and (strat == "toe_only" or impulse == 2.0):  # the paper's impulse
                         radii = [0.01, 0.03] if quick else [0.01, 0.02, 0.05, 0.1, 0.2]
-                        frac = basin(sim, fp, math.radians(a_deg), impulse, radii,
-                                     10 if quick else 100, np.random.default_rng(0))
+                        frac = basin(
+                            sim,
+                            fp,
+                            math.radians(a_deg),
+                            impulse,
+                            radii,
+                            10 if quick else 100,
+                            np.random.default_rng(0),
+                        )
                         row.update({f"basin_{r:g}": v for r, v in frac.items()})
                     if strat == "toe_only":  # the paper's test: the flat-ground cycle meets mild bumps
-                        row.update(bumps_trial(model, sim.control, fp, math.radians(a_deg), impulse,
-                                               4 if quick else 14))
+                        row.update(
+                            bumps_trial(
+                                model, sim.control, fp, math.radians(a_deg), impulse, 4 if quick else 14
+                            )
+                        )
                 rows.append(row)
-                ctx.log(f"gaits {strat} P={impulse} alpha={a_deg}: " + (
-                    f"step {fp.step_length:.3f} m, |lambda| {row['max_abs_eig']:.3f}, crossed after vertical "
-                    f"{row['crossed_after_vertical']}" if fp is not None else "none"))
-    write_table(out, rows, "Period-one gaits on flat ground",
-                "Fixed points of the step-to-step map at rtol 1e-11 (cgopt.find_fixed_point, continued in alpha_des up "
-                "and down from the neighbouring set points' gaits, then from 33 fixed seeds). toe_only: no hip torque "
-                "(alpha_des has no effect). basin_r (toe_only, and PD + toe-off at the paper's 2 kg m/s): fraction of "
-                "100 starts that walk 300 steps and end at least 10 times closer to the gait than they started, when "
-                "each mesh coordinate of the fixed point is multiplied by (1 + r u), u uniform in [-1, 1]. bumps_*: "
-                "the toe-only gait's state put down at 14 places on mild_bumps (the paper's Section III-B test, bumps "
-                "1/12 of the rough terrain's): median and most steps before a fall, and why the walks ended.",
-                ctx.conventions)
+                ctx.log(
+                    f"gaits {strat} P={impulse} alpha={a_deg}: "
+                    + (
+                        f"step {fp.step_length:.3f} m, |lambda| {row['max_abs_eig']:.3f}, crossed after vertical "
+                        f"{row['crossed_after_vertical']}"
+                        if fp is not None
+                        else "none"
+                    )
+                )
+    write_table(
+        out,
+        rows,
+        "Period-one gaits on flat ground",
+        "Fixed points of the step-to-step map at rtol 1e-11 (cgopt.find_fixed_point, continued in alpha_des up "
+        "and down from the neighbouring set points' gaits, then from 33 fixed seeds). toe_only: no hip torque "
+        "(alpha_des has no effect). basin_r (toe_only, and PD + toe-off at the paper's 2 kg m/s): fraction of "
+        "100 starts that walk 300 steps and end at least 10 times closer to the gait than they started, when "
+        "each mesh coordinate of the fixed point is multiplied by (1 + r u), u uniform in [-1, 1]. bumps_*: "
+        "the toe-only gait's state put down at 14 places on mild_bumps (the paper's Section III-B test, bumps "
+        "1/12 of the rough terrain's): median and most steps before a fall, and why the walks ended.",
+        ctx.conventions,
+    )
     return rows

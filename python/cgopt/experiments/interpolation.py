@@ -35,9 +35,15 @@ def gap_study(s: Solved, kind: str, starts, duration: float) -> dict:
             end = tr.steps[-1].outcome.end
             leg = s.model.a + s.model.b
             toe_x.append(end.x + leg * (math.cos(end.theta1) + math.cos(end.theta1 + end.theta2)))
-    return {"starts": len(starts), "failures": fails, "landed_in_gap": fails.get("landed_in_gap", 0),
-            "walked_full": fails.get("none", 0), "median_time_s": float(np.median(times)) if times else float("nan"),
-            "steps_total": steps, "gap_toe_x": toe_x}
+    return {
+        "starts": len(starts),
+        "failures": fails,
+        "landed_in_gap": fails.get("landed_in_gap", 0),
+        "walked_full": fails.get("none", 0),
+        "median_time_s": float(np.median(times)) if times else float("nan"),
+        "steps_total": steps,
+        "gap_toe_x": toe_x,
+    }
 
 
 def run(ctx: Context, out: Path, quick: bool = False, mesh=None, starts: int | None = None) -> list[dict]:
@@ -51,26 +57,39 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, starts: int | N
     n_starts = starts or (20 if quick else 200)
     rng = np.random.default_rng(1)
     rows = []
-    for strat in (["pd_toe"] if quick else ["pd_only", "pd_toe"]):
+    for strat in ["pd_toe"] if quick else ["pd_only", "pd_toe"]:
         control, actions = strategy(strat)
-        s = solve(ctx, terrain_of("flat_gaps"), control, actions, counts, label=f"interpolation {strat} flat_gaps")
+        s = solve(
+            ctx, terrain_of("flat_gaps"), control, actions, counts, label=f"interpolation {strat} flat_gaps"
+        )
         ws = np.flatnonzero(np.asarray(cgopt.walking_set(s.T, list(s.sol.policy))))
         pool = ws if ws.size else top_nodes(s.sol, 1000)
         chosen = rng.choice(pool, size=min(n_starts, pool.size), replace=False)
         for kind in CONTROLLERS:
             g = gap_study(s, kind, chosen, duration)
-            r = {"strategy": strat, "controller": kind, "starts": g["starts"],
-                 "start_pool": "walking set" if ws.size else "top-value nodes",
-                 "landed_in_gap": g["landed_in_gap"],
-                 "landed_in_gap_pct": 100.0 * g["landed_in_gap"] / max(g["starts"], 1),
-                 "walked_full": g["walked_full"], "median_time_s": g["median_time_s"],
-                 "steps_total": g["steps_total"],
-                 "gap_landings_per_1000_steps": 1000.0 * g["landed_in_gap"] / max(g["steps_total"], 1),
-                 "other_failures": count_text(g["failures"], skip=("none", "landed_in_gap"))}
+            r = {
+                "strategy": strat,
+                "controller": kind,
+                "starts": g["starts"],
+                "start_pool": "walking set" if ws.size else "top-value nodes",
+                "landed_in_gap": g["landed_in_gap"],
+                "landed_in_gap_pct": 100.0 * g["landed_in_gap"] / max(g["starts"], 1),
+                "walked_full": g["walked_full"],
+                "median_time_s": g["median_time_s"],
+                "steps_total": g["steps_total"],
+                "gap_landings_per_1000_steps": 1000.0 * g["landed_in_gap"] / max(g["steps_total"], 1),
+                "other_failures": count_text(g["failures"], skip=("none", "landed_in_gap")),
+            }
             rows.append(r)
-            ctx.log(f"interpolation {strat} {kind}: gap {r['landed_in_gap']}/{r['starts']}, full {r['walked_full']}")
-        write_table(out, rows, "Interpolation study on flat_gaps",
-                    f"Mesh {mesh_name(counts)}, gamma 0.99; starts drawn (seed 1) from the "
-                    f"walking set of the policy; trials of {duration:g} s; a trial ends at its first fall.",
-                    ctx.conventions)
+            ctx.log(
+                f"interpolation {strat} {kind}: gap {r['landed_in_gap']}/{r['starts']}, full {r['walked_full']}"
+            )
+        write_table(
+            out,
+            rows,
+            "Interpolation study on flat_gaps",
+            f"Mesh {mesh_name(counts)}, gamma 0.99; starts drawn (seed 1) from the "
+            f"walking set of the policy; trials of {duration:g} s; a trial ends at its first fall.",
+            ctx.conventions,
+        )
     return rows

@@ -23,7 +23,7 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=DEFAULT_
     counts = mesh or (QUICK_MESH if quick else DEFAULT_MESH)
     control, actions = strategy("pd_toe")
     rows = []
-    for scale in ([1.0] if quick else scales):
+    for scale in [1.0] if quick else scales:
         terrain = terrain_of("rough", scale)
         s = solve(ctx, terrain, control, actions, counts, label=f"ledger rough x{scale:g}")
         _, (_, trial) = best_trial(s, "lookahead", 60.0, ctx.starts_top)
@@ -33,23 +33,46 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=DEFAULT_
             # The potential energy the stance leg must gain to reach vertical with the legs as at launch:
             # a lower bound on the kinetic energy the step needs (the swing leg's motion aside).
             up = cgopt.WalkerState(o.launch.x, math.pi / 2, o.launch.theta2, 0.0, 0.0)
-            vault = cgopt.potential_energy(s.model, up, float(terrain.height(o.launch.x))) - e.launch_potential
-            rows.append({"scale": scale, "step": i, "x1": o.start.x % terrain.period, "failure": o.failure,
-                         "alpha_des_deg": math.degrees(st.action.alpha_des),
-                         "kinetic_after_strike_J": e.launch_kinetic, "vault_energy_J": vault,
-                         "toe_off_work_J": e.toe_off_work,
-                         "collision_loss_J": e.collision_loss, "hip_work_J": e.hip_work,
-                         "rise_cm": 100 * e.rise, "rise_energy_J": weight * e.rise,
-                         "energy_change_J": e.end - e.pre_strike, "residual_J": e.residual()})
-        savefig(cgopt.plot_energy_ledger(trial, s.model,
-                                         title=f"rough x{scale:g}: optimal (lookahead), {trial.successful_steps} "
-                                               f"steps, {trial.failure}"),
-                out / f"ledger_rough{scale:g}.png")
+            vault = (
+                cgopt.potential_energy(s.model, up, float(terrain.height(o.launch.x))) - e.launch_potential
+            )
+            rows.append(
+                {
+                    "scale": scale,
+                    "step": i,
+                    "x1": o.start.x % terrain.period,
+                    "failure": o.failure,
+                    "alpha_des_deg": math.degrees(st.action.alpha_des),
+                    "kinetic_after_strike_J": e.launch_kinetic,
+                    "vault_energy_J": vault,
+                    "toe_off_work_J": e.toe_off_work,
+                    "collision_loss_J": e.collision_loss,
+                    "hip_work_J": e.hip_work,
+                    "rise_cm": 100 * e.rise,
+                    "rise_energy_J": weight * e.rise,
+                    "energy_change_J": e.end - e.pre_strike,
+                    "residual_J": e.residual(),
+                }
+            )
+        savefig(
+            cgopt.plot_energy_ledger(
+                trial,
+                s.model,
+                title=f"rough x{scale:g}: optimal (lookahead), {trial.successful_steps} "
+                f"steps, {trial.failure}",
+            ),
+            out / f"ledger_rough{scale:g}.png",
+        )
         ctx.log(f"ledger rough x{scale}: {trial.successful_steps} steps, {trial.failure}")
-    write_table(out, rows, "Energy ledger of the optimal policy on the rough terrain",
-                "PD + toe-off, value lookahead from the best of the highest-value nodes, one row per step "
-                "(the last one is the failed step). rise_energy = m_total g rise, the potential energy a step's "
-                "rise takes; the kinetic energy after the strike is what the walker has to pay it with. vault_energy: "
-                "the potential energy the stance leg gains in reaching vertical with the legs as at the strike "
-                "(a lower bound on the kinetic energy a step needs, the swing leg's motion aside).", ctx.conventions)
+    write_table(
+        out,
+        rows,
+        "Energy ledger of the optimal policy on the rough terrain",
+        "PD + toe-off, value lookahead from the best of the highest-value nodes, one row per step "
+        "(the last one is the failed step). rise_energy = m_total g rise, the potential energy a step's "
+        "rise takes; the kinetic energy after the strike is what the walker has to pay it with. vault_energy: "
+        "the potential energy the stance leg gains in reaching vertical with the legs as at the strike "
+        "(a lower bound on the kinetic energy a step needs, the swing leg's motion aside).",
+        ctx.conventions,
+    )
     return rows

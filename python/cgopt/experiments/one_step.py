@@ -63,39 +63,68 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=DEFAULT_
         if not quick:
             planners["n_step_2"] = cgopt.n_step_planner(s.sim, actions, 2)
         argmax_start = start_state(s, int(top_nodes(s.sol, 1)[0]))
-        cycle_starts = [cgopt.WalkerState.from_mesh(s.model, terrain, float(x1), *cyc)
-                        for x1 in np.arange(n_places) * terrain.period / n_places]
+        cycle_starts = [
+            cgopt.WalkerState.from_mesh(s.model, terrain, float(x1), *cyc)
+            for x1 in np.arange(n_places) * terrain.period / n_places
+        ]
         best_trials = {}
         for name, ctl in planners.items():
             for start_kind, starts in (("argmax", [argmax_start]), ("cycle", cycle_starts)):
-                trials = [cgopt.run_trial(s.sim, s0, ctl, cgopt.TrialParams(duration=duration)) for s0 in starts]
+                trials = [
+                    cgopt.run_trial(s.sim, s0, ctl, cgopt.TrialParams(duration=duration)) for s0 in starts
+                ]
                 k = int(np.argmax([t.time + 1e-6 * t.distance for t in trials]))
-                best = cgopt.run_trial(s.sim, starts[k], ctl,
-                                       cgopt.TrialParams(duration=duration, record_trajectory=True))
-                r = {"terrain": "rough", "scale": scale, "terrain_sd_cm": st["sd_cm"],
-                     "terrain_max_to_min_cm": st["max_to_min_cm"], "controller": name, "start": start_kind,
-                     "starts": len(starts), "walked_full": sum(not t.fell for t in trials),
-                     "median_time_s": float(np.median([t.time for t in trials]))}
-                r.update({("best_" + k2 if k2 in ("time_s", "steps", "failure") else k2): v
-                          for k2, v in trial_summary(best, terrain).items()})
+                best = cgopt.run_trial(
+                    s.sim, starts[k], ctl, cgopt.TrialParams(duration=duration, record_trajectory=True)
+                )
+                r = {
+                    "terrain": "rough",
+                    "scale": scale,
+                    "terrain_sd_cm": st["sd_cm"],
+                    "terrain_max_to_min_cm": st["max_to_min_cm"],
+                    "controller": name,
+                    "start": start_kind,
+                    "starts": len(starts),
+                    "walked_full": sum(not t.fell for t in trials),
+                    "median_time_s": float(np.median([t.time for t in trials])),
+                }
+                r.update(
+                    {
+                        ("best_" + k2 if k2 in ("time_s", "steps", "failure") else k2): v
+                        for k2, v in trial_summary(best, terrain).items()
+                    }
+                )
                 rows.append(r)
-                ctx.log(f"one_step rough x{scale}: {name} [{start_kind}] best {r['best_time_s']:.1f} s, "
-                        f"median {r['median_time_s']:.1f} s, full {r['walked_full']}/{len(starts)}")
+                ctx.log(
+                    f"one_step rough x{scale}: {name} [{start_kind}] best {r['best_time_s']:.1f} s, "
+                    f"median {r['median_time_s']:.1f} s, full {r['walked_full']}/{len(starts)}"
+                )
                 if start_kind == "cycle" or name.startswith("optimal"):
                     prev = best_trials.get(name)
                     if prev is None or best.time > prev.time:
                         best_trials[name] = best
         for name, tr in best_trials.items():
             m = trial_summary(tr, terrain)
-            savefig(cgopt.plot_footholds(terrain, tr, title=f"rough x{scale:g}, {name}: {m['steps']} steps, "
-                                         f"{m['time_s']:.1f} s"), out / f"footholds_rough{scale:g}_{name}.png")
+            savefig(
+                cgopt.plot_footholds(
+                    terrain, tr, title=f"rough x{scale:g}, {name}: {m['steps']} steps, {m['time_s']:.1f} s"
+                ),
+                out / f"footholds_rough{scale:g}_{name}.png",
+            )
             if name in ("optimal_lookahead", "one_step_30", "one_step_28"):
-                savefig(cgopt.plot_dynamic_states(tr, t_range=(0.0, min(tr.time, 10.0))),
-                        out / f"states_rough{scale:g}_{name}.png")
-        write_table(out, rows, "One-step planner vs the optimal policy on the rough terrain",
-                    f"PD + toe-off, mesh {mesh_name(counts)}, gamma 0.99 (and 0.999), {duration:g} s. "
-                    "start argmax: the node of largest value; start cycle: the flat-ground 30 deg gait's "
-                    f"post-collision state put down at {n_places} places along the terrain (median and best "
-                    "over them; the best trial's metrics). Paper: optimal SD 3.3 cm / alpha 5.9 deg; "
-                    "one-step 5.0 cm / 8.8 deg, both > 60 s at SD 4.7 cm.", ctx.conventions)
+                savefig(
+                    cgopt.plot_dynamic_states(tr, t_range=(0.0, min(tr.time, 10.0))),
+                    out / f"states_rough{scale:g}_{name}.png",
+                )
+        write_table(
+            out,
+            rows,
+            "One-step planner vs the optimal policy on the rough terrain",
+            f"PD + toe-off, mesh {mesh_name(counts)}, gamma 0.99 (and 0.999), {duration:g} s. "
+            "start argmax: the node of largest value; start cycle: the flat-ground 30 deg gait's "
+            f"post-collision state put down at {n_places} places along the terrain (median and best "
+            "over them; the best trial's metrics). Paper: optimal SD 3.3 cm / alpha 5.9 deg; "
+            "one-step 5.0 cm / 8.8 deg, both > 60 s at SD 4.7 cm.",
+            ctx.conventions,
+        )
     return rows

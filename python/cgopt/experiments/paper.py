@@ -81,13 +81,31 @@ def _plan() -> list[Job]:
         jobs.append(Job("interpolation", "interpolation", e, options=paper))
         jobs.append(Job("strategies", "strategies", e, options=paper))
         for p in TOE_OFF_MODELS:
-            jobs.append(Job("toe_off_toe_only", "strategies", e, p, paper + (("strategies", ("toe_only",)),
-                                                                               ("gif", False))))
+            jobs.append(
+                Job(
+                    "toe_off_toe_only",
+                    "strategies",
+                    e,
+                    p,
+                    paper + (("strategies", ("toe_only",)), ("gif", False)),
+                )
+            )
         for p in TOE_OFF_MODELS:
             jobs.append(Job("toe_off", "one_step", e, p, (("mesh", DEFAULT_MESH), ("scales", ROUGH_SCALES))))
         jobs.append(Job("gaits", "gaits", e))
-        jobs.append(Job("scan", "scan", e, options=(("mesh", (35, 15, 14, 14)), ("iterations", 3),
-                                                    ("strategies", ("pd_toe",)), ("terrains", SCAN_TERRAINS))))
+        jobs.append(
+            Job(
+                "scan",
+                "scan",
+                e,
+                options=(
+                    ("mesh", (35, 15, 14, 14)),
+                    ("iterations", 3),
+                    ("strategies", ("pd_toe",)),
+                    ("terrains", SCAN_TERRAINS),
+                ),
+            )
+        )
     jobs.append(Job("airborne", "airborne", CONVENTIONS[0]))  # the test acts before the swing
     return jobs
 
@@ -154,21 +172,43 @@ def run_plan(ctx: Context, out: Path, jobs: list[Job], quick: bool = False) -> l
         seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
         req = ctx.store.requests[first_request:]
         built = [r for r in req if r.source in ("built", "resumed")]
-        timings.append({"section": job.section, "study": job.study, "variant": job.variant,
-                        "seconds": round(seconds, 1), "cpu_seconds": round(cpu, 1),
-                        "transitions_built": len(built), "build_seconds": round(sum(r.seconds for r in built), 1),
-                        "build_cpu_seconds": round(sum(r.cpu_seconds for r in built), 1),
-                        "from_memory": sum(r.source == "memory" for r in req),
-                        "from_cache": sum(r.source == "cache" for r in req),
-                        "other_seconds": round(seconds - sum(r.seconds for r in req), 1)})
-        ctx.log(f"paper {job.section} {job.variant}: {seconds:.0f} s, {len(built)} builds "
-                f"({timings[-1]['build_seconds']:.0f} s), {timings[-1]['from_memory']} from memory")
+        timings.append(
+            {
+                "section": job.section,
+                "study": job.study,
+                "variant": job.variant,
+                "seconds": round(seconds, 1),
+                "cpu_seconds": round(cpu, 1),
+                "transitions_built": len(built),
+                "build_seconds": round(sum(r.seconds for r in built), 1),
+                "build_cpu_seconds": round(sum(r.cpu_seconds for r in built), 1),
+                "from_memory": sum(r.source == "memory" for r in req),
+                "from_cache": sum(r.source == "cache" for r in req),
+                "other_seconds": round(seconds - sum(r.seconds for r in req), 1),
+            }
+        )
+        ctx.log(
+            f"paper {job.section} {job.variant}: {seconds:.0f} s, {len(built)} builds "
+            f"({timings[-1]['build_seconds']:.0f} s), {timings[-1]['from_memory']} from memory"
+        )
         _write_rows(out / "timings.csv", timings)
-    _write_rows(out / "transitions.csv", [{"label": r.label, "identity_sha1": r.identity_sha1, "rows": r.rows,
-                                           "source": r.source, "seconds": round(r.seconds, 2),
-                                           "cpu_seconds": round(r.cpu_seconds, 2)}
-                                          for r in ctx.store.requests])
-    ctx.log(f"paper: {len(jobs)} runs in {time.perf_counter() - t_all:.0f} s; timings in {out / 'timings.csv'}")
+    _write_rows(
+        out / "transitions.csv",
+        [
+            {
+                "label": r.label,
+                "identity_sha1": r.identity_sha1,
+                "rows": r.rows,
+                "source": r.source,
+                "seconds": round(r.seconds, 2),
+                "cpu_seconds": round(r.cpu_seconds, 2),
+            }
+            for r in ctx.store.requests
+        ],
+    )
+    ctx.log(
+        f"paper: {len(jobs)} runs in {time.perf_counter() - t_all:.0f} s; timings in {out / 'timings.csv'}"
+    )
     return timings
 
 
@@ -207,8 +247,9 @@ def section_rows(out: Path, jobs: list[Job]) -> dict[str, list[dict]]:
         if not f.exists():
             continue
         conv = {"toe_extension": job.toe_extension, "toe_off": job.toe_off}
-        rows.setdefault(job.section, []).extend({**conv, **{k: _value(v) for k, v in r.items()}}
-                                                for r in read_table(f.parent))
+        rows.setdefault(job.section, []).extend(
+            {**conv, **{k: _value(v) for k, v in r.items()}} for r in read_table(f.parent)
+        )
     return rows
 
 
@@ -220,9 +261,13 @@ def publish(out: Path, docs: Path, jobs: list[Job], log=print) -> list[Path]:
     written = []
     for section, srows in rows.items():
         folder = docs / "data" / section
-        write_table(folder, srows, SECTIONS[section],
-                    "Written by `cgopt-experiments paper` (python/cgopt/experiments/paper.py); one row per case "
-                    "of every run, the run's contact conventions first. docs/results.md explains the columns.")
+        write_table(
+            folder,
+            srows,
+            SECTIONS[section],
+            "Written by `cgopt-experiments paper` (python/cgopt/experiments/paper.py); one row per case "
+            "of every run, the run's contact conventions first. docs/results.md explains the columns.",
+        )
         written += [folder / "results.csv", folder / "results.md"]
     written += _publish_figures(out, docs / "figures", jobs)
     page = docs / "results.md"
@@ -230,8 +275,10 @@ def publish(out: Path, docs: Path, jobs: list[Job], log=print) -> list[Path]:
     for name in marked_names(text):
         render = paper_tables.RENDERERS.get(name)
         if render is None:
-            raise ValueError(f"{page}: no table is generated for the marker {name!r} "
-                             f"(known: {', '.join(paper_tables.RENDERERS)})")
+            raise ValueError(
+                f"{page}: no table is generated for the marker {name!r} "
+                f"(known: {', '.join(paper_tables.RENDERERS)})"
+            )
         section = paper_tables.SECTION_OF[name]
         if section in rows:
             text = replace_marked(text, name, render(rows[section]))

@@ -100,14 +100,28 @@ def gaits_pd_toe(rows) -> str:
     for p in impulses:
         wc = _gaits(rows, WHEN_CLEAR, impulse=p)
         crossed = [r["alpha_des_deg"] for r in wc if r.get("crossed_after_vertical") is True]
-        body.append([f"{p:g}"] + [_deg_runs([r["alpha_des_deg"] for r in _gaits(rows, e, impulse=p)]) for e in BOTH]
-                    + [", ".join(f"{a:g}°" for a in sorted(crossed)) or DASH,
-                       _span([_num(r["step_length_m"]) for r in wc], ".2f"),
-                       _span([_num(r["speed_m_s"]) for r in wc], ".2f"),
-                       _span([_num(r["max_abs_eig"]) for r in wc], ".2f")])
-    return markdown_table(["PD + toe-off, P [kg·m/s]", "`at_vertical`: α_des with a gait",
-                           "`when_clear`: α_des with a gait", "`when_clear` only: crossed after vertical",
-                           "`when_clear`: step length [m]", "speed [m/s]", "max \\|λ\\|"], body)
+        body.append(
+            [f"{p:g}"]
+            + [_deg_runs([r["alpha_des_deg"] for r in _gaits(rows, e, impulse=p)]) for e in BOTH]
+            + [
+                ", ".join(f"{a:g}°" for a in sorted(crossed)) or DASH,
+                _span([_num(r["step_length_m"]) for r in wc], ".2f"),
+                _span([_num(r["speed_m_s"]) for r in wc], ".2f"),
+                _span([_num(r["max_abs_eig"]) for r in wc], ".2f"),
+            ]
+        )
+    return markdown_table(
+        [
+            "PD + toe-off, P [kg·m/s]",
+            "`at_vertical`: α_des with a gait",
+            "`when_clear`: α_des with a gait",
+            "`when_clear` only: crossed after vertical",
+            "`when_clear`: step length [m]",
+            "speed [m/s]",
+            "max \\|λ\\|",
+        ],
+        body,
+    )
 
 
 def _basin(r) -> str:
@@ -121,9 +135,14 @@ def _basin(r) -> str:
 def gaits_basins(rows) -> str:
     """The basins of the PD + toe-off gaits at the paper's P = 2 under each convention."""
     alphas = sorted({r["alpha_des_deg"] for r in _where(rows, strategy="pd_toe", impulse=2.0, exists=True)})
-    body = [[f"PD + toe-off, α_des = {a:g}°"]
-            + [_basin(_one(_gaits(rows, e, impulse=2.0), alpha_des_deg=a)) for e in BOTH] for a in alphas]
-    return markdown_table(["gait", "`at_vertical`: r = 1 % / 5 % / 20 %", "`when_clear`: r = 1 % / 5 % / 20 %"], body)
+    body = [
+        [f"PD + toe-off, α_des = {a:g}°"]
+        + [_basin(_one(_gaits(rows, e, impulse=2.0), alpha_des_deg=a)) for e in BOTH]
+        for a in alphas
+    ]
+    return markdown_table(
+        ["gait", "`at_vertical`: r = 1 % / 5 % / 20 %", "`when_clear`: r = 1 % / 5 % / 20 %"], body
+    )
 
 
 def gaits_toe_only(rows) -> str:
@@ -131,10 +150,25 @@ def gaits_toe_only(rows) -> str:
     body = []
     for r in sorted(_gaits(rows, WHEN_CLEAR, strategy="toe_only"), key=lambda r: r["impulse"]):
         bumps = f"{_num(r['bumps_median_steps']):g} / {r['bumps_max_steps']}; {r['bumps_failures']}"
-        body.append([f"{r['impulse']:g}", f"{_num(r['step_length_m']):.2f}", f"{_num(r['max_abs_eig']):.3f}",
-                     _basin(r), bumps])
-    return markdown_table(["P [kg·m/s]", "step length [m]", "max \\|λ\\|", "basin r = 1 % / 5 % / 20 %",
-                           "on the mild bumps (14 starts): median / most steps, how they ended"], body)
+        body.append(
+            [
+                f"{r['impulse']:g}",
+                f"{_num(r['step_length_m']):.2f}",
+                f"{_num(r['max_abs_eig']):.3f}",
+                _basin(r),
+                bumps,
+            ]
+        )
+    return markdown_table(
+        [
+            "P [kg·m/s]",
+            "step length [m]",
+            "max \\|λ\\|",
+            "basin r = 1 % / 5 % / 20 %",
+            "on the mild bumps (14 starts): median / most steps, how they ended",
+        ],
+        body,
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -144,9 +178,11 @@ def gaits_toe_only(rows) -> str:
 def _strategy_cells(r) -> list[str]:
     if r is None:
         return [DASH] * 3
-    return [f"{_num(r['J_max_m']):.2f} / {r['walking_nodes']}",
-            _trial(r["barycentric_best_time_s"], r["barycentric_best_steps"], r["barycentric_failure"]),
-            _trial(r["lookahead_best_time_s"], r["lookahead_best_steps"], r["lookahead_failure"])]
+    return [
+        f"{_num(r['J_max_m']):.2f} / {r['walking_nodes']}",
+        _trial(r["barycentric_best_time_s"], r["barycentric_best_steps"], r["barycentric_failure"]),
+        _trial(r["lookahead_best_time_s"], r["lookahead_best_steps"], r["lookahead_failure"]),
+    ]
 
 
 def strategies_table(rows) -> str:
@@ -154,12 +190,15 @@ def strategies_table(rows) -> str:
     body = []
     for strat, terrains in STRATEGY_CASES:
         for t in terrains:
-            cells = [_strategy_cells(_one(rows, toe_extension=e, toe_off="sequential", strategy=strat, terrain=t))
-                     for e in BOTH]
+            cells = [
+                _strategy_cells(_one(rows, toe_extension=e, toe_off="sequential", strategy=strat, terrain=t))
+                for e in BOTH
+            ]
             if any(c != [DASH] * 3 for c in cells):
                 body.append([strat, t] + cells[0] + cells[1])
-    header = ["strategy", "terrain"] + [f"{e}: {h}" for e in BOTH
-                                        for h in ("J_max [m] / walking nodes", "barycentric", "lookahead")]
+    header = ["strategy", "terrain"] + [
+        f"{e}: {h}" for e in BOTH for h in ("J_max [m] / walking nodes", "barycentric", "lookahead")
+    ]
     return markdown_table(header, body)
 
 
@@ -178,8 +217,10 @@ def _argmax(r) -> str:
 def _cycle(r) -> str:
     if r is None:
         return DASH
-    return (f"{_num(r['median_time_s']):.1f} s / {r['walked_full']} of {r['starts']} "
-            f"(best {_num(r['best_time_s']):.1f} s)")
+    return (
+        f"{_num(r['median_time_s']):.1f} s / {r['walked_full']} of {r['starts']} "
+        f"(best {_num(r['best_time_s']):.1f} s)"
+    )
 
 
 def _cases(rows, key: str) -> list:
@@ -211,9 +252,15 @@ def one_step_table(rows) -> str:
         c = _one(rows, toe_extension=WHEN_CLEAR, scale=scale, controller=name, start="cycle")
         sds = f"{_num(c['step_height_sd_cm']):.2f} cm, {_num(c['alpha_sd_deg']):.1f}°" if c else DASH
         body.append([f"{scale}", name] + cells + [sds])
-    header = ["scale", "controller", "at_vertical: argmax", "at_vertical: cycle starts median / walked 60 s",
-              "when_clear: argmax", "when_clear: cycle starts median / walked 60 s",
-              "when_clear: longest cycle-start trial's SDs (step height, α)"]
+    header = [
+        "scale",
+        "controller",
+        "at_vertical: argmax",
+        "at_vertical: cycle starts median / walked 60 s",
+        "when_clear: argmax",
+        "when_clear: cycle starts median / walked 60 s",
+        "when_clear: longest cycle-start trial's SDs (step height, α)",
+    ]
     return markdown_table(header, body)
 
 
@@ -221,7 +268,11 @@ def _argmax_and_cycle(rows, **m) -> str:
     a, c = _one(rows, start="argmax", **m), _one(rows, start="cycle", **m)
     if a is None or c is None:
         return DASH
-    t = f"**{_num(a['best_time_s']):.1f} s**" if a["walked_full"] == a["starts"] else f"{_num(a['best_time_s']):.1f} s"
+    t = (
+        f"**{_num(a['best_time_s']):.1f} s**"
+        if a["walked_full"] == a["starts"]
+        else f"{_num(a['best_time_s']):.1f} s"
+    )
     return f"{t} / {c['walked_full']} of {c['starts']}"
 
 
@@ -232,14 +283,25 @@ def toe_off_table(rows) -> str:
     for e in (WHEN_CLEAR, AT_VERTICAL):
         for p, scale in _nested(_where(rows, toe_extension=e), "toe_off", "scale"):
             sub = _where(rows, toe_extension=e, toe_off=p, scale=scale)
-            cells = [_argmax_and_cycle(sub, controller=name)
-                     for name in ("optimal_barycentric", "optimal_lookahead", "one_step_28", "one_step_30")]
+            cells = [
+                _argmax_and_cycle(sub, controller=name)
+                for name in ("optimal_barycentric", "optimal_lookahead", "one_step_28", "one_step_30")
+            ]
             c = _one(sub, controller="optimal_barycentric", start="cycle")
             body.append([e, p, f"{scale}"] + cells + [c["best_failure"] if c else DASH])
-    return markdown_table(["toe extension", "toe-off model", "scale",
-                           "optimal (barycentric): argmax / cycle starts walked 60 s", "optimal (lookahead)",
-                           "one-step from 28°", "one-step from 30°",
-                           "why the barycentric policy's longest cycle-start trial ended"], body)
+    return markdown_table(
+        [
+            "toe extension",
+            "toe-off model",
+            "scale",
+            "optimal (barycentric): argmax / cycle starts walked 60 s",
+            "optimal (lookahead)",
+            "one-step from 28°",
+            "one-step from 30°",
+            "why the barycentric policy's longest cycle-start trial ended",
+        ],
+        body,
+    )
 
 
 def toe_off_toe_only_table(rows) -> str:
@@ -251,8 +313,11 @@ def toe_off_toe_only_table(rows) -> str:
             cells = []
             for p in ("sequential", "simultaneous", "unchecked"):
                 r = _one(sub, toe_off=p, terrain=t)
-                cells.append(_trial(r["lookahead_best_time_s"], r["lookahead_best_steps"], r["lookahead_failure"])
-                             if r else DASH)
+                cells.append(
+                    _trial(r["lookahead_best_time_s"], r["lookahead_best_steps"], r["lookahead_failure"])
+                    if r
+                    else DASH
+                )
             body.append([e, t] + cells)
     return markdown_table(["toe extension", "terrain", "`sequential`", "`simultaneous`", "`unchecked`"], body)
 
@@ -269,12 +334,22 @@ def interpolation_table(rows) -> str:
         cells = []
         for e in BOTH:
             r = _one(rows, toe_extension=e, strategy=strat, controller=kind)
-            cells.append(DASH if r is None else
-                         f"{r['landed_in_gap']} ({_num(r['landed_in_gap_pct']):.1f} %) / {r['walked_full']} / "
-                         f"{r['other_failures'] or 'none'}")
+            cells.append(
+                DASH
+                if r is None
+                else f"{r['landed_in_gap']} ({_num(r['landed_in_gap_pct']):.1f} %) / {r['walked_full']} / "
+                f"{r['other_failures'] or 'none'}"
+            )
         body.append([strat, kind] + cells)
-    return markdown_table(["strategy", "controller", "at_vertical: in a gap / walked 30 s / other falls",
-                           "when_clear: in a gap / walked 30 s / other falls"], body)
+    return markdown_table(
+        [
+            "strategy",
+            "controller",
+            "at_vertical: in a gap / walked 30 s / other falls",
+            "when_clear: in a gap / walked 30 s / other falls",
+        ],
+        body,
+    )
 
 
 def _scale_cell(r) -> str:
@@ -293,15 +368,25 @@ def scan_table(rows) -> str:
         wc = _one(rows, toe_extension=WHEN_CLEAR, terrain=t)
         stats = []
         if wc is not None and _num(wc["sd_cm_at_scale"]) > 0:
-            stats.append(f"SD {_num(wc['sd_cm_at_scale']):.2f} cm, max-min {_num(wc['max_to_min_cm_at_scale']):.1f} cm")
+            stats.append(
+                f"SD {_num(wc['sd_cm_at_scale']):.2f} cm, max-min {_num(wc['max_to_min_cm_at_scale']):.1f} cm"
+            )
         if wc is not None and _num(wc["gap_mean_cm_at_scale"]) > 0:
-            stats.append(f"gaps mean {_num(wc['gap_mean_cm_at_scale']):.1f} cm, "
-                         f"max {_num(wc['gap_max_cm_at_scale']):.1f} cm")
+            stats.append(
+                f"gaps mean {_num(wc['gap_mean_cm_at_scale']):.1f} cm, "
+                f"max {_num(wc['gap_max_cm_at_scale']):.1f} cm"
+            )
         stats = "; ".join(stats) or DASH
         body.append([t] + [_scale_cell(_one(rows, toe_extension=e, terrain=t)) for e in BOTH] + [stats])
-    return markdown_table(["terrain", "`at_vertical`: largest walking scale (first failing)",
-                           "`when_clear`: largest walking scale (first failing)",
-                           "`when_clear`: terrain at that scale"], body)
+    return markdown_table(
+        [
+            "terrain",
+            "`at_vertical`: largest walking scale (first failing)",
+            "`when_clear`: largest walking scale (first failing)",
+            "`when_clear`: terrain at that scale",
+        ],
+        body,
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -317,7 +402,9 @@ def ledger_table(rows) -> str:
     body = []
     for e in (WHEN_CLEAR, AT_VERTICAL):
         for scale in LEDGER_SCALES:
-            walk = sorted(_where(rows, toe_extension=e, toe_off="sequential", scale=scale), key=lambda r: r["step"])
+            walk = sorted(
+                _where(rows, toe_extension=e, toe_off="sequential", scale=scale), key=lambda r: r["step"]
+            )
             if not walk or walk[-1]["failure"] == "none":
                 continue
             shown = walk[-LEDGER_STEPS:]
@@ -327,14 +414,35 @@ def ledger_table(rows) -> str:
                 rise = _num(r["rise_cm"])
                 rise_text = "" if math.isnan(rise) else _signed(rise, 1)
                 vault = f"{_num(r['vault_energy_J']):.2f}"
-                body.append([f"`{e}`, scale {scale:g}" if i == 0 else "", f"{r['step']}", f"{_num(r['x1']):.2f}",
-                             f"{_num(r['kinetic_after_strike_J']):.2f}", f"**{vault}**" if failed else vault,
-                             f"{_num(r['toe_off_work_J']):.2f}", f"{_num(r['collision_loss_J']):.2f}",
-                             _signed(_num(r["hip_work_J"]), 2),
-                             f"**{rise_text}**" if rise_text and rise == top_rise else rise_text,
-                             f"**{r['failure'].replace('_', ' ')}**" if failed else "step"])
-    return markdown_table(["convention", "step", "x mod 7 [m]", "kinetic energy after the strike [J]", "vault [J]",
-                           "toe-off work [J]", "collision loss [J]", "hip work [J]", "rise [cm]", "outcome"], body)
+                body.append(
+                    [
+                        f"`{e}`, scale {scale:g}" if i == 0 else "",
+                        f"{r['step']}",
+                        f"{_num(r['x1']):.2f}",
+                        f"{_num(r['kinetic_after_strike_J']):.2f}",
+                        f"**{vault}**" if failed else vault,
+                        f"{_num(r['toe_off_work_J']):.2f}",
+                        f"{_num(r['collision_loss_J']):.2f}",
+                        _signed(_num(r["hip_work_J"]), 2),
+                        f"**{rise_text}**" if rise_text and rise == top_rise else rise_text,
+                        f"**{r['failure'].replace('_', ' ')}**" if failed else "step",
+                    ]
+                )
+    return markdown_table(
+        [
+            "convention",
+            "step",
+            "x mod 7 [m]",
+            "kinetic energy after the strike [J]",
+            "vault [J]",
+            "toe-off work [J]",
+            "collision loss [J]",
+            "hip work [J]",
+            "rise [cm]",
+            "outcome",
+        ],
+        body,
+    )
 
 
 def airborne_table(rows) -> str:
@@ -346,14 +454,29 @@ def airborne_table(rows) -> str:
         sim_cell = DASH
         if sim is not None:
             c = _counts(sim["reasons"])
-            sim_cell = (f"{_num(sim['airborne_pct']):.1f} % ({c.get('ground_pulls', 0)} / "
-                        f"{c.get('trailing_toe_stays', 0)})")
-        body.append([f"{t} ({(seq or sim)['mesh']})", f"→ 0 ({p:.0e})".replace("e-0", "e-") if p < 1e-6 else f"{p:g}",
-                     f"{_num(seq['airborne_pct']):.1f} %" if seq else DASH, sim_cell,
-                     f"{_num(sim['differs_from_sequential_pct']):.1f} %" if sim else DASH])
-    return markdown_table(["terrain (mesh)", "push P [kg·m/s]", "`sequential`: airborne nodes",
-                           "`simultaneous`: airborne nodes (ground pulls / trailing toe stays)",
-                           "the two verdicts differ"], body)
+            sim_cell = (
+                f"{_num(sim['airborne_pct']):.1f} % ({c.get('ground_pulls', 0)} / "
+                f"{c.get('trailing_toe_stays', 0)})"
+            )
+        body.append(
+            [
+                f"{t} ({(seq or sim)['mesh']})",
+                f"→ 0 ({p:.0e})".replace("e-0", "e-") if p < 1e-6 else f"{p:g}",
+                f"{_num(seq['airborne_pct']):.1f} %" if seq else DASH,
+                sim_cell,
+                f"{_num(sim['differs_from_sequential_pct']):.1f} %" if sim else DASH,
+            ]
+        )
+    return markdown_table(
+        [
+            "terrain (mesh)",
+            "push P [kg·m/s]",
+            "`sequential`: airborne nodes",
+            "`simultaneous`: airborne nodes (ground pulls / trailing toe stays)",
+            "the two verdicts differ",
+        ],
+        body,
+    )
 
 
 #: The generated tables of docs/results.md, by marker name.

@@ -8,17 +8,31 @@ from pathlib import Path
 
 import numpy as np
 
-from .solving import (Context, best_trial, fmt_breakdown, outcome_breakdown, solve, valid_node_count, viable_nodes,
-                      walking_node_count)
+from .solving import (
+    Context,
+    best_trial,
+    fmt_breakdown,
+    outcome_breakdown,
+    solve,
+    valid_node_count,
+    viable_nodes,
+    walking_node_count,
+)
 from .tables import write_table
 from .vocabulary import DEFAULT_MESH, PAPER_MESH, mesh_name, strategy, terrain_of
 
 #: (label, mesh counts, gamma[, strategy]) of the full study.
-VARIANTS = [("default", DEFAULT_MESH, 0.99), ("default", DEFAULT_MESH, 0.999),
-            ("finer velocities", (70, 15, 21, 21), 0.99), ("finer velocities", (70, 15, 21, 21), 0.999),
-            ("finer X2m", (70, 22, 14, 14), 0.99), ("paper", PAPER_MESH, 0.99), ("paper", PAPER_MESH, 0.999),
-            ("P chosen in 0..2", DEFAULT_MESH, 0.99, "pd_toe_p_grid"),
-            ("P in 2, 3, 4", DEFAULT_MESH, 0.99, "pd_toe_strong")]
+VARIANTS = [
+    ("default", DEFAULT_MESH, 0.99),
+    ("default", DEFAULT_MESH, 0.999),
+    ("finer velocities", (70, 15, 21, 21), 0.99),
+    ("finer velocities", (70, 15, 21, 21), 0.999),
+    ("finer X2m", (70, 22, 14, 14), 0.99),
+    ("paper", PAPER_MESH, 0.99),
+    ("paper", PAPER_MESH, 0.999),
+    ("P chosen in 0..2", DEFAULT_MESH, 0.99, "pd_toe_p_grid"),
+    ("P in 2, 3, 4", DEFAULT_MESH, 0.99, "pd_toe_strong"),
+]
 QUICK_VARIANTS = [("coarse", (20, 8, 8, 8), 0.99), ("coarse", (20, 8, 8, 8), 0.999)]
 
 
@@ -57,17 +71,31 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=(1.0,)) 
     if mesh and not quick:
         variants = [("given", tuple(mesh), 0.99), ("given", tuple(mesh), 0.999)]
     rows = []
-    for scale in ([1.0] if quick else scales):
+    for scale in [1.0] if quick else scales:
         terrain = terrain_of("rough", scale)
         for label, counts, gamma, *strat in variants:
             control, actions = strategy(strat[0] if strat else "pd_toe")
-            s = solve(ctx, terrain, control, actions, counts, gamma=gamma,
-                      label=f"rough_limits x{scale:g} {label} {mesh_name(counts)}")
+            s = solve(
+                ctx,
+                terrain,
+                control,
+                actions,
+                counts,
+                gamma=gamma,
+                label=f"rough_limits x{scale:g} {label} {mesh_name(counts)}",
+            )
             viable = viable_nodes(s.T)
-            r = {"scale": scale, "variant": label, "mesh": mesh_name(counts), "gamma": gamma,
-                 "actions": actions.size, "J_max_m": float(np.max(s.sol.value)),
-                 "walking_nodes": walking_node_count(s), "viable_nodes": int(viable.sum()),
-                 "valid_nodes": valid_node_count(s.T)}
+            r = {
+                "scale": scale,
+                "variant": label,
+                "mesh": mesh_name(counts),
+                "gamma": gamma,
+                "actions": actions.size,
+                "J_max_m": float(np.max(s.sol.value)),
+                "walking_nodes": walking_node_count(s),
+                "viable_nodes": int(viable.sum()),
+                "valid_nodes": valid_node_count(s.T),
+            }
             for kind in ("barycentric", "lookahead"):
                 _, (_, tr) = best_trial(s, kind, duration, ctx.starts_top)
                 r[f"{kind}_time_s"] = tr.time
@@ -79,10 +107,17 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=(1.0,)) 
             r["outcomes_viable_rows"] = fmt_breakdown(outcome_breakdown(s.T, viable), 5)
             r["viable_steps_into_dead_nodes_pct"] = dead_end_mass(s.T, viable)
             rows.append(r)
-            ctx.log(f"rough_limits x{scale} {label} {r['mesh']} gamma {gamma}: J_max {r['J_max_m']:.2f}, "
-                    f"bary {r['barycentric_time_s']:.1f} s ({r['barycentric_failure']}), lookahead "
-                    f"{r['lookahead_time_s']:.1f} s ({r['lookahead_failure']})")
-            write_table(out, rows, "What limits PD + toe-off on the rough terrain",
-                        f"Trials of {duration:g} s from the best of the {ctx.starts_top} highest-value nodes. "
-                        "Outcome fractions over valid nodes' rows and over viable nodes' rows.", ctx.conventions)
+            ctx.log(
+                f"rough_limits x{scale} {label} {r['mesh']} gamma {gamma}: J_max {r['J_max_m']:.2f}, "
+                f"bary {r['barycentric_time_s']:.1f} s ({r['barycentric_failure']}), lookahead "
+                f"{r['lookahead_time_s']:.1f} s ({r['lookahead_failure']})"
+            )
+            write_table(
+                out,
+                rows,
+                "What limits PD + toe-off on the rough terrain",
+                f"Trials of {duration:g} s from the best of the {ctx.starts_top} highest-value nodes. "
+                "Outcome fractions over valid nodes' rows and over viable nodes' rows.",
+                ctx.conventions,
+            )
     return rows

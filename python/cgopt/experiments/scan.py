@@ -23,8 +23,8 @@ value lookahead from the best of the highest-value nodes.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -62,12 +62,16 @@ def bisect_scale(walks: Callable[[float], bool], max_scale: float, iterations: i
     return lo, hi, probes
 
 
-def walks_at(ctx: Context, strat: str, tname: str, scale: float, counts, duration: float) -> tuple[bool, dict]:
+def walks_at(
+    ctx: Context, strat: str, tname: str, scale: float, counts, duration: float
+) -> tuple[bool, dict]:
     """Whether the barycentric policy or the value lookahead of `strat` on terrain `tname` at `scale`
     walks `duration` seconds from one of the ctx.starts_top highest-value nodes, and the trials'
     times and failures."""
     control, actions = strategy(strat)
-    s = solve(ctx, terrain_of(tname, scale), control, actions, counts, label=f"scan {strat} {tname} x{scale:g}")
+    s = solve(
+        ctx, terrain_of(tname, scale), control, actions, counts, label=f"scan {strat} {tname} x{scale:g}"
+    )
     info = {"J_max_m": float(np.max(s.sol.value))}
     ok = False
     for kind in ("barycentric", "lookahead"):
@@ -78,8 +82,16 @@ def walks_at(ctx: Context, strat: str, tname: str, scale: float, counts, duratio
     return ok, info
 
 
-def run(ctx: Context, out: Path, quick: bool = False, mesh=None, iterations: int | None = None,
-        max_scale: float = 1.0, strategies=None, terrains=None) -> list[dict]:
+def run(
+    ctx: Context,
+    out: Path,
+    quick: bool = False,
+    mesh=None,
+    iterations: int | None = None,
+    max_scale: float = 1.0,
+    strategies=None,
+    terrains=None,
+) -> list[dict]:
     """For each (strategy, terrain): the largest scale with continuous walking (bisect_scale with
     bracket growth, judged by walks_at). Defaults: PD + toe-off and PD only on the four showcase
     presets, 35x15x14x14, 30 s trials, 4 halvings (quick: one case on 20x8x8x8, 15 s, 2 halvings)."""
@@ -88,12 +100,16 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, iterations: int
     counts = mesh or ((20, 8, 8, 8) if quick else (35, 15, 14, 14))
     duration = 15.0 if quick else 30.0
     iters = iterations if iterations is not None else (2 if quick else 4)
-    cases = [(s, t) for s in (strategies or ["pd_toe", "pd_only"])
-             for t in (terrains or ["flat_gaps", "piecewise_gaps", "downhill", "rough"])]
+    cases = [
+        (s, t)
+        for s in (strategies or ["pd_toe", "pd_only"])
+        for t in (terrains or ["flat_gaps", "piecewise_gaps", "downhill", "rough"])
+    ]
     if quick:
         cases = [("pd_toe", "rough")]
     rows = []
     for strat, tname in cases:
+
         def walks(scale, strat=strat, tname=tname):
             ok, info = walks_at(ctx, strat, tname, scale, counts, duration)
             ctx.log(f"scan {strat} {tname} scale {scale:.4g}: {'walks' if ok else 'falls'} {info}")
@@ -101,15 +117,28 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, iterations: int
 
         lo, hi, probes = bisect_scale(walks, max_scale, iters, grow=True)
         st = terrain_statistics(tname, lo)
-        rows.append({"strategy": strat, "terrain": tname, "mesh": mesh_name(counts),
-                     "largest_walking_scale": lo, "smallest_failing_scale": hi if hi is not None else float("nan"),
-                     "sd_cm_at_scale": st["sd_cm"], "max_to_min_cm_at_scale": st["max_to_min_cm"],
-                     "gap_mean_cm_at_scale": st["gap_mean_cm"], "gap_max_cm_at_scale": st["gap_max_cm"],
-                     "evaluations": len(probes),
-                     "trace": "; ".join(f"{sc:.3g}:{'W' if ok else 'F'}" for sc, ok in probes)})
-        write_table(out, rows, "Terrain scan: the largest scale with continuous walking",
-                    f"Mesh {mesh_name(counts)}, gamma 0.99; walking = the barycentric policy or the "
-                    f"value lookahead walks {duration:g} s from one of the {ctx.starts_top} highest-value "
-                    f"nodes; scale 0, then {max_scale:g}, doubling while it walks, then {iters} halvings.",
-                    ctx.conventions)
+        rows.append(
+            {
+                "strategy": strat,
+                "terrain": tname,
+                "mesh": mesh_name(counts),
+                "largest_walking_scale": lo,
+                "smallest_failing_scale": hi if hi is not None else float("nan"),
+                "sd_cm_at_scale": st["sd_cm"],
+                "max_to_min_cm_at_scale": st["max_to_min_cm"],
+                "gap_mean_cm_at_scale": st["gap_mean_cm"],
+                "gap_max_cm_at_scale": st["gap_max_cm"],
+                "evaluations": len(probes),
+                "trace": "; ".join(f"{sc:.3g}:{'W' if ok else 'F'}" for sc, ok in probes),
+            }
+        )
+        write_table(
+            out,
+            rows,
+            "Terrain scan: the largest scale with continuous walking",
+            f"Mesh {mesh_name(counts)}, gamma 0.99; walking = the barycentric policy or the "
+            f"value lookahead walks {duration:g} s from one of the {ctx.starts_top} highest-value "
+            f"nodes; scale 0, then {max_scale:g}, doubling while it walks, then {iters} halvings.",
+            ctx.conventions,
+        )
     return rows

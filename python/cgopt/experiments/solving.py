@@ -30,9 +30,9 @@ import math
 import os
 import time
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -56,10 +56,10 @@ class Obtained:
 
     identity_sha1: str
     rows: int
-    source: str          #: memory | cache | built | resumed
-    seconds: float       #: building or loading (wall clock)
-    cpu_seconds: float   #: the process's CPU time meanwhile (every thread's)
-    label: str = ""      #: who asked (the study's description of the case)
+    source: str  #: memory | cache | built | resumed
+    seconds: float  #: building or loading (wall clock)
+    cpu_seconds: float  #: the process's CPU time meanwhile (every thread's)
+    label: str = ""  #: who asked (the study's description of the case)
 
 
 class TransitionsStore:
@@ -72,8 +72,13 @@ class TransitionsStore:
     ``requests`` (an :class:`Obtained`), so a run can say where its time went.
     """
 
-    def __init__(self, folder: Path | None = None, memory_bytes: int = 0, threads: int = 0,
-                 log_fn: Callable[[str], None] = log):
+    def __init__(
+        self,
+        folder: Path | None = None,
+        memory_bytes: int = 0,
+        threads: int = 0,
+        log_fn: Callable[[str], None] = log,
+    ):
         self.folder = Path(folder) if folder is not None else None
         self.memory_bytes = int(memory_bytes)
         self.threads = threads
@@ -101,8 +106,11 @@ class TransitionsStore:
         if T is None:
             T, source = self._build(model, control, terrain, spec, actions, simulator, identity)
         self._remember(identity, T)
-        self.requests.append(Obtained(sha[:20], int(T.num_rows), source, time.perf_counter() - t0,
-                                      time.process_time() - c0, label))
+        self.requests.append(
+            Obtained(
+                sha[:20], int(T.num_rows), source, time.perf_counter() - t0, time.process_time() - c0, label
+            )
+        )
         return T
 
     def _from_folder(self, identity: str):
@@ -124,9 +132,18 @@ class TransitionsStore:
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
             checkpoint = str(path) + ".partial"
-        T = cgopt.build_transitions(model, control, terrain, spec, actions, simulator=simulator,
-                                    threads=self.threads, checkpoint=checkpoint, report=report,
-                                    log=(lambda m: self.log(f"transitions: {m}")) if checkpoint else None)
+        T = cgopt.build_transitions(
+            model,
+            control,
+            terrain,
+            spec,
+            actions,
+            simulator=simulator,
+            threads=self.threads,
+            checkpoint=checkpoint,
+            report=report,
+            log=(lambda m: self.log(f"transitions: {m}")) if checkpoint else None,
+        )
         if path is not None:
             T.save(str(path))
         return T, "resumed" if report.resumed_nodes > 0 else "built"
@@ -136,7 +153,9 @@ class TransitionsStore:
             return
         self._memory[identity] = T
         self._memory.move_to_end(identity)
-        while len(self._memory) > 1 and sum(t.memory_bytes for t in self._memory.values()) > self.memory_bytes:
+        while (
+            len(self._memory) > 1 and sum(t.memory_bytes for t in self._memory.values()) > self.memory_bytes
+        ):
             self._memory.popitem(last=False)
 
     def forget(self) -> None:
@@ -156,9 +175,9 @@ class Context:
     """What every study of one run shares: the walker with the run's contact conventions, where
     transitions come from, how many top-value starts a trial tries, and the log."""
 
-    model: object = field(default_factory=model_params)      #: cgopt.ModelParams
+    model: object = field(default_factory=model_params)  #: cgopt.ModelParams
     store: TransitionsStore = field(default_factory=TransitionsStore)
-    starts_top: int = 5       #: trials start from the best of this many highest-value nodes
+    starts_top: int = 5  #: trials start from the best of this many highest-value nodes
     log: Callable[[str], None] = log
 
     @property
@@ -166,7 +185,7 @@ class Context:
         """The model's contact conventions, {'toe_extension': ..., 'toe_off': ...} (docs/model.md)."""
         return {"toe_extension": self.model.toe_extension, "toe_off": self.model.toe_off}
 
-    def with_conventions(self, toe_extension: str | None = None, toe_off: str | None = None) -> "Context":
+    def with_conventions(self, toe_extension: str | None = None, toe_off: str | None = None) -> Context:
         """The same context with other contact conventions (None: keep this one's)."""
         c = self.conventions
         return replace(self, model=model_params(toe_extension or c["toe_extension"], toe_off or c["toe_off"]))
@@ -195,8 +214,9 @@ class Solved:
         return self.sim.model
 
 
-def solve(ctx: Context, terrain, control, actions, counts, gamma: float = 0.99, T=None,
-          label: str = "") -> Solved:
+def solve(
+    ctx: Context, terrain, control, actions, counts, gamma: float = 0.99, T=None, label: str = ""
+) -> Solved:
     """Transitions (from ctx.store unless given), value iteration (tol 1e-6) and the policy table."""
     spec = mesh_spec(counts)
     if T is None:
@@ -233,10 +253,17 @@ def controller(s: Solved, kind: str):
 def trial_summary(trial, terrain) -> dict:
     """A trial's metrics (cgopt.trial_metrics) in table units: s, m, cm, deg."""
     m = cgopt.trial_metrics(trial, terrain)
-    return {"time_s": m.time, "steps": m.steps, "distance_m": m.distance, "failure": m.failure,
-            "step_height_sd_cm": 100 * m.step_height_sd, "step_length_mean_cm": 100 * m.step_length_mean,
-            "alpha_sd_deg": math.degrees(m.alpha_sd), "alpha_des_sd_deg": math.degrees(m.alpha_des_sd),
-            "alpha_des_mean_deg": math.degrees(m.alpha_des_mean)}
+    return {
+        "time_s": m.time,
+        "steps": m.steps,
+        "distance_m": m.distance,
+        "failure": m.failure,
+        "step_height_sd_cm": 100 * m.step_height_sd,
+        "step_length_mean_cm": 100 * m.step_length_mean,
+        "alpha_sd_deg": math.degrees(m.alpha_sd),
+        "alpha_des_sd_deg": math.degrees(m.alpha_des_sd),
+        "alpha_des_mean_deg": math.degrees(m.alpha_des_mean),
+    }
 
 
 def best_trial(s: Solved, kind: str, duration: float, k: int, record: bool = False):
@@ -254,8 +281,9 @@ def best_trial(s: Solved, kind: str, duration: float, k: int, record: bool = Fal
         if not tr.fell:
             break
     if record:
-        tr = cgopt.run_trial(s.sim, start_state(s, best[0]), ctl,
-                             cgopt.TrialParams(duration=duration, record_trajectory=True))
+        tr = cgopt.run_trial(
+            s.sim, start_state(s, best[0]), ctl, cgopt.TrialParams(duration=duration, record_trajectory=True)
+        )
         best = (best[0], tr)
     return first, best
 

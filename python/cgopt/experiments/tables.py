@@ -36,7 +36,9 @@ def markdown_table(header: list[str], body: list[list]) -> str:
     return "\n".join(lines)
 
 
-def write_table(folder: Path, rows: list[dict], title: str, notes: str = "", conventions: dict | None = None) -> None:
+def write_table(
+    folder: Path, rows: list[dict], title: str, notes: str = "", conventions: dict | None = None
+) -> None:
     """<folder>/results.csv (every key of the rows, in order of first appearance) and results.md
     (a title, the model's contact conventions if given, the notes and the table)."""
     folder = Path(folder)

@@ -41,7 +41,7 @@ def parse_mesh(text: str) -> tuple[int, int, int, int]:
     return parts
 
 
-def mesh_spec(counts) -> "cgopt.MeshSpec":
+def mesh_spec(counts) -> cgopt.MeshSpec:
     """The paper's mesh ranges with the given node counts."""
     p = cgopt.MeshSpec.paper()
     return cgopt.MeshSpec(list(counts), p.min, p.max)
@@ -61,12 +61,15 @@ def strategy(name: str):
     if name == "pd_only":
         return cgopt.ControlParams(100.0, 10.0), cgopt.ActionSet(paper_alphas(), [0.0])
     if name == "pd_only_wide":  # PD only with smaller set points too: 21 alpha_des 5..45 deg
-        return cgopt.ControlParams(100.0, 10.0), cgopt.ActionSet(list(np.radians(np.linspace(5, 45, 21))), [0.0])
+        return cgopt.ControlParams(100.0, 10.0), cgopt.ActionSet(
+            list(np.radians(np.linspace(5, 45, 21))), [0.0]
+        )
     if name == "toe_only":  # no torque: alpha_des is irrelevant, one constant impulse
         return cgopt.ControlParams.passive(), cgopt.ActionSet([math.radians(30.0)], [2.0])
     if name == "toe_only_grid":  # the paper's first setting: 21 impulses 0..2
-        return cgopt.ControlParams.passive(), cgopt.ActionSet([math.radians(30.0)],
-                                                              list(np.linspace(0.0, 2.0, 21)))
+        return cgopt.ControlParams.passive(), cgopt.ActionSet(
+            [math.radians(30.0)], list(np.linspace(0.0, 2.0, 21))
+        )
     if name == "pd_toe":
         return cgopt.ControlParams(), cgopt.ActionSet.paper_default()
     if name == "pd_toe_p_grid":  # ours: both of the paper's control choices at once, P chosen per step
@@ -131,9 +134,13 @@ def terrain_statistics(name: str, scale: float = 1.0) -> dict:
         s = cgopt.terrain_stats(terrain_of(name, scale))
     else:
         s = cgopt.terrain_preset(name, scale).measured()
-    return {"sd_cm": 100 * s.detrended.sd, "max_to_min_cm": 100 * s.detrended.max_to_min,
-            "gap_mean_cm": 100 * s.gap_mean if s.gap_count else 0.0,
-            "gap_max_cm": 100 * s.gap_max if s.gap_count else 0.0, "grade_deg": s.net_slope_deg}
+    return {
+        "sd_cm": 100 * s.detrended.sd,
+        "max_to_min_cm": 100 * s.detrended.max_to_min,
+        "gap_mean_cm": 100 * s.gap_mean if s.gap_count else 0.0,
+        "gap_max_cm": 100 * s.gap_max if s.gap_count else 0.0,
+        "grade_deg": s.net_slope_deg,
+    }
 
 
 def failure_name(code: int) -> str:
@@ -145,8 +152,10 @@ def failure_name(code: int) -> str:
     return cgopt.STEP_FAILURES[code]
 
 
-def model_params(toe_extension: str | None = None, toe_off: str | None = None) -> "cgopt.ModelParams":
+def model_params(toe_extension: str | None = None, toe_off: str | None = None) -> cgopt.ModelParams:
     """The paper's walker (m = mh = 2 kg, a = b = 0.5 m) with the given contact conventions
     (docs/model.md; None: the default)."""
     base = cgopt.ModelParams()
-    return cgopt.ModelParams(toe_extension=toe_extension or base.toe_extension, toe_off=toe_off or base.toe_off)
+    return cgopt.ModelParams(
+        toe_extension=toe_extension or base.toe_extension, toe_off=toe_off or base.toe_off
+    )
