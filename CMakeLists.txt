@@ -119,7 +119,7 @@ endif()
 # terrain: profiles, generators and presets, statistics, CSV. Kept out of link-time inlining: a
 # function inlined by LTO takes its caller's floating-point contraction, so a height inlined into
 # the swing's loop would differ in the last bit from the same height computed anywhere else.
-cgopt_layer(cgopt_terrain terrain.cpp terrain_families.cpp terrain_stats.cpp terrain_csv.cpp)
+cgopt_layer(cgopt_terrain terrain.cpp terrain_families.cpp terrain_presets.cpp terrain_stats.cpp terrain_csv.cpp)
 set_target_properties(cgopt_terrain PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
 # simulation: the integrators' interface, CVODE, one step, its energy ledger
 cgopt_layer(cgopt_simulation swing_integrator.cpp cvode_integrator.cpp step_simulator.cpp

@@ -279,14 +279,7 @@ void expose_mdp(py::module_& m) {
   m.def(
       "walking_set",
       [](const Transitions& T, std::vector<std::int32_t> policy, const std::string& rule) {
-        WalkingRule r;
-        if (rule == "most_likely")
-          r = WalkingRule::kMostLikely;
-        else if (rule == "all_successors")
-          r = WalkingRule::kAllSuccessors;
-        else
-          throw py::value_error("rule must be 'most_likely' or 'all_successors', got '" + rule + "'");
-        std::vector<bool> in = walking_set(T, policy, r);
+        std::vector<bool> in = walking_set(T, policy, enum_from_name<WalkingRule>(rule));
         py::array_t<bool> out(static_cast<py::ssize_t>(in.size()));
         auto o = out.mutable_unchecked<1>();
         for (std::size_t i = 0; i < in.size(); ++i) o(i) = in[i];

@@ -57,7 +57,8 @@ void expose_step(py::module_& m) {
              p.validate();
              return p;
            }),
-           py::arg("integrator") = IntegratorParams{}, py::arg("max_step_time") = 3.0)
+           py::arg("integrator") = SimulatorParams{}.integrator,
+           py::arg("max_step_time") = SimulatorParams{}.max_step_time)
       .def_readwrite("integrator", &SimulatorParams::integrator)
       .def_readwrite("max_step_time", &SimulatorParams::max_step_time);
 

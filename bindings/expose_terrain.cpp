@@ -9,6 +9,7 @@
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_csv.hpp"
 #include "cgopt/terrain_families.hpp"
+#include "cgopt/terrain_presets.hpp"
 #include "cgopt/terrain_stats.hpp"
 
 #include "described_class.hpp"
@@ -182,8 +183,8 @@ void expose_terrain(py::module_& m) {
   py::class_<Terrain>(m, "Terrain",
                       "Periodic terrain: h(x) = profile(x mod period) + grade x, with gaps and steps "
                       "(terrain.hpp). Point queries take floats or numpy arrays.")
-      .def_static("flat", &Terrain::flat, py::arg("period") = 7.0)
-      .def_static("slope", &Terrain::constant_slope, py::arg("angle"), py::arg("period") = 7.0,
+      .def_static("flat", &Terrain::flat, py::arg("period") = kPaperPeriod)
+      .def_static("slope", &Terrain::constant_slope, py::arg("angle"), py::arg("period") = kPaperPeriod,
                   "Constant slope h = x tan(angle); angle [rad] < 0 is downhill.")
       .def_static(
           "from_knots",
@@ -192,7 +193,7 @@ void expose_terrain(py::module_& m) {
             return Terrain::from_knots(std::move(xs), std::move(hs), period, grade,
                                        pairs_from<Gap>(gaps, "gaps"), pairs_from<Step>(steps, "steps"));
           },
-          py::arg("xs"), py::arg("hs"), py::arg("period") = 7.0, py::arg("grade") = 0.0,
+          py::arg("xs"), py::arg("hs"), py::arg("period") = kPaperPeriod, py::arg("grade") = 0.0,
           py::arg("gaps") = py::none(), py::arg("steps") = py::none(),
           "Piecewise-linear periodic profile through knots (xs from 0, increasing, < period; a "
           "last "
@@ -208,9 +209,9 @@ void expose_terrain(py::module_& m) {
       .def_static(
           "preset", [](const std::string& name, double scale) { return terrain_preset(name, scale).terrain; },
           py::arg("name"), py::arg("scale") = 1.0, "One of the paper's terrains (TERRAIN_PRESETS).")
-      .def_static("from_csv", &load_terrain_csv, py::arg("path"), py::arg("period") = 7.0,
+      .def_static("from_csv", &load_terrain_csv, py::arg("path"), py::arg("period") = kPaperPeriod,
                   "Read a CSV terrain file (docs/terrain.md).")
-      .def_static("from_csv_text", &terrain_from_csv, py::arg("text"), py::arg("period") = 7.0,
+      .def_static("from_csv_text", &terrain_from_csv, py::arg("text"), py::arg("period") = kPaperPeriod,
                   py::arg("source") = "<string>")
       .def("to_csv", &terrain_to_csv, "The terrain as CSV text.")
       .def(
@@ -326,7 +327,7 @@ void expose_terrain(py::module_& m) {
       py::arg("terrain"), py::arg("begin") = 0.0, py::arg("end") = py::none(),
       py::arg("exclude") = py::none(), py::arg("exclude_gaps") = true);
   m.def("foothold_stats", &foothold_stats, py::arg("terrain"), py::arg("footholds"));
-  m.def("load_terrain_csv", &load_terrain_csv, py::arg("path"), py::arg("period") = 7.0);
+  m.def("load_terrain_csv", &load_terrain_csv, py::arg("path"), py::arg("period") = kPaperPeriod);
   m.def("save_terrain_csv", &save_terrain_csv, py::arg("terrain"), py::arg("path"));
 }
 

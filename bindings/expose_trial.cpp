@@ -80,7 +80,8 @@ void expose_trial(py::module_& m) {
              t->validate();
              return t;
            }),
-           py::arg("mesh"), py::arg("actions"), py::arg("policy"), py::arg("value"), py::arg("gamma") = 0.99)
+           py::arg("mesh"), py::arg("actions"), py::arg("policy"), py::arg("value"),
+           py::arg("gamma") = PolicyTable{}.gamma)
       .def_readonly("mesh", &PolicyTable::mesh)
       .def_readonly("actions", &PolicyTable::actions)
       .def_readonly("gamma", &PolicyTable::gamma);
@@ -94,21 +95,14 @@ void expose_trial(py::module_& m) {
   m.def(
       "policy_controller",
       [](const ModelParams& model, const Terrain& terrain, std::shared_ptr<PolicyTable> table,
-         const std::string& mode, const Action& fallback) {
-        PolicyInterpolation pi;
-        if (mode == "barycentric")
-          pi = PolicyInterpolation::kBarycentric;
-        else if (mode == "barycentric_raw")
-          pi = PolicyInterpolation::kBarycentricRaw;
-        else if (mode == "nearest")
-          pi = PolicyInterpolation::kNearest;
-        else
-          throw py::value_error("mode must be 'barycentric', 'barycentric_raw' or 'nearest', got '" + mode +
-                                "'");
-        return NativeController{policy_controller(model, terrain, table, pi, fallback), "policy_" + mode};
+         const std::string& kind, const Action& fallback) {
+        const ControllerKind k = controller_kind_from_string(kind);
+        return NativeController{policy_controller(model, terrain, table, k, fallback), to_string(k)};
       },
-      py::arg("model"), py::arg("terrain"), py::arg("table"), py::arg("mode") = "barycentric",
-      py::arg("fallback") = Action{});
+      py::arg("model"), py::arg("terrain"), py::arg("table"), py::arg("kind") = "policy_barycentric",
+      py::arg("fallback") = Action{},
+      "The solved policy executed by interpolation; kind: policy_barycentric, policy_barycentric_raw "
+      "or policy_nearest (docs/controllers.md).");
   m.def(
       "value_lookahead_controller",
       [](const StepSimulator& sim, std::shared_ptr<PolicyTable> table) {

@@ -8,11 +8,9 @@ Controller make_controller(const Config& c, const StepSimulator& sim, const Terr
                            std::shared_ptr<const PolicyTable> table) {
   switch (c.controller) {
     case ControllerKind::kPolicyBarycentric:
-      return policy_controller(c.model, terrain, table, PolicyInterpolation::kBarycentric, c.action);
     case ControllerKind::kPolicyBarycentricRaw:
-      return policy_controller(c.model, terrain, table, PolicyInterpolation::kBarycentricRaw, c.action);
     case ControllerKind::kPolicyNearest:
-      return policy_controller(c.model, terrain, table, PolicyInterpolation::kNearest, c.action);
+      return policy_controller(c.model, terrain, table, c.controller, c.action);
     case ControllerKind::kValueLookahead:
       return value_lookahead_controller(sim, table);
     case ControllerKind::kOneStep:

@@ -51,19 +51,23 @@ double interpolated_value(const Mesh& mesh, const PolicyTable& table, const Mode
 }  // namespace
 
 Controller policy_controller(const ModelParams& model, const Terrain& terrain,
-                             std::shared_ptr<const PolicyTable> table, PolicyInterpolation mode,
+                             std::shared_ptr<const PolicyTable> table, ControllerKind kind,
                              const Action& fallback) {
+  if (!is_policy_interpolation(kind))
+    throw std::invalid_argument("policy_controller: '" + to_string(kind) +
+                                "' is not a policy interpolation; allowed: policy_barycentric, "
+                                "policy_barycentric_raw, policy_nearest");
   table->validate();
   auto mesh = std::make_shared<const Mesh>(table->mesh);
-  return [model, terrain, table, mesh, mode, fallback](const WalkerState& s) {
+  return [model, terrain, table, mesh, kind, fallback](const WalkerState& s) {
     const auto x = mesh_point(model, terrain, s);
-    if (mode == PolicyInterpolation::kNearest) {
+    if (kind == ControllerKind::kPolicyNearest) {
       const std::int64_t k = mesh->nearest_node(x);
       return k < 0 ? fallback : table->actions.action(table->policy[k]);
     }
     Barycentric b;
     if (!mesh->interpolate(x, b)) return fallback;
-    const bool skip_failing = mode == PolicyInterpolation::kBarycentric && !table->value.empty();
+    const bool skip_failing = kind == ControllerKind::kPolicyBarycentric && !table->value.empty();
     Action a{0.0, 0.0};
     double total = 0.0;
     for (int v = 0; v < kSimplexVertices; ++v) {

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "cgopt/units.hpp"
+
 #include "utf8.hpp"
 
 namespace cgopt {
@@ -120,7 +122,7 @@ Terrain terrain_from_csv(const std::string& text, double period, const std::stri
       if (grade_line) error("a second grade (the first is on line " + std::to_string(grade_line) + ")");
       const double v = number(1, f[0] == "grade" ? "grade" : "grade_deg");
       if (f[0] == "grade_deg" && !(std::abs(v) < 90.0)) error("grade_deg must be in (-90, 90)");
-      grade = f[0] == "grade" ? v : std::tan(v * M_PI / 180.0);
+      grade = f[0] == "grade" ? v : std::tan(v * kDeg);
       grade_line = line;
     } else if (first && f.size() == 2 && f[0] == "x" && f[1] == "h") {
       continue;  // header

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cgopt/units.hpp"
+
 namespace cgopt {
 namespace {
 
@@ -104,7 +106,7 @@ TerrainStats terrain_stats(const Terrain& terrain, const StatsOptions& options) 
   TerrainStats st;
   st.length = raw.length;
   st.net_slope = grade;
-  st.net_slope_deg = std::atan(grade) * 180.0 / M_PI;
+  st.net_slope_deg = std::atan(grade) / kDeg;
   st.height = raw.result();
   st.detrended = flat.result();
   const std::vector<Gap>& gaps = terrain.gaps();

@@ -5,19 +5,18 @@
 #include <gtest/gtest.h>
 
 #include "cgopt/energy_ledger.hpp"
-#include "cgopt/terrain_families.hpp"
+#include "cgopt/terrain_presets.hpp"
 #include "cgopt/trial.hpp"
 #include "cgopt/units.hpp"
+
+#include "test_helpers.hpp"
 
 using namespace cgopt;
 
 namespace {
 
 SimulatorParams tolerance(double rtol) {
-  SimulatorParams sp;
-  sp.integrator.rtol = rtol;
-  sp.integrator.atol = rtol / 10;
-  return sp;
+  return test_support::with_integrator(SimulatorParams{}.integrator.kind, rtol);
 }
 
 /// The largest |residual| over a 20 s trial of the 28 deg telescoping-toe gait on `terrain`.

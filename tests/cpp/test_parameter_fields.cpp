@@ -7,6 +7,8 @@
 #include "cgopt/config.hpp"
 #include "cgopt/parameter_fields.hpp"
 
+#include "test_helpers.hpp"
+
 namespace cgopt {
 namespace {
 
@@ -20,12 +22,7 @@ std::string config_error(const std::string& text) {
 }
 
 std::string invalid_argument_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
+  return test_support::invalid_argument_message(f);
 }
 
 TEST(ParameterFields, TheIniKeyAndValidateAllowTheSameRange) {

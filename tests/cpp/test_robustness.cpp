@@ -17,9 +17,12 @@
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_families.hpp"
+#include "cgopt/terrain_presets.hpp"
 #include "cgopt/transition_builder.hpp"
 #include "cgopt/units.hpp"
 #include "cgopt/value_iteration.hpp"
+
+#include "test_helpers.hpp"
 
 using namespace cgopt;
 namespace fs = std::filesystem;
@@ -28,16 +31,7 @@ namespace {
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const double kInf = std::numeric_limits<double>::infinity();
 
-/// The message of the std::invalid_argument that f throws ("" if it throws none).
-template <class F>
-std::string invalid_argument_message(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using test_support::invalid_argument_message;
 
 MeshSpec tiny_mesh() {
   MeshSpec s;

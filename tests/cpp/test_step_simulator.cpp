@@ -11,29 +11,25 @@
 #include "cgopt/toe_off.hpp"
 #include "cgopt/units.hpp"
 
+#include "test_helpers.hpp"
+
 using namespace cgopt;
 
 namespace {
 
-SimulatorParams params(IntegratorKind kind, double rtol = 1e-8) {
-  SimulatorParams sp;
-  sp.integrator.kind = kind;
-  sp.integrator.rtol = rtol;
-  sp.integrator.atol = rtol / 10;
-  return sp;
-}
+using test_support::with_integrator;
+
+SimulatorParams params(IntegratorKind kind, double rtol = 1e-8) { return with_integrator(kind, rtol); }
 
 double swing_toe_clearance(const ModelParams& p, const Terrain& t, const WalkerState& s) {
-  const WalkerPoints w = walker_points(p, s, t.height(s.x));
-  return w.swing_toe.y() - t.height(w.swing_toe.x());
+  return test_support::swing_toe(p, t, s).clearance;
 }
 
-/// Random post-collision states over the paper's mesh ranges (seeded).
+/// Random post-collision states over the paper's mesh ranges at X1m = 0 (seeded).
 std::vector<MeshCoords> mesh_samples(int n, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> x2(-0.85, -0.15), d1(-3.0, -0.4), d2(-0.1, 5.1);
+  test_support::RandomMeshCoords random(seed);
   std::vector<MeshCoords> out;
-  for (int i = 0; i < n; ++i) out.push_back({0.0, x2(rng), d1(rng), d2(rng)});
+  for (int i = 0; i < n; ++i) out.push_back(random.at(0.0));
   return out;
 }
 }  // namespace

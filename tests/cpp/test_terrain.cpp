@@ -18,6 +18,8 @@
 #include "cgopt/terrain_csv.hpp"
 #include "cgopt/units.hpp"
 
+#include "test_helpers.hpp"
+
 using namespace cgopt;
 
 namespace {
@@ -29,15 +31,7 @@ Terrain stepped_terrain() {
                              {{3.0, 3.2}, {6.0, 6.5}}, {{2.5, 0.04}, {4.7, -0.06}});
 }
 
-/// The what() of the std::invalid_argument that f throws ("" if it does not throw).
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::function<void()>& f) { return test_support::invalid_argument_message(f); }
 
 #define EXPECT_REFUSED(expr, text)                                                  \
   do {                                                                              \

@@ -10,8 +10,11 @@
 #include <gtest/gtest.h>
 
 #include "cgopt/terrain_families.hpp"
+#include "cgopt/terrain_presets.hpp"
 #include "cgopt/terrain_stats.hpp"
 #include "cgopt/units.hpp"
+
+#include "test_helpers.hpp"
 
 using namespace cgopt;
 
@@ -58,14 +61,7 @@ bool same_terrain(const Terrain& a, const Terrain& b) {
   return true;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::function<void()>& f) { return test_support::invalid_argument_message(f); }
 }  // namespace
 
 // ------------------------------------------------------------------------------------------------

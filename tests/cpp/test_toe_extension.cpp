@@ -7,8 +7,10 @@
 
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/step_simulator.hpp"
-#include "cgopt/terrain_families.hpp"
+#include "cgopt/terrain_presets.hpp"
 #include "cgopt/units.hpp"
+
+#include "test_helpers.hpp"
 
 using namespace cgopt;
 
@@ -20,38 +22,23 @@ ModelParams with_extension(ToeExtension option) {
   return p;
 }
 
-SimulatorParams integrator(IntegratorKind kind) {
-  SimulatorParams sp;
-  sp.integrator.kind = kind;
-  return sp;
-}
+SimulatorParams integrator(IntegratorKind kind) { return test_support::with_integrator(kind); }
 
-/// Swing toe relative to the stance toe (dx) and above the terrain (clearance) at state s.
-struct Toe {
-  double dx, clearance;
-};
-Toe swing_toe(const ModelParams& p, const Terrain& t, const WalkerState& s) {
-  const WalkerPoints w = walker_points(p, s, t.height(s.x));
-  return {w.swing_toe.x() - s.x, w.swing_toe.y() - t.height(w.swing_toe.x())};
-}
+using test_support::bit_identical;
+using test_support::swing_toe;
+using test_support::SwingToe;
 
 /// Random post-collision states over the paper's mesh ranges on terrain t (seeded).
 std::vector<WalkerState> mesh_states(const ModelParams& p, const Terrain& t, int n, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> x1(0.0, t.period()), x2(-0.85, -0.15), d1(-3.0, -0.4), d2(-0.1, 5.1);
+  test_support::RandomMeshCoords random(seed);
   std::vector<WalkerState> out;
   while (static_cast<int>(out.size()) < n) {
     try {
-      out.push_back(WalkerState::from_mesh(p, t, {x1(rng), x2(rng), d1(rng), d2(rng)}));
+      out.push_back(WalkerState::from_mesh(p, t, random.over(t.period())));
     } catch (const std::invalid_argument&) {  // toes too far apart on this terrain
     }
   }
   return out;
-}
-
-bool bit_identical(const WalkerState& a, const WalkerState& b) {
-  return a.x == b.x && a.theta1 == b.theta1 && a.theta2 == b.theta2 && a.dtheta1 == b.dtheta1 &&
-         a.dtheta2 == b.dtheta2;
 }
 
 // The flat-ground period-one gait at alpha_des = 28 deg under PD + 2 kg m/s with a telescoping
@@ -77,7 +64,7 @@ TEST(ToeExtension, BothOptionsGiveBitIdenticalStepsWhenTheToeIsClearAtVertical) 
         const PassiveSwing passive = a.begin(s, impulse);
         if (!passive.reached_gate || passive.outcome.gate_time <= 0.0) continue;
         const WalkerState gate = WalkerState::from_y(s.x, Eigen::Vector4d(passive.gate_y.data()));
-        const Toe toe = swing_toe(av, t, gate);
+        const SwingToe toe = swing_toe(av, t, gate);
         if (!(toe.dx > 0.0 && toe.clearance > 0.0)) continue;  // legs crossed before vertical, toe clear
         const StepOutcome oa = a.step(s, {30 * kDeg, impulse}), ob = b.step(s, {30 * kDeg, impulse});
         ++compared;
@@ -113,7 +100,7 @@ TEST(ToeExtension, WhenClearExtendsAtTheFirstInstantTheToeIsAheadAndClear) {
     int before = 0, after = 0;
     for (std::size_t i = 0; i < tr.t.size(); ++i) {
       const WalkerState w = WalkerState::from_y(s.x, Eigen::Vector4d(tr.y[i].data()));
-      const Toe toe = swing_toe(wc, t, w);
+      const SwingToe toe = swing_toe(wc, t, w);
       if (tr.t[i] > o.gate_time && tr.t[i] < o.extension_time - 1e-9) {
         EXPECT_LE(std::min(toe.dx, toe.clearance), 1e-12) << "t = " << tr.t[i];
         ++before;

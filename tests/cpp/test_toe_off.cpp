@@ -9,9 +9,11 @@
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/impact.hpp"
 #include "cgopt/step_simulator.hpp"
-#include "cgopt/terrain_families.hpp"
+#include "cgopt/terrain_presets.hpp"
 #include "cgopt/toe_off.hpp"
 #include "cgopt/units.hpp"
+
+#include "test_helpers.hpp"
 
 using namespace cgopt;
 
@@ -27,11 +29,10 @@ ModelParams with_toe_off(ToeOffModel model) {
 
 /// Pre-collision states of random post-collision states on flat ground (seeded).
 std::vector<WalkerState> pre_states(const ModelParams& p, int n, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> x2(-0.85, -0.15), d1(-3.0, -0.4), d2(-0.1, 5.1);
+  test_support::RandomMeshCoords random(seed);
   std::vector<WalkerState> out;
   for (int i = 0; i < n; ++i)
-    out.push_back(rewind(p, WalkerState::from_mesh(p, Terrain::flat(), {1.0, x2(rng), d1(rng), d2(rng)})));
+    out.push_back(rewind(p, WalkerState::from_mesh(p, Terrain::flat(), random.at(1.0))));
   return out;
 }
 

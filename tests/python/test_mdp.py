@@ -150,18 +150,19 @@ def test_progress_exceptions_propagate():
         )
 
 
-@pytest.mark.parametrize("mode", ["barycentric", "lookahead"])
-def test_policy_controllers_walk_on_flat_ground(flat_problem, mode):
+@pytest.mark.parametrize("kind", ["policy_barycentric", "value_lookahead"])
+def test_policy_controllers_walk_on_flat_ground(flat_problem, kind):
     # (The nearest-node policy needs a finer mesh than this 8-node-per-velocity one.)
     model, control, terrain, acts, T = flat_problem
     sol = cgopt.value_iteration(T, cgopt.SolverParams())
     table = cgopt.PolicyTable(SMALL, acts, sol.policy, sol.value, 0.99)
     sim = cgopt.StepSimulator(model, control, terrain)
     s0 = cgopt.WalkerState.from_mesh(model, terrain, 0.0, -0.49, -1.03, 0.65)
-    if mode == "lookahead":
+    if kind == "value_lookahead":
         ctl = cgopt.value_lookahead_controller(sim, table)
     else:
-        ctl = cgopt.policy_controller(model, terrain, table, mode)
+        ctl = cgopt.policy_controller(model, terrain, table, kind)
+    assert ctl.name == kind
     trial = cgopt.run_trial(sim, s0, ctl, cgopt.TrialParams(duration=20.0))
     assert not trial.fell, trial.failure
     assert trial.distance > 10.0

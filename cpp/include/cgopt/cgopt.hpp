@@ -15,6 +15,7 @@
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_csv.hpp"
 #include "cgopt/terrain_families.hpp"
+#include "cgopt/terrain_presets.hpp"
 #include "cgopt/terrain_stats.hpp"
 #include "cgopt/transition_builder.hpp"
 #include "cgopt/transitions.hpp"

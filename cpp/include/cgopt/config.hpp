@@ -16,6 +16,7 @@
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_families.hpp"
+#include "cgopt/terrain_presets.hpp"
 #include "cgopt/trial.hpp"
 #include "cgopt/value_iteration.hpp"
 #include "cgopt/walker_state.hpp"
@@ -30,7 +31,7 @@ class ConfigError : public std::runtime_error {
 /// Terrain as configured ([terrain] section; docs/terrain.md lists its keys).
 struct TerrainConfig {
   std::string type = "flat";
-  double period = 7.0;
+  double period = kPaperPeriod;
   double slope_deg = 0.0;
   std::string preset = "rough";
   /// A relative path is resolved against the configuration file's folder when loaded from a file.

@@ -33,10 +33,15 @@ inline ControllerKind controller_kind_from_string(const std::string& name) {
 }
 inline std::string to_string(ControllerKind kind) { return enum_name(kind); }
 
+/// Whether a controller executes the solved policy by interpolating it (policy_controller).
+inline bool is_policy_interpolation(ControllerKind kind) {
+  return kind == ControllerKind::kPolicyBarycentric || kind == ControllerKind::kPolicyBarycentricRaw ||
+         kind == ControllerKind::kPolicyNearest;
+}
+
 /// Whether a controller needs the solved policy (or value).
 inline bool needs_policy(ControllerKind kind) {
-  return kind == ControllerKind::kPolicyBarycentric || kind == ControllerKind::kPolicyBarycentricRaw ||
-         kind == ControllerKind::kPolicyNearest || kind == ControllerKind::kValueLookahead;
+  return is_policy_interpolation(kind) || kind == ControllerKind::kValueLookahead;
 }
 
 }  // namespace cgopt

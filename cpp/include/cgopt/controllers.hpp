@@ -2,12 +2,12 @@
 /// @file
 /// High-level controllers: at each post-collision state choose the action for the coming step.
 ///
-///  - policy_controller(kBarycentric): the paper's policy execution, alpha_des (and impulse)
+///  - policy_controller(kPolicyBarycentric): the paper's policy execution, alpha_des (and impulse)
 ///    interpolated with the barycentric weights of the state's simplex from the nodes' actions,
 ///    leaving out vertices whose value is 0 (every action falls there, so their "action" is only
-///    the tie-break; the remaining weights are renormalised). kBarycentricRaw keeps them, which on
+///    the tie-break; the remaining weights are renormalised). kPolicyBarycentricRaw keeps them, which on
 ///    flat ground already drags alpha_des toward the lowest action and trips the walker.
-///  - policy_controller(kNearest): the action of the nearest node.
+///  - policy_controller(kPolicyNearest): the action of the nearest node.
 ///  - value_lookahead_controller: simulate every candidate action from the actual state and take the
 ///    one with the best reward + gamma * interpolated value of where it lands (a fall scores 0): the
 ///    remedy for the interpolation failure of the paper's Section IV (medium steps into gaps).
@@ -21,13 +21,12 @@
 #include <vector>
 
 #include "cgopt/action_set.hpp"
+#include "cgopt/controller_kind.hpp"
 #include "cgopt/mesh.hpp"
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/trial.hpp"
 
 namespace cgopt {
-
-enum class PolicyInterpolation { kBarycentric, kBarycentricRaw, kNearest };
 
 /// A solved policy on a mesh, with the data the controllers need.
 struct PolicyTable {
@@ -39,8 +38,9 @@ struct PolicyTable {
   void validate() const;
 };
 
+/// `kind` is one of the policy_* kinds (is_policy_interpolation); any other is refused.
 Controller policy_controller(const ModelParams& model, const Terrain& terrain,
-                             std::shared_ptr<const PolicyTable> table, PolicyInterpolation mode,
+                             std::shared_ptr<const PolicyTable> table, ControllerKind kind,
                              const Action& fallback);
 
 /// Uses its own StepSimulator (built from `simulator`'s parameters) to try the candidates.

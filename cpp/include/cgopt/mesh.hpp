@@ -22,6 +22,7 @@
 #include <string>
 
 #include "cgopt/parameter_fields.hpp"
+#include "cgopt/terrain.hpp"
 #include "cgopt/walker_state.hpp"
 
 namespace cgopt {
@@ -32,7 +33,7 @@ inline constexpr int kSimplexVertices = kMeshDims + 1;
 struct MeshSpec {
   std::array<int, kMeshDims> count{140, 15, 14, 14};
   std::array<double, kMeshDims> min{0.0, -0.85, -3.0, -0.1};
-  std::array<double, kMeshDims> max{7.0, -0.15, -0.4, 5.1};  ///< max[0] is the period (excluded)
+  std::array<double, kMeshDims> max{kPaperPeriod, -0.15, -0.4, 5.1};  ///< max[0] is the period (excluded)
 
   /// The INI keys of [mesh]: counts and ranges of X2m..X4m, the count of X1m (its range is the
   /// terrain period).

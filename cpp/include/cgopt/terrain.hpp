@@ -34,6 +34,9 @@
 
 namespace cgopt {
 
+/// The paper's terrains repeat every 7 m (its mesh's X1m range): every default period.
+inline constexpr double kPaperPeriod = 7.0;
+
 /// A half-open interval [start, end) of x, in one period's coordinates (0 <= start < end <= P).
 struct Gap {
   double start = 0.0;
@@ -67,10 +70,10 @@ struct Polyline {
 class Terrain {
  public:
   /// Flat ground at height 0.
-  static Terrain flat(double period = 7.0);
+  static Terrain flat(double period = kPaperPeriod);
   /// Constant slope: h(x) = x tan(angle). angle in rad; negative is downhill (walking is toward
   /// +x).
-  static Terrain constant_slope(double angle, double period = 7.0);
+  static Terrain constant_slope(double angle, double period = kPaperPeriod);
   /// Periodic piecewise-linear profile through knots, plus grade (dh/dx), gaps and steps. Gaps
   /// and steps may come in any order (they are sorted). Throws std::invalid_argument naming the
   /// problem for: a non-positive or non-finite period; NaN or infinite values; knot arrays of
@@ -132,7 +135,7 @@ class Terrain {
   /// Riser of step j placed at absolute x = s_abs.
   Riser riser(std::size_t j, double s_abs) const;
 
-  double period_ = 7.0;
+  double period_ = kPaperPeriod;
   double grade_ = 0.0;
   std::vector<double> xs_{0.0};
   std::vector<double> hs_{0.0};

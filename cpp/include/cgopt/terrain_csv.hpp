@@ -26,10 +26,10 @@
 namespace cgopt {
 
 /// Parse CSV text; `source` names it in messages.
-Terrain terrain_from_csv(const std::string& text, double period = 7.0,
+Terrain terrain_from_csv(const std::string& text, double period = kPaperPeriod,
                          const std::string& source = "<string>");
 /// Read a CSV file.
-Terrain load_terrain_csv(const std::string& path, double period = 7.0);
+Terrain load_terrain_csv(const std::string& path, double period = kPaperPeriod);
 /// The CSV text of a terrain (knots with the grade added and a closing knot, steps, gaps, grade);
 /// terrain_from_csv(terrain_to_csv(t), t.period()) gives t back to rounding.
 std::string terrain_to_csv(const Terrain& terrain);

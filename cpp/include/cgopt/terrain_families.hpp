@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// Seeded terrain generators (families) and the paper's terrains (presets).
+/// Seeded terrain generators (families); the paper's terrains built from them are in
+/// terrain_presets.hpp.
 ///
 /// Every family draws from std::mt19937_64 seeded with FamilySpec::seed and turns its 64-bit
 /// outputs into uniform and normal numbers with this file's own transforms (53-bit uniforms,
@@ -68,7 +69,7 @@ std::vector<std::string> terrain_family_names();
 
 /// Parameters of every family; each family reads the fields listed in the file comment.
 struct FamilySpec {
-  double period = 7.0;
+  double period = kPaperPeriod;
   std::uint64_t seed = 1;
   double scale = 1.0;
   double grade_deg = -4.0;
@@ -131,34 +132,11 @@ struct FamilySpec {
 Terrain make_terrain(TerrainFamily family, const FamilySpec& spec);
 Terrain make_terrain(const std::string& family, const FamilySpec& spec);
 
+/// The terrain with its detrended profile rescaled to SD `target` over `options` (throws
+/// std::invalid_argument for a flat profile).
+Terrain with_detrended_sd(const Terrain& terrain, double target, const StatsOptions& options = {});
+
 /// `base` with the random gaps of the `gaps` family (spec's gap fields, seed and scale) added.
 Terrain add_random_gaps(const Terrain& base, const FamilySpec& spec);
-
-/// The numbers the paper gives for a terrain (NaN where it gives none), at scale 1.
-struct PaperFigures {
-  double sd = std::numeric_limits<double>::quiet_NaN();            ///< height SD [m]
-  double max_to_min = std::numeric_limits<double>::quiet_NaN();    ///< [m]
-  double detrended_sd = std::numeric_limits<double>::quiet_NaN();  ///< after removing the net slope [m]
-  double detrended_max_to_min = std::numeric_limits<double>::quiet_NaN();  ///< [m]
-  double grade_deg = std::numeric_limits<double>::quiet_NaN();             ///< net slope [deg]
-  double gap_mean = std::numeric_limits<double>::quiet_NaN();              ///< [m]
-  double gap_max = std::numeric_limits<double>::quiet_NaN();               ///< [m]
-};
-
-/// A terrain of the paper, built from a fixed seed and calibrated so that its statistics (over
-/// `stats`) land on the paper's numbers at scale 1.
-struct TerrainPreset {
-  std::string name;
-  std::string description;  ///< what the paper says and where
-  Terrain terrain = Terrain::flat();
-  StatsOptions stats;  ///< the part of the terrain the paper's numbers describe
-  PaperFigures paper;
-  double scale = 1.0;  ///< features multiplied by this (heights and gap widths)
-};
-
-/// "flat_gaps", "piecewise_gaps", "downhill", "rough", "mild_bumps".
-std::vector<std::string> terrain_preset_names();
-/// Throws std::invalid_argument for an unknown name (listing the allowed ones) or scale < 0.
-TerrainPreset terrain_preset(const std::string& name, double scale = 1.0);
 
 }  // namespace cgopt

@@ -80,6 +80,11 @@ enum class WalkingRule {
   kMostLikely,     ///< the successor with the largest weight (the nearest-vertex dynamics)
   kAllSuccessors,  ///< every successor with weight > 0 (walking with certainty on the chain)
 };
+template <>
+struct EnumNames<WalkingRule> {
+  static constexpr std::pair<WalkingRule, const char*> kNames[] = {
+      {WalkingRule::kMostLikely, "most_likely"}, {WalkingRule::kAllSuccessors, "all_successors"}};
+};
 
 /// The nodes from which the walker keeps walking under `policy` on the discretized dynamics: the
 /// largest set whose policy rows are not falls and whose counted successors all lie in it. With

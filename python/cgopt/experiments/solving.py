@@ -241,13 +241,24 @@ def start_state(s: Solved, node: int):
     return cgopt.WalkerState.from_mesh(s.model, s.terrain, *[float(v) for v in c])
 
 
-def controller(s: Solved, kind: str):
-    """A policy controller of the solved MDP: barycentric, barycentric_raw, nearest or lookahead."""
-    if kind in ("barycentric", "barycentric_raw", "nearest"):
-        return cgopt.policy_controller(s.model, s.terrain, s.table, kind)
-    if kind == "lookahead":
+#: The studies' short controller labels (their tables' column names) -> cgopt's controller kinds
+#: (docs/controllers.md).
+CONTROLLER_KIND = {
+    "barycentric": "policy_barycentric",
+    "barycentric_raw": "policy_barycentric_raw",
+    "nearest": "policy_nearest",
+    "lookahead": "value_lookahead",
+}
+
+
+def controller(s: Solved, label: str):
+    """The controller of the solved MDP that a study's label (CONTROLLER_KIND) names."""
+    if label not in CONTROLLER_KIND:
+        raise ValueError(f"unknown controller {label!r}; allowed: {', '.join(CONTROLLER_KIND)}")
+    kind = CONTROLLER_KIND[label]
+    if kind == "value_lookahead":
         return cgopt.value_lookahead_controller(s.sim, s.table)
-    raise ValueError(f"unknown controller {kind!r}")
+    return cgopt.policy_controller(s.model, s.terrain, s.table, kind)
 
 
 def trial_summary(trial, terrain) -> dict:

@@ -1,0 +1,81 @@
+#pragma once
+// What several C++ test files need: an exception's message, integrator settings, random mesh states
+// over the paper's ranges, the swing toe's position and exact state comparison.
+
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "cgopt/compass_gait.hpp"
+#include "cgopt/mesh.hpp"
+#include "cgopt/step_simulator.hpp"
+#include "cgopt/terrain.hpp"
+#include "cgopt/walker_state.hpp"
+
+namespace cgopt::test_support {
+
+/// The what() of the std::invalid_argument that f throws ("" if it throws none).
+template <class F>
+std::string invalid_argument_message(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// Simulator settings with the given integrator at its default tolerances.
+inline SimulatorParams with_integrator(IntegratorKind kind) {
+  SimulatorParams sp;
+  sp.integrator.kind = kind;
+  return sp;
+}
+
+/// Simulator settings with the given integrator at rtol (atol = rtol / 10).
+inline SimulatorParams with_integrator(IntegratorKind kind, double rtol) {
+  SimulatorParams sp = with_integrator(kind);
+  sp.integrator.rtol = rtol;
+  sp.integrator.atol = rtol / 10;
+  return sp;
+}
+
+/// Seeded random post-collision mesh coordinates, X2m..X4m uniform over the paper's mesh ranges
+/// (MeshSpec::paper()).
+class RandomMeshCoords {
+ public:
+  explicit RandomMeshCoords(unsigned seed) : rng_(seed) {}
+  /// At a given X1m.
+  MeshCoords at(double x1) {
+    const MeshSpec paper = MeshSpec::paper();
+    auto uniform = [&](int d) {
+      return std::uniform_real_distribution<double>(paper.min[d], paper.max[d])(rng_);
+    };
+    MeshCoords m{x1, 0.0, 0.0, 0.0};
+    m.x2 = uniform(1);
+    m.dtheta1 = uniform(2);
+    m.dtheta2 = uniform(3);
+    return m;
+  }
+  /// With X1m uniform over [0, period) too (drawn first).
+  MeshCoords over(double period) { return at(std::uniform_real_distribution<double>(0.0, period)(rng_)); }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+/// The swing toe relative to the stance toe (dx) and above the terrain (clearance) at state s.
+struct SwingToe {
+  double dx, clearance;
+};
+inline SwingToe swing_toe(const ModelParams& p, const Terrain& t, const WalkerState& s) {
+  const WalkerPoints w = walker_points(p, s, t.height(s.x));
+  return {w.swing_toe.x() - s.x, w.swing_toe.y() - t.height(w.swing_toe.x())};
+}
+
+inline bool bit_identical(const WalkerState& a, const WalkerState& b) {
+  return a.x == b.x && a.theta1 == b.theta1 && a.theta2 == b.theta2 && a.dtheta1 == b.dtheta1 &&
+         a.dtheta2 == b.dtheta2;
+}
+
+}  // namespace cgopt::test_support
