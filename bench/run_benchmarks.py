@@ -62,13 +62,14 @@ import scipy  # noqa: E402
 import scipy.sparse as sp  # noqa: E402
 
 import cgopt  # noqa: E402
+import equal_error  # noqa: E402
 import scipy_reference as ref  # noqa: E402
 
 SECTIONS = ("step", "build", "pipeline", "sweep")
 
 # Targets (issue 7 and the speed part of issue 4).
 TARGETS = {
-    "step_ratio_min": 200.0,  # C++ step (default integrator) vs scipy at matched accuracy
+    "step_ratio_min": 200.0,  # C++ step (default integrator) vs scipy at equal error
     "build_scaling_min": 1.8,  # 2 threads vs 1
     "sweep_ratio_min": 10.0,  # one sweep vs scipy.sparse
     "sweep_bound_factor_max": 2.0,  # one sweep vs bytes / copy bandwidth
@@ -299,36 +300,42 @@ def section_step(args) -> dict:
 
     comparisons = []
     for c in cpp:
+        # The headline: scipy's cost at the C++ setting's error, read off each scipy method's
+        # work-precision front (bench/equal_error.py; bench/work_precision.py draws the diagram).
+        at_equal = {}
+        for method, max_step in sorted({(s["method"], s["max_step"]) for s in scan}, key=str):
+            pts = [
+                (s["max_error"], s["us_per_step_best"], s["mismatches"])
+                for s in scan
+                if (s["method"], s["max_step"]) == (method, max_step)
+            ]
+            us, interpolated = equal_error.cost_at(pts, c["max_error"])
+            if us is not None:
+                at_equal[f"{method} max_step {max_step}"] = {"us": us, "interpolated": interpolated}
+        best_name = min(at_equal, key=lambda k: at_equal[k]["us"]) if at_equal else None
+        # The nearest single setting, for the agreement check below.
         fits = [s for s in scan if s["max_error"] <= c["max_error"] and s["mismatches"] <= c["mismatches"]]
         matched = (
             min(fits, key=lambda s: s["us_per_step_best"])
             if fits
             else min(scan, key=lambda s: s["max_error"])
         )
-        if not matched.get("timed"):
-            ok_states = S[ok_idx]
-            best, med, _ = best_time(
-                lambda: ref.step_many(walker, ok_states, alpha, impulse, matched["integ"]), args.scipy_reps
-            )
-            matched.update(
-                us_per_step_best=min(matched["us_per_step_best"], best / len(ok_idx) * 1e6),
-                us_per_step_median=med / len(ok_idx) * 1e6,
-                timed=True,
-            )
         agree_mism, agree_err, agree_n = compare_outcomes(
             c["names"], c["next"], matched["names"], matched["next"]
         )
+        scipy_us = at_equal[best_name]["us"] if best_name else None
         comparisons.append(
             {
                 "cpp_integrator": c["integrator"],
                 "cpp_us_per_step": c["us_per_step_best"],
                 "cpp_max_error": c["max_error"],
+                "scipy_at_equal_error": at_equal,
+                "scipy_cheapest_at_equal_error": best_name,
+                "scipy_us_per_step": scipy_us,
+                "ratio": scipy_us / c["us_per_step_best"] if scipy_us else None,
                 "scipy": {
                     k: matched[k] for k in ("method", "rtol", "atol", "max_step", "max_error", "mismatches")
                 },
-                "scipy_accuracy_matched": bool(fits),
-                "scipy_us_per_step": matched["us_per_step_best"],
-                "ratio": matched["us_per_step_best"] / c["us_per_step_best"],
                 "agreement": {
                     "outcome_mismatches": len(agree_mism),
                     "mismatch_states": agree_mism,
@@ -733,18 +740,27 @@ def summarize(res: dict, args) -> tuple[list, dict]:
     rows, met = [], {}
     if "step" in res:
         for c in res["step"]["comparisons"]:
-            s = c["scipy"]
-            name = f"step: C++ {c['cpp_integrator']} vs scipy {s['method']} {s['rtol']:.0e}"
+            name = (
+                f"step: C++ {c['cpp_integrator']} vs scipy {c['scipy_cheapest_at_equal_error']}, equal error"
+            )
             target = (
                 TARGETS["step_ratio_min"] if c["cpp_integrator"] == cgopt.IntegratorParams().kind else None
             )
+            if c["ratio"] is None:
+                rows.append((name, "-", "", f"no scipy setting reaches {c['cpp_max_error']:.1e}"))
+                continue
             rows.append(
                 (
                     name,
                     f"{c['ratio']:.0f}x",
                     f">= {target:.0f}x" if target else "",
-                    f"{c['cpp_us_per_step']:.1f} us vs {c['scipy_us_per_step']:.0f} us; error "
-                    f"{c['cpp_max_error']:.1e} vs {s['max_error']:.1e}",
+                    f"{c['cpp_us_per_step']:.1f} us vs {c['scipy_us_per_step']:.0f} us at error "
+                    f"{c['cpp_max_error']:.1e} (scipy "
+                    + (
+                        "interpolated along its sweep)"
+                        if c["scipy_at_equal_error"][c["scipy_cheapest_at_equal_error"]]["interpolated"]
+                        else "at its loosest setting, more accurate: a bound)"
+                    ),
                 )
             )
             if target:
