@@ -2,7 +2,8 @@
 // Python classes for the described parameter structs (cgopt/parameter_fields.hpp): one property
 // per field, checked against its range on assignment; a constructor taking the fields in order or
 // by keyword (defaults: the C++ initializers); __repr__; to_dict(); and a docstring listing every
-// field with its unit, range and default. Nothing here names a field.
+// field with its unit, range and default. Result structs (statistics, metrics) described the same
+// way get read-only properties and as_dict() (def_described_result). Nothing here names a field.
 
 #include <string>
 #include <type_traits>
@@ -11,6 +12,8 @@
 #include <pybind11/pybind11.h>
 
 #include "cgopt/parameter_fields.hpp"
+
+#include "numpy_arrays.hpp"
 
 namespace cgopt::python {
 
@@ -140,6 +143,58 @@ py::class_<T, Options...>& def_described(py::class_<T, Options...>& cls) {
     });
     return owner + "(" + s + ")";
   });
+  return cls;
+}
+
+/// Whether T has a field description (describe_fields).
+struct IgnoreFields {
+  template <class Get>
+  void operator()(Get, const Field&) const {}
+};
+template <class T, class = void>
+struct is_described : std::false_type {};
+template <class T>
+struct is_described<T, std::void_t<decltype(T::describe_fields(IgnoreFields{}))>> : std::true_type {};
+
+template <class T>
+struct is_vector : std::false_type {};
+template <class T>
+struct is_vector<std::vector<T>> : std::true_type {};
+
+template <class T>
+py::dict result_dict(const T& r);
+
+/// A result field as Python sees it: vectors as NumPy arrays, a nested result as its object (or,
+/// in as_dict, its dict), the rest as parameter fields are.
+template <class V>
+py::object result_value(const V& v, bool nested_as_dict) {
+  if constexpr (is_described<V>::value)
+    return nested_as_dict ? py::object(result_dict(v)) : py::cast(v);
+  else if constexpr (is_vector<V>::value)
+    return to_numpy(v);
+  else
+    return field_to_python(v);
+}
+
+template <class T>
+py::dict result_dict(const T& r) {
+  py::dict d;
+  for_each_field(r, [&](const auto& value, const Field& f) { d[f.name] = result_value(value, true); });
+  return d;
+}
+
+/// Adds one read-only property per described field (its help and unit as the docstring) and
+/// as_dict() to a class of a result struct T.
+template <class T, class... Options>
+py::class_<T, Options...>& def_described_result(py::class_<T, Options...>& cls) {
+  T::describe_fields([&](auto get, const Field& f) {
+    const std::string doc = std::string(f.help) + (*f.unit ? " [" + std::string(f.unit) + "]" : "");
+    cls.def_property_readonly(
+        f.name, [get](const T& r) { return result_value(std::invoke(get, const_cast<T&>(r)), false); },
+        doc.c_str());
+  });
+  cls.def("as_dict", &result_dict<T>,
+          "Every field by name; arrays as NumPy arrays, nested results as dicts.");
   return cls;
 }
 

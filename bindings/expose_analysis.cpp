@@ -7,6 +7,7 @@
 
 #include "cgopt/trial_metrics.hpp"
 
+#include "described_class.hpp"
 #include "expose.hpp"
 #include "numpy_arrays.hpp"
 
@@ -22,74 +23,17 @@ py::array_t<bool> to_bool_array(const std::vector<std::uint8_t>& v) {
   return out;
 }
 
-py::dict metrics_dict(const TrialMetrics& m) {
-  py::dict d;
-  d["time"] = m.time;
-  d["steps"] = m.steps;
-  d["distance"] = m.distance;
-  d["speed"] = m.speed;
-  d["fell"] = m.fell;
-  d["failure"] = to_string(m.failure);
-  d["foothold_x"] = to_numpy(m.foothold_x);
-  d["foothold_h"] = to_numpy(m.foothold_h);
-  d["foothold_phase"] = to_numpy(m.foothold_phase);
-  d["step_height_mean"] = m.step_height_mean;
-  d["step_height_sd"] = m.step_height_sd;
-  d["step_length_mean"] = m.step_length_mean;
-  d["step_length_sd"] = m.step_length_sd;
-  d["alpha_at_strike"] = to_numpy(m.alpha_at_strike);
-  d["alpha_mean"] = m.alpha_mean;
-  d["alpha_sd"] = m.alpha_sd;
-  d["alpha_des"] = to_numpy(m.alpha_des);
-  d["alpha_des_mean"] = m.alpha_des_mean;
-  d["alpha_des_sd"] = m.alpha_des_sd;
-  return d;
-}
-
 }  // namespace
 
 void expose_analysis(py::module_& m) {
-  py::class_<TrialMetrics>(m, "TrialMetrics",
-                           "What a trial achieved (trial_metrics.hpp): SI units, angles in rad; SDs are "
-                           "population SDs; NaN where there is no successful step.")
-      .def_readonly("time", &TrialMetrics::time, "time walked [s]")
-      .def_readonly("steps", &TrialMetrics::steps, "successful steps n")
-      .def_readonly("distance", &TrialMetrics::distance, "x_n - x_0 [m]")
-      .def_readonly("speed", &TrialMetrics::speed, "distance / time [m/s]")
-      .def_readonly("fell", &TrialMetrics::fell)
-      .def_property_readonly(
-          "failure", [](const TrialMetrics& t) { return to_string(t.failure); },
-          "why the last step failed ('none' if it did not)")
-      .def_property_readonly(
-          "foothold_x", [](const TrialMetrics& t) { return to_numpy(t.foothold_x); },
-          "absolute x of every stance toe, the initial one first (n + 1) [m]")
-      .def_property_readonly(
-          "foothold_h", [](const TrialMetrics& t) { return to_numpy(t.foothold_h); },
-          "terrain height at each foothold [m]")
-      .def_property_readonly(
-          "foothold_phase", [](const TrialMetrics& t) { return to_numpy(t.foothold_phase); },
-          "foothold x mod the terrain period [m] (the pattern of Figs 6 and 8)")
-      .def_readonly("step_height_mean", &TrialMetrics::step_height_mean, "mean of h_{i+1} - h_i [m]")
-      .def_readonly("step_height_sd", &TrialMetrics::step_height_sd,
-                    "SD of step-to-step foothold heights h_{i+1} - h_i [m] (paper: 3.3 / 5.0 cm)")
-      .def_readonly("step_length_mean", &TrialMetrics::step_length_mean, "mean of x_{i+1} - x_i [m]")
-      .def_readonly("step_length_sd", &TrialMetrics::step_length_sd, "SD of x_{i+1} - x_i [m]")
-      .def_property_readonly(
-          "alpha_at_strike", [](const TrialMetrics& t) { return to_numpy(t.alpha_at_strike); },
-          "inter-leg angle theta2 - pi before each heel strike (n) [rad]")
-      .def_readonly("alpha_mean", &TrialMetrics::alpha_mean, "[rad]")
-      .def_readonly("alpha_sd", &TrialMetrics::alpha_sd, "SD of alpha at strike [rad] (paper: 5.9 / 8.8 deg)")
-      .def_property_readonly(
-          "alpha_des", [](const TrialMetrics& t) { return to_numpy(t.alpha_des); },
-          "commanded alpha_des of each successful step (n) [rad]")
-      .def_readonly("alpha_des_mean", &TrialMetrics::alpha_des_mean, "[rad]")
-      .def_readonly("alpha_des_sd", &TrialMetrics::alpha_des_sd, "SD of the commanded alpha_des [rad]")
-      .def("as_dict", &metrics_dict, "All fields; arrays as numpy arrays.")
-      .def("__repr__", [](const TrialMetrics& t) {
-        return "TrialMetrics(time=" + std::to_string(t.time) + ", steps=" + std::to_string(t.steps) +
-               ", distance=" + std::to_string(t.distance) + ", fell=" + (t.fell ? "True" : "False") +
-               ", failure='" + to_string(t.failure) + "')";
-      });
+  py::class_<TrialMetrics> metrics(m, "TrialMetrics",
+                                   "What a trial achieved (trial_metrics.hpp): SI units, angles in rad; SDs "
+                                   "are population SDs; NaN where there is no successful step.");
+  def_described_result(metrics).def("__repr__", [](const TrialMetrics& t) {
+    return "TrialMetrics(time=" + std::to_string(t.time) + ", steps=" + std::to_string(t.steps) +
+           ", distance=" + std::to_string(t.distance) + ", fell=" + (t.fell ? "True" : "False") +
+           ", failure='" + to_string(t.failure) + "')";
+  });
 
   m.def("trial_metrics", &trial_metrics, py::arg("trial"), py::arg("terrain"),
         "Metrics of a trial walked on `terrain` (see TrialMetrics and docs/analysis.md).");

@@ -69,43 +69,6 @@ StatsOptions stats_options(double begin, std::optional<double> end, const py::ob
   return o;
 }
 
-py::dict height_dict(const HeightStats& h) {
-  py::dict d;
-  d["mean"] = h.mean;
-  d["sd"] = h.sd;
-  d["min"] = h.min;
-  d["max"] = h.max;
-  d["max_to_min"] = h.max_to_min;
-  return d;
-}
-
-py::dict stats_dict(const TerrainStats& s) {
-  py::dict d;
-  d["length"] = s.length;
-  d["net_slope"] = s.net_slope;
-  d["net_slope_deg"] = s.net_slope_deg;
-  d["height"] = height_dict(s.height);
-  d["detrended"] = height_dict(s.detrended);
-  d["gap_count"] = s.gap_count;
-  d["gap_mean"] = s.gap_mean;
-  d["gap_min"] = s.gap_min;
-  d["gap_max"] = s.gap_max;
-  d["gap_fraction"] = s.gap_fraction;
-  return d;
-}
-
-py::dict paper_dict(const PaperFigures& p) {
-  py::dict d;
-  d["sd"] = p.sd;
-  d["max_to_min"] = p.max_to_min;
-  d["detrended_sd"] = p.detrended_sd;
-  d["detrended_max_to_min"] = p.detrended_max_to_min;
-  d["grade_deg"] = p.grade_deg;
-  d["gap_mean"] = p.gap_mean;
-  d["gap_max"] = p.gap_max;
-  return d;
-}
-
 std::string terrain_repr(const Terrain& t) {
   std::ostringstream s;
   s << "Terrain(period=" << t.period() << ", grade=" << t.grade() << ", knots=" << t.knot_x().size()
@@ -143,34 +106,16 @@ void expose_terrain(py::module_& m) {
       .def_property_readonly("lower", &Riser::lower)
       .def_property_readonly("upper", &Riser::upper);
 
-  py::class_<HeightStats>(m, "HeightStats", "Exact statistics of a piecewise-linear height [m].")
-      .def_readonly("mean", &HeightStats::mean)
-      .def_readonly("sd", &HeightStats::sd)
-      .def_readonly("min", &HeightStats::min)
-      .def_readonly("max", &HeightStats::max)
-      .def_readonly("max_to_min", &HeightStats::max_to_min)
-      .def("as_dict", &height_dict);
+  py::class_<HeightStats> height(m, "HeightStats", "Exact statistics of a piecewise-linear height [m].");
+  def_described_result(height);
 
-  py::class_<TerrainStats>(m, "TerrainStats",
-                           "Terrain statistics as the paper reports them (terrain_stats.hpp).")
-      .def_readonly("length", &TerrainStats::length)
-      .def_readonly("net_slope", &TerrainStats::net_slope)
-      .def_readonly("net_slope_deg", &TerrainStats::net_slope_deg)
-      .def_readonly("height", &TerrainStats::height)
-      .def_readonly("detrended", &TerrainStats::detrended)
-      .def_readonly("gap_count", &TerrainStats::gap_count)
-      .def_readonly("gap_mean", &TerrainStats::gap_mean)
-      .def_readonly("gap_min", &TerrainStats::gap_min)
-      .def_readonly("gap_max", &TerrainStats::gap_max)
-      .def_readonly("gap_fraction", &TerrainStats::gap_fraction)
-      .def("as_dict", &stats_dict);
+  py::class_<TerrainStats> stats(m, "TerrainStats",
+                                 "Terrain statistics as the paper reports them (terrain_stats.hpp).");
+  def_described_result(stats);
 
-  py::class_<FootholdStats>(m, "FootholdStats", "Step-to-step statistics of a list of footholds [m].")
-      .def_readonly("steps", &FootholdStats::steps)
-      .def_readonly("step_height_mean", &FootholdStats::step_height_mean)
-      .def_readonly("step_height_sd", &FootholdStats::step_height_sd)
-      .def_readonly("step_length_mean", &FootholdStats::step_length_mean)
-      .def_readonly("step_length_sd", &FootholdStats::step_length_sd);
+  py::class_<FootholdStats> footholds(m, "FootholdStats",
+                                      "Step-to-step statistics of a list of footholds [m].");
+  def_described_result(footholds);
 
   py::class_<StatsOptions>(m, "StatsOptions", "The part of a terrain that statistics cover.")
       .def(py::init(&stats_options), py::arg("begin") = 0.0, py::arg("end") = py::none(),
@@ -281,16 +226,9 @@ void expose_terrain(py::module_& m) {
       described_doc<FamilySpec>("Parameters of the terrain families (terrain_families.hpp).").c_str());
   def_described(family).def("validate", &FamilySpec::validate);
 
-  py::class_<PaperFigures>(m, "PaperFigures",
-                           "The paper's numbers for a terrain (NaN: not reported) [m, deg].")
-      .def_readonly("sd", &PaperFigures::sd)
-      .def_readonly("max_to_min", &PaperFigures::max_to_min)
-      .def_readonly("detrended_sd", &PaperFigures::detrended_sd)
-      .def_readonly("detrended_max_to_min", &PaperFigures::detrended_max_to_min)
-      .def_readonly("grade_deg", &PaperFigures::grade_deg)
-      .def_readonly("gap_mean", &PaperFigures::gap_mean)
-      .def_readonly("gap_max", &PaperFigures::gap_max)
-      .def("as_dict", &paper_dict);
+  py::class_<PaperFigures> paper(m, "PaperFigures",
+                                 "The paper's numbers for a terrain (NaN: not reported) [m, deg].");
+  def_described_result(paper);
 
   py::class_<TerrainPreset>(m, "TerrainPreset", "A terrain of the paper with the numbers it reports.")
       .def_readonly("name", &TerrainPreset::name)

@@ -11,32 +11,6 @@
 
 namespace cgopt {
 
-std::string to_string(StepFailure failure) {
-  switch (failure) {
-    case StepFailure::kNone:
-      return "none";
-    case StepFailure::kFellBackward:
-      return "fell_backward";
-    case StepFailure::kHipHitGround:
-      return "hip_hit_ground";
-    case StepFailure::kTimeLimit:
-      return "time_limit";
-    case StepFailure::kLandedInGap:
-      return "landed_in_gap";
-    case StepFailure::kScuff:
-      return "scuff";
-    case StepFailure::kAirborne:
-      return "airborne";
-    case StepFailure::kIntegratorFailure:
-      return "integrator_failure";
-    case StepFailure::kTrip:
-      return "trip";
-    case StepFailure::kFellForward:
-      return "fell_forward";
-  }
-  return "unknown";
-}
-
 StepSimulator::StepSimulator(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
                              const SimulatorParams& params)
     : model_(model), control_(control), terrain_(terrain), params_(params) {

@@ -24,10 +24,12 @@
 /// WalkerState::from_mesh gives such states, and the simulator's own next states satisfy the check
 /// to the event location's accuracy (~1e-10 m), so a trial can pass them back in.
 
+#include <iterator>
 #include <memory>
 #include <string>
 
 #include "cgopt/action.hpp"
+#include "cgopt/enum_names.hpp"
 #include "cgopt/model_params.hpp"
 #include "cgopt/swing_integrator.hpp"
 #include "cgopt/terrain.hpp"
@@ -48,10 +50,25 @@ enum class StepFailure {
   kTrip,               ///< the swing toe met a step's riser below its top edge
   kFellForward,        ///< the stance leg passed horizontal (theta1 <= 0) before a heel strike
 };
-inline constexpr int kNumStepFailures = 10;
+template <>
+struct EnumNames<StepFailure> {
+  static constexpr std::pair<StepFailure, const char*> kNames[] = {
+      {StepFailure::kNone, "none"},
+      {StepFailure::kFellBackward, "fell_backward"},
+      {StepFailure::kHipHitGround, "hip_hit_ground"},
+      {StepFailure::kTimeLimit, "time_limit"},
+      {StepFailure::kLandedInGap, "landed_in_gap"},
+      {StepFailure::kScuff, "scuff"},
+      {StepFailure::kAirborne, "airborne"},
+      {StepFailure::kIntegratorFailure, "integrator_failure"},
+      {StepFailure::kTrip, "trip"},
+      {StepFailure::kFellForward, "fell_forward"},
+  };
+};
+inline constexpr int kNumStepFailures = static_cast<int>(std::size(EnumNames<StepFailure>::kNames));
 /// How far the swing toe of a step's start state may be off the terrain [m].
 inline constexpr double kGroundTolerance = 1e-6;
-std::string to_string(StepFailure failure);
+inline std::string to_string(StepFailure failure) { return enum_name(failure); }
 
 struct SimulatorParams {
   IntegratorParams integrator;  ///< described on its own (the [integrator] section)

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cgopt/parameter_fields.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_stats.hpp"
 
@@ -14,13 +15,25 @@ namespace cgopt {
 
 /// The numbers the paper gives for a terrain (NaN where it gives none), at scale 1.
 struct PaperFigures {
-  double sd = std::numeric_limits<double>::quiet_NaN();            ///< height SD [m]
-  double max_to_min = std::numeric_limits<double>::quiet_NaN();    ///< [m]
-  double detrended_sd = std::numeric_limits<double>::quiet_NaN();  ///< after removing the net slope [m]
-  double detrended_max_to_min = std::numeric_limits<double>::quiet_NaN();  ///< [m]
-  double grade_deg = std::numeric_limits<double>::quiet_NaN();             ///< net slope [deg]
-  double gap_mean = std::numeric_limits<double>::quiet_NaN();              ///< [m]
-  double gap_max = std::numeric_limits<double>::quiet_NaN();               ///< [m]
+  double sd = std::numeric_limits<double>::quiet_NaN();
+  double max_to_min = std::numeric_limits<double>::quiet_NaN();
+  double detrended_sd = std::numeric_limits<double>::quiet_NaN();
+  double detrended_max_to_min = std::numeric_limits<double>::quiet_NaN();
+  double grade_deg = std::numeric_limits<double>::quiet_NaN();
+  double gap_mean = std::numeric_limits<double>::quiet_NaN();
+  double gap_max = std::numeric_limits<double>::quiet_NaN();
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using S = PaperFigures;
+    visit(&S::sd, Field{"sd", "height SD", "m"});
+    visit(&S::max_to_min, Field{"max_to_min", "highest minus lowest height", "m"});
+    visit(&S::detrended_sd, Field{"detrended_sd", "after removing the net slope", "m"});
+    visit(&S::detrended_max_to_min, Field{"detrended_max_to_min", "after removing the net slope", "m"});
+    visit(&S::grade_deg, Field{"grade_deg", "net slope", "deg"});
+    visit(&S::gap_mean, Field{"gap_mean", "mean gap width", "m"});
+    visit(&S::gap_max, Field{"gap_max", "widest gap", "m"});
+  }
 };
 
 /// A terrain of the paper, built from a fixed seed and calibrated so that its statistics (over

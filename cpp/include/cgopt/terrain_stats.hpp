@@ -16,6 +16,7 @@
 #include <optional>
 #include <vector>
 
+#include "cgopt/parameter_fields.hpp"
 #include "cgopt/terrain.hpp"
 
 namespace cgopt {
@@ -29,24 +30,49 @@ struct StatsOptions {
 };
 
 struct HeightStats {
-  double mean = 0.0;        ///< [m]
-  double sd = 0.0;          ///< population standard deviation [m]
-  double min = 0.0;         ///< [m]
-  double max = 0.0;         ///< [m]
-  double max_to_min = 0.0;  ///< max - min [m]
+  double mean = 0.0;
+  double sd = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+  double max_to_min = 0.0;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using S = HeightStats;
+    visit(&S::mean, Field{"mean", "mean height", "m"});
+    visit(&S::sd, Field{"sd", "population standard deviation", "m"});
+    visit(&S::min, Field{"min", "lowest height", "m"});
+    visit(&S::max, Field{"max", "highest height", "m"});
+    visit(&S::max_to_min, Field{"max_to_min", "max - min", "m"});
+  }
 };
 
 struct TerrainStats {
-  double length = 0.0;         ///< length of the measured set [m]
-  double net_slope = 0.0;      ///< the grade, dh/dx
-  double net_slope_deg = 0.0;  ///< atan(grade) [deg]
-  HeightStats height;          ///< of h(x)
-  HeightStats detrended;       ///< of h(x) - grade * x
-  std::size_t gap_count = 0;   ///< gaps in one period (all of them, regardless of the options)
-  double gap_mean = 0.0;       ///< mean gap width [m] (0 without gaps)
-  double gap_min = 0.0;        ///< [m]
-  double gap_max = 0.0;        ///< [m]
-  double gap_fraction = 0.0;   ///< total gap width / period
+  double length = 0.0;
+  double net_slope = 0.0;
+  double net_slope_deg = 0.0;
+  HeightStats height;
+  HeightStats detrended;
+  std::size_t gap_count = 0;
+  double gap_mean = 0.0;
+  double gap_min = 0.0;
+  double gap_max = 0.0;
+  double gap_fraction = 0.0;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using S = TerrainStats;
+    visit(&S::length, Field{"length", "length of the measured set", "m"});
+    visit(&S::net_slope, Field{"net_slope", "the grade, dh/dx"});
+    visit(&S::net_slope_deg, Field{"net_slope_deg", "atan(grade)", "deg"});
+    visit(&S::height, Field{"height", "of h(x)"});
+    visit(&S::detrended, Field{"detrended", "of h(x) - grade x"});
+    visit(&S::gap_count, Field{"gap_count", "gaps in one period (all of them, regardless of the options)"});
+    visit(&S::gap_mean, Field{"gap_mean", "mean gap width (0 without gaps)", "m"});
+    visit(&S::gap_min, Field{"gap_min", "narrowest gap", "m"});
+    visit(&S::gap_max, Field{"gap_max", "widest gap", "m"});
+    visit(&S::gap_fraction, Field{"gap_fraction", "total gap width / period"});
+  }
 };
 
 /// Statistics of one terrain over the interval of `options`. Throws std::invalid_argument if the
@@ -57,10 +83,21 @@ TerrainStats terrain_stats(const Terrain& terrain, const StatsOptions& options =
 /// (at least two); step i goes from footholds[i] to footholds[i + 1].
 struct FootholdStats {
   std::size_t steps = 0;
-  double step_height_mean = 0.0;  ///< mean of h(x_{i+1}) - h(x_i) [m]
-  double step_height_sd = 0.0;    ///< population SD of h(x_{i+1}) - h(x_i) [m] (paper: 3.3 cm)
-  double step_length_mean = 0.0;  ///< mean of x_{i+1} - x_i [m]
-  double step_length_sd = 0.0;    ///< population SD [m]
+  double step_height_mean = 0.0;
+  double step_height_sd = 0.0;
+  double step_length_mean = 0.0;
+  double step_length_sd = 0.0;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using S = FootholdStats;
+    visit(&S::steps, Field{"steps", "steps between the footholds"});
+    visit(&S::step_height_mean, Field{"step_height_mean", "mean of h(x_{i+1}) - h(x_i)", "m"});
+    visit(&S::step_height_sd,
+          Field{"step_height_sd", "population SD of h(x_{i+1}) - h(x_i) (paper: 3.3 cm)", "m"});
+    visit(&S::step_length_mean, Field{"step_length_mean", "mean of x_{i+1} - x_i", "m"});
+    visit(&S::step_length_sd, Field{"step_length_sd", "population SD of x_{i+1} - x_i", "m"});
+  }
 };
 FootholdStats foothold_stats(const Terrain& terrain, const std::vector<double>& footholds);
 

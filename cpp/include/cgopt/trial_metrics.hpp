@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "cgopt/model_params.hpp"
+#include "cgopt/parameter_fields.hpp"
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/trial.hpp"
@@ -32,28 +33,57 @@
 namespace cgopt {
 
 struct TrialMetrics {
-  double time = 0.0;      ///< time walked [s] (the failed last step's duration included)
-  long steps = 0;         ///< successful steps n
-  double distance = 0.0;  ///< x_n - x_0 [m]
-  double speed = 0.0;     ///< distance / time [m/s] (0 if time is 0)
+  double time = 0.0;
+  long steps = 0;
+  double distance = 0.0;
+  double speed = 0.0;
   bool fell = false;
-  StepFailure failure = StepFailure::kNone;  ///< why the last step failed (kNone if it did not)
+  StepFailure failure = StepFailure::kNone;
 
-  std::vector<double> foothold_x;      ///< x_0 .. x_n, absolute [m] (n + 1 values)
-  std::vector<double> foothold_h;      ///< h_0 .. h_n [m]
-  std::vector<double> foothold_phase;  ///< x_k mod period, in [0, period) [m]
+  std::vector<double> foothold_x;
+  std::vector<double> foothold_h;
+  std::vector<double> foothold_phase;
 
-  double step_height_mean = 0.0;  ///< mean of dh_i [m]
-  double step_height_sd = 0.0;    ///< SD of dh_i [m]
-  double step_length_mean = 0.0;  ///< mean of dx_i [m]
-  double step_length_sd = 0.0;    ///< SD of dx_i [m]
+  double step_height_mean = 0.0;
+  double step_height_sd = 0.0;
+  double step_length_mean = 0.0;
+  double step_length_sd = 0.0;
 
-  std::vector<double> alpha_at_strike;  ///< alpha_i [rad] (n values)
-  double alpha_mean = 0.0;              ///< [rad]
-  double alpha_sd = 0.0;                ///< [rad]
-  std::vector<double> alpha_des;        ///< commanded alpha_des_i [rad] (n values)
-  double alpha_des_mean = 0.0;          ///< [rad]
-  double alpha_des_sd = 0.0;            ///< [rad]
+  std::vector<double> alpha_at_strike;
+  double alpha_mean = 0.0;
+  double alpha_sd = 0.0;
+  std::vector<double> alpha_des;
+  double alpha_des_mean = 0.0;
+  double alpha_des_sd = 0.0;
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using S = TrialMetrics;
+    visit(&S::time, Field{"time", "time walked (the failed last step's duration included)", "s"});
+    visit(&S::steps, Field{"steps", "successful steps n"});
+    visit(&S::distance, Field{"distance", "x_n - x_0", "m"});
+    visit(&S::speed, Field{"speed", "distance / time (0 if time is 0)", "m/s"});
+    visit(&S::fell, Field{"fell", "the trial ended in a failed step"});
+    visit(&S::failure, Field{"failure", "why the last step failed ('none' if it did not)"});
+    visit(&S::foothold_x,
+          Field{"foothold_x", "absolute x of every stance toe, the initial one first (n + 1)", "m"});
+    visit(&S::foothold_h, Field{"foothold_h", "terrain height at each foothold", "m"});
+    visit(&S::foothold_phase,
+          Field{"foothold_phase", "foothold x mod the terrain period, in [0, period) (Figs 6 and 8)", "m"});
+    visit(&S::step_height_mean, Field{"step_height_mean", "mean of h_{i+1} - h_i", "m"});
+    visit(&S::step_height_sd,
+          Field{"step_height_sd", "SD of step-to-step foothold heights h_{i+1} - h_i (paper: 3.3 / 5.0 cm)",
+                "m"});
+    visit(&S::step_length_mean, Field{"step_length_mean", "mean of x_{i+1} - x_i", "m"});
+    visit(&S::step_length_sd, Field{"step_length_sd", "SD of x_{i+1} - x_i", "m"});
+    visit(&S::alpha_at_strike,
+          Field{"alpha_at_strike", "inter-leg angle theta2 - pi before each heel strike (n)", "rad"});
+    visit(&S::alpha_mean, Field{"alpha_mean", "mean alpha at strike", "rad"});
+    visit(&S::alpha_sd, Field{"alpha_sd", "SD of alpha at strike (paper: 5.9 / 8.8 deg)", "rad"});
+    visit(&S::alpha_des, Field{"alpha_des", "commanded alpha_des of each successful step (n)", "rad"});
+    visit(&S::alpha_des_mean, Field{"alpha_des_mean", "mean commanded alpha_des", "rad"});
+    visit(&S::alpha_des_sd, Field{"alpha_des_sd", "SD of the commanded alpha_des", "rad"});
+  }
 };
 
 /// Metrics of `trial` walked on `terrain` (the terrain its simulator used). A trial without any
