@@ -460,6 +460,49 @@ def _ground(ax, terrain, x_begin: float, x_end: float, floor: float):
         )
 
 
+class _WalkerFigure:
+    """The walker's stick figure on an Axes (stance leg blue, swing leg orange, point masses as
+    dots), moved to a pose of ``walker_points`` by ``show``, which also centres the view on the hip."""
+
+    def __init__(self, ax):
+        self.ax = ax
+        (self.stance_line,) = ax.plot([], [], "-", color=STANCE_COLOR, linewidth=2.5, zorder=5)
+        (self.swing_line,) = ax.plot([], [], "-", color=SWING_COLOR, linewidth=2.5, zorder=5)
+        (self.legs_mass,) = ax.plot([], [], "o", color="k", markersize=4, zorder=6)
+        (self.hip_mass,) = ax.plot([], [], "o", color="k", markersize=7, zorder=6)
+
+    def show(self, points, toe_y: float, window: float, leg: float):
+        st, sm, hip, wm, wt = (
+            points[k] for k in ("stance_toe", "stance_mass", "hip", "swing_mass", "swing_toe")
+        )
+        self.stance_line.set_data([st[0], hip[0]], [st[1], hip[1]])
+        self.swing_line.set_data([hip[0], wt[0]], [hip[1], wt[1]])
+        self.legs_mass.set_data([sm[0], wm[0]], [sm[1], wm[1]])
+        self.hip_mass.set_data([hip[0]], [hip[1]])
+        self.ax.set_xlim(hip[0] - window / 2, hip[0] + window / 2)
+        self.ax.set_ylim(toe_y - 0.45 * leg, toe_y + 1.25 * leg)
+
+
+def walker_image(model, terrain, state, window: float = 2.5, size=(6.0, 4.0), dpi: int = 80, text: str = ""):
+    """An RGB image (height, width, 3) of uint8 of the walker in ``state`` (a WalkerState) on its
+    terrain, drawn as ``animate_walker`` draws its frames; ``text`` is written in the top left.
+    window: width of the view [m]."""
+    fig = _new_figure(*size)
+    fig.set_dpi(dpi)
+    ax = fig.subplots()
+    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.14, top=0.97)
+    leg = model.leg_length
+    toe_y = float(terrain.height(state.x))
+    _ground(ax, terrain, state.x - window, state.x + 2.0 * window, floor=toe_y - 2.0 * leg)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("height [m]")
+    ax.set_aspect("equal")
+    _WalkerFigure(ax).show(_core.walker_points(model, state, toe_y), toe_y, window, leg)
+    ax.text(0.02, 0.95, text, transform=ax.transAxes, va="top", fontsize="small")
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
 def animate_walker(
     model,
     terrain,
@@ -507,28 +550,13 @@ def animate_walker(
     ax.set_xlabel("x [m]")
     ax.set_ylabel("height [m]")
     ax.set_aspect("equal")
-    (stance_line,) = ax.plot([], [], "-", color=STANCE_COLOR, linewidth=2.5, zorder=5)
-    (swing_line,) = ax.plot([], [], "-", color=SWING_COLOR, linewidth=2.5, zorder=5)
-    (legs_mass,) = ax.plot([], [], "o", color="k", markersize=4, zorder=6)
-    (hip_mass,) = ax.plot([], [], "o", color="k", markersize=7, zorder=6)
+    walker = _WalkerFigure(ax)
     clock = ax.text(0.02, 0.95, "", transform=ax.transAxes, va="top", fontsize="small")
 
     writer = PillowWriter(fps=fps)
     with writer.saving(fig, str(path), dpi):
         for k, (toe_y, p) in enumerate(points):
-            st, sm, hip, wm, wt = (
-                p["stance_toe"],
-                p["stance_mass"],
-                p["hip"],
-                p["swing_mass"],
-                p["swing_toe"],
-            )
-            stance_line.set_data([st[0], hip[0]], [st[1], hip[1]])
-            swing_line.set_data([hip[0], wt[0]], [hip[1], wt[1]])
-            legs_mass.set_data([sm[0], wm[0]], [sm[1], wm[1]])
-            hip_mass.set_data([hip[0]], [hip[1]])
-            ax.set_xlim(hip[0] - window / 2, hip[0] + window / 2)
-            ax.set_ylim(toe_y - 0.45 * leg, toe_y + 1.25 * leg)
+            walker.show(p, toe_y, window, leg)
             status = f"t = {frame_t[k]:5.2f} s"
             if trial.fell and k == len(points) - 1:
                 status += f"   fell: {trial.failure}"

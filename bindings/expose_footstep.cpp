@@ -1,0 +1,127 @@
+// FootstepSession: the walker between footsteps, for environments whose step is one footstep
+// (python/cgopt/gym). One call per footstep: the StepSimulator's step, the mesh coordinates of the
+// next state and the terrain ahead, written into a new observation array, so that the Python side
+// adds only the Gymnasium bookkeeping.
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "cgopt/mesh.hpp"
+#include "cgopt/step_simulator.hpp"
+
+#include "expose.hpp"
+
+namespace py = pybind11;
+
+namespace cgopt::python {
+namespace {
+
+/// What the observation holds besides the mesh coordinates: terrain heights at `count` points
+/// `spacing` apart ahead of the stance toe, relative to its height; a point in a gap reads as
+/// `gap_height` (relative as well).
+struct TerrainWindow {
+  int count = 0;
+  double spacing = 0.05;   ///< [m]
+  double gap_height = -1;  ///< [m]
+};
+
+class FootstepSession {
+ public:
+  FootstepSession(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                  const SimulatorParams& params, const TerrainWindow& window)
+      : sim_(model, control, terrain, params), window_(window) {
+    if (window.count < 0)
+      throw py::value_error("terrain window: count must be >= 0, got " + std::to_string(window.count));
+    if (!(window.spacing > 0.0) || !std::isfinite(window.spacing))
+      throw py::value_error("terrain window: spacing must be positive, got " +
+                            std::to_string(window.spacing));
+    if (!std::isfinite(window.gap_height)) throw py::value_error("terrain window: gap_height must be finite");
+  }
+
+  /// Starts from post-collision state s (checked as StepSimulator::check_start_state does).
+  void reset(const WalkerState& s) {
+    sim_.check_start_state(s);
+    state_ = s;
+  }
+
+  /// One footstep under (alpha_des, impulse), as run_trial takes it: the state advances only if
+  /// the step ends in a heel strike. Returns (observation, failure index into STEP_FAILURES,
+  /// distance [m], duration [s]).
+  py::tuple step(double alpha_des, double impulse) {
+    const Action a{alpha_des, impulse};
+    a.validate();
+    const StepOutcome o = sim_.step(state_, a);
+    if (o.ok) state_ = o.next;
+    return py::make_tuple(observation(), static_cast<int>(o.failure), o.distance, o.duration);
+  }
+
+  /// (X1m wrapped into the period, X2m, X3m, X4m, terrain window...) of the current state.
+  py::array_t<double> observation() const {
+    py::array_t<double> obs(observation_size());
+    double* out = obs.mutable_data();
+    const Terrain& terrain = sim_.terrain();
+    const MeshCoords m = state_.to_mesh(sim_.model(), terrain);
+    out[0] = m.x1;
+    out[1] = m.x2;
+    out[2] = m.dtheta1;
+    out[3] = m.dtheta2;
+    const double h0 = terrain.height(state_.x);
+    for (int k = 0; k < window_.count; ++k) {
+      const double x = state_.x + (k + 1) * window_.spacing;
+      out[kMeshDims + k] = terrain.in_gap(x) ? window_.gap_height : terrain.height(x) - h0;
+    }
+    return obs;
+  }
+
+  int observation_size() const { return kMeshDims + window_.count; }
+  const WalkerState& state() const { return state_; }
+  const StepSimulator& simulator() const { return sim_; }
+  const TerrainWindow& window() const { return window_; }
+
+ private:
+  StepSimulator sim_;
+  TerrainWindow window_;
+  WalkerState state_;
+};
+
+}  // namespace
+
+void expose_footstep(py::module_& m) {
+  py::class_<TerrainWindow>(m, "TerrainWindow",
+                            "Terrain heights ahead of the stance toe in an observation: `count` points "
+                            "`spacing` [m] apart, relative to the stance toe's height [m]; a point in a "
+                            "gap reads as `gap_height`.")
+      .def(py::init([](int count, double spacing, double gap_height) {
+             return TerrainWindow{count, spacing, gap_height};
+           }),
+           py::arg("count") = 0, py::arg("spacing") = 0.05, py::arg("gap_height") = -1.0)
+      .def_readonly("count", &TerrainWindow::count)
+      .def_readonly("spacing", &TerrainWindow::spacing)
+      .def_readonly("gap_height", &TerrainWindow::gap_height);
+
+  py::class_<FootstepSession>(m, "FootstepSession",
+                              "The walker between footsteps (a StepSimulator and the current "
+                              "post-collision state) for environments stepping once per footstep.")
+      .def(py::init<const ModelParams&, const ControlParams&, const Terrain&, const SimulatorParams&,
+                    const TerrainWindow&>(),
+           py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("params") = SimulatorParams{},
+           py::arg("window") = TerrainWindow{})
+      .def("reset", &FootstepSession::reset, py::arg("state"),
+           "Start from a post-collision state (both toes on the terrain).")
+      .def("step", &FootstepSession::step, py::arg("alpha_des"), py::arg("impulse"),
+           "One footstep; returns (observation, failure index into STEP_FAILURES, distance [m], "
+           "duration [s]). The state advances only if the step succeeds.")
+      .def("observation", &FootstepSession::observation,
+           "(X1m wrapped, X2m, X3m, X4m, terrain window...) of the current state, a new array.")
+      .def_property_readonly("observation_size", &FootstepSession::observation_size)
+      .def_property_readonly("state", &FootstepSession::state, "the current post-collision state")
+      .def_property_readonly("simulator", &FootstepSession::simulator,
+                             py::return_value_policy::reference_internal)
+      .def_property_readonly("window", &FootstepSession::window);
+}
+
+}  // namespace cgopt::python
