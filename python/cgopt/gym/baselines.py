@@ -86,19 +86,25 @@ def _mesh_arg(text: str) -> _core.MeshSpec:
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--terrain", default="flat", help="a preset or 'flat' (the policy needs a fixed terrain)")
+    p.add_argument("--scale", type=float, default=1.0, help="the preset's scale (terrain_preset)")
     p.add_argument("--mesh", type=_mesh_arg, default=_mesh_arg("70x15x14x14"))
     p.add_argument("--episodes", type=int, default=20)
     p.add_argument("--max-time", type=float, default=60.0, help="episode time limit [s]")
     args = p.parse_args(argv)
 
-    terrain = _core.Terrain.flat() if args.terrain == "flat" else args.terrain
+    terrain = (
+        _core.Terrain.flat()
+        if args.terrain == "flat"
+        else _core.terrain_preset(args.terrain, args.scale).terrain
+    )
     env = CompassGaitFootstepEnv(terrain=terrain, max_time=args.max_time)
     actions = _core.ActionSet.paper_default()
     started = time.perf_counter()
     optimal = controller_policy(solve_policy(env, args.mesh, actions))
-    print(f"solved {args.mesh.describe()} x {actions.size} actions in {time.perf_counter() - started:.0f} s")
+    mesh = "x".join(str(c) for c in args.mesh.count)
+    print(f"solved the {mesh} mesh x {actions.size} actions in {time.perf_counter() - started:.0f} s")
     print(
-        f"\n{args.episodes} episodes (seeds 0..{args.episodes - 1}), terrain {args.terrain}, at most {args.max_time:g} s"
+        f"\n{args.episodes} episodes (seeds 0..{args.episodes - 1}), terrain {args.terrain} (scale {args.scale:g}), at most {args.max_time:g} s"
     )
     print("| policy | mean distance [m] | mean steps | fell | mean time [s] |\n|---|---|---|---|---|")
     for name, policy in (
