@@ -118,10 +118,12 @@ void expose_footstep(py::module_& m) {
       .def("observation", &FootstepSession::observation,
            "(X1m wrapped, X2m, X3m, X4m, terrain window...) of the current state, a new array.")
       .def_property_readonly("observation_size", &FootstepSession::observation_size)
-      .def_property_readonly("state", &FootstepSession::state, "the current post-collision state")
+      .def_property_readonly(
+          "state", [](const FootstepSession& f) { return f.state(); },
+          "a copy of the current post-collision state")
       .def_property_readonly("simulator", &FootstepSession::simulator,
                              py::return_value_policy::reference_internal)
-      .def_property_readonly("window", &FootstepSession::window);
+      .def_property_readonly("window", [](const FootstepSession& f) { return f.window(); });
 }
 
 }  // namespace cgopt::python

@@ -17,6 +17,15 @@ namespace cgopt::python {
 
 py::dict trajectory_dict(const Trajectory& tr);
 
+namespace {
+PolicyInterpolation policy_interpolation(const std::string& mode) {
+  if (mode == "barycentric") return PolicyInterpolation::kBarycentric;
+  if (mode == "barycentric_raw") return PolicyInterpolation::kBarycentricRaw;
+  if (mode == "nearest") return PolicyInterpolation::kNearest;
+  throw py::value_error("mode must be 'barycentric', 'barycentric_raw' or 'nearest', got '" + mode + "'");
+}
+}  // namespace
+
 void expose_trial(py::module_& m) {
   py::class_<TrialParams> trial(m, "TrialParams",
                                 described_doc<TrialParams>("How long a trial walks.").c_str());
@@ -95,20 +104,34 @@ void expose_trial(py::module_& m) {
       "policy_controller",
       [](const ModelParams& model, const Terrain& terrain, std::shared_ptr<PolicyTable> table,
          const std::string& mode, const Action& fallback) {
-        PolicyInterpolation pi;
-        if (mode == "barycentric")
-          pi = PolicyInterpolation::kBarycentric;
-        else if (mode == "barycentric_raw")
-          pi = PolicyInterpolation::kBarycentricRaw;
-        else if (mode == "nearest")
-          pi = PolicyInterpolation::kNearest;
-        else
-          throw py::value_error("mode must be 'barycentric', 'barycentric_raw' or 'nearest', got '" + mode +
-                                "'");
-        return NativeController{policy_controller(model, terrain, table, pi, fallback), "policy_" + mode};
+        return NativeController{
+            policy_controller(model, terrain, table, policy_interpolation(mode), fallback), "policy_" + mode};
       },
       py::arg("model"), py::arg("terrain"), py::arg("table"), py::arg("mode") = "barycentric",
       py::arg("fallback") = Action{});
+  m.def(
+      "policy_actions",
+      [](const PolicyTable& table, py::array_t<double, py::array::c_style | py::array::forcecast> points,
+         const std::string& mode, const Action& fallback) {
+        if (points.ndim() != 2 || points.shape(1) < kMeshDims)
+          throw py::value_error("points must have shape (n, >= 4): X1m, X2m, X3m, X4m first");
+        const PolicyInterpolation pi = policy_interpolation(mode);
+        const Mesh mesh(table.mesh);
+        const py::ssize_t n = points.shape(0);
+        py::array_t<double> out({n, py::ssize_t{2}});
+        auto pv = points.unchecked<2>();
+        auto ov = out.mutable_unchecked<2>();
+        for (py::ssize_t i = 0; i < n; ++i) {
+          const Action a = policy_action(mesh, table, pi, fallback, {pv(i, 0), pv(i, 1), pv(i, 2), pv(i, 3)});
+          ov(i, 0) = a.alpha_des;
+          ov(i, 1) = a.impulse;
+        }
+        return out;
+      },
+      py::arg("table"), py::arg("points"), py::arg("mode") = "barycentric", py::arg("fallback") = Action{},
+      "The policy's (alpha_des, impulse) at each row's mesh coordinates (its first four columns, e.g. "
+      "observations of cgopt.gym): (n, 2), what policy_controller takes at states with those "
+      "coordinates.");
   m.def(
       "value_lookahead_controller",
       [](const StepSimulator& sim, std::shared_ptr<PolicyTable> table) {

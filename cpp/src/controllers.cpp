@@ -50,33 +50,37 @@ double interpolated_value(const Mesh& mesh, const PolicyTable& table, const Mode
 }
 }  // namespace
 
+Action policy_action(const Mesh& mesh, const PolicyTable& table, PolicyInterpolation mode,
+                     const Action& fallback, const std::array<double, kMeshDims>& x) {
+  if (mode == PolicyInterpolation::kNearest) {
+    const std::int64_t k = mesh.nearest_node(x);
+    return k < 0 ? fallback : table.actions.action(table.policy[k]);
+  }
+  Barycentric b;
+  if (!mesh.interpolate(x, b)) return fallback;
+  const bool skip_failing = mode == PolicyInterpolation::kBarycentric && !table.value.empty();
+  Action a{0.0, 0.0};
+  double total = 0.0;
+  for (int v = 0; v < kSimplexVertices; ++v) {
+    if (skip_failing && table.value[b.node[v]] <= 0.0) continue;
+    const Action av = table.actions.action(table.policy[b.node[v]]);
+    a.alpha_des += b.weight[v] * av.alpha_des;
+    a.impulse += b.weight[v] * av.impulse;
+    total += b.weight[v];
+  }
+  if (total <= 0.0) return fallback;
+  a.alpha_des /= total;
+  a.impulse /= total;
+  return a;
+}
+
 Controller policy_controller(const ModelParams& model, const Terrain& terrain,
                              std::shared_ptr<const PolicyTable> table, PolicyInterpolation mode,
                              const Action& fallback) {
   table->validate();
   auto mesh = std::make_shared<const Mesh>(table->mesh);
   return [model, terrain, table, mesh, mode, fallback](const WalkerState& s) {
-    const auto x = mesh_point(model, terrain, s);
-    if (mode == PolicyInterpolation::kNearest) {
-      const std::int64_t k = mesh->nearest_node(x);
-      return k < 0 ? fallback : table->actions.action(table->policy[k]);
-    }
-    Barycentric b;
-    if (!mesh->interpolate(x, b)) return fallback;
-    const bool skip_failing = mode == PolicyInterpolation::kBarycentric && !table->value.empty();
-    Action a{0.0, 0.0};
-    double total = 0.0;
-    for (int v = 0; v < kSimplexVertices; ++v) {
-      if (skip_failing && table->value[b.node[v]] <= 0.0) continue;
-      const Action av = table->actions.action(table->policy[b.node[v]]);
-      a.alpha_des += b.weight[v] * av.alpha_des;
-      a.impulse += b.weight[v] * av.impulse;
-      total += b.weight[v];
-    }
-    if (total <= 0.0) return fallback;
-    a.alpha_des /= total;
-    a.impulse /= total;
-    return a;
+    return policy_action(*mesh, *table, mode, fallback, mesh_point(model, terrain, s));
   };
 }
 

@@ -66,6 +66,7 @@ from ._core import (  # noqa: F401
     n_step_planner,
     one_step_planner,
     paper_one_step_sequence,
+    policy_actions,
     policy_controller,
     post_strike_momentum_map,
     potential_energy,

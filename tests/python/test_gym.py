@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import cgopt  # noqa: E402
 from cgopt.gym import ENV_ID, GAIT_START, CompassGaitFootstepEnv  # noqa: E402
-from cgopt.gym.baselines import controller_policy, random_policy, run_episode  # noqa: E402
+from cgopt.gym.baselines import controller_policy, random_policy, run_episode, table_policy  # noqa: E402
 
 SMALL = cgopt.MeshSpec([28, 8, 8, 8], [0.0, -0.85, -3.0, -0.1], [7.0, -0.15, -0.4, 5.1])
 
@@ -52,6 +52,16 @@ def test_observation_is_the_wrapped_mesh_state_and_the_terrain_ahead():
     assert np.ptp(obs[4:]) > 0  # the rough terrain is not flat
 
 
+def test_state_is_a_copy_that_later_steps_leave_alone():
+    env = CompassGaitFootstepEnv()
+    env.reset(seed=0)
+    before = env.state
+    kept = before.as_array()
+    env.step(np.array([math.radians(30), 2.0]))
+    np.testing.assert_array_equal(before.as_array(), kept)
+    assert env.state.x > before.x
+
+
 def test_terrain_window_reads_gaps_as_gap_height():
     terrain = cgopt.Terrain.flat().with_gaps([(0.3, 0.5)])
     env = CompassGaitFootstepEnv(terrain=terrain, terrain_window=6, terrain_spacing=0.1, gap_height=-0.5)
@@ -88,6 +98,25 @@ def test_terrain_family_is_drawn_from_the_reset_seed():
     assert not np.array_equal(env.terrain.knot_h, first)
 
 
+def test_family_seeds_without_a_terrain_are_passed_over():
+    # About 1 in 10 seeds of the gaps family cannot meet both the mean and the maximum gap width.
+    def first_draw(seed):
+        return int(gymnasium.utils.seeding.np_random(seed)[0].integers(0, 2**31))
+
+    def makes_terrain(terrain_seed):
+        try:
+            cgopt.make_terrain("gaps", seed=terrain_seed)
+            return True
+        except ValueError:
+            return False
+
+    seed = next(s for s in range(1000) if not makes_terrain(first_draw(s)))
+    env = CompassGaitFootstepEnv(terrain_family="gaps")
+    _, info = env.reset(seed=seed)
+    assert info["terrain_seed"] != first_draw(seed) and makes_terrain(info["terrain_seed"])
+    assert env.reset(seed=seed)[1] == info
+
+
 @pytest.fixture(scope="module")
 def flat_policy():
     model, control, terrain = cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat()
@@ -95,20 +124,22 @@ def flat_policy():
     T = cgopt.build_transitions(model, control, terrain, SMALL, actions, threads=2)
     sol = cgopt.value_iteration(T, cgopt.SolverParams())
     table = cgopt.PolicyTable(SMALL, actions, sol.policy, sol.value, 0.99)
-    return model, control, terrain, cgopt.policy_controller(model, terrain, table, "barycentric")
+    return model, control, terrain, table
 
 
+@pytest.mark.parametrize("agent", ["observation", "controller"])
 @pytest.mark.parametrize("terrain_name", ["flat", "downhill"])
-def test_optimal_policy_through_the_environment_is_run_trial_to_the_bit(flat_policy, terrain_name):
+def test_optimal_policy_through_the_environment_is_run_trial_to_the_bit(flat_policy, terrain_name, agent):
     # On the downhill preset the flat-ground policy falls (after 19 steps): the failing step matches too.
-    model, control, flat, controller = flat_policy
+    model, control, flat, table = flat_policy
     terrain = flat if terrain_name == "flat" else cgopt.terrain_preset("downhill").terrain
+    controller = cgopt.policy_controller(model, terrain, table, "barycentric")
     s0 = cgopt.WalkerState.from_mesh(model, terrain, 0.0, -0.49, -1.03, 0.65)
     params = cgopt.TrialParams(duration=15.0)
     trial = cgopt.run_trial(cgopt.StepSimulator(model, control, terrain), s0, controller, params)
 
     env = gymnasium.make(ENV_ID, terrain=terrain, model=model, control=control, max_time=params.duration)
-    policy = controller_policy(controller)
+    policy = table_policy(table) if agent == "observation" else controller_policy(controller)
     obs, _ = env.reset(seed=0, options={"state": s0})
     rewards, states, actions, end = [], [], [], None
     while end is None:

@@ -43,6 +43,12 @@ Controller policy_controller(const ModelParams& model, const Terrain& terrain,
                              std::shared_ptr<const PolicyTable> table, PolicyInterpolation mode,
                              const Action& fallback);
 
+/// The action policy_controller's controller takes at a state whose mesh coordinates
+/// (WalkerState::to_mesh) are x: the same numbers, so an agent that observes only the mesh
+/// coordinates acts as the controller does. `mesh` must be Mesh(table.mesh).
+Action policy_action(const Mesh& mesh, const PolicyTable& table, PolicyInterpolation mode,
+                     const Action& fallback, const std::array<double, kMeshDims>& x);
+
 /// Uses its own StepSimulator (built from `simulator`'s parameters) to try the candidates.
 Controller value_lookahead_controller(const StepSimulator& simulator,
                                       std::shared_ptr<const PolicyTable> table);

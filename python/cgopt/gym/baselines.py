@@ -1,9 +1,11 @@
 """Baselines for the footstep environment: cgopt's controllers (the optimal policy of
 ``value_iteration`` among them) and a random policy, run over seeded episodes (docs/gym.md).
 
-A policy here is a callable ``policy(observation, env) -> action``. ``controller_policy`` wraps a
-cgopt Controller (or an Action): it reads the environment's post-collision state, as ``run_trial``
-gives it to the controller, so an episode repeats the trial bit for bit.
+A policy here is a callable ``policy(observation, env) -> action``. ``table_policy`` acts on the
+observation alone: its mesh coordinates are the numbers ``policy_controller`` interpolates at, so
+the solved policy acts as in ``run_trial``; ``controller_policy`` wraps any cgopt Controller (or an
+Action) and reads the environment's post-collision state, as ``run_trial`` gives it to the
+controller. Either way an episode repeats the trial bit for bit.
 
     python -m cgopt.gym.baselines --terrain flat --mesh 70x15x14x14 --episodes 20
 
@@ -46,6 +48,16 @@ def controller_policy(controller) -> Callable:
     return act
 
 
+def table_policy(table: _core.PolicyTable, mode: str = "barycentric") -> Callable:
+    """The solved policy as a policy of the observation (2-D Box action space): ``policy_actions``
+    at its mesh coordinates, the first four entries."""
+
+    def act(obs, env):
+        return _core.policy_actions(table, obs[np.newaxis], mode)[0]
+
+    return act
+
+
 def random_policy(obs, env):
     """A uniformly random action (the action space's own generator)."""
     return env.action_space.sample()
@@ -66,13 +78,13 @@ def run_episode(env, policy: Callable, seed: int | None = None, options: dict | 
 
 
 def solve_policy(env: CompassGaitFootstepEnv, mesh: _core.MeshSpec, actions: _core.ActionSet, gamma=0.99):
-    """The optimal barycentric policy controller of the environment's (fixed) terrain."""
+    """The optimal policy (a PolicyTable) of the environment's fixed terrain, on `mesh` with X1m
+    spanning the terrain's period."""
     u = env.unwrapped
     spec = _core.MeshSpec(mesh.count, mesh.min, [u.terrain.period, *mesh.max[1:]])
     T = _core.build_transitions(u.model, u.control, u.terrain, spec, actions)
     sol = _core.value_iteration(T, _core.SolverParams(gamma=gamma, tol=1e-6))
-    table = _core.PolicyTable(spec, actions, sol.policy, sol.value, gamma)
-    return _core.policy_controller(u.model, u.terrain, table, "barycentric")
+    return _core.PolicyTable(spec, actions, sol.policy, sol.value, gamma)
 
 
 def _mesh_arg(text: str) -> _core.MeshSpec:
@@ -100,7 +112,7 @@ def main(argv=None):
     env = CompassGaitFootstepEnv(terrain=terrain, max_time=args.max_time)
     actions = _core.ActionSet.paper_default()
     started = time.perf_counter()
-    optimal = controller_policy(solve_policy(env, args.mesh, actions))
+    optimal = table_policy(solve_policy(env, args.mesh, actions))
     mesh = "x".join(str(c) for c in args.mesh.count)
     print(f"solved the {mesh} mesh x {actions.size} actions in {time.perf_counter() - started:.0f} s")
     print(

@@ -32,6 +32,9 @@ GAIT_START = (0.0, -0.49, -1.03, 0.65)
 #: Half-widths of the uniform noise around ``start`` that reset() draws (same units).
 DEFAULT_START_NOISE = (0.0, 0.02, 0.05, 0.05)
 REWARDS = ("distance",)
+#: How far past the action space's bounds an action is still taken as given [rad, kg m/s]: an
+#: interpolated policy's convex combination of actions at the bounds can round one ulp past them.
+BOUND_SLACK = 1e-9
 
 
 def _terrain_source(terrain, family, spec):
@@ -191,7 +194,7 @@ class CompassGaitFootstepEnv(gymnasium.Env):
 
             def decode_alpha(action):
                 alpha = float(action[0])
-                if not a_lo <= alpha <= a_hi:
+                if not a_lo - BOUND_SLACK <= alpha <= a_hi + BOUND_SLACK:
                     raise ValueError(f"alpha_des {alpha!r} rad is outside the action space [{a_lo}, {a_hi}]")
                 return alpha, fixed
 
@@ -202,7 +205,10 @@ class CompassGaitFootstepEnv(gymnasium.Env):
 
         def decode_pair(action):
             alpha, push = float(action[0]), float(action[1])
-            if not (a_lo <= alpha <= a_hi and p_lo <= push <= p_hi):
+            if not (
+                a_lo - BOUND_SLACK <= alpha <= a_hi + BOUND_SLACK
+                and p_lo - BOUND_SLACK <= push <= p_hi + BOUND_SLACK
+            ):
                 raise ValueError(
                     f"action ({alpha!r}, {push!r}) is outside the action space: alpha_des in [{a_lo}, "
                     f"{a_hi}] rad, impulse in [{p_lo}, {p_hi}] kg m/s"
@@ -227,14 +233,24 @@ class CompassGaitFootstepEnv(gymnasium.Env):
             self.model, self.terrain, *(np.array(self._start) + noise).tolist()
         )
 
+    def _draw_terrain(self, tries: int = 100):
+        """A terrain of the family and its seed, drawn from the environment's generator. A seed the
+        family cannot make a terrain from (e.g. gap widths that cannot meet both the mean and the
+        maximum) is passed over for the generator's next one, so the draw stays reproducible."""
+        for _ in range(tries):
+            seed = int(self.np_random.integers(0, 2**31))
+            try:
+                return _core.make_terrain(self._family, seed=seed, **self._terrain_spec), seed
+            except ValueError as e:
+                error = e
+        raise ValueError(f"terrain_family '{self._family}' made no terrain from {tries} seeds: {error}")
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         info = {}
         if self._family is not None:
-            terrain_seed = int(self.np_random.integers(0, 2**31))
-            self.terrain = _core.make_terrain(self._family, seed=terrain_seed, **self._terrain_spec)
+            self.terrain, info["terrain_seed"] = self._draw_terrain()
             self._session = self._new_session(self.terrain)
-            info["terrain_seed"] = terrain_seed
         self._session.reset(self._start_state(options))
         self._time = 0.0
         self._steps = 0
