@@ -2,8 +2,10 @@
 """Footsteps per second of the Gymnasium environment (cgopt.gym, issue 15), on one core.
 
 Rows (each the best of --repeat runs of --steps footsteps):
+  simulator   StepSimulator.step_batch over the gait's post-collision states: the C++ step with no
+              Python per step, the floor
   session     FootstepSession.step alone: the one C++ call per footstep (simulator step,
-              observation), the floor for the environment
+              observation), the environment's floor
   raw env     CompassGaitFootstepEnv.step, no wrappers
   make env    gymnasium.make(...).step: with Gymnasium's default wrappers (order enforcing, the
               passive checker)
@@ -31,6 +33,7 @@ import gymnasium
 import numpy as np
 
 import cgopt
+import cgopt.gym
 from cgopt.gym import ENV_ID, CompassGaitFootstepEnv
 
 ACTION = np.array([math.radians(30.0), 2.0])
@@ -44,6 +47,19 @@ def best_rate(run, steps: int, repeat: int) -> float:
         run(steps)
         best = min(best, time.perf_counter() - t0)
     return steps / best
+
+
+def simulator_batch(steps: int):
+    """(simulator, states, alpha_des, impulse) for step_batch: the gait's states, repeated."""
+    m, c, t = cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat()
+    sim = cgopt.StepSimulator(m, c, t)
+    s = cgopt.WalkerState.from_mesh(m, t, *cgopt.gym.GAIT_START)
+    gait = []
+    for _ in range(90):  # 60 s of walking
+        gait.append(s.as_array())
+        s = sim.step(s, *ACTION.tolist())[0].next
+    states = np.resize(np.array(gait), (steps, 5))
+    return sim, states, np.full(steps, ACTION[0]), np.full(steps, ACTION[1])
 
 
 def session_loop(steps: int):
@@ -96,7 +112,9 @@ def main(argv=None):
     args = p.parse_args(argv)
 
     flat = cgopt.Terrain.flat()
-    rows = {"session": best_rate(session_loop, args.steps, args.repeat)}
+    sim, *batch = simulator_batch(args.steps)
+    rows = {"simulator": best_rate(lambda n: sim.step_batch(*batch), args.steps, args.repeat)}
+    rows["session"] = best_rate(session_loop, args.steps, args.repeat)
     rows["raw env"] = best_rate(
         env_loop(CompassGaitFootstepEnv(terrain=flat), args.random), args.steps, args.repeat
     )
