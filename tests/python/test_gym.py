@@ -222,6 +222,8 @@ def test_bad_input_raises_errors_naming_it():
         CompassGaitFootstepEnv(terrain_family="moon")
     with pytest.raises(ValueError, match="not both"):
         CompassGaitFootstepEnv(terrain="rough", terrain_family="rough")
+    with pytest.raises(ValueError, match="FamilySpec.scale"):
+        CompassGaitFootstepEnv(terrain_family="rough", terrain_spec={"scale": -1.0})
     with pytest.raises(ValueError, match="must not set 'seed'"):
         CompassGaitFootstepEnv(terrain_family="rough", terrain_spec={"seed": 3})
     with pytest.raises(ValueError, match="cost of transport"):

@@ -155,7 +155,7 @@ class CompassGaitFootstepEnv(gymnasium.Env):
         if self._fixed_terrain is not None:
             self.terrain = self._fixed_terrain
         else:
-            self.terrain = _core.make_terrain(self._family, seed=0, **self._terrain_spec)
+            self.terrain, _ = self._family_terrain(iter(range(100)))
         self._session = self._new_session(self.terrain)
         leg = self.model.leg_length
         n = self._session.observation_size
@@ -233,17 +233,22 @@ class CompassGaitFootstepEnv(gymnasium.Env):
             self.model, self.terrain, *(np.array(self._start) + noise).tolist()
         )
 
-    def _draw_terrain(self, tries: int = 100):
-        """A terrain of the family and its seed, drawn from the environment's generator. A seed the
-        family cannot make a terrain from (e.g. gap widths that cannot meet both the mean and the
-        maximum) is passed over for the generator's next one, so the draw stays reproducible."""
-        for _ in range(tries):
-            seed = int(self.np_random.integers(0, 2**31))
+    def _family_terrain(self, seeds):
+        """A terrain of the family and its seed, from the first of `seeds` (100 at most) that the
+        family can make a terrain from: a few cannot (e.g. gap widths that cannot meet both the
+        mean and the maximum), and are passed over."""
+        error = None
+        for _, seed in zip(range(100), seeds):
             try:
                 return _core.make_terrain(self._family, seed=seed, **self._terrain_spec), seed
             except ValueError as e:
                 error = e
-        raise ValueError(f"terrain_family '{self._family}' made no terrain from {tries} seeds: {error}")
+        raise ValueError(f"terrain_family '{self._family}' made no terrain from 100 seeds: {error}")
+
+    def _draw_terrain(self):
+        """A terrain of the family drawn from the environment's generator (reproducibly: a seed
+        without a terrain is passed over for the generator's next one)."""
+        return self._family_terrain(int(self.np_random.integers(0, 2**31)) for _ in range(100))
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
