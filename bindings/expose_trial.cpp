@@ -104,6 +104,31 @@ void expose_trial(py::module_& m) {
       "The solved policy executed by interpolation; kind: policy_barycentric, policy_barycentric_raw "
       "or policy_nearest (docs/controllers.md).");
   m.def(
+      "policy_actions",
+      [](const PolicyTable& table, py::array_t<double, py::array::c_style | py::array::forcecast> points,
+         const std::string& kind, const Action& fallback) {
+        if (points.ndim() != 2 || points.shape(1) < kMeshDims)
+          throw py::value_error("points must have shape (n, >= 4): X1m, X2m, X3m, X4m first");
+        const ControllerKind pi = controller_kind_from_string(kind);
+        require_policy_interpolation(pi);
+        const Mesh mesh(table.mesh);
+        const py::ssize_t n = points.shape(0);
+        py::array_t<double> out({n, py::ssize_t{2}});
+        auto pv = points.unchecked<2>();
+        auto ov = out.mutable_unchecked<2>();
+        for (py::ssize_t i = 0; i < n; ++i) {
+          const Action a = policy_action(mesh, table, pi, fallback, {pv(i, 0), pv(i, 1), pv(i, 2), pv(i, 3)});
+          ov(i, 0) = a.alpha_des;
+          ov(i, 1) = a.impulse;
+        }
+        return out;
+      },
+      py::arg("table"), py::arg("points"), py::arg("kind") = "policy_barycentric",
+      py::arg("fallback") = Action{},
+      "The policy's (alpha_des, impulse) at each row's mesh coordinates (its first four columns, e.g. "
+      "observations of cgopt.gym): (n, 2), what policy_controller takes at states with those "
+      "coordinates.");
+  m.def(
       "value_lookahead_controller",
       [](const StepSimulator& sim, std::shared_ptr<PolicyTable> table) {
         return NativeController{value_lookahead_controller(sim, table), "value_lookahead"};

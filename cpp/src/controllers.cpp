@@ -50,37 +50,45 @@ double interpolated_value(const Mesh& mesh, const PolicyTable& table, const Mode
 }
 }  // namespace
 
+void require_policy_interpolation(ControllerKind kind) {
+  if (!is_policy_interpolation(kind))
+    throw std::invalid_argument("'" + to_string(kind) +
+                                "' is not a policy interpolation; allowed: policy_barycentric, "
+                                "policy_barycentric_raw, policy_nearest");
+}
+
+Action policy_action(const Mesh& mesh, const PolicyTable& table, ControllerKind kind, const Action& fallback,
+                     const std::array<double, kMeshDims>& x) {
+  if (kind == ControllerKind::kPolicyNearest) {
+    const std::int64_t k = mesh.nearest_node(x);
+    return k < 0 ? fallback : table.actions.action(table.policy[k]);
+  }
+  Barycentric b;
+  if (!mesh.interpolate(x, b)) return fallback;
+  const bool skip_failing = kind == ControllerKind::kPolicyBarycentric && !table.value.empty();
+  Action a{0.0, 0.0};
+  double total = 0.0;
+  for (int v = 0; v < kSimplexVertices; ++v) {
+    if (skip_failing && table.value[b.node[v]] <= 0.0) continue;
+    const Action av = table.actions.action(table.policy[b.node[v]]);
+    a.alpha_des += b.weight[v] * av.alpha_des;
+    a.impulse += b.weight[v] * av.impulse;
+    total += b.weight[v];
+  }
+  if (total <= 0.0) return fallback;
+  a.alpha_des /= total;
+  a.impulse /= total;
+  return a;
+}
+
 Controller policy_controller(const ModelParams& model, const Terrain& terrain,
                              std::shared_ptr<const PolicyTable> table, ControllerKind kind,
                              const Action& fallback) {
-  if (!is_policy_interpolation(kind))
-    throw std::invalid_argument("policy_controller: '" + to_string(kind) +
-                                "' is not a policy interpolation; allowed: policy_barycentric, "
-                                "policy_barycentric_raw, policy_nearest");
+  require_policy_interpolation(kind);
   table->validate();
   auto mesh = std::make_shared<const Mesh>(table->mesh);
   return [model, terrain, table, mesh, kind, fallback](const WalkerState& s) {
-    const auto x = mesh_point(model, terrain, s);
-    if (kind == ControllerKind::kPolicyNearest) {
-      const std::int64_t k = mesh->nearest_node(x);
-      return k < 0 ? fallback : table->actions.action(table->policy[k]);
-    }
-    Barycentric b;
-    if (!mesh->interpolate(x, b)) return fallback;
-    const bool skip_failing = kind == ControllerKind::kPolicyBarycentric && !table->value.empty();
-    Action a{0.0, 0.0};
-    double total = 0.0;
-    for (int v = 0; v < kSimplexVertices; ++v) {
-      if (skip_failing && table->value[b.node[v]] <= 0.0) continue;
-      const Action av = table->actions.action(table->policy[b.node[v]]);
-      a.alpha_des += b.weight[v] * av.alpha_des;
-      a.impulse += b.weight[v] * av.impulse;
-      total += b.weight[v];
-    }
-    if (total <= 0.0) return fallback;
-    a.alpha_des /= total;
-    a.impulse /= total;
-    return a;
+    return policy_action(*mesh, *table, kind, fallback, mesh_point(model, terrain, s));
   };
 }
 
