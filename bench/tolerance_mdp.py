@@ -83,7 +83,9 @@ def compare(T, sol, R, ref_sol) -> dict:
         if both_ok.any()
         else None,
         "rows_in_another_simplex": int((both_ok & ~same_cell).sum()),
-        "weight_max_diff_same_simplex": float(np.max(np.abs(w - ref_w)[same_cell])) if same_cell.any() else None,
+        "weight_max_diff_same_simplex": float(np.max(np.abs(w - ref_w)[same_cell]))
+        if same_cell.any()
+        else None,
         "J_max": float(J.max()),
         "J_max_ref": float(ref_J.max()),
         "J_max_abs_diff_relative": float(np.max(np.abs(J - ref_J)) / ref_J.max()),
@@ -128,8 +130,14 @@ def main(argv=None) -> int:
                 f"build {s:.1f} s",
                 flush=True,
             )
-        results["problems"][name] = {"mesh": list(prob[3].count), "reference_build_seconds": ref_s, "rows": rows}
-    path = args.json or HERE / "results" / ("tolerance_mdp_quick.json" if args.quick else "tolerance_mdp.json")
+        results["problems"][name] = {
+            "mesh": list(prob[3].count),
+            "reference_build_seconds": ref_s,
+            "rows": rows,
+        }
+    path = args.json or HERE / "results" / (
+        "tolerance_mdp_quick.json" if args.quick else "tolerance_mdp.json"
+    )
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(results, indent=1) + "\n")
     print(f"wrote {path}")
