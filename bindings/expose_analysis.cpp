@@ -14,17 +14,6 @@
 namespace py = pybind11;
 
 namespace cgopt::python {
-namespace {
-
-py::array_t<bool> to_bool_array(const std::vector<std::uint8_t>& v) {
-  py::array_t<bool> out(static_cast<py::ssize_t>(v.size()));
-  auto o = out.mutable_unchecked<1>();
-  for (std::size_t i = 0; i < v.size(); ++i) o(static_cast<py::ssize_t>(i)) = v[i] != 0;
-  return out;
-}
-
-}  // namespace
-
 void expose_analysis(py::module_& m) {
   py::class_<TrialMetrics> metrics(m, "TrialMetrics",
                                    "What a trial achieved (trial_metrics.hpp): SI units, angles in rad; SDs "
@@ -64,7 +53,7 @@ void expose_analysis(py::module_& m) {
         d["energy_end"] = to_numpy(t.energy_end);
         d["rise"] = to_numpy(t.rise);
         d["ledger_residual"] = to_numpy(t.ledger_residual);
-        d["ok"] = to_bool_array(t.ok);
+        d["ok"] = to_numpy_bool(t.ok);
         d["failure"] = to_numpy(t.failure);
         return d;
       },

@@ -279,11 +279,7 @@ void expose_mdp(py::module_& m) {
   m.def(
       "walking_set",
       [](const Transitions& T, std::vector<std::int32_t> policy, const std::string& rule) {
-        std::vector<bool> in = walking_set(T, policy, enum_from_name<WalkingRule>(rule));
-        py::array_t<bool> out(static_cast<py::ssize_t>(in.size()));
-        auto o = out.mutable_unchecked<1>();
-        for (std::size_t i = 0; i < in.size(); ++i) o(i) = in[i];
-        return out;
+        return to_numpy_bool(walking_set(T, policy, enum_from_name<WalkingRule>(rule)));
       },
       py::arg("transitions"), py::arg("policy"), py::arg("rule") = "most_likely",
       "Nodes from which the policy never reaches the fall state on the discretized dynamics, "
