@@ -311,7 +311,8 @@ def section_step(args) -> dict:
             ]
             us, interpolated = equal_error.cost_at(pts, c["max_error"])
             if us is not None:
-                at_equal[f"{method} max_step {max_step}"] = {"us": us, "interpolated": interpolated}
+                bound = "unbounded" if max_step is None else f"max_step {max_step}"
+                at_equal[f"{method} {bound}"] = {"us": us, "interpolated": interpolated}
         best_name = min(at_equal, key=lambda k: at_equal[k]["us"]) if at_equal else None
         # The nearest single setting, for the agreement check below.
         fits = [s for s in scan if s["max_error"] <= c["max_error"] and s["mismatches"] <= c["mismatches"]]
@@ -884,7 +885,9 @@ def main(argv=None) -> int:
         "--sections", default=",".join(SECTIONS), help="comma list of step, build, pipeline, sweep"
     )
     ap.add_argument(
-        "--json", help="output JSON (default bench/results/benchmarks.json; --quick: benchmarks_quick.json)"
+        "--json",
+        help="output JSON (default bench/results/benchmarks.json; --quick: benchmarks_quick.json; a "
+        "subset of sections: benchmarks[_quick]_<sections>.json)",
     )
     ap.add_argument(
         "--bench-dir",
@@ -931,11 +934,11 @@ def main(argv=None) -> int:
     args.build_reps = 1 if args.quick else 3
     args.sweep_reps = 3 if args.quick else 10
     args.sweep_rounds = 1 if args.quick else 3
-    json_path = (
-        Path(args.json)
-        if args.json
-        else HERE / "results" / ("benchmarks_quick.json" if args.quick else "benchmarks.json")
-    )
+    # A run of some sections writes a file of its own: it must not replace the full run's results.
+    stem = "benchmarks_quick" if args.quick else "benchmarks"
+    if set(sections) != set(SECTIONS):
+        stem += "_" + "_".join(s for s in SECTIONS if s in sections)
+    json_path = Path(args.json) if args.json else HERE / "results" / f"{stem}.json"
     bench_dir = find_bench_dir(args.bench_dir) if "sweep" in sections else None
 
     start = time.perf_counter()

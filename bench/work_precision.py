@@ -434,6 +434,11 @@ def figure(results: dict, path: Path) -> None:
                     color=line.get_color(),
                     ms=5,
                 )
+        default = [
+            q for q in pr["points"].get("cgopt odeint", []) if q["tol"] == results["cgopt_defaults"]["rtol"]
+        ]
+        if default:
+            ax.loglog(default[0]["step_error"], default[0]["us_per_step"], "k*", ms=11, label="cgopt default")
         for e in EQUAL_ERRORS:
             ax.axvline(e, color="0.85", lw=0.8, zorder=0)
         ax.set_xlabel("step error (max over starts of next state [m, rad, rad/s] and strike time [s])")
@@ -476,7 +481,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="smoke run: fewer starts, tolerances, repetitions")
     ap.add_argument("--states", type=int, default=None, help="paper problem starts (200; quick 30)")
     ap.add_argument("--passive-starts", type=int, default=None, help="passive problem starts (50; quick 10)")
-    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=20080519, help="start draws (run_benchmarks.py's)")
     ap.add_argument("--problems", default="paper,passive")
     ap.add_argument("--no-drake", action="store_true", help="leave pydrake out even if it imports")
     ap.add_argument("--json", type=Path, default=None)
@@ -493,6 +498,8 @@ def main(argv=None) -> int:
     fig_path = args.figure or (None if q else HERE.parent / "docs" / "figures" / "work_precision.png")
     cpp_reps, py_reps = (3, 1) if q else (15, 3)
     cpp_tols = tolerances(3, 7) if q else tolerances(3, 12)
+    # the default setting and the previous one (rtol 5e-8) are on the diagram whatever the sweep
+    cpp_tols = sorted(set(cpp_tols) | {cgopt.IntegratorParams().rtol, 5e-8}, reverse=True)
     py_tols = [1e-4, 1e-7, 1e-10] if q else tolerances(3, 11)
     drake_note = "left out (--no-drake)" if args.no_drake else drake_available()
     t_start = time.time()

@@ -31,8 +31,9 @@ inline std::string to_string(IntegratorKind kind) { return enum_name(kind); }
 
 struct IntegratorParams {
   IntegratorKind kind = IntegratorKind::kOdeint;
-  // Defaults: the fastest odeint setting whose next-state error stays below 1e-6 against a 1e-12
-  // reference with no outcome mismatch over 1000 paper-mesh states (docs/benchmarks.md).
+  // Defaults: the cheapest odeint setting whose step error stays below 1e-6 with no outcome
+  // mismatch (single steps: planners, limit cycles, the gym environment); the MDP alone needs only
+  // rtol <= 3e-7 (docs/benchmarks.md, "The accuracy the MDP needs").
   double rtol = 5e-8;
   double atol = 5e-9;
   double max_step = 0.05;
