@@ -116,19 +116,22 @@ cgopt_layer(cgopt_swing_kernel compass_gait.cpp swing_system.cpp odeint_integrat
 if(CGOPT_FUSED_MULTIPLY_ADDS)
   target_compile_options(cgopt_swing_kernel PRIVATE -ffp-contract=fast)
 endif()
-# terrain: profiles, generators and presets, statistics, CSV. Kept out of link-time inlining: a
+# terrain: profiles, generators and presets, statistics, CSV, stochastic step grounds. Kept out of link-time inlining: a
 # function inlined by LTO takes its caller's floating-point contraction, so a height inlined into
 # the swing's loop would differ in the last bit from the same height computed anywhere else.
-cgopt_layer(cgopt_terrain terrain.cpp terrain_families.cpp terrain_stats.cpp terrain_csv.cpp)
+cgopt_layer(cgopt_terrain terrain.cpp terrain_families.cpp terrain_stats.cpp terrain_csv.cpp
+            stochastic_terrain.cpp)
 set_target_properties(cgopt_terrain PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
 # simulation: the integrators' interface, CVODE, one step, its energy ledger
 cgopt_layer(cgopt_simulation swing_integrator.cpp cvode_integrator.cpp step_simulator.cpp
             energy_ledger.cpp)
-# mdp: mesh, actions, transitions (rows, chunked build, checkpoint, file), value iteration
+# mdp: mesh, actions, transitions (rows, chunked build, checkpoint, file), value iteration, the
+# stochastic-terrain transitions
 cgopt_layer(cgopt_mdp mesh.cpp action_set.cpp transitions.cpp build_checkpoint.cpp
-            transition_rows.cpp chunked_build.cpp transition_builder.cpp value_iteration.cpp)
-# control: high-level controllers, trials, their metrics
-cgopt_layer(cgopt_control controllers.cpp trial.cpp trial_metrics.cpp)
+            transition_rows.cpp chunked_build.cpp transition_builder.cpp value_iteration.cpp
+            stochastic_transitions.cpp)
+# control: high-level controllers, trials, their metrics, Monte Carlo walks on stochastic terrain
+cgopt_layer(cgopt_control controllers.cpp trial.cpp trial_metrics.cpp stochastic_walks.cpp)
 # job: the configuration and cg_solve's pipeline (a file per stage), the scan, run-folder files
 cgopt_layer(cgopt_job config.cpp controller_factory.cpp pipeline.cpp pipeline_transitions.cpp
             pipeline_solve.cpp pipeline_simulate.cpp scan.cpp progress_reporter.cpp run_files.cpp)

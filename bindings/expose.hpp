@@ -9,4 +9,5 @@ void expose_trial(pybind11::module_& m);
 void expose_mdp(pybind11::module_& m);
 void expose_config(pybind11::module_& m);
 void expose_analysis(pybind11::module_& m);
+void expose_stochastic(pybind11::module_& m);
 }  // namespace cgopt::python

@@ -14,6 +14,7 @@
 #include "described_class.hpp"
 #include "expose.hpp"
 #include "numpy_arrays.hpp"
+#include "progress_hook.hpp"
 
 namespace py = pybind11;
 
@@ -34,32 +35,6 @@ void require_finite(const std::array<double, 4>& x) {
     if (!std::isfinite(v)) throw py::value_error("mesh point must be finite, got NaN or infinity");
 }
 
-/// Progress hook for long C++ work with the GIL released: checks Ctrl-C and calls the user's
-/// callback from the calling (main) thread; never throws into OpenMP code.
-struct ProgressHook {
-  py::object callback;
-  bool interrupted = false;
-  std::exception_ptr error;
-  bool operator()(std::int64_t done, std::int64_t total) {
-    py::gil_scoped_acquire gil;
-    if (PyErr_CheckSignals() != 0) {
-      interrupted = true;
-      return false;
-    }
-    if (callback.is_none()) return true;
-    try {
-      py::object r = callback(done, total);
-      return r.is_none() || r.cast<bool>();
-    } catch (...) {
-      error = std::current_exception();
-      return false;
-    }
-  }
-  void rethrow() {
-    if (interrupted) throw py::error_already_set();
-    if (error) std::rethrow_exception(error);
-  }
-};
 }  // namespace
 
 void expose_mdp(py::module_& m) {

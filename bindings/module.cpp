@@ -15,4 +15,5 @@ PYBIND11_MODULE(_core, m) {
   cgopt::python::expose_mdp(m);
   cgopt::python::expose_config(m);
   cgopt::python::expose_analysis(m);
+  cgopt::python::expose_stochastic(m);
 }

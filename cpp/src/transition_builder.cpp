@@ -70,7 +70,7 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
   for (int t = 0; t < threads; ++t)
     pool.push_back(std::make_unique<StepSimulator>(model, control, terrain, simulator));
   std::vector<detail::RowFaults> faults(threads);
-  const detail::NodeRows rows(model, terrain, mesh, actions, T);
+  const detail::NodeRows rows(model, mesh, actions, T);
   chunks.run(threads, [&](int thread, std::int64_t k) { rows.build(*pool[thread], k, faults[thread]); });
 
   detail::RowFaults all;

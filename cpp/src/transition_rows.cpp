@@ -20,14 +20,14 @@ void RowFaults::merge(const RowFaults& other) {
   if (other.first_row >= 0) note(other.first_row, other.first_message);
 }
 
-void NodeRows::store(std::int64_t r, const StepOutcome& o, RowFaults& faults) const {
+void NodeRows::store(std::int64_t r, const StepOutcome& o, const Terrain& terrain, RowFaults& faults) const {
   if (!o.ok) {
     T_.outcome[r] = static_cast<std::uint8_t>(o.failure);
     if (o.failure == StepFailure::kIntegratorFailure) faults.note(r, o.message);
     return;
   }
   Barycentric b;
-  if (!mesh_.interpolate(o.next.to_mesh(model_, terrain_), b)) {
+  if (!mesh_.interpolate(o.next.to_mesh(model_, terrain), b)) {
     T_.outcome[r] = kLeftMesh;
     return;
   }
@@ -39,32 +39,33 @@ void NodeRows::store(std::int64_t r, const StepOutcome& o, RowFaults& faults) co
   T_.outcome[r] = static_cast<std::uint8_t>(StepFailure::kNone);
 }
 
-void NodeRows::build(StepSimulator& sim, std::int64_t k, RowFaults& faults) const {
+void NodeRows::build(StepSimulator& sim, std::int64_t k, RowFaults& faults, RowLayout layout) const {
   const int n_alpha = actions_.num_alpha();
   const MeshCoords mc = mesh_.node_coords(k);
   WalkerState s;
   bool valid = true;
   try {
-    s = WalkerState::from_mesh(model_, terrain_, mc);
+    s = WalkerState::from_mesh(model_, sim.terrain(), mc);
   } catch (const std::invalid_argument&) {
     valid = false;
   }
   for (int j = 0; j < actions_.num_impulse(); ++j) {
-    const std::int64_t row0 = T_.row(k, n_alpha * j);  // the rows of impulse j: row0 + i_alpha
+    // The row of impulse j and alpha_des i.
+    auto row = [&](int i) { return T_.row(k, (n_alpha * j + i) * layout.stride + layout.offset); };
     if (!valid) {
-      for (int i = 0; i < n_alpha; ++i) T_.outcome[row0 + i] = kInvalidNode;
+      for (int i = 0; i < n_alpha; ++i) T_.outcome[row(i)] = kInvalidNode;
       continue;
     }
     try {
       for_each_alpha_step(sim, s, actions_.impulse[j], actions_.alpha_des,
-                          [&](int i, const StepOutcome& o) { store(row0 + i, o, faults); });
+                          [&](int i, const StepOutcome& o) { store(row(i), o, sim.terrain(), faults); });
     } catch (const std::bad_alloc&) {
       throw;
     } catch (const std::exception& e) {
       // The step could not be simulated: every row of this (node, impulse) is a failure.
       ++faults.exceptions;
       for (int i = 0; i < n_alpha; ++i) {
-        const std::int64_t r = row0 + i;
+        const std::int64_t r = row(i);
         for (int v = 0; v < kSimplexVertices; ++v) {
           T_.successor[kSimplexVertices * r + v] = v == 0 ? kFall : 0;
           T_.weight[kSimplexVertices * r + v] = 0.0f;

@@ -28,25 +28,32 @@ struct RowFaults {
   void merge(const RowFaults& other);
 };
 
+/// Where an action's row sits among a node's rows: column action * stride + offset. The
+/// deterministic build uses stride 1; the stochastic build (stochastic_transitions.hpp) stores
+/// terrain sample s of action a in column a * K + s.
+struct RowLayout {
+  int stride = 1;
+  int offset = 0;
+};
+
 /// Fills the rows of mesh nodes into transitions T (sized by Transitions::resize, all falls).
 /// Every row depends only on its node and action, so nodes may be built in any order and on
 /// any thread, each with its own simulator.
 class NodeRows {
  public:
-  NodeRows(const ModelParams& model, const Terrain& terrain, const Mesh& mesh, const ActionSet& actions,
-           Transitions& T)
-      : model_(model), terrain_(terrain), mesh_(mesh), actions_(actions), T_(T) {}
+  NodeRows(const ModelParams& model, const Mesh& mesh, const ActionSet& actions, Transitions& T)
+      : model_(model), mesh_(mesh), actions_(actions), T_(T) {}
 
-  /// The rows of node k for every action, stepped with `sim` (whose model and terrain are this
-  /// builder's). Throws only std::bad_alloc.
-  void build(StepSimulator& sim, std::int64_t k, RowFaults& faults) const;
+  /// The rows of node k for every action, stepped with `sim` (whose model is this builder's; the
+  /// node's state stands on, and its successors are read on, the simulator's terrain), stored in
+  /// the columns `layout` gives. Throws only std::bad_alloc.
+  void build(StepSimulator& sim, std::int64_t k, RowFaults& faults, RowLayout layout = {}) const;
 
  private:
   /// Row r from the step's outcome: its successors and reward, or a fall and why.
-  void store(std::int64_t r, const StepOutcome& o, RowFaults& faults) const;
+  void store(std::int64_t r, const StepOutcome& o, const Terrain& terrain, RowFaults& faults) const;
 
   const ModelParams& model_;
-  const Terrain& terrain_;
   const Mesh& mesh_;
   const ActionSet& actions_;
   Transitions& T_;

@@ -86,6 +86,29 @@ from ._core import (  # noqa: F401
     walker_points,
     walking_set,
 )
+from ._core import (  # noqa: F401  (stochastic terrain, docs/metastability.md)
+    STEP_TERRAIN_PERIOD,
+    WALK_CENSORED,
+    WALK_LEFT_MESH,
+    GroundProfile,
+    StochasticTerrainParams,
+    StochasticTransitions,
+    StochasticWalkParams,
+    TerrainSample,
+    WalkOutcome,
+    build_stochastic_transitions,
+    ground_ahead,
+    ground_behind_after,
+    reference_ground_behind,
+    reference_step_terrain,
+    run_stochastic_walks,
+    standard_normal_quadrature,
+    step_terrain,
+    stochastic_mesh,
+    stochastic_transitions_identity,
+    terrain_samples,
+)
+from . import metastability  # noqa: F401,E402
 from .limit_cycle import FixedPoint, find_fixed_point, return_map  # noqa: F401
 from .plots import (  # noqa: F401
     animate_walker,

@@ -1,0 +1,159 @@
+// Stochastic terrain: its parameters, samples and step grounds, the 3-D-mesh transitions, and
+// Monte Carlo walks (the MFPT analysis on top is python/cgopt/metastability.py).
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "cgopt/stochastic_terrain.hpp"
+#include "cgopt/stochastic_transitions.hpp"
+#include "cgopt/stochastic_walks.hpp"
+
+#include "described_class.hpp"
+#include "expose.hpp"
+#include "numpy_arrays.hpp"
+#include "progress_hook.hpp"
+
+namespace py = pybind11;
+
+namespace cgopt::python {
+
+void expose_stochastic(py::module_& m) {
+  py::class_<StochasticTerrainParams> terrain(
+      m, "StochasticTerrainParams",
+      described_doc<StochasticTerrainParams>(
+          "Terrain drawn afresh at every step: the slope ahead, or the next foothold's height "
+          "(docs/metastability.md).")
+          .c_str());
+  def_described(terrain)
+      .def("mean", &StochasticTerrainParams::mean, "mean of the drawn quantity (rad or m)")
+      .def("sd", &StochasticTerrainParams::sd, "SD of the drawn quantity (rad or m)");
+
+  py::class_<TerrainSample>(m, "TerrainSample")
+      .def_readonly("value", &TerrainSample::value)
+      .def_readonly("weight", &TerrainSample::weight)
+      .def("__repr__", [](const TerrainSample& s) {
+        return "TerrainSample(value=" + std::to_string(s.value) + ", weight=" + std::to_string(s.weight) + ")";
+      });
+  m.def(
+      "standard_normal_quadrature",
+      [](int points, const std::string& quadrature) {
+        return standard_normal_quadrature(points, enum_from_name<TerrainQuadrature>(quadrature));
+      },
+      py::arg("points"), py::arg("quadrature") = "gauss_hermite",
+      "K points and weights of N(0, 1): gauss_hermite or stratified.");
+  m.def("terrain_samples", &terrain_samples, py::arg("terrain"), "The transitions' K samples of the terrain.");
+
+  py::class_<GroundProfile>(m, "GroundProfile", "Ground relative to the stance toe at (0, 0).")
+      .def_readonly("x", &GroundProfile::x)
+      .def_readonly("h", &GroundProfile::h)
+      .def("height", &GroundProfile::height, py::arg("x"));
+  m.def("ground_ahead", &ground_ahead, py::arg("terrain"), py::arg("value"));
+  m.def("reference_ground_behind", &reference_ground_behind, py::arg("terrain"));
+  m.def("ground_behind_after", &ground_behind_after, py::arg("behind"), py::arg("ahead"), py::arg("foothold_x"));
+  m.def("step_terrain", &step_terrain, py::arg("behind"), py::arg("ahead"),
+        "One step's ground as a Terrain (period STEP_TERRAIN_PERIOD, stance toe at x = 0).");
+  m.def("reference_step_terrain", &reference_step_terrain, py::arg("terrain"));
+  m.def("stochastic_mesh", &stochastic_mesh, py::arg("mesh"), "The 3-D mesh: one X1m node.");
+  m.attr("STEP_TERRAIN_PERIOD") = kStepTerrainPeriod;
+
+  py::class_<StochasticTransitions>(m, "StochasticTransitions",
+                                    "K terrain-sample rows per (node, action): samples.num_actions = "
+                                    "num_actions * K, column a * K + s.")
+      .def_readonly("samples", &StochasticTransitions::samples)
+      .def_readonly("terrain", &StochasticTransitions::terrain)
+      .def_readonly("num_actions", &StochasticTransitions::num_actions)
+      .def_property_readonly("num_samples", &StochasticTransitions::num_samples)
+      .def_property_readonly("sample_weight", [](const StochasticTransitions& t) {
+        std::vector<double> w;
+        for (const TerrainSample& s : t.terrain) w.push_back(s.weight);
+        return to_numpy(w);
+      });
+  m.def("stochastic_transitions_identity", &stochastic_transitions_identity, py::arg("model"), py::arg("control"),
+        py::arg("terrain"), py::arg("simulator"), py::arg("mesh"), py::arg("actions"));
+  m.def(
+      "build_stochastic_transitions",
+      [](const ModelParams& model, const ControlParams& control, const StochasticTerrainParams& terrain,
+         const MeshSpec& mesh, const ActionSet& actions, const SimulatorParams& simulator, int threads,
+         py::object progress, py::object checkpoint, py::object report) {
+        ProgressHook hook{progress};
+        BuildOptions opts;
+        opts.threads = threads;
+        opts.progress = [&hook](std::int64_t d, std::int64_t t) { return hook(d, t); };
+        if (!checkpoint.is_none())
+          opts.checkpoint_path = py::module_::import("os").attr("fspath")(checkpoint).cast<std::string>();
+        BuildReport local;
+        opts.report = report.is_none() ? &local : report.cast<BuildReport*>();
+        StochasticTransitions T;
+        std::string cancelled;
+        {
+          py::gil_scoped_release release;
+          try {
+            T = build_stochastic_transitions(model, control, terrain, simulator, mesh, actions, opts);
+          } catch (const BuildCancelled& e) {
+            cancelled = e.what();
+          }
+        }
+        hook.rethrow();
+        if (!cancelled.empty())
+          throw py::value_error("transition build stopped by the progress callback (" + cancelled + ")");
+        return T;
+      },
+      py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
+      py::arg("simulator") = SimulatorParams{}, py::arg("threads") = 0, py::arg("progress") = py::none(),
+      py::arg("checkpoint") = py::none(), py::arg("report") = py::none(),
+      "K terrain samples per (node, action) on the 3-D mesh (X1m dropped); OpenMP, checkpoints and "
+      "progress as build_transitions.");
+
+  py::class_<StochasticWalkParams> walks(m, "StochasticWalkParams",
+                                         described_doc<StochasticWalkParams>("Monte Carlo walks.").c_str());
+  def_described(walks);
+  py::class_<WalkOutcome>(m, "WalkOutcome")
+      .def_readonly("steps_to_fall", &WalkOutcome::steps_to_fall)
+      .def_readonly("distance", &WalkOutcome::distance)
+      .def_readonly("time", &WalkOutcome::time)
+      .def_readonly("end", &WalkOutcome::end);
+  m.attr("WALK_CENSORED") = kWalkCensored;
+  m.attr("WALK_LEFT_MESH") = kWalkLeftMesh;
+  m.def(
+      "run_stochastic_walks",
+      [](const ModelParams& model, const ControlParams& control, const StochasticTerrainParams& terrain,
+         const MeshCoords& start, const Action& action, py::object mesh, py::object actions,
+         std::vector<std::int32_t> policy, const StochasticWalkParams& params, const SimulatorParams& simulator) {
+        WalkPolicy p;
+        p.fixed = action;
+        if (!mesh.is_none()) p.mesh = mesh.cast<MeshSpec>();
+        if (!actions.is_none()) p.actions = actions.cast<ActionSet>();
+        p.policy = std::move(policy);
+        if (!p.policy.empty() && (mesh.is_none() || actions.is_none()))
+          throw py::value_error("run_stochastic_walks: a policy needs its mesh and actions");
+        std::vector<WalkOutcome> out;
+        {
+          py::gil_scoped_release release;
+          out = run_stochastic_walks(model, control, terrain, simulator, start, p, params);
+        }
+        py::dict d;
+        std::vector<std::int64_t> steps;
+        std::vector<double> distance, time;
+        std::vector<std::uint8_t> end;
+        for (const WalkOutcome& o : out) {
+          steps.push_back(o.steps_to_fall);
+          distance.push_back(o.distance);
+          time.push_back(o.time);
+          end.push_back(o.end);
+        }
+        d["steps_to_fall"] = to_numpy(steps);
+        d["distance"] = to_numpy(distance);
+        d["time"] = to_numpy(time);
+        d["end"] = to_numpy(end);
+        return d;
+      },
+      py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("start"), py::arg("action") = Action{},
+      py::arg("mesh") = py::none(), py::arg("actions") = py::none(),
+      py::arg("policy") = std::vector<std::int32_t>{}, py::arg("params") = StochasticWalkParams{},
+      py::arg("simulator") = SimulatorParams{},
+      "Monte Carlo walks on fresh terrain (OpenMP over walks, seeded by terrain.seed): a dict of "
+      "arrays steps_to_fall, distance, time, end (StepFailure code, WALK_LEFT_MESH, WALK_CENSORED). "
+      "With a policy (on stochastic_mesh(mesh)) the nearest node's action, else `action`.");
+}
+
+}  // namespace cgopt::python

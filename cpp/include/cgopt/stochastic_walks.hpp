@@ -1,0 +1,78 @@
+#pragma once
+/// @file
+/// Monte Carlo walks on freshly sampled stochastic terrain (stochastic_terrain.hpp), to compare
+/// with the mean first-passage time predicted by the chain on the mesh (docs/metastability.md).
+///
+/// Each walk draws its own terrain, step by step, from a generator seeded by (seed, walk index),
+/// so walks are independent, reproducible and identical for any number of threads (OpenMP over
+/// walks). The ground behind the stance toe is the ground the walker came from (carried from
+/// step to step), unless `reseat` is set: then after every step the state is put back on the
+/// reference ground keeping (X2, X3, X4) — the approximation the 3-D mesh makes, without the
+/// mesh's interpolation, so the two modes separate the two sources of error.
+///
+/// A walk ends at the first step that fails (steps_to_fall = successful steps + 1, the quantity
+/// the chain's MFPT counts), when the state leaves the mesh box and `mesh_exit_is_fall` is set
+/// (the chain's absorbing state), or after max_steps successful steps (censored).
+
+#include <cstdint>
+#include <vector>
+
+#include "cgopt/action.hpp"
+#include "cgopt/action_set.hpp"
+#include "cgopt/mesh.hpp"
+#include "cgopt/model_params.hpp"
+#include "cgopt/parameter_fields.hpp"
+#include "cgopt/step_simulator.hpp"
+#include "cgopt/stochastic_terrain.hpp"
+
+namespace cgopt {
+
+inline constexpr std::uint8_t kWalkCensored = 254;  ///< WalkOutcome::end: reached max_steps
+inline constexpr std::uint8_t kWalkLeftMesh = 250;  ///< the same code as transitions' kLeftMesh
+
+/// What the walker does at each step: a fixed action, or the action of the nearest node of a
+/// policy on the 3-D mesh (coordinates clamped into the mesh box; X1m is 0).
+struct WalkPolicy {
+  Action fixed;
+  MeshSpec mesh;                     ///< stochastic_mesh() is applied to it
+  ActionSet actions;                 ///< with `policy`
+  std::vector<std::int32_t> policy;  ///< empty: always `fixed`
+};
+
+struct StochasticWalkParams {
+  int walks = 1000;
+  std::int64_t max_steps = 100000;
+  bool reseat = false;
+  bool mesh_exit_is_fall = false;
+  int threads = 0;  ///< 0: OpenMP's default
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using P = StochasticWalkParams;
+    visit(&P::walks, Field{"walks", "Monte Carlo walks"}.between(1, 100000000));
+    visit(&P::max_steps, Field{"max_steps", "a walk stops (censored) after this many steps"}.between(1, 1e12));
+    visit(&P::reseat, Field{"reseat", "put the state back on the reference ground after each step (the "
+                                      "mesh's approximation)"});
+    visit(&P::mesh_exit_is_fall,
+          Field{"mesh_exit_is_fall", "end a walk when its state leaves the mesh box (as the chain does)"});
+    visit(&P::threads, Field{"threads", "OpenMP threads (0: all cores)"}.between(0, 1024).not_in_config());
+  }
+  void validate() const { validate_fields(*this, "walks"); }
+};
+
+/// One walk's result.
+struct WalkOutcome {
+  std::int64_t steps_to_fall = 0;  ///< steps attempted: successful steps + 1 unless censored
+  double distance = 0.0;           ///< [m] along x
+  double time = 0.0;               ///< [s]
+  std::uint8_t end = 0;            ///< StepFailure code, kWalkLeftMesh or kWalkCensored
+};
+
+/// Runs the walks from `start` (X1m ignored) on the reference ground. Throws std::invalid_argument
+/// for bad parameters, a start state off the ground, or a policy not of the mesh's size.
+std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const ControlParams& control,
+                                              const StochasticTerrainParams& terrain,
+                                              const SimulatorParams& simulator, const MeshCoords& start,
+                                              const WalkPolicy& policy, const StochasticWalkParams& params);
+
+}  // namespace cgopt

@@ -1,0 +1,102 @@
+#include "cgopt/stochastic_transitions.hpp"
+
+#include <memory>
+#include <sstream>
+
+#include <omp.h>
+
+#include "chunked_build.hpp"
+#include "transition_rows.hpp"
+
+namespace cgopt {
+
+MeshSpec stochastic_mesh(const MeshSpec& spec) {
+  MeshSpec m = spec;
+  m.count[0] = 1;
+  m.min[0] = 0.0;
+  m.max[0] = kStepTerrainPeriod;
+  return m;
+}
+
+Terrain reference_step_terrain(const StochasticTerrainParams& p) {
+  return step_terrain(reference_ground_behind(p), ground_ahead(p, p.mean()));
+}
+
+std::string stochastic_transitions_identity(const ModelParams& model, const ControlParams& control,
+                                            const StochasticTerrainParams& terrain,
+                                            const SimulatorParams& simulator, const MeshSpec& mesh,
+                                            const ActionSet& actions) {
+  StochasticTerrainParams described = terrain;
+  described.seed = 0;  // the walks' seed does not change the transitions
+  std::ostringstream s;
+  s.precision(17);
+  s << transitions_identity(model, control, reference_step_terrain(terrain), simulator, stochastic_mesh(mesh),
+                            actions);
+  s << "stochastic " << fields_text(described) << " values=";
+  const std::vector<TerrainSample> samples = terrain_samples(terrain);
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    s << (i ? "," : "") << samples[i].value << ":" << samples[i].weight;
+  s << "\n";
+  return s.str();
+}
+
+StochasticTransitions build_stochastic_transitions(const ModelParams& model, const ControlParams& control,
+                                                   const StochasticTerrainParams& terrain,
+                                                   const SimulatorParams& simulator, const MeshSpec& mesh_spec,
+                                                   const ActionSet& actions, const BuildOptions& options) {
+  model.validate();
+  control.validate();
+  terrain.validate();
+  simulator.validate();
+  actions.validate();
+  if (2.0 * model.leg_length() >= kStepGroundReach) {
+    std::ostringstream s;
+    s << "stochastic terrain: legs of " << model.leg_length() << " m reach beyond the step ground's "
+      << kStepGroundReach << " m";
+    throw std::invalid_argument(s.str());
+  }
+  const int K = terrain.samples;
+  if (static_cast<long>(actions.size()) * K > kMaxActions)
+    throw std::invalid_argument("stochastic transitions: actions x samples = " +
+                                std::to_string(static_cast<long>(actions.size()) * K) + " exceeds " +
+                                std::to_string(kMaxActions));
+  if (options.threads < 0 || options.threads > 1024)
+    throw std::invalid_argument("build: threads must be in [0, 1024] (0: all cores), got " +
+                                std::to_string(options.threads));
+  const Mesh mesh(stochastic_mesh(mesh_spec));
+  StochasticTransitions out;
+  out.terrain = terrain_samples(terrain);
+  out.num_actions = actions.size();
+  Transitions& T = out.samples;
+  T.resize(mesh.num_nodes(), actions.size() * K);
+  T.identity = stochastic_transitions_identity(model, control, terrain, simulator, mesh_spec, actions);
+
+  BuildReport local_report;
+  BuildReport& report = options.report ? *options.report : local_report;
+  report = BuildReport{};
+  detail::ChunkedBuild chunks(T, options, report);
+
+  // One simulator per thread and sample: each sample is its own ground.
+  const GroundProfile behind = reference_ground_behind(terrain);
+  std::vector<Terrain> grounds;
+  for (const TerrainSample& s : out.terrain) grounds.push_back(step_terrain(behind, ground_ahead(terrain, s.value)));
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  std::vector<std::vector<std::unique_ptr<StepSimulator>>> pool(threads);
+  for (int t = 0; t < threads; ++t)
+    for (const Terrain& g : grounds) pool[t].push_back(std::make_unique<StepSimulator>(model, control, g, simulator));
+  std::vector<detail::RowFaults> faults(threads);
+  const detail::NodeRows rows(model, mesh, actions, T);
+  chunks.run(threads, [&](int thread, std::int64_t k) {
+    for (int s = 0; s < K; ++s) rows.build(*pool[thread][s], k, faults[thread], detail::RowLayout{K, s});
+  });
+
+  detail::RowFaults all;
+  for (const detail::RowFaults& f : faults) all.merge(f);
+  report.exceptions = all.exceptions;
+  report.first_failure_row = all.first_row;
+  report.first_failure_message = all.first_message;
+  chunks.finish();
+  return out;
+}
+
+}  // namespace cgopt

@@ -1,0 +1,126 @@
+"""Metastability: MFPT of chains with known answers, the stochastic MDP's rows, and the
+predicted MFPT against Monte Carlo walks on fresh terrain (docs/metastability.md)."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import cgopt
+from cgopt import metastability as ms
+
+
+def test_uniform_leak_chain_has_mfpt_one_over_p():
+    # Every node falls with probability p: the time to fall is geometric, E = 1 / p exactly.
+    p = 0.05
+    rng = np.random.default_rng(3)
+    M = rng.random((6, 6))
+    Q = (1 - p) * M / M.sum(axis=1, keepdims=True)
+    a = ms.analyse(sp.csr_matrix(Q))
+    np.testing.assert_allclose(a.m, 1 / p, rtol=1e-12)
+    assert a.spectrum.lambda2 == pytest.approx(1 - p, rel=1e-12)
+    assert a.spectrum.mfpt == pytest.approx(1 / p, rel=1e-10)
+
+
+def test_two_state_chain_matches_the_closed_form():
+    Q = np.array([[0.5, 0.3], [0.2, 0.6]])
+    m = ms.mfpt_per_state(sp.csr_matrix(Q))
+    np.testing.assert_allclose(m, np.linalg.solve(np.eye(2) - Q, np.ones(2)), rtol=1e-14)
+    # By hand: I - Q = [[0.5, -0.3], [-0.2, 0.4]], det 0.14, so m = (0.7, 0.7) / 0.14 = (5, 5).
+    np.testing.assert_allclose(m, [5.0, 5.0], rtol=1e-14)
+    s = ms.spectrum(sp.csr_matrix(Q))
+    lam = 0.8  # trace 1.1, det 0.24: eigenvalues 0.8 and 0.3
+    assert s.lambda2 == pytest.approx(lam, rel=1e-14)
+    assert s.lambda3 == pytest.approx(0.3, rel=1e-12)
+    # The quasi-stationary walker falls with probability 1 - lambda2 per step: qsd . m = 1/(1-lambda2).
+    assert s.qsd @ m == pytest.approx(s.mfpt, rel=1e-12)
+    assert s.mixing_time == pytest.approx(1 / math.log(0.8 / 0.3), rel=1e-12)
+
+
+def test_eigen_and_linear_mfpt_agree_on_a_large_sparse_chain():
+    # ARPACK path (n >= 64): a ring walk with a leak that grows away from node 0.
+    n = 400
+    leak = 1e-4 + 0.02 * (np.arange(n) / n) ** 2
+    stay = 1 - leak
+    rows = np.repeat(np.arange(n), 3)
+    cols = np.stack([np.arange(n), (np.arange(n) + 1) % n, (np.arange(n) - 1) % n], axis=1).ravel()
+    vals = (stay[:, None] * np.array([0.5, 0.25, 0.25])).ravel()
+    Q = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+    a = ms.analyse(Q)
+    assert a.spectrum.qsd.min() >= 0 and a.spectrum.qsd.sum() == pytest.approx(1)
+    assert a.spectrum.qsd @ a.m == pytest.approx(a.spectrum.mfpt, rel=1e-8)
+    dense = np.linalg.eigvals(Q.toarray())
+    assert a.spectrum.lambda2 == pytest.approx(np.max(dense.real), rel=1e-10)
+
+
+def test_a_chain_that_never_falls_is_refused_unless_discounted():
+    Q = sp.csr_matrix(np.array([[0.0, 1.0], [1.0, 0.0]]))
+    with pytest.raises(ValueError, match="never fall"):
+        ms.mfpt_per_state(Q)
+    np.testing.assert_allclose(ms.mfpt_per_state(Q, gamma=0.9), 10.0)
+    with pytest.raises(ValueError, match="sums to"):
+        ms.mfpt_per_state(sp.csr_matrix(np.array([[0.7, 0.6], [0.0, 0.0]])))
+
+
+SMALL = cgopt.MeshSpec([1, 8, 7, 7], [0.0, -0.75, -2.4, 0.0], [1.0, -0.2, -0.6, 2.8])
+
+
+@pytest.fixture(scope="module")
+def step_height_mdp():
+    terrain = cgopt.StochasticTerrainParams(model="step_height", height_sd=0.01, samples=6)
+    actions = cgopt.ActionSet(np.radians([25, 30, 35]).tolist(), [2.0])
+    st = cgopt.build_stochastic_transitions(
+        cgopt.ModelParams(), cgopt.ControlParams(), terrain, SMALL, actions, threads=2
+    )
+    return terrain, actions, st, ms.stochastic_mdp(st)
+
+
+def test_merged_rows_are_probability_distributions(step_height_mdp):
+    terrain, actions, st, mdp = step_height_mdp
+    assert st.samples.num_actions == 3 * 6
+    np.testing.assert_allclose(st.sample_weight.sum(), 1.0, rtol=1e-14)
+    total = np.asarray(mdp.P.sum(axis=1)).reshape(mdp.num_nodes, 3) + mdp.fall
+    np.testing.assert_allclose(total, 1.0, atol=1e-12)
+    # Duplicates merged: no row holds a successor twice, and rows mix several samples.
+    P = mdp.P.tocsr()
+    for r in range(0, P.shape[0], 37):
+        cols = P.indices[P.indptr[r] : P.indptr[r + 1]]
+        assert len(np.unique(cols)) == len(cols)
+    assert np.diff(P.indptr).max() > 5
+
+
+def test_zero_sd_recovers_the_deterministic_rows():
+    terrain = cgopt.StochasticTerrainParams(model="step_height", height_sd=0.0, samples=3)
+    actions = cgopt.ActionSet(np.radians([28, 32]).tolist(), [2.0])
+    model, control = cgopt.ModelParams(), cgopt.ControlParams()
+    st = cgopt.build_stochastic_transitions(model, control, terrain, SMALL, actions, threads=2)
+    mdp = ms.stochastic_mdp(st)
+    D = cgopt.build_transitions(
+        model, control, cgopt.Terrain.flat(cgopt.STEP_TERRAIN_PERIOD), cgopt.stochastic_mesh(SMALL), actions, threads=2
+    )
+    for k in range(0, D.num_nodes, 5):
+        for a in range(2):
+            if D.successor[k, a, 0] < 0:
+                assert mdp.fall[k, a] == pytest.approx(1.0)
+                continue
+            expect = np.zeros(D.num_nodes)
+            w = D.weight[k, a].astype(np.float64)
+            np.add.at(expect, D.successor[k, a], w / w.sum())
+            np.testing.assert_allclose(mdp.P[k * 2 + a].toarray().ravel(), expect, atol=1e-12)
+            assert mdp.distance[k, a] == pytest.approx(D.reward[k, a], rel=1e-12)
+
+
+def test_mfpt_optimal_policy_walks_longer_than_the_distance_optimal(step_height_mdp):
+    *_, mdp = step_height_mdp
+    dist = ms.solve_policy(mdp, "distance", gamma=0.99)
+    steps = ms.solve_policy(mdp, "steps", gamma=1 - 1e-9, initial=dist.policy)
+    m_dist = ms.mfpt_per_state(ms.policy_chain(mdp, dist.policy), gamma=1 - 1e-9)
+    m_steps = ms.mfpt_per_state(ms.policy_chain(mdp, steps.policy), gamma=1 - 1e-9)
+    # Policy iteration's value is the MFPT of its policy, and it is optimal node by node.
+    np.testing.assert_allclose(steps.value, m_steps, rtol=1e-8)
+    assert np.all(m_steps >= m_dist * (1 - 1e-9))
+    # No single action switch improves it (Bellman optimality).
+    q = 1 + (mdp.P @ m_steps).reshape(mdp.num_nodes, mdp.num_actions) * (1 - 1e-9)
+    assert np.all(q.max(axis=1) <= m_steps * (1 + 1e-8))
+
