@@ -53,7 +53,11 @@ void expose_stochastic(py::module_& m) {
   m.def("step_terrain", &step_terrain, py::arg("behind"), py::arg("ahead"),
         "One step's ground as a Terrain (period STEP_TERRAIN_PERIOD, stance toe at x = 0).");
   m.def("reference_step_terrain", &reference_step_terrain, py::arg("terrain"));
-  m.def("stochastic_mesh", &stochastic_mesh, py::arg("mesh"), "The 3-D mesh: one X1m node.");
+  m.def("stochastic_mesh", &stochastic_mesh, py::arg("mesh"), py::arg("history_nodes") = 1,
+        "The stochastic mesh: X1m holds history_nodes nodes of the previous drawn value (1: the 3-D mesh).");
+  m.def("history_coordinate", &history_coordinate, py::arg("terrain"), py::arg("value"));
+  m.def("history_value", &history_value, py::arg("terrain"), py::arg("coordinate"));
+  m.def("node_ground_behind", &node_ground_behind, py::arg("terrain"), py::arg("previous_value"), py::arg("x2"));
   m.attr("STEP_TERRAIN_PERIOD") = kStepTerrainPeriod;
 
   py::class_<StochasticTransitions>(m, "StochasticTransitions",
@@ -153,7 +157,7 @@ void expose_stochastic(py::module_& m) {
       py::arg("simulator") = SimulatorParams{},
       "Monte Carlo walks on fresh terrain (OpenMP over walks, seeded by terrain.seed): a dict of "
       "arrays steps_to_fall, distance, time, end (StepFailure code, WALK_LEFT_MESH, WALK_CENSORED). "
-      "With a policy (on stochastic_mesh(mesh)) the nearest node's action, else `action`.");
+      "With a policy (on stochastic_mesh(mesh, terrain.history_nodes)) the nearest node's action, else `action`.");
 }
 
 }  // namespace cgopt::python

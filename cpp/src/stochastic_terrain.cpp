@@ -9,6 +9,13 @@
 
 namespace cgopt {
 
+void StochasticTerrainParams::validate() const {
+  validate_fields(*this, "stochastic");
+  if (history_nodes > 1 && (sd() == 0.0 || samples < 2))
+    throw std::invalid_argument("stochastic.history_nodes = " + std::to_string(history_nodes) +
+                                " needs a range of samples to span: sd > 0 and samples >= 2");
+}
+
 double StochasticTerrainParams::mean() const { return model == StochasticModel::kSlope ? mean_slope : 0.0; }
 double StochasticTerrainParams::sd() const { return model == StochasticModel::kSlope ? slope_sd : height_sd; }
 
@@ -76,6 +83,30 @@ double draw_terrain_value(const StochasticTerrainParams& p, std::mt19937_64& rng
   const double u2 = static_cast<double>(rng() >> 11) * kUnit;
   const double z = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
   return p.mean() + p.sd() * z;
+}
+
+namespace {
+/// The range history_coordinate() spans: the lowest and highest sample.
+std::pair<double, double> history_range(const StochasticTerrainParams& p) {
+  const std::vector<TerrainSample> s = terrain_samples(p);
+  return {s.front().value, s.back().value};
+}
+}  // namespace
+
+double history_coordinate(const StochasticTerrainParams& p, double value) {
+  if (p.history_nodes == 1) return 0.0;
+  const auto [lo, hi] = history_range(p);
+  return std::clamp((value - lo) / (hi - lo), 0.0, 1.0) * (p.history_nodes - 1);
+}
+
+double history_value(const StochasticTerrainParams& p, double coordinate) {
+  if (p.history_nodes == 1) return p.mean();
+  const auto [lo, hi] = history_range(p);
+  return lo + (hi - lo) * coordinate / (p.history_nodes - 1);
+}
+
+GroundProfile node_ground_behind(const StochasticTerrainParams& p, double previous_value, double x2) {
+  return ground_behind_after(reference_ground_behind(p), ground_ahead(p, previous_value), -x2);
 }
 
 double GroundProfile::height(double at) const {

@@ -10,11 +10,11 @@
 
 namespace cgopt {
 
-MeshSpec stochastic_mesh(const MeshSpec& spec) {
+MeshSpec stochastic_mesh(const MeshSpec& spec, int history_nodes) {
   MeshSpec m = spec;
-  m.count[0] = 1;
+  m.count[0] = history_nodes;
   m.min[0] = 0.0;
-  m.max[0] = kStepTerrainPeriod;
+  m.max[0] = history_nodes;
   return m;
 }
 
@@ -30,8 +30,8 @@ std::string stochastic_transitions_identity(const ModelParams& model, const Cont
   described.seed = 0;  // the walks' seed does not change the transitions
   std::ostringstream s;
   s.precision(17);
-  s << transitions_identity(model, control, reference_step_terrain(terrain), simulator, stochastic_mesh(mesh),
-                            actions);
+  s << transitions_identity(model, control, reference_step_terrain(terrain), simulator,
+                            stochastic_mesh(mesh, terrain.history_nodes), actions);
   s << "stochastic " << fields_text(described) << " values=";
   const std::vector<TerrainSample> samples = terrain_samples(terrain);
   for (std::size_t i = 0; i < samples.size(); ++i)
@@ -63,7 +63,7 @@ StochasticTransitions build_stochastic_transitions(const ModelParams& model, con
   if (options.threads < 0 || options.threads > 1024)
     throw std::invalid_argument("build: threads must be in [0, 1024] (0: all cores), got " +
                                 std::to_string(options.threads));
-  const Mesh mesh(stochastic_mesh(mesh_spec));
+  const Mesh mesh(stochastic_mesh(mesh_spec, terrain.history_nodes));
   StochasticTransitions out;
   out.terrain = terrain_samples(terrain);
   out.num_actions = actions.size();
@@ -76,18 +76,24 @@ StochasticTransitions build_stochastic_transitions(const ModelParams& model, con
   report = BuildReport{};
   detail::ChunkedBuild chunks(T, options, report);
 
-  // One simulator per thread and sample: each sample is its own ground.
-  const GroundProfile behind = reference_ground_behind(terrain);
-  std::vector<Terrain> grounds;
-  for (const TerrainSample& s : out.terrain) grounds.push_back(step_terrain(behind, ground_ahead(terrain, s.value)));
+  // Each node and sample is its own ground (the node's behind, the sample's ahead), so each gets
+  // its own simulator: a few microseconds against the ~0.3 ms of its actions' steps.
+  std::vector<GroundProfile> ahead;
+  std::vector<double> next_x1;
+  for (const TerrainSample& s : out.terrain) {
+    ahead.push_back(ground_ahead(terrain, s.value));
+    next_x1.push_back(history_coordinate(terrain, s.value));
+  }
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  std::vector<std::vector<std::unique_ptr<StepSimulator>>> pool(threads);
-  for (int t = 0; t < threads; ++t)
-    for (const Terrain& g : grounds) pool[t].push_back(std::make_unique<StepSimulator>(model, control, g, simulator));
   std::vector<detail::RowFaults> faults(threads);
   const detail::NodeRows rows(model, mesh, actions, T);
   chunks.run(threads, [&](int thread, std::int64_t k) {
-    for (int s = 0; s < K; ++s) rows.build(*pool[thread][s], k, faults[thread], detail::RowLayout{K, s});
+    const MeshCoords c = mesh.node_coords(k);
+    const GroundProfile behind = node_ground_behind(terrain, history_value(terrain, c.x1), c.x2);
+    for (int s = 0; s < K; ++s) {
+      StepSimulator sim(model, control, step_terrain(behind, ahead[s]), simulator);
+      rows.build(sim, k, faults[thread], detail::RowLayout{K, s, true, next_x1[s]});
+    }
   });
 
   detail::RowFaults all;

@@ -24,7 +24,7 @@ std::uint64_t mix(std::uint64_t z) {
 /// The action for state s (stance toe at x = 0 of its ground).
 class PolicyLookup {
  public:
-  PolicyLookup(const WalkPolicy& p) : p_(p), mesh_(stochastic_mesh(p.mesh)) {
+  PolicyLookup(const WalkPolicy& p, int history_nodes) : p_(p), mesh_(stochastic_mesh(p.mesh, history_nodes)) {
     if (p.policy.empty()) return;
     p.actions.validate();
     if (static_cast<std::int64_t>(p.policy.size()) != mesh_.num_nodes())
@@ -56,18 +56,20 @@ WalkOutcome walk(const ModelParams& model, const ControlParams& control, const S
                  const SimulatorParams& simulator, const WalkerState& start, const PolicyLookup& lookup,
                  const StochasticWalkParams& params, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  const GroundProfile reference = reference_ground_behind(terrain);
-  GroundProfile behind = reference;
+  GroundProfile behind = reference_ground_behind(terrain);
   WalkerState s = start;
+  double previous = terrain.mean();  // the drawn value of the step that led to s
   WalkOutcome out;
   while (true) {
     if (out.steps_to_fall >= params.max_steps) {
       out.end = kWalkCensored;
       return out;
     }
-    const GroundProfile ahead = ground_ahead(terrain, draw_terrain_value(terrain, rng));
+    const double value = draw_terrain_value(terrain, rng);
+    const GroundProfile ahead = ground_ahead(terrain, value);
     StepSimulator sim(model, control, step_terrain(behind, ahead), simulator);
-    const std::array<double, kMeshDims> x{0.0, s.swing_toe_dx(model), s.dtheta1, s.dtheta2};
+    const std::array<double, kMeshDims> x{history_coordinate(terrain, previous), s.swing_toe_dx(model), s.dtheta1,
+                                          s.dtheta2};
     const StepOutcome o = sim.step(s, lookup.action(x));
     ++out.steps_to_fall;
     if (!o.ok) {
@@ -84,12 +86,15 @@ WalkOutcome walk(const ModelParams& model, const ControlParams& control, const S
       return out;
     }
     if (params.reseat) {
-      behind = reference;
-      next = WalkerState::from_mesh(model, step_terrain(reference, ahead), {0.0, y[1], y[2], y[3]});
+      // The ground a mesh node assumes: the previous value as the mesh resolves it.
+      const double assumed = history_value(terrain, history_coordinate(terrain, value));
+      behind = node_ground_behind(terrain, assumed, y[1]);
+      next = WalkerState::from_mesh(model, step_terrain(behind, ahead), {0.0, y[1], y[2], y[3]});
     } else {
       behind = ground_behind_after(behind, ahead, o.next.x - s.x);
     }
     s = next;
+    previous = value;
   }
 }
 
@@ -105,7 +110,7 @@ std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const Co
   simulator.validate();
   params.validate();
   policy.fixed.validate();
-  const PolicyLookup lookup(policy);
+  const PolicyLookup lookup(policy, terrain.history_nodes);
   const Terrain first = reference_step_terrain(terrain);
   const WalkerState s0 = WalkerState::from_mesh(model, first, {0.0, start.x2, start.dtheta1, start.dtheta2});
   StepSimulator(model, control, first, simulator).check_start_state(s0);

@@ -20,14 +20,17 @@ void RowFaults::merge(const RowFaults& other) {
   if (other.first_row >= 0) note(other.first_row, other.first_message);
 }
 
-void NodeRows::store(std::int64_t r, const StepOutcome& o, const Terrain& terrain, RowFaults& faults) const {
+void NodeRows::store(std::int64_t r, const StepOutcome& o, const Terrain& terrain, const RowLayout& layout,
+                     RowFaults& faults) const {
   if (!o.ok) {
     T_.outcome[r] = static_cast<std::uint8_t>(o.failure);
     if (o.failure == StepFailure::kIntegratorFailure) faults.note(r, o.message);
     return;
   }
+  MeshCoords next = o.next.to_mesh(model_, terrain);
+  if (layout.relative) next.x1 = layout.next_x1;
   Barycentric b;
-  if (!mesh_.interpolate(o.next.to_mesh(model_, terrain), b)) {
+  if (!mesh_.interpolate(next, b)) {
     T_.outcome[r] = kLeftMesh;
     return;
   }
@@ -41,7 +44,8 @@ void NodeRows::store(std::int64_t r, const StepOutcome& o, const Terrain& terrai
 
 void NodeRows::build(StepSimulator& sim, std::int64_t k, RowFaults& faults, RowLayout layout) const {
   const int n_alpha = actions_.num_alpha();
-  const MeshCoords mc = mesh_.node_coords(k);
+  MeshCoords mc = mesh_.node_coords(k);
+  if (layout.relative) mc.x1 = 0.0;
   WalkerState s;
   bool valid = true;
   try {
@@ -58,7 +62,7 @@ void NodeRows::build(StepSimulator& sim, std::int64_t k, RowFaults& faults, RowL
     }
     try {
       for_each_alpha_step(sim, s, actions_.impulse[j], actions_.alpha_des,
-                          [&](int i, const StepOutcome& o) { store(row(i), o, sim.terrain(), faults); });
+                          [&](int i, const StepOutcome& o) { store(row(i), o, sim.terrain(), layout, faults); });
     } catch (const std::bad_alloc&) {
       throw;
     } catch (const std::exception& e) {

@@ -28,12 +28,17 @@ struct RowFaults {
   void merge(const RowFaults& other);
 };
 
-/// Where an action's row sits among a node's rows: column action * stride + offset. The
-/// deterministic build uses stride 1; the stochastic build (stochastic_transitions.hpp) stores
-/// terrain sample s of action a in column a * K + s.
+/// Where an action's row sits among a node's rows, column action * stride + offset, and what
+/// X1m means. The deterministic build uses stride 1 and X1m = the stance toe's x. The stochastic
+/// build (stochastic_transitions.hpp) stores terrain sample s of action a in column a * K + s and
+/// sets `relative`: every step's ground has its stance toe at x = 0, and X1m is the history
+/// coordinate, of the node (ignored here: the simulator's ground already holds it) and of every
+/// successor (`next_x1`, the coordinate of the sample this step was taken on).
 struct RowLayout {
   int stride = 1;
   int offset = 0;
+  bool relative = false;
+  double next_x1 = 0.0;
 };
 
 /// Fills the rows of mesh nodes into transitions T (sized by Transitions::resize, all falls).
@@ -51,7 +56,8 @@ class NodeRows {
 
  private:
   /// Row r from the step's outcome: its successors and reward, or a fall and why.
-  void store(std::int64_t r, const StepOutcome& o, const Terrain& terrain, RowFaults& faults) const;
+  void store(std::int64_t r, const StepOutcome& o, const Terrain& terrain, const RowLayout& layout,
+             RowFaults& faults) const;
 
   const ModelParams& model_;
   const Mesh& mesh_;

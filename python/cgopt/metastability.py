@@ -166,9 +166,10 @@ class MfptAnalysis:
     spectrum: Spectrum
     fall: np.ndarray  # per-node fall probability of one step
 
-    def at(self, mesh, x2: float, dtheta1: float, dtheta2: float) -> float:
-        """Per-state MFPT interpolated barycentrically at a point of the 3-D mesh (0 outside)."""
-        b = mesh.interpolate([0.0, x2, dtheta1, dtheta2])
+    def at(self, mesh, x2: float, dtheta1: float, dtheta2: float, history: float = 0.0) -> float:
+        """Per-state MFPT interpolated barycentrically at a point of the stochastic mesh (0 outside);
+        `history` is the X1m coordinate (``cgopt.history_coordinate`` of the previous drawn value)."""
+        b = mesh.interpolate([history, x2, dtheta1, dtheta2])
         if b is None:
             return 0.0
         nodes, weights = b

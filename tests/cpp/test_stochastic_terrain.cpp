@@ -1,5 +1,6 @@
 // Stochastic terrain: quadrature, step grounds, the 3-D-mesh transitions and the Monte Carlo walks.
 #include <cmath>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -42,6 +43,23 @@ MeshSpec small_mesh() {
 }
 
 ActionSet small_actions() { return ActionSet{{25.0 * kDeg, 35.0 * kDeg}, {0.0, 2.0}}; }
+
+/// A row's successors as node -> total weight (slots holding one node summed).
+std::map<std::int32_t, double> distribution(const Transitions& T, std::int64_t r) {
+  std::map<std::int32_t, double> d;
+  for (int v = 0; v < kSimplexVertices; ++v)
+    if (T.weight[kSimplexVertices * r + v] > 0.0f) d[T.successor[kSimplexVertices * r + v]] += T.weight[kSimplexVertices * r + v];
+  return d;
+}
+
+void expect_same_distribution(const Transitions& a, std::int64_t ra, const Transitions& b, std::int64_t rb, double tol) {
+  const auto da = distribution(a, ra), db = distribution(b, rb);
+  ASSERT_EQ(da.size(), db.size()) << "rows " << ra << ", " << rb;
+  for (const auto& [node, w] : da) {
+    ASSERT_EQ(db.count(node), 1u) << "node " << node;
+    EXPECT_NEAR(w, db.at(node), tol);
+  }
+}
 }  // namespace
 
 TEST(StochasticTerrain, GaussHermiteIsExactUpToDegreeTwoKMinusOne) {
@@ -131,7 +149,7 @@ TEST(StochasticTransitions, ZeroSdRowsAreTheDeterministicMapsRows) {
   p.samples = 3;
   const StochasticTransitions S = build_stochastic_transitions(model, control, p, sim, small_mesh(), small_actions());
   const Transitions D =
-      build_transitions(model, control, Terrain::flat(kStepTerrainPeriod), sim, stochastic_mesh(small_mesh()), small_actions());
+      build_transitions(model, control, Terrain::flat(1.0), sim, stochastic_mesh(small_mesh()), small_actions());
   ASSERT_EQ(S.samples.num_nodes, D.num_nodes);
   ASSERT_EQ(S.samples.num_actions, D.num_actions * 3);
   std::int64_t walking = 0;
@@ -141,10 +159,7 @@ TEST(StochasticTransitions, ZeroSdRowsAreTheDeterministicMapsRows) {
         const std::int64_t rd = D.row(k, a), rs = S.samples.row(k, a * 3 + s);
         ASSERT_EQ(S.samples.outcome[rs], D.outcome[rd]) << "node " << k << " action " << a;
         ASSERT_DOUBLE_EQ(S.samples.reward[rs], D.reward[rd]);
-        for (int v = 0; v < kSimplexVertices; ++v) {
-          ASSERT_EQ(S.samples.successor[5 * rs + v], D.successor[5 * rd + v]);
-          ASSERT_EQ(S.samples.weight[5 * rs + v], D.weight[5 * rd + v]);
-        }
+        expect_same_distribution(S.samples, rs, D, rd, 1e-6);  // float weights
         walking += !D.falls(rd);
       }
   EXPECT_GT(walking, 0);  // the comparison covers steps that land, not only falls
@@ -158,18 +173,15 @@ TEST(StochasticTransitions, ZeroSdSlopeRowsMatchAConstantSlope) {
   p.slope_sd = 0.0;
   p.samples = 2;
   const StochasticTransitions S = build_stochastic_transitions(model, control, p, sim, small_mesh(), small_actions());
-  const Transitions D = build_transitions(model, control, Terrain::constant_slope(p.mean_slope, kStepTerrainPeriod),
-                                          sim, stochastic_mesh(small_mesh()), small_actions());
+  const Transitions D = build_transitions(model, control, Terrain::constant_slope(p.mean_slope, 1.0), sim,
+                                          stochastic_mesh(small_mesh()), small_actions());
   std::int64_t walking = 0;
   for (std::int64_t k = 0; k < D.num_nodes; ++k)
     for (int a = 0; a < D.num_actions; ++a) {
       const std::int64_t rd = D.row(k, a), rs = S.samples.row(k, a * 2 + 1);
       ASSERT_EQ(S.samples.outcome[rs], D.outcome[rd]);
       ASSERT_NEAR(S.samples.reward[rs], D.reward[rd], 1e-9);
-      for (int v = 0; v < kSimplexVertices; ++v) {
-        ASSERT_EQ(S.samples.successor[5 * rs + v], D.successor[5 * rd + v]);
-        ASSERT_NEAR(S.samples.weight[5 * rs + v], D.weight[5 * rd + v], 1e-6);
-      }
+      expect_same_distribution(S.samples, rs, D, rd, 1e-6);
       walking += !D.falls(rd);
     }
   EXPECT_GT(walking, 0);

@@ -97,7 +97,7 @@ def test_zero_sd_recovers_the_deterministic_rows():
     st = cgopt.build_stochastic_transitions(model, control, terrain, SMALL, actions, threads=2)
     mdp = ms.stochastic_mdp(st)
     D = cgopt.build_transitions(
-        model, control, cgopt.Terrain.flat(cgopt.STEP_TERRAIN_PERIOD), cgopt.stochastic_mesh(SMALL), actions, threads=2
+        model, control, cgopt.Terrain.flat(1.0), cgopt.stochastic_mesh(SMALL), actions, threads=2
     )
     for k in range(0, D.num_nodes, 5):
         for a in range(2):

@@ -12,11 +12,13 @@
 ///    clearance is defined everywhere under both toe-extension readings (docs/model.md): with
 ///    when_clear the toe extends once it is ahead of the stance toe and above this ground.
 /// Behind the stance toe lies the ground the walker came from (a GroundProfile carried from step
-/// to step by a walk), or, for the 3-D mesh of post-collision states (X2, X3, X4), the reference
-/// ground: the plane of mean_slope (kSlope) or level ground (kStepHeight). A mesh node is the
-/// post-collision state with both toes on the reference ground; the one variable this drops (the
-/// height of the trailing toe relative to the reference ground) is what makes the chain on the
-/// mesh an approximation of the walker on a fresh terrain (measured in docs/metastability.md).
+/// to step by a walk). For the mesh, the ground behind a node is the previous step's ground with
+/// its drawn value v_prev (node_ground_behind): the state is (v_prev, X2, X3, X4), v_prev in the
+/// mesh's X1m slot through history_coordinate(). With history_nodes = 1 (the default, the issue's
+/// 3-D mesh) v_prev is the mean: the node stands on the reference ground, the plane of mean_slope
+/// (kSlope) or level ground (kStepHeight), and the post-collision state of a step is put back on
+/// it keeping X2: dropping v_prev is an approximation of the walker on a fresh terrain, measured
+/// in docs/metastability.md; history_nodes > 1 keeps it.
 ///
 /// Terrain samples for the transitions: K quadrature points of the standard normal z_k with
 /// weights w_k (Gauss-Hermite: exact for polynomials of degree <= 2K - 1; stratified: the
@@ -66,6 +68,7 @@ struct StochasticTerrainParams {
   int samples = 16;                                           ///< K terrain samples per (node, action)
   TerrainQuadrature quadrature = TerrainQuadrature::kGaussHermite;
   std::uint64_t seed = 1;  ///< of the Monte Carlo walks' terrain
+  int history_nodes = 1;   ///< mesh nodes along the previous step's drawn value (1: the 3-D mesh)
 
   template <class Visit>
   static void describe_fields(Visit&& visit) {
@@ -83,8 +86,14 @@ struct StochasticTerrainParams {
     visit(&P::samples, Field{"samples", "K terrain samples per (node, action) in the transitions"}.between(1, 256));
     visit(&P::quadrature, Field{"quadrature", "terrain samples: gauss_hermite or stratified"});
     visit(&P::seed, Field{"seed", "seed of the Monte Carlo walks (std::mt19937_64)"}.between(0, 9007199254740992.0));
+    visit(&P::history_nodes,
+          Field{"history_nodes", "mesh nodes along the previous step's drawn value, spanning the samples' range "
+                                 "(1: the 3-D mesh on the reference ground)"}
+              .between(1, 256));
   }
-  void validate() const { validate_fields(*this, "stochastic"); }
+  /// Throws std::invalid_argument naming a field out of range, or history_nodes > 1 without a
+  /// range of samples to span (sd = 0 or samples = 1).
+  void validate() const;
   /// The drawn quantity's mean and SD: slope angle [rad] or height [m].
   double mean() const;
   double sd() const;
@@ -119,6 +128,15 @@ GroundProfile reference_ground_behind(const StochasticTerrainParams& params);
 /// The ground behind the next stance toe after a heel strike at `foothold_x` (relative to the old
 /// stance toe): the old ground (behind, then ahead) seen from the new toe, over [-kStepGroundReach, 0].
 GroundProfile ground_behind_after(const GroundProfile& behind, const GroundProfile& ahead, double foothold_x);
+/// The mesh's X1m coordinate of a drawn value: 0 .. history_nodes - 1 over the range of the
+/// samples (clamped; always 0 with one history node).
+double history_coordinate(const StochasticTerrainParams& params, double value);
+/// The drawn value of an X1m coordinate (the mean with one history node).
+double history_value(const StochasticTerrainParams& params, double coordinate);
+/// The ground behind a node whose previous step drew `previous_value` and whose trailing toe is at
+/// x2 < 0: ground_behind_after(reference, ground_ahead(previous_value), -x2).
+GroundProfile node_ground_behind(const StochasticTerrainParams& params, double previous_value, double x2);
+
 /// One step's ground as a Terrain of period kStepTerrainPeriod with the stance toe at x = 0:
 /// `behind` for x in [-kStepGroundReach, 0], `ahead` for x in [0, kStepGroundReach], joined
 /// linearly in between (never reached). Both must meet at height 0 at x = 0.

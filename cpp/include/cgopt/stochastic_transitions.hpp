@@ -1,8 +1,10 @@
 #pragma once
 /// @file
 /// The step-to-step MDP on stochastic terrain (stochastic_terrain.hpp): the state is the
-/// post-collision (X2, X3, X4) on the reference ground, and each (node, action) has K terrain
-/// samples, each a simulated step on its own ground with barycentric successors.
+/// post-collision (X2, X3, X4) on the ground behind the node (the reference ground, or with
+/// history_nodes > 1 the previous step's ground, its drawn value in the X1m slot), and each
+/// (node, action) has K terrain samples, each a simulated step on its own ground with barycentric
+/// successors (whose X1m is the history coordinate of the sample's value).
 ///
 /// Storage: the K sample rows of action a are columns a K + s of an ordinary Transitions (so its
 /// file format, checkpoints, validation and the OpenMP chunked build are the deterministic ones);
@@ -10,9 +12,10 @@
 /// sparse row with duplicate successors summed is stochastic_mdp.hpp's (Python:
 /// cgopt.metastability).
 ///
-/// The mesh: MeshSpec's X1m dimension has one node (the stance toe is the origin of every step's
-/// ground), the period kStepTerrainPeriod; X2m..X4m are the caller's. With sd = 0 every sample row
-/// is the deterministic build's row on the reference ground (the slope plane, or level ground).
+/// The mesh: MeshSpec's X1m dimension holds history_nodes nodes at coordinates 0, 1, ... (its
+/// "period" history_nodes is never wrapped across: coordinates are clamped to the end nodes);
+/// X2m..X4m are the caller's. With sd = 0 every sample row is the deterministic build's row on
+/// the reference ground (the slope plane, or level ground).
 
 #include <vector>
 
@@ -33,8 +36,8 @@ struct StochasticTransitions {
   int num_samples() const { return static_cast<int>(terrain.size()); }
 };
 
-/// The 3-D mesh: `spec`'s X2m..X4m with one X1m node over [0, kStepTerrainPeriod).
-MeshSpec stochastic_mesh(const MeshSpec& spec);
+/// The stochastic mesh: `spec`'s X2m..X4m with history_nodes X1m nodes over [0, history_nodes).
+MeshSpec stochastic_mesh(const MeshSpec& spec, int history_nodes = 1);
 
 /// The reference ground of the mesh nodes as a Terrain: reference_ground_behind, and ahead the
 /// mean sample's ground (the deterministic limit sd -> 0).

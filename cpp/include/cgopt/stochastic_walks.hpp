@@ -7,8 +7,10 @@
 /// so walks are independent, reproducible and identical for any number of threads (OpenMP over
 /// walks). The ground behind the stance toe is the ground the walker came from (carried from
 /// step to step), unless `reseat` is set: then after every step the state is put back on the
-/// reference ground keeping (X2, X3, X4) — the approximation the 3-D mesh makes, without the
-/// mesh's interpolation, so the two modes separate the two sources of error.
+/// ground a mesh node assumes, keeping (X2, X3, X4): the reference ground with one history node
+/// (the approximation the 3-D mesh makes, without the mesh's interpolation, so the two modes
+/// separate the two sources of error), the previous step's ground (the drawn value clamped to
+/// the samples' range) with more.
 ///
 /// A walk ends at the first step that fails (steps_to_fall = successful steps + 1, the quantity
 /// the chain's MFPT counts), when the state leaves the mesh box and `mesh_exit_is_fall` is set
@@ -31,10 +33,11 @@ inline constexpr std::uint8_t kWalkCensored = 254;  ///< WalkOutcome::end: reach
 inline constexpr std::uint8_t kWalkLeftMesh = 250;  ///< the same code as transitions' kLeftMesh
 
 /// What the walker does at each step: a fixed action, or the action of the nearest node of a
-/// policy on the 3-D mesh (coordinates clamped into the mesh box; X1m is 0).
+/// policy on the stochastic mesh (coordinates clamped into the mesh box; X1m is the history
+/// coordinate of the previous step's drawn value).
 struct WalkPolicy {
   Action fixed;
-  MeshSpec mesh;                     ///< stochastic_mesh() is applied to it
+  MeshSpec mesh;                     ///< stochastic_mesh(mesh, history_nodes) is applied to it
   ActionSet actions;                 ///< with `policy`
   std::vector<std::int32_t> policy;  ///< empty: always `fixed`
 };
@@ -51,8 +54,8 @@ struct StochasticWalkParams {
     using P = StochasticWalkParams;
     visit(&P::walks, Field{"walks", "Monte Carlo walks"}.between(1, 100000000));
     visit(&P::max_steps, Field{"max_steps", "a walk stops (censored) after this many steps"}.between(1, 1e12));
-    visit(&P::reseat, Field{"reseat", "put the state back on the reference ground after each step (the "
-                                      "mesh's approximation)"});
+    visit(&P::reseat, Field{"reseat", "put the state back on the ground a mesh node assumes after each "
+                                      "step (the mesh's approximation without its interpolation)"});
     visit(&P::mesh_exit_is_fall,
           Field{"mesh_exit_is_fall", "end a walk when its state leaves the mesh box (as the chain does)"});
     visit(&P::threads, Field{"threads", "OpenMP threads (0: all cores)"}.between(0, 1024).not_in_config());
