@@ -246,3 +246,49 @@ TEST(StochasticWalks, ZeroSdWalkerOnItsLimitCycleIsCensored) {
     EXPECT_GT(o.distance, 50 * 0.2);
   }
 }
+
+TEST(StochasticTerrain, HistoryCoordinateSpansTheSamplesAndClamps) {
+  StochasticTerrainParams p;
+  p.slope_sd = 2.0 * kDeg;
+  p.samples = 8;
+  EXPECT_EQ(history_coordinate(p, 0.3), 0.0);  // one history node: always the reference ground
+  EXPECT_EQ(history_value(p, 0.0), p.mean_slope);
+  p.history_nodes = 5;
+  const auto s = terrain_samples(p);
+  EXPECT_DOUBLE_EQ(history_coordinate(p, s.front().value), 0.0);
+  EXPECT_DOUBLE_EQ(history_coordinate(p, s.back().value), 4.0);
+  EXPECT_NEAR(history_coordinate(p, p.mean_slope), 2.0, 1e-12);
+  EXPECT_DOUBLE_EQ(history_coordinate(p, 1.0), 4.0);  // clamped
+  EXPECT_NEAR(history_value(p, history_coordinate(p, -5.0 * kDeg)), -5.0 * kDeg, 1e-15);
+  p.slope_sd = 0.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+TEST(StochasticTransitions, HistoryNodesStandOnThePreviousGroundAndSuccessorsCarryTheSample) {
+  StochasticTerrainParams p;
+  p.model = StochasticModel::kStepHeight;
+  p.height_sd = 0.01;
+  p.samples = 3;
+  p.history_nodes = 3;  // the three samples' values exactly: no interpolation along X1m
+  const ModelParams model;
+  const StochasticTransitions S = build_stochastic_transitions(model, {}, p, {}, small_mesh(), small_actions());
+  const Mesh mesh(stochastic_mesh(small_mesh(), 3));
+  ASSERT_EQ(S.samples.num_nodes, mesh.num_nodes());
+  std::int64_t checked = 0;
+  for (std::int64_t k = 0; k < S.samples.num_nodes; ++k)
+    for (int c = 0; c < S.samples.num_actions; ++c) {
+      const std::int64_t r = S.samples.row(k, c);
+      if (S.samples.falls(r)) continue;
+      const int sample = c % 3;
+      for (int v = 0; v < kSimplexVertices; ++v)
+        if (S.samples.weight[5 * r + v] > 0.0f)
+          ASSERT_EQ(mesh.node_indices(S.samples.successor[5 * r + v])[0], sample);
+      ++checked;
+    }
+  EXPECT_GT(checked, 0);
+  // A node whose previous step rose 1 SD-node: its trailing toe sits one step down.
+  const MeshCoords c = mesh.node_coords(mesh.node_index({2, 1, 1, 1}));
+  const GroundProfile behind = node_ground_behind(p, history_value(p, c.x1), c.x2);
+  EXPECT_NEAR(behind.height(c.x2), -history_value(p, 2.0), 1e-15);
+  EXPECT_GT(history_value(p, 2.0), 0.0);
+}

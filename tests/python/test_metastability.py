@@ -124,3 +124,49 @@ def test_mfpt_optimal_policy_walks_longer_than_the_distance_optimal(step_height_
     q = 1 + (mdp.P @ m_steps).reshape(mdp.num_nodes, mdp.num_actions) * (1 - 1e-9)
     assert np.all(q.max(axis=1) <= m_steps * (1 + 1e-8))
 
+
+
+# A box around the PD + toe-off gait (alpha_des 30 deg, P = 2) on slopes N(0, 3 deg); leaving it is
+# the chain's fall state, and the walks are told so (mesh_exit_is_fall).
+BOX = cgopt.MeshSpec([1, 20, 18, 18], [0.0, -0.75, -1.7, -0.1], [1.0, -0.25, -0.5, 2.5])
+GAIT = [-0.49159122, -1.0292783, 0.65155971]  # its flat-ground fixed point (limit_cycle.py)
+
+
+def chain_and_walks(history_nodes, walks=1000):
+    model, control = cgopt.ModelParams(), cgopt.ControlParams()
+    action = cgopt.Action(math.radians(30), 2.0)
+    terrain = cgopt.StochasticTerrainParams(
+        model="slope", mean_slope=0.0, slope_sd=math.radians(3), samples=8, history_nodes=history_nodes
+    )
+    acts = cgopt.ActionSet([action.alpha_des], [action.impulse])
+    st = cgopt.build_stochastic_transitions(model, control, terrain, BOX, acts, threads=2)
+    mdp = ms.stochastic_mdp(st)
+    a = ms.analyse(ms.policy_chain(mdp, np.zeros(mdp.num_nodes, dtype=int)))
+    mesh = cgopt.Mesh(cgopt.stochastic_mesh(BOX, history_nodes))
+    predicted = a.at(mesh, *GAIT, history=cgopt.history_coordinate(terrain, 0.0))
+    params = cgopt.StochasticWalkParams(walks=walks, max_steps=100000, mesh_exit_is_fall=True, threads=2)
+    runs = {}
+    for reseat in (False, True):
+        params.reseat = reseat
+        w = cgopt.run_stochastic_walks(model, control, terrain, cgopt.MeshCoords(0, *GAIT), action, BOX, params=params)
+        runs[reseat] = ms.summarise_walks(w, cgopt.WALK_CENSORED)
+    return predicted, runs[False], runs[True]
+
+
+def test_predicted_mfpt_matches_monte_carlo_on_fresh_terrain():
+    # With the previous step's slope kept (history_nodes = 5) the chain is the walker's, up to the
+    # mesh: its MFPT lies inside the Monte Carlo mean's 95 % interval (measured: 5.8 vs 5.8 +- 0.3).
+    predicted, fresh, reseat = chain_and_walks(history_nodes=5)
+    assert fresh.censored == 0 and 2 < fresh.mean < 1e4
+    assert abs(predicted - fresh.mean) <= fresh.half_width
+    # The walker carries the previous ground; reseating it on what a node assumes changes nothing.
+    assert reseat.mean == fresh.mean
+
+
+def test_three_d_chain_predicts_the_reseated_walker_not_the_fresh_one():
+    # The 3-D state drops the previous slope: the chain then describes a walker put back
+    # on the mean-slope ground after every step, which walks about three times longer than the
+    # walker on fresh terrain (docs/metastability.md).
+    predicted, fresh, reseat = chain_and_walks(history_nodes=1)
+    assert reseat.mean > 2 * fresh.mean
+    assert abs(predicted - reseat.mean) < abs(predicted - fresh.mean)
