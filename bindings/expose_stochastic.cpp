@@ -32,7 +32,8 @@ void expose_stochastic(py::module_& m) {
       .def_readonly("value", &TerrainSample::value)
       .def_readonly("weight", &TerrainSample::weight)
       .def("__repr__", [](const TerrainSample& s) {
-        return "TerrainSample(value=" + std::to_string(s.value) + ", weight=" + std::to_string(s.weight) + ")";
+        return "TerrainSample(value=" + std::to_string(s.value) + ", weight=" + std::to_string(s.weight) +
+               ")";
       });
   m.def(
       "standard_normal_quadrature",
@@ -41,7 +42,8 @@ void expose_stochastic(py::module_& m) {
       },
       py::arg("points"), py::arg("quadrature") = "gauss_hermite",
       "K points and weights of N(0, 1): gauss_hermite or stratified.");
-  m.def("terrain_samples", &terrain_samples, py::arg("terrain"), "The transitions' K samples of the terrain.");
+  m.def("terrain_samples", &terrain_samples, py::arg("terrain"),
+        "The transitions' K samples of the terrain.");
 
   py::class_<GroundProfile>(m, "GroundProfile", "Ground relative to the stance toe at (0, 0).")
       .def_readonly("x", &GroundProfile::x)
@@ -49,7 +51,8 @@ void expose_stochastic(py::module_& m) {
       .def("height", &GroundProfile::height, py::arg("x"));
   m.def("ground_ahead", &ground_ahead, py::arg("terrain"), py::arg("value"));
   m.def("reference_ground_behind", &reference_ground_behind, py::arg("terrain"));
-  m.def("ground_behind_after", &ground_behind_after, py::arg("behind"), py::arg("ahead"), py::arg("foothold_x"));
+  m.def("ground_behind_after", &ground_behind_after, py::arg("behind"), py::arg("ahead"),
+        py::arg("foothold_x"));
   m.def("step_terrain", &step_terrain, py::arg("behind"), py::arg("ahead"),
         "One step's ground as a Terrain (period STEP_TERRAIN_PERIOD, stance toe at x = 0).");
   m.def("reference_step_terrain", &reference_step_terrain, py::arg("terrain"));
@@ -57,7 +60,8 @@ void expose_stochastic(py::module_& m) {
         "The stochastic mesh: X1m holds history_nodes nodes of the previous drawn value (1: the 3-D mesh).");
   m.def("history_coordinate", &history_coordinate, py::arg("terrain"), py::arg("value"));
   m.def("history_value", &history_value, py::arg("terrain"), py::arg("coordinate"));
-  m.def("node_ground_behind", &node_ground_behind, py::arg("terrain"), py::arg("previous_value"), py::arg("x2"));
+  m.def("node_ground_behind", &node_ground_behind, py::arg("terrain"), py::arg("previous_value"),
+        py::arg("x2"));
   m.attr("STEP_TERRAIN_PERIOD") = kStepTerrainPeriod;
 
   py::class_<StochasticTransitions>(m, "StochasticTransitions",
@@ -72,8 +76,8 @@ void expose_stochastic(py::module_& m) {
         for (const TerrainSample& s : t.terrain) w.push_back(s.weight);
         return to_numpy(w);
       });
-  m.def("stochastic_transitions_identity", &stochastic_transitions_identity, py::arg("model"), py::arg("control"),
-        py::arg("terrain"), py::arg("simulator"), py::arg("mesh"), py::arg("actions"));
+  m.def("stochastic_transitions_identity", &stochastic_transitions_identity, py::arg("model"),
+        py::arg("control"), py::arg("terrain"), py::arg("simulator"), py::arg("mesh"), py::arg("actions"));
   m.def(
       "build_stochastic_transitions",
       [](const ModelParams& model, const ControlParams& control, const StochasticTerrainParams& terrain,
@@ -122,7 +126,8 @@ void expose_stochastic(py::module_& m) {
       "run_stochastic_walks",
       [](const ModelParams& model, const ControlParams& control, const StochasticTerrainParams& terrain,
          const MeshCoords& start, const Action& action, py::object mesh, py::object actions,
-         std::vector<std::int32_t> policy, const StochasticWalkParams& params, const SimulatorParams& simulator) {
+         std::vector<std::int32_t> policy, const StochasticWalkParams& params,
+         const SimulatorParams& simulator) {
         WalkPolicy p;
         p.fixed = action;
         if (!mesh.is_none()) p.mesh = mesh.cast<MeshSpec>();
@@ -151,13 +156,14 @@ void expose_stochastic(py::module_& m) {
         d["end"] = to_numpy(end);
         return d;
       },
-      py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("start"), py::arg("action") = Action{},
-      py::arg("mesh") = py::none(), py::arg("actions") = py::none(),
+      py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("start"),
+      py::arg("action") = Action{}, py::arg("mesh") = py::none(), py::arg("actions") = py::none(),
       py::arg("policy") = std::vector<std::int32_t>{}, py::arg("params") = StochasticWalkParams{},
       py::arg("simulator") = SimulatorParams{},
       "Monte Carlo walks on fresh terrain (OpenMP over walks, seeded by terrain.seed): a dict of "
       "arrays steps_to_fall, distance, time, end (StepFailure code, WALK_LEFT_MESH, WALK_CENSORED). "
-      "With a policy (on stochastic_mesh(mesh, terrain.history_nodes)) the nearest node's action, else `action`.");
+      "With a policy (on stochastic_mesh(mesh, terrain.history_nodes)) the nearest node's action, else "
+      "`action`.");
 }
 
 }  // namespace cgopt::python

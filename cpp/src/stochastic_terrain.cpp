@@ -129,10 +129,12 @@ GroundProfile reference_ground_behind(const StochasticTerrainParams& p) {
   return {{-r, 0.0}, {0.0, 0.0}};
 }
 
-GroundProfile ground_behind_after(const GroundProfile& behind, const GroundProfile& ahead, double foothold_x) {
+GroundProfile ground_behind_after(const GroundProfile& behind, const GroundProfile& ahead,
+                                  double foothold_x) {
   if (!(foothold_x > 0.0 && foothold_x < kStepGroundReach))
     throw std::invalid_argument("ground_behind_after: the foothold must lie in (0, " +
-                                std::to_string(kStepGroundReach) + ") m ahead, got " + std::to_string(foothold_x));
+                                std::to_string(kStepGroundReach) + ") m ahead, got " +
+                                std::to_string(foothold_x));
   GroundProfile whole = behind;  // behind ends at x = 0, ahead starts there
   whole.x.insert(whole.x.end(), ahead.x.begin() + 1, ahead.x.end());
   whole.h.insert(whole.h.end(), ahead.h.begin() + 1, ahead.h.end());
@@ -157,8 +159,8 @@ Terrain step_terrain(const GroundProfile& behind, const GroundProfile& ahead) {
       behind.h.back() != 0.0 || ahead.h.front() != 0.0)
     throw std::invalid_argument("step_terrain: the grounds behind and ahead must meet at (0, 0)");
   if (behind.x.front() < -kStepGroundReach || ahead.x.back() > kStepGroundReach)
-    throw std::invalid_argument("step_terrain: ground beyond the reach of " + std::to_string(kStepGroundReach) +
-                                " m");
+    throw std::invalid_argument("step_terrain: ground beyond the reach of " +
+                                std::to_string(kStepGroundReach) + " m");
   std::vector<double> xs(ahead.x), hs(ahead.h);
   for (std::size_t i = 0; i + 1 < behind.x.size(); ++i) {  // x = 0 is the closing knot at P
     xs.push_back(P + behind.x[i]);

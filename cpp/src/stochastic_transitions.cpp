@@ -42,8 +42,9 @@ std::string stochastic_transitions_identity(const ModelParams& model, const Cont
 
 StochasticTransitions build_stochastic_transitions(const ModelParams& model, const ControlParams& control,
                                                    const StochasticTerrainParams& terrain,
-                                                   const SimulatorParams& simulator, const MeshSpec& mesh_spec,
-                                                   const ActionSet& actions, const BuildOptions& options) {
+                                                   const SimulatorParams& simulator,
+                                                   const MeshSpec& mesh_spec, const ActionSet& actions,
+                                                   const BuildOptions& options) {
   model.validate();
   control.validate();
   terrain.validate();

@@ -24,7 +24,8 @@ std::uint64_t mix(std::uint64_t z) {
 /// The action for state s (stance toe at x = 0 of its ground).
 class PolicyLookup {
  public:
-  PolicyLookup(const WalkPolicy& p, int history_nodes) : p_(p), mesh_(stochastic_mesh(p.mesh, history_nodes)) {
+  PolicyLookup(const WalkPolicy& p, int history_nodes)
+      : p_(p), mesh_(stochastic_mesh(p.mesh, history_nodes)) {
     if (p.policy.empty()) return;
     p.actions.validate();
     if (static_cast<std::int64_t>(p.policy.size()) != mesh_.num_nodes())
@@ -52,9 +53,10 @@ class PolicyLookup {
   Mesh mesh_;
 };
 
-WalkOutcome walk(const ModelParams& model, const ControlParams& control, const StochasticTerrainParams& terrain,
-                 const SimulatorParams& simulator, const WalkerState& start, const PolicyLookup& lookup,
-                 const StochasticWalkParams& params, std::uint64_t seed) {
+WalkOutcome walk(const ModelParams& model, const ControlParams& control,
+                 const StochasticTerrainParams& terrain, const SimulatorParams& simulator,
+                 const WalkerState& start, const PolicyLookup& lookup, const StochasticWalkParams& params,
+                 std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   GroundProfile behind = reference_ground_behind(terrain);
   WalkerState s = start;
@@ -68,8 +70,8 @@ WalkOutcome walk(const ModelParams& model, const ControlParams& control, const S
     const double value = draw_terrain_value(terrain, rng);
     const GroundProfile ahead = ground_ahead(terrain, value);
     StepSimulator sim(model, control, step_terrain(behind, ahead), simulator);
-    const std::array<double, kMeshDims> x{history_coordinate(terrain, previous), s.swing_toe_dx(model), s.dtheta1,
-                                          s.dtheta2};
+    const std::array<double, kMeshDims> x{history_coordinate(terrain, previous), s.swing_toe_dx(model),
+                                          s.dtheta1, s.dtheta2};
     const StepOutcome o = sim.step(s, lookup.action(x));
     ++out.steps_to_fall;
     if (!o.ok) {

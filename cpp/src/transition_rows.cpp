@@ -61,8 +61,9 @@ void NodeRows::build(StepSimulator& sim, std::int64_t k, RowFaults& faults, RowL
       continue;
     }
     try {
-      for_each_alpha_step(sim, s, actions_.impulse[j], actions_.alpha_des,
-                          [&](int i, const StepOutcome& o) { store(row(i), o, sim.terrain(), layout, faults); });
+      for_each_alpha_step(sim, s, actions_.impulse[j], actions_.alpha_des, [&](int i, const StepOutcome& o) {
+        store(row(i), o, sim.terrain(), layout, faults);
+      });
     } catch (const std::bad_alloc&) {
       throw;
     } catch (const std::exception& e) {

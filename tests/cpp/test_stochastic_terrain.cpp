@@ -48,11 +48,13 @@ ActionSet small_actions() { return ActionSet{{25.0 * kDeg, 35.0 * kDeg}, {0.0, 2
 std::map<std::int32_t, double> distribution(const Transitions& T, std::int64_t r) {
   std::map<std::int32_t, double> d;
   for (int v = 0; v < kSimplexVertices; ++v)
-    if (T.weight[kSimplexVertices * r + v] > 0.0f) d[T.successor[kSimplexVertices * r + v]] += T.weight[kSimplexVertices * r + v];
+    if (T.weight[kSimplexVertices * r + v] > 0.0f)
+      d[T.successor[kSimplexVertices * r + v]] += T.weight[kSimplexVertices * r + v];
   return d;
 }
 
-void expect_same_distribution(const Transitions& a, std::int64_t ra, const Transitions& b, std::int64_t rb, double tol) {
+void expect_same_distribution(const Transitions& a, std::int64_t ra, const Transitions& b, std::int64_t rb,
+                              double tol) {
   const auto da = distribution(a, ra), db = distribution(b, rb);
   ASSERT_EQ(da.size(), db.size()) << "rows " << ra << ", " << rb;
   for (const auto& [node, w] : da) {
@@ -111,7 +113,7 @@ TEST(StochasticTerrain, StepHeightGroundRampsToALocallyFlatFoothold) {
   EXPECT_NEAR(g.height(0.05), 0.015, 1e-15);
   EXPECT_NEAR(g.height(0.1), 0.03, 1e-15);
   EXPECT_NEAR(g.height(0.6), 0.03, 1e-15);
-  EXPECT_NEAR(g.height(-0.5), 0.0, 1e-15);   // behind: level reference ground
+  EXPECT_NEAR(g.height(-0.5), 0.0, 1e-15);  // behind: level reference ground
   EXPECT_NEAR(g.height(-1.9), 0.0, 1e-15);
   EXPECT_TRUE(g.steps().empty());  // continuous: the toe's clearance is defined everywhere
 }
@@ -147,9 +149,10 @@ TEST(StochasticTransitions, ZeroSdRowsAreTheDeterministicMapsRows) {
   p.model = StochasticModel::kStepHeight;
   p.height_sd = 0.0;
   p.samples = 3;
-  const StochasticTransitions S = build_stochastic_transitions(model, control, p, sim, small_mesh(), small_actions());
-  const Transitions D =
-      build_transitions(model, control, Terrain::flat(1.0), sim, stochastic_mesh(small_mesh()), small_actions());
+  const StochasticTransitions S =
+      build_stochastic_transitions(model, control, p, sim, small_mesh(), small_actions());
+  const Transitions D = build_transitions(model, control, Terrain::flat(1.0), sim,
+                                          stochastic_mesh(small_mesh()), small_actions());
   ASSERT_EQ(S.samples.num_nodes, D.num_nodes);
   ASSERT_EQ(S.samples.num_actions, D.num_actions * 3);
   std::int64_t walking = 0;
@@ -172,7 +175,8 @@ TEST(StochasticTransitions, ZeroSdSlopeRowsMatchAConstantSlope) {
   StochasticTerrainParams p;
   p.slope_sd = 0.0;
   p.samples = 2;
-  const StochasticTransitions S = build_stochastic_transitions(model, control, p, sim, small_mesh(), small_actions());
+  const StochasticTransitions S =
+      build_stochastic_transitions(model, control, p, sim, small_mesh(), small_actions());
   const Transitions D = build_transitions(model, control, Terrain::constant_slope(p.mean_slope, 1.0), sim,
                                           stochastic_mesh(small_mesh()), small_actions());
   std::int64_t walking = 0;
@@ -271,7 +275,8 @@ TEST(StochasticTransitions, HistoryNodesStandOnThePreviousGroundAndSuccessorsCar
   p.samples = 3;
   p.history_nodes = 3;  // the three samples' values exactly: no interpolation along X1m
   const ModelParams model;
-  const StochasticTransitions S = build_stochastic_transitions(model, {}, p, {}, small_mesh(), small_actions());
+  const StochasticTransitions S =
+      build_stochastic_transitions(model, {}, p, {}, small_mesh(), small_actions());
   const Mesh mesh(stochastic_mesh(small_mesh(), 3));
   ASSERT_EQ(S.samples.num_nodes, mesh.num_nodes());
   std::int64_t checked = 0;

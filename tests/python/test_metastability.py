@@ -125,7 +125,6 @@ def test_mfpt_optimal_policy_walks_longer_than_the_distance_optimal(step_height_
     assert np.all(q.max(axis=1) <= m_steps * (1 + 1e-8))
 
 
-
 # A box around the PD + toe-off gait (alpha_des 30 deg, P = 2) on slopes N(0, 3 deg); leaving it is
 # the chain's fall state, and the walks are told so (mesh_exit_is_fall).
 BOX = cgopt.MeshSpec([1, 20, 18, 18], [0.0, -0.75, -1.7, -0.1], [1.0, -0.25, -0.5, 2.5])
@@ -148,7 +147,9 @@ def chain_and_walks(history_nodes, walks=1000):
     runs = {}
     for reseat in (False, True):
         params.reseat = reseat
-        w = cgopt.run_stochastic_walks(model, control, terrain, cgopt.MeshCoords(0, *GAIT), action, BOX, params=params)
+        w = cgopt.run_stochastic_walks(
+            model, control, terrain, cgopt.MeshCoords(0, *GAIT), action, BOX, params=params
+        )
         runs[reseat] = ms.summarise_walks(w, cgopt.WALK_CENSORED)
     return predicted, runs[False], runs[True]
 

@@ -63,9 +63,9 @@ struct StochasticTerrainParams {
   StochasticModel model = StochasticModel::kSlope;
   double mean_slope = -4.0 * kDeg;  ///< [rad], negative downhill
   double slope_sd = 0.5 * kDeg;     ///< [rad]
-  double height_sd = 0.01;                                    ///< [m]
-  double ramp_length = 0.1;                                   ///< [m]
-  int samples = 16;                                           ///< K terrain samples per (node, action)
+  double height_sd = 0.01;          ///< [m]
+  double ramp_length = 0.1;         ///< [m]
+  int samples = 16;                 ///< K terrain samples per (node, action)
   TerrainQuadrature quadrature = TerrainQuadrature::kGaussHermite;
   std::uint64_t seed = 1;  ///< of the Monte Carlo walks' terrain
   int history_nodes = 1;   ///< mesh nodes along the previous step's drawn value (1: the 3-D mesh)
@@ -73,22 +73,28 @@ struct StochasticTerrainParams {
   template <class Visit>
   static void describe_fields(Visit&& visit) {
     using P = StochasticTerrainParams;
-    visit(&P::model, Field{"model", "what is drawn at each step: slope (of the plane ahead) or step_height "
-                                    "(of the next foothold, relative to the stance toe)"});
-    visit(&P::mean_slope,
-          Field{"mean_slope", "slope: mean slope; negative downhill", "rad"}.strictly_between(-1.2, 1.2).in_degrees());
-    visit(&P::slope_sd, Field{"slope_sd", "slope: SD of each step's slope", "rad"}.between(0, 0.5).in_degrees());
+    visit(&P::model, Field{"model",
+                           "what is drawn at each step: slope (of the plane ahead) or step_height "
+                           "(of the next foothold, relative to the stance toe)"});
+    visit(&P::mean_slope, Field{"mean_slope", "slope: mean slope; negative downhill", "rad"}
+                              .strictly_between(-1.2, 1.2)
+                              .in_degrees());
+    visit(&P::slope_sd,
+          Field{"slope_sd", "slope: SD of each step's slope", "rad"}.between(0, 0.5).in_degrees());
     visit(&P::height_sd,
           Field{"height_sd", "step_height: SD of each foothold's height", "m"}.between(0, 0.5));
     visit(&P::ramp_length,
           Field{"ramp_length", "step_height: the ground reaches the foothold's height this far ahead", "m"}
               .strictly_between(0, 1));
-    visit(&P::samples, Field{"samples", "K terrain samples per (node, action) in the transitions"}.between(1, 256));
+    visit(&P::samples,
+          Field{"samples", "K terrain samples per (node, action) in the transitions"}.between(1, 256));
     visit(&P::quadrature, Field{"quadrature", "terrain samples: gauss_hermite or stratified"});
-    visit(&P::seed, Field{"seed", "seed of the Monte Carlo walks (std::mt19937_64)"}.between(0, 9007199254740992.0));
+    visit(&P::seed,
+          Field{"seed", "seed of the Monte Carlo walks (std::mt19937_64)"}.between(0, 9007199254740992.0));
     visit(&P::history_nodes,
-          Field{"history_nodes", "mesh nodes along the previous step's drawn value, spanning the samples' range "
-                                 "(1: the 3-D mesh on the reference ground)"}
+          Field{"history_nodes",
+                "mesh nodes along the previous step's drawn value, spanning the samples' range "
+                "(1: the 3-D mesh on the reference ground)"}
               .between(1, 256));
   }
   /// Throws std::invalid_argument naming a field out of range, or history_nodes > 1 without a

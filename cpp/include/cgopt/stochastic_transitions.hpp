@@ -30,9 +30,9 @@
 namespace cgopt {
 
 struct StochasticTransitions {
-  Transitions samples;                ///< num_actions = actions * K; column a * K + s
-  std::vector<TerrainSample> terrain; ///< the K samples (value, probability)
-  int num_actions = 0;                ///< actions of the MDP (samples.num_actions / K)
+  Transitions samples;                 ///< num_actions = actions * K; column a * K + s
+  std::vector<TerrainSample> terrain;  ///< the K samples (value, probability)
+  int num_actions = 0;                 ///< actions of the MDP (samples.num_actions / K)
   int num_samples() const { return static_cast<int>(terrain.size()); }
 };
 
@@ -56,6 +56,7 @@ std::string stochastic_transitions_identity(const ModelParams& model, const Cont
 StochasticTransitions build_stochastic_transitions(const ModelParams& model, const ControlParams& control,
                                                    const StochasticTerrainParams& terrain,
                                                    const SimulatorParams& simulator, const MeshSpec& mesh,
-                                                   const ActionSet& actions, const BuildOptions& options = {});
+                                                   const ActionSet& actions,
+                                                   const BuildOptions& options = {});
 
 }  // namespace cgopt

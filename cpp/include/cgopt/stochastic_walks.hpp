@@ -53,9 +53,11 @@ struct StochasticWalkParams {
   static void describe_fields(Visit&& visit) {
     using P = StochasticWalkParams;
     visit(&P::walks, Field{"walks", "Monte Carlo walks"}.between(1, 100000000));
-    visit(&P::max_steps, Field{"max_steps", "a walk stops (censored) after this many steps"}.between(1, 1e12));
-    visit(&P::reseat, Field{"reseat", "put the state back on the ground a mesh node assumes after each "
-                                      "step (the mesh's approximation without its interpolation)"});
+    visit(&P::max_steps,
+          Field{"max_steps", "a walk stops (censored) after this many steps"}.between(1, 1e12));
+    visit(&P::reseat, Field{"reseat",
+                            "put the state back on the ground a mesh node assumes after each "
+                            "step (the mesh's approximation without its interpolation)"});
     visit(&P::mesh_exit_is_fall,
           Field{"mesh_exit_is_fall", "end a walk when its state leaves the mesh box (as the chain does)"});
     visit(&P::threads, Field{"threads", "OpenMP threads (0: all cores)"}.between(0, 1024).not_in_config());

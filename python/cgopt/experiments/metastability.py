@@ -1,0 +1,296 @@
+"""Metastability on stochastic slopes (docs/metastability.md): MFPT against the slope SD for the
+passive walker (mean 4 deg downhill) and for PD + toe-off (mean 0 deg), predicted by the chain on
+the mesh (3-D, and with the previous slope kept) and measured by Monte Carlo walks on fresh
+terrain; the quasi-stationary distribution; the distance-optimal and the MFPT-optimal policies.
+
+    python -m cgopt.experiments.metastability [--quick] [--out runs/metastability] [--docs DIR]
+
+Writes <out>/results.json and <out>/*.png; with --docs, also <docs>/figures/metastability_*.png
+and <docs>/data/metastability/results.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+
+import cgopt
+from cgopt import metastability as ms
+
+PAPER_RANGES = ([-0.85, -3.0, -0.1], [-0.15, -0.4, 5.1])
+
+# The two walkers of the IJRR 2009 setting, each with the fixed point it starts from.
+WALKERS = {
+    "passive": dict(
+        control=cgopt.ControlParams.passive(),
+        action=cgopt.Action(0.0, 0.0),
+        mean_deg=-4.0,
+        guess=[-0.53, -1.14, 0.96],
+        sds_deg=[0.1, 0.15, 0.2, 0.3, 0.5, 1.0],
+    ),
+    "pd_toe_off": dict(
+        control=cgopt.ControlParams(),
+        action=cgopt.Action(math.radians(30), 2.0),
+        mean_deg=0.0,
+        guess=[-0.49, -1.03, 0.65],
+        sds_deg=[1.0, 1.5, 2.0, 3.0, 4.0, 6.0],
+    ),
+}
+
+
+def mesh_spec(counts):
+    lo, hi = PAPER_RANGES
+    return cgopt.MeshSpec([1, *counts], [0.0, *lo], [1.0, *hi])
+
+
+def fixed_point(walker):
+    sim = cgopt.StepSimulator(
+        cgopt.ModelParams(), walker["control"], cgopt.Terrain.slope(math.radians(walker["mean_deg"]))
+    )
+    a = walker["action"]
+    fp = cgopt.find_fixed_point(sim, walker["guess"], alpha_des=a.alpha_des, impulse=a.impulse)
+    if fp is None:
+        raise RuntimeError(f"no fixed point near {walker['guess']}")
+    return [float(v) for v in fp.z]
+
+
+def terrain_params(walker, sd_deg, samples, history_nodes=1, seed=1):
+    return cgopt.StochasticTerrainParams(
+        model="slope",
+        mean_slope=math.radians(walker["mean_deg"]),
+        slope_sd=math.radians(sd_deg),
+        samples=samples,
+        history_nodes=history_nodes,
+        seed=seed,
+    )
+
+
+def predict(walker, terrain, spec, z0):
+    """The chain's MFPT of the fixed action at z0, and the analysis."""
+    a = walker["action"]
+    acts = cgopt.ActionSet([a.alpha_des], [a.impulse])
+    st = cgopt.build_stochastic_transitions(
+        cgopt.ModelParams(), walker["control"], terrain, spec, acts, threads=2
+    )
+    mdp = ms.stochastic_mdp(st)
+    an = ms.analyse(ms.policy_chain(mdp, np.zeros(mdp.num_nodes, dtype=int)))
+    mesh = cgopt.Mesh(cgopt.stochastic_mesh(spec, terrain.history_nodes))
+    history = cgopt.history_coordinate(terrain, terrain.mean())
+    return an.at(mesh, *z0, history=history), an
+
+
+def monte_carlo(walker, terrain, z0, walks, max_steps, **kw):
+    params = cgopt.StochasticWalkParams(walks=walks, max_steps=max_steps, threads=2, **kw)
+    w = cgopt.run_stochastic_walks(
+        cgopt.ModelParams(),
+        walker["control"],
+        terrain,
+        cgopt.MeshCoords(0, *z0),
+        walker["action"],
+        params=params,
+    )
+    return ms.summarise_walks(w, cgopt.WALK_CENSORED)
+
+
+def sweep(name, walker, cfg, log):
+    z0 = fixed_point(walker)
+    rows = []
+    for sd in cfg["sds"](walker):
+        row = {"walker": name, "sd_deg": sd}
+        t = time.time()
+        for label, counts, K, H in cfg["meshes"]:
+            m, an = predict(walker, terrain_params(walker, sd, K, H), mesh_spec(counts), z0)
+            row[f"mfpt_{label}"] = m
+            row[f"lambda2_{label}"] = an.spectrum.lambda2
+            row[f"mixing_{label}"] = an.spectrum.mixing_time
+        mc = monte_carlo(walker, terrain_params(walker, sd, 16), z0, cfg["walks"], cfg["max_steps"])
+        row.update(mc.as_dict())
+        # The reseated walker lives far longer: capped (a censored mean is a lower bound).
+        rs = monte_carlo(
+            walker, terrain_params(walker, sd, 16), z0, cfg["walks"], cfg["reseat_max_steps"], reseat=True
+        )
+        row.update(
+            {
+                "reseat_mean": rs.mean,
+                "reseat_ci95": [rs.mean - rs.half_width, rs.mean + rs.half_width],
+                "reseat_censored": rs.censored,
+            }
+        )
+        row["seconds"] = time.time() - t
+        log(json.dumps(row))
+        rows.append(row)
+    return {"fixed_point": z0, "rows": rows}
+
+
+def policies(cfg, log):
+    """Distance-optimal (gamma 0.99) and MFPT-optimal policies of PD + toe-off, 21 set points."""
+    walker = WALKERS["pd_toe_off"]
+    z0 = fixed_point(walker)
+    acts = cgopt.ActionSet.paper_default()
+    out = []
+    for label, counts, K, H in cfg["policy_meshes"]:
+        terrain = terrain_params(walker, cfg["policy_sd"], K, H)
+        spec = mesh_spec(counts)
+        t = time.time()
+        st = cgopt.build_stochastic_transitions(
+            cgopt.ModelParams(), walker["control"], terrain, spec, acts, threads=2
+        )
+        build_s = time.time() - t
+        mdp = ms.stochastic_mdp(st)
+        mesh = cgopt.Mesh(cgopt.stochastic_mesh(spec, H))
+        history = cgopt.history_coordinate(terrain, terrain.mean())
+        dist = ms.solve_policy(mdp, "distance", gamma=0.99)
+        steps = ms.solve_policy(mdp, "steps", gamma=1 - 1e-9, initial=dist.policy)
+        for objective, sol in (("distance", dist), ("mfpt", steps)):
+            an = ms.analyse(ms.policy_chain(mdp, sol.policy), gamma=1 - 1e-12)
+            w = cgopt.run_stochastic_walks(
+                cgopt.ModelParams(),
+                walker["control"],
+                terrain_params(walker, cfg["policy_sd"], K, H, seed=7),
+                cgopt.MeshCoords(0, *z0),
+                mesh=spec,
+                actions=acts,
+                policy=sol.policy.astype(np.int32).tolist(),
+                params=cgopt.StochasticWalkParams(walks=cfg["walks"], max_steps=cfg["max_steps"], threads=2),
+            )
+            mc = ms.summarise_walks(w, cgopt.WALK_CENSORED)
+            row = {
+                "mesh": label,
+                "objective": objective,
+                "sd_deg": cfg["policy_sd"],
+                "build_seconds": build_s,
+                "mfpt_start": an.at(mesh, *z0, history=history),
+                **an.as_dict(),
+                **mc.as_dict(),
+                "distance_per_step": float(np.sum(w["distance"]) / np.sum(w["steps_to_fall"])),
+            }
+            log(json.dumps(row))
+            out.append(row)
+            if objective == "distance" and label == cfg["policy_meshes"][0][0]:
+                qsd_figure_data = (an.spectrum.qsd, spec, H)
+    return out, qsd_figure_data
+
+
+def figures(results, out: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, (name, data) in zip(axes, results["sweeps"].items()):
+        rows = data["rows"]
+        sd = [r["sd_deg"] for r in rows]
+        mean = np.array([r["mc_mean"] for r in rows])
+        lo = mean - np.array([r["mc_ci95"][0] for r in rows])
+        ax.errorbar(sd, mean, yerr=lo, fmt="ko", capsize=3, label="Monte Carlo, fresh terrain (95 %)")
+        ax.plot(
+            sd, [r["reseat_mean"] for r in rows], "k^", mfc="none", label="Monte Carlo, reseated (3-D model)"
+        )
+        for key, style in (("3d", "C0-"), ("3d_fine", "C0--"), ("history", "C3-")):
+            if f"mfpt_{key}" in rows[0]:
+                ax.plot(sd, [r[f"mfpt_{key}"] for r in rows], style, label=results["mesh_labels"][key])
+        ax.set_yscale("log")
+        ax.set_xlabel("slope SD [deg]")
+        ax.set_ylabel("mean steps to fall")
+        ax.set_title(f"{name} (mean slope {WALKERS[name]['mean_deg']:g} deg)")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "metastability_mfpt_sd.png", dpi=120)
+    plt.close(fig)
+
+    qsd, spec, H = results["_qsd"]
+    c = spec.count
+    grid = np.asarray(qsd).reshape(c[3], c[2], c[1], H).sum(axis=(0, 3))  # (X3, X2)
+    fig, ax = plt.subplots(figsize=(5.5, 4.2))
+    im = ax.imshow(
+        grid,
+        origin="lower",
+        aspect="auto",
+        extent=[spec.min[1], spec.max[1], spec.min[2], spec.max[2]],
+        cmap="viridis",
+    )
+    fig.colorbar(im, ax=ax, label="probability")
+    ax.set_xlabel("X2: swing toe relative to stance toe [m]")
+    ax.set_ylabel("X3: stance-leg angular velocity [rad/s]")
+    ax.set_title(f"quasi-stationary distribution, PD + toe-off, SD {results['policy_sd']:g} deg")
+    fig.tight_layout()
+    fig.savefig(out / "metastability_qsd.png", dpi=120)
+    plt.close(fig)
+
+
+def config(quick: bool) -> dict:
+    if quick:
+        return dict(
+            sds=lambda w: w["sds_deg"][2:4],
+            meshes=[("3d", [15, 14, 14], 16, 1), ("history", [15, 14, 14], 8, 5)],
+            walks=200,
+            max_steps=5000,
+            reseat_max_steps=2000,
+            policy_meshes=[("3d", [15, 14, 14], 16, 1)],
+            policy_sd=2.0,
+        )
+    return dict(
+        sds=lambda w: w["sds_deg"],
+        meshes=[
+            ("3d", [15, 14, 14], 16, 1),
+            ("3d_fine", [29, 27, 27], 16, 1),
+            ("history", [29, 27, 27], 8, 5),
+        ],
+        walks=1000,
+        max_steps=20000,
+        reseat_max_steps=2000,
+        policy_meshes=[("3d", [15, 14, 14], 16, 1), ("history", [15, 14, 14], 8, 5)],
+        policy_sd=2.0,
+    )
+
+
+def run(out: Path, quick: bool = False, docs: Path | None = None) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = config(quick)
+
+    def log(msg):
+        print(msg, flush=True)
+
+    results = {
+        "quick": quick,
+        "policy_sd": cfg["policy_sd"],
+        "mesh_labels": {
+            label: f"chain {'x'.join(map(str, counts))}{'' if H == 1 else f' x {H} history'}, K={K}"
+            for label, counts, K, H in cfg["meshes"]
+        },
+        "sweeps": {},
+    }
+    for name, walker in WALKERS.items():
+        results["sweeps"][name] = sweep(name, walker, cfg, log)
+    results["policies"], results["_qsd"] = policies(cfg, log)
+    figures(results, out)
+    del results["_qsd"]
+    (out / "results.json").write_text(json.dumps(results, indent=1))
+    if docs is not None:
+        (docs / "figures").mkdir(parents=True, exist_ok=True)
+        (docs / "data" / "metastability").mkdir(parents=True, exist_ok=True)
+        for f in ("metastability_mfpt_sd.png", "metastability_qsd.png"):
+            shutil.copy(out / f, docs / "figures" / f)
+        shutil.copy(out / "results.json", docs / "data" / "metastability" / "results.json")
+    return results
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out", type=Path, default=Path("runs/metastability"))
+    ap.add_argument("--docs", type=Path, default=None)
+    args = ap.parse_args(argv)
+    run(args.out, args.quick, args.docs)
+
+
+if __name__ == "__main__":
+    main()
