@@ -174,35 +174,19 @@ void expose_mdp(py::module_& m) {
          const ActionSet& actions, const SimulatorParams& simulator, int threads, py::object progress,
          py::object checkpoint, double checkpoint_interval, double progress_interval, py::object log,
          py::object report) {
-        ProgressHook hook{progress};
         BuildOptions opts;
         opts.threads = threads;
-        opts.progress = [&hook](std::int64_t d, std::int64_t t) { return hook(d, t); };
         opts.progress_interval = progress_interval;
-        if (!checkpoint.is_none())
-          opts.checkpoint_path = py::module_::import("os").attr("fspath")(checkpoint).cast<std::string>();
+        opts.checkpoint_path = path_or_empty(checkpoint);
         opts.checkpoint_interval = checkpoint_interval;
         if (!log.is_none())
           opts.log = [&log](const std::string& message) {
             py::gil_scoped_acquire gil;
             log(message);
           };
-        BuildReport local;
-        opts.report = report.is_none() ? &local : report.cast<BuildReport*>();
-        Transitions T;
-        std::string cancelled;
-        {
-          py::gil_scoped_release release;
-          try {
-            T = build_transitions(model, control, terrain, simulator, mesh, actions, opts);
-          } catch (const BuildCancelled& e) {
-            cancelled = e.what();
-          }
-        }
-        hook.rethrow();
-        if (!cancelled.empty())
-          throw py::value_error("transition build stopped by the progress callback (" + cancelled + ")");
-        return T;
+        return run_transition_build(opts, progress, report, [&](const BuildOptions& o) {
+          return build_transitions(model, control, terrain, simulator, mesh, actions, o);
+        });
       },
       py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
       py::arg("simulator") = SimulatorParams{}, py::arg("threads") = 0, py::arg("progress") = py::none(),

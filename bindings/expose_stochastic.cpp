@@ -83,33 +83,18 @@ void expose_stochastic(py::module_& m) {
       [](const ModelParams& model, const ControlParams& control, const StochasticTerrainParams& terrain,
          const MeshSpec& mesh, const ActionSet& actions, const SimulatorParams& simulator, int threads,
          py::object progress, py::object checkpoint, py::object report) {
-        ProgressHook hook{progress};
         BuildOptions opts;
         opts.threads = threads;
-        opts.progress = [&hook](std::int64_t d, std::int64_t t) { return hook(d, t); };
-        if (!checkpoint.is_none())
-          opts.checkpoint_path = py::module_::import("os").attr("fspath")(checkpoint).cast<std::string>();
-        BuildReport local;
-        opts.report = report.is_none() ? &local : report.cast<BuildReport*>();
-        StochasticTransitions T;
-        std::string cancelled;
-        {
-          py::gil_scoped_release release;
-          try {
-            T = build_stochastic_transitions(model, control, terrain, simulator, mesh, actions, opts);
-          } catch (const BuildCancelled& e) {
-            cancelled = e.what();
-          }
-        }
-        hook.rethrow();
-        if (!cancelled.empty())
-          throw py::value_error("transition build stopped by the progress callback (" + cancelled + ")");
-        return T;
+        opts.checkpoint_path = path_or_empty(checkpoint);
+        return run_transition_build(opts, progress, report, [&](const BuildOptions& o) {
+          return build_stochastic_transitions(model, control, terrain, simulator, mesh, actions, o);
+        });
       },
       py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
       py::arg("simulator") = SimulatorParams{}, py::arg("threads") = 0, py::arg("progress") = py::none(),
       py::arg("checkpoint") = py::none(), py::arg("report") = py::none(),
-      "K terrain samples per (node, action) on the 3-D mesh (X1m dropped); OpenMP, checkpoints and "
+      "K terrain samples per (node, action) on the stochastic mesh (stochastic_mesh); OpenMP, checkpoints "
+      "and "
       "progress as build_transitions.");
 
   py::class_<StochasticWalkParams> walks(m, "StochasticWalkParams",

@@ -3,9 +3,13 @@
 
 #include <cstdint>
 #include <exception>
+#include <string>
+#include <utility>
 
 #include <Python.h>
 #include <pybind11/pybind11.h>
+
+#include "cgopt/transition_builder.hpp"
 
 namespace cgopt::python {
 
@@ -35,5 +39,37 @@ struct ProgressHook {
     if (error) std::rethrow_exception(error);
   }
 };
+
+/// A path-like argument (or None) as a path ("" for None).
+inline std::string path_or_empty(const pybind11::object& path) {
+  if (path.is_none()) return "";
+  return pybind11::module_::import("os").attr("fspath")(path).cast<std::string>();
+}
+
+/// Runs build(options), a transition build, with the GIL released: progress and Ctrl-C through
+/// `progress` (a callable or None), the report into `report` (a BuildReport or None). A build the
+/// callback stopped raises ValueError; an interrupted one re-raises KeyboardInterrupt.
+template <class Build>
+auto run_transition_build(BuildOptions options, const pybind11::object& progress,
+                          const pybind11::object& report, Build&& build) {
+  ProgressHook hook{progress};
+  options.progress = [&hook](std::int64_t d, std::int64_t t) { return hook(d, t); };
+  BuildReport local;
+  options.report = report.is_none() ? &local : report.cast<BuildReport*>();
+  decltype(build(options)) out;
+  std::string cancelled;
+  {
+    pybind11::gil_scoped_release release;
+    try {
+      out = build(options);
+    } catch (const BuildCancelled& e) {
+      cancelled = e.what();
+    }
+  }
+  hook.rethrow();
+  if (!cancelled.empty())
+    throw pybind11::value_error("transition build stopped by the progress callback (" + cancelled + ")");
+  return out;
+}
 
 }  // namespace cgopt::python

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 
 #include <omp.h>
 
@@ -9,6 +10,11 @@ namespace cgopt::detail {
 
 ChunkedBuild::ChunkedBuild(Transitions& T, const BuildOptions& options, BuildReport& report)
     : T_(T), options_(options), report_(report), nodes_(T.num_nodes) {
+  if (options.threads < 0 || options.threads > 1024)
+    throw std::invalid_argument("build: threads must be in [0, 1024] (0: all cores), got " +
+                                std::to_string(options.threads));
+  if (!(options.progress_interval >= 0.0) || !(options.checkpoint_interval >= 0.0))
+    throw std::invalid_argument("build: progress_interval and checkpoint_interval must be >= 0 s");
   // The checkpoint: rows it holds are taken as they are; a checkpoint that cannot be written
   // only costs the ability to resume.
   std::vector<std::uint8_t> done(static_cast<std::size_t>(nodes_), 0);

@@ -25,7 +25,8 @@ class ChunkedBuild {
   /// Opens the checkpoint options.checkpoint_path, if one is asked for (the rows it holds are
   /// copied into T, whose identity and shape must be set; a checkpoint that cannot be opened only
   /// costs the ability to resume), and lists the chunks with a node still to build. Sets
-  /// report.checkpoint and report.resumed_nodes (the report is kept by reference).
+  /// report.checkpoint and report.resumed_nodes (the report is kept by reference). Throws
+  /// std::invalid_argument for options out of range (threads, intervals).
   ChunkedBuild(Transitions& T, const BuildOptions& options, BuildReport& report);
   ~ChunkedBuild();
 

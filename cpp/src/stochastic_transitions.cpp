@@ -61,9 +61,6 @@ StochasticTransitions build_stochastic_transitions(const ModelParams& model, con
     throw std::invalid_argument("stochastic transitions: actions x samples = " +
                                 std::to_string(static_cast<long>(actions.size()) * K) + " exceeds " +
                                 std::to_string(kMaxActions));
-  if (options.threads < 0 || options.threads > 1024)
-    throw std::invalid_argument("build: threads must be in [0, 1024] (0: all cores), got " +
-                                std::to_string(options.threads));
   const Mesh mesh(stochastic_mesh(mesh_spec, terrain.history_nodes));
   StochasticTransitions out;
   out.terrain = terrain_samples(terrain);
@@ -86,23 +83,15 @@ StochasticTransitions build_stochastic_transitions(const ModelParams& model, con
     next_x1.push_back(history_coordinate(terrain, s.value));
   }
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  std::vector<detail::RowFaults> faults(threads);
   const detail::NodeRows rows(model, mesh, actions, T);
-  chunks.run(threads, [&](int thread, std::int64_t k) {
+  detail::build_node_rows(chunks, report, threads, [&](int, std::int64_t k, detail::RowFaults& faults) {
     const MeshCoords c = mesh.node_coords(k);
     const GroundProfile behind = node_ground_behind(terrain, history_value(terrain, c.x1), c.x2);
     for (int s = 0; s < K; ++s) {
       StepSimulator sim(model, control, step_terrain(behind, ahead[s]), simulator);
-      rows.build(sim, k, faults[thread], detail::RowLayout{K, s, true, next_x1[s]});
+      rows.build(sim, k, faults, detail::RowLayout{K, s, true, next_x1[s]});
     }
   });
-
-  detail::RowFaults all;
-  for (const detail::RowFaults& f : faults) all.merge(f);
-  report.exceptions = all.exceptions;
-  report.first_failure_row = all.first_row;
-  report.first_failure_message = all.first_message;
-  chunks.finish();
   return out;
 }
 

@@ -50,11 +50,6 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
     s << "mesh x1 range [0, " << mesh_spec.period() << ") must equal the terrain period " << terrain.period();
     throw std::invalid_argument(s.str());
   }
-  if (options.threads < 0 || options.threads > 1024)
-    throw std::invalid_argument("build: threads must be in [0, 1024] (0: all cores), got " +
-                                std::to_string(options.threads));
-  if (!(options.progress_interval >= 0.0) || !(options.checkpoint_interval >= 0.0))
-    throw std::invalid_argument("build: progress_interval and checkpoint_interval must be >= 0 s");
   Transitions T;
   T.resize(mesh.num_nodes(), actions.size());
   T.identity = transitions_identity(model, control, terrain, simulator, mesh_spec, actions);
@@ -69,16 +64,10 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
   std::vector<std::unique_ptr<StepSimulator>> pool;
   for (int t = 0; t < threads; ++t)
     pool.push_back(std::make_unique<StepSimulator>(model, control, terrain, simulator));
-  std::vector<detail::RowFaults> faults(threads);
   const detail::NodeRows rows(model, mesh, actions, T);
-  chunks.run(threads, [&](int thread, std::int64_t k) { rows.build(*pool[thread], k, faults[thread]); });
-
-  detail::RowFaults all;
-  for (const detail::RowFaults& f : faults) all.merge(f);
-  report.exceptions = all.exceptions;
-  report.first_failure_row = all.first_row;
-  report.first_failure_message = all.first_message;
-  chunks.finish();
+  detail::build_node_rows(
+      chunks, report, threads,
+      [&](int thread, std::int64_t k, detail::RowFaults& faults) { rows.build(*pool[thread], k, faults); });
   return T;
 }
 

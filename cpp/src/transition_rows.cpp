@@ -83,4 +83,16 @@ void NodeRows::build(StepSimulator& sim, std::int64_t k, RowFaults& faults, RowL
   }
 }
 
+void build_node_rows(ChunkedBuild& chunks, BuildReport& report, int threads,
+                     const std::function<void(int, std::int64_t, RowFaults&)>& build_node) {
+  std::vector<RowFaults> faults(threads);
+  chunks.run(threads, [&](int thread, std::int64_t k) { build_node(thread, k, faults[thread]); });
+  RowFaults all;
+  for (const RowFaults& f : faults) all.merge(f);
+  report.exceptions = all.exceptions;
+  report.first_failure_row = all.first_row;
+  report.first_failure_message = all.first_message;
+  chunks.finish();
+}
+
 }  // namespace cgopt::detail

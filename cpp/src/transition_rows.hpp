@@ -5,6 +5,7 @@
 /// Private to the transition build; chunked_build.hpp runs it over the nodes.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "cgopt/action_set.hpp"
@@ -13,6 +14,8 @@
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/transitions.hpp"
+
+#include "chunked_build.hpp"
 
 namespace cgopt::detail {
 
@@ -64,5 +67,11 @@ class NodeRows {
   const ActionSet& actions_;
   Transitions& T_;
 };
+
+/// Runs a build's nodes through `chunks` on `threads` threads, build_node(thread, node, faults)
+/// filling each node's rows with its thread's RowFaults, then puts the merged faults into the
+/// report and ends the build (ChunkedBuild::finish: may throw BuildCancelled or what stopped it).
+void build_node_rows(ChunkedBuild& chunks, BuildReport& report, int threads,
+                     const std::function<void(int, std::int64_t, RowFaults&)>& build_node);
 
 }  // namespace cgopt::detail
