@@ -21,7 +21,17 @@ single best node); "walks" means a trial reached the full duration without a fal
     first, (node, best) = ex.best_trial(s, "lookahead", 60.0, 5)
 """
 
-from . import airborne, gaits, interpolation, ledger, one_step, rough_limits, scan, strategies  # noqa: E402
+from . import (  # noqa: E402
+    airborne,
+    gaits,
+    interpolation,
+    ledger,
+    metastability,
+    one_step,
+    rough_limits,
+    scan,
+    strategies,
+)
 from .interpolation import gap_study  # noqa: F401
 from .scan import bisect_scale, walks_at  # noqa: F401
 from .solving import (  # noqa: F401
@@ -71,4 +81,5 @@ STUDIES = {
     "gaits": gaits.run,
     "airborne": airborne.run,
     "ledger": ledger.run,
+    "metastability": metastability.study,  # docs/metastability.md
 }
