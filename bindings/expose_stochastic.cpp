@@ -82,17 +82,21 @@ void expose_stochastic(py::module_& m) {
       "build_stochastic_transitions",
       [](const ModelParams& model, const ControlParams& control, const StochasticTerrainParams& terrain,
          const MeshSpec& mesh, const ActionSet& actions, const SimulatorParams& simulator, int threads,
-         py::object progress, py::object checkpoint, py::object report) {
+         py::object progress, py::object checkpoint, double checkpoint_interval, double progress_interval,
+         py::object report) {
         BuildOptions opts;
         opts.threads = threads;
         opts.checkpoint_path = path_or_empty(checkpoint);
+        opts.checkpoint_interval = checkpoint_interval;
+        opts.progress_interval = progress_interval;
         return run_transition_build(opts, progress, report, [&](const BuildOptions& o) {
           return build_stochastic_transitions(model, control, terrain, simulator, mesh, actions, o);
         });
       },
       py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
       py::arg("simulator") = SimulatorParams{}, py::arg("threads") = 0, py::arg("progress") = py::none(),
-      py::arg("checkpoint") = py::none(), py::arg("report") = py::none(),
+      py::arg("checkpoint") = py::none(), py::arg("checkpoint_interval") = 30.0,
+      py::arg("progress_interval") = 0.5, py::arg("report") = py::none(),
       "K terrain samples per (node, action) on the stochastic mesh (stochastic_mesh); OpenMP, checkpoints "
       "and "
       "progress as build_transitions.");

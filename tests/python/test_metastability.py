@@ -171,3 +171,26 @@ def test_three_d_chain_predicts_the_reseated_walker_not_the_fresh_one():
     predicted, fresh, reseat = chain_and_walks(history_nodes=1)
     assert reseat.mean > 2 * fresh.mean
     assert abs(predicted - reseat.mean) < abs(predicted - fresh.mean)
+
+
+def test_a_stopped_stochastic_build_resumes_from_its_checkpoint_bit_identically(step_height_mdp, tmp_path):
+    terrain, actions, reference, _ = step_height_mdp
+    args = (cgopt.ModelParams(), cgopt.ControlParams(), terrain, SMALL, actions)
+    path = tmp_path / "s.partial"
+    with pytest.raises(ValueError, match="stopped"):
+        cgopt.build_stochastic_transitions(
+            *args,
+            threads=1,
+            checkpoint=path,
+            checkpoint_interval=0.0,
+            progress_interval=0.0,
+            progress=lambda done, total: done < 0.4 * total,
+        )
+    assert path.exists()
+    report = cgopt.BuildReport()
+    st = cgopt.build_stochastic_transitions(*args, threads=2, checkpoint=path, report=report)
+    assert 0 < report.resumed_nodes < st.samples.num_nodes
+    assert report.resumed_nodes + report.built_nodes == st.samples.num_nodes
+    for field in ("successor", "weight", "reward", "outcome"):
+        np.testing.assert_array_equal(getattr(st.samples, field), getattr(reference.samples, field))
+    assert not path.exists()

@@ -26,7 +26,6 @@ from . import (  # noqa: E402
     gaits,
     interpolation,
     ledger,
-    metastability,
     one_step,
     rough_limits,
     scan,
@@ -70,6 +69,15 @@ from .vocabulary import (  # noqa: F401
     terrain_statistics,
 )
 
+
+def _metastability(ctx, out, quick=False):
+    """The stochastic-terrain study: <out>/metastability/results.json and figures (imported on use,
+    since it also runs as ``python -m cgopt.experiments.metastability``)."""
+    from .metastability import study
+
+    return study(ctx, out, quick)
+
+
 #: The studies by the name the command and docs/results.md use: name -> run(ctx, out, quick=False, ...),
 #: which writes <out>/<name>/results.csv, results.md and figures and returns the rows.
 STUDIES = {
@@ -81,5 +89,5 @@ STUDIES = {
     "gaits": gaits.run,
     "airborne": airborne.run,
     "ledger": ledger.run,
-    "metastability": metastability.study,  # docs/metastability.md
+    "metastability": _metastability,  # docs/metastability.md
 }
