@@ -44,6 +44,21 @@ MeshSpec small_mesh() {
 
 ActionSet small_actions() { return ActionSet{{25.0 * kDeg, 35.0 * kDeg}, {0.0, 2.0}}; }
 
+StochasticTerrainParams step_heights(double sd) {
+  StochasticTerrainParams p;
+  p.model = StochasticModel::kStepHeight;
+  p.height_sd = sd;
+  return p;
+}
+
+/// The README's PD + toe-off action (alpha_des 30 deg, P = 2) and its flat-ground gait.
+WalkPolicy pd_toe_off() {
+  WalkPolicy policy;
+  policy.fixed = Action{30.0 * kDeg, 2.0};
+  return policy;
+}
+const MeshCoords kGait{0.0, -0.49, -1.03, 0.65};
+
 /// A row's successors as node -> total weight (slots holding one node summed).
 std::map<std::int32_t, double> distribution(const Transitions& T, std::int64_t r) {
   std::map<std::int32_t, double> d;
@@ -192,9 +207,7 @@ TEST(StochasticTransitions, ZeroSdSlopeRowsMatchAConstantSlope) {
 }
 
 TEST(StochasticTransitions, SameRowsForAnyNumberOfThreads) {
-  StochasticTerrainParams p;
-  p.model = StochasticModel::kStepHeight;
-  p.height_sd = 0.01;
+  StochasticTerrainParams p = step_heights(0.01);
   p.samples = 4;
   BuildOptions one, two;
   one.threads = 1;
@@ -208,21 +221,16 @@ TEST(StochasticTransitions, SameRowsForAnyNumberOfThreads) {
 }
 
 TEST(StochasticWalks, ReproducibleForAnyNumberOfThreadsAndSeedDependent) {
-  StochasticTerrainParams p;
-  p.model = StochasticModel::kStepHeight;
-  p.height_sd = 0.01;
+  StochasticTerrainParams p = step_heights(0.01);
   StochasticWalkParams w;
   w.walks = 16;
   w.max_steps = 200;
-  WalkPolicy policy;
-  policy.fixed = Action{30.0 * kDeg, 2.0};
-  const MeshCoords start{0.0, -0.49, -1.03, 0.65};
   w.threads = 1;
-  const auto a = run_stochastic_walks({}, {}, p, {}, start, policy, w);
+  const auto a = run_stochastic_walks({}, {}, p, {}, kGait, pd_toe_off(), w);
   w.threads = 2;
-  const auto b = run_stochastic_walks({}, {}, p, {}, start, policy, w);
+  const auto b = run_stochastic_walks({}, {}, p, {}, kGait, pd_toe_off(), w);
   p.seed = 2;
-  const auto c = run_stochastic_walks({}, {}, p, {}, start, policy, w);
+  const auto c = run_stochastic_walks({}, {}, p, {}, kGait, pd_toe_off(), w);
   bool differs = false;
   for (int i = 0; i < w.walks; ++i) {
     EXPECT_EQ(a[i].steps_to_fall, b[i].steps_to_fall);
@@ -235,15 +243,10 @@ TEST(StochasticWalks, ReproducibleForAnyNumberOfThreadsAndSeedDependent) {
 
 TEST(StochasticWalks, ZeroSdWalkerOnItsLimitCycleIsCensored) {
   // Flat ground with sd 0 is deterministic: the PD + toe-off gait of the README walks on.
-  StochasticTerrainParams p;
-  p.model = StochasticModel::kStepHeight;
-  p.height_sd = 0.0;
   StochasticWalkParams w;
   w.walks = 2;
   w.max_steps = 50;
-  WalkPolicy policy;
-  policy.fixed = Action{30.0 * kDeg, 2.0};
-  const auto out = run_stochastic_walks({}, {}, p, {}, {0.0, -0.49, -1.03, 0.65}, policy, w);
+  const auto out = run_stochastic_walks({}, {}, step_heights(0.0), {}, kGait, pd_toe_off(), w);
   for (const WalkOutcome& o : out) {
     EXPECT_EQ(o.end, kWalkCensored);
     EXPECT_EQ(o.steps_to_fall, 50);
