@@ -86,10 +86,19 @@ double draw_terrain_value(const StochasticTerrainParams& p, std::mt19937_64& rng
 }
 
 namespace {
-/// The range history_coordinate() spans: the lowest and highest sample.
+/// The range history_coordinate() spans: the lowest and highest sample, mean + sd z for the
+/// extreme nodes z = -z_max, z_max (exactly symmetric). z_max is cached per thread: this sits in
+/// the walks' step loop, and the nodes cost an eigen-decomposition.
 std::pair<double, double> history_range(const StochasticTerrainParams& p) {
-  const std::vector<TerrainSample> s = terrain_samples(p);
-  return {s.front().value, s.back().value};
+  thread_local int cached_points = 0;
+  thread_local TerrainQuadrature cached_quadrature = TerrainQuadrature::kGaussHermite;
+  thread_local double z_max = 0.0;
+  if (cached_points != p.samples || cached_quadrature != p.quadrature) {
+    z_max = standard_normal_quadrature(p.samples, p.quadrature).back().value;
+    cached_points = p.samples;
+    cached_quadrature = p.quadrature;
+  }
+  return {p.mean() + p.sd() * -z_max, p.mean() + p.sd() * z_max};
 }
 }  // namespace
 
