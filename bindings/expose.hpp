@@ -10,4 +10,5 @@ void expose_mdp(pybind11::module_& m);
 void expose_config(pybind11::module_& m);
 void expose_analysis(pybind11::module_& m);
 void expose_footstep(pybind11::module_& m);
+void expose_stochastic(pybind11::module_& m);
 }  // namespace cgopt::python

@@ -14,6 +14,7 @@
 #include "described_class.hpp"
 #include "expose.hpp"
 #include "numpy_arrays.hpp"
+#include "progress_hook.hpp"
 
 namespace py = pybind11;
 
@@ -34,32 +35,6 @@ void require_finite(const std::array<double, 4>& x) {
     if (!std::isfinite(v)) throw py::value_error("mesh point must be finite, got NaN or infinity");
 }
 
-/// Progress hook for long C++ work with the GIL released: checks Ctrl-C and calls the user's
-/// callback from the calling (main) thread; never throws into OpenMP code.
-struct ProgressHook {
-  py::object callback;
-  bool interrupted = false;
-  std::exception_ptr error;
-  bool operator()(std::int64_t done, std::int64_t total) {
-    py::gil_scoped_acquire gil;
-    if (PyErr_CheckSignals() != 0) {
-      interrupted = true;
-      return false;
-    }
-    if (callback.is_none()) return true;
-    try {
-      py::object r = callback(done, total);
-      return r.is_none() || r.cast<bool>();
-    } catch (...) {
-      error = std::current_exception();
-      return false;
-    }
-  }
-  void rethrow() {
-    if (interrupted) throw py::error_already_set();
-    if (error) std::rethrow_exception(error);
-  }
-};
 }  // namespace
 
 void expose_mdp(py::module_& m) {
@@ -199,35 +174,19 @@ void expose_mdp(py::module_& m) {
          const ActionSet& actions, const SimulatorParams& simulator, int threads, py::object progress,
          py::object checkpoint, double checkpoint_interval, double progress_interval, py::object log,
          py::object report) {
-        ProgressHook hook{progress};
         BuildOptions opts;
         opts.threads = threads;
-        opts.progress = [&hook](std::int64_t d, std::int64_t t) { return hook(d, t); };
         opts.progress_interval = progress_interval;
-        if (!checkpoint.is_none())
-          opts.checkpoint_path = py::module_::import("os").attr("fspath")(checkpoint).cast<std::string>();
+        opts.checkpoint_path = path_or_empty(checkpoint);
         opts.checkpoint_interval = checkpoint_interval;
         if (!log.is_none())
           opts.log = [&log](const std::string& message) {
             py::gil_scoped_acquire gil;
             log(message);
           };
-        BuildReport local;
-        opts.report = report.is_none() ? &local : report.cast<BuildReport*>();
-        Transitions T;
-        std::string cancelled;
-        {
-          py::gil_scoped_release release;
-          try {
-            T = build_transitions(model, control, terrain, simulator, mesh, actions, opts);
-          } catch (const BuildCancelled& e) {
-            cancelled = e.what();
-          }
-        }
-        hook.rethrow();
-        if (!cancelled.empty())
-          throw py::value_error("transition build stopped by the progress callback (" + cancelled + ")");
-        return T;
+        return run_transition_build(opts, progress, report, [&](const BuildOptions& o) {
+          return build_transitions(model, control, terrain, simulator, mesh, actions, o);
+        });
       },
       py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
       py::arg("simulator") = SimulatorParams{}, py::arg("threads") = 0, py::arg("progress") = py::none(),

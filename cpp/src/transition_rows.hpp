@@ -5,6 +5,7 @@
 /// Private to the transition build; chunked_build.hpp runs it over the nodes.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "cgopt/action_set.hpp"
@@ -13,6 +14,8 @@
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/transitions.hpp"
+
+#include "chunked_build.hpp"
 
 namespace cgopt::detail {
 
@@ -28,28 +31,47 @@ struct RowFaults {
   void merge(const RowFaults& other);
 };
 
+/// Where an action's row sits among a node's rows, column action * stride + offset, and what
+/// X1m means. The deterministic build uses stride 1 and X1m = the stance toe's x. The stochastic
+/// build (stochastic_transitions.hpp) stores terrain sample s of action a in column a * K + s and
+/// sets `relative`: every step's ground has its stance toe at x = 0, and X1m is the history
+/// coordinate, of the node (ignored here: the simulator's ground already holds it) and of every
+/// successor (`next_x1`, the coordinate of the sample this step was taken on).
+struct RowLayout {
+  int stride = 1;
+  int offset = 0;
+  bool relative = false;
+  double next_x1 = 0.0;
+};
+
 /// Fills the rows of mesh nodes into transitions T (sized by Transitions::resize, all falls).
 /// Every row depends only on its node and action, so nodes may be built in any order and on
 /// any thread, each with its own simulator.
 class NodeRows {
  public:
-  NodeRows(const ModelParams& model, const Terrain& terrain, const Mesh& mesh, const ActionSet& actions,
-           Transitions& T)
-      : model_(model), terrain_(terrain), mesh_(mesh), actions_(actions), T_(T) {}
+  NodeRows(const ModelParams& model, const Mesh& mesh, const ActionSet& actions, Transitions& T)
+      : model_(model), mesh_(mesh), actions_(actions), T_(T) {}
 
-  /// The rows of node k for every action, stepped with `sim` (whose model and terrain are this
-  /// builder's). Throws only std::bad_alloc.
-  void build(StepSimulator& sim, std::int64_t k, RowFaults& faults) const;
+  /// The rows of node k for every action, stepped with `sim` (whose model is this builder's; the
+  /// node's state stands on, and its successors are read on, the simulator's terrain), stored in
+  /// the columns `layout` gives. Throws only std::bad_alloc.
+  void build(StepSimulator& sim, std::int64_t k, RowFaults& faults, RowLayout layout = {}) const;
 
  private:
   /// Row r from the step's outcome: its successors and reward, or a fall and why.
-  void store(std::int64_t r, const StepOutcome& o, RowFaults& faults) const;
+  void store(std::int64_t r, const StepOutcome& o, const Terrain& terrain, const RowLayout& layout,
+             RowFaults& faults) const;
 
   const ModelParams& model_;
-  const Terrain& terrain_;
   const Mesh& mesh_;
   const ActionSet& actions_;
   Transitions& T_;
 };
+
+/// Runs a build's nodes through `chunks` on `threads` threads, build_node(thread, node, faults)
+/// filling each node's rows with its thread's RowFaults, then puts the merged faults into the
+/// report and ends the build (ChunkedBuild::finish: may throw BuildCancelled or what stopped it).
+void build_node_rows(ChunkedBuild& chunks, BuildReport& report, int threads,
+                     const std::function<void(int, std::int64_t, RowFaults&)>& build_node);
 
 }  // namespace cgopt::detail

@@ -21,7 +21,16 @@ single best node); "walks" means a trial reached the full duration without a fal
     first, (node, best) = ex.best_trial(s, "lookahead", 60.0, 5)
 """
 
-from . import airborne, gaits, interpolation, ledger, one_step, rough_limits, scan, strategies  # noqa: E402
+from . import (  # noqa: E402
+    airborne,
+    gaits,
+    interpolation,
+    ledger,
+    one_step,
+    rough_limits,
+    scan,
+    strategies,
+)
 from .interpolation import gap_study  # noqa: F401
 from .scan import bisect_scale, walks_at  # noqa: F401
 from .solving import (  # noqa: F401
@@ -60,6 +69,15 @@ from .vocabulary import (  # noqa: F401
     terrain_statistics,
 )
 
+
+def _metastability(ctx, out, quick=False):
+    """The stochastic-terrain study: <out>/metastability/results.json and figures (imported on use,
+    since it also runs as ``python -m cgopt.experiments.metastability``)."""
+    from .metastability import study
+
+    return study(ctx, out, quick)
+
+
 #: The studies by the name the command and docs/results.md use: name -> run(ctx, out, quick=False, ...),
 #: which writes <out>/<name>/results.csv, results.md and figures and returns the rows.
 STUDIES = {
@@ -71,4 +89,5 @@ STUDIES = {
     "gaits": gaits.run,
     "airborne": airborne.run,
     "ledger": ledger.run,
+    "metastability": _metastability,  # docs/metastability.md
 }
