@@ -126,15 +126,15 @@ set_target_properties(cgopt_terrain PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
 cgopt_layer(cgopt_simulation swing_integrator.cpp cvode_integrator.cpp step_simulator.cpp
             energy_ledger.cpp)
 # mdp: mesh, actions, transitions (rows, chunked build, checkpoint, file), value iteration, the
-# stochastic-terrain transitions
+# stochastic-terrain transitions, their merged MDP and its first-passage analysis
 cgopt_layer(cgopt_mdp mesh.cpp action_set.cpp transitions.cpp build_checkpoint.cpp
             transition_rows.cpp chunked_build.cpp transition_builder.cpp value_iteration.cpp
-            stochastic_transitions.cpp)
+            stochastic_transitions.cpp stochastic_mdp.cpp first_passage.cpp)
 # control: high-level controllers, trials, their metrics, Monte Carlo walks on stochastic terrain
 cgopt_layer(cgopt_control controllers.cpp trial.cpp trial_metrics.cpp stochastic_walks.cpp)
 # job: the configuration and cg_solve's pipeline (a file per stage), the scan, run-folder files
 cgopt_layer(cgopt_job config.cpp controller_factory.cpp pipeline.cpp pipeline_transitions.cpp
-            pipeline_solve.cpp pipeline_simulate.cpp scan.cpp progress_reporter.cpp run_files.cpp)
+            pipeline_solve.cpp pipeline_simulate.cpp pipeline_stochastic.cpp scan.cpp progress_reporter.cpp run_files.cpp)
 
 set(_cgopt_objects)
 foreach(layer IN LISTS CGOPT_LAYERS)

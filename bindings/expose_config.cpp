@@ -29,6 +29,8 @@ void expose_config(py::module_& m) {
       .def_readwrite("solver", &Config::solver)
       .def_readwrite("trial", &Config::trial)
       .def_readwrite("initial", &Config::initial)
+      .def_readwrite("stochastic", &Config::stochastic)
+      .def_readwrite("walks", &Config::walks)
       .def_readwrite("output_dir", &Config::output_dir)
       .def(
           "terrain", [](const Config& c) { return c.terrain.build(); }, "The configured terrain.");

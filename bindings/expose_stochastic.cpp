@@ -1,9 +1,13 @@
 // Stochastic terrain: its parameters, samples and step grounds, the 3-D-mesh transitions, and
-// Monte Carlo walks (the MFPT analysis on top is python/cgopt/metastability.py).
+// Monte Carlo walks, the merged MDP, its policies and the first-passage analysis (the helpers on
+// top are python/cgopt/metastability.py).
+#include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include "cgopt/first_passage.hpp"
+#include "cgopt/stochastic_mdp.hpp"
 #include "cgopt/stochastic_terrain.hpp"
 #include "cgopt/stochastic_transitions.hpp"
 #include "cgopt/stochastic_walks.hpp"
@@ -16,6 +20,88 @@
 namespace py = pybind11;
 
 namespace cgopt::python {
+namespace {
+/// nodes x actions as a 2-D array.
+py::array_t<double> per_node_action(const std::vector<double>& v, const StochasticMdp& mdp) {
+  return to_numpy(v).reshape(
+      {static_cast<py::ssize_t>(mdp.num_nodes), static_cast<py::ssize_t>(mdp.num_actions)});
+}
+
+/// The walks of run_stochastic_walks' dict, back as outcomes.
+std::vector<WalkOutcome> walks_from_dict(const py::dict& d) {
+  const auto steps = d["steps_to_fall"].cast<py::array_t<std::int64_t, py::array::forcecast>>();
+  const auto distance = d["distance"].cast<py::array_t<double, py::array::forcecast>>();
+  const auto time = d["time"].cast<py::array_t<double, py::array::forcecast>>();
+  const auto end = d["end"].cast<py::array_t<std::uint8_t, py::array::forcecast>>();
+  const py::ssize_t n = steps.size();
+  if (distance.size() != n || time.size() != n || end.size() != n)
+    throw py::value_error(
+        "summarise_walks: the arrays steps_to_fall, distance, time and end differ in length");
+  std::vector<WalkOutcome> out(static_cast<std::size_t>(n));
+  for (py::ssize_t i = 0; i < n; ++i) out[i] = {steps.at(i), distance.at(i), time.at(i), end.at(i)};
+  return out;
+}
+
+void expose_first_passage(py::module_& m) {
+  py::class_<StochasticMdp>(m, "StochasticMdp",
+                            "The stochastic MDP with its terrain samples merged (merge_terrain_samples).")
+      .def_readonly("P", &StochasticMdp::P, "(nodes * actions) x nodes probabilities (scipy csr_matrix)")
+      .def_property_readonly(
+          "fall", [](const StochasticMdp& d) { return per_node_action(d.fall, d); },
+          "nodes x actions: probability of the fall")
+      .def_property_readonly(
+          "distance", [](const StochasticMdp& d) { return per_node_action(d.distance, d); },
+          "nodes x actions: expected distance of the step [m]")
+      .def_readonly("num_nodes", &StochasticMdp::num_nodes)
+      .def_readonly("num_actions", &StochasticMdp::num_actions);
+  m.def("merge_terrain_samples", &merge_terrain_samples, py::arg("transitions"),
+        "One sparse row per (node, action): the K terrain-sample rows mixed by their probabilities.");
+  m.def("policy_chain", &policy_chain, py::arg("mdp"), py::arg("policy"),
+        "Q: the policy's substochastic chain over the nodes (scipy csr_matrix).");
+  py::class_<StochasticPolicy>(m, "StochasticPolicy")
+      .def_property_readonly("policy", [](const StochasticPolicy& s) { return to_numpy(s.policy); })
+      .def_property_readonly("value", [](const StochasticPolicy& s) { return to_numpy(s.value); })
+      .def_readonly("iterations", &StochasticPolicy::iterations);
+  m.def(
+      "solve_stochastic_policy",
+      [](const StochasticMdp& mdp, const std::string& objective, double gamma,
+         std::vector<std::int32_t> initial, int max_iterations) {
+        py::gil_scoped_release release;
+        return solve_stochastic_policy(mdp, enum_from_name<StochasticObjective>(objective), gamma, initial,
+                                       max_iterations);
+      },
+      py::arg("mdp"), py::arg("objective") = "distance", py::arg("gamma") = 0.99,
+      py::arg("initial") = std::vector<std::int32_t>{}, py::arg("max_iterations") = 200,
+      "Policy iteration: objective distance (expected discounted distance) or steps (reward 1 per "
+      "step: with gamma -> 1 the value is the MFPT).");
+  m.attr("STEPS_DISCOUNT") = kStepsDiscount;
+  m.def("validate_chain", &validate_chain, py::arg("Q"));
+  m.def("mfpt_per_state", &mfpt_per_state, py::arg("Q"), py::arg("gamma") = 1.0,
+        "Expected steps to the fall from each node, the falling step counted: (I - gamma Q) m = 1. "
+        "ValueError naming 'never fall' if I - gamma Q is singular.");
+  py::class_<ChainSpectrum>(m, "ChainSpectrum")
+      .def_readonly("lambda2", &ChainSpectrum::lambda2, "the Perron root of Q")
+      .def_readonly("lambda3", &ChainSpectrum::lambda3, "modulus of the next eigenvalue")
+      .def_property_readonly(
+          "qsd", [](const ChainSpectrum& s) { return to_numpy(s.qsd); }, "quasi-stationary distribution")
+      .def_readonly("residual", &ChainSpectrum::residual)
+      .def_readonly("iterations", &ChainSpectrum::iterations)
+      .def_property_readonly("mfpt", &ChainSpectrum::mfpt, "1 / (1 - lambda2)")
+      .def_property_readonly("mixing_time", &ChainSpectrum::mixing_time, "1 / ln(lambda2 / |lambda3|) steps");
+  m.def("chain_spectrum", &chain_spectrum, py::arg("Q"), py::arg("tolerance") = 1e-12,
+        "lambda_2 (inverse iteration), |lambda_3| (deflated power iteration) and the QSD of Q.");
+  py::class_<WalkSummary>(m, "WalkSummary")
+      .def_readonly("mean", &WalkSummary::mean)
+      .def_readonly("half_width", &WalkSummary::half_width)
+      .def_readonly("walks", &WalkSummary::walks)
+      .def_readonly("censored", &WalkSummary::censored)
+      .def_readonly("speed", &WalkSummary::speed);
+  m.def(
+      "summarise_walks", [](const py::dict& walks) { return summarise_walks(walks_from_dict(walks)); },
+      py::arg("walks"), "Mean steps to fall with its 95 % interval, from run_stochastic_walks' dict.");
+  m.def("walk_end_name", &walk_end_name, py::arg("end"));
+}
+}  // namespace
 
 void expose_stochastic(py::module_& m) {
   py::class_<StochasticTerrainParams> terrain(
@@ -153,6 +239,7 @@ void expose_stochastic(py::module_& m) {
       "arrays steps_to_fall, distance, time, end (StepFailure code, WALK_LEFT_MESH, WALK_CENSORED). "
       "With a policy (on stochastic_mesh(mesh, terrain.history_nodes)) the nearest node's action, else "
       "`action`.");
+  expose_first_passage(m);
 }
 
 }  // namespace cgopt::python

@@ -86,6 +86,10 @@ const std::vector<Key>& keys() {
     // The family's period and grade are the section's period and slope_deg.
     add_struct<FamilySpec>(t, "terrain", [](Config& c) -> FamilySpec& { return c.terrain.family; },
                            {"period", "grade_deg"});
+    add_struct<StochasticTerrainParams>(t, "stochastic",
+                                        [](Config& c) -> StochasticTerrainParams& { return c.stochastic; });
+    add_section<Config>(t, "stochastic", whole, [](auto&& visit) { Config::describe_stochastic(visit); });
+    add_struct<StochasticWalkParams>(t, "walks", [](Config& c) -> StochasticWalkParams& { return c.walks; });
     add_struct<IntegratorParams>(t, "integrator",
                                  [](Config& c) -> IntegratorParams& { return c.simulator.integrator; });
     add_struct<SimulatorParams>(t, "simulator", [](Config& c) -> SimulatorParams& { return c.simulator; });
@@ -166,12 +170,15 @@ int on_entry(void* user, const char* section, const char* name, const char* valu
 }  // namespace
 
 std::vector<std::string> TerrainConfig::type_names() {
-  std::vector<std::string> types{"preset", "csv"};
+  std::vector<std::string> types{"preset", "csv", "stochastic"};
   for (const std::string& f : terrain_family_names()) types.push_back(f);
   return types;
 }
 
 Terrain TerrainConfig::build() const {
+  if (stochastic())
+    throw std::invalid_argument(
+        "[terrain] type = stochastic has no fixed terrain (the ground is drawn at every step, [stochastic])");
   try {
     if (type == "preset") return terrain_preset(preset, family.scale).terrain;
     if (type == "csv") {
@@ -218,7 +225,12 @@ Config Config::parse(const std::string& text, const std::string& source) {
     c.simulator.validate();
     c.action.validate();
     c.trial.validate();
-    c.terrain.build();
+    if (c.terrain.stochastic()) {
+      c.stochastic.validate();
+      c.walks.validate();
+    } else {
+      c.terrain.build();
+    }
   } catch (const std::invalid_argument& e) {
     throw ConfigError(source + ": " + e.what());
   }

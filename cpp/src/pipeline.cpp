@@ -57,9 +57,13 @@ std::string summary_stage(json& summary, std::chrono::steady_clock::time_point t
 
 std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& log) {
   const fs::path dir = detail::prepare_run_folder(c, opt);
-  const Terrain terrain = c.terrain.build();
   json summary = detail::summary_header(c, opt);
   const auto t_run = std::chrono::steady_clock::now();
+  if (c.terrain.stochastic()) {
+    detail::stochastic_stages(c, opt, dir, log, summary);
+    return detail::summary_stage(summary, t_run, dir, opt, log);
+  }
+  const Terrain terrain = c.terrain.build();
 
   const bool policy_needed =
       opt.solve || (opt.simulate && (needs_policy(c.controller) || c.start_from_best_node));

@@ -5,8 +5,10 @@
 /// `summary`; `log` gets what RunOptions::verbosity asks for.
 
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <memory>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -14,6 +16,7 @@
 #include "cgopt/controllers.hpp"
 #include "cgopt/pipeline.hpp"
 #include "cgopt/terrain.hpp"
+#include "cgopt/transition_builder.hpp"
 #include "cgopt/transitions.hpp"
 
 namespace cgopt::detail {
@@ -22,12 +25,32 @@ namespace cgopt::detail {
 /// config.resolved.ini written into it.
 std::filesystem::path prepare_run_folder(const Config& c, const RunOptions& opt);
 
+/// What the build stage builds: the transitions' identity (the cache's key), its nodes and
+/// columns per node (for progress and messages), and the builder.
+struct TransitionsRecipe {
+  std::string identity;
+  std::int64_t nodes = 0;
+  int columns = 0;
+  std::function<Transitions(const BuildOptions&)> build;
+};
+
 /// Build: the transitions from the cache file when its identity matches, else built (only if
 /// `may_build`; else std::runtime_error) with a checkpoint and cached. summary["transitions"]:
 /// where they came from, timings, size and outcome counts.
+Transitions transitions_stage(const Config& c, const TransitionsRecipe& recipe, const RunOptions& opt,
+                              const std::filesystem::path& dir, std::ostream& log, nlohmann::json& summary,
+                              bool may_build);
+/// The build stage for the configured deterministic terrain.
 Transitions transitions_stage(const Config& c, const Terrain& terrain, const RunOptions& opt,
                               const std::filesystem::path& dir, std::ostream& log, nlohmann::json& summary,
                               bool may_build);
+
+/// type = stochastic ([stochastic], docs/metastability.md): the stochastic build (through the build
+/// stage), the policy (solve_stochastic_policy) and its first-passage analysis -> value.npy,
+/// policy.npy, mfpt.npy, qsd.npy, fall.npy, mfpt.json; the Monte Carlo walks of [walks] from
+/// [initial] -> walks.csv. summary["transitions"], ["solve"], ["mfpt"], ["walks"].
+void stochastic_stages(const Config& c, const RunOptions& opt, const std::filesystem::path& dir,
+                       std::ostream& log, nlohmann::json& summary);
 
 /// Solve: value iteration on T -> value.npy, policy.npy, walking.npy, residuals.npy;
 /// summary["solve"]. Returns the policy table the controllers use.

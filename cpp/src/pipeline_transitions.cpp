@@ -22,10 +22,9 @@ std::string transitions_cache_path(const Config& c, const fs::path& dir) {
 }
 
 /// The transitions: from the cache when it matches, else built (and cached).
-Transitions obtain_transitions(const Config& c, const Terrain& terrain, const RunOptions& opt,
+Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe, const RunOptions& opt,
                                const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
-  const std::string identity =
-      transitions_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions);
+  const std::string& identity = recipe.identity;
   const std::string cache = transitions_cache_path(c, dir);
   // An interrupted build leaves its finished nodes here (build_checkpoint.hpp); kept until the
   // cache file is written, so a kill at any moment loses at most checkpoint_interval of work.
@@ -54,7 +53,7 @@ Transitions obtain_transitions(const Config& c, const Terrain& terrain, const Ru
   BuildOptions bo;
   bo.threads = opt.threads;
   bo.progress = [&](std::int64_t done, std::int64_t total) {
-    const std::int64_t resumed = report.resumed_nodes * c.actions.size();  // set before the first call
+    const std::int64_t resumed = report.resumed_nodes * recipe.columns;  // set before the first call
     progress.update(static_cast<double>(done - resumed), static_cast<double>(total - resumed), "steps");
     return !(opt.interrupted && opt.interrupted());
   };
@@ -68,15 +67,15 @@ Transitions obtain_transitions(const Config& c, const Terrain& terrain, const Ru
   const auto t0 = std::chrono::steady_clock::now();
   Transitions T;
   try {
-    T = build_transitions(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, bo);
+    T = recipe.build(bo);
   } catch (const BuildCancelled&) {
     progress.done();
-    throw RunInterrupted(
-        "interrupted during the transition build; " +
-        (report.checkpoint_nodes > 0
-             ? std::to_string(report.checkpoint_nodes) + " of " + std::to_string(c.mesh.num_nodes()) +
-                   " nodes are saved in the checkpoint " + checkpoint + " (the next run resumes from it)"
-             : std::string("nothing was saved")));
+    throw RunInterrupted("interrupted during the transition build; " +
+                         (report.checkpoint_nodes > 0
+                              ? std::to_string(report.checkpoint_nodes) + " of " +
+                                    std::to_string(recipe.nodes) + " nodes are saved in the checkpoint " +
+                                    checkpoint + " (the next run resumes from it)"
+                              : std::string("nothing was saved")));
   }
   progress.done();
   const double secs = seconds_since(t0);
@@ -113,7 +112,19 @@ json outcome_summary(const Transitions& T) {
 
 Transitions transitions_stage(const Config& c, const Terrain& terrain, const RunOptions& opt,
                               const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
-  Transitions T = obtain_transitions(c, terrain, opt, dir, log, summary, may_build);
+  TransitionsRecipe recipe;
+  recipe.identity = transitions_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions);
+  recipe.nodes = c.mesh.num_nodes();
+  recipe.columns = c.actions.size();
+  recipe.build = [&](const BuildOptions& bo) {
+    return build_transitions(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, bo);
+  };
+  return transitions_stage(c, recipe, opt, dir, log, summary, may_build);
+}
+
+Transitions transitions_stage(const Config& c, const TransitionsRecipe& recipe, const RunOptions& opt,
+                              const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
+  Transitions T = obtain_transitions(c, recipe, opt, dir, log, summary, may_build);
   summary["transitions"]["rows"] = T.num_rows();
   summary["transitions"]["memory_bytes"] = T.memory_bytes();
   summary["transitions"]["outcomes"] = outcome_summary(T);

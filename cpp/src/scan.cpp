@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
 
 #include "cgopt/pipeline.hpp"
 #include "cgopt/run_files.hpp"
@@ -15,6 +16,9 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 std::string run_scan(const Config& c, const RunOptions& opt, std::ostream& log) {
+  if (c.terrain.stochastic())
+    throw std::invalid_argument(
+        "the scan needs a deterministic terrain; [terrain] type = stochastic has none");
   const fs::path dir = detail::prepare_run_folder(c, opt);
   json probes = json::array();
   std::ostringstream csv;

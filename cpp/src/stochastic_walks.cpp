@@ -1,6 +1,7 @@
 #include "cgopt/stochastic_walks.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
 #include <random>
 #include <stdexcept>
@@ -131,6 +132,34 @@ std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const Co
   }
   if (error) std::rethrow_exception(error);
   return out;
+}
+
+WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks) {
+  WalkSummary out;
+  out.walks = static_cast<std::int64_t>(walks.size());
+  if (walks.empty()) return out;
+  double sum = 0.0, distance = 0.0, time = 0.0;
+  for (const WalkOutcome& w : walks) {
+    sum += static_cast<double>(w.steps_to_fall);
+    distance += w.distance;
+    time += w.time;
+    out.censored += w.end == kWalkCensored;
+  }
+  const double n = static_cast<double>(walks.size());
+  out.mean = sum / n;
+  double squares = 0.0;
+  for (const WalkOutcome& w : walks) squares += std::pow(static_cast<double>(w.steps_to_fall) - out.mean, 2);
+  const double sd = walks.size() > 1 ? std::sqrt(squares / (n - 1.0)) : 0.0;
+  out.half_width = 1.959963984540054 * sd / std::sqrt(n);
+  out.speed = time > 0.0 ? distance / time : 0.0;
+  return out;
+}
+
+std::string walk_end_name(std::uint8_t end) {
+  if (end == kWalkCensored) return "censored";
+  if (end == kWalkLeftMesh) return "left_mesh";
+  if (end < kNumStepFailures) return to_string(static_cast<StepFailure>(end));
+  return "code_" + std::to_string(end);
 }
 
 }  // namespace cgopt

@@ -6,40 +6,32 @@ and 1 - sum_s' Q[s, s'] the probability that it falls (or leaves the mesh). Then
 "Metastable Walking Machines", IJRR 2009; docs/metastability.md):
 
 - per-state MFPT m: the expected number of steps until the fall, counting the falling step,
-  from (I - Q) m = 1 (scipy's sparse LU);
+  from (I - Q) m = 1;
 - lambda_2: the largest eigenvalue of Q (the second of the whole chain, whose first, 1, is the
-  fall state's), its left eigenvector the quasi-stationary distribution (ARPACK through scipy);
-  a walker that has mixed falls with probability 1 - lambda_2 per step: MFPT = 1 / (1 - lambda_2),
-  which is exactly qsd . m;
-- mixing time: 1 / ln(|lambda_2| / |lambda_3|) steps, the e-folding time of the transient
+  fall state's), its left eigenvector the quasi-stationary distribution; a walker that has mixed
+  falls with probability 1 - lambda_2 per step: MFPT = 1 / (1 - lambda_2), which is exactly qsd . m;
+- mixing time: 1 / ln(lambda_2 / |lambda_3|) steps, the e-folding time of the transient
   toward the quasi-stationary distribution.
 
-Policies (``solve_policy``): policy iteration on the sample-mixed rows, maximising either the
-expected discounted distance (the paper's objective) or the expected number of steps before a
-fall (reward 1 per step, gamma -> 1). The C++ value iteration works on deterministic 5-slot rows;
-the mixed rows here have up to 5 K successors, and scipy's sparse solves are the well-kept tool.
+The numerics are the C++ core's (cpp/include/cgopt/stochastic_mdp.hpp and first_passage.hpp: the
+merged rows, policy iteration, sparse LU, inverse and deflated power iteration), the same code
+cg_solve runs for ``[terrain] type = stochastic``; this module names them for analysis and
+bundles them (``analyse``, ``MfptAnalysis``, ``MonteCarlo``). Matrices are scipy.sparse csr_matrix.
 """
 
 from __future__ import annotations
 
-import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
+from . import _core
 
-@dataclass
-class StochasticMdp:
-    """The stochastic MDP with its terrain samples merged (duplicate successors summed)."""
-
-    P: sp.csr_matrix  # (nodes * actions, nodes): row node * actions + action
-    fall: np.ndarray  # (nodes, actions): probability of the absorbing fall state
-    distance: np.ndarray  # (nodes, actions): expected distance of the step [m]
-    num_nodes: int
-    num_actions: int
+#: The merged MDP: ``P`` ((nodes * actions) x nodes, row node * actions + action), ``fall`` and
+#: ``distance`` (nodes x actions), ``num_nodes``, ``num_actions``.
+StochasticMdp = _core.StochasticMdp
+#: lambda2, lambda3, qsd, mfpt (1 / (1 - lambda2)), mixing_time.
+Spectrum = _core.ChainSpectrum
 
 
 def stochastic_mdp(transitions) -> StochasticMdp:
@@ -48,50 +40,12 @@ def stochastic_mdp(transitions) -> StochasticMdp:
     Each sample row's barycentric weights (float32 in the file) are renormalised to sum to 1 in
     float64, so a row's probabilities and its fall probability sum to 1 to rounding.
     """
-    T = transitions.samples
-    N, A, K = T.num_nodes, transitions.num_actions, transitions.num_samples
-    succ = np.asarray(T.successor).reshape(N, A, K, 5)
-    w = np.asarray(T.weight, dtype=np.float64).reshape(N, A, K, 5)
-    q = np.asarray(transitions.sample_weight)
-    falls = succ[..., 0] < 0
-    total = w.sum(axis=-1, keepdims=True)
-    w = np.divide(w, total, out=np.zeros_like(w), where=total > 0)
-    prob = w * q[None, None, :, None]
-    keep = (~falls)[..., None] & (prob > 0)
-    rows = np.broadcast_to(np.arange(N * A).reshape(N, A, 1, 1), succ.shape)
-    P = sp.csr_matrix((prob[keep], (rows[keep], succ[keep])), shape=(N * A, N))
-    P.sum_duplicates()
-    fall = (falls * q).sum(axis=-1)
-    reward = np.asarray(T.reward).reshape(N, A, K)
-    return StochasticMdp(P, fall, (reward * q).sum(axis=-1), N, A)
+    return _core.merge_terrain_samples(transitions)
 
 
-def policy_rows(mdp: StochasticMdp, policy) -> np.ndarray:
-    """Row indices of P for a policy (an action per node)."""
-    policy = np.asarray(policy, dtype=np.int64)
-    if policy.shape != (mdp.num_nodes,):
-        raise ValueError(f"policy: expected {mdp.num_nodes} actions (one per node), got shape {policy.shape}")
-    if policy.min() < 0 or policy.max() >= mdp.num_actions:
-        raise ValueError(f"policy: actions must lie in [0, {mdp.num_actions})")
-    return np.arange(mdp.num_nodes) * mdp.num_actions + policy
-
-
-def policy_chain(mdp: StochasticMdp, policy) -> sp.csr_matrix:
-    """Q: the policy's substochastic step-to-step matrix over the mesh nodes."""
-    return mdp.P[policy_rows(mdp, policy)].tocsr()
-
-
-def _check_chain(Q) -> sp.csr_matrix:
-    Q = sp.csr_matrix(Q, dtype=np.float64)
-    n, m = Q.shape
-    if n != m:
-        raise ValueError(f"chain: Q must be square, got {Q.shape}")
-    if Q.nnz and Q.data.min() < 0:
-        raise ValueError("chain: Q has negative entries")
-    rows = np.asarray(Q.sum(axis=1)).ravel()
-    if rows.size and rows.max() > 1 + 1e-9:
-        raise ValueError(f"chain: a row of Q sums to {rows.max()} > 1")
-    return Q
+def policy_chain(mdp: StochasticMdp, policy):
+    """Q: the policy's substochastic step-to-step matrix over the mesh nodes (csr_matrix)."""
+    return _core.policy_chain(mdp, np.asarray(policy, dtype=np.int32))
 
 
 def mfpt_per_state(Q, gamma: float = 1.0) -> np.ndarray:
@@ -99,65 +53,18 @@ def mfpt_per_state(Q, gamma: float = 1.0) -> np.ndarray:
 
     With gamma < 1 the steps are discounted (m = sum_t gamma^t P(alive at t)), which bounds m by
     1 / (1 - gamma) where a closed set of nodes never falls. Raises ValueError if I - Q is singular
-    (some nodes never fall) or the solution is not finite.
+    (some nodes never fall) or the solution is not finite, or if Q is not substochastic.
     """
-    Q = _check_chain(Q)
-    n = Q.shape[0]
-    M = (sp.identity(n, format="csc") - gamma * Q).tocsc()
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", spla.MatrixRankWarning)
-            m = spla.spsolve(M, np.ones(n))
-    except (RuntimeError, spla.MatrixRankWarning) as e:
-        raise ValueError(f"mfpt: I - Q is singular ({e}): some nodes never fall; use gamma < 1") from None
-    if not np.all(np.isfinite(m)) or m.min() < 1 - 1e-9:
-        raise ValueError("mfpt: I - Q is (numerically) singular: some nodes never fall; use gamma < 1")
-    return m
+    return np.asarray(_core.mfpt_per_state(Q, gamma))
 
 
-@dataclass
-class Spectrum:
-    lambda2: float  # largest eigenvalue of Q (second of the chain with the fall state)
-    lambda3: float  # modulus of the next eigenvalue (0 if none)
-    qsd: np.ndarray  # quasi-stationary distribution over the nodes (sums to 1)
-
-    @property
-    def mfpt(self) -> float:
-        """1 / (1 - lambda_2): steps to the fall from the quasi-stationary distribution."""
-        return math.inf if self.lambda2 >= 1 else 1.0 / (1.0 - self.lambda2)
-
-    @property
-    def mixing_time(self) -> float:
-        """1 / ln(lambda_2 / |lambda_3|) steps: how fast a walk forgets where it started."""
-        if self.lambda3 <= 0:
-            return 0.0
-        if self.lambda3 >= self.lambda2:
-            return math.inf
-        return 1.0 / math.log(self.lambda2 / self.lambda3)
-
-
-def spectrum(Q, dense_below: int = 64) -> Spectrum:
-    """lambda_2, |lambda_3| and the quasi-stationary distribution of Q (ARPACK; dense for small Q).
+def spectrum(Q) -> Spectrum:
+    """lambda_2, |lambda_3| and the quasi-stationary distribution of Q.
 
     Q is non-negative, so its largest eigenvalue is real with a non-negative left eigenvector
-    (Perron-Frobenius); ARPACK's "largest magnitude" finds it.
+    (Perron-Frobenius), and it is the eigenvalue closest to 1: inverse iteration on I - Q finds it.
     """
-    Q = _check_chain(Q)
-    n = Q.shape[0]
-    if n < dense_below:
-        vals, vecs = np.linalg.eig(Q.toarray().T)
-    else:
-        k = min(3, n - 2)
-        vals, vecs = spla.eigs(Q.T.tocsr(), k=k, which="LM", tol=1e-12, maxiter=20 * n)
-    order = np.argsort(-np.abs(vals))
-    vals, vecs = vals[order], vecs[:, order]
-    lam2 = float(vals[0].real)
-    v = np.real(vecs[:, 0])
-    v = v * np.sign(v.sum()) if v.sum() != 0 else np.abs(v)
-    v = np.clip(v, 0.0, None)
-    qsd = v / v.sum()
-    lam3 = float(np.abs(vals[1])) if len(vals) > 1 else 0.0
-    return Spectrum(lam2, lam3, qsd)
+    return _core.chain_spectrum(Q)
 
 
 @dataclass
@@ -190,16 +97,9 @@ class MfptAnalysis:
 
 def analyse(Q, gamma: float = 1.0) -> MfptAnalysis:
     """Per-state MFPT, spectrum and one-step fall probability of a chain Q."""
-    Q = _check_chain(Q)
+    m = mfpt_per_state(Q, gamma)
     fall = 1.0 - np.asarray(Q.sum(axis=1)).ravel()
-    return MfptAnalysis(mfpt_per_state(Q, gamma), spectrum(Q), np.clip(fall, 0.0, 1.0))
-
-
-@dataclass
-class PolicySolution:
-    policy: np.ndarray
-    value: np.ndarray
-    iterations: int
+    return MfptAnalysis(m, spectrum(Q), np.clip(fall, 0.0, 1.0))
 
 
 def solve_policy(
@@ -208,35 +108,13 @@ def solve_policy(
     gamma: float = 0.99,
     initial=None,
     max_iterations: int = 200,
-) -> PolicySolution:
+):
     """Policy iteration on the merged rows: objective "distance" (expected discounted distance,
     the paper's) or "steps" (reward 1 per step, falling step included: with gamma -> 1 the value
-    is the MFPT). Ties keep the current action, then go to the lowest index."""
-    if objective == "distance":
-        reward = mdp.distance
-    elif objective == "steps":
-        reward = np.ones((mdp.num_nodes, mdp.num_actions))
-    else:
-        raise ValueError(f"solve_policy: objective must be 'distance' or 'steps', got {objective!r}")
-    if not 0 < gamma <= 1:
-        raise ValueError(f"solve_policy: gamma must lie in (0, 1], got {gamma}")
-    N, A = mdp.num_nodes, mdp.num_actions
-    policy = np.argmax(reward, axis=1) if initial is None else np.asarray(initial, dtype=np.int64).copy()
-    idx = np.arange(N)
-    for it in range(1, max_iterations + 1):
-        rows = policy_rows(mdp, policy)
-        M = (sp.identity(N, format="csc") - gamma * mdp.P[rows]).tocsc()
-        value = spla.spsolve(M, reward[idx, policy])
-        if not np.all(np.isfinite(value)):
-            raise ValueError("solve_policy: the policy's chain has nodes that never fall; use gamma < 1")
-        q = reward + gamma * (mdp.P @ value).reshape(N, A)
-        best = np.argmax(q, axis=1)
-        scale = max(1.0, float(np.abs(value).max()))
-        improve = q[idx, best] > q[idx, policy] + 1e-10 * scale
-        if not improve.any():
-            return PolicySolution(policy, value, it)
-        policy = np.where(improve, best, policy)
-    raise ValueError(f"solve_policy: no convergence in {max_iterations} iterations")
+    is the MFPT). Ties keep the current action, then go to the lowest index. Returns ``policy``,
+    ``value`` and ``iterations``."""
+    initial = [] if initial is None else np.asarray(initial, dtype=np.int32)
+    return _core.solve_stochastic_policy(mdp, objective, gamma, initial, max_iterations)
 
 
 @dataclass
@@ -257,16 +135,7 @@ class MonteCarlo:
         }
 
 
-def summarise_walks(walks: dict, censored_code: int) -> MonteCarlo:
+def summarise_walks(walks: dict) -> MonteCarlo:
     """Mean steps to fall with its 95 % interval, from ``run_stochastic_walks``' arrays."""
-    steps = np.asarray(walks["steps_to_fall"], dtype=np.float64)
-    n = steps.size
-    sd = steps.std(ddof=1) if n > 1 else 0.0
-    time = float(np.sum(walks["time"]))
-    return MonteCarlo(
-        float(steps.mean()),
-        1.959963984540054 * sd / math.sqrt(n),
-        n,
-        int(np.sum(np.asarray(walks["end"]) == censored_code)),
-        float(np.sum(walks["distance"])) / time if time > 0 else 0.0,
-    )
+    s = _core.summarise_walks(walks)
+    return MonteCarlo(s.mean, s.half_width, s.walks, s.censored, s.speed)

@@ -150,7 +150,7 @@ def chain_and_walks(history_nodes, walks=1000):
         w = cgopt.run_stochastic_walks(
             model, control, terrain, cgopt.MeshCoords(0, *GAIT), action, BOX, params=params
         )
-        runs[reseat] = ms.summarise_walks(w, cgopt.WALK_CENSORED)
+        runs[reseat] = ms.summarise_walks(w)
     return predicted, runs[False], runs[True]
 
 

@@ -14,6 +14,9 @@
 #include "cgopt/mesh.hpp"
 #include "cgopt/model_params.hpp"
 #include "cgopt/step_simulator.hpp"
+#include "cgopt/stochastic_mdp.hpp"
+#include "cgopt/stochastic_terrain.hpp"
+#include "cgopt/stochastic_walks.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_families.hpp"
 #include "cgopt/terrain_presets.hpp"
@@ -40,8 +43,10 @@ struct TerrainConfig {
   /// `slope_deg`); scale also applies to presets and to a CSV profile.
   FamilySpec family;
 
-  /// preset, csv and the families of terrain_families.hpp.
+  /// preset, csv, stochastic and the families of terrain_families.hpp.
   static std::vector<std::string> type_names();
+  /// type = stochastic: the ground is drawn afresh at every step ([stochastic]; docs/metastability.md).
+  bool stochastic() const { return type == "stochastic"; }
   /// The section's own keys; the family's fields follow them in [terrain].
   template <class Visit>
   static void describe_fields(Visit&& visit) {
@@ -54,6 +59,7 @@ struct TerrainConfig {
     visit(&P::preset, Field{"preset", "for type = preset"}.one_of(&terrain_preset_names));
     visit(&P::csv, Field{"csv", "for type = csv: knots x,h plus gap/step/grade lines (docs/terrain.md)"});
   }
+  /// The terrain of a deterministic type; throws std::invalid_argument for type = stochastic.
   Terrain build() const;
 };
 
@@ -83,9 +89,12 @@ struct Config {
   ControlParams control;
   TerrainConfig terrain;
   SimulatorParams simulator;
-  MeshSpec mesh;                                      ///< [mesh]; x1 spans the terrain period
-  ActionGrid action_grid;                             ///< [actions] as written
-  ActionSet actions = ActionSet::paper_default();     ///< [actions] as built from action_grid
+  MeshSpec mesh;                                   ///< [mesh]; x1 spans the terrain period
+  ActionGrid action_grid;                          ///< [actions] as written
+  ActionSet actions = ActionSet::paper_default();  ///< [actions] as built from action_grid
+  StochasticTerrainParams stochastic;              ///< [stochastic], with [terrain] type = stochastic
+  StochasticObjective stochastic_objective = StochasticObjective::kDistance;  ///< [stochastic] objective
+  StochasticWalkParams walks;                         ///< [walks]: the Monte Carlo walks of type = stochastic
   SolverParams solver;                                ///< [solver]
   Action action;                                      ///< the fixed action of controller = fixed ([action])
   MeshCoords initial{0.0, -0.4916, -1.0293, 0.6516};  ///< initial post-collision state ([initial])
@@ -117,6 +126,13 @@ struct Config {
     visit(&C::one_step_spread_deg,
           Field{"one_step_spread_deg", "the one-step planner tries nominal -+ 1, 2, ... up to this", "deg"}
               .between(0, 179));
+  }
+  template <class Visit>
+  static void describe_stochastic(Visit&& visit) {
+    visit(&Config::stochastic_objective,
+          Field{"objective",
+                "type = stochastic: what the policy maximises, distance (expected discounted, [solver] "
+                "gamma) or steps (expected steps before the fall, gamma 1 - 1e-9)"});
   }
   template <class Visit>
   static void describe_scan(Visit&& visit) {

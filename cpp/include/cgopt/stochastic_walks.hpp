@@ -17,6 +17,7 @@
 /// (the chain's absorbing state), or after max_steps successful steps (censored).
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "cgopt/action.hpp"
@@ -72,6 +73,18 @@ struct WalkOutcome {
   double time = 0.0;               ///< [s]
   std::uint8_t end = 0;            ///< StepFailure code, kWalkLeftMesh or kWalkCensored
 };
+
+/// The walks' steps to fall as a Monte Carlo estimate of the MFPT.
+struct WalkSummary {
+  double mean = 0.0;        ///< mean steps to fall
+  double half_width = 0.0;  ///< 95 % confidence half-width (normal approximation, sample SD)
+  std::int64_t walks = 0;
+  std::int64_t censored = 0;  ///< walks that reached max_steps: the mean is then a lower bound
+  double speed = 0.0;         ///< total distance / total time [m/s]
+};
+WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks);
+/// A walk's end as text: a StepFailure name, "left_mesh" or "censored".
+std::string walk_end_name(std::uint8_t end);
 
 /// Runs the walks from `start` (X1m ignored) on the reference ground. Throws std::invalid_argument
 /// for bad parameters, a start state off the ground, or a policy not of the mesh's size.

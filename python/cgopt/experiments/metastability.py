@@ -110,7 +110,7 @@ def monte_carlo(walker, terrain, z0, walks, max_steps, model, **kw):
         walker["action"],
         params=params,
     )
-    return ms.summarise_walks(w, cgopt.WALK_CENSORED)
+    return ms.summarise_walks(w)
 
 
 def sweep(name, walker, cfg, log):
@@ -180,7 +180,7 @@ def policies(cfg, log):
                 policy=sol.policy.astype(np.int32).tolist(),
                 params=cgopt.StochasticWalkParams(walks=cfg["walks"], max_steps=cfg["max_steps"], threads=2),
             )
-            mc = ms.summarise_walks(w, cgopt.WALK_CENSORED)
+            mc = ms.summarise_walks(w)
             row = {
                 "mesh": label,
                 "objective": objective,

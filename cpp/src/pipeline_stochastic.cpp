@@ -1,0 +1,189 @@
+// The pipeline on stochastic terrain ([terrain] type = stochastic): the stochastic build, the
+// policy and its first-passage analysis, and the Monte Carlo walks that check the prediction.
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "cgopt/first_passage.hpp"
+#include "cgopt/parameter_json.hpp"
+#include "cgopt/run_files.hpp"
+#include "cgopt/stochastic_mdp.hpp"
+#include "cgopt/stochastic_transitions.hpp"
+#include "cgopt/stochastic_walks.hpp"
+
+#include "pipeline_stages.hpp"
+#include "stopwatch.hpp"
+
+namespace cgopt::detail {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+/// A number for JSON: infinities (a chain that never falls) as null.
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+StochasticTransitions stochastic_build(const Config& c, const RunOptions& opt, const fs::path& dir,
+                                       std::ostream& log, json& summary, bool may_build) {
+  const StochasticTerrainParams& p = c.stochastic;
+  TransitionsRecipe recipe;
+  recipe.identity = stochastic_transitions_identity(c.model, c.control, p, c.simulator, c.mesh, c.actions);
+  recipe.nodes = stochastic_mesh(c.mesh, p.history_nodes).num_nodes();
+  recipe.columns = c.actions.size() * p.samples;
+  recipe.build = [&](const BuildOptions& bo) {
+    return build_stochastic_transitions(c.model, c.control, p, c.simulator, c.mesh, c.actions, bo).samples;
+  };
+  StochasticTransitions st;
+  st.samples = transitions_stage(c, recipe, opt, dir, log, summary, may_build);
+  st.terrain = terrain_samples(p);
+  st.num_actions = c.actions.size();
+  return st;
+}
+
+/// The first-passage analysis of one policy; `start_mfpt` is the per-state MFPT at [initial].
+json analyse_policy(const Config& c, const StochasticMdp& mdp, const StochasticPolicy& sol,
+                    std::vector<double>& m, ChainSpectrum& spectrum, std::vector<double>& fall) {
+  const SparseChain Q = policy_chain(mdp, sol.policy);
+  json j;
+  double gamma = 1.0;
+  try {
+    m = mfpt_per_state(Q, 1.0);
+  } catch (const std::domain_error&) {  // a set of nodes that never falls: counted to 1e9 steps
+    gamma = kStepsDiscount;
+    m = mfpt_per_state(Q, gamma);
+  }
+  spectrum = chain_spectrum(Q);
+  fall.assign(mdp.num_nodes, 0.0);
+  for (std::int64_t n = 0; n < mdp.num_nodes; ++n) fall[n] = mdp.fall[n * mdp.num_actions + sol.policy[n]];
+  double qsd_m = 0.0, qsd_fall = 0.0, m_max = 0.0;
+  for (std::int64_t n = 0; n < mdp.num_nodes; ++n) {
+    qsd_m += spectrum.qsd[n] * m[n];
+    qsd_fall += spectrum.qsd[n] * fall[n];
+    m_max = std::max(m_max, m[n]);
+  }
+  // The per-state MFPT at [initial], on the node's reference ground (history: the mean value).
+  const Mesh mesh(stochastic_mesh(c.mesh, c.stochastic.history_nodes));
+  Barycentric b;
+  double start = 0.0;
+  if (mesh.interpolate(std::array<double, kMeshDims>{history_coordinate(c.stochastic, c.stochastic.mean()),
+                                                     c.initial.x2, c.initial.dtheta1, c.initial.dtheta2},
+                       b))
+    for (int v = 0; v < kSimplexVertices; ++v) start += b.weight[v] * m[b.node[v]];
+  j["policy_iterations"] = sol.iterations;
+  j["mfpt_discount"] = gamma;
+  j["lambda2"] = spectrum.lambda2;
+  j["lambda3"] = spectrum.lambda3;
+  j["mfpt_eigen"] = finite_or_null(spectrum.mfpt());
+  j["mfpt_qsd_linear"] = qsd_m;
+  j["mixing_time"] = finite_or_null(spectrum.mixing_time());
+  j["mfpt_max"] = m_max;
+  j["mfpt_start"] = start;
+  j["fall_probability_qsd"] = qsd_fall;
+  j["spectrum_residual"] = spectrum.residual;
+  return j;
+}
+
+void write_walks_csv(const fs::path& path, const std::vector<WalkOutcome>& walks) {
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "walk,steps_to_fall,distance,time,end\n";
+  for (std::size_t i = 0; i < walks.size(); ++i)
+    csv << i << "," << walks[i].steps_to_fall << "," << walks[i].distance << "," << walks[i].time << ","
+        << walk_end_name(walks[i].end) << "\n";
+  write_file_atomically(path.string(), csv.str());
+}
+}  // namespace
+
+void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& dir, std::ostream& log,
+                       json& summary) {
+  const bool fixed = c.controller == ControllerKind::kFixed;
+  if (!fixed && !is_policy_interpolation(c.controller))
+    throw std::invalid_argument(
+        "[terrain] type = stochastic: [trial] controller must be fixed or a policy "
+        "(the walks use the policy at the nearest node), got " +
+        to_string(c.controller));
+  summary["stochastic"] = fields_json(c.stochastic);
+  summary["stochastic"]["objective"] = enum_name(c.stochastic_objective);
+  const bool solve = opt.solve || (opt.simulate && !fixed);
+  std::vector<std::int32_t> policy;
+  double predicted = std::numeric_limits<double>::quiet_NaN();
+  if (opt.build || solve) {
+    const StochasticTransitions st = stochastic_build(c, opt, dir, log, summary, opt.build);
+    if (solve) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const StochasticMdp mdp = merge_terrain_samples(st);
+      // The distance-optimal policy; with objective = steps, the MFPT-optimal from it, and both reported.
+      std::vector<StochasticPolicy> sols{
+          solve_stochastic_policy(mdp, StochasticObjective::kDistance, c.solver.gamma)};
+      if (c.stochastic_objective == StochasticObjective::kSteps)
+        sols.push_back(
+            solve_stochastic_policy(mdp, StochasticObjective::kSteps, kStepsDiscount, sols[0].policy));
+      json report;
+      report["nodes"] = mdp.num_nodes;
+      report["actions"] = mdp.num_actions;
+      report["samples"] = st.num_samples();
+      report["objective"] = enum_name(c.stochastic_objective);
+      std::vector<double> m, fall;
+      ChainSpectrum spectrum;
+      for (const StochasticPolicy& sol : sols) {
+        const char* name = &sol == &sols[0] ? "distance" : "steps";
+        report[name] = analyse_policy(c, mdp, sol, m, spectrum, fall);
+      }
+      const StochasticPolicy& chosen = sols.back();
+      const std::string name = enum_name(c.stochastic_objective);
+      if (sols.size() == 2)
+        report["mfpt_gain_at_start"] = report["steps"]["mfpt_start"].get<double>() /
+                                       std::max(1e-300, report["distance"]["mfpt_start"].get<double>());
+      report["seconds"] = seconds_since(t0);
+      predicted = report[name]["mfpt_start"].get<double>();
+      const auto n = static_cast<std::int64_t>(mdp.num_nodes);
+      write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
+      write_file_atomically((dir / "policy.npy").string(), npy_bytes(chosen.policy, {n}));
+      write_file_atomically((dir / "mfpt.npy").string(), npy_bytes(m, {n}));
+      write_file_atomically((dir / "qsd.npy").string(), npy_bytes(spectrum.qsd, {n}));
+      write_file_atomically((dir / "fall.npy").string(), npy_bytes(fall, {n}));
+      write_file_atomically((dir / "mfpt.json").string(), report.dump(2) + "\n");
+      summary["mfpt"] = report;
+      if (opt.verbosity > 0)
+        log << "solve: " << name << "-optimal policy (" << chosen.iterations
+            << " policy iterations): lambda2 " << spectrum.lambda2 << ", MFPT " << spectrum.mfpt()
+            << " steps from the QSD, " << predicted << " from [initial], mixing time "
+            << spectrum.mixing_time() << " steps\n";
+      policy = chosen.policy;
+    }
+  }
+  if (!opt.simulate) return;
+  WalkPolicy wp;
+  wp.fixed = c.action;
+  if (!fixed) {
+    wp.mesh = c.mesh;
+    wp.actions = c.actions;
+    wp.policy = policy;
+  }
+  StochasticWalkParams params = c.walks;
+  params.threads = opt.threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<WalkOutcome> walks =
+      run_stochastic_walks(c.model, c.control, c.stochastic, c.simulator, c.initial, wp, params);
+  write_walks_csv(dir / "walks.csv", walks);
+  const WalkSummary s = summarise_walks(walks);
+  summary["walks"] = {{"walks", s.walks},
+                      {"mean_steps_to_fall", s.mean},
+                      {"ci95", {s.mean - s.half_width, s.mean + s.half_width}},
+                      {"censored", s.censored},
+                      {"speed", s.speed},
+                      {"controller", fixed ? "fixed" : "policy_nearest"},
+                      {"seconds", seconds_since(t0)}};
+  if (std::isfinite(predicted)) summary["walks"]["mfpt_predicted"] = predicted;
+  if (opt.verbosity > 0) {
+    log << "walks: " << s.walks << " walks on fresh terrain, mean " << s.mean << " +- " << s.half_width
+        << " steps to fall (95 %), " << s.censored << " censored";
+    if (std::isfinite(predicted)) log << "; the chain predicts " << predicted;
+    log << "\n";
+  }
+}
+
+}  // namespace cgopt::detail
