@@ -95,10 +95,14 @@ void expose_first_passage(py::module_& m) {
       .def_readonly("half_width", &WalkSummary::half_width)
       .def_readonly("walks", &WalkSummary::walks)
       .def_readonly("censored", &WalkSummary::censored)
-      .def_readonly("speed", &WalkSummary::speed);
+      .def_readonly("speed", &WalkSummary::speed)
+      .def_readonly("skip", &WalkSummary::skip);
   m.def(
-      "summarise_walks", [](const py::dict& walks) { return summarise_walks(walks_from_dict(walks)); },
-      py::arg("walks"), "Mean steps to fall with its 95 % interval, from run_stochastic_walks' dict.");
+      "summarise_walks",
+      [](const py::dict& walks, std::int64_t skip) { return summarise_walks(walks_from_dict(walks), skip); },
+      py::arg("walks"), py::arg("skip") = 0,
+      "Mean steps to fall with its 95 % interval, from run_stochastic_walks' dict; with skip = k, of the "
+      "walks standing after k steps, their steps beyond k (after mixing: 1 / (1 - lambda2)).");
   m.def("walk_end_name", &walk_end_name, py::arg("end"));
 }
 }  // namespace

@@ -46,9 +46,10 @@ Transitions transitions_stage(const Config& c, const Terrain& terrain, const Run
                               bool may_build);
 
 /// type = stochastic ([stochastic], docs/metastability.md): the stochastic build (through the build
-/// stage), the policy (solve_stochastic_policy) and its first-passage analysis -> value.npy,
-/// policy.npy, mfpt.npy, qsd.npy, fall.npy, mfpt.json; the Monte Carlo walks of [walks] from
-/// [initial] -> walks.csv. summary["transitions"], ["solve"], ["mfpt"], ["walks"].
+/// stage); the policy (solve_stochastic_policy; controller = fixed: the [action]) and its
+/// first-passage analysis -> value.npy, policy.npy (not for a fixed action), mfpt.npy, qsd.npy,
+/// fall.npy, mfpt.json; the Monte Carlo walks of [walks] from [initial] -> walks.csv.
+/// summary["transitions"], ["stochastic"], ["mfpt"], ["walks"].
 void stochastic_stages(const Config& c, const RunOptions& opt, const std::filesystem::path& dir,
                        std::ostream& log, nlohmann::json& summary);
 

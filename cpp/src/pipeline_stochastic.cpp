@@ -26,20 +26,20 @@ namespace {
 /// A number for JSON: infinities (a chain that never falls) as null.
 json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-StochasticTransitions stochastic_build(const Config& c, const RunOptions& opt, const fs::path& dir,
-                                       std::ostream& log, json& summary, bool may_build) {
+StochasticTransitions stochastic_build(const Config& c, const ActionSet& actions, const RunOptions& opt,
+                                       const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
   const StochasticTerrainParams& p = c.stochastic;
   TransitionsRecipe recipe;
-  recipe.identity = stochastic_transitions_identity(c.model, c.control, p, c.simulator, c.mesh, c.actions);
+  recipe.identity = stochastic_transitions_identity(c.model, c.control, p, c.simulator, c.mesh, actions);
   recipe.nodes = stochastic_mesh(c.mesh, p.history_nodes).num_nodes();
-  recipe.columns = c.actions.size() * p.samples;
+  recipe.columns = actions.size() * p.samples;
   recipe.build = [&](const BuildOptions& bo) {
-    return build_stochastic_transitions(c.model, c.control, p, c.simulator, c.mesh, c.actions, bo).samples;
+    return build_stochastic_transitions(c.model, c.control, p, c.simulator, c.mesh, actions, bo).samples;
   };
   StochasticTransitions st;
   st.samples = transitions_stage(c, recipe, opt, dir, log, summary, may_build);
   st.terrain = terrain_samples(p);
-  st.num_actions = c.actions.size();
+  st.num_actions = actions.size();
   return st;
 }
 
@@ -99,59 +99,64 @@ void write_walks_csv(const fs::path& path, const std::vector<WalkOutcome>& walks
 
 void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& dir, std::ostream& log,
                        json& summary) {
+  // A fixed action ([action]) is a one-action MDP whose chain is analysed as it is; a policy
+  // controller gets the distance-optimal policy and, with objective = steps, the MFPT-optimal one
+  // (Config::parse allows no other controller).
   const bool fixed = c.controller == ControllerKind::kFixed;
-  if (!fixed && !is_policy_interpolation(c.controller))
-    throw std::invalid_argument(
-        "[terrain] type = stochastic: [trial] controller must be fixed or a policy "
-        "(the walks use the policy at the nearest node), got " +
-        to_string(c.controller));
+  const ActionSet actions = fixed ? ActionSet{{c.action.alpha_des}, {c.action.impulse}} : c.actions;
+  const std::string chosen_name = fixed ? "fixed" : enum_name(c.stochastic_objective);
   summary["stochastic"] = fields_json(c.stochastic);
-  summary["stochastic"]["objective"] = enum_name(c.stochastic_objective);
+  summary["stochastic"]["objective"] = chosen_name;
   const bool solve = opt.solve || (opt.simulate && !fixed);
   std::vector<std::int32_t> policy;
-  double predicted = std::numeric_limits<double>::quiet_NaN();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double predicted = nan, mixing = nan, mfpt_eigen = nan;  // of the chosen policy
   if (opt.build || solve) {
-    const StochasticTransitions st = stochastic_build(c, opt, dir, log, summary, opt.build);
+    const StochasticTransitions st = stochastic_build(c, actions, opt, dir, log, summary, opt.build);
     if (solve) {
       const auto t0 = std::chrono::steady_clock::now();
       const StochasticMdp mdp = merge_terrain_samples(st);
-      // The distance-optimal policy; with objective = steps, the MFPT-optimal from it, and both reported.
-      std::vector<StochasticPolicy> sols{
-          solve_stochastic_policy(mdp, StochasticObjective::kDistance, c.solver.gamma)};
-      if (c.stochastic_objective == StochasticObjective::kSteps)
-        sols.push_back(
-            solve_stochastic_policy(mdp, StochasticObjective::kSteps, kStepsDiscount, sols[0].policy));
+      std::vector<std::pair<std::string, StochasticPolicy>> sols;
+      if (fixed) {
+        sols.emplace_back("fixed", StochasticPolicy{std::vector<std::int32_t>(mdp.num_nodes, 0), {}, 0});
+      } else {
+        sols.emplace_back("distance", solve_stochastic_policy(mdp, StochasticObjective::kDistance, c.solver.gamma));
+        if (c.stochastic_objective == StochasticObjective::kSteps)
+          sols.emplace_back("steps", solve_stochastic_policy(mdp, StochasticObjective::kSteps, kStepsDiscount,
+                                                             sols[0].second.policy));
+      }
       json report;
       report["nodes"] = mdp.num_nodes;
       report["actions"] = mdp.num_actions;
       report["samples"] = st.num_samples();
-      report["objective"] = enum_name(c.stochastic_objective);
-      std::vector<double> m, fall;
+      report["objective"] = chosen_name;
+      std::vector<double> m, fall;  // of the last policy analysed: the chosen one
       ChainSpectrum spectrum;
-      for (const StochasticPolicy& sol : sols) {
-        const char* name = &sol == &sols[0] ? "distance" : "steps";
-        report[name] = analyse_policy(c, mdp, sol, m, spectrum, fall);
-      }
-      const StochasticPolicy& chosen = sols.back();
-      const std::string name = enum_name(c.stochastic_objective);
+      for (const auto& [name, sol] : sols) report[name] = analyse_policy(c, mdp, sol, m, spectrum, fall);
+      const StochasticPolicy& chosen = sols.back().second;
       if (sols.size() == 2)
         report["mfpt_gain_at_start"] = report["steps"]["mfpt_start"].get<double>() /
                                        std::max(1e-300, report["distance"]["mfpt_start"].get<double>());
       report["seconds"] = seconds_since(t0);
-      predicted = report[name]["mfpt_start"].get<double>();
+      predicted = report[chosen_name]["mfpt_start"].get<double>();
+      mixing = spectrum.mixing_time();
+      mfpt_eigen = spectrum.mfpt();
       const auto n = static_cast<std::int64_t>(mdp.num_nodes);
-      write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
-      write_file_atomically((dir / "policy.npy").string(), npy_bytes(chosen.policy, {n}));
+      if (!fixed) {
+        write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
+        write_file_atomically((dir / "policy.npy").string(), npy_bytes(chosen.policy, {n}));
+      }
       write_file_atomically((dir / "mfpt.npy").string(), npy_bytes(m, {n}));
       write_file_atomically((dir / "qsd.npy").string(), npy_bytes(spectrum.qsd, {n}));
       write_file_atomically((dir / "fall.npy").string(), npy_bytes(fall, {n}));
       write_file_atomically((dir / "mfpt.json").string(), report.dump(2) + "\n");
       summary["mfpt"] = report;
       if (opt.verbosity > 0)
-        log << "solve: " << name << "-optimal policy (" << chosen.iterations
-            << " policy iterations): lambda2 " << spectrum.lambda2 << ", MFPT " << spectrum.mfpt()
-            << " steps from the QSD, " << predicted << " from [initial], mixing time "
-            << spectrum.mixing_time() << " steps\n";
+        log << "solve: " << (fixed ? "the fixed action" : chosen_name + "-optimal policy (" +
+                                                               std::to_string(chosen.iterations) +
+                                                               " policy iterations)")
+            << ": lambda2 " << spectrum.lambda2 << ", MFPT " << spectrum.mfpt() << " steps from the QSD, "
+            << predicted << " from [initial], mixing time " << spectrum.mixing_time() << " steps\n";
       policy = chosen.policy;
     }
   }
@@ -178,6 +183,15 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
                       {"controller", fixed ? "fixed" : "policy_nearest"},
                       {"seconds", seconds_since(t0)}};
   if (std::isfinite(predicted)) summary["walks"]["mfpt_predicted"] = predicted;
+  if (std::isfinite(mixing)) {
+    // The walks still standing after 5 mixing times: their further steps estimate 1 / (1 - lambda_2).
+    const WalkSummary late = summarise_walks(walks, static_cast<std::int64_t>(std::ceil(5.0 * mixing)));
+    summary["walks"]["after_mixing"] = {{"skip", late.skip},
+                                        {"walks", late.walks},
+                                        {"mean_further_steps", late.mean},
+                                        {"ci95", {late.mean - late.half_width, late.mean + late.half_width}},
+                                        {"mfpt_eigen_predicted", finite_or_null(mfpt_eigen)}};
+  }
   if (opt.verbosity > 0) {
     log << "walks: " << s.walks << " walks on fresh terrain, mean " << s.mean << " +- " << s.half_width
         << " steps to fall (95 %), " << s.censored << " censored";

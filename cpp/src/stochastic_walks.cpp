@@ -134,23 +134,25 @@ std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const Co
   return out;
 }
 
-WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks) {
+WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks, std::int64_t skip) {
   WalkSummary out;
-  out.walks = static_cast<std::int64_t>(walks.size());
-  if (walks.empty()) return out;
-  double sum = 0.0, distance = 0.0, time = 0.0;
+  out.skip = skip;
+  double sum = 0.0, squares = 0.0, distance = 0.0, time = 0.0;
   for (const WalkOutcome& w : walks) {
-    sum += static_cast<double>(w.steps_to_fall);
+    if (w.steps_to_fall <= skip) continue;
+    const auto excess = static_cast<double>(w.steps_to_fall - skip);
+    ++out.walks;
+    sum += excess;
+    squares += excess * excess;
     distance += w.distance;
     time += w.time;
     out.censored += w.end == kWalkCensored;
   }
-  const double n = static_cast<double>(walks.size());
+  if (out.walks == 0) return out;
+  const auto n = static_cast<double>(out.walks);
   out.mean = sum / n;
-  double squares = 0.0;
-  for (const WalkOutcome& w : walks) squares += std::pow(static_cast<double>(w.steps_to_fall) - out.mean, 2);
-  const double sd = walks.size() > 1 ? std::sqrt(squares / (n - 1.0)) : 0.0;
-  out.half_width = 1.959963984540054 * sd / std::sqrt(n);
+  const double variance = out.walks > 1 ? std::max(0.0, (squares - n * out.mean * out.mean) / (n - 1.0)) : 0.0;
+  out.half_width = 1.959963984540054 * std::sqrt(variance / n);
   out.speed = time > 0.0 ? distance / time : 0.0;
   return out;
 }

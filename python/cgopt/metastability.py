@@ -135,7 +135,9 @@ class MonteCarlo:
         }
 
 
-def summarise_walks(walks: dict) -> MonteCarlo:
-    """Mean steps to fall with its 95 % interval, from ``run_stochastic_walks``' arrays."""
-    s = _core.summarise_walks(walks)
+def summarise_walks(walks: dict, skip: int = 0) -> MonteCarlo:
+    """Mean steps to fall with its 95 % interval, from ``run_stochastic_walks``' arrays. With
+    ``skip`` = k: of the walks standing after k steps, their steps beyond k (once k is a few mixing
+    times, a Monte Carlo estimate of 1 / (1 - lambda2))."""
+    s = _core.summarise_walks(walks, skip)
     return MonteCarlo(s.mean, s.half_width, s.walks, s.censored, s.speed)

@@ -483,6 +483,78 @@ class _WalkerFigure:
         self.ax.set_ylim(toe_y - 0.45 * leg, toe_y + 1.25 * leg)
 
 
+def plot_qsd(spec, qsd, ax=None, title: str | None = None):
+    """The quasi-stationary distribution of a stochastic-terrain chain over (X2, X3), summed over
+    X4 and the history nodes: where a walker that has not fallen is found (docs/metastability.md).
+
+    spec: the stochastic mesh (``stochastic_mesh(mesh, history_nodes)``), qsd: one probability per
+    node (``chain_spectrum(Q).qsd``, qsd.npy). Returns the Figure.
+    """
+    qsd = np.asarray(qsd, dtype=float).reshape(-1)
+    c = spec.count
+    if qsd.size != spec.num_nodes:
+        raise ValueError(f"qsd has {qsd.size} entries, the mesh has {spec.num_nodes} nodes")
+    grid = qsd.reshape(c[3], c[2], c[1], c[0]).sum(axis=(0, 3))  # (X3, X2): X1m is fastest
+    fig, ax = _figure_and_axes(ax, 5.5, 4.2)
+    im = ax.imshow(
+        grid,
+        origin="lower",
+        aspect="auto",
+        extent=[spec.min[1], spec.max[1], spec.min[2], spec.max[2]],
+        cmap="viridis",
+    )
+    fig.colorbar(im, ax=ax, label="probability")
+    ax.set_xlabel("X2: swing toe relative to stance toe [m]")
+    ax.set_ylabel("X3: stance-leg angular velocity [rad/s]")
+    ax.set_title(title or "quasi-stationary distribution")
+    fig.tight_layout()
+    return fig
+
+
+def plot_walk_survival(
+    steps_to_fall,
+    lambda2: float | None = None,
+    predicted: float | None = None,
+    skip: int = 0,
+    ax=None,
+    title: str | None = None,
+):
+    """The fraction of Monte Carlo walks still standing after k steps (log scale), against the
+    chain: from k = skip on (a few mixing times), a metastable walker keeps standing with
+    probability lambda2 per step, drawn through the walks' fraction at skip; the vertical line is
+    the chain's MFPT from the start (``predicted``), the dotted one the walks' mean. Returns the
+    Figure."""
+    steps = np.sort(np.asarray(steps_to_fall, dtype=float))
+    if steps.size == 0:
+        raise ValueError("no walks")
+    fig, ax = _figure_and_axes(ax, 6.0, 4.2)
+    k = np.arange(0, int(steps.max()) + 1)
+    standing = 1.0 - np.searchsorted(steps, k, side="right") / steps.size  # fell at step <= k
+    ax.step(
+        k,
+        np.maximum(standing, 0.5 / steps.size),
+        where="post",
+        color="k",
+        label=f"{steps.size} walks, mean {steps.mean():.1f} steps",
+    )
+    if lambda2 is not None and skip < k.size:
+        tail = k[skip:]
+        ax.plot(tail, standing[skip] * lambda2 ** (tail - skip), "C0--",
+                label=f"chain: lambda2 = {lambda2:.4f} per step from k = {skip}")
+    if predicted is not None:
+        ax.axvline(predicted, color="C3", lw=1, label=f"chain MFPT from the start: {predicted:.1f}")
+    ax.axvline(steps.mean(), color="k", lw=1, ls=":")
+    ax.set_yscale("log")
+    ax.set_ylim(0.5 / steps.size, 1.05)
+    ax.set_xlabel("steps k")
+    ax.set_ylabel("fraction of walks standing after k steps")
+    ax.set_title(title or "Monte Carlo walks on fresh terrain")
+    ax.legend(fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def walker_image(model, terrain, state, window: float = 2.5, size=(6.0, 4.0), dpi: int = 80, text: str = ""):
     """An RGB image (height, width, 3) of uint8 of the walker in ``state`` (a WalkerState) on its
     terrain, drawn as ``animate_walker`` draws its frames; ``text`` is written in the top left.

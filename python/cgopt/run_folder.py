@@ -5,7 +5,9 @@ The same INI file drives ``cg_solve`` and :func:`run`; both call the C++ pipelin
 
 ``cgopt-plot-run RUN_DIR [--gif]`` (:func:`main`; scripts/run.sh calls it after cg_solve) draws a
 run folder's figures into it: footholds.png, states.png (the trial's dynamic states), the value and
-policy slices when the run solved, and walker.gif with --gif.
+policy slices when the run solved, and walker.gif with --gif; for [terrain] type = stochastic,
+qsd.png (the policy's quasi-stationary distribution) and walks.png (the walks' survival against the
+chain's prediction).
 """
 
 from __future__ import annotations
@@ -146,6 +148,8 @@ def plot_run(
     if not isinstance(run, RunFolder):
         run = load_run(run)
     out = Path(out_dir) if out_dir is not None else run.path
+    if "stochastic" in run.summary:
+        return _plot_stochastic_run(run, out)
     written = []
     if run.steps:
         fig = plots.plot_footholds(run.terrain, run.footholds(), title="footholds")
@@ -179,6 +183,33 @@ def plot_run(
     return written
 
 
+def _plot_stochastic_run(run: RunFolder, out: Path) -> list[Path]:
+    """qsd.png and walks.png of a [terrain] type = stochastic run folder."""
+    from . import plots
+
+    written = []
+    report = run.summary.get("mfpt")
+    objective = report[report["objective"]] if report else None
+    qsd = run.path / "qsd.npy"
+    if qsd.exists():
+        spec = _core.stochastic_mesh(run.config.mesh, run.config.stochastic.history_nodes)
+        fig = plots.plot_qsd(spec, np.load(qsd), title=f"QSD of the {report['objective']}-optimal policy")
+        written.append(out / "qsd.png")
+        fig.savefig(written[-1], dpi=100)
+    walks = run.path / "walks.csv"
+    if walks.exists():
+        table = np.atleast_1d(np.genfromtxt(walks, delimiter=",", names=True, dtype=None, encoding="utf-8"))
+        fig = plots.plot_walk_survival(
+            table["steps_to_fall"],
+            lambda2=objective["lambda2"] if objective else None,
+            predicted=objective["mfpt_start"] if objective else None,
+            skip=run.summary.get("walks", {}).get("after_mixing", {}).get("skip", 0),
+        )
+        written.append(out / "walks.png")
+        fig.savefig(written[-1], dpi=100)
+    return written
+
+
 def main(argv=None) -> int:
     """cgopt-plot-run: a run folder's figures, written into it."""
     ap = argparse.ArgumentParser(
@@ -194,7 +225,7 @@ def main(argv=None) -> int:
     try:
         folder = Path(load_config(args.run).output_dir) if args.run.is_file() else args.run
         run = load_run(folder)
-        written = plot_run(run, args.out, states=bool(run.steps), gif=args.gif)
+        written = plot_run(run, args.out, states=bool(run.steps), gif=args.gif and bool(run.steps))
     except (OSError, ValueError) as e:  # cgopt.ConfigError is a ValueError
         print(f"cgopt-plot-run: {e}", file=sys.stderr)
         return 2

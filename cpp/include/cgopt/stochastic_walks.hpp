@@ -74,15 +74,19 @@ struct WalkOutcome {
   std::uint8_t end = 0;            ///< StepFailure code, kWalkLeftMesh or kWalkCensored
 };
 
-/// The walks' steps to fall as a Monte Carlo estimate of the MFPT.
+/// The walks' steps to fall as a Monte Carlo estimate of the MFPT. With `skip` = k > 0, only the
+/// walks still standing after k steps count, and each counts its steps to fall beyond k: once k
+/// exceeds a few mixing times this estimates the MFPT from the quasi-stationary distribution,
+/// 1 / (1 - lambda_2), as the full mean estimates the MFPT from the start.
 struct WalkSummary {
-  double mean = 0.0;        ///< mean steps to fall
+  double mean = 0.0;        ///< mean steps to fall (beyond `skip`)
   double half_width = 0.0;  ///< 95 % confidence half-width (normal approximation, sample SD)
-  std::int64_t walks = 0;
-  std::int64_t censored = 0;  ///< walks that reached max_steps: the mean is then a lower bound
-  double speed = 0.0;         ///< total distance / total time [m/s]
+  std::int64_t walks = 0;   ///< walks counted
+  std::int64_t censored = 0;  ///< of them, walks that reached max_steps: the mean is then a lower bound
+  double speed = 0.0;         ///< total distance / total time of the walks counted [m/s]
+  std::int64_t skip = 0;
 };
-WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks);
+WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks, std::int64_t skip = 0);
 /// A walk's end as text: a StepFailure name, "left_mesh" or "censored".
 std::string walk_end_name(std::uint8_t end);
 

@@ -23,6 +23,7 @@ import numpy as np
 
 import cgopt
 from cgopt import metastability as ms
+from cgopt import plots
 
 PAPER_RANGES = ([-0.85, -3.0, -0.1], [-0.15, -0.4, 5.1])
 
@@ -228,21 +229,11 @@ def figures(results, out: Path):
     plt.close(fig)
 
     qsd, spec, H = results["_qsd"]
-    c = spec.count
-    grid = np.asarray(qsd).reshape(c[3], c[2], c[1], H).sum(axis=(0, 3))  # (X3, X2)
-    fig, ax = plt.subplots(figsize=(5.5, 4.2))
-    im = ax.imshow(
-        grid,
-        origin="lower",
-        aspect="auto",
-        extent=[spec.min[1], spec.max[1], spec.min[2], spec.max[2]],
-        cmap="viridis",
+    fig = plots.plot_qsd(
+        cgopt.stochastic_mesh(spec, H),
+        qsd,
+        title=f"quasi-stationary distribution, PD + toe-off, SD {results['policy_sd']:g} deg",
     )
-    fig.colorbar(im, ax=ax, label="probability")
-    ax.set_xlabel("X2: swing toe relative to stance toe [m]")
-    ax.set_ylabel("X3: stance-leg angular velocity [rad/s]")
-    ax.set_title(f"quasi-stationary distribution, PD + toe-off, SD {results['policy_sd']:g} deg")
-    fig.tight_layout()
     fig.savefig(out / "metastability_qsd.png", dpi=120)
     plt.close(fig)
 
