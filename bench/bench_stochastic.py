@@ -1,7 +1,7 @@
 """Benchmark of the stochastic-terrain pipeline (issue 14): the transition build at the paper's
 X2-X4 resolution (15 x 14 x 14 nodes) with K = 16 terrain samples and 21 actions, and the MFPT
-solve of a policy's chain (sparse LU for the per-state MFPT, ARPACK for lambda_2 and the
-quasi-stationary distribution). Target: each under 60 s on 2 cores.
+solve of a policy's chain (the C++ first_passage.hpp: sparse LU for the per-state MFPT, inverse
+iteration for lambda_2 and the quasi-stationary distribution, deflated power iteration for |lambda_3|). Target: each under 60 s on 2 cores.
 
     .venv/bin/python bench/bench_stochastic.py [--threads 2] [--reps 3] [--history-nodes 1]
 
@@ -39,7 +39,7 @@ def main(argv=None):
         quadrature=args.quadrature,
         history_nodes=args.history_nodes,
     )
-    builds, solves = [], []
+    builds, solves, policies = [], [], []
     for rep in range(args.reps):
         t = time.perf_counter()
         st = cgopt.build_stochastic_transitions(
@@ -55,12 +55,16 @@ def main(argv=None):
         t = time.perf_counter()
         mdp = ms.stochastic_mdp(st)
         merge = time.perf_counter() - t
-        policy = ms.solve_policy(mdp, "distance", gamma=0.99).policy
+        t = time.perf_counter()
+        solution = ms.solve_policy(mdp, "distance", gamma=0.99)
+        policies.append(time.perf_counter() - t)
+        policy = solution.policy
         t = time.perf_counter()
         analysis = ms.analyse(ms.policy_chain(mdp, policy), gamma=1 - 1e-12)
         solves.append(time.perf_counter() - t)
         print(
-            f"merge {merge:.2f} s ({mdp.P.nnz} nonzeros); MFPT solve {solves[-1]:.3f} s: "
+            f"merge {merge:.2f} s ({mdp.P.nnz} nonzeros); distance-optimal policy {policies[-1]:.2f} s "
+            f"({solution.iterations} policy iterations); MFPT solve {solves[-1]:.3f} s: "
             f"lambda2 {analysis.spectrum.lambda2:.6f}, MFPT {analysis.spectrum.mfpt:.1f}",
             flush=True,
         )
@@ -73,6 +77,7 @@ def main(argv=None):
         "build_seconds_median": float(np.median(builds)),
         "mfpt_solve_seconds_best": min(solves),
         "mfpt_solve_seconds_median": float(np.median(solves)),
+        "policy_solve_seconds_best": min(policies),
         "target_seconds": 60,
         "meets_target": max(builds) < 60 and max(solves) < 60,
     }

@@ -229,9 +229,9 @@ Config Config::parse(const std::string& text, const std::string& source) {
       c.stochastic.validate();
       c.walks.validate();
       if (c.controller != ControllerKind::kFixed && !is_policy_interpolation(c.controller))
-        throw std::invalid_argument(
-            "[trial] controller = " + to_string(c.controller) +
-            ": with [terrain] type = stochastic the walks use a fixed action or the policy (at the nearest node)");
+        throw std::invalid_argument("[trial] controller = " + to_string(c.controller) +
+                                    ": with [terrain] type = stochastic the walks use a fixed action or the "
+                                    "policy (at the nearest node)");
       if (c.start_from_best_node)
         throw std::invalid_argument(
             "[trial] start = best_node: with [terrain] type = stochastic the walks start from [initial]");

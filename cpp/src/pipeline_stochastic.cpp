@@ -27,7 +27,8 @@ namespace {
 json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 StochasticTransitions stochastic_build(const Config& c, const ActionSet& actions, const RunOptions& opt,
-                                       const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
+                                       const fs::path& dir, std::ostream& log, json& summary,
+                                       bool may_build) {
   const StochasticTerrainParams& p = c.stochastic;
   TransitionsRecipe recipe;
   recipe.identity = stochastic_transitions_identity(c.model, c.control, p, c.simulator, c.mesh, actions);
@@ -120,7 +121,8 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
       if (fixed) {
         sols.emplace_back("fixed", StochasticPolicy{std::vector<std::int32_t>(mdp.num_nodes, 0), {}, 0});
       } else {
-        sols.emplace_back("distance", solve_stochastic_policy(mdp, StochasticObjective::kDistance, c.solver.gamma));
+        sols.emplace_back("distance",
+                          solve_stochastic_policy(mdp, StochasticObjective::kDistance, c.solver.gamma));
         if (c.stochastic_objective == StochasticObjective::kSteps)
           sols.emplace_back("steps", solve_stochastic_policy(mdp, StochasticObjective::kSteps, kStepsDiscount,
                                                              sols[0].second.policy));
@@ -152,9 +154,10 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
       write_file_atomically((dir / "mfpt.json").string(), report.dump(2) + "\n");
       summary["mfpt"] = report;
       if (opt.verbosity > 0)
-        log << "solve: " << (fixed ? "the fixed action" : chosen_name + "-optimal policy (" +
-                                                               std::to_string(chosen.iterations) +
-                                                               " policy iterations)")
+        log << "solve: "
+            << (fixed ? "the fixed action"
+                      : chosen_name + "-optimal policy (" + std::to_string(chosen.iterations) +
+                            " policy iterations)")
             << ": lambda2 " << spectrum.lambda2 << ", MFPT " << spectrum.mfpt() << " steps from the QSD, "
             << predicted << " from [initial], mixing time " << spectrum.mixing_time() << " steps\n";
       policy = chosen.policy;

@@ -151,7 +151,8 @@ WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks, std::int64_t 
   if (out.walks == 0) return out;
   const auto n = static_cast<double>(out.walks);
   out.mean = sum / n;
-  const double variance = out.walks > 1 ? std::max(0.0, (squares - n * out.mean * out.mean) / (n - 1.0)) : 0.0;
+  const double variance =
+      out.walks > 1 ? std::max(0.0, (squares - n * out.mean * out.mean) / (n - 1.0)) : 0.0;
   out.half_width = 1.959963984540054 * std::sqrt(variance / n);
   out.speed = time > 0.0 ? distance / time : 0.0;
   return out;

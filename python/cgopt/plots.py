@@ -539,8 +539,12 @@ def plot_walk_survival(
     )
     if lambda2 is not None and skip < k.size:
         tail = k[skip:]
-        ax.plot(tail, standing[skip] * lambda2 ** (tail - skip), "C0--",
-                label=f"chain: lambda2 = {lambda2:.4f} per step from k = {skip}")
+        ax.plot(
+            tail,
+            standing[skip] * lambda2 ** (tail - skip),
+            "C0--",
+            label=f"chain: lambda2 = {lambda2:.4f} per step from k = {skip}",
+        )
     if predicted is not None:
         ax.axvline(predicted, color="C3", lw=1, label=f"chain MFPT from the start: {predicted:.1f}")
     ax.axvline(steps.mean(), color="k", lw=1, ls=":")

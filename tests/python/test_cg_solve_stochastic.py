@@ -66,8 +66,18 @@ def steps_run(tmp_path_factory):
 def test_the_run_folder_holds_the_policy_its_mfpt_and_the_walks(steps_run):
     cfg, run_dir, r = steps_run
     names = {p.name for p in run_dir.iterdir()}
-    assert {"transitions.trn", "value.npy", "policy.npy", "mfpt.npy", "qsd.npy", "fall.npy", "mfpt.json",
-            "walks.csv", "summary.json", "config.resolved.ini"} <= names
+    assert {
+        "transitions.trn",
+        "value.npy",
+        "policy.npy",
+        "mfpt.npy",
+        "qsd.npy",
+        "fall.npy",
+        "mfpt.json",
+        "walks.csv",
+        "summary.json",
+        "config.resolved.ini",
+    } <= names
     assert not any(n.endswith((".tmp", ".partial")) for n in names)
     report = json.loads((run_dir / "mfpt.json").read_text())
     assert report["nodes"] == 8 * 7 * 7 and report["actions"] == 3 and report["samples"] == 6
@@ -82,7 +92,10 @@ def test_the_run_folder_holds_the_policy_its_mfpt_and_the_walks(steps_run):
     assert qsd.min() >= 0 and qsd.sum() == pytest.approx(1.0)
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["mfpt"]["steps"] == report["steps"]
-    assert summary["walks"]["walks"] == 300 and summary["walks"]["mfpt_predicted"] == report["steps"]["mfpt_start"]
+    assert (
+        summary["walks"]["walks"] == 300
+        and summary["walks"]["mfpt_predicted"] == report["steps"]["mfpt_start"]
+    )
     with open(run_dir / "walks.csv") as f:
         rows = list(csv.DictReader(f))
     steps = np.array([int(row["steps_to_fall"]) for row in rows])
@@ -97,8 +110,12 @@ def test_the_run_folder_holds_the_policy_its_mfpt_and_the_walks(steps_run):
 
 
 def test_walks_after_mixing_count_their_further_steps():
-    walks = {"steps_to_fall": [1, 2, 5, 10], "distance": [0.4, 0.8, 2.0, 4.0], "time": [1, 2, 5, 10],
-             "end": [1, 1, 1, cgopt.WALK_CENSORED]}
+    walks = {
+        "steps_to_fall": [1, 2, 5, 10],
+        "distance": [0.4, 0.8, 2.0, 4.0],
+        "time": [1, 2, 5, 10],
+        "end": [1, 1, 1, cgopt.WALK_CENSORED],
+    }
     s = ms.summarise_walks(walks)
     assert (s.mean, s.walks, s.censored, s.speed) == (4.5, 4, 1, pytest.approx(0.4))
     late = ms.summarise_walks(walks, skip=3)
@@ -116,11 +133,20 @@ def test_cg_solve_and_python_agree_on_the_same_configuration(steps_run):
     policy = np.load(run_dir / "policy.npy")
     np.testing.assert_array_equal(policy, best.policy)
     np.testing.assert_array_equal(np.load(run_dir / "value.npy"), best.value)
-    np.testing.assert_array_equal(np.load(run_dir / "mfpt.npy"), ms.mfpt_per_state(ms.policy_chain(mdp, policy)))
+    np.testing.assert_array_equal(
+        np.load(run_dir / "mfpt.npy"), ms.mfpt_per_state(ms.policy_chain(mdp, policy))
+    )
     # The walks: the same seed, policy and start give the same walks.
     w = cgopt.run_stochastic_walks(
-        c.model, c.control, c.stochastic, c.initial, mesh=c.mesh, actions=c.actions,
-        policy=policy.tolist(), params=c.walks, simulator=c.simulator,
+        c.model,
+        c.control,
+        c.stochastic,
+        c.initial,
+        mesh=c.mesh,
+        actions=c.actions,
+        policy=policy.tolist(),
+        params=c.walks,
+        simulator=c.simulator,
     )
     with open(run_dir / "walks.csv") as f:
         steps = [int(row["steps_to_fall"]) for row in csv.DictReader(f)]
@@ -158,7 +184,10 @@ def test_a_fixed_action_needs_no_policy(tmp_path):
 @pytest.mark.parametrize(
     "change, message",
     [
-        (("controller = policy_nearest", "controller = one_step"), "controller = one_step: with [terrain] type = stochastic"),
+        (
+            ("controller = policy_nearest", "controller = one_step"),
+            "controller = one_step: with [terrain] type = stochastic",
+        ),
         (("[trial]", "[trial]\nstart = best_node"), "start = best_node"),
         (("height_sd = 0.01", "height_sd = 2"), "height_sd: value 2 out of range"),
         (("objective = steps", "objective = time"), "allowed: distance, steps"),

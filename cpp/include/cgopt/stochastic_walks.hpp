@@ -79,9 +79,9 @@ struct WalkOutcome {
 /// exceeds a few mixing times this estimates the MFPT from the quasi-stationary distribution,
 /// 1 / (1 - lambda_2), as the full mean estimates the MFPT from the start.
 struct WalkSummary {
-  double mean = 0.0;        ///< mean steps to fall (beyond `skip`)
-  double half_width = 0.0;  ///< 95 % confidence half-width (normal approximation, sample SD)
-  std::int64_t walks = 0;   ///< walks counted
+  double mean = 0.0;          ///< mean steps to fall (beyond `skip`)
+  double half_width = 0.0;    ///< 95 % confidence half-width (normal approximation, sample SD)
+  std::int64_t walks = 0;     ///< walks counted
   std::int64_t censored = 0;  ///< of them, walks that reached max_steps: the mean is then a lower bound
   double speed = 0.0;         ///< total distance / total time of the walks counted [m/s]
   std::int64_t skip = 0;
