@@ -44,7 +44,8 @@ StochasticTransitions stochastic_build(const Config& c, const ActionSet& actions
   return st;
 }
 
-/// The first-passage analysis of one policy; `start_mfpt` is the per-state MFPT at [initial].
+/// The first-passage analysis of one policy's chain, as mfpt.json's entry for it; sets m, spectrum
+/// and fall to the chain's per-node MFPT, spectrum and one-step fall probability.
 json analyse_policy(const Config& c, const StochasticMdp& mdp, const StochasticPolicy& sol,
                     std::vector<double>& m, ChainSpectrum& spectrum, std::vector<double>& fall) {
   const SparseChain Q = policy_chain(mdp, sol.policy);

@@ -209,3 +209,16 @@ def test_the_scan_refuses_stochastic_terrain(tmp_path):
     cfg.write_text(STOCHASTIC.format(objective="steps", dir=tmp_path / "run"))
     r = run([str(cfg), "--stage", "scan"])
     assert r.returncode != 0 and "deterministic terrain" in r.stderr
+
+
+def test_the_resolved_configuration_reproduces_the_stochastic_run(steps_run, tmp_path):
+    cfg, run_dir, _ = steps_run
+    resolved = (run_dir / "config.resolved.ini").read_text().replace(str(run_dir), str(tmp_path / "again"))
+    assert "[stochastic]" in resolved and "type = stochastic" in resolved
+    (tmp_path / "resolved.ini").write_text(resolved)
+    r = run([str(tmp_path / "resolved.ini")])
+    assert r.returncode == 0, r.stderr
+    a, b = (json.loads((d / "mfpt.json").read_text()) for d in (run_dir, tmp_path / "again"))
+    a.pop("seconds"), b.pop("seconds")
+    assert a == b
+    assert (run_dir / "walks.csv").read_text() == (tmp_path / "again" / "walks.csv").read_text()
