@@ -170,8 +170,9 @@ int on_entry(void* user, const char* section, const char* name, const char* valu
 }  // namespace
 
 std::vector<std::string> TerrainConfig::type_names() {
-  std::vector<std::string> types{"preset", "csv", "stochastic"};
+  std::vector<std::string> types{"preset", "csv"};
   for (const std::string& f : terrain_family_names()) types.push_back(f);
+  types.push_back("stochastic");
   return types;
 }
 

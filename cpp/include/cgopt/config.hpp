@@ -43,7 +43,7 @@ struct TerrainConfig {
   /// `slope_deg`); scale also applies to presets and to a CSV profile.
   FamilySpec family;
 
-  /// preset, csv, stochastic and the families of terrain_families.hpp.
+  /// preset, csv, the families of terrain_families.hpp and stochastic.
   static std::vector<std::string> type_names();
   /// type = stochastic: the ground is drawn afresh at every step ([stochastic]; docs/metastability.md).
   bool stochastic() const { return type == "stochastic"; }
