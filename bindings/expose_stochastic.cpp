@@ -90,6 +90,19 @@ void expose_first_passage(py::module_& m) {
       .def_property_readonly("mixing_time", &ChainSpectrum::mixing_time, "1 / ln(lambda2 / |lambda3|) steps");
   m.def("chain_spectrum", &chain_spectrum, py::arg("Q"), py::arg("tolerance") = 1e-12,
         "lambda_2 (inverse iteration), |lambda_3| (deflated power iteration) and the QSD of Q.");
+  py::class_<ChainAnalysis>(m, "ChainAnalysis", "A chain's per-node MFPT, spectrum and fall probability.")
+      .def_property_readonly(
+          "m", [](const ChainAnalysis& a) { return to_numpy(a.mfpt); }, "per-node MFPT [steps]")
+      .def_readonly("spectrum", &ChainAnalysis::spectrum)
+      .def_property_readonly(
+          "fall", [](const ChainAnalysis& a) { return to_numpy(a.fall); },
+          "per-node one-step fall probability")
+      .def_readonly("gamma", &ChainAnalysis::gamma)
+      .def_property_readonly("mfpt_qsd", &ChainAnalysis::mfpt_qsd, "qsd . m")
+      .def_property_readonly("mfpt_max", &ChainAnalysis::mfpt_max)
+      .def_property_readonly("fall_probability_qsd", &ChainAnalysis::fall_probability_qsd);
+  m.def("analyse_chain", &analyse_chain, py::arg("Q"), py::arg("gamma") = 1.0,
+        "mfpt_per_state, chain_spectrum and the fall probabilities of Q.");
   py::class_<WalkSummary>(m, "WalkSummary")
       .def_readonly("mean", &WalkSummary::mean)
       .def_readonly("half_width", &WalkSummary::half_width)
@@ -100,7 +113,7 @@ void expose_first_passage(py::module_& m) {
   m.def(
       "summarise_walks",
       [](const py::dict& walks, std::int64_t skip) { return summarise_walks(walks_from_dict(walks), skip); },
-      py::arg("walks"), py::arg("skip") = 0,
+      py::arg("walks"), py::kw_only(), py::arg("skip") = 0,
       "Mean steps to fall with its 95 % interval, from run_stochastic_walks' dict; with skip = k, of the "
       "walks standing after k steps, their steps beyond k (after mixing: 1 / (1 - lambda2)).");
   m.def("walk_end_name", &walk_end_name, py::arg("end"));

@@ -229,13 +229,19 @@ Config Config::parse(const std::string& text, const std::string& source) {
     if (c.terrain.stochastic()) {
       c.stochastic.validate();
       c.walks.validate();
-      if (c.controller != ControllerKind::kFixed && !is_policy_interpolation(c.controller))
-        throw std::invalid_argument("[trial] controller = " + to_string(c.controller) +
-                                    ": with [terrain] type = stochastic the walks use a fixed action or the "
-                                    "policy (at the nearest node)");
+      if (c.controller != ControllerKind::kFixed && c.controller != ControllerKind::kPolicyNearest)
+        throw std::invalid_argument(
+            "[trial] controller = " + to_string(c.controller) +
+            ": with [terrain] type = stochastic the walks use fixed (the [action]) or "
+            "policy_nearest (the policy at the nearest node)");
       if (c.start_from_best_node)
         throw std::invalid_argument(
             "[trial] start = best_node: with [terrain] type = stochastic the walks start from [initial]");
+      try {
+        check_walk_start(c.model, c.control, c.stochastic, c.simulator, c.initial);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("[initial]: ") + e.what());
+      }
     } else {
       c.terrain.build();
     }

@@ -1,5 +1,6 @@
 #include "cgopt/first_passage.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -22,14 +23,18 @@ bool factorise(LU& lu, const ColMajor& M, double sigma) {
 }
 
 /// The Perron vector of M (>= 0, sums to 1) by inverse iteration with the factorised sigma I - M;
-/// returns the residual || M v - lambda v ||_1 and sets lambda and the iteration count.
+/// returns the residual || M v - lambda v ||_1 of the returned v and sets lambda and the iteration
+/// count. Stops at `tolerance`, or once 20 iterations in a row fail to lower the best residual by
+/// 0.1 % (rounding's floor); the rate is (sigma - lambda) / |sigma - mu|, so rates up to 0.999 keep
+/// going and 10 000 iterations reach 1e-12 for rates up to 0.997.
 double inverse_iteration(const LU& lu, const ColMajor& M, Eigen::VectorXd& v, double& lambda, int& iterations,
                          double tolerance) {
   const Eigen::Index n = M.rows();
   v = Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n));
-  double best = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best_v = v;
+  double best = std::numeric_limits<double>::infinity(), best_lambda = 0.0;
   int stalled = 0;
-  for (iterations = 1; iterations <= 500; ++iterations) {
+  for (iterations = 1; iterations <= 10000; ++iterations) {
     Eigen::VectorXd w = lu.solve(v);
     w = w.cwiseAbs();  // (sigma I - M)^-1 >= 0 for sigma > lambda_2: only rounding makes a sign
     const double sum = w.sum();
@@ -38,11 +43,16 @@ double inverse_iteration(const LU& lu, const ColMajor& M, Eigen::VectorXd& v, do
     const Eigen::VectorXd Mv = M * v;
     lambda = Mv.sum();
     const double residual = (Mv - lambda * v).lpNorm<1>();
-    if (residual <= tolerance) return residual;
-    stalled = residual < 0.5 * best ? 0 : stalled + 1;
-    best = std::min(best, residual);
-    if (stalled >= 5) return best;  // rounding's floor
+    if (residual < 0.999 * best) {
+      stalled = 0;
+    } else if (++stalled >= 20) {
+      break;
+    }
+    if (residual < best) best = residual, best_v = v, best_lambda = lambda;
+    if (residual <= tolerance) break;
   }
+  v = best_v;
+  lambda = best_lambda;
   return best;
 }
 }  // namespace
@@ -98,28 +108,22 @@ ChainSpectrum chain_spectrum(const SparseChain& Q, double tolerance) {
   const ColMajor Qc(Q);
   const ColMajor Qt(Q.transpose());
   // The shift: 1, or just above where lambda_2 = 1 makes I - Q singular.
-  double sigma = 1.0;
-  LU left, right;
-  if (!factorise(left, Qt, sigma) || !factorise(right, Qc, sigma)) {
-    sigma = 1.0 + 1e-9;
-    if (!factorise(left, Qt, sigma) || !factorise(right, Qc, sigma))
-      throw std::runtime_error("chain_spectrum: sigma I - Q is singular for sigma = 1 and 1 + 1e-9");
-  }
-  Eigen::VectorXd u, r;  // left (the QSD) and right Perron vectors
-  double lambda_right = 0.0;
-  int right_iterations = 0;
-  out.residual = inverse_iteration(left, Qt, u, out.lambda2, out.iterations, tolerance);
-  inverse_iteration(right, Qc, r, lambda_right, right_iterations, tolerance);
+  LU lu;
+  if (!factorise(lu, Qt, 1.0) && !factorise(lu, Qt, 1.0 + 1e-9))
+    throw std::runtime_error("chain_spectrum: sigma I - Q is singular for sigma = 1 and 1 + 1e-9");
+  Eigen::VectorXd u;  // the QSD
+  out.residual = inverse_iteration(lu, Qt, u, out.lambda2, out.iterations, tolerance);
   if (!(out.residual <= std::sqrt(tolerance)))
     throw std::runtime_error("chain_spectrum: inverse iteration stopped at residual " +
                              std::to_string(out.residual) + " (tolerance " + std::to_string(tolerance) + ")");
   out.qsd.assign(u.data(), u.data() + n);
-  // |lambda_3|: the growth rate of Q on the complement of the Perron pair, from a fixed start.
-  const double ur = u.dot(r);
-  if (n < 2 || !(ur > 0.0)) return out;
+  if (n < 2) return out;
+  // |lambda_3|: the growth rate of Q on {x : u . x = 0}, which Q maps into itself (u Q = lambda_2 u).
+  // Rounding brings back a component along the Perron vector; it is projected out (along the
+  // ones vector, u . 1 = 1) after every product.
   Eigen::VectorXd x(n);
   for (Eigen::Index i = 0; i < n; ++i) x[i] = std::sin(1.0 + 12.9898 * static_cast<double>(i));
-  const auto project = [&](Eigen::VectorXd& y) { y -= r * (u.dot(y) / ur); };
+  const auto project = [&](Eigen::VectorXd& y) { y.array() -= u.dot(y); };
   project(x);
   double norm = x.norm();
   if (!(norm > 0.0)) return out;
@@ -144,6 +148,38 @@ ChainSpectrum chain_spectrum(const SparseChain& Q, double tolerance) {
     }
   }
   return out;
+}
+
+double ChainAnalysis::mfpt_qsd() const {
+  double s = 0.0;
+  for (std::size_t i = 0; i < mfpt.size(); ++i) s += spectrum.qsd[i] * mfpt[i];
+  return s;
+}
+
+double ChainAnalysis::mfpt_max() const {
+  double m = 0.0;
+  for (double v : mfpt) m = std::max(m, v);
+  return m;
+}
+
+double ChainAnalysis::fall_probability_qsd() const {
+  double s = 0.0;
+  for (std::size_t i = 0; i < fall.size(); ++i) s += spectrum.qsd[i] * fall[i];
+  return s;
+}
+
+ChainAnalysis analyse_chain(const SparseChain& Q, double gamma) {
+  ChainAnalysis a;
+  a.gamma = gamma;
+  a.mfpt = mfpt_per_state(Q, gamma);
+  a.spectrum = chain_spectrum(Q);
+  a.fall.assign(static_cast<std::size_t>(Q.rows()), 0.0);
+  for (Eigen::Index r = 0; r < Q.outerSize(); ++r) {
+    double sum = 0.0;
+    for (SparseChain::InnerIterator it(Q, r); it; ++it) sum += it.value();
+    a.fall[r] = std::clamp(1.0 - sum, 0.0, 1.0);
+  }
+  return a;
 }
 
 }  // namespace cgopt

@@ -44,48 +44,41 @@ StochasticTransitions stochastic_build(const Config& c, const ActionSet& actions
   return st;
 }
 
-/// The first-passage analysis of one policy's chain, as mfpt.json's entry for it; sets m, spectrum
-/// and fall to the chain's per-node MFPT, spectrum and one-step fall probability.
-json analyse_policy(const Config& c, const StochasticMdp& mdp, const StochasticPolicy& sol,
-                    std::vector<double>& m, ChainSpectrum& spectrum, std::vector<double>& fall) {
+/// The first-passage analysis of one policy's chain (at gamma = 1, or kStepsDiscount where a set of
+/// nodes never falls), and mfpt.json's entry for it; `start` is the per-node MFPT interpolated at
+/// [initial] on the node's reference ground (NaN outside the mesh).
+ChainAnalysis analyse_policy(const Config& c, const StochasticMdp& mdp, const StochasticPolicy& sol,
+                             json& entry, double& start, std::ostream& log) {
   const SparseChain Q = policy_chain(mdp, sol.policy);
-  json j;
-  double gamma = 1.0;
+  ChainAnalysis a;
   try {
-    m = mfpt_per_state(Q, 1.0);
+    a = analyse_chain(Q, 1.0);
   } catch (const std::domain_error&) {  // a set of nodes that never falls: counted to 1e9 steps
-    gamma = kStepsDiscount;
-    m = mfpt_per_state(Q, gamma);
+    a = analyse_chain(Q, kStepsDiscount);
   }
-  spectrum = chain_spectrum(Q);
-  fall.assign(mdp.num_nodes, 0.0);
-  for (std::int64_t n = 0; n < mdp.num_nodes; ++n) fall[n] = mdp.fall[n * mdp.num_actions + sol.policy[n]];
-  double qsd_m = 0.0, qsd_fall = 0.0, m_max = 0.0;
-  for (std::int64_t n = 0; n < mdp.num_nodes; ++n) {
-    qsd_m += spectrum.qsd[n] * m[n];
-    qsd_fall += spectrum.qsd[n] * fall[n];
-    m_max = std::max(m_max, m[n]);
-  }
-  // The per-state MFPT at [initial], on the node's reference ground (history: the mean value).
   const Mesh mesh(stochastic_mesh(c.mesh, c.stochastic.history_nodes));
   Barycentric b;
-  double start = 0.0;
+  start = std::numeric_limits<double>::quiet_NaN();
   if (mesh.interpolate(std::array<double, kMeshDims>{history_coordinate(c.stochastic, c.stochastic.mean()),
                                                      c.initial.x2, c.initial.dtheta1, c.initial.dtheta2},
-                       b))
-    for (int v = 0; v < kSimplexVertices; ++v) start += b.weight[v] * m[b.node[v]];
-  j["policy_iterations"] = sol.iterations;
-  j["mfpt_discount"] = gamma;
-  j["lambda2"] = spectrum.lambda2;
-  j["lambda3"] = spectrum.lambda3;
-  j["mfpt_eigen"] = finite_or_null(spectrum.mfpt());
-  j["mfpt_qsd_linear"] = qsd_m;
-  j["mixing_time"] = finite_or_null(spectrum.mixing_time());
-  j["mfpt_max"] = m_max;
-  j["mfpt_start"] = start;
-  j["fall_probability_qsd"] = qsd_fall;
-  j["spectrum_residual"] = spectrum.residual;
-  return j;
+                       b)) {
+    start = 0.0;
+    for (int v = 0; v < kSimplexVertices; ++v) start += b.weight[v] * a.mfpt[b.node[v]];
+  } else {
+    log << "warning: [initial] lies outside the mesh: no predicted MFPT at the start\n";
+  }
+  entry["policy_iterations"] = sol.iterations;
+  entry["mfpt_discount"] = a.gamma;
+  entry["lambda2"] = a.spectrum.lambda2;
+  entry["lambda3"] = a.spectrum.lambda3;
+  entry["mfpt_eigen"] = finite_or_null(a.spectrum.mfpt());
+  entry["mfpt_qsd_linear"] = a.mfpt_qsd();
+  entry["mixing_time"] = finite_or_null(a.spectrum.mixing_time());
+  entry["mfpt_max"] = a.mfpt_max();
+  entry["mfpt_start"] = finite_or_null(start);
+  entry["fall_probability_qsd"] = a.fall_probability_qsd();
+  entry["spectrum_residual"] = a.spectrum.residual;
+  return a;
 }
 
 void write_walks_csv(const fs::path& path, const std::vector<WalkOutcome>& walks) {
@@ -133,15 +126,18 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
       report["actions"] = mdp.num_actions;
       report["samples"] = st.num_samples();
       report["objective"] = chosen_name;
-      std::vector<double> m, fall;  // of the last policy analysed: the chosen one
-      ChainSpectrum spectrum;
-      for (const auto& [name, sol] : sols) report[name] = analyse_policy(c, mdp, sol, m, spectrum, fall);
+      ChainAnalysis chosen_chain;  // of the last policy analysed: the chosen one
+      std::vector<double> starts;
+      for (const auto& [name, sol] : sols) {
+        starts.push_back(nan);
+        chosen_chain = analyse_policy(c, mdp, sol, report[name], starts.back(), log);
+      }
       const StochasticPolicy& chosen = sols.back().second;
-      if (sols.size() == 2)
-        report["mfpt_gain_at_start"] = report["steps"]["mfpt_start"].get<double>() /
-                                       std::max(1e-300, report["distance"]["mfpt_start"].get<double>());
+      if (sols.size() == 2 && std::isfinite(starts[0]) && std::isfinite(starts[1]) && starts[0] > 0)
+        report["mfpt_gain_at_start"] = starts[1] / starts[0];
       report["seconds"] = seconds_since(t0);
-      predicted = report[chosen_name]["mfpt_start"].get<double>();
+      predicted = starts.back();
+      const ChainSpectrum& spectrum = chosen_chain.spectrum;
       mixing = spectrum.mixing_time();
       mfpt_eigen = spectrum.mfpt();
       const auto n = static_cast<std::int64_t>(mdp.num_nodes);
@@ -149,9 +145,9 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
         write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
         write_file_atomically((dir / "policy.npy").string(), npy_bytes(chosen.policy, {n}));
       }
-      write_file_atomically((dir / "mfpt.npy").string(), npy_bytes(m, {n}));
+      write_file_atomically((dir / "mfpt.npy").string(), npy_bytes(chosen_chain.mfpt, {n}));
       write_file_atomically((dir / "qsd.npy").string(), npy_bytes(spectrum.qsd, {n}));
-      write_file_atomically((dir / "fall.npy").string(), npy_bytes(fall, {n}));
+      write_file_atomically((dir / "fall.npy").string(), npy_bytes(chosen_chain.fall, {n}));
       write_file_atomically((dir / "mfpt.json").string(), report.dump(2) + "\n");
       summary["mfpt"] = report;
       if (opt.verbosity > 0)

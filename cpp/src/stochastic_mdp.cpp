@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -53,6 +54,8 @@ StochasticMdp merge_terrain_samples(const StochasticTransitions& st) {
       inner.push_back(row[i].first);
       values.push_back(row[i].second);
     }
+    if (inner.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      throw std::invalid_argument("merge_terrain_samples: more than 2^31 - 1 nonzeros (Eigen's int index)");
     outer[r + 1] = static_cast<int>(inner.size());
   }
   mdp.P = Eigen::Map<const SparseChain>(

@@ -103,6 +103,14 @@ WalkOutcome walk(const ModelParams& model, const ControlParams& control,
 
 }  // namespace
 
+void check_walk_start(const ModelParams& model, const ControlParams& control,
+                      const StochasticTerrainParams& terrain, const SimulatorParams& simulator,
+                      const MeshCoords& start) {
+  const Terrain first = reference_step_terrain(terrain);
+  const WalkerState s0 = WalkerState::from_mesh(model, first, {0.0, start.x2, start.dtheta1, start.dtheta2});
+  StepSimulator(model, control, first, simulator).check_start_state(s0);
+}
+
 std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const ControlParams& control,
                                               const StochasticTerrainParams& terrain,
                                               const SimulatorParams& simulator, const MeshCoords& start,
@@ -114,9 +122,9 @@ std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const Co
   params.validate();
   policy.fixed.validate();
   const PolicyLookup lookup(policy, terrain.history_nodes);
-  const Terrain first = reference_step_terrain(terrain);
-  const WalkerState s0 = WalkerState::from_mesh(model, first, {0.0, start.x2, start.dtheta1, start.dtheta2});
-  StepSimulator(model, control, first, simulator).check_start_state(s0);
+  check_walk_start(model, control, terrain, simulator, start);
+  const WalkerState s0 = WalkerState::from_mesh(model, reference_step_terrain(terrain),
+                                                {0.0, start.x2, start.dtheta1, start.dtheta2});
   std::vector<WalkOutcome> out(params.walks);
   const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
   std::exception_ptr error;

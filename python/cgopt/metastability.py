@@ -67,11 +67,15 @@ def spectrum(Q) -> Spectrum:
     return _core.chain_spectrum(Q)
 
 
-@dataclass
 class MfptAnalysis:
-    m: np.ndarray  # per-node MFPT [steps]
-    spectrum: Spectrum
-    fall: np.ndarray  # per-node fall probability of one step
+    """A chain's per-node MFPT ``m``, ``spectrum`` and one-step ``fall`` probability (C++
+    ``analyse_chain``), with interpolation at a state and the summary numbers."""
+
+    def __init__(self, analysis):
+        self._a = analysis
+        self.m = np.asarray(analysis.m)
+        self.spectrum = analysis.spectrum
+        self.fall = np.asarray(analysis.fall)
 
     def at(self, mesh, x2: float, dtheta1: float, dtheta2: float, history: float = 0.0) -> float:
         """Per-state MFPT interpolated barycentrically at a point of the stochastic mesh (0 outside);
@@ -88,18 +92,16 @@ class MfptAnalysis:
             "lambda2": s.lambda2,
             "lambda3": s.lambda3,
             "mfpt_eigen": s.mfpt,
-            "mfpt_qsd_linear": float(s.qsd @ self.m),
+            "mfpt_qsd_linear": self._a.mfpt_qsd,
             "mixing_time": s.mixing_time,
-            "mfpt_max": float(self.m.max()),
-            "fall_probability_qsd": float(s.qsd @ self.fall),
+            "mfpt_max": self._a.mfpt_max,
+            "fall_probability_qsd": self._a.fall_probability_qsd,
         }
 
 
 def analyse(Q, gamma: float = 1.0) -> MfptAnalysis:
     """Per-state MFPT, spectrum and one-step fall probability of a chain Q."""
-    m = mfpt_per_state(Q, gamma)
-    fall = 1.0 - np.asarray(Q.sum(axis=1)).ravel()
-    return MfptAnalysis(m, spectrum(Q), np.clip(fall, 0.0, 1.0))
+    return MfptAnalysis(_core.analyse_chain(Q, gamma))
 
 
 def solve_policy(
@@ -135,9 +137,9 @@ class MonteCarlo:
         }
 
 
-def summarise_walks(walks: dict, skip: int = 0) -> MonteCarlo:
+def summarise_walks(walks: dict, *, skip: int = 0) -> MonteCarlo:
     """Mean steps to fall with its 95 % interval, from ``run_stochastic_walks``' arrays. With
     ``skip`` = k: of the walks standing after k steps, their steps beyond k (once k is a few mixing
     times, a Monte Carlo estimate of 1 / (1 - lambda2))."""
-    s = _core.summarise_walks(walks, skip)
+    s = _core.summarise_walks(walks, skip=skip)
     return MonteCarlo(s.mean, s.half_width, s.walks, s.censored, s.speed)

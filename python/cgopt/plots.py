@@ -528,7 +528,8 @@ def plot_walk_survival(
     if steps.size == 0:
         raise ValueError("no walks")
     fig, ax = _figure_and_axes(ax, 6.0, 4.2)
-    k = np.arange(0, int(steps.max()) + 1)
+    # The survival curve changes only where a walk ends: drawn through those step counts.
+    k = np.unique(np.concatenate([[0.0], steps]))
     standing = 1.0 - np.searchsorted(steps, k, side="right") / steps.size  # fell at step <= k
     ax.step(
         k,
@@ -537,11 +538,12 @@ def plot_walk_survival(
         color="k",
         label=f"{steps.size} walks, mean {steps.mean():.1f} steps",
     )
-    if lambda2 is not None and skip < k.size:
-        tail = k[skip:]
+    if lambda2 is not None and skip <= steps.max():
+        at_skip = 1.0 - np.searchsorted(steps, skip, side="right") / steps.size
+        tail = np.linspace(skip, steps.max(), 200)
         ax.plot(
             tail,
-            standing[skip] * lambda2 ** (tail - skip),
+            at_skip * lambda2 ** (tail - skip),
             "C0--",
             label=f"chain: lambda2 = {lambda2:.4f} per step from k = {skip}",
         )

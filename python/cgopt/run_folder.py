@@ -188,12 +188,17 @@ def _plot_stochastic_run(run: RunFolder, out: Path) -> list[Path]:
     from . import plots
 
     written = []
-    report = run.summary.get("mfpt")
+    report = run.summary.get("mfpt")  # absent when the run did not solve (the arrays may be stale)
     objective = report[report["objective"]] if report else None
     qsd = run.path / "qsd.npy"
-    if qsd.exists():
+    if report and qsd.exists():
         spec = _core.stochastic_mesh(run.config.mesh, run.config.stochastic.history_nodes)
-        fig = plots.plot_qsd(spec, np.load(qsd), title=f"QSD of the {report['objective']}-optimal policy")
+        who = (
+            "the fixed action"
+            if report["objective"] == "fixed"
+            else f"the {report['objective']}-optimal policy"
+        )
+        fig = plots.plot_qsd(spec, np.load(qsd), title=f"QSD of {who}")
         written.append(out / "qsd.png")
         fig.savefig(written[-1], dpi=100)
     walks = run.path / "walks.csv"

@@ -105,6 +105,30 @@ TEST(FirstPassage, SpectrumMatchesDenseEigenvaluesOnRandomChains) {
   }
 }
 
+TEST(FirstPassage, SlowInverseIterationStillConverges) {
+  // Rate (1 - 0.5) / (1 - 0.4) = 0.83 per iteration, and 0.99 for the second chain.
+  for (double other : {0.4, 0.495}) {
+    Eigen::MatrixXd Q(2, 2);
+    Q << 0.5, 0.0, 0.0, other;
+    const ChainSpectrum s = chain_spectrum(sparse(Q));
+    EXPECT_NEAR(s.lambda2, 0.5, 1e-12);
+    EXPECT_NEAR(s.qsd[0], 1.0, 1e-10);
+    EXPECT_NEAR(s.lambda3, other, 1e-12);
+    EXPECT_LE(s.residual, 1e-12);
+  }
+}
+
+TEST(FirstPassage, TheAnalysisBundlesMfptSpectrumAndFalls) {
+  Eigen::MatrixXd Q(2, 2);
+  Q << 0.5, 0.3, 0.2, 0.6;
+  const ChainAnalysis a = analyse_chain(sparse(Q));
+  EXPECT_NEAR(a.fall[0], 0.2, 1e-15);
+  EXPECT_NEAR(a.fall[1], 0.2, 1e-15);
+  EXPECT_NEAR(a.mfpt_qsd(), a.spectrum.mfpt(), 1e-11);
+  EXPECT_NEAR(a.fall_probability_qsd(), 1 - a.spectrum.lambda2, 1e-12);
+  EXPECT_NEAR(a.mfpt_max(), 5.0, 1e-13);
+}
+
 TEST(FirstPassage, AChainThatNeverFallsIsRefusedUnlessDiscounted) {
   Eigen::MatrixXd Q(2, 2);
   Q << 0.0, 1.0, 1.0, 0.0;
@@ -113,7 +137,9 @@ TEST(FirstPassage, AChainThatNeverFallsIsRefusedUnlessDiscounted) {
   // lambda_2 = 1 (and the shift moves off the singular point); lambda_3 = |-1|.
   const ChainSpectrum s = chain_spectrum(sparse(Q));
   EXPECT_NEAR(s.lambda2, 1.0, 1e-12);
+  EXPECT_NEAR(s.lambda3, 1.0, 1e-12);  // the other eigenvalue, -1
   EXPECT_TRUE(std::isinf(s.mfpt()));
+  EXPECT_TRUE(std::isinf(s.mixing_time()));
   Eigen::MatrixXd bad(2, 2);
   bad << 0.7, 0.6, 0.0, 0.0;
   EXPECT_THROW(mfpt_per_state(sparse(bad)), std::invalid_argument);

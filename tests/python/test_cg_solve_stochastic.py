@@ -133,9 +133,14 @@ def test_cg_solve_and_python_agree_on_the_same_configuration(steps_run):
     policy = np.load(run_dir / "policy.npy")
     np.testing.assert_array_equal(policy, best.policy)
     np.testing.assert_array_equal(np.load(run_dir / "value.npy"), best.value)
-    np.testing.assert_array_equal(
-        np.load(run_dir / "mfpt.npy"), ms.mfpt_per_state(ms.policy_chain(mdp, policy))
-    )
+    Q = ms.policy_chain(mdp, policy)
+    np.testing.assert_array_equal(np.load(run_dir / "mfpt.npy"), ms.mfpt_per_state(Q))
+    # And independently of the C++ numerics: numpy's dense solve and eigenvalues of the same chain.
+    dense = Q.toarray()
+    m = np.linalg.solve(np.eye(len(dense)) - dense, np.ones(len(dense)))
+    np.testing.assert_allclose(np.load(run_dir / "mfpt.npy"), m, rtol=1e-9)
+    report = json.loads((run_dir / "mfpt.json").read_text())["steps"]
+    assert report["lambda2"] == pytest.approx(np.max(np.linalg.eigvals(dense).real), rel=1e-10)
     # The walks: the same seed, policy and start give the same walks.
     w = cgopt.run_stochastic_walks(
         c.model,
@@ -193,6 +198,8 @@ def test_a_fixed_action_needs_no_policy(tmp_path):
         (("objective = steps", "objective = time"), "allowed: distance, steps"),
         (("walks = 300", "walks = 0"), "walks: value 0 out of range"),
         (("samples = 6", "samples = 6\nhistory_nodes = 0"), "history_nodes"),
+        (("controller = policy_nearest", "controller = policy_barycentric"), "policy_nearest"),
+        (("x2 = -0.4916", "x2 = -5"), "[initial]"),
     ],
 )
 def test_stochastic_configuration_errors_name_the_problem_and_write_nothing(tmp_path, change, message):
@@ -208,7 +215,8 @@ def test_the_scan_refuses_stochastic_terrain(tmp_path):
     cfg = tmp_path / "s.ini"
     cfg.write_text(STOCHASTIC.format(objective="steps", dir=tmp_path / "run"))
     r = run([str(cfg), "--stage", "scan"])
-    assert r.returncode != 0 and "deterministic terrain" in r.stderr
+    assert r.returncode == 2 and "deterministic terrain" in r.stderr
+    assert not (tmp_path / "run").exists()
 
 
 def test_the_resolved_configuration_reproduces_the_stochastic_run(steps_run, tmp_path):

@@ -39,7 +39,7 @@ def test_two_state_chain_matches_the_closed_form():
 
 
 def test_eigen_and_linear_mfpt_agree_on_a_large_sparse_chain():
-    # ARPACK path (n >= 64): a ring walk with a leak that grows away from node 0.
+    # A ring walk with a leak that grows away from node 0, against the dense eigenvalues.
     n = 400
     leak = 1e-4 + 0.02 * (np.arange(n) / n) ** 2
     stay = 1 - leak
@@ -52,6 +52,9 @@ def test_eigen_and_linear_mfpt_agree_on_a_large_sparse_chain():
     assert a.spectrum.qsd @ a.m == pytest.approx(a.spectrum.mfpt, rel=1e-8)
     dense = np.linalg.eigvals(Q.toarray())
     assert a.spectrum.lambda2 == pytest.approx(np.max(dense.real), rel=1e-10)
+    modulus = np.sort(np.abs(dense))[::-1]
+    assert a.spectrum.lambda3 == pytest.approx(modulus[1], rel=1e-3)
+    np.testing.assert_allclose(a.m, np.linalg.solve(np.eye(n) - Q.toarray(), np.ones(n)), rtol=1e-10)
 
 
 def test_a_chain_that_never_falls_is_refused_unless_discounted():

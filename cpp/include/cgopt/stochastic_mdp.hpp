@@ -37,7 +37,7 @@ struct StochasticMdp {
 
 /// Merges the K sample rows of each (node, action). Each sample row's barycentric weights (float32
 /// in the file) are renormalised to sum to 1 in double, so a row's probabilities and its fall
-/// probability sum to 1 to rounding.
+/// probability sum to 1 to rounding. Throws std::invalid_argument beyond 2^31 - 1 nonzeros.
 StochasticMdp merge_terrain_samples(const StochasticTransitions& transitions);
 
 /// Q: the rows of a policy (an action per node), the policy's substochastic chain over the nodes.
@@ -52,7 +52,8 @@ struct EnumNames<StochasticObjective> {
 };
 
 /// The discount of objective = steps in cg_solve: 1 - 1e-9 makes every evaluation solvable (a set
-/// of nodes that never falls is worth 1e9 steps) and changes an MFPT below 1e5 by < 1e-4.
+/// of nodes that never falls is worth 1e9 steps) and changes an MFPT m by a relative m 1e-9 at
+/// most (< 1e-4 below 1e5 steps).
 inline constexpr double kStepsDiscount = 1.0 - 1e-9;
 
 struct StochasticPolicy {
@@ -64,8 +65,9 @@ struct StochasticPolicy {
 /// Policy iteration from `initial` (empty: the action of largest one-step reward). A node changes
 /// action only if that improves its value by more than 1e-10 max(1, max |v|); ties keep the current
 /// action, then go to the lowest index. Throws std::invalid_argument for gamma outside (0, 1] or a
-/// bad initial policy, std::runtime_error if an evaluation is singular (nodes that never fall at
-/// gamma = 1) or there is no convergence in max_iterations.
+/// bad initial policy, std::domain_error (Python: ValueError) if an evaluation is singular (nodes
+/// that never fall at gamma = 1), std::runtime_error (RuntimeError) if there is no convergence in
+/// max_iterations.
 StochasticPolicy solve_stochastic_policy(const StochasticMdp& mdp, StochasticObjective objective,
                                          double gamma, const std::vector<std::int32_t>& initial = {},
                                          int max_iterations = 200);

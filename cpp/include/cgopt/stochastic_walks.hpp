@@ -90,6 +90,12 @@ WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks, std::int64_t 
 /// A walk's end as text: a StepFailure name, "left_mesh" or "censored".
 std::string walk_end_name(std::uint8_t end);
 
+/// Throws std::invalid_argument unless `start`'s (X2, X3, X4) is a post-collision state on the
+/// reference ground that a step can begin from (StepSimulator::check_start_state).
+void check_walk_start(const ModelParams& model, const ControlParams& control,
+                      const StochasticTerrainParams& terrain, const SimulatorParams& simulator,
+                      const MeshCoords& start);
+
 /// Runs the walks from `start` (X1m ignored) on the reference ground. Throws std::invalid_argument
 /// for bad parameters, a start state off the ground, or a policy not of the mesh's size.
 std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const ControlParams& control,
