@@ -134,7 +134,7 @@ cgopt_layer(cgopt_mdp mesh.cpp action_set.cpp transitions.cpp build_checkpoint.c
 cgopt_layer(cgopt_control controllers.cpp trial.cpp trial_metrics.cpp stochastic_walks.cpp)
 # job: the configuration and cg_solve's pipeline (a file per stage), the scan, run-folder files
 cgopt_layer(cgopt_job config.cpp controller_factory.cpp pipeline.cpp pipeline_transitions.cpp
-            pipeline_solve.cpp pipeline_simulate.cpp pipeline_stochastic.cpp scan.cpp progress_reporter.cpp run_files.cpp)
+            pipeline_solve.cpp pipeline_simulate.cpp pipeline_stochastic.cpp scan.cpp petsc_export.cpp progress_reporter.cpp run_files.cpp)
 
 set(_cgopt_objects)
 foreach(layer IN LISTS CGOPT_LAYERS)

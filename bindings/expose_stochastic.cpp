@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include "cgopt/first_passage.hpp"
+#include "cgopt/petsc_export.hpp"
 #include "cgopt/stochastic_mdp.hpp"
 #include "cgopt/stochastic_terrain.hpp"
 #include "cgopt/stochastic_transitions.hpp"
@@ -117,6 +118,21 @@ void expose_first_passage(py::module_& m) {
       "Mean steps to fall with its 95 % interval, from run_stochastic_walks' dict; with skip = k, of the "
       "walks standing after k steps, their steps beyond k (after mixing: 1 / (1 - lambda2)).");
   m.def("walk_end_name", &walk_end_name, py::arg("end"));
+  m.def(
+      "export_petsc_mdp",
+      [](const StochasticMdp& mdp, py::object folder, double gamma) {
+        export_petsc_mdp(mdp, py::str(folder).cast<std::string>(), gamma);
+      },
+      py::arg("mdp"), py::arg("folder"), py::arg("gamma") = 0.99,
+      "The merged stochastic MDP in PETSc's binary format: transitions.petsc, reward.petsc, mdp.json "
+      "(docs/petsc_export.md).");
+  m.def(
+      "export_petsc_mdp",
+      [](const Transitions& transitions, py::object folder, double gamma) {
+        export_petsc_mdp(transitions, py::str(folder).cast<std::string>(), gamma);
+      },
+      py::arg("transitions"), py::arg("folder"), py::arg("gamma") = 0.99,
+      "The deterministic transitions in PETSc's binary format (docs/petsc_export.md).");
 }
 }  // namespace
 

@@ -68,6 +68,7 @@ from ._core import (  # noqa: F401
     build_stochastic_transitions,
     build_transitions,
     dynamics_bias,
+    export_petsc_mdp,
     fixed_action_controller,
     foothold_stats,
     ground_ahead,
