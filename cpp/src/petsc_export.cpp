@@ -94,17 +94,25 @@ void export_petsc_mdp(const StochasticMdp& mdp, const std::string& folder, doubl
 
   const std::filesystem::path dir(folder);
   std::filesystem::create_directories(dir);
-  nlohmann::json info = {{"format", "PETSc binary: big-endian, 32-bit indices, float64 (docs/petsc_export.md)"},
-                         {"states", S},
-                         {"mesh_nodes", N},
-                         {"fall_state", N},
-                         {"actions", A},
-                         {"transitions", {{"file", "transitions.petsc"}, {"rows", S * A}, {"columns", S},
-                                          {"row", "state * actions + action"}, {"nonzeros", value.size()}}},
-                         {"reward", {{"file", "reward.petsc"}, {"rows", S}, {"columns", A},
-                                     {"meaning", "expected distance of the step [m], to be maximised"}}},
-                         {"gamma", gamma},
-                         {"identity", identity}};
+  nlohmann::json info = {
+      {"format", "PETSc binary: big-endian, 32-bit indices, float64 (docs/petsc_export.md)"},
+      {"states", S},
+      {"mesh_nodes", N},
+      {"fall_state", N},
+      {"actions", A},
+      {"transitions",
+       {{"file", "transitions.petsc"},
+        {"rows", S * A},
+        {"columns", S},
+        {"row", "state * actions + action"},
+        {"nonzeros", value.size()}}},
+      {"reward",
+       {{"file", "reward.petsc"},
+        {"rows", S},
+        {"columns", A},
+        {"meaning", "expected distance of the step [m], to be maximised"}}},
+      {"gamma", gamma},
+      {"identity", identity}};
   write_file_atomically((dir / "transitions.petsc").string(), transitions);
   write_file_atomically((dir / "reward.petsc").string(), rewards);
   write_file_atomically((dir / "mdp.json").string(), info.dump(2) + "\n");
