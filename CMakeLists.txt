@@ -32,6 +32,8 @@ option(CGOPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(CGOPT_FUZZ "Build the libFuzzer target tests/fuzz (clang; implies the sanitizers)" OFF)
 option(CGOPT_NATIVE "Tune for the building machine's CPU (-march=native): fused multiply-adds make a \
 step ~25 % faster. Turn off for a binary that must run on other x86-64 machines." ON)
+option(CGOPT_MPI "cg_solve under mpirun: the transition build split over MPI ranks (docs/mpi.md); \
+needs MPI, off (with a message) where it is not found" ON)
 option(CGOPT_LTO "Link-time optimisation (inlines the right-hand side into the integrators)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -134,7 +136,8 @@ cgopt_layer(cgopt_mdp mesh.cpp action_set.cpp transitions.cpp build_checkpoint.c
 cgopt_layer(cgopt_control controllers.cpp trial.cpp trial_metrics.cpp stochastic_walks.cpp)
 # job: the configuration and cg_solve's pipeline (a file per stage), the scan, run-folder files
 cgopt_layer(cgopt_job config.cpp controller_factory.cpp pipeline.cpp pipeline_transitions.cpp
-            pipeline_solve.cpp pipeline_simulate.cpp pipeline_stochastic.cpp scan.cpp petsc_export.cpp progress_reporter.cpp run_files.cpp)
+            pipeline_solve.cpp pipeline_simulate.cpp pipeline_stochastic.cpp scan.cpp petsc_export.cpp
+            process_group.cpp progress_reporter.cpp run_files.cpp)
 
 set(_cgopt_objects)
 foreach(layer IN LISTS CGOPT_LAYERS)
@@ -145,6 +148,21 @@ target_link_libraries(cgopt_core PUBLIC cgopt_deps)
 
 add_executable(cg_solve apps/cg_solve.cpp)
 target_link_libraries(cg_solve PRIVATE cgopt_core CLI11::CLI11)
+
+# MPI: only cg_solve links it (the module and the core do not), through cgopt_mpi.
+if(CGOPT_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    add_library(cgopt_mpi STATIC cpp/src/mpi_process_group.cpp)
+    target_link_libraries(cgopt_mpi PUBLIC cgopt_deps MPI::MPI_CXX)
+    target_compile_options(cgopt_mpi PRIVATE -Wall -Wextra -Wpedantic)
+    target_link_libraries(cg_solve PRIVATE cgopt_mpi)
+    target_compile_definitions(cg_solve PRIVATE CGOPT_WITH_MPI=1)
+  else()
+    message(STATUS "cgopt: MPI not found; cg_solve runs one process (CGOPT_MPI needs libopenmpi-dev)")
+    set(CGOPT_MPI OFF)
+  endif()
+endif()
 
 if(CGOPT_BUILD_PYTHON)
   set(PYBIND11_FINDPYTHON ON)

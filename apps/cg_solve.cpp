@@ -3,13 +3,18 @@
 //   cg_solve config.ini                  build (or reuse) transitions, solve, simulate the trial
 //   cg_solve config.ini --stage build    one stage alone (build | solve | simulate)
 //
+//   mpirun -n R cg_solve config.ini      the build split over R processes (docs/mpi.md)
+//
 // Exit status: 0 success, 2 bad configuration or input (nothing written), 130 interrupted
 // (Ctrl-C or SIGTERM; nothing half-written, a build's finished nodes stay in its checkpoint and
-// the next run resumes from them), 1 any other error.
+// the next run resumes from them), 1 any other error. Under mpirun a rank that fails ends every
+// rank (MPI_Abort) with its status, after writing its checkpoint.
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <string>
 
 #include <CLI/CLI.hpp>
 #include <unistd.h>
@@ -17,17 +22,32 @@
 #include "cgopt/config.hpp"
 #include "cgopt/pipeline.hpp"
 #include "cgopt/version.hpp"
+#ifdef CGOPT_WITH_MPI
+#include "cgopt/mpi_process_group.hpp"
+#endif
 
 namespace {
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
 }  // namespace
 
-int main(int argc, char** argv) {
+/// What this cg_solve can do beyond one process (--version).
+constexpr const char* kMpiSupport =
+#ifdef CGOPT_WITH_MPI
+    "MPI: yes (mpirun -n R cg_solve config.ini)";
+#else
+    "MPI: no (built without MPI)";
+#endif
+
+int run(int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>& group) {
+  const int rank = group ? group->rank() : 0;
+  // Messages: every rank's errors (prefixed by the rank under mpirun), rank 0's progress.
+  const std::string who =
+      group && group->size() > 1 ? "cg_solve (rank " + std::to_string(rank) + ")" : "cg_solve";
   CLI::App app{
       "cg_solve: approximate optimal control of the compass gait walker on rough terrain (cgopt)\n"
       "Runs the configured job and writes a run folder (see docs/cg_solve.md)."};
-  app.set_version_flag("--version", std::string("cg_solve (cgopt) ") + cgopt::kVersion);
+  app.set_version_flag("--version", std::string("cg_solve (cgopt) ") + cgopt::kVersion + "\n" + kMpiSupport);
   std::string config_path, out_dir, stage = "all";
   int threads = 0, verbose = 0;
   double checkpoint_interval = 30.0;
@@ -50,28 +70,31 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   if (print_defaults) {
+    if (rank != 0) return 0;
     std::cout << cgopt::Config::parse("", "<defaults>").to_ini();
     return 0;
   }
   if (config_path.empty()) {
-    std::fprintf(stderr, "cg_solve: a configuration file is required (see --help)\n");
+    std::fprintf(stderr, "%s: a configuration file is required (see --help)\n", who.c_str());
     return 2;
   }
   cgopt::Config cfg;
   try {
     cfg = cgopt::Config::load(config_path);
   } catch (const cgopt::ConfigError& e) {
-    std::fprintf(stderr, "cg_solve: configuration error: %s\n", e.what());
+    std::fprintf(stderr, "%s: configuration error: %s\n", who.c_str(), e.what());
     return 2;
   }
   if (print_resolved) {
+    if (rank != 0) return 0;
     std::cout << cfg.to_ini();
     return 0;
   }
   cgopt::RunOptions opt;
   opt.output_dir = out_dir.empty() ? cfg.output_dir : out_dir;
   opt.threads = threads;
-  opt.verbosity = quiet ? 0 : 1 + verbose;
+  opt.verbosity = quiet || rank != 0 ? 0 : 1 + verbose;
+  opt.processes = group;
   opt.progress_bar = isatty(fileno(stderr)) != 0;
   if (stage != "scan") opt.select_stages(stage);
   opt.interrupted = [] { return g_interrupted.load(); };
@@ -85,13 +108,31 @@ int main(int argc, char** argv) {
       cgopt::run_pipeline(cfg, opt, std::cerr);
     return 0;
   } catch (const cgopt::RunInterrupted& e) {
-    std::fprintf(stderr, "\ncg_solve: %s\n", e.what());
+    std::fprintf(stderr, "\n%s: %s\n", who.c_str(), e.what());
     return 130;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "cg_solve: invalid input: %s\n", e.what());
+    std::fprintf(stderr, "%s: invalid input: %s\n", who.c_str(), e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "cg_solve: error: %s\n", e.what());
+    std::fprintf(stderr, "%s: error: %s\n", who.c_str(), e.what());
     return 1;
   }
+}
+
+int main(int argc, char** argv) {
+#ifdef CGOPT_WITH_MPI
+  std::shared_ptr<cgopt::MpiProcessGroup> mpi;
+  try {
+    mpi = cgopt::MpiProcessGroup::from_launcher(&argc, &argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cg_solve: %s\n", e.what());
+    return 1;
+  }
+  const int status = run(argc, argv, mpi);
+  // A rank that stops alone would leave the others waiting in the build's collectives.
+  if (status != 0 && mpi && mpi->size() > 1) mpi->abort(status);
+  return status;
+#else
+  return run(argc, argv, nullptr);
+#endif
 }

@@ -15,6 +15,14 @@ ChunkedBuild::ChunkedBuild(Transitions& T, const BuildOptions& options, BuildRep
                                 std::to_string(options.threads));
   if (!(options.progress_interval >= 0.0) || !(options.checkpoint_interval >= 0.0))
     throw std::invalid_argument("build: progress_interval and checkpoint_interval must be >= 0 s");
+  first_ = options.first_node;
+  end_ = options.end_node < 0 ? nodes_ : options.end_node;
+  // Whole chunks: each end a multiple of the chunk size or the node count.
+  auto chunk_edge = [&](std::int64_t k) { return k % kBuildChunkNodes == 0 || k == nodes_; };
+  if (first_ < 0 || end_ > nodes_ || first_ > end_ || !chunk_edge(first_) || !chunk_edge(end_))
+    throw std::invalid_argument("build: the node range [" + std::to_string(first_) + ", " +
+                                std::to_string(end_) + ") must lie in [0, " + std::to_string(nodes_) +
+                                ") and be whole chunks of " + std::to_string(kBuildChunkNodes) + " nodes");
   // The checkpoint: rows it holds are taken as they are; a checkpoint that cannot be written
   // only costs the ability to resume.
   std::vector<std::uint8_t> done(static_cast<std::size_t>(nodes_), 0);
@@ -31,8 +39,8 @@ ChunkedBuild::ChunkedBuild(Transitions& T, const BuildOptions& options, BuildRep
   }
   checkpointing_ = checkpoint_ != nullptr;
   // Chunks with a node still to build (a partly done chunk is built again: same rows).
-  for (std::int64_t k0 = 0; k0 < nodes_; k0 += kBuildChunkNodes) {
-    const std::int64_t k1 = std::min(nodes_, k0 + kBuildChunkNodes);
+  for (std::int64_t k0 = first_; k0 < end_; k0 += kBuildChunkNodes) {
+    const std::int64_t k1 = std::min(end_, k0 + kBuildChunkNodes);
     bool complete = true;
     for (std::int64_t k = k0; k < k1; ++k) complete = complete && done[k];
     if (complete) {
@@ -70,7 +78,7 @@ void ChunkedBuild::write_finished() {
 
 void ChunkedBuild::run(int threads, const std::function<void(int, std::int64_t)>& build_node) {
   const int A = T_.num_actions;
-  const std::int64_t total = T_.num_rows();
+  const std::int64_t total = (end_ - first_) * A;
   const auto n_todo = static_cast<std::int64_t>(todo_.size());
   std::atomic<std::int64_t> rows_done{report_.resumed_nodes * A};
   std::atomic<bool> stop{false};
@@ -85,7 +93,7 @@ void ChunkedBuild::run(int threads, const std::function<void(int, std::int64_t)>
       if (stop.load(std::memory_order_relaxed)) continue;
       try {
         const std::int64_t k0 = todo_[ci] * kBuildChunkNodes;
-        const std::int64_t k1 = std::min(nodes_, k0 + kBuildChunkNodes);
+        const std::int64_t k1 = std::min(end_, k0 + kBuildChunkNodes);
         for (std::int64_t k = k0; k < k1; ++k) build_node(tid, k);
         const std::int64_t now_done = rows_done.fetch_add((k1 - k0) * A) + (k1 - k0) * A;
         if (checkpointing_.load(std::memory_order_relaxed)) {
@@ -129,11 +137,11 @@ void ChunkedBuild::finish() {
   if (cancelled_) {
     std::string what = "transition build stopped by request";
     if (report_.checkpoint_nodes > 0)
-      what += "; " + std::to_string(report_.checkpoint_nodes) + " of " + std::to_string(nodes_) +
+      what += "; " + std::to_string(report_.checkpoint_nodes) + " of " + std::to_string(end_ - first_) +
               " nodes are saved in the checkpoint " + checkpoint_->path();
     throw BuildCancelled(what);
   }
-  const std::int64_t total = T_.num_rows();
+  const std::int64_t total = (end_ - first_) * T_.num_actions;
   if (options_.progress) options_.progress(total, total);
   if (checkpoint_ && options_.remove_checkpoint) checkpoint_->remove();
 }

@@ -24,7 +24,8 @@ class ChunkedBuild {
  public:
   /// Opens the checkpoint options.checkpoint_path, if one is asked for (the rows it holds are
   /// copied into T, whose identity and shape must be set; a checkpoint that cannot be opened only
-  /// costs the ability to resume), and lists the chunks with a node still to build. Sets
+  /// costs the ability to resume), and lists the chunks of the node range (options.first_node,
+  /// end_node) with a node still to build; progress and counts are of that range. Sets
   /// report.checkpoint and report.resumed_nodes (the report is kept by reference). Throws
   /// std::invalid_argument for options out of range (threads, intervals).
   ChunkedBuild(Transitions& T, const BuildOptions& options, BuildReport& report);
@@ -50,6 +51,7 @@ class ChunkedBuild {
   const BuildOptions& options_;
   BuildReport& report_;
   std::int64_t nodes_ = 0;
+  std::int64_t first_ = 0, end_ = 0;  // the nodes to build: [first_, end_)
   std::unique_ptr<BuildCheckpoint> checkpoint_;
   std::atomic<bool> checkpointing_{false};  // false once a write failed
   std::vector<std::int64_t> todo_;          // chunks with a node still to build

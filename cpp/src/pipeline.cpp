@@ -27,8 +27,8 @@ namespace detail {
 
 fs::path prepare_run_folder(const Config& c, const RunOptions& opt) {
   const fs::path dir(opt.output_dir.empty() ? c.output_dir : opt.output_dir);
-  fs::create_directories(dir);
-  write_file_atomically((dir / "config.resolved.ini").string(), c.to_ini());
+  fs::create_directories(dir);  // by every rank: each may keep its build checkpoint there
+  if (is_root(opt.processes.get())) write_file_atomically((dir / "config.resolved.ini").string(), c.to_ini());
   return dir;
 }
 
@@ -61,6 +61,7 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   const auto t_run = std::chrono::steady_clock::now();
   if (c.terrain.stochastic()) {
     detail::stochastic_stages(c, opt, dir, log, summary);
+    if (!is_root(opt.processes.get())) return "";
     return detail::summary_stage(summary, t_run, dir, opt, log);
   }
   const Terrain terrain = c.terrain.build();
@@ -70,8 +71,10 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   std::shared_ptr<PolicyTable> table;
   if (opt.build || policy_needed) {  // the transitions are freed before the trial
     const Transitions T = detail::transitions_stage(c, terrain, opt, dir, log, summary, opt.build);
+    if (!is_root(opt.processes.get())) return "";  // rank 0 alone runs the later stages
     if (policy_needed) table = detail::solve_stage(c, T, opt, dir, log, summary);
   }
+  if (!is_root(opt.processes.get())) return "";  // no build: nothing for the other ranks
   if (opt.simulate) detail::simulate_stage(c, terrain, table, opt, dir, log, summary);
   return detail::summary_stage(summary, t_run, dir, opt, log);
 }

@@ -108,6 +108,7 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
   double predicted = nan, mixing = nan, mfpt_eigen = nan;  // of the chosen policy
   if (opt.build || solve) {
     const StochasticTransitions st = stochastic_build(c, actions, opt, dir, log, summary, opt.build);
+    if (!is_root(opt.processes.get())) return;  // rank 0 alone runs the later stages
     if (solve) {
       const auto t0 = std::chrono::steady_clock::now();
       const StochasticMdp mdp = merge_terrain_samples(st);
@@ -160,7 +161,7 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
       policy = chosen.policy;
     }
   }
-  if (!opt.simulate) return;
+  if (!opt.simulate || !is_root(opt.processes.get())) return;
   WalkPolicy wp;
   wp.fixed = c.action;
   if (!fixed) {

@@ -4,6 +4,9 @@
 #include <string>
 #include <system_error>
 
+#include <sys/resource.h>
+
+#include "cgopt/process_group.hpp"
 #include "cgopt/transition_builder.hpp"
 
 #include "pipeline_stages.hpp"
@@ -21,37 +24,100 @@ std::string transitions_cache_path(const Config& c, const fs::path& dir) {
   return c.transitions_cache;
 }
 
-/// The transitions: from the cache when it matches, else built (and cached).
+/// The largest resident set of this process so far [bytes] (getrusage; 0 where unknown).
+double max_rss_bytes() {
+  rusage u{};
+  return getrusage(RUSAGE_SELF, &u) == 0 ? 1024.0 * static_cast<double>(u.ru_maxrss) : 0.0;
+}
+
+/// What a distributed build's ranks did, on rank 0: summary["transitions"]["ranks"], the summed
+/// counts, and the lowest integrator-failure row over the ranks. Collective.
+void gather_rank_reports(const ProcessGroup& group, const std::vector<std::int64_t>& ranges,
+                         const BuildReport& report, int columns, double seconds, json& info) {
+  const auto all =
+      group.gather({static_cast<double>(report.resumed_nodes), static_cast<double>(report.built_nodes),
+                    static_cast<double>(report.exceptions), static_cast<double>(report.first_failure_row),
+                    seconds, max_rss_bytes()});
+  if (group.rank() != 0) return;
+  json ranks = json::array();
+  std::int64_t resumed = 0, built = 0, exceptions = 0;
+  for (int r = 0; r < group.size(); ++r) {
+    const auto& v = all[r];
+    ranks.push_back({{"rank", r},
+                     {"first_node", ranges[r]},
+                     {"end_node", ranges[r + 1]},
+                     {"resumed_nodes", static_cast<std::int64_t>(v[0])},
+                     {"built_nodes", static_cast<std::int64_t>(v[1])},
+                     {"build_seconds", v[4]},
+                     {"max_rss_bytes", static_cast<std::int64_t>(v[5])}});
+    resumed += static_cast<std::int64_t>(v[0]);
+    built += static_cast<std::int64_t>(v[1]);
+    exceptions += static_cast<std::int64_t>(v[2]);
+    // Ranks hold ascending node ranges: the first rank with a failure has the lowest row.
+    const auto failure = static_cast<std::int64_t>(v[3]);
+    if (failure >= 0 && !info.contains("first_integrator_failure"))
+      info["first_integrator_failure"] = {{"node", failure / columns},
+                                          {"action", failure % columns},
+                                          {"rank", r},
+                                          {"message", "on rank " + std::to_string(r) + " (not gathered)"}};
+  }
+  info["processes"] = group.size();
+  info["ranks"] = ranks;
+  info["resumed_nodes"] = resumed;
+  info["built_nodes"] = built;
+  if (exceptions > 0) info["exceptions"] = exceptions;
+}
+
+/// The transitions: from the cache when it matches, else built (and cached). In a distributed run
+/// (opt.processes) rank 0 alone reads and writes the cache and tells the others what it found;
+/// every rank builds its node range, and rank 0 gathers the rows (the other ranks' result holds
+/// only their own rows).
 Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe, const RunOptions& opt,
                                const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
+  const ProcessGroup* group = opt.processes.get();
+  const int rank = group ? group->rank() : 0, ranks = group ? group->size() : 1;
   const std::string& identity = recipe.identity;
   const std::string cache = transitions_cache_path(c, dir);
   // An interrupted build leaves its finished nodes here (build_checkpoint.hpp); kept until the
   // cache file is written, so a kill at any moment loses at most checkpoint_interval of work.
-  const std::string checkpoint = cache.empty() ? "" : cache + ".partial";
+  // Each rank of a distributed build keeps its own.
+  const std::string checkpoint =
+      cache.empty() ? ""
+      : ranks == 1  ? cache + ".partial"
+                    : cache + ".partial." + std::to_string(rank) + "of" + std::to_string(ranks);
   json& info = summary["transitions"];
-  if (!cache.empty() && fs::exists(cache)) {
+  Transitions T;
+  bool loaded = false;
+  if (rank == 0 && !cache.empty() && fs::exists(cache)) {
     try {
       const auto t0 = std::chrono::steady_clock::now();
-      Transitions T = Transitions::load(cache, identity);
+      T = Transitions::load(cache, identity);
+      loaded = true;
       info["source"] = "cache";
       info["load_seconds"] = seconds_since(t0);
       if (opt.verbosity > 0) log << "transitions: loaded " << cache << "\n";
-      std::error_code ec;
-      fs::remove(checkpoint, ec);  // a stale checkpoint of a finished build
-      return T;
     } catch (const TransitionsFileError& e) {
       info["cache_rejected"] = e.what();
       if (opt.verbosity > 0) log << "transitions: cache not used (" << e.what() << "), rebuilding\n";
     }
   }
+  if (group) loaded = group->broadcast(loaded);
+  if (loaded) {
+    std::error_code ec;
+    fs::remove(checkpoint, ec);  // a stale checkpoint of a finished build
+    return T;
+  }
   if (!may_build)
     throw std::runtime_error("no transitions cache matching this configuration at '" + cache +
                              "': run the build stage first");
-  ProgressReporter progress(log, "build", opt.progress_bar, opt.verbosity);
+  const std::vector<std::int64_t> ranges = partition_nodes(recipe.nodes, ranks);
+  ProgressReporter progress(log, ranks == 1 ? "build" : "build (rank 0 of " + std::to_string(ranks) + ")",
+                            opt.progress_bar, opt.verbosity);
   BuildReport report;
   BuildOptions bo;
   bo.threads = opt.threads;
+  bo.first_node = ranges[rank];
+  bo.end_node = ranges[rank + 1];
   bo.progress = [&](std::int64_t done, std::int64_t total) {
     const std::int64_t resumed = report.resumed_nodes * recipe.columns;  // set before the first call
     progress.update(static_cast<double>(done - resumed), static_cast<double>(total - resumed), "steps");
@@ -65,34 +131,48 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   };
   bo.report = &report;
   const auto t0 = std::chrono::steady_clock::now();
-  Transitions T;
   try {
     T = recipe.build(bo);
   } catch (const BuildCancelled&) {
     progress.done();
     throw RunInterrupted("interrupted during the transition build; " +
-                         (report.checkpoint_nodes > 0
-                              ? std::to_string(report.checkpoint_nodes) + " of " +
-                                    std::to_string(recipe.nodes) + " nodes are saved in the checkpoint " +
-                                    checkpoint + " (the next run resumes from it)"
-                              : std::string("nothing was saved")));
+                         (report.checkpoint_nodes > 0 ? std::to_string(report.checkpoint_nodes) + " of " +
+                                                            std::to_string(bo.end_node - bo.first_node) +
+                                                            " nodes are saved in the checkpoint " +
+                                                            checkpoint + " (the next run resumes from it)"
+                                                      : std::string("nothing was saved")));
   }
   progress.done();
-  const double secs = seconds_since(t0);
+  const double build_secs = seconds_since(t0);
   info["source"] = report.resumed_nodes > 0 ? "resumed" : "built";
-  info["build_seconds"] = secs;
-  info["steps_per_second"] = static_cast<double>(report.built_nodes) * T.num_actions / secs;
   info["built_nodes"] = report.built_nodes;
   info["resumed_nodes"] = report.resumed_nodes;
-  if (!report.checkpoint.empty()) info["checkpoint"] = report.checkpoint;
   if (report.exceptions > 0) info["exceptions"] = report.exceptions;
   if (report.first_failure_row >= 0)
     info["first_integrator_failure"] = {{"node", report.first_failure_row / T.num_actions},
                                         {"action", report.first_failure_row % T.num_actions},
                                         {"message", report.first_failure_message}};
-  if (!cache.empty()) {
+  if (!report.checkpoint.empty()) info["checkpoint"] = report.checkpoint;
+  if (group) {
+    gather_rank_reports(*group, ranges, report, T.num_actions, build_secs, info);
+    const auto t_gather = std::chrono::steady_clock::now();
+    group->gather_rows(T, ranges);
+    if (rank == 0) {
+      info["gather_seconds"] = seconds_since(t_gather);
+      if (info["resumed_nodes"].get<std::int64_t>() > 0) info["source"] = "resumed";
+    }
+  }
+  const double secs = seconds_since(t0);
+  info["build_seconds"] = secs;
+  info["steps_per_second"] =
+      static_cast<double>(info["built_nodes"].get<std::int64_t>()) * T.num_actions / secs;
+  if (rank == 0 && !cache.empty()) {
     T.save(cache);
     info["cache"] = cache;
+  }
+  // Every checkpoint goes once the cache holds the work (rank 0 says when).
+  if (group) group->broadcast(true);
+  if (!cache.empty()) {
     std::error_code ec;
     fs::remove(checkpoint, ec);
   }

@@ -19,6 +19,8 @@ std::string run_scan(const Config& c, const RunOptions& opt, std::ostream& log) 
   if (c.terrain.stochastic())
     throw std::invalid_argument(
         "the scan needs a deterministic terrain; [terrain] type = stochastic has none");
+  if (opt.processes && opt.processes->size() > 1)
+    throw std::invalid_argument("the scan runs in one process; start it without mpirun");
   const fs::path dir = detail::prepare_run_folder(c, opt);
   json probes = json::array();
   std::ostringstream csv;

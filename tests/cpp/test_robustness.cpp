@@ -1,6 +1,7 @@
 // Bad input, integrator faults, checkpoints and file checks (docs/robustness.md): every public
 // entry refuses bad input with a clear exception, integrator trouble becomes a failure reason,
 // an interrupted build resumes bit-identically, and corrupted files are detected.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 
 #include "cgopt/build_checkpoint.hpp"
 #include "cgopt/config.hpp"
+#include "cgopt/process_group.hpp"
 #include "cgopt/step_simulator.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/terrain_families.hpp"
@@ -371,6 +373,120 @@ TEST(BuildCheckpoint, AnUnwritableCheckpointOnlyDisablesResuming) {
 
 // ---------------------------------------------------------------------------------------------
 // Files, tables and the other entry points.
+
+// ---------------------------------------------------------------------------------------------
+// Node ranges: one rank's share of a distributed build (process_group.hpp).
+
+TEST(NodeRanges, PartitionIsContiguousWholeChunksAndBalanced) {
+  for (std::int64_t nodes : {0, 1, 15, 16, 17, 448, 1000, 16 * 7 + 3})
+    for (int ranks : {1, 2, 3, 5, 64}) {
+      const std::vector<std::int64_t> b = partition_nodes(nodes, ranks);
+      ASSERT_EQ(b.size(), static_cast<std::size_t>(ranks) + 1);
+      EXPECT_EQ(b.front(), 0);
+      EXPECT_EQ(b.back(), nodes);
+      std::int64_t smallest = nodes, largest = 0;
+      for (int r = 0; r < ranks; ++r) {
+        EXPECT_LE(b[r], b[r + 1]);
+        if (b[r] < nodes) EXPECT_EQ(b[r] % kBuildChunkNodes, 0);
+        smallest = std::min(smallest, b[r + 1] - b[r]);
+        largest = std::max(largest, b[r + 1] - b[r]);
+      }
+      EXPECT_LE(largest - smallest, kBuildChunkNodes) << nodes << " nodes, " << ranks << " ranks";
+    }
+  // More ranks than chunks: the last ranks' ranges are empty, and build nothing.
+  const CheckpointFixture f;
+  const std::vector<std::int64_t> b = partition_nodes(f.mesh.num_nodes(), 64);
+  BuildOptions o;
+  BuildReport report;
+  o.first_node = b[0];
+  o.end_node = b[1];
+  o.report = &report;
+  const Transitions T = f.build(o);
+  EXPECT_EQ(b[0], b[1]);
+  EXPECT_EQ(report.built_nodes, 0);
+  EXPECT_THROW(partition_nodes(-1, 2), std::invalid_argument);
+  EXPECT_THROW(partition_nodes(10, 0), std::invalid_argument);
+}
+
+TEST(NodeRanges, RangesBuiltApartComposeTheWholeBuildBitForBit) {
+  const CheckpointFixture f;
+  const Transitions reference = f.build({});
+  const std::vector<std::int64_t> b = partition_nodes(reference.num_nodes, 3);
+  Transitions merged;
+  merged.resize(reference.num_nodes, reference.num_actions);
+  const int A = reference.num_actions;
+  for (int r = 0; r < 3; ++r) {
+    BuildOptions o;
+    BuildReport report;
+    o.first_node = b[r];
+    o.end_node = b[r + 1];
+    o.report = &report;
+    const Transitions part = f.build(o);
+    EXPECT_EQ(report.built_nodes, b[r + 1] - b[r]);
+    for (std::int64_t row = 0; row < part.num_rows(); ++row) {
+      const bool mine = row >= b[r] * A && row < b[r + 1] * A;
+      if (!mine) {  // outside the range: untouched falls
+        EXPECT_TRUE(part.falls(row));
+        EXPECT_EQ(part.outcome[row], 0);
+        continue;
+      }
+      for (int v = 0; v < kSimplexVertices; ++v) {
+        merged.successor[kSimplexVertices * row + v] = part.successor[kSimplexVertices * row + v];
+        merged.weight[kSimplexVertices * row + v] = part.weight[kSimplexVertices * row + v];
+      }
+      merged.reward[row] = part.reward[row];
+      merged.outcome[row] = part.outcome[row];
+    }
+    merged.identity = part.identity;
+  }
+  expect_identical(merged, reference);
+}
+
+TEST(NodeRanges, ARangeResumesFromItsOwnCheckpoint) {
+  const CheckpointFixture f;
+  const Transitions reference = f.build({});
+  const std::vector<std::int64_t> b = partition_nodes(reference.num_nodes, 2);
+  const fs::path dir = scratch("range_resume");
+  const std::string path = (dir / "t.partial.1of2").string();
+  BuildOptions o;
+  BuildReport stopped;
+  o.first_node = b[1];
+  o.report = &stopped;
+  o.threads = 1;
+  o.checkpoint_path = path;
+  o.checkpoint_interval = 0.0;
+  o.progress_interval = 0.0;
+  o.progress = [](std::int64_t done, std::int64_t total) { return done < total / 2; };
+  EXPECT_THROW(f.build(o), BuildCancelled);
+  EXPECT_GT(stopped.checkpoint_nodes, 0);
+  EXPECT_LT(stopped.checkpoint_nodes, b[2] - b[1]);
+  BuildOptions again;
+  BuildReport report;
+  again.first_node = b[1];
+  again.checkpoint_path = path;
+  again.report = &report;
+  const Transitions T = f.build(again);
+  EXPECT_EQ(report.resumed_nodes, stopped.checkpoint_nodes);
+  EXPECT_EQ(report.resumed_nodes + report.built_nodes, b[2] - b[1]);
+  const int A = T.num_actions;
+  for (std::int64_t row = b[1] * A; row < T.num_rows(); ++row) {
+    ASSERT_EQ(T.outcome[row], reference.outcome[row]) << row;
+    ASSERT_EQ(T.reward[row], reference.reward[row]) << row;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(NodeRanges, ARangeThatIsNotWholeChunksIsRefused) {
+  const CheckpointFixture f;
+  BuildOptions o;
+  o.first_node = 3;
+  EXPECT_THROW(f.build(o), std::invalid_argument);
+  o.first_node = 0;
+  o.end_node = kBuildChunkNodes + 1;
+  EXPECT_THROW(f.build(o), std::invalid_argument);
+  o.end_node = f.mesh.num_nodes() + kBuildChunkNodes;
+  EXPECT_THROW(f.build(o), std::invalid_argument);
+}
 
 TEST(TransitionsFile, RowsOutOfRangeAreRefusedEvenWithAValidChecksum) {
   Transitions T;

@@ -15,9 +15,11 @@
 
 #include <functional>
 #include <iosfwd>
+#include <memory>
 #include <string>
 
 #include "cgopt/config.hpp"
+#include "cgopt/process_group.hpp"
 
 namespace cgopt {
 
@@ -29,6 +31,11 @@ struct RunOptions {
   bool progress_bar = false;          ///< a redrawn bar (terminal) instead of periodic lines
   std::function<bool()> interrupted;  ///< polled during long work; true stops the run
   double checkpoint_interval = 30.0;  ///< [s] between writes of the build checkpoint
+  /// The processes of a distributed run (cg_solve under mpirun; null: this one). Every rank calls
+  /// run_pipeline; each builds its share of the transitions (with its own checkpoint
+  /// "<cache>.partial.<rank>of<R>"), rank 0 gathers them and alone writes the run folder and runs
+  /// the later stages (the other ranks return after the build with ""). The scan is one process.
+  std::shared_ptr<const ProcessGroup> processes;
 
   /// The stages to run: "all", "build", "solve" or "simulate" (the scan is run_scan); throws
   /// std::invalid_argument naming the allowed values.
@@ -49,7 +56,8 @@ class RunInterrupted : public std::runtime_error {
 /// and scan.json in <dir> list every probe with the terrain's statistics. Returns scan.json's text.
 std::string run_scan(const Config& config, const RunOptions& options, std::ostream& log);
 
-/// Runs the stages; returns the summary JSON text that it also writes to summary.json.
+/// Runs the stages; returns the summary JSON text that it also writes to summary.json ("" on a
+/// rank other than 0 of a distributed run).
 std::string run_pipeline(const Config& config, const RunOptions& options, std::ostream& log);
 
 }  // namespace cgopt

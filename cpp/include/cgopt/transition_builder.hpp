@@ -77,6 +77,12 @@ struct BuildOptions {
   /// Messages about the checkpoint, from the calling thread (optional).
   std::function<void(const std::string&)> log;
   BuildReport* report = nullptr;  ///< filled in if given
+  /// Build only the nodes [first_node, end_node) (end_node -1: to the last node); the other rows
+  /// stay falls. One process's share of a distributed build (process_group.hpp). Each end must be
+  /// a multiple of kBuildChunkNodes or the node count, so that the range is whole chunks (and
+  /// checkpoint records); else std::invalid_argument.
+  std::int64_t first_node = 0;
+  std::int64_t end_node = -1;
 };
 
 /// Canonical text naming everything a set of transitions depends on (stored in their files).

@@ -1,0 +1,214 @@
+"""cg_solve under mpirun (docs/mpi.md): the transition build split over R ranks is bit-identical to
+the one-process build for R = 1, 2, 3; a killed rank's run resumes from every rank's checkpoint;
+what cannot be distributed is refused by name. Skipped where cg_solve was built without MPI or
+mpirun is absent."""
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import cg_solve_path
+
+JOB = """
+[mesh]
+x1_count = {x1}
+x2_count = 8
+dtheta1_count = 8
+dtheta2_count = 8
+[actions]
+alpha_min_deg = 25
+alpha_max_deg = 40
+alpha_count = 7
+[trial]
+duration = 10
+[output]
+dir = {dir}
+"""
+
+
+def _mpirun():
+    exe = shutil.which("mpirun")
+    if exe is None:
+        pytest.skip("mpirun not found")
+    version = subprocess.run([cg_solve_path(), "--version"], capture_output=True, text=True).stdout
+    if "MPI: yes" not in version:
+        pytest.skip("cg_solve was built without MPI")
+    # Two cores here and R up to 3: --oversubscribe; CI runs as root.
+    flags = ["--oversubscribe", "--bind-to", "none"]
+    if os.geteuid() == 0:
+        flags.append("--allow-run-as-root")
+    return [exe, *flags]
+
+
+def mpirun(ranks, *args, **kwargs):
+    cmd = [*_mpirun(), "-n", str(ranks), cg_solve_path(), *map(str, args)]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, **kwargs)
+
+
+def cg_solve(*args):
+    return subprocess.run([cg_solve_path(), *map(str, args)], capture_output=True, text=True, timeout=300)
+
+
+def job(tmp_path, name, x1=28):
+    cfg = tmp_path / f"{name}.ini"
+    cfg.write_text(JOB.format(x1=x1, dir=tmp_path / name))
+    return cfg, tmp_path / name
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The one-process run (no mpirun): its cache file, value and trial."""
+    tmp = tmp_path_factory.mktemp("mpi_reference")
+    cfg, run = job(tmp, "one_process")
+    r = cg_solve(cfg, "-j2", "-q")
+    assert r.returncode == 0, r.stderr
+    return run
+
+
+@pytest.mark.parametrize("ranks", [1, 2, 3])
+def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, tmp_path, ranks):
+    cfg, run = job(tmp_path, f"r{ranks}")
+    r = mpirun(ranks, cfg, "-j1")
+    assert r.returncode == 0, r.stderr
+    assert (run / "transitions.trn").read_bytes() == (reference / "transitions.trn").read_bytes()
+    # Rank 0 ran the later stages: the same policy and trial as one process.
+    for name in ("value.npy", "policy.npy", "steps.csv"):
+        assert (run / name).read_bytes() == (reference / name).read_bytes(), name
+    info = json.loads((run / "summary.json").read_text())["transitions"]
+    nodes = 28 * 8 * 8 * 8
+    if ranks == 1:
+        assert "ranks" not in info or info["processes"] == 1
+    else:
+        assert info["processes"] == ranks
+        bounds = [(k["first_node"], k["end_node"]) for k in info["ranks"]]
+        assert bounds[0][0] == 0 and bounds[-1][1] == nodes
+        assert all(a[1] == b[0] for a, b in zip(bounds, bounds[1:]))
+        assert sum(k["built_nodes"] for k in info["ranks"]) == nodes == info["built_nodes"]
+        assert all(k["max_rss_bytes"] > 0 and k["build_seconds"] > 0 for k in info["ranks"])
+    assert not list(run.glob("*.partial*"))  # every rank's checkpoint is gone once cached
+    # Only rank 0 speaks (its progress, then the summary).
+    assert "rank 1" not in r.stderr
+
+
+def test_a_second_run_under_mpirun_reuses_the_cache(reference, tmp_path):
+    cfg, run = job(tmp_path, "again")
+    assert mpirun(2, cfg, "-j1", "--stage", "build", "-q").returncode == 0
+    r = mpirun(2, cfg, "-j1")
+    assert r.returncode == 0, r.stderr
+    assert json.loads((run / "summary.json").read_text())["transitions"]["source"] == "cache"
+    assert (run / "steps.csv").read_bytes() == (reference / "steps.csv").read_bytes()
+
+
+def _rank_pids(cfg):
+    """{rank: pid} of the cg_solve processes running `cfg` (from /proc: their MPI environment)."""
+    pids = {}
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            cmdline = (proc / "cmdline").read_bytes().split(b"\0")
+            environ = (proc / "environ").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if not cmdline or not cmdline[0].endswith(b"cg_solve") or str(cfg).encode() not in cmdline:
+            continue
+        for e in environ:
+            if e.startswith(b"OMPI_COMM_WORLD_RANK="):
+                pids[int(e.split(b"=")[1])] = int(proc.name)
+    return pids
+
+
+def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
+    cfg, run = job(tmp_path, "killed", x1=168)  # ~600k rows: long enough to be killed mid-build
+    partials = [run / f"transitions.trn.partial.{r}of2" for r in range(2)]
+    p = subprocess.Popen(
+        [*_mpirun(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "-q", "--checkpoint-interval", "0.05"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    deadline = time.time() + 120
+    while time.time() < deadline and p.poll() is None:
+        if all(f.exists() and f.stat().st_size > 100_000 for f in partials):  # records from both
+            break
+        time.sleep(0.01)
+    pids = _rank_pids(cfg)
+    if p.poll() is not None or 1 not in pids:
+        p.kill()
+        pytest.skip("the build finished before a rank could be killed")
+    os.kill(pids[1], signal.SIGKILL)
+    assert p.wait(timeout=60) != 0  # mpirun ends the job when a rank dies
+    assert all(f.exists() for f in partials) and not (run / "transitions.trn").exists()
+
+    r = mpirun(2, cfg, "-j1", "--stage", "build")
+    assert r.returncode == 0, r.stderr
+    info = json.loads((run / "summary.json").read_text())["transitions"]
+    assert info["source"] == "resumed"
+    assert all(k["resumed_nodes"] > 0 for k in info["ranks"]), info["ranks"]
+    assert not any(f.exists() for f in partials)
+    ref_cfg, ref = job(tmp_path, "reference", x1=168)
+    assert cg_solve(ref_cfg, "-j2", "--stage", "build", "-q").returncode == 0
+    assert (run / "transitions.trn").read_bytes() == (ref / "transitions.trn").read_bytes()
+
+
+STOCHASTIC = """
+[terrain]
+type = stochastic
+[stochastic]
+model = slope
+mean_slope_deg = 0
+slope_sd_deg = 2
+samples = 4
+[walks]
+walks = 50
+[mesh]
+x2_count = 8
+dtheta1_count = 7
+dtheta2_count = 7
+[actions]
+alpha_min_deg = 25
+alpha_max_deg = 35
+alpha_count = 3
+[trial]
+controller = policy_nearest
+[initial]
+x2 = -0.4916
+dtheta1 = -1.0293
+dtheta2 = 0.6516
+[output]
+dir = {dir}
+"""
+
+
+def test_a_stochastic_build_over_two_ranks_is_bit_identical(tmp_path):
+    runs = {}
+    for name, launch in (("one", cg_solve), ("two", lambda *a: mpirun(2, *a))):
+        cfg = tmp_path / f"{name}.ini"
+        cfg.write_text(STOCHASTIC.format(dir=tmp_path / name))
+        r = launch(cfg, "-j1", "-q")
+        assert r.returncode == 0, r.stderr
+        runs[name] = tmp_path / name
+    for f in ("transitions.trn", "mfpt.npy", "policy.npy", "walks.csv"):
+        assert (runs["one"] / f).read_bytes() == (runs["two"] / f).read_bytes(), f
+    assert np.load(runs["two"] / "mfpt.npy").size > 0
+
+
+def test_the_scan_under_mpirun_is_refused_by_name(tmp_path):
+    cfg, run = job(tmp_path, "scan")
+    r = mpirun(2, cfg, "--stage", "scan")
+    assert r.returncode != 0
+    assert "start it without mpirun" in r.stderr
+
+
+def test_a_configuration_error_under_mpirun_names_the_key(tmp_path):
+    cfg = tmp_path / "bad.ini"
+    cfg.write_text("[mesh]\nx2_count = -3\n")
+    r = mpirun(2, cfg)
+    assert r.returncode == 2, r.stderr
+    assert "x2_count" in r.stderr
