@@ -7,8 +7,9 @@
 //
 // Exit status: 0 success, 2 bad configuration or input (nothing written), 130 interrupted
 // (Ctrl-C or SIGTERM; nothing half-written, a build's finished nodes stay in its checkpoint and
-// the next run resumes from them), 1 any other error. Under mpirun a rank that fails ends every
-// rank (MPI_Abort) with its status, after writing its checkpoint.
+// the next run resumes from them), 1 any other error. Under mpirun the ranks stop alike when one is
+// interrupted or fails during the build (each writes its checkpoint first); a rank that fails
+// alone elsewhere ends every rank (MPI_Abort) with its status.
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -29,6 +30,10 @@
 namespace {
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
+/// Whether a failure happened alike on every rank (the command line, the configuration, an
+/// AgreedStop), so that every rank exits by itself; any other failure under mpirun ends every rank
+/// (MPI_Abort), lest the others wait for it forever.
+bool g_failed_alike = false;
 }  // namespace
 
 /// What this cg_solve can do beyond one process (--version).
@@ -63,11 +68,17 @@ int run(int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>&
   app.add_option("-j,--threads", threads, "OpenMP threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--checkpoint-interval", checkpoint_interval,
-                 "seconds between writes of the build checkpoint <cache>.partial (default 30)")
+                 "seconds between writes of the build checkpoint <cache>.partial (under mpirun one per "
+                 "rank, <cache>.partial.<rank>of<R>; default 30)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("-v,--verbose", verbose, "more output (-v: every solver sweep and trial step)");
   app.add_flag("-q,--quiet", quiet, "only errors");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {  // --help, --version, or a bad option: the same on every rank
+    g_failed_alike = true;
+    return rank == 0 ? app.exit(e) : e.get_exit_code();
+  }
 
   if (print_defaults) {
     if (rank != 0) return 0;
@@ -76,6 +87,7 @@ int run(int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>&
   }
   if (config_path.empty()) {
     std::fprintf(stderr, "%s: a configuration file is required (see --help)\n", who.c_str());
+    g_failed_alike = true;
     return 2;
   }
   cgopt::Config cfg;
@@ -83,6 +95,7 @@ int run(int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>&
     cfg = cgopt::Config::load(config_path);
   } catch (const cgopt::ConfigError& e) {
     std::fprintf(stderr, "%s: configuration error: %s\n", who.c_str(), e.what());
+    g_failed_alike = true;
     return 2;
   }
   if (print_resolved) {
@@ -107,6 +120,10 @@ int run(int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>&
     else
       cgopt::run_pipeline(cfg, opt, std::cerr);
     return 0;
+  } catch (const cgopt::AgreedStop& e) {
+    std::fprintf(stderr, "\n%s: %s\n", who.c_str(), e.what());
+    g_failed_alike = true;
+    return e.status;
   } catch (const cgopt::RunInterrupted& e) {
     std::fprintf(stderr, "\n%s: %s\n", who.c_str(), e.what());
     return 130;
@@ -130,7 +147,7 @@ int main(int argc, char** argv) {
   }
   const int status = run(argc, argv, mpi);
   // A rank that stops alone would leave the others waiting in the build's collectives.
-  if (status != 0 && mpi && mpi->size() > 1) mpi->abort(status);
+  if (status != 0 && !g_failed_alike && mpi && mpi->size() > 1) mpi->abort(status);
   return status;
 #else
   return run(argc, argv, nullptr);

@@ -17,13 +17,15 @@ void check(int code, const char* what) {
   throw std::runtime_error(std::string("MPI: ") + what + " failed: " + std::string(text, length));
 }
 
-/// MPI counts are int: arrays are sent in pieces of at most 2^30 elements.
-constexpr std::int64_t kPiece = std::int64_t{1} << 30;
+/// MPI counts are int, and some transports mishandle messages over 2 GiB: arrays are sent in
+/// pieces of at most 1 GiB.
+constexpr std::int64_t kPieceBytes = std::int64_t{1} << 30;
 
 /// Elements [begin, end) of `data`, from rank `source` to rank 0 (rank 0 receives in place).
 template <typename Element>
 void send_to_root(Element* data, std::int64_t begin, std::int64_t end, MPI_Datatype type, int source,
                   int rank, int tag) {
+  constexpr std::int64_t kPiece = kPieceBytes / static_cast<std::int64_t>(sizeof(Element));
   for (std::int64_t p = begin; p < end; p += kPiece) {
     const int count = static_cast<int>(std::min(kPiece, end - p));
     if (rank == source)
@@ -59,6 +61,12 @@ bool MpiProcessGroup::broadcast(bool value) const {
   int v = value ? 1 : 0;
   check(MPI_Bcast(&v, 1, MPI_INT, 0, MPI_COMM_WORLD), "MPI_Bcast");
   return v != 0;
+}
+
+int MpiProcessGroup::max_over_ranks(int value) const {
+  int out = 0;
+  check(MPI_Allreduce(&value, &out, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD), "MPI_Allreduce");
+  return out;
 }
 
 std::vector<std::vector<double>> MpiProcessGroup::gather(const std::vector<double>& values) const {

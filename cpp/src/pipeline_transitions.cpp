@@ -1,4 +1,5 @@
 // The pipeline's build stage: transitions from the cache, or built with a checkpoint and cached.
+#include <algorithm>
 #include <chrono>
 #include <ostream>
 #include <string>
@@ -28,6 +29,20 @@ std::string transitions_cache_path(const Config& c, const fs::path& dir) {
 double max_rss_bytes() {
   rusage u{};
   return getrusage(RUSAGE_SELF, &u) == 0 ? 1024.0 * static_cast<double>(u.ru_maxrss) : 0.0;
+}
+
+/// Removes the checkpoints "<cache>.partial" and "<cache>.partial.<rank>of<R>" that builds of this
+/// cache left (an interrupted run with another number of ranks, say): the cache holds the work.
+void remove_stale_checkpoints(const std::string& cache) {
+  const fs::path path(cache);
+  const std::string prefix = path.filename().string() + ".partial";
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    std::error_code ignored;
+    if (name == prefix || name.rfind(prefix + ".", 0) == 0) fs::remove(it->path(), ignored);
+  }
 }
 
 /// What a distributed build's ranks did, on rank 0: summary["transitions"]["ranks"], the summed
@@ -61,6 +76,9 @@ void gather_rank_reports(const ProcessGroup& group, const std::vector<std::int64
                                           {"rank", r},
                                           {"message", "on rank " + std::to_string(r) + " (not gathered)"}};
   }
+  double slowest = 0.0;
+  for (const auto& v : all) slowest = std::max(slowest, v[4]);
+  info["build_seconds"] = slowest;
   info["processes"] = group.size();
   info["ranks"] = ranks;
   info["resumed_nodes"] = resumed;
@@ -103,16 +121,17 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   }
   if (group) loaded = group->broadcast(loaded);
   if (loaded) {
-    std::error_code ec;
-    fs::remove(checkpoint, ec);  // a stale checkpoint of a finished build
+    if (rank == 0) remove_stale_checkpoints(cache);  // of a finished build
     return T;
   }
   if (!may_build)
     throw std::runtime_error("no transitions cache matching this configuration at '" + cache +
                              "': run the build stage first");
   const std::vector<std::int64_t> ranges = partition_nodes(recipe.nodes, ranks);
-  ProgressReporter progress(log, ranks == 1 ? "build" : "build (rank 0 of " + std::to_string(ranks) + ")",
-                            opt.progress_bar, opt.verbosity);
+  ProgressReporter progress(
+      log,
+      ranks == 1 ? "build" : "build (rank " + std::to_string(rank) + " of " + std::to_string(ranks) + ")",
+      opt.progress_bar, opt.verbosity);
   BuildReport report;
   BuildOptions bo;
   bo.threads = opt.threads;
@@ -131,18 +150,39 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   };
   bo.report = &report;
   const auto t0 = std::chrono::steady_clock::now();
+  // A distributed build: every rank finishes or stops its own share (Ctrl-C reaches every rank)
+  // before the ranks compare notes, so that each rank's finished nodes are in its checkpoint
+  // whatever happened on the others, and all ranks stop alike (AgreedStop).
+  enum BuildStatus { kBuilt = 0, kCancelled = 1, kInvalid = 2, kFailed = 3 };
+  int status = kBuilt;
+  std::string error_text;
   try {
     T = recipe.build(bo);
   } catch (const BuildCancelled&) {
-    progress.done();
-    throw RunInterrupted("interrupted during the transition build; " +
-                         (report.checkpoint_nodes > 0 ? std::to_string(report.checkpoint_nodes) + " of " +
-                                                            std::to_string(bo.end_node - bo.first_node) +
-                                                            " nodes are saved in the checkpoint " +
-                                                            checkpoint + " (the next run resumes from it)"
-                                                      : std::string("nothing was saved")));
+    status = kCancelled;
+  } catch (const std::invalid_argument& e) {
+    if (!group) throw;
+    status = kInvalid;
+    error_text = e.what();
+  } catch (const std::exception& e) {
+    if (!group) throw;
+    status = kFailed;
+    error_text = e.what();
   }
   progress.done();
+  const int worst = group ? group->max_over_ranks(status) : status;
+  if (worst != kBuilt) {
+    const std::string saved =
+        report.checkpoint_nodes > 0
+            ? std::to_string(report.checkpoint_nodes) + " of " + std::to_string(bo.end_node - bo.first_node) +
+                  " nodes are saved in the checkpoint " + checkpoint + " (the next run resumes from it)"
+            : std::string("nothing was saved");
+    if (!group) throw RunInterrupted("interrupted during the transition build; " + saved);
+    const std::string what = status == kCancelled ? "interrupted during the transition build"
+                             : status != kBuilt   ? "the transition build failed: " + error_text
+                                                  : "stopped: another rank was interrupted or failed";
+    throw AgreedStop(worst == kCancelled ? 130 : worst == kInvalid ? 2 : 1, what + "; " + saved);
+  }
   const double build_secs = seconds_since(t0);
   info["source"] = report.resumed_nodes > 0 ? "resumed" : "built";
   info["built_nodes"] = report.built_nodes;
@@ -162,10 +202,10 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
       if (info["resumed_nodes"].get<std::int64_t>() > 0) info["source"] = "resumed";
     }
   }
-  const double secs = seconds_since(t0);
-  info["build_seconds"] = secs;
-  info["steps_per_second"] =
-      static_cast<double>(info["built_nodes"].get<std::int64_t>()) * T.num_actions / secs;
+  if (!group) info["build_seconds"] = build_secs;  // distributed: the slowest rank's (gather_rank_reports)
+  if (rank == 0)
+    info["steps_per_second"] = static_cast<double>(info["built_nodes"].get<std::int64_t>()) * T.num_actions /
+                               info["build_seconds"].get<double>();
   if (rank == 0 && !cache.empty()) {
     T.save(cache);
     info["cache"] = cache;
@@ -175,6 +215,7 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   if (!cache.empty()) {
     std::error_code ec;
     fs::remove(checkpoint, ec);
+    if (rank == 0) remove_stale_checkpoints(cache);
   }
   return T;
 }

@@ -393,7 +393,7 @@ TEST(NodeRanges, PartitionIsContiguousWholeChunksAndBalanced) {
       }
       EXPECT_LE(largest - smallest, kBuildChunkNodes) << nodes << " nodes, " << ranks << " ranks";
     }
-  // More ranks than chunks: the last ranks' ranges are empty, and build nothing.
+  // More ranks than chunks: the first ranks' ranges are empty, and build nothing (T stays falls).
   const CheckpointFixture f;
   const std::vector<std::int64_t> b = partition_nodes(f.mesh.num_nodes(), 64);
   BuildOptions o;
@@ -404,6 +404,8 @@ TEST(NodeRanges, PartitionIsContiguousWholeChunksAndBalanced) {
   const Transitions T = f.build(o);
   EXPECT_EQ(b[0], b[1]);
   EXPECT_EQ(report.built_nodes, 0);
+  for (std::int64_t row = 0; row < T.num_rows(); ++row)
+    ASSERT_TRUE(T.falls(row) && T.outcome[row] == 0) << row;
   EXPECT_THROW(partition_nodes(-1, 2), std::invalid_argument);
   EXPECT_THROW(partition_nodes(10, 0), std::invalid_argument);
 }

@@ -75,6 +75,9 @@ def reference(tmp_path_factory):
 @pytest.mark.parametrize("ranks", [1, 2, 3])
 def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, tmp_path, ranks):
     cfg, run = job(tmp_path, f"r{ranks}")
+    run.mkdir()
+    stale = run / "transitions.trn.partial.0of5"  # left by an interrupted run with another R
+    stale.write_bytes(b"CGOPTCKP")
     r = mpirun(ranks, cfg, "-j1")
     assert r.returncode == 0, r.stderr
     assert (run / "transitions.trn").read_bytes() == (reference / "transitions.trn").read_bytes()
@@ -83,18 +86,18 @@ def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, tmp_pat
         assert (run / name).read_bytes() == (reference / name).read_bytes(), name
     info = json.loads((run / "summary.json").read_text())["transitions"]
     nodes = 28 * 8 * 8 * 8
-    if ranks == 1:
-        assert "ranks" not in info or info["processes"] == 1
-    else:
-        assert info["processes"] == ranks
+    assert info["processes"] == ranks
+    if ranks > 1:
         bounds = [(k["first_node"], k["end_node"]) for k in info["ranks"]]
         assert bounds[0][0] == 0 and bounds[-1][1] == nodes
         assert all(a[1] == b[0] for a, b in zip(bounds, bounds[1:]))
         assert sum(k["built_nodes"] for k in info["ranks"]) == nodes == info["built_nodes"]
         assert all(k["max_rss_bytes"] > 0 and k["build_seconds"] > 0 for k in info["ranks"])
-    assert not list(run.glob("*.partial*"))  # every rank's checkpoint is gone once cached
+    assert not list(run.glob("*.partial*"))  # every checkpoint is gone once cached, stale ones too
     # Only rank 0 speaks (its progress, then the summary).
-    assert "rank 1" not in r.stderr
+    if ranks > 1:
+        assert f"build (rank 0 of {ranks})" in r.stderr
+        assert "rank 1" not in r.stderr
 
 
 def test_a_second_run_under_mpirun_reuses_the_cache(reference, tmp_path):
@@ -155,6 +158,38 @@ def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
     ref_cfg, ref = job(tmp_path, "reference", x1=168)
     assert cg_solve(ref_cfg, "-j2", "--stage", "build", "-q").returncode == 0
     assert (run / "transitions.trn").read_bytes() == (ref / "transitions.trn").read_bytes()
+
+
+def test_a_rank_interrupted_alone_stops_every_rank_alike_and_the_run_resumes(tmp_path):
+    cfg, run = job(tmp_path, "sigterm", x1=168)
+    partials = [run / f"transitions.trn.partial.{r}of2" for r in range(2)]
+    p = subprocess.Popen(
+        [*_mpirun(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "0.05"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.time() + 120
+    while time.time() < deadline and p.poll() is None:
+        if partials[1].exists() and partials[1].stat().st_size > 20_000:
+            break
+        time.sleep(0.01)
+    pids = _rank_pids(cfg)
+    if p.poll() is not None or 1 not in pids:
+        p.kill()
+        pytest.skip("the build finished before a rank could be interrupted")
+    os.kill(pids[1], signal.SIGTERM)  # as Ctrl-C, but to rank 1 only
+    err = p.communicate(timeout=300)[1]
+    # Rank 0 finished its share, then both stopped alike: no MPI_Abort, status 130.
+    assert p.returncode == 130, err
+    assert "(rank 1): interrupted during the transition build" in err
+    assert "(rank 0): stopped: another rank was interrupted or failed" in err
+    assert "MPI_ABORT" not in err
+    r = mpirun(2, cfg, "-j1", "--stage", "build")
+    assert r.returncode == 0, r.stderr
+    ranks = json.loads((run / "summary.json").read_text())["transitions"]["ranks"]
+    assert ranks[0]["resumed_nodes"] == ranks[0]["end_node"] - ranks[0]["first_node"]  # all of rank 0's
+    assert 0 < ranks[1]["resumed_nodes"] < ranks[1]["end_node"] - ranks[1]["first_node"]
 
 
 STOCHASTIC = """

@@ -24,6 +24,7 @@ class MpiProcessGroup final : public ProcessGroup {
   int rank() const override { return rank_; }
   int size() const override { return size_; }
   bool broadcast(bool value) const override;
+  int max_over_ranks(int value) const override;
   std::vector<std::vector<double>> gather(const std::vector<double>& values) const override;
   void gather_rows(Transitions& T, const std::vector<std::int64_t>& ranges) const override;
 

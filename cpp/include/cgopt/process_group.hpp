@@ -10,6 +10,8 @@
 /// linked into cg_solve only) the implementation. A run without a group is one process.
 
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "cgopt/transitions.hpp"
@@ -21,14 +23,26 @@ class ProcessGroup {
   virtual ~ProcessGroup() = default;
   virtual int rank() const = 0;
   virtual int size() const = 0;
-  /// Rank 0's `value`, on every rank (collective: every rank calls it; also a barrier).
+  /// Rank 0's `value`, on every rank (collective: every rank calls it).
   virtual bool broadcast(bool value) const = 0;
+  /// The largest of the ranks' `value`s, on every rank (collective).
+  virtual int max_over_ranks(int value) const = 0;
   /// Every rank's `values` (of the same length on every rank) on rank 0, in rank order; empty on
   /// the other ranks (collective).
   virtual std::vector<std::vector<double>> gather(const std::vector<double>& values) const = 0;
   /// Copies the rows of nodes [ranges[r], ranges[r + 1]) from rank r's T into rank 0's T, for every
   /// rank r > 0 (collective; T has the same shape on every rank). The other ranks' T are unchanged.
   virtual void gather_rows(Transitions& T, const std::vector<std::int64_t>& ranges) const = 0;
+};
+
+/// Thrown on every rank alike when the ranks agreed to stop: a rank was interrupted or failed during
+/// the build, and every rank finished or stopped its own share (its finished nodes are in its
+/// checkpoint) before they compared notes. Each rank then exits with `status` (130 interrupted,
+/// 2 invalid input, 1 another error) and MPI ends normally: no rank is left waiting.
+class AgreedStop : public std::runtime_error {
+ public:
+  AgreedStop(int status, const std::string& what) : std::runtime_error(what), status(status) {}
+  int status;
 };
 
 /// The R + 1 boundaries of R contiguous node ranges of whole build chunks (kBuildChunkNodes),
