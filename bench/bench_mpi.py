@@ -61,7 +61,9 @@ def mpirun_command(ranks):
     exe = shutil.which("mpirun")
     if exe is None:
         sys.exit("bench_mpi: mpirun not found (Debian: openmpi-bin)")
-    cmd = [exe, "-n", str(ranks), "--oversubscribe"]
+    # No binding: mpirun's default for 2 ranks or fewer binds each rank to one core, which would
+    # put a rank's OpenMP threads on that one core.
+    cmd = [exe, "-n", str(ranks), "--oversubscribe", "--bind-to", "none"]
     if os.geteuid() == 0:
         cmd.append("--allow-run-as-root")
     return cmd
