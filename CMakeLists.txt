@@ -34,6 +34,8 @@ option(CGOPT_NATIVE "Tune for the building machine's CPU (-march=native): fused 
 step ~25 % faster. Turn off for a binary that must run on other x86-64 machines." ON)
 option(CGOPT_MPI "cg_solve under mpirun: the transition build split over MPI ranks (docs/mpi.md); \
 needs MPI, off (with a message) where it is not found" ON)
+option(CGOPT_PETSC "[solver] method = petsc: the MDP solved on PETSc over cg_solve's MPI ranks \
+(docs/mpi.md); needs PETSc and CGOPT_MPI, off (with a message) where PETSc is not found" ON)
 option(CGOPT_LTO "Link-time optimisation (inlines the right-hand side into the integrators)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -149,7 +151,8 @@ target_link_libraries(cgopt_core PUBLIC cgopt_deps)
 add_executable(cg_solve apps/cg_solve.cpp)
 target_link_libraries(cg_solve PRIVATE cgopt_core CLI11::CLI11)
 
-# MPI: only cg_solve links it (the module and the core do not), through cgopt_mpi.
+# MPI and PETSc: only cg_solve links them (the module and the core do not), through cgopt_mpi and
+# cgopt_petsc.
 if(CGOPT_MPI)
   find_package(MPI COMPONENTS CXX)
   if(MPI_CXX_FOUND)
@@ -158,6 +161,19 @@ if(CGOPT_MPI)
     target_compile_options(cgopt_mpi PRIVATE -Wall -Wextra -Wpedantic)
     target_link_libraries(cg_solve PRIVATE cgopt_mpi)
     target_compile_definitions(cg_solve PRIVATE CGOPT_WITH_MPI=1)
+    if(CGOPT_PETSC)
+      pkg_check_modules(PETSC IMPORTED_TARGET petsc)
+      if(PETSC_FOUND)
+        add_library(cgopt_petsc STATIC cpp/src/petsc_solver.cpp)
+        target_link_libraries(cgopt_petsc PUBLIC cgopt_deps MPI::MPI_CXX PkgConfig::PETSC)
+        target_compile_options(cgopt_petsc PRIVATE -Wall -Wextra -Wpedantic)
+        target_link_libraries(cg_solve PRIVATE cgopt_petsc)
+        target_compile_definitions(cg_solve PRIVATE CGOPT_WITH_PETSC=1)
+      else()
+        message(STATUS "cgopt: PETSc not found; [solver] method = petsc is refused (needs libpetsc-real-dev)")
+        set(CGOPT_PETSC OFF)
+      endif()
+    endif()
   else()
     message(STATUS "cgopt: MPI not found; cg_solve runs one process (CGOPT_MPI needs libopenmpi-dev)")
     set(CGOPT_MPI OFF)

@@ -3,7 +3,8 @@
 //   cg_solve config.ini                  build (or reuse) transitions, solve, simulate the trial
 //   cg_solve config.ini --stage build    one stage alone (build | solve | simulate)
 //
-//   mpirun -n R cg_solve config.ini      the build split over R processes (docs/mpi.md)
+//   mpirun -n R cg_solve config.ini      the build split over R processes, and with
+//                                        [solver] method = petsc the solve too (docs/mpi.md)
 //
 // Exit status: 0 success, 2 bad configuration or input (nothing written), 130 interrupted
 // (Ctrl-C or SIGTERM; nothing half-written, a build's finished nodes stay in its checkpoint and
@@ -13,6 +14,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -25,6 +27,9 @@
 #include "cgopt/version.hpp"
 #ifdef CGOPT_WITH_MPI
 #include "cgopt/mpi_process_group.hpp"
+#endif
+#ifdef CGOPT_WITH_PETSC
+#include "cgopt/petsc_solver.hpp"
 #endif
 
 namespace {
@@ -43,8 +48,17 @@ constexpr const char* kMpiSupport =
 #else
     "MPI: no (built without MPI)";
 #endif
+constexpr const char* kPetscSupport =
+#ifdef CGOPT_WITH_PETSC
+    "PETSc: yes ([solver] method = petsc)";
+#else
+    "PETSc: no (built without PETSc)";
+#endif
 
-int run(int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>& group) {
+/// `petsc_solver`: the solver of [solver] method = petsc (empty: refused).
+int run(
+    int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>& group,
+    const std::function<cgopt::Solution(const cgopt::RowBlock&, const cgopt::SolverParams&)>& petsc_solver) {
   const int rank = group ? group->rank() : 0;
   // Messages: every rank's errors (prefixed by the rank under mpirun), rank 0's progress.
   const std::string who =
@@ -52,7 +66,8 @@ int run(int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>&
   CLI::App app{
       "cg_solve: approximate optimal control of the compass gait walker on rough terrain (cgopt)\n"
       "Runs the configured job and writes a run folder (see docs/cg_solve.md)."};
-  app.set_version_flag("--version", std::string("cg_solve (cgopt) ") + cgopt::kVersion + "\n" + kMpiSupport);
+  app.set_version_flag("--version", std::string("cg_solve (cgopt) ") + cgopt::kVersion + "\n" + kMpiSupport +
+                                        "\n" + kPetscSupport);
   std::string config_path, out_dir, stage = "all";
   int threads = 0, verbose = 0;
   double checkpoint_interval = 30.0;
@@ -108,6 +123,7 @@ int run(int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>&
   opt.threads = threads;
   opt.verbosity = quiet || rank != 0 ? 0 : 1 + verbose;
   opt.processes = group;
+  opt.petsc_solver = petsc_solver;
   opt.progress_bar = isatty(fileno(stderr)) != 0;
   if (stage != "scan") opt.select_stages(stage);
   opt.interrupted = [] { return g_interrupted.load(); };
@@ -137,6 +153,7 @@ int run(int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>&
 }
 
 int main(int argc, char** argv) {
+  std::function<cgopt::Solution(const cgopt::RowBlock&, const cgopt::SolverParams&)> petsc_solver;
 #ifdef CGOPT_WITH_MPI
   std::shared_ptr<cgopt::MpiProcessGroup> mpi;
   try {
@@ -145,11 +162,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cg_solve: %s\n", e.what());
     return 1;
   }
-  const int status = run(argc, argv, mpi);
+#ifdef CGOPT_WITH_PETSC
+  cgopt::PetscSolver petsc;  // after mpi: PETSc is finalised before MPI
+  petsc_solver = [&petsc](const cgopt::RowBlock& mine, const cgopt::SolverParams& p) {
+    return petsc.solve(mine, p);
+  };
+#endif
+  const int status = run(argc, argv, mpi, petsc_solver);
   // A rank that stops alone would leave the others waiting in the build's collectives.
   if (status != 0 && !g_failed_alike && mpi && mpi->size() > 1) mpi->abort(status);
   return status;
 #else
-  return run(argc, argv, nullptr);
+  return run(argc, argv, nullptr, petsc_solver);
 #endif
 }

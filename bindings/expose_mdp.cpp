@@ -203,7 +203,8 @@ void expose_mdp(py::module_& m) {
   py::enum_<SolverMethod>(m, "SolverMethod")
       .value("jacobi", SolverMethod::kJacobi)
       .value("gauss_seidel", SolverMethod::kGaussSeidel)
-      .value("mpi", SolverMethod::kModifiedPolicyIteration);
+      .value("mpi", SolverMethod::kModifiedPolicyIteration)
+      .value("petsc", SolverMethod::kPetsc);
 
   py::class_<SolverParams> solver(m, "SolverParams",
                                   described_doc<SolverParams>("Value iteration's settings.").c_str());

@@ -21,17 +21,22 @@ void check(int code, const char* what) {
 /// pieces of at most 1 GiB.
 constexpr std::int64_t kPieceBytes = std::int64_t{1} << 30;
 
-/// Elements [begin, end) of `data`, from rank `source` to rank 0 (rank 0 receives in place).
+/// `count` elements from rank `from`'s `source` to rank `to`'s `target` (a copy when from == to);
+/// other ranks do nothing.
 template <typename Element>
-void send_to_root(Element* data, std::int64_t begin, std::int64_t end, MPI_Datatype type, int source,
-                  int rank, int tag) {
+void transfer(const Element* source, Element* target, std::int64_t count, MPI_Datatype type, int from, int to,
+              int rank, int tag) {
+  if (from == to) {
+    if (rank == from && source != target) std::copy(source, source + count, target);
+    return;
+  }
   constexpr std::int64_t kPiece = kPieceBytes / static_cast<std::int64_t>(sizeof(Element));
-  for (std::int64_t p = begin; p < end; p += kPiece) {
-    const int count = static_cast<int>(std::min(kPiece, end - p));
-    if (rank == source)
-      check(MPI_Send(data + p, count, type, 0, tag, MPI_COMM_WORLD), "MPI_Send");
-    else
-      check(MPI_Recv(data + p, count, type, source, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "MPI_Recv");
+  for (std::int64_t p = 0; p < count; p += kPiece) {
+    const int n = static_cast<int>(std::min(kPiece, count - p));
+    if (rank == from)
+      check(MPI_Send(source + p, n, type, to, tag, MPI_COMM_WORLD), "MPI_Send");
+    else if (rank == to)
+      check(MPI_Recv(target + p, n, type, from, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "MPI_Recv");
   }
 }
 }  // namespace
@@ -85,12 +90,36 @@ void MpiProcessGroup::gather_rows(Transitions& T, const std::vector<std::int64_t
   const std::int64_t A = T.num_actions;
   for (int r = 1; r < size_; ++r) {
     if (rank_ != 0 && rank_ != r) continue;
-    const std::int64_t r0 = ranges[r] * A, r1 = ranges[r + 1] * A;  // rows
-    send_to_root(T.successor.data(), kSimplexVertices * r0, kSimplexVertices * r1, MPI_INT32_T, r, rank_, 1);
-    send_to_root(T.weight.data(), kSimplexVertices * r0, kSimplexVertices * r1, MPI_FLOAT, r, rank_, 2);
-    send_to_root(T.reward.data(), r0, r1, MPI_DOUBLE, r, rank_, 3);
-    send_to_root(T.outcome.data(), r0, r1, MPI_UINT8_T, r, rank_, 4);
+    const std::int64_t r0 = ranges[r] * A, r1 = ranges[r + 1] * A;              // rows
+    const std::int64_t v0 = kSimplexVertices * r0, v1 = kSimplexVertices * r1;  // vertex slots
+    transfer(T.successor.data() + v0, T.successor.data() + v0, v1 - v0, MPI_INT32_T, r, 0, rank_, 1);
+    transfer(T.weight.data() + v0, T.weight.data() + v0, v1 - v0, MPI_FLOAT, r, 0, rank_, 2);
+    transfer(T.reward.data() + r0, T.reward.data() + r0, r1 - r0, MPI_DOUBLE, r, 0, rank_, 3);
+    transfer(T.outcome.data() + r0, T.outcome.data() + r0, r1 - r0, MPI_UINT8_T, r, 0, rank_, 4);
   }
+}
+
+RowBlock MpiProcessGroup::scatter_rows(const Transitions& T, const std::vector<std::int64_t>& ranges) const {
+  if (static_cast<int>(ranges.size()) != size_ + 1)
+    throw std::invalid_argument("scatter_rows: needs " + std::to_string(size_ + 1) + " range boundaries");
+  std::int64_t shape[2] = {T.num_nodes, T.num_actions};  // rank 0's
+  check(MPI_Bcast(shape, 2, MPI_INT64_T, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  if (shape[0] != ranges.back())
+    throw std::invalid_argument("scatter_rows: the ranges cover " + std::to_string(ranges.back()) +
+                                " nodes, the transitions have " + std::to_string(shape[0]));
+  RowBlock mine;
+  mine.resize(shape[0], static_cast<int>(shape[1]), ranges[rank_], ranges[rank_ + 1]);
+  for (int r = 0; r < size_; ++r) {
+    if (rank_ != 0 && rank_ != r) continue;
+    const std::int64_t r0 = ranges[r] * shape[1], r1 = ranges[r + 1] * shape[1];  // rows
+    const std::int64_t v0 = kSimplexVertices * r0, v1 = kSimplexVertices * r1;
+    const bool root = rank_ == 0;
+    transfer(root ? T.successor.data() + v0 : nullptr, mine.successor.data(), v1 - v0, MPI_INT32_T, 0, r,
+             rank_, 5);
+    transfer(root ? T.weight.data() + v0 : nullptr, mine.weight.data(), v1 - v0, MPI_FLOAT, 0, r, rank_, 6);
+    transfer(root ? T.reward.data() + r0 : nullptr, mine.reward.data(), r1 - r0, MPI_DOUBLE, 0, r, rank_, 7);
+  }
+  return mine;
 }
 
 void MpiProcessGroup::abort(int code) const {

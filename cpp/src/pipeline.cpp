@@ -64,6 +64,10 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
     if (!is_root(opt.processes.get())) return "";
     return detail::summary_stage(summary, t_run, dir, opt, log);
   }
+  const bool petsc = c.solver.method == SolverMethod::kPetsc;
+  if (petsc && !opt.petsc_solver)
+    throw std::invalid_argument(
+        "[solver] method = petsc needs cg_solve built with PETSc (docs/mpi.md); this one was not");
   const Terrain terrain = c.terrain.build();
 
   const bool policy_needed =
@@ -71,7 +75,8 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   std::shared_ptr<PolicyTable> table;
   if (opt.build || policy_needed) {  // the transitions are freed before the trial
     const Transitions T = detail::transitions_stage(c, terrain, opt, dir, log, summary, opt.build);
-    if (!is_root(opt.processes.get())) return "";  // rank 0 alone runs the later stages
+    // Rank 0 alone runs the later stages, but every rank takes part in a PETSc solve.
+    if (!is_root(opt.processes.get()) && !(petsc && policy_needed)) return "";
     if (policy_needed) table = detail::solve_stage(c, T, opt, dir, log, summary);
   }
   if (!is_root(opt.processes.get())) return "";  // no build: nothing for the other ranks

@@ -10,6 +10,16 @@
 
 namespace cgopt::detail {
 
+namespace {
+/// Every rank's share of the rows (rank 0 holds T), solved by opt.petsc_solver over the ranks.
+Solution petsc_solve(const Config& c, const Transitions& T, const RunOptions& opt, const SolverParams& sp) {
+  const ProcessGroup* group = opt.processes.get();
+  if (!group) return opt.petsc_solver(row_block(T, 0, T.num_nodes), sp);
+  const std::vector<std::int64_t> ranges = partition_nodes(c.mesh.num_nodes(), group->size());
+  return opt.petsc_solver(group->scatter_rows(T, ranges), sp);
+}
+}  // namespace
+
 std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
                                          const std::filesystem::path& dir, std::ostream& log,
                                          nlohmann::json& summary) {
@@ -19,7 +29,9 @@ std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, 
     if (opt.verbosity > 1) log << "solve: sweep " << it << " residual " << residual << "\n";
     return !(opt.interrupted && opt.interrupted());
   };
-  const Solution sol = value_iteration(T, sp);
+  const Solution sol =
+      c.solver.method == SolverMethod::kPetsc ? petsc_solve(c, T, opt, sp) : value_iteration(T, sp);
+  if (!is_root(opt.processes.get())) return nullptr;  // a PETSc solve's other ranks: done
   if (opt.interrupted && opt.interrupted()) throw RunInterrupted("interrupted during value iteration");
   const std::vector<bool> walking = walking_set(T, sol.policy);
   std::vector<std::uint8_t> walking_u8(walking.begin(), walking.end());
@@ -33,16 +45,21 @@ std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, 
   for (bool w : walking) walking_count += w;
   double vmax = 0.0;
   for (double v : sol.value) vmax = std::max(vmax, v);
-  summary["solve"] = {{"method", to_string(c.solver.method)},
-                      {"iterations", sol.iterations},
-                      {"converged", sol.converged},
-                      {"residual", sol.residuals.empty() ? 0.0 : sol.residuals.back()},
-                      {"seconds", sol.seconds},
-                      {"walking_nodes", walking_count},
-                      {"value_max", vmax}};
+  summary["solve"] = {
+      {"method", to_string(c.solver.method)},
+      {"processes", opt.processes && c.solver.method == SolverMethod::kPetsc ? opt.processes->size() : 1},
+      {"iterations", sol.iterations},
+      {"evaluation_steps", sol.evaluation_steps},
+      {"converged", sol.converged},
+      {"residual", sol.residuals.empty() ? 0.0 : sol.residuals.back()},
+      {"seconds", sol.seconds},
+      {"walking_nodes", walking_count},
+      {"value_max", vmax}};
   if (opt.verbosity > 0)
-    log << "solve: " << to_string(c.solver.method) << " " << sol.iterations << " sweeps, residual "
-        << (sol.residuals.empty() ? 0.0 : sol.residuals.back())
+    log << "solve: " << to_string(c.solver.method) << " " << sol.iterations << " greedy sweeps, "
+        << sol.evaluation_steps
+        << (c.solver.method == SolverMethod::kPetsc ? " Krylov iterations" : " evaluation sweeps")
+        << ", residual " << (sol.residuals.empty() ? 0.0 : sol.residuals.back())
         << (sol.converged ? " (converged)" : " (NOT converged)") << ", " << walking_count
         << " walking nodes, " << sol.seconds << " s\n";
   return std::make_shared<PolicyTable>(PolicyTable{c.mesh, c.actions, sol.policy, sol.value, c.solver.gamma});

@@ -54,7 +54,8 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const std::filesy
                        std::ostream& log, nlohmann::json& summary);
 
 /// Solve: value iteration on T -> value.npy, policy.npy, walking.npy, residuals.npy;
-/// summary["solve"]. Returns the policy table the controllers use.
+/// summary["solve"]. Returns the policy table the controllers use. With [solver] method = petsc
+/// every rank calls it (T on rank 0) and the other ranks get null after the solve.
 std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
                                          const std::filesystem::path& dir, std::ostream& log,
                                          nlohmann::json& summary);

@@ -316,6 +316,9 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
   p.validate();
   if (T.num_nodes <= 0 || T.num_actions <= 0)
     throw std::invalid_argument("value_iteration: empty transitions");
+  if (p.method == SolverMethod::kPetsc)
+    throw std::invalid_argument(
+        "value_iteration: method petsc runs in cg_solve built with PETSc (docs/mpi.md); use mpi here");
   const auto start = std::chrono::steady_clock::now();
   const int threads = p.threads > 0 ? p.threads : omp_get_max_threads();
   const auto n = static_cast<std::size_t>(T.num_nodes);
@@ -345,6 +348,7 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
           evaluation_sweep(policy_rows, sol.value, next, p.gamma, sweep_threads);
           sol.value.swap(next);
         }
+        sol.evaluation_steps += p.evaluation_sweeps;
       }
     }
     sol.residuals.push_back(residual);

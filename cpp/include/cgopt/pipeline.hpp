@@ -6,7 +6,8 @@
 ///             rebuilt, never loaded). With a cache configured, the build keeps a checkpoint
 ///             "<cache>.partial" (build_checkpoint.hpp): an interrupted or killed build resumes
 ///             from it; it is deleted once the cache is written.
-///   solve     value iteration -> value.npy, policy.npy, walking.npy, residuals.npy
+///   solve     value iteration -> value.npy, policy.npy, walking.npy, residuals.npy (with
+///             method = petsc over every rank of a distributed run)
 ///   simulate  the configured trial -> steps.csv
 /// Every run writes config.resolved.ini and summary.json (metrics, timings, versions). All files
 /// are written atomically (temporary name + rename).
@@ -20,6 +21,7 @@
 
 #include "cgopt/config.hpp"
 #include "cgopt/process_group.hpp"
+#include "cgopt/value_iteration.hpp"
 
 namespace cgopt {
 
@@ -36,6 +38,11 @@ struct RunOptions {
   /// "<cache>.partial.<rank>of<R>"), rank 0 gathers them and alone writes the run folder and runs
   /// the later stages (the other ranks return after the build with ""). The scan is one process.
   std::shared_ptr<const ProcessGroup> processes;
+  /// The solver of [solver] method = petsc (set by cg_solve built with PETSc, petsc_solver.hpp;
+  /// empty: that method is refused before anything runs). Every rank calls it with its share of
+  /// the transitions (partition_nodes' ranges, scattered from rank 0) and takes part in the solve;
+  /// rank 0 alone gets the values and the policy, and runs the later stages.
+  std::function<Solution(const RowBlock&, const SolverParams&)> petsc_solver;
 
   /// The stages to run: "all", "build", "solve" or "simulate" (the scan is run_scan); throws
   /// std::invalid_argument naming the allowed values.

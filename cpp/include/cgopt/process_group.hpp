@@ -5,6 +5,7 @@
 /// the build. The transition build is split into R contiguous node ranges (partition_nodes), each
 /// built by its rank with OpenMP and its own checkpoint; gather_rows then brings every rank's rows
 /// to rank 0, bit for bit, so the transitions (and the cache file) are those of a one-process build.
+/// A distributed solve ([solver] method = petsc) gets its shares back from rank 0 by scatter_rows.
 ///
 /// The core does not depend on MPI: this is the interface, MpiProcessGroup (mpi_process_group.hpp,
 /// linked into cg_solve only) the implementation. A run without a group is one process.
@@ -33,6 +34,9 @@ class ProcessGroup {
   /// Copies the rows of nodes [ranges[r], ranges[r + 1]) from rank r's T into rank 0's T, for every
   /// rank r > 0 (collective; T has the same shape on every rank). The other ranks' T are unchanged.
   virtual void gather_rows(Transitions& T, const std::vector<std::int64_t>& ranges) const = 0;
+  /// Rank 0's rows of the nodes [ranges[r], ranges[r + 1]) on rank r, for every rank r: the
+  /// shares of a distributed solve (collective; T is read on rank 0 alone and may be empty elsewhere).
+  virtual RowBlock scatter_rows(const Transitions& T, const std::vector<std::int64_t>& ranges) const = 0;
 };
 
 /// Thrown on every rank alike when the ranks agreed to stop: a rank was interrupted or failed during

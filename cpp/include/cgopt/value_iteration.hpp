@@ -13,6 +13,10 @@
 ///    parallel over node blocks, so the result depends (within tol) on the number of threads.
 ///  - kModifiedPolicyIteration (default): a greedy Jacobi sweep, then `evaluation_sweeps` sweeps that
 ///    evaluate the greedy policy (1/num_actions of the work each). Deterministic. Same fixed point.
+///  - kPetsc: inexact policy iteration on PETSc, over the MPI ranks of cg_solve (petsc_solver.hpp):
+///    a greedy Jacobi sweep, then the greedy policy's values from a Krylov solve of
+///    (I - gamma P) J = r stopped at `krylov_rtol` times the Bellman residual. Not in this
+///    function: cg_solve built with PETSc runs it; value_iteration() refuses it.
 /// Policy extraction: the greedy action of the final values; ties go to the lowest action index.
 /// Error bound: max |J - J*| <= gamma / (1 - gamma) * residual.
 
@@ -26,13 +30,14 @@
 
 namespace cgopt {
 
-enum class SolverMethod { kJacobi, kGaussSeidel, kModifiedPolicyIteration };
+enum class SolverMethod { kJacobi, kGaussSeidel, kModifiedPolicyIteration, kPetsc };
 template <>
 struct EnumNames<SolverMethod> {
   static constexpr std::pair<SolverMethod, const char*> kNames[] = {
       {SolverMethod::kJacobi, "jacobi"},
       {SolverMethod::kGaussSeidel, "gauss_seidel"},
-      {SolverMethod::kModifiedPolicyIteration, "mpi"}};
+      {SolverMethod::kModifiedPolicyIteration, "mpi"},
+      {SolverMethod::kPetsc, "petsc"}};
 };
 inline SolverMethod solver_method_from_string(const std::string& name) {
   return enum_from_name<SolverMethod>(name);
@@ -45,6 +50,7 @@ struct SolverParams {
   int max_iterations = 5000;
   SolverMethod method = SolverMethod::kModifiedPolicyIteration;
   int evaluation_sweeps = 20;
+  double krylov_rtol = 0.1;
   int threads = 0;
   /// Called after each greedy sweep with (iteration, residual); return false to stop.
   std::function<bool(int, double)> progress;
@@ -55,20 +61,27 @@ struct SolverParams {
     visit(&P::gamma, Field{"gamma", "discount per step"}.strictly_between(0, 1));
     visit(&P::tol, Field{"tol", "Bellman residual to stop at", "m"}.positive());
     visit(&P::method,
-          Field{"method", "value iteration sweep (jacobi, gauss_seidel) or modified policy iteration (mpi)"});
+          Field{"method",
+                "value iteration sweep (jacobi, gauss_seidel), modified policy iteration (mpi), or inexact "
+                "policy iteration on PETSc over the MPI ranks (petsc, docs/mpi.md)"});
     visit(&P::max_iterations, Field{"max_iterations", "greedy sweeps at most"}.between(1, 10000000));
     visit(&P::evaluation_sweeps,
           Field{"evaluation_sweeps", "policy-evaluation sweeps per greedy sweep (mpi)"}.between(0, 100000));
+    visit(&P::krylov_rtol, Field{"krylov_rtol",
+                                 "petsc: each policy evaluation's Krylov solve stops when its residual is "
+                                 "this fraction of the Bellman residual"}
+                               .strictly_between(0, 1));
     visit(&P::threads, Field{"threads", "OpenMP threads (0: all cores)"}.between(0, 1024).not_in_config());
   }
   void validate() const { validate_fields(*this, "solver"); }
 };
 
 struct Solution {
-  std::vector<double> value;         ///< J per node [m]
-  std::vector<std::int32_t> policy;  ///< greedy action index per node
-  std::vector<double> residuals;     ///< Bellman residual after each greedy sweep
-  int iterations = 0;                ///< greedy sweeps done
+  std::vector<double> value;          ///< J per node [m]
+  std::vector<std::int32_t> policy;   ///< greedy action index per node
+  std::vector<double> residuals;      ///< Bellman residual after each greedy sweep
+  int iterations = 0;                 ///< greedy sweeps done
+  std::int64_t evaluation_steps = 0;  ///< policy-evaluation sweeps (mpi) or Krylov iterations (petsc)
   bool converged = false;
   double seconds = 0.0;
 };
