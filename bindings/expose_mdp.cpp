@@ -217,6 +217,8 @@ void expose_mdp(py::module_& m) {
           "policy", [](const Solution& s) { return to_numpy(s.policy); }, "greedy action per node")
       .def_property_readonly("residuals", [](const Solution& s) { return to_numpy(s.residuals); })
       .def_readonly("iterations", &Solution::iterations)
+      .def_readonly("evaluation_steps", &Solution::evaluation_steps,
+                    "policy-evaluation sweeps (mpi) or Krylov iterations (petsc)")
       .def_readonly("converged", &Solution::converged)
       .def_readonly("seconds", &Solution::seconds);
 

@@ -17,9 +17,10 @@ for arg in "$@"; do
   esac
 done
 
-# MPI (cg_solve under mpirun, docs/mpi.md) comes with libsundials-dev; named here because cg_solve uses it.
+# MPI and PETSc (cg_solve under mpirun and [solver] method = petsc, docs/mpi.md) come with
+# libsundials-dev; named here because cg_solve uses them.
 apt_packages=(g++ pkg-config libeigen3-dev libsundials-dev libboost-dev libinih-dev libcli11-dev nlohmann-json3-dev
-  libopenmpi-dev openmpi-bin)
+  libopenmpi-dev openmpi-bin libpetsc-real-dev)
 [ "$with_tests" -eq 0 ] || apt_packages+=(libgtest-dev clang-format)
 python3 -m venv --help >/dev/null 2>&1 || apt_packages+=(python3-venv)
 missing=()

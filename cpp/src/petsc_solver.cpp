@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -20,8 +21,10 @@ void check(PetscErrorCode code, const char* what) {
   if (code == 0) return;
   const char* text = nullptr;
   PetscErrorMessage(code, &text, nullptr);
+  const char* options = std::getenv("PETSC_OPTIONS");  // the likeliest cause of a failure here
   throw std::runtime_error(std::string("PETSc: ") + what +
-                           " failed: " + (text ? text : "error " + std::to_string(code)));
+                           " failed: " + (text ? text : "error " + std::to_string(code)) +
+                           (options ? std::string(" (PETSC_OPTIONS: ") + options + ")" : ""));
 }
 
 void check_mpi(int code, const char* what) {
@@ -202,6 +205,10 @@ Solution PetscSolver::solve(const RowBlock& mine, const SolverParams& p) {
   if (p.method != SolverMethod::kPetsc)
     throw std::invalid_argument("PetscSolver: method is " + to_string(p.method) + ", not petsc");
   if (!started_) {
+    PetscBool finalized = PETSC_FALSE;
+    PetscFinalized(&finalized);
+    if (finalized)
+      throw std::logic_error("PetscSolver: PETSc was finalised in this process and cannot start again");
     // PETSc reads PETSC_OPTIONS (e.g. -ksp_type bcgs -pc_type jacobi); cg_solve's own arguments are
     // not PETSc's, so it sees these two.
     static char arg0[] = "cg_solve", arg1[] = "-no_signal_handler";

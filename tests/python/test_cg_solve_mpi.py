@@ -5,16 +5,15 @@ mpirun is absent."""
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import cg_solve_path
+from mpi_launch import cg_solve, mpirun, mpirun_prefix, rank_pids
 
 JOB = """
 [mesh]
@@ -31,29 +30,6 @@ duration = 10
 [output]
 dir = {dir}
 """
-
-
-def _mpirun():
-    exe = shutil.which("mpirun")
-    if exe is None:
-        pytest.skip("mpirun not found")
-    version = subprocess.run([cg_solve_path(), "--version"], capture_output=True, text=True).stdout
-    if "MPI: yes" not in version:
-        pytest.skip("cg_solve was built without MPI")
-    # Two cores here and R up to 3: --oversubscribe; CI runs as root.
-    flags = ["--oversubscribe", "--bind-to", "none"]
-    if os.geteuid() == 0:
-        flags.append("--allow-run-as-root")
-    return [exe, *flags]
-
-
-def mpirun(ranks, *args, **kwargs):
-    cmd = [*_mpirun(), "-n", str(ranks), cg_solve_path(), *map(str, args)]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, **kwargs)
-
-
-def cg_solve(*args):
-    return subprocess.run([cg_solve_path(), *map(str, args)], capture_output=True, text=True, timeout=300)
 
 
 def job(tmp_path, name, x1=28):
@@ -109,30 +85,21 @@ def test_a_second_run_under_mpirun_reuses_the_cache(reference, tmp_path):
     assert (run / "steps.csv").read_bytes() == (reference / "steps.csv").read_bytes()
 
 
-def _rank_pids(cfg):
-    """{rank: pid} of the cg_solve processes running `cfg` (from /proc: their MPI environment)."""
-    pids = {}
-    for proc in Path("/proc").iterdir():
-        if not proc.name.isdigit():
-            continue
-        try:
-            cmdline = (proc / "cmdline").read_bytes().split(b"\0")
-            environ = (proc / "environ").read_bytes().split(b"\0")
-        except OSError:
-            continue
-        if not cmdline or not cmdline[0].endswith(b"cg_solve") or str(cfg).encode() not in cmdline:
-            continue
-        for e in environ:
-            if e.startswith(b"OMPI_COMM_WORLD_RANK="):
-                pids[int(e.split(b"=")[1])] = int(proc.name)
-    return pids
-
-
 def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
     cfg, run = job(tmp_path, "killed", x1=168)  # ~600k rows: long enough to be killed mid-build
     partials = [run / f"transitions.trn.partial.{r}of2" for r in range(2)]
     p = subprocess.Popen(
-        [*_mpirun(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "-q", "--checkpoint-interval", "0.05"],
+        [
+            *mpirun_prefix(),
+            "-n",
+            "2",
+            cg_solve_path(),
+            str(cfg),
+            "-j1",
+            "-q",
+            "--checkpoint-interval",
+            "0.05",
+        ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
@@ -141,7 +108,7 @@ def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
         if all(f.exists() and f.stat().st_size > 100_000 for f in partials):  # records from both
             break
         time.sleep(0.01)
-    pids = _rank_pids(cfg)
+    pids = rank_pids(cfg)
     if p.poll() is not None or 1 not in pids:
         p.kill()
         pytest.skip("the build finished before a rank could be killed")
@@ -164,7 +131,7 @@ def test_a_rank_interrupted_alone_stops_every_rank_alike_and_the_run_resumes(tmp
     cfg, run = job(tmp_path, "sigterm", x1=168)
     partials = [run / f"transitions.trn.partial.{r}of2" for r in range(2)]
     p = subprocess.Popen(
-        [*_mpirun(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "0.05"],
+        [*mpirun_prefix(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "0.05"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
@@ -174,7 +141,7 @@ def test_a_rank_interrupted_alone_stops_every_rank_alike_and_the_run_resumes(tmp
         if partials[1].exists() and partials[1].stat().st_size > 20_000:
             break
         time.sleep(0.01)
-    pids = _rank_pids(cfg)
+    pids = rank_pids(cfg)
     if p.poll() is not None or 1 not in pids:
         p.kill()
         pytest.skip("the build finished before a rank could be interrupted")

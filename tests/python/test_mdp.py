@@ -68,6 +68,14 @@ def test_solver_methods_agree(flat_problem):
     for m in ("gauss_seidel", "mpi"):
         np.testing.assert_allclose(sols[m].value, sols["jacobi"].value, atol=1e-6)
     assert sols["mpi"].iterations < sols["jacobi"].iterations
+    assert sols["mpi"].evaluation_steps == 20 * (sols["mpi"].iterations - 1)  # none after the last
+    assert sols["jacobi"].evaluation_steps == 0
+
+
+def test_the_module_refuses_the_petsc_method_by_name(flat_problem):
+    *_, T = flat_problem
+    with pytest.raises(ValueError, match="cg_solve built with PETSc"):
+        cgopt.value_iteration(T, cgopt.SolverParams(method="petsc"))
 
 
 def test_transitions_file_round_trip_and_refusals(flat_problem, tmp_path):

@@ -28,6 +28,7 @@ namespace cgopt {
 /// PETSc for the life of the object, started on first use: PetscInitialize (which initialises MPI
 /// itself when no launcher did) without PETSc's signal handlers, so that cg_solve's own Ctrl-C and
 /// SIGTERM handling stays in charge; PetscFinalize at destruction, which must come before MPI's.
+/// One per process: PETSc cannot start again once finalised (solve() then throws std::logic_error).
 class PetscSolver {
  public:
   PetscSolver() = default;

@@ -60,10 +60,9 @@ struct SolverParams {
     using P = SolverParams;
     visit(&P::gamma, Field{"gamma", "discount per step"}.strictly_between(0, 1));
     visit(&P::tol, Field{"tol", "Bellman residual to stop at", "m"}.positive());
-    visit(&P::method,
-          Field{"method",
-                "value iteration sweep (jacobi, gauss_seidel), modified policy iteration (mpi), or inexact "
-                "policy iteration on PETSc over the MPI ranks (petsc, docs/mpi.md)"});
+    visit(&P::method, Field{"method",
+                            "value iteration (jacobi, gauss_seidel), modified policy iteration (mpi) or "
+                            "PETSc inexact policy iteration (petsc, docs/mpi.md)"});
     visit(&P::max_iterations, Field{"max_iterations", "greedy sweeps at most"}.between(1, 10000000));
     visit(&P::evaluation_sweeps,
           Field{"evaluation_sweeps", "policy-evaluation sweeps per greedy sweep (mpi)"}.between(0, 100000));

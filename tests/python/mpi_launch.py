@@ -1,0 +1,56 @@
+"""Running cg_solve alone and under mpirun, for the MPI and PETSc tests (skipped where cg_solve
+was built without MPI or mpirun is absent)."""
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from conftest import cg_solve_path
+
+
+def cg_solve_version():
+    return subprocess.run([cg_solve_path(), "--version"], capture_output=True, text=True).stdout
+
+
+def mpirun_prefix():
+    exe = shutil.which("mpirun")
+    if exe is None:
+        pytest.skip("mpirun not found")
+    if "MPI: yes" not in cg_solve_version():
+        pytest.skip("cg_solve was built without MPI")
+    # Two cores here and R up to 3: --oversubscribe; CI runs as root.
+    flags = ["--oversubscribe", "--bind-to", "none"]
+    if os.geteuid() == 0:
+        flags.append("--allow-run-as-root")
+    return [exe, *flags]
+
+
+def mpirun(ranks, *args, **kwargs):
+    cmd = [*mpirun_prefix(), "-n", str(ranks), cg_solve_path(), *map(str, args)]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, **kwargs)
+
+
+def cg_solve(*args):
+    return subprocess.run([cg_solve_path(), *map(str, args)], capture_output=True, text=True, timeout=300)
+
+
+def rank_pids(cfg):
+    """{rank: pid} of the cg_solve processes running `cfg` (from /proc: their MPI environment)."""
+    pids = {}
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            cmdline = (proc / "cmdline").read_bytes().split(b"\0")
+            environ = (proc / "environ").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if not cmdline or not cmdline[0].endswith(b"cg_solve") or str(cfg).encode() not in cmdline:
+            continue
+        for e in environ:
+            if e.startswith(b"OMPI_COMM_WORLD_RANK="):
+                pids[int(e.split(b"=")[1])] = int(proc.name)
+    return pids

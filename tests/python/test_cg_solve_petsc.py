@@ -1,0 +1,164 @@
+"""[solver] method = petsc (docs/mpi.md): inexact policy iteration on PETSc gives the in-process
+solver's values to the solvers' tolerance and its policy wherever the choice is not a near-tie,
+alone (PETSc's own one-process MPI) and over 2 and 3 ranks; refused by name where it cannot run.
+Skipped where cg_solve was built without PETSc."""
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+import cgopt
+from conftest import cg_solve_path
+from mpi_launch import cg_solve, cg_solve_version, mpirun, mpirun_prefix, rank_pids
+
+JOB = """
+[mesh]
+x1_count = 28
+x2_count = 8
+dtheta1_count = 8
+dtheta2_count = 8
+[actions]
+alpha_min_deg = 25
+alpha_max_deg = 40
+alpha_count = 7
+[terrain]
+type = preset
+preset = {preset}
+[solver]
+method = {method}
+[trial]
+duration = 10
+start = best_node
+[output]
+dir = {dir}
+"""
+GAMMA = 0.99  # the default
+
+
+def _need_petsc():
+    if "PETSc: yes" not in cg_solve_version():
+        pytest.skip("cg_solve was built without PETSc")
+
+
+@pytest.fixture(scope="module", params=["rough", "flat_gaps"])
+def reference(request, tmp_path_factory):
+    """The in-process solve (method = mpi, one process) of a small job on a rough terrain."""
+    _need_petsc()
+    tmp = tmp_path_factory.mktemp(f"petsc_{request.param}")
+    cfg = tmp / "mpi.ini"
+    cfg.write_text(JOB.format(preset=request.param, method="mpi", dir=tmp / "mpi"))
+    r = cg_solve(cfg, "-j2", "-q")
+    assert r.returncode == 0, r.stderr
+    return tmp, request.param
+
+
+def _run_petsc(reference, name, launch):
+    """A PETSc solve of the reference's job on its transitions (copied: no build)."""
+    tmp, preset = reference
+    run = tmp / name
+    run.mkdir()
+    shutil.copy(tmp / "mpi" / "transitions.trn", run / "transitions.trn")
+    cfg = tmp / f"{name}.ini"
+    cfg.write_text(JOB.format(preset=preset, method="petsc", dir=run))
+    r = launch(cfg)
+    assert r.returncode == 0, r.stderr
+    return run
+
+
+def _load(run):
+    summary = json.loads((run / "summary.json").read_text())
+    return summary, np.load(run / "value.npy"), np.load(run / "policy.npy")
+
+
+LAUNCHES = {
+    "alone": lambda cfg: cg_solve(cfg, "-j2", "-q"),
+    "two_ranks": lambda cfg: mpirun(2, cfg, "-j1", "-q"),
+    "three_ranks": lambda cfg: mpirun(3, cfg, "-j1", "-q"),
+}
+
+
+@pytest.mark.parametrize("launch", LAUNCHES)
+def test_the_petsc_solve_gives_the_in_process_values_and_policy(reference, launch):
+    tmp, _ = reference
+    ref_summary, ref_value, ref_policy = _load(tmp / "mpi")
+    summary, value, policy = _load(_run_petsc(reference, launch, LAUNCHES[launch]))
+    solve = summary["solve"]
+    assert solve["method"] == "petsc" and solve["converged"]
+    assert solve["processes"] == {"alone": 1, "two_ranks": 2, "three_ranks": 3}[launch]
+    assert solve["evaluation_steps"] > 0  # Krylov iterations
+    assert summary["transitions"]["source"] == "cache"
+    # Each solve is within gamma / (1 - gamma) * residual of the fixed point.
+    bound = GAMMA / (1 - GAMMA) * (solve["residual"] + ref_summary["solve"]["residual"])
+    assert np.abs(value - ref_value).max() <= bound
+    assert ref_value.max() > 1.0  # a policy that walks, not an all-zero agreement
+    # Where the policies differ, the two actions are worth the same to within the bound.
+    T = cgopt.Transitions.load(str(tmp / "mpi" / "transitions.trn"))
+    succ, w = T.successor, T.weight.astype(float)
+    q = T.reward + GAMMA * (w * ref_value[np.maximum(succ, 0)]).sum(axis=2)
+    q[succ[:, :, 0] < 0] = 0.0  # falls
+    nodes = np.flatnonzero(policy != ref_policy)
+    assert len(nodes) <= 0.001 * len(policy)
+    rows = np.arange(len(policy))
+    gap = q[rows, ref_policy] - q[rows, policy]
+    assert np.all(np.abs(gap[nodes]) <= 2 * bound)
+    # The trial follows the same policy.
+    assert summary["trial"]["steps"] == ref_summary["trial"]["steps"]
+
+
+def test_a_petsc_solve_over_two_ranks_after_their_own_build(reference, tmp_path):
+    """Build and solve in one mpirun: the ranks' rows come back from rank 0 for the solve."""
+    tmp, preset = reference
+    cfg = tmp_path / "both.ini"
+    cfg.write_text(JOB.format(preset=preset, method="petsc", dir=tmp_path / "both"))
+    r = mpirun(2, cfg, "-j1", "-q")
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "both" / "transitions.trn").read_bytes() == (
+        tmp / "mpi" / "transitions.trn"
+    ).read_bytes()
+    ref_summary, ref_value, _ = _load(tmp / "mpi")
+    summary, value, _ = _load(tmp_path / "both")
+    bound = GAMMA / (1 - GAMMA) * (summary["solve"]["residual"] + ref_summary["solve"]["residual"])
+    assert np.abs(value - ref_value).max() <= bound
+
+
+def test_a_rank_interrupted_during_the_petsc_solve_stops_every_rank_alike(tmp_path):
+    """SIGTERM to rank 1 alone: both ranks stop after the same greedy step, status 130, no policy."""
+    _need_petsc()
+    run = tmp_path / "stop"
+    cfg = tmp_path / "stop.ini"
+    # Flat ground (a long horizon), one unpreconditioned GMRES iteration per evaluation and an
+    # unreachable tol: the solve runs until it is stopped.
+    method = "petsc\ngamma = 0.9999\ntol = 1e-14\nmax_iterations = 1000000"
+    cfg.write_text(
+        JOB.format(preset="flat_gaps", method=method, dir=run).replace("type = preset", "type = flat")
+    )
+    env = dict(os.environ, PETSC_OPTIONS="-pc_type none -ksp_max_it 1")
+    p = subprocess.Popen(
+        [*mpirun_prefix(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "-v"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    lines = []
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        line = p.stderr.readline()
+        lines.append(line)
+        if not line or "solve: sweep 20 " in line:
+            break
+    pids = rank_pids(cfg)
+    assert p.poll() is None and 1 in pids, "".join(lines)
+    os.kill(pids[1], signal.SIGTERM)
+    err = "".join(lines) + p.communicate(timeout=120)[1]
+    assert p.returncode == 130, err
+    assert "(rank 1): interrupted during the PETSc solve" in err
+    assert "(rank 0): interrupted during the PETSc solve" in err
+    assert "MPI_ABORT" not in err
+    assert not (run / "policy.npy").exists()
