@@ -11,7 +11,7 @@ then runs `cg_solve --stage solve` on them and its time is the solver's own (sum
 solve.seconds: after the transitions are in memory; for petsc after each rank has its rows), the
 best of --reps. Every solution is compared with the in-process one: the largest value difference,
 against the bound gamma / (1 - gamma) * (residual + reference residual), and the policy mismatches.
-Prints a table and writes bench/results/bench_solve.json.
+Prints a table and writes bench/results/bench_solve_<preset>.json.
 """
 
 from __future__ import annotations
@@ -33,8 +33,7 @@ from bench_mpi import cg_solve_path, mpirun_command
 
 CONFIG = """
 [terrain]
-type = preset
-preset = {preset}
+{terrain}
 [actions]
 alpha_min_deg = 15
 alpha_max_deg = 45
@@ -130,7 +129,7 @@ def scipy_inexact_policy_iteration(T, gamma, tol, krylov_rtol, max_iterations=50
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--mesh", default="140x15x14x14", help="N1xN2xN3xN4")
-    ap.add_argument("--preset", default="rough")
+    ap.add_argument("--preset", default="rough", help="a terrain preset, or flat")
     ap.add_argument(
         "--ranks", type=int, nargs="+", default=[2], help="R values of the PETSc solve under mpirun"
     )
@@ -138,8 +137,12 @@ def main(argv=None):
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--no-scipy", action="store_true", help="skip the scipy.sparse baseline")
     ap.add_argument("--out", type=Path, default=None, help="run folders and transitions (default: temporary)")
-    ap.add_argument("--json", type=Path, default=Path(__file__).parent / "results" / "bench_solve.json")
+    ap.add_argument(
+        "--json", type=Path, default=None, help="default: bench/results/bench_solve_<preset>.json"
+    )
     args = ap.parse_args(argv)
+    if args.json is None:
+        args.json = Path(__file__).parent / "results" / f"bench_solve_{args.preset}.json"
     try:
         x1, x2, x3, x4 = (int(v) for v in args.mesh.lower().split("x"))
     except ValueError:
@@ -147,12 +150,13 @@ def main(argv=None):
     out = args.out or Path(tempfile.mkdtemp(prefix="bench_solve_"))
     out.mkdir(parents=True, exist_ok=True)
     cache = out / f"{args.preset}_{args.mesh}.trn"
+    terrain = "type = flat" if args.preset == "flat" else f"type = preset\npreset = {args.preset}"
 
     def config(name, method):
         cfg = out / f"{name}.ini"
         cfg.write_text(
             CONFIG.format(
-                preset=args.preset, x1=x1, x2=x2, x3=x3, x4=x4, method=method, dir=out / name, cache=cache
+                terrain=terrain, x1=x1, x2=x2, x3=x3, x4=x4, method=method, dir=out / name, cache=cache
             )
         )
         return cfg
