@@ -88,8 +88,7 @@ void gather_rank_reports(const ProcessGroup& group, const std::vector<std::int64
 
 /// The transitions: from the cache when it matches, else built (and cached). In a distributed run
 /// (opt.processes) rank 0 alone reads and writes the cache and tells the others what it found;
-/// every rank builds its node range, and rank 0 gathers the rows (the other ranks' result holds
-/// only their own rows).
+/// every rank builds its node range, and rank 0 gathers the rows (the other ranks' result is empty).
 Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe, const RunOptions& opt,
                                const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
   const ProcessGroup* group = opt.processes.get();
@@ -217,6 +216,8 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
     fs::remove(checkpoint, ec);
     if (rank == 0) remove_stale_checkpoints(cache);
   }
+  // The other ranks' rows are rank 0's now: their memory is what a distributed solve needs.
+  if (rank != 0) return Transitions{};
   return T;
 }
 
