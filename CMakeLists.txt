@@ -179,6 +179,9 @@ if(CGOPT_MPI)
     set(CGOPT_MPI OFF)
   endif()
 endif()
+if(NOT CGOPT_MPI)
+  set(CGOPT_PETSC OFF)  # PETSc runs over cg_solve's MPI ranks
+endif()
 
 if(CGOPT_BUILD_PYTHON)
   set(PYBIND11_FINDPYTHON ON)
@@ -220,7 +223,7 @@ if(CGOPT_BUILD_TESTS)
     # fast_sincos' test is compiled as its callers in the swing kernel are.
     set_source_files_properties(tests/cpp/test_fast_sincos.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
   endif()
-  if(CGOPT_PETSC)  # the PETSc solver's test (one process)
+  if(TARGET cgopt_petsc)  # the PETSc solver's test (one process)
     target_link_libraries(cgopt_tests PRIVATE cgopt_petsc)
     target_compile_definitions(cgopt_tests PRIVATE CGOPT_WITH_PETSC=1)
   endif()

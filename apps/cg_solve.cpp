@@ -58,7 +58,7 @@ constexpr const char* kPetscSupport =
 /// `petsc_solver`: the solver of [solver] method = petsc (empty: refused).
 int run(
     int argc, char** argv, const std::shared_ptr<const cgopt::ProcessGroup>& group,
-    const std::function<cgopt::Solution(const cgopt::RowBlock&, const cgopt::SolverParams&)>& petsc_solver) {
+    const std::function<cgopt::Solution(const cgopt::RowSpan&, const cgopt::SolverParams&)>& petsc_solver) {
   const int rank = group ? group->rank() : 0;
   // Messages: every rank's errors (prefixed by the rank under mpirun), rank 0's progress.
   const std::string who =
@@ -113,6 +113,14 @@ int run(
     g_failed_alike = true;
     return 2;
   }
+  if (cfg.solver.method == cgopt::SolverMethod::kPetsc && !petsc_solver && !cfg.terrain.stochastic()) {
+    std::fprintf(stderr,
+                 "%s: configuration error: %s: [solver] method = petsc needs cg_solve built with PETSc "
+                 "(docs/mpi.md)\n",
+                 who.c_str(), config_path.c_str());
+    g_failed_alike = true;
+    return 2;
+  }
   if (print_resolved) {
     if (rank != 0) return 0;
     std::cout << cfg.to_ini();
@@ -153,7 +161,7 @@ int run(
 }
 
 int main(int argc, char** argv) {
-  std::function<cgopt::Solution(const cgopt::RowBlock&, const cgopt::SolverParams&)> petsc_solver;
+  std::function<cgopt::Solution(const cgopt::RowSpan&, const cgopt::SolverParams&)> petsc_solver;
 #ifdef CGOPT_WITH_MPI
   std::shared_ptr<cgopt::MpiProcessGroup> mpi;
   try {
@@ -164,7 +172,7 @@ int main(int argc, char** argv) {
   }
 #ifdef CGOPT_WITH_PETSC
   cgopt::PetscSolver petsc;  // after mpi: PETSc is finalised before MPI
-  petsc_solver = [&petsc](const cgopt::RowBlock& mine, const cgopt::SolverParams& p) {
+  petsc_solver = [&petsc](const cgopt::RowSpan& mine, const cgopt::SolverParams& p) {
     return petsc.solve(mine, p);
   };
 #endif

@@ -108,8 +108,8 @@ RowBlock MpiProcessGroup::scatter_rows(const Transitions& T, const std::vector<s
     throw std::invalid_argument("scatter_rows: the ranges cover " + std::to_string(ranges.back()) +
                                 " nodes, the transitions have " + std::to_string(shape[0]));
   RowBlock mine;
-  mine.resize(shape[0], static_cast<int>(shape[1]), ranges[rank_], ranges[rank_ + 1]);
-  for (int r = 0; r < size_; ++r) {
+  if (rank_ != 0) mine.resize(shape[0], static_cast<int>(shape[1]), ranges[rank_], ranges[rank_ + 1]);
+  for (int r = 1; r < size_; ++r) {
     if (rank_ != 0 && rank_ != r) continue;
     const std::int64_t r0 = ranges[r] * shape[1], r1 = ranges[r + 1] * shape[1];  // rows
     const std::int64_t v0 = kSimplexVertices * r0, v1 = kSimplexVertices * r1;

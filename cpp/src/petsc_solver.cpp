@@ -20,11 +20,14 @@ namespace {
 void check(PetscErrorCode code, const char* what) {
   if (code == 0) return;
   const char* text = nullptr;
-  PetscErrorMessage(code, &text, nullptr);
+  char* specific = nullptr;  // what the failing routine said, beyond the error class
+  PetscErrorMessage(code, &text, &specific);
   const char* options = std::getenv("PETSC_OPTIONS");  // the likeliest cause of a failure here
-  throw std::runtime_error(std::string("PETSc: ") + what +
-                           " failed: " + (text ? text : "error " + std::to_string(code)) +
-                           (options ? std::string(" (PETSC_OPTIONS: ") + options + ")" : ""));
+  std::string message =
+      std::string("PETSc: ") + what + " failed: " + (text ? text : "error " + std::to_string(code));
+  if (specific && *specific) message += std::string(": ") + specific;
+  if (options) message += std::string(" (PETSC_OPTIONS: ") + options + ")";
+  throw std::runtime_error(message);
 }
 
 void check_mpi(int code, const char* what) {
@@ -56,8 +59,9 @@ using OwnedKsp = Owned<KSP, KSPDestroy>;
 using OwnedIs = Owned<IS, ISDestroy>;
 using OwnedScatter = Owned<VecScatter, VecScatterDestroy>;
 
-/// Every rank's (first_node, end_node) must tile [0, num_nodes) in rank order.
-void check_blocks(const RowBlock& mine, int ranks) {
+/// Every rank's (first_node, end_node) must tile [0, num_nodes) in rank order. Decided from the
+/// gathered ranges, so every rank refuses alike (AgreedStop, status 2).
+void check_blocks(const RowSpan& mine, int ranks) {
   const std::int64_t local[2] = {mine.first_node, mine.end_node};
   std::vector<std::int64_t> all(2 * static_cast<std::size_t>(ranks));
   check_mpi(MPI_Allgather(local, 2, MPI_INT64_T, all.data(), 2, MPI_INT64_T, PETSC_COMM_WORLD),
@@ -65,16 +69,16 @@ void check_blocks(const RowBlock& mine, int ranks) {
   std::int64_t expected = 0;
   for (int r = 0; r < ranks; ++r) {
     if (all[2 * r] != expected)
-      throw std::invalid_argument("petsc solve: rank " + std::to_string(r) + "'s nodes start at " +
-                                  std::to_string(all[2 * r]) + ", expected " + std::to_string(expected));
+      throw AgreedStop(2, "petsc solve: rank " + std::to_string(r) + "'s nodes start at " +
+                              std::to_string(all[2 * r]) + ", expected " + std::to_string(expected));
     expected = all[2 * r + 1];
   }
   if (expected != mine.num_nodes)
-    throw std::invalid_argument("petsc solve: the ranks' nodes end at " + std::to_string(expected) + " of " +
-                                std::to_string(mine.num_nodes));
+    throw AgreedStop(2, "petsc solve: the ranks' nodes end at " + std::to_string(expected) + " of " +
+                            std::to_string(mine.num_nodes));
   if (mine.num_nodes > std::numeric_limits<PetscInt>::max())
-    throw std::invalid_argument("petsc solve: " + std::to_string(mine.num_nodes) +
-                                " nodes exceed this PETSc's index type (32-bit PetscInt)");
+    throw AgreedStop(2, "petsc solve: " + std::to_string(mine.num_nodes) +
+                            " nodes exceed this PETSc's index type (32-bit PetscInt)");
 }
 
 /// The block's rows with their successors as indices into the scattered values `ghost_nodes`
@@ -84,7 +88,7 @@ struct LocalRows {
   std::vector<std::int32_t> ghost_index;  ///< rows * 5; unused for fall rows
 };
 
-LocalRows local_rows(const RowBlock& b) {
+LocalRows local_rows(const RowSpan& b) {
   LocalRows L;
   std::vector<std::int32_t> slot(static_cast<std::size_t>(b.num_nodes), -1);
   const std::int64_t rows = b.num_rows();
@@ -98,7 +102,7 @@ LocalRows local_rows(const RowBlock& b) {
       slot[k] = static_cast<std::int32_t>(L.ghost_nodes.size());
       L.ghost_nodes.push_back(static_cast<PetscInt>(k));
     }
-  L.ghost_index.assign(b.successor.size(), 0);
+  L.ghost_index.assign(static_cast<std::size_t>(kSimplexVertices * rows), 0);
   for (std::int64_t r = 0; r < rows; ++r) {
     const std::int32_t* s = &b.successor[kSimplexVertices * r];
     if (s[0] == kFall) continue;
@@ -109,7 +113,7 @@ LocalRows local_rows(const RowBlock& b) {
 
 /// One greedy step on the block: next[i] = (T J)(first_node + i) from J's scattered values, the
 /// greedy action in policy; returns this block's max |next - J|.
-double greedy_step(const RowBlock& b, const LocalRows& L, const PetscScalar* ghost, const PetscScalar* J,
+double greedy_step(const RowSpan& b, const LocalRows& L, const PetscScalar* ghost, const PetscScalar* J,
                    double gamma, int threads, std::vector<double>& next, std::vector<std::int32_t>& policy) {
   const std::int64_t n = b.block_nodes();
   const int A = b.num_actions;
@@ -141,7 +145,7 @@ double greedy_step(const RowBlock& b, const LocalRows& L, const PetscScalar* gho
 }
 
 /// A = I - gamma P and b = r of the block's rows under `policy` (A's rows are this rank's).
-void assemble_policy_system(const RowBlock& blk, const std::vector<std::int32_t>& policy, double gamma,
+void assemble_policy_system(const RowSpan& blk, const std::vector<std::int32_t>& policy, double gamma,
                             OwnedMat& A, Vec rhs) {
   const PetscInt n = static_cast<PetscInt>(blk.block_nodes());
   const PetscInt N = static_cast<PetscInt>(blk.num_nodes);
@@ -200,7 +204,7 @@ PetscSolver::~PetscSolver() {
   if (started_) PetscFinalize();
 }
 
-Solution PetscSolver::solve(const RowBlock& mine, const SolverParams& p) {
+Solution PetscSolver::solve(const RowSpan& mine, const SolverParams& p) {
   p.validate();
   if (p.method != SolverMethod::kPetsc)
     throw std::invalid_argument("PetscSolver: method is " + to_string(p.method) + ", not petsc");
@@ -289,11 +293,12 @@ Solution PetscSolver::solve(const RowBlock& mine, const SolverParams& p) {
     sol.evaluation_steps += krylov;
     KSPConvergedReason reason;
     check(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
-    if (reason == KSP_DIVERGED_NANORINF || reason == KSP_DIVERGED_BREAKDOWN)
-      throw std::runtime_error("PETSc: the policy evaluation's Krylov solve failed (" +
-                               std::string(KSPConvergedReasons[reason]) + ") at iteration " +
-                               std::to_string(it + 1));
-    // Other non-convergence (the iteration limit) leaves a usable J: the next greedy step measures it.
+    // The iteration limit leaves a usable J (the next greedy step measures it); any other
+    // divergence may leave inf or NaN in it. The reason is the same on every rank.
+    if (reason < 0 && reason != KSP_DIVERGED_ITS)
+      throw AgreedStop(1, "PETSc: the policy evaluation's Krylov solve failed (" +
+                              std::string(KSPConvergedReasons[reason]) + ") at greedy step " +
+                              std::to_string(it + 1));
   }
   sol.value = gather_to_root(next, MPI_DOUBLE, rank, ranks);
   sol.policy = gather_to_root(policy, MPI_INT32_T, rank, ranks);

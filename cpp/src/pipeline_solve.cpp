@@ -14,9 +14,10 @@ namespace {
 /// Every rank's share of the rows (rank 0 holds T), solved by opt.petsc_solver over the ranks.
 Solution petsc_solve(const Config& c, const Transitions& T, const RunOptions& opt, const SolverParams& sp) {
   const ProcessGroup* group = opt.processes.get();
-  if (!group) return opt.petsc_solver(row_block(T, 0, T.num_nodes), sp);
+  if (!group) return opt.petsc_solver(row_span(T, 0, T.num_nodes), sp);
   const std::vector<std::int64_t> ranges = partition_nodes(c.mesh.num_nodes(), group->size());
-  return opt.petsc_solver(group->scatter_rows(T, ranges), sp);
+  const RowBlock received = group->scatter_rows(T, ranges);  // empty on rank 0: its share is in T
+  return opt.petsc_solver(group->rank() == 0 ? row_span(T, ranges[0], ranges[1]) : received.span(), sp);
 }
 }  // namespace
 

@@ -184,31 +184,37 @@ bool row_is_valid(const std::int32_t* successor, const float* weight, double rew
   return ok;
 }
 
-void RowBlock::resize(std::int64_t nodes, int actions, std::int64_t first, std::int64_t end) {
+namespace {
+void check_node_range(std::int64_t nodes, int actions, std::int64_t first, std::int64_t end) {
   if (first < 0 || first > end || end > nodes || actions <= 0)
-    throw std::invalid_argument("RowBlock: nodes [" + std::to_string(first) + ", " + std::to_string(end) +
+    throw std::invalid_argument("nodes [" + std::to_string(first) + ", " + std::to_string(end) +
                                 ") are not a range of an MDP of " + std::to_string(nodes) + " nodes x " +
                                 std::to_string(actions) + " actions");
+}
+}  // namespace
+
+void RowBlock::resize(std::int64_t nodes, int actions, std::int64_t first, std::int64_t end) {
+  check_node_range(nodes, actions, first, end);
   num_nodes = nodes;
   num_actions = actions;
   first_node = first;
   end_node = end;
-  const auto rows = static_cast<std::size_t>(num_rows());
+  const auto rows = static_cast<std::size_t>((end - first) * actions);
   successor.assign(kSimplexVertices * rows, kFall);
   weight.assign(kSimplexVertices * rows, 0.0f);
   reward.assign(rows, 0.0);
 }
 
-RowBlock row_block(const Transitions& T, std::int64_t first_node, std::int64_t end_node) {
-  RowBlock b;
-  b.resize(T.num_nodes, T.num_actions, first_node, end_node);
-  const std::int64_t r0 = T.row(first_node, 0), r1 = T.row(end_node, 0);
-  std::copy(T.successor.begin() + kSimplexVertices * r0, T.successor.begin() + kSimplexVertices * r1,
-            b.successor.begin());
-  std::copy(T.weight.begin() + kSimplexVertices * r0, T.weight.begin() + kSimplexVertices * r1,
-            b.weight.begin());
-  std::copy(T.reward.begin() + r0, T.reward.begin() + r1, b.reward.begin());
-  return b;
+RowSpan row_span(const Transitions& T, std::int64_t first_node, std::int64_t end_node) {
+  check_node_range(T.num_nodes, T.num_actions, first_node, end_node);
+  const std::int64_t r0 = T.row(first_node, 0);
+  return {T.num_nodes,
+          T.num_actions,
+          first_node,
+          end_node,
+          T.successor.data() + kSimplexVertices * r0,
+          T.weight.data() + kSimplexVertices * r0,
+          T.reward.data() + r0};
 }
 
 }  // namespace cgopt

@@ -1,5 +1,5 @@
 // The PETSc solver (one process: PETSc starts MPI for itself) against the dense reference and the
-// in-process solver; RowBlock copies. Built where cg_solve has PETSc (CGOPT_WITH_PETSC).
+// in-process solver; row spans. Built where cg_solve has PETSc (CGOPT_WITH_PETSC).
 #include <gtest/gtest.h>
 
 #include "cgopt/transitions.hpp"
@@ -9,13 +9,14 @@
 
 #ifdef CGOPT_WITH_PETSC
 #include "cgopt/petsc_solver.hpp"
+#include "cgopt/process_group.hpp"
 #endif
 
 using namespace cgopt;
 
-TEST(RowBlock, CopiesTheRowsOfANodeRange) {
+TEST(RowSpan, ViewsTheRowsOfANodeRange) {
   const Transitions T = test_support::random_mdp(10, 3, 4);
-  const RowBlock b = row_block(T, 2, 7);
+  const RowSpan b = row_span(T, 2, 7);
   EXPECT_EQ(b.num_nodes, 10);
   EXPECT_EQ(b.num_rows(), 15);
   for (std::int64_t i = 0; i < b.num_rows(); ++i) {
@@ -26,10 +27,14 @@ TEST(RowBlock, CopiesTheRowsOfANodeRange) {
       EXPECT_EQ(b.weight[kSimplexVertices * i + v], T.weight[kSimplexVertices * r + v]);
     }
   }
-  EXPECT_EQ(row_block(T, 10, 10).num_rows(), 0);
-  EXPECT_NE(test_support::invalid_argument_message([&] { row_block(T, 3, 11); }).find("[3, 11)"),
+  EXPECT_EQ(row_span(T, 10, 10).num_rows(), 0);
+  EXPECT_NE(test_support::invalid_argument_message([&] { row_span(T, 3, 11); }).find("[3, 11)"),
             std::string::npos);
-  EXPECT_FALSE(test_support::invalid_argument_message([&] { row_block(T, 5, 4); }).empty());
+  EXPECT_FALSE(test_support::invalid_argument_message([&] { row_span(T, 5, 4); }).empty());
+  RowBlock owned;
+  owned.resize(10, 3, 2, 7);
+  EXPECT_EQ(owned.span().num_rows(), 15);
+  EXPECT_EQ(owned.span().successor[0], kFall);
 }
 
 #ifdef CGOPT_WITH_PETSC
@@ -49,7 +54,7 @@ TEST(PetscSolver, MatchesTheDenseReferenceAndTheInProcessSolver) {
     p.gamma = 0.95;
     p.tol = 1e-10;
     p.method = SolverMethod::kPetsc;
-    const Solution s = petsc.solve(row_block(T, 0, T.num_nodes), p);
+    const Solution s = petsc.solve(row_span(T, 0, T.num_nodes), p);
     ASSERT_TRUE(s.converged);
     EXPECT_GT(s.evaluation_steps, 0);
     EXPECT_EQ(s.residuals.size(), static_cast<std::size_t>(s.iterations));
@@ -65,13 +70,16 @@ TEST(PetscSolver, RefusesBlocksThatDoNotCoverTheNodes) {
   const Transitions T = test_support::random_mdp(20, 2, 5);
   SolverParams p;
   p.method = SolverMethod::kPetsc;
-  EXPECT_NE(test_support::invalid_argument_message([&] {
-              petsc.solve(row_block(T, 0, 12), p);
-            }).find("end at 12 of 20"),
-            std::string::npos);
+  try {
+    petsc.solve(row_span(T, 0, 12), p);
+    ADD_FAILURE() << "a block of 12 of 20 nodes was solved";
+  } catch (const AgreedStop& e) {
+    EXPECT_EQ(e.status, 2);
+    EXPECT_NE(std::string(e.what()).find("end at 12 of 20"), std::string::npos) << e.what();
+  }
   p.method = SolverMethod::kJacobi;
   EXPECT_NE(
-      test_support::invalid_argument_message([&] { petsc.solve(row_block(T, 0, 20), p); }).find("not petsc"),
+      test_support::invalid_argument_message([&] { petsc.solve(row_span(T, 0, 20), p); }).find("not petsc"),
       std::string::npos);
 }
 #endif

@@ -68,7 +68,8 @@ def test_solver_methods_agree(flat_problem):
     for m in ("gauss_seidel", "mpi"):
         np.testing.assert_allclose(sols[m].value, sols["jacobi"].value, atol=1e-6)
     assert sols["mpi"].iterations < sols["jacobi"].iterations
-    assert sols["mpi"].evaluation_steps == 20 * (sols["mpi"].iterations - 1)  # none after the last
+    assert sols["mpi"].converged  # then no evaluation follows the last greedy sweep
+    assert sols["mpi"].evaluation_steps == 20 * (sols["mpi"].iterations - 1)
     assert sols["jacobi"].evaluation_steps == 0
 
 

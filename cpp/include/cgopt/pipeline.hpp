@@ -39,10 +39,10 @@ struct RunOptions {
   /// the later stages (the other ranks return after the build with ""). The scan is one process.
   std::shared_ptr<const ProcessGroup> processes;
   /// The solver of [solver] method = petsc (set by cg_solve built with PETSc, petsc_solver.hpp;
-  /// empty: that method is refused before anything runs). Every rank calls it with its share of
+  /// empty: that method is refused before the build). Every rank calls it with its share of
   /// the transitions (partition_nodes' ranges, scattered from rank 0) and takes part in the solve;
   /// rank 0 alone gets the values and the policy, and runs the later stages.
-  std::function<Solution(const RowBlock&, const SolverParams&)> petsc_solver;
+  std::function<Solution(const RowSpan&, const SolverParams&)> petsc_solver;
 
   /// The stages to run: "all", "build", "solve" or "simulate" (the scan is run_scan); throws
   /// std::invalid_argument naming the allowed values.

@@ -34,8 +34,9 @@ class ProcessGroup {
   /// Copies the rows of nodes [ranges[r], ranges[r + 1]) from rank r's T into rank 0's T, for every
   /// rank r > 0 (collective; T has the same shape on every rank). The other ranks' T are unchanged.
   virtual void gather_rows(Transitions& T, const std::vector<std::int64_t>& ranges) const = 0;
-  /// Rank 0's rows of the nodes [ranges[r], ranges[r + 1]) on rank r, for every rank r: the
-  /// shares of a distributed solve (collective; T is read on rank 0 alone and may be empty elsewhere).
+  /// Rank 0's rows of the nodes [ranges[r], ranges[r + 1]) on rank r, for every rank r > 0: the
+  /// shares of a distributed solve (collective; T is read on rank 0 alone and may be empty
+  /// elsewhere). Rank 0 gets an empty block: its share stays in T (row_span).
   virtual RowBlock scatter_rows(const Transitions& T, const std::vector<std::int64_t>& ranges) const = 0;
 };
 

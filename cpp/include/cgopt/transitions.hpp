@@ -65,24 +65,37 @@ struct Transitions {
 bool row_is_valid(const std::int32_t* successor, const float* weight, double reward, std::int64_t num_nodes);
 
 /// The rows of the nodes [first_node, end_node) of an MDP, every action, in Transitions' layout
-/// with the successors still global node indices: one rank's share of a distributed solve
-/// (petsc_solver.hpp). Fall rows have successor[0] == kFall and reward 0, as in Transitions.
-struct RowBlock {
+/// with the successors still global node indices, viewed (not owned): one rank's share of a
+/// distributed solve (petsc_solver.hpp). Fall rows have successor[0] == kFall and reward 0.
+struct RowSpan {
   std::int64_t num_nodes = 0;  ///< of the whole MDP
   int num_actions = 0;
   std::int64_t first_node = 0, end_node = 0;
-  std::vector<std::int32_t> successor;  ///< num_rows() * 5
-  std::vector<float> weight;            ///< num_rows() * 5
-  std::vector<double> reward;           ///< num_rows()
+  const std::int32_t* successor = nullptr;  ///< num_rows() * 5
+  const float* weight = nullptr;            ///< num_rows() * 5
+  const double* reward = nullptr;           ///< num_rows()
 
   std::int64_t block_nodes() const { return end_node - first_node; }
   std::int64_t num_rows() const { return block_nodes() * num_actions; }
-  /// Allocates the rows of [first, end) of an MDP of `nodes` x `actions`.
-  void resize(std::int64_t nodes, int actions, std::int64_t first, std::int64_t end);
 };
 
-/// A copy of T's rows of the nodes [first_node, end_node). Throws std::invalid_argument unless
-/// 0 <= first_node <= end_node <= T.num_nodes.
-RowBlock row_block(const Transitions& T, std::int64_t first_node, std::int64_t end_node);
+/// A view of T's rows of the nodes [first_node, end_node) (valid while T lives). Throws
+/// std::invalid_argument unless 0 <= first_node <= end_node <= T.num_nodes.
+RowSpan row_span(const Transitions& T, std::int64_t first_node, std::int64_t end_node);
+
+/// Rows of a node range held by their own arrays: a share received from another rank.
+struct RowBlock {
+  std::int64_t num_nodes = 0, first_node = 0, end_node = 0;
+  int num_actions = 0;
+  std::vector<std::int32_t> successor;
+  std::vector<float> weight;
+  std::vector<double> reward;
+
+  /// Allocates the rows of [first, end) of an MDP of `nodes` x `actions`, all falls.
+  void resize(std::int64_t nodes, int actions, std::int64_t first, std::int64_t end);
+  RowSpan span() const {
+    return {num_nodes, num_actions, first_node, end_node, successor.data(), weight.data(), reward.data()};
+  }
+};
 
 }  // namespace cgopt

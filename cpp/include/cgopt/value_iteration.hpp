@@ -68,7 +68,7 @@ struct SolverParams {
           Field{"evaluation_sweeps", "policy-evaluation sweeps per greedy sweep (mpi)"}.between(0, 100000));
     visit(&P::krylov_rtol, Field{"krylov_rtol",
                                  "petsc: each policy evaluation's Krylov solve stops when its residual is "
-                                 "this fraction of the Bellman residual"}
+                                 "this fraction of the Bellman residual (2-norms; tol is on the max-norm)"}
                                .strictly_between(0, 1));
     visit(&P::threads, Field{"threads", "OpenMP threads (0: all cores)"}.between(0, 1024).not_in_config());
   }
