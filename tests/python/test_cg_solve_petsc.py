@@ -127,6 +127,19 @@ def test_a_petsc_solve_over_two_ranks_after_their_own_build(reference, tmp_path)
     assert np.abs(value - ref_value).max() <= bound
 
 
+def test_the_solve_stage_alone_over_two_ranks_on_rank_0s_cache(reference):
+    """--stage solve: rank 0 loads the cache, the other rank builds nothing and gets its rows."""
+    tmp, _ = reference
+    run = _run_petsc(reference, "solve_stage", lambda cfg: mpirun(2, cfg, "-j1", "-q", "--stage", "solve"))
+    ref_summary, ref_value, ref_policy = _load(tmp / "mpi")
+    summary, value, policy = _load(run)
+    assert summary["stages"] == {"build": False, "solve": True, "simulate": False}
+    assert summary["solve"]["processes"] == 2 and "trial" not in summary
+    bound = GAMMA / (1 - GAMMA) * (summary["solve"]["residual"] + ref_summary["solve"]["residual"])
+    assert np.abs(value - ref_value).max() <= bound
+    assert not list(run.glob("*.partial*"))  # no rank built
+
+
 def test_a_rank_interrupted_during_the_petsc_solve_stops_every_rank_alike(tmp_path):
     """SIGTERM to rank 1 alone: both ranks stop after the same greedy step, status 130, no policy."""
     _need_petsc()
