@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <dlfcn.h>
 #include <omp.h>
 #include <petscksp.h>
 
@@ -221,6 +222,13 @@ Solution PetscSolver::solve(const RowSpan& mine, const SolverParams& p) {
     char** argv = args;
     check(PetscInitialize(&argc, &argv, nullptr, nullptr), "PetscInitialize");
     started_ = true;
+    // PETSc's BLAS (Debian: OpenBLAS, pthreads) keeps a thread per core in every rank, and its idle
+    // threads spin on sched_yield after each call, taking the cores from cgopt's OpenMP threads
+    // (a fifth of a one-process solve's samples). PETSc's vector kernels are memory-bound: one
+    // BLAS thread. (Other BLAS libraries lack the symbol and are left alone.)
+    using SetThreads = void (*)(int);
+    if (auto set_threads = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+      set_threads(1);
     check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "PetscPushErrorHandler");
   }
   const auto start = std::chrono::steady_clock::now();
