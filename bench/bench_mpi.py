@@ -22,10 +22,9 @@ import tempfile
 import time
 from pathlib import Path
 
-CONFIG = """
-[terrain]
-type = preset
-preset = {preset}
+# The paper's 21 set points (toe-off fixed at 2 kg m/s) on an N1xN2xN3xN4 mesh: the job of both
+# MPI benchmarks (bench_solve.py adds its solver and cache).
+ACTIONS_AND_MESH = """
 [actions]
 alpha_min_deg = 15
 alpha_max_deg = 45
@@ -38,12 +37,29 @@ x1_count = {x1}
 x2_count = {x2}
 dtheta1_count = {x3}
 dtheta2_count = {x4}
-[trial]
+"""
+CONFIG = (
+    """
+[terrain]
+type = preset
+preset = {preset}"""
+    + ACTIONS_AND_MESH
+    + """[trial]
 duration = 60
 start = best_node
 [output]
 dir = {dir}
 """
+)
+
+
+def parse_mesh(text, prog):
+    """(N1, N2, N3, N4) of "N1xN2xN3xN4"; exits naming the option otherwise."""
+    try:
+        x1, x2, x3, x4 = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        sys.exit(f"{prog}: --mesh must be N1xN2xN3xN4, got {text!r}")
+    return x1, x2, x3, x4
 
 
 def cg_solve_path():
@@ -69,14 +85,14 @@ def mpirun_command(ranks):
     return cmd
 
 
-def run(launcher, cfg, threads):
-    """One cg_solve run; returns its summary and wall time."""
-    cmd = [*launcher, cg_solve_path(), str(cfg), "-j", str(threads), "-q"]
+def run(launcher, cfg, threads, *args, prog="bench_mpi"):
+    """One cg_solve run (quiet); returns its wall time. Exits with cg_solve's errors if it fails."""
+    cmd = [*launcher, cg_solve_path(), str(cfg), "-j", str(threads), "-q", *args]
     t = time.perf_counter()
     r = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.perf_counter() - t
     if r.returncode != 0:
-        sys.exit(f"bench_mpi: {' '.join(cmd)} failed ({r.returncode}):\n{r.stderr}")
+        sys.exit(f"{prog}: {' '.join(cmd)} failed ({r.returncode}):\n{r.stderr}")
     return wall
 
 
@@ -90,10 +106,7 @@ def main(argv=None):
     ap.add_argument("--keep", action="store_true", help="keep the run folders")
     ap.add_argument("--json", type=Path, default=Path(__file__).parent / "results" / "bench_mpi.json")
     args = ap.parse_args(argv)
-    try:
-        x1, x2, x3, x4 = (int(v) for v in args.mesh.lower().split("x"))
-    except ValueError:
-        sys.exit(f"bench_mpi: --mesh must be N1xN2xN3xN4, got {args.mesh!r}")
+    x1, x2, x3, x4 = parse_mesh(args.mesh, "bench_mpi")
     out = args.out or Path(tempfile.mkdtemp(prefix="bench_mpi_"))
     out.mkdir(parents=True, exist_ok=True)
     load_start = os.getloadavg()[0]

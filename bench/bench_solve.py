@@ -19,8 +19,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -29,39 +27,24 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from bench_mpi import cg_solve_path, mpirun_command
+from bench_mpi import ACTIONS_AND_MESH, mpirun_command, parse_mesh, run
 
-CONFIG = """
+CONFIG = (
+    """
 [terrain]
-{terrain}
-[actions]
-alpha_min_deg = 15
-alpha_max_deg = 45
-alpha_count = 21
-impulse_min = 2
-impulse_max = 2
-impulse_count = 1
-[mesh]
-x1_count = {x1}
-x2_count = {x2}
-dtheta1_count = {x3}
-dtheta2_count = {x4}
-[solver]
+{terrain}"""
+    + ACTIONS_AND_MESH
+    + """[solver]
 method = {method}
 [output]
 dir = {dir}
 transitions_cache = {cache}
 """
+)
 
 
 def cg_solve(launcher, cfg, threads, *args):
-    cmd = [*launcher, cg_solve_path(), str(cfg), "-j", str(threads), "-q", *args]
-    t = time.perf_counter()
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    wall = time.perf_counter() - t
-    if r.returncode != 0:
-        sys.exit(f"bench_solve: {' '.join(cmd)} failed ({r.returncode}):\n{r.stderr}")
-    return wall
+    return run(launcher, cfg, threads, *args, prog="bench_solve")
 
 
 class _Counter:
@@ -143,10 +126,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.json is None:
         args.json = Path(__file__).parent / "results" / f"bench_solve_{args.preset}.json"
-    try:
-        x1, x2, x3, x4 = (int(v) for v in args.mesh.lower().split("x"))
-    except ValueError:
-        sys.exit(f"bench_solve: --mesh must be N1xN2xN3xN4, got {args.mesh!r}")
+    x1, x2, x3, x4 = parse_mesh(args.mesh, "bench_solve")
     out = args.out or Path(tempfile.mkdtemp(prefix="bench_solve_"))
     out.mkdir(parents=True, exist_ok=True)
     cache = out / f"{args.preset}_{args.mesh}.trn"
