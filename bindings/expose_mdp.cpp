@@ -116,35 +116,40 @@ void expose_mdp(py::module_& m) {
                           "Sparse MDP rows (node, action): reward [m] and <= 5 (successor, weight), or fall.")
       .def_readonly("num_nodes", &Transitions::num_nodes)
       .def_readonly("num_actions", &Transitions::num_actions)
+      .def_readonly("first_node", &Transitions::first_node, "the rows held are the nodes [first_node, end_node)")
+      .def_readonly("end_node", &Transitions::end_node)
       .def_property_readonly("num_rows", &Transitions::num_rows)
       .def_readonly("identity", &Transitions::identity)
       .def_property_readonly(
           "successor",
           [](py::object self) {
             const auto& t = self.cast<const Transitions&>();
-            return view(self, t.successor, {t.num_nodes, t.num_actions, kSimplexVertices});
+            return view(self, t.successor, {t.end_node - t.first_node, t.num_actions, kSimplexVertices});
           },
-          "(nodes, actions, 5) successor node indices; -1 in slot 0 marks a fall row (read-only view)")
+          "(nodes held, actions, 5) successor node indices; -1 in slot 0 marks a fall row (read-only view)")
       .def_property_readonly("weight",
                              [](py::object self) {
                                const auto& t = self.cast<const Transitions&>();
-                               return view(self, t.weight, {t.num_nodes, t.num_actions, kSimplexVertices});
+                               return view(self, t.weight, {t.end_node - t.first_node, t.num_actions, kSimplexVertices});
                              })
       .def_property_readonly("reward",
                              [](py::object self) {
                                const auto& t = self.cast<const Transitions&>();
-                               return view(self, t.reward, {t.num_nodes, t.num_actions});
+                               return view(self, t.reward, {t.end_node - t.first_node, t.num_actions});
                              })
       .def_property_readonly(
           "outcome",
           [](py::object self) {
             const auto& t = self.cast<const Transitions&>();
-            return view(self, t.outcome, {t.num_nodes, t.num_actions});
+            return view(self, t.outcome, {t.end_node - t.first_node, t.num_actions});
           },
           "(nodes, actions) StepFailure code (index into STEP_FAILURES), LEFT_MESH or INVALID_NODE")
       .def_property_readonly("memory_bytes", &Transitions::memory_bytes)
       .def("save", &Transitions::save, py::arg("path"))
-      .def_static("load", &Transitions::load, py::arg("path"), py::arg("expected_identity") = "");
+      .def_static("load", &Transitions::load, py::arg("path"), py::arg("expected_identity") = "",
+                  py::arg("first_node") = -1, py::arg("end_node") = -1,
+                  "A transitions file or a distributed build's shard manifest: the rows of the nodes "
+                  "[first_node, end_node) (-1: all the file holds).");
   m.attr("LEFT_MESH") = kLeftMesh;
   m.attr("INVALID_NODE") = kInvalidNode;
   py::register_exception<TransitionsFileError>(m, "TransitionsFileError", PyExc_IOError);

@@ -1,5 +1,7 @@
 #include "cgopt/build_checkpoint.hpp"
 
+#include <algorithm>
+
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -130,12 +132,18 @@ std::string read_record(Input& in, Transitions& T, std::vector<std::uint8_t>& do
     if (!row_is_valid(&successor[kSimplexVertices * r], &weight[kSimplexVertices * r], reward[r],
                       T.num_nodes))
       return "corrupted record (row out of range)";
-  const auto row0 = static_cast<std::size_t>(first * T.num_actions);
-  std::copy(successor.begin(), successor.end(), T.successor.begin() + kSimplexVertices * row0);
-  std::copy(weight.begin(), weight.end(), T.weight.begin() + kSimplexVertices * row0);
-  std::copy(reward.begin(), reward.end(), T.reward.begin() + row0);
-  std::copy(outcome.begin(), outcome.end(), T.outcome.begin() + row0);
-  std::fill(done.begin() + first, done.begin() + first + count, std::uint8_t{1});
+  // Only the nodes of T's block are taken (a checkpoint is per rank, so normally all of them).
+  const std::int64_t a = std::max(first, T.first_node), b = std::min(first + count, T.end_node);
+  if (a >= b) return "";
+  const auto A = static_cast<std::size_t>(T.num_actions);
+  const auto from = static_cast<std::size_t>(a - first) * A, n = static_cast<std::size_t>(b - a) * A;
+  const auto to = static_cast<std::size_t>(T.row(a, 0));
+  constexpr std::size_t V = kSimplexVertices;
+  std::copy_n(successor.begin() + V * from, V * n, T.successor.begin() + V * to);
+  std::copy_n(weight.begin() + V * from, V * n, T.weight.begin() + V * to);
+  std::copy_n(reward.begin() + from, n, T.reward.begin() + to);
+  std::copy_n(outcome.begin() + from, n, T.outcome.begin() + to);
+  std::fill(done.begin() + a, done.begin() + b, std::uint8_t{1});
   return "";
 }
 
@@ -182,7 +190,7 @@ BuildCheckpoint::BuildCheckpoint(std::string path, Transitions& T, std::vector<s
       }
       std::int64_t nodes_done = 0;
       for (std::uint8_t d : done) nodes_done += d;
-      msg << "checkpoint " << path_ << ": resuming with " << nodes_done << " of " << T.num_nodes
+      msg << "checkpoint " << path_ << ": resuming with " << nodes_done << " of " << T.end_node - T.first_node
           << " nodes done (" << records << " records)";
       if (!bad_record.empty())
         msg << "; " << bad_record << " at byte " << good_end << " and anything after it discarded, "
@@ -203,7 +211,7 @@ BuildCheckpoint::BuildCheckpoint(std::string path, Transitions& T, std::vector<s
 }
 
 void BuildCheckpoint::append(const Transitions& T, std::int64_t first, std::int64_t count) {
-  const auto row0 = static_cast<std::size_t>(first * T.num_actions);
+  const auto row0 = static_cast<std::size_t>(T.row(first, 0));
   const auto rows = static_cast<std::size_t>(count * T.num_actions);
   std::string buf;
   buf.reserve(kRecordOverhead + rows * kRowBytes);

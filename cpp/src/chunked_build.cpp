@@ -8,21 +8,24 @@
 
 namespace cgopt::detail {
 
+void size_for_build(Transitions& T, std::int64_t nodes, int columns, const BuildOptions& options) {
+  const std::int64_t first = options.first_node, end = options.end_node < 0 ? nodes : options.end_node;
+  // Whole chunks: each end a multiple of the chunk size or the node count.
+  auto chunk_edge = [&](std::int64_t k) { return k % kBuildChunkNodes == 0 || k == nodes; };
+  if (first < 0 || end > nodes || first > end || !chunk_edge(first) || !chunk_edge(end))
+    throw std::invalid_argument("build: the node range [" + std::to_string(first) + ", " + std::to_string(end) +
+                                ") must lie in [0, " + std::to_string(nodes) + ") and be whole chunks of " +
+                                std::to_string(kBuildChunkNodes) + " nodes");
+  T.resize(nodes, columns, first, end);
+}
+
 ChunkedBuild::ChunkedBuild(Transitions& T, const BuildOptions& options, BuildReport& report)
-    : T_(T), options_(options), report_(report), nodes_(T.num_nodes) {
+    : T_(T), options_(options), report_(report), nodes_(T.num_nodes), first_(T.first_node), end_(T.end_node) {
   if (options.threads < 0 || options.threads > 1024)
     throw std::invalid_argument("build: threads must be in [0, 1024] (0: all cores), got " +
                                 std::to_string(options.threads));
   if (!(options.progress_interval >= 0.0) || !(options.checkpoint_interval >= 0.0))
     throw std::invalid_argument("build: progress_interval and checkpoint_interval must be >= 0 s");
-  first_ = options.first_node;
-  end_ = options.end_node < 0 ? nodes_ : options.end_node;
-  // Whole chunks: each end a multiple of the chunk size or the node count.
-  auto chunk_edge = [&](std::int64_t k) { return k % kBuildChunkNodes == 0 || k == nodes_; };
-  if (first_ < 0 || end_ > nodes_ || first_ > end_ || !chunk_edge(first_) || !chunk_edge(end_))
-    throw std::invalid_argument("build: the node range [" + std::to_string(first_) + ", " +
-                                std::to_string(end_) + ") must lie in [0, " + std::to_string(nodes_) +
-                                ") and be whole chunks of " + std::to_string(kBuildChunkNodes) + " nodes");
   // The checkpoint: rows it holds are taken as they are; a checkpoint that cannot be written
   // only costs the ability to resume.
   std::vector<std::uint8_t> done(static_cast<std::size_t>(nodes_), 0);
@@ -31,7 +34,7 @@ ChunkedBuild::ChunkedBuild(Transitions& T, const BuildOptions& options, BuildRep
       checkpoint_ = std::make_unique<BuildCheckpoint>(options.checkpoint_path, T, done, report.checkpoint);
     } catch (const std::exception& e) {
       checkpoint_.reset();
-      T.resize(nodes_, T.num_actions);
+      T.resize(nodes_, T.num_actions, first_, end_);
       done.assign(static_cast<std::size_t>(nodes_), 0);
       report.checkpoint = std::string("checkpoint disabled: ") + e.what();
     }

@@ -20,12 +20,17 @@
 
 namespace cgopt::detail {
 
+/// Sizes T for a build of `options`' node range (first_node, end_node) of an MDP of nodes x
+/// columns: the rows of that range only, all falls. Throws std::invalid_argument unless the range
+/// lies in [0, nodes) and is whole chunks.
+void size_for_build(Transitions& T, std::int64_t nodes, int columns, const BuildOptions& options);
+
 class ChunkedBuild {
  public:
   /// Opens the checkpoint options.checkpoint_path, if one is asked for (the rows it holds are
-  /// copied into T, whose identity and shape must be set; a checkpoint that cannot be opened only
-  /// costs the ability to resume), and lists the chunks of the node range (options.first_node,
-  /// end_node) with a node still to build; progress and counts are of that range. Sets
+  /// copied into T, whose identity and shape must be set by size_for_build; a checkpoint that
+  /// cannot be opened only costs the ability to resume), and lists the chunks of T's node range
+  /// with a node still to build; progress and counts are of that range. Sets
   /// report.checkpoint and report.resumed_nodes (the report is kept by reference). Throws
   /// std::invalid_argument for options out of range (threads, intervals).
   ChunkedBuild(Transitions& T, const BuildOptions& options, BuildReport& report);

@@ -84,42 +84,56 @@ std::vector<std::vector<double>> MpiProcessGroup::gather(const std::vector<doubl
   return out;
 }
 
-void MpiProcessGroup::gather_rows(Transitions& T, const std::vector<std::int64_t>& ranges) const {
-  if (static_cast<int>(ranges.size()) != size_ + 1)
-    throw std::invalid_argument("gather_rows: needs " + std::to_string(size_ + 1) + " range boundaries");
-  const std::int64_t A = T.num_actions;
-  for (int r = 1; r < size_; ++r) {
-    if (rank_ != 0 && rank_ != r) continue;
-    const std::int64_t r0 = ranges[r] * A, r1 = ranges[r + 1] * A;              // rows
-    const std::int64_t v0 = kSimplexVertices * r0, v1 = kSimplexVertices * r1;  // vertex slots
-    transfer(T.successor.data() + v0, T.successor.data() + v0, v1 - v0, MPI_INT32_T, r, 0, rank_, 1);
-    transfer(T.weight.data() + v0, T.weight.data() + v0, v1 - v0, MPI_FLOAT, r, 0, rank_, 2);
-    transfer(T.reward.data() + r0, T.reward.data() + r0, r1 - r0, MPI_DOUBLE, r, 0, rank_, 3);
-    transfer(T.outcome.data() + r0, T.outcome.data() + r0, r1 - r0, MPI_UINT8_T, r, 0, rank_, 4);
+namespace {
+void check_ranges(const std::vector<std::int64_t>& ranges, int ranks, const char* who) {
+  if (static_cast<int>(ranges.size()) != ranks + 1)
+    throw std::invalid_argument(std::string(who) + ": needs " + std::to_string(ranks + 1) + " range boundaries");
+}
+}  // namespace
+
+Transitions MpiProcessGroup::gather_rows(Transitions mine, const std::vector<std::int64_t>& ranges) const {
+  check_ranges(ranges, size_, "gather_rows");
+  if (mine.first_node != ranges[rank_] || mine.end_node != ranges[rank_ + 1])
+    throw std::invalid_argument("gather_rows: rank " + std::to_string(rank_) + " holds the nodes [" +
+                                std::to_string(mine.first_node) + ", " + std::to_string(mine.end_node) +
+                                "), its range is [" + std::to_string(ranges[rank_]) + ", " +
+                                std::to_string(ranges[rank_ + 1]) + ")");
+  Transitions T;
+  if (rank_ == 0) {
+    T.resize(mine.num_nodes, mine.num_actions);
+    T.identity = mine.identity;
   }
+  const std::int64_t A = mine.num_actions;
+  for (int r = 0; r < size_; ++r) {
+    if (rank_ != 0 && rank_ != r) continue;
+    const std::int64_t rows = (ranges[r + 1] - ranges[r]) * A, at = ranges[r] * A;
+    const std::int64_t V = kSimplexVertices;
+    const bool root = rank_ == 0;
+    transfer(mine.successor.data(), root ? T.successor.data() + V * at : nullptr, V * rows, MPI_INT32_T, r, 0,
+             rank_, 1);
+    transfer(mine.weight.data(), root ? T.weight.data() + V * at : nullptr, V * rows, MPI_FLOAT, r, 0, rank_, 2);
+    transfer(mine.reward.data(), root ? T.reward.data() + at : nullptr, rows, MPI_DOUBLE, r, 0, rank_, 3);
+    transfer(mine.outcome.data(), root ? T.outcome.data() + at : nullptr, rows, MPI_UINT8_T, r, 0, rank_, 4);
+  }
+  return T;  // `mine` goes here
 }
 
-RowBlock MpiProcessGroup::scatter_rows(const Transitions& T, const std::vector<std::int64_t>& ranges) const {
-  if (static_cast<int>(ranges.size()) != size_ + 1)
-    throw std::invalid_argument("scatter_rows: needs " + std::to_string(size_ + 1) + " range boundaries");
-  std::int64_t shape[2] = {T.num_nodes, T.num_actions};  // rank 0's
-  check(MPI_Bcast(shape, 2, MPI_INT64_T, 0, MPI_COMM_WORLD), "MPI_Bcast");
-  if (shape[0] != ranges.back())
-    throw std::invalid_argument("scatter_rows: the ranges cover " + std::to_string(ranges.back()) +
-                                " nodes, the transitions have " + std::to_string(shape[0]));
-  RowBlock mine;
-  if (rank_ != 0) mine.resize(shape[0], static_cast<int>(shape[1]), ranges[rank_], ranges[rank_ + 1]);
-  for (int r = 1; r < size_; ++r) {
-    if (rank_ != 0 && rank_ != r) continue;
-    const std::int64_t r0 = ranges[r] * shape[1], r1 = ranges[r + 1] * shape[1];  // rows
-    const std::int64_t v0 = kSimplexVertices * r0, v1 = kSimplexVertices * r1;
-    const bool root = rank_ == 0;
-    transfer(root ? T.successor.data() + v0 : nullptr, mine.successor.data(), v1 - v0, MPI_INT32_T, 0, r,
-             rank_, 5);
-    transfer(root ? T.weight.data() + v0 : nullptr, mine.weight.data(), v1 - v0, MPI_FLOAT, 0, r, rank_, 6);
-    transfer(root ? T.reward.data() + r0 : nullptr, mine.reward.data(), r1 - r0, MPI_DOUBLE, 0, r, rank_, 7);
+std::vector<std::int32_t> MpiProcessGroup::scatter(const std::vector<std::int32_t>& whole,
+                                                   const std::vector<std::int64_t>& ranges) const {
+  check_ranges(ranges, size_, "scatter");
+  if (rank_ == 0 && static_cast<std::int64_t>(whole.size()) != ranges.back())
+    throw std::invalid_argument("scatter: " + std::to_string(whole.size()) + " values for " +
+                                std::to_string(ranges.back()) + " nodes");
+  std::vector<int> counts(size_), offsets(size_);  // nodes < 2^31 (kMaxNodes)
+  for (int r = 0; r < size_; ++r) {
+    counts[r] = static_cast<int>(ranges[r + 1] - ranges[r]);
+    offsets[r] = static_cast<int>(ranges[r]);
   }
-  return mine;
+  std::vector<std::int32_t> part(static_cast<std::size_t>(counts[rank_]));
+  check(MPI_Scatterv(whole.data(), counts.data(), offsets.data(), MPI_INT32_T, part.data(), counts[rank_],
+                     MPI_INT32_T, 0, MPI_COMM_WORLD),
+        "MPI_Scatterv");
+  return part;
 }
 
 void MpiProcessGroup::abort(int code) const {

@@ -74,7 +74,10 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
       opt.solve || (opt.simulate && (needs_policy(c.controller) || c.start_from_best_node));
   std::shared_ptr<PolicyTable> table;
   if (opt.build || policy_needed) {  // the transitions are freed before the trial
-    const Transitions T = detail::transitions_stage(c, terrain, opt, dir, log, summary, opt.build);
+    // A distributed run keeps each rank's rows where they were built, unless an in-process
+    // solver needs them all on rank 0.
+    const auto place = petsc || !policy_needed ? detail::RowsPlace::kRanks : detail::RowsPlace::kRoot;
+    const Transitions T = detail::transitions_stage(c, terrain, opt, dir, log, summary, opt.build, place);
     // Rank 0 alone runs the later stages, but every rank takes part in a PETSc solve.
     if (!is_root(opt.processes.get()) && !(petsc && policy_needed)) return "";
     if (policy_needed) table = detail::solve_stage(c, T, opt, dir, log, summary);

@@ -3,6 +3,7 @@
 #include <ostream>
 #include <vector>
 
+#include "cgopt/process_group.hpp"
 #include "cgopt/run_files.hpp"
 #include "cgopt/value_iteration.hpp"
 
@@ -11,13 +12,15 @@
 namespace cgopt::detail {
 
 namespace {
-/// Every rank's share of the rows (rank 0 holds T), solved by opt.petsc_solver over the ranks.
-Solution petsc_solve(const Config& c, const Transitions& T, const RunOptions& opt, const SolverParams& sp) {
-  const ProcessGroup* group = opt.processes.get();
-  if (!group) return opt.petsc_solver(row_span(T, 0, T.num_nodes), sp);
-  const std::vector<std::int64_t> ranges = partition_nodes(c.mesh.num_nodes(), group->size());
-  const RowBlock received = group->scatter_rows(T, ranges);  // empty on rank 0: its share is in T
-  return opt.petsc_solver(group->rank() == 0 ? row_span(T, ranges[0], ranges[1]) : received.span(), sp);
+/// The walking set of the solved policy. A distributed solve's blocks: each rank's rows under the
+/// policy (the chain, one row a node) are gathered on rank 0, which alone gets the set (collective).
+std::vector<bool> walking_nodes(const Transitions& T, const Solution& sol, const ProcessGroup* group) {
+  if (!group) return walking_set(T, sol.policy);
+  const std::vector<std::int64_t> ranges = partition_nodes(T.num_nodes, group->size());
+  const std::vector<std::int32_t> mine = group->scatter(sol.policy, ranges);
+  const Transitions chain = group->gather_rows(policy_rows(T, mine), ranges);
+  if (group->rank() != 0) return {};
+  return walking_set(chain, std::vector<std::int32_t>(static_cast<std::size_t>(chain.num_nodes), 0));
 }
 }  // namespace
 
@@ -30,11 +33,13 @@ std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, 
     if (opt.verbosity > 1) log << "solve: sweep " << it << " residual " << residual << "\n";
     return !(opt.interrupted && opt.interrupted());
   };
+  // A PETSc solve: every rank with its block (in a distributed run) or the whole T.
+  const bool petsc = c.solver.method == SolverMethod::kPetsc;
   const Solution sol =
-      c.solver.method == SolverMethod::kPetsc ? petsc_solve(c, T, opt, sp) : value_iteration(T, sp);
+      petsc ? opt.petsc_solver(row_span(T, T.first_node, T.end_node), sp) : value_iteration(T, sp);
+  const std::vector<bool> walking = walking_nodes(T, sol, petsc ? opt.processes.get() : nullptr);
   if (!is_root(opt.processes.get())) return nullptr;  // a PETSc solve's other ranks: done
   if (opt.interrupted && opt.interrupted()) throw RunInterrupted("interrupted during value iteration");
-  const std::vector<bool> walking = walking_set(T, sol.policy);
   std::vector<std::uint8_t> walking_u8(walking.begin(), walking.end());
   const auto n = static_cast<std::int64_t>(sol.value.size());
   write_file_atomically((dir / "value.npy").string(), npy_bytes(sol.value, {n}));

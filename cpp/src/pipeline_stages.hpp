@@ -34,16 +34,24 @@ struct TransitionsRecipe {
   std::function<Transitions(const BuildOptions&)> build;
 };
 
-/// Build: the transitions from the cache file when its identity matches, else built (only if
-/// `may_build`; else std::runtime_error) with a checkpoint and cached. summary["transitions"]:
-/// where they came from, timings, size and outcome counts.
+/// Where a distributed run (RunOptions::processes) wants the rows after the build stage. One
+/// process gets every row either way.
+enum class RowsPlace {
+  kRoot,   ///< every row on rank 0, none elsewhere: in-process solvers and analyses
+  kRanks,  ///< each rank its block (partition_nodes): a PETSc solve, or a build alone
+};
+
+/// Build: the transitions from the cache when its identity matches, else built (only if
+/// `may_build`; else std::runtime_error) with a checkpoint and cached (one file, or in a
+/// distributed run a shard per rank and a manifest). Returns the rows `place` asks for.
+/// summary["transitions"]: where they came from, timings, size and outcome counts of every row.
 Transitions transitions_stage(const Config& c, const TransitionsRecipe& recipe, const RunOptions& opt,
                               const std::filesystem::path& dir, std::ostream& log, nlohmann::json& summary,
-                              bool may_build);
+                              bool may_build, RowsPlace place);
 /// The build stage for the configured deterministic terrain.
 Transitions transitions_stage(const Config& c, const Terrain& terrain, const RunOptions& opt,
                               const std::filesystem::path& dir, std::ostream& log, nlohmann::json& summary,
-                              bool may_build);
+                              bool may_build, RowsPlace place);
 
 /// type = stochastic ([stochastic], docs/metastability.md): the stochastic build (through the build
 /// stage); the policy (solve_stochastic_policy; controller = fixed: the [action]) and its
@@ -55,7 +63,8 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const std::filesy
 
 /// Solve: value iteration on T -> value.npy, policy.npy, walking.npy, residuals.npy;
 /// summary["solve"]. Returns the policy table the controllers use. With [solver] method = petsc
-/// every rank calls it (T on rank 0) and the other ranks get null after the solve.
+/// in a distributed run every rank calls it with its block (RowsPlace::kRanks) and the other
+/// ranks get null after the solve; otherwise T holds every row.
 std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
                                          const std::filesystem::path& dir, std::ostream& log,
                                          nlohmann::json& summary);

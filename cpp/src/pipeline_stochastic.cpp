@@ -38,7 +38,7 @@ StochasticTransitions stochastic_build(const Config& c, const ActionSet& actions
     return build_stochastic_transitions(c.model, c.control, p, c.simulator, c.mesh, actions, bo).samples;
   };
   StochasticTransitions st;
-  st.samples = transitions_stage(c, recipe, opt, dir, log, summary, may_build);
+  st.samples = transitions_stage(c, recipe, opt, dir, log, summary, may_build, RowsPlace::kRoot);
   st.terrain = terrain_samples(p);
   st.num_actions = actions.size();
   return st;

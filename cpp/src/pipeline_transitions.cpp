@@ -31,17 +31,22 @@ double max_rss_bytes() {
   return getrusage(RUSAGE_SELF, &u) == 0 ? 1024.0 * static_cast<double>(u.ru_maxrss) : 0.0;
 }
 
-/// Removes the checkpoints "<cache>.partial" and "<cache>.partial.<rank>of<R>" that builds of this
-/// cache left (an interrupted run with another number of ranks, say): the cache holds the work.
-void remove_stale_checkpoints(const std::string& cache) {
+/// Removes what builds of this cache left beside it: the checkpoints "<cache>.partial" and
+/// "<cache>.partial.<rank>of<R>" (an interrupted run with another number of ranks, say), and the
+/// shards "<cache>.shard.<rank>of<R>" of an earlier distributed build other than `keep` (if
+/// `shards`: the cache was just written).
+void remove_stale_files(const std::string& cache, bool shards, const std::vector<std::string>& keep = {}) {
   const fs::path path(cache);
-  const std::string prefix = path.filename().string() + ".partial";
+  const std::string partial = path.filename().string() + ".partial", shard = path.filename().string() + ".shard.";
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
+    const bool kept = std::any_of(keep.begin(), keep.end(),
+                                  [&](const std::string& k) { return fs::path(k).filename().string() == name; });
     std::error_code ignored;
-    if (name == prefix || name.rfind(prefix + ".", 0) == 0) fs::remove(it->path(), ignored);
+    if (name == partial || name.rfind(partial + ".", 0) == 0 || (shards && name.rfind(shard, 0) == 0 && !kept))
+      fs::remove(it->path(), ignored);
   }
 }
 
@@ -86,13 +91,50 @@ void gather_rank_reports(const ProcessGroup& group, const std::vector<std::int64
   if (exceptions > 0) info["exceptions"] = exceptions;
 }
 
+/// Writes the cache: one file from one process; in a distributed run every rank its shard and
+/// rank 0 the manifest once every shard is in place (collective). Returns the shards' names.
+std::vector<std::string> save_cache(const Transitions& T, const std::string& cache, const ProcessGroup* group,
+                                    const std::vector<std::int64_t>& ranges) {
+  if (!group) {
+    T.save(cache);
+    return {};
+  }
+  const int rank = group->rank(), ranks = group->size();
+  std::string error;
+  try {
+    T.save(shard_path(cache, rank, ranks));
+  } catch (const TransitionsFileError& e) {
+    error = e.what();
+  }
+  if (group->max_over_ranks(error.empty() ? 0 : 1) != 0)
+    throw AgreedStop(1, (error.empty() ? "another rank could not write its shard of " + cache : error) +
+                            "; the checkpoints are kept");
+  std::vector<std::string> shards;
+  for (int r = 0; r < ranks; ++r) shards.push_back(shard_path(cache, r, ranks));
+  if (rank == 0) {
+    try {
+      save_shard_manifest(cache, T.identity, T.num_nodes, T.num_actions, ranges, shards);
+    } catch (const TransitionsFileError& e) {
+      error = e.what();
+    }
+  }
+  if (group->max_over_ranks(error.empty() ? 0 : 1) != 0)
+    throw AgreedStop(1, (error.empty() ? "rank 0 could not write the manifest " + cache : error) +
+                            "; the checkpoints are kept");
+  return shards;
+}
+
 /// The transitions: from the cache when it matches, else built (and cached). In a distributed run
-/// (opt.processes) rank 0 alone reads and writes the cache and tells the others what it found;
-/// every rank builds its node range, and rank 0 gathers the rows (the other ranks' result is empty).
+/// (opt.processes) every rank builds its node range; with `place` kRanks each rank keeps its block
+/// (from the cache: reads it), with kRoot rank 0 gets every row (from the cache: reads them alone)
+/// and the other ranks' result is empty.
 Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe, const RunOptions& opt,
-                               const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
+                               const fs::path& dir, std::ostream& log, json& summary, bool may_build,
+                               RowsPlace place) {
   const ProcessGroup* group = opt.processes.get();
   const int rank = group ? group->rank() : 0, ranks = group ? group->size() : 1;
+  const bool blocks = group && place == RowsPlace::kRanks;  // every rank keeps its own
+  const std::vector<std::int64_t> ranges = partition_nodes(recipe.nodes, ranks);
   const std::string& identity = recipe.identity;
   const std::string cache = transitions_cache_path(c, dir);
   // An interrupted build leaves its finished nodes here (build_checkpoint.hpp); kept until the
@@ -105,28 +147,38 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   json& info = summary["transitions"];
   Transitions T;
   bool loaded = false;
-  if (rank == 0 && !cache.empty() && fs::exists(cache)) {
+  std::string rejected;
+  double load_seconds = 0.0;
+  if ((blocks || rank == 0) && !cache.empty() && fs::exists(cache)) {
     try {
       const auto t0 = std::chrono::steady_clock::now();
-      T = Transitions::load(cache, identity);
+      T = blocks ? Transitions::load(cache, identity, ranges[rank], ranges[rank + 1])
+                 : Transitions::load(cache, identity, 0, recipe.nodes);
       loaded = true;
-      info["source"] = "cache";
-      info["load_seconds"] = seconds_since(t0);
-      if (opt.verbosity > 0) log << "transitions: loaded " << cache << "\n";
+      load_seconds = seconds_since(t0);
     } catch (const TransitionsFileError& e) {
-      info["cache_rejected"] = e.what();
-      if (opt.verbosity > 0) log << "transitions: cache not used (" << e.what() << "), rebuilding\n";
+      rejected = e.what();
     }
   }
-  if (group) loaded = group->broadcast(loaded);
+  // Used only if every rank that reads found its rows.
+  if (group) loaded = blocks ? group->max_over_ranks(loaded ? 0 : 1) == 0 : group->broadcast(loaded);
+  if (rank == 0 && loaded) {
+    info["source"] = "cache";
+    info["load_seconds"] = load_seconds;
+    if (opt.verbosity > 0) log << "transitions: loaded " << cache << "\n";
+  } else if (rank == 0 && !cache.empty() && fs::exists(cache)) {
+    if (rejected.empty()) rejected = "another rank could not read its rows from " + cache;
+    info["cache_rejected"] = rejected;
+    if (opt.verbosity > 0) log << "transitions: cache not used (" << rejected << "), rebuilding\n";
+  }
   if (loaded) {
-    if (rank == 0) remove_stale_checkpoints(cache);  // of a finished build
+    if (rank == 0) remove_stale_files(cache, false);  // of a finished build
     return T;
   }
+  T = Transitions{};
   if (!may_build)
     throw std::runtime_error("no transitions cache matching this configuration at '" + cache +
                              "': run the build stage first");
-  const std::vector<std::int64_t> ranges = partition_nodes(recipe.nodes, ranks);
   ProgressReporter progress(
       log,
       ranks == 1 ? "build" : "build (rank " + std::to_string(rank) + " of " + std::to_string(ranks) + ")",
@@ -192,37 +244,36 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
                                         {"action", report.first_failure_row % T.num_actions},
                                         {"message", report.first_failure_message}};
   if (!report.checkpoint.empty()) info["checkpoint"] = report.checkpoint;
-  if (group) {
-    gather_rank_reports(*group, ranges, report, T.num_actions, build_secs, info);
-    const auto t_gather = std::chrono::steady_clock::now();
-    group->gather_rows(T, ranges);
-    if (rank == 0) {
-      info["gather_seconds"] = seconds_since(t_gather);
-      if (info["resumed_nodes"].get<std::int64_t>() > 0) info["source"] = "resumed";
-    }
-  }
+  if (group) gather_rank_reports(*group, ranges, report, T.num_actions, build_secs, info);
   if (!group) info["build_seconds"] = build_secs;  // distributed: the slowest rank's (gather_rank_reports)
-  if (rank == 0)
+  if (rank == 0) {
+    if (info["resumed_nodes"].get<std::int64_t>() > 0) info["source"] = "resumed";
     info["steps_per_second"] = static_cast<double>(info["built_nodes"].get<std::int64_t>()) * T.num_actions /
                                info["build_seconds"].get<double>();
-  if (rank == 0 && !cache.empty()) {
-    T.save(cache);
-    info["cache"] = cache;
   }
-  // Every checkpoint goes once the cache holds the work (rank 0 says when).
-  if (group) group->broadcast(true);
   if (!cache.empty()) {
+    const auto t_save = std::chrono::steady_clock::now();
+    const std::vector<std::string> shards = save_cache(T, cache, group, ranges);
+    if (rank == 0) {
+      info["cache"] = cache;
+      info["save_seconds"] = seconds_since(t_save);
+      if (!shards.empty()) info["shards"] = shards;
+    }
+    // Every checkpoint goes once the cache holds the work (rank 0 says when).
+    if (group) group->broadcast(true);
     std::error_code ec;
     fs::remove(checkpoint, ec);
-    if (rank == 0) remove_stale_checkpoints(cache);
+    if (rank == 0) remove_stale_files(cache, true, shards);
   }
-  // The other ranks' rows are rank 0's now: their memory is what a distributed solve needs.
-  if (rank != 0) return Transitions{};
+  if (group && place == RowsPlace::kRoot) {
+    const auto t_gather = std::chrono::steady_clock::now();
+    T = group->gather_rows(std::move(T), ranges);
+    if (rank == 0) info["gather_seconds"] = seconds_since(t_gather);
+  }
   return T;
 }
 
-json outcome_summary(const Transitions& T) {
-  const std::vector<std::int64_t> counts = outcome_counts(T);
+json outcome_summary(const std::vector<std::int64_t>& counts) {
   json j;
   for (int i = 0; i < kNumStepFailures; ++i)
     if (counts[i]) j[to_string(static_cast<StepFailure>(i))] = counts[i];
@@ -233,7 +284,8 @@ json outcome_summary(const Transitions& T) {
 }  // namespace
 
 Transitions transitions_stage(const Config& c, const Terrain& terrain, const RunOptions& opt,
-                              const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
+                              const fs::path& dir, std::ostream& log, json& summary, bool may_build,
+                              RowsPlace place) {
   TransitionsRecipe recipe;
   recipe.identity = transitions_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions);
   recipe.nodes = c.mesh.num_nodes();
@@ -241,15 +293,32 @@ Transitions transitions_stage(const Config& c, const Terrain& terrain, const Run
   recipe.build = [&](const BuildOptions& bo) {
     return build_transitions(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, bo);
   };
-  return transitions_stage(c, recipe, opt, dir, log, summary, may_build);
+  return transitions_stage(c, recipe, opt, dir, log, summary, may_build, place);
 }
 
 Transitions transitions_stage(const Config& c, const TransitionsRecipe& recipe, const RunOptions& opt,
-                              const fs::path& dir, std::ostream& log, json& summary, bool may_build) {
-  Transitions T = obtain_transitions(c, recipe, opt, dir, log, summary, may_build);
-  summary["transitions"]["rows"] = T.num_rows();
-  summary["transitions"]["memory_bytes"] = T.memory_bytes();
-  summary["transitions"]["outcomes"] = outcome_summary(T);
+                              const fs::path& dir, std::ostream& log, json& summary, bool may_build,
+                              RowsPlace place) {
+  Transitions T = obtain_transitions(c, recipe, opt, dir, log, summary, may_build, place);
+  // Counts of every row: rank 0's own when it holds them all, else summed over the ranks' blocks.
+  const ProcessGroup* group = opt.processes.get();
+  std::vector<std::int64_t> counts = outcome_counts(T);
+  double bytes = static_cast<double>(T.memory_bytes());
+  if (group && place == RowsPlace::kRanks) {
+    std::vector<double> mine(counts.begin(), counts.end());
+    mine.push_back(bytes);
+    const auto all = group->gather(mine);  // counts below 2^53: exact
+    if (group->rank() != 0) return T;
+    std::fill(counts.begin(), counts.end(), 0);
+    bytes = 0.0;
+    for (const auto& r : all) {
+      for (std::size_t i = 0; i < counts.size(); ++i) counts[i] += static_cast<std::int64_t>(r[i]);
+      bytes += r.back();
+    }
+  }
+  summary["transitions"]["rows"] = recipe.nodes * recipe.columns;
+  summary["transitions"]["memory_bytes"] = static_cast<std::int64_t>(bytes);
+  summary["transitions"]["outcomes"] = outcome_summary(counts);
   return T;
 }
 

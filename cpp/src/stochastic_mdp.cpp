@@ -13,6 +13,7 @@ namespace cgopt {
 
 StochasticMdp merge_terrain_samples(const StochasticTransitions& st) {
   const Transitions& T = st.samples;
+  T.require_whole("merge_terrain_samples");
   const int A = st.num_actions, K = st.num_samples();
   if (A < 1 || K < 1 || T.num_actions != A * K)
     throw std::invalid_argument("merge_terrain_samples: samples.num_actions must be num_actions * K");

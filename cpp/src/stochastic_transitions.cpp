@@ -66,7 +66,7 @@ StochasticTransitions build_stochastic_transitions(const ModelParams& model, con
   out.terrain = terrain_samples(terrain);
   out.num_actions = actions.size();
   Transitions& T = out.samples;
-  T.resize(mesh.num_nodes(), actions.size() * K);
+  detail::size_for_build(T, mesh.num_nodes(), actions.size() * K, options);
   T.identity = stochastic_transitions_identity(model, control, terrain, simulator, mesh_spec, actions);
 
   BuildReport local_report;

@@ -51,7 +51,7 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
     throw std::invalid_argument(s.str());
   }
   Transitions T;
-  T.resize(mesh.num_nodes(), actions.size());
+  detail::size_for_build(T, mesh.num_nodes(), actions.size(), options);
   T.identity = transitions_identity(model, control, terrain, simulator, mesh_spec, actions);
 
   BuildReport local_report;

@@ -316,6 +316,7 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
   p.validate();
   if (T.num_nodes <= 0 || T.num_actions <= 0)
     throw std::invalid_argument("value_iteration: empty transitions");
+  T.require_whole("value_iteration");
   if (p.method == SolverMethod::kPetsc)
     throw std::invalid_argument(
         "value_iteration: method petsc runs in cg_solve built with PETSc (docs/mpi.md); use mpi here");
@@ -365,6 +366,7 @@ Solution value_iteration(const Transitions& T, const SolverParams& p) {
 
 std::vector<bool> walking_set(const Transitions& T, const std::vector<std::int32_t>& policy,
                               WalkingRule rule) {
+  T.require_whole("walking_set");
   const std::int64_t n = T.num_nodes;
   if (static_cast<std::int64_t>(policy.size()) != n)
     throw std::invalid_argument("walking_set: policy has " + std::to_string(policy.size()) +

@@ -31,10 +31,13 @@ TEST(RowSpan, ViewsTheRowsOfANodeRange) {
   EXPECT_NE(test_support::invalid_argument_message([&] { row_span(T, 3, 11); }).find("[3, 11)"),
             std::string::npos);
   EXPECT_FALSE(test_support::invalid_argument_message([&] { row_span(T, 5, 4); }).empty());
-  RowBlock owned;
-  owned.resize(10, 3, 2, 7);
-  EXPECT_EQ(owned.span().num_rows(), 15);
-  EXPECT_EQ(owned.span().successor[0], kFall);
+  Transitions block;  // a rank's own rows
+  block.resize(10, 3, 2, 7);
+  const RowSpan own = row_span(block, 2, 7);
+  EXPECT_EQ(own.num_rows(), 15);
+  EXPECT_EQ(own.successor[0], kFall);
+  EXPECT_EQ(row_span(block, 3, 5).successor, block.successor.data() + kSimplexVertices * 3);
+  EXPECT_FALSE(test_support::invalid_argument_message([&] { row_span(block, 1, 5); }).empty());
 }
 
 #ifdef CGOPT_WITH_PETSC

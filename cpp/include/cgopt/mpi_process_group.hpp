@@ -26,8 +26,9 @@ class MpiProcessGroup final : public ProcessGroup {
   bool broadcast(bool value) const override;
   int max_over_ranks(int value) const override;
   std::vector<std::vector<double>> gather(const std::vector<double>& values) const override;
-  void gather_rows(Transitions& T, const std::vector<std::int64_t>& ranges) const override;
-  RowBlock scatter_rows(const Transitions& T, const std::vector<std::int64_t>& ranges) const override;
+  Transitions gather_rows(Transitions mine, const std::vector<std::int64_t>& ranges) const override;
+  std::vector<std::int32_t> scatter(const std::vector<std::int32_t>& whole,
+                                    const std::vector<std::int64_t>& ranges) const override;
 
   /// Ends every rank with exit status `code` (MPI_Abort): what a rank that failed alone does, so
   /// that no other rank waits for it forever.

@@ -3,9 +3,10 @@
 /// The processes of a distributed run (cg_solve under mpirun, docs/mpi.md), as the pipeline sees
 /// them: R ranks, of which rank 0 is the one that writes the run folder and runs every stage after
 /// the build. The transition build is split into R contiguous node ranges (partition_nodes), each
-/// built by its rank with OpenMP and its own checkpoint; gather_rows then brings every rank's rows
-/// to rank 0, bit for bit, so the transitions (and the cache file) are those of a one-process build.
-/// A distributed solve ([solver] method = petsc) gets its shares back from rank 0 by scatter_rows.
+/// built, kept and cached (its shard of the transitions file) by its rank; a distributed solve
+/// ([solver] method = petsc) works on those blocks where they are. Where rank 0 needs every row
+/// (an in-process solver, the walking set's policy chain), gather_rows brings the blocks to it, bit
+/// for bit, so the rows are those of a one-process build.
 ///
 /// The core does not depend on MPI: this is the interface, MpiProcessGroup (mpi_process_group.hpp,
 /// linked into cg_solve only) the implementation. A run without a group is one process.
@@ -31,13 +32,15 @@ class ProcessGroup {
   /// Every rank's `values` (of the same length on every rank) on rank 0, in rank order; empty on
   /// the other ranks (collective).
   virtual std::vector<std::vector<double>> gather(const std::vector<double>& values) const = 0;
-  /// Copies the rows of nodes [ranges[r], ranges[r + 1]) from rank r's T into rank 0's T, for every
-  /// rank r > 0 (collective; T has the same shape on every rank). The other ranks' T are unchanged.
-  virtual void gather_rows(Transitions& T, const std::vector<std::int64_t>& ranges) const = 0;
-  /// Rank 0's rows of the nodes [ranges[r], ranges[r + 1]) on rank r, for every rank r > 0: the
-  /// shares of a distributed solve (collective; T is read on rank 0 alone and may be empty
-  /// elsewhere). Rank 0 gets an empty block: its share stays in T (row_span).
-  virtual RowBlock scatter_rows(const Transitions& T, const std::vector<std::int64_t>& ranges) const = 0;
+  /// Every rank's block `mine` (rank r's: the nodes [ranges[r], ranges[r + 1]) of the same MDP) as
+  /// one whole Transitions on rank 0, with rank 0's identity; an empty one on the other ranks,
+  /// whose block is freed as it is sent (collective). Throws std::invalid_argument on a rank
+  /// whose block is not its range.
+  virtual Transitions gather_rows(Transitions mine, const std::vector<std::int64_t>& ranges) const = 0;
+  /// Rank r's part [ranges[r], ranges[r + 1]) of rank 0's `whole` (one value per node; read on
+  /// rank 0 alone), on every rank (collective).
+  virtual std::vector<std::int32_t> scatter(const std::vector<std::int32_t>& whole,
+                                            const std::vector<std::int64_t>& ranges) const = 0;
 };
 
 /// Thrown on every rank alike when the ranks agreed to stop: a rank was interrupted or failed during
