@@ -393,7 +393,7 @@ TEST(NodeRanges, PartitionIsContiguousWholeChunksAndBalanced) {
       }
       EXPECT_LE(largest - smallest, kBuildChunkNodes) << nodes << " nodes, " << ranks << " ranks";
     }
-  // More ranks than chunks: the first ranks' ranges are empty, and build nothing (T stays falls).
+  // More ranks than chunks: the first ranks' ranges are empty, and build nothing (no rows).
   const CheckpointFixture f;
   const std::vector<std::int64_t> b = partition_nodes(f.mesh.num_nodes(), 64);
   BuildOptions o;
@@ -404,19 +404,21 @@ TEST(NodeRanges, PartitionIsContiguousWholeChunksAndBalanced) {
   const Transitions T = f.build(o);
   EXPECT_EQ(b[0], b[1]);
   EXPECT_EQ(report.built_nodes, 0);
-  for (std::int64_t row = 0; row < T.num_rows(); ++row)
-    ASSERT_TRUE(T.falls(row) && T.outcome[row] == 0) << row;
+  EXPECT_EQ(T.num_rows(), 0);
+  EXPECT_EQ(T.num_nodes, f.mesh.num_nodes());
   EXPECT_THROW(partition_nodes(-1, 2), std::invalid_argument);
   EXPECT_THROW(partition_nodes(10, 0), std::invalid_argument);
 }
 
 TEST(NodeRanges, RangesBuiltApartComposeTheWholeBuildBitForBit) {
+  // Each range built alone holds its own rows; saved as shards with their manifest (what a
+  // 3-rank build writes), they load as the one-process build.
   const CheckpointFixture f;
   const Transitions reference = f.build({});
   const std::vector<std::int64_t> b = partition_nodes(reference.num_nodes, 3);
-  Transitions merged;
-  merged.resize(reference.num_nodes, reference.num_actions);
-  const int A = reference.num_actions;
+  const fs::path dir = scratch("ranges");
+  const std::string manifest = (dir / "t.trn").string();
+  std::vector<std::string> shards;
   for (int r = 0; r < 3; ++r) {
     BuildOptions o;
     BuildReport report;
@@ -425,23 +427,15 @@ TEST(NodeRanges, RangesBuiltApartComposeTheWholeBuildBitForBit) {
     o.report = &report;
     const Transitions part = f.build(o);
     EXPECT_EQ(report.built_nodes, b[r + 1] - b[r]);
-    for (std::int64_t row = 0; row < part.num_rows(); ++row) {
-      const bool mine = row >= b[r] * A && row < b[r + 1] * A;
-      if (!mine) {  // outside the range: untouched falls
-        EXPECT_TRUE(part.falls(row));
-        EXPECT_EQ(part.outcome[row], 0);
-        continue;
-      }
-      for (int v = 0; v < kSimplexVertices; ++v) {
-        merged.successor[kSimplexVertices * row + v] = part.successor[kSimplexVertices * row + v];
-        merged.weight[kSimplexVertices * row + v] = part.weight[kSimplexVertices * row + v];
-      }
-      merged.reward[row] = part.reward[row];
-      merged.outcome[row] = part.outcome[row];
-    }
-    merged.identity = part.identity;
+    EXPECT_EQ(part.first_node, b[r]);
+    EXPECT_EQ(part.end_node, b[r + 1]);
+    EXPECT_EQ(part.num_rows(), (b[r + 1] - b[r]) * reference.num_actions);
+    shards.push_back(shard_path(manifest, r, 3));
+    part.save(shards.back());
   }
-  expect_identical(merged, reference);
+  save_shard_manifest(manifest, reference.identity, reference.num_nodes, reference.num_actions, b, shards);
+  expect_identical(Transitions::load(manifest, reference.identity), reference);
+  fs::remove_all(dir);
 }
 
 TEST(NodeRanges, ARangeResumesFromItsOwnCheckpoint) {
@@ -470,11 +464,12 @@ TEST(NodeRanges, ARangeResumesFromItsOwnCheckpoint) {
   const Transitions T = f.build(again);
   EXPECT_EQ(report.resumed_nodes, stopped.checkpoint_nodes);
   EXPECT_EQ(report.resumed_nodes + report.built_nodes, b[2] - b[1]);
-  const int A = T.num_actions;
-  for (std::int64_t row = b[1] * A; row < T.num_rows(); ++row) {
-    ASSERT_EQ(T.outcome[row], reference.outcome[row]) << row;
-    ASSERT_EQ(T.reward[row], reference.reward[row]) << row;
-  }
+  ASSERT_EQ(T.first_node, b[1]);
+  for (std::int64_t k = b[1]; k < b[2]; ++k)
+    for (int a = 0; a < T.num_actions; ++a) {
+      ASSERT_EQ(T.outcome[T.row(k, a)], reference.outcome[reference.row(k, a)]) << k;
+      ASSERT_EQ(T.reward[T.row(k, a)], reference.reward[reference.row(k, a)]) << k;
+    }
   fs::remove_all(dir);
 }
 
