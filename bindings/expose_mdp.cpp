@@ -116,7 +116,8 @@ void expose_mdp(py::module_& m) {
                           "Sparse MDP rows (node, action): reward [m] and <= 5 (successor, weight), or fall.")
       .def_readonly("num_nodes", &Transitions::num_nodes)
       .def_readonly("num_actions", &Transitions::num_actions)
-      .def_readonly("first_node", &Transitions::first_node, "the rows held are the nodes [first_node, end_node)")
+      .def_readonly("first_node", &Transitions::first_node,
+                    "the rows held are the nodes [first_node, end_node)")
       .def_readonly("end_node", &Transitions::end_node)
       .def_property_readonly("num_rows", &Transitions::num_rows)
       .def_readonly("identity", &Transitions::identity)
@@ -127,11 +128,12 @@ void expose_mdp(py::module_& m) {
             return view(self, t.successor, {t.end_node - t.first_node, t.num_actions, kSimplexVertices});
           },
           "(nodes held, actions, 5) successor node indices; -1 in slot 0 marks a fall row (read-only view)")
-      .def_property_readonly("weight",
-                             [](py::object self) {
-                               const auto& t = self.cast<const Transitions&>();
-                               return view(self, t.weight, {t.end_node - t.first_node, t.num_actions, kSimplexVertices});
-                             })
+      .def_property_readonly(
+          "weight",
+          [](py::object self) {
+            const auto& t = self.cast<const Transitions&>();
+            return view(self, t.weight, {t.end_node - t.first_node, t.num_actions, kSimplexVertices});
+          })
       .def_property_readonly("reward",
                              [](py::object self) {
                                const auto& t = self.cast<const Transitions&>();

@@ -1,7 +1,6 @@
 #include "cgopt/build_checkpoint.hpp"
 
 #include <algorithm>
-
 #include <cstring>
 #include <filesystem>
 #include <sstream>

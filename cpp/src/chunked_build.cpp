@@ -13,9 +13,9 @@ void size_for_build(Transitions& T, std::int64_t nodes, int columns, const Build
   // Whole chunks: each end a multiple of the chunk size or the node count.
   auto chunk_edge = [&](std::int64_t k) { return k % kBuildChunkNodes == 0 || k == nodes; };
   if (first < 0 || end > nodes || first > end || !chunk_edge(first) || !chunk_edge(end))
-    throw std::invalid_argument("build: the node range [" + std::to_string(first) + ", " + std::to_string(end) +
-                                ") must lie in [0, " + std::to_string(nodes) + ") and be whole chunks of " +
-                                std::to_string(kBuildChunkNodes) + " nodes");
+    throw std::invalid_argument("build: the node range [" + std::to_string(first) + ", " +
+                                std::to_string(end) + ") must lie in [0, " + std::to_string(nodes) +
+                                ") and be whole chunks of " + std::to_string(kBuildChunkNodes) + " nodes");
   T.resize(nodes, columns, first, end);
 }
 

@@ -87,7 +87,8 @@ std::vector<std::vector<double>> MpiProcessGroup::gather(const std::vector<doubl
 namespace {
 void check_ranges(const std::vector<std::int64_t>& ranges, int ranks, const char* who) {
   if (static_cast<int>(ranges.size()) != ranks + 1)
-    throw std::invalid_argument(std::string(who) + ": needs " + std::to_string(ranks + 1) + " range boundaries");
+    throw std::invalid_argument(std::string(who) + ": needs " + std::to_string(ranks + 1) +
+                                " range boundaries");
 }
 }  // namespace
 
@@ -111,7 +112,8 @@ Transitions MpiProcessGroup::gather_rows(Transitions mine, const std::vector<std
     const bool root = rank_ == 0;
     transfer(mine.successor.data(), root ? T.successor.data() + V * at : nullptr, V * rows, MPI_INT32_T, r, 0,
              rank_, 1);
-    transfer(mine.weight.data(), root ? T.weight.data() + V * at : nullptr, V * rows, MPI_FLOAT, r, 0, rank_, 2);
+    transfer(mine.weight.data(), root ? T.weight.data() + V * at : nullptr, V * rows, MPI_FLOAT, r, 0, rank_,
+             2);
     transfer(mine.reward.data(), root ? T.reward.data() + at : nullptr, rows, MPI_DOUBLE, r, 0, rank_, 3);
     transfer(mine.outcome.data(), root ? T.outcome.data() + at : nullptr, rows, MPI_UINT8_T, r, 0, rank_, 4);
   }

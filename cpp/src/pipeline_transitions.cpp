@@ -37,15 +37,18 @@ double max_rss_bytes() {
 /// `shards`: the cache was just written).
 void remove_stale_files(const std::string& cache, bool shards, const std::vector<std::string>& keep = {}) {
   const fs::path path(cache);
-  const std::string partial = path.filename().string() + ".partial", shard = path.filename().string() + ".shard.";
+  const std::string partial = path.filename().string() + ".partial",
+                    shard = path.filename().string() + ".shard.";
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    const bool kept = std::any_of(keep.begin(), keep.end(),
-                                  [&](const std::string& k) { return fs::path(k).filename().string() == name; });
+    const bool kept = std::any_of(keep.begin(), keep.end(), [&](const std::string& k) {
+      return fs::path(k).filename().string() == name;
+    });
     std::error_code ignored;
-    if (name == partial || name.rfind(partial + ".", 0) == 0 || (shards && name.rfind(shard, 0) == 0 && !kept))
+    if (name == partial || name.rfind(partial + ".", 0) == 0 ||
+        (shards && name.rfind(shard, 0) == 0 && !kept))
       fs::remove(it->path(), ignored);
   }
 }
@@ -91,11 +94,12 @@ void gather_rank_reports(const ProcessGroup& group, const std::vector<std::int64
   if (exceptions > 0) info["exceptions"] = exceptions;
 }
 
-/// Writes the cache: one file from one process; in a distributed run every rank its shard and
-/// rank 0 the manifest once every shard is in place (collective). Returns the shards' names.
+/// Writes the cache: one file from one process (or rank); in a distributed run every rank its
+/// shard and rank 0 the manifest once every shard is in place (collective). Returns the shards'
+/// names.
 std::vector<std::string> save_cache(const Transitions& T, const std::string& cache, const ProcessGroup* group,
                                     const std::vector<std::int64_t>& ranges) {
-  if (!group) {
+  if (!group || group->size() == 1) {
     T.save(cache);
     return {};
   }

@@ -17,7 +17,8 @@ constexpr char kManifestMagic[8] = {'C', 'G', 'O', 'P', 'T', 'S', 'H', 'D'};
 // Version 2 adds the node range held; version 1 files hold every node and are still read.
 constexpr std::uint32_t kFormatVersion = 2;
 constexpr std::uint32_t kManifestVersion = 1;
-constexpr std::uint64_t kRowBytes = kSimplexVertices * (sizeof(std::int32_t) + sizeof(float)) + sizeof(double) + 1;
+constexpr std::uint64_t kRowBytes =
+    kSimplexVertices * (sizeof(std::int32_t) + sizeof(float)) + sizeof(double) + 1;
 
 namespace fs = std::filesystem;
 using detail::Fnv1a;
@@ -173,7 +174,8 @@ FileHeader read_header(Reader& r, const std::string& expected_identity) {
       h.first > h.end || h.end > h.nodes)
     throw TransitionsFileError(path + ": corrupted header");
   // Before allocating anything: the file must be as long as its header says.
-  const std::uint64_t rows = static_cast<std::uint64_t>(h.end - h.first) * static_cast<std::uint64_t>(h.actions);
+  const std::uint64_t rows =
+      static_cast<std::uint64_t>(h.end - h.first) * static_cast<std::uint64_t>(h.actions);
   if (r.size() < rows * kRowBytes) throw TransitionsFileError(path + ": truncated");
   return h;
 }
@@ -217,7 +219,8 @@ Transitions load_from_shards(Reader& r, const std::string& expected_identity, st
   const auto nodes = r.value<std::int64_t>();
   const auto actions = r.value<std::int32_t>();
   const auto count = r.value<std::uint32_t>();
-  if (nodes <= 0 || nodes > kMaxNodes || actions <= 0 || actions > kMaxActions || count == 0 || count > 1u << 20)
+  if (nodes <= 0 || nodes > kMaxNodes || actions <= 0 || actions > kMaxActions || count == 0 ||
+      count > 1u << 20)
     throw TransitionsFileError(path + ": corrupted manifest");
   std::vector<ShardEntry> shards(count);
   std::int64_t covered = 0;
@@ -229,7 +232,8 @@ Transitions load_from_shards(Reader& r, const std::string& expected_identity, st
       throw TransitionsFileError(path + ": corrupted manifest (its shards do not tile the nodes)");
     covered = s.end;
   }
-  if (covered != nodes) throw TransitionsFileError(path + ": corrupted manifest (its shards do not tile the nodes)");
+  if (covered != nodes)
+    throw TransitionsFileError(path + ": corrupted manifest (its shards do not tile the nodes)");
   r.finish();
   if (first < 0) first = 0;
   if (end < 0) end = nodes;
@@ -300,7 +304,8 @@ std::string shard_path(const std::string& path, int rank, int ranks) {
 void save_shard_manifest(const std::string& path, const std::string& identity, std::int64_t num_nodes,
                          int num_actions, const std::vector<std::int64_t>& ranges,
                          const std::vector<std::string>& shards) {
-  if (ranges.size() != shards.size() + 1 || shards.empty() || ranges.front() != 0 || ranges.back() != num_nodes)
+  if (ranges.size() != shards.size() + 1 || shards.empty() || ranges.front() != 0 ||
+      ranges.back() != num_nodes)
     throw std::invalid_argument("save_shard_manifest: " + std::to_string(shards.size()) +
                                 " shards need as many node ranges covering [0, " + std::to_string(num_nodes) +
                                 ")");
@@ -319,8 +324,8 @@ void save_shard_manifest(const std::string& path, const std::string& identity, s
   });
 }
 
-Transitions Transitions::load(const std::string& path, const std::string& expected_identity, std::int64_t first,
-                              std::int64_t end) {
+Transitions Transitions::load(const std::string& path, const std::string& expected_identity,
+                              std::int64_t first, std::int64_t end) {
   Reader r(path);
   char magic[8];
   r.read(magic, sizeof magic);
@@ -381,8 +386,9 @@ Transitions policy_rows(const Transitions& T, const std::vector<std::int32_t>& p
   for (std::int64_t k = T.first_node; k < T.end_node; ++k) {
     const std::int32_t a = policy[static_cast<std::size_t>(k - T.first_node)];
     if (a < 0 || a >= T.num_actions)
-      throw std::invalid_argument("policy_rows: action " + std::to_string(a) + " of node " + std::to_string(k) +
-                                  " is not in [0, " + std::to_string(T.num_actions) + ")");
+      throw std::invalid_argument("policy_rows: action " + std::to_string(a) + " of node " +
+                                  std::to_string(k) + " is not in [0, " + std::to_string(T.num_actions) +
+                                  ")");
     const std::int64_t from = T.row(k, a), to = P.row(k, 0);
     std::copy_n(&T.successor[kSimplexVertices * from], kSimplexVertices, &P.successor[kSimplexVertices * to]);
     std::copy_n(&T.weight[kSimplexVertices * from], kSimplexVertices, &P.weight[kSimplexVertices * to]);

@@ -1,10 +1,9 @@
 // Transitions that hold a block of nodes, and the files of a distributed build: one shard per
 // rank and the manifest listing them, read whole or by any node range, and refused when damaged.
-#include <gtest/gtest.h>
-
 #include <filesystem>
 #include <fstream>
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include "cgopt/transitions.hpp"
@@ -17,7 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("cgopt_shards_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("cgopt_shards_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -85,7 +85,8 @@ TEST(TransitionBlocks, IndexRowsFromTheirFirstNode) {
   EXPECT_EQ(b.memory_bytes(), static_cast<std::size_t>(64 * 49));
   EXPECT_NO_THROW(b.validate());
   EXPECT_NE(test_support::invalid_argument_message([&] { b.require_whole("value_iteration"); })
-                .find("value_iteration: needs the rows of every node; these transitions hold the nodes [32, 48) of 100"),
+                .find("value_iteration: needs the rows of every node; these transitions hold the nodes [32, "
+                      "48) of 100"),
             std::string::npos);
   EXPECT_THROW(b.resize(100, 4, 48, 32), std::invalid_argument);
   EXPECT_THROW(b.resize(100, 4, 0, 101), std::invalid_argument);
@@ -130,13 +131,15 @@ TEST(TransitionShards, AnyNodeRangeLoadsFromTheShardsItCrosses) {
   const ShardedMdp m("ranges");
   // Ranges of other partitions (another number of ranks), inside one shard, across two or three,
   // empty, and a shard's own.
-  for (auto [a, b] : std::vector<std::pair<int, int>>{{0, 50}, {3, 9}, {10, 40}, {16, 32}, {31, 33}, {25, 25}, {49, 50}}) {
+  for (auto [a, b] :
+       std::vector<std::pair<int, int>>{{0, 50}, {3, 9}, {10, 40}, {16, 32}, {31, 33}, {25, 25}, {49, 50}}) {
     const Transitions got = Transitions::load(m.manifest, "test mdp", a, b);
     EXPECT_EQ(got.first_node, a);
     EXPECT_EQ(got.end_node, b);
     expect_rows_equal(got, m.whole);
   }
-  EXPECT_NE(load_error(m.manifest, 10, 51).find("not a range"), std::string::npos) << load_error(m.manifest, 10, 51);
+  EXPECT_NE(load_error(m.manifest, 10, 51).find("not a range"), std::string::npos)
+      << load_error(m.manifest, 10, 51);
 }
 
 TEST(TransitionShards, AShardAndASingleFileLoadByRangeToo) {
@@ -157,7 +160,8 @@ TEST(TransitionShards, DamagedOrMismatchedShardsAreRefusedByName) {
   {
     const ShardedMdp m("missing");
     fs::remove(m.shards[2]);
-    EXPECT_NE(load_error(m.manifest).find("t.trn.shard.2of3: cannot open"), std::string::npos) << load_error(m.manifest);
+    EXPECT_NE(load_error(m.manifest).find("t.trn.shard.2of3: cannot open"), std::string::npos)
+        << load_error(m.manifest);
     // The shards that are there still serve the ranges they hold.
     expect_rows_equal(Transitions::load(m.manifest, "", 0, 32), m.whole);
   }
@@ -167,7 +171,8 @@ TEST(TransitionShards, DamagedOrMismatchedShardsAreRefusedByName) {
     f.seekp(static_cast<std::streamoff>(fs::file_size(m.shards[1]) / 2));
     f.put('\x5a');
     f.close();
-    EXPECT_NE(load_error(m.manifest).find("shard.1of3: checksum mismatch"), std::string::npos) << load_error(m.manifest);
+    EXPECT_NE(load_error(m.manifest).find("shard.1of3: checksum mismatch"), std::string::npos)
+        << load_error(m.manifest);
   }
   {
     const ShardedMdp m("swapped");  // a shard of another run or another partition

@@ -6,8 +6,10 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+import cgopt
 from conftest import cg_solve_path
 
 
@@ -54,3 +56,12 @@ def rank_pids(cfg):
             if e.startswith(b"OMPI_COMM_WORLD_RANK="):
                 pids[int(e.split(b"=")[1])] = int(proc.name)
     return pids
+
+
+def assert_same_transitions(a, b):
+    """The transitions caches at paths a and b (one file or a shard manifest) hold the same rows."""
+    ta, tb = cgopt.Transitions.load(str(a)), cgopt.Transitions.load(str(b))
+    assert (ta.num_nodes, ta.num_actions, ta.identity) == (tb.num_nodes, tb.num_actions, tb.identity)
+    assert (ta.first_node, ta.end_node) == (tb.first_node, tb.end_node) == (0, ta.num_nodes)
+    for name in ("successor", "weight", "reward", "outcome"):
+        assert np.array_equal(getattr(ta, name), getattr(tb, name)), name

@@ -1,6 +1,6 @@
 """cg_solve under mpirun (docs/mpi.md): the transition build split over R ranks is bit-identical to
-the one-process build for R = 1, 2, 3; a killed rank's run resumes from every rank's checkpoint;
-what cannot be distributed is refused by name. Skipped where cg_solve was built without MPI or
+the one-process build for R = 1, 2, 3 (each rank writes its shard of the cache); a killed rank's run
+resumes from every rank's checkpoint; what cannot be distributed is refused by name. Skipped where cg_solve was built without MPI or
 mpirun is absent."""
 
 import json
@@ -12,8 +12,9 @@ import time
 import numpy as np
 import pytest
 
+import cgopt
 from conftest import cg_solve_path
-from mpi_launch import cg_solve, mpirun, mpirun_prefix, rank_pids
+from mpi_launch import assert_same_transitions, cg_solve, mpirun, mpirun_prefix, rank_pids
 
 JOB = """
 [mesh]
@@ -54,9 +55,16 @@ def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, tmp_pat
     run.mkdir()
     stale = run / "transitions.trn.partial.0of5"  # left by an interrupted run with another R
     stale.write_bytes(b"CGOPTCKP")
+    stale_shard = run / "transitions.trn.shard.4of5"  # of an earlier build with another R
+    stale_shard.write_bytes(b"CGOPTTRN")
     r = mpirun(ranks, cfg, "-j1")
     assert r.returncode == 0, r.stderr
-    assert (run / "transitions.trn").read_bytes() == (reference / "transitions.trn").read_bytes()
+    if ranks == 1:  # one rank writes one file, as one process does
+        assert (run / "transitions.trn").read_bytes() == (reference / "transitions.trn").read_bytes()
+    else:  # each rank its shard, rank 0 the manifest: the same rows
+        assert (run / "transitions.trn").read_bytes()[:8] == b"CGOPTSHD"
+        assert_same_transitions(run / "transitions.trn", reference / "transitions.trn")
+    assert not stale_shard.exists()
     # Rank 0 ran the later stages: the same policy and trial as one process.
     for name in ("value.npy", "policy.npy", "steps.csv"):
         assert (run / name).read_bytes() == (reference / name).read_bytes(), name
@@ -69,6 +77,12 @@ def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, tmp_pat
         assert all(a[1] == b[0] for a, b in zip(bounds, bounds[1:]))
         assert sum(k["built_nodes"] for k in info["ranks"]) == nodes == info["built_nodes"]
         assert all(k["max_rss_bytes"] > 0 and k["build_seconds"] > 0 for k in info["ranks"])
+        shards = [run / f"transitions.trn.shard.{r}of{ranks}" for r in range(ranks)]
+        assert info["shards"] == [str(f) for f in shards]
+        for f, (first, end) in zip(shards, bounds):  # each holds its rank's nodes
+            t = cgopt.Transitions.load(str(f))
+            assert (t.first_node, t.end_node) == (first, end)
+        assert info["gather_seconds"] >= 0  # an in-process solve: the rows went to rank 0
     assert not list(run.glob("*.partial*"))  # every checkpoint is gone once cached, stale ones too
     # Only rank 0 speaks (its progress, then the summary).
     if ranks > 1:
@@ -124,7 +138,7 @@ def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
     assert not any(f.exists() for f in partials)
     ref_cfg, ref = job(tmp_path, "reference", x1=168)
     assert cg_solve(ref_cfg, "-j2", "--stage", "build", "-q").returncode == 0
-    assert (run / "transitions.trn").read_bytes() == (ref / "transitions.trn").read_bytes()
+    assert_same_transitions(run / "transitions.trn", ref / "transitions.trn")
 
 
 def test_a_rank_interrupted_alone_stops_every_rank_alike_and_the_run_resumes(tmp_path):
@@ -196,7 +210,8 @@ def test_a_stochastic_build_over_two_ranks_is_bit_identical(tmp_path):
         r = launch(cfg, "-j1", "-q")
         assert r.returncode == 0, r.stderr
         runs[name] = tmp_path / name
-    for f in ("transitions.trn", "mfpt.npy", "policy.npy", "walks.csv"):
+    assert_same_transitions(runs["one"] / "transitions.trn", runs["two"] / "transitions.trn")
+    for f in ("mfpt.npy", "policy.npy", "walks.csv"):
         assert (runs["one"] / f).read_bytes() == (runs["two"] / f).read_bytes(), f
     assert np.load(runs["two"] / "mfpt.npy").size > 0
 

@@ -15,7 +15,7 @@ import pytest
 
 import cgopt
 from conftest import cg_solve_path
-from mpi_launch import cg_solve, cg_solve_version, mpirun, mpirun_prefix, rank_pids
+from mpi_launch import assert_same_transitions, cg_solve, cg_solve_version, mpirun, mpirun_prefix, rank_pids
 
 JOB = """
 [mesh]
@@ -107,28 +107,54 @@ def test_the_petsc_solve_gives_the_in_process_values_and_policy(reference, launc
     rows = np.arange(len(policy))
     gap = q[rows, ref_policy] - q[rows, policy]
     assert np.all(np.abs(gap[nodes]) <= 2 * bound)
+    # The walking set, from the policy's rows gathered over the ranks, is that of the whole MDP.
+    walking = np.load(tmp / launch / "walking.npy").astype(bool)
+    assert np.array_equal(walking, cgopt.walking_set(T, policy))
+    assert summary["solve"]["walking_nodes"] == walking.sum()
     # The trial follows the same policy.
     assert summary["trial"]["steps"] == ref_summary["trial"]["steps"]
 
 
 def test_a_petsc_solve_over_two_ranks_after_their_own_build(reference, tmp_path):
-    """Build and solve in one mpirun: the ranks' rows come back from rank 0 for the solve."""
+    """Build and solve in one mpirun: each rank solves on the rows it built, which never leave it;
+    the cache is their shards."""
     tmp, preset = reference
     cfg = tmp_path / "both.ini"
     cfg.write_text(JOB.format(preset=preset, method="petsc", dir=tmp_path / "both"))
     r = mpirun(2, cfg, "-j1", "-q")
     assert r.returncode == 0, r.stderr
-    assert (tmp_path / "both" / "transitions.trn").read_bytes() == (
-        tmp / "mpi" / "transitions.trn"
-    ).read_bytes()
+    assert_same_transitions(tmp_path / "both" / "transitions.trn", tmp / "mpi" / "transitions.trn")
     ref_summary, ref_value, _ = _load(tmp / "mpi")
     summary, value, _ = _load(tmp_path / "both")
+    assert "gather_seconds" not in summary["transitions"]  # no rows went to rank 0
+    assert len(summary["transitions"]["shards"]) == 2
+    assert summary["transitions"]["outcomes"] == ref_summary["transitions"]["outcomes"]  # summed over ranks
+    assert summary["transitions"]["memory_bytes"] == ref_summary["transitions"]["memory_bytes"]
     bound = GAMMA / (1 - GAMMA) * (summary["solve"]["residual"] + ref_summary["solve"]["residual"])
     assert np.abs(value - ref_value).max() <= bound
 
 
-def test_the_solve_stage_alone_over_two_ranks_on_rank_0s_cache(reference):
-    """--stage solve: rank 0 loads the cache, the other rank builds nothing and gets its rows."""
+def test_a_sharded_cache_serves_another_number_of_ranks_and_one_process(reference, tmp_path):
+    """The shards of a 3-rank build: read by 2 ranks (other node ranges, rows from two shards)
+    and by one process (every row), without a rebuild."""
+    tmp, preset = reference
+    run = tmp_path / "three"
+    cfg = tmp_path / "three.ini"
+    cfg.write_text(JOB.format(preset=preset, method="petsc", dir=run))
+    assert mpirun(3, cfg, "-j1", "-q", "--stage", "build").returncode == 0
+    ref_summary, ref_value, _ = _load(tmp / "mpi")
+    for launch in (lambda c: mpirun(2, c, "-j1", "-q"), lambda c: cg_solve(c, "-j2", "-q")):
+        r = launch(cfg)
+        assert r.returncode == 0, r.stderr
+        summary, value, _ = _load(run)
+        assert summary["transitions"]["source"] == "cache"
+        bound = GAMMA / (1 - GAMMA) * (summary["solve"]["residual"] + ref_summary["solve"]["residual"])
+        assert np.abs(value - ref_value).max() <= bound
+    assert len(list(run.glob("transitions.trn.shard.*"))) == 3  # a cache that was read is kept
+
+
+def test_the_solve_stage_alone_over_two_ranks_on_a_one_process_cache(reference):
+    """--stage solve: each rank reads its own rows from the one-process cache and builds nothing."""
     tmp, _ = reference
     run = _run_petsc(reference, "solve_stage", lambda cfg: mpirun(2, cfg, "-j1", "-q", "--stage", "solve"))
     ref_summary, ref_value, ref_policy = _load(tmp / "mpi")

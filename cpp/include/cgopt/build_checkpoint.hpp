@@ -31,8 +31,8 @@ class BuildCheckpoint {
  public:
   /// Opens (or creates) the checkpoint at `path` for the transitions T, whose identity and shape
   /// must already be set. The rows of every valid record (of the nodes of T's block) are copied
-  /// into T and their nodes set to 1 in `done` (resized to T.num_nodes). `message` says what was found (one line, for the log).
-  /// Throws TransitionsFileError if the file cannot be created or written.
+  /// into T and their nodes set to 1 in `done` (resized to T.num_nodes). `message` says what was found (one
+  /// line, for the log). Throws TransitionsFileError if the file cannot be created or written.
   BuildCheckpoint(std::string path, Transitions& T, std::vector<std::uint8_t>& done, std::string& message);
 
   /// Appends the rows of nodes [first, first + count) of T as one record and flushes it.
