@@ -168,9 +168,11 @@ def test_a_transitions_file_with_rows_out_of_range_is_refused_despite_its_checks
     reference.save(str(path))
     data = bytearray(path.read_bytes())
     # Locate the successor array: magic (8), version (4), identity length (8), identity, nodes (8),
-    # actions (4); then put node index 10**6 into the first row that does not fall.
+    # actions (4), the node range held (8 + 8; docs/transitions.md); then put node index 10**6
+    # into the first row that does not fall.
+    assert struct.unpack_from("<I", data, 8)[0] == 2
     id_len = struct.unpack_from("<Q", data, 12)[0]
-    start_ = 20 + id_len + 12
+    start_ = 20 + id_len + 12 + 16
     row = int(np.flatnonzero(reference.successor.reshape(-1, 5)[:, 0] >= 0)[0])
     struct.pack_into("<i", data, start_ + 20 * row, 10**6)
     h = 1469598103934665603  # FNV-1a 64 of everything before the stored checksum

@@ -35,12 +35,14 @@ struct RunOptions {
   double checkpoint_interval = 30.0;  ///< [s] between writes of the build checkpoint
   /// The processes of a distributed run (cg_solve under mpirun; null: this one). Every rank calls
   /// run_pipeline; each builds its share of the transitions (with its own checkpoint
-  /// "<cache>.partial.<rank>of<R>"), rank 0 gathers them and alone writes the run folder and runs
-  /// the later stages (the other ranks return after the build with ""). The scan is one process.
+  /// "<cache>.partial.<rank>of<R>") and writes its shard of the cache, rank 0 the manifest; rank 0
+  /// alone writes the run folder and runs the later stages (the other ranks return after the build,
+  /// or after a PETSc solve, with ""), gathering every row first for an in-process solver. The
+  /// scan is one process.
   std::shared_ptr<const ProcessGroup> processes;
   /// The solver of [solver] method = petsc (set by cg_solve built with PETSc, petsc_solver.hpp;
-  /// empty: that method is refused before the build). Every rank calls it with its share of
-  /// the transitions (partition_nodes' ranges, scattered from rank 0) and takes part in the solve;
+  /// empty: that method is refused before the build). Every rank calls it with its own rows (the
+  /// node range of partition_nodes it built or read from the cache) and takes part in the solve;
   /// rank 0 alone gets the values and the policy, and runs the later stages.
   std::function<Solution(const RowSpan&, const SolverParams&)> petsc_solver;
 
