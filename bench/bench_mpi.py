@@ -1,12 +1,14 @@
 """Benchmark of cg_solve's distributed build (issue 16, docs/mpi.md): one configuration run by
 cg_solve alone and under `mpirun -n R`, for each R the build's rows/s, each rank's build time and
-largest resident set, the gather, and the solve (on rank 0: the in-process solver). The cores are
+largest resident set, writing the cache (one file, or a shard per rank), the gather, and the
+solve (on rank 0: the in-process solver). The cores are
 shared out: R ranks of (cores / R) OpenMP threads each.
 
     .venv/bin/python bench/bench_mpi.py [--ranks 1 2] [--mesh 140x15x14x14] [--preset rough] [--out DIR]
 
 Default: the paper's mesh on the rough preset with the default job's 21 actions. Every run's
-transitions file must be bit-identical to the one-process run's (checked; a mismatch is an error).
+transitions (its file, or its shards) must hold rows bit-identical to the one-process run's
+(checked; a mismatch is an error).
 Prints a table and writes bench/results/bench_mpi.json.
 """
 
@@ -21,6 +23,10 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
+
+import cgopt
 
 # The paper's 21 set points (toe-off fixed at 2 kg m/s) on an N1xN2xN3xN4 mesh: the job of both
 # MPI benchmarks (bench_solve.py adds its solver and cache).
@@ -60,6 +66,12 @@ def parse_mesh(text, prog):
     except ValueError:
         sys.exit(f"{prog}: --mesh must be N1xN2xN3xN4, got {text!r}")
     return x1, x2, x3, x4
+
+
+def transition_rows(path):
+    """The identity and arrays of a transitions cache (one file or a shard manifest)."""
+    t = cgopt.Transitions.load(str(path))
+    return [np.frombuffer(t.identity.encode(), np.uint8), t.successor, t.weight, t.reward, t.outcome]
 
 
 def cg_solve_path():
@@ -120,11 +132,12 @@ def main(argv=None):
         launcher = [] if ranks == 0 else mpirun_command(ranks)
         wall = run(launcher, cfg, threads)
         summary = json.loads((out / name / "summary.json").read_text())
-        trn = (out / name / "transitions.trn").read_bytes()
+        rows = transition_rows(out / name / "transitions.trn")
         if reference is None:
-            reference = trn
-        elif trn != reference:
+            reference = rows
+        elif not all(np.array_equal(a, b) for a, b in zip(rows, reference)):
             sys.exit(f"bench_mpi: {label}'s transitions differ from the one-process build")
+        del rows
         info = summary["transitions"]
         ranks_info = info.get("ranks", [])
         entry = {
@@ -134,6 +147,7 @@ def main(argv=None):
             "rows": info["rows"],
             "build_seconds": info["build_seconds"],
             "rows_per_second": info["steps_per_second"],
+            "save_seconds": info.get("save_seconds", 0.0),
             "gather_seconds": info.get("gather_seconds", 0.0),
             "rank_build_seconds": [k["build_seconds"] for k in ranks_info],
             "rank_max_rss_bytes": [k["max_rss_bytes"] for k in ranks_info],
@@ -146,7 +160,8 @@ def main(argv=None):
         rss = ", ".join(f"{b / 2**30:.2f}" for b in entry["rank_max_rss_bytes"]) or "-"
         print(
             f"{label:>13}: {threads} threads/rank, build {entry['build_seconds']:.1f} s "
-            f"({entry['rows_per_second']:.0f} rows/s; ranks {ranks_text}; gather {entry['gather_seconds']:.2f} s; "
+            f"({entry['rows_per_second']:.0f} rows/s; ranks {ranks_text}; save {entry['save_seconds']:.2f} s; "
+            f"gather {entry['gather_seconds']:.2f} s; "
             f"RSS/rank {rss} GiB), solve {entry['solve_seconds']:.2f} s, wall {wall:.1f} s",
             flush=True,
         )
