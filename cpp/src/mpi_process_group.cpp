@@ -99,6 +99,7 @@ Transitions MpiProcessGroup::gather_rows(Transitions mine, const std::vector<std
                                 std::to_string(mine.first_node) + ", " + std::to_string(mine.end_node) +
                                 "), its range is [" + std::to_string(ranges[rank_]) + ", " +
                                 std::to_string(ranges[rank_ + 1]) + ")");
+  if (size_ == 1) return mine;  // already the whole: no copy
   Transitions T;
   if (rank_ == 0) {
     T.resize(mine.num_nodes, mine.num_actions);
