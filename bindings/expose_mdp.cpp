@@ -145,7 +145,7 @@ void expose_mdp(py::module_& m) {
             const auto& t = self.cast<const Transitions&>();
             return view(self, t.outcome, {t.end_node - t.first_node, t.num_actions});
           },
-          "(nodes, actions) StepFailure code (index into STEP_FAILURES), LEFT_MESH or INVALID_NODE")
+          "(nodes held, actions) StepFailure code (index into STEP_FAILURES), LEFT_MESH or INVALID_NODE")
       .def_property_readonly("memory_bytes", &Transitions::memory_bytes)
       .def("save", &Transitions::save, py::arg("path"))
       .def_static("load", &Transitions::load, py::arg("path"), py::arg("expected_identity") = "",
@@ -172,7 +172,8 @@ void expose_mdp(py::module_& m) {
                     "(node, impulse) pairs whose simulation threw (their rows are integrator failures)")
       .def_readonly(
           "first_failure_row", &BuildReport::first_failure_row,
-          "lowest row (node * num_actions + action) built here that failed in the integrator, -1 if none")
+          "lowest row (node * num_actions + action, the MDP's numbering) built here that failed in the "
+          "integrator, -1 if none")
       .def_readonly("first_failure_message", &BuildReport::first_failure_message);
 
   m.def(

@@ -46,6 +46,9 @@ class ChunkedBuild {
   /// else reports completion to the progress callback and removes the checkpoint if asked.
   void finish();
 
+  /// The MDP's row number of the block's first row (its first node's first action).
+  std::int64_t first_row() const { return first_ * T_.num_actions; }
+
  private:
   void say(const std::string& message) const;
   /// Appends the chunks finished since the last call (thread 0 only); a failed write stops the

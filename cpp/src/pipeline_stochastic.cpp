@@ -27,8 +27,8 @@ namespace {
 json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 StochasticTransitions stochastic_build(const Config& c, const ActionSet& actions, const RunOptions& opt,
-                                       const fs::path& dir, std::ostream& log, json& summary,
-                                       bool may_build) {
+                                       const fs::path& dir, std::ostream& log, json& summary, bool may_build,
+                                       RowsPlace place) {
   const StochasticTerrainParams& p = c.stochastic;
   TransitionsRecipe recipe;
   recipe.identity = stochastic_transitions_identity(c.model, c.control, p, c.simulator, c.mesh, actions);
@@ -38,7 +38,7 @@ StochasticTransitions stochastic_build(const Config& c, const ActionSet& actions
     return build_stochastic_transitions(c.model, c.control, p, c.simulator, c.mesh, actions, bo).samples;
   };
   StochasticTransitions st;
-  st.samples = transitions_stage(c, recipe, opt, dir, log, summary, may_build, RowsPlace::kRoot);
+  st.samples = transitions_stage(c, recipe, opt, dir, log, summary, may_build, place);
   st.terrain = terrain_samples(p);
   st.num_actions = actions.size();
   return st;
@@ -107,7 +107,9 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
   const double nan = std::numeric_limits<double>::quiet_NaN();
   double predicted = nan, mixing = nan, mfpt_eigen = nan;  // of the chosen policy
   if (opt.build || solve) {
-    const StochasticTransitions st = stochastic_build(c, actions, opt, dir, log, summary, opt.build);
+    // The analysis runs in one process (rank 0); a build alone leaves each rank's rows where they are.
+    const StochasticTransitions st = stochastic_build(c, actions, opt, dir, log, summary, opt.build,
+                                                      solve ? RowsPlace::kRoot : RowsPlace::kRanks);
     if (!is_root(opt.processes.get())) return;  // rank 0 alone runs the later stages
     if (solve) {
       const auto t0 = std::chrono::steady_clock::now();

@@ -25,6 +25,12 @@ std::string transitions_cache_path(const Config& c, const fs::path& dir) {
   return c.transitions_cache;
 }
 
+/// Whether the cache file is there (an error to find out, e.g. a folder it may not read: no).
+bool cache_exists(const std::string& cache) {
+  std::error_code ec;
+  return fs::exists(cache, ec);
+}
+
 /// The largest resident set of this process so far [bytes] (getrusage; 0 where unknown).
 double max_rss_bytes() {
   rusage u{};
@@ -116,8 +122,15 @@ std::vector<std::string> save_cache(const Transitions& T, const std::string& cac
   std::vector<std::string> shards;
   for (int r = 0; r < ranks; ++r) shards.push_back(shard_path(cache, r, ranks));
   if (rank == 0) {
+    // The manifest names the shards from rank 0's side: they must be in a folder it sees too.
+    for (const std::string& shard : shards) {
+      std::error_code ec;
+      if (error.empty() && !fs::exists(shard, ec))
+        error = "rank 0 cannot see the shard " + shard +
+                " another rank wrote: the cache must be on a file system every rank shares";
+    }
     try {
-      save_shard_manifest(cache, T.identity, T.num_nodes, T.num_actions, ranges, shards);
+      if (error.empty()) save_shard_manifest(cache, T.identity, T.num_nodes, T.num_actions, ranges, shards);
     } catch (const TransitionsFileError& e) {
       error = e.what();
     }
@@ -153,7 +166,7 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   bool loaded = false;
   std::string rejected;
   double load_seconds = 0.0;
-  if ((blocks || rank == 0) && !cache.empty() && fs::exists(cache)) {
+  if ((blocks || rank == 0) && !cache.empty() && cache_exists(cache)) {
     try {
       const auto t0 = std::chrono::steady_clock::now();
       T = blocks ? Transitions::load(cache, identity, ranges[rank], ranges[rank + 1])
@@ -170,7 +183,7 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
     info["source"] = "cache";
     info["load_seconds"] = load_seconds;
     if (opt.verbosity > 0) log << "transitions: loaded " << cache << "\n";
-  } else if (rank == 0 && !cache.empty() && fs::exists(cache)) {
+  } else if (rank == 0 && !cache.empty() && cache_exists(cache)) {
     if (rejected.empty()) rejected = "another rank could not read its rows from " + cache;
     info["cache_rejected"] = rejected;
     if (opt.verbosity > 0) log << "transitions: cache not used (" << rejected << "), rebuilding\n";

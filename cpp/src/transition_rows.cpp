@@ -90,7 +90,8 @@ void build_node_rows(ChunkedBuild& chunks, BuildReport& report, int threads,
   RowFaults all;
   for (const RowFaults& f : faults) all.merge(f);
   report.exceptions = all.exceptions;
-  report.first_failure_row = all.first_row;
+  // A block's rows are numbered from its first node: the report names the MDP's row.
+  report.first_failure_row = all.first_row < 0 ? -1 : chunks.first_row() + all.first_row;
   report.first_failure_message = all.first_message;
   chunks.finish();
 }

@@ -304,11 +304,13 @@ std::string shard_path(const std::string& path, int rank, int ranks) {
 void save_shard_manifest(const std::string& path, const std::string& identity, std::int64_t num_nodes,
                          int num_actions, const std::vector<std::int64_t>& ranges,
                          const std::vector<std::string>& shards) {
-  if (ranges.size() != shards.size() + 1 || shards.empty() || ranges.front() != 0 ||
-      ranges.back() != num_nodes)
+  bool tiles = ranges.size() == shards.size() + 1 && !shards.empty() && ranges.front() == 0 &&
+               ranges.back() == num_nodes;
+  for (std::size_t s = 0; tiles && s < shards.size(); ++s) tiles = ranges[s] <= ranges[s + 1];
+  if (!tiles)
     throw std::invalid_argument("save_shard_manifest: " + std::to_string(shards.size()) +
-                                " shards need as many node ranges covering [0, " + std::to_string(num_nodes) +
-                                ")");
+                                " shards need as many ascending node ranges covering [0, " +
+                                std::to_string(num_nodes) + ")");
   write_atomically(path, [&](Writer& w) {
     w.write(kManifestMagic, sizeof kManifestMagic);
     w.value(kManifestVersion);

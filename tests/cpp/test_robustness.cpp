@@ -473,6 +473,32 @@ TEST(NodeRanges, ARangeResumesFromItsOwnCheckpoint) {
   fs::remove_all(dir);
 }
 
+TEST(NodeRanges, ARangesIntegratorFailureIsReportedAsTheMdpsRow) {
+  // Every step fails (3 internal steps are never enough): the first failure of the second range
+  // is its first row, numbered in the whole MDP, not in the block.
+  CheckpointFixture f;
+  f.sim.integrator.kind = IntegratorKind::kCvode;
+  f.sim.integrator.max_internal_steps = 3;
+  const std::vector<std::int64_t> b = partition_nodes(f.mesh.num_nodes(), 2);
+  ASSERT_GT(b[1], 0);
+  BuildOptions o;
+  BuildReport report;
+  o.first_node = b[1];
+  o.report = &report;
+  o.threads = 1;
+  const Transitions T = f.build(o);
+  const int A = T.num_actions;
+  ASSERT_GE(report.first_failure_row, 0);
+  EXPECT_GE(report.first_failure_row, b[1] * A);
+  EXPECT_LT(report.first_failure_row, b[2] * A);
+  // It names a row that failed in the integrator (nodes with no post-collision state are skipped).
+  const std::int64_t k = report.first_failure_row / A;
+  const int a = static_cast<int>(report.first_failure_row % A);
+  EXPECT_EQ(T.outcome[T.row(k, a)], static_cast<std::uint8_t>(StepFailure::kIntegratorFailure));
+  for (std::int64_t r = 0; r < T.row(k, a); ++r)
+    EXPECT_NE(T.outcome[r], static_cast<std::uint8_t>(StepFailure::kIntegratorFailure)) << r;
+}
+
 TEST(NodeRanges, ARangeThatIsNotWholeChunksIsRefused) {
   const CheckpointFixture f;
   BuildOptions o;

@@ -200,6 +200,8 @@ TEST(TransitionShards, AManifestMustListShardsThatTileTheNodes) {
   const std::string path = (dir / "t.trn").string();
   EXPECT_THROW(save_shard_manifest(path, "x", 50, 3, {0, 16, 40}, {"a", "b"}), std::invalid_argument);
   EXPECT_THROW(save_shard_manifest(path, "x", 50, 3, {0, 50}, {"a", "b"}), std::invalid_argument);
+  EXPECT_THROW(save_shard_manifest(path, "x", 50, 3, {0, 40, 16, 50}, {"a", "b", "c"}),
+               std::invalid_argument);
   EXPECT_FALSE(fs::exists(path));
   fs::remove_all(dir);
 }

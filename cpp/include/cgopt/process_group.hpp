@@ -33,9 +33,9 @@ class ProcessGroup {
   /// the other ranks (collective).
   virtual std::vector<std::vector<double>> gather(const std::vector<double>& values) const = 0;
   /// Every rank's block `mine` (rank r's: the nodes [ranges[r], ranges[r + 1]) of the same MDP) as
-  /// one whole Transitions on rank 0, with rank 0's identity; an empty one on the other ranks,
-  /// whose block is freed as it is sent (collective). Throws std::invalid_argument on a rank
-  /// whose block is not its range.
+  /// one whole Transitions on rank 0, with rank 0's identity (one rank: its block, moved); an
+  /// empty one on the other ranks, whose block is freed when it returns (collective). Throws
+  /// std::invalid_argument on a rank whose block is not its range.
   virtual Transitions gather_rows(Transitions mine, const std::vector<std::int64_t>& ranges) const = 0;
   /// Rank r's part [ranges[r], ranges[r + 1]) of rank 0's `whole` (one value per node; read on
   /// rank 0 alone), on every rank (collective).

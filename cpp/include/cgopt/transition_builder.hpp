@@ -57,8 +57,9 @@ struct BuildReport {
   std::int64_t checkpoint_nodes = 0;    ///< nodes the checkpoint holds when the call returns or throws
   std::string checkpoint;               ///< what happened to the checkpoint ("" if none was asked)
   std::int64_t exceptions = 0;          ///< (node, impulse) pairs whose simulation threw
-  std::int64_t first_failure_row = -1;  ///< lowest row built here that failed in the integrator
-  std::string first_failure_message;    ///< its message
+  std::int64_t first_failure_row =
+      -1;  ///< lowest row (node * actions + action) built here that failed in the integrator
+  std::string first_failure_message;  ///< its message
 };
 
 struct BuildOptions {
