@@ -214,6 +214,20 @@ def test_a_stochastic_build_over_two_ranks_is_bit_identical(tmp_path):
     for f in ("mfpt.npy", "policy.npy", "walks.csv"):
         assert (runs["one"] / f).read_bytes() == (runs["two"] / f).read_bytes(), f
     assert np.load(runs["two"] / "mfpt.npy").size > 0
+    # A build alone keeps each rank's rows where they were built (no gather), and counts them all.
+    cfg = tmp_path / "build.ini"
+    cfg.write_text(STOCHASTIC.format(dir=tmp_path / "build"))
+    r = mpirun(2, cfg, "-j1", "-q", "--stage", "build")
+    assert r.returncode == 0, r.stderr
+    assert_same_transitions(runs["one"] / "transitions.trn", tmp_path / "build" / "transitions.trn")
+    info = json.loads((tmp_path / "build" / "summary.json").read_text())["transitions"]
+    one = json.loads((runs["one"] / "summary.json").read_text())["transitions"]
+    assert "gather_seconds" not in info
+    assert (info["rows"], info["outcomes"], info["memory_bytes"]) == (
+        one["rows"],
+        one["outcomes"],
+        one["memory_bytes"],
+    )
 
 
 def test_the_scan_under_mpirun_is_refused_by_name(tmp_path):
