@@ -144,6 +144,14 @@ void check_node_range(std::int64_t nodes, int actions, std::int64_t first, std::
                                 std::to_string(nodes) + " nodes x " + std::to_string(actions) + " actions");
 }
 
+/// The identity text of a file or manifest header; refused unless it is `expected` (if given).
+std::string read_identity(Reader& r, const std::string& expected) {
+  std::string identity = r.text(1u << 20);
+  if (!expected.empty() && identity != expected)
+    throw TransitionsFileError(r.path() + ": built from a different configuration (identity differs)");
+  return identity;
+}
+
 /// What a transitions file's header says, up to the rows.
 struct FileHeader {
   std::string identity;
@@ -159,9 +167,7 @@ FileHeader read_header(Reader& r, const std::string& expected_identity) {
     throw TransitionsFileError(path + ": format version " + std::to_string(version) + ", expected " +
                                std::to_string(kFormatVersion));
   FileHeader h;
-  h.identity = r.text(1u << 20);
-  if (!expected_identity.empty() && h.identity != expected_identity)
-    throw TransitionsFileError(path + ": built from a different configuration (identity differs)");
+  h.identity = read_identity(r, expected_identity);
   h.nodes = r.value<std::int64_t>();
   h.actions = r.value<std::int32_t>();
   h.first = 0;
@@ -180,12 +186,10 @@ FileHeader read_header(Reader& r, const std::string& expected_identity) {
   return h;
 }
 
-/// Reads the rows of the nodes [first, end) of the open file `r`, whose header `h` is read, into
-/// `into` (sized for them, or more), and verifies the whole file's checksum.
+/// Reads the rows of the nodes [first, end) (within the file's [h.first, h.end)) of the open file
+/// `r`, whose header `h` is read, into `into` (sized for them, or more), and verifies the whole
+/// file's checksum.
 void read_rows(Reader& r, const FileHeader& h, std::int64_t first, std::int64_t end, Transitions& into) {
-  if (first < h.first || end > h.end)
-    throw TransitionsFileError(r.path() + ": holds the nodes " + range_text(h.first, h.end) + ", not " +
-                               range_text(first, end));
   const std::uint64_t A = static_cast<std::uint64_t>(h.actions);
   const std::uint64_t file_rows = static_cast<std::uint64_t>(h.end - h.first) * A;
   const std::uint64_t before = static_cast<std::uint64_t>(first - h.first) * A;
@@ -213,9 +217,7 @@ Transitions load_from_shards(Reader& r, const std::string& expected_identity, st
     throw TransitionsFileError(path + ": shard manifest version " + std::to_string(version) + ", expected " +
                                std::to_string(kManifestVersion));
   Transitions T;
-  T.identity = r.text(1u << 20);
-  if (!expected_identity.empty() && T.identity != expected_identity)
-    throw TransitionsFileError(path + ": built from a different configuration (identity differs)");
+  T.identity = read_identity(r, expected_identity);
   const auto nodes = r.value<std::int64_t>();
   const auto actions = r.value<std::int32_t>();
   const auto count = r.value<std::uint32_t>();

@@ -1,10 +1,13 @@
 #pragma once
-// What several C++ test files need: an exception's message, integrator settings, random mesh states
-// over the paper's ranges, the swing toe's position and exact state comparison.
+// What several C++ test files need: an exception's message, a scratch folder, integrator settings,
+// random mesh states over the paper's ranges, the swing toe's position and exact state comparison.
 
+#include <filesystem>
 #include <random>
 #include <stdexcept>
 #include <string>
+
+#include <unistd.h>
 
 #include "cgopt/compass_gait.hpp"
 #include "cgopt/mesh.hpp"
@@ -23,6 +26,15 @@ std::string invalid_argument_message(F&& f) {
     return e.what();
   }
   return "";
+}
+
+/// A fresh, empty folder "cgopt_<suite>_<name>_<pid>" under the temporary directory.
+inline std::filesystem::path scratch_dir(const std::string& suite, const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("cgopt_" + suite + "_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
 }
 
 /// Simulator settings with the given integrator at its default tolerances.

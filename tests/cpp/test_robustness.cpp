@@ -11,7 +11,6 @@
 #include <string>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "cgopt/build_checkpoint.hpp"
 #include "cgopt/config.hpp"
@@ -45,14 +44,7 @@ MeshSpec tiny_mesh() {
 
 ActionSet two_actions() { return ActionSet{{28 * kDeg, 34 * kDeg}, {2.0}}; }
 
-/// A fresh scratch directory under the test temp dir.
-fs::path scratch(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("cgopt_robustness_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch(const std::string& name) { return test_support::scratch_dir("robustness", name); }
 
 void expect_identical(const Transitions& a, const Transitions& b) {
   EXPECT_EQ(a.identity, b.identity);

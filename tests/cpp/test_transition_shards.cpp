@@ -4,7 +4,6 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "cgopt/transitions.hpp"
 
@@ -15,13 +14,7 @@ using namespace cgopt;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path scratch(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("cgopt_shards_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch(const std::string& name) { return test_support::scratch_dir("shards", name); }
 
 /// T's rows of the nodes [first, end) as a block (what a rank of a distributed build holds).
 Transitions block_of(const Transitions& T, std::int64_t first, std::int64_t end) {
