@@ -85,89 +85,121 @@ if(CGOPT_LTO AND NOT (CGOPT_SANITIZE OR CGOPT_FUZZ))
   endif()
 endif()
 
-configure_file(cpp/include/cgopt/version.hpp.in
-               ${CMAKE_CURRENT_BINARY_DIR}/generated/cgopt/version.hpp @ONLY)
+# The version header is generated into its own include root, under the core layer's folder.
+configure_file(cpp/include/cgopt/core/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/cgopt/core/version.hpp @ONLY)
 
-# The numerical core: one static library linked by the module, cg_solve, tests and benchmarks,
-# made of one object library per layer, each source listed by name. A layer's compile flags are
-# set on its target (never by a file name pattern): a new source goes into the list of its layer.
-add_library(cgopt_deps INTERFACE)  # what the core's headers need, for the layers and every user
-target_include_directories(cgopt_deps INTERFACE
-  ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# Third-party libraries every layer may use.
+add_library(cgopt_deps INTERFACE)
 target_link_libraries(cgopt_deps INTERFACE
   Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX PkgConfig::INIH nlohmann_json::nlohmann_json
   SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunnonlinsolfixedpoint)
 
+# The numerical core as layers (docs/architecture.md): cpp/include/cgopt/<layer>/ holds a layer's
+# public headers and cpp/src/<layer>/ its sources and private headers. Each layer is one object
+# library that links only the layers below it, and sees only their headers: its include root is a
+# folder of the build tree holding cgopt/<layer> alone (a symbolic link to the layer's header
+# folder), so `#include "cgopt/<higher layer>/..."` or another layer's private header does not
+# compile (tests/cmake/layer_probes.cmake shows it). Sources are listed by name: a new source goes
+# into its layer's list and takes that layer's flags.
 set(CGOPT_LAYERS)
-function(cgopt_layer name)
-  list(TRANSFORM ARGN PREPEND cpp/src/)
-  add_library(${name} OBJECT ${ARGN})
-  target_link_libraries(${name} PUBLIC cgopt_deps)
-  # cpp/src holds the core's private headers (event_location.hpp, fast_sincos.hpp, ...).
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
-  target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
+function(cgopt_layer layer)
+  cmake_parse_arguments(L "" "" "SOURCES;USES" ${ARGN})
+  set(root ${CMAKE_CURRENT_BINARY_DIR}/layer_include/${layer})
+  file(MAKE_DIRECTORY ${root}/cgopt)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include/cgopt/${layer} ${root}/cgopt/${layer} SYMBOLIC)
+  list(TRANSFORM L_SOURCES PREPEND cpp/src/${layer}/)
+  add_library(cgopt_${layer} OBJECT ${L_SOURCES})
+  target_include_directories(cgopt_${layer} PUBLIC ${root}
+                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/${layer})
+  list(TRANSFORM L_USES PREPEND cgopt_)
+  target_link_libraries(cgopt_${layer} PUBLIC cgopt_deps ${L_USES})
+  target_compile_options(cgopt_${layer} PRIVATE -Wall -Wextra -Wpedantic)
   # Linked statically everywhere: hidden symbols let the compiler inline and call directly inside
   # the Python module too (default visibility in a shared object routes every call through the PLT).
-  set_target_properties(${name} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-  set(CGOPT_LAYERS ${CGOPT_LAYERS} ${name} PARENT_SCOPE)
+  set_target_properties(cgopt_${layer} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  set(CGOPT_LAYERS ${CGOPT_LAYERS} cgopt_${layer} PARENT_SCOPE)
 endfunction()
 
-# model: the parameter descriptions, the walker's parameters, coordinates, impacts and toe-off
-cgopt_layer(cgopt_model parameter_fields.cpp model_params.cpp walker_state.cpp impact.cpp toe_off.cpp)
-# the swing kernel: the swing's right-hand side (mass matrix, accelerations, kinematics), its
-# events and the Dormand-Prince stepping, where fused multiply-adds pay (with CGOPT_NATIVE)
-cgopt_layer(cgopt_swing_kernel compass_gait.cpp swing_system.cpp odeint_integrator.cpp)
-if(CGOPT_FUSED_MULTIPLY_ADDS)
-  target_compile_options(cgopt_swing_kernel PRIVATE -ffp-contract=fast)
-endif()
-# terrain: profiles, generators and presets, statistics, CSV, stochastic step grounds. Kept out of link-time inlining: a
-# function inlined by LTO takes its caller's floating-point contraction, so a height inlined into
-# the swing's loop would differ in the last bit from the same height computed anywhere else.
-cgopt_layer(cgopt_terrain terrain.cpp terrain_families.cpp terrain_presets.cpp terrain_stats.cpp terrain_csv.cpp
-            stochastic_terrain.cpp)
+# core: units, enum name tables, parameter descriptions and their JSON, messages, UTF-8 checks,
+# run-folder files (atomic writes, .npy), the version
+cgopt_layer(core SOURCES parameter_fields.cpp run_files.cpp)
+target_include_directories(cgopt_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# terrain: profiles, generators and presets, statistics, CSV, stochastic step grounds. Kept out of
+# link-time inlining: a function inlined by LTO takes its caller's floating-point contraction, so a
+# height inlined into the swing's loop would differ in the last bit from the same height computed
+# anywhere else.
+cgopt_layer(terrain USES core SOURCES terrain.cpp terrain_families.cpp terrain_presets.cpp
+            terrain_stats.cpp terrain_csv.cpp stochastic_terrain.cpp)
 set_target_properties(cgopt_terrain PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
-# simulation: the integrators' interface, CVODE, one step, its energy ledger
-cgopt_layer(cgopt_simulation swing_integrator.cpp cvode_integrator.cpp step_simulator.cpp
-            energy_ledger.cpp)
-# mdp: mesh, actions, transitions (rows, chunked build, checkpoint, file), value iteration, the
-# stochastic-terrain transitions, their merged MDP and its first-passage analysis
-cgopt_layer(cgopt_mdp mesh.cpp action_set.cpp transitions.cpp build_checkpoint.cpp
-            transition_rows.cpp chunked_build.cpp transition_builder.cpp value_iteration.cpp
-            stochastic_transitions.cpp stochastic_mdp.cpp first_passage.cpp)
+# model: the walker's parameters, actions, coordinates, equations of motion (mass matrix, bias,
+# kinematics), the swing phase as an ODE with its events, impacts and toe-off
+cgopt_layer(model USES terrain core SOURCES model_params.cpp action_set.cpp walker_state.cpp
+            compass_gait.cpp swing_system.cpp impact.cpp toe_off.cpp)
+# simulation: the integrators behind one interface (Boost.Odeint, CVODE), event location, one
+# step, its energy ledger
+cgopt_layer(simulation USES model terrain core SOURCES swing_integrator.cpp odeint_integrator.cpp
+            cvode_integrator.cpp step_simulator.cpp energy_ledger.cpp)
+# mdp: mesh, transitions (rows, chunked build, checkpoint, file), value iteration; stochastic/:
+# the stochastic-terrain transitions, their merged MDP and its first-passage analysis
+cgopt_layer(mdp USES simulation model terrain core SOURCES mesh.cpp transitions.cpp
+            build_checkpoint.cpp transition_rows.cpp chunked_build.cpp transition_builder.cpp
+            value_iteration.cpp stochastic/stochastic_transitions.cpp stochastic/stochastic_mdp.cpp
+            stochastic/first_passage.cpp)
 # control: high-level controllers, trials, their metrics, Monte Carlo walks on stochastic terrain
-cgopt_layer(cgopt_control controllers.cpp trial.cpp trial_metrics.cpp stochastic_walks.cpp)
-# job: the configuration and cg_solve's pipeline (a file per stage), the scan, run-folder files
-cgopt_layer(cgopt_job config.cpp controller_factory.cpp pipeline.cpp pipeline_transitions.cpp
-            pipeline_solve.cpp pipeline_simulate.cpp pipeline_stochastic.cpp scan.cpp petsc_export.cpp
-            process_group.cpp progress_reporter.cpp run_files.cpp)
+cgopt_layer(control USES mdp simulation model terrain core SOURCES controllers.cpp trial.cpp
+            trial_metrics.cpp stochastic_walks.cpp)
+# parallel: the processes of a run (one, or MPI ranks: cgopt_parallel_mpi below) and the MDP in
+# PETSc's format (the PETSc solver: cgopt_parallel_petsc below)
+cgopt_layer(parallel USES mdp simulation model terrain core SOURCES process_group.cpp petsc_export.cpp)
+# job: the configuration and cg_solve's pipeline (a file per stage), the scan, progress
+cgopt_layer(job USES control parallel mdp simulation model terrain core SOURCES config.cpp
+            controller_factory.cpp pipeline.cpp pipeline_transitions.cpp pipeline_solve.cpp
+            pipeline_simulate.cpp pipeline_stochastic.cpp scan.cpp progress_reporter.cpp)
 
+# The swing kernel, where fused multiply-adds pay (with CGOPT_NATIVE): the swing's right-hand side
+# (mass matrix, accelerations, kinematics), its events and the Dormand-Prince stepping. Everything
+# else keeps -ffp-contract=off.
+if(CGOPT_FUSED_MULTIPLY_ADDS)
+  set_source_files_properties(cpp/src/model/compass_gait.cpp cpp/src/model/swing_system.cpp
+                              cpp/src/simulation/odeint_integrator.cpp
+                              PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
+endif()
+
+# The umbrella library: every layer's objects, for the module, cg_solve, tests and benchmarks,
+# which see every public header (cpp/include).
 set(_cgopt_objects)
 foreach(layer IN LISTS CGOPT_LAYERS)
   list(APPEND _cgopt_objects $<TARGET_OBJECTS:${layer}>)
 endforeach()
-add_library(cgopt_core STATIC ${_cgopt_objects})
-target_link_libraries(cgopt_core PUBLIC cgopt_deps)
+add_library(cgopt STATIC ${_cgopt_objects})
+target_include_directories(cgopt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include
+                           ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(cgopt PUBLIC cgopt_deps)
 
 add_executable(cg_solve apps/cg_solve.cpp)
-target_link_libraries(cg_solve PRIVATE cgopt_core CLI11::CLI11)
+target_link_libraries(cg_solve PRIVATE cgopt CLI11::CLI11)
 
-# MPI and PETSc: only cg_solve links them (the module and the core do not), through cgopt_mpi and
-# cgopt_petsc.
+# MPI and PETSc: only cg_solve links them (the module and the core do not), through two more
+# parallel-layer targets: cgopt_parallel_mpi (the MPI process group) and cgopt_parallel_petsc (the
+# PETSc solver).
+function(cgopt_parallel_part name source)
+  add_library(${name} OBJECT cpp/src/parallel/${source})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/parallel)
+  target_link_libraries(${name} PUBLIC cgopt_parallel ${ARGN})
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
+endfunction()
 if(CGOPT_MPI)
   find_package(MPI COMPONENTS CXX)
   if(MPI_CXX_FOUND)
-    add_library(cgopt_mpi STATIC cpp/src/mpi_process_group.cpp)
-    target_link_libraries(cgopt_mpi PUBLIC cgopt_deps MPI::MPI_CXX)
-    target_compile_options(cgopt_mpi PRIVATE -Wall -Wextra -Wpedantic)
-    target_link_libraries(cg_solve PRIVATE cgopt_mpi)
+    cgopt_parallel_part(cgopt_parallel_mpi mpi_process_group.cpp MPI::MPI_CXX)
+    target_link_libraries(cg_solve PRIVATE cgopt_parallel_mpi)
     target_compile_definitions(cg_solve PRIVATE CGOPT_WITH_MPI=1)
     if(CGOPT_PETSC)
       pkg_check_modules(PETSC IMPORTED_TARGET petsc)
       if(PETSC_FOUND)
-        add_library(cgopt_petsc STATIC cpp/src/petsc_solver.cpp)
-        target_link_libraries(cgopt_petsc PUBLIC cgopt_deps MPI::MPI_CXX PkgConfig::PETSC)
-        target_compile_options(cgopt_petsc PRIVATE -Wall -Wextra -Wpedantic)
-        target_link_libraries(cg_solve PRIVATE cgopt_petsc)
+        cgopt_parallel_part(cgopt_parallel_petsc petsc_solver.cpp MPI::MPI_CXX PkgConfig::PETSC)
+        target_link_libraries(cg_solve PRIVATE cgopt_parallel_petsc)
         target_compile_definitions(cg_solve PRIVATE CGOPT_WITH_PETSC=1)
       else()
         message(STATUS "cgopt: PETSc not found; [solver] method = petsc is refused (needs libpetsc-real-dev)")
@@ -188,7 +220,7 @@ if(CGOPT_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   file(GLOB CGOPT_BINDING_SOURCES CONFIGURE_DEPENDS bindings/*.cpp)
   pybind11_add_module(_core ${CGOPT_BINDING_SOURCES})
-  target_link_libraries(_core PRIVATE cgopt_core)
+  target_link_libraries(_core PRIVATE cgopt)
   install(TARGETS _core DESTINATION cgopt)
 endif()
 
@@ -200,33 +232,35 @@ endif()
 
 if(CGOPT_BUILD_BENCH)
   add_executable(bench_step bench/bench_step.cpp)
-  target_link_libraries(bench_step PRIVATE cgopt_core CLI11::CLI11)
+  target_link_libraries(bench_step PRIVATE cgopt CLI11::CLI11)
   add_executable(bench_sweep bench/bench_sweep.cpp)
-  target_link_libraries(bench_sweep PRIVATE cgopt_core CLI11::CLI11)
+  target_link_libraries(bench_sweep PRIVATE cgopt CLI11::CLI11)
 endif()
 
 if(CGOPT_FUZZ)
   add_executable(fuzz_inputs tests/fuzz/fuzz_inputs.cpp)
-  target_link_libraries(fuzz_inputs PRIVATE cgopt_core)
+  target_link_libraries(fuzz_inputs PRIVATE cgopt)
   target_link_options(fuzz_inputs PRIVATE -fsanitize=fuzzer)
 endif()
 
 if(CGOPT_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
-  file(GLOB CGOPT_TEST_SOURCES CONFIGURE_DEPENDS tests/cpp/*.cpp)
+  file(GLOB_RECURSE CGOPT_TEST_SOURCES CONFIGURE_DEPENDS tests/cpp/*.cpp)
   add_executable(cgopt_tests ${CGOPT_TEST_SOURCES})
-  target_link_libraries(cgopt_tests PRIVATE cgopt_core GTest::gtest GTest::gtest_main)
-  # Tests of the core's private headers (fast_sincos.hpp) see cpp/src too.
-  target_include_directories(cgopt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+  target_link_libraries(cgopt_tests PRIVATE cgopt GTest::gtest GTest::gtest_main)
+  # Shared helpers (tests/cpp/test_helpers.hpp); the model layer's private fast_sincos.hpp.
+  target_include_directories(cgopt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp
+                             ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/model)
   if(CGOPT_FUSED_MULTIPLY_ADDS)
     # fast_sincos' test is compiled as its callers in the swing kernel are.
-    set_source_files_properties(tests/cpp/test_fast_sincos.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
+    set_source_files_properties(tests/cpp/model/test_fast_sincos.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
   endif()
-  if(TARGET cgopt_petsc)  # the PETSc solver's test (one process)
-    target_link_libraries(cgopt_tests PRIVATE cgopt_petsc)
+  if(TARGET cgopt_parallel_petsc)  # the PETSc solver's test (one process)
+    target_link_libraries(cgopt_tests PRIVATE cgopt_parallel_petsc)
     target_compile_definitions(cgopt_tests PRIVATE CGOPT_WITH_PETSC=1)
   endif()
   include(GoogleTest)
   gtest_discover_tests(cgopt_tests DISCOVERY_TIMEOUT 60)
+  include(tests/cmake/layer_probes.cmake)
 endif()

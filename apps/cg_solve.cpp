@@ -22,14 +22,14 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
-#include "cgopt/config.hpp"
-#include "cgopt/pipeline.hpp"
-#include "cgopt/version.hpp"
+#include "cgopt/core/version.hpp"
+#include "cgopt/job/config.hpp"
+#include "cgopt/job/pipeline.hpp"
 #ifdef CGOPT_WITH_MPI
-#include "cgopt/mpi_process_group.hpp"
+#include "cgopt/parallel/mpi_process_group.hpp"
 #endif
 #ifdef CGOPT_WITH_PETSC
-#include "cgopt/petsc_solver.hpp"
+#include "cgopt/parallel/petsc_solver.hpp"
 #endif
 
 namespace {

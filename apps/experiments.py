@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The paper's experiments: a thin command over cgopt.experiments (the same as `cgopt-experiments`).
+"""The paper's experiments: a thin command over cgopt_experiments (the same as `cgopt-experiments`).
 
 python apps/experiments.py paper [--quick]        # every study of docs/results.md, docs rewritten
 python apps/experiments.py strategies [--mesh 140x15x14x14] ...
@@ -8,7 +8,7 @@ python apps/experiments.py --help
 
 import sys
 
-from cgopt.experiments.cli import main
+from cgopt_experiments.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

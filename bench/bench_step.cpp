@@ -44,7 +44,7 @@
 #include <sundials/sundials_config.h>
 
 #include "cgopt/cgopt.hpp"
-#include "cgopt/units.hpp"
+#include "cgopt/core/units.hpp"
 
 #include "bench_util.hpp"
 

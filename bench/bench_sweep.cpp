@@ -40,8 +40,8 @@
 #include <CLI/CLI.hpp>
 #include <omp.h>
 
-#include "cgopt/transitions.hpp"
-#include "cgopt/value_iteration.hpp"
+#include "cgopt/mdp/transitions.hpp"
+#include "cgopt/mdp/value_iteration.hpp"
 
 #include "bench_util.hpp"
 

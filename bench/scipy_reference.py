@@ -2,7 +2,7 @@
 
 This is the program a user would write instead of cgopt's C++ step simulator, and the benchmark's
 point of comparison (bench/run_benchmarks.py, section "step"). It is written from the model's
-description (DESIGN.md, "The model" and "One transition"), not translated from the C++ code, so that
+description (docs/model.md: the model, its conventions and "A step"), not translated from the C++ code, so that
 it is also an independent check of the physics:
 
 - Swing dynamics from the Lagrangian of three point masses (legs' masses m at a from the toes, hip

@@ -11,7 +11,7 @@
 
 #include <pybind11/pybind11.h>
 
-#include "cgopt/parameter_fields.hpp"
+#include "cgopt/core/parameter_fields.hpp"
 
 #include "numpy_arrays.hpp"
 

@@ -5,7 +5,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include "cgopt/trial_metrics.hpp"
+#include "cgopt/control/trial_metrics.hpp"
 
 #include "described_class.hpp"
 #include "expose.hpp"

@@ -4,8 +4,8 @@
 
 #include <pybind11/stl.h>
 
-#include "cgopt/config.hpp"
-#include "cgopt/pipeline.hpp"
+#include "cgopt/job/config.hpp"
+#include "cgopt/job/pipeline.hpp"
 
 #include "expose.hpp"
 

@@ -10,8 +10,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include "cgopt/mesh.hpp"
-#include "cgopt/step_simulator.hpp"
+#include "cgopt/mdp/mesh.hpp"
+#include "cgopt/simulation/step_simulator.hpp"
 
 #include "expose.hpp"
 

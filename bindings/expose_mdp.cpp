@@ -5,11 +5,11 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include "cgopt/action_set.hpp"
-#include "cgopt/mesh.hpp"
-#include "cgopt/transition_builder.hpp"
-#include "cgopt/transitions.hpp"
-#include "cgopt/value_iteration.hpp"
+#include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/transition_builder.hpp"
+#include "cgopt/mdp/transitions.hpp"
+#include "cgopt/mdp/value_iteration.hpp"
+#include "cgopt/model/action_set.hpp"
 
 #include "described_class.hpp"
 #include "expose.hpp"

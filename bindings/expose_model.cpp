@@ -2,13 +2,13 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include "cgopt/action.hpp"
-#include "cgopt/compass_gait.hpp"
-#include "cgopt/impact.hpp"
-#include "cgopt/model_params.hpp"
-#include "cgopt/terrain.hpp"
-#include "cgopt/toe_off.hpp"
-#include "cgopt/walker_state.hpp"
+#include "cgopt/model/action.hpp"
+#include "cgopt/model/compass_gait.hpp"
+#include "cgopt/model/impact.hpp"
+#include "cgopt/model/model_params.hpp"
+#include "cgopt/model/toe_off.hpp"
+#include "cgopt/model/walker_state.hpp"
+#include "cgopt/terrain/terrain.hpp"
 
 #include "described_class.hpp"
 #include "expose.hpp"

@@ -3,7 +3,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include "cgopt/step_simulator.hpp"
+#include "cgopt/simulation/step_simulator.hpp"
 
 #include "described_class.hpp"
 #include "expose.hpp"

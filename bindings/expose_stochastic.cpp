@@ -6,12 +6,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include "cgopt/first_passage.hpp"
-#include "cgopt/petsc_export.hpp"
-#include "cgopt/stochastic_mdp.hpp"
-#include "cgopt/stochastic_terrain.hpp"
-#include "cgopt/stochastic_transitions.hpp"
-#include "cgopt/stochastic_walks.hpp"
+#include "cgopt/control/stochastic_walks.hpp"
+#include "cgopt/mdp/stochastic/first_passage.hpp"
+#include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
+#include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
+#include "cgopt/parallel/petsc_export.hpp"
+#include "cgopt/terrain/stochastic_terrain.hpp"
 
 #include "described_class.hpp"
 #include "expose.hpp"

@@ -6,11 +6,11 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include "cgopt/terrain.hpp"
-#include "cgopt/terrain_csv.hpp"
-#include "cgopt/terrain_families.hpp"
-#include "cgopt/terrain_presets.hpp"
-#include "cgopt/terrain_stats.hpp"
+#include "cgopt/terrain/terrain.hpp"
+#include "cgopt/terrain/terrain_csv.hpp"
+#include "cgopt/terrain/terrain_families.hpp"
+#include "cgopt/terrain/terrain_presets.hpp"
+#include "cgopt/terrain/terrain_stats.hpp"
 
 #include "described_class.hpp"
 #include "expose.hpp"

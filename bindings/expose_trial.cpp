@@ -5,8 +5,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
-#include "cgopt/controllers.hpp"
-#include "cgopt/trial.hpp"
+#include "cgopt/control/controllers.hpp"
+#include "cgopt/control/trial.hpp"
 
 #include "described_class.hpp"
 #include "expose.hpp"

@@ -1,7 +1,7 @@
 // cgopt._core: the pybind11 module. Each area is exposed by its own expose_<area>.cpp.
 #include <pybind11/pybind11.h>
 
-#include "cgopt/version.hpp"
+#include "cgopt/core/version.hpp"
 
 #include "expose.hpp"
 

@@ -9,7 +9,7 @@
 #include <Python.h>
 #include <pybind11/pybind11.h>
 
-#include "cgopt/transition_builder.hpp"
+#include "cgopt/mdp/transition_builder.hpp"
 
 namespace cgopt::python {
 

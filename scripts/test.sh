@@ -6,8 +6,8 @@ cd "$(dirname "$0")/.."
 ./scripts/setup.sh --tests
 . .venv/bin/activate
 # Style: ruff for Python (pyproject.toml); clang-format (.clang-format) where it is installed.
-ruff check python tests/python apps bench
-ruff format --check --quiet python tests/python apps bench
+ruff check python experiments tests/python apps bench
+ruff format --check --quiet python experiments tests/python apps bench
 if command -v clang-format >/dev/null && git rev-parse --git-dir >/dev/null 2>&1; then
   git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run -Werror
 fi

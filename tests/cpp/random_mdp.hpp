@@ -8,7 +8,7 @@
 
 #include <Eigen/Dense>
 
-#include "cgopt/transitions.hpp"
+#include "cgopt/mdp/transitions.hpp"
 
 namespace cgopt::test_support {
 

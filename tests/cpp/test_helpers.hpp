@@ -9,11 +9,11 @@
 
 #include <unistd.h>
 
-#include "cgopt/compass_gait.hpp"
-#include "cgopt/mesh.hpp"
-#include "cgopt/step_simulator.hpp"
-#include "cgopt/terrain.hpp"
-#include "cgopt/walker_state.hpp"
+#include "cgopt/mdp/mesh.hpp"
+#include "cgopt/model/compass_gait.hpp"
+#include "cgopt/model/walker_state.hpp"
+#include "cgopt/simulation/step_simulator.hpp"
+#include "cgopt/terrain/terrain.hpp"
 
 namespace cgopt::test_support {
 

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "cgopt/config.hpp"
-#include "cgopt/terrain.hpp"
-#include "cgopt/terrain_csv.hpp"
+#include "cgopt/job/config.hpp"
+#include "cgopt/terrain/terrain.hpp"
+#include "cgopt/terrain/terrain_csv.hpp"
 
 namespace {
 

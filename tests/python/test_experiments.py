@@ -1,4 +1,4 @@
-"""Small-mesh versions of the experiments' claims (cgopt.experiments, docs/results.md).
+"""Small-mesh versions of the experiments' claims (cgopt_experiments, docs/results.md).
 
 They assert what this model does on cheap meshes, not the paper's numbers where the model differs
 (docs/model.md): the full-size runs are the experiments themselves.
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import cgopt
-from cgopt import experiments as ex
+import cgopt_experiments as ex
 
 FLAT_MESH = (2, 8, 8, 8)  # X1m is irrelevant on flat ground
 GAP_MESH = (35, 8, 8, 8)
@@ -246,7 +246,7 @@ def test_marked_tables_are_replaced_and_the_prose_kept():
 
 
 def test_every_marked_table_of_results_md_has_a_renderer():
-    from cgopt.experiments import paper, paper_tables
+    from cgopt_experiments import paper, paper_tables
 
     text = (Path(__file__).resolve().parents[2] / "docs" / "results.md").read_text()
     names = ex.tables.marked_names(text)
@@ -257,7 +257,7 @@ def test_every_marked_table_of_results_md_has_a_renderer():
 def test_paper_quick_subset_writes_the_same_tables_twice(tmp_path):
     # The paper command on a cheap subset, run twice from scratch: byte-identical tables and
     # docs/results.md (which keeps its prose: only the marked tables change).
-    from cgopt.experiments import cli
+    from cgopt_experiments import cli
 
     page = (Path(__file__).resolve().parents[2] / "docs" / "results.md").read_text()
     written = {}

@@ -1,0 +1,106 @@
+#pragma once
+/// @file
+/// Monte Carlo walks on freshly sampled stochastic terrain (stochastic_terrain.hpp), to compare
+/// with the mean first-passage time predicted by the chain on the mesh (docs/metastability.md).
+///
+/// Each walk draws its own terrain, step by step, from a generator seeded by (seed, walk index),
+/// so walks are independent, reproducible and identical for any number of threads (OpenMP over
+/// walks). The ground behind the stance toe is the ground the walker came from (carried from
+/// step to step), unless `reseat` is set: then after every step the state is put back on the
+/// ground a mesh node assumes, keeping (X2, X3, X4): the reference ground with one history node
+/// (the approximation the 3-D mesh makes, without the mesh's interpolation, so the two modes
+/// separate the two sources of error), the previous step's ground (the drawn value clamped to
+/// the samples' range) with more.
+///
+/// A walk ends at the first step that fails (steps_to_fall = successful steps + 1, the quantity
+/// the chain's MFPT counts), when the state leaves the mesh box and `mesh_exit_is_fall` is set
+/// (the chain's absorbing state), or after max_steps successful steps (censored).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cgopt/core/parameter_fields.hpp"
+#include "cgopt/mdp/mesh.hpp"
+#include "cgopt/model/action.hpp"
+#include "cgopt/model/action_set.hpp"
+#include "cgopt/model/model_params.hpp"
+#include "cgopt/simulation/step_simulator.hpp"
+#include "cgopt/terrain/stochastic_terrain.hpp"
+
+namespace cgopt {
+
+inline constexpr std::uint8_t kWalkCensored = 254;  ///< WalkOutcome::end: reached max_steps
+inline constexpr std::uint8_t kWalkLeftMesh = 250;  ///< the same code as transitions' kLeftMesh
+
+/// What the walker does at each step: a fixed action, or the action of the nearest node of a
+/// policy on the stochastic mesh (coordinates clamped into the mesh box; X1m is the history
+/// coordinate of the previous step's drawn value).
+struct WalkPolicy {
+  Action fixed;
+  MeshSpec mesh;                     ///< stochastic_mesh(mesh, history_nodes) is applied to it
+  ActionSet actions;                 ///< with `policy`
+  std::vector<std::int32_t> policy;  ///< empty: always `fixed`
+};
+
+struct StochasticWalkParams {
+  int walks = 1000;
+  std::int64_t max_steps = 100000;
+  bool reseat = false;
+  bool mesh_exit_is_fall = false;
+  int threads = 0;  ///< 0: OpenMP's default
+
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using P = StochasticWalkParams;
+    visit(&P::walks, Field{"walks", "Monte Carlo walks"}.between(1, 100000000));
+    visit(&P::max_steps,
+          Field{"max_steps", "a walk stops (censored) after this many steps"}.between(1, 1e12));
+    visit(&P::reseat, Field{"reseat",
+                            "put the state back on the ground a mesh node assumes after each "
+                            "step (the mesh's approximation without its interpolation)"});
+    visit(&P::mesh_exit_is_fall,
+          Field{"mesh_exit_is_fall", "end a walk when its state leaves the mesh box (as the chain does)"});
+    visit(&P::threads, Field{"threads", "OpenMP threads (0: all cores)"}.between(0, 1024).not_in_config());
+  }
+  void validate() const { validate_fields(*this, "walks"); }
+};
+
+/// One walk's result.
+struct WalkOutcome {
+  std::int64_t steps_to_fall = 0;  ///< steps attempted: successful steps + 1 unless censored
+  double distance = 0.0;           ///< [m] along x
+  double time = 0.0;               ///< [s]
+  std::uint8_t end = 0;            ///< StepFailure code, kWalkLeftMesh or kWalkCensored
+};
+
+/// The walks' steps to fall as a Monte Carlo estimate of the MFPT. With `skip` = k > 0, only the
+/// walks still standing after k steps count, and each counts its steps to fall beyond k: once k
+/// exceeds a few mixing times this estimates the MFPT from the quasi-stationary distribution,
+/// 1 / (1 - lambda_2), as the full mean estimates the MFPT from the start.
+struct WalkSummary {
+  double mean = 0.0;          ///< mean steps to fall (beyond `skip`)
+  double half_width = 0.0;    ///< 95 % confidence half-width (normal approximation, sample SD)
+  std::int64_t walks = 0;     ///< walks counted
+  std::int64_t censored = 0;  ///< of them, walks that reached max_steps: the mean is then a lower bound
+  double speed = 0.0;         ///< total distance / total time of the walks counted [m/s]
+  std::int64_t skip = 0;
+};
+WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks, std::int64_t skip = 0);
+/// A walk's end as text: a StepFailure name, "left_mesh" or "censored".
+std::string walk_end_name(std::uint8_t end);
+
+/// Throws std::invalid_argument unless `start`'s (X2, X3, X4) is a post-collision state on the
+/// reference ground that a step can begin from (StepSimulator::check_start_state).
+void check_walk_start(const ModelParams& model, const ControlParams& control,
+                      const StochasticTerrainParams& terrain, const SimulatorParams& simulator,
+                      const MeshCoords& start);
+
+/// Runs the walks from `start` (X1m ignored) on the reference ground. Throws std::invalid_argument
+/// for bad parameters, a start state off the ground, or a policy not of the mesh's size.
+std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const ControlParams& control,
+                                              const StochasticTerrainParams& terrain,
+                                              const SimulatorParams& simulator, const MeshCoords& start,
+                                              const WalkPolicy& policy, const StochasticWalkParams& params);
+
+}  // namespace cgopt

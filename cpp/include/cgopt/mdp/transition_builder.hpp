@@ -1,0 +1,55 @@
+#pragma once
+/// @file
+/// Builds the MDP's transitions: for every mesh node and action, one simulated step.
+///
+/// OpenMP over nodes (dynamic schedule), one StepSimulator (so one integrator) per thread. Every
+/// row depends only on its node and action, so the result is identical for any number of threads.
+/// The swing up to the PD gate does not depend on alpha_des: it is integrated once per node and
+/// impulse (StepSimulator::begin) and continued for each alpha_des (StepSimulator::finish).
+///
+/// How nodes that no heel strike can produce are treated: a node is a post-collision state with
+/// both toes on the ground; with impulse P = 0 its step is simulated from it as it is. With P > 0
+/// the toe-off is applied to the rewound pre-collision state, and a node whose leading toe then
+/// moves away from the ground is a fall (airborne) for that impulse. Nodes whose toes cannot both
+/// touch the ground (farther apart than two legs) are falls for every action (kInvalidNode).
+///
+/// Faults: a step the integrator cannot finish is a kIntegratorFailure row (never an abort), and
+/// so is a step whose simulation throws (counted in BuildReport::exceptions); nothing thrown inside
+/// the parallel loop escapes it. The report names the lowest such row and its message.
+///
+/// Checkpoints (BuildOptions::checkpoint_path, see build_checkpoint.hpp): nodes are built in
+/// chunks of kBuildChunkNodes; every checkpoint_interval seconds, when the build is cancelled and
+/// when it ends, the chunks finished since the last write are appended to the checkpoint. A build
+/// that finds a checkpoint of the same identity builds only the nodes it lacks; rows depend only
+/// on their node and action, so a resumed build is bit-identical to an uninterrupted one.
+///
+/// Options and report: build_options.hpp. Inside (cpp/src/mdp): a node's rows are transition_rows.hpp, the
+/// chunks, threads, checkpoint writes and progress around them chunked_build.hpp.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cgopt/mdp/build_options.hpp"
+#include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/transitions.hpp"
+#include "cgopt/model/action_set.hpp"
+#include "cgopt/model/model_params.hpp"
+#include "cgopt/simulation/step_simulator.hpp"
+#include "cgopt/terrain/terrain.hpp"
+
+namespace cgopt {
+
+/// Canonical text naming everything a set of transitions depends on (stored in their files).
+std::string transitions_identity(const ModelParams& model, const ControlParams& control,
+                                 const Terrain& terrain, const SimulatorParams& simulator,
+                                 const MeshSpec& mesh, const ActionSet& actions);
+
+Transitions build_transitions(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                              const SimulatorParams& simulator, const MeshSpec& mesh,
+                              const ActionSet& actions, const BuildOptions& options = {});
+
+/// Number of rows per outcome code (index: StepFailure code, kLeftMesh, kInvalidNode; size 256).
+std::vector<std::int64_t> outcome_counts(const Transitions& transitions);
+
+}  // namespace cgopt

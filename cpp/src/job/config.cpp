@@ -1,0 +1,292 @@
+#include "cgopt/job/config.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include <ini.h>
+
+#include "cgopt/core/units.hpp"
+#include "cgopt/core/utf8.hpp"
+#include "cgopt/terrain/terrain_csv.hpp"
+
+namespace cgopt {
+namespace {
+
+/// One configuration key: how to read it from text and write it back, and its one-line help.
+struct Key {
+  std::string section, name, help;
+  std::function<void(Config&, const std::string&)> set;  // throws std::invalid_argument
+  std::function<std::string(const Config&)> get;
+};
+
+/// The INI key of one described field of the struct that `sub` reaches from a Config.
+template <class P, class Sub, class Get>
+Key key_of(const std::string& section, Sub sub, Get get, const Field& f) {
+  using T = field_type_t<P, Get>;
+  const auto ref = [sub, get](Config& c) -> T& { return std::invoke(get, sub(c)); };
+  Key k;
+  k.section = section;
+  k.name = std::string(f.name) + (f.degrees ? "_deg" : "");
+  k.help = field_summary<T>(f, /*ini_units=*/true);
+  k.set = [ref, f](Config& c, const std::string& text) {
+    if constexpr (std::is_floating_point_v<T>) {
+      if (f.degrees) {  // written in degrees, stored in radians
+        const double v = detail::parse_number(text) * kDeg;
+        detail::check_number(v, f, false, 1.0 / kDeg);
+        ref(c) = v;
+        return;
+      }
+    }
+    ref(c) = parse_field<T>(text, f);
+  };
+  k.get = [ref, f](const Config& c) -> std::string {
+    const T& v = ref(const_cast<Config&>(c));
+    if constexpr (std::is_floating_point_v<T>)
+      if (f.degrees) return detail::format_degrees(v);
+    return field_text(v, f);
+  };
+  return k;
+}
+
+/// Appends the keys of the fields `describe` lists (those read from INI files, not in `skip`).
+template <class P, class Sub, class Describe>
+void add_section(std::vector<Key>& table, const std::string& section, Sub sub, Describe describe,
+                 const std::vector<std::string>& skip = {}) {
+  describe([&](auto get, const Field& f) {
+    if (!f.config_key || std::find(skip.begin(), skip.end(), f.name) != skip.end()) return;
+    table.push_back(key_of<P>(section, sub, get, f));
+  });
+}
+
+/// A section holding every described field of the struct P that `sub` reaches.
+template <class P, class Sub>
+void add_struct(std::vector<Key>& table, const std::string& section, Sub sub,
+                const std::vector<std::string>& skip = {}) {
+  add_section<P>(
+      table, section, sub, [](auto&& visit) { P::describe_fields(visit); }, skip);
+}
+
+/// Every key, section by section. Each struct's description (parameter_fields.hpp) is the one
+/// place its keys, ranges and units are written.
+const std::vector<Key>& keys() {
+  static const std::vector<Key> table = [] {
+    std::vector<Key> t;
+    const auto whole = [](Config& c) -> Config& { return c; };
+    add_struct<ModelParams>(t, "model", [](Config& c) -> ModelParams& { return c.model; });
+    add_struct<ControlParams>(t, "control", [](Config& c) -> ControlParams& { return c.control; });
+    add_struct<TerrainConfig>(t, "terrain", [](Config& c) -> TerrainConfig& { return c.terrain; });
+    // The family's period and grade are the section's period and slope_deg.
+    add_struct<FamilySpec>(t, "terrain", [](Config& c) -> FamilySpec& { return c.terrain.family; },
+                           {"period", "grade_deg"});
+    add_struct<StochasticTerrainParams>(t, "stochastic",
+                                        [](Config& c) -> StochasticTerrainParams& { return c.stochastic; });
+    add_section<Config>(t, "stochastic", whole, [](auto&& visit) { Config::describe_stochastic(visit); });
+    add_struct<StochasticWalkParams>(t, "walks", [](Config& c) -> StochasticWalkParams& { return c.walks; });
+    add_struct<IntegratorParams>(t, "integrator",
+                                 [](Config& c) -> IntegratorParams& { return c.simulator.integrator; });
+    add_struct<SimulatorParams>(t, "simulator", [](Config& c) -> SimulatorParams& { return c.simulator; });
+    add_struct<Action>(t, "action", [](Config& c) -> Action& { return c.action; });
+    add_struct<MeshCoords>(t, "initial", [](Config& c) -> MeshCoords& { return c.initial; });
+    add_struct<TrialParams>(t, "trial", [](Config& c) -> TrialParams& { return c.trial; });
+    add_section<Config>(t, "trial", whole, [](auto&& visit) { Config::describe_trial(visit); });
+    add_struct<MeshSpec>(t, "mesh", [](Config& c) -> MeshSpec& { return c.mesh; });
+    add_struct<ActionGrid>(t, "actions", [](Config& c) -> ActionGrid& { return c.action_grid; });
+    add_struct<SolverParams>(t, "solver", [](Config& c) -> SolverParams& { return c.solver; });
+    add_section<Config>(t, "scan", whole, [](auto&& visit) { Config::describe_scan(visit); });
+    add_section<Config>(t, "output", whole, [](auto&& visit) { Config::describe_output(visit); });
+    return t;
+  }();
+  return table;
+}
+
+/// inih reads through this: it counts lines (the handler has no line number in Debian's build)
+/// and checks section headers as they pass (Debian's build does not report empty sections).
+struct ParseState {
+  Config* config;
+  std::string source;
+  const std::string* text;
+  std::size_t pos = 0;
+  int line = 0;
+  std::string error;  // first error, with file and line
+
+  std::string where() const { return source + ":" + std::to_string(line) + ": "; }
+};
+
+bool known_section(const std::string& section) {
+  for (const Key& k : keys())
+    if (k.section == section) return true;
+  return false;
+}
+
+char* read_line(char* str, int num, void* stream) {
+  auto* st = static_cast<ParseState*>(stream);
+  const std::string& text = *st->text;
+  if (st->pos >= text.size()) return nullptr;
+  std::size_t end = text.find('\n', st->pos);
+  end = end == std::string::npos ? text.size() : end + 1;
+  const std::size_t n = std::min<std::size_t>(end - st->pos, static_cast<std::size_t>(num - 1));
+  text.copy(str, n, st->pos);
+  str[n] = '\0';
+  st->pos += n;
+  ++st->line;
+  std::string trimmed(str);
+  trimmed.erase(0, trimmed.find_first_not_of(" \t\r\n"));
+  if (!trimmed.empty() && trimmed[0] == '[' && st->error.empty()) {
+    const std::size_t close = trimmed.find(']');
+    const std::string name = trimmed.substr(1, close == std::string::npos ? std::string::npos : close - 1);
+    if (!known_section(name)) st->error = st->where() + "unknown section [" + name + "]";
+  }
+  return str;
+}
+
+int on_entry(void* user, const char* section, const char* name, const char* value) {
+  auto* st = static_cast<ParseState*>(user);
+  if (!st->error.empty()) return 1;
+  for (const Key& k : keys()) {
+    if (k.section != section || k.name != name) continue;
+    try {
+      k.set(*st->config, value);
+    } catch (const std::invalid_argument& e) {
+      st->error = st->where() + "[" + section + "] " + name + ": " + e.what();
+    }
+    return 1;
+  }
+  std::string allowed;
+  for (const Key& k : keys())
+    if (k.section == section) allowed += (allowed.empty() ? "" : ", ") + k.name;
+  st->error = st->where() + "unknown key '" + name + "' in [" + section + "]" +
+              (allowed.empty() ? " (keys must follow a [section] header)" : " (allowed: " + allowed + ")");
+  return 1;
+}
+
+}  // namespace
+
+Terrain TerrainConfig::build() const {
+  if (stochastic())
+    throw std::invalid_argument(
+        "[terrain] type = stochastic has no fixed terrain (the ground is drawn at every step, [stochastic])");
+  try {
+    switch (type) {
+      case TerrainType::kPreset:
+        return terrain_preset(preset, family.scale).terrain;
+      case TerrainType::kCsv: {
+        if (csv.empty()) throw std::invalid_argument("the csv key must name a file");
+        const Terrain t = load_terrain_csv(csv, period);
+        return family.scale == 1.0 ? t : t.scaled_profile(family.scale);
+      }
+      case TerrainType::kStochastic:
+        break;    // refused above
+      default: {  // a family
+        FamilySpec spec = family;
+        spec.period = period;
+        spec.grade_deg = slope_deg;
+        return make_terrain(family_of(type), spec);
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("[terrain] type = " + enum_name(type) + ": " + e.what());
+  }
+  throw std::logic_error("TerrainConfig::build: unreachable");
+}
+
+Config Config::parse(const std::string& text, const std::string& source) {
+  if (const std::size_t bad = detail::first_bad_utf8(text); bad != std::string::npos)
+    throw ConfigError(source + ": line " + detail::line_and_column(text, bad) +
+                      ": not UTF-8 text (a NUL byte or an invalid UTF-8 sequence)");
+  Config c;
+  ParseState st{&c, source, &text, 0, 0, {}};
+  const int rc = ini_parse_stream(read_line, &st, on_entry, &st);
+  if (!st.error.empty()) throw ConfigError(st.error);
+  if (rc > 0)
+    throw ConfigError(source + ":" + std::to_string(rc) +
+                      ": malformed line (expected [section] or key = value)");
+  if (rc < 0) throw ConfigError(source + ": could not be read");
+  // A relative terrain CSV path is relative to the configuration file's folder.
+  if (!c.terrain.csv.empty() && std::filesystem::path(c.terrain.csv).is_relative() &&
+      std::filesystem::is_regular_file(source))
+    c.terrain.csv =
+        std::filesystem::absolute(std::filesystem::path(source).parent_path() / c.terrain.csv).string();
+  try {
+    c.actions = c.action_grid.build();
+    c.mesh.max[0] = c.terrain.period;  // X1m spans one terrain period
+    c.mesh.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source + ": " + e.what());
+  }
+  try {
+    c.model.validate();
+    c.control.validate();
+    c.simulator.validate();
+    c.action.validate();
+    c.trial.validate();
+    if (c.terrain.stochastic()) {
+      c.stochastic.validate();
+      c.walks.validate();
+      if (c.controller != ControllerKind::kFixed && c.controller != ControllerKind::kPolicyNearest)
+        throw std::invalid_argument(
+            "[trial] controller = " + to_string(c.controller) +
+            ": with [terrain] type = stochastic the walks use fixed (the [action]) or "
+            "policy_nearest (the policy at the nearest node)");
+      if (c.start_from_best_node)
+        throw std::invalid_argument(
+            "[trial] start = best_node: with [terrain] type = stochastic the walks start from [initial]");
+      try {
+        check_walk_start(c.model, c.control, c.stochastic, c.simulator, c.initial);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("[initial]: ") + e.what());
+      }
+    } else {
+      c.terrain.build();
+    }
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(source + ": " + e.what());
+  }
+  return c;
+}
+
+Config Config::load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the configuration file");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  return parse(buf.str(), path);
+}
+
+std::string Config::to_ini() const {
+  std::vector<std::string> sections;  // in order of first appearance
+  for (const Key& k : keys())
+    if (std::find(sections.begin(), sections.end(), k.section) == sections.end())
+      sections.push_back(k.section);
+  std::ostringstream out;
+  for (std::size_t i = 0; i < sections.size(); ++i) {
+    out << (i ? "\n" : "") << "[" << sections[i] << "]\n";
+    for (const Key& k : keys())
+      if (k.section == sections[i]) out << k.name << " = " << k.get(*this) << "    ; " << k.help << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace cgopt
+
+namespace cgopt {
+
+ActionSet ActionGrid::build() const {
+  const int na = alpha_count, ni = impulse_count;
+  if (na > 1 && !(alpha_max_deg > alpha_min_deg))
+    throw std::invalid_argument("actions: alpha_max_deg must exceed alpha_min_deg");
+  if (ni > 1 && !(impulse_max > impulse_min))
+    throw std::invalid_argument("actions: impulse_max must exceed impulse_min");
+  ActionSet a{ActionSet::linspace(alpha_min_deg * kDeg, alpha_max_deg * kDeg, na),
+              ActionSet::linspace(impulse_min, impulse_max, ni)};
+  a.validate();
+  return a;
+}
+
+}  // namespace cgopt

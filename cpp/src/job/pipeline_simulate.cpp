@@ -1,0 +1,58 @@
+// The pipeline's simulate stage: the configured trial and steps.csv.
+#include <algorithm>
+#include <chrono>
+#include <ostream>
+
+#include "cgopt/control/trial_metrics.hpp"
+#include "cgopt/core/run_files.hpp"
+#include "cgopt/core/units.hpp"
+#include "cgopt/job/controller_factory.hpp"
+
+#include "pipeline_stages.hpp"
+#include "stopwatch.hpp"
+
+namespace cgopt::detail {
+
+void simulate_stage(const Config& c, const Terrain& terrain, const std::shared_ptr<const PolicyTable>& table,
+                    const RunOptions& opt, const std::filesystem::path& dir, std::ostream& log,
+                    nlohmann::json& summary) {
+  StepSimulator sim(c.model, c.control, terrain, c.simulator);
+  const Controller controller = make_controller(c, sim, terrain, table);
+  MeshCoords start = c.initial;
+  if (c.start_from_best_node) {
+    const auto best = std::max_element(table->value.begin(), table->value.end()) - table->value.begin();
+    start = Mesh(c.mesh).node_coords(best);
+    summary["trial"]["start_node"] = best;
+  }
+  const WalkerState s0 = WalkerState::from_mesh(c.model, terrain, start);
+  const auto t0 = std::chrono::steady_clock::now();
+  const TrialResult r = run_trial(sim, s0, controller, c.trial);
+  write_file_atomically((dir / "steps.csv").string(), steps_csv(trial_table(r, c.model, terrain)));
+  const TrialMetrics tm = trial_metrics(r, terrain);
+  summary["trial"].update({{"controller", to_string(c.controller)},
+                           {"time", r.time},
+                           {"steps", r.successful_steps()},
+                           {"distance", r.distance},
+                           {"fell", r.fell},
+                           {"failure", to_string(r.failure)},
+                           {"speed", tm.speed},
+                           {"step_height_sd", tm.step_height_sd},
+                           {"step_length_mean", tm.step_length_mean},
+                           {"alpha_sd", tm.alpha_sd},
+                           {"alpha_des_mean", tm.alpha_des_mean},
+                           {"alpha_des_sd", tm.alpha_des_sd},
+                           {"seconds", seconds_since(t0)}});
+  if (opt.verbosity > 1)
+    for (std::size_t i = 0; i < r.steps.size(); ++i) {
+      const auto& st = r.steps[i];
+      log << "step " << i << " t=" << st.t_start << " x=" << st.outcome.start.x
+          << " len=" << st.outcome.distance << " alpha_des=" << st.action.alpha_des / kDeg << " deg "
+          << (st.outcome.ok ? "ok" : to_string(st.outcome.failure)) << "\n";
+    }
+  if (opt.verbosity > 0)
+    log << "trial (" << to_string(c.controller) << "): walked " << r.time << " s, " << r.successful_steps()
+        << " steps, " << r.distance << " m" << (r.fell ? ", fell: " + to_string(r.failure) : ", did not fall")
+        << "\n";
+}
+
+}  // namespace cgopt::detail

@@ -1,0 +1,78 @@
+#pragma once
+/// @file
+/// The stages of run_pipeline (pipeline.hpp), one function each, and the run folder they share.
+/// Each stage writes its files into the run folder `dir` and its part of summary.json into
+/// `summary`; `log` gets what RunOptions::verbosity asks for.
+
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cgopt/control/controllers.hpp"
+#include "cgopt/job/config.hpp"
+#include "cgopt/job/pipeline.hpp"
+#include "cgopt/mdp/transition_builder.hpp"
+#include "cgopt/mdp/transitions.hpp"
+#include "cgopt/terrain/terrain.hpp"
+
+namespace cgopt::detail {
+
+/// The run folder (RunOptions::output_dir, else the configuration's), created, with
+/// config.resolved.ini written into it.
+std::filesystem::path prepare_run_folder(const Config& c, const RunOptions& opt);
+
+/// What the build stage builds: the transitions' identity (the cache's key), its nodes and
+/// columns per node (for progress and messages), and the builder.
+struct TransitionsRecipe {
+  std::string identity;
+  std::int64_t nodes = 0;
+  int columns = 0;
+  std::function<Transitions(const BuildOptions&)> build;
+};
+
+/// Where a distributed run (RunOptions::processes) wants the rows after the build stage. One
+/// process gets every row either way.
+enum class RowsPlace {
+  kRoot,   ///< every row on rank 0, none elsewhere: in-process solvers and analyses
+  kRanks,  ///< each rank its block (partition_nodes): a PETSc solve, or a build alone
+};
+
+/// Build: the transitions from the cache when its identity matches, else built (only if
+/// `may_build`; else std::runtime_error) with a checkpoint and cached (one file, or in a
+/// distributed run a shard per rank and a manifest). Returns the rows `place` asks for.
+/// summary["transitions"]: where they came from, timings, size and outcome counts of every row.
+Transitions transitions_stage(const Config& c, const TransitionsRecipe& recipe, const RunOptions& opt,
+                              const std::filesystem::path& dir, std::ostream& log, nlohmann::json& summary,
+                              bool may_build, RowsPlace place);
+/// The build stage for the configured deterministic terrain.
+Transitions transitions_stage(const Config& c, const Terrain& terrain, const RunOptions& opt,
+                              const std::filesystem::path& dir, std::ostream& log, nlohmann::json& summary,
+                              bool may_build, RowsPlace place);
+
+/// type = stochastic ([stochastic], docs/metastability.md): the stochastic build (through the build
+/// stage); the policy (solve_stochastic_policy; controller = fixed: the [action]) and its
+/// first-passage analysis -> value.npy, policy.npy (not for a fixed action), mfpt.npy, qsd.npy,
+/// fall.npy, mfpt.json; the Monte Carlo walks of [walks] from [initial] -> walks.csv.
+/// summary["transitions"], ["stochastic"], ["mfpt"], ["walks"].
+void stochastic_stages(const Config& c, const RunOptions& opt, const std::filesystem::path& dir,
+                       std::ostream& log, nlohmann::json& summary);
+
+/// Solve: value iteration on T -> value.npy, policy.npy, walking.npy, residuals.npy;
+/// summary["solve"]. Returns the policy table the controllers use. With [solver] method = petsc
+/// in a distributed run every rank calls it with its block (RowsPlace::kRanks) and the other
+/// ranks get null after the solve; otherwise T holds every row.
+std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
+                                         const std::filesystem::path& dir, std::ostream& log,
+                                         nlohmann::json& summary);
+
+/// Simulate: the configured trial -> steps.csv; summary["trial"]. `table` is the solved policy
+/// (null if the controller needs none and the trial starts from [initial]).
+void simulate_stage(const Config& c, const Terrain& terrain, const std::shared_ptr<const PolicyTable>& table,
+                    const RunOptions& opt, const std::filesystem::path& dir, std::ostream& log,
+                    nlohmann::json& summary);
+
+}  // namespace cgopt::detail

@@ -1,0 +1,206 @@
+// The pipeline on stochastic terrain ([terrain] type = stochastic): the stochastic build, the
+// policy and its first-passage analysis, and the Monte Carlo walks that check the prediction.
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "cgopt/control/stochastic_walks.hpp"
+#include "cgopt/core/parameter_json.hpp"
+#include "cgopt/core/run_files.hpp"
+#include "cgopt/mdp/stochastic/first_passage.hpp"
+#include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
+#include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
+
+#include "pipeline_stages.hpp"
+#include "stopwatch.hpp"
+
+namespace cgopt::detail {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+/// A number for JSON: infinities (a chain that never falls) as null.
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+StochasticTransitions stochastic_build(const Config& c, const ActionSet& actions, const RunOptions& opt,
+                                       const fs::path& dir, std::ostream& log, json& summary, bool may_build,
+                                       RowsPlace place) {
+  const StochasticTerrainParams& p = c.stochastic;
+  TransitionsRecipe recipe;
+  recipe.identity = stochastic_transitions_identity(c.model, c.control, p, c.simulator, c.mesh, actions);
+  recipe.nodes = stochastic_mesh(c.mesh, p.history_nodes).num_nodes();
+  recipe.columns = actions.size() * p.samples;
+  recipe.build = [&](const BuildOptions& bo) {
+    return build_stochastic_transitions(c.model, c.control, p, c.simulator, c.mesh, actions, bo).samples;
+  };
+  StochasticTransitions st;
+  st.samples = transitions_stage(c, recipe, opt, dir, log, summary, may_build, place);
+  st.terrain = terrain_samples(p);
+  st.num_actions = actions.size();
+  return st;
+}
+
+/// The first-passage analysis of one policy's chain (at gamma = 1, or kStepsDiscount where a set of
+/// nodes never falls), and mfpt.json's entry for it; `start` is the per-node MFPT interpolated at
+/// [initial] on the node's reference ground (NaN outside the mesh).
+ChainAnalysis analyse_policy(const Config& c, const StochasticMdp& mdp, const StochasticPolicy& sol,
+                             json& entry, double& start, std::ostream& log) {
+  const SparseChain Q = policy_chain(mdp, sol.policy);
+  ChainAnalysis a;
+  try {
+    a = analyse_chain(Q, 1.0);
+  } catch (const std::domain_error&) {  // a set of nodes that never falls: counted to 1e9 steps
+    a = analyse_chain(Q, kStepsDiscount);
+  }
+  const Mesh mesh(stochastic_mesh(c.mesh, c.stochastic.history_nodes));
+  Barycentric b;
+  start = std::numeric_limits<double>::quiet_NaN();
+  if (mesh.interpolate(std::array<double, kMeshDims>{history_coordinate(c.stochastic, c.stochastic.mean()),
+                                                     c.initial.x2, c.initial.dtheta1, c.initial.dtheta2},
+                       b)) {
+    start = 0.0;
+    for (int v = 0; v < kSimplexVertices; ++v) start += b.weight[v] * a.mfpt[b.node[v]];
+  } else {
+    log << "warning: [initial] lies outside the mesh: no predicted MFPT at the start\n";
+  }
+  entry["policy_iterations"] = sol.iterations;
+  entry["mfpt_discount"] = a.gamma;
+  entry["lambda2"] = a.spectrum.lambda2;
+  entry["lambda3"] = a.spectrum.lambda3;
+  entry["mfpt_eigen"] = finite_or_null(a.spectrum.mfpt());
+  entry["mfpt_qsd_linear"] = a.mfpt_qsd();
+  entry["mixing_time"] = finite_or_null(a.spectrum.mixing_time());
+  entry["mfpt_max"] = a.mfpt_max();
+  entry["mfpt_start"] = finite_or_null(start);
+  entry["fall_probability_qsd"] = a.fall_probability_qsd();
+  entry["spectrum_residual"] = a.spectrum.residual;
+  return a;
+}
+
+void write_walks_csv(const fs::path& path, const std::vector<WalkOutcome>& walks) {
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "walk,steps_to_fall,distance,time,end\n";
+  for (std::size_t i = 0; i < walks.size(); ++i)
+    csv << i << "," << walks[i].steps_to_fall << "," << walks[i].distance << "," << walks[i].time << ","
+        << walk_end_name(walks[i].end) << "\n";
+  write_file_atomically(path.string(), csv.str());
+}
+}  // namespace
+
+void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& dir, std::ostream& log,
+                       json& summary) {
+  // A fixed action ([action]) is a one-action MDP whose chain is analysed as it is; a policy
+  // controller gets the distance-optimal policy and, with objective = steps, the MFPT-optimal one
+  // (Config::parse allows no other controller).
+  const bool fixed = c.controller == ControllerKind::kFixed;
+  const ActionSet actions = fixed ? ActionSet{{c.action.alpha_des}, {c.action.impulse}} : c.actions;
+  const std::string chosen_name = fixed ? "fixed" : enum_name(c.stochastic_objective);
+  summary["stochastic"] = fields_json(c.stochastic);
+  summary["stochastic"]["objective"] = chosen_name;
+  const bool solve = opt.solve || (opt.simulate && !fixed);
+  std::vector<std::int32_t> policy;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double predicted = nan, mixing = nan, mfpt_eigen = nan;  // of the chosen policy
+  if (opt.build || solve) {
+    // The analysis runs in one process (rank 0); a build alone leaves each rank's rows where they are.
+    const StochasticTransitions st = stochastic_build(c, actions, opt, dir, log, summary, opt.build,
+                                                      solve ? RowsPlace::kRoot : RowsPlace::kRanks);
+    if (!is_root(opt.processes.get())) return;  // rank 0 alone runs the later stages
+    if (solve) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const StochasticMdp mdp = merge_terrain_samples(st);
+      std::vector<std::pair<std::string, StochasticPolicy>> sols;
+      if (fixed) {
+        sols.emplace_back("fixed", StochasticPolicy{std::vector<std::int32_t>(mdp.num_nodes, 0), {}, 0});
+      } else {
+        sols.emplace_back("distance",
+                          solve_stochastic_policy(mdp, StochasticObjective::kDistance, c.solver.gamma));
+        if (c.stochastic_objective == StochasticObjective::kSteps)
+          sols.emplace_back("steps", solve_stochastic_policy(mdp, StochasticObjective::kSteps, kStepsDiscount,
+                                                             sols[0].second.policy));
+      }
+      json report;
+      report["nodes"] = mdp.num_nodes;
+      report["actions"] = mdp.num_actions;
+      report["samples"] = st.num_samples();
+      report["objective"] = chosen_name;
+      ChainAnalysis chosen_chain;  // of the last policy analysed: the chosen one
+      std::vector<double> starts;
+      for (const auto& [name, sol] : sols) {
+        starts.push_back(nan);
+        chosen_chain = analyse_policy(c, mdp, sol, report[name], starts.back(), log);
+      }
+      const StochasticPolicy& chosen = sols.back().second;
+      if (sols.size() == 2 && std::isfinite(starts[0]) && std::isfinite(starts[1]) && starts[0] > 0)
+        report["mfpt_gain_at_start"] = starts[1] / starts[0];
+      report["seconds"] = seconds_since(t0);
+      predicted = starts.back();
+      const ChainSpectrum& spectrum = chosen_chain.spectrum;
+      mixing = spectrum.mixing_time();
+      mfpt_eigen = spectrum.mfpt();
+      const auto n = static_cast<std::int64_t>(mdp.num_nodes);
+      if (!fixed) {
+        write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
+        write_file_atomically((dir / "policy.npy").string(), npy_bytes(chosen.policy, {n}));
+      }
+      write_file_atomically((dir / "mfpt.npy").string(), npy_bytes(chosen_chain.mfpt, {n}));
+      write_file_atomically((dir / "qsd.npy").string(), npy_bytes(spectrum.qsd, {n}));
+      write_file_atomically((dir / "fall.npy").string(), npy_bytes(chosen_chain.fall, {n}));
+      write_file_atomically((dir / "mfpt.json").string(), report.dump(2) + "\n");
+      summary["mfpt"] = report;
+      if (opt.verbosity > 0)
+        log << "solve: "
+            << (fixed ? "the fixed action"
+                      : chosen_name + "-optimal policy (" + std::to_string(chosen.iterations) +
+                            " policy iterations)")
+            << ": lambda2 " << spectrum.lambda2 << ", MFPT " << spectrum.mfpt() << " steps from the QSD, "
+            << predicted << " from [initial], mixing time " << spectrum.mixing_time() << " steps\n";
+      policy = chosen.policy;
+    }
+  }
+  if (!opt.simulate || !is_root(opt.processes.get())) return;
+  WalkPolicy wp;
+  wp.fixed = c.action;
+  if (!fixed) {
+    wp.mesh = c.mesh;
+    wp.actions = c.actions;
+    wp.policy = policy;
+  }
+  StochasticWalkParams params = c.walks;
+  params.threads = opt.threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<WalkOutcome> walks =
+      run_stochastic_walks(c.model, c.control, c.stochastic, c.simulator, c.initial, wp, params);
+  write_walks_csv(dir / "walks.csv", walks);
+  const WalkSummary s = summarise_walks(walks);
+  summary["walks"] = {{"walks", s.walks},
+                      {"mean_steps_to_fall", s.mean},
+                      {"ci95", {s.mean - s.half_width, s.mean + s.half_width}},
+                      {"censored", s.censored},
+                      {"speed", s.speed},
+                      {"controller", fixed ? "fixed" : "policy_nearest"},
+                      {"seconds", seconds_since(t0)}};
+  if (std::isfinite(predicted)) summary["walks"]["mfpt_predicted"] = predicted;
+  if (std::isfinite(mixing)) {
+    // The walks still standing after 5 mixing times: their further steps estimate 1 / (1 - lambda_2).
+    const WalkSummary late = summarise_walks(walks, static_cast<std::int64_t>(std::ceil(5.0 * mixing)));
+    summary["walks"]["after_mixing"] = {{"skip", late.skip},
+                                        {"walks", late.walks},
+                                        {"mean_further_steps", late.mean},
+                                        {"ci95", {late.mean - late.half_width, late.mean + late.half_width}},
+                                        {"mfpt_eigen_predicted", finite_or_null(mfpt_eigen)}};
+  }
+  if (opt.verbosity > 0) {
+    log << "walks: " << s.walks << " walks on fresh terrain, mean " << s.mean << " +- " << s.half_width
+        << " steps to fall (95 %), " << s.censored << " censored";
+    if (std::isfinite(predicted)) log << "; the chain predicts " << predicted;
+    log << "\n";
+  }
+}
+
+}  // namespace cgopt::detail

@@ -1,0 +1,185 @@
+#include "cgopt/mdp/stochastic/first_passage.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/SparseLU>
+
+namespace cgopt {
+namespace {
+using ColMajor = Eigen::SparseMatrix<double>;
+using LU = Eigen::SparseLU<ColMajor>;
+
+/// sigma I - M, factorised.
+bool factorise(LU& lu, const ColMajor& M, double sigma) {
+  ColMajor S(M.rows(), M.cols());
+  S.setIdentity();
+  S = sigma * S - M;
+  lu.compute(S);
+  return lu.info() == Eigen::Success;
+}
+
+/// The Perron vector of M (>= 0, sums to 1) by inverse iteration with the factorised sigma I - M;
+/// returns the residual || M v - lambda v ||_1 of the returned v and sets lambda and the iteration
+/// count. Stops at `tolerance`, or once 20 iterations in a row fail to lower the best residual by
+/// 0.1 % (rounding's floor); the rate is (sigma - lambda) / |sigma - mu|, so rates up to 0.999 keep
+/// going and 10 000 iterations reach 1e-12 for rates up to 0.997.
+double inverse_iteration(const LU& lu, const ColMajor& M, Eigen::VectorXd& v, double& lambda, int& iterations,
+                         double tolerance) {
+  const Eigen::Index n = M.rows();
+  v = Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n));
+  Eigen::VectorXd best_v = v;
+  double best = std::numeric_limits<double>::infinity(), best_lambda = 0.0;
+  int stalled = 0;
+  for (iterations = 1; iterations <= 10000; ++iterations) {
+    Eigen::VectorXd w = lu.solve(v);
+    w = w.cwiseAbs();  // (sigma I - M)^-1 >= 0 for sigma > lambda_2: only rounding makes a sign
+    const double sum = w.sum();
+    if (!(sum > 0.0) || !std::isfinite(sum)) break;
+    v = w / sum;
+    const Eigen::VectorXd Mv = M * v;
+    lambda = Mv.sum();
+    const double residual = (Mv - lambda * v).lpNorm<1>();
+    if (residual < 0.999 * best) {
+      stalled = 0;
+    } else if (++stalled >= 20) {
+      break;
+    }
+    if (residual < best) best = residual, best_v = v, best_lambda = lambda;
+    if (residual <= tolerance) break;
+  }
+  v = best_v;
+  lambda = best_lambda;
+  return best;
+}
+}  // namespace
+
+void validate_chain(const SparseChain& Q) {
+  if (Q.rows() != Q.cols())
+    throw std::invalid_argument("chain: Q must be square, got " + std::to_string(Q.rows()) + " x " +
+                                std::to_string(Q.cols()));
+  for (Eigen::Index r = 0; r < Q.outerSize(); ++r) {
+    double sum = 0.0;
+    for (SparseChain::InnerIterator it(Q, r); it; ++it) {
+      if (!(it.value() >= 0.0) || !std::isfinite(it.value()))
+        throw std::invalid_argument("chain: Q has a negative or non-finite entry in row " +
+                                    std::to_string(r));
+      sum += it.value();
+    }
+    if (sum > 1.0 + 1e-9)
+      throw std::invalid_argument("chain: row " + std::to_string(r) + " of Q sums to " + std::to_string(sum) +
+                                  " > 1");
+  }
+}
+
+std::vector<double> mfpt_per_state(const SparseChain& Q, double gamma) {
+  validate_chain(Q);
+  if (!(gamma > 0.0 && gamma <= 1.0))
+    throw std::invalid_argument("mfpt: gamma must lie in (0, 1], got " + std::to_string(gamma));
+  const Eigen::Index n = Q.rows();
+  LU lu;
+  const ColMajor M = gamma * ColMajor(Q);
+  const char* never = "mfpt: I - Q is singular: some nodes never fall; use gamma < 1";
+  if (!factorise(lu, M, 1.0)) throw std::domain_error(never);
+  const Eigen::VectorXd m = lu.solve(Eigen::VectorXd::Ones(n));
+  if (lu.info() != Eigen::Success || !m.allFinite() || (n > 0 && m.minCoeff() < 1.0 - 1e-9))
+    throw std::domain_error(never);
+  return {m.data(), m.data() + n};
+}
+
+double ChainSpectrum::mfpt() const {
+  return lambda2 >= 1.0 ? std::numeric_limits<double>::infinity() : 1.0 / (1.0 - lambda2);
+}
+
+double ChainSpectrum::mixing_time() const {
+  if (lambda3 <= 0.0) return 0.0;
+  if (lambda3 >= lambda2) return std::numeric_limits<double>::infinity();
+  return 1.0 / std::log(lambda2 / lambda3);
+}
+
+ChainSpectrum chain_spectrum(const SparseChain& Q, double tolerance) {
+  validate_chain(Q);
+  ChainSpectrum out;
+  const Eigen::Index n = Q.rows();
+  if (n == 0) return out;
+  const ColMajor Qc(Q);
+  const ColMajor Qt(Q.transpose());
+  // The shift: 1, or just above where lambda_2 = 1 makes I - Q singular.
+  LU lu;
+  if (!factorise(lu, Qt, 1.0) && !factorise(lu, Qt, 1.0 + 1e-9))
+    throw std::runtime_error("chain_spectrum: sigma I - Q is singular for sigma = 1 and 1 + 1e-9");
+  Eigen::VectorXd u;  // the QSD
+  out.residual = inverse_iteration(lu, Qt, u, out.lambda2, out.iterations, tolerance);
+  if (!(out.residual <= std::sqrt(tolerance)))
+    throw std::runtime_error("chain_spectrum: inverse iteration stopped at residual " +
+                             std::to_string(out.residual) + " (tolerance " + std::to_string(tolerance) + ")");
+  out.qsd.assign(u.data(), u.data() + n);
+  if (n < 2) return out;
+  // |lambda_3|: the growth rate of Q on {x : u . x = 0}, which Q maps into itself (u Q = lambda_2 u).
+  // Rounding brings back a component along the Perron vector; it is projected out (along the
+  // ones vector, u . 1 = 1) after every product.
+  Eigen::VectorXd x(n);
+  for (Eigen::Index i = 0; i < n; ++i) x[i] = std::sin(1.0 + 12.9898 * static_cast<double>(i));
+  const auto project = [&](Eigen::VectorXd& y) { y.array() -= u.dot(y); };
+  project(x);
+  double norm = x.norm();
+  if (!(norm > 0.0)) return out;
+  x /= norm;
+  std::vector<double> log_growth{0.0};  // cumulative sum of log growth
+  double previous = -1.0;
+  for (int k = 1; k <= 4096; ++k) {
+    Eigen::VectorXd y = Qc * x;
+    project(y);
+    norm = y.norm();
+    if (!(norm > 1e-300)) {  // Q is nilpotent on the complement
+      out.lambda3 = 0.0;
+      return out;
+    }
+    log_growth.push_back(log_growth.back() + std::log(norm));
+    x = y / norm;
+    if (k >= 2 && (k & (k - 1)) == 0) {  // k a power of two: the rate over the second half
+      const double rate = std::exp((log_growth[k] - log_growth[k / 2]) / (k / 2));
+      out.lambda3 = rate;
+      if (previous >= 0.0 && std::abs(rate - previous) <= 1e-12 * rate) break;
+      previous = rate;
+    }
+  }
+  return out;
+}
+
+double ChainAnalysis::mfpt_qsd() const {
+  double s = 0.0;
+  for (std::size_t i = 0; i < mfpt.size(); ++i) s += spectrum.qsd[i] * mfpt[i];
+  return s;
+}
+
+double ChainAnalysis::mfpt_max() const {
+  double m = 0.0;
+  for (double v : mfpt) m = std::max(m, v);
+  return m;
+}
+
+double ChainAnalysis::fall_probability_qsd() const {
+  double s = 0.0;
+  for (std::size_t i = 0; i < fall.size(); ++i) s += spectrum.qsd[i] * fall[i];
+  return s;
+}
+
+ChainAnalysis analyse_chain(const SparseChain& Q, double gamma) {
+  ChainAnalysis a;
+  a.gamma = gamma;
+  a.mfpt = mfpt_per_state(Q, gamma);
+  a.spectrum = chain_spectrum(Q);
+  a.fall.assign(static_cast<std::size_t>(Q.rows()), 0.0);
+  for (Eigen::Index r = 0; r < Q.outerSize(); ++r) {
+    double sum = 0.0;
+    for (SparseChain::InnerIterator it(Q, r); it; ++it) sum += it.value();
+    a.fall[r] = std::clamp(1.0 - sum, 0.0, 1.0);
+  }
+  return a;
+}
+
+}  // namespace cgopt

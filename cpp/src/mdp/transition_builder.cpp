@@ -1,0 +1,80 @@
+#include "cgopt/mdp/transition_builder.hpp"
+
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include <omp.h>
+
+#include "cgopt/core/version.hpp"
+
+#include "chunked_build.hpp"
+#include "transition_rows.hpp"
+
+namespace cgopt {
+
+std::string transitions_identity(const ModelParams& model, const ControlParams& control,
+                                 const Terrain& terrain, const SimulatorParams& sim, const MeshSpec& mesh,
+                                 const ActionSet& actions) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "cgopt-transitions format=1 cgopt=" << kVersion << "\n";
+  s << "model " << fields_text(model) << "\n";
+  s << "control " << fields_text(control) << "\n";
+  s << "terrain period=" << terrain.period() << " grade=" << terrain.grade() << " knots=";
+  for (std::size_t i = 0; i < terrain.knot_x().size(); ++i)
+    s << (i ? "," : "") << terrain.knot_x()[i] << ":" << terrain.knot_h()[i];
+  s << " gaps=";
+  for (std::size_t i = 0; i < terrain.gaps().size(); ++i)
+    s << (i ? "," : "") << terrain.gaps()[i].start << ":" << terrain.gaps()[i].end;
+  s << " steps=";
+  for (std::size_t i = 0; i < terrain.steps().size(); ++i)
+    s << (i ? "," : "") << terrain.steps()[i].x << ":" << terrain.steps()[i].jump;
+  s << "\n";
+  s << "simulator " << fields_text(sim.integrator) << " " << fields_text(sim) << "\n";
+  s << "mesh " << mesh.describe() << "\n";
+  s << "actions " << actions.describe() << "\n";
+  return s.str();
+}
+
+Transitions build_transitions(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                              const SimulatorParams& simulator, const MeshSpec& mesh_spec,
+                              const ActionSet& actions, const BuildOptions& options) {
+  model.validate();
+  control.validate();
+  simulator.validate();
+  actions.validate();
+  const Mesh mesh(mesh_spec);
+  if (std::abs(mesh_spec.period() - terrain.period()) > 1e-12 * terrain.period()) {
+    std::ostringstream s;
+    s << "mesh x1 range [0, " << mesh_spec.period() << ") must equal the terrain period " << terrain.period();
+    throw std::invalid_argument(s.str());
+  }
+  Transitions T;
+  detail::size_for_build(T, mesh.num_nodes(), actions.size(), options);
+  T.identity = transitions_identity(model, control, terrain, simulator, mesh_spec, actions);
+
+  BuildReport local_report;
+  BuildReport& report = options.report ? *options.report : local_report;
+  report = BuildReport{};
+  detail::ChunkedBuild chunks(T, options, report);
+
+  // One simulator (one integrator) per thread, made here so a setup error throws outside OpenMP.
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  std::vector<std::unique_ptr<StepSimulator>> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.push_back(std::make_unique<StepSimulator>(model, control, terrain, simulator));
+  const detail::NodeRows rows(model, mesh, actions, T);
+  detail::build_node_rows(
+      chunks, report, threads,
+      [&](int thread, std::int64_t k, detail::RowFaults& faults) { rows.build(*pool[thread], k, faults); });
+  return T;
+}
+
+std::vector<std::int64_t> outcome_counts(const Transitions& t) {
+  std::vector<std::int64_t> counts(256, 0);
+  for (std::uint8_t o : t.outcome) ++counts[o];
+  return counts;
+}
+
+}  // namespace cgopt

@@ -1,0 +1,112 @@
+#include "cgopt/model/swing_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cgopt/model/compass_gait.hpp"
+
+#include "fast_sincos.hpp"
+
+namespace cgopt {
+
+double SwingSystem::torque(const SwingVector& y) const {
+  if (phase == SwingPhase::kPassive) return 0.0;
+  const double alpha = y[1] - M_PI;
+  return control->kp * (alpha_des - alpha) - control->kd * y[3];
+}
+
+void SwingSystem::rhs(const SwingVector& y, SwingVector& dy) const {
+  dy[0] = y[2];
+  dy[1] = y[3];
+  accelerations(*model, y[0], y[1], y[2], y[3], torque(y), dy[2], dy[3]);
+}
+
+double SwingSystem::swing_toe_dx(const SwingVector& y) const {
+  const double l = model->leg_length();
+  return l * (std::cos(y[0]) + std::cos(y[0] + y[1]));
+}
+
+namespace {
+/// The swing toe relative to the stance toe: dx [m] and clearance above the terrain [m].
+struct SwingToe {
+  double dx, clearance;
+};
+/// The swing toe given sin and cos of theta1 (shared with the hip clearance in events()).
+SwingToe swing_toe_with(const SwingSystem& sys, const SwingVector& y, double s1, double c1) {
+  const double l = sys.model->leg_length();
+  double sphi, cphi;
+  fast_sincos(y[0] + y[1], sphi, cphi);
+  const double dx = l * (c1 + cphi);
+  const double h = sys.toe_y + l * (s1 + sphi);
+  return {dx, h - sys.terrain->height(sys.toe_x + dx)};
+}
+double swing_toe_clearance_with(const SwingSystem& sys, const SwingVector& y, double s1, double c1) {
+  return swing_toe_with(sys, y, s1, c1).clearance;
+}
+double extension_margin_with(const SwingSystem& sys, const SwingVector& y, double s1, double c1) {
+  const SwingToe toe = swing_toe_with(sys, y, s1, c1);
+  return std::min(toe.dx, toe.clearance);
+}
+}  // namespace
+
+double SwingSystem::swing_toe_clearance(const SwingVector& y) const {
+  double s1, c1;
+  fast_sincos(y[0], s1, c1);
+  return swing_toe_clearance_with(*this, y, s1, c1);
+}
+
+double SwingSystem::extension_margin(const SwingVector& y) const {
+  double s1, c1;
+  fast_sincos(y[0], s1, c1);
+  return extension_margin_with(*this, y, s1, c1);
+}
+
+int SwingSystem::graze_event() const {
+  switch (phase) {
+    case SwingPhase::kPassive:
+      return -1;
+    case SwingPhase::kRetracted:
+      return kExtensionEvent;
+    case SwingPhase::kControlled:
+      return kStrikeEvent;
+  }
+  return -1;
+}
+
+double SwingSystem::graze_function(const SwingVector& y) const {
+  return phase == SwingPhase::kRetracted ? extension_margin(y) : swing_toe_clearance(y);
+}
+
+void SwingSystem::events(const SwingVector& y, std::array<double, kNumEvents>& g) const {
+  const double l = model->leg_length();
+  double s1, c1;  // one sincos for both clearances
+  fast_sincos(y[0], s1, c1);
+  const double hip_clearance = toe_y + l * s1 - terrain->height(toe_x + l * c1);
+  switch (phase) {
+    case SwingPhase::kPassive:
+      g[0] = y[0] - M_PI / 2;
+      g[1] = y[2];
+      g[3] = 1.0;
+      g[4] = M_PI - y[0];
+      break;
+    case SwingPhase::kRetracted:
+      g[0] = 1.0;
+      g[1] = y[0] - M_PI / 2;
+      g[3] = extension_margin_with(*this, y, s1, c1);
+      g[4] = y[0];
+      break;
+    case SwingPhase::kControlled:
+      g[0] = swing_toe_clearance_with(*this, y, s1, c1);
+      g[1] = y[0] - M_PI / 2;
+      g[3] = watch_crossing ? y[1] - M_PI : 1.0;  // alpha: the swing leg passes the stance leg
+      g[4] = y[0];
+      break;
+  }
+  g[2] = hip_clearance;
+}
+
+bool SwingSystem::fires(int e, double g0, double g1) const {
+  return kDirections[e] < 0 ? (g0 >= 0.0 && g1 < 0.0) : (g0 <= 0.0 && g1 > 0.0);
+}
+
+}  // namespace cgopt

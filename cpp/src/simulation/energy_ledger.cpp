@@ -1,0 +1,41 @@
+#include "cgopt/simulation/energy_ledger.hpp"
+
+#include "cgopt/model/compass_gait.hpp"
+#include "cgopt/model/impact.hpp"
+#include "cgopt/model/toe_off.hpp"
+
+namespace cgopt {
+
+StepEnergy step_energy(const ModelParams& model, const Terrain& terrain, const StepOutcome& o,
+                       double impulse) {
+  StepEnergy e;
+  const WalkerState& s = o.start;
+  const double toe_y = terrain.height(s.x);
+  // s- stands on s's swing toe: its height from the geometry (not the terrain, which a mesh state
+  // touches only to kGroundTolerance), so that both sides of the strike use one set of heights.
+  const double pre_toe_y = walker_points(model, s, toe_y).swing_toe.y();
+  const WalkerState pre = rewind(model, s);
+  auto energy = [&model](const WalkerState& w, double y) {
+    return kinetic_energy(model, w) + potential_energy(model, w, y);
+  };
+  e.pre_strike = energy(pre, pre_toe_y);
+  if (o.failure == StepFailure::kAirborne) {
+    e.toe_off_work = e.collision_loss = e.hip_work = 0.0;
+    e.launch_kinetic = kinetic_energy(model, pre);
+    e.launch_potential = potential_energy(model, pre, pre_toe_y);
+    e.end = e.pre_strike;
+    return e;
+  }
+  const Eigen::Vector2d lead_normal(-terrain.slope(s.x), 1.0), trail_normal(-terrain.slope(pre.x), 1.0);
+  const ToeOffStrike strike = toe_off_strike(model, pre, impulse, lead_normal, trail_normal);
+  e.toe_off_work = strike.toe_off_work;
+  e.collision_loss = strike.collision_loss;
+  e.launch_kinetic = kinetic_energy(model, o.launch);
+  e.launch_potential = potential_energy(model, o.launch, toe_y);
+  e.hip_work = o.hip_work;
+  e.end = energy(o.end, toe_y);
+  if (o.ok) e.rise = walker_points(model, o.end, toe_y).swing_toe.y() - toe_y;
+  return e;
+}
+
+}  // namespace cgopt

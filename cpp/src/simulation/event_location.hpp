@@ -1,0 +1,164 @@
+#pragma once
+/// @file
+/// What the integrators do with their dense output, shared by both: event location (sign changes
+/// at the ends of a step, interior samples of the graze function, bracketed root refinement), the
+/// hip torque's work, and trajectory samples.
+
+#include <array>
+#include <cmath>
+#include <optional>
+
+#include "cgopt/model/swing_system.hpp"
+#include "cgopt/simulation/swing_integrator.hpp"
+
+namespace cgopt {
+
+/// Below this an event function's value at the start of a step is taken as zero (see at_start).
+inline constexpr double kStartZero = 1e-12;
+
+struct EventHit {
+  int event = -1;
+  double t = 0.0;
+  SwingVector y{};
+};
+
+/// The root of event `e` in [ta, tb], where it fires between g(ta) = ga and g(tb) = gb, refined on
+/// the interpolant `interp(t, y)` by the Illinois method, with a bisection whenever the bracket
+/// fails to halve, until the bracket is below 1e-13 s (the hit is then its fired end) or g
+/// vanishes to rounding at a point where the event has fired (the hit is that point; a point at
+/// rounding level on the other side, as next to a phase restart, is not a root).
+template <class Interpolate>
+EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, double tb, double gb,
+                      Interpolate&& interp) {
+  std::array<double, SwingSystem::kNumEvents> g{};
+  SwingVector y{};
+  int side = 0;
+  double t_hit = tb;  // the fired end of the bracket, or a point where g vanished to rounding
+  for (int it = 0; it < 200 && tb - ta > 1e-13; ++it) {
+    const double width = tb - ta;
+    double t = (ta * gb - tb * ga) / (gb - ga);
+    if (!(t > ta && t < tb)) t = 0.5 * (ta + tb);
+    interp(t, y);
+    sys.events(y, g);
+    const double gt = g[e];
+    if (sys.fires(e, ga, gt)) {  // root in (ta, t]
+      tb = t;
+      gb = gt;
+      if (side == -1) ga *= 0.5;
+      side = -1;
+    } else {
+      ta = t;
+      ga = gt;
+      if (side == +1) gb *= 0.5;
+      side = +1;
+    }
+    t_hit = tb;
+    if (side == -1 && std::abs(gt) <= 1e-15) {  // g vanished to rounding on the fired side
+      t_hit = t;
+      break;
+    }
+    if (tb - ta > 0.5 * width) {  // slow progress: bisect once
+      const double tm = 0.5 * (ta + tb);
+      interp(tm, y);
+      sys.events(y, g);
+      if (sys.fires(e, ga, g[e])) {
+        tb = tm;
+        gb = g[e];
+      } else {
+        ta = tm;
+        ga = g[e];
+      }
+      side = 0;
+      t_hit = tb;
+    }
+  }
+  EventHit hit;
+  hit.event = e;
+  hit.t = t_hit;
+  interp(t_hit, hit.y);
+  return hit;
+}
+
+/// An event value at rounding level counts as zero at the start of a step, so that a function
+/// that starts on its root (a phase restarting on the ground) fires as soon as it crosses.
+inline double at_start(double g) { return std::abs(g) <= kStartZero ? 0.0 : g; }
+
+/// The first interior crossing of the phase's graze function (SwingSystem::graze_event: the
+/// swing-toe clearance when the toe is extended, the extension margin when it is retracted) in
+/// (ta, tb), found by `samples` evenly spaced checks given its value ga at ta; refined as above.
+/// If ga is already past the event's side (e.g. a clearance a rounding error below zero as a phase
+/// starts on the ground), the end-of-step test cannot fire, so the last sample to tb is checked too.
+template <class Interpolate>
+std::optional<EventHit> locate_graze(const SwingSystem& sys, double ta, double ga, double tb, int samples,
+                                     Interpolate&& interp) {
+  const int e = sys.graze_event();
+  if (e < 0 || samples <= 0 || !std::isfinite(ga)) return std::nullopt;
+  ga = at_start(ga);
+  const bool armed = SwingSystem::kDirections[e] < 0 ? ga >= 0.0 : ga <= 0.0;
+  SwingVector y{};
+  double t_prev = ta, g_prev = ga;
+  for (int j = 1; j <= samples + (armed ? 0 : 1); ++j) {
+    const double t = j <= samples ? ta + (tb - ta) * j / (samples + 1) : tb;
+    interp(t, y);
+    const double gt = sys.graze_function(y);
+    if (sys.fires(e, g_prev, gt)) return refine_event(sys, e, t_prev, g_prev, t, gt, interp);
+    t_prev = t;
+    g_prev = gt;
+  }
+  return std::nullopt;
+}
+
+/// The earliest event in the step [ta, tb] with event values ga, gb at its ends.
+template <class Interpolate>
+std::optional<EventHit> locate_first_event(const SwingSystem& sys, double ta,
+                                           const std::array<double, SwingSystem::kNumEvents>& ga, double tb,
+                                           const std::array<double, SwingSystem::kNumEvents>& gb,
+                                           int graze_samples, Interpolate&& interp) {
+  const int graze = sys.graze_event();
+  std::optional<EventHit> best =
+      graze < 0 ? std::nullopt : locate_graze(sys, ta, ga[graze], tb, graze_samples, interp);
+  for (int e = 0; e < SwingSystem::kNumEvents; ++e) {
+    const double g0 = at_start(ga[e]);
+    if (!sys.fires(e, g0, gb[e])) continue;
+    EventHit hit = refine_event(sys, e, ta, g0, tb, gb[e], interp);
+    if (!best || hit.t < best->t) best = hit;
+  }
+  return best;
+}
+
+/// Work of the hip torque over [ta, tb] [J]: the integral of tau * dtheta2 (the torque acts on the
+/// relative angle) by 3-point Gauss-Legendre quadrature on the dense output (order 6 in the step;
+/// the integrand is a product of interpolants, so not integrated exactly, but its error is far
+/// below the integrator's own: the ledger's residual shrinks with the tolerance, as tested).
+template <class Interpolate>
+double hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& interp) {
+  if (sys.phase == SwingPhase::kPassive || !(tb > ta)) return 0.0;
+  static constexpr double kNode = 0.7745966692414834;  // sqrt(3/5)
+  static constexpr double kWeight[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+  const double mid = 0.5 * (ta + tb), half = 0.5 * (tb - ta);
+  const double nodes[3] = {mid - half * kNode, mid, mid + half * kNode};
+  SwingVector y{};
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    interp(nodes[i], y);
+    sum += kWeight[i] * sys.torque(y) * y[3];
+  }
+  return half * sum;
+}
+
+/// Appends trajectory samples at multiples of trajectory.dt in (t_from, t_to].
+template <class Interpolate>
+void sample_trajectory(const SwingSystem& sys, double t_from, double t_to, Trajectory& trajectory,
+                       Interpolate&& interp) {
+  SwingVector y{};
+  double next = trajectory.t.empty() ? t_from : trajectory.t.back() + trajectory.dt;
+  for (; next <= t_to; next += trajectory.dt) {
+    if (next < t_from) continue;
+    interp(next, y);
+    trajectory.t.push_back(next);
+    trajectory.y.push_back(y);
+    trajectory.torque.push_back(sys.torque(y));
+  }
+}
+
+}  // namespace cgopt

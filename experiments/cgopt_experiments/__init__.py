@@ -1,0 +1,93 @@
+"""The experiments of Byl & Tedrake 2008 (ICRA), Sections III and IV, on this project's model.
+
+The paper's vocabulary (strategies, terrains, meshes, claims: :mod:`.vocabulary`), how the studies
+get transitions, solve and walk (:mod:`.solving`), the terrain scan's bisection (:mod:`.scan`),
+result tables (:mod:`.tables`), one module per study, and the paper as one plan
+(:mod:`.paper`). The command ``cgopt-experiments`` (:mod:`.cli`) runs them; docs/results.md
+holds their results beside the paper's claims.
+
+Python orchestrates and draws; every number comes from the cgopt core (build_transitions,
+value_iteration, walking_set, run_trial, trial_metrics, terrain_stats). The model is never changed
+here: the strategies are the paper's three low-level controllers with the paper's gains.
+
+Conventions (docs/results.md): a policy trial starts from a mesh node of largest value (the first of
+the `starts_top` highest-value nodes that walks longest is reported as "best of k"; "argmax" is the
+single best node); "walks" means a trial reached the full duration without a fall.
+
+    import cgopt_experiments as ex
+    ctx = ex.Context(model=ex.model_params("when_clear"))
+    control, actions = ex.strategy("pd_toe")
+    s = ex.solve(ctx, ex.terrain_of("flat_gaps"), control, actions, (35, 8, 8, 8))
+    first, (node, best) = ex.best_trial(s, "lookahead", 60.0, 5)
+"""
+
+from . import (  # noqa: E402
+    airborne,
+    gaits,
+    interpolation,
+    ledger,
+    one_step,
+    rough_limits,
+    scan,
+    strategies,
+)
+from .interpolation import gap_study  # noqa: F401
+from .scan import bisect_scale, walks_at  # noqa: F401
+from .solving import (  # noqa: F401
+    Context,
+    Obtained,
+    Solved,
+    TransitionsStore,
+    best_trial,
+    controller,
+    fmt_breakdown,
+    log,
+    outcome_breakdown,
+    quiet,
+    solve,
+    start_state,
+    top_nodes,
+    trial_summary,
+)
+from .tables import read_table, replace_marked, write_table  # noqa: F401
+from .vocabulary import (  # noqa: F401
+    DEFAULT_MESH,
+    PAPER_CLAIM,
+    PAPER_MESH,
+    QUICK_MESH,
+    STRATEGY_CASES,
+    STRATEGY_LABEL,
+    counts_for,
+    failure_name,
+    mesh_name,
+    mesh_spec,
+    model_params,
+    paper_alphas,
+    parse_mesh,
+    strategy,
+    terrain_of,
+    terrain_statistics,
+)
+
+
+def _metastability(ctx, out, quick=False):
+    """The stochastic-terrain study: <out>/metastability/results.json and figures (imported on use,
+    since it also runs as ``python -m cgopt_experiments.metastability``)."""
+    from .metastability import study
+
+    return study(ctx, out, quick)
+
+
+#: The studies by the name the command and docs/results.md use: name -> run(ctx, out, quick=False, ...),
+#: which writes <out>/<name>/results.csv, results.md and figures and returns the rows.
+STUDIES = {
+    "strategies": strategies.run,
+    "one_step": one_step.run,
+    "rough_limits": rough_limits.run,
+    "interpolation": interpolation.run,
+    "scan": scan.run,
+    "gaits": gaits.run,
+    "airborne": airborne.run,
+    "ledger": ledger.run,
+    "metastability": _metastability,  # docs/metastability.md
+}

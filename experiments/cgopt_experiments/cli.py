@@ -1,0 +1,182 @@
+"""cgopt-experiments: the paper's studies from the shell (docs/results.md).
+
+    cgopt-experiments paper          [--quick] [--out DIR] [--docs DIR] [--only SECTION ...] [--publish-only]
+    cgopt-experiments strategies     [--quick] [--out DIR] [--mesh N1xN2xN3xN4] [--strategies ...]
+    cgopt-experiments one_step       [--quick] [--out DIR] [--mesh ...] [--one-step-scales 1 0.25 0.1]
+    cgopt-experiments rough_limits   [--quick] [--out DIR] [--rough-scales 1 0.25]
+    cgopt-experiments interpolation  [--quick] [--out DIR] [--mesh ...] [--starts 200]
+    cgopt-experiments scan           [--quick] [--out DIR] [--mesh 35x15x14x14] [--iterations 3]
+                                     [--scan-strategies pd_toe pd_only] [--scan-terrains rough ...]
+    cgopt-experiments gaits          [--quick] [--out DIR]   (flat-ground period-one gaits)
+    cgopt-experiments airborne       [--quick] [--out DIR]   (mesh states a toe-off lifts)
+    cgopt-experiments ledger         [--quick] [--out DIR] [--mesh ...] [--one-step-scales ...]
+    cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
+    cgopt-experiments all            [--quick] [--out DIR]
+    every study: [--toe-extension at_vertical|when_clear] [--toe-off sequential|simultaneous|unchecked]
+
+`paper` runs every study of docs/results.md as documented there (both toe conventions, the paper's
+140x15x14x14 mesh where it says so, the scan's and toe-off models' own meshes; python/cgopt/
+experiments/paper.py lists the runs) into --out (runs/paper), then rewrites docs/data/<section>/,
+the figures of docs/figures/ and the tables between the `<!-- cgopt-experiments:... -->` markers
+of docs/results.md from the results (--docs, default docs; with --quick, <out>/docs). Transitions
+are shared between the studies in memory (--memory-gb), and kept in --cache DIR if given.
+
+A single study defaults to a 70x15x14x14 mesh (the scan to 35x15x14x14; flat ground always uses 4
+X1m nodes) and writes <out>/<study>/results.csv, results.md and figures; transitions are cached in
+<out>/cache/ (cg_solve's cache semantics, cgopt_experiments/solving.py), so a rerun only re-solves
+and re-simulates. --quick runs a small-mesh smoke version.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from . import STUDIES, paper
+from .solving import Context, TransitionsStore, log
+from .vocabulary import model_params, parse_mesh
+
+
+def _mesh(text: str):
+    try:
+        return parse_mesh(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def parser() -> argparse.ArgumentParser:
+    default_model = model_params()
+    ap = argparse.ArgumentParser(
+        prog="cgopt-experiments", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("experiment", choices=list(STUDIES) + ["all", "paper"])
+    ap.add_argument("--quick", action="store_true", help="small-mesh smoke version")
+    ap.add_argument(
+        "--out", type=Path, default=None, help="results folder (runs/experiments; paper: runs/paper)"
+    )
+    ap.add_argument(
+        "--cache", type=Path, default=None, help="transitions cache folder (default <out>/cache; paper: none)"
+    )
+    ap.add_argument("--no-cache", action="store_true", help="keep no transitions files")
+    ap.add_argument(
+        "--memory-gb",
+        type=float,
+        default=4.0,
+        help="transitions kept in memory for the next studies [GB] (default 4)",
+    )
+    ap.add_argument("--threads", type=int, default=0, help="transition build threads (0: every core)")
+    ap.add_argument("--mesh", type=_mesh, default=None, help="mesh counts N1xN2xN3xN4")
+    ap.add_argument("--starts", type=int, default=None, help="interpolation: number of starts")
+    ap.add_argument("--starts-top", type=int, default=5, help="trials start from the k best nodes")
+    ap.add_argument("--iterations", type=int, default=None, help="scan: bisection halvings")
+    ap.add_argument("--scan-hi", type=float, default=1.0, help="scan: first upper scale tried")
+    ap.add_argument("--scan-strategies", nargs="*", default=None)
+    ap.add_argument(
+        "--scan-terrains",
+        nargs="*",
+        default=None,
+        help="presets, or family:<name> for cgopt.make_terrain families",
+    )
+    ap.add_argument("--no-gif", action="store_true")
+    ap.add_argument(
+        "--strategies",
+        nargs="*",
+        default=None,
+        help="strategies: only these strategies (default: all of STRATEGY_CASES)",
+    )
+    ap.add_argument(
+        "--one-step-scales",
+        type=float,
+        nargs="*",
+        default=[1.0, 0.25, 0.1],
+        help="one_step, ledger: scales of the rough preset",
+    )
+    ap.add_argument(
+        "--rough-scales",
+        type=float,
+        nargs="*",
+        default=[1.0],
+        help="rough_limits: scales of the rough preset",
+    )
+    ap.add_argument(
+        "--toe-extension",
+        choices=["at_vertical", "when_clear"],
+        default=default_model.toe_extension,
+        help="when the swing toe extends (docs/model.md; paper: both)",
+    )
+    ap.add_argument(
+        "--toe-off",
+        choices=["sequential", "simultaneous", "unchecked"],
+        default=default_model.toe_off,
+        help="the toe-off's impulse model (docs/model.md; paper: as documented)",
+    )
+    ap.add_argument(
+        "--docs",
+        type=Path,
+        default=None,
+        help="paper: the docs folder to rewrite (default docs; with --quick <out>/docs)",
+    )
+    ap.add_argument(
+        "--only",
+        nargs="*",
+        default=None,
+        metavar="SECTION",
+        help=f"paper: only these sections ({', '.join(paper.SECTIONS)})",
+    )
+    ap.add_argument(
+        "--publish-only",
+        action="store_true",
+        help="paper: rewrite the docs from the results already in --out, running nothing",
+    )
+    return ap
+
+
+def study_options(name: str, args) -> dict:
+    """The keyword arguments of one study's run() from the command line."""
+    if name in ("strategies",):
+        return {"mesh": args.mesh, "strategies": args.strategies, "gif": not args.no_gif}
+    if name in ("one_step", "ledger"):
+        return {"mesh": args.mesh, "scales": args.one_step_scales}
+    if name == "interpolation":
+        return {"mesh": args.mesh, "starts": args.starts}
+    if name == "rough_limits":
+        return {"mesh": args.mesh, "scales": args.rough_scales}
+    if name == "scan":
+        return {
+            "mesh": args.mesh,
+            "iterations": args.iterations,
+            "max_scale": args.scan_hi,
+            "strategies": args.scan_strategies,
+            "terrains": args.scan_terrains,
+        }
+    return {}
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
+    is_paper = args.experiment == "paper"
+    out = args.out or Path("runs/paper" if is_paper else "runs/experiments")
+    cache = None if args.no_cache else (args.cache or (None if is_paper else out / "cache"))
+    store = TransitionsStore(cache, memory_bytes=int(args.memory_gb * 2**30), threads=args.threads)
+    ctx = Context(
+        model=model_params(args.toe_extension, args.toe_off), store=store, starts_top=args.starts_top
+    )
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    if is_paper:
+        jobs = paper.select(args.only)
+        if not args.publish_only:
+            paper.run_plan(ctx, out, jobs, quick=args.quick)
+        paper.publish(out, args.docs or (out / "docs" if args.quick else Path("docs")), jobs, log=log)
+    else:
+        log(f"model: toe_extension = {args.toe_extension}, toe_off = {args.toe_off}")
+        for name in STUDIES if args.experiment == "all" else [args.experiment]:
+            STUDIES[name](ctx, out, quick=args.quick, **study_options(name, args))
+    log(f"done in {time.time() - t0:.0f} s; results in {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
