@@ -113,6 +113,9 @@ int run(
     g_failed_alike = true;
     return 2;
   }
+  if (rank == 0)  // deprecated but accepted (even with -q: the file should be changed)
+    for (const std::string& w : cfg.warnings)
+      std::fprintf(stderr, "%s: warning: %s\n", who.c_str(), w.c_str());
   if (cfg.solver.method == cgopt::SolverMethod::kPetsc && !petsc_solver && !cfg.terrain.stochastic()) {
     std::fprintf(stderr,
                  "%s: configuration error: %s: [solver] method = petsc needs cg_solve built with PETSc "

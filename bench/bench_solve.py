@@ -1,5 +1,5 @@
 """Benchmark of the MDP solvers on one set of transitions (issue 16, docs/mpi.md): the in-process
-modified policy iteration (`[solver] method = mpi`), inexact policy iteration on PETSc
+modified policy iteration (`[solver] method = modified_pi`), inexact policy iteration on PETSc
 (`method = petsc`) alone and under `mpirun -n R`, and a scipy.sparse baseline of the same inexact
 policy iteration (greedy step on a CSR matrix, policy evaluation by scipy's GMRES without a
 preconditioner, stopped at the same fraction of the Bellman residual).
@@ -141,10 +141,10 @@ def main(argv=None):
         )
         return cfg
 
-    build_wall = cg_solve([], config("build", "mpi"), args.cores, "--stage", "build")
+    build_wall = cg_solve([], config("build", "modified_pi"), args.cores, "--stage", "build")
     print(f"transitions: {cache} ({build_wall:.1f} s to build or check)", flush=True)
     load_start = os.getloadavg()[0]
-    plans = [("in-process mpi", "mpi", [], args.cores), ("petsc, one process", "petsc", [], args.cores)]
+    plans = [("in-process modified_pi", "modified_pi", [], args.cores), ("petsc, one process", "petsc", [], args.cores)]
     plans += [
         (f"petsc, mpirun -n {R}", "petsc", mpirun_command(R), max(1, args.cores // R)) for R in args.ranks
     ]

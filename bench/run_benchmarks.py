@@ -464,7 +464,7 @@ def pipeline_child(cfg: dict) -> dict:
     build_s = time.perf_counter() - t0
     rss_build = peak_rss_bytes()
     solves = {}
-    for method in ("jacobi", "gauss_seidel", "mpi"):
+    for method in ("jacobi", "gauss_seidel", "modified_pi"):
         p = cgopt.SolverParams(method=method, threads=cfg["threads"])
         t1 = time.perf_counter()
         s = cgopt.value_iteration(T, p)
@@ -907,7 +907,7 @@ def main(argv=None) -> int:
     ap.add_argument("--alpha-deg", type=float, default=30.0)
     ap.add_argument(
         "--toe-extension",
-        choices=["at_vertical", "when_clear"],
+        choices=cgopt.ToeExtension.names(),
         default=cgopt.ModelParams().toe_extension,
         help="the model's toe convention (step and pipeline sections)",
     )

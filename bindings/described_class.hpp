@@ -19,7 +19,8 @@ namespace cgopt::python {
 
 namespace py = pybind11;
 
-/// A field's value as Python sees it: enumerations by name, numbers and strings as themselves.
+/// A field's value as Python sees it: enumerations by name (a str, equal to the member of cgopt's
+/// enum of that name: python/cgopt/vocabulary.py), numbers and strings as themselves.
 template <class T>
 py::object field_to_python(const T& value) {
   if constexpr (std::is_enum_v<T>)
@@ -33,9 +34,13 @@ template <class T>
 T field_from_python(const py::handle& h, const Field& f, const std::string& owner) {
   T value{};
   try {
-    if constexpr (std::is_enum_v<T>)
-      value = enum_from_name<T>(h.cast<std::string>());
-    else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>)
+    if constexpr (std::is_enum_v<T>) {  // a name (str, or a member of cgopt's str enums)
+      const std::string name = h.cast<std::string>();
+      value = enum_from_name<T>(name);
+      if (const std::string note = enum_deprecation<T>(name); !note.empty())
+        if (PyErr_WarnEx(PyExc_DeprecationWarning, (owner + "." + f.name + ": " + note).c_str(), 1) != 0)
+          throw py::error_already_set();
+    } else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>)
       value = h.cast<T>();
     else
       value = h.cast<T>();

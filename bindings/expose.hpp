@@ -11,4 +11,5 @@ void expose_config(pybind11::module_& m);
 void expose_analysis(pybind11::module_& m);
 void expose_footstep(pybind11::module_& m);
 void expose_stochastic(pybind11::module_& m);
+void expose_vocabulary(pybind11::module_& m);
 }  // namespace cgopt::python

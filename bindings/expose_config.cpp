@@ -32,6 +32,8 @@ void expose_config(py::module_& m) {
       .def_readwrite("stochastic", &Config::stochastic)
       .def_readwrite("walks", &Config::walks)
       .def_readwrite("output_dir", &Config::output_dir)
+      .def_readonly("warnings", &Config::warnings,
+                    "What parsing accepted but found deprecated, each with file:line.")
       .def(
           "terrain", [](const Config& c) { return c.terrain.build(); }, "The configured terrain.");
 

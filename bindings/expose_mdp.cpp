@@ -208,12 +208,6 @@ void expose_mdp(py::module_& m) {
       "build completes (build_checkpoint.hpp). log(message) receives the checkpoint messages; "
       "report (a BuildReport) is filled in.");
 
-  py::enum_<SolverMethod>(m, "SolverMethod")
-      .value("jacobi", SolverMethod::kJacobi)
-      .value("gauss_seidel", SolverMethod::kGaussSeidel)
-      .value("mpi", SolverMethod::kModifiedPolicyIteration)
-      .value("petsc", SolverMethod::kPetsc);
-
   py::class_<SolverParams> solver(m, "SolverParams",
                                   described_doc<SolverParams>("Value iteration's settings.").c_str());
   def_described(solver);

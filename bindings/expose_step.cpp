@@ -43,10 +43,6 @@ void write_state(py::detail::unchecked_mutable_reference<double, 2>& out, py::ss
 py::dict trajectory_dict(const Trajectory& tr) { return trajectory_to_dict(tr); }
 
 void expose_step(py::module_& m) {
-  py::enum_<IntegratorKind>(m, "IntegratorKind")
-      .value("odeint", IntegratorKind::kOdeint)
-      .value("cvode", IntegratorKind::kCvode);
-
   py::class_<IntegratorParams> integrator(
       m, "IntegratorParams", described_doc<IntegratorParams>("Integrator choice and tolerances.").c_str());
   def_described(integrator);

@@ -15,7 +15,7 @@ the `starts_top` highest-value nodes that walks longest is reported as "best of 
 single best node); "walks" means a trial reached the full duration without a fall.
 
     import cgopt_experiments as ex
-    ctx = ex.Context(model=ex.model_params("when_clear"))
+    ctx = ex.Context(model=ex.model_params(cgopt.ToeExtension.when_clear))
     control, actions = ex.strategy("pd_toe")
     s = ex.solve(ctx, ex.terrain_of("flat_gaps"), control, actions, (35, 8, 8, 8))
     first, (node, best) = ex.best_trial(s, "lookahead", 60.0, 5)

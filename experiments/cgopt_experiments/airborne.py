@@ -13,7 +13,7 @@ from .solving import Context, count_text
 from .tables import savefig, write_table
 from .vocabulary import mesh_name, mesh_spec, terrain_of
 
-TOE_OFF_MODELS = ("sequential", "simultaneous")
+TOE_OFF_MODELS = (cgopt.ToeOffModel.sequential, cgopt.ToeOffModel.simultaneous)
 IMPULSES = (1e-9, 1.0, 2.0)  # 1e-9: whether the node could come out of a heel strike at all
 
 
@@ -79,7 +79,7 @@ def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
                     for lo, hi, lab in zip(edges[:-1], edges[1:], ("fast", "medium", "slow")):
                         sel = (d1 >= lo) & (d1 <= hi)
                         row[f"airborne_pct_{lab}_dtheta1"] = 100.0 * f[sel].mean()
-                row["differs_from_sequential_pct"] = 100.0 * (f != a["flags"]["sequential"]).mean()
+                row["differs_from_sequential_pct"] = 100.0 * (f != a["flags"][cgopt.ToeOffModel.sequential]).mean()
                 rows.append(row)
                 ctx.log(f"airborne {tname} P={impulse} {m}: {row['airborne_pct']:.1f} % of {len(f)} nodes")
             if tname == "flat" and impulse == 2.0:

@@ -34,6 +34,8 @@ import sys
 import time
 from pathlib import Path
 
+import cgopt
+
 from . import STUDIES, paper
 from .solving import Context, TransitionsStore, log
 from .vocabulary import model_params, parse_mesh
@@ -102,13 +104,13 @@ def parser() -> argparse.ArgumentParser:
     )
     ap.add_argument(
         "--toe-extension",
-        choices=["at_vertical", "when_clear"],
+        choices=cgopt.ToeExtension.names(),
         default=default_model.toe_extension,
         help="when the swing toe extends (docs/model.md; paper: both)",
     )
     ap.add_argument(
         "--toe-off",
-        choices=["sequential", "simultaneous", "unchecked"],
+        choices=cgopt.ToeOffModel.names(),
         default=default_model.toe_off,
         help="the toe-off's impulse model (docs/model.md; paper: as documented)",
     )

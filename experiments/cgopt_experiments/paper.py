@@ -31,13 +31,15 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from cgopt import ToeExtension, ToeOffModel
+
 from . import STUDIES, paper_tables
 from .solving import Context
 from .tables import marked_names, markers, read_table, replace_marked, write_table
 from .vocabulary import DEFAULT_MESH, PAPER_MESH
 
-CONVENTIONS = ("when_clear", "at_vertical")  # the toe extensions (docs/model.md), the default first
-TOE_OFF_MODELS = ("sequential", "simultaneous", "unchecked")
+CONVENTIONS = (ToeExtension.when_clear, ToeExtension.at_vertical)  # docs/model.md; the default first
+TOE_OFF_MODELS = tuple(ToeOffModel)
 ROUGH_SCALES = (1.0, 0.5, 0.25, 0.1)
 SCAN_TERRAINS = ("flat_gaps", "piecewise_gaps", "downhill", "rough", "mild_bumps")
 #: Options a --quick run drops, so that each study runs its smoke version.
@@ -52,7 +54,7 @@ class Job:
     section: str
     study: str
     toe_extension: str
-    toe_off: str = "sequential"
+    toe_off: str = ToeOffModel.sequential
     options: tuple = ()
 
     @property
@@ -76,7 +78,7 @@ def _plan() -> list[Job]:
         # rough preset at scale 1.
         jobs.append(Job("one_step", "one_step", e, options=rough))
         jobs.append(Job("ledger", "ledger", e, options=rough))
-        if e == "at_vertical":  # docs/results.md, section 9: run under at_vertical only
+        if e == ToeExtension.at_vertical:  # docs/results.md, section 9: run under at_vertical only
             jobs.append(Job("rough_limits", "rough_limits", e))
         jobs.append(Job("interpolation", "interpolation", e, options=paper))
         jobs.append(Job("strategies", "strategies", e, options=paper))
@@ -293,7 +295,7 @@ def _publish_figures(out: Path, dest: Path, jobs: list[Job]) -> list[Path]:
     dest.mkdir(parents=True, exist_ok=True)
     written = []
     for job in jobs:
-        if job.toe_off != "sequential":
+        if job.toe_off != ToeOffModel.sequential:
             continue
         for section, pattern, name in FIGURES:
             if section != job.section:

@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import math
 
+from cgopt import ToeExtension, ToeOffModel
+
 from .tables import markdown_table
 from .vocabulary import STRATEGY_CASES
 
 DASH = "–"
-WHEN_CLEAR, AT_VERTICAL = "when_clear", "at_vertical"
+WHEN_CLEAR, AT_VERTICAL = ToeExtension.when_clear, ToeExtension.at_vertical
+SEQUENTIAL, SIMULTANEOUS = ToeOffModel.sequential, ToeOffModel.simultaneous
 BOTH = (AT_VERTICAL, WHEN_CLEAR)  # the tables' column order
 
 
@@ -86,7 +89,7 @@ def _counts(text: str) -> dict:
 
 
 def _gaits(rows, e, strategy="pd_toe", impulse=None):
-    match = {"toe_extension": e, "toe_off": "sequential", "strategy": strategy, "exists": True}
+    match = {"toe_extension": e, "toe_off": SEQUENTIAL, "strategy": strategy, "exists": True}
     if impulse is not None:
         match["impulse"] = impulse
     return _where(rows, **match)
@@ -191,7 +194,7 @@ def strategies_table(rows) -> str:
     for strat, terrains in STRATEGY_CASES:
         for t in terrains:
             cells = [
-                _strategy_cells(_one(rows, toe_extension=e, toe_off="sequential", strategy=strat, terrain=t))
+                _strategy_cells(_one(rows, toe_extension=e, toe_off=SEQUENTIAL, strategy=strat, terrain=t))
                 for e in BOTH
             ]
             if any(c != [DASH] * 3 for c in cells):
@@ -242,7 +245,7 @@ def _nested(rows, outer: str, inner: str):
 def one_step_table(rows) -> str:
     """Per scale and controller: the argmax start's trial and the cycle starts, per convention; the
     when_clear cycle starts' longest trial's step-height and alpha SDs."""
-    rows = _where(rows, toe_off="sequential")
+    rows = _where(rows, toe_off=SEQUENTIAL)
     body = []
     for scale, name in _nested(rows, "scale", "controller"):
         cells = []
@@ -311,7 +314,7 @@ def toe_off_toe_only_table(rows) -> str:
         sub = _where(rows, toe_extension=e)
         for t in _cases(sub, "terrain"):
             cells = []
-            for p in ("sequential", "simultaneous", "unchecked"):
+            for p in ToeOffModel:
                 r = _one(sub, toe_off=p, terrain=t)
                 cells.append(
                     _trial(r["lookahead_best_time_s"], r["lookahead_best_steps"], r["lookahead_failure"])
@@ -328,7 +331,7 @@ def toe_off_toe_only_table(rows) -> str:
 
 def interpolation_table(rows) -> str:
     """Per strategy and controller: trials that landed in a gap / walked 30 s / other falls."""
-    rows = _where(rows, toe_off="sequential")
+    rows = _where(rows, toe_off=SEQUENTIAL)
     body = []
     for strat, kind in _nested(rows, "strategy", "controller"):
         cells = []
@@ -362,7 +365,7 @@ def _scale_cell(r) -> str:
 def scan_table(rows) -> str:
     """Per terrain: the largest walking scale (first failing) per convention, and the when_clear
     terrain's statistics at that scale."""
-    rows = _where(rows, toe_off="sequential")
+    rows = _where(rows, toe_off=SEQUENTIAL)
     body = []
     for t in _cases(rows, "terrain"):
         wc = _one(rows, toe_extension=WHEN_CLEAR, terrain=t)
@@ -403,7 +406,7 @@ def ledger_table(rows) -> str:
     for e in (WHEN_CLEAR, AT_VERTICAL):
         for scale in LEDGER_SCALES:
             walk = sorted(
-                _where(rows, toe_extension=e, toe_off="sequential", scale=scale), key=lambda r: r["step"]
+                _where(rows, toe_extension=e, toe_off=SEQUENTIAL, scale=scale), key=lambda r: r["step"]
             )
             if not walk or walk[-1]["failure"] == "none":
                 continue
@@ -449,8 +452,8 @@ def airborne_table(rows) -> str:
     """Per terrain and push: the share of valid nodes each toe-off model calls airborne."""
     body = []
     for t, p in _nested(rows, "terrain", "impulse"):
-        seq = _one(rows, terrain=t, impulse=p, toe_off_model="sequential")
-        sim = _one(rows, terrain=t, impulse=p, toe_off_model="simultaneous")
+        seq = _one(rows, terrain=t, impulse=p, toe_off_model=SEQUENTIAL)
+        sim = _one(rows, terrain=t, impulse=p, toe_off_model=SIMULTANEOUS)
         sim_cell = DASH
         if sim is not None:
             c = _counts(sim["reasons"])

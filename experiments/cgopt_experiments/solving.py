@@ -244,10 +244,10 @@ def start_state(s: Solved, node: int):
 #: The studies' short controller labels (their tables' column names) -> cgopt's controller kinds
 #: (docs/controllers.md).
 CONTROLLER_KIND = {
-    "barycentric": "policy_barycentric",
-    "barycentric_raw": "policy_barycentric_raw",
-    "nearest": "policy_nearest",
-    "lookahead": "value_lookahead",
+    "barycentric": cgopt.ControllerKind.policy_barycentric,
+    "barycentric_raw": cgopt.ControllerKind.policy_barycentric_raw,
+    "nearest": cgopt.ControllerKind.policy_nearest,
+    "lookahead": cgopt.ControllerKind.value_lookahead,
 }
 
 

@@ -29,7 +29,6 @@ from ._core import (  # noqa: F401
     Gap,
     GroundProfile,
     HeightStats,
-    IntegratorKind,
     IntegratorParams,
     Mesh,
     MeshCoords,
@@ -40,7 +39,6 @@ from ._core import (  # noqa: F401
     Riser,
     SimulatorParams,
     Solution,
-    SolverMethod,
     SolverParams,
     StatsOptions,
     Step,
@@ -113,6 +111,21 @@ from ._core import (  # noqa: F401
     value_lookahead_controller,
     walker_points,
     walking_set,
+)
+from .vocabulary import (  # noqa: F401  (the C++ enumerations' names as str enums)
+    ControllerKind,
+    IntegratorKind,
+    SolverMethod,
+    StepFailure,
+    StochasticModel,
+    StochasticObjective,
+    TerrainFamily,
+    TerrainQuadrature,
+    TerrainType,
+    ToeExtension,
+    ToeOffModel,
+    Vocabulary,
+    WalkingRule,
 )
 from .limit_cycle import FixedPoint, find_fixed_point, return_map  # noqa: F401
 from .plots import (  # noqa: F401

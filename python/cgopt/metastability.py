@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
+from .vocabulary import StochasticObjective
 
 #: The merged MDP: ``P`` ((nodes * actions) x nodes, row node * actions + action), ``fall`` and
 #: ``distance`` (nodes x actions), ``num_nodes``, ``num_actions``.
@@ -106,7 +107,7 @@ def analyse(Q, gamma: float = 1.0) -> MfptAnalysis:
 
 def solve_policy(
     mdp: StochasticMdp,
-    objective: str = "distance",
+    objective: str = StochasticObjective.distance,
     gamma: float = 0.99,
     initial=None,
     max_iterations: int = 200,

@@ -48,11 +48,11 @@ def _need_petsc():
 
 @pytest.fixture(scope="module", params=["rough", "flat_gaps"])
 def reference(request, tmp_path_factory):
-    """The in-process solve (method = mpi, one process) of a small job on a rough terrain."""
+    """The in-process solve (method = modified_pi, one process) of a small job on a rough terrain."""
     _need_petsc()
     tmp = tmp_path_factory.mktemp(f"petsc_{request.param}")
     cfg = tmp / "mpi.ini"
-    cfg.write_text(JOB.format(preset=request.param, method="mpi", dir=tmp / "mpi"))
+    cfg.write_text(JOB.format(preset=request.param, method="modified_pi", dir=tmp / "mpi"))
     r = cg_solve(cfg, "-j2", "-q")
     assert r.returncode == 0, r.stderr
     return tmp, request.param

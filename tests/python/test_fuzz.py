@@ -65,6 +65,7 @@ words = st.sampled_from(
         "odeint",
         "cvode",
         "jacobi",
+        "modified_pi",
         "mpi",
         "gauss_seidel",
         "fixed",

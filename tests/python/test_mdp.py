@@ -63,13 +63,14 @@ def test_solver_methods_agree(flat_problem):
     *_, T = flat_problem
     sols = {
         m: cgopt.value_iteration(T, cgopt.SolverParams(method=m, tol=1e-9))
-        for m in ("jacobi", "gauss_seidel", "mpi")
+        for m in cgopt.SolverMethod.names()
+        if m != cgopt.SolverMethod.petsc
     }
-    for m in ("gauss_seidel", "mpi"):
+    for m in ("gauss_seidel", "modified_pi"):
         np.testing.assert_allclose(sols[m].value, sols["jacobi"].value, atol=1e-6)
-    assert sols["mpi"].iterations < sols["jacobi"].iterations
-    assert sols["mpi"].converged  # then no evaluation follows the last greedy sweep
-    assert sols["mpi"].evaluation_steps == 20 * (sols["mpi"].iterations - 1)
+    assert sols["modified_pi"].iterations < sols["jacobi"].iterations
+    assert sols["modified_pi"].converged  # then no evaluation follows the last greedy sweep
+    assert sols["modified_pi"].evaluation_steps == 20 * (sols["modified_pi"].iterations - 1)
     assert sols["jacobi"].evaluation_steps == 0
 
 

@@ -337,7 +337,7 @@ dir = {dir}
 """
 
 
-def job(tmp_path, name, x1=28, method="mpi"):
+def job(tmp_path, name, x1=28, method="modified_pi"):
     cfg = tmp_path / f"{name}.ini"
     cfg.write_text(JOB.format(x1=x1, method=method, dir=tmp_path / name))
     return cfg, tmp_path / name
@@ -421,16 +421,16 @@ def test_cg_solve_gives_identical_files_for_one_and_two_threads(tmp_path):
     for threads in (1, 2):
         cfg, run = job(tmp_path, f"j{threads}")
         assert cg_solve(cfg, f"-j{threads}", "-q").returncode == 0
-        outputs[threads, "mpi"] = {
+        outputs[threads, "modified_pi"] = {
             f: (run / f).read_bytes()
             for f in ("transitions.trn", "value.npy", "policy.npy", "walking.npy", "steps.csv")
         }
         # Jacobi on the cached transitions (the cache's identity does not depend on the solver).
-        cfg.write_text(cfg.read_text().replace("method = mpi", "method = jacobi"))
+        cfg.write_text(cfg.read_text().replace("method = modified_pi", "method = jacobi"))
         assert cg_solve(cfg, f"-j{threads}", "-q").returncode == 0
         outputs[threads, "jacobi"] = {
             f: (run / f).read_bytes() for f in ("value.npy", "policy.npy", "steps.csv")
         }
-    for method in ("mpi", "jacobi"):
+    for method in ("modified_pi", "jacobi"):
         for f, data in outputs[1, method].items():
             assert outputs[2, method][f] == data, (method, f)

@@ -24,6 +24,8 @@ struct Key {
   std::string section, name, help;
   std::function<void(Config&, const std::string&)> set;  // throws std::invalid_argument
   std::function<std::string(const Config&)> get;
+  /// What is deprecated about a value read ("" if nothing): a renamed enumeration value.
+  std::function<std::string(const std::string&)> deprecation;
 };
 
 /// The INI key of one described field of the struct that `sub` reaches from a Config.
@@ -45,6 +47,12 @@ Key key_of(const std::string& section, Sub sub, Get get, const Field& f) {
       }
     }
     ref(c) = parse_field<T>(text, f);
+  };
+  k.deprecation = [](const std::string& text) -> std::string {
+    if constexpr (std::is_enum_v<T>)
+      return enum_deprecation<T>(text);
+    else
+      return "";
   };
   k.get = [ref, f](const Config& c) -> std::string {
     const T& v = ref(const_cast<Config&>(c));
@@ -153,6 +161,8 @@ int on_entry(void* user, const char* section, const char* name, const char* valu
     if (k.section != section || k.name != name) continue;
     try {
       k.set(*st->config, value);
+      if (const std::string note = k.deprecation(value); !note.empty())
+        st->config->warnings.push_back(st->where() + "[" + section + "] " + name + ": " + note);
     } catch (const std::invalid_argument& e) {
       st->error = st->where() + "[" + section + "] " + name + ": " + e.what();
     }

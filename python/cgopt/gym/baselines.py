@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _core
+from ..vocabulary import ControllerKind
 from .footstep_env import CompassGaitFootstepEnv
 
 
@@ -48,7 +49,7 @@ def controller_policy(controller) -> Callable:
     return act
 
 
-def table_policy(table: _core.PolicyTable, kind: str = "policy_barycentric") -> Callable:
+def table_policy(table: _core.PolicyTable, kind: str = ControllerKind.policy_barycentric) -> Callable:
     """The solved policy as a policy of the observation (2-D Box action space): ``policy_actions``
     at its mesh coordinates, the first four entries."""
 

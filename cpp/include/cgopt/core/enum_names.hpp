@@ -9,7 +9,12 @@
 ///         {ToeOffModel::kSequential, "sequential"}, ...};
 ///   };
 ///
-/// Names are stable: files and scripts store them.
+/// Names are stable: files and scripts store them. A renamed value keeps its old name as a
+/// deprecated alias, accepted on input and never written, by specialising EnumAliases:
+///
+///   template <> struct EnumAliases<SolverMethod> {
+///     static constexpr std::pair<const char*, SolverMethod> kAliases[] = {{"mpi", ...}};
+///   };
 
 #include <stdexcept>
 #include <string>
@@ -21,6 +26,12 @@ namespace cgopt {
 
 template <class E>
 struct EnumNames;  // specialised per enumeration
+
+/// Deprecated names of E's values (none unless specialised).
+template <class E>
+struct EnumAliases {
+  static constexpr std::pair<const char*, E> kAliases[1] = {{nullptr, E{}}};
+};
 
 /// Whether E has a table of names.
 template <class E, class = void>
@@ -52,11 +63,22 @@ std::string enum_name(E value) {
   return "unknown";
 }
 
-/// Throws std::invalid_argument("allowed: a, b, c; got 'x'").
+/// "'old' is deprecated: use 'new'" if `name` is a deprecated alias of E, else "".
+template <class E>
+std::string enum_deprecation(const std::string& name) {
+  for (const auto& [alias, v] : EnumAliases<E>::kAliases)
+    if (alias != nullptr && name == alias) return "'" + name + "' is deprecated: use '" + enum_name(v) + "'";
+  return "";
+}
+
+/// The value of a name or of a deprecated alias (enum_deprecation says which). Throws
+/// std::invalid_argument("allowed: a, b, c; got 'x'").
 template <class E>
 E enum_from_name(const std::string& name) {
   for (const auto& [v, n] : EnumNames<E>::kNames)
     if (name == n) return v;
+  for (const auto& [alias, v] : EnumAliases<E>::kAliases)
+    if (alias != nullptr && name == alias) return v;
   throw std::invalid_argument("allowed: " + enum_names_joined<E>() + "; got '" + name + "'");
 }
 

@@ -108,6 +108,8 @@ struct Config {
   int scan_iterations = 4;             ///< [scan] halvings of the bracket after the end points
   std::string output_dir = "runs/default";
   std::string transitions_cache = "auto";  ///< [output] auto: <dir>/transitions.trn; none: no cache
+  /// What parsing found deprecated but accepted, each with file:line (cg_solve prints them).
+  std::vector<std::string> warnings;
 
   /// Config's own keys of [trial] (after TrialParams'), [scan] and [output]; config.cpp lists the
   /// sections and the struct each one describes.

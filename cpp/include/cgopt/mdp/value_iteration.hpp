@@ -36,8 +36,15 @@ struct EnumNames<SolverMethod> {
   static constexpr std::pair<SolverMethod, const char*> kNames[] = {
       {SolverMethod::kJacobi, "jacobi"},
       {SolverMethod::kGaussSeidel, "gauss_seidel"},
-      {SolverMethod::kModifiedPolicyIteration, "mpi"},
+      {SolverMethod::kModifiedPolicyIteration, "modified_pi"},
       {SolverMethod::kPetsc, "petsc"}};
+};
+/// "mpi", its name until it was renamed: easily read as the message-passing library cg_solve also
+/// runs under.
+template <>
+struct EnumAliases<SolverMethod> {
+  static constexpr std::pair<const char*, SolverMethod> kAliases[] = {
+      {"mpi", SolverMethod::kModifiedPolicyIteration}};
 };
 inline SolverMethod solver_method_from_string(const std::string& name) {
   return enum_from_name<SolverMethod>(name);
@@ -61,11 +68,13 @@ struct SolverParams {
     visit(&P::gamma, Field{"gamma", "discount per step"}.strictly_between(0, 1));
     visit(&P::tol, Field{"tol", "Bellman residual to stop at", "m"}.positive());
     visit(&P::method, Field{"method",
-                            "value iteration (jacobi, gauss_seidel), modified policy iteration (mpi) or "
+                            "value iteration (jacobi, gauss_seidel), modified policy iteration (modified_pi; "
+                            "mpi is its deprecated name) or "
                             "PETSc inexact policy iteration (petsc, docs/mpi.md)"});
     visit(&P::max_iterations, Field{"max_iterations", "greedy sweeps at most"}.between(1, 10000000));
     visit(&P::evaluation_sweeps,
-          Field{"evaluation_sweeps", "policy-evaluation sweeps per greedy sweep (mpi)"}.between(0, 100000));
+          Field{"evaluation_sweeps", "policy-evaluation sweeps per greedy sweep (modified_pi)"}.between(
+              0, 100000));
     visit(&P::krylov_rtol, Field{"krylov_rtol",
                                  "petsc: each policy evaluation's Krylov solve stops when its residual is "
                                  "this fraction of the Bellman residual (2-norms; tol is on the max-norm)"}
@@ -80,7 +89,7 @@ struct Solution {
   std::vector<std::int32_t> policy;   ///< greedy action index per node
   std::vector<double> residuals;      ///< Bellman residual after each greedy sweep
   int iterations = 0;                 ///< greedy sweeps done
-  std::int64_t evaluation_steps = 0;  ///< policy-evaluation sweeps (mpi) or Krylov iterations (petsc)
+  std::int64_t evaluation_steps = 0;  ///< policy-evaluation sweeps (modified_pi) or Krylov iterations (petsc)
   bool converged = false;
   double seconds = 0.0;
 };
