@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Footsteps per second of the Gymnasium environment (cgopt.gym, issue 15), on one core.
+"""Footsteps per second of the Gymnasium environment (cgopt.gym), on one core.
 
 Rows (each the best of --repeat runs of --steps footsteps):
   simulator   StepSimulator.step_batch over the gait's post-collision states: the C++ step with no

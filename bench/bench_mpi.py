@@ -1,4 +1,4 @@
-"""Benchmark of cg_solve's distributed build (issue 16, docs/mpi.md): one configuration run by
+"""Benchmark of cg_solve's distributed build (docs/mpi.md): one configuration run by
 cg_solve alone and under `mpirun -n R`, for each R the build's rows/s, each rank's build time and
 largest resident set, writing the cache (one file, or a shard per rank), the gather, and the
 solve (on rank 0: the in-process solver). The cores are

@@ -1,4 +1,4 @@
-"""Benchmark of the MDP solvers on one set of transitions (issue 16, docs/mpi.md): the in-process
+"""Benchmark of the MDP solvers on one set of transitions (docs/mpi.md): the in-process
 modified policy iteration (`[solver] method = modified_pi`), inexact policy iteration on PETSc
 (`method = petsc`) alone and under `mpirun -n R`, and a scipy.sparse baseline of the same inexact
 policy iteration (greedy step on a CSR matrix, policy evaluation by scipy's GMRES without a
@@ -144,7 +144,10 @@ def main(argv=None):
     build_wall = cg_solve([], config("build", "modified_pi"), args.cores, "--stage", "build")
     print(f"transitions: {cache} ({build_wall:.1f} s to build or check)", flush=True)
     load_start = os.getloadavg()[0]
-    plans = [("in-process modified_pi", "modified_pi", [], args.cores), ("petsc, one process", "petsc", [], args.cores)]
+    plans = [
+        ("in-process modified_pi", "modified_pi", [], args.cores),
+        ("petsc, one process", "petsc", [], args.cores),
+    ]
     plans += [
         (f"petsc, mpirun -n {R}", "petsc", mpirun_command(R), max(1, args.cores // R)) for R in args.ranks
     ]

@@ -1,5 +1,5 @@
 /// @file
-/// Single-step benchmark (issue 2): how fast and how accurately each swing integrator carries the
+/// Single-step benchmark: how fast and how accurately each swing integrator carries the
 /// paper walker through one step on flat ground, on one thread.
 ///
 /// States: a fixed, seeded set of post-collision states (WalkerState::from_mesh), mesh coordinates
@@ -58,8 +58,8 @@ using cgopt::WalkerState;
 using cgopt_bench::json_number;
 using cgopt_bench::median;
 
-constexpr double kTargetStepsPerSecond = 50000.0;  // issue 2: per core
-constexpr double kTargetError = 1e-6;              // issue 2: next-state error
+constexpr double kTargetStepsPerSecond = 50000.0;  // the target: per core
+constexpr double kTargetError = 1e-6;              // the target: next-state error
 
 struct Options {
   cgopt::ToeExtension toe_extension = cgopt::ModelParams{}.toe_extension;
@@ -236,7 +236,7 @@ struct Result {
   Config config;
   Comparison error;
   Timing kept, all;
-  /// The issue's target: >= kTargetStepsPerSecond (best pass), error <= kTargetError, no mismatch.
+  /// The target: >= kTargetStepsPerSecond (best pass), error <= kTargetError, no mismatch.
   bool meets_target() const {
     return 1e6 / kept.best_us >= kTargetStepsPerSecond && error.max_error <= kTargetError &&
            error.mismatches == 0;

@@ -1,4 +1,4 @@
-"""Benchmark of the stochastic-terrain pipeline (issue 14): the transition build at the paper's
+"""Benchmark of the stochastic-terrain pipeline: the transition build at the paper's
 X2-X4 resolution (15 x 14 x 14 nodes) with K = 16 terrain samples and 21 actions, and the MFPT
 solve of a policy's chain (the C++ first_passage.hpp: sparse LU for the per-state MFPT, inverse
 iteration for lambda_2 and the quasi-stationary distribution, deflated power iteration for |lambda_3|). Target: each under 60 s on 2 cores.

@@ -1,5 +1,5 @@
 /// @file
-/// Value-iteration sweep benchmark (issue 7, part 3): the time of one Jacobi Bellman sweep of
+/// Value-iteration sweep benchmark: the time of one Jacobi Bellman sweep of
 /// cgopt::value_iteration on a transitions file, on 1 and 2 threads, against the memory-bandwidth
 /// bound (bytes a sweep has to move divided by a measured copy bandwidth).
 ///

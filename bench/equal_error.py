@@ -1,4 +1,4 @@
-"""Cost at equal error: a solver's work-precision front and the cost read off it (issue 18).
+"""Cost at equal error: a solver's work-precision front and the cost read off it.
 
 A point is (error, µs per step, outcome mismatches) for one setting of one solver. The front keeps
 the settings with the solver's fewest mismatches (normally none; a start that an independent model

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""cgopt's benchmarks side by side with scipy, in one run on this machine (issues 4 and 7).
+"""cgopt's benchmarks side by side with scipy, in one run on this machine.
 
 Sections (all by default; pick with --sections):
   step      one step of the walker: the C++ simulator (Boost.Odeint, the default, and CVODE) against
@@ -67,7 +67,7 @@ import scipy_reference as ref  # noqa: E402
 
 SECTIONS = ("step", "build", "pipeline", "sweep")
 
-# Targets (issue 7 and the speed part of issue 4).
+# Targets (docs/benchmarks.md states each one).
 TARGETS = {
     "step_ratio_min": 200.0,  # C++ step (default integrator) vs scipy at equal error
     "build_scaling_min": 1.8,  # 2 threads vs 1

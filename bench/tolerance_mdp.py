@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""What integrator accuracy the MDP needs (issue 18): the transitions, values and policy of the
+"""What integrator accuracy the MDP needs: the transitions, values and policy of the
 paper's MDP built at a sweep of Boost.Odeint tolerances, each against a build at --ref-rtol.
 
 A step's error moves its next state by about that error, which moves the barycentric weights by

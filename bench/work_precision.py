@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Work-precision diagram of one step of the compass-gait walker (issue 18).
+"""Work-precision diagram of one step of the compass-gait walker.
 
 Each solver runs over a sweep of tolerances on a fixed set of starts; each setting gives a point
 (error, cost per step). A speed-up is then read at equal error, interpolated along each solver's

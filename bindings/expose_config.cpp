@@ -2,10 +2,12 @@
 #include <iostream>
 #include <sstream>
 
+#include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include "cgopt/job/config.hpp"
 #include "cgopt/job/pipeline.hpp"
+#include "cgopt/job/scale_bisection.hpp"
 
 #include "expose.hpp"
 
@@ -37,6 +39,20 @@ void expose_config(py::module_& m) {
       .def(
           "terrain", [](const Config& c) { return c.terrain.build(); }, "The configured terrain.");
 
+  m.attr("SCAN_GROW_LIMIT") = kScanGrowLimit;
+  m.def(
+      "bisect_scale",
+      [](const std::function<bool(double)>& walks, double max_scale, int iterations, bool grow) {
+        const ScaleBracket b = bisect_scale(walks, max_scale, iterations, grow);
+        return py::make_tuple(b.largest_walking,
+                              b.first_failing ? py::cast(*b.first_failing) : py::object(py::none()),
+                              b.probes);
+      },
+      py::arg("walks"), py::arg("max_scale"), py::arg("iterations"), py::arg("grow") = false,
+      "(largest walking scale, first failing scale or None, [(scale, walks), ...] in probe order): the "
+      "terrain scan's bisection (scale_bisection.hpp; cg_solve --stage scan's, with grow=False) over "
+      "walks(scale) -> bool, called once per probe. grow=True doubles the upper end while the walker "
+      "walks there, up to SCAN_GROW_LIMIT.");
   m.def(
       "run_config",
       [](const Config& c, const std::string& output_dir, const std::string& stage, int threads,

@@ -18,25 +18,11 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:check
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
 
-# cg_solve end to end: a small job, interrupted (SIGINT) during the build, then resumed.
+# cg_solve end to end: the tests' small job, interrupted (SIGINT) during the build, then resumed.
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cat >"$work/job.ini" <<INI
-[mesh]
-x1_count = 28
-x2_count = 8
-dtheta1_count = 8
-dtheta2_count = 8
-[actions]
-alpha_min_deg = 25
-alpha_max_deg = 40
-alpha_count = 4
-[trial]
-duration = 5
-[output]
-dir = $work/run
-INI
-"$dir/cg_solve" "$work/job.ini" -q -j2 --checkpoint-interval 0 &
+job=tests/data/small_job.ini  # the tests' small job (tests/python/small_job.py)
+"$dir/cg_solve" "$job" -o "$work/run" -q -j2 --checkpoint-interval 0 &
 pid=$!
 for _ in $(seq 600); do  # until the checkpoint exists (at most 60 s)
   [ -e "$work/run/transitions.trn.partial" ] && break
@@ -50,7 +36,7 @@ if [ "$status" -ne 0 ] && [ "$status" -ne 130 ]; then
   echo "sanitize.sh: interrupted cg_solve exited with $status" >&2
   exit 1
 fi
-"$dir/cg_solve" "$work/job.ini" -j2 2>"$work/resume.log"
+"$dir/cg_solve" "$job" -o "$work/run" -j2 2>"$work/resume.log"
 [ "$status" -eq 130 ] && grep -q "resuming with" "$work/resume.log"
 test -f "$work/run/summary.json" && test ! -e "$work/run/transitions.trn.partial"
 echo "sanitize.sh: no sanitizer reports (ctest; cg_solve interrupted with status $status, then resumed)"

@@ -79,7 +79,9 @@ def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
                     for lo, hi, lab in zip(edges[:-1], edges[1:], ("fast", "medium", "slow")):
                         sel = (d1 >= lo) & (d1 <= hi)
                         row[f"airborne_pct_{lab}_dtheta1"] = 100.0 * f[sel].mean()
-                row["differs_from_sequential_pct"] = 100.0 * (f != a["flags"][cgopt.ToeOffModel.sequential]).mean()
+                row["differs_from_sequential_pct"] = (
+                    100.0 * (f != a["flags"][cgopt.ToeOffModel.sequential]).mean()
+                )
                 rows.append(row)
                 ctx.log(f"airborne {tname} P={impulse} {m}: {row['airborne_pct']:.1f} % of {len(f)} nodes")
             if tname == "flat" and impulse == 2.0:

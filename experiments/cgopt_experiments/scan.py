@@ -1,20 +1,11 @@
 """The terrain scan (paper, Section III: each terrain "scaled up until the value iteration failed to
 converge on a stable walking policy"): the largest scale of a terrain at which a strategy walks.
 
-:func:`bisect_scale` is ``cg_solve --stage scan``'s bisection (``run_scan`` in cpp/src/pipeline.cpp,
-which the bindings do not expose) written again over a Python predicate, probe for probe:
-
-1. scale 0 is probed first; if the walker falls there the answer is 0, and 0 is the first failing
-   scale;
-2. then ``max_scale``; if the walker walks there the answer is ``max_scale``, with no failing scale;
-3. else ``iterations`` halvings of [0, max_scale]: the midpoint replaces the end whose verdict it
-   shares; the answer is the lower end, the first failing scale the upper one.
-
-``grow=True`` adds one documented step between 2 and 3, which ``run_scan`` does not have: while
-the walker walks at the upper end it is doubled (up to 16), so that terrains walkable beyond
-``max_scale`` are bracketed; the halvings then run on [last walking, first failing]. The scan study
-uses it (docs/results.md: "scale 0 first, then 1, doubling while it walks, then 3 halvings").
-tests/python/test_experiments.py checks that the probes follow these rules.
+:func:`bisect_scale` is ``cg_solve --stage scan``'s bisection itself (``cgopt.bisect_scale``, C++
+``scale_bisection.hpp``, which documents its rules), over a Python predicate. The scan study uses
+it with ``grow=True``: while the walker walks at the upper end it is doubled (up to
+``cgopt.SCAN_GROW_LIMIT``), so that terrains walkable beyond ``max_scale`` are bracketed
+(docs/results.md: "scale 0 first, then 1, doubling while it walks, then 3 halvings").
 
 What "walks" means is the caller's: ``run_scan`` judges one trial of the configured controller from
 the node of largest value; the scan study (:func:`walks_at`) judges the barycentric policy and the
@@ -28,38 +19,17 @@ from pathlib import Path
 
 import numpy as np
 
+import cgopt
+
 from .solving import Context, best_trial, solve
 from .tables import write_table
 from .vocabulary import mesh_name, strategy, terrain_of, terrain_statistics
 
-#: The largest upper end the bracket grows to (grow=True).
-GROW_LIMIT = 16.0
-
 
 def bisect_scale(walks: Callable[[float], bool], max_scale: float, iterations: int, grow: bool = False):
     """(largest walking scale, first failing scale or None, [(scale, walks), ...] in probe order):
-    run_scan's bisection (see the module's docstring), with the optional bracket growth."""
-    probes: list[tuple[float, bool]] = []
-
-    def probe(scale: float) -> bool:
-        ok = bool(walks(scale))
-        probes.append((scale, ok))
-        return ok
-
-    if not probe(0.0):
-        return 0.0, 0.0, probes
-    lo, hi = 0.0, max_scale
-    while probe(hi):
-        if not grow or 2 * hi > GROW_LIMIT:
-            return hi, None, probes
-        lo, hi = hi, 2 * hi
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        if probe(mid):
-            lo = mid
-        else:
-            hi = mid
-    return lo, hi, probes
+    ``cgopt.bisect_scale``, with the predicate's verdicts taken as bools."""
+    return cgopt.bisect_scale(lambda scale: bool(walks(scale)), max_scale, iterations, grow)
 
 
 def walks_at(

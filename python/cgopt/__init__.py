@@ -11,6 +11,7 @@ from . import (
 from ._core import (  # noqa: F401
     INVALID_NODE,
     LEFT_MESH,
+    SCAN_GROW_LIMIT,
     STEP_FAILURES,
     STEP_TERRAIN_PERIOD,
     TERRAIN_FAMILIES,
@@ -63,6 +64,7 @@ from ._core import (  # noqa: F401
     WalkOutcome,
     __version__,
     add_random_gaps,
+    bisect_scale,
     build_stochastic_transitions,
     build_transitions,
     dynamics_bias,
@@ -112,6 +114,17 @@ from ._core import (  # noqa: F401
     walker_points,
     walking_set,
 )
+from .limit_cycle import FixedPoint, find_fixed_point, return_map  # noqa: F401
+from .plots import (  # noqa: F401
+    animate_walker,
+    plot_dynamic_states,
+    plot_energy_ledger,
+    plot_footholds,
+    plot_policy_slice,
+    plot_value_slice,
+)
+from .run_folder import RunFolder, load_config, load_run, plot_run, run  # noqa: F401
+from .terrain_plot import plot_terrain, save_terrain_plot, terrain_figure  # noqa: F401
 from .vocabulary import (  # noqa: F401  (the C++ enumerations' names as str enums)
     ControllerKind,
     IntegratorKind,
@@ -127,14 +140,3 @@ from .vocabulary import (  # noqa: F401  (the C++ enumerations' names as str enu
     Vocabulary,
     WalkingRule,
 )
-from .limit_cycle import FixedPoint, find_fixed_point, return_map  # noqa: F401
-from .plots import (  # noqa: F401
-    animate_walker,
-    plot_dynamic_states,
-    plot_energy_ledger,
-    plot_footholds,
-    plot_policy_slice,
-    plot_value_slice,
-)
-from .run_folder import RunFolder, load_config, load_run, plot_run, run  # noqa: F401
-from .terrain_plot import plot_terrain, save_terrain_plot, terrain_figure  # noqa: F401

@@ -9,22 +9,9 @@ import pytest
 
 import cgopt
 from conftest import cg_solve_path
+from small_job import small_job_template
 
-SMALL = """
-[mesh]
-x1_count = 28
-x2_count = 8
-dtheta1_count = 8
-dtheta2_count = 8
-[actions]
-alpha_min_deg = 25
-alpha_max_deg = 40
-alpha_count = 7
-[trial]
-duration = 10
-[output]
-dir = {dir}
-"""
+SMALL = small_job_template()
 
 
 def run(args, **kw):
@@ -110,7 +97,7 @@ def test_stages_run_alone(tmp_path):
         ("[model]\nmass = 2\n", "unknown key 'mass' in [model]"),
         ("[modle]\n", "unknown section [modle]"),
         ("[solver]\ngamma = abc\n", "expected a number"),
-        ("[solver]\nmethod = newton\n", "allowed: jacobi, gauss_seidel, mpi"),
+        ("[solver]\nmethod = newton\n", "allowed: jacobi, gauss_seidel, modified_pi"),
         ("[model]\ntoe_extension = sometimes\n", "allowed: at_vertical, when_clear; got 'sometimes'"),
         ("[trial]\ncontroller = magic\n", "policy_barycentric"),
         ("[mesh]\nx2_count = 1\n", "allowed: 2 to 100000"),

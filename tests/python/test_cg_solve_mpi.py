@@ -15,22 +15,9 @@ import pytest
 import cgopt
 from conftest import cg_solve_path
 from mpi_launch import assert_same_transitions, cg_solve, mpirun, mpirun_prefix, rank_pids
+from small_job import small_job_template
 
-JOB = """
-[mesh]
-x1_count = {x1}
-x2_count = 8
-dtheta1_count = 8
-dtheta2_count = 8
-[actions]
-alpha_min_deg = 25
-alpha_max_deg = 40
-alpha_count = 7
-[trial]
-duration = 10
-[output]
-dir = {dir}
-"""
+JOB = small_job_template({"mesh": {"x1_count": "{x1}"}})
 
 
 def job(tmp_path, name, x1=28):

@@ -16,28 +16,15 @@ import pytest
 import cgopt
 from conftest import cg_solve_path
 from mpi_launch import assert_same_transitions, cg_solve, cg_solve_version, mpirun, mpirun_prefix, rank_pids
+from small_job import small_job_template
 
-JOB = """
-[mesh]
-x1_count = 28
-x2_count = 8
-dtheta1_count = 8
-dtheta2_count = 8
-[actions]
-alpha_min_deg = 25
-alpha_max_deg = 40
-alpha_count = 7
-[terrain]
-type = preset
-preset = {preset}
-[solver]
-method = {method}
-[trial]
-duration = 10
-start = best_node
-[output]
-dir = {dir}
-"""
+JOB = small_job_template(
+    {
+        "terrain": {"type": "preset", "preset": "{preset}"},
+        "solver": {"method": "{method}"},
+        "trial": {"start": "best_node"},
+    }
+)
 GAMMA = 0.99  # the default
 
 

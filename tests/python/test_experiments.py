@@ -185,8 +185,9 @@ dir = {dir}
 
 
 def test_scan_bisection_probes_the_scales_cg_solve_scan_probes(tmp_path):
-    # Given cg_solve's own verdicts, bisect_scale (grow=False) probes the same scales in the same
-    # order and reaches the same bracket: the two bisections are one procedure.
+    # cg_solve --stage scan runs the bisection with its [scan] max_scale and iterations: given its
+    # own verdicts, bisect_scale with those settings probes the same scales in the same order and
+    # reaches the same bracket.
     from conftest import cg_solve_path
 
     cfg = tmp_path / "scan.ini"

@@ -168,7 +168,7 @@ def test_predicted_mfpt_matches_monte_carlo_on_fresh_terrain():
 
 
 def test_three_d_chain_predicts_the_reseated_walker_not_the_fresh_one():
-    # The 3-D state drops the previous slope: the chain then describes a walker put back
+    # The 3-D state (history_nodes = 1) drops the previous slope: the chain then describes a walker put back
     # on the mean-slope ground after every step, which walks about three times longer than the
     # walker on fresh terrain (docs/metastability.md).
     predicted, fresh, reseat = chain_and_walks(history_nodes=1)

@@ -10,6 +10,7 @@ import pytest
 
 import cgopt
 from conftest import cg_solve_path
+from small_job import small_job_template
 
 
 def test_model_params_take_both_options_and_refuse_unknown_names():
@@ -52,13 +53,16 @@ def test_every_option_has_its_own_transitions_identity():
 
 def test_cg_solve_records_the_model_and_the_energy_ledger(tmp_path):
     cfg = tmp_path / "wc.ini"
-    cfg.write_text(
-        "[model]\ntoe_extension = when_clear\n[mesh]\nx1_count = 4\nx2_count = 8\n"
-        "dtheta1_count = 8\ndtheta2_count = 8\n[actions]\nalpha_min_deg = 25\nalpha_max_deg = 40\n"
-        "alpha_count = 7\n[trial]\nduration = 10\ncontroller = fixed\n[action]\nalpha_des_deg = 28\n"
-        "[initial]\nx2 = -0.465\ndtheta1 = -1.0659\ndtheta2 = 0.6028\n"
-        f"[output]\ndir = {tmp_path / 'run'}\n"
+    job = small_job_template(
+        {
+            "model": {"toe_extension": "when_clear"},
+            "mesh": {"x1_count": 4},
+            "trial": {"controller": "fixed"},
+            "action": {"alpha_des_deg": 28},
+            "initial": {"x2": -0.465, "dtheta1": -1.0659, "dtheta2": 0.6028},
+        }
     )
+    cfg.write_text(job.format(dir=tmp_path / "run"))
     r = subprocess.run([cg_solve_path(), str(cfg)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())

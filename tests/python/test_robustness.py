@@ -15,6 +15,7 @@ import pytest
 
 import cgopt
 from conftest import cg_solve_path
+from small_job import small_job_template
 
 MESH = cgopt.MeshSpec([14, 6, 6, 6], [0.0, -0.85, -3.0, -0.1], [7.0, -0.15, -0.4, 5.1])
 
@@ -318,23 +319,7 @@ def test_a_checkpoint_of_another_configuration_is_ignored(tmp_path):
 # --- cg_solve: kill -9, corrupted caches, thread counts -------------------------------------------
 
 
-JOB = """
-[mesh]
-x1_count = {x1}
-x2_count = 8
-dtheta1_count = 8
-dtheta2_count = 8
-[actions]
-alpha_min_deg = 25
-alpha_max_deg = 40
-alpha_count = 7
-[solver]
-method = {method}
-[trial]
-duration = 10
-[output]
-dir = {dir}
-"""
+JOB = small_job_template({"mesh": {"x1_count": "{x1}"}, "solver": {"method": "{method}"}})
 
 
 def job(tmp_path, name, x1=28, method="modified_pi"):

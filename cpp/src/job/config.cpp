@@ -144,6 +144,9 @@ char* read_line(char* str, int num, void* stream) {
   str[n] = '\0';
   st->pos += n;
   ++st->line;
+  // inih reads a line in pieces of num - 1 bytes: a longer line would be read as two.
+  if (st->pos < end && st->error.empty())
+    st->error = st->where() + "line longer than " + std::to_string(num - 2) + " characters";
   std::string trimmed(str);
   trimmed.erase(0, trimmed.find_first_not_of(" \t\r\n"));
   if (!trimmed.empty() && trimmed[0] == '[' && st->error.empty()) {

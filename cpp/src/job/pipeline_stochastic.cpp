@@ -90,86 +90,85 @@ void write_walks_csv(const fs::path& path, const std::vector<WalkOutcome>& walks
         << walk_end_name(walks[i].end) << "\n";
   write_file_atomically(path.string(), csv.str());
 }
-}  // namespace
-
-void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& dir, std::ostream& log,
-                       json& summary) {
-  // A fixed action ([action]) is a one-action MDP whose chain is analysed as it is; a policy
-  // controller gets the distance-optimal policy and, with objective = steps, the MFPT-optimal one
-  // (Config::parse allows no other controller).
-  const bool fixed = c.controller == ControllerKind::kFixed;
-  const ActionSet actions = fixed ? ActionSet{{c.action.alpha_des}, {c.action.impulse}} : c.actions;
-  const std::string chosen_name = fixed ? "fixed" : enum_name(c.stochastic_objective);
-  summary["stochastic"] = fields_json(c.stochastic);
-  summary["stochastic"]["objective"] = chosen_name;
-  const bool solve = opt.solve || (opt.simulate && !fixed);
+/// What the walks take from the solve: the chosen policy (empty for a fixed action) and what its
+/// chain predicts (NaN when nothing was solved).
+struct ChosenPolicy {
   std::vector<std::int32_t> policy;
+  double predicted = std::numeric_limits<double>::quiet_NaN();   ///< MFPT from [initial]
+  double mixing = std::numeric_limits<double>::quiet_NaN();      ///< mixing time [steps]
+  double mfpt_eigen = std::numeric_limits<double>::quiet_NaN();  ///< 1 / (1 - lambda2)
+};
+
+/// The solve stage: the policies of the merged MDP (the fixed action; or the distance-optimal and,
+/// with objective = steps, the MFPT-optimal one), their chains analysed, the run files written
+/// (value, policy, mfpt, qsd, fall, mfpt.json) and summary["mfpt"].
+ChosenPolicy solve_and_analyse(const Config& c, const StochasticTransitions& st, bool fixed,
+                               const std::string& chosen_name, const fs::path& dir, int verbosity,
+                               std::ostream& log, json& summary) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  double predicted = nan, mixing = nan, mfpt_eigen = nan;  // of the chosen policy
-  if (opt.build || solve) {
-    // The analysis runs in one process (rank 0); a build alone leaves each rank's rows where they are.
-    const StochasticTransitions st = stochastic_build(c, actions, opt, dir, log, summary, opt.build,
-                                                      solve ? RowsPlace::kRoot : RowsPlace::kRanks);
-    if (!is_root(opt.processes.get())) return;  // rank 0 alone runs the later stages
-    if (solve) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const StochasticMdp mdp = merge_terrain_samples(st);
-      std::vector<std::pair<std::string, StochasticPolicy>> sols;
-      if (fixed) {
-        sols.emplace_back("fixed", StochasticPolicy{std::vector<std::int32_t>(mdp.num_nodes, 0), {}, 0});
-      } else {
-        sols.emplace_back("distance",
-                          solve_stochastic_policy(mdp, StochasticObjective::kDistance, c.solver.gamma));
-        if (c.stochastic_objective == StochasticObjective::kSteps)
-          sols.emplace_back("steps", solve_stochastic_policy(mdp, StochasticObjective::kSteps, kStepsDiscount,
-                                                             sols[0].second.policy));
-      }
-      json report;
-      report["nodes"] = mdp.num_nodes;
-      report["actions"] = mdp.num_actions;
-      report["samples"] = st.num_samples();
-      report["objective"] = chosen_name;
-      ChainAnalysis chosen_chain;  // of the last policy analysed: the chosen one
-      std::vector<double> starts;
-      for (const auto& [name, sol] : sols) {
-        starts.push_back(nan);
-        chosen_chain = analyse_policy(c, mdp, sol, report[name], starts.back(), log);
-      }
-      const StochasticPolicy& chosen = sols.back().second;
-      if (sols.size() == 2 && std::isfinite(starts[0]) && std::isfinite(starts[1]) && starts[0] > 0)
-        report["mfpt_gain_at_start"] = starts[1] / starts[0];
-      report["seconds"] = seconds_since(t0);
-      predicted = starts.back();
-      const ChainSpectrum& spectrum = chosen_chain.spectrum;
-      mixing = spectrum.mixing_time();
-      mfpt_eigen = spectrum.mfpt();
-      const auto n = static_cast<std::int64_t>(mdp.num_nodes);
-      if (!fixed) {
-        write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
-        write_file_atomically((dir / "policy.npy").string(), npy_bytes(chosen.policy, {n}));
-      }
-      write_file_atomically((dir / "mfpt.npy").string(), npy_bytes(chosen_chain.mfpt, {n}));
-      write_file_atomically((dir / "qsd.npy").string(), npy_bytes(spectrum.qsd, {n}));
-      write_file_atomically((dir / "fall.npy").string(), npy_bytes(chosen_chain.fall, {n}));
-      write_file_atomically((dir / "mfpt.json").string(), report.dump(2) + "\n");
-      summary["mfpt"] = report;
-      if (opt.verbosity > 0)
-        log << "solve: "
-            << (fixed ? "the fixed action"
-                      : chosen_name + "-optimal policy (" + std::to_string(chosen.iterations) +
-                            " policy iterations)")
-            << ": lambda2 " << spectrum.lambda2 << ", MFPT " << spectrum.mfpt() << " steps from the QSD, "
-            << predicted << " from [initial], mixing time " << spectrum.mixing_time() << " steps\n";
-      policy = chosen.policy;
-    }
+  const auto t0 = std::chrono::steady_clock::now();
+  const StochasticMdp mdp = merge_terrain_samples(st);
+  std::vector<std::pair<std::string, StochasticPolicy>> sols;
+  if (fixed) {
+    sols.emplace_back("fixed", StochasticPolicy{std::vector<std::int32_t>(mdp.num_nodes, 0), {}, 0});
+  } else {
+    sols.emplace_back("distance",
+                      solve_stochastic_policy(mdp, StochasticObjective::kDistance, c.solver.gamma));
+    if (c.stochastic_objective == StochasticObjective::kSteps)
+      sols.emplace_back("steps", solve_stochastic_policy(mdp, StochasticObjective::kSteps, kStepsDiscount,
+                                                         sols[0].second.policy));
   }
-  if (!opt.simulate || !is_root(opt.processes.get())) return;
+  json report;
+  report["nodes"] = mdp.num_nodes;
+  report["actions"] = mdp.num_actions;
+  report["samples"] = st.num_samples();
+  report["objective"] = chosen_name;
+  ChainAnalysis chosen_chain;  // of the last policy analysed: the chosen one
+  std::vector<double> starts;
+  for (const auto& [name, sol] : sols) {
+    starts.push_back(nan);
+    chosen_chain = analyse_policy(c, mdp, sol, report[name], starts.back(), log);
+  }
+  const StochasticPolicy& chosen = sols.back().second;
+  if (sols.size() == 2 && std::isfinite(starts[0]) && std::isfinite(starts[1]) && starts[0] > 0)
+    report["mfpt_gain_at_start"] = starts[1] / starts[0];
+  report["seconds"] = seconds_since(t0);
+  ChosenPolicy out;
+  out.predicted = starts.back();
+  const ChainSpectrum& spectrum = chosen_chain.spectrum;
+  out.mixing = spectrum.mixing_time();
+  out.mfpt_eigen = spectrum.mfpt();
+  const auto n = static_cast<std::int64_t>(mdp.num_nodes);
+  if (!fixed) {
+    write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
+    write_file_atomically((dir / "policy.npy").string(), npy_bytes(chosen.policy, {n}));
+  }
+  write_file_atomically((dir / "mfpt.npy").string(), npy_bytes(chosen_chain.mfpt, {n}));
+  write_file_atomically((dir / "qsd.npy").string(), npy_bytes(spectrum.qsd, {n}));
+  write_file_atomically((dir / "fall.npy").string(), npy_bytes(chosen_chain.fall, {n}));
+  write_file_atomically((dir / "mfpt.json").string(), report.dump(2) + "\n");
+  summary["mfpt"] = report;
+  if (verbosity > 0)
+    log << "solve: "
+        << (fixed ? "the fixed action"
+                  : chosen_name + "-optimal policy (" + std::to_string(chosen.iterations) +
+                        " policy iterations)")
+        << ": lambda2 " << spectrum.lambda2 << ", MFPT " << spectrum.mfpt() << " steps from the QSD, "
+        << out.predicted << " from [initial], mixing time " << spectrum.mixing_time() << " steps\n";
+  out.policy = chosen.policy;
+  return out;
+}
+
+/// The simulate stage: Monte Carlo walks on freshly drawn terrain from [initial], with the fixed
+/// action or the chosen policy at the nearest node: walks.csv and summary["walks"].
+void walks_stage(const Config& c, const RunOptions& opt, bool fixed, const ChosenPolicy& chosen,
+                 const fs::path& dir, std::ostream& log, json& summary) {
   WalkPolicy wp;
   wp.fixed = c.action;
   if (!fixed) {
     wp.mesh = c.mesh;
     wp.actions = c.actions;
-    wp.policy = policy;
+    wp.policy = chosen.policy;
   }
   StochasticWalkParams params = c.walks;
   params.threads = opt.threads;
@@ -185,22 +184,48 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
                       {"speed", s.speed},
                       {"controller", fixed ? "fixed" : "policy_nearest"},
                       {"seconds", seconds_since(t0)}};
-  if (std::isfinite(predicted)) summary["walks"]["mfpt_predicted"] = predicted;
-  if (std::isfinite(mixing)) {
+  if (std::isfinite(chosen.predicted)) summary["walks"]["mfpt_predicted"] = chosen.predicted;
+  if (std::isfinite(chosen.mixing)) {
     // The walks still standing after 5 mixing times: their further steps estimate 1 / (1 - lambda_2).
-    const WalkSummary late = summarise_walks(walks, static_cast<std::int64_t>(std::ceil(5.0 * mixing)));
+    const WalkSummary late =
+        summarise_walks(walks, static_cast<std::int64_t>(std::ceil(5.0 * chosen.mixing)));
     summary["walks"]["after_mixing"] = {{"skip", late.skip},
                                         {"walks", late.walks},
                                         {"mean_further_steps", late.mean},
                                         {"ci95", {late.mean - late.half_width, late.mean + late.half_width}},
-                                        {"mfpt_eigen_predicted", finite_or_null(mfpt_eigen)}};
+                                        {"mfpt_eigen_predicted", finite_or_null(chosen.mfpt_eigen)}};
   }
   if (opt.verbosity > 0) {
     log << "walks: " << s.walks << " walks on fresh terrain, mean " << s.mean << " +- " << s.half_width
         << " steps to fall (95 %), " << s.censored << " censored";
-    if (std::isfinite(predicted)) log << "; the chain predicts " << predicted;
+    if (std::isfinite(chosen.predicted)) log << "; the chain predicts " << chosen.predicted;
     log << "\n";
   }
+}
+
+}  // namespace
+
+void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& dir, std::ostream& log,
+                       json& summary) {
+  // A fixed action ([action]) is a one-action MDP whose chain is analysed as it is; a policy
+  // controller gets the distance-optimal policy and, with objective = steps, the MFPT-optimal one
+  // (Config::parse allows no other controller).
+  const bool fixed = c.controller == ControllerKind::kFixed;
+  const ActionSet actions = fixed ? ActionSet{{c.action.alpha_des}, {c.action.impulse}} : c.actions;
+  const std::string chosen_name = fixed ? "fixed" : enum_name(c.stochastic_objective);
+  summary["stochastic"] = fields_json(c.stochastic);
+  summary["stochastic"]["objective"] = chosen_name;
+  const bool solve = opt.solve || (opt.simulate && !fixed);
+  ChosenPolicy chosen;
+  if (opt.build || solve) {
+    // The analysis runs in one process (rank 0); a build alone leaves each rank's rows where they are.
+    const StochasticTransitions st = stochastic_build(c, actions, opt, dir, log, summary, opt.build,
+                                                      solve ? RowsPlace::kRoot : RowsPlace::kRanks);
+    if (!is_root(opt.processes.get())) return;  // rank 0 alone runs the later stages
+    if (solve) chosen = solve_and_analyse(c, st, fixed, chosen_name, dir, opt.verbosity, log, summary);
+  }
+  if (!opt.simulate || !is_root(opt.processes.get())) return;
+  walks_stage(c, opt, fixed, chosen, dir, log, summary);
 }
 
 }  // namespace cgopt::detail

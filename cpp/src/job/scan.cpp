@@ -1,4 +1,5 @@
-// run_scan (pipeline.hpp): bisection on the terrain's scale, one full run per probe.
+// run_scan (pipeline.hpp): the bisection on the terrain's scale (scale_bisection.hpp), one full run
+// per probe.
 #include <algorithm>
 #include <ostream>
 #include <sstream>
@@ -7,6 +8,7 @@
 #include "cgopt/core/run_files.hpp"
 #include "cgopt/core/version.hpp"
 #include "cgopt/job/pipeline.hpp"
+#include "cgopt/job/scale_bisection.hpp"
 #include "cgopt/terrain/terrain_stats.hpp"
 
 #include "pipeline_stages.hpp"
@@ -60,30 +62,18 @@ std::string run_scan(const Config& c, const RunOptions& opt, std::ostream& log) 
           << " s)\n";
     return walks;
   };
-  double best = 0.0, first_fail = -1.0;
-  if (!walks_at(0.0)) {
-    first_fail = 0.0;
-  } else if (walks_at(c.scan_max_scale)) {
-    best = c.scan_max_scale;
-  } else {
-    double lo = 0.0, hi = c.scan_max_scale;
-    for (int i = 0; i < c.scan_iterations; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      (walks_at(mid) ? lo : hi) = mid;
-    }
-    best = lo;
-    first_fail = hi;
-  }
+  const ScaleBracket bracket = bisect_scale(walks_at, c.scan_max_scale, c.scan_iterations);
   json out = {{"cgopt_version", kVersion},
               {"terrain_type", enum_name(c.terrain.type)},
-              {"largest_walking_scale", best},
-              {"first_failing_scale", first_fail < 0 ? json(nullptr) : json(first_fail)},
+              {"largest_walking_scale", bracket.largest_walking},
+              {"first_failing_scale", bracket.first_failing ? json(*bracket.first_failing) : json(nullptr)},
               {"probes", probes}};
   const std::string text = out.dump(2) + "\n";
   write_file_atomically((dir / "scan.csv").string(), csv.str());
   write_file_atomically((dir / "scan.json").string(), text);
   if (opt.verbosity > 0)
-    log << "scan: largest walking scale " << best << "; run folder " << dir.string() << "\n";
+    log << "scan: largest walking scale " << bracket.largest_walking << "; run folder " << dir.string()
+        << "\n";
   return text;
 }
 

@@ -199,39 +199,78 @@ std::vector<Element> gather_to_root(const std::vector<Element>& local, MPI_Datat
   return all;
 }
 
+/// The policy evaluation's Krylov solver: right-preconditioned GMRES stopped at `krylov_rtol` of
+/// the unpreconditioned initial residual, from the previous J; PETSC_OPTIONS may override it.
+void make_krylov_solver(double krylov_rtol, OwnedKsp& ksp) {
+  check(KSPCreate(PETSC_COMM_WORLD, ksp.out()), "KSPCreate");
+  check(KSPSetType(ksp, KSPGMRES), "KSPSetType");
+  // The unpreconditioned residual, relative to the initial one, is the Bellman residual's share.
+  check(KSPSetPCSide(ksp, PC_RIGHT), "KSPSetPCSide");
+  check(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED), "KSPSetNormType");
+  check(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
+  check(KSPSetTolerances(ksp, krylov_rtol, 0.0, PETSC_DEFAULT, 100000), "KSPSetTolerances");
+  check(KSPConvergedDefaultSetUIRNorm(ksp), "KSPConvergedDefaultSetUIRNorm");
+  check(KSPSetFromOptions(ksp), "KSPSetFromOptions");
+}
+
+/// One policy evaluation: J from (I - gamma P_policy) J = r by the Krylov solver, from the J it
+/// holds; returns the Krylov iterations. A divergence other than the iteration limit stops every
+/// rank alike (AgreedStop 1).
+PetscInt evaluate_policy(const RowSpan& mine, const std::vector<std::int32_t>& policy, double gamma,
+                         int greedy_step, OwnedKsp& ksp, OwnedVec& rhs, OwnedVec& J) {
+  OwnedMat A;
+  assemble_policy_system(mine, policy, gamma, A, rhs);
+  check(KSPSetOperators(ksp, A, A), "KSPSetOperators");
+  check(KSPSolve(ksp, rhs, J), "KSPSolve");  // from the previous J: its residual is T J - J
+  PetscInt krylov = 0;
+  check(KSPGetIterationNumber(ksp, &krylov), "KSPGetIterationNumber");
+  KSPConvergedReason reason;
+  check(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
+  // The iteration limit leaves a usable J (the next greedy step measures it); any other
+  // divergence may leave inf or NaN in it. The reason is the same on every rank.
+  if (reason < 0 && reason != KSP_DIVERGED_ITS)
+    throw AgreedStop(1, "PETSc: the policy evaluation's Krylov solve failed (" +
+                            std::string(KSPConvergedReasons[reason]) + ") at greedy step " +
+                            std::to_string(greedy_step));
+  return krylov;
+}
+
 }  // namespace
 
 PetscSolver::~PetscSolver() {
   if (started_) PetscFinalize();
 }
 
+void PetscSolver::start() {
+  if (started_) return;
+  PetscBool finalized = PETSC_FALSE;
+  PetscFinalized(&finalized);
+  if (finalized)
+    throw std::logic_error("PetscSolver: PETSc was finalised in this process and cannot start again");
+  // PETSc reads PETSC_OPTIONS (e.g. -ksp_type bcgs -pc_type jacobi); cg_solve's own arguments are
+  // not PETSc's, so it sees these two.
+  static char arg0[] = "cg_solve", arg1[] = "-no_signal_handler";
+  char* args[] = {arg0, arg1, nullptr};
+  int argc = 2;
+  char** argv = args;
+  check(PetscInitialize(&argc, &argv, nullptr, nullptr), "PetscInitialize");
+  started_ = true;
+  // PETSc's BLAS (Debian: OpenBLAS, pthreads) keeps a thread per core in every rank, and its idle
+  // threads spin on sched_yield after each call, taking the cores from cgopt's OpenMP threads
+  // (a fifth of a one-process solve's samples). PETSc's vector kernels are memory-bound: one
+  // BLAS thread. (Other BLAS libraries lack the symbol and are left alone.)
+  using SetThreads = void (*)(int);
+  if (auto set_threads = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    set_threads(1);
+  check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "PetscPushErrorHandler");
+}
+
 Solution PetscSolver::solve(const RowSpan& mine, const SolverParams& p) {
   p.validate();
   if (p.method != SolverMethod::kPetsc)
     throw std::invalid_argument("PetscSolver: method is " + to_string(p.method) + ", not petsc");
-  if (!started_) {
-    PetscBool finalized = PETSC_FALSE;
-    PetscFinalized(&finalized);
-    if (finalized)
-      throw std::logic_error("PetscSolver: PETSc was finalised in this process and cannot start again");
-    // PETSc reads PETSC_OPTIONS (e.g. -ksp_type bcgs -pc_type jacobi); cg_solve's own arguments are
-    // not PETSc's, so it sees these two.
-    static char arg0[] = "cg_solve", arg1[] = "-no_signal_handler";
-    char* args[] = {arg0, arg1, nullptr};
-    int argc = 2;
-    char** argv = args;
-    check(PetscInitialize(&argc, &argv, nullptr, nullptr), "PetscInitialize");
-    started_ = true;
-    // PETSc's BLAS (Debian: OpenBLAS, pthreads) keeps a thread per core in every rank, and its idle
-    // threads spin on sched_yield after each call, taking the cores from cgopt's OpenMP threads
-    // (a fifth of a one-process solve's samples). PETSc's vector kernels are memory-bound: one
-    // BLAS thread. (Other BLAS libraries lack the symbol and are left alone.)
-    using SetThreads = void (*)(int);
-    if (auto set_threads = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
-      set_threads(1);
-    check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "PetscPushErrorHandler");
-  }
-  const auto start = std::chrono::steady_clock::now();
+  start();
+  const auto began = std::chrono::steady_clock::now();
   int rank = 0, ranks = 1;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   MPI_Comm_size(PETSC_COMM_WORLD, &ranks);
@@ -255,15 +294,7 @@ Solution PetscSolver::solve(const RowSpan& mine, const SolverParams& p) {
   check(VecScatterCreate(J, from, ghost, nullptr, scatter.out()), "VecScatterCreate");
 
   OwnedKsp ksp;
-  check(KSPCreate(PETSC_COMM_WORLD, ksp.out()), "KSPCreate");
-  check(KSPSetType(ksp, KSPGMRES), "KSPSetType");
-  // The unpreconditioned residual, relative to the initial one, is the Bellman residual's share.
-  check(KSPSetPCSide(ksp, PC_RIGHT), "KSPSetPCSide");
-  check(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED), "KSPSetNormType");
-  check(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
-  check(KSPSetTolerances(ksp, p.krylov_rtol, 0.0, PETSC_DEFAULT, 100000), "KSPSetTolerances");
-  check(KSPConvergedDefaultSetUIRNorm(ksp), "KSPConvergedDefaultSetUIRNorm");
-  check(KSPSetFromOptions(ksp), "KSPSetFromOptions");
+  make_krylov_solver(p.krylov_rtol, ksp);
 
   Solution sol;
   std::vector<double> next(static_cast<std::size_t>(n), 0.0);
@@ -292,25 +323,11 @@ Solution PetscSolver::solve(const RowSpan& mine, const SolverParams& p) {
     if (stop) throw AgreedStop(130, "interrupted during the PETSc solve");
     if (it + 1 == p.max_iterations) break;  // the last greedy step's values are the result
 
-    OwnedMat A;
-    assemble_policy_system(mine, policy, p.gamma, A, rhs);
-    check(KSPSetOperators(ksp, A, A), "KSPSetOperators");
-    check(KSPSolve(ksp, rhs, J), "KSPSolve");  // from the previous J: its residual is T J - J
-    PetscInt krylov = 0;
-    check(KSPGetIterationNumber(ksp, &krylov), "KSPGetIterationNumber");
-    sol.evaluation_steps += krylov;
-    KSPConvergedReason reason;
-    check(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
-    // The iteration limit leaves a usable J (the next greedy step measures it); any other
-    // divergence may leave inf or NaN in it. The reason is the same on every rank.
-    if (reason < 0 && reason != KSP_DIVERGED_ITS)
-      throw AgreedStop(1, "PETSc: the policy evaluation's Krylov solve failed (" +
-                              std::string(KSPConvergedReasons[reason]) + ") at greedy step " +
-                              std::to_string(it + 1));
+    sol.evaluation_steps += evaluate_policy(mine, policy, p.gamma, it + 1, ksp, rhs, J);
   }
   sol.value = gather_to_root(next, MPI_DOUBLE, rank, ranks);
   sol.policy = gather_to_root(policy, MPI_INT32_T, rank, ranks);
-  sol.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  sol.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count();
   return sol;
 }
 

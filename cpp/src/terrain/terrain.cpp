@@ -15,18 +15,9 @@ namespace {
 
 using detail::cat;
 
-}  // namespace
-
-Terrain Terrain::flat(double period) { return from_knots({0.0}, {0.0}, period); }
-
-Terrain Terrain::constant_slope(double angle, double period) {
-  if (!std::isfinite(angle) || std::abs(angle) >= M_PI / 2)
-    throw std::invalid_argument("terrain slope angle must be finite with |angle| < pi/2 rad");
-  return from_knots({0.0}, {0.0}, period, std::tan(angle));
-}
-
-Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, double period, double grade,
-                            std::vector<Gap> gaps, std::vector<Step> steps) {
+/// The knots, period and grade: finite, the first knot at 0, sorted, distinct, inside the period
+/// (the last may sit at x = period to close the profile).
+void check_knots(const std::vector<double>& xs, const std::vector<double>& hs, double period, double grade) {
   if (!std::isfinite(period) || period <= 0.0) fail(cat("period must be finite and > 0, got ", period));
   if (!std::isfinite(grade)) fail("grade must be finite");
   if (xs.empty()) fail("at least one knot is needed");
@@ -50,8 +41,10 @@ Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, doub
       fail(cat("knot ", i, " at x = ", xs[i], " is not inside [0, period = ", period,
                ") (only the last knot may sit at x = period, to close the profile)"));
   }
+}
 
-  // Steps: sorted, inside the period, distinct, non-zero.
+/// Sorts the steps by x and checks them: finite, inside the period, distinct, non-zero.
+void sort_and_check_steps(std::vector<Step>& steps, double period) {
   std::sort(steps.begin(), steps.end(), [](const Step& p, const Step& q) { return p.x < q.x; });
   for (std::size_t j = 0; j < steps.size(); ++j) {
     const Step& st = steps[j];
@@ -62,9 +55,11 @@ Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, doub
     if (st.jump == 0.0) fail(cat("step at x = ", st.x, " has a zero jump"));
     if (j > 0 && st.x == steps[j - 1].x) fail(cat("two steps at x = ", st.x, " (merge their jumps)"));
   }
-  const double jump0 = !steps.empty() && steps.front().x == 0.0 ? steps.front().jump : 0.0;
+}
 
-  // A closing knot at x = period gives h(period^-); it must meet h(0^-) = h_0 - jump at 0.
+/// A closing knot at x = period is checked against h(0^-) and dropped (the profile is periodic).
+void drop_closing_knot(std::vector<double>& xs, std::vector<double>& hs, double period, double jump0) {
+  // It gives h(period^-), which must meet h(0^-) = h_0 - jump at 0.
   if (xs.size() > 1 && xs.back() == period) {
     const double want = hs.front() - jump0;
     const double got = hs.back();
@@ -76,7 +71,10 @@ Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, doub
     xs.pop_back();
     hs.pop_back();
   }
+}
 
+/// Sorts the gaps by start and checks them: finite, inside the period, not overlapping.
+void sort_and_check_gaps(std::vector<Gap>& gaps, double period) {
   std::sort(gaps.begin(), gaps.end(), [](const Gap& p, const Gap& q) { return p.start < q.start; });
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     const Gap& gp = gaps[i];
@@ -88,6 +86,25 @@ Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, doub
       fail(cat("gaps [", gaps[i - 1].start, ", ", gaps[i - 1].end, ") and [", gp.start, ", ", gp.end,
                ") overlap"));
   }
+}
+
+}  // namespace
+
+Terrain Terrain::flat(double period) { return from_knots({0.0}, {0.0}, period); }
+
+Terrain Terrain::constant_slope(double angle, double period) {
+  if (!std::isfinite(angle) || std::abs(angle) >= M_PI / 2)
+    throw std::invalid_argument("terrain slope angle must be finite with |angle| < pi/2 rad");
+  return from_knots({0.0}, {0.0}, period, std::tan(angle));
+}
+
+Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, double period, double grade,
+                            std::vector<Gap> gaps, std::vector<Step> steps) {
+  check_knots(xs, hs, period, grade);
+  sort_and_check_steps(steps, period);
+  const double jump0 = !steps.empty() && steps.front().x == 0.0 ? steps.front().jump : 0.0;
+  drop_closing_knot(xs, hs, period, jump0);
+  sort_and_check_gaps(gaps, period);
 
   Terrain t;
   t.period_ = period;
@@ -96,68 +113,74 @@ Terrain Terrain::from_knots(std::vector<double> xs, std::vector<double> hs, doub
   t.hs_ = std::move(hs);
   t.gaps_ = std::move(gaps);
   t.steps_ = std::move(steps);
+  t.build_pieces(jump0);
+  t.check_bounds();
+  t.index_pieces();
+  return t;
+}
 
+void Terrain::build_pieces(double jump0) {
   // Linear pieces. Between knots i and i+1 (knot n is (period, h_0) with the jump at 0) the
   // profile leaves h_i, jumps at the steps strictly between, and arrives at h_{i+1} minus the jump
   // of a step sitting on knot i+1: one slope for the whole interval.
-  const std::size_t n = t.xs_.size();
-  t.bx_.clear();
-  t.bv_.clear();
-  t.bs_.clear();
-  t.bj_.clear();
-  t.step_x_.clear();
-  t.step_piece_.clear();
+  const std::size_t n = xs_.size();
+  bx_.clear();
+  bv_.clear();
+  bs_.clear();
+  bj_.clear();
+  step_x_.clear();
+  step_piece_.clear();
   std::size_t j = 0;  // next step
   for (std::size_t i = 0; i < n; ++i) {
-    const double x0 = t.xs_[i];
-    const double x1 = i + 1 < n ? t.xs_[i + 1] : period;
-    const double h1 = i + 1 < n ? t.hs_[i + 1] : t.hs_[0];
+    const double x0 = xs_[i];
+    const double x1 = i + 1 < n ? xs_[i + 1] : period_;
+    const double h1 = i + 1 < n ? hs_[i + 1] : hs_[0];
     double on_x0 = 0.0;  // jump of a step on knot i (already in h_i)
-    if (j < t.steps_.size() && t.steps_[j].x == x0) {
-      on_x0 = t.steps_[j].jump;
-      t.step_x_.push_back(x0);
-      t.step_piece_.push_back(t.bx_.size());
+    if (j < steps_.size() && steps_[j].x == x0) {
+      on_x0 = steps_[j].jump;
+      step_x_.push_back(x0);
+      step_piece_.push_back(bx_.size());
       ++j;
     }
     std::size_t j_end = j;
     double inside = 0.0;
-    while (j_end < t.steps_.size() && t.steps_[j_end].x < x1) inside += t.steps_[j_end++].jump;
+    while (j_end < steps_.size() && steps_[j_end].x < x1) inside += steps_[j_end++].jump;
     double on_x1 = 0.0;
     if (i + 1 < n) {
-      if (j_end < t.steps_.size() && t.steps_[j_end].x == x1) on_x1 = t.steps_[j_end].jump;
+      if (j_end < steps_.size() && steps_[j_end].x == x1) on_x1 = steps_[j_end].jump;
     } else {
       on_x1 = jump0;
     }
-    const double s = (h1 - on_x1 - inside - t.hs_[i]) / (x1 - x0);
-    t.bx_.push_back(x0);
-    t.bv_.push_back(t.hs_[i]);
-    t.bs_.push_back(s);
-    t.bj_.push_back(on_x0);
-    double v = t.hs_[i];
+    const double s = (h1 - on_x1 - inside - hs_[i]) / (x1 - x0);
+    bx_.push_back(x0);
+    bv_.push_back(hs_[i]);
+    bs_.push_back(s);
+    bj_.push_back(on_x0);
+    double v = hs_[i];
     double b = x0;
     for (; j < j_end; ++j) {
-      const Step& st = t.steps_[j];
+      const Step& st = steps_[j];
       v += s * (st.x - b) + st.jump;
       b = st.x;
-      t.step_x_.push_back(st.x);
-      t.step_piece_.push_back(t.bx_.size());
-      t.bx_.push_back(st.x);
-      t.bv_.push_back(v);
-      t.bs_.push_back(s);
-      t.bj_.push_back(st.jump);
+      step_x_.push_back(st.x);
+      step_piece_.push_back(bx_.size());
+      bx_.push_back(st.x);
+      bv_.push_back(v);
+      bs_.push_back(s);
+      bj_.push_back(st.jump);
     }
   }
+}
+
+void Terrain::check_bounds() const {
   // Heights over a period must stay far inside the range of double, or height() overflows.
-  double bound = std::abs(grade) * period;
-  for (std::size_t k = 0; k < t.bx_.size(); ++k) {
-    if (!std::isfinite(t.bv_[k]) || !std::isfinite(t.bs_[k]))
-      fail(cat("the profile near x = ", t.bx_[k],
-               " overflows (heights or slopes beyond the range of double)"));
-    bound = std::max(bound, std::abs(t.bv_[k]) + std::abs(t.bs_[k]) * period + std::abs(grade) * period);
+  double bound = std::abs(grade_) * period_;
+  for (std::size_t k = 0; k < bx_.size(); ++k) {
+    if (!std::isfinite(bv_[k]) || !std::isfinite(bs_[k]))
+      fail(cat("the profile near x = ", bx_[k], " overflows (heights or slopes beyond the range of double)"));
+    bound = std::max(bound, std::abs(bv_[k]) + std::abs(bs_[k]) * period_ + std::abs(grade_) * period_);
   }
   if (!(bound <= 1e300)) fail("the profile overflows: heights over one period must stay within 1e300 m");
-  t.index_pieces();
-  return t;
 }
 
 void Terrain::index_pieces() {

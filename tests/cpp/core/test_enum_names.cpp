@@ -1,5 +1,6 @@
 // Name tables of the enumerations (enum_names.hpp): round trips, deprecated aliases, the terrain
 // types built on the families' table, and the configuration's warning for a deprecated name.
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -55,6 +56,21 @@ TEST(ConfigWarnings, ADeprecatedNameIsAcceptedWithItsFileAndLine) {
   EXPECT_EQ(c.warnings[0], "job.ini:3: [solver] method: 'mpi' is deprecated: use 'modified_pi'");
   EXPECT_NE(c.to_ini().find("\nmethod = modified_pi"), std::string::npos);
   EXPECT_TRUE(Config::parse("[solver]\nmethod = modified_pi\n", "job.ini").warnings.empty());
+}
+
+TEST(ConfigLines, ALineLongerThanTheReaderTakesIsRefusedByItsNumber) {
+  // inih reads at most 198 characters of a line (INI_MAX_LINE 200, with its newline and NUL).
+  const std::string comment(190, 'x');
+  EXPECT_NO_THROW(Config::parse("[solver]\ngamma = 0.9 ; " + comment.substr(0, 180) + "\n", "job.ini"));
+  try {
+    Config::parse("[solver]\ngamma = 0.9 ; " + comment + "\n", "job.ini");
+    FAIL() << "a 204-character line was read";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("job.ini:2: line longer than"), std::string::npos) << e.what();
+  }
+  // Every line cg_solve --defaults writes can be read back.
+  std::istringstream defaults(Config::parse("", "<defaults>").to_ini());
+  for (std::string line; std::getline(defaults, line);) EXPECT_LE(line.size(), 198u) << line;
 }
 
 }  // namespace

@@ -68,9 +68,8 @@ struct SolverParams {
     visit(&P::gamma, Field{"gamma", "discount per step"}.strictly_between(0, 1));
     visit(&P::tol, Field{"tol", "Bellman residual to stop at", "m"}.positive());
     visit(&P::method, Field{"method",
-                            "value iteration (jacobi, gauss_seidel), modified policy iteration (modified_pi; "
-                            "mpi is its deprecated name) or "
-                            "PETSc inexact policy iteration (petsc, docs/mpi.md)"});
+                            "value iteration (jacobi, gauss_seidel), modified policy iteration "
+                            "(modified_pi) or PETSc (petsc, docs/mpi.md)"});
     visit(&P::max_iterations, Field{"max_iterations", "greedy sweeps at most"}.between(1, 10000000));
     visit(&P::evaluation_sweeps,
           Field{"evaluation_sweeps", "policy-evaluation sweeps per greedy sweep (modified_pi)"}.between(

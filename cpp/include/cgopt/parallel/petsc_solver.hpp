@@ -50,6 +50,8 @@ class PetscSolver {
   Solution solve(const RowSpan& mine, const SolverParams& params);
 
  private:
+  /// Initialises PETSc in this process, once (PETSC_OPTIONS read; PETSc's BLAS on one thread).
+  void start();
   bool started_ = false;
 };
 

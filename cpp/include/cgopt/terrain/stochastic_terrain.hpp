@@ -14,7 +14,7 @@
 /// Behind the stance toe lies the ground the walker came from (a GroundProfile carried from step
 /// to step by a walk). For the mesh, the ground behind a node is the previous step's ground with
 /// its drawn value v_prev (node_ground_behind): the state is (v_prev, X2, X3, X4), v_prev in the
-/// mesh's X1m slot through history_coordinate(). With history_nodes = 1 (the default, the issue's
+/// mesh's X1m slot through history_coordinate(). With history_nodes = 1 (the default, the
 /// 3-D mesh) v_prev is the mean: the node stands on the reference ground, the plane of mean_slope
 /// (kSlope) or level ground (kStepHeight), and the post-collision state of a step is put back on
 /// it keeping X2: dropping v_prev is an approximation of the walker on a fresh terrain, measured

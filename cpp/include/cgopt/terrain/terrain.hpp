@@ -152,6 +152,10 @@ class Terrain {
   // pieces (a binary search over all 700 knots was a tenth of a rough terrain's transition build).
   std::vector<std::uint32_t> bucket_piece_;
   double bucket_scale_ = 0.0;  ///< buckets / period
+  /// The derived pieces from the knots, steps and the jump of a step at x = 0 (from_knots).
+  void build_pieces(double jump0);
+  /// Throws if heights over one period leave the range of double.
+  void check_bounds() const;
   void index_pieces();
 };
 
