@@ -112,8 +112,10 @@ function(cgopt_layer name)
   set(CGOPT_LAYERS ${CGOPT_LAYERS} ${name} PARENT_SCOPE)
 endfunction()
 
-# model: the parameter descriptions, the walker's parameters, coordinates, impacts and toe-off
-cgopt_layer(cgopt_model parameter_fields.cpp model_params.cpp walker_state.cpp impact.cpp toe_off.cpp)
+# model: the parameter descriptions, the system services every layer uses (files written
+# atomically, locks, the memory budget), the walker's parameters, coordinates, impacts and toe-off
+cgopt_layer(cgopt_model parameter_fields.cpp file_writes.cpp file_lock.cpp memory_budget.cpp model_params.cpp
+            walker_state.cpp impact.cpp toe_off.cpp)
 # the swing kernel: the swing's right-hand side (mass matrix, accelerations, kinematics), its
 # events and the Dormand-Prince stepping, where fused multiply-adds pay (with CGOPT_NATIVE)
 cgopt_layer(cgopt_swing_kernel compass_gait.cpp swing_system.cpp odeint_integrator.cpp)

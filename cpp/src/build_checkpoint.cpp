@@ -1,10 +1,17 @@
 #include "cgopt/build_checkpoint.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <utility>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include "cgopt/file_writes.hpp"
 
 #include "fnv1a.hpp"
 
@@ -147,18 +154,12 @@ std::string read_record(Input& in, Transitions& T, std::vector<std::uint8_t>& do
 }
 
 void write_new(const std::string& path, const Transitions& T) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    const std::string header = header_bytes(T);
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
-    out.flush();
-    if (!out) throw TransitionsFileError("checkpoint: cannot write " + tmp);
+  const std::string header = header_bytes(T);
+  try {
+    write_file_atomically(path, header);
+  } catch (const FileWriteError& e) {
+    throw TransitionsFileError(std::string("checkpoint: ") + e.what());
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec)
-    throw TransitionsFileError("checkpoint: cannot rename " + tmp + " to " + path + ": " + ec.message());
 }
 
 }  // namespace
@@ -204,8 +205,8 @@ BuildCheckpoint::BuildCheckpoint(std::string path, Transitions& T, std::vector<s
     fs::resize_file(path_, good_end, ec);
     if (ec) throw TransitionsFileError("checkpoint: cannot truncate " + path_ + ": " + ec.message());
   }
-  out_.open(path_, std::ios::binary | std::ios::app);
-  if (!out_) throw TransitionsFileError("checkpoint: cannot append to " + path_);
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd_ < 0) throw TransitionsFileError("checkpoint: cannot append to " + path_ + ": " + std::strerror(errno));
   message = msg.str();
 }
 
@@ -224,14 +225,29 @@ void BuildCheckpoint::append(const Transitions& T, std::int64_t first, std::int6
   detail::Fnv1a sum;
   sum.add(buf.data(), buf.size());
   put(buf, sum.h);
-  out_.write(buf.data(), static_cast<std::streamsize>(buf.size()));
-  out_.flush();
-  if (!out_) throw TransitionsFileError("checkpoint: cannot append to " + path_);
+  try {
+    append_or_undo(fd_, path_, buf.data(), buf.size());
+  } catch (const FileWriteError& e) {
+    throw TransitionsFileError(std::string("checkpoint: ") + e.what());
+  }
   ++records_written_;
 }
 
+std::uint64_t BuildCheckpoint::bytes_for(std::int64_t nodes, int actions, std::int64_t record_nodes,
+                                         std::size_t identity_bytes) {
+  const auto n = static_cast<std::uint64_t>(nodes), per = static_cast<std::uint64_t>(std::max<std::int64_t>(record_nodes, 1));
+  const std::uint64_t header = sizeof kMagic + sizeof kFormatVersion + sizeof(std::uint64_t) + identity_bytes +
+                               sizeof(std::int64_t) + sizeof(std::int32_t) + sizeof(std::uint64_t);
+  return header + (n + per - 1) / per * kRecordOverhead + n * static_cast<std::uint64_t>(actions) * kRowBytes;
+}
+
+BuildCheckpoint::~BuildCheckpoint() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
 void BuildCheckpoint::remove() {
-  out_.close();
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
   std::error_code ec;
   fs::remove(path_, ec);
 }

@@ -25,11 +25,58 @@ using json = nlohmann::json;
 
 namespace detail {
 
-fs::path prepare_run_folder(const Config& c, const RunOptions& opt) {
-  const fs::path dir(opt.output_dir.empty() ? c.output_dir : opt.output_dir);
-  fs::create_directories(dir);  // by every rank: each may keep its build checkpoint there
-  if (is_root(opt.processes.get())) write_file_atomically((dir / "config.resolved.ini").string(), c.to_ini());
-  return dir;
+namespace {
+/// Refuses (std::invalid_argument) a run folder that is a file, and an explicit transitions cache
+/// that is a folder or lies in a folder that does not exist: before anything is written.
+void check_output_paths(const Config& c, const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw std::invalid_argument("the run folder " + dir.string() + " exists and is not a folder");
+  if (c.transitions_cache == "auto" || c.transitions_cache == "none") return;
+  const fs::path cache(c.transitions_cache);
+  if (fs::is_directory(cache, ec))
+    throw std::invalid_argument("[output] transitions_cache = " + cache.string() +
+                                " is a folder: name a file in it (or use auto, <dir>/transitions.trn)");
+  const fs::path folder = cache.has_parent_path() ? cache.parent_path() : fs::path(".");
+  if (!fs::is_directory(folder, ec))
+    throw std::invalid_argument("[output] transitions_cache = " + cache.string() + ": its folder " +
+                                folder.string() + " does not exist (create it first, or use auto)");
+}
+}  // namespace
+
+RunFolder prepare_run_folder(const Config& c, const RunOptions& opt, bool uses_cache) {
+  RunFolder run;
+  run.dir = opt.output_dir.empty() ? c.output_dir : opt.output_dir;
+  check_output_paths(c, run.dir);
+  fs::create_directories(run.dir);  // by every rank: each may keep its build checkpoint there
+  const ProcessGroup* group = opt.processes.get();
+  const std::string cache = uses_cache && c.transitions_cache != "auto" ? transitions_cache_path(c, run.dir) : "";
+  // Rank 0 locks for the whole run: the other ranks belong to it (and write only their own files).
+  std::string refused;
+  if (is_root(group)) {
+    try {
+      run.locks.push_back(std::make_unique<FileLock>((run.dir / "run.lock").string(),
+                                                     "the run folder " + run.dir.string()));
+      if (!cache.empty())
+        run.locks.push_back(std::make_unique<FileLock>(cache + ".lock", "the transitions cache " + cache));
+    } catch (const std::runtime_error& e) {
+      if (!group || group->size() == 1) throw;
+      refused = e.what();
+    }
+  }
+  if (group && group->size() > 1 && group->max_over_ranks(refused.empty() ? 0 : 1) != 0)
+    throw AgreedStop(1, refused.empty() ? "stopped: rank 0 could not lock the run folder" : refused);
+  if (!is_root(group)) return run;
+  // Under the locks no other run writes here: a temporary file of a process that is gone is debris.
+  remove_stale_temporaries(run.dir.string());
+  if (!cache.empty()) {
+    const fs::path p(cache);
+    remove_stale_temporaries(p.has_parent_path() ? p.parent_path().string() : ".", p.filename().string());
+  }
+  Config resolved = c;
+  resolved.output_dir = run.dir.string();  // the folder actually used (-o), so a rerun writes here
+  write_file_atomically((run.dir / "config.resolved.ini").string(), resolved.to_ini());
+  return run;
 }
 
 namespace {
@@ -56,7 +103,8 @@ std::string summary_stage(json& summary, std::chrono::steady_clock::time_point t
 }  // namespace detail
 
 std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& log) {
-  const fs::path dir = detail::prepare_run_folder(c, opt);
+  const detail::RunFolder folder = detail::prepare_run_folder(c, opt);
+  const fs::path& dir = folder.dir;
   json summary = detail::summary_header(c, opt);
   const auto t_run = std::chrono::steady_clock::now();
   if (c.terrain.stochastic()) {

@@ -9,11 +9,13 @@
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "cgopt/config.hpp"
 #include "cgopt/controllers.hpp"
+#include "cgopt/file_lock.hpp"
 #include "cgopt/pipeline.hpp"
 #include "cgopt/terrain.hpp"
 #include "cgopt/transition_builder.hpp"
@@ -21,9 +23,26 @@
 
 namespace cgopt::detail {
 
-/// The run folder (RunOptions::output_dir, else the configuration's), created, with
-/// config.resolved.ini written into it.
-std::filesystem::path prepare_run_folder(const Config& c, const RunOptions& opt);
+/// The path of the transitions cache ([output] transitions_cache: auto is <dir>/transitions.trn;
+/// "" for none).
+std::string transitions_cache_path(const Config& c, const std::filesystem::path& dir);
+
+/// A run folder being written, and the locks (file_lock.hpp) that keep other runs out of it until
+/// the run ends.
+struct RunFolder {
+  std::filesystem::path dir;
+  std::vector<std::unique_ptr<FileLock>> locks;
+};
+
+/// The run folder (RunOptions::output_dir, else the configuration's). First, before anything is
+/// written, refuses (std::invalid_argument) a folder path that is a file and a transitions_cache
+/// that is a folder or whose folder does not exist. Then creates the folder (every rank: each may
+/// keep its checkpoint there) and, on rank 0 (or the one process): locks it (<dir>/run.lock) and,
+/// if `uses_cache`, an explicit transitions_cache (<cache>.lock), for as long as the RunFolder
+/// lives (another run holding either: LockHeld, in a distributed run AgreedStop(1) on every rank);
+/// removes the temporary files that killed runs left there; writes config.resolved.ini with this
+/// folder as its [output] dir, so that running it writes here again.
+RunFolder prepare_run_folder(const Config& c, const RunOptions& opt, bool uses_cache = true);
 
 /// What the build stage builds: the transitions' identity (the cache's key), its nodes and
 /// columns per node (for progress and messages), and the builder.

@@ -7,6 +7,9 @@
 
 #include <sys/resource.h>
 
+#include "cgopt/build_checkpoint.hpp"
+#include "cgopt/file_writes.hpp"
+#include "cgopt/memory_budget.hpp"
 #include "cgopt/process_group.hpp"
 #include "cgopt/transition_builder.hpp"
 
@@ -18,13 +21,13 @@ namespace cgopt::detail {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-namespace {
 std::string transitions_cache_path(const Config& c, const fs::path& dir) {
   if (c.transitions_cache == "none") return "";
   if (c.transitions_cache == "auto") return (dir / "transitions.trn").string();
   return c.transitions_cache;
 }
 
+namespace {
 /// Whether the cache file is there (an error to find out, e.g. a folder it may not read: no).
 bool cache_exists(const std::string& cache) {
   std::error_code ec;
@@ -57,6 +60,42 @@ void remove_stale_files(const std::string& cache, bool shards, const std::vector
         (shards && name.rfind(shard, 0) == 0 && !kept))
       fs::remove(it->path(), ignored);
   }
+}
+
+/// Before a build: the file system of the cache must hold the cache (or this rank's shard) and the
+/// checkpoint together, since the checkpoint is deleted only once the cache is written; what the
+/// checkpoint already holds is on the disk already. In a distributed run rank 0 checks the sum
+/// over the ranks (their files share a folder); every rank throws AgreedStop(1) alike. Throws
+/// FileWriteError (one process).
+void require_space_for_build(const std::string& cache, const std::string& checkpoint,
+                             const TransitionsRecipe& recipe, const std::vector<std::int64_t>& ranges,
+                             const ProcessGroup* group) {
+  const int rank = group ? group->rank() : 0;
+  const std::int64_t nodes = ranges[rank + 1] - ranges[rank];
+  std::error_code ec;
+  const auto existing = static_cast<double>(fs::exists(checkpoint, ec) ? fs::file_size(checkpoint, ec) : 0);
+  const double file = Transitions::bytes_for(nodes, recipe.columns) + static_cast<double>(recipe.identity.size()) + 64;
+  const double partial = static_cast<double>(
+      BuildCheckpoint::bytes_for(nodes, recipe.columns, kBuildChunkNodes, recipe.identity.size()));
+  double need = std::max(0.0, file + partial - (ec ? 0.0 : existing));
+  if (group && group->size() > 1) {
+    const auto all = group->gather({need});
+    need = 0.0;
+    for (const auto& v : all) need += v[0];
+  }
+  const fs::path folder = fs::path(cache).has_parent_path() ? fs::path(cache).parent_path() : fs::path(".");
+  std::string refused;
+  if (rank == 0) {
+    try {
+      require_free_space(folder.string(), static_cast<std::uint64_t>(need),
+                         "the transitions cache " + cache + " and its build checkpoint");
+    } catch (const FileWriteError& e) {
+      if (!group) throw;
+      refused = e.what();
+    }
+  }
+  if (group && group->max_over_ranks(refused.empty() ? 0 : 1) != 0)
+    throw AgreedStop(1, refused.empty() ? "stopped: rank 0 found too little free disk space" : refused);
 }
 
 /// What a distributed build's ranks did, on rank 0: summary["transitions"]["ranks"], the summed
@@ -162,6 +201,22 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
       : ranks == 1  ? cache + ".partial"
                     : cache + ".partial." + std::to_string(rank) + "of" + std::to_string(ranks);
   json& info = summary["transitions"];
+  // Before allocating anything: this process's rows must fit in its memory (rank 0 of a
+  // distributed run gathers every row for an in-process solver).
+  {
+    const std::int64_t held = place == RowsPlace::kRoot && rank == 0 ? recipe.nodes : ranges[rank + 1] - ranges[rank];
+    std::string refused;
+    try {
+      require_memory(Transitions::bytes_for(held, recipe.columns),
+                     "the transitions of " + std::to_string(held) + " nodes x " + std::to_string(recipe.columns) +
+                         " actions (49 bytes per row)");
+    } catch (const OutOfMemory& e) {
+      if (!group) throw;
+      refused = e.what();
+    }
+    if (group && group->max_over_ranks(refused.empty() ? 0 : 1) != 0)
+      throw AgreedStop(1, refused.empty() ? "stopped: another rank has too little memory for its rows" : refused);
+  }
   Transitions T;
   bool loaded = false;
   std::string rejected;
@@ -186,16 +241,23 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   } else if (rank == 0 && !cache.empty() && cache_exists(cache)) {
     if (rejected.empty()) rejected = "another rank could not read its rows from " + cache;
     info["cache_rejected"] = rejected;
-    if (opt.verbosity > 0) log << "transitions: cache not used (" << rejected << "), rebuilding\n";
+    if (opt.verbosity > 0 && may_build) log << "transitions: cache not used (" << rejected << "), rebuilding\n";
   }
   if (loaded) {
     if (rank == 0) remove_stale_files(cache, false);  // of a finished build
     return T;
   }
   T = Transitions{};
-  if (!may_build)
-    throw std::runtime_error("no transitions cache matching this configuration at '" + cache +
-                             "': run the build stage first");
+  if (!may_build) {
+    if (cache.empty())
+      throw std::runtime_error("[output] transitions_cache = none: this stage needs the transitions, and "
+                               "there is no cache to read them from (run the whole job, --stage all)");
+    if (!rejected.empty())
+      throw std::runtime_error("the transitions cache " + cache + " cannot be used (" + rejected +
+                               "): run the build stage first (it builds the transitions again)");
+    throw std::runtime_error("no transitions cache at " + cache + ": run the build stage first");
+  }
+  if (!cache.empty()) require_space_for_build(cache, checkpoint, recipe, ranges, group);
   ProgressReporter progress(
       log,
       ranks == 1 ? "build" : "build (rank " + std::to_string(rank) + " of " + std::to_string(ranks) + ")",

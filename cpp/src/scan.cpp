@@ -21,7 +21,9 @@ std::string run_scan(const Config& c, const RunOptions& opt, std::ostream& log) 
         "the scan needs a deterministic terrain; [terrain] type = stochastic has none");
   if (opt.processes && opt.processes->size() > 1)
     throw std::invalid_argument("the scan runs in one process; start it without mpirun");
-  const fs::path dir = detail::prepare_run_folder(c, opt);
+  // The probes lock their own folders and the cache, one after another.
+  const detail::RunFolder folder = detail::prepare_run_folder(c, opt, /*uses_cache=*/false);
+  const fs::path& dir = folder.dir;
   json probes = json::array();
   std::ostringstream csv;
   csv.precision(10);

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "cgopt/file_writes.hpp"
 #include "cgopt/units.hpp"
 
 #include "utf8.hpp"
@@ -179,10 +180,7 @@ std::string terrain_to_csv(const Terrain& t) {
 }
 
 void save_terrain_csv(const Terrain& terrain, const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw std::invalid_argument(path + ": cannot write the terrain CSV file");
-  out << terrain_to_csv(terrain);
-  if (!out) throw std::invalid_argument(path + ": writing the terrain CSV file failed");
+  write_file_atomically(path, terrain_to_csv(terrain));
 }
 
 }  // namespace cgopt

@@ -7,7 +7,11 @@
 #include <filesystem>
 #include <fstream>
 
+#include "cgopt/file_writes.hpp"
+#include "cgopt/memory_budget.hpp"
+
 #include "fnv1a.hpp"
+#include "message.hpp"
 
 namespace cgopt {
 namespace {
@@ -25,11 +29,9 @@ using detail::Fnv1a;
 
 class Writer {
  public:
-  explicit Writer(const std::string& path) : out_(path, std::ios::binary | std::ios::trunc) {
-    if (!out_) throw TransitionsFileError("cannot write " + path);
-  }
+  explicit Writer(const std::string& path) : file_(path) {}
   void write(const void* data, std::size_t n) {
-    out_.write(static_cast<const char*>(data), static_cast<std::streamsize>(n));
+    file_.write(data, n);
     sum_.add(data, n);
   }
   template <class T>
@@ -44,30 +46,30 @@ class Writer {
     value(static_cast<std::uint64_t>(t.size()));
     write(t.data(), t.size());
   }
-  void finish(const std::string& path) {
+  /// Appends the checksum and renames the file into place.
+  void finish() {
     const std::uint64_t checksum = sum_.h;
-    out_.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
-    out_.flush();
-    if (!out_) throw TransitionsFileError("cannot write " + path);
+    file_.write(&checksum, sizeof checksum);
+    file_.commit();
   }
 
  private:
-  std::ofstream out_;
+  AtomicFile file_;
   Fnv1a sum_;
 };
 
-/// Writes through `path`.tmp and a rename, so that `path` is whole or absent.
+/// Writes `path` through a temporary file and a rename (file_writes.hpp), so that `path` is whole
+/// or absent; a failed write removes the temporary file and throws TransitionsFileError with the
+/// system's reason.
 template <class WriteBody>
 void write_atomically(const std::string& path, WriteBody&& body) {
-  const std::string tmp = path + ".tmp";
-  {
-    Writer w(tmp);
+  try {
+    Writer w(path);
     body(w);
-    w.finish(tmp);
+    w.finish();
+  } catch (const FileWriteError& e) {
+    throw TransitionsFileError(e.what());
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw TransitionsFileError("cannot rename " + tmp + " to " + path + ": " + ec.message());
 }
 
 class Reader {
@@ -264,18 +266,31 @@ Transitions load_from_shards(Reader& r, const std::string& expected_identity, st
 }
 }  // namespace
 
+double Transitions::bytes_for(std::int64_t nodes, int actions) {
+  return static_cast<double>(nodes) * static_cast<double>(actions) * static_cast<double>(kRowBytes);
+}
+
 void Transitions::resize(std::int64_t nodes, int actions, std::int64_t first, std::int64_t end) {
   check_node_range(nodes, actions, first, end);
+  const double bytes = bytes_for(end - first, actions);
+  const std::string what = detail::cat("the transitions of ", end - first, " nodes x ", actions, " actions (",
+                                       kRowBytes, " bytes per row)");
+  require_memory(bytes, what);
   num_nodes = nodes;
   num_actions = actions;
   first_node = first;
   end_node = end;
   const auto rows = static_cast<std::size_t>(num_rows());
-  successor.assign(rows * kSimplexVertices, 0);
-  weight.assign(rows * kSimplexVertices, 0.0f);
-  for (std::size_t r = 0; r < rows; ++r) successor[r * kSimplexVertices] = kFall;
-  reward.assign(rows, 0.0);
-  outcome.assign(rows, 0);
+  try {
+    successor.assign(rows * kSimplexVertices, 0);
+    weight.assign(rows * kSimplexVertices, 0.0f);
+    for (std::size_t r = 0; r < rows; ++r) successor[r * kSimplexVertices] = kFall;
+    reward.assign(rows, 0.0);
+    outcome.assign(rows, 0);
+  } catch (const std::bad_alloc&) {
+    *this = Transitions{};
+    throw OutOfMemory(out_of_memory_message(bytes, what));
+  }
 }
 
 std::size_t Transitions::memory_bytes() const {
@@ -283,7 +298,19 @@ std::size_t Transitions::memory_bytes() const {
          reward.size() * sizeof(double) + outcome.size();
 }
 
+std::uint64_t Transitions::file_bytes() const {
+  return sizeof kMagic + sizeof kFormatVersion + sizeof(std::uint64_t) + identity.size() + sizeof(std::int64_t) +
+         sizeof(std::int32_t) + 2 * sizeof(std::int64_t) + static_cast<std::uint64_t>(num_rows()) * kRowBytes +
+         sizeof(std::uint64_t);
+}
+
 void Transitions::save(const std::string& path) const {
+  try {
+    const fs::path folder = fs::path(path).parent_path();
+    require_free_space(folder.string(), file_bytes(), "the transitions file " + path);
+  } catch (const FileWriteError& e) {
+    throw TransitionsFileError(e.what());
+  }
   write_atomically(path, [&](Writer& w) {
     w.write(kMagic, sizeof kMagic);
     w.value(kFormatVersion);

@@ -19,7 +19,6 @@
 /// Records protect against the process dying, not against power loss (no fsync).
 
 #include <cstdint>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -34,19 +33,27 @@ class BuildCheckpoint {
   /// into T and their nodes set to 1 in `done` (resized to T.num_nodes). `message` says what was found (one
   /// line, for the log). Throws TransitionsFileError if the file cannot be created or written.
   BuildCheckpoint(std::string path, Transitions& T, std::vector<std::uint8_t>& done, std::string& message);
+  ~BuildCheckpoint();
+  BuildCheckpoint(const BuildCheckpoint&) = delete;
+  BuildCheckpoint& operator=(const BuildCheckpoint&) = delete;
 
-  /// Appends the rows of nodes [first, first + count) of T as one record and flushes it.
-  /// Throws TransitionsFileError.
+  /// Appends the rows of nodes [first, first + count) of T as one record with one write. Throws
+  /// TransitionsFileError naming the system's reason ("No space left on device"); the file is then
+  /// cut back to its last whole record.
   void append(const Transitions& T, std::int64_t first, std::int64_t count);
   /// Closes and deletes the file (after the build's result is safely stored).
   void remove();
 
   const std::string& path() const { return path_; }
+  /// The length [bytes] of a checkpoint holding every node of `nodes` x `actions` rows in records
+  /// of `record_nodes` nodes, whose identity text has `identity_bytes` bytes.
+  static std::uint64_t bytes_for(std::int64_t nodes, int actions, std::int64_t record_nodes,
+                                 std::size_t identity_bytes);
   std::int64_t records_written() const { return records_written_; }
 
  private:
   std::string path_;
-  std::ofstream out_;
+  int fd_ = -1;  // open for appending
   std::int64_t records_written_ = 0;
 };
 

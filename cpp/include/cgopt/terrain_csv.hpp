@@ -33,6 +33,7 @@ Terrain load_terrain_csv(const std::string& path, double period = kPaperPeriod);
 /// The CSV text of a terrain (knots with the grade added and a closing knot, steps, gaps, grade);
 /// terrain_from_csv(terrain_to_csv(t), t.period()) gives t back to rounding.
 std::string terrain_to_csv(const Terrain& terrain);
+/// Writes terrain_to_csv(terrain) to `path` atomically; throws FileWriteError (file_writes.hpp).
 void save_terrain_csv(const Terrain& terrain, const std::string& path);
 
 }  // namespace cgopt

@@ -57,8 +57,13 @@ struct Transitions {
   /// Allocates every row of num_nodes x num_actions, all falls.
   void resize(std::int64_t nodes, int actions) { resize(nodes, actions, 0, nodes); }
   /// Allocates the rows of the nodes [first, end) only, all falls. Throws std::invalid_argument
-  /// unless 0 <= first <= end <= nodes and actions > 0.
+  /// unless 0 <= first <= end <= nodes and actions > 0, and OutOfMemory (memory_budget.hpp: a
+  /// std::bad_alloc naming the bytes needed and the limit) before allocating rows that cannot fit.
   void resize(std::int64_t nodes, int actions, std::int64_t first, std::int64_t end);
+  /// Bytes the rows of `nodes` nodes x `actions` actions take in memory (49 per row; as in a file).
+  static double bytes_for(std::int64_t nodes, int actions);
+  /// The length of the file save() writes [bytes].
+  std::uint64_t file_bytes() const;
   /// Bytes held by the arrays.
   std::size_t memory_bytes() const;
 
@@ -68,6 +73,9 @@ struct Transitions {
   /// Throws std::invalid_argument naming `who` unless whole().
   void require_whole(const char* who) const;
 
+  /// Writes the file (docs/transitions.md) through a temporary file and a rename; first checks that
+  /// the file system has file_bytes() free. Throws TransitionsFileError naming the system's reason
+  /// (the temporary file is removed).
   void save(const std::string& path) const;
   /// Loads and verifies a transitions file or a shard manifest. If expected_identity is non-empty,
   /// it must match exactly. Reads the rows of the nodes [first, end) only (-1: from the first /
