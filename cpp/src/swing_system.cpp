@@ -38,7 +38,7 @@ SwingToe swing_toe_with(const SwingSystem& sys, const SwingVector& y, double s1,
   fast_sincos(y[0] + y[1], sphi, cphi);
   const double dx = l * (c1 + cphi);
   const double h = sys.toe_y + l * (s1 + sphi);
-  return {dx, h - sys.terrain->height(sys.toe_x + dx)};
+  return {dx, h - sys.terrain->height_unchecked(sys.toe_x + dx)};
 }
 double swing_toe_clearance_with(const SwingSystem& sys, const SwingVector& y, double s1, double c1) {
   return swing_toe_with(sys, y, s1, c1).clearance;
@@ -81,7 +81,7 @@ void SwingSystem::events(const SwingVector& y, std::array<double, kNumEvents>& g
   const double l = model->leg_length();
   double s1, c1;  // one sincos for both clearances
   fast_sincos(y[0], s1, c1);
-  const double hip_clearance = toe_y + l * s1 - terrain->height(toe_x + l * c1);
+  const double hip_clearance = toe_y + l * s1 - terrain->height_unchecked(toe_x + l * c1);
   switch (phase) {
     case SwingPhase::kPassive:
       g[0] = y[0] - M_PI / 2;

@@ -15,6 +15,11 @@ namespace {
 
 using detail::cat;
 
+/// The coordinate queries refuse NaN and infinities (a NaN would give a NaN height silently).
+void require_finite(const char* query, double x) {
+  if (!std::isfinite(x)) fail(cat(query, " needs a finite x [m], got ", x));
+}
+
 }  // namespace
 
 Terrain Terrain::flat(double period) { return from_knots({0.0}, {0.0}, period); }
@@ -174,6 +179,11 @@ void Terrain::index_pieces() {
 }
 
 double Terrain::wrap(double x) const {
+  require_finite("wrap", x);
+  return reduce(x);
+}
+
+double Terrain::reduce(double x) const {
   if (x >= 0.0 && x < period_) return x;  // the common case, without fmod (same result)
   double u = std::fmod(x, period_);
   if (u < 0.0) u += period_;
@@ -200,27 +210,37 @@ std::size_t Terrain::piece(double u) const {
 }
 
 double Terrain::slope(double x) const {
+  require_finite("slope", x);
   if (bx_.size() == 1) return bs_[0] + grade_;
-  return bs_[piece(wrap(x))] + grade_;
+  return bs_[piece(reduce(x))] + grade_;
 }
 
 double Terrain::height(double x) const {
+  require_finite("height", x);
+  const double h = height_unchecked(x);
+  if (!std::isfinite(h)) fail(cat("the height at x = ", x, " m overflows (the grade times x is beyond double)"));
+  return h;
+}
+
+double Terrain::height_unchecked(double x) const {
   if (bx_.size() == 1 && bs_[0] == 0.0) return bv_[0] + grade_ * x;
-  const double u = wrap(x);
+  const double u = reduce(x);
   const std::size_t k = piece(u);
   return bv_[k] + bs_[k] * (u - bx_[k]) + grade_ * x;
 }
 
 double Terrain::height_left(double x) const {
-  const double u = wrap(x);
+  require_finite("height_left", x);
+  const double u = reduce(x);
   const std::size_t k = piece(u);
   if (u != bx_[k] || bj_[k] == 0.0) return bv_[k] + bs_[k] * (u - bx_[k]) + grade_ * x;
   return bv_[k] - bj_[k] + grade_ * x;
 }
 
 bool Terrain::in_gap(double x) const {
+  require_finite("in_gap", x);
   if (gaps_.empty()) return false;
-  const double u = wrap(x);
+  const double u = reduce(x);
   auto it =
       std::upper_bound(gaps_.begin(), gaps_.end(), u, [](double v, const Gap& gp) { return v < gp.start; });
   if (it == gaps_.begin()) return false;
@@ -236,12 +256,14 @@ constexpr double kMaxOutput = 1e8;
 
 std::vector<Gap> Terrain::gaps_between(double x_begin, double x_end) const {
   std::vector<Gap> out;
+  require_finite("gaps_between", x_begin);
+  require_finite("gaps_between", x_end);
   if (gaps_.empty() || !(x_end >= x_begin)) return out;
-  if (!std::isfinite(x_begin) || !std::isfinite(x_end) ||
+  if (
       (x_end - x_begin) / period_ * static_cast<double>(gaps_.size()) > kMaxOutput)
     fail(cat("gaps_between needs finite x and at most ", kMaxOutput, " gaps, got [", x_begin, ", ", x_end,
              "]"));
-  const double u = wrap(x_begin);
+  const double u = reduce(x_begin);
   double base = x_begin - u;
   // The first gap that ends after u.
   std::size_t i = static_cast<std::size_t>(
@@ -271,8 +293,10 @@ Riser Terrain::riser(std::size_t j, double s_abs) const {
 }
 
 std::optional<Riser> Terrain::riser_near(double x, double tol) const {
+  require_finite("riser_near", x);
+  if (std::isnan(tol)) fail("riser_near needs a tolerance tol [m], got nan");
   if (step_x_.empty()) return std::nullopt;
-  const double u = wrap(x);
+  const double u = reduce(x);
   const std::size_t k = step_x_.size();
   const std::size_t j =
       static_cast<std::size_t>(std::lower_bound(step_x_.begin(), step_x_.end(), u) - step_x_.begin());
@@ -288,8 +312,10 @@ std::optional<Riser> Terrain::riser_near(double x, double tol) const {
 }
 
 std::optional<Riser> Terrain::riser_between(double x_a, double x_b) const {
+  require_finite("riser_between", x_a);
+  require_finite("riser_between", x_b);
   if (step_x_.empty() || !(x_b >= x_a)) return std::nullopt;
-  const double u = wrap(x_a);
+  const double u = reduce(x_a);
   const double base = x_a - u;
   std::size_t j =
       static_cast<std::size_t>(std::upper_bound(step_x_.begin(), step_x_.end(), u) - step_x_.begin());
@@ -311,7 +337,7 @@ Polyline Terrain::outline(double x_begin, double x_end) const {
   Polyline out;
   out.x.push_back(x_begin);
   out.h.push_back(height(x_begin));
-  const double u0 = wrap(x_begin);
+  const double u0 = reduce(x_begin);
   double base = x_begin - u0;
   std::size_t k = piece(u0);
   while (true) {

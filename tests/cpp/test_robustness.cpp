@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -564,7 +565,32 @@ TEST(OtherEntries, TerrainRefusesOverflowAndUnboundedQueries) {
   const Terrain g = Terrain::from_knots({0.0}, {0.0}, 7.0, 0.0, {{1.0, 1.2}});
   EXPECT_THROW(g.gaps_between(0.0, 1e15), std::invalid_argument);
   EXPECT_THROW(g.gaps_between(0.0, kInf), std::invalid_argument);
-  EXPECT_TRUE(std::isnan(t.height(kNaN)));  // a query at NaN is NaN, not a crash
+}
+
+TEST(OtherEntries, TerrainQueriesRefuseNonFiniteCoordinatesInsteadOfReturningNaN) {
+  const Terrain flat = Terrain::flat();
+  const Terrain t = Terrain::from_knots({0.0, 2.0, 4.0}, {0.0, 0.1, -0.05}, 7.0, 0.01, {{1.0, 1.2}}, {{3.0, 0.02}});
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  for (const Terrain* g : {&flat, &t}) {
+    for (double bad : {kNaN, kInf, -kInf}) {
+      for (auto query : std::vector<std::function<void()>>{
+               [&] { g->height(bad); }, [&] { g->height_left(bad); }, [&] { g->slope(bad); },
+               [&] { g->in_gap(bad); }, [&] { g->wrap(bad); }, [&] { g->riser_near(bad, 0.1); },
+               [&] { g->riser_between(bad, 1.0); }, [&] { g->riser_between(0.0, bad); },
+               [&] { g->gaps_between(bad, 1.0); }, [&] { g->gaps_between(0.0, bad); },
+               [&] { g->outline(bad, 1.0); }, [&] { g->sample(0.0, bad, 3); }}) {
+        EXPECT_NE(invalid_argument_message(query).find("finite"), std::string::npos) << bad;
+      }
+    }
+  }
+  EXPECT_NE(invalid_argument_message([&] { t.height(kNaN); }).find("height needs a finite x [m], got nan"),
+            std::string::npos);
+  EXPECT_NE(invalid_argument_message([&] { t.riser_near(1.0, kNaN); }).find("tolerance"), std::string::npos);
+  // A finite x whose grade term overflows is refused too.
+  const Terrain steep = Terrain::constant_slope(1.2);
+  EXPECT_NE(invalid_argument_message([&] { steep.height(1.7e308); }).find("overflows"), std::string::npos);
+  // The hot loop's unchecked height is the same number at finite x.
+  for (double x : {-3.5, 0.0, 1.1, 2.99999, 3.0, 6.5, 123.4}) EXPECT_EQ(t.height_unchecked(x), t.height(x)) << x;
 }
 
 TEST(OtherEntries, ConfigurationIntegersBeyondRangeAreErrorsNotUndefinedBehaviour) {

@@ -508,6 +508,7 @@ TEST(TerrainQueries, BucketedPieceLookupMatchesTheKnotsExactly) {
     }
     queries.push_back(std::nextafter(7.0, 0.0));
     for (double u : queries) ASSERT_EQ(t.height(u), reference(u)) << u << " (" << xs.size() << " knots)";
-    EXPECT_TRUE(std::isnan(t.height(kNaN)));
+    // The unchecked lookup of the integrators' event functions: NaN in, NaN out, no crash.
+    EXPECT_TRUE(std::isnan(t.height_unchecked(kNaN)));
   }
 }

@@ -94,10 +94,17 @@ class Terrain {
   /// Steps sorted by x, one period's coordinates.
   const std::vector<Step>& steps() const { return steps_; }
 
+  // The queries below take absolute x [m] and throw std::invalid_argument for a NaN or infinite
+  // x (and a height that overflows), never returning NaN silently.
+
   /// x reduced to [0, period).
   double wrap(double x) const;
   /// Ground height at x [m] (right-continuous at a step).
   double height(double x) const;
+  /// height(x) without the checks, for the integrators' event functions (the swing's hot loop):
+  /// they see a non-finite x only on the way to an integrator failure, and then get NaN back (a
+  /// throw would cross CVODE's C code). Same value as height(x) for every finite x.
+  double height_unchecked(double x) const;
   /// Left limit h(x^-) [m]: differs from height(x) only exactly at a step.
   double height_left(double x) const;
   /// dh/dx at x (right derivative at a knot or step).
@@ -130,6 +137,8 @@ class Terrain {
 
  private:
   Terrain() = default;
+  /// wrap() without the check.
+  double reduce(double x) const;
   /// Index k of the linear piece [b_k, b_{k+1}) holding the wrapped coordinate u.
   std::size_t piece(double u) const;
   /// Riser of step j placed at absolute x = s_abs.
