@@ -6,7 +6,7 @@
 //   mpirun -n R cg_solve config.ini      the build split over R processes, and with
 //                                        [solver] method = petsc the solve too (docs/mpi.md)
 //
-// Exit status: 0 success, 2 bad configuration or input (nothing written), 130 interrupted
+// Exit status: 0 success, 2 bad configuration, command line or input (nothing written), 130 interrupted
 // (Ctrl-C or SIGTERM; nothing half-written, a build's finished nodes stay in its checkpoint and
 // the next run resumes from them), 1 any other error. Under mpirun the ranks stop alike when one is
 // interrupted or fails during the build (each writes its checkpoint first); a rank that fails
@@ -24,6 +24,7 @@
 
 #include "cgopt/config.hpp"
 #include "cgopt/pipeline.hpp"
+#include "cgopt/transition_builder.hpp"
 #include "cgopt/version.hpp"
 #ifdef CGOPT_WITH_MPI
 #include "cgopt/mpi_process_group.hpp"
@@ -33,6 +34,17 @@
 #endif
 
 namespace {
+/// --checkpoint-interval: finite seconds in [0, 1e6] (CLI11's NonNegativeNumber lets NaN through and
+/// prints its bound, the largest double, with 309 digits).
+const CLI::Validator kSeconds(
+    [](std::string& text) -> std::string {
+      double v = 0.0;
+      if (!CLI::detail::lexical_cast(text, v) || !(v >= 0.0 && v <= 1e6))
+        return "must be a number of seconds from 0 to 1e6, got '" + text + "'";
+      return "";
+    },
+    "SECONDS in [0, 1e6]");
+
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
 /// Whether a failure happened alike on every rank (the command line, the configuration, an
@@ -73,26 +85,29 @@ int run(
   double checkpoint_interval = 30.0;
   bool quiet = false;
   bool print_defaults = false, print_resolved = false;
-  app.add_option("config", config_path, "configuration file (INI); every key: docs/configuration.md")
-      ->check(CLI::ExistingFile);
+  // The file itself is checked by Config::load (exit 2 with the reason, like any input error).
+  app.add_option("config", config_path, "configuration file (INI); every key: docs/configuration.md");
   app.add_flag("--defaults", print_defaults, "print every key with its default value and unit, then exit");
   app.add_flag("--resolved", print_resolved, "print the configuration with every value resolved, then exit");
   app.add_option("--stage", stage, "all | build | solve | simulate | scan (bisection on the terrain scale)")
       ->check(CLI::IsMember({"all", "build", "solve", "simulate", "scan"}));
   app.add_option("-o,--output", out_dir, "run folder (default: [output] dir of the configuration)");
-  app.add_option("-j,--threads", threads, "OpenMP threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("-j,--threads", threads, "OpenMP threads (default 0: all cores)")
+      ->check(CLI::Range(0, cgopt::kMaxThreads));
   app.add_option("--checkpoint-interval", checkpoint_interval,
                  "seconds between writes of the build checkpoint <cache>.partial (under mpirun one per "
-                 "rank, <cache>.partial.<rank>of<R>; default 30)")
-      ->check(CLI::NonNegativeNumber);
+                 "rank, <cache>.partial.<rank>of<R>; default 30; the first writes come sooner, "
+                 "after 1, 2, 4, ... s)")
+      ->check(kSeconds);
   app.add_flag("-v,--verbose", verbose, "more output (-v: every solver sweep and trial step)");
   app.add_flag("-q,--quiet", quiet, "only errors");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {  // --help, --version, or a bad option: the same on every rank
     g_failed_alike = true;
-    return rank == 0 ? app.exit(e) : e.get_exit_code();
+    // --help and --version succeed; anything else is bad input: 2 (not CLI11's own codes).
+    const int code = rank == 0 ? app.exit(e) : e.get_exit_code();
+    return code == 0 ? 0 : 2;
   }
 
   if (print_defaults) {
@@ -125,6 +140,13 @@ int run(
     if (rank != 0) return 0;
     std::cout << cfg.to_ini();
     return 0;
+  }
+  if (cfg.keys_set == 0 && rank == 0 && !quiet) {
+    const double rows = static_cast<double>(cfg.mesh.num_nodes()) * cfg.actions.size();
+    std::fprintf(stderr,
+                 "%s: warning: %s sets no key: this runs the whole default job (%.3g million transitions "
+                 "to build; cg_solve --defaults lists every key)\n",
+                 who.c_str(), config_path.c_str(), rows / 1e6);
   }
   cgopt::RunOptions opt;
   opt.output_dir = out_dir.empty() ? cfg.output_dir : out_dir;

@@ -33,9 +33,19 @@ template <class T>
 T field_from_python(const py::handle& h, const Field& f, const std::string& owner) {
   T value{};
   try {
-    if constexpr (std::is_enum_v<T>)
-      value = enum_from_name<T>(h.cast<std::string>());
-    else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>)
+    if constexpr (std::is_enum_v<T>) {
+      // A name, or the enumeration itself where the module exports it (cgopt.SolverMethod.jacobi).
+      if (py::isinstance<py::str>(h)) {
+        value = enum_from_name<T>(h.cast<std::string>());
+      } else {
+        try {
+          value = h.cast<T>();
+        } catch (const py::cast_error&) {
+          throw py::type_error(owner + "." + f.name + ": takes a name (" + enum_names_joined<T>(", ") +
+                               ") or its enumeration, got " + std::string(py::str(py::type::of(h))));
+        }
+      }
+    } else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>)
       value = h.cast<T>();
     else
       value = h.cast<T>();

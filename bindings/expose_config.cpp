@@ -5,6 +5,8 @@
 #include <pybind11/stl.h>
 
 #include "cgopt/config.hpp"
+#include "cgopt/file_lock.hpp"
+#include "cgopt/file_writes.hpp"
 #include "cgopt/pipeline.hpp"
 
 #include "expose.hpp"
@@ -15,6 +17,10 @@ namespace cgopt::python {
 
 void expose_config(py::module_& m) {
   py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
+  // A write that failed (the system's reason in the message; file_writes.hpp) and a run folder or
+  // cache that another run holds (its PID in the message; file_lock.hpp).
+  py::register_exception<FileWriteError>(m, "FileWriteError", PyExc_OSError);
+  py::register_exception<LockHeld>(m, "LockHeld", PyExc_RuntimeError);
 
   py::class_<Config>(m, "Config", "A parsed cg_solve configuration (docs/configuration.md).")
       .def_static("load", &Config::load, py::arg("path"), "Parse an INI file (raises ConfigError).")
@@ -32,6 +38,7 @@ void expose_config(py::module_& m) {
       .def_readwrite("stochastic", &Config::stochastic)
       .def_readwrite("walks", &Config::walks)
       .def_readwrite("output_dir", &Config::output_dir)
+      .def_readonly("keys_set", &Config::keys_set, "how many keys the text set (0: all defaults)")
       .def(
           "terrain", [](const Config& c) { return c.terrain.build(); }, "The configured terrain.");
 

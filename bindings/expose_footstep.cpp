@@ -24,18 +24,36 @@ namespace {
 /// `spacing` apart ahead of the stance toe, relative to its height; a point in a gap reads as
 /// `gap_height` (relative as well).
 struct TerrainWindow {
+  /// The most heights an observation holds: a window this long spans 500 m at the default spacing,
+  /// and a larger count is a typo that would allocate the machine's memory (10^9: 24 GB).
+  static constexpr int kMaxCount = 10000;
   int count = 0;
   double spacing = 0.05;   ///< [m]
   double gap_height = -1;  ///< [m]
 };
+
+/// The window's count from any Python integer (a huge one included), refused unless it lies in
+/// [0, kMaxCount]; a float or a bool is refused rather than truncated.
+int window_count(const py::object& value) {
+  const std::string what = "terrain window: count (the environment's terrain_window)";
+  if (py::isinstance<py::bool_>(value) || !PyIndex_Check(value.ptr()))
+    throw py::type_error(what + " must be an integer, got " + std::string(py::repr(value)));
+  const py::int_ n = py::reinterpret_steal<py::int_>(PyNumber_Index(value.ptr()));
+  if (!n) throw py::error_already_set();
+  if (n < py::int_(0) || n > py::int_(TerrainWindow::kMaxCount))
+    throw py::value_error(what + " must be from 0 to " + std::to_string(TerrainWindow::kMaxCount) +
+                          " heights, got " + std::string(py::str(n)));
+  return n.cast<int>();
+}
 
 class FootstepSession {
  public:
   FootstepSession(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
                   const SimulatorParams& params, const TerrainWindow& window)
       : sim_(model, control, terrain, params), window_(window) {
-    if (window.count < 0)
-      throw py::value_error("terrain window: count must be >= 0, got " + std::to_string(window.count));
+    if (window.count < 0 || window.count > TerrainWindow::kMaxCount)
+      throw py::value_error("terrain window: count must be from 0 to " + std::to_string(TerrainWindow::kMaxCount) +
+                            ", got " + std::to_string(window.count));
     if (!(window.spacing > 0.0) || !std::isfinite(window.spacing))
       throw py::value_error("terrain window: spacing must be positive, got " +
                             std::to_string(window.spacing));
@@ -95,10 +113,11 @@ void expose_footstep(py::module_& m) {
                             "Terrain heights ahead of the stance toe in an observation: `count` points "
                             "`spacing` [m] apart, relative to the stance toe's height [m]; a point in a "
                             "gap reads as `gap_height`.")
-      .def(py::init([](int count, double spacing, double gap_height) {
-             return TerrainWindow{count, spacing, gap_height};
+      .def(py::init([](const py::object& count, double spacing, double gap_height) {
+             return TerrainWindow{window_count(count), spacing, gap_height};
            }),
            py::arg("count") = 0, py::arg("spacing") = 0.05, py::arg("gap_height") = -1.0)
+      .def_readonly_static("MAX_COUNT", &TerrainWindow::kMaxCount)
       .def_readonly("count", &TerrainWindow::count)
       .def_readonly("spacing", &TerrainWindow::spacing)
       .def_readonly("gap_height", &TerrainWindow::gap_height);

@@ -1,3 +1,6 @@
+#include <cmath>
+#include <string>
+
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -16,6 +19,24 @@
 namespace py = pybind11;
 
 namespace cgopt::python {
+namespace {
+// The Python functions of the model's kernels check their input here: the C++ kernels sit in the
+// step's path and take NaN to NaN (walker_state.hpp); these refuse it, naming the argument.
+const WalkerState& finite(const WalkerState& s, const char* name) {
+  s.require_finite(name);
+  return s;
+}
+double finite(double v, const char* name) {
+  if (!std::isfinite(v)) throw py::value_error(std::string(name) + " must be finite, got " + std::to_string(v));
+  return v;
+}
+const Eigen::Vector2d& finite(const Eigen::Vector2d& v, const char* name) {
+  if (!v.allFinite())
+    throw py::value_error(std::string(name) + " must be finite, got (" + std::to_string(v[0]) + ", " +
+                          std::to_string(v[1]) + ")");
+  return v;
+}
+}  // namespace
 
 void expose_model(py::module_& m) {
   py::class_<ModelParams> model(
@@ -71,7 +92,10 @@ void expose_model(py::module_& m) {
           py::arg("model"), py::arg("terrain"), py::arg("x1"), py::arg("x2"), py::arg("dtheta1"),
           py::arg("dtheta2"), "Post-collision state with both toes on the terrain from mesh coordinates.")
       .def("to_mesh", &WalkerState::to_mesh, py::arg("model"), py::arg("terrain"))
-      .def("swing_toe_dx", &WalkerState::swing_toe_dx, py::arg("model"))
+      .def(
+          "swing_toe_dx",
+          [](const WalkerState& s, const ModelParams& p) { return finite(s, "state").swing_toe_dx(p); },
+          py::arg("model"))
       .def(
           "as_array",
           [](const WalkerState& s) {
@@ -84,14 +108,28 @@ void expose_model(py::module_& m) {
                ", dtheta2=" + std::to_string(s.dtheta2) + ")";
       });
 
-  m.def("mass_matrix", &mass_matrix, py::arg("model"), py::arg("theta2"));
-  m.def("dynamics_bias", &dynamics_bias, py::arg("model"), py::arg("q"), py::arg("dq"));
-  m.def("kinetic_energy", &kinetic_energy, py::arg("model"), py::arg("state"));
-  m.def("potential_energy", &potential_energy, py::arg("model"), py::arg("state"), py::arg("toe_y"));
+  m.def(
+      "mass_matrix", [](const ModelParams& p, double theta2) { return mass_matrix(p, finite(theta2, "theta2")); },
+      py::arg("model"), py::arg("theta2"));
+  m.def(
+      "dynamics_bias",
+      [](const ModelParams& p, const Eigen::Vector2d& q, const Eigen::Vector2d& dq) {
+        return dynamics_bias(p, finite(q, "q"), finite(dq, "dq"));
+      },
+      py::arg("model"), py::arg("q"), py::arg("dq"));
+  m.def(
+      "kinetic_energy", [](const ModelParams& p, const WalkerState& s) { return kinetic_energy(p, finite(s, "state")); },
+      py::arg("model"), py::arg("state"));
+  m.def(
+      "potential_energy",
+      [](const ModelParams& p, const WalkerState& s, double toe_y) {
+        return potential_energy(p, finite(s, "state"), finite(toe_y, "toe_y"));
+      },
+      py::arg("model"), py::arg("state"), py::arg("toe_y"));
   m.def(
       "walker_points",
       [](const ModelParams& p, const WalkerState& s, double toe_y) {
-        const WalkerPoints w = walker_points(p, s, toe_y);
+        const WalkerPoints w = walker_points(p, finite(s, "state"), finite(toe_y, "toe_y"));
         py::dict d;
         d["stance_toe"] = w.stance_toe;
         d["stance_mass"] = w.stance_mass;
@@ -101,15 +139,30 @@ void expose_model(py::module_& m) {
         return d;
       },
       py::arg("model"), py::arg("state"), py::arg("toe_y"), "Absolute positions of the walker's points.");
-  m.def("pre_strike_momentum_map", &pre_strike_momentum_map, py::arg("model"), py::arg("q"));
-  m.def("post_strike_momentum_map", &post_strike_momentum_map, py::arg("model"), py::arg("q"));
-  m.def("heel_strike", py::overload_cast<const ModelParams&, const WalkerState&, double>(&heel_strike),
-        py::arg("model"), py::arg("pre"), py::arg("impulse") = 0.0,
-        "Pre-collision state -> post-collision state, with an optional toe-off impulse first.");
-  m.def("rewind", &rewind, py::arg("model"), py::arg("post"),
-        "The pre-collision state whose heel strike without toe-off gives `post`.");
-  m.def("leading_toe_velocity_after_toe_off", &leading_toe_velocity_after_toe_off, py::arg("model"),
-        py::arg("pre"), py::arg("impulse"));
+  m.def(
+      "pre_strike_momentum_map",
+      [](const ModelParams& p, const Eigen::Vector2d& q) { return pre_strike_momentum_map(p, finite(q, "q")); },
+      py::arg("model"), py::arg("q"));
+  m.def(
+      "post_strike_momentum_map",
+      [](const ModelParams& p, const Eigen::Vector2d& q) { return post_strike_momentum_map(p, finite(q, "q")); },
+      py::arg("model"), py::arg("q"));
+  m.def(
+      "heel_strike",
+      [](const ModelParams& p, const WalkerState& pre, double impulse) {
+        return heel_strike(p, finite(pre, "pre"), finite(impulse, "impulse"));
+      },
+      py::arg("model"), py::arg("pre"), py::arg("impulse") = 0.0,
+      "Pre-collision state -> post-collision state, with an optional toe-off impulse first.");
+  m.def(
+      "rewind", [](const ModelParams& p, const WalkerState& post) { return rewind(p, finite(post, "post")); },
+      py::arg("model"), py::arg("post"), "The pre-collision state whose heel strike without toe-off gives `post`.");
+  m.def(
+      "leading_toe_velocity_after_toe_off",
+      [](const ModelParams& p, const WalkerState& pre, double impulse) {
+        return leading_toe_velocity_after_toe_off(p, finite(pre, "pre"), finite(impulse, "impulse"));
+      },
+      py::arg("model"), py::arg("pre"), py::arg("impulse"));
 
   py::class_<ToeOffStrike>(m, "ToeOffStrike",
                            "The toe-off and heel strike as one impulsive event (toe_off.hpp).")
@@ -123,8 +176,14 @@ void expose_model(py::module_& m) {
       .def_readonly("velocity_after", &ToeOffStrike::velocity_after)
       .def_readonly("toe_off_work", &ToeOffStrike::toe_off_work)
       .def_readonly("collision_loss", &ToeOffStrike::collision_loss);
-  m.def("toe_off_strike", &toe_off_strike, py::arg("model"), py::arg("pre"), py::arg("impulse"),
-        py::arg("lead_normal"), py::arg("trail_normal"),
+  m.def(
+      "toe_off_strike",
+      [](const ModelParams& p, const WalkerState& pre, double impulse, const Eigen::Vector2d& lead_normal,
+         const Eigen::Vector2d& trail_normal) {
+        return toe_off_strike(p, finite(pre, "pre"), finite(impulse, "impulse"), finite(lead_normal, "lead_normal"),
+                              finite(trail_normal, "trail_normal"));
+      },
+      py::arg("model"), py::arg("pre"), py::arg("impulse"), py::arg("lead_normal"), py::arg("trail_normal"),
         "Toe-off P [kg m/s] and heel strike from a pre-collision state under model.toe_off; the "
         "normals are the terrain's upward normals at the leading and trailing toe.");
 }

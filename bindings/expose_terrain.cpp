@@ -35,19 +35,35 @@ py::array_t<double> pairs_to_numpy(const std::vector<T>& v, First first, Second 
   return a;
 }
 
-/// Pairs from None, a sequence of T or of 2-sequences, or an (n, 2) array.
+/// Pairs from None, a sequence of T or of 2-sequences, or an (n, 2) array; anything else raises
+/// TypeError naming the argument `what` and its pairs `pair` ("(start, end)").
 template <class T>
-std::vector<T> pairs_from(const py::object& obj, const char* what) {
+std::vector<T> pairs_from(const py::object& obj, const char* what, const char* pair) {
   std::vector<T> out;
   if (obj.is_none()) return out;
+  const auto refused = [&] {
+    std::string got = py::repr(obj);
+    if (got.size() > 80) got = got.substr(0, 77) + "...";
+    return py::type_error(std::string(what) + " must be a sequence of " + pair +
+                          " pairs of numbers (or an (n, 2) array, or None), got " + got);
+  };
+  if (py::isinstance<py::str>(obj) || !py::isinstance<py::iterable>(obj)) throw refused();
   for (const py::handle item : obj) {
     if (py::isinstance<T>(item)) {
       out.push_back(item.cast<T>());
       continue;
     }
-    const auto pair = py::cast<std::vector<double>>(item);
-    if (pair.size() != 2) throw py::value_error(std::string(what) + " must be pairs of two numbers");
-    out.push_back(T{pair[0], pair[1]});
+    if (py::isinstance<py::str>(item)) throw refused();
+    std::vector<double> values;
+    try {
+      values = py::cast<std::vector<double>>(item);
+    } catch (const py::cast_error&) {
+      throw refused();
+    }
+    if (values.size() != 2)
+      throw py::value_error(std::string(what) + " must be pairs of two numbers " + pair + ", got one of " +
+                            std::to_string(values.size()));
+    out.push_back(T{values[0], values[1]});
   }
   return out;
 }
@@ -64,7 +80,7 @@ StatsOptions stats_options(double begin, std::optional<double> end, const py::ob
   StatsOptions o;
   o.begin = begin;
   o.end = end;
-  o.exclude = pairs_from<Gap>(exclude, "exclude");
+  o.exclude = pairs_from<Gap>(exclude, "exclude", "(start, end)");
   o.exclude_gaps = exclude_gaps;
   return o;
 }
@@ -136,7 +152,7 @@ void expose_terrain(py::module_& m) {
           [](std::vector<double> xs, std::vector<double> hs, double period, double grade,
              const py::object& gaps, const py::object& steps) {
             return Terrain::from_knots(std::move(xs), std::move(hs), period, grade,
-                                       pairs_from<Gap>(gaps, "gaps"), pairs_from<Step>(steps, "steps"));
+                                       pairs_from<Gap>(gaps, "gaps", "(start, end)"), pairs_from<Step>(steps, "steps", "(x, jump)"));
           },
           py::arg("xs"), py::arg("hs"), py::arg("period") = kPaperPeriod, py::arg("grade") = 0.0,
           py::arg("gaps") = py::none(), py::arg("steps") = py::none(),
@@ -206,7 +222,7 @@ void expose_terrain(py::module_& m) {
            "A copy with profile heights and step jumps times factor (grade and gaps kept).")
       .def(
           "with_gaps",
-          [](const Terrain& t, const py::object& gaps) { return t.with_gaps(pairs_from<Gap>(gaps, "gaps")); },
+          [](const Terrain& t, const py::object& gaps) { return t.with_gaps(pairs_from<Gap>(gaps, "gaps", "(start, end)")); },
           py::arg("gaps"))
       .def("with_grade", &Terrain::with_grade, py::arg("grade"))
       .def(

@@ -21,11 +21,14 @@ void size_for_build(Transitions& T, std::int64_t nodes, int columns, const Build
 
 ChunkedBuild::ChunkedBuild(Transitions& T, const BuildOptions& options, BuildReport& report)
     : T_(T), options_(options), report_(report), nodes_(T.num_nodes), first_(T.first_node), end_(T.end_node) {
-  if (options.threads < 0 || options.threads > 1024)
-    throw std::invalid_argument("build: threads must be in [0, 1024] (0: all cores), got " +
+  if (options.threads < 0 || options.threads > kMaxThreads)
+    throw std::invalid_argument("build: threads must be in [0, " + std::to_string(kMaxThreads) +
+                                "] (0: all cores), got " +
                                 std::to_string(options.threads));
-  if (!(options.progress_interval >= 0.0) || !(options.checkpoint_interval >= 0.0))
-    throw std::invalid_argument("build: progress_interval and checkpoint_interval must be >= 0 s");
+  if (!(options.progress_interval >= 0.0) || !(options.checkpoint_interval >= 0.0) ||
+      !(options.first_checkpoint_interval >= 0.0))
+    throw std::invalid_argument(
+        "build: progress_interval, checkpoint_interval and first_checkpoint_interval must be >= 0 s");
   // The checkpoint: rows it holds are taken as they are; a checkpoint that cannot be written
   // only costs the ability to resume.
   std::vector<std::uint8_t> done(static_cast<std::size_t>(nodes_), 0);
@@ -87,6 +90,9 @@ void ChunkedBuild::run(int threads, const std::function<void(int, std::int64_t)>
   std::atomic<bool> stop{false};
   auto last_report = std::chrono::steady_clock::now();
   auto last_checkpoint = last_report;
+  // The first writes come sooner: after first_checkpoint_interval, then at doubling intervals up to
+  // checkpoint_interval, so that a build killed early loses at most about half its time so far.
+  double checkpoint_wait = std::min(options_.first_checkpoint_interval, options_.checkpoint_interval);
 
 #pragma omp parallel num_threads(threads)
   {
@@ -113,9 +119,10 @@ void ChunkedBuild::run(int threads, const std::function<void(int, std::int64_t)>
               stop = true;
             }
           }
-          if (std::chrono::duration<double>(now - last_checkpoint).count() >= options_.checkpoint_interval) {
+          if (std::chrono::duration<double>(now - last_checkpoint).count() >= checkpoint_wait) {
             last_checkpoint = now;
             write_finished();
+            checkpoint_wait = std::min(2.0 * checkpoint_wait, options_.checkpoint_interval);
           }
         }
       } catch (...) {

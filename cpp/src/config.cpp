@@ -1,13 +1,18 @@
 #include "cgopt/config.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <initializer_list>
 #include <iomanip>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include <ini.h>
@@ -116,8 +121,13 @@ struct ParseState {
   std::size_t pos = 0;
   int line = 0;
   std::string error;  // first error, with file and line
+  bool indented = false;                        // the current line starts with a space or tab
+  std::map<std::string, int> section_lines;     // section -> line of its header
+  std::map<std::string, int> key_lines;         // "section]key" -> line that set it
+  int keys_set = 0;
 
-  std::string where() const { return source + ":" + std::to_string(line) + ": "; }
+  std::string where() const { return at(line) + ": "; }
+  std::string at(int l) const { return source + ":" + std::to_string(l); }
 };
 
 bool known_section(const std::string& section) {
@@ -138,11 +148,19 @@ char* read_line(char* str, int num, void* stream) {
   st->pos += n;
   ++st->line;
   std::string trimmed(str);
+  st->indented = !trimmed.empty() && (trimmed[0] == ' ' || trimmed[0] == '\t');
   trimmed.erase(0, trimmed.find_first_not_of(" \t\r\n"));
   if (!trimmed.empty() && trimmed[0] == '[' && st->error.empty()) {
     const std::size_t close = trimmed.find(']');
     const std::string name = trimmed.substr(1, close == std::string::npos ? std::string::npos : close - 1);
-    if (!known_section(name)) st->error = st->where() + "unknown section [" + name + "]";
+    if (!known_section(name)) {
+      st->error = st->where() + "unknown section [" + name + "]";
+    } else if (const auto first = st->section_lines.find(name); first != st->section_lines.end()) {
+      st->error = st->where() + "section [" + name + "] appears twice (first at " + st->at(first->second) +
+                  "): write each section once";
+    } else {
+      st->section_lines[name] = st->line;
+    }
   }
   return str;
 }
@@ -152,6 +170,17 @@ int on_entry(void* user, const char* section, const char* name, const char* valu
   if (!st->error.empty()) return 1;
   for (const Key& k : keys()) {
     if (k.section != section || k.name != name) continue;
+    const std::string id = k.section + "]" + k.name;
+    if (const auto first = st->key_lines.find(id); first != st->key_lines.end()) {
+      st->error = st->indented ? st->where() + "an indented line continues the value of [" + section + "] " +
+                                     name + " (set at " + st->at(first->second) +
+                                     "): a value takes one line; remove the indent or the line"
+                               : st->where() + "[" + section + "] " + name + " is set twice (first at " +
+                                     st->at(first->second) + "): keep one";
+      return 1;
+    }
+    st->key_lines[id] = st->line;
+    ++st->keys_set;
     try {
       k.set(*st->config, value);
     } catch (const std::invalid_argument& e) {
@@ -165,6 +194,40 @@ int on_entry(void* user, const char* section, const char* name, const char* valu
   st->error = st->where() + "unknown key '" + name + "' in [" + section + "]" +
               (allowed.empty() ? " (keys must follow a [section] header)" : " (allowed: " + allowed + ")");
   return 1;
+}
+
+/// Runs `check` (a validation after parsing) and rethrows its std::invalid_argument with where
+/// the keys of `sections` that its message names were set: "(alpha_min_deg = 40 at f.ini:2,
+/// alpha_max_deg = 45 (default))". A message that names no key set in the file is left alone.
+template <class Check>
+void with_key_lines(const ParseState& st, std::initializer_list<const char*> sections, Check&& check) {
+  try {
+    check();
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    std::vector<std::string> words;  // the identifiers of the message
+    std::string word;
+    for (char ch : message + " ") {
+      if (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_') {
+        word += ch;
+      } else if (!word.empty()) {
+        words.push_back(word);
+        word.clear();
+      }
+    }
+    std::string where;
+    bool any_set = false;
+    for (const char* section : sections)
+      for (const Key& k : keys()) {
+        if (k.section != section || std::find(words.begin(), words.end(), k.name) == words.end()) continue;
+        const auto line = st.key_lines.find(k.section + "]" + k.name);
+        any_set = any_set || line != st.key_lines.end();
+        where += (where.empty() ? "" : ", ") + std::string("[") + section + "] " + k.name + " = " +
+                 k.get(*st.config) + (line != st.key_lines.end() ? " at " + st.at(line->second) : " (default)");
+      }
+    if (!any_set) throw;
+    throw std::invalid_argument(message + " (" + where + ")");
+  }
 }
 
 }  // namespace
@@ -201,7 +264,7 @@ Config Config::parse(const std::string& text, const std::string& source) {
     throw ConfigError(source + ": line " + detail::line_and_column(text, bad) +
                       ": not UTF-8 text (a NUL byte or an invalid UTF-8 sequence)");
   Config c;
-  ParseState st{&c, source, &text, 0, 0, {}};
+  ParseState st{&c, source, &text};
   const int rc = ini_parse_stream(read_line, &st, on_entry, &st);
   if (!st.error.empty()) throw ConfigError(st.error);
   if (rc > 0)
@@ -213,22 +276,23 @@ Config Config::parse(const std::string& text, const std::string& source) {
       std::filesystem::is_regular_file(source))
     c.terrain.csv =
         std::filesystem::absolute(std::filesystem::path(source).parent_path() / c.terrain.csv).string();
+  c.keys_set = st.keys_set;
   try {
-    c.actions = c.action_grid.build();
+    with_key_lines(st, {"actions"}, [&] { c.actions = c.action_grid.build(); });
     c.mesh.max[0] = c.terrain.period;  // X1m spans one terrain period
-    c.mesh.validate();
+    with_key_lines(st, {"mesh"}, [&] { c.mesh.validate(); });
   } catch (const std::invalid_argument& e) {
     throw ConfigError(source + ": " + e.what());
   }
   try {
-    c.model.validate();
-    c.control.validate();
-    c.simulator.validate();
-    c.action.validate();
-    c.trial.validate();
+    with_key_lines(st, {"model"}, [&] { c.model.validate(); });
+    with_key_lines(st, {"control"}, [&] { c.control.validate(); });
+    with_key_lines(st, {"simulator", "integrator"}, [&] { c.simulator.validate(); });
+    with_key_lines(st, {"action"}, [&] { c.action.validate(); });
+    with_key_lines(st, {"trial"}, [&] { c.trial.validate(); });
     if (c.terrain.stochastic()) {
-      c.stochastic.validate();
-      c.walks.validate();
+      with_key_lines(st, {"stochastic"}, [&] { c.stochastic.validate(); });
+      with_key_lines(st, {"walks"}, [&] { c.walks.validate(); });
       if (c.controller != ControllerKind::kFixed && c.controller != ControllerKind::kPolicyNearest)
         throw std::invalid_argument(
             "[trial] controller = " + to_string(c.controller) +
@@ -243,7 +307,7 @@ Config Config::parse(const std::string& text, const std::string& source) {
         throw std::invalid_argument(std::string("[initial]: ") + e.what());
       }
     } else {
-      c.terrain.build();
+      with_key_lines(st, {"terrain"}, [&] { c.terrain.build(); });
     }
   } catch (const std::invalid_argument& e) {
     throw ConfigError(source + ": " + e.what());
@@ -252,8 +316,14 @@ Config Config::parse(const std::string& text, const std::string& source) {
 }
 
 Config Config::load(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError(path + ": is a folder, not a configuration file");
+  errno = 0;
   std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the configuration file");
+  if (!in)
+    throw ConfigError(path + ": cannot open the configuration file" +
+                      (errno != 0 ? std::string(" (") + std::strerror(errno) + ")" : std::string()));
   std::stringstream buf;
   buf << in.rdbuf();
   return parse(buf.str(), path);

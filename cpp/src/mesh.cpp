@@ -26,7 +26,9 @@ void MeshSpec::validate() const {
     }
     if (!std::isfinite(min[d]) || !std::isfinite(max[d]) || !(max[d] > min[d])) {
       std::ostringstream s;
-      s << "mesh." << names[d] << ": need finite min < max, got [" << min[d] << ", " << max[d] << "]";
+      s << "mesh." << names[d] << ": need finite min < max";
+      if (d > 0) s << " (" << names[d] << "_min < " << names[d] << "_max)";
+      s << ", got [" << min[d] << ", " << max[d] << "]";
       throw std::invalid_argument(s.str());
     }
   }

@@ -1,5 +1,6 @@
 #include "cgopt/parameter_fields.hpp"
 
+#include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <cstdlib>
@@ -47,15 +48,18 @@ std::string format_degrees(double radians) {
 }
 
 double parse_number(const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(begin, &end);
+  const bool range_error = errno == ERANGE;
+  if (end == begin || static_cast<std::size_t>(end - begin) != text.size())
     throw std::invalid_argument("expected a number, got '" + text + "'");
-  }
-  if (used != text.size()) throw std::invalid_argument("expected a number, got '" + text + "'");
   if (!std::isfinite(v)) throw std::invalid_argument("expected a finite number, got '" + text + "'");
+  // strtod flags a subnormal result (1e-320) as a range error too: it is a number all the same, and
+  // the field's range judges it. Only a non-zero number that rounds to 0 cannot be represented.
+  if (range_error && v == 0.0)
+    throw std::invalid_argument("'" + text + "' is too close to 0 for a double (the smallest is 4.9e-324)");
   return v;
 }
 

@@ -63,13 +63,7 @@ StepFailure failure_of_phase_end(const SwingSystem& sys, const PhaseResult& r) {
 }  // namespace
 
 void StepSimulator::check_start_state(const WalkerState& s) const {
-  if (!std::isfinite(s.x) || !std::isfinite(s.theta1) || !std::isfinite(s.theta2) ||
-      !std::isfinite(s.dtheta1) || !std::isfinite(s.dtheta2)) {
-    std::ostringstream m;
-    m << "state must be finite, got x = " << s.x << ", theta1 = " << s.theta1 << ", theta2 = " << s.theta2
-      << ", dtheta1 = " << s.dtheta1 << ", dtheta2 = " << s.dtheta2;
-    throw std::invalid_argument(m.str());
-  }
+  s.require_finite("state");
   // The stance toe is at (x, h(x)) by definition; the swing toe must be on the ground too.
   const double l = model_.leg_length();
   const double phi = s.theta1 + s.theta2;

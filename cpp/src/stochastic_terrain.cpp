@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 #include <boost/math/distributions/normal.hpp>
@@ -102,13 +103,23 @@ std::pair<double, double> history_range(const StochasticTerrainParams& p) {
 }
 }  // namespace
 
+namespace {
+/// The entry points that take a drawn value or a coordinate refuse NaN and infinities.
+void require_finite(const char* who, const char* what, double v) {
+  if (!std::isfinite(v))
+    throw std::invalid_argument(std::string(who) + ": " + what + " must be finite, got " + std::to_string(v));
+}
+}  // namespace
+
 double history_coordinate(const StochasticTerrainParams& p, double value) {
+  require_finite("history_coordinate", "the drawn value", value);
   if (p.history_nodes == 1) return 0.0;
   const auto [lo, hi] = history_range(p);
   return std::clamp((value - lo) / (hi - lo), 0.0, 1.0) * (p.history_nodes - 1);
 }
 
 double history_value(const StochasticTerrainParams& p, double coordinate) {
+  require_finite("history_value", "the coordinate", coordinate);
   if (p.history_nodes == 1) return p.mean();
   const auto [lo, hi] = history_range(p);
   return lo + (hi - lo) * coordinate / (p.history_nodes - 1);
@@ -119,6 +130,7 @@ GroundProfile node_ground_behind(const StochasticTerrainParams& p, double previo
 }
 
 double GroundProfile::height(double at) const {
+  require_finite("GroundProfile.height", "x", at);
   if (at <= x.front()) return h.front();
   if (at >= x.back()) return h.back();
   const auto i = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), at) - x.begin());
@@ -127,6 +139,7 @@ double GroundProfile::height(double at) const {
 }
 
 GroundProfile ground_ahead(const StochasticTerrainParams& p, double value) {
+  require_finite("ground_ahead", "the drawn value", value);
   constexpr double r = kStepGroundReach;
   if (p.model == StochasticModel::kSlope) return {{0.0, r}, {0.0, r * std::tan(value)}};
   return {{0.0, p.ramp_length, r}, {0.0, value, value}};

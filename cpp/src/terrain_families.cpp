@@ -22,6 +22,14 @@ void require(bool ok, const char* field, double value, const char* allowed) {
   if (!ok) fail(cat(field, " = ", value, " is not allowed: ", allowed));
 }
 
+/// A family makes about period / length knots, steps or gaps: at most this many, so that a tiny
+/// length (or a huge period) is refused before it allocates the machine's memory.
+constexpr double kMaxElements = 1e6;
+void require_elements(const FamilySpec& s, const char* field, double length) {
+  require(s.period / length <= kMaxElements, field, length,
+          "at least period / 1e6 (a family makes at most a million knots, steps or gaps per period)");
+}
+
 /// std::mt19937_64 with portable transforms: uniform() has 53 random bits in [0, 1); normal() is
 /// Box-Muller on two uniforms (one normal per pair: the sequence does not depend on call parity).
 class Rng {
@@ -75,6 +83,7 @@ std::vector<double> grid(double period, std::size_t n) {
 void check_sampling(const FamilySpec& s) {
   require(std::isfinite(s.sample_spacing) && s.sample_spacing > 0.0 && s.sample_spacing <= s.period / 16,
           "sample_spacing", s.sample_spacing, "in (0, period / 16] m");
+  require_elements(s, "sample_spacing", s.sample_spacing);
 }
 
 Terrain flat_family(const FamilySpec& s) { return Terrain::flat(s.period); }
@@ -86,6 +95,7 @@ Terrain slope_family(const FamilySpec& s) {
 Terrain piecewise_slopes_family(const FamilySpec& s) {
   require(std::isfinite(s.segment_length) && s.segment_length > 0.0 && s.segment_length <= s.period / 4,
           "segment_length", s.segment_length, "in (0, period / 4] m");
+  require_elements(s, "segment_length", s.segment_length);
   Rng rng(s.seed);
   std::vector<double> d;
   double total = 0.0;
@@ -144,6 +154,7 @@ Terrain rolling_bumps_family(const FamilySpec& s) {
 Terrain steps_family(const FamilySpec& s) {
   require(std::isfinite(s.tread) && s.tread > 0.0 && s.tread <= s.period / 4, "tread", s.tread,
           "in (0, period / 4] m");
+  require_elements(s, "tread", s.tread);
   Rng rng(s.seed);
   std::vector<Step> steps;
   for (double x = s.tread * (0.5 + rng.uniform()); x < s.period; x += s.tread * (0.5 + rng.uniform()))
@@ -164,6 +175,7 @@ Terrain steps_family(const FamilySpec& s) {
 Terrain stairs_family(const FamilySpec& s) {
   require(std::isfinite(s.tread) && s.tread > 0.0 && s.tread <= s.period / 8, "tread", s.tread,
           "in (0, period / 8] m");
+  require_elements(s, "tread", s.tread);
   Rng rng(s.seed);
   std::vector<Step> steps;
   const double rise = s.scale * s.step_height;
@@ -288,6 +300,7 @@ Terrain add_random_gaps(const Terrain& base, const FamilySpec& s) {
   require(std::isfinite(s.gap_end) && s.gap_end > s.gap_begin && s.gap_end <= s.period, "gap_end", s.gap_end,
           "in (gap_begin, period] m");
   const double region = s.gap_end - s.gap_begin;
+  require_elements(s, "gap_spacing + gap_mean", s.gap_spacing + s.gap_mean);
   const auto n = static_cast<std::size_t>(std::floor(region / (s.gap_spacing + s.gap_mean)));
   const bool spread = s.gap_max > s.gap_mean;
   if (n < (spread ? 2u : 1u))

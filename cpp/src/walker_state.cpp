@@ -45,7 +45,18 @@ WalkerState WalkerState::from_mesh(const ModelParams& model, const Terrain& terr
 }
 
 MeshCoords WalkerState::to_mesh(const ModelParams& model, const Terrain& terrain) const {
+  require_finite();
   return {terrain.wrap(x), swing_toe_dx(model), dtheta1, dtheta2};
+}
+
+void WalkerState::require_finite(const char* name) const {
+  if (std::isfinite(x) && std::isfinite(theta1) && std::isfinite(theta2) && std::isfinite(dtheta1) &&
+      std::isfinite(dtheta2))
+    return;
+  std::ostringstream m;
+  m << name << " must be finite, got x = " << x << ", theta1 = " << theta1 << ", theta2 = " << theta2
+    << ", dtheta1 = " << dtheta1 << ", dtheta2 = " << dtheta2;
+  throw std::invalid_argument(m.str());
 }
 
 }  // namespace cgopt

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,8 +25,16 @@ from . import _core
 
 
 def load_config(path) -> _core.Config:
-    """Parse a configuration file (raises cgopt.ConfigError naming the file, line and key)."""
-    return _core.Config.load(str(path))
+    """Parse a configuration file (raises cgopt.ConfigError naming the file, line and key); warns
+    when the file sets no key (an empty file runs the whole default job)."""
+    config = _core.Config.load(str(path))
+    if config.keys_set == 0:
+        warnings.warn(
+            f"{path} sets no key: every value is a default (the whole default job; cg_solve --defaults "
+            "lists the keys)",
+            stacklevel=2,
+        )
+    return config
 
 
 def run(config, output_dir=None, stage: str = "all", threads: int = 0, verbosity: int = 0) -> RunFolder:

@@ -2,6 +2,8 @@
 run_trial (the optimal policy through the environment is the same trial, to the bit)."""
 
 import math
+import subprocess
+import sys
 import warnings
 
 import numpy as np
@@ -230,7 +232,7 @@ def test_bad_input_raises_errors_naming_it():
         CompassGaitFootstepEnv(reward="energy")
     with pytest.raises(ValueError, match="alpha_range"):
         CompassGaitFootstepEnv(alpha_range=(0.5, 0.2))
-    with pytest.raises(ValueError, match="count must be >= 0"):
+    with pytest.raises(ValueError, match="terrain_window.* from 0 to 10000 heights, got -1"):
         CompassGaitFootstepEnv(terrain_window=-1)
     env = CompassGaitFootstepEnv()
     env.reset(seed=0)
@@ -240,3 +242,71 @@ def test_bad_input_raises_errors_naming_it():
     discrete.reset(seed=0)
     with pytest.raises(ValueError, match=r"index in \[0, 21\)"):
         discrete.step(21)
+
+
+def test_a_terrain_window_beyond_its_bound_is_refused_before_allocating(tmp_path):
+    # A billion heights per observation took 24 GB until the kernel killed the process: under a
+    # 1 GB address-space cap the environment must refuse it, naming the argument and the bound.
+    code = (
+        "import resource, sys, gymnasium, cgopt.gym\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))\n"
+        "try:\n"
+        "    gymnasium.make('cgopt/CompassGaitFootstep-v0', terrain_window=10**9)\n"
+        "except ValueError as e:\n"
+        "    print(e)\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "terrain_window" in r.stdout and "from 0 to 10000" in r.stdout and "1000000000" in r.stdout
+    assert cgopt._core.TerrainWindow.MAX_COUNT == 10000
+    with pytest.raises(ValueError, match="got 1000000000000000000000000000000"):
+        CompassGaitFootstepEnv(terrain_window=10**30)  # beyond any C++ integer: still named
+    with pytest.raises(TypeError, match="must be an integer, got 2.5"):
+        CompassGaitFootstepEnv(terrain_window=2.5)  # not truncated to 2
+    assert CompassGaitFootstepEnv(terrain_window=10000).observation_space.shape == (10004,)
+    with pytest.raises(ValueError, match="max_steps must be an integer >= 1, got 2.5"):
+        CompassGaitFootstepEnv(max_steps=2.5)
+
+
+def test_step_before_reset_or_after_the_episode_ended_needs_a_reset():
+    env = CompassGaitFootstepEnv(terrain="rough")
+    walk = np.array([math.radians(30), 2.0])
+    with pytest.raises(gymnasium.error.ResetNeeded, match="before reset"):
+        env.step(walk)  # the unwrapped env (gymnasium.make adds OrderEnforcing)
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    terminated = truncated = False
+    while not (terminated or truncated):
+        _, _, terminated, truncated, info = env.step(env.action_space.sample())
+    assert terminated
+    with pytest.raises(gymnasium.error.ResetNeeded, match=f"terminated: {info['failure']}.*call reset"):
+        env.step(walk)  # no more rewards after a fall
+    env.reset(seed=1)
+    env.step(walk)  # a reset starts a new episode
+    short = CompassGaitFootstepEnv(max_steps=2)
+    short.reset(seed=0, options={"state": GAIT_START})
+    short.step(walk)
+    assert short.step(walk)[3]  # truncated at the step limit
+    with pytest.raises(gymnasium.error.ResetNeeded, match="truncated"):
+        short.step(walk)
+
+
+def test_actions_of_the_wrong_shape_or_type_are_refused_not_truncated():
+    env = CompassGaitFootstepEnv()
+    env.reset(seed=0)
+    for bad in (np.array([0.5, 2.0, 1.0]), np.array([0.5]), 0.5, np.array([[0.5, 2.0]])):
+        with pytest.raises(ValueError, match=r"shape \(2,\)"):
+            env.step(bad)
+    env.step(np.array([0.5, 2.0]))
+    fixed = CompassGaitFootstepEnv(impulse=2.0)
+    fixed.reset(seed=0)
+    with pytest.raises(ValueError, match=r"shape \(1,\)"):
+        fixed.step(np.array([0.5, 2.0]))
+    fixed.step(np.array([0.5]))
+    discrete = CompassGaitFootstepEnv(actions=cgopt.ActionSet.paper_default())
+    discrete.reset(seed=0)
+    for bad in (2.7, np.float64(3.0), True, "3", np.array([3])):
+        with pytest.raises(ValueError, match=r"integer index in \[0, 21\)"):
+            discrete.step(bad)
+    discrete.step(np.int64(3))
+    discrete.step(np.array(4))

@@ -1,8 +1,10 @@
 #pragma once
 /// @file
 /// The INI configuration shared by cg_solve and Python: every section and key, parsed strictly.
-/// An unknown section or key, a malformed value, or one out of range raises ConfigError naming
-/// the file, line, key and what is allowed. docs/configuration.md lists every key.
+/// An unknown section or key, a section or key given twice, a malformed value, or one out of range
+/// raises ConfigError naming the file, line (both lines for a repeat; the lines of both keys when
+/// two keys disagree, e.g. alpha_min_deg above alpha_max_deg), key and what is allowed.
+/// docs/configuration.md lists every key.
 
 #include <map>
 #include <stdexcept>
@@ -109,6 +111,9 @@ struct Config {
   int scan_iterations = 4;             ///< [scan] halvings of the bracket after the end points
   std::string output_dir = "runs/default";
   std::string transitions_cache = "auto";  ///< [output] auto: <dir>/transitions.trn; none: no cache
+  /// How many keys the parsed text set (0: every value is a default, e.g. an empty file: cg_solve
+  /// warns, since that runs the whole default job).
+  int keys_set = 0;
 
   /// Config's own keys of [trial] (after TrialParams'), [scan] and [output]; config.cpp lists the
   /// sections and the struct each one describes.

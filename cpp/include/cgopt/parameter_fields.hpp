@@ -61,6 +61,7 @@ struct Field {
     range.hi = hi;
     return *this;
   }
+  Field& at_least(double lo) { return range_of(lo, kInf, false, false); }
   Field& between(double lo, double hi) { return range_of(lo, hi, false, false); }
   /// (lo, hi]
   Field& above(double lo, double hi) { return range_of(lo, hi, true, false); }
@@ -104,7 +105,8 @@ constexpr bool is_integer_field = std::is_integral_v<T> && !std::is_same_v<T, bo
 std::string format_number(double v);
 /// An angle in degrees: the shortest text d with d * kDeg == radians.
 std::string format_degrees(double radians);
-/// A finite number written exactly as the whole text; throws std::invalid_argument.
+/// A finite number written exactly as the whole text (a subnormal such as 1e-320 included: the
+/// range then decides); throws std::invalid_argument, also for a number too small to be a double.
 double parse_number(const std::string& text);
 /// An integer within +-2^53; throws std::invalid_argument.
 long parse_integer(const std::string& text);

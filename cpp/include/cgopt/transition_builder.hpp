@@ -18,8 +18,9 @@
 /// the parallel loop escapes it. The report names the lowest such row and its message.
 ///
 /// Checkpoints (BuildOptions::checkpoint_path, see build_checkpoint.hpp): nodes are built in
-/// chunks of kBuildChunkNodes; every checkpoint_interval seconds, when the build is cancelled and
-/// when it ends, the chunks finished since the last write are appended to the checkpoint. A build
+/// chunks of kBuildChunkNodes; every checkpoint_interval seconds (the first intervals shorter:
+/// first_checkpoint_interval, doubling), when the build is cancelled and when it ends, the chunks
+/// finished since the last write are appended to the checkpoint. A build
 /// that finds a checkpoint of the same identity builds only the nodes it lacks; rows depend only
 /// on their node and action, so a resumed build is bit-identical to an uninterrupted one.
 ///
@@ -62,8 +63,11 @@ struct BuildReport {
   std::string first_failure_message;  ///< its message
 };
 
+/// The most OpenMP threads a build takes (cg_solve -j, BuildOptions::threads).
+inline constexpr int kMaxThreads = 1024;
+
 struct BuildOptions {
-  int threads = 0;  ///< 0: OpenMP's default (at most 1024)
+  int threads = 0;  ///< 0: OpenMP's default (at most kMaxThreads)
   /// Called from the calling thread about every `progress_interval` seconds with (rows done,
   /// rows total); return false to stop the build (BuildCancelled is thrown after the checkpoint,
   /// if any, has been written). An exception it throws stops the build and is rethrown.
@@ -72,6 +76,10 @@ struct BuildOptions {
   /// Checkpoint file ("" for none): resumed from if it matches, appended to while building.
   std::string checkpoint_path;
   double checkpoint_interval = 30.0;  ///< [s] between checkpoint writes
+  /// [s] before the first checkpoint write; the intervals then double up to checkpoint_interval
+  /// (writes at 1, 3, 7, 15, 31, 61, ... s by default), so that a kill early in a long build keeps
+  /// most of the work done (all rows are written once either way: only the number of writes grows).
+  double first_checkpoint_interval = 1.0;
   /// Delete the checkpoint when the build completes. The pipeline keeps it until the cache file
   /// is written, so that no moment exists at which neither holds the work.
   bool remove_checkpoint = true;

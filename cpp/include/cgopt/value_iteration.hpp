@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -59,7 +60,10 @@ struct SolverParams {
   static void describe_fields(Visit&& visit) {
     using P = SolverParams;
     visit(&P::gamma, Field{"gamma", "discount per step"}.strictly_between(0, 1));
-    visit(&P::tol, Field{"tol", "Bellman residual to stop at", "m"}.positive());
+    // A normal double: a subnormal tol (1e-320) is refused by range; a tiny normal one (1e-300)
+    // means "never converged: run max_iterations sweeps", as the sweep benchmarks use it.
+    visit(&P::tol,
+          Field{"tol", "Bellman residual to stop at", "m"}.at_least(std::numeric_limits<double>::min()));
     visit(&P::method, Field{"method",
                             "value iteration (jacobi, gauss_seidel), modified policy iteration (mpi) or "
                             "PETSc inexact policy iteration (petsc, docs/mpi.md)"});

@@ -52,10 +52,14 @@ struct WalkerState {
   /// std::invalid_argument if the toes are farther apart than two leg lengths, the swing toe is
   /// not behind the stance toe, or a value is not finite.
   static WalkerState from_mesh(const ModelParams& model, const Terrain& terrain, const MeshCoords& m);
-  /// Mesh coordinates of this state (x1 wrapped into the terrain's period).
+  /// Mesh coordinates of this state (x1 wrapped into the terrain's period). Throws
+  /// std::invalid_argument for a state with a NaN or infinite value (require_finite).
   MeshCoords to_mesh(const ModelParams& model, const Terrain& terrain) const;
-  /// Swing-toe x minus stance-toe x [m].
+  /// Swing-toe x minus stance-toe x [m]. (A geometric kernel of the step: no check, NaN gives NaN.)
   double swing_toe_dx(const ModelParams& model) const;
+  /// Throws std::invalid_argument("<name> must be finite, got x = ..., ...") unless every value
+  /// is finite: the check of the entry points that take a state.
+  void require_finite(const char* name = "state") const;
 };
 
 }  // namespace cgopt

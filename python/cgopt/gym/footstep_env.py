@@ -18,6 +18,7 @@ failed step).
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Sequence
 
 import gymnasium
@@ -67,6 +68,25 @@ def _range(name: str, value) -> tuple[float, float]:
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
         raise ValueError(f"{name} must be finite (low, high) with low < high, got {value!r}")
     return lo, hi
+
+
+def _is_integer(value) -> bool:
+    """Whether value is an integer (Python, NumPy, or a 0-d integer array), not a bool or a float."""
+    if isinstance(value, (bool, np.bool_)):
+        return False
+    try:
+        operator.index(value)
+    except TypeError:
+        return False
+    return True
+
+
+def _box_action(action, size: int, names: str) -> tuple[float, ...]:
+    """The entries of a Box action of shape (size,): refused, not truncated, for another shape."""
+    a = np.asarray(action, dtype=np.float64)
+    if a.shape != (size,):
+        raise ValueError(f"action must have shape ({size},), {names}; got shape {a.shape}: {action!r}")
+    return tuple(float(v) for v in a)
 
 
 def _four(name: str, value) -> tuple[float, float, float, float]:
@@ -130,7 +150,8 @@ class CompassGaitFootstepEnv(gymnasium.Env):
         self._terrain_spec = dict(terrain_spec or {})
         if "seed" in self._terrain_spec:
             raise ValueError("terrain_spec must not set 'seed': reset(seed=...) draws the terrain's seed")
-        self._window = _core.TerrainWindow(int(terrain_window), float(terrain_spacing), float(gap_height))
+        # Any Python integer: the C++ side refuses floats and counts beyond TerrainWindow.MAX_COUNT.
+        self._window = _core.TerrainWindow(terrain_window, float(terrain_spacing), float(gap_height))
         if reward not in REWARDS:
             raise ValueError(
                 f"reward must be one of {REWARDS} (cost of transport is not implemented yet), got {reward!r}"
@@ -142,8 +163,8 @@ class CompassGaitFootstepEnv(gymnasium.Env):
         self.render_mode = render_mode
         if not (max_time > 0 and math.isfinite(max_time)):
             raise ValueError(f"max_time must be a positive number of seconds, got {max_time!r}")
-        if int(max_steps) < 1:
-            raise ValueError(f"max_steps must be >= 1, got {max_steps!r}")
+        if not _is_integer(max_steps) or max_steps < 1:
+            raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
         self.max_time, self.max_steps = float(max_time), int(max_steps)
         self._start = _four("start", start)
         self._start_noise = _four("start_noise", start_noise)
@@ -166,6 +187,8 @@ class CompassGaitFootstepEnv(gymnasium.Env):
         self.observation_space = spaces.Box(low, high, dtype=np.float64)
         self._time = 0.0
         self._steps = 0
+        #: Why step() needs a reset() first ("" while an episode runs): Gymnasium's contract.
+        self._reset_needed = "step() called before reset()"
 
     # -- actions ---------------------------------------------------------------------------------
 
@@ -178,10 +201,10 @@ class CompassGaitFootstepEnv(gymnasium.Env):
             table = [(a.alpha_des, a.impulse) for a in map(actions.action, range(actions.size))]
 
             def decode_index(action):
-                i = int(action)
-                if not 0 <= i < len(table):
-                    raise ValueError(f"action must be an index in [0, {len(table)}), got {action!r}")
-                return table[i]
+                # An integer (Python, NumPy, or a 0-d integer array), never a float truncated.
+                if not _is_integer(action) or not 0 <= int(action) < len(table):
+                    raise ValueError(f"action must be an integer index in [0, {len(table)}), got {action!r}")
+                return table[int(action)]
 
             return spaces.Discrete(len(table)), decode_index
         a_lo, a_hi = _range("alpha_range", alpha_range)
@@ -193,7 +216,7 @@ class CompassGaitFootstepEnv(gymnasium.Env):
                 raise ValueError(f"impulse must be a finite number >= 0 [kg m/s], got {impulse!r}")
 
             def decode_alpha(action):
-                alpha = float(action[0])
+                (alpha,) = _box_action(action, 1, "(alpha_des [rad],)")
                 if not a_lo - BOUND_SLACK <= alpha <= a_hi + BOUND_SLACK:
                     raise ValueError(f"alpha_des {alpha!r} rad is outside the action space [{a_lo}, {a_hi}]")
                 return alpha, fixed
@@ -204,7 +227,7 @@ class CompassGaitFootstepEnv(gymnasium.Env):
             raise ValueError(f"impulse_range must be >= 0 [kg m/s], got {impulse_range!r}")
 
         def decode_pair(action):
-            alpha, push = float(action[0]), float(action[1])
+            alpha, push = _box_action(action, 2, "(alpha_des [rad], impulse [kg m/s])")
             if not (
                 a_lo - BOUND_SLACK <= alpha <= a_hi + BOUND_SLACK
                 and p_lo - BOUND_SLACK <= push <= p_hi + BOUND_SLACK
@@ -259,9 +282,14 @@ class CompassGaitFootstepEnv(gymnasium.Env):
         self._session.reset(self._start_state(options))
         self._time = 0.0
         self._steps = 0
+        self._reset_needed = ""
         return self._session.observation(), info
 
     def step(self, action):
+        if self._reset_needed:
+            raise gymnasium.error.ResetNeeded(
+                f"{self._reset_needed}: call reset() to start an episode before step() (Gymnasium's contract)"
+            )
         alpha_des, impulse = self._decode(action)
         obs, failure, distance, duration = self._session.step(alpha_des, impulse)
         self._time += duration
@@ -269,6 +297,10 @@ class CompassGaitFootstepEnv(gymnasium.Env):
         terminated = failure != 0
         truncated = not terminated and (self._time >= self.max_time or self._steps >= self.max_steps)
         info = {"failure": _core.STEP_FAILURES[failure]} if terminated else {}
+        if terminated:
+            self._reset_needed = f"the episode ended (terminated: {info['failure']})"
+        elif truncated:
+            self._reset_needed = "the episode ended (truncated at the time or step limit)"
         return obs, distance, terminated, truncated, info
 
     # -- inspection and drawing ------------------------------------------------------------------
