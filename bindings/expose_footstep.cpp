@@ -52,8 +52,9 @@ class FootstepSession {
                   const SimulatorParams& params, const TerrainWindow& window)
       : sim_(model, control, terrain, params), window_(window) {
     if (window.count < 0 || window.count > TerrainWindow::kMaxCount)
-      throw py::value_error("terrain window: count must be from 0 to " + std::to_string(TerrainWindow::kMaxCount) +
-                            ", got " + std::to_string(window.count));
+      throw py::value_error("terrain window: count must be from 0 to " +
+                            std::to_string(TerrainWindow::kMaxCount) + ", got " +
+                            std::to_string(window.count));
     if (!(window.spacing > 0.0) || !std::isfinite(window.spacing))
       throw py::value_error("terrain window: spacing must be positive, got " +
                             std::to_string(window.spacing));

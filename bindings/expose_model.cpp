@@ -27,7 +27,8 @@ const WalkerState& finite(const WalkerState& s, const char* name) {
   return s;
 }
 double finite(double v, const char* name) {
-  if (!std::isfinite(v)) throw py::value_error(std::string(name) + " must be finite, got " + std::to_string(v));
+  if (!std::isfinite(v))
+    throw py::value_error(std::string(name) + " must be finite, got " + std::to_string(v));
   return v;
 }
 const Eigen::Vector2d& finite(const Eigen::Vector2d& v, const char* name) {
@@ -109,7 +110,8 @@ void expose_model(py::module_& m) {
       });
 
   m.def(
-      "mass_matrix", [](const ModelParams& p, double theta2) { return mass_matrix(p, finite(theta2, "theta2")); },
+      "mass_matrix",
+      [](const ModelParams& p, double theta2) { return mass_matrix(p, finite(theta2, "theta2")); },
       py::arg("model"), py::arg("theta2"));
   m.def(
       "dynamics_bias",
@@ -118,7 +120,8 @@ void expose_model(py::module_& m) {
       },
       py::arg("model"), py::arg("q"), py::arg("dq"));
   m.def(
-      "kinetic_energy", [](const ModelParams& p, const WalkerState& s) { return kinetic_energy(p, finite(s, "state")); },
+      "kinetic_energy",
+      [](const ModelParams& p, const WalkerState& s) { return kinetic_energy(p, finite(s, "state")); },
       py::arg("model"), py::arg("state"));
   m.def(
       "potential_energy",
@@ -141,11 +144,15 @@ void expose_model(py::module_& m) {
       py::arg("model"), py::arg("state"), py::arg("toe_y"), "Absolute positions of the walker's points.");
   m.def(
       "pre_strike_momentum_map",
-      [](const ModelParams& p, const Eigen::Vector2d& q) { return pre_strike_momentum_map(p, finite(q, "q")); },
+      [](const ModelParams& p, const Eigen::Vector2d& q) {
+        return pre_strike_momentum_map(p, finite(q, "q"));
+      },
       py::arg("model"), py::arg("q"));
   m.def(
       "post_strike_momentum_map",
-      [](const ModelParams& p, const Eigen::Vector2d& q) { return post_strike_momentum_map(p, finite(q, "q")); },
+      [](const ModelParams& p, const Eigen::Vector2d& q) {
+        return post_strike_momentum_map(p, finite(q, "q"));
+      },
       py::arg("model"), py::arg("q"));
   m.def(
       "heel_strike",
@@ -156,7 +163,8 @@ void expose_model(py::module_& m) {
       "Pre-collision state -> post-collision state, with an optional toe-off impulse first.");
   m.def(
       "rewind", [](const ModelParams& p, const WalkerState& post) { return rewind(p, finite(post, "post")); },
-      py::arg("model"), py::arg("post"), "The pre-collision state whose heel strike without toe-off gives `post`.");
+      py::arg("model"), py::arg("post"),
+      "The pre-collision state whose heel strike without toe-off gives `post`.");
   m.def(
       "leading_toe_velocity_after_toe_off",
       [](const ModelParams& p, const WalkerState& pre, double impulse) {
@@ -180,12 +188,12 @@ void expose_model(py::module_& m) {
       "toe_off_strike",
       [](const ModelParams& p, const WalkerState& pre, double impulse, const Eigen::Vector2d& lead_normal,
          const Eigen::Vector2d& trail_normal) {
-        return toe_off_strike(p, finite(pre, "pre"), finite(impulse, "impulse"), finite(lead_normal, "lead_normal"),
-                              finite(trail_normal, "trail_normal"));
+        return toe_off_strike(p, finite(pre, "pre"), finite(impulse, "impulse"),
+                              finite(lead_normal, "lead_normal"), finite(trail_normal, "trail_normal"));
       },
       py::arg("model"), py::arg("pre"), py::arg("impulse"), py::arg("lead_normal"), py::arg("trail_normal"),
-        "Toe-off P [kg m/s] and heel strike from a pre-collision state under model.toe_off; the "
-        "normals are the terrain's upward normals at the leading and trailing toe.");
+      "Toe-off P [kg m/s] and heel strike from a pre-collision state under model.toe_off; the "
+      "normals are the terrain's upward normals at the leading and trailing toe.");
 }
 
 }  // namespace cgopt::python

@@ -152,7 +152,8 @@ void expose_terrain(py::module_& m) {
           [](std::vector<double> xs, std::vector<double> hs, double period, double grade,
              const py::object& gaps, const py::object& steps) {
             return Terrain::from_knots(std::move(xs), std::move(hs), period, grade,
-                                       pairs_from<Gap>(gaps, "gaps", "(start, end)"), pairs_from<Step>(steps, "steps", "(x, jump)"));
+                                       pairs_from<Gap>(gaps, "gaps", "(start, end)"),
+                                       pairs_from<Step>(steps, "steps", "(x, jump)"));
           },
           py::arg("xs"), py::arg("hs"), py::arg("period") = kPaperPeriod, py::arg("grade") = 0.0,
           py::arg("gaps") = py::none(), py::arg("steps") = py::none(),
@@ -222,7 +223,9 @@ void expose_terrain(py::module_& m) {
            "A copy with profile heights and step jumps times factor (grade and gaps kept).")
       .def(
           "with_gaps",
-          [](const Terrain& t, const py::object& gaps) { return t.with_gaps(pairs_from<Gap>(gaps, "gaps", "(start, end)")); },
+          [](const Terrain& t, const py::object& gaps) {
+            return t.with_gaps(pairs_from<Gap>(gaps, "gaps", "(start, end)"));
+          },
           py::arg("gaps"))
       .def("with_grade", &Terrain::with_grade, py::arg("grade"))
       .def(

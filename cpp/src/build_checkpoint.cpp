@@ -206,7 +206,8 @@ BuildCheckpoint::BuildCheckpoint(std::string path, Transitions& T, std::vector<s
     if (ec) throw TransitionsFileError("checkpoint: cannot truncate " + path_ + ": " + ec.message());
   }
   fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd_ < 0) throw TransitionsFileError("checkpoint: cannot append to " + path_ + ": " + std::strerror(errno));
+  if (fd_ < 0)
+    throw TransitionsFileError("checkpoint: cannot append to " + path_ + ": " + std::strerror(errno));
   message = msg.str();
 }
 
@@ -235,9 +236,11 @@ void BuildCheckpoint::append(const Transitions& T, std::int64_t first, std::int6
 
 std::uint64_t BuildCheckpoint::bytes_for(std::int64_t nodes, int actions, std::int64_t record_nodes,
                                          std::size_t identity_bytes) {
-  const auto n = static_cast<std::uint64_t>(nodes), per = static_cast<std::uint64_t>(std::max<std::int64_t>(record_nodes, 1));
-  const std::uint64_t header = sizeof kMagic + sizeof kFormatVersion + sizeof(std::uint64_t) + identity_bytes +
-                               sizeof(std::int64_t) + sizeof(std::int32_t) + sizeof(std::uint64_t);
+  const auto n = static_cast<std::uint64_t>(nodes),
+             per = static_cast<std::uint64_t>(std::max<std::int64_t>(record_nodes, 1));
+  const std::uint64_t header = sizeof kMagic + sizeof kFormatVersion + sizeof(std::uint64_t) +
+                               identity_bytes + sizeof(std::int64_t) + sizeof(std::int32_t) +
+                               sizeof(std::uint64_t);
   return header + (n + per - 1) / per * kRecordOverhead + n * static_cast<std::uint64_t>(actions) * kRowBytes;
 }
 

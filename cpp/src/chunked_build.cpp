@@ -23,8 +23,7 @@ ChunkedBuild::ChunkedBuild(Transitions& T, const BuildOptions& options, BuildRep
     : T_(T), options_(options), report_(report), nodes_(T.num_nodes), first_(T.first_node), end_(T.end_node) {
   if (options.threads < 0 || options.threads > kMaxThreads)
     throw std::invalid_argument("build: threads must be in [0, " + std::to_string(kMaxThreads) +
-                                "] (0: all cores), got " +
-                                std::to_string(options.threads));
+                                "] (0: all cores), got " + std::to_string(options.threads));
   if (!(options.progress_interval >= 0.0) || !(options.checkpoint_interval >= 0.0) ||
       !(options.first_checkpoint_interval >= 0.0))
     throw std::invalid_argument(

@@ -4,8 +4,8 @@
 #include <cctype>
 #include <cerrno>
 #include <charconv>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -120,10 +120,10 @@ struct ParseState {
   const std::string* text;
   std::size_t pos = 0;
   int line = 0;
-  std::string error;  // first error, with file and line
-  bool indented = false;                        // the current line starts with a space or tab
-  std::map<std::string, int> section_lines;     // section -> line of its header
-  std::map<std::string, int> key_lines;         // "section]key" -> line that set it
+  std::string error;                         // first error, with file and line
+  bool indented = false;                     // the current line starts with a space or tab
+  std::map<std::string, int> section_lines;  // section -> line of its header
+  std::map<std::string, int> key_lines;      // "section]key" -> line that set it
   int keys_set = 0;
 
   std::string where() const { return at(line) + ": "; }
@@ -223,7 +223,8 @@ void with_key_lines(const ParseState& st, std::initializer_list<const char*> sec
         const auto line = st.key_lines.find(k.section + "]" + k.name);
         any_set = any_set || line != st.key_lines.end();
         where += (where.empty() ? "" : ", ") + std::string("[") + section + "] " + k.name + " = " +
-                 k.get(*st.config) + (line != st.key_lines.end() ? " at " + st.at(line->second) : " (default)");
+                 k.get(*st.config) +
+                 (line != st.key_lines.end() ? " at " + st.at(line->second) : " (default)");
       }
     if (!any_set) throw;
     throw std::invalid_argument(message + " (" + where + ")");

@@ -28,7 +28,8 @@ std::string holder_of(int fd) {
 FileLock::FileLock(std::string path, const std::string& what) : path_(std::move(path)) {
   fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
   if (fd_ < 0)
-    throw FileWriteError("cannot create the lock file " + path_ + " of " + what + ": " + std::strerror(errno));
+    throw FileWriteError("cannot create the lock file " + path_ + " of " + what + ": " +
+                         std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int error = errno;
     const std::string holder = holder_of(fd_);

@@ -75,8 +75,8 @@ void AtomicFile::fail(const std::string& action, int error) {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
   ::unlink(tmp_.c_str());
-  throw FileWriteError("cannot " + action + " " + path_ + ": " + reason(error) + " (the temporary file " + tmp_ +
-                       " was removed)");
+  throw FileWriteError("cannot " + action + " " + path_ + ": " + reason(error) + " (the temporary file " +
+                       tmp_ + " was removed)");
 }
 
 void AtomicFile::flush() {
@@ -134,14 +134,15 @@ void require_free_space(const std::string& folder, std::uint64_t bytes, const st
   if (free < 0 || static_cast<std::uint64_t>(free) >= bytes) return;
   throw FileWriteError(what + " needs " + detail::byte_text(static_cast<double>(bytes)) + " on " +
                        (folder.empty() ? "." : folder) + ", but only " +
-                       detail::byte_text(static_cast<double>(free)) +
-                       " are free there (" + reason(ENOSPC) + "): free some space or choose another folder");
+                       detail::byte_text(static_cast<double>(free)) + " are free there (" + reason(ENOSPC) +
+                       "): free some space or choose another folder");
 }
 
 int remove_stale_temporaries(const std::string& folder, const std::string& prefix) {
   int removed = 0;
   std::error_code ec;
-  for (fs::directory_iterator it(folder.empty() ? "." : folder, ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::directory_iterator it(folder.empty() ? "." : folder, ec), end; !ec && it != end;
+       it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.rfind(prefix, 0) != 0) continue;
     // <name>.tmp.<pid>.<8 hex>

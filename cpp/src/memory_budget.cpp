@@ -16,7 +16,8 @@ MemoryLimit memory_limit() {
                                                 {RLIMIT_DATA, "RLIMIT_DATA (ulimit -d)"}};
   for (const auto& [resource, name] : limits) {
     rlimit r{};
-    if (::getrlimit(resource, &r) == 0 && r.rlim_cur != RLIM_INFINITY && static_cast<double>(r.rlim_cur) < m.bytes) {
+    if (::getrlimit(resource, &r) == 0 && r.rlim_cur != RLIM_INFINITY &&
+        static_cast<double>(r.rlim_cur) < m.bytes) {
       m.bytes = static_cast<double>(r.rlim_cur);
       m.source = name;
     }
@@ -29,7 +30,8 @@ std::string out_of_memory_message(double bytes, const std::string& what) {
   const std::string limit = detail::byte_text(m.bytes) + " (" + m.source + ")";
   if (bytes <= m.bytes)
     return what + " needs " + detail::byte_text(bytes) +
-           " of memory, which could not be allocated (other processes hold the rest of at most " + limit + ")";
+           " of memory, which could not be allocated (other processes hold the rest of at most " + limit +
+           ")";
   return what + " needs " + detail::byte_text(bytes) + " of memory; this process may use at most " + limit;
 }
 

@@ -50,13 +50,14 @@ RunFolder prepare_run_folder(const Config& c, const RunOptions& opt, bool uses_c
   check_output_paths(c, run.dir);
   fs::create_directories(run.dir);  // by every rank: each may keep its build checkpoint there
   const ProcessGroup* group = opt.processes.get();
-  const std::string cache = uses_cache && c.transitions_cache != "auto" ? transitions_cache_path(c, run.dir) : "";
+  const std::string cache =
+      uses_cache && c.transitions_cache != "auto" ? transitions_cache_path(c, run.dir) : "";
   // Rank 0 locks for the whole run: the other ranks belong to it (and write only their own files).
   std::string refused;
   if (is_root(group)) {
     try {
-      run.locks.push_back(std::make_unique<FileLock>((run.dir / "run.lock").string(),
-                                                     "the run folder " + run.dir.string()));
+      run.locks.push_back(
+          std::make_unique<FileLock>((run.dir / "run.lock").string(), "the run folder " + run.dir.string()));
       if (!cache.empty())
         run.locks.push_back(std::make_unique<FileLock>(cache + ".lock", "the transitions cache " + cache));
     } catch (const std::runtime_error& e) {

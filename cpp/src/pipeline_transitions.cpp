@@ -74,7 +74,8 @@ void require_space_for_build(const std::string& cache, const std::string& checkp
   const std::int64_t nodes = ranges[rank + 1] - ranges[rank];
   std::error_code ec;
   const auto existing = static_cast<double>(fs::exists(checkpoint, ec) ? fs::file_size(checkpoint, ec) : 0);
-  const double file = Transitions::bytes_for(nodes, recipe.columns) + static_cast<double>(recipe.identity.size()) + 64;
+  const double file =
+      Transitions::bytes_for(nodes, recipe.columns) + static_cast<double>(recipe.identity.size()) + 64;
   const double partial = static_cast<double>(
       BuildCheckpoint::bytes_for(nodes, recipe.columns, kBuildChunkNodes, recipe.identity.size()));
   double need = std::max(0.0, file + partial - (ec ? 0.0 : existing));
@@ -204,18 +205,20 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   // Before allocating anything: this process's rows must fit in its memory (rank 0 of a
   // distributed run gathers every row for an in-process solver).
   {
-    const std::int64_t held = place == RowsPlace::kRoot && rank == 0 ? recipe.nodes : ranges[rank + 1] - ranges[rank];
+    const std::int64_t held =
+        place == RowsPlace::kRoot && rank == 0 ? recipe.nodes : ranges[rank + 1] - ranges[rank];
     std::string refused;
     try {
       require_memory(Transitions::bytes_for(held, recipe.columns),
-                     "the transitions of " + std::to_string(held) + " nodes x " + std::to_string(recipe.columns) +
-                         " actions (49 bytes per row)");
+                     "the transitions of " + std::to_string(held) + " nodes x " +
+                         std::to_string(recipe.columns) + " actions (49 bytes per row)");
     } catch (const OutOfMemory& e) {
       if (!group) throw;
       refused = e.what();
     }
     if (group && group->max_over_ranks(refused.empty() ? 0 : 1) != 0)
-      throw AgreedStop(1, refused.empty() ? "stopped: another rank has too little memory for its rows" : refused);
+      throw AgreedStop(
+          1, refused.empty() ? "stopped: another rank has too little memory for its rows" : refused);
   }
   Transitions T;
   bool loaded = false;
@@ -241,7 +244,8 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   } else if (rank == 0 && !cache.empty() && cache_exists(cache)) {
     if (rejected.empty()) rejected = "another rank could not read its rows from " + cache;
     info["cache_rejected"] = rejected;
-    if (opt.verbosity > 0 && may_build) log << "transitions: cache not used (" << rejected << "), rebuilding\n";
+    if (opt.verbosity > 0 && may_build)
+      log << "transitions: cache not used (" << rejected << "), rebuilding\n";
   }
   if (loaded) {
     if (rank == 0) remove_stale_files(cache, false);  // of a finished build
@@ -250,8 +254,9 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   T = Transitions{};
   if (!may_build) {
     if (cache.empty())
-      throw std::runtime_error("[output] transitions_cache = none: this stage needs the transitions, and "
-                               "there is no cache to read them from (run the whole job, --stage all)");
+      throw std::runtime_error(
+          "[output] transitions_cache = none: this stage needs the transitions, and "
+          "there is no cache to read them from (run the whole job, --stage all)");
     if (!rejected.empty())
       throw std::runtime_error("the transitions cache " + cache + " cannot be used (" + rejected +
                                "): run the build stage first (it builds the transitions again)");

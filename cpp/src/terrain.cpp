@@ -218,7 +218,8 @@ double Terrain::slope(double x) const {
 double Terrain::height(double x) const {
   require_finite("height", x);
   const double h = height_unchecked(x);
-  if (!std::isfinite(h)) fail(cat("the height at x = ", x, " m overflows (the grade times x is beyond double)"));
+  if (!std::isfinite(h))
+    fail(cat("the height at x = ", x, " m overflows (the grade times x is beyond double)"));
   return h;
 }
 
@@ -259,8 +260,7 @@ std::vector<Gap> Terrain::gaps_between(double x_begin, double x_end) const {
   require_finite("gaps_between", x_begin);
   require_finite("gaps_between", x_end);
   if (gaps_.empty() || !(x_end >= x_begin)) return out;
-  if (
-      (x_end - x_begin) / period_ * static_cast<double>(gaps_.size()) > kMaxOutput)
+  if ((x_end - x_begin) / period_ * static_cast<double>(gaps_.size()) > kMaxOutput)
     fail(cat("gaps_between needs finite x and at most ", kMaxOutput, " gaps, got [", x_begin, ", ", x_end,
              "]"));
   const double u = reduce(x_begin);

@@ -299,9 +299,9 @@ std::size_t Transitions::memory_bytes() const {
 }
 
 std::uint64_t Transitions::file_bytes() const {
-  return sizeof kMagic + sizeof kFormatVersion + sizeof(std::uint64_t) + identity.size() + sizeof(std::int64_t) +
-         sizeof(std::int32_t) + 2 * sizeof(std::int64_t) + static_cast<std::uint64_t>(num_rows()) * kRowBytes +
-         sizeof(std::uint64_t);
+  return sizeof kMagic + sizeof kFormatVersion + sizeof(std::uint64_t) + identity.size() +
+         sizeof(std::int64_t) + sizeof(std::int32_t) + 2 * sizeof(std::int64_t) +
+         static_cast<std::uint64_t>(num_rows()) * kRowBytes + sizeof(std::uint64_t);
 }
 
 void Transitions::save(const std::string& path) const {

@@ -569,7 +569,8 @@ TEST(OtherEntries, TerrainRefusesOverflowAndUnboundedQueries) {
 
 TEST(OtherEntries, TerrainQueriesRefuseNonFiniteCoordinatesInsteadOfReturningNaN) {
   const Terrain flat = Terrain::flat();
-  const Terrain t = Terrain::from_knots({0.0, 2.0, 4.0}, {0.0, 0.1, -0.05}, 7.0, 0.01, {{1.0, 1.2}}, {{3.0, 0.02}});
+  const Terrain t =
+      Terrain::from_knots({0.0, 2.0, 4.0}, {0.0, 0.1, -0.05}, 7.0, 0.01, {{1.0, 1.2}}, {{3.0, 0.02}});
   const double kNaN = std::numeric_limits<double>::quiet_NaN();
   for (const Terrain* g : {&flat, &t}) {
     for (double bad : {kNaN, kInf, -kInf}) {
@@ -590,7 +591,8 @@ TEST(OtherEntries, TerrainQueriesRefuseNonFiniteCoordinatesInsteadOfReturningNaN
   const Terrain steep = Terrain::constant_slope(1.2);
   EXPECT_NE(invalid_argument_message([&] { steep.height(1.7e308); }).find("overflows"), std::string::npos);
   // The hot loop's unchecked height is the same number at finite x.
-  for (double x : {-3.5, 0.0, 1.1, 2.99999, 3.0, 6.5, 123.4}) EXPECT_EQ(t.height_unchecked(x), t.height(x)) << x;
+  for (double x : {-3.5, 0.0, 1.1, 2.99999, 3.0, 6.5, 123.4})
+    EXPECT_EQ(t.height_unchecked(x), t.height(x)) << x;
 }
 
 TEST(OtherEntries, ConfigurationIntegersBeyondRangeAreErrorsNotUndefinedBehaviour) {
