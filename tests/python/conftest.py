@@ -35,3 +35,16 @@ def cg_solve_path():
         if c and Path(c).exists():
             return c
     pytest.skip("cg_solve not found (set CGOPT_CG_SOLVE)")
+
+
+def run_with_address_space_cap(code, cap_bytes=1 << 30):
+    """Runs the Python `code` in a subprocess whose address space is capped (RLIMIT_AS, `ulimit -v`;
+    default 1 GB), so that a test of a huge allocation can never take the machine; returns the
+    CompletedProcess (text output)."""
+    import subprocess
+    import sys
+
+    prologue = f"import resource\nresource.setrlimit(resource.RLIMIT_AS, ({cap_bytes}, {cap_bytes}))\n"
+    return subprocess.run(
+        [sys.executable, "-c", prologue + code], capture_output=True, text=True, timeout=120
+    )

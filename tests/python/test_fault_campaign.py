@@ -13,14 +13,13 @@ import shutil
 import signal
 import socket
 import subprocess
-import sys
 import time
 
 import numpy as np
 import pytest
 
 import cgopt
-from conftest import cg_solve_path
+from conftest import cg_solve_path, run_with_address_space_cap
 
 JOB = """
 [mesh]
@@ -438,10 +437,9 @@ def test_a_mesh_needing_terabytes_is_refused_with_the_memory_it_needs(tmp_path):
     assert "bad_alloc" not in r.stderr
 
 
-def test_allocations_beyond_the_address_space_limit_are_refused_naming_bytes_and_limit(tmp_path):
-    code = (
-        "import resource, numpy as np, cgopt\n"
-        "resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))\n"
+def test_allocations_beyond_the_address_space_limit_are_refused_naming_bytes_and_limit():
+    r = run_with_address_space_cap(
+        "import cgopt\n"
         "acts = cgopt.ActionSet([0.4, 0.5, 0.6, 0.7], [2.0])\n"
         "lo, hi = [0.0, -0.85, -3.0, -0.1], [7.0, -0.15, -0.4, 5.1]\n"
         "for build in (lambda: cgopt.build_transitions(cgopt.ModelParams(), cgopt.ControlParams(),\n"
@@ -454,7 +452,6 @@ def test_allocations_beyond_the_address_space_limit_are_refused_naming_bytes_and
         "    except MemoryError as e:\n"
         "        print(e)\n"
     )
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.splitlines()
     assert lines[0] == (

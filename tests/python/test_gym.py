@@ -2,8 +2,6 @@
 run_trial (the optimal policy through the environment is the same trial, to the bit)."""
 
 import math
-import subprocess
-import sys
 import warnings
 
 import numpy as np
@@ -16,6 +14,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import cgopt  # noqa: E402
 from cgopt.gym import ENV_ID, GAIT_START, CompassGaitFootstepEnv  # noqa: E402
 from cgopt.gym.baselines import controller_policy, random_policy, run_episode, table_policy  # noqa: E402
+from conftest import run_with_address_space_cap  # noqa: E402
 
 SMALL = cgopt.MeshSpec([28, 8, 8, 8], [0.0, -0.85, -3.0, -0.1], [7.0, -0.15, -0.4, 5.1])
 
@@ -244,18 +243,16 @@ def test_bad_input_raises_errors_naming_it():
         discrete.step(21)
 
 
-def test_a_terrain_window_beyond_its_bound_is_refused_before_allocating(tmp_path):
+def test_a_terrain_window_beyond_its_bound_is_refused_before_allocating():
     # A billion heights per observation took 24 GB until the kernel killed the process: under a
     # 1 GB address-space cap the environment must refuse it, naming the argument and the bound.
-    code = (
-        "import resource, sys, gymnasium, cgopt.gym\n"
-        "resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))\n"
+    r = run_with_address_space_cap(
+        "import gymnasium, cgopt.gym\n"
         "try:\n"
         "    gymnasium.make('cgopt/CompassGaitFootstep-v0', terrain_window=10**9)\n"
         "except ValueError as e:\n"
         "    print(e)\n"
     )
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "terrain_window" in r.stdout and "from 0 to 10000" in r.stdout and "1000000000" in r.stdout
     assert cgopt._core.TerrainWindow.MAX_COUNT == 10000
