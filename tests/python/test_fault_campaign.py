@@ -463,6 +463,22 @@ def test_allocations_beyond_the_address_space_limit_are_refused_naming_bytes_and
     )
 
 
+@pytest.mark.parametrize(
+    "family, fields, named",
+    [
+        ("rough", {"sample_spacing": 1e-9}, "sample_spacing = 1e-09"),
+        ("rough", {"period": 1e9}, "sample_spacing = 0.01"),  # a huge period: as many knots
+        ("piecewise_slopes", {"segment_length": 1e-9}, "segment_length = 1e-09"),
+        ("steps", {"tread": 1e-9}, "tread = 1e-09"),
+        ("stairs", {"tread": 1e-9}, "tread = 1e-09"),
+        ("gaps", {"gap_spacing": 1e-9, "gap_mean": 1e-9}, "gap_spacing + gap_mean = 2e-09"),
+    ],
+)
+def test_terrain_families_refuse_lengths_that_would_make_more_than_a_million_elements(family, fields, named):
+    with pytest.raises(ValueError, match=re.escape(named) + " is not allowed: at least period / 1e6"):
+        cgopt.Terrain.family(family, **fields)
+
+
 def test_python_arguments_are_named_when_of_the_wrong_kind():
     with pytest.raises(
         TypeError, match=r"gaps must be a sequence of \(start, end\) pairs of numbers.*got 'abc'"
