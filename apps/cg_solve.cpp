@@ -96,8 +96,8 @@ int run(
       ->check(CLI::Range(0, cgopt::kMaxThreads));
   app.add_option("--checkpoint-interval", checkpoint_interval,
                  "seconds between writes of the build checkpoint <cache>.partial (under mpirun one per "
-                 "rank, <cache>.partial.<rank>of<R>; default 30; the first writes come sooner, "
-                 "after 1, 2, 4, ... s)")
+                 "rank, <cache>.partial.<rank>of<R>; default 30; the first come sooner, at intervals "
+                 "of 1, 2, 4, ... s up to it)")
       ->check(kSeconds);
   app.add_flag("-v,--verbose", verbose, "more output (-v: every solver sweep and trial step)");
   app.add_flag("-q,--quiet", quiet, "only errors");
