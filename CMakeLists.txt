@@ -122,8 +122,9 @@ function(cgopt_layer layer)
 endfunction()
 
 # core: units, enum name tables, parameter descriptions and their JSON, messages, UTF-8 checks,
-# run-folder files (atomic writes, .npy), the version
-cgopt_layer(core SOURCES parameter_fields.cpp run_files.cpp)
+# the system services every layer uses (files written atomically, locks, the memory budget),
+# run-folder files (.npy), the version
+cgopt_layer(core SOURCES parameter_fields.cpp file_writes.cpp file_lock.cpp memory_budget.cpp run_files.cpp)
 target_include_directories(cgopt_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 # terrain: profiles, generators and presets, statistics, CSV, stochastic step grounds. Kept out of
 # link-time inlining: a function inlined by LTO takes its caller's floating-point contraction, so a

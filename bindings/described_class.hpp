@@ -34,7 +34,10 @@ template <class T>
 T field_from_python(const py::handle& h, const Field& f, const std::string& owner) {
   T value{};
   try {
-    if constexpr (std::is_enum_v<T>) {  // a name (str, or a member of cgopt's str enums)
+    if constexpr (std::is_enum_v<T>) {  // a name: a str, or a member of cgopt's str enums
+      if (!py::isinstance<py::str>(h))
+        throw py::type_error(owner + "." + f.name + ": takes a name (" + enum_names_joined<T>(", ") +
+                             "), got " + std::string(py::str(py::type::of(h))));
       const std::string name = h.cast<std::string>();
       value = enum_from_name<T>(name);
       if (const std::string note = enum_deprecation<T>(name); !note.empty())

@@ -18,8 +18,9 @@
 /// the parallel loop escapes it. The report names the lowest such row and its message.
 ///
 /// Checkpoints (BuildOptions::checkpoint_path, see build_checkpoint.hpp): nodes are built in
-/// chunks of kBuildChunkNodes; every checkpoint_interval seconds, when the build is cancelled and
-/// when it ends, the chunks finished since the last write are appended to the checkpoint. A build
+/// chunks of kBuildChunkNodes; every checkpoint_interval seconds (the first intervals shorter:
+/// first_checkpoint_interval, doubling), when the build is cancelled and when it ends, the chunks
+/// finished since the last write are appended to the checkpoint. A build
 /// that finds a checkpoint of the same identity builds only the nodes it lacks; rows depend only
 /// on their node and action, so a resumed build is bit-identical to an uninterrupted one.
 ///
