@@ -87,13 +87,17 @@ TEST(Mesh, NodesInterpolateToThemselves) {
 TEST(Mesh, X1WrapsWithThePeriod) {
   const MeshSpec spec = small_spec();
   const Mesh mesh(spec);
-  Barycentric a, b;
+  // The same point three periods ahead and one period behind: the same simplex and weights (to
+  // the rounding of x1 + 21 and x1 - 7).
+  Barycentric a;
   ASSERT_TRUE(mesh.interpolate(std::array<double, 4>{0.3, -0.5, -1.0, 2.0}, a));
-  ASSERT_TRUE(mesh.interpolate(std::array<double, 4>{0.3 + 3 * 7.0, -0.5, -1.0, 2.0}, b));
-  ASSERT_TRUE(mesh.interpolate(std::array<double, 4>{0.3 - 7.0, -0.5, -1.0, 2.0}, b));
-  for (int v = 0; v < kSimplexVertices; ++v) {
-    EXPECT_EQ(a.node[v], b.node[v]);
-    EXPECT_NEAR(a.weight[v], b.weight[v], 1e-12);
+  for (double shift : {3 * 7.0, -7.0}) {
+    Barycentric b;
+    ASSERT_TRUE(mesh.interpolate(std::array<double, 4>{0.3 + shift, -0.5, -1.0, 2.0}, b)) << shift;
+    for (int v = 0; v < kSimplexVertices; ++v) {
+      EXPECT_EQ(a.node[v], b.node[v]) << shift;
+      EXPECT_NEAR(a.weight[v], b.weight[v], 1e-12) << shift;
+    }
   }
   // Between the last node (x1 = 6) and the first (x1 = 0 = 7): weights on both ends.
   Barycentric c;
@@ -148,4 +152,88 @@ TEST(Mesh, BadSpecsAreRefused) {
   s = small_spec();
   s.min[0] = 1.0;
   EXPECT_THROW(Mesh{s}, std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Policy execution looks nodes up with these two functions (controllers.cpp: the "nearest" and
+// "barycentric" columns of every results table), so their answers are checked against numbers
+// worked out by hand on a mesh whose spacings are powers of two (every coordinate below is exact
+// in binary, so "exactly half-way" is exactly half-way).
+
+namespace {
+/// 4 x 3 x 3 x 3 nodes: X1m periodic over [0, 2) (nodes 0, 0.5, 1, 1.5; spacing 0.5), X2m over
+/// [-1, 0] (-1, -0.5, 0), X3m over [-3, -1] (-3, -2, -1), X4m over [0, 4] (0, 2, 4).
+/// Node index i0 + 4 (i1 + 3 (i2 + 3 i3)).
+MeshSpec binary_spec() { return MeshSpec{{4, 3, 3, 3}, {0.0, -1.0, -3.0, 0.0}, {2.0, 0.0, -1.0, 4.0}}; }
+std::int64_t binary_node(int i0, int i1, int i2, int i3) { return i0 + 4 * (i1 + 3 * (i2 + 3 * i3)); }
+}  // namespace
+
+TEST(MeshNearestNode, IsEveryNodeItselfIncludingTheUpperEnds) {
+  // At a node the fraction is 0 (lower end of its cell) or, at a non-periodic upper end, 1 (the
+  // last cell's upper corner): both must give the node itself.
+  const Mesh mesh(binary_spec());
+  ASSERT_EQ(mesh.spacing(0), 0.5);
+  ASSERT_EQ(mesh.spacing(3), 2.0);
+  for (std::int64_t k = 0; k < mesh.num_nodes(); ++k) {
+    const MeshCoords c = mesh.node_coords(k);
+    EXPECT_EQ(mesh.nearest_node({c.x1, c.x2, c.dtheta1, c.dtheta2}), k) << k;
+  }
+  EXPECT_EQ(mesh.nearest_node({1.5, 0.0, -1.0, 4.0}), binary_node(3, 2, 2, 2));  // the last node
+}
+
+TEST(MeshNearestNode, RoundsEachCoordinateToTheCloserNode) {
+  const Mesh mesh(binary_spec());
+  // In spacings from the first node: 0.7, 0.3, 1.4, 1.7: up, down, down, up.
+  EXPECT_EQ(mesh.nearest_node({0.35, -0.85, -1.6, 3.4}), binary_node(1, 0, 1, 2));
+  // 2.3, 0.7, 0.6, 0.2: down, up, up, down.
+  EXPECT_EQ(mesh.nearest_node({1.15, -0.65, -2.4, 0.4}), binary_node(2, 1, 1, 0));
+}
+
+TEST(MeshNearestNode, ExactlyHalfWayGoesToTheUpperNode) {
+  // mesh.hpp: a coordinate exactly half-way between two nodes goes to the upper one.
+  const Mesh mesh(binary_spec());
+  EXPECT_EQ(mesh.nearest_node({0.25, -0.75, -2.5, 1.0}), binary_node(1, 1, 1, 1));
+  EXPECT_EQ(mesh.nearest_node({0.75, -0.25, -1.5, 3.0}), binary_node(2, 2, 2, 2));
+  // Just below half-way: the lower one.
+  EXPECT_EQ(mesh.nearest_node({0.2499, -0.7501, -2.5001, 0.9999}), binary_node(0, 0, 0, 0));
+}
+
+TEST(MeshNearestNode, X1WrapsAcrossThePeriod) {
+  const Mesh mesh(binary_spec());
+  const auto at = [&](double x1) { return mesh.nearest_node({x1, -1.0, -3.0, 0.0}); };
+  EXPECT_EQ(at(1.6), binary_node(3, 0, 0, 0));   // 0.2 spacings above the last node (1.5)
+  EXPECT_EQ(at(1.75), binary_node(0, 0, 0, 0));  // half-way from the last node to 2 = 0: upper, node 0
+  EXPECT_EQ(at(1.9), binary_node(0, 0, 0, 0));
+  EXPECT_EQ(at(2.0), binary_node(0, 0, 0, 0));    // one period
+  EXPECT_EQ(at(-0.1), binary_node(0, 0, 0, 0));   // = 1.9
+  EXPECT_EQ(at(-0.4), binary_node(3, 0, 0, 0));   // = 1.6
+  EXPECT_EQ(at(2.35), binary_node(1, 0, 0, 0));   // = 0.35: 0.7 of a spacing
+  EXPECT_EQ(at(-1.65), binary_node(1, 0, 0, 0));  // = 0.35
+  EXPECT_EQ(at(6.6), binary_node(1, 0, 0, 0));    // = 0.6 (three periods on): 1.2 spacings
+}
+
+TEST(MeshBarycentric, WeightsOfAPointAreTheKuhnSimplexWorkedOutByHand) {
+  const Mesh mesh(binary_spec());
+  // Fractions in cell (0, 0, 0, 0): f = (0.5, 0.25, 0.75, 0.125), i.e. x = (0.25, -0.875, -2.25, 0.25).
+  // Sorted: f2 > f0 > f1 > f3, so the simplex walks +e2, +e0, +e1, +e3 from the cell's corner:
+  //   v0 = (0,0,0,0)  weight 1 - f2     = 0.25   node 0
+  //   v1 = (0,0,1,0)  weight f2 - f0    = 0.25   node 12
+  //   v2 = (1,0,1,0)  weight f0 - f1    = 0.25   node 13
+  //   v3 = (1,1,1,0)  weight f1 - f3    = 0.125  node 17
+  //   v4 = (1,1,1,1)  weight f3         = 0.125  node 53
+  Barycentric b;
+  ASSERT_TRUE(mesh.interpolate(std::array<double, 4>{0.25, -0.875, -2.25, 0.25}, b));
+  const std::array<std::int32_t, 5> nodes{0, 12, 13, 17, 53};
+  const std::array<double, 5> weights{0.25, 0.25, 0.25, 0.125, 0.125};
+  for (int v = 0; v < kSimplexVertices; ++v) {
+    EXPECT_EQ(b.node[v], nodes[v]) << v;
+    EXPECT_EQ(b.weight[v], weights[v]) << v;  // exact: every fraction is a power of two
+  }
+  // Across the X1m wrap: x1 = 1.75 is half-way from the last node (1.5, i0 = 3) to node 0 (at 2).
+  ASSERT_TRUE(mesh.interpolate(std::array<double, 4>{1.75, -1.0, -3.0, 0.0}, b));
+  EXPECT_EQ(b.node[0], binary_node(3, 0, 0, 0));
+  EXPECT_EQ(b.weight[0], 0.5);
+  EXPECT_EQ(b.node[1], binary_node(0, 0, 0, 0));
+  EXPECT_EQ(b.weight[1], 0.5);
+  for (int v = 2; v < kSimplexVertices; ++v) EXPECT_EQ(b.weight[v], 0.0) << v;
 }

@@ -96,7 +96,9 @@ class Mesh {
   bool interpolate(const MeshCoords& m, Barycentric& out) const {
     return interpolate(std::array<double, kMeshDims>{m.x1, m.x2, m.dtheta1, m.dtheta2}, out);
   }
-  /// The node nearest to x, or -1 outside the mesh.
+  /// The node nearest to x, or -1 outside the mesh: each coordinate rounds to the closer of its
+  /// cell's two nodes, a coordinate exactly half-way to the upper one; in X1m the upper half of
+  /// the last cell goes to node 0 (the wrap).
   std::int64_t nearest_node(const std::array<double, kMeshDims>& x) const;
 
  private:
