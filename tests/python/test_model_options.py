@@ -4,6 +4,7 @@ identity, cg_solve's summary, and the gaits each convention has on flat ground."
 import json
 import math
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -128,7 +129,7 @@ def test_energy_ledger_plot(tmp_path):
 def test_toe_off_alone_cycle_trips_on_mild_bumps_within_a_few_steps():
     # The paper's Section III-B test: the impulse-only walker (P = 2) on its flat-ground cycle meets
     # bumps 1/12 of the rough terrain's and trips after a few steps. (Its map has a second, unstable
-    # fixed point nearby, at X2m = -0.492, X3m = -1.076, X4m = 0.542, |lambda| = 1.67.)
+    # fixed point nearby: test_the_toe_off_only_cycle_has_the_unstable_neighbour_the_docs_cite.)
     fp = _gait("when_clear", 30.0, 2.0, kp=0.0, seeds=([-0.49, -1.05, 0.575],))
     assert fp is not None and fp.stable
     model = cgopt.ModelParams(toe_extension="when_clear")
@@ -146,3 +147,29 @@ def test_toe_off_alone_cycle_trips_on_mild_bumps_within_a_few_steps():
         cgopt.TrialParams(duration=60),
     )
     assert not on_flat.fell  # on the cycle itself it walks
+
+
+def test_the_toe_off_only_cycle_has_the_unstable_neighbour_the_docs_cite():
+    # docs/results.md (section 1) cites docs/data/gaits/toe_only_fixed_points.json: Newton from 27
+    # seeds around the P = 2 cycle reaches that cycle and one unstable fixed point. Recomputed here
+    # with the script that wrote the file; the committed numbers must still be what it gives.
+    import sys
+
+    root = Path(__file__).resolve().parents[2]
+    sys.path.insert(0, str(root / "scripts"))
+    try:
+        import toe_only_fixed_points
+    finally:
+        sys.path.remove(str(root / "scripts"))
+    committed = json.loads((root / "docs/data/gaits/toe_only_fixed_points.json").read_text())
+    now = toe_only_fixed_points.compute()
+    assert [f["stable"] for f in now["fixed_points"]] == [True, False]
+    assert len(committed["fixed_points"]) == len(now["fixed_points"])
+    for c, n in zip(committed["fixed_points"], now["fixed_points"]):
+        np.testing.assert_allclose(n["z"], c["z"], atol=1e-8)
+        np.testing.assert_allclose(n["abs_eigenvalues"], c["abs_eigenvalues"], atol=1e-5)
+        assert n["residual"] < 1e-9
+    unstable = now["fixed_points"][1]
+    # The numbers the docs print, rounded as printed.
+    assert [round(v, 3) for v in unstable["z"]] == [-0.492, -1.076, 0.542]
+    assert round(unstable["abs_eigenvalues"][0], 2) == 1.67
