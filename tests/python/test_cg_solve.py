@@ -31,6 +31,22 @@ def run(args, **kw):
     return subprocess.run([cg_solve_path(), *args], capture_output=True, text=True, **kw)
 
 
+def png_pixels(path):
+    Image = pytest.importorskip("PIL.Image")
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGBA"))
+
+
+def assert_png_is_figure(path, fig, dpi):
+    """The PNG at `path` has exactly the pixels of `fig` saved at `dpi`."""
+    import io
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi)
+    buffer.seek(0)
+    np.testing.assert_array_equal(png_pixels(path), png_pixels(buffer), err_msg=str(path))
+
+
 def test_version_and_help():
     assert cgopt.__version__ in run(["--version"]).stdout
     out = run(["--help"]).stdout
@@ -144,7 +160,24 @@ def test_python_front_end_gives_the_same_run(tmp_path):
     assert from_shell.transitions().num_rows == 28 * 8 * 8 * 8 * 7
     pngs = cgopt.plot_run(from_shell)
     assert [p.name for p in pngs] == ["footholds.png", "value_slice.png", "policy_slice.png"]
-    assert all(p.stat().st_size > 1000 for p in pngs)
+    # Each PNG is the figure of the run's own files: drawn again here from steps.csv (the stance
+    # toes: each step's start, and the last landing if that step completed), value.npy and
+    # policy.npy, pixel for pixel.
+    steps = from_shell.steps
+    footholds = (
+        np.append(steps["x"], steps["x"][-1] + steps["step_length"][-1]) if steps["ok"][-1] else steps["x"]
+    )
+    terrain, spec = from_shell.terrain, from_shell.config.mesh
+    value, policy = np.load(tmp_path / "shell" / "value.npy"), np.load(tmp_path / "shell" / "policy.npy")
+    direct = [
+        cgopt.plots.plot_footholds(terrain, footholds, title="footholds"),
+        cgopt.plots.plot_value_slice(spec, value, dims=(0, 1), terrain=terrain),
+        cgopt.plots.plot_policy_slice(
+            spec, policy, from_shell.config.actions, dims=(0, 1), values=value, terrain=terrain
+        ),
+    ]
+    for png, fig in zip(pngs, direct):
+        assert_png_is_figure(png, fig, dpi=100)
 
 
 def test_scan_stage_brackets_the_largest_walking_scale(tmp_path):
@@ -190,7 +223,17 @@ def test_plot_run_draws_the_trial_of_a_run_folder(tmp_path, start):
     assert r.returncode == 0, r.stderr
     names = ["footholds.png", "value_slice.png", "policy_slice.png", "states.png"] + ["walker.gif"] * gif
     assert [Path(line).name for line in r.stdout.split()] == names
-    assert all((tmp_path / "run" / n).stat().st_size > 1000 for n in names)
+    # The command's PNGs are the library's plot_run figures of the folder, pixel for pixel
+    # (test_python_front_end_gives_the_same_run checks those against the run's files).
+    again = cgopt.plot_run(tmp_path / "run", out_dir=tmp_path, states=True)
+    assert [p.name for p in again] == names[:4]
+    for p in again:
+        np.testing.assert_array_equal(png_pixels(tmp_path / "run" / p.name), png_pixels(p), err_msg=p.name)
+    if gif:  # 10 frames per second of the trial (3 s here), the last at or before its end
+        Image = pytest.importorskip("PIL.Image")
+        trial_time = json.loads((tmp_path / "run" / "summary.json").read_text())["trial"]["time"]
+        with Image.open(tmp_path / "run" / "walker.gif") as im:
+            assert im.n_frames == int(np.floor(trial_time * 10 + 1e-9)) + 1
     # The replayed trial is the run's: same footholds and outcome as steps.csv.
     folder = cgopt.load_run(tmp_path / "run")
     trial = cgopt.run_folder.replay_trial(folder)

@@ -21,7 +21,20 @@ def test_passive_walker_has_a_stable_limit_cycle_on_a_3_degree_slope(tight):
     assert fp.residual < 1e-9
     assert fp.stable, fp.eigenvalues
     assert np.max(np.abs(fp.eigenvalues)) < 0.9
-    assert fp.step_length == pytest.approx(0.535, abs=0.005)
+    # The step from the fixed point, integrated again by the independent plain-Python model
+    # (bench/scipy_reference.py: its own Lagrangian and impact map; here on the slope's ground line)
+    # lands on the same post-collision state, so the gait and its step length (about 0.53 m)
+    # are what the model's equations give, not what the C++ code happens to do.
+    post, duration = _independent_passive_step(model, slope, fp.outcome.start)
+    n = fp.outcome.next
+    np.testing.assert_allclose(post, [n.x, n.theta1, n.theta2, n.dtheta1, n.dtheta2], rtol=0, atol=1e-8)
+    assert duration == pytest.approx(fp.outcome.duration, abs=1e-8)
+    assert post[0] - fp.outcome.start.x == pytest.approx(fp.step_length, abs=1e-8)
+    # ... and, in mesh coordinates, is the fixed point again: P(z*) = z*.
+    reference = _scipy_reference()
+    w = reference.Walker(m=model.m, mh=model.mh, a=model.a, b=model.b, g=model.g)
+    x2 = reference._swing_toe(w, post[1:])[0]
+    np.testing.assert_allclose([x2, post[3], post[4]], fp.z, rtol=0, atol=1e-8)
 
     # Energy: the swing conserves it, so the kinetic energy lost at the strike must equal the
     # potential energy released by the step down the slope.
@@ -34,6 +47,49 @@ def test_passive_walker_has_a_stable_limit_cycle_on_a_3_degree_slope(tight):
     assert impact_loss == pytest.approx(released, rel=1e-7)
     # ... and the post-collision kinetic energy repeats.
     assert cgopt.kinetic_energy(model, post) == pytest.approx(cgopt.kinetic_energy(model, o.start), rel=1e-8)
+
+
+def _scipy_reference():
+    import sys
+    from pathlib import Path
+
+    bench = str(Path(__file__).resolve().parents[2] / "bench")
+    sys.path.insert(0, bench)
+    try:
+        import scipy_reference
+    finally:
+        sys.path.remove(bench)
+    return scipy_reference
+
+
+def _independent_passive_step(model, slope, start):
+    """The passive step from post-collision state `start` on the downhill slope h(x) = -tan(slope) x,
+    integrated by bench/scipy_reference.py's equations of motion (DOP853, rtol 1e-12) and ended by
+    its heel strike: the swing toe, once 0.2 m ahead of the stance toe (past the legs' crossing,
+    where the toe is retracted), crossing the ground line downward. Returns (post-collision
+    state (x, theta1, theta2, dtheta1, dtheta2), step duration)."""
+    from scipy.integrate import solve_ivp
+
+    ref = _scipy_reference()
+    w = ref.Walker(m=model.m, mh=model.mh, a=model.a, b=model.b, g=model.g)
+    rhs = ref._passive_rhs(w)
+
+    def ahead(t, y):
+        return ref._swing_toe(w, y)[0] - 0.2
+
+    def clearance(t, y):  # of the swing toe above the ground line, the stance toe on it
+        dx, dy = ref._swing_toe(w, y)
+        return dy + dx * math.tan(slope)
+
+    ahead.terminal, ahead.direction = True, 1.0
+    clearance.terminal, clearance.direction = True, -1.0
+    y0 = [start.theta1, start.theta2, start.dtheta1, start.dtheta2]
+    first = solve_ivp(rhs, (0.0, 3.0), y0, method="DOP853", rtol=1e-12, atol=1e-13, events=ahead)
+    t1, y1 = first.t_events[0][0], first.y_events[0][0]
+    assert clearance(t1, y1) > 0.0  # clear of the ground there: the strike is still to come
+    second = solve_ivp(rhs, (t1, 3.0), y1, method="DOP853", rtol=1e-12, atol=1e-13, events=clearance)
+    t2, y2 = second.t_events[0][0], second.y_events[0][0]
+    return np.array(ref.heel_strike(w, (start.x, *y2), 0.0)), t2
 
 
 def test_passive_walker_cannot_walk_on_flat_ground(tight):

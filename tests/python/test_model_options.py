@@ -121,9 +121,19 @@ def test_energy_ledger_plot(tmp_path):
     table = cgopt.trial_table(trial, model, terrain)
     assert np.all(np.abs(table["ledger_residual"]) < 1e-6)
     np.testing.assert_allclose(table["energy_end"][:-1], table["energy_pre_strike"][1:], atol=1e-10)
+    # The figure draws the ledger of every step but the first (its opening strike is the start
+    # state rewound): toe-off and hip work and the collision loss as bars, the energy before each
+    # strike as a line, as the steps' own ledgers say.
     fig = cgopt.plot_energy_ledger(trial, model)
+    top, bottom = fig.axes[:2]
+    ledgers = [s.energy for s in trial.steps][1:]
+    toe, hip, loss = (top.containers[i] for i in range(3))
+    np.testing.assert_allclose([b.get_height() for b in toe], [e.toe_off_work for e in ledgers])
+    np.testing.assert_allclose([b.get_height() for b in hip], [e.hip_work for e in ledgers])
+    np.testing.assert_allclose([b.get_height() for b in loss], [-e.collision_loss for e in ledgers])
+    np.testing.assert_allclose(bottom.lines[0].get_ydata(), [e.pre_strike for e in ledgers])
+    np.testing.assert_allclose(bottom.lines[0].get_xdata(), np.arange(1, len(trial.steps)))
     fig.savefig(tmp_path / "ledger.png")
-    assert (tmp_path / "ledger.png").stat().st_size > 5000
 
 
 def test_toe_off_alone_cycle_trips_on_mild_bumps_within_a_few_steps():

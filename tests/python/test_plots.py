@@ -1,5 +1,5 @@
 """Trial metrics from Python and the paper-style figures (cgopt.plots): every plot runs on a short
-real trial and writes a PNG; the walker's GIF has several frames."""
+real trial, and what it draws (read back from the figure's artists) is the data it was given."""
 
 import math
 
@@ -39,11 +39,13 @@ def small_solution():
     return terrain, spec, actions, sol
 
 
-def check_png(fig, path):
-    fig.savefig(path, dpi=60)
+def check_png(fig, path, dpi=60):
+    """The figure written as a PNG of its own size in pixels (the content is checked on the
+    figure's artists, against the data drawn)."""
+    fig.savefig(path, dpi=dpi)
     with PIL.open(path) as im:
         assert im.format == "PNG"
-        assert im.size[0] > 100 and im.size[1] > 100
+        assert im.size == (round(fig.get_figwidth() * dpi), round(fig.get_figheight() * dpi))
 
 
 def test_the_trial_falls_into_the_gap(setup):
@@ -84,10 +86,19 @@ def test_trial_metrics_agree_with_the_table(setup):
         assert tab[key].shape == (len(trial.steps),)
 
 
-def test_plot_terrain_writes_png(setup, tmp_path):
+def test_plot_terrain_draws_the_ground_around_the_gap(setup, tmp_path):
+    # Flat ground (height 0) over one 7 m period with the gap GAP: the ground is drawn at height 0
+    # on both sides of the gap and nowhere inside it, and the gap is one hatched column.
     _, terrain, _ = setup
     fig = cgopt.plots.plot_terrain(terrain, periods=1)
-    assert fig.axes[0].get_xlabel() == "x [m]"
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "x [m]" and ax.get_xlim() == (0.0, 7.0)
+    ground = [line for line in ax.get_lines() if line.get_color() == "0.2"]
+    pieces = sorted((min(g.get_xdata()), max(g.get_xdata())) for g in ground)
+    assert pieces == [(0.0, GAP[0]), (GAP[1], 7.0)]
+    assert all(np.all(np.asarray(g.get_ydata()) == 0.0) for g in ground)
+    (span,) = [p for p in ax.patches if p.get_hatch() == "//"]
+    assert (span.get_x(), span.get_x() + span.get_width()) == pytest.approx(GAP)
     check_png(fig, tmp_path / "terrain.png")
 
 
@@ -113,17 +124,40 @@ def test_plot_footholds_into_one_axes(setup, tmp_path):
     fig = cgopt.plot_footholds(terrain, trial)
     ax = cgopt.plots._new_figure(6, 3).subplots()
     assert cgopt.plot_footholds(terrain, trial, ax=ax) is ax.figure
+    assert len(fig.axes) == 2 and len(ax.figure.axes) == 1
+    # The dots: every stance toe of the trial (each step's start, and the last landing if the last
+    # step completed) at its x mod 7 m, at the height of its step number.
+    last = trial.steps[-1].outcome
+    footholds = [s.outcome.start.x for s in trial.steps] + ([last.next.x] if last.ok else [])
+    x_dots, y_dots = ax.lines[0].get_data()
+    np.testing.assert_allclose(x_dots, np.mod(footholds, 7.0), atol=1e-12)
+    np.testing.assert_array_equal(y_dots, np.arange(len(footholds)))
     check_png(ax.figure, tmp_path / "footholds_one.png")
-    assert len(fig.axes) == 2
 
 
-def test_plot_dynamic_states_writes_png(setup, tmp_path):
+def test_plot_dynamic_states_draws_the_recorded_trajectory(setup, tmp_path):
     _, _, trial = setup
-    fig = cgopt.plot_dynamic_states(trial, title="states")
-    assert len(fig.axes) == 4
-    assert fig.axes[-1].get_xlabel() == "time [s]"
+    traj = trial.trajectory
+    t, y = np.asarray(traj["t"]), np.asarray(traj["y"])
+    for degrees in (False, True):
+        fig = cgopt.plot_dynamic_states(trial, title="states", degrees=degrees, t_range=(0.0, 2.0))
+        assert len(fig.axes) == 4 and fig.axes[-1].get_xlabel() == "time [s]"
+        assert fig.axes[-1].get_xlim() == (0.0, 2.0)
+        scale = np.degrees(1.0) if degrees else 1.0
+        for j, ax in enumerate(fig.axes):
+            # The first line of panel j is coordinate j of every sample (angles scaled), with a
+            # NaN break at each heel strike so that strikes are not joined.
+            xs, ys = (np.asarray(v, dtype=float) for v in ax.lines[0].get_data())
+            keep = ~np.isnan(xs)
+            np.testing.assert_array_equal(xs[keep], t)
+            np.testing.assert_allclose(ys[keep], y[:, j] * (scale if j < 2 else 1.0), rtol=1e-15)
+            assert np.count_nonzero(~keep) == len({s.outcome.start.x for s in trial.steps}) - 1
+        # The set point alpha_des + pi over each step, in the theta2 panel.
+        set_point = [line for line in fig.axes[1].lines if line.get_linestyle() == "--"][0]
+        values = np.asarray(set_point.get_ydata(), dtype=float)
+        expected = [(s.action.alpha_des + np.pi) * scale for s in trial.steps]
+        np.testing.assert_allclose(values[~np.isnan(values)], np.repeat(expected, 2))
     check_png(fig, tmp_path / "states.png")
-    check_png(cgopt.plot_dynamic_states(trial, degrees=True, t_range=(0.0, 2.0)), tmp_path / "states_deg.png")
 
 
 def test_plot_dynamic_states_needs_a_trajectory(setup):
@@ -157,7 +191,16 @@ def test_plot_value_and_policy_slices_write_png(small_solution, tmp_path):
 def test_animate_walker_writes_a_gif_with_frames(setup, tmp_path):
     model, terrain, trial = setup
     path = tmp_path / "walker.gif"
-    cgopt.animate_walker(model, terrain, trial, path, fps=10, max_frames=12, dpi=50)
+    fig = cgopt.animate_walker(model, terrain, trial, path, fps=10, max_frames=12, dpi=50)
     with PIL.open(path) as im:
         assert im.format == "GIF"
         assert im.n_frames == 12
+    # The last frame (t = 1.1 s: 12 frames 0.1 s apart) shows the walker at the trajectory sample
+    # at or after that time: its legs are walker_points' segments there.
+    traj = trial.trajectory
+    i = int(np.searchsorted(traj["t"], 1.1 - 1e-12))
+    state = cgopt.WalkerState(traj["stance_x"][i], *traj["y"][i])
+    p = cgopt.walker_points(model, state, float(terrain.height(traj["stance_x"][i])))
+    stance_line, swing_line = fig.axes[0].lines[-4:-2]
+    np.testing.assert_allclose(np.transpose(stance_line.get_data()), [p["stance_toe"], p["hip"]], atol=1e-12)
+    np.testing.assert_allclose(np.transpose(swing_line.get_data()), [p["hip"], p["swing_toe"]], atol=1e-12)

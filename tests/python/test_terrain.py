@@ -222,6 +222,7 @@ def test_a_toe_swinging_into_a_riser_trips():
 
 def test_plot_draws_several_periods_with_gaps(tmp_path):
     pytest.importorskip("matplotlib")
+    PIL = pytest.importorskip("PIL.Image")
     t = cgopt.terrain_preset("piecewise_gaps").terrain
     ax = cgopt.plot_terrain(t, periods=2.5, footholds=np.arange(0.1, 17, 0.45))
     assert ax.get_xlim() == (0.0, 17.5)
@@ -237,7 +238,15 @@ def test_plot_draws_several_periods_with_gaps(tmp_path):
     assert {"ground", "gap", "footholds"} <= set(labels)
     spans = [p for p in ax.patches if p.get_hatch() == "//"]
     assert len(spans) == len(gaps)
+    # save_terrain_plot writes terrain_figure's figure: the PNG's pixels are that figure's, one row
+    # per terrain, each titled.
+    both = [t, cgopt.Terrain.preset("rough")]
     out = cgopt.save_terrain_plot(
-        [t, cgopt.Terrain.preset("rough")], tmp_path / "terrain.png", periods=2, titles=["piecewise", "rough"]
+        both, tmp_path / "terrain.png", periods=2, titles=["piecewise", "rough"], dpi=50
     )
-    assert out.stat().st_size > 10_000
+    fig = cgopt.terrain_plot.terrain_figure(both, periods=2, titles=["piecewise", "rough"])
+    assert [a.get_title() for a in fig.axes] == ["piecewise", "rough"]
+    fig.savefig(tmp_path / "direct.png", dpi=50)
+    with PIL.open(out) as saved, PIL.open(tmp_path / "direct.png") as direct:
+        assert saved.size == (round(12.0 * 50), round(2 * 2.6 * 50))
+        assert np.array_equal(np.asarray(saved), np.asarray(direct))
