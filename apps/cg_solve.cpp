@@ -12,11 +12,16 @@
 // interrupted or fails during the build (each writes its checkpoint first); a rank that fails
 // alone elsewhere ends every rank (MPI_Abort) with its status.
 #include <atomic>
+#include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -39,6 +44,49 @@ extern "C" void on_sigint(int) { g_interrupted = true; }
 /// AgreedStop), so that every rank exits by itself; any other failure under mpirun ends every rank
 /// (MPI_Abort), lest the others wait for it forever.
 bool g_failed_alike = false;
+
+/// The test hold (docs/cg_solve.md, "Testing interrupts"): with CGOPT_TEST_HOLD_BUILD set to
+/// "nodes:N" or "records:N", this rank's transition build stops, on its calling thread, once it
+/// has finished N nodes or appended N checkpoint records; it writes "<nodes> <records>" to
+/// "$CGOPT_TEST_HOLD_READY.<rank>" and waits for SIGINT or SIGTERM (at most 10 minutes), then
+/// stops the build as Ctrl-C does. CGOPT_TEST_HOLD_RANK=r holds rank r only. Tests use it to kill
+/// or interrupt a build at a known point instead of after a guessed delay. Empty when unset.
+std::function<bool(std::int64_t, std::int64_t)> test_hold_from_environment(int rank) {
+  const char* spec = std::getenv("CGOPT_TEST_HOLD_BUILD");
+  if (!spec || !*spec) return {};
+  const std::string s(spec);
+  const auto colon = s.find(':');
+  const std::string kind = s.substr(0, colon);
+  long long n = 0;
+  try {
+    n = colon == std::string::npos ? 0 : std::stoll(s.substr(colon + 1));
+  } catch (const std::exception&) {
+    n = 0;
+  }
+  const char* ready = std::getenv("CGOPT_TEST_HOLD_READY");
+  if ((kind != "nodes" && kind != "records") || n < 1 || !ready || !*ready)
+    throw std::invalid_argument(
+        "CGOPT_TEST_HOLD_BUILD must be nodes:N or records:N (N >= 1), with "
+        "CGOPT_TEST_HOLD_READY naming the file to write; got '" +
+        s + "'");
+  if (const char* only = std::getenv("CGOPT_TEST_HOLD_RANK"); only && *only && std::atoi(only) != rank)
+    return {};
+  const std::string path = std::string(ready) + "." + std::to_string(rank);
+  const bool by_nodes = kind == "nodes";
+  auto held = std::make_shared<bool>(false);
+  return [by_nodes, n, path, held](std::int64_t nodes, std::int64_t records) {
+    if (*held || (by_nodes ? nodes : records) < n) return true;
+    *held = true;
+    {
+      std::ofstream f(path + ".tmp");
+      f << nodes << " " << records << "\n";
+    }
+    std::rename((path + ".tmp").c_str(), path.c_str());
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::minutes(10);
+    while (!g_interrupted.load() && std::chrono::steady_clock::now() < give_up) usleep(10000);
+    return !g_interrupted.load();
+  };
+}
 }  // namespace
 
 /// What this cg_solve can do beyond one process (--version).
@@ -136,6 +184,13 @@ int run(
   if (stage != "scan") opt.select_stages(stage);
   opt.interrupted = [] { return g_interrupted.load(); };
   opt.checkpoint_interval = checkpoint_interval;
+  try {
+    opt.after_build_chunk = test_hold_from_environment(rank);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s: %s\n", who.c_str(), e.what());
+    g_failed_alike = true;
+    return 2;
+  }
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);  // kill: stop as for Ctrl-C, writing the checkpoint first
   try {

@@ -12,4 +12,5 @@ if command -v clang-format >/dev/null && git rev-parse --git-dir >/dev/null 2>&1
   git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run -Werror
 fi
 ctest --test-dir build/py --output-on-failure -j2
-python -m pytest -q tests/python
+# -rs: every skipped test is listed with its reason in the summary.
+python -m pytest -q -rs tests/python

@@ -117,6 +117,11 @@ void ChunkedBuild::run(int threads, const std::function<void(int, std::int64_t)>
             last_checkpoint = now;
             write_finished();
           }
+          if (options_.after_chunk && !stop.load() &&
+              !options_.after_chunk(rows_done.load() / A - report_.resumed_nodes, records_)) {
+            cancelled_ = true;
+            stop = true;
+          }
         }
       } catch (...) {
 #pragma omp critical(cgopt_build_error)

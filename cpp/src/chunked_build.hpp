@@ -38,8 +38,9 @@ class ChunkedBuild {
 
   /// Calls build_node(thread, node) for every node still to build, on `threads` threads (thread
   /// in [0, threads)), then appends what is not yet in the checkpoint and sets the report's
-  /// counts. Returns when every chunk is built, or after the progress callback asked to stop or
-  /// a chunk threw (the other threads stop at their next chunk); nothing thrown escapes it.
+  /// counts. Returns when every chunk is built, or after the progress callback or after_chunk
+  /// asked to stop or a chunk threw (the other threads stop at their next chunk); nothing thrown
+  /// escapes it.
   void run(int threads, const std::function<void(int, std::int64_t)>& build_node);
 
   /// Ends the build: rethrows what stopped it, throws BuildCancelled if it was asked to stop,

@@ -212,6 +212,7 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
   };
   bo.checkpoint_path = checkpoint;
   bo.checkpoint_interval = opt.checkpoint_interval;
+  bo.after_chunk = opt.after_build_chunk;
   bo.remove_checkpoint = false;
   bo.log = [&](const std::string& m) {
     if (opt.verbosity > 0) log << "transitions: " << m << "\n";

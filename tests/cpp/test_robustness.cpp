@@ -296,6 +296,41 @@ TEST(BuildCheckpoint, AnInterruptedBuildResumesBitIdentically) {
   fs::remove_all(dir);
 }
 
+TEST(BuildCheckpoint, AfterChunkSeesTheNodesBuiltAndTheRecordsWrittenAndCanStopTheBuild) {
+  // One thread, a checkpoint write after every chunk (interval 0): after the k-th chunk of 16
+  // nodes the hook sees 16 k nodes built (the last chunk may be short) and k records appended.
+  const CheckpointFixture f;
+  const std::int64_t nodes = f.mesh.num_nodes();
+  const fs::path dir = scratch("after_chunk");
+  std::vector<std::pair<std::int64_t, std::int64_t>> seen;
+  BuildReport report;
+  BuildOptions o;
+  o.threads = 1;
+  o.report = &report;
+  o.checkpoint_path = (dir / "t.partial").string();
+  o.checkpoint_interval = 0.0;
+  o.after_chunk = [&](std::int64_t built, std::int64_t records) {
+    seen.emplace_back(built, records);
+    return true;
+  };
+  f.build(o);
+  const std::int64_t chunks = (nodes + kBuildChunkNodes - 1) / kBuildChunkNodes;
+  ASSERT_EQ(static_cast<std::int64_t>(seen.size()), chunks);
+  for (std::int64_t k = 1; k <= chunks; ++k) {
+    EXPECT_EQ(seen[k - 1].first, std::min(nodes, k * kBuildChunkNodes)) << k;
+    EXPECT_EQ(seen[k - 1].second, k) << k;
+  }
+  // Returning false after the second chunk stops the build there: BuildCancelled, with exactly
+  // those two chunks built and saved.
+  BuildReport stopped;
+  o.report = &stopped;
+  o.after_chunk = [](std::int64_t built, std::int64_t) { return built < 2 * kBuildChunkNodes; };
+  EXPECT_THROW(f.build(o), BuildCancelled);
+  EXPECT_EQ(stopped.built_nodes, 2 * kBuildChunkNodes);
+  EXPECT_EQ(stopped.checkpoint_nodes, 2 * kBuildChunkNodes);
+  fs::remove_all(dir);
+}
+
 TEST(BuildCheckpoint, ATruncatedOrCorruptedRecordIsDiscardedAndRebuilt) {
   const CheckpointFixture f;
   const Transitions reference = f.build({});

@@ -35,3 +35,32 @@ def cg_solve_path():
         if c and Path(c).exists():
             return c
     pytest.skip("cg_solve not found (set CGOPT_CG_SOLVE)")
+
+
+def held_build_env(ready, hold, rank=None):
+    """The environment for a cg_solve whose transition build stops at a known point and waits for a
+    signal (cg_solve's test hold, docs/cg_solve.md): hold is "nodes:N" or "records:N"; the rank that
+    holds writes "<nodes built> <checkpoint records>" to "<ready>.<rank>" first. rank: only that
+    rank of an mpirun job holds (None: every rank)."""
+    import os
+
+    env = dict(os.environ, CGOPT_TEST_HOLD_BUILD=hold, CGOPT_TEST_HOLD_READY=str(ready))
+    if rank is not None:
+        env["CGOPT_TEST_HOLD_RANK"] = str(rank)
+    return env
+
+
+def wait_until_held(proc, ready_files, timeout=120.0):
+    """Waits until every ready file exists (the build is held there) and returns their
+    (nodes built, checkpoint records); fails if the process ends or the time runs out first."""
+    import time
+
+    deadline = time.time() + timeout
+    while not all(f.exists() for f in ready_files):
+        if proc.poll() is not None:
+            pytest.fail(f"cg_solve ended (status {proc.returncode}) before its build was held")
+        if time.time() > deadline:
+            proc.kill()
+            pytest.fail(f"the build was not held within {timeout} s")
+        time.sleep(0.01)
+    return [tuple(int(v) for v in f.read_text().split()) for f in ready_files]

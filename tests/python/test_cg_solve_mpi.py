@@ -7,13 +7,12 @@ import json
 import os
 import signal
 import subprocess
-import time
 
 import numpy as np
 import pytest
 
 import cgopt
-from conftest import cg_solve_path
+from conftest import cg_solve_path, held_build_env, wait_until_held
 from mpi_launch import assert_same_transitions, cg_solve, mpirun, mpirun_prefix, rank_pids
 
 JOB = """
@@ -100,8 +99,10 @@ def test_a_second_run_under_mpirun_reuses_the_cache(reference, tmp_path):
 
 
 def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
-    cfg, run = job(tmp_path, "killed", x1=168)  # ~600k rows: long enough to be killed mid-build
+    cfg, run = job(tmp_path, "killed", x1=168)  # 43 008 nodes per rank: the holds are mid-build
     partials = [run / f"transitions.trn.partial.{r}of2" for r in range(2)]
+    # Both ranks hold once their checkpoints have 4 records each (cg_solve's test hold); rank 1 is
+    # killed there, for certain mid-build with records on both ranks, however fast the machine.
     p = subprocess.Popen(
         [
             *mpirun_prefix(),
@@ -116,16 +117,12 @@ def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        env=held_build_env(tmp_path / "ready", "records:4"),
     )
-    deadline = time.time() + 120
-    while time.time() < deadline and p.poll() is None:
-        if all(f.exists() and f.stat().st_size > 100_000 for f in partials):  # records from both
-            break
-        time.sleep(0.01)
+    held = wait_until_held(p, [tmp_path / "ready.0", tmp_path / "ready.1"])
+    assert all(records >= 4 for _, records in held)
     pids = rank_pids(cfg)
-    if p.poll() is not None or 1 not in pids:
-        p.kill()
-        pytest.skip("the build finished before a rank could be killed")
+    assert 1 in pids, pids
     os.kill(pids[1], signal.SIGKILL)
     assert p.wait(timeout=60) != 0  # mpirun ends the job when a rank dies
     assert all(f.exists() for f in partials) and not (run / "transitions.trn").exists()
@@ -143,22 +140,18 @@ def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
 
 def test_a_rank_interrupted_alone_stops_every_rank_alike_and_the_run_resumes(tmp_path):
     cfg, run = job(tmp_path, "sigterm", x1=168)
-    partials = [run / f"transitions.trn.partial.{r}of2" for r in range(2)]
+    # Rank 1 alone holds, once its checkpoint has 2 records (cg_solve's test hold), and is sent
+    # SIGTERM there; rank 0 builds its whole share meanwhile.
     p = subprocess.Popen(
         [*mpirun_prefix(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "0.05"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
+        env=held_build_env(tmp_path / "ready", "records:2", rank=1),
     )
-    deadline = time.time() + 120
-    while time.time() < deadline and p.poll() is None:
-        if partials[1].exists() and partials[1].stat().st_size > 20_000:
-            break
-        time.sleep(0.01)
+    [(built, _)] = wait_until_held(p, [tmp_path / "ready.1"])
     pids = rank_pids(cfg)
-    if p.poll() is not None or 1 not in pids:
-        p.kill()
-        pytest.skip("the build finished before a rank could be interrupted")
+    assert 1 in pids, pids
     os.kill(pids[1], signal.SIGTERM)  # as Ctrl-C, but to rank 1 only
     err = p.communicate(timeout=300)[1]
     # Rank 0 finished its share, then both stopped alike: no MPI_Abort, status 130.
@@ -170,7 +163,8 @@ def test_a_rank_interrupted_alone_stops_every_rank_alike_and_the_run_resumes(tmp
     assert r.returncode == 0, r.stderr
     ranks = json.loads((run / "summary.json").read_text())["transitions"]["ranks"]
     assert ranks[0]["resumed_nodes"] == ranks[0]["end_node"] - ranks[0]["first_node"]  # all of rank 0's
-    assert 0 < ranks[1]["resumed_nodes"] < ranks[1]["end_node"] - ranks[1]["first_node"]
+    assert ranks[1]["resumed_nodes"] == built  # one thread: what rank 1 had finished when it stopped
+    assert 0 < built < ranks[1]["end_node"] - ranks[1]["first_node"]
 
 
 STOCHASTIC = """

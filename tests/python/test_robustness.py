@@ -8,13 +8,12 @@ import os
 import signal
 import struct
 import subprocess
-import time
 
 import numpy as np
 import pytest
 
 import cgopt
-from conftest import cg_solve_path
+from conftest import cg_solve_path, held_build_env, wait_until_held
 
 MESH = cgopt.MeshSpec([14, 6, 6, 6], [0.0, -0.85, -3.0, -0.1], [7.0, -0.15, -0.4, 5.1])
 
@@ -348,20 +347,18 @@ def cg_solve(*args):
 
 
 def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
-    cfg, run = job(tmp_path, "killed", x1=168)  # ~600k rows: long enough to be killed mid-build
+    cfg, run = job(tmp_path, "killed", x1=168)  # 86 016 nodes: 5376 chunks, so the hold is mid-build
     partial = run / "transitions.trn.partial"
+    # The build holds once its checkpoint has 8 records (cg_solve's test hold): killed there, for
+    # certain mid-build and with records to resume from, however fast the machine.
     p = subprocess.Popen(
         [cg_solve_path(), str(cfg), "-j2", "-q", "--checkpoint-interval", "0.05"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
+        env=held_build_env(tmp_path / "ready", "records:8"),
     )
-    deadline = time.time() + 60
-    while time.time() < deadline and p.poll() is None:
-        if partial.exists() and partial.stat().st_size > 200_000:  # a few dozen records
-            break
-        time.sleep(0.01)
-    if p.poll() is not None:
-        pytest.skip("the build finished before it could be killed")
+    [(_, records)] = wait_until_held(p, [tmp_path / "ready.0"])
+    assert records >= 8
     p.send_signal(signal.SIGKILL)
     p.wait()
     assert partial.exists() and not (run / "transitions.trn").exists()
@@ -377,27 +374,29 @@ def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
 
 
 def test_cg_solve_ctrl_c_mid_build_keeps_a_checkpoint_and_exits_130(tmp_path):
-    cfg, run = job(tmp_path, "sigint", x1=224)  # ~800k rows: 1.5-5 s of build, so that Ctrl-C lands in it
+    cfg, run = job(tmp_path, "sigint", x1=168)
     partial = run / "transitions.trn.partial"
+    # One thread, no checkpoint write due during the build (interval 1000 s); the build holds after
+    # 4000 nodes (cg_solve's test hold) and Ctrl-C reaches it there, mid-build for certain.
     p = subprocess.Popen(
-        [cg_solve_path(), str(cfg), "-j2", "--checkpoint-interval", "1000"],
+        [cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "1000"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
+        env=held_build_env(tmp_path / "ready", "nodes:4000"),
     )
-    deadline = time.time() + 60
-    while time.time() < deadline and not partial.exists():
-        time.sleep(0.01)
-    time.sleep(0.3)
+    [(built, records)] = wait_until_held(p, [tmp_path / "ready.0"])
+    assert built >= 4000 and records == 0
     p.send_signal(signal.SIGINT)
     err = p.communicate(timeout=60)[1]
-    if p.returncode == 0:
-        pytest.skip("the build finished before it could be interrupted")
     assert p.returncode == 130, err
     assert "saved in the checkpoint" in err and "resumes" in err
-    assert partial.stat().st_size > 1000  # the finished nodes were written on the way out
-    r = cg_solve(cfg, "-j1", "--stage", "build")
+    # The nodes finished when it stopped, all of them, were written on the way out.
+    saved = int(err.split(" of 86016 nodes are saved")[0].split()[-1])
+    assert saved == built and partial.exists()
+    r = cg_solve(cfg, "-j2", "--stage", "build")
     assert r.returncode == 0 and "resuming with" in r.stderr, r.stderr
+    assert json.loads((run / "summary.json").read_text())["transitions"]["resumed_nodes"] == saved
 
 
 def test_cg_solve_rebuilds_a_corrupted_cache(tmp_path):

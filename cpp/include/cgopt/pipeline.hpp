@@ -33,6 +33,8 @@ struct RunOptions {
   bool progress_bar = false;          ///< a redrawn bar (terminal) instead of periodic lines
   std::function<bool()> interrupted;  ///< polled during long work; true stops the run
   double checkpoint_interval = 30.0;  ///< [s] between writes of the build checkpoint
+  /// Passed to the transition build as BuildOptions::after_chunk (this process's share of it).
+  std::function<bool(std::int64_t nodes_built, std::int64_t checkpoint_records)> after_build_chunk;
   /// The processes of a distributed run (cg_solve under mpirun; null: this one). Every rank calls
   /// run_pipeline; each builds its share of the transitions (with its own checkpoint
   /// "<cache>.partial.<rank>of<R>") and writes its shard of the cache, rank 0 the manifest; rank 0

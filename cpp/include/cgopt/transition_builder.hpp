@@ -77,6 +77,12 @@ struct BuildOptions {
   bool remove_checkpoint = true;
   /// Messages about the checkpoint, from the calling thread (optional).
   std::function<void(const std::string&)> log;
+  /// Called from the calling thread after each chunk it finishes (after the progress callback and
+  /// the checkpoint write, if due) with the nodes this build has finished so far (on every thread)
+  /// and the checkpoint records it has appended; return false to stop the build as the progress
+  /// callback does. It lets a caller act at a known point of a build: cg_solve's test hold
+  /// (CGOPT_TEST_HOLD_BUILD, docs/cg_solve.md) waits in it for a signal. Optional.
+  std::function<bool(std::int64_t nodes_built, std::int64_t checkpoint_records)> after_chunk;
   BuildReport* report = nullptr;  ///< filled in if given
   /// Build only the nodes [first_node, end_node) (end_node -1: to the last node); the other rows
   /// stay falls. One process's share of a distributed build (process_group.hpp). Each end must be
