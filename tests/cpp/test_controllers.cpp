@@ -199,14 +199,15 @@ TEST(ValueLookahead, TakesTheShorterStepWhenItLandsWhereTheValueIsEnoughHigher) 
   ASSERT_TRUE(mesh.interpolate(s.next.to_mesh(toy.model, toy.terrain), b));  // both land inside the
   ASSERT_TRUE(mesh.interpolate(l.next.to_mesh(toy.model, toy.terrain), b));  // mesh: J applies
   const double gamma = 0.9;
-  // q_short - q_long = (d_s - d_l) + gamma c1 (xs - xl): with c1 = 2 (d_l - d_s) / (gamma (xs - xl))
-  // it is +(d_l - d_s) > 0, so the shorter step wins; with c1 = (d_l - d_s) / (2 gamma (xs - xl))
-  // it is -(d_l - d_s) / 2 < 0, so the longer one does.
+  // q_short - q_long = (d_s - d_l) + gamma c1 (xs - xl). With c1 = 2 (d_l - d_s) / (gamma (xs - xl))
+  // it is +(d_l - d_s) > 0, so the shorter step wins. With c1 = 0.95 (d_l - d_s) / (gamma (xs - xl))
+  // it is -0.05 (d_l - d_s) < 0, so the longer one does; without the discount it would be
+  // (0.95 / 0.9 - 1) (d_l - d_s) > 0: this one also checks that gamma multiplies J.
   const double c_flip = 2.0 * (l.distance - s.distance) / (gamma * (xs - xl));
-  const double c_half = (l.distance - s.distance) / (2.0 * gamma * (xs - xl));
+  const double c_near = 0.95 * (l.distance - s.distance) / (gamma * (xs - xl));
   EXPECT_EQ(value_lookahead_controller(sim, affine_value_table(actions, 5.0, c_flip))(toy.s0).alpha_des,
             26.0 * kDeg);
-  EXPECT_EQ(value_lookahead_controller(sim, affine_value_table(actions, 5.0, c_half))(toy.s0).alpha_des,
+  EXPECT_EQ(value_lookahead_controller(sim, affine_value_table(actions, 5.0, c_near))(toy.s0).alpha_des,
             34.0 * kDeg);
 }
 

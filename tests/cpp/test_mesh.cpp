@@ -237,3 +237,36 @@ TEST(MeshBarycentric, WeightsOfAPointAreTheKuhnSimplexWorkedOutByHand) {
   EXPECT_EQ(b.weight[1], 0.5);
   for (int v = 2; v < kSimplexVertices; ++v) EXPECT_EQ(b.weight[v], 0.0) << v;
 }
+
+TEST(MeshBarycentric, APointOnAnUpperEndHasEveryVertexInsideTheMesh) {
+  // x = (0.25, 0, -1, 4): X2m, X3m and X4m at their upper ends, X1m half-way between nodes 0 and 1.
+  // Its cell is the last one in those dimensions, (0, 1, 1, 1), with fractions (0.5, 1, 1, 1); the
+  // simplex walks +e1, +e2, +e3 (weights 1 - 1 = 0, 0, 0) to (0, 2, 2, 2) (weight 1 - 0.5) and +e0
+  // to (1, 2, 2, 2) (weight 0.5). Every vertex, weighted or not, must be a node of the mesh:
+  // transition rows store all five, and value iteration reads J at each.
+  const Mesh mesh(binary_spec());
+  Barycentric b;
+  ASSERT_TRUE(mesh.interpolate(std::array<double, 4>{0.25, 0.0, -1.0, 4.0}, b));
+  const std::array<std::int64_t, 5> nodes{binary_node(0, 1, 1, 1), binary_node(0, 2, 1, 1),
+                                          binary_node(0, 2, 2, 1), binary_node(0, 2, 2, 2),
+                                          binary_node(1, 2, 2, 2)};
+  const std::array<double, 5> weights{0.0, 0.0, 0.0, 0.5, 0.5};
+  for (int v = 0; v < kSimplexVertices; ++v) {
+    EXPECT_EQ(b.node[v], nodes[v]) << v;
+    EXPECT_EQ(b.weight[v], weights[v]) << v;
+  }
+  // The same for points on other upper ends and corners: every vertex a node within one spacing.
+  for (const std::array<double, 4>& x :
+       {std::array<double, 4>{1.3, 0.0, -2.2, 0.7}, std::array<double, 4>{0.6, -0.3, -1.0, 2.9},
+        std::array<double, 4>{1.9, -0.8, -2.6, 4.0}, std::array<double, 4>{1.5, 0.0, -1.0, 4.0}}) {
+    ASSERT_TRUE(mesh.interpolate(x, b));
+    for (int v = 0; v < kSimplexVertices; ++v) {
+      ASSERT_GE(b.node[v], 0);
+      ASSERT_LT(b.node[v], mesh.num_nodes());
+      const MeshCoords c = mesh.node_coords(b.node[v]);
+      EXPECT_LE(std::abs(c.x2 - x[1]), mesh.spacing(1)) << v;
+      EXPECT_LE(std::abs(c.dtheta1 - x[2]), mesh.spacing(2)) << v;
+      EXPECT_LE(std::abs(c.dtheta2 - x[3]), mesh.spacing(3)) << v;
+    }
+  }
+}

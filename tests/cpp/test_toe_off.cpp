@@ -186,6 +186,27 @@ TEST(ToeOff, EachAirborneTestIsAsDefined) {
             AirborneReason::kNone);
 }
 
+TEST(ToeOff, TheSequentialVerdictFlipsWhereTheLeadingToeStopsDescending) {
+  // The leading toe's velocity after the push is affine in the impulse P (v(P) = v(0) + P M^-1 J'
+  // e1 through the trailing toe): its normal component n . v(P) = a + b P is zero at P0 = -a / b.
+  // The sequential test calls the walker airborne exactly when the toe no longer descends,
+  // n . v >= 0: a push that leaves it rising at 1e-6 m/s is airborne, one that leaves it
+  // descending at 1e-6 m/s is not.
+  const ModelParams p = with_toe_off(ToeOffModel::kSequential);
+  int checked = 0;
+  for (const WalkerState& pre : pre_states(p, 40, 8)) {
+    const double a = leading_toe_velocity_after_toe_off(p, pre, 0.0).dot(kUp);
+    const double b = leading_toe_velocity_after_toe_off(p, pre, 1.0).dot(kUp) - a;
+    if (!(a < 0.0 && b > 1e-3)) continue;  // descending before the push, lifted by it
+    const double p_up = (1e-6 - a) / b, p_down = (-1e-6 - a) / b;
+    ASSERT_NEAR(leading_toe_velocity_after_toe_off(p, pre, p_up).dot(kUp), 1e-6, 1e-12);
+    EXPECT_EQ(toe_off_strike(p, pre, p_up, kUp, kUp).airborne, AirborneReason::kLeadingToeLeaves);
+    EXPECT_EQ(toe_off_strike(p, pre, p_down, kUp, kUp).airborne, AirborneReason::kNone);
+    ++checked;
+  }
+  EXPECT_GT(checked, 10);
+}
+
 TEST(ToeOff, StepSimulatorUsesTheModelsVerdict) {
   const Terrain t = Terrain::flat();
   for (ToeOffModel m : kModels) {
