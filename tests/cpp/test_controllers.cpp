@@ -45,16 +45,22 @@ void expect_action(const Action& a, double alpha_deg, double impulse) {
   EXPECT_NEAR(a.impulse, impulse, 1e-12);
 }
 
+constexpr ControllerKind kBarycentric = ControllerKind::kPolicyBarycentric;
+constexpr ControllerKind kRaw = ControllerKind::kPolicyBarycentricRaw;
+
+/// policy_action at kPoint on the table's own mesh.
+Action at_point(const PolicyTable& t, ControllerKind kind) {
+  return policy_action(Mesh(t.mesh), t, kind, kFallback, kPoint);
+}
+
 }  // namespace
 
 TEST(PolicyBarycentric, BlendsTheSimplexSetPointsWithTheirWeights) {
   // Every vertex walks (value > 0): alpha = 20/4 + 40/4 + 30/4 + 40/8 + 20/8 = 30°,
   // P = 1/4 + 2/4 + 1/4 + 1/8 + 2/8 = 1.375. The raw mode gives the same.
   const auto t = hand_table();
-  const Mesh mesh(t->mesh);
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyBarycentric, kFallback, kPoint), 30.0, 1.375);
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyBarycentricRaw, kFallback, kPoint), 30.0,
-                1.375);
+  expect_action(at_point(*t, kBarycentric), 30.0, 1.375);
+  expect_action(at_point(*t, kRaw), 30.0, 1.375);
 }
 
 TEST(PolicyBarycentric, LeavesOutVerticesWhereEveryActionFallsAndRenormalises) {
@@ -63,18 +69,15 @@ TEST(PolicyBarycentric, LeavesOutVerticesWhereEveryActionFallsAndRenormalises) {
   // P = (1/4 + 1/4 + 1/8 + 2/8) / (3/4) = 7/6. The raw mode keeps v1: 30°, 1.375.
   auto t = hand_table();
   t->value[kV1] = 0.0;
-  const Mesh mesh(t->mesh);
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyBarycentric, kFallback, kPoint), 80.0 / 3.0,
-                7.0 / 6.0);
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyBarycentricRaw, kFallback, kPoint), 30.0,
-                1.375);
+  expect_action(at_point(*t, kBarycentric), 80.0 / 3.0, 7.0 / 6.0);
+  expect_action(at_point(*t, kRaw), 30.0, 1.375);
   // Zero at v0, v1 and v2: left are v3 (1/8, 40°, 1) and v4 (1/8, 20°, 2): alpha = 30°, P = 1.5.
   t->value[kV0] = t->value[kV2] = 0.0;
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyBarycentric, kFallback, kPoint), 30.0, 1.5);
+  expect_action(at_point(*t, kBarycentric), 30.0, 1.5);
   // Zero at v0 and v2 only: v1 (1/4, 40°, 2), v3 (1/8, 40°, 1), v4 (1/8, 20°, 2) over 1/2:
   // alpha = (10 + 5 + 2.5) / 0.5 = 35°, P = (0.5 + 0.125 + 0.25) / 0.5 = 1.75.
   t->value[kV1] = 1.0;
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyBarycentric, kFallback, kPoint), 35.0, 1.75);
+  expect_action(at_point(*t, kBarycentric), 35.0, 1.75);
 }
 
 TEST(PolicyBarycentric, WhenEveryVertexFallsItTakesTheFallback) {
@@ -82,10 +85,8 @@ TEST(PolicyBarycentric, WhenEveryVertexFallsItTakesTheFallback) {
   // mode still blends the tie-break actions (30°, 1.375).
   auto t = hand_table();
   for (std::int32_t k : {kV0, kV1, kV2, kV3, kV4}) t->value[k] = 0.0;
-  const Mesh mesh(t->mesh);
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyBarycentric, kFallback, kPoint), 25.0, 0.5);
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyBarycentricRaw, kFallback, kPoint), 30.0,
-                1.375);
+  expect_action(at_point(*t, kBarycentric), 25.0, 0.5);
+  expect_action(at_point(*t, kRaw), 30.0, 1.375);
 }
 
 TEST(PolicyBarycentric, WithoutAValueFunctionEveryVertexCounts) {
@@ -93,8 +94,7 @@ TEST(PolicyBarycentric, WithoutAValueFunctionEveryVertexCounts) {
   // the raw one.
   auto t = hand_table();
   t->value.clear();
-  const Mesh mesh(t->mesh);
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyBarycentric, kFallback, kPoint), 30.0, 1.375);
+  expect_action(at_point(*t, kBarycentric), 30.0, 1.375);
 }
 
 TEST(PolicyNearest, TakesTheRoundedNodesActionWhateverItsValue) {
@@ -102,9 +102,9 @@ TEST(PolicyNearest, TakesTheRoundedNodesActionWhateverItsValue) {
   // even where that node's value is 0 (the nearest-node mode does not look at values).
   auto t = hand_table();
   const Mesh mesh(t->mesh);
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyNearest, kFallback, kPoint), 30.0, 1.0);
+  expect_action(at_point(*t, ControllerKind::kPolicyNearest), 30.0, 1.0);
   t->value[kV2] = 0.0;
-  expect_action(policy_action(mesh, *t, ControllerKind::kPolicyNearest, kFallback, kPoint), 30.0, 1.0);
+  expect_action(at_point(*t, ControllerKind::kPolicyNearest), 30.0, 1.0);
   // Across the X1m wrap: x1 = 1.9 is 0.8 of the way from the last node (1.5) to node 0 (2 = 0).
   t->policy[0] = 5;
   expect_action(policy_action(mesh, *t, ControllerKind::kPolicyNearest, kFallback, {1.9, -1.0, -3.0, 0.0}),
@@ -120,13 +120,11 @@ TEST(PolicyController, ActsAtAStatesMeshCoordinatesAsWorkedOutByHand) {
   auto t = hand_table();
   t->value[kV1] = 0.0;
   const WalkerState s = WalkerState::from_mesh(model, terrain, {kPoint[0], kPoint[1], kPoint[2], kPoint[3]});
-  const Controller barycentric =
-      policy_controller(model, terrain, t, ControllerKind::kPolicyBarycentric, kFallback);
+  const Controller barycentric = policy_controller(model, terrain, t, kBarycentric, kFallback);
   const Action a = barycentric(s);
   EXPECT_NEAR(a.alpha_des, 80.0 / 3.0 * kDeg, 1e-9);
   EXPECT_NEAR(a.impulse, 7.0 / 6.0, 1e-9);
-  const Action raw =
-      policy_controller(model, terrain, t, ControllerKind::kPolicyBarycentricRaw, kFallback)(s);
+  const Action raw = policy_controller(model, terrain, t, kRaw, kFallback)(s);
   EXPECT_NEAR(raw.alpha_des, 30.0 * kDeg, 1e-9);
   EXPECT_NEAR(raw.impulse, 1.375, 1e-9);
   // The same state one period on: the same action.
@@ -135,7 +133,7 @@ TEST(PolicyController, ActsAtAStatesMeshCoordinatesAsWorkedOutByHand) {
   EXPECT_NEAR(barycentric(later).alpha_des, 80.0 / 3.0 * kDeg, 1e-9);
   // A state outside the mesh (X3m = -3.5 below its range) has no policy: the fallback.
   const WalkerState outside = WalkerState::from_mesh(model, terrain, {0.3, -0.5, -3.5, 1.0});
-  for (ControllerKind mode : {ControllerKind::kPolicyBarycentric, ControllerKind::kPolicyNearest})
+  for (ControllerKind mode : {kBarycentric, ControllerKind::kPolicyNearest})
     expect_action(policy_controller(model, terrain, t, mode, kFallback)(outside), 25.0, 0.5);
 }
 
