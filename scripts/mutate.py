@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Mutation testing of the C++ core: does CTest notice a deliberate one-line bug?
 
-Each entry of MUTATIONS below is one mutant: a file, a piece of its text (which must occur exactly
-once), the text that replaces it, and what the change breaks. The script copies the working tree
+Each line of scripts/mutations.tsv is one mutant: a name, a file, a piece of its text (which must
+occur exactly once), the text that replaces it, and what the change breaks. The script copies the working tree
 (tracked and untracked files, as `git ls-files` lists them: uncommitted edits included) to a scratch
 folder, configures its own build there (Release, no LTO, no Python module, no benchmarks, no
 MPI/PETSc: only the core and tests/cpp), builds it and runs CTest once unmutated (every test must
@@ -37,227 +37,29 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# (name, file, original text, mutated text, what it breaks). Keep each original unique in its file.
-MUTATIONS = [
-    # --- mesh.cpp: nearest node and the Kuhn interpolation (policy execution, every transition row)
-    (
-        "mesh-nearest-floor",
-        "cpp/src/mesh.cpp",
-        "i[d] = cell + (frac >= 0.5 ? 1 : 0);",
-        "i[d] = cell;",
-        "nearest node by flooring instead of rounding (issue 32's mutation a)",
-    ),
-    (
-        "mesh-nearest-half-down",
-        "cpp/src/mesh.cpp",
-        "i[d] = cell + (frac >= 0.5 ? 1 : 0);",
-        "i[d] = cell + (frac > 0.5 ? 1 : 0);",
-        "a coordinate exactly half-way goes to the lower node (mesh.hpp: the upper)",
-    ),
-    (
-        "mesh-nearest-no-wrap",
-        "cpp/src/mesh.cpp",
-        "if (d == 0 && i[d] == spec_.count[0]) i[d] = 0;",
-        "if (d == 0 && i[d] > spec_.count[0]) i[d] = 0;",
-        "the nearest node past the last X1m node is not wrapped to node 0",
-    ),
-    (
-        "interp-no-wrap",
-        "cpp/src/mesh.cpp",
-        "if (d == 0 && v[d] == spec_.count[0]) v[d] = 0;  // wrap X1m",
-        "// X1m not wrapped",
-        "a simplex across the X1m period edge points past the last node",
-    ),
-    (
-        "interp-ascending-order",
-        "cpp/src/mesh.cpp",
-        "return f[a] > f[b] || (f[a] == f[b] && a < b);",
-        "return f[a] < f[b] || (f[a] == f[b] && a < b);",
-        "the Kuhn simplex walked in increasing fraction order: wrong simplex, negative weights",
-    ),
-    (
-        "interp-first-weight",
-        "cpp/src/mesh.cpp",
-        "out.weight[0] = 1.0 - f[order[0]];",
-        "out.weight[0] = 1.0 - f[order[1]];",
-        "the first vertex's weight from the second-largest fraction",
-    ),
-    (
-        "locate-no-top-clamp",
-        "cpp/src/mesh.cpp",
-        "cell = std::min(static_cast<int>(std::floor(s)), n - 2);",
-        "cell = static_cast<int>(std::floor(s));",
-        "a point on a non-periodic upper end gets a cell past the last node",
-    ),
-    (
-        "locate-open-above",
-        "cpp/src/mesh.cpp",
-        "if (s < 0.0 || s > n - 1) return false;",
-        "if (s < 0.0) return false;",
-        "a point above a non-periodic range is not the fall state",
-    ),
-    # --- controllers.cpp: the policy controllers and the value lookahead
-    (
-        "bary-skip-strict",
-        "cpp/src/controllers.cpp",
-        "table.value[b.node[v]] <= 0.0) continue;",
-        "table.value[b.node[v]] < 0.0) continue;",
-        "the barycentric controller keeps vertices where every action falls (issue 32's mutation b)",
-    ),
-    (
-        "bary-no-renormalise",
-        "cpp/src/controllers.cpp",
-        "a.alpha_des /= total;",
-        "a.alpha_des /= 1.0;",
-        "alpha_des not renormalised after leaving vertices out",
-    ),
-    (
-        "bary-no-fallback",
-        "cpp/src/controllers.cpp",
-        "if (total <= 0.0) return fallback;",
-        "if (total < 0.0) return fallback;",
-        "when every vertex falls, 0/0 instead of the fallback action",
-    ),
-    (
-        "nearest-outside-node0",
-        "cpp/src/controllers.cpp",
-        "return k < 0 ? fallback : table.actions.action(table.policy[k]);",
-        "return table.actions.action(table.policy[k < 0 ? 0 : k]);",
-        "outside the mesh the nearest-node controller takes node 0's action, not the fallback",
-    ),
-    (
-        "lookahead-no-gamma",
-        "cpp/src/controllers.cpp",
-        "o.distance + table->gamma * interpolated_value(",
-        "o.distance + interpolated_value(",
-        "the value lookahead does not discount the landing's value",
-    ),
-    (
-        "lookahead-tie-last",
-        "cpp/src/controllers.cpp",
-        "      if (q > best) {\n        best = q;\n        best_action = Action{table->actions",
-        "      if (q >= best) {\n        best = q;\n        best_action = Action{table->actions",
-        "the value lookahead's ties go to the last action, not the first",
-    ),
-    # --- value_iteration.cpp
-    (
-        "vi-no-gamma",
-        "cpp/src/value_iteration.cpp",
-        "return L.reward[i] + gamma * acc;",
-        "return L.reward[i] + acc;",
-        "the Bellman backup drops the discount",
-    ),
-    (
-        "vi-evaluation-no-gamma",
-        "cpp/src/value_iteration.cpp",
-        "out[P.node[i]] = P.reward[i] + gamma * acc;",
-        "out[P.node[i]] = P.reward[i] + acc;",
-        "modified policy iteration's evaluation sweeps drop the discount",
-    ),
-    (
-        "vi-tie-highest",
-        "cpp/src/value_iteration.cpp",
-        "    const double q = live_value(L, i, J, gamma);\n    if (q > best) {",
-        "    const double q = live_value(L, i, J, gamma);\n    if (q >= best) {",
-        "the greedy step's ties go to the highest action index, not the lowest",
-    ),
-    # --- impact.cpp: heel strike and rewind
-    (
-        "impact-impulse-sign",
-        "cpp/src/impact.cpp",
-        "momenta[0] += cross(-lead, impulse * e1);",
-        "momenta[0] -= cross(-lead, impulse * e1);",
-        "the toe-off impulse's moment about the leading toe with the wrong sign",
-    ),
-    (
-        "rewind-x",
-        "cpp/src/impact.cpp",
-        "pre.x = post.x - pre.swing_toe_dx(p);",
-        "pre.x = post.x + pre.swing_toe_dx(p);",
-        "the rewound pre-collision state's stance toe on the wrong side",
-    ),
-    # --- toe_off.cpp and the step simulator's toe-off
-    (
-        "toeoff-work-double",
-        "cpp/src/toe_off.cpp",
-        "out.toe_off_work = 0.5 * impulse * e1.dot(f.J_trail * v_push);",
-        "out.toe_off_work = impulse * e1.dot(f.J_trail * v_push);",
-        "the push's work without the mean of the velocities before and after",
-    ),
-    (
-        "toeoff-airborne-threshold",
-        "cpp/src/toe_off.cpp",
-        "if (out.lead_velocity_after_push.dot(lead_normal) >= 0.0)",
-        "if (out.lead_velocity_after_push.dot(lead_normal) >= 1e-3)",
-        "the sequential airborne test lets a leading toe that leaves the ground slowly (< 1 mm/s) strike",
-    ),
-    (
-        "stepsim-toeoff-from-post",
-        "cpp/src/step_simulator.cpp",
-        "toe_off_strike(model_, pre, impulse, lead_normal, trail_normal);",
-        "toe_off_strike(model_, s, impulse, lead_normal, trail_normal);",
-        "the toe-off pushes from the post-collision state instead of the rewound one",
-    ),
-    # --- terrain.cpp
-    (
-        "terrain-wrap-negative",
-        "cpp/src/terrain.cpp",
-        "if (u < 0.0) u += period_;",
-        "if (u < 0.0) u = -u;",
-        "terrain heights left of x = 0 mirrored instead of periodic",
-    ),
-    (
-        "terrain-grade-per-period",
-        "cpp/src/terrain.cpp",
-        "const std::size_t k = piece(u);\n  return bv_[k] + bs_[k] * (u - bx_[k]) + grade_ * x;",
-        "const std::size_t k = piece(u);\n  return bv_[k] + bs_[k] * (u - bx_[k]) + grade_ * u;",
-        "a profile's grade restarts every period (a sawtooth) instead of accumulating",
-    ),
-    (
-        "gap-end-inclusive",
-        "cpp/src/terrain.cpp",
-        "return u < it->end;",
-        "return u <= it->end;",
-        "a foothold exactly at a gap's end counts as in the gap (gaps are [start, end))",
-    ),
-    # --- first_passage.cpp: MFPT and the chain's spectrum
-    (
-        "mfpt-no-gamma",
-        "cpp/src/first_passage.cpp",
-        "const ColMajor M = gamma * ColMajor(Q);",
-        "const ColMajor M = ColMajor(Q);",
-        "mfpt_per_state ignores its discount",
-    ),
-    (
-        "qsd-right-eigenvector",
-        "cpp/src/first_passage.cpp",
-        "const ColMajor Qt(Q.transpose());",
-        "const ColMajor Qt(Q);",
-        "the quasi-stationary distribution from Q instead of its transpose",
-    ),
-    (
-        "mfpt-eigen-off-by-one",
-        "cpp/src/first_passage.cpp",
-        ": 1.0 / (1.0 - lambda2);",
-        ": lambda2 / (1.0 - lambda2);",
-        "1/(1 - lambda2) without the falling step",
-    ),
-    (
-        "fall-probability",
-        "cpp/src/first_passage.cpp",
-        "a.fall[r] = std::clamp(1.0 - sum, 0.0, 1.0);",
-        "a.fall[r] = std::clamp(sum, 0.0, 1.0);",
-        "the one-step fall probability as the probability of not falling",
-    ),
-    # --- transition_rows.cpp
-    (
-        "row-reward-half",
-        "cpp/src/transition_rows.cpp",
-        "T_.reward[r] = o.distance;\n  T_.outcome[r] = static_cast<std::uint8_t>(StepFailure::kNone);",
-        "T_.reward[r] = 0.5 * o.distance;\n  T_.outcome[r] = static_cast<std::uint8_t>(StepFailure::kNone);",
-        "a transition's reward half the distance its step walked",
-    ),
-]
+LIST = Path(__file__).resolve().with_name("mutations.tsv")
+
+
+def load_mutations(path: Path = LIST) -> list[tuple[str, str, str, str, str]]:
+    """(name, file, original text, mutated text, what it breaks) from the tab-separated list, one
+    mutant per line ('#' lines are comments; \\n in a text is a line break, \\\\ a backslash)."""
+
+    def unescape(t: str) -> str:
+        return t.replace("\\\\", "\0").replace("\\n", "\n").replace("\0", "\\")
+
+    out = []
+    for number, line in enumerate(path.read_text().splitlines(), 1):
+        if not line.strip() or line.startswith("#"):
+            continue
+        fields = line.split("\t")
+        if len(fields) != 5:
+            sys.exit(f"mutate: {path.name}:{number}: expected 5 tab-separated fields, got {len(fields)}")
+        name, rel, original, mutated, what = fields
+        out.append((name, rel, unescape(original), unescape(mutated), what))
+    return out
+
+
+MUTATIONS = load_mutations()
 
 
 def run(cmd, cwd=None, quiet=True, timeout=None):
