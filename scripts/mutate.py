@@ -19,9 +19,9 @@ is never touched.
   --tree DIR (mutate a copy of another checkout, e.g. `git archive <commit> | tar -x -C DIR`, to
   compare test suites; default: this working tree)
 
-Time on the project's 2-core machine: the first build of the scratch copy takes minutes (longer
-when the cores are shared), then about a minute per mutant (recompiling one source, relinking the
-tests, the CTest run); docs/robustness.md records a whole pass. Exit status: 0 if every mutant was
+Time on the project's 2-core machine (2026-12-24, shared with other builds): the first build of
+the scratch copy 7-15 minutes, then about 14 s per mutant (recompiling one source, relinking the
+tests, the CTest run): 14-22 minutes for the 30; docs/robustness.md records the pass. Exit status: 0 if every mutant was
 killed, 1 if one survived or was stillborn, 2 if the unmutated tree failed its tests.
 """
 
@@ -124,7 +124,8 @@ def ctest(dest: Path, jobs: int) -> list[str]:
         line = line.strip()
         if " - " in line and line.endswith(("(Failed)", "(Timeout)", "(SEGFAULT)", "(Subprocess aborted)",
                                              "(Child aborted)", "(Exception)", "(Not Run)")):  # fmt: skip
-            failed.append(line.split(" - ", 1)[1].rsplit(" (", 1)[0])
+            name = line.split(" - ", 1)[1].rsplit(" (", 1)[0]
+            failed.append(name.split("  # GetParam()")[0].strip())  # a parameterised test's name
     if r.returncode != 0 and not failed:
         failed.append("(ctest failed: " + (r.stdout.strip().splitlines() or ["no output"])[-1] + ")")
     return failed
