@@ -99,7 +99,7 @@ def test_a_second_run_under_mpirun_reuses_the_cache(reference, tmp_path):
 
 
 def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
-    cfg, run = job(tmp_path, "killed", x1=168)  # 43 008 nodes per rank: the holds are mid-build
+    cfg, run = job(tmp_path, "killed", x1=56)  # 14 336 nodes (896 chunks) per rank: the holds are mid-build
     partials = [run / f"transitions.trn.partial.{r}of2" for r in range(2)]
     # Both ranks hold once their checkpoints have 4 records each (cg_solve's test hold); rank 1 is
     # killed there, for certain mid-build with records on both ranks, however fast the machine.
@@ -133,13 +133,13 @@ def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
     assert info["source"] == "resumed"
     assert all(k["resumed_nodes"] > 0 for k in info["ranks"]), info["ranks"]
     assert not any(f.exists() for f in partials)
-    ref_cfg, ref = job(tmp_path, "reference", x1=168)
+    ref_cfg, ref = job(tmp_path, "reference", x1=56)
     assert cg_solve(ref_cfg, "-j2", "--stage", "build", "-q").returncode == 0
     assert_same_transitions(run / "transitions.trn", ref / "transitions.trn")
 
 
 def test_a_rank_interrupted_alone_stops_every_rank_alike_and_the_run_resumes(tmp_path):
-    cfg, run = job(tmp_path, "sigterm", x1=168)
+    cfg, run = job(tmp_path, "sigterm", x1=56)
     # Rank 1 alone holds, once its checkpoint has 2 records (cg_solve's test hold), and is sent
     # SIGTERM there; rank 0 builds its whole share meanwhile.
     p = subprocess.Popen(

@@ -347,7 +347,7 @@ def cg_solve(*args):
 
 
 def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
-    cfg, run = job(tmp_path, "killed", x1=168)  # 86 016 nodes: 5376 chunks, so the hold is mid-build
+    cfg, run = job(tmp_path, "killed", x1=56)  # 28 672 nodes, 1792 chunks: the hold is mid-build
     partial = run / "transitions.trn.partial"
     # The build holds once its checkpoint has 8 records (cg_solve's test hold): killed there, for
     # certain mid-build and with records to resume from, however fast the machine.
@@ -368,13 +368,13 @@ def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
     summary = json.loads((run / "summary.json").read_text())["transitions"]
     assert summary["source"] == "resumed" and summary["resumed_nodes"] > 0
     assert not partial.exists()
-    ref_cfg, ref = job(tmp_path, "reference", x1=168)
+    ref_cfg, ref = job(tmp_path, "reference", x1=56)
     assert cg_solve(ref_cfg, "-j2", "--stage", "build", "-q").returncode == 0
     assert (run / "transitions.trn").read_bytes() == (ref / "transitions.trn").read_bytes()
 
 
 def test_cg_solve_ctrl_c_mid_build_keeps_a_checkpoint_and_exits_130(tmp_path):
-    cfg, run = job(tmp_path, "sigint", x1=168)
+    cfg, run = job(tmp_path, "sigint", x1=56)
     partial = run / "transitions.trn.partial"
     # One thread, no checkpoint write due during the build (interval 1000 s); the build holds after
     # 4000 nodes (cg_solve's test hold) and Ctrl-C reaches it there, mid-build for certain.
@@ -392,7 +392,7 @@ def test_cg_solve_ctrl_c_mid_build_keeps_a_checkpoint_and_exits_130(tmp_path):
     assert p.returncode == 130, err
     assert "saved in the checkpoint" in err and "resumes" in err
     # The nodes finished when it stopped, all of them, were written on the way out.
-    saved = int(err.split(" of 86016 nodes are saved")[0].split()[-1])
+    saved = int(err.split(" of 28672 nodes are saved")[0].split()[-1])
     assert saved == built and partial.exists()
     r = cg_solve(cfg, "-j2", "--stage", "build")
     assert r.returncode == 0 and "resuming with" in r.stderr, r.stderr
