@@ -4,6 +4,7 @@ identity, cg_solve's summary, and the gaits each convention has on flat ground."
 import json
 import math
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -124,15 +125,25 @@ def test_energy_ledger_plot(tmp_path):
     table = cgopt.trial_table(trial, model, terrain)
     assert np.all(np.abs(table["ledger_residual"]) < 1e-6)
     np.testing.assert_allclose(table["energy_end"][:-1], table["energy_pre_strike"][1:], atol=1e-10)
+    # The figure draws the ledger of every step but the first (its opening strike is the start
+    # state rewound): toe-off and hip work and the collision loss as bars, the energy before each
+    # strike as a line, as the steps' own ledgers say.
     fig = cgopt.plot_energy_ledger(trial, model)
+    top, bottom = fig.axes[:2]
+    ledgers = [s.energy for s in trial.steps][1:]
+    toe, hip, loss = (top.containers[i] for i in range(3))
+    np.testing.assert_allclose([b.get_height() for b in toe], [e.toe_off_work for e in ledgers])
+    np.testing.assert_allclose([b.get_height() for b in hip], [e.hip_work for e in ledgers])
+    np.testing.assert_allclose([b.get_height() for b in loss], [-e.collision_loss for e in ledgers])
+    np.testing.assert_allclose(bottom.lines[0].get_ydata(), [e.pre_strike for e in ledgers])
+    np.testing.assert_allclose(bottom.lines[0].get_xdata(), np.arange(1, len(trial.steps)))
     fig.savefig(tmp_path / "ledger.png")
-    assert (tmp_path / "ledger.png").stat().st_size > 5000
 
 
 def test_toe_off_alone_cycle_trips_on_mild_bumps_within_a_few_steps():
     # The paper's Section III-B test: the impulse-only walker (P = 2) on its flat-ground cycle meets
     # bumps 1/12 of the rough terrain's and trips after a few steps. (Its map has a second, unstable
-    # fixed point nearby, at X2m = -0.492, X3m = -1.076, X4m = 0.542, |lambda| = 1.67.)
+    # fixed point nearby: test_the_toe_off_only_cycle_has_the_unstable_neighbour_the_docs_cite.)
     fp = _gait("when_clear", 30.0, 2.0, kp=0.0, seeds=([-0.49, -1.05, 0.575],))
     assert fp is not None and fp.stable
     model = cgopt.ModelParams(toe_extension="when_clear")
@@ -150,3 +161,29 @@ def test_toe_off_alone_cycle_trips_on_mild_bumps_within_a_few_steps():
         cgopt.TrialParams(duration=60),
     )
     assert not on_flat.fell  # on the cycle itself it walks
+
+
+def test_the_toe_off_only_cycle_has_the_unstable_neighbour_the_docs_cite():
+    # docs/results.md (section 1) cites docs/data/gaits/toe_only_fixed_points.json: Newton from 27
+    # seeds around the P = 2 cycle reaches that cycle and one unstable fixed point. Recomputed here
+    # with the script that wrote the file; the committed numbers must still be what it gives.
+    import sys
+
+    root = Path(__file__).resolve().parents[2]
+    sys.path.insert(0, str(root / "scripts"))
+    try:
+        import toe_only_fixed_points
+    finally:
+        sys.path.remove(str(root / "scripts"))
+    committed = json.loads((root / "docs/data/gaits/toe_only_fixed_points.json").read_text())
+    now = toe_only_fixed_points.compute()
+    assert [f["stable"] for f in now["fixed_points"]] == [True, False]
+    assert len(committed["fixed_points"]) == len(now["fixed_points"])
+    for c, n in zip(committed["fixed_points"], now["fixed_points"]):
+        np.testing.assert_allclose(n["z"], c["z"], atol=1e-8)
+        np.testing.assert_allclose(n["abs_eigenvalues"], c["abs_eigenvalues"], atol=1e-5)
+        assert n["residual"] < 1e-9
+    unstable = now["fixed_points"][1]
+    # The numbers the docs print, rounded as printed.
+    assert [round(v, 3) for v in unstable["z"]] == [-0.492, -1.076, 0.542]
+    assert round(unstable["abs_eigenvalues"][0], 2) == 1.67
