@@ -491,7 +491,7 @@ def test_python_arguments_are_named_when_of_the_wrong_kind():
     p.method = cgopt.SolverMethod.gauss_seidel
     assert p.method == "gauss_seidel"
     with pytest.raises(
-        TypeError, match=r"SolverParams.method: takes a name \(jacobi, gauss_seidel, mpi, petsc\)"
+        TypeError, match=r"SolverParams.method: takes a name \(jacobi, gauss_seidel, modified_pi, petsc\)"
     ):
         p.method = 3
     with pytest.raises(
