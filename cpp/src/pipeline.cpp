@@ -44,6 +44,12 @@ void check_output_paths(const Config& c, const fs::path& dir) {
 }
 }  // namespace
 
+void stop_alike_if_refused(const ProcessGroup* group, const std::string& refused,
+                           const std::string& elsewhere) {
+  if (group && group->size() > 1 && group->max_over_ranks(refused.empty() ? 0 : 1) != 0)
+    throw AgreedStop(1, refused.empty() ? elsewhere : refused);
+}
+
 RunFolder prepare_run_folder(const Config& c, const RunOptions& opt, bool uses_cache) {
   RunFolder run;
   run.dir = opt.output_dir.empty() ? c.output_dir : opt.output_dir;
@@ -65,8 +71,7 @@ RunFolder prepare_run_folder(const Config& c, const RunOptions& opt, bool uses_c
       refused = e.what();
     }
   }
-  if (group && group->size() > 1 && group->max_over_ranks(refused.empty() ? 0 : 1) != 0)
-    throw AgreedStop(1, refused.empty() ? "stopped: rank 0 could not lock the run folder" : refused);
+  stop_alike_if_refused(group, refused, "stopped: rank 0 could not lock the run folder");
   if (!is_root(group)) return run;
   // Under the locks no other run writes here: a temporary file of a process that is gone is debris.
   remove_stale_temporaries(run.dir.string());

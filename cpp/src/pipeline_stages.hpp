@@ -27,6 +27,12 @@ namespace cgopt::detail {
 /// "" for none).
 std::string transitions_cache_path(const Config& c, const std::filesystem::path& dir);
 
+/// In a distributed run, throws AgreedStop(1) on every rank if any rank's `refused` is not empty:
+/// with the rank's own message, or `elsewhere` on a rank that found nothing wrong (collective).
+/// Nothing for one process (which throws its error itself).
+void stop_alike_if_refused(const ProcessGroup* group, const std::string& refused,
+                           const std::string& elsewhere);
+
 /// A run folder being written, and the locks (file_lock.hpp) that keep other runs out of it until
 /// the run ends.
 struct RunFolder {

@@ -91,12 +91,11 @@ void require_space_for_build(const std::string& cache, const std::string& checkp
       require_free_space(folder.string(), static_cast<std::uint64_t>(need),
                          "the transitions cache " + cache + " and its build checkpoint");
     } catch (const FileWriteError& e) {
-      if (!group) throw;
+      if (!group || group->size() == 1) throw;
       refused = e.what();
     }
   }
-  if (group && group->max_over_ranks(refused.empty() ? 0 : 1) != 0)
-    throw AgreedStop(1, refused.empty() ? "stopped: rank 0 found too little free disk space" : refused);
+  stop_alike_if_refused(group, refused, "stopped: rank 0 found too little free disk space");
 }
 
 /// What a distributed build's ranks did, on rank 0: summary["transitions"]["ranks"], the summed
@@ -209,16 +208,12 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
         place == RowsPlace::kRoot && rank == 0 ? recipe.nodes : ranges[rank + 1] - ranges[rank];
     std::string refused;
     try {
-      require_memory(Transitions::bytes_for(held, recipe.columns),
-                     "the transitions of " + std::to_string(held) + " nodes x " +
-                         std::to_string(recipe.columns) + " actions (49 bytes per row)");
+      Transitions::require_memory_for(held, recipe.columns);
     } catch (const OutOfMemory& e) {
-      if (!group) throw;
+      if (!group || group->size() == 1) throw;
       refused = e.what();
     }
-    if (group && group->max_over_ranks(refused.empty() ? 0 : 1) != 0)
-      throw AgreedStop(
-          1, refused.empty() ? "stopped: another rank has too little memory for its rows" : refused);
+    stop_alike_if_refused(group, refused, "stopped: another rank has too little memory for its rows");
   }
   Transitions T;
   bool loaded = false;

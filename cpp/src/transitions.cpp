@@ -270,12 +270,20 @@ double Transitions::bytes_for(std::int64_t nodes, int actions) {
   return static_cast<double>(nodes) * static_cast<double>(actions) * static_cast<double>(kRowBytes);
 }
 
+namespace {
+std::string rows_text(std::int64_t nodes, int actions) {
+  return detail::cat("the transitions of ", nodes, " nodes x ", actions, " actions (", kRowBytes,
+                     " bytes per row)");
+}
+}  // namespace
+
+void Transitions::require_memory_for(std::int64_t nodes, int actions) {
+  require_memory(bytes_for(nodes, actions), rows_text(nodes, actions));
+}
+
 void Transitions::resize(std::int64_t nodes, int actions, std::int64_t first, std::int64_t end) {
   check_node_range(nodes, actions, first, end);
-  const double bytes = bytes_for(end - first, actions);
-  const std::string what = detail::cat("the transitions of ", end - first, " nodes x ", actions, " actions (",
-                                       kRowBytes, " bytes per row)");
-  require_memory(bytes, what);
+  require_memory_for(end - first, actions);
   num_nodes = nodes;
   num_actions = actions;
   first_node = first;
@@ -289,7 +297,8 @@ void Transitions::resize(std::int64_t nodes, int actions, std::int64_t first, st
     outcome.assign(rows, 0);
   } catch (const std::bad_alloc&) {
     *this = Transitions{};
-    throw OutOfMemory(out_of_memory_message(bytes, what));
+    throw OutOfMemory(
+        out_of_memory_message(bytes_for(end - first, actions), rows_text(end - first, actions)));
   }
 }
 

@@ -62,6 +62,9 @@ struct Transitions {
   void resize(std::int64_t nodes, int actions, std::int64_t first, std::int64_t end);
   /// Bytes the rows of `nodes` nodes x `actions` actions take in memory (49 per row; as in a file).
   static double bytes_for(std::int64_t nodes, int actions);
+  /// Throws OutOfMemory ("the transitions of N nodes x A actions (49 bytes per row) needs ...")
+  /// unless those rows fit in this process's memory (memory_budget.hpp).
+  static void require_memory_for(std::int64_t nodes, int actions);
   /// The length of the file save() writes [bytes].
   std::uint64_t file_bytes() const;
   /// Bytes held by the arrays.
