@@ -210,8 +210,11 @@ Transitions obtain_transitions(const Config& c, const TransitionsRecipe& recipe,
     try {
       Transitions::require_memory_for(held, recipe.columns);
     } catch (const OutOfMemory& e) {
-      if (!group || group->size() == 1) throw;
-      refused = e.what();
+      const std::string what = std::string(e.what()) +
+                               " (the nodes are the product of the [mesh] counts, the actions those of "
+                               "[actions], times [stochastic] samples on stochastic terrain)";
+      if (!group || group->size() == 1) throw OutOfMemory(what);
+      refused = what;
     }
     stop_alike_if_refused(group, refused, "stopped: another rank has too little memory for its rows");
   }

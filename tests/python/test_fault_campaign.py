@@ -434,6 +434,7 @@ def test_a_mesh_needing_terabytes_is_refused_with_the_memory_it_needs(tmp_path):
         "the transitions of 2000000000 nodes x 21 actions (49 bytes per row) needs 2.06 TB of memory"
         in r.stderr
     )
+    assert "(the nodes are the product of the [mesh] counts" in r.stderr  # what to change
     assert "bad_alloc" not in r.stderr
 
 
