@@ -7,10 +7,13 @@
 #include <memory>
 #include <new>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include <omp.h>
 #include <sys/mman.h>  // madvise
+
+#include "cgopt/memory_budget.hpp"
 
 namespace cgopt {
 
@@ -105,6 +108,11 @@ LiveRows pack_live_rows(const Transitions& T, int threads) {
   }
   for (std::int64_t k = 0; k < n; ++k) L.begin[k + 1] += L.begin[k];
   const auto live = static_cast<std::size_t>(L.begin[n]);
+  // The packed copy of the live rows: checked before it is allocated (memory_budget.hpp).
+  constexpr double kPackedRowBytes =
+      sizeof(std::int32_t) + kSimplexVertices * (sizeof(std::int32_t) + sizeof(float)) + sizeof(double);
+  require_memory(static_cast<double>(live) * kPackedRowBytes,
+                 "value iteration's packed copy of " + std::to_string(live) + " live rows (52 bytes each)");
   L.action.resize(live);
   L.successor.resize(kSimplexVertices * live);
   L.weight.resize(kSimplexVertices * live);
