@@ -13,7 +13,7 @@
 #include <omp.h>
 #include <sys/mman.h>  // madvise
 
-#include "cgopt/memory_budget.hpp"
+#include "cgopt/core/memory_budget.hpp"
 
 namespace cgopt {
 
