@@ -1,7 +1,7 @@
 """Transitions, solutions and trials for the studies: one place that builds, caches, solves and walks.
 
 Transitions come from a :class:`TransitionsStore`, which follows ``cg_solve``'s cache semantics
-(``obtain_transitions`` in cpp/src/pipeline.cpp, docs/cg_solve.md) per file, in a folder holding one
+(``obtain_transitions`` in cpp/src/job/pipeline_transitions.cpp, docs/cg_solve.md) per file, in a folder holding one
 file per configuration:
 
 - the file of a configuration is ``<folder>/<first 20 hex digits of sha1(identity)>.trn``, where

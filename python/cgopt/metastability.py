@@ -13,7 +13,7 @@ and 1 - sum_s' Q[s, s'] the probability that it falls (or leaves the mesh). Then
 - mixing time: 1 / ln(lambda_2 / |lambda_3|) steps, the e-folding time of the transient
   toward the quasi-stationary distribution.
 
-The numerics are the C++ core's (cpp/include/cgopt/stochastic_mdp.hpp and first_passage.hpp: the
+The numerics are the C++ core's (cpp/include/cgopt/mdp/stochastic/stochastic_mdp.hpp and first_passage.hpp: the
 merged rows, policy iteration, sparse LU, inverse and deflated power iteration), the same code
 cg_solve runs for ``[terrain] type = stochastic``; this module names them for analysis and
 bundles them (``analyse``, ``MfptAnalysis``, ``MonteCarlo``). Matrices are scipy.sparse csr_matrix.
