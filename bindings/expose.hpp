@@ -12,4 +12,5 @@ void expose_analysis(pybind11::module_& m);
 void expose_footstep(pybind11::module_& m);
 void expose_stochastic(pybind11::module_& m);
 void expose_vocabulary(pybind11::module_& m);
+void expose_cache(pybind11::module_& m);
 }  // namespace cgopt::python

@@ -18,4 +18,5 @@ PYBIND11_MODULE(_core, m) {
   cgopt::python::expose_footstep(m);
   cgopt::python::expose_stochastic(m);
   cgopt::python::expose_vocabulary(m);
+  cgopt::python::expose_cache(m);
 }

@@ -9,7 +9,7 @@ toe-off 2 kg m/s, flat ground, rtol 1e-11. Takes about a second.
 
   .venv/bin/python scripts/toe_only_fixed_points.py      # writes docs/data/gaits/toe_only_fixed_points.json
 
-tests/python/test_model_options.py recomputes it and compares with the committed file.
+tests/python/model/test_model_options.py recomputes it and compares with the committed file.
 """
 
 from __future__ import annotations

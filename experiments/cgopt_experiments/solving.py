@@ -1,25 +1,18 @@
 """Transitions, solutions and trials for the studies: one place that builds, caches, solves and walks.
 
-Transitions come from a :class:`TransitionsStore`, which follows ``cg_solve``'s cache semantics
-(``obtain_transitions`` in cpp/src/job/pipeline_transitions.cpp, docs/cg_solve.md) per file, in a folder holding one
-file per configuration:
-
-- the file of a configuration is ``<folder>/<first 20 hex digits of sha1(identity)>.trn``, where
-  ``identity`` is ``cgopt.transitions_identity`` (everything the rows depend on, cgopt's version
-  included);
-- an existing file is loaded only if its identity matches exactly and it is intact
-  (``Transitions.load(path, identity)``); a mismatching, truncated or corrupted file raises
-  ``TransitionsFileError`` and is rebuilt, never used; after a load a stale checkpoint is removed;
-- a build keeps its checkpoint in ``<file>.partial`` (build_checkpoint.hpp): an interrupted build
-  resumes from it with a bit-identical result; the file is written atomically when the build ends.
-  (The Python binding deletes the checkpoint when the build completes, just before the file is
-  saved; the pipeline deletes it just after.)
+Transitions come from a :class:`TransitionsStore`: a folder holding one cache file per
+configuration, ``<folder>/<first 20 hex digits of sha1(identity)>.trn`` (``identity`` is
+``cgopt.transitions_identity``: everything the rows depend on, cgopt's version included). Each file
+is loaded or built by ``cgopt.obtain_transitions``, the C++ cache that ``cg_solve``'s build stage
+uses (cpp/include/cgopt/job/transitions_cache.hpp): a file is used only if its identity matches
+and it is intact, else it is rebuilt; a build keeps its checkpoint in ``<file>.partial`` and
+resumes from it bit-identically; the memory and disk are checked first and the file is locked.
 
 Besides the folder, a store keeps the most recently used transitions in memory, up to a byte budget,
 so that studies of one run that need the same transitions (the strategies, interpolation, one-step
 and ledger studies share several) build them once even without a folder.
 
-Every number comes from the core (``build_transitions``, ``value_iteration``, ``run_trial``,
+Every number comes from the core (``obtain_transitions``, ``value_iteration``, ``run_trial``,
 ``trial_metrics``); this module only chooses what to call.
 """
 
@@ -27,7 +20,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
 import time
 from collections import OrderedDict
 from collections.abc import Callable
@@ -63,8 +55,8 @@ class Obtained:
 
 
 class TransitionsStore:
-    """Transitions by identity: from memory, else from a cache folder (cg_solve's semantics, see the
-    module's docstring), else built and kept.
+    """Transitions by identity: from memory, else from a cache folder's file or built
+    (``cgopt.obtain_transitions``, see the module's docstring).
 
     folder: the cache folder (None: no files). memory_bytes: how many bytes of transitions to keep
     in memory between requests (the least recently used are dropped first; 0: none). threads: the
@@ -102,9 +94,9 @@ class TransitionsStore:
         if T is not None:
             self._memory.move_to_end(identity)
         else:
-            T, source = self._from_folder(identity)
-        if T is None:
-            T, source = self._build(model, control, terrain, spec, actions, simulator, identity)
+            T, source = self._from_folder_or_built(
+                model, control, terrain, spec, actions, simulator, identity
+            )
         self._remember(identity, T)
         self.requests.append(
             Obtained(
@@ -113,40 +105,22 @@ class TransitionsStore:
         )
         return T
 
-    def _from_folder(self, identity: str):
+    def _from_folder_or_built(self, model, control, terrain, spec, actions, simulator, identity: str):
         path = self.path_of(identity)
-        if path is None or not path.exists():
-            return None, ""
-        try:
-            T = cgopt.Transitions.load(str(path), identity)
-        except cgopt.TransitionsFileError as e:  # mismatching or damaged: rebuilt, never used
-            self.log(f"transitions: cache {path.name} not used ({e}), rebuilding")
-            return None, ""
-        _remove(Path(str(path) + ".partial"))  # a stale checkpoint of a finished build
-        return T, "cache"
-
-    def _build(self, model, control, terrain, spec, actions, simulator, identity: str):
-        path = self.path_of(identity)
-        report = cgopt.BuildReport()
-        checkpoint = None
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
-            checkpoint = str(path) + ".partial"
-        T = cgopt.build_transitions(
+        T, info = cgopt.obtain_transitions(
             model,
             control,
             terrain,
             spec,
             actions,
             simulator=simulator,
+            cache=path,
             threads=self.threads,
-            checkpoint=checkpoint,
-            report=report,
-            log=(lambda m: self.log(f"transitions: {m}")) if checkpoint else None,
+            log=self.log,
         )
-        if path is not None:
-            T.save(str(path))
-        return T, "resumed" if report.resumed_nodes > 0 else "built"
+        return T, info["source"]
 
     def _remember(self, identity: str, T) -> None:
         if self.memory_bytes <= 0:
@@ -161,13 +135,6 @@ class TransitionsStore:
     def forget(self) -> None:
         """Drop the transitions held in memory."""
         self._memory.clear()
-
-
-def _remove(path: Path) -> None:
-    try:
-        os.remove(path)
-    except FileNotFoundError:
-        pass
 
 
 @dataclass
@@ -256,7 +223,7 @@ def controller(s: Solved, label: str):
     if label not in CONTROLLER_KIND:
         raise ValueError(f"unknown controller {label!r}; allowed: {', '.join(CONTROLLER_KIND)}")
     kind = CONTROLLER_KIND[label]
-    if kind == "value_lookahead":
+    if kind == cgopt.ControllerKind.value_lookahead:
         return cgopt.value_lookahead_controller(s.sim, s.table)
     return cgopt.policy_controller(s.model, s.terrain, s.table, kind)
 

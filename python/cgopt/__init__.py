@@ -85,6 +85,7 @@ from ._core import (  # noqa: F401
     mass_matrix,
     n_step_planner,
     node_ground_behind,
+    obtain_transitions,
     one_step_planner,
     paper_one_step_sequence,
     policy_actions,

@@ -130,7 +130,7 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   if (opt.build || policy_needed) {  // the transitions are freed before the trial
     // A distributed run keeps each rank's rows where they were built, unless an in-process
     // solver needs them all on rank 0.
-    const auto place = petsc || !policy_needed ? detail::RowsPlace::kRanks : detail::RowsPlace::kRoot;
+    const auto place = petsc || !policy_needed ? RowsPlace::kRanks : RowsPlace::kRoot;
     const Transitions T = detail::transitions_stage(c, terrain, opt, dir, log, summary, opt.build, place);
     // Rank 0 alone runs the later stages, but every rank takes part in a PETSc solve.
     if (!is_root(opt.processes.get()) && !(petsc && policy_needed)) return "";

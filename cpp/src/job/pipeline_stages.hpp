@@ -17,6 +17,7 @@
 #include "cgopt/core/file_lock.hpp"
 #include "cgopt/job/config.hpp"
 #include "cgopt/job/pipeline.hpp"
+#include "cgopt/job/transitions_cache.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
 #include "cgopt/mdp/transitions.hpp"
 #include "cgopt/terrain/terrain.hpp"
@@ -50,26 +51,9 @@ struct RunFolder {
 /// folder as its [output] dir, so that running it writes here again.
 RunFolder prepare_run_folder(const Config& c, const RunOptions& opt, bool uses_cache = true);
 
-/// What the build stage builds: the transitions' identity (the cache's key), its nodes and
-/// columns per node (for progress and messages), and the builder.
-struct TransitionsRecipe {
-  std::string identity;
-  std::int64_t nodes = 0;
-  int columns = 0;
-  std::function<Transitions(const BuildOptions&)> build;
-};
-
-/// Where a distributed run (RunOptions::processes) wants the rows after the build stage. One
-/// process gets every row either way.
-enum class RowsPlace {
-  kRoot,   ///< every row on rank 0, none elsewhere: in-process solvers and analyses
-  kRanks,  ///< each rank its block (partition_nodes): a PETSc solve, or a build alone
-};
-
-/// Build: the transitions from the cache when its identity matches, else built (only if
-/// `may_build`; else std::runtime_error) with a checkpoint and cached (one file, or in a
-/// distributed run a shard per rank and a manifest). Returns the rows `place` asks for.
-/// summary["transitions"]: where they came from, timings, size and outcome counts of every row.
+/// Build: obtain_transitions (transitions_cache.hpp) with the configured cache. Returns the rows
+/// `place` asks for. summary["transitions"]: where they came from, timings, size and outcome
+/// counts of every row.
 Transitions transitions_stage(const Config& c, const TransitionsRecipe& recipe, const RunOptions& opt,
                               const std::filesystem::path& dir, std::ostream& log, nlohmann::json& summary,
                               bool may_build, RowsPlace place);

@@ -19,7 +19,7 @@ import pytest
 from cgopt_experiments import cli, paper
 from cgopt_experiments.tables import markdown_table, read_table
 
-DOCS = Path(__file__).resolve().parents[2] / "docs"
+DOCS = Path(__file__).resolve().parents[3] / "docs"
 CONVENTION_KEYS = ("toe_extension", "toe_off")
 
 

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 import cgopt
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def test_version_matches_pyproject():

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 _spec = importlib.util.spec_from_file_location(
-    "equal_error", Path(__file__).resolve().parents[2] / "bench" / "equal_error.py"
+    "equal_error", Path(__file__).resolve().parents[3] / "bench" / "equal_error.py"
 )
 equal_error = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(equal_error)

@@ -249,7 +249,7 @@ def test_marked_tables_are_replaced_and_the_prose_kept():
 def test_every_marked_table_of_results_md_has_a_renderer():
     from cgopt_experiments import paper, paper_tables
 
-    text = (Path(__file__).resolve().parents[2] / "docs" / "results.md").read_text()
+    text = (Path(__file__).resolve().parents[3] / "docs" / "results.md").read_text()
     names = ex.tables.marked_names(text)
     assert sorted(names) == sorted(paper_tables.RENDERERS)
     assert {paper_tables.SECTION_OF[n] for n in names} <= set(paper.SECTIONS)
@@ -260,7 +260,7 @@ def test_paper_quick_subset_writes_the_same_tables_twice(tmp_path):
     # docs/results.md (which keeps its prose: only the marked tables change).
     from cgopt_experiments import cli
 
-    page = (Path(__file__).resolve().parents[2] / "docs" / "results.md").read_text()
+    page = (Path(__file__).resolve().parents[3] / "docs" / "results.md").read_text()
     written = {}
     for name in ("a", "b"):
         docs = tmp_path / name / "docs"

@@ -53,7 +53,7 @@ def _scipy_reference():
     import sys
     from pathlib import Path
 
-    bench = str(Path(__file__).resolve().parents[2] / "bench")
+    bench = str(Path(__file__).resolve().parents[3] / "bench")
     sys.path.insert(0, bench)
     try:
         import scipy_reference

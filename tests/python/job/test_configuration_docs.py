@@ -5,7 +5,7 @@ from pathlib import Path
 
 import cgopt
 
-DOC = Path(__file__).resolve().parents[2] / "docs" / "configuration.md"
+DOC = Path(__file__).resolve().parents[3] / "docs" / "configuration.md"
 
 
 def test_the_configuration_reference_is_current():

@@ -169,7 +169,7 @@ def test_the_toe_off_only_cycle_has_the_unstable_neighbour_the_docs_cite():
     # with the script that wrote the file; the committed numbers must still be what it gives.
     import sys
 
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]
     sys.path.insert(0, str(root / "scripts"))
     try:
         import toe_only_fixed_points
