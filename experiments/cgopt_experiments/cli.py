@@ -15,8 +15,8 @@
     every study: [--toe-extension at_vertical|when_clear] [--toe-off sequential|simultaneous|unchecked]
 
 `paper` runs every study of docs/results.md as documented there (both toe conventions, the paper's
-140x15x14x14 mesh where it says so, the scan's and toe-off models' own meshes; python/cgopt/
-experiments/paper.py lists the runs) into --out (runs/paper), then rewrites docs/data/<section>/,
+140x15x14x14 mesh where it says so, the scan's and toe-off models' own meshes;
+experiments/cgopt_experiments/paper.py lists the runs) into --out (runs/paper), then rewrites docs/data/<section>/,
 the figures of docs/figures/ and the tables between the `<!-- cgopt-experiments:... -->` markers
 of docs/results.md from the results (--docs, default docs; with --quick, <out>/docs). Transitions
 are shared between the studies in memory (--memory-gb), and kept in --cache DIR if given.

@@ -1,4 +1,4 @@
-// What a transition row is (transitions.hpp, DESIGN.md "One transition"): for node k and action a,
+// What a transition row is (transitions.hpp, docs/transitions.md): for node k and action a,
 // the step StepSimulator::step takes from the node's post-collision state under a; its reward the
 // distance that step walked; its successors and weights the barycentric interpolation of where it
 // lands; its outcome the step's failure, kLeftMesh or kInvalidNode. Recomputed here row by row

@@ -1,4 +1,4 @@
-"""The fault campaign of issue 29 (docs/robustness.md, "The fault campaign"): two runs into one run
+"""The fault campaign (docs/robustness.md, "The fault campaign"): two runs into one run
 folder or one cache, full disks and failed writes, duplicate INI keys, exit codes, the resolved
 configuration's folder, NaN coordinates, allocations beyond the memory limit and the first
 checkpoint. Each test reproduces its fault (memory limits with setrlimit in a subprocess, a full
