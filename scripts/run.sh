@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: set up (if needed), run cg_solve on the default configuration (or on the arguments
 # given, which are cg_solve's), then draw the run folder's figures with cgopt-plot-run: footholds.png,
-# states.png, value_slice.png, policy_slice.png. --gif (or CGOPT_GIF=1) adds walker.gif;
+# states.png, value_slice.png, policy_slice.png, walking_slice.png. --gif (or CGOPT_GIF=1) adds walker.gif;
 # --no-figures (or CGOPT_NO_FIGURES=1) skips the figures. Exit status: cg_solve's, else the figures'.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -125,6 +125,8 @@ from .plots import (  # noqa: F401
     plot_footholds,
     plot_policy_slice,
     plot_value_slice,
+    plot_walk,
+    plot_walking_slice,
 )
 from .run_folder import RunFolder, load_config, load_run, plot_run, run  # noqa: F401
 from .terrain_plot import plot_terrain, save_terrain_plot, terrain_figure  # noqa: F401

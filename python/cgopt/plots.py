@@ -169,6 +169,81 @@ def plot_footholds(
     return fig
 
 
+def plot_walk(terrain, trial_or_footholds, ax=None, title: str | None = None, markersize: float = 30.0):
+    """The walk on its terrain: the ground profile under the footholds, the footholds coloured by step
+    number (earliest dark, a colour bar), in true units.
+
+    Upper panel: the whole walk, absolute x. Lower panel: one terrain period with every foothold
+    wrapped into it (x mod period), so that the places the walker returns to lap after lap stand
+    out. Both panels share one height axis in metres; its label states the vertical exaggeration
+    the panel's shape imposes (heights drawn k times their horizontal scale).
+    trial_or_footholds: as in :func:`plot_footholds`. ax: None (a new figure) or a pair of Axes.
+    Returns the Figure.
+    """
+    x = _footholds_of(terrain, trial_or_footholds)
+    if ax is None:
+        fig = _new_figure(10.0, 5.6)
+        fig.set_layout_engine("constrained")  # the shared colour bar beside both panels
+        walk_ax, lap_ax = fig.subplots(2, 1)
+    else:
+        walk_ax, lap_ax = ax
+        fig = walk_ax.figure
+    period = terrain.period
+    steps = np.arange(len(x))
+    colours = {"c": steps, "cmap": "viridis", "vmin": 0, "vmax": max(len(x) - 1, 1), "s": markersize}
+    if len(x):
+        begin, end = float(x.min()) - 0.5, float(x.max()) + 0.5
+    else:
+        begin, end = 0.0, period
+    _draw_terrain(terrain, periods=(end - begin) / period, x_begin=begin, ax=walk_ax, legend=False)
+    walk_ax.scatter(x, terrain.height(x), zorder=5, edgecolors="k", linewidths=0.3, **colours)
+    walk_ax.set_title(title if title else f"the walk: {len(x)} footholds over {end - begin - 1.0:.1f} m")
+    _draw_terrain(terrain, periods=1.0, x_begin=0.0, ax=lap_ax, legend=True)
+    phase = np.asarray(terrain.wrap(x), dtype=float).reshape(-1)
+    dots = lap_ax.scatter(phase, terrain.height(phase), zorder=5, edgecolors="k", linewidths=0.3, **colours)
+    lap_ax.set_title(f"every foothold in one terrain period (x mod {period:g} m)", fontsize="medium")
+    lap_ax.set_xlabel(f"x mod {period:g} m [m]")
+    lo = min(walk_ax.get_ylim()[0], lap_ax.get_ylim()[0])
+    hi = max(walk_ax.get_ylim()[1], lap_ax.get_ylim()[1])
+    for a in (walk_ax, lap_ax):
+        a.set_ylim(lo, hi)
+    fig.colorbar(dots, ax=[walk_ax, lap_ax], label="step number", pad=0.01)
+    fig.canvas.draw()  # the axes' final shapes, for their exaggeration
+    for a in (walk_ax, lap_ax):
+        box = a.get_window_extent()
+        (x0, x1), (y0, y1) = a.get_xlim(), a.get_ylim()
+        k = (box.height / (y1 - y0)) / (box.width / (x1 - x0))  # pixels per metre, up over across
+        a.set_ylabel(f"height [m]\n(heights ×{k:.0f})" if k >= 1.5 else "height [m]")
+    return fig
+
+
+def plot_walking_slice(
+    spec, walking, dims=(0, 1), fixed=None, ax=None, terrain=None, title: str | None = None, marks=None
+):
+    """A 2-D slice of the walking set: the nodes from which the policy never reaches the fall state on
+    the discretized dynamics (``cgopt.walking_set``, run folders' walking.npy).
+
+    walking: bool per node. dims, fixed, terrain, marks: as in :func:`plot_value_slice`. Returns the
+    Figure.
+    """
+    from matplotlib.colors import ListedColormap
+
+    walking = np.asarray(walking, dtype=bool).reshape(-1)
+    if walking.size != spec.num_nodes:
+        raise ValueError(f"walking has {walking.size} entries, the mesh has {spec.num_nodes} nodes")
+    nodes, xa, xb, fixed_coords = _slice(spec, dims, fixed)
+    fig, ax = _figure_and_axes(ax, 7.0, 4.5)
+    colours = ("0.85", "tab:green")
+    ax.pcolormesh(
+        xa, xb, walking[nodes].astype(float), shading="nearest", cmap=ListedColormap(colours), vmin=0, vmax=1
+    )
+    inside = int(walking[nodes].sum())
+    ax.fill([], [], color=colours[1], label=f"walking set ({inside} of {nodes.size} nodes here)")
+    ax.fill([], [], color=colours[0], label="reaches the fall state")
+    _label_slice(ax, dims, fixed_coords, title, terrain, marks)
+    return fig
+
+
 # ---------------------------------------------------------------------------------------------
 # Dynamic states
 
@@ -356,6 +431,7 @@ def plot_value_slice(
     terrain=None,
     title: str | None = None,
     cmap: str = "viridis",
+    marks=None,
 ):
     """A 2-D slice of the value function J over the mesh (paper, Section II-B).
 
@@ -363,7 +439,8 @@ def plot_value_slice(
     dims: the two free dimensions (0 X1m, 1 X2m, 2 X3m = dtheta1, 3 X4m = dtheta2), first along x.
     fixed: the values of the other two ({dim: value}), snapped to the nearest node; default the
     middle. terrain: if given and X1m is a free dimension, its gaps are marked along that axis.
-    Returns the Figure.
+    marks: None, or (a, b) coordinate arrays of points to circle in red (a trial's steps, say; labelled
+    "trial steps"). Returns the Figure.
     """
     values = np.asarray(values, dtype=float).reshape(-1)
     if values.size != spec.num_nodes:
@@ -372,7 +449,7 @@ def plot_value_slice(
     fig, ax = _figure_and_axes(ax, 7.0, 4.5)
     mesh = ax.pcolormesh(xa, xb, values[nodes], shading="nearest", cmap=cmap)
     fig.colorbar(mesh, ax=ax, label="value J [m]")
-    _label_slice(ax, dims, fixed_coords, title, terrain)
+    _label_slice(ax, dims, fixed_coords, title, terrain, marks)
     return fig
 
 
@@ -387,12 +464,13 @@ def plot_policy_slice(
     terrain=None,
     title: str | None = None,
     cmap: str = "viridis",
+    marks=None,
 ):
     """A 2-D slice of the policy: the alpha_des [deg] each node commands.
 
     policy: action index per node (``Solution.policy``); actions: the ActionSet it indexes.
     values: J per node, optional: nodes with J = 0 (every action falls; their action is only the
-    tie-break) are drawn grey. dims, fixed, terrain: as in plot_value_slice. Returns the Figure.
+    tie-break) are drawn grey. dims, fixed, terrain, marks: as in plot_value_slice. Returns the Figure.
     """
     policy = np.asarray(policy).reshape(-1)
     if policy.size != spec.num_nodes:
@@ -416,7 +494,7 @@ def plot_policy_slice(
         vmax=alpha_deg.max(),
     )
     fig.colorbar(mesh, ax=ax, label=r"$\alpha_{des}$ [deg]")
-    _label_slice(ax, dims, fixed_coords, title, terrain)
+    _label_slice(ax, dims, fixed_coords, title, terrain, marks)
     if values is not None:
         ax.text(
             0.99,
@@ -430,8 +508,13 @@ def plot_policy_slice(
     return fig
 
 
-def _label_slice(ax, dims, fixed_coords, title, terrain):
+def _label_slice(ax, dims, fixed_coords, title, terrain, marks=None):
     a, b = dims
+    if marks is not None:
+        ma, mb = (np.asarray(m, dtype=float).reshape(-1) for m in marks)
+        ax.plot(ma, mb, "o", mfc="none", mec="red", ms=5, linestyle="none", label="trial steps")
+    if ax.get_legend_handles_labels()[1]:
+        ax.legend(loc="upper left", fontsize="small", framealpha=0.8)
     ax.set_xlabel(MESH_LABELS[a])
     ax.set_ylabel(MESH_LABELS[b])
     ax.set_title(title if title else _slice_title(dims, fixed_coords), fontsize="medium")

@@ -4,8 +4,9 @@ The same INI file drives ``cg_solve`` and :func:`run`; both call the C++ pipelin
 (``cgopt._core.run_config``), so the same configuration gives the same files.
 
 ``cgopt-plot-run RUN_DIR [--gif]`` (:func:`main`; scripts/run.sh calls it after cg_solve) draws a
-run folder's figures into it: footholds.png, states.png (the trial's dynamic states), the value and
-policy slices when the run solved, and walker.gif with --gif; for [terrain] type = stochastic,
+run folder's figures into it: footholds.png (the walk on its terrain), states.png (the trial's dynamic
+states), the value, policy and walking-set slices at the trial's most visited (X3m, X4m) when the run
+solved, and walker.gif with --gif; for [terrain] type = stochastic,
 qsd.png (the policy's quasi-stationary distribution) and walks.png (the walks' survival against the
 chain's prediction).
 """
@@ -148,8 +149,8 @@ def replay_trial(run: RunFolder | str | Path):
 def plot_run(
     run: RunFolder | str | Path, out_dir=None, states: bool = False, gif: bool = False
 ) -> list[Path]:
-    """The standard figures of a run folder as PNGs: footholds, and the value and policy slices when
-    the run solved; with states, the trial's dynamic states (states.png, the first 10 s); with gif,
+    """The standard figures of a run folder as PNGs: the walk on its terrain (footholds.png), and the
+    value, policy and walking-set slices when the run solved; with states, the trial's dynamic states (states.png, the first 10 s); with gif,
     an animation of the walker (walker.gif, the first 15 s at 10 frames per second). Both replay the
     trial (:func:`replay_trial`)."""
     from . import plots
@@ -161,19 +162,11 @@ def plot_run(
         return _plot_stochastic_run(run, out)
     written = []
     if run.steps:
-        fig = plots.plot_footholds(run.terrain, run.footholds(), title="footholds")
+        fig = plots.plot_walk(run.terrain, run.footholds(), title=_walk_title(run))
         written.append(out / "footholds.png")
         fig.savefig(written[-1], dpi=100)
     if run.value is not None:
-        spec = run.config.mesh
-        fig = plots.plot_value_slice(spec, run.value, dims=(0, 1), terrain=run.terrain)
-        written.append(out / "value_slice.png")
-        fig.savefig(written[-1], dpi=100)
-        fig = plots.plot_policy_slice(
-            spec, run.policy, run.config.actions, dims=(0, 1), values=run.value, terrain=run.terrain
-        )
-        written.append(out / "policy_slice.png")
-        fig.savefig(written[-1], dpi=100)
+        written += _plot_slices(run, out, plots)
     if run.steps and (states or gif):
         trial = replay_trial(run)
         if states:
@@ -189,6 +182,81 @@ def plot_run(
             plots.animate_walker(
                 run.config.model, run.terrain, trial, written[-1], fps=10, max_frames=150, dpi=60
             )
+    return written
+
+
+@dataclass
+class VisitedVelocities:
+    """The (X3m, X4m) mesh node pair a trial's steps start nearest to most often."""
+
+    dtheta1: float  #: X3m of the pair [rad/s]
+    dtheta2: float  #: X4m of the pair [rad/s]
+    steps: np.ndarray  #: per trial step: its start is nearest to this pair (bool)
+
+
+def most_visited_velocities(run: RunFolder) -> VisitedVelocities | None:
+    """The (X3m, X4m) node pair that the most trial steps start nearest to (each step's start state
+    from steps.csv, snapped to its nearest mesh node by the C++ Mesh); None without steps."""
+    if not run.steps or len(run.steps["x"]) == 0:
+        return None
+    spec = run.config.mesh
+    mesh = _core.Mesh(spec)
+    x1 = np.asarray(run.terrain.wrap(run.steps["x"]), dtype=float).reshape(-1)
+    points = np.column_stack([x1, run.steps["x2"], run.steps["dtheta1"], run.steps["dtheta2"]])
+    nodes = np.array([mesh.nearest_node([float(v) for v in p]) for p in points])
+    inside = nodes >= 0
+    if not inside.any():
+        return None
+    shape = tuple(reversed(list(spec.count)))  # node = i0 + n0 (i1 + n1 (i2 + n2 i3))
+    i3, i2, _, _ = np.unravel_index(nodes[inside], shape)
+    pairs, counts = np.unique(np.column_stack([i2, i3]), axis=0, return_counts=True)
+    best = pairs[np.argmax(counts)]  # ties: the lowest (i2, i3)
+    node = int(np.ravel_multi_index((best[1], best[0], 0, 0), shape))
+    coords = mesh.node_coords(np.array([node], dtype=np.int64))[0]
+    on_pair = np.zeros(len(nodes), dtype=bool)
+    on_pair[np.flatnonzero(inside)[(i2 == best[0]) & (i3 == best[1])]] = True
+    return VisitedVelocities(float(coords[2]), float(coords[3]), on_pair)
+
+
+def _walk_title(run: RunFolder) -> str:
+    t = run.summary.get("trial", {})
+    verdict = f"fell ({t.get('failure')})" if t.get("fell") else "did not fall"
+    return (
+        f"{t.get('controller', 'trial')}: {t.get('time', 0.0):.1f} s, {t.get('steps', 0)} steps, "
+        f"{t.get('distance', 0.0):.1f} m, {verdict}"
+    )
+
+
+def _plot_slices(run: RunFolder, out: Path, plots) -> list[Path]:
+    """value_slice.png, policy_slice.png and walking_slice.png over (X1m, X2m), at the trial's most
+    visited (X3m, X4m) (the mesh's middle without a trial), the steps that start there circled."""
+    spec, terrain = run.config.mesh, run.terrain
+    visited = most_visited_velocities(run)
+    fixed, marks, where = None, None, "at the mesh's middle (X3m, X4m)"
+    if visited is not None:
+        fixed = {2: visited.dtheta1, 3: visited.dtheta2}
+        x1 = np.asarray(terrain.wrap(run.steps["x"]), dtype=float).reshape(-1)
+        marks = (x1[visited.steps], run.steps["x2"][visited.steps])
+        where = (
+            f"at the trial's most visited (X3m, X4m) = ({visited.dtheta1:.2f}, {visited.dtheta2:.2f}) rad/s\n"
+            f"({int(visited.steps.sum())} of {len(visited.steps)} steps start nearest to it)"
+        )
+    common = {"fixed": fixed, "terrain": terrain, "marks": marks}
+    figures = {
+        "value_slice.png": plots.plot_value_slice(spec, run.value, title=f"value J {where}", **common),
+        "policy_slice.png": plots.plot_policy_slice(
+            spec, run.policy, run.config.actions, values=run.value, title=f"policy {where}", **common
+        ),
+    }
+    if run.walking is not None:
+        figures["walking_slice.png"] = plots.plot_walking_slice(
+            spec, run.walking, title=f"walking set {where}", **common
+        )
+    written = []
+    for name, fig in figures.items():
+        fig.axes[0].title.set_fontsize("small")
+        written.append(out / name)
+        fig.savefig(written[-1], dpi=100)
     return written
 
 
@@ -229,8 +297,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         prog="cgopt-plot-run",
         description="Draw a cg_solve run folder's figures into it: "
-        "footholds.png, states.png (dynamic states), value_slice.png and policy_slice.png "
-        "(when the run solved), walker.gif with --gif.",
+        "footholds.png, states.png (dynamic states), value_slice.png, policy_slice.png and "
+        "walking_slice.png (when the run solved), walker.gif with --gif.",
     )
     ap.add_argument("run", type=Path, help="the run folder, or a configuration file (its [output] dir)")
     ap.add_argument("--gif", action="store_true", help="also walker.gif (the first 15 s)")

@@ -135,6 +135,29 @@ def test_plot_footholds_into_one_axes(setup, tmp_path):
     check_png(ax.figure, tmp_path / "footholds_one.png")
 
 
+def test_plot_walk_puts_every_foothold_on_the_ground_coloured_by_step(tmp_path):
+    # On the rough preset (heights of a few cm over 7 m) a made-up walk of 30 footholds 0.5 m apart.
+    terrain = cgopt.terrain_preset("rough", 0.5).terrain
+    x = 0.3 + 0.5 * np.arange(30)
+    fig = cgopt.plot_walk(terrain, x, title="walk")
+    walk_ax, lap_ax = fig.axes[:2]
+    for ax, xs in ((walk_ax, x), (lap_ax, np.mod(x, terrain.period))):
+        (dots,) = ax.collections[-1:]
+        offsets = np.asarray(dots.get_offsets())
+        np.testing.assert_allclose(offsets[:, 0], xs, atol=1e-12)
+        np.testing.assert_allclose(offsets[:, 1], terrain.height(xs), atol=1e-12)  # on the ground
+        np.testing.assert_array_equal(dots.get_array(), np.arange(len(x)))  # coloured by step number
+        assert ax.get_ylim() == walk_ax.get_ylim() == lap_ax.get_ylim()  # one height axis
+        # The label's exaggeration is the panel's: pixels per metre upwards over pixels per metre across.
+        box = ax.get_window_extent()
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        k = (box.height / (y1 - y0)) / (box.width / (x1 - x0))
+        assert ax.get_ylabel() == f"height [m]\n(heights ×{k:.0f})"
+    assert walk_ax.get_xlim()[0] <= x[0] and walk_ax.get_xlim()[1] >= x[-1]
+    assert lap_ax.get_xlim() == (0.0, terrain.period)
+    check_png(fig, tmp_path / "walk.png")
+
+
 def test_plot_dynamic_states_draws_the_recorded_trajectory(setup, tmp_path):
     _, _, trial = setup
     traj = trial.trajectory
@@ -186,6 +209,26 @@ def test_plot_value_and_policy_slices_write_png(small_solution, tmp_path):
     check_png(fig, tmp_path / "policy.png")
     with pytest.raises(ValueError, match="nodes"):
         cgopt.plot_value_slice(spec, sol.value[:-1])
+
+
+def test_plot_walking_slice_shows_the_walking_set_and_marks(small_solution, tmp_path):
+    terrain, spec, actions, sol = small_solution
+    walking = np.zeros(spec.num_nodes, dtype=bool)
+    walking[::3] = True
+    marks = ([1.0, 2.0], [-0.5, -0.4])
+    fig = cgopt.plot_walking_slice(spec, walking, fixed={2: -1.0, 3: 0.6}, terrain=terrain, marks=marks)
+    ax = fig.axes[0]
+    nodes, _, _, _ = cgopt.plots._slice(spec, (0, 1), {2: -1.0, 3: 0.6})
+    np.testing.assert_array_equal(
+        np.asarray(ax.collections[0].get_array()).reshape(nodes.shape), walking[nodes]
+    )
+    (circles,) = [line for line in ax.lines if line.get_label() == "trial steps"]
+    np.testing.assert_array_equal(np.asarray(circles.get_data()), np.asarray(marks))
+    labels = ax.get_legend_handles_labels()[1]
+    assert labels[0] == f"walking set ({int(walking[nodes].sum())} of {nodes.size} nodes here)"
+    check_png(fig, tmp_path / "walking.png")
+    with pytest.raises(ValueError, match="nodes"):
+        cgopt.plot_walking_slice(spec, walking[:-1])
 
 
 def test_animate_walker_writes_a_gif_with_frames(setup, tmp_path):

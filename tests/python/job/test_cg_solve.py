@@ -146,23 +146,61 @@ def test_python_front_end_gives_the_same_run(tmp_path):
     }
     assert from_shell.transitions().num_rows == 28 * 8 * 8 * 8 * 7
     pngs = cgopt.plot_run(from_shell)
-    assert [p.name for p in pngs] == ["footholds.png", "value_slice.png", "policy_slice.png"]
+    assert [p.name for p in pngs] == [
+        "footholds.png",
+        "value_slice.png",
+        "policy_slice.png",
+        "walking_slice.png",
+    ]
     # Each PNG is the figure of the run's own files: drawn again here from steps.csv (the stance
-    # toes: each step's start, and the last landing if that step completed), value.npy and
-    # policy.npy, pixel for pixel.
+    # toes: each step's start, and the last landing if that step completed), value.npy,
+    # policy.npy and walking.npy, pixel for pixel.
+    shell = tmp_path / "shell"
     steps = from_shell.steps
     footholds = (
         np.append(steps["x"], steps["x"][-1] + steps["step_length"][-1]) if steps["ok"][-1] else steps["x"]
     )
     terrain, spec = from_shell.terrain, from_shell.config.mesh
-    value, policy = np.load(tmp_path / "shell" / "value.npy"), np.load(tmp_path / "shell" / "policy.npy")
-    direct = [
-        cgopt.plots.plot_footholds(terrain, footholds, title="footholds"),
-        cgopt.plots.plot_value_slice(spec, value, dims=(0, 1), terrain=terrain),
-        cgopt.plots.plot_policy_slice(
-            spec, policy, from_shell.config.actions, dims=(0, 1), values=value, terrain=terrain
-        ),
+    value, policy = np.load(shell / "value.npy"), np.load(shell / "policy.npy")
+    walking = np.load(shell / "walking.npy").astype(bool)
+    # The slices are taken at the (X3m, X4m) node pair most steps start nearest to: on this uniform
+    # mesh, each velocity rounded to its nearest node.
+    lo, hi, n = (np.array(v, dtype=float) for v in (spec.min, spec.max, spec.count))
+    near = [
+        np.rint((steps[k] - lo[d]) / (hi[d] - lo[d]) * (n[d] - 1)).astype(int)
+        for d, k in ((2, "dtheta1"), (3, "dtheta2"))
     ]
+    pairs, counts = np.unique(np.column_stack(near), axis=0, return_counts=True)
+    best = pairs[np.argmax(counts)]
+    at = [lo[d] + best[i] * (hi[d] - lo[d]) / (n[d] - 1) for i, d in ((0, 2), (1, 3))]
+    there = (near[0] == best[0]) & (near[1] == best[1])
+    visited = cgopt.run_folder.most_visited_velocities(from_shell)
+    assert (visited.dtheta1, visited.dtheta2) == pytest.approx(at, abs=1e-12)
+    np.testing.assert_array_equal(visited.steps, there)
+    trial = from_shell.summary["trial"]
+    walk_title = (
+        f"{trial['controller']}: {trial['time']:.1f} s, {trial['steps']} steps, {trial['distance']:.1f} m, "
+        + (f"fell ({trial['failure']})" if trial["fell"] else "did not fall")
+    )
+    where = (
+        f"at the trial's most visited (X3m, X4m) = ({at[0]:.2f}, {at[1]:.2f}) rad/s\n"
+        f"({int(there.sum())} of {len(there)} steps start nearest to it)"
+    )
+    slice_args = {
+        "fixed": {2: at[0], 3: at[1]},
+        "terrain": terrain,
+        "marks": (np.mod(steps["x"], terrain.period)[there], steps["x2"][there]),
+    }
+    direct = [
+        cgopt.plots.plot_walk(terrain, footholds, title=walk_title),
+        cgopt.plots.plot_value_slice(spec, value, title=f"value J {where}", **slice_args),
+        cgopt.plots.plot_policy_slice(
+            spec, policy, from_shell.config.actions, values=value, title=f"policy {where}", **slice_args
+        ),
+        cgopt.plots.plot_walking_slice(spec, walking, title=f"walking set {where}", **slice_args),
+    ]
+    for fig in direct[1:]:
+        fig.axes[0].title.set_fontsize("small")
     for png, fig in zip(pngs, direct):
         assert_png_is_figure(png, fig, dpi=100)
 
@@ -208,12 +246,13 @@ def test_plot_run_draws_the_trial_of_a_run_folder(tmp_path, start):
         [plot_run_command(), str(tmp_path / "run")] + ["--gif"] * gif, capture_output=True, text=True
     )
     assert r.returncode == 0, r.stderr
-    names = ["footholds.png", "value_slice.png", "policy_slice.png", "states.png"] + ["walker.gif"] * gif
+    names = ["footholds.png", "value_slice.png", "policy_slice.png", "walking_slice.png", "states.png"]
+    names += ["walker.gif"] * gif
     assert [Path(line).name for line in r.stdout.split()] == names
     # The command's PNGs are the library's plot_run figures of the folder, pixel for pixel
     # (test_python_front_end_gives_the_same_run checks those against the run's files).
     again = cgopt.plot_run(tmp_path / "run", out_dir=tmp_path, states=True)
-    assert [p.name for p in again] == names[:4]
+    assert [p.name for p in again] == names[:5]
     for p in again:
         np.testing.assert_array_equal(png_pixels(tmp_path / "run" / p.name), png_pixels(p), err_msg=p.name)
     if gif:  # 10 frames per second of the trial (3 s here), the last at or before its end
