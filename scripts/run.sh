@@ -1,20 +1,22 @@
 #!/usr/bin/env bash
 # The main job: set up (if needed), run cg_solve on the default configuration (or on the arguments
 # given, which are cg_solve's), then draw the run folder's figures with cgopt-plot-run: footholds.png,
-# states.png, value_slice.png, policy_slice.png, walking_slice.png. --gif (or CGOPT_GIF=1) adds walker.gif;
-# --no-figures (or CGOPT_NO_FIGURES=1) skips the figures. Exit status: cg_solve's, else the figures'.
+# states.png, value_slice.png, policy_slice.png, walking_slice.png and walker.gif (a few seconds);
+# --no-gif (or CGOPT_GIF=0) skips the GIF, --no-figures (or CGOPT_NO_FIGURES=1) every figure.
+# Exit status: cg_solve's, else the figures'.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 figures=1
 [ "${CGOPT_NO_FIGURES:-0}" = 1 ] && figures=0
-gif=()
-[ "${CGOPT_GIF:-0}" = 1 ] && gif=(--gif)
+gif=(--gif)
+[ "${CGOPT_GIF:-1}" = 0 ] && gif=()
 args=()
 for a in "$@"; do
   case "$a" in
     --no-figures) figures=0 ;;
     --gif) gif=(--gif) ;;
+    --no-gif) gif=() ;;
     *) args+=("$a") ;;
   esac
 done

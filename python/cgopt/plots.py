@@ -677,13 +677,15 @@ def animate_walker(
     size=(6.0, 4.0),
 ):
     """Write an animated GIF of the walker (stick figure: stance leg blue, swing leg orange, point
-    masses as dots) on its terrain, following it along, with matplotlib's PillowWriter.
+    masses as dots) on its terrain, following it along; the frames are drawn on the Agg canvas and
+    written by Pillow (each reduced to 64 colours by its fast octree quantizer).
 
     trial: a TrialResult with a trajectory (``record_trajectory=True``); frames are the samples
     nearest to every ``speed / fps`` seconds of trial time (at most ``max_frames``). window: width
     of the view [m]. Returns the Figure (of the last frame).
     """
-    from matplotlib.animation import PillowWriter
+    from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
+    from PIL import Image
 
     traj = _trajectory_of(trial)
     t = np.asarray(traj["t"], dtype=float)
@@ -702,25 +704,33 @@ def animate_walker(
 
     fig = _new_figure(*size)
     ax = fig.subplots()
-    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.14, top=0.97)
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.03, top=0.97)
     leg = model.leg_length
     x_lo = float(stance_x.min()) - window
     x_hi = float(stance_x.max()) + window
     toe_heights = np.array([p[0] for p in points])
     _ground(ax, terrain, x_lo, x_hi, floor=float(toe_heights.min()) - 2.0 * leg)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("height [m]")
     ax.set_aspect("equal")
+    # No tick labels: the view moves with the walker, and redrawing its ticks was most of a frame's
+    # cost. The text gives the hip's x; a bar gives the scale.
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.add_artist(
+        AnchoredSizeBar(ax.transData, 0.5, "0.5 m", "lower right", frameon=False, size_vertical=0.01)
+    )
     walker = _WalkerFigure(ax)
     clock = ax.text(0.02, 0.95, "", transform=ax.transAxes, va="top", fontsize="small")
 
-    writer = PillowWriter(fps=fps)
-    with writer.saving(fig, str(path), dpi):
-        for k, (toe_y, p) in enumerate(points):
-            walker.show(p, toe_y, window, leg)
-            status = f"t = {frame_t[k]:5.2f} s"
-            if trial.fell and k == len(points) - 1:
-                status += f"   fell: {trial.failure}"
-            clock.set_text(status)
-            writer.grab_frame()
+    fig.set_dpi(dpi)
+    frames = []
+    for k, (toe_y, p) in enumerate(points):
+        walker.show(p, toe_y, window, leg)
+        status = f"t = {frame_t[k]:5.2f} s   hip x = {p['hip'][0]:6.2f} m"
+        if trial.fell and k == len(points) - 1:
+            status += f"   fell: {trial.failure}"
+        clock.set_text(status)
+        fig.canvas.draw()
+        rgb = Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
+        frames.append(rgb.quantize(colors=64, method=Image.Quantize.FASTOCTREE))
+    frames[0].save(str(path), save_all=True, append_images=frames[1:], duration=round(1000.0 / fps), loop=0)
     return fig

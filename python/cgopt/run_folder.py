@@ -158,6 +158,7 @@ def plot_run(
     if not isinstance(run, RunFolder):
         run = load_run(run)
     out = Path(out_dir) if out_dir is not None else run.path
+    out.mkdir(parents=True, exist_ok=True)
     if "stochastic" in run.summary:
         return _plot_stochastic_run(run, out)
     written = []

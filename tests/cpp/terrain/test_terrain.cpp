@@ -382,7 +382,7 @@ TEST(TerrainConfig, BadValuesNameTheKeyAndWhatIsAllowed) {
 
 // ------------------------------------------------------------------------------------------------
 // Heel strikes on discontinuities and narrow bumps. The walker: paper defaults, the nominal
-// flat-ground step of configs/default.ini (alpha_des = 30 deg, impulse 2), which lands at
+// flat-ground step of the 30-degree gait (alpha_des = 30 deg, impulse 2), which lands at
 // dx = 0.492 m with the toe coming down almost vertically.
 
 namespace {
