@@ -195,8 +195,8 @@ int run(
   if (cfg.keys_set == 0 && rank == 0 && !quiet) {
     const double rows = static_cast<double>(cfg.mesh.num_nodes()) * cfg.actions.size();
     std::fprintf(stderr,
-                 "%s: warning: %s sets no key: this runs the whole default job (%.3g million transitions "
-                 "to build; cg_solve --defaults lists every key)\n",
+                 "%s: warning: %s sets no key: every key takes its built-in default (%.3g million "
+                 "transitions to build; cg_solve --defaults lists every key)\n",
                  who.c_str(), config_path.c_str(), rows / 1e6);
   }
   cgopt::RunOptions opt;

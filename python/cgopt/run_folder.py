@@ -27,12 +27,11 @@ from . import _core
 
 def load_config(path) -> _core.Config:
     """Parse a configuration file (raises cgopt.ConfigError naming the file, line and key); warns
-    when the file sets no key (an empty file runs the whole default job)."""
+    when the file sets no key (an empty file runs every built-in default)."""
     config = _core.Config.load(str(path))
     if config.keys_set == 0:
         warnings.warn(
-            f"{path} sets no key: every value is a default (the whole default job; cg_solve --defaults "
-            "lists the keys)",
+            f"{path} sets no key: every key takes its built-in default (cg_solve --defaults lists the keys)",
             stacklevel=2,
         )
     return config

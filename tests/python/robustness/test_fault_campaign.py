@@ -402,7 +402,8 @@ def test_an_empty_configuration_warns_that_no_key_was_set(tmp_path):
     empty.write_text("# nothing but a comment\n")
     r = cg_solve(empty, "-o", tmp_path / "run", "--stage", "solve")  # stops at once: no cache
     assert (
-        f"warning: {empty} sets no key: this runs the whole default job (8.64 million transitions" in r.stderr
+        f"warning: {empty} sets no key: every key takes its built-in default (8.64 million transitions"
+        in r.stderr
     )
     with pytest.warns(UserWarning, match="sets no key"):
         assert cgopt.load_config(empty).keys_set == 0

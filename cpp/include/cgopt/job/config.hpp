@@ -113,7 +113,7 @@ struct Config {
   /// What parsing found deprecated but accepted, each with file:line (cg_solve prints them).
   std::vector<std::string> warnings;
   /// How many keys the parsed text set (0: every value is a default, e.g. an empty file: cg_solve
-  /// warns, since that runs the whole default job).
+  /// warns, since that runs every built-in default: flat ground on the paper's mesh).
   int keys_set = 0;
 
   /// Config's own keys of [trial] (after TrialParams'), [scan] and [output]; config.cpp lists the
