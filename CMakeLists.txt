@@ -133,10 +133,11 @@ target_include_directories(cgopt_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generat
 cgopt_layer(terrain USES core SOURCES terrain.cpp terrain_families.cpp terrain_presets.cpp
             terrain_stats.cpp terrain_csv.cpp stochastic_terrain.cpp)
 set_target_properties(cgopt_terrain PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
-# model: the walker's parameters, actions, coordinates, equations of motion (mass matrix, bias,
-# kinematics), the swing phase as an ODE with its events, impacts and toe-off
+# model: the walker interface; the compass gait's parameters, actions, coordinates, equations of
+# motion (mass matrix, bias, kinematics), the swing phase as an ODE with its events, impacts and
+# toe-off; the rimless wheel
 cgopt_layer(model USES terrain core SOURCES model_params.cpp action_set.cpp walker_state.cpp
-            compass_gait.cpp swing_system.cpp impact.cpp toe_off.cpp)
+            compass_gait.cpp swing_system.cpp impact.cpp toe_off.cpp rimless_wheel.cpp)
 # simulation: the integrators behind one interface (Boost.Odeint, CVODE), event location, one
 # step, its energy ledger
 cgopt_layer(simulation USES model terrain core SOURCES swing_integrator.cpp odeint_integrator.cpp
@@ -146,10 +147,10 @@ cgopt_layer(simulation USES model terrain core SOURCES swing_integrator.cpp odei
 cgopt_layer(mdp USES simulation model terrain core SOURCES mesh.cpp transitions.cpp
             build_checkpoint.cpp transition_rows.cpp chunked_build.cpp transition_builder.cpp
             value_iteration.cpp stochastic/stochastic_transitions.cpp stochastic/stochastic_mdp.cpp
-            stochastic/first_passage.cpp)
+            stochastic/first_passage.cpp stochastic/walker_chain.cpp)
 # control: high-level controllers, trials, their metrics, Monte Carlo walks on stochastic terrain
 cgopt_layer(control USES mdp simulation model terrain core SOURCES controllers.cpp trial.cpp
-            trial_metrics.cpp stochastic_walks.cpp)
+            trial_metrics.cpp stochastic_walks.cpp walker_walks.cpp)
 # parallel: the processes of a run (one, or MPI ranks: cgopt_parallel_mpi below) and the MDP in
 # PETSc's format (the PETSc solver: cgopt_parallel_petsc below)
 cgopt_layer(parallel USES mdp simulation model terrain core SOURCES process_group.cpp petsc_export.cpp)

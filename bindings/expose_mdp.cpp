@@ -49,6 +49,12 @@ void expose_mdp(py::module_& m) {
            py::arg("count") = MeshSpec{}.count, py::arg("min") = MeshSpec{}.min,
            py::arg("max") = MeshSpec{}.max)
       .def_static("paper", &MeshSpec::paper, "The paper's table: 140 x 15 x 14 x 14 nodes.")
+      .def_static(
+          "line", &MeshSpec::line, py::arg("count"), py::arg("lo"), py::arg("hi"),
+          "A 1-D mesh of `count` nodes over [lo, hi], not periodic (a walker of one state, the rimless "
+          "wheel's omega).")
+      .def_readonly("dims", &MeshSpec::dims, "dimensions used (4 for the compass gait)")
+      .def_readonly("periodic", &MeshSpec::periodic, "whether dimension 0 wraps")
       .def_readwrite("count", &MeshSpec::count)
       .def_readwrite("min", &MeshSpec::min)
       .def_readwrite("max", &MeshSpec::max)

@@ -43,6 +43,27 @@ std::vector<WalkOutcome> walks_from_dict(const py::dict& d) {
   return out;
 }
 
+}  // namespace
+
+py::dict walks_dict(const std::vector<WalkOutcome>& walks) {
+  std::vector<std::int64_t> steps;
+  std::vector<double> distance, time;
+  std::vector<std::uint8_t> end;
+  for (const WalkOutcome& o : walks) {
+    steps.push_back(o.steps_to_fall);
+    distance.push_back(o.distance);
+    time.push_back(o.time);
+    end.push_back(o.end);
+  }
+  py::dict d;
+  d["steps_to_fall"] = to_numpy(steps);
+  d["distance"] = to_numpy(distance);
+  d["time"] = to_numpy(time);
+  d["end"] = to_numpy(end);
+  return d;
+}
+
+namespace {
 void expose_first_passage(py::module_& m) {
   py::class_<StochasticMdp>(m, "StochasticMdp",
                             "The stochastic MDP with its terrain samples merged (merge_terrain_samples).")
@@ -248,21 +269,7 @@ void expose_stochastic(py::module_& m) {
           py::gil_scoped_release release;
           out = run_stochastic_walks(model, control, terrain, simulator, start, p, params);
         }
-        py::dict d;
-        std::vector<std::int64_t> steps;
-        std::vector<double> distance, time;
-        std::vector<std::uint8_t> end;
-        for (const WalkOutcome& o : out) {
-          steps.push_back(o.steps_to_fall);
-          distance.push_back(o.distance);
-          time.push_back(o.time);
-          end.push_back(o.end);
-        }
-        d["steps_to_fall"] = to_numpy(steps);
-        d["distance"] = to_numpy(distance);
-        d["time"] = to_numpy(time);
-        d["end"] = to_numpy(end);
-        return d;
+        return walks_dict(out);
       },
       py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("start"),
       py::arg("action") = Action{}, py::arg("mesh") = py::none(), py::arg("actions") = py::none(),

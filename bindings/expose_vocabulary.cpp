@@ -13,6 +13,7 @@
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/value_iteration.hpp"
 #include "cgopt/model/model_params.hpp"
+#include "cgopt/model/walker.hpp"
 #include "cgopt/simulation/step_simulator.hpp"
 #include "cgopt/simulation/swing_integrator.hpp"
 #include "cgopt/terrain/stochastic_terrain.hpp"
@@ -52,6 +53,7 @@ void expose_vocabulary(py::module_& m) {
   add<ControllerKind>(d, "ControllerKind");
   add<IntegratorKind>(d, "IntegratorKind");
   add<StepFailure>(d, "StepFailure");
+  add<WalkerKind>(d, "WalkerKind");
   m.attr("VOCABULARIES") = d;
   py::dict aliases;  // deprecated names, accepted with a DeprecationWarning
   add_aliases<SolverMethod>(aliases, "SolverMethod");

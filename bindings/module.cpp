@@ -17,5 +17,6 @@ PYBIND11_MODULE(_core, m) {
   cgopt::python::expose_analysis(m);
   cgopt::python::expose_footstep(m);
   cgopt::python::expose_stochastic(m);
+  cgopt::python::expose_walker(m);
   cgopt::python::expose_vocabulary(m);
 }

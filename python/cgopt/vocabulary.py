@@ -54,5 +54,6 @@ WalkingRule = _make("WalkingRule")
 ControllerKind = _make("ControllerKind")
 IntegratorKind = _make("IntegratorKind")
 StepFailure = _make("StepFailure")
+WalkerKind = _make("WalkerKind")
 
 __all__ = ["Vocabulary", *VOCABULARIES]

@@ -21,6 +21,13 @@ std::uint64_t mix(std::uint64_t z) {
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
 }
+}  // namespace
+
+std::uint64_t walk_seed(std::uint64_t seed, int walk) {
+  return mix(seed ^ mix(static_cast<std::uint64_t>(walk)));
+}
+
+namespace {
 
 /// The action for state s (stance toe at x = 0 of its ground).
 class PolicyLookup {
@@ -131,8 +138,7 @@ std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const Co
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int w = 0; w < params.walks; ++w) {
     try {
-      out[w] = walk(model, control, terrain, simulator, s0, lookup, params,
-                    mix(terrain.seed ^ mix(static_cast<std::uint64_t>(w))));
+      out[w] = walk(model, control, terrain, simulator, s0, lookup, params, walk_seed(terrain.seed, w));
     } catch (...) {
 #pragma omp critical
       if (!error) error = std::current_exception();

@@ -92,6 +92,7 @@ const std::vector<Key>& keys() {
   static const std::vector<Key> table = [] {
     std::vector<Key> t;
     const auto whole = [](Config& c) -> Config& { return c; };
+    add_section<Config>(t, "model", whole, [](auto&& visit) { Config::describe_walker(visit); });
     add_struct<ModelParams>(t, "model", [](Config& c) -> ModelParams& { return c.model; });
     add_struct<ControlParams>(t, "control", [](Config& c) -> ControlParams& { return c.control; });
     add_struct<TerrainConfig>(t, "terrain", [](Config& c) -> TerrainConfig& { return c.terrain; });
@@ -107,11 +108,16 @@ const std::vector<Key>& keys() {
     add_struct<SimulatorParams>(t, "simulator", [](Config& c) -> SimulatorParams& { return c.simulator; });
     add_struct<Action>(t, "action", [](Config& c) -> Action& { return c.action; });
     add_struct<MeshCoords>(t, "initial", [](Config& c) -> MeshCoords& { return c.initial; });
+    add_section<Config>(t, "initial", whole, [](auto&& visit) { Config::describe_initial(visit); });
     add_struct<TrialParams>(t, "trial", [](Config& c) -> TrialParams& { return c.trial; });
     add_section<Config>(t, "trial", whole, [](auto&& visit) { Config::describe_trial(visit); });
     add_struct<MeshSpec>(t, "mesh", [](Config& c) -> MeshSpec& { return c.mesh; });
     add_struct<ActionGrid>(t, "actions", [](Config& c) -> ActionGrid& { return c.action_grid; });
     add_struct<SolverParams>(t, "solver", [](Config& c) -> SolverParams& { return c.solver; });
+    add_struct<RimlessWheelParams>(t, "rimless_wheel",
+                                   [](Config& c) -> RimlessWheelParams& { return c.rimless; });
+    add_section<Config>(t, "rimless_wheel", whole,
+                        [](auto&& visit) { Config::describe_rimless_mesh(visit); });
     add_section<Config>(t, "scan", whole, [](auto&& visit) { Config::describe_scan(visit); });
     add_section<Config>(t, "output", whole, [](auto&& visit) { Config::describe_output(visit); });
     return t;
@@ -200,10 +206,14 @@ int on_entry(void* user, const char* section, const char* name, const char* valu
     }
     return 1;
   }
-  std::string allowed;
-  for (const Key& k : keys())
+  std::string allowed, belongs;
+  for (const Key& k : keys()) {
     if (k.section == section) allowed += (allowed.empty() ? "" : ", ") + k.name;
+    if (k.name == name && belongs.find("[" + k.section + "]") == std::string::npos)
+      belongs += (belongs.empty() ? "" : " or ") + ("[" + k.section + "]");
+  }
   st->error = st->where() + "unknown key '" + name + "' in [" + section + "]" +
+              (belongs.empty() ? "" : ": it belongs in " + belongs) +
               (allowed.empty() ? " (keys must follow a [section] header)" : " (allowed: " + allowed + ")");
   return 1;
 }
@@ -243,7 +253,67 @@ void with_key_lines(const ParseState& st, std::initializer_list<const char*> sec
   }
 }
 
+/// walker = rimless_wheel: its parameters, mesh, terrain (type = stochastic with model = slope and
+/// one history node, or type = slope), controller and start; the compass gait's sections are not
+/// checked (they are not used).
+void check_rimless_wheel(Config& c, const ParseState& st) {
+  with_key_lines(st, {"rimless_wheel"}, [&] { c.rimless.validate(); });
+  with_key_lines(st, {"rimless_wheel"}, [&] {
+    if (!(c.rimless_omega_max > c.rimless_omega_min))
+      throw std::invalid_argument("rimless_wheel: omega_max must exceed omega_min");
+    c.walker_mesh().validate();
+  });
+  if (c.terrain.stochastic()) {
+    with_key_lines(st, {"stochastic"}, [&] {
+      c.stochastic.validate();
+      if (c.stochastic.model != StochasticModel::kSlope)
+        throw std::invalid_argument("stochastic.model = " + to_string(c.stochastic.model) +
+                                    ": the rimless wheel walks on random slopes (model = slope)");
+      if (c.stochastic.history_nodes != 1)
+        throw std::invalid_argument(
+            "stochastic.history_nodes = " + std::to_string(c.stochastic.history_nodes) +
+            ": the rimless wheel's state (omega) does not depend on the ground "
+            "behind it (history_nodes = 1)");
+    });
+  } else if (c.terrain.type != terrain_type_of(TerrainFamily::kSlope)) {
+    throw std::invalid_argument(
+        "[terrain] type = " + enum_name(c.terrain.type) +
+        ": the rimless wheel walks on type = stochastic (random slopes) or type = slope");
+  }
+  with_key_lines(st, {"walks"}, [&] {
+    c.walks.validate();
+    if (c.walks.reseat)
+      throw std::invalid_argument(
+          "walks.reseat: the rimless wheel's state carries no ground (reseat = false)");
+  });
+  if (c.controller != ControllerKind::kFixed && c.controller != ControllerKind::kPolicyNearest)
+    throw std::invalid_argument("[trial] controller = " + to_string(c.controller) +
+                                ": the rimless wheel's walks use fixed (its one push) or policy_nearest");
+  if (c.controller == ControllerKind::kFixed && c.rimless.push_count != 1)
+    throw std::invalid_argument(
+        "[trial] controller = fixed analyses one action: set [rimless_wheel] push_count = 1 "
+        "(the push push_min), or controller = policy_nearest");
+  if (c.start_from_best_node)
+    throw std::invalid_argument(
+        "[trial] start = best_node: the rimless wheel's walks start from [initial] omega");
+}
+
 }  // namespace
+
+MeshSpec Config::walker_mesh() const {
+  return MeshSpec::line(rimless_omega_count, rimless_omega_min, rimless_omega_max);
+}
+
+StochasticTerrainParams Config::walker_terrain() const {
+  if (terrain.stochastic()) return stochastic;
+  StochasticTerrainParams t = stochastic;
+  t.model = StochasticModel::kSlope;
+  t.mean_slope = terrain.slope_deg * kDeg;
+  t.slope_sd = 0.0;
+  t.samples = 1;
+  t.history_nodes = 1;
+  return t;
+}
 
 Terrain TerrainConfig::build() const {
   if (stochastic())
@@ -298,6 +368,19 @@ Config Config::parse(const std::string& text, const std::string& source) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(source + ": " + e.what());
   }
+  if (c.walker == WalkerKind::kRimlessWheel) {
+    try {
+      check_rimless_wheel(c, st);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(source + ": " + e.what());
+    }
+    return c;
+  }
+  for (const auto& [id, line] : st.key_lines)  // the wheel's keys mean nothing to the compass gait
+    if (id.rfind("rimless_wheel]", 0) == 0 || id == "initial]omega")
+      throw ConfigError(st.at(line) + ": [" + id.substr(0, id.find(']')) + "] " +
+                        id.substr(id.find(']') + 1) +
+                        ": only with [model] walker = rimless_wheel (the walker is compass_gait)");
   try {
     with_key_lines(st, {"model"}, [&] { c.model.validate(); });
     with_key_lines(st, {"control"}, [&] { c.control.validate(); });

@@ -91,6 +91,11 @@ json summary_header(const Config& c, const RunOptions& opt) {
   json summary;
   summary["cgopt_version"] = kVersion;
   summary["stages"] = {{"build", opt.build}, {"solve", opt.solve}, {"simulate", opt.simulate}};
+  if (c.walker == WalkerKind::kRimlessWheel) {  // the compass gait's sections do not apply
+    summary["model"] = fields_json(c.rimless);
+    summary["model"]["walker"] = enum_name(c.walker);
+    return summary;
+  }
   summary["model"] = fields_json(c.model);
   summary["control"] = fields_json(c.control);
   return summary;
@@ -113,6 +118,11 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   const fs::path& dir = folder.dir;
   json summary = detail::summary_header(c, opt);
   const auto t_run = std::chrono::steady_clock::now();
+  if (c.walker == WalkerKind::kRimlessWheel) {
+    detail::walker_stages(c, opt, dir, log, summary);
+    if (!is_root(opt.processes.get())) return "";
+    return detail::summary_stage(summary, t_run, dir, opt, log);
+  }
   if (c.terrain.stochastic()) {
     detail::stochastic_stages(c, opt, dir, log, summary);
     if (!is_root(opt.processes.get())) return "";

@@ -85,6 +85,12 @@ Transitions transitions_stage(const Config& c, const Terrain& terrain, const Run
 /// summary["transitions"], ["stochastic"], ["mfpt"], ["walks"].
 void stochastic_stages(const Config& c, const RunOptions& opt, const std::filesystem::path& dir,
                        std::ostream& log, nlohmann::json& summary);
+/// walker = rimless_wheel: the same stages for a Walker (walker_chain.hpp, walker_walks.hpp): its
+/// chain on the 1-D mesh of [rimless_wheel] through the build stage, the policy (controller =
+/// fixed: its one push) and the first-passage analysis with the MFPT at [initial] omega, the walks
+/// of the closed-form map. The same files and summary entries as stochastic_stages.
+void walker_stages(const Config& c, const RunOptions& opt, const std::filesystem::path& dir,
+                   std::ostream& log, nlohmann::json& summary);
 
 /// Solve: value iteration on T -> value.npy, policy.npy, walking.npy, residuals.npy;
 /// summary["solve"]. Returns the policy table the controllers use. With [solver] method = petsc

@@ -1,5 +1,6 @@
 // The pipeline on stochastic terrain ([terrain] type = stochastic): the stochastic build, the
-// policy and its first-passage analysis, and the Monte Carlo walks that check the prediction.
+// policy and its first-passage analysis, and the Monte Carlo walks that check the prediction; for
+// the compass gait (stochastic_stages) and for a Walker (walker_stages: the rimless wheel).
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -9,11 +10,14 @@
 #include <stdexcept>
 
 #include "cgopt/control/stochastic_walks.hpp"
+#include "cgopt/control/walker_walks.hpp"
 #include "cgopt/core/parameter_json.hpp"
 #include "cgopt/core/run_files.hpp"
 #include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
+#include "cgopt/mdp/stochastic/walker_chain.hpp"
+#include "cgopt/model/rimless_wheel.hpp"
 
 #include "pipeline_stages.hpp"
 #include "stopwatch.hpp"
@@ -44,10 +48,23 @@ StochasticTransitions stochastic_build(const Config& c, const ActionSet& actions
   return st;
 }
 
+/// Where the walks start, on the chain's mesh: the per-node MFPT is interpolated there.
+struct ChainStart {
+  Mesh mesh;
+  WalkerPoint point;
+};
+
+/// The compass gait's: [initial] on the node's reference ground.
+ChainStart compass_gait_start(const Config& c) {
+  return {Mesh(stochastic_mesh(c.mesh, c.stochastic.history_nodes)),
+          WalkerPoint{history_coordinate(c.stochastic, c.stochastic.mean()), c.initial.x2, c.initial.dtheta1,
+                      c.initial.dtheta2}};
+}
+
 /// The first-passage analysis of one policy's chain (at gamma = 1, or kStepsDiscount where a set of
 /// nodes never falls), and mfpt.json's entry for it; `start` is the per-node MFPT interpolated at
-/// [initial] on the node's reference ground (NaN outside the mesh).
-ChainAnalysis analyse_policy(const Config& c, const StochasticMdp& mdp, const StochasticPolicy& sol,
+/// the walks' start (NaN outside the mesh).
+ChainAnalysis analyse_policy(const ChainStart& at, const StochasticMdp& mdp, const StochasticPolicy& sol,
                              json& entry, double& start, std::ostream& log) {
   const SparseChain Q = policy_chain(mdp, sol.policy);
   ChainAnalysis a;
@@ -56,12 +73,9 @@ ChainAnalysis analyse_policy(const Config& c, const StochasticMdp& mdp, const St
   } catch (const std::domain_error&) {  // a set of nodes that never falls: counted to 1e9 steps
     a = analyse_chain(Q, kStepsDiscount);
   }
-  const Mesh mesh(stochastic_mesh(c.mesh, c.stochastic.history_nodes));
   Barycentric b;
   start = std::numeric_limits<double>::quiet_NaN();
-  if (mesh.interpolate(std::array<double, kMeshDims>{history_coordinate(c.stochastic, c.stochastic.mean()),
-                                                     c.initial.x2, c.initial.dtheta1, c.initial.dtheta2},
-                       b)) {
+  if (at.mesh.interpolate(at.point, b)) {
     start = 0.0;
     for (int v = 0; v < kSimplexVertices; ++v) start += b.weight[v] * a.mfpt[b.node[v]];
   } else {
@@ -102,8 +116,8 @@ struct ChosenPolicy {
 /// The solve stage: the policies of the merged MDP (the fixed action; or the distance-optimal and,
 /// with objective = steps, the MFPT-optimal one), their chains analysed, the run files written
 /// (value, policy, mfpt, qsd, fall, mfpt.json) and summary["mfpt"].
-ChosenPolicy solve_and_analyse(const Config& c, const StochasticTransitions& st, bool fixed,
-                               const std::string& chosen_name, const fs::path& dir, int verbosity,
+ChosenPolicy solve_and_analyse(const Config& c, const ChainStart& at, const StochasticTransitions& st,
+                               bool fixed, const std::string& chosen_name, const fs::path& dir, int verbosity,
                                std::ostream& log, json& summary) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto t0 = std::chrono::steady_clock::now();
@@ -127,7 +141,7 @@ ChosenPolicy solve_and_analyse(const Config& c, const StochasticTransitions& st,
   std::vector<double> starts;
   for (const auto& [name, sol] : sols) {
     starts.push_back(nan);
-    chosen_chain = analyse_policy(c, mdp, sol, report[name], starts.back(), log);
+    chosen_chain = analyse_policy(at, mdp, sol, report[name], starts.back(), log);
   }
   const StochasticPolicy& chosen = sols.back().second;
   if (sols.size() == 2 && std::isfinite(starts[0]) && std::isfinite(starts[1]) && starts[0] > 0)
@@ -159,6 +173,10 @@ ChosenPolicy solve_and_analyse(const Config& c, const StochasticTransitions& st,
   return out;
 }
 
+void walks_report(const std::vector<WalkOutcome>& walks, bool fixed, const ChosenPolicy& chosen,
+                  std::chrono::steady_clock::time_point t0, const fs::path& dir, int verbosity,
+                  std::ostream& log, json& summary);
+
 /// The simulate stage: Monte Carlo walks on freshly drawn terrain from [initial], with the fixed
 /// action or the chosen policy at the nearest node: walks.csv and summary["walks"].
 void walks_stage(const Config& c, const RunOptions& opt, bool fixed, const ChosenPolicy& chosen,
@@ -175,6 +193,13 @@ void walks_stage(const Config& c, const RunOptions& opt, bool fixed, const Chose
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<WalkOutcome> walks =
       run_stochastic_walks(c.model, c.control, c.stochastic, c.simulator, c.initial, wp, params);
+  walks_report(walks, fixed, chosen, t0, dir, opt.verbosity, log, summary);
+}
+
+/// walks.csv and summary["walks"] of the walks run since t0, beside what the chain predicts.
+void walks_report(const std::vector<WalkOutcome>& walks, bool fixed, const ChosenPolicy& chosen,
+                  std::chrono::steady_clock::time_point t0, const fs::path& dir, int verbosity,
+                  std::ostream& log, json& summary) {
   write_walks_csv(dir / "walks.csv", walks);
   const WalkSummary s = summarise_walks(walks);
   summary["walks"] = {{"walks", s.walks},
@@ -195,7 +220,7 @@ void walks_stage(const Config& c, const RunOptions& opt, bool fixed, const Chose
                                         {"ci95", {late.mean - late.half_width, late.mean + late.half_width}},
                                         {"mfpt_eigen_predicted", finite_or_null(chosen.mfpt_eigen)}};
   }
-  if (opt.verbosity > 0) {
+  if (verbosity > 0) {
     log << "walks: " << s.walks << " walks on fresh terrain, mean " << s.mean << " +- " << s.half_width
         << " steps to fall (95 %), " << s.censored << " censored";
     if (std::isfinite(chosen.predicted)) log << "; the chain predicts " << chosen.predicted;
@@ -222,10 +247,53 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
     const StochasticTransitions st = stochastic_build(c, actions, opt, dir, log, summary, opt.build,
                                                       solve ? RowsPlace::kRoot : RowsPlace::kRanks);
     if (!is_root(opt.processes.get())) return;  // rank 0 alone runs the later stages
-    if (solve) chosen = solve_and_analyse(c, st, fixed, chosen_name, dir, opt.verbosity, log, summary);
+    if (solve)
+      chosen = solve_and_analyse(c, compass_gait_start(c), st, fixed, chosen_name, dir, opt.verbosity, log,
+                                 summary);
   }
   if (!opt.simulate || !is_root(opt.processes.get())) return;
   walks_stage(c, opt, fixed, chosen, dir, log, summary);
+}
+
+void walker_stages(const Config& c, const RunOptions& opt, const fs::path& dir, std::ostream& log,
+                   json& summary) {
+  const RimlessWheel wheel(c.rimless);  // the one Walker cg_solve builds today
+  const StochasticTerrainParams terrain = c.walker_terrain();
+  const std::vector<TerrainSample> samples = terrain_samples(terrain);
+  const MeshSpec mesh = c.walker_mesh();
+  const bool fixed = c.controller == ControllerKind::kFixed;  // Config: then push_count = 1
+  const std::string chosen_name = fixed ? "fixed" : enum_name(c.stochastic_objective);
+  summary["stochastic"] = fields_json(terrain);
+  summary["stochastic"]["objective"] = chosen_name;
+  const bool solve = opt.solve || (opt.simulate && !fixed);
+  ChosenPolicy chosen;
+  if (opt.build || solve) {
+    TransitionsRecipe recipe;
+    recipe.identity = walker_transitions_identity(wheel, samples, mesh);
+    recipe.nodes = mesh.num_nodes();
+    recipe.columns = wheel.num_actions() * static_cast<int>(samples.size());
+    recipe.build = [&](const BuildOptions& bo) {
+      return build_walker_transitions(wheel, samples, mesh, bo).samples;
+    };
+    StochasticTransitions st;
+    st.samples = transitions_stage(c, recipe, opt, dir, log, summary, opt.build,
+                                   solve ? RowsPlace::kRoot : RowsPlace::kRanks);
+    st.terrain = samples;
+    st.num_actions = wheel.num_actions();
+    if (!is_root(opt.processes.get())) return;
+    if (solve)
+      chosen = solve_and_analyse(c, ChainStart{Mesh(mesh), WalkerPoint{c.initial_omega}}, st, fixed,
+                                 chosen_name, dir, opt.verbosity, log, summary);
+  }
+  if (!opt.simulate || !is_root(opt.processes.get())) return;
+  WalkerWalkPolicy wp;
+  wp.mesh = mesh;
+  if (!fixed) wp.policy = chosen.policy;
+  StochasticWalkParams params = c.walks;
+  params.threads = opt.threads;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<WalkOutcome> walks = run_walker_walks(wheel, terrain, {c.initial_omega}, wp, params);
+  walks_report(walks, fixed, chosen, t0, dir, opt.verbosity, log, summary);
 }
 
 }  // namespace cgopt::detail

@@ -9,16 +9,29 @@ namespace cgopt {
 
 MeshSpec MeshSpec::paper() { return MeshSpec{}; }
 
+MeshSpec MeshSpec::line(int count, double lo, double hi) {
+  MeshSpec s;
+  s.dims = 1;
+  s.periodic = false;
+  s.count = {count, 1, 1, 1};
+  s.min = {lo, 0.0, 0.0, 0.0};
+  s.max = {hi, 0.0, 0.0, 0.0};
+  return s;
+}
+
 std::int64_t MeshSpec::num_nodes() const {
   std::int64_t n = 1;
-  for (int c : count) n *= c;
+  for (int d = 0; d < dims && d < kMeshDims; ++d) n *= count[d];
   return n;
 }
 
 void MeshSpec::validate() const {
   static const char* names[kMeshDims] = {"x1", "x2", "dtheta1", "dtheta2"};
-  for (int d = 0; d < kMeshDims; ++d) {
-    const int least = d == 0 ? 1 : 2;
+  if (dims < 1 || dims > kMeshDims)
+    throw std::invalid_argument("mesh: dims must be in [1, " + std::to_string(kMeshDims) + "], got " +
+                                std::to_string(dims));
+  for (int d = 0; d < dims; ++d) {
+    const int least = d == 0 && periodic ? 1 : 2;
     if (count[d] < least) {
       std::ostringstream s;
       s << "mesh." << names[d] << ": count must be >= " << least << ", got " << count[d];
@@ -32,7 +45,8 @@ void MeshSpec::validate() const {
       throw std::invalid_argument(s.str());
     }
   }
-  if (min[0] != 0.0) throw std::invalid_argument("mesh.x1: min must be 0 (X1m spans one terrain period)");
+  if (periodic && min[0] != 0.0)
+    throw std::invalid_argument("mesh.x1: min must be 0 (X1m spans one terrain period)");
   if (num_nodes() > (std::int64_t{1} << 31) - 1)
     throw std::invalid_argument("mesh: more than 2^31 - 1 nodes");
 }
@@ -40,23 +54,27 @@ void MeshSpec::validate() const {
 std::string MeshSpec::describe() const {
   std::ostringstream s;
   s.precision(17);
-  for (int d = 0; d < kMeshDims; ++d)
-    s << (d ? ";" : "") << count[d] << "[" << min[d] << "," << max[d] << (d == 0 ? ")" : "]");
+  const bool paper_layout = dims == kMeshDims && periodic;  // the text transition files have always had
+  if (!paper_layout) s << "dims=" << dims << ";";
+  for (int d = 0; d < dims; ++d)
+    s << (d ? ";" : "") << count[d] << "[" << min[d] << "," << max[d] << (d == 0 && periodic ? ")" : "]");
   return s.str();
 }
 
 Mesh::Mesh(const MeshSpec& spec) : spec_(spec) {
   spec_.validate();
   num_nodes_ = spec_.num_nodes();
-  h_[0] = spec_.period() / spec_.count[0];
-  for (int d = 1; d < kMeshDims; ++d) h_[d] = (spec_.max[d] - spec_.min[d]) / (spec_.count[d] - 1);
+  dims_ = spec_.dims;
+  h_[0] =
+      spec_.periodic ? spec_.period() / spec_.count[0] : (spec_.max[0] - spec_.min[0]) / (spec_.count[0] - 1);
+  for (int d = 1; d < dims_; ++d) h_[d] = (spec_.max[d] - spec_.min[d]) / (spec_.count[d] - 1);
   stride_[0] = 1;
-  for (int d = 1; d < kMeshDims; ++d) stride_[d] = stride_[d - 1] * spec_.count[d - 1];
+  for (int d = 1; d < dims_; ++d) stride_[d] = stride_[d - 1] * spec_.count[d - 1];
 }
 
 std::array<int, kMeshDims> Mesh::node_indices(std::int64_t k) const {
   std::array<int, kMeshDims> i{};
-  for (int d = 0; d < kMeshDims; ++d) {
+  for (int d = 0; d < dims_; ++d) {
     i[d] = static_cast<int>(k % spec_.count[d]);
     k /= spec_.count[d];
   }
@@ -65,7 +83,7 @@ std::array<int, kMeshDims> Mesh::node_indices(std::int64_t k) const {
 
 std::int64_t Mesh::node_index(const std::array<int, kMeshDims>& i) const {
   std::int64_t k = 0;
-  for (int d = 0; d < kMeshDims; ++d) k += stride_[d] * i[d];
+  for (int d = 0; d < dims_; ++d) k += stride_[d] * i[d];
   return k;
 }
 
@@ -73,6 +91,13 @@ MeshCoords Mesh::node_coords(std::int64_t k) const {
   const auto i = node_indices(k);
   return {spec_.min[0] + h_[0] * i[0], spec_.min[1] + h_[1] * i[1], spec_.min[2] + h_[2] * i[2],
           spec_.min[3] + h_[3] * i[3]};
+}
+
+WalkerPoint Mesh::node_point(std::int64_t k) const {
+  const auto i = node_indices(k);
+  WalkerPoint x{};
+  for (int d = 0; d < dims_; ++d) x[d] = spec_.min[d] + h_[d] * i[d];
+  return x;
 }
 
 namespace {
@@ -100,36 +125,43 @@ bool locate(double u, double lo, double h, int n, bool periodic, double period, 
 }  // namespace
 
 bool Mesh::interpolate(const std::array<double, kMeshDims>& x, Barycentric& out) const {
+  const int D = dims_;
+  const bool periodic = spec_.periodic;
   std::array<int, kMeshDims> cell{};
   std::array<double, kMeshDims> f{};
-  for (int d = 0; d < kMeshDims; ++d)
-    if (!locate(x[d], spec_.min[d], h_[d], spec_.count[d], d == 0, spec_.period(), cell[d], f[d]))
+  for (int d = 0; d < D; ++d)
+    if (!locate(x[d], spec_.min[d], h_[d], spec_.count[d], d == 0 && periodic, spec_.period(), cell[d], f[d]))
       return false;
   // Dimensions by decreasing fraction; ties broken by dimension index (deterministic).
   std::array<int, kMeshDims> order{0, 1, 2, 3};
-  std::sort(order.begin(), order.end(),
+  std::sort(order.begin(), order.begin() + D,
             [&f](int a, int b) { return f[a] > f[b] || (f[a] == f[b] && a < b); });
   std::array<int, kMeshDims> v = cell;
   out.node[0] = static_cast<std::int32_t>(node_index(v));
   out.weight[0] = 1.0 - f[order[0]];
-  for (int k = 0; k < kMeshDims; ++k) {
+  for (int k = 0; k < D; ++k) {
     const int d = order[k];
     v[d] += 1;
-    if (d == 0 && v[d] == spec_.count[0]) v[d] = 0;  // wrap X1m
+    if (d == 0 && periodic && v[d] == spec_.count[0]) v[d] = 0;  // wrap X1m
     out.node[k + 1] = static_cast<std::int32_t>(node_index(v));
-    out.weight[k + 1] = f[d] - (k + 1 < kMeshDims ? f[order[k + 1]] : 0.0);
+    out.weight[k + 1] = f[d] - (k + 1 < D ? f[order[k + 1]] : 0.0);
+  }
+  for (int k = D + 1; k < kSimplexVertices; ++k) {  // a mesh of fewer dimensions: empty slots
+    out.node[k] = out.node[D];
+    out.weight[k] = 0.0;
   }
   return true;
 }
 
 std::int64_t Mesh::nearest_node(const std::array<double, kMeshDims>& x) const {
   std::array<int, kMeshDims> i{};
-  for (int d = 0; d < kMeshDims; ++d) {
+  for (int d = 0; d < dims_; ++d) {
     int cell = 0;
     double frac = 0.0;
-    if (!locate(x[d], spec_.min[d], h_[d], spec_.count[d], d == 0, spec_.period(), cell, frac)) return -1;
+    const bool wraps = d == 0 && spec_.periodic;
+    if (!locate(x[d], spec_.min[d], h_[d], spec_.count[d], wraps, spec_.period(), cell, frac)) return -1;
     i[d] = cell + (frac >= 0.5 ? 1 : 0);
-    if (d == 0 && i[d] == spec_.count[0]) i[d] = 0;
+    if (wraps && i[d] == spec_.count[0]) i[d] = 0;
   }
   return node_index(i);
 }

@@ -66,6 +66,10 @@ struct StochasticWalkParams {
   void validate() const { validate_fields(*this, "walks"); }
 };
 
+/// The generator seed of walk `walk` of a run seeded with `seed` (SplitMix64 of both: the walks'
+/// generators are decorrelated; run_stochastic_walks and run_walker_walks use it).
+std::uint64_t walk_seed(std::uint64_t seed, int walk);
+
 /// One walk's result.
 struct WalkOutcome {
   std::int64_t steps_to_fall = 0;  ///< steps attempted: successful steps + 1 unless censored

@@ -20,6 +20,8 @@
 #include "cgopt/mdp/value_iteration.hpp"
 #include "cgopt/model/action_set.hpp"
 #include "cgopt/model/model_params.hpp"
+#include "cgopt/model/rimless_wheel.hpp"
+#include "cgopt/model/walker.hpp"
 #include "cgopt/model/walker_state.hpp"
 #include "cgopt/simulation/step_simulator.hpp"
 #include "cgopt/terrain/stochastic_terrain.hpp"
@@ -86,6 +88,7 @@ struct ActionGrid {
 };
 
 struct Config {
+  WalkerKind walker = WalkerKind::kCompassGait;  ///< [model] walker
   ModelParams model;
   ControlParams control;
   TerrainConfig terrain;
@@ -99,6 +102,10 @@ struct Config {
   SolverParams solver;                                ///< [solver]
   Action action;                                      ///< the fixed action of controller = fixed ([action])
   MeshCoords initial{0.0, -0.4916, -1.0293, 0.6516};  ///< initial post-collision state ([initial])
+  RimlessWheelParams rimless;                         ///< [rimless_wheel]: walker = rimless_wheel
+  int rimless_omega_count = 2001;                     ///< [rimless_wheel] the 1-D mesh over omega
+  double rimless_omega_min = 0.0, rimless_omega_max = 4.0;
+  double initial_omega = 1.4456;  ///< [initial] omega: the rimless wheel's start state [rad/s]
   TrialParams trial;
   ControllerKind controller = ControllerKind::kPolicyBarycentric;  ///< [trial] controller
   bool start_from_best_node = false;   ///< [trial] start = best_node: the trial starts from the
@@ -141,6 +148,24 @@ struct Config {
                 "gamma) or steps (expected steps before the fall, gamma 1 - 1e-9)"});
   }
   template <class Visit>
+  static void describe_walker(Visit&& visit) {
+    visit(&Config::walker, Field{"walker", "the walker: compass_gait, or rimless_wheel ([rimless_wheel])"});
+  }
+  template <class Visit>
+  static void describe_rimless_mesh(Visit&& visit) {
+    visit(&Config::rimless_omega_count,
+          Field{"omega_count", "mesh nodes along omega, the post-collision stance-spoke speed"}.between(
+              2, 100000000));
+    visit(&Config::rimless_omega_min, Field{"omega_min", "omega lower end", "rad/s"}.non_negative());
+    visit(&Config::rimless_omega_max, Field{"omega_max", "omega upper end", "rad/s"}.positive());
+  }
+  template <class Visit>
+  static void describe_initial(Visit&& visit) {
+    visit(
+        &Config::initial_omega,
+        Field{"omega", "walker = rimless_wheel: post-collision stance-spoke speed", "rad/s"}.non_negative());
+  }
+  template <class Visit>
   static void describe_scan(Visit&& visit) {
     visit(&Config::scan_max_scale,
           Field{"max_scale", "the largest terrain scale the scan probes"}.above(0, 1000));
@@ -153,6 +178,12 @@ struct Config {
     visit(&Config::transitions_cache,
           Field{"transitions_cache", "auto (<dir>/transitions.trn), none, or a file path"}.required());
   }
+
+  /// walker = rimless_wheel: its 1-D mesh over omega ([rimless_wheel] omega_*).
+  MeshSpec walker_mesh() const;
+  /// walker = rimless_wheel: the slopes it walks on: [stochastic] for type = stochastic, or the
+  /// constant slope of type = slope as one sample of SD 0.
+  StochasticTerrainParams walker_terrain() const;
 
   /// Parse INI text; `source` names the file in messages.
   static Config parse(const std::string& text, const std::string& source = "<string>");

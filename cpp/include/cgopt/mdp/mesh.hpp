@@ -1,7 +1,8 @@
 #pragma once
 /// @file
 /// The mesh over the four post-collision meshing variables (paper, Section II-B) and barycentric
-/// interpolation on its Kuhn (Freudenthal) triangulation.
+/// interpolation on its Kuhn (Freudenthal) triangulation; or, for another walker (walker.hpp),
+/// over the first `dims` (1 .. 4) of its mesh coordinates, none of them periodic.
 ///
 /// Each dimension d has `count[d]` evenly spaced nodes. Dimension 0 (X1m, the stance-toe x) is
 /// periodic with the terrain's period P: nodes at 0, P/n, ..., P (n-1)/n, and the last node
@@ -11,6 +12,10 @@
 ///
 /// Node index: i0 + n0 (i1 + n1 (i2 + n2 i3)) (X1m fastest). A point outside [min, max] in a
 /// non-periodic dimension has no interpolation: it belongs to the absorbing fall state.
+///
+/// With dims = D < 4 only dimensions 0 .. D-1 exist (counts, ranges, node indices, fractions); the
+/// simplex has D + 1 vertices and the slots beyond hold the last vertex with weight 0. The default
+/// (dims = 4, dimension 0 periodic) computes exactly as the 4-D mesh always has.
 ///
 /// Barycentric interpolation: in the cell with lower corner i and fractions f in [0, 1]^4, sort the
 /// dimensions so f_p1 >= f_p2 >= f_p3 >= f_p4; the simplex holding the point has vertices
@@ -22,6 +27,7 @@
 #include <string>
 
 #include "cgopt/core/parameter_fields.hpp"
+#include "cgopt/model/walker.hpp"
 #include "cgopt/model/walker_state.hpp"
 #include "cgopt/terrain/terrain.hpp"
 
@@ -29,11 +35,14 @@ namespace cgopt {
 
 inline constexpr int kMeshDims = 4;
 inline constexpr int kSimplexVertices = kMeshDims + 1;
+static_assert(kMeshDims == kMaxWalkerDims, "a walker's state must fit the mesh");
 
 struct MeshSpec {
   std::array<int, kMeshDims> count{140, 15, 14, 14};
   std::array<double, kMeshDims> min{0.0, -0.85, -3.0, -0.1};
   std::array<double, kMeshDims> max{kPaperPeriod, -0.15, -0.4, 5.1};  ///< max[0] is the period (excluded)
+  int dims = kMeshDims;  ///< dimensions used: 0 .. dims-1 (not an INI key: the walker's)
+  bool periodic = true;  ///< dimension 0 wraps with period max[0] - min[0] (the compass gait's X1m)
 
   /// The INI keys of [mesh]: counts and ranges of X2m..X4m, the count of X1m (its range is the
   /// terrain period).
@@ -60,13 +69,16 @@ struct MeshSpec {
 
   /// The paper's table (411,600 nodes).
   static MeshSpec paper();
+  /// A 1-D mesh of `count` nodes over [lo, hi], not periodic (the rimless wheel's omega).
+  static MeshSpec line(int count, double lo, double hi);
   /// Dimension 0 spans one terrain period: min[0] = 0, max[0] = period.
   double period() const { return max[0] - min[0]; }
   std::int64_t num_nodes() const;
-  /// Throws std::invalid_argument naming the dimension when a count is < 2 (< 1 for X1m), a range is
-  /// empty or not finite, or min[0] != 0.
+  /// Throws std::invalid_argument naming the dimension when a count is < 2 (< 1 for a periodic X1m),
+  /// a range is empty or not finite, min[0] != 0 for a periodic X1m, or dims is not in 1 .. 4.
   void validate() const;
-  /// Canonical text for identifying transition files.
+  /// Canonical text for identifying transition files (a mesh other than 4-D with periodic X1m
+  /// begins with "dims=D;" and closes dimension 0 with "]").
   std::string describe() const;
 };
 
@@ -83,9 +95,12 @@ class Mesh {
   const MeshSpec& spec() const { return spec_; }
   std::int64_t num_nodes() const { return num_nodes_; }
   double spacing(int d) const { return h_[d]; }
+  int dims() const { return dims_; }
 
   /// Mesh coordinates of node k.
   MeshCoords node_coords(std::int64_t k) const;
+  /// Mesh coordinates of node k as a point (entries beyond dims are 0).
+  WalkerPoint node_point(std::int64_t k) const;
   /// Per-dimension indices of node k.
   std::array<int, kMeshDims> node_indices(std::int64_t k) const;
   std::int64_t node_index(const std::array<int, kMeshDims>& i) const;
@@ -103,6 +118,7 @@ class Mesh {
 
  private:
   MeshSpec spec_;
+  int dims_ = kMeshDims;
   std::int64_t num_nodes_;
   std::array<double, kMeshDims> h_{};
   std::array<std::int64_t, kMeshDims> stride_{};

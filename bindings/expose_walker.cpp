@@ -1,0 +1,141 @@
+// Walkers behind the walker interface (cgopt/model/walker.hpp): the rimless wheel and its
+// closed-form step, the chain of any walker on its mesh (walker_chain.hpp) and its Monte Carlo
+// walks (walker_walks.hpp). The chain goes on through merge_terrain_samples, policy_chain and
+// analyse_chain (expose_stochastic.cpp), as the compass gait's does.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "cgopt/control/walker_walks.hpp"
+#include "cgopt/mdp/stochastic/walker_chain.hpp"
+#include "cgopt/model/rimless_wheel.hpp"
+#include "cgopt/model/walker.hpp"
+
+#include "described_class.hpp"
+#include "expose.hpp"
+#include "numpy_arrays.hpp"
+#include "progress_hook.hpp"
+
+namespace py = pybind11;
+
+namespace cgopt::python {
+
+void expose_walker(py::module_& m) {
+  py::class_<WalkerStep>(m, "WalkerStep", "One walker step: ok, failure code, next state, distance [m].")
+      .def_readonly("ok", &WalkerStep::ok)
+      .def_readonly("failure", &WalkerStep::failure)
+      .def_readonly("next", &WalkerStep::next)
+      .def_readonly("distance", &WalkerStep::distance)
+      .def_readonly("duration", &WalkerStep::duration);
+  py::class_<Walker>(m, "Walker", "The walker interface: a post-collision state, actions, one step.")
+      .def_property_readonly("name", &Walker::name)
+      .def_property_readonly("state_dims", &Walker::state_dims)
+      .def_property_readonly("num_actions", &Walker::num_actions)
+      .def(
+          "step",
+          [](const Walker& w, std::vector<double> x, int action, double terrain_value) {
+            if (static_cast<int>(x.size()) != w.state_dims())
+              throw py::value_error("step: the state has " + std::to_string(x.size()) + " entries, the " +
+                                    w.name() + "'s " + std::to_string(w.state_dims()));
+            WalkerPoint p{};
+            for (std::size_t i = 0; i < x.size(); ++i) p[i] = x[i];
+            if (action < 0 || action >= w.num_actions()) throw py::value_error("step: action out of range");
+            return w.step(p, action, terrain_value);
+          },
+          py::arg("x"), py::arg("action"), py::arg("terrain_value"),
+          "One step from post-collision state x (state_dims numbers) with `action` on a step whose terrain "
+          "sample is terrain_value (a slope: negative downhill).")
+      .def("failure_name", &Walker::failure_name, py::arg("code"))
+      .def("identity", &Walker::identity);
+
+  py::class_<RimlessWheelParams> params(
+      m, "RimlessWheelParams",
+      described_doc<RimlessWheelParams>("The rimless wheel: spokes, spoke length, gravity, push actions.")
+          .c_str());
+  def_described(params).def_property_readonly("half_angle", &RimlessWheelParams::half_angle);
+  py::class_<RimlessStepDetail>(m, "RimlessStepDetail", "The quantities of one rimless-wheel step.")
+      .def_readonly("theta_start", &RimlessStepDetail::theta_start)
+      .def_readonly("theta_end", &RimlessStepDetail::theta_end)
+      .def_readonly("omega_pushed", &RimlessStepDetail::omega_pushed)
+      .def_readonly("vault_omega_squared", &RimlessStepDetail::vault_omega_squared)
+      .def_readonly("vaults", &RimlessStepDetail::vaults)
+      .def_readonly("omega_before_strike", &RimlessStepDetail::omega_before_strike)
+      .def_readonly("omega_next", &RimlessStepDetail::omega_next);
+  py::class_<RimlessWheel, Walker>(
+      m, "RimlessWheel", "The rimless wheel's closed-form step-to-step map (docs/rimless_wheel.md).")
+      .def(py::init<const RimlessWheelParams&>(), py::arg("params") = RimlessWheelParams{})
+      .def_property_readonly("params", &RimlessWheel::params)
+      .def("push_energy", &RimlessWheel::push_energy, py::arg("action"))
+      .def("step_detail", &RimlessWheel::step_detail, py::arg("omega"), py::arg("push_energy"),
+           py::arg("gamma"),
+           "The step from omega with push energy e [J/kg] on slope gamma [rad] (> 0 downhill).")
+      .def("vault_omega_squared", &RimlessWheel::vault_omega_squared, py::arg("gamma"))
+      .def("fixed_point", &RimlessWheel::fixed_point, py::arg("gamma"), py::arg("push_energy") = 0.0)
+      .def(
+          "next_omega",
+          [](const RimlessWheel& w, py::array_t<double, py::array::forcecast> omega, double terrain_value,
+             int action) {
+            auto v = omega.unchecked<1>();
+            py::array_t<double> out(v.shape(0));
+            auto o = out.mutable_unchecked<1>();
+            for (py::ssize_t i = 0; i < v.shape(0); ++i) {
+              const WalkerStep s = w.step(WalkerPoint{v(i)}, action, terrain_value);
+              o(i) = s.ok ? s.next[0] : std::nan("");
+            }
+            return out;
+          },
+          py::arg("omega"), py::arg("terrain_value"), py::arg("action") = 0,
+          "The next omega of each omega (NaN where the step fails), on one terrain sample (negative "
+          "downhill).");
+
+  m.def("walker_transitions_identity", &walker_transitions_identity, py::arg("walker"), py::arg("samples"),
+        py::arg("mesh"));
+  m.def(
+      "build_walker_transitions",
+      [](const Walker& walker, const std::vector<TerrainSample>& samples, const MeshSpec& mesh, int threads,
+         py::object progress, py::object checkpoint, double checkpoint_interval, double progress_interval,
+         py::object report) {
+        BuildOptions opts;
+        opts.threads = threads;
+        opts.checkpoint_path = path_or_empty(checkpoint);
+        opts.checkpoint_interval = checkpoint_interval;
+        opts.progress_interval = progress_interval;
+        return run_transition_build(opts, progress, report, [&](const BuildOptions& o) {
+          return build_walker_transitions(walker, samples, mesh, o);
+        });
+      },
+      py::arg("walker"), py::arg("samples"), py::arg("mesh"), py::arg("threads") = 0,
+      py::arg("progress") = py::none(), py::arg("checkpoint") = py::none(),
+      py::arg("checkpoint_interval") = 30.0, py::arg("progress_interval") = 0.5,
+      py::arg("report") = py::none(),
+      "K terrain samples per (node, action) of a walker on its mesh (MeshSpec.line for the rimless wheel): a "
+      "StochasticTransitions for merge_terrain_samples.");
+  m.def(
+      "run_walker_walks",
+      [](const Walker& walker, const StochasticTerrainParams& terrain, std::vector<double> start, int action,
+         py::object mesh, std::vector<std::int32_t> policy, const StochasticWalkParams& params) {
+        WalkerPoint x{};
+        if (static_cast<int>(start.size()) != walker.state_dims())
+          throw py::value_error("run_walker_walks: the start has " + std::to_string(start.size()) +
+                                " entries");
+        for (std::size_t i = 0; i < start.size(); ++i) x[i] = start[i];
+        WalkerWalkPolicy p;
+        p.fixed_action = action;
+        if (!mesh.is_none()) p.mesh = mesh.cast<MeshSpec>();
+        p.policy = std::move(policy);
+        if ((!p.policy.empty() || params.mesh_exit_is_fall) && mesh.is_none())
+          throw py::value_error("run_walker_walks: a policy or mesh_exit_is_fall needs the mesh");
+        std::vector<WalkOutcome> out;
+        {
+          py::gil_scoped_release release;
+          out = run_walker_walks(walker, terrain, x, p, params);
+        }
+        return walks_dict(out);
+      },
+      py::arg("walker"), py::arg("terrain"), py::arg("start"), py::arg("action") = 0,
+      py::arg("mesh") = py::none(), py::arg("policy") = std::vector<std::int32_t>{},
+      py::arg("params") = StochasticWalkParams{},
+      "Monte Carlo walks of the walker's own map on freshly drawn terrain: a dict of arrays (steps_to_fall, "
+      "distance, time, end) as run_stochastic_walks returns, for summarise_walks.");
+}
+
+}  // namespace cgopt::python

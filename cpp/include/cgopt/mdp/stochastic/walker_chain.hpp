@@ -1,0 +1,36 @@
+#pragma once
+/// @file
+/// The stochastic-terrain chain of any Walker (walker.hpp) on a mesh of the walker's dimension:
+/// for every node, action and terrain sample, one walker step from the node's state on that
+/// sample, its next state interpolated barycentrically (Mesh::interpolate, Kuhn triangulation in
+/// the mesh's dimensions). Stored as stochastic_transitions.hpp stores the compass gait's: the K
+/// sample rows of action a in columns a K + s of an ordinary Transitions, built by the same
+/// chunked OpenMP builder, so merge_terrain_samples, policy_chain, solve_stochastic_policy and the
+/// first-passage analysis (first_passage.hpp) take it unchanged.
+///
+/// A failed step is a fall row with the walker's failure code as outcome; a step whose next state
+/// lies outside the mesh box is a fall with outcome kLeftMesh (the chain's absorbing state).
+
+#include <string>
+#include <vector>
+
+#include "cgopt/mdp/build_options.hpp"
+#include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
+#include "cgopt/model/walker.hpp"
+#include "cgopt/terrain/stochastic_terrain.hpp"
+
+namespace cgopt {
+
+/// What the chain is built from, as canonical text (the transitions' identity).
+std::string walker_transitions_identity(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                        const MeshSpec& mesh);
+
+/// Throws std::invalid_argument unless mesh.dims == walker.state_dims(), the samples are
+/// non-empty with weights >= 0, and actions x samples <= kMaxActions; `options` as
+/// build_transitions (threads, progress, checkpoint, node range).
+StochasticTransitions build_walker_transitions(const Walker& walker,
+                                               const std::vector<TerrainSample>& samples,
+                                               const MeshSpec& mesh, const BuildOptions& options = {});
+
+}  // namespace cgopt

@@ -1,0 +1,203 @@
+"""The rimless wheel on random slopes: an exact check of the metastability machinery
+(docs/rimless_wheel.md).
+
+The chain is the project's own: cgopt.build_walker_transitions on a 1-D mesh (cgopt.Mesh, the
+Kuhn interpolation in one dimension), merge_terrain_samples, policy_chain and analyse_chain, the
+code cg_solve runs for the compass gait. The references are independent of it:
+cgopt_experiments.rimless_reference solves the integral equation on a fine grid (NumPy/SciPy), once
+with the chain's own K-point slope quadrature (what is left is the mesh's interpolation) and once
+with the continuous density (the whole error, quadrature included); the Monte Carlo walks step the
+closed-form map itself (C++, cgopt.run_walker_walks).
+
+    python -m cgopt_experiments.rimless_wheel [--quick] [--out runs/rimless_wheel] [--docs DIR]
+
+Writes <out>/results.json and <out>/rimless_wheel_mfpt.png; with --docs also
+<docs>/data/rimless_wheel/results.json and <docs>/figures/rimless_wheel_mfpt.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+
+import cgopt
+from cgopt import metastability as ms
+
+from . import rimless_reference as ref
+
+MEAN_DEG = 8.0  # slopes N(8 deg, sd) downhill, as configs/rimless_wheel.ini
+OMEGA_MAX = 4.0  # the mesh box [0, 4] rad/s holds every step of the 8-spoke, 1 m wheel (3.875)
+SDS = [8.0, 6.0, 5.0, 4.0, 3.0, 2.5, 2.0, 1.75, 1.5]
+NODES = [100, 300, 1000, 3000, 10000]
+SAMPLES = 32
+
+
+def terrain(mean_deg: float, sd_deg: float, samples: int = SAMPLES, seed: int = 1) -> cgopt.StochasticTerrainParams:
+    """Slopes N(mean, sd) downhill (the terrain value is negative downhill), K Gauss-Hermite samples."""
+    return cgopt.StochasticTerrainParams(
+        model="slope",
+        mean_slope=-math.radians(mean_deg),
+        slope_sd=math.radians(sd_deg),
+        samples=samples,
+        quadrature="gauss_hermite",
+        seed=seed,
+    )
+
+
+def reference_samples(t: cgopt.StochasticTerrainParams):
+    """The chain's K samples as the reference takes them: (slopes > 0 downhill [rad], weights)."""
+    s = cgopt.terrain_samples(t)
+    return np.array([-x.value for x in s]), np.array([x.weight for x in s])
+
+
+def chain_mfpt(wheel, t, nodes: int, start: float | None = None, omega_max: float = OMEGA_MAX) -> dict:
+    """The chain's MFPT from `start` (default: the fixed point on the mean slope) and from its QSD,
+    with the build and analysis times [s]."""
+    start = wheel.fixed_point(-t.mean()) if start is None else start
+    spec = cgopt.MeshSpec.line(nodes, 0.0, omega_max)
+    t0 = time.perf_counter()
+    st = cgopt.build_walker_transitions(wheel, cgopt.terrain_samples(t), spec)
+    t1 = time.perf_counter()
+    mdp = ms.stochastic_mdp(st)
+    a = ms.analyse(ms.policy_chain(mdp, np.zeros(mdp.num_nodes, dtype=np.int32)))
+    t2 = time.perf_counter()
+    nodes_, weights = cgopt.Mesh(spec).interpolate([start, 0.0, 0.0, 0.0])
+    return {
+        "nodes": nodes,
+        "mfpt_start": float(np.dot(weights, a.m[nodes_])),
+        "mfpt_qsd": a.spectrum.mfpt,
+        "lambda2": a.spectrum.lambda2,
+        "build_seconds": t1 - t0,
+        "analysis_seconds": t2 - t1,
+    }
+
+
+def monte_carlo(wheel, t, start: float, walks: int, max_steps: int) -> dict:
+    t0 = time.perf_counter()
+    w = cgopt.run_walker_walks(wheel, t, [start], params=cgopt.StochasticWalkParams(walks=walks, max_steps=max_steps))
+    seconds = time.perf_counter() - t0
+    s = ms.summarise_walks(w)
+    steps = int(np.sum(w["steps_to_fall"]))
+    return {
+        "walks": s.walks,
+        "mean": s.mean,
+        "ci95": [s.mean - s.half_width, s.mean + s.half_width],
+        "censored": s.censored,
+        "steps": steps,
+        "seconds": seconds,
+        "steps_per_second": steps / seconds if seconds > 0 else float("nan"),
+    }
+
+
+def run_study(quick: bool = False, reference_nodes: int = 2000) -> dict:
+    wheel = cgopt.RimlessWheel()
+    numpy_wheel = ref.Wheel()
+    start = wheel.fixed_point(math.radians(MEAN_DEG))
+    sds = [8.0, 4.0, 2.5] if quick else SDS
+    nodes_list = [100, 1000] if quick else NODES
+    ks = [8, 32] if quick else [8, 16, 32, 64, 128]
+    rows = []
+    for sd in sds:
+        t = terrain(MEAN_DEG, sd)
+        row = {"sd_deg": sd, "start_omega": start}
+        t0 = time.perf_counter()
+        row["ie_fine"] = ref.solve_mfpt(numpy_wheel, MEAN_DEG, sd, nodes=reference_nodes).at(start)
+        row["ie_fine_coarse_grid"] = ref.solve_mfpt(numpy_wheel, MEAN_DEG, sd, nodes=reference_nodes // 2).at(start)
+        row["ie_fine_seconds"] = time.perf_counter() - t0
+        row["ie_samples"] = {}
+        for k in ks:
+            tk = terrain(MEAN_DEG, sd, samples=k)
+            row["ie_samples"][str(k)] = ref.solve_mfpt(
+                numpy_wheel, MEAN_DEG, sd, nodes=reference_nodes, samples=reference_samples(tk)
+            ).at(start)
+        row["chain"] = [chain_mfpt(wheel, t, n, start) for n in nodes_list]
+        # Monte Carlo where affordable: about 2e8 steps at most.
+        budget = 2e7 if quick else 2e8
+        walks = int(min(200000, max(100, budget / max(row["ie_fine"], 1.0))))
+        row["monte_carlo"] = monte_carlo(wheel, t, start, walks, max_steps=int(50 * row["ie_fine"]) + 1000)
+        rows.append(row)
+        print(
+            f"sd {sd:5.2f} deg: IE {row['ie_fine']:.6g}, IE K={SAMPLES} {row['ie_samples'][str(SAMPLES)]:.6g}, "
+            f"chain {[round(c['mfpt_start'], 4) for c in row['chain']]}, MC {row['monte_carlo']['mean']:.6g} "
+            f"+- {0.5 * (row['monte_carlo']['ci95'][1] - row['monte_carlo']['ci95'][0]):.3g}",
+            flush=True,
+        )
+    # Timing of the issue's size: 10^4 nodes x K = 32 samples, build and analysis.
+    t = terrain(MEAN_DEG, 3.0, samples=32)
+    timing = chain_mfpt(wheel, t, 10000, start)
+    return {
+        "mean_deg": MEAN_DEG,
+        "spokes": wheel.params.spokes,
+        "leg_length": wheel.params.leg_length,
+        "omega_max": OMEGA_MAX,
+        "samples": SAMPLES,
+        "quadrature": "gauss_hermite",
+        "reference_nodes": reference_nodes,
+        "rows": rows,
+        "timing_10k_nodes_k32": timing,
+    }
+
+
+def plot(results: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = results["rows"]
+    sd = [r["sd_deg"] for r in rows]
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    ax[0].semilogy(sd, [r["ie_fine"] for r in rows], "k-", lw=2, label="integral equation (continuous p)")
+    k = str(results["samples"])
+    ax[0].semilogy(sd, [r["ie_samples"][k] for r in rows], "k--", label=f"integral equation (K = {k} samples)")
+    for i, c in enumerate(rows[0]["chain"]):
+        ax[0].semilogy(sd, [r["chain"][i]["mfpt_start"] for r in rows], "o", ms=4, label=f"chain, {c['nodes']} nodes")
+    mc = [(r["sd_deg"], r["monte_carlo"]) for r in rows if r["monte_carlo"]["censored"] == 0]
+    ax[0].errorbar(
+        [s for s, _ in mc],
+        [m["mean"] for _, m in mc],
+        yerr=[[m["mean"] - m["ci95"][0] for _, m in mc], [m["ci95"][1] - m["mean"] for _, m in mc]],
+        fmt="x",
+        color="C3",
+        label="Monte Carlo (95 %)",
+    )
+    ax[0].set_xlabel("slope SD [deg] (mean 8 deg downhill)")
+    ax[0].set_ylabel("MFPT from the fixed point [steps]")
+    ax[0].legend(fontsize=7)
+    for i, c in enumerate(rows[0]["chain"]):
+        err = [abs(r["chain"][i]["mfpt_start"] / r["ie_samples"][k] - 1) for r in rows]
+        ax[1].loglog([r["ie_fine"] for r in rows], err, "o-", ms=4, label=f"{c['nodes']} nodes")
+    ax[1].set_xlabel("MFPT [steps]")
+    ax[1].set_ylabel(f"|chain / integral equation (K = {k}) - 1|")
+    ax[1].set_title("mesh interpolation error alone")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out", type=Path, default=Path("runs/rimless_wheel"))
+    ap.add_argument("--docs", type=Path, default=None)
+    args = ap.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    results = run_study(args.quick)
+    (args.out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
+    plot(results, args.out / "rimless_wheel_mfpt.png")
+    if args.docs is not None:
+        (args.docs / "data" / "rimless_wheel").mkdir(parents=True, exist_ok=True)
+        (args.docs / "figures").mkdir(parents=True, exist_ok=True)
+        shutil.copy(args.out / "results.json", args.docs / "data" / "rimless_wheel" / "results.json")
+        shutil.copy(args.out / "rimless_wheel_mfpt.png", args.docs / "figures" / "rimless_wheel_mfpt.png")
+
+
+if __name__ == "__main__":
+    main()
