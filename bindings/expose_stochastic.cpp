@@ -98,9 +98,15 @@ void expose_first_passage(py::module_& m) {
       "step: with gamma -> 1 the value is the MFPT).");
   m.attr("STEPS_DISCOUNT") = kStepsDiscount;
   m.def("validate_chain", &validate_chain, py::arg("Q"));
-  m.def("mfpt_per_state", &mfpt_per_state, py::arg("Q"), py::arg("gamma") = 1.0,
-        "Expected steps to the fall from each node, the falling step counted: (I - gamma Q) m = 1. "
-        "ValueError naming 'never fall' if I - gamma Q is singular.");
+  const auto solver_of = [](const std::string& name) { return enum_from_name<ChainSolver>(name); };
+  m.def(
+      "mfpt_per_state",
+      [solver_of](const SparseChain& Q, double gamma, const std::string& solver) {
+        return mfpt_per_state(Q, gamma, solver_of(solver));
+      },
+      py::arg("Q"), py::arg("gamma") = 1.0, py::arg("solver") = "sparse_lu",
+      "Expected steps to the fall from each node, the falling step counted: (I - gamma Q) m = 1 (solver "
+      "sparse_lu or iterative: BiCGSTAB). ValueError naming 'never fall' if I - gamma Q is singular.");
   py::class_<ChainSpectrum>(m, "ChainSpectrum")
       .def_readonly("lambda2", &ChainSpectrum::lambda2, "the Perron root of Q")
       .def_readonly("lambda3", &ChainSpectrum::lambda3, "modulus of the next eigenvalue")
@@ -110,8 +116,13 @@ void expose_first_passage(py::module_& m) {
       .def_readonly("iterations", &ChainSpectrum::iterations)
       .def_property_readonly("mfpt", &ChainSpectrum::mfpt, "1 / (1 - lambda2)")
       .def_property_readonly("mixing_time", &ChainSpectrum::mixing_time, "1 / ln(lambda2 / |lambda3|) steps");
-  m.def("chain_spectrum", &chain_spectrum, py::arg("Q"), py::arg("tolerance") = 1e-12,
-        "lambda_2 (inverse iteration), |lambda_3| (deflated power iteration) and the QSD of Q.");
+  m.def(
+      "chain_spectrum",
+      [solver_of](const SparseChain& Q, double tolerance, const std::string& solver) {
+        return chain_spectrum(Q, tolerance, solver_of(solver));
+      },
+      py::arg("Q"), py::arg("tolerance") = 1e-12, py::arg("solver") = "sparse_lu",
+      "lambda_2 (inverse iteration), |lambda_3| (deflated power iteration) and the QSD of Q.");
   py::class_<ChainAnalysis>(m, "ChainAnalysis", "A chain's per-node MFPT, spectrum and fall probability.")
       .def_property_readonly(
           "m", [](const ChainAnalysis& a) { return to_numpy(a.mfpt); }, "per-node MFPT [steps]")
@@ -123,8 +134,13 @@ void expose_first_passage(py::module_& m) {
       .def_property_readonly("mfpt_qsd", &ChainAnalysis::mfpt_qsd, "qsd . m")
       .def_property_readonly("mfpt_max", &ChainAnalysis::mfpt_max)
       .def_property_readonly("fall_probability_qsd", &ChainAnalysis::fall_probability_qsd);
-  m.def("analyse_chain", &analyse_chain, py::arg("Q"), py::arg("gamma") = 1.0,
-        "mfpt_per_state, chain_spectrum and the fall probabilities of Q.");
+  m.def(
+      "analyse_chain",
+      [solver_of](const SparseChain& Q, double gamma, const std::string& solver) {
+        return analyse_chain(Q, gamma, solver_of(solver));
+      },
+      py::arg("Q"), py::arg("gamma") = 1.0, py::arg("solver") = "sparse_lu",
+      "mfpt_per_state, chain_spectrum and the fall probabilities of Q (solver sparse_lu or iterative).");
   py::class_<WalkSummary>(m, "WalkSummary")
       .def_readonly("mean", &WalkSummary::mean)
       .def_readonly("half_width", &WalkSummary::half_width)

@@ -10,6 +10,7 @@
 
 #include "cgopt/control/controller_kind.hpp"
 #include "cgopt/job/terrain_type.hpp"
+#include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/value_iteration.hpp"
 #include "cgopt/model/model_params.hpp"
@@ -54,6 +55,7 @@ void expose_vocabulary(py::module_& m) {
   add<IntegratorKind>(d, "IntegratorKind");
   add<StepFailure>(d, "StepFailure");
   add<WalkerKind>(d, "WalkerKind");
+  add<ChainSolver>(d, "ChainSolver");
   m.attr("VOCABULARIES") = d;
   py::dict aliases;  // deprecated names, accepted with a DeprecationWarning
   add_aliases<SolverMethod>(aliases, "SolverMethod");

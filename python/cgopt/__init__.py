@@ -136,6 +136,7 @@ from .plots import (  # noqa: F401
 from .run_folder import RunFolder, load_config, load_run, plot_run, run  # noqa: F401
 from .terrain_plot import plot_terrain, save_terrain_plot, terrain_figure  # noqa: F401
 from .vocabulary import (  # noqa: F401  (the C++ enumerations' names as str enums)
+    ChainSolver,
     ControllerKind,
     IntegratorKind,
     SolverMethod,

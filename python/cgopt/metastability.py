@@ -49,23 +49,23 @@ def policy_chain(mdp: StochasticMdp, policy):
     return _core.policy_chain(mdp, np.asarray(policy, dtype=np.int32))
 
 
-def mfpt_per_state(Q, gamma: float = 1.0) -> np.ndarray:
+def mfpt_per_state(Q, gamma: float = 1.0, solver: str = "sparse_lu") -> np.ndarray:
     """Expected steps to the fall from each node, counting the falling step: (I - gamma Q) m = 1.
 
     With gamma < 1 the steps are discounted (m = sum_t gamma^t P(alive at t)), which bounds m by
     1 / (1 - gamma) where a closed set of nodes never falls. Raises ValueError if I - Q is singular
     (some nodes never fall) or the solution is not finite, or if Q is not substochastic.
     """
-    return np.asarray(_core.mfpt_per_state(Q, gamma))
+    return np.asarray(_core.mfpt_per_state(Q, gamma, solver))
 
 
-def spectrum(Q) -> Spectrum:
+def spectrum(Q, solver: str = "sparse_lu") -> Spectrum:
     """lambda_2, |lambda_3| and the quasi-stationary distribution of Q.
 
     Q is non-negative, so its largest eigenvalue is real with a non-negative left eigenvector
     (Perron-Frobenius), and it is the eigenvalue closest to 1: inverse iteration on I - Q finds it.
     """
-    return _core.chain_spectrum(Q)
+    return _core.chain_spectrum(Q, solver=solver)
 
 
 class MfptAnalysis:
@@ -100,9 +100,11 @@ class MfptAnalysis:
         }
 
 
-def analyse(Q, gamma: float = 1.0) -> MfptAnalysis:
-    """Per-state MFPT, spectrum and one-step fall probability of a chain Q."""
-    return MfptAnalysis(_core.analyse_chain(Q, gamma))
+def analyse(Q, gamma: float = 1.0, solver: str = "sparse_lu") -> MfptAnalysis:
+    """Per-state MFPT, spectrum and one-step fall probability of a chain Q. ``solver``:
+    ``sparse_lu`` (exact to rounding) or ``iterative`` (BiCGSTAB, for chains whose LU fills in,
+    such as the rimless wheel's 1-D chains of 10^4 nodes: cgopt.ChainSolver)."""
+    return MfptAnalysis(_core.analyse_chain(Q, gamma, solver))
 
 
 def solve_policy(

@@ -55,5 +55,6 @@ ControllerKind = _make("ControllerKind")
 IntegratorKind = _make("IntegratorKind")
 StepFailure = _make("StepFailure")
 WalkerKind = _make("WalkerKind")
+ChainSolver = _make("ChainSolver")
 
 __all__ = ["Vocabulary", *VOCABULARIES]

@@ -49,16 +49,19 @@ StochasticTransitions stochastic_build(const Config& c, const ActionSet& actions
 }
 
 /// Where the walks start, on the chain's mesh: the per-node MFPT is interpolated there.
+/// And how its linear systems are solved.
 struct ChainStart {
   Mesh mesh;
   WalkerPoint point;
+  ChainSolver solver = ChainSolver::kSparseLU;
 };
 
 /// The compass gait's: [initial] on the node's reference ground.
 ChainStart compass_gait_start(const Config& c) {
   return {Mesh(stochastic_mesh(c.mesh, c.stochastic.history_nodes)),
           WalkerPoint{history_coordinate(c.stochastic, c.stochastic.mean()), c.initial.x2, c.initial.dtheta1,
-                      c.initial.dtheta2}};
+                      c.initial.dtheta2},
+          ChainSolver::kSparseLU};
 }
 
 /// The first-passage analysis of one policy's chain (at gamma = 1, or kStepsDiscount where a set of
@@ -69,9 +72,9 @@ ChainAnalysis analyse_policy(const ChainStart& at, const StochasticMdp& mdp, con
   const SparseChain Q = policy_chain(mdp, sol.policy);
   ChainAnalysis a;
   try {
-    a = analyse_chain(Q, 1.0);
+    a = analyse_chain(Q, 1.0, at.solver);
   } catch (const std::domain_error&) {  // a set of nodes that never falls: counted to 1e9 steps
-    a = analyse_chain(Q, kStepsDiscount);
+    a = analyse_chain(Q, kStepsDiscount, at.solver);
   }
   Barycentric b;
   start = std::numeric_limits<double>::quiet_NaN();
@@ -282,8 +285,9 @@ void walker_stages(const Config& c, const RunOptions& opt, const fs::path& dir, 
     st.num_actions = wheel.num_actions();
     if (!is_root(opt.processes.get())) return;
     if (solve)
-      chosen = solve_and_analyse(c, ChainStart{Mesh(mesh), WalkerPoint{c.initial_omega}}, st, fixed,
-                                 chosen_name, dir, opt.verbosity, log, summary);
+      chosen =
+          solve_and_analyse(c, ChainStart{Mesh(mesh), WalkerPoint{c.initial_omega}, c.rimless_chain_solver},
+                            st, fixed, chosen_name, dir, opt.verbosity, log, summary);
   }
   if (!opt.simulate || !is_root(opt.processes.get())) return;
   WalkerWalkPolicy wp;

@@ -16,6 +16,7 @@
 #include "cgopt/control/trial.hpp"
 #include "cgopt/job/terrain_type.hpp"
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/value_iteration.hpp"
 #include "cgopt/model/action_set.hpp"
@@ -105,6 +106,7 @@ struct Config {
   RimlessWheelParams rimless;                         ///< [rimless_wheel]: walker = rimless_wheel
   int rimless_omega_count = 2001;                     ///< [rimless_wheel] the 1-D mesh over omega
   double rimless_omega_min = 0.0, rimless_omega_max = 4.0;
+  ChainSolver rimless_chain_solver = ChainSolver::kIterative;  ///< [rimless_wheel] chain_solver
   double initial_omega = 1.4456;  ///< [initial] omega: the rimless wheel's start state [rad/s]
   TrialParams trial;
   ControllerKind controller = ControllerKind::kPolicyBarycentric;  ///< [trial] controller
@@ -158,6 +160,9 @@ struct Config {
               2, 100000000));
     visit(&Config::rimless_omega_min, Field{"omega_min", "omega lower end", "rad/s"}.non_negative());
     visit(&Config::rimless_omega_max, Field{"omega_max", "omega upper end", "rad/s"}.positive());
+    visit(&Config::rimless_chain_solver,
+          Field{"chain_solver",
+                "the MFPT's linear solves: iterative (BiCGSTAB) or sparse_lu (fills in: slow)"});
   }
   template <class Visit>
   static void describe_initial(Visit&& visit) {

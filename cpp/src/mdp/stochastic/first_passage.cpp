@@ -2,16 +2,44 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseLU>
 
 namespace cgopt {
 namespace {
 using ColMajor = Eigen::SparseMatrix<double>;
 using LU = Eigen::SparseLU<ColMajor>;
+using Krylov = Eigen::BiCGSTAB<ColMajor, Eigen::DiagonalPreconditioner<double>>;
+/// Solves (sigma I - M) x = b: the factorised LU's solve, or BiCGSTAB's.
+using Solve = std::function<Eigen::VectorXd(const Eigen::VectorXd&)>;
+
+/// sigma I - M.
+ColMajor shifted(const ColMajor& M, double sigma) {
+  ColMajor S(M.rows(), M.cols());
+  S.setIdentity();
+  return sigma * S - M;
+}
+
+/// BiCGSTAB on sigma I - M to a relative residual of 1e-14 (ChainSolver::kIterative); throws
+/// std::runtime_error naming `who` if it does not converge in 20 000 iterations.
+Solve krylov_solve(Krylov& k, const ColMajor& S, const char* who) {
+  k.setTolerance(1e-14);
+  k.setMaxIterations(20000);
+  k.compute(S);
+  return [&k, who](const Eigen::VectorXd& b) {
+    Eigen::VectorXd x = k.solve(b);
+    if (k.info() != Eigen::Success)
+      throw std::runtime_error(std::string(who) + ": BiCGSTAB stopped at relative residual " +
+                               std::to_string(k.error()) + " after " + std::to_string(k.iterations()) +
+                               " iterations (use the sparse LU)");
+    return x;
+  };
+}
 
 /// sigma I - M, factorised.
 bool factorise(LU& lu, const ColMajor& M, double sigma) {
@@ -27,15 +55,15 @@ bool factorise(LU& lu, const ColMajor& M, double sigma) {
 /// count. Stops at `tolerance`, or once 20 iterations in a row fail to lower the best residual by
 /// 0.1 % (rounding's floor); the rate is (sigma - lambda) / |sigma - mu|, so rates up to 0.999 keep
 /// going and 10 000 iterations reach 1e-12 for rates up to 0.997.
-double inverse_iteration(const LU& lu, const ColMajor& M, Eigen::VectorXd& v, double& lambda, int& iterations,
-                         double tolerance) {
+double inverse_iteration(const Solve& solve, const ColMajor& M, Eigen::VectorXd& v, double& lambda,
+                         int& iterations, double tolerance) {
   const Eigen::Index n = M.rows();
   v = Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n));
   Eigen::VectorXd best_v = v;
   double best = std::numeric_limits<double>::infinity(), best_lambda = 0.0;
   int stalled = 0;
   for (iterations = 1; iterations <= 10000; ++iterations) {
-    Eigen::VectorXd w = lu.solve(v);
+    Eigen::VectorXd w = solve(v);
     w = w.cwiseAbs();  // (sigma I - M)^-1 >= 0 for sigma > lambda_2: only rounding makes a sign
     const double sum = w.sum();
     if (!(sum > 0.0) || !std::isfinite(sum)) break;
@@ -75,14 +103,21 @@ void validate_chain(const SparseChain& Q) {
   }
 }
 
-std::vector<double> mfpt_per_state(const SparseChain& Q, double gamma) {
+std::vector<double> mfpt_per_state(const SparseChain& Q, double gamma, ChainSolver solver) {
   validate_chain(Q);
   if (!(gamma > 0.0 && gamma <= 1.0))
     throw std::invalid_argument("mfpt: gamma must lie in (0, 1], got " + std::to_string(gamma));
   const Eigen::Index n = Q.rows();
-  LU lu;
   const ColMajor M = gamma * ColMajor(Q);
   const char* never = "mfpt: I - Q is singular: some nodes never fall; use gamma < 1";
+  if (solver == ChainSolver::kIterative) {
+    Krylov k;
+    const ColMajor S = shifted(M, 1.0);
+    const Eigen::VectorXd m = krylov_solve(k, S, "mfpt")(Eigen::VectorXd::Ones(n));
+    if (!m.allFinite() || (n > 0 && m.minCoeff() < 1.0 - 1e-9)) throw std::domain_error(never);
+    return {m.data(), m.data() + n};
+  }
+  LU lu;
   if (!factorise(lu, M, 1.0)) throw std::domain_error(never);
   const Eigen::VectorXd m = lu.solve(Eigen::VectorXd::Ones(n));
   if (lu.info() != Eigen::Success || !m.allFinite() || (n > 0 && m.minCoeff() < 1.0 - 1e-9))
@@ -100,19 +135,29 @@ double ChainSpectrum::mixing_time() const {
   return 1.0 / std::log(lambda2 / lambda3);
 }
 
-ChainSpectrum chain_spectrum(const SparseChain& Q, double tolerance) {
+ChainSpectrum chain_spectrum(const SparseChain& Q, double tolerance, ChainSolver solver) {
   validate_chain(Q);
   ChainSpectrum out;
   const Eigen::Index n = Q.rows();
   if (n == 0) return out;
   const ColMajor Qc(Q);
   const ColMajor Qt(Q.transpose());
-  // The shift: 1, or just above where lambda_2 = 1 makes I - Q singular.
+  // The shift: 1, or just above where lambda_2 = 1 makes I - Q singular (the LU); BiCGSTAB
+  // takes 1 + 1e-12, which bounds its condition number by ~1e12 where a set of nodes never falls.
   LU lu;
-  if (!factorise(lu, Qt, 1.0) && !factorise(lu, Qt, 1.0 + 1e-9))
-    throw std::runtime_error("chain_spectrum: sigma I - Q is singular for sigma = 1 and 1 + 1e-9");
+  Krylov k;
+  ColMajor S;
+  Solve solve;
+  if (solver == ChainSolver::kIterative) {
+    S = shifted(Qt, 1.0 + 1e-12);
+    solve = krylov_solve(k, S, "chain_spectrum");
+  } else {
+    if (!factorise(lu, Qt, 1.0) && !factorise(lu, Qt, 1.0 + 1e-9))
+      throw std::runtime_error("chain_spectrum: sigma I - Q is singular for sigma = 1 and 1 + 1e-9");
+    solve = [&lu](const Eigen::VectorXd& b) -> Eigen::VectorXd { return lu.solve(b); };
+  }
   Eigen::VectorXd u;  // the QSD
-  out.residual = inverse_iteration(lu, Qt, u, out.lambda2, out.iterations, tolerance);
+  out.residual = inverse_iteration(solve, Qt, u, out.lambda2, out.iterations, tolerance);
   if (!(out.residual <= std::sqrt(tolerance)))
     throw std::runtime_error("chain_spectrum: inverse iteration stopped at residual " +
                              std::to_string(out.residual) + " (tolerance " + std::to_string(tolerance) + ")");
@@ -168,11 +213,11 @@ double ChainAnalysis::fall_probability_qsd() const {
   return s;
 }
 
-ChainAnalysis analyse_chain(const SparseChain& Q, double gamma) {
+ChainAnalysis analyse_chain(const SparseChain& Q, double gamma, ChainSolver solver) {
   ChainAnalysis a;
   a.gamma = gamma;
-  a.mfpt = mfpt_per_state(Q, gamma);
-  a.spectrum = chain_spectrum(Q);
+  a.mfpt = mfpt_per_state(Q, gamma, solver);
+  a.spectrum = chain_spectrum(Q, 1e-12, solver);
   a.fall.assign(static_cast<std::size_t>(Q.rows()), 0.0);
   for (Eigen::Index r = 0; r < Q.outerSize(); ++r) {
     double sum = 0.0;

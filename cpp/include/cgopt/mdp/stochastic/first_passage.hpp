@@ -27,12 +27,27 @@
 
 namespace cgopt {
 
+/// How the linear systems (I - gamma Q) m = 1 and the inverse iteration's are solved: Eigen's sparse
+/// LU (the default, the compass gait's; exact to rounding, but its fill-in grows with how far apart
+/// a row's successors lie: a 1-D chain of 10^4 nodes whose steps reach across the mesh fills it
+/// almost densely, ~100 s), or BiCGSTAB with a diagonal preconditioner to a relative residual of
+/// 1e-14 (seconds there: the eigenvalues of I - Q other than 1 - lambda_2 lie near 1 when the
+/// chain mixes fast; it throws std::runtime_error if it does not converge). Both are tested to
+/// agree to 1e-9 on the rimless wheel's chains.
+enum class ChainSolver { kSparseLU, kIterative };
+template <>
+struct EnumNames<ChainSolver> {
+  static constexpr std::pair<ChainSolver, const char*> kNames[] = {{ChainSolver::kSparseLU, "sparse_lu"},
+                                                                   {ChainSolver::kIterative, "iterative"}};
+};
+
 /// Throws std::invalid_argument unless Q is square with entries >= 0 and rows summing to <= 1.
 void validate_chain(const SparseChain& Q);
 
 /// (I - gamma Q) m = 1. Throws std::invalid_argument for a bad Q or gamma outside (0, 1], and
 /// std::domain_error naming "never fall" if I - gamma Q is singular or m is not finite and >= 1.
-std::vector<double> mfpt_per_state(const SparseChain& Q, double gamma = 1.0);
+std::vector<double> mfpt_per_state(const SparseChain& Q, double gamma = 1.0,
+                                   ChainSolver solver = ChainSolver::kSparseLU);
 
 struct ChainSpectrum {
   double lambda2 = 0.0;     ///< the Perron root of Q
@@ -50,7 +65,8 @@ struct ChainSpectrum {
 /// lambda_2, |lambda_3| and the QSD of Q (validate_chain). The inverse iteration stops at residual
 /// <= tolerance, or where rounding stops it from falling further; it throws std::runtime_error if
 /// that floor is above sqrt(tolerance).
-ChainSpectrum chain_spectrum(const SparseChain& Q, double tolerance = 1e-12);
+ChainSpectrum chain_spectrum(const SparseChain& Q, double tolerance = 1e-12,
+                             ChainSolver solver = ChainSolver::kSparseLU);
 
 /// A chain's first-passage analysis: per-node MFPT (at `gamma`), spectrum and one-step fall
 /// probability, and what they give together.
@@ -66,6 +82,7 @@ struct ChainAnalysis {
 };
 
 /// mfpt_per_state, chain_spectrum and the fall probabilities of Q.
-ChainAnalysis analyse_chain(const SparseChain& Q, double gamma = 1.0);
+ChainAnalysis analyse_chain(const SparseChain& Q, double gamma = 1.0,
+                            ChainSolver solver = ChainSolver::kSparseLU);
 
 }  // namespace cgopt
