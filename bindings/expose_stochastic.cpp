@@ -106,7 +106,7 @@ void expose_first_passage(py::module_& m) {
       },
       py::arg("Q"), py::arg("gamma") = 1.0, py::arg("solver") = "sparse_lu",
       "Expected steps to the fall from each node, the falling step counted: (I - gamma Q) m = 1 (solver "
-      "sparse_lu or iterative: BiCGSTAB). ValueError naming 'never fall' if I - gamma Q is singular.");
+      "sparse_lu or iterative: restarted GMRES). ValueError naming 'never fall' if I - gamma Q is singular.");
   py::class_<ChainSpectrum>(m, "ChainSpectrum")
       .def_readonly("lambda2", &ChainSpectrum::lambda2, "the Perron root of Q")
       .def_readonly("lambda3", &ChainSpectrum::lambda3, "modulus of the next eigenvalue")

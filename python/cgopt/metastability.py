@@ -102,7 +102,7 @@ class MfptAnalysis:
 
 def analyse(Q, gamma: float = 1.0, solver: str = "sparse_lu") -> MfptAnalysis:
     """Per-state MFPT, spectrum and one-step fall probability of a chain Q. ``solver``:
-    ``sparse_lu`` (exact to rounding) or ``iterative`` (BiCGSTAB, for chains whose LU fills in,
+    ``sparse_lu`` (exact to rounding) or ``iterative`` (restarted GMRES, for chains whose LU fills in,
     such as the rimless wheel's 1-D chains of 10^4 nodes: cgopt.ChainSolver)."""
     return MfptAnalysis(_core.analyse_chain(Q, gamma, solver))
 

@@ -153,9 +153,10 @@ TEST(WalkerWalks, ReproducibleForAnyThreadsAndCensoredWhereNothingFalls) {
 }
 
 TEST(WalkerChain, IterativeSolverAgreesWithTheSparseLu) {
-  // MFPTs of about 370 and 4e4 steps: BiCGSTAB (the walker's default in cg_solve) against the LU.
+  // MFPTs of about 370, 4e4 and 6e5 steps: the Krylov solvers (the walker's default in cg_solve)
+  // against the LU.
   const RimlessWheel wheel(RimlessWheelParams{});
-  for (double sd : {3.0, 2.0}) {
+  for (double sd : {3.0, 2.0, 1.75}) {
     const StochasticTransitions st =
         build_walker_transitions(wheel, terrain_samples(slopes(8.0, sd, 32)), MeshSpec::line(801, 0.0, 4.0));
     const SparseChain Q = policy_chain(merge_terrain_samples(st), std::vector<std::int32_t>(801, 0));
@@ -165,6 +166,6 @@ TEST(WalkerChain, IterativeSolverAgreesWithTheSparseLu) {
       EXPECT_NEAR(it.mfpt[k], lu.mfpt[k], 1e-9 * lu.mfpt[k]);
     EXPECT_NEAR(it.spectrum.mfpt(), lu.spectrum.mfpt(), 1e-9 * lu.spectrum.mfpt());
     EXPECT_NEAR(it.spectrum.lambda3, lu.spectrum.lambda3, 1e-6);
-    EXPECT_GT(lu.spectrum.mfpt(), sd == 3.0 ? 300.0 : 3e4);
+    EXPECT_GT(lu.spectrum.mfpt(), sd == 3.0 ? 300.0 : sd == 2.0 ? 3e4 : 3e5);
   }
 }

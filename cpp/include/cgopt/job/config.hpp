@@ -161,8 +161,7 @@ struct Config {
     visit(&Config::rimless_omega_min, Field{"omega_min", "omega lower end", "rad/s"}.non_negative());
     visit(&Config::rimless_omega_max, Field{"omega_max", "omega upper end", "rad/s"}.positive());
     visit(&Config::rimless_chain_solver,
-          Field{"chain_solver",
-                "the MFPT's linear solves: iterative (BiCGSTAB) or sparse_lu (fills in: slow)"});
+          Field{"chain_solver", "the MFPT's linear solves: iterative (GMRES) or sparse_lu (fills in: slow)"});
   }
   template <class Visit>
   static void describe_initial(Visit&& visit) {

@@ -4,18 +4,19 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseLU>
+#include <unsupported/Eigen/IterativeSolvers>
 
 namespace cgopt {
 namespace {
 using ColMajor = Eigen::SparseMatrix<double>;
 using LU = Eigen::SparseLU<ColMajor>;
-using Krylov = Eigen::BiCGSTAB<ColMajor, Eigen::DiagonalPreconditioner<double>>;
-/// Solves (sigma I - M) x = b: the factorised LU's solve, or BiCGSTAB's.
+/// Solves (sigma I - M) x = b: the factorised LU's solve, or the Krylov solvers'.
 using Solve = std::function<Eigen::VectorXd(const Eigen::VectorXd&)>;
 
 /// sigma I - M.
@@ -25,18 +26,35 @@ ColMajor shifted(const ColMajor& M, double sigma) {
   return sigma * S - M;
 }
 
-/// BiCGSTAB on sigma I - M to a relative residual of 1e-14 (ChainSolver::kIterative); throws
-/// std::runtime_error naming `who` if it does not converge in 20 000 iterations.
+/// ChainSolver::kIterative on S = sigma I - M: BiCGSTAB to a relative residual of 1e-13, and where
+/// it breaks down or stalls, restarted GMRES (restart 200) to 1e-12; the answer is accepted only
+/// if its true residual ||b - S x|| / ||b|| is at most 1e-8 (the tests compare it with the LU's),
+/// else std::runtime_error naming `who`.
+struct Krylov {
+  Eigen::BiCGSTAB<ColMajor, Eigen::DiagonalPreconditioner<double>> bicgstab;
+  Eigen::GMRES<ColMajor, Eigen::DiagonalPreconditioner<double>> gmres;
+  const ColMajor* S = nullptr;
+};
 Solve krylov_solve(Krylov& k, const ColMajor& S, const char* who) {
-  k.setTolerance(1e-14);
-  k.setMaxIterations(20000);
-  k.compute(S);
+  k.S = &S;
+  k.bicgstab.setTolerance(1e-13);
+  k.bicgstab.setMaxIterations(20000);
+  k.bicgstab.compute(S);
+  k.gmres.setTolerance(1e-12);
+  k.gmres.setMaxIterations(20000);
+  k.gmres.set_restart(200);
+  k.gmres.compute(S);
   return [&k, who](const Eigen::VectorXd& b) {
-    Eigen::VectorXd x = k.solve(b);
-    if (k.info() != Eigen::Success)
-      throw std::runtime_error(std::string(who) + ": BiCGSTAB stopped at relative residual " +
-                               std::to_string(k.error()) + " after " + std::to_string(k.iterations()) +
-                               " iterations (use the sparse LU)");
+    constexpr double kAccept = 1e-8;
+    const auto residual = [&](const Eigen::VectorXd& x) { return (b - *k.S * x).norm() / b.norm(); };
+    Eigen::VectorXd x = k.bicgstab.solve(b);
+    if (k.bicgstab.info() == Eigen::Success && x.allFinite() && residual(x) <= kAccept) return x;
+    x = k.gmres.solve(b);
+    const double r = x.allFinite() ? residual(x) : std::numeric_limits<double>::infinity();
+    if (!(r <= kAccept))
+      throw std::runtime_error(std::string(who) +
+                               ": the iterative solvers (BiCGSTAB, GMRES) stopped at relative " +
+                               "residual " + std::to_string(r) + " (use the sparse LU)");
     return x;
   };
 }
@@ -142,8 +160,8 @@ ChainSpectrum chain_spectrum(const SparseChain& Q, double tolerance, ChainSolver
   if (n == 0) return out;
   const ColMajor Qc(Q);
   const ColMajor Qt(Q.transpose());
-  // The shift: 1, or just above where lambda_2 = 1 makes I - Q singular (the LU); BiCGSTAB
-  // takes 1 + 1e-12, which bounds its condition number by ~1e12 where a set of nodes never falls.
+  // The shift: 1, or just above where lambda_2 = 1 makes I - Q singular (the LU); the Krylov solvers
+  // take 1 + 1e-12, which bounds their condition number by ~1e12 where a set of nodes never falls.
   LU lu;
   Krylov k;
   ColMajor S;

@@ -30,10 +30,11 @@ namespace cgopt {
 /// How the linear systems (I - gamma Q) m = 1 and the inverse iteration's are solved: Eigen's sparse
 /// LU (the default, the compass gait's; exact to rounding, but its fill-in grows with how far apart
 /// a row's successors lie: a 1-D chain of 10^4 nodes whose steps reach across the mesh fills it
-/// almost densely, ~100 s), or BiCGSTAB with a diagonal preconditioner to a relative residual of
-/// 1e-14 (seconds there: the eigenvalues of I - Q other than 1 - lambda_2 lie near 1 when the
-/// chain mixes fast; it throws std::runtime_error if it does not converge). Both are tested to
-/// agree to 1e-9 on the rimless wheel's chains.
+/// almost densely, ~100 s), or Krylov solvers (BiCGSTAB, then restarted GMRES where it stalls;
+/// diagonal preconditioner), whose answer is accepted at a true relative residual <= 1e-8 (a
+/// fraction of a second there: the eigenvalues of I - Q other than 1 - lambda_2 lie near 1 when
+/// the chain mixes fast), else std::runtime_error. Tested to agree with the LU to 1e-7 on the
+/// rimless wheel's chains.
 enum class ChainSolver { kSparseLU, kIterative };
 template <>
 struct EnumNames<ChainSolver> {
