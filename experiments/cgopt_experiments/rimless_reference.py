@@ -16,9 +16,12 @@ Two discretisations of the slope density p (g ~ N(mu, sigma), g > 0 downhill):
 - ``samples``: the K points and weights the chain uses (cgopt.terrain_samples), each surviving or
   not: the same p as the chain, so the difference to the chain is the mesh's interpolation alone.
 
-m between grid points: local cubic Lagrange interpolation (error O(h^4), against the chain's
-linear O(h^2)); the grid spans [0, w_max], and states beyond w_max (none with the default box,
-which the map leaves invariant) are falls, as the chain counts them.
+m between grid points: local cubic Lagrange interpolation (error O(h^4) where m is smooth, as it is
+with the continuous density); the grid spans [0, w_max], and states beyond w_max (none with the
+default box, which the map leaves invariant) are falls, as the chain counts them. With K samples m
+jumps wherever a sample's survival switches (at w_k with w_k^2 = the vault need of slope g_k, and
+at the preimages of those points), so any grid method, this one and the chain, converges only as
+O(h) there: the ``samples`` reference is accurate to about 0.1 % at 4000 nodes (docs/rimless_wheel.md).
 """
 
 from __future__ import annotations
@@ -172,6 +175,12 @@ def solve_mfpt(
     pw = np.where(inside, pw, 0.0)  # beyond omega_max: a fall, as the chain counts it
     rows = np.broadcast_to(np.arange(nodes)[:, None, None], idx.shape)
     vals = pw[..., None] * w
-    A = sp.csr_matrix((vals.ravel(), (rows.ravel(), np.where(inside[..., None], idx, 0).ravel())), (nodes, nodes))
-    m = spla.spsolve((sp.identity(nodes, format="csc") - A.tocsc()), np.ones(nodes))
+    cols = np.where(inside[..., None], idx, 0)
+    if nodes <= 5000:  # dense: the kernel reaches across the grid, so a sparse LU would fill in anyway
+        A = np.zeros((nodes, nodes))
+        np.add.at(A, (rows.ravel(), cols.ravel()), vals.ravel())
+        m = np.linalg.solve(np.eye(nodes) - A, np.ones(nodes))
+    else:
+        A = sp.csr_matrix((vals.ravel(), (rows.ravel(), cols.ravel())), (nodes, nodes))
+        m = spla.spsolve((sp.identity(nodes, format="csc") - A.tocsc()), np.ones(nodes))
     return Reference(grid, np.asarray(m))

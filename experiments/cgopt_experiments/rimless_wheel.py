@@ -33,12 +33,14 @@ from . import rimless_reference as ref
 
 MEAN_DEG = 8.0  # slopes N(8 deg, sd) downhill, as configs/rimless_wheel.ini
 OMEGA_MAX = 4.0  # the mesh box [0, 4] rad/s holds every step of the 8-spoke, 1 m wheel (3.875)
-SDS = [8.0, 6.0, 5.0, 4.0, 3.0, 2.5, 2.0, 1.75, 1.5]
+SDS = [8.0, 6.0, 5.0, 4.0, 3.0, 2.5, 2.0, 1.75, 1.6]
 NODES = [100, 300, 1000, 3000, 10000]
 SAMPLES = 32
 
 
-def terrain(mean_deg: float, sd_deg: float, samples: int = SAMPLES, seed: int = 1) -> cgopt.StochasticTerrainParams:
+def terrain(
+    mean_deg: float, sd_deg: float, samples: int = SAMPLES, seed: int = 1
+) -> cgopt.StochasticTerrainParams:
     """Slopes N(mean, sd) downhill (the terrain value is negative downhill), K Gauss-Hermite samples."""
     return cgopt.StochasticTerrainParams(
         model="slope",
@@ -56,16 +58,19 @@ def reference_samples(t: cgopt.StochasticTerrainParams):
     return np.array([-x.value for x in s]), np.array([x.weight for x in s])
 
 
-def chain_mfpt(wheel, t, nodes: int, start: float | None = None, omega_max: float = OMEGA_MAX) -> dict:
+def chain_mfpt(
+    wheel, t, nodes: int, start: float | None = None, omega_max: float = OMEGA_MAX, solver: str = "iterative"
+) -> dict:
     """The chain's MFPT from `start` (default: the fixed point on the mean slope) and from its QSD,
-    with the build and analysis times [s]."""
+    with the build and analysis times [s] (solver: cgopt.ChainSolver, cg_solve's default for the
+    wheel)."""
     start = wheel.fixed_point(-t.mean()) if start is None else start
     spec = cgopt.MeshSpec.line(nodes, 0.0, omega_max)
     t0 = time.perf_counter()
     st = cgopt.build_walker_transitions(wheel, cgopt.terrain_samples(t), spec)
     t1 = time.perf_counter()
     mdp = ms.stochastic_mdp(st)
-    a = ms.analyse(ms.policy_chain(mdp, np.zeros(mdp.num_nodes, dtype=np.int32)))
+    a = ms.analyse(ms.policy_chain(mdp, np.zeros(mdp.num_nodes, dtype=np.int32)), solver=solver)
     t2 = time.perf_counter()
     nodes_, weights = cgopt.Mesh(spec).interpolate([start, 0.0, 0.0, 0.0])
     return {
@@ -80,7 +85,9 @@ def chain_mfpt(wheel, t, nodes: int, start: float | None = None, omega_max: floa
 
 def monte_carlo(wheel, t, start: float, walks: int, max_steps: int) -> dict:
     t0 = time.perf_counter()
-    w = cgopt.run_walker_walks(wheel, t, [start], params=cgopt.StochasticWalkParams(walks=walks, max_steps=max_steps))
+    w = cgopt.run_walker_walks(
+        wheel, t, [start], params=cgopt.StochasticWalkParams(walks=walks, max_steps=max_steps)
+    )
     seconds = time.perf_counter() - t0
     s = ms.summarise_walks(w)
     steps = int(np.sum(w["steps_to_fall"]))
@@ -101,21 +108,27 @@ def run_study(quick: bool = False, reference_nodes: int = 2000) -> dict:
     start = wheel.fixed_point(math.radians(MEAN_DEG))
     sds = [8.0, 4.0, 2.5] if quick else SDS
     nodes_list = [100, 1000] if quick else NODES
-    ks = [8, 32] if quick else [8, 16, 32, 64, 128]
+    ks = [8, 32] if quick else [16, 32, 64]
     rows = []
     for sd in sds:
         t = terrain(MEAN_DEG, sd)
         row = {"sd_deg": sd, "start_omega": start}
         t0 = time.perf_counter()
         row["ie_fine"] = ref.solve_mfpt(numpy_wheel, MEAN_DEG, sd, nodes=reference_nodes).at(start)
-        row["ie_fine_coarse_grid"] = ref.solve_mfpt(numpy_wheel, MEAN_DEG, sd, nodes=reference_nodes // 2).at(start)
+        row["ie_fine_coarse_grid"] = ref.solve_mfpt(numpy_wheel, MEAN_DEG, sd, nodes=reference_nodes // 2).at(
+            start
+        )
         row["ie_fine_seconds"] = time.perf_counter() - t0
         row["ie_samples"] = {}
+        row["ie_samples_half_grid"] = {}
+        row["chain_10k_by_k"] = {}
         for k in ks:
             tk = terrain(MEAN_DEG, sd, samples=k)
-            row["ie_samples"][str(k)] = ref.solve_mfpt(
-                numpy_wheel, MEAN_DEG, sd, nodes=reference_nodes, samples=reference_samples(tk)
-            ).at(start)
+            for key, n in (("ie_samples", 2 * reference_nodes), ("ie_samples_half_grid", reference_nodes)):
+                row[key][str(k)] = ref.solve_mfpt(
+                    numpy_wheel, MEAN_DEG, sd, nodes=n, samples=reference_samples(tk)
+                ).at(start)
+            row["chain_10k_by_k"][str(k)] = chain_mfpt(wheel, tk, nodes_list[-1], start)["mfpt_start"]
         row["chain"] = [chain_mfpt(wheel, t, n, start) for n in nodes_list]
         # Monte Carlo where affordable: about 2e8 steps at most.
         budget = 2e7 if quick else 2e8
@@ -155,9 +168,13 @@ def plot(results: dict, path: Path) -> None:
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     ax[0].semilogy(sd, [r["ie_fine"] for r in rows], "k-", lw=2, label="integral equation (continuous p)")
     k = str(results["samples"])
-    ax[0].semilogy(sd, [r["ie_samples"][k] for r in rows], "k--", label=f"integral equation (K = {k} samples)")
+    ax[0].semilogy(
+        sd, [r["ie_samples"][k] for r in rows], "k--", label=f"integral equation (K = {k} samples)"
+    )
     for i, c in enumerate(rows[0]["chain"]):
-        ax[0].semilogy(sd, [r["chain"][i]["mfpt_start"] for r in rows], "o", ms=4, label=f"chain, {c['nodes']} nodes")
+        ax[0].semilogy(
+            sd, [r["chain"][i]["mfpt_start"] for r in rows], "o", ms=4, label=f"chain, {c['nodes']} nodes"
+        )
     mc = [(r["sd_deg"], r["monte_carlo"]) for r in rows if r["monte_carlo"]["censored"] == 0]
     ax[0].errorbar(
         [s for s, _ in mc],

@@ -27,7 +27,9 @@ def test_cpp_map_is_the_closed_form_of_the_reference():
         cpp = wheel.next_omega(omega, -gamma)  # terrain value: negative downhill
         np.testing.assert_array_equal(np.isfinite(cpp), survives)
         np.testing.assert_allclose(cpp[survives], nxt[survives], rtol=1e-14)
-        assert wheel.vault_omega_squared(gamma) == pytest.approx(float(numpy_wheel.vault_omega_squared(gamma)))
+        assert wheel.vault_omega_squared(gamma) == pytest.approx(
+            float(numpy_wheel.vault_omega_squared(gamma))
+        )
 
 
 def test_fixed_point_formula_is_the_maps_fixed_point():
@@ -47,17 +49,20 @@ def test_bad_parameters_name_the_field():
 
 @pytest.mark.parametrize("sd_deg", [8.0, 4.0])
 def test_chain_mfpt_converges_to_the_integral_equation_with_the_same_samples(sd_deg):
-    # The same K = 16 Gauss-Hermite slopes in both: what is left is the mesh's interpolation.
+    # The same K = 16 Gauss-Hermite slopes in both: what is left is the mesh's interpolation (and
+    # the reference's own grid error: m jumps where a sample's survival switches, so both converge
+    # as O(h); 3000 grid nodes hold it to ~0.1 %).
     terrain = study.terrain(8.0, sd_deg, samples=16)
     wheel = cgopt.RimlessWheel()
     start = wheel.fixed_point(math.radians(8.0))
-    exact = ref.solve_mfpt(ref.Wheel(), 8.0, sd_deg, nodes=1500, samples=study.reference_samples(terrain)).at(start)
-    errors = []
-    for nodes in (101, 401, 1601):
-        chain = study.chain_mfpt(wheel, terrain, nodes)
-        errors.append(abs(chain["mfpt_start"] / exact - 1.0))
-    assert errors[-1] < 0.005, errors
-    assert errors[-1] < errors[0], errors
+    exact = ref.solve_mfpt(ref.Wheel(), 8.0, sd_deg, nodes=3000, samples=study.reference_samples(terrain)).at(
+        start
+    )
+    errors = [
+        abs(study.chain_mfpt(wheel, terrain, n)["mfpt_start"] / exact - 1.0) for n in (101, 1001, 10001)
+    ]
+    assert errors[-1] < 0.003, errors
+    assert errors[0] > errors[1] > errors[-1] or errors[-1] < 0.001, errors
 
 
 def test_continuous_reference_is_converged_in_its_grid():
@@ -71,7 +76,9 @@ def test_monte_carlo_walks_fall_inside_the_interval_of_the_reference():
     terrain = study.terrain(8.0, 8.0, samples=32)
     start = wheel.fixed_point(math.radians(8.0))
     exact = ref.solve_mfpt(ref.Wheel(), 8.0, 8.0, nodes=800).at(start)
-    s = ms.summarise_walks(cgopt.run_walker_walks(wheel, terrain, [start], params=cgopt.StochasticWalkParams(walks=100000)))
+    s = ms.summarise_walks(
+        cgopt.run_walker_walks(wheel, terrain, [start], params=cgopt.StochasticWalkParams(walks=100000))
+    )
     assert s.censored == 0
     # Twice the 95 % half-width: 3.9 standard errors (the walks are seeded: the test is deterministic).
     assert abs(s.mean - exact) < 2.0 * s.half_width, (s.mean, s.half_width, exact)
