@@ -199,6 +199,91 @@ def plot(results: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def _pct(a: float, b: float) -> str:
+    return f"{100.0 * (a / b - 1.0):+.3f} %"
+
+
+def markdown(results: dict) -> str:
+    """The tables of docs/rimless_wheel.md from results.json."""
+    k = str(results["samples"])
+    rows = results["rows"]
+    nodes = [c["nodes"] for c in rows[0]["chain"]]
+    out = [
+        f"MFPT from the fixed point on the mean slope (omega0 = {rows[0]['start_omega']:.4f} rad/s), slopes "
+        f"N({results['mean_deg']:g} deg, sd) downhill. IE: the integral equation, continuous density "
+        f"({results['reference_nodes']} grid nodes; in brackets its change from {results['reference_nodes'] // 2}). "
+        f"IE K: the same with the chain's K = {k} Gauss-Hermite slopes ({2 * results['reference_nodes']} nodes). "
+        "Chain: cgopt's chain with K = "
+        + k
+        + " on the 1-D mesh of n nodes. MC: Monte Carlo walks of the map, "
+        "mean and 95 % interval.",
+        "",
+        "| sd [deg] | IE | IE K = "
+        + k
+        + " | "
+        + " | ".join(f"chain n = {n}" for n in nodes)
+        + " | MC (walks) |",
+        "|---|---|---|" + "---|" * len(nodes) + "---|",
+    ]
+    for r in rows:
+        mc = r["monte_carlo"]
+        mc_text = f"{mc['mean']:.5g} [{mc['ci95'][0]:.5g}, {mc['ci95'][1]:.5g}] ({mc['walks']})"
+        if mc["censored"]:
+            mc_text += f", {mc['censored']} censored"
+        out.append(
+            f"| {r['sd_deg']:g} | {r['ie_fine']:.6g} ({_pct(r['ie_fine_coarse_grid'], r['ie_fine'])}) | "
+            f"{r['ie_samples'][k]:.6g} | "
+            + " | ".join(f"{c['mfpt_start']:.6g}" for c in r["chain"])
+            + f" | {mc_text} |"
+        )
+    out += [
+        "",
+        "Errors of the chain (K = "
+        + k
+        + "): against the IE with the same K slopes (the mesh's interpolation "
+        "alone), and against the IE with the continuous density (mesh and slope quadrature together); the "
+        "quadrature's own error, IE K against IE.",
+        "",
+        "| sd [deg] | MFPT | "
+        + " | ".join(f"n = {n} vs IE K" for n in nodes)
+        + f" | n = {nodes[-1]} vs IE | IE K vs IE |",
+        "|---|---|" + "---|" * len(nodes) + "---|---|",
+    ]
+    for r in rows:
+        ik = r["ie_samples"][k]
+        out.append(
+            f"| {r['sd_deg']:g} | {r['ie_fine']:.4g} | "
+            + " | ".join(_pct(c["mfpt_start"], ik) for c in r["chain"])
+            + f" | {_pct(r['chain'][-1]['mfpt_start'], r['ie_fine'])} | {_pct(ik, r['ie_fine'])} |"
+        )
+    ks = list(rows[0]["ie_samples"])
+    out += [
+        "",
+        f"The slope quadrature alone: the chain at n = {nodes[-1]} and the IE with K Gauss-Hermite slopes, against "
+        "the IE with the continuous density (IE K at two grids shows that reference's own grid error).",
+        "",
+        "| sd [deg] | " + " | ".join(f"K = {q}: chain / IE K / IE K half grid" for q in ks) + " |",
+        "|---|" + "---|" * len(ks),
+    ]
+    for r in rows:
+        cells = []
+        for q in ks:
+            cells.append(
+                f"{_pct(r['chain_10k_by_k'][q], r['ie_fine'])} / {_pct(r['ie_samples'][q], r['ie_fine'])} / "
+                f"{_pct(r['ie_samples_half_grid'][q], r['ie_fine'])}"
+            )
+        out.append(f"| {r['sd_deg']:g} | " + " | ".join(cells) + " |")
+    t = results["timing_10k_nodes_k32"]
+    out += [
+        "",
+        f"Build and analysis of 10^4 nodes x K = 32 (sd = 3 deg): build {t['build_seconds']:.3f} s, merge and "
+        f"first-passage analysis {t['analysis_seconds']:.3f} s. Monte Carlo: "
+        + ", ".join(f"{r['monte_carlo']['steps_per_second'] / 1e6:.1f}" for r in rows)
+        + " million steps/s (2 threads).",
+    ]
+    return "\n".join(out) + "\n"
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true")
@@ -209,11 +294,13 @@ def main(argv=None) -> None:
     results = run_study(args.quick)
     (args.out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     plot(results, args.out / "rimless_wheel_mfpt.png")
+    (args.out / "results.md").write_text(markdown(results))
     if args.docs is not None:
         (args.docs / "data" / "rimless_wheel").mkdir(parents=True, exist_ok=True)
         (args.docs / "figures").mkdir(parents=True, exist_ok=True)
         shutil.copy(args.out / "results.json", args.docs / "data" / "rimless_wheel" / "results.json")
         shutil.copy(args.out / "rimless_wheel_mfpt.png", args.docs / "figures" / "rimless_wheel_mfpt.png")
+        shutil.copy(args.out / "results.md", args.docs / "data" / "rimless_wheel" / "results.md")
 
 
 if __name__ == "__main__":
