@@ -376,11 +376,16 @@ Config Config::parse(const std::string& text, const std::string& source) {
     }
     return c;
   }
-  for (const auto& [id, line] : st.key_lines)  // the wheel's keys mean nothing to the compass gait
-    if (id.rfind("rimless_wheel]", 0) == 0 || id == "initial]omega")
-      throw ConfigError(st.at(line) + ": [" + id.substr(0, id.find(']')) + "] " +
-                        id.substr(id.find(']') + 1) +
+  // The wheel's keys mean nothing to the compass gait: one set to anything but its default is refused
+  // (to_ini writes them all, so a resolved configuration, holding the defaults, reads back).
+  const Config defaults;
+  for (const Key& k : keys()) {
+    if (k.section != "rimless_wheel" && !(k.section == "initial" && k.name == "omega")) continue;
+    const auto line = st.key_lines.find(k.section + "]" + k.name);
+    if (line != st.key_lines.end() && k.get(c) != k.get(defaults))
+      throw ConfigError(st.at(line->second) + ": [" + k.section + "] " + k.name +
                         ": only with [model] walker = rimless_wheel (the walker is compass_gait)");
+  }
   try {
     with_key_lines(st, {"model"}, [&] { c.model.validate(); });
     with_key_lines(st, {"control"}, [&] { c.control.validate(); });
