@@ -240,11 +240,7 @@ void expose_stochastic(py::module_& m) {
          const MeshSpec& mesh, const ActionSet& actions, const SimulatorParams& simulator, int threads,
          py::object progress, py::object checkpoint, double checkpoint_interval, double progress_interval,
          py::object report) {
-        BuildOptions opts;
-        opts.threads = threads;
-        opts.checkpoint_path = path_or_empty(checkpoint);
-        opts.checkpoint_interval = checkpoint_interval;
-        opts.progress_interval = progress_interval;
+        const BuildOptions opts = build_options(threads, checkpoint, checkpoint_interval, progress_interval);
         return run_transition_build(opts, progress, report, [&](const BuildOptions& o) {
           return build_stochastic_transitions(model, control, terrain, simulator, mesh, actions, o);
         });

@@ -94,11 +94,7 @@ void expose_walker(py::module_& m) {
       [](const Walker& walker, const std::vector<TerrainSample>& samples, const MeshSpec& mesh, int threads,
          py::object progress, py::object checkpoint, double checkpoint_interval, double progress_interval,
          py::object report) {
-        BuildOptions opts;
-        opts.threads = threads;
-        opts.checkpoint_path = path_or_empty(checkpoint);
-        opts.checkpoint_interval = checkpoint_interval;
-        opts.progress_interval = progress_interval;
+        const BuildOptions opts = build_options(threads, checkpoint, checkpoint_interval, progress_interval);
         return run_transition_build(opts, progress, report, [&](const BuildOptions& o) {
           return build_walker_transitions(walker, samples, mesh, o);
         });

@@ -46,6 +46,18 @@ inline std::string path_or_empty(const pybind11::object& path) {
   return pybind11::module_::import("os").attr("fspath")(path).cast<std::string>();
 }
 
+/// The options of a build from Python's arguments: threads, checkpoint path (or None) and the two
+/// intervals [s].
+inline BuildOptions build_options(int threads, const pybind11::object& checkpoint, double checkpoint_interval,
+                                  double progress_interval) {
+  BuildOptions opts;
+  opts.threads = threads;
+  opts.checkpoint_path = path_or_empty(checkpoint);
+  opts.checkpoint_interval = checkpoint_interval;
+  opts.progress_interval = progress_interval;
+  return opts;
+}
+
 /// Runs build(options), a transition build, with the GIL released: progress and Ctrl-C through
 /// `progress` (a callable or None), the report into `report` (a BuildReport or None). A build the
 /// callback stopped raises ValueError; an interrupted one re-raises KeyboardInterrupt.

@@ -132,13 +132,20 @@ std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const Co
   check_walk_start(model, control, terrain, simulator, start);
   const WalkerState s0 = WalkerState::from_mesh(model, reference_step_terrain(terrain),
                                                 {0.0, start.x2, start.dtheta1, start.dtheta2});
-  std::vector<WalkOutcome> out(params.walks);
-  const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
+  return run_walks_in_parallel(params.walks, params.threads, [&](int w) {
+    return walk(model, control, terrain, simulator, s0, lookup, params, walk_seed(terrain.seed, w));
+  });
+}
+
+std::vector<WalkOutcome> run_walks_in_parallel(int walks, int threads,
+                                               const std::function<WalkOutcome(int)>& walk) {
+  std::vector<WalkOutcome> out(walks);
+  const int n = threads > 0 ? threads : omp_get_max_threads();
   std::exception_ptr error;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (int w = 0; w < params.walks; ++w) {
+#pragma omp parallel for schedule(dynamic, 1) num_threads(n)
+  for (int w = 0; w < walks; ++w) {
     try {
-      out[w] = walk(model, control, terrain, simulator, s0, lookup, params, walk_seed(terrain.seed, w));
+      out[w] = walk(w);
     } catch (...) {
 #pragma omp critical
       if (!error) error = std::current_exception();

@@ -2,12 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <memory>
 #include <random>
 #include <stdexcept>
-
-#include <omp.h>
 
 namespace cgopt {
 
@@ -92,20 +89,9 @@ std::vector<WalkOutcome> run_walker_walks(const Walker& walker, const Stochastic
   for (int d = 0; d < walker.state_dims(); ++d)
     if (!std::isfinite(start[d])) throw std::invalid_argument("walks: the start state is not finite");
   const WalkerPolicyLookup lookup(walker, policy, params.mesh_exit_is_fall);
-  std::vector<WalkOutcome> out(params.walks);
-  const int threads = params.threads > 0 ? params.threads : omp_get_max_threads();
-  std::exception_ptr error;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (int w = 0; w < params.walks; ++w) {
-    try {
-      out[w] = walk(walker, terrain, start, lookup, params, walk_seed(terrain.seed, w));
-    } catch (...) {
-#pragma omp critical
-      if (!error) error = std::current_exception();
-    }
-  }
-  if (error) std::rethrow_exception(error);
-  return out;
+  return run_walks_in_parallel(params.walks, params.threads, [&](int w) {
+    return walk(walker, terrain, start, lookup, params, walk_seed(terrain.seed, w));
+  });
 }
 
 }  // namespace cgopt

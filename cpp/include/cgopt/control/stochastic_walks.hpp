@@ -17,6 +17,7 @@
 /// (the chain's absorbing state), or after max_steps successful steps (censored).
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,11 @@ struct WalkOutcome {
   double time = 0.0;               ///< [s]
   std::uint8_t end = 0;            ///< StepFailure code, kWalkLeftMesh or kWalkCensored
 };
+
+/// walk(w) for every walk w in [0, walks) on `threads` OpenMP threads (0: OpenMP's default),
+/// dynamically scheduled; the first exception a walk throws is rethrown once all have stopped.
+std::vector<WalkOutcome> run_walks_in_parallel(int walks, int threads,
+                                               const std::function<WalkOutcome(int)>& walk);
 
 /// The walks' steps to fall as a Monte Carlo estimate of the MFPT. With `skip` = k > 0, only the
 /// walks still standing after k steps count, and each counts its steps to fall beyond k: once k
