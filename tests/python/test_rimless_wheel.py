@@ -148,3 +148,23 @@ def test_wheel_keys_are_refused_for_the_compass_gait(tmp_path):
     cfg.write_text("[rimless_wheel]\nspokes = 6\n")
     r = subprocess.run([cg_solve_path(), str(cfg), "--resolved"], capture_output=True, text=True)
     assert r.returncode != 0 and "only with [model] walker = rimless_wheel" in r.stderr, r.stderr
+
+
+def test_cg_solve_on_a_constant_slope_counts_the_never_falling_chain(tmp_path):
+    # type = slope: one sample of SD 0; from the fixed point the passive wheel on 8 deg never falls:
+    # the Krylov solvers cannot converge, the LU takes over and finds an MFPT limited by rounding
+    # (or, where I - Q is exactly singular, the discounted 1e9 steps); every walk is censored.
+    cfg = tmp_path / "slope.ini"
+    cfg.write_text(
+        "[model]\nwalker = rimless_wheel\n[rimless_wheel]\nomega_count = 401\n[terrain]\ntype = slope\n"
+        f"slope_deg = -8\n[trial]\ncontroller = fixed\n[walks]\nwalks = 10\nmax_steps = 1000\n"
+        f"[initial]\nomega = 1.0\n[output]\ndir = {tmp_path / 'run'}\n"
+    )
+    r = subprocess.run([cg_solve_path(), str(cfg)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "analysed with the sparse LU instead" in r.stdout + r.stderr
+    mfpt = json.loads((tmp_path / "run" / "mfpt.json").read_text())
+    assert mfpt["samples"] == 1
+    assert mfpt["fixed"]["mfpt_start"] > 1e8
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["walks"]["censored"] == 10

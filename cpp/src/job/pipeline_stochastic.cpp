@@ -70,11 +70,20 @@ ChainStart compass_gait_start(const Config& c) {
 ChainAnalysis analyse_policy(const ChainStart& at, const StochasticMdp& mdp, const StochasticPolicy& sol,
                              json& entry, double& start, std::ostream& log) {
   const SparseChain Q = policy_chain(mdp, sol.policy);
+  const auto analyse = [&Q](ChainSolver solver) {
+    try {
+      return analyse_chain(Q, 1.0, solver);
+    } catch (const std::domain_error&) {  // a set of nodes that never falls: counted to 1e9 steps
+      return analyse_chain(Q, kStepsDiscount, solver);
+    }
+  };
   ChainAnalysis a;
   try {
-    a = analyse_chain(Q, 1.0, at.solver);
-  } catch (const std::domain_error&) {  // a set of nodes that never falls: counted to 1e9 steps
-    a = analyse_chain(Q, kStepsDiscount, at.solver);
+    a = analyse(at.solver);
+  } catch (const std::runtime_error& e) {  // the Krylov solvers did not converge: the LU is exact
+    if (at.solver != ChainSolver::kIterative) throw;
+    log << "warning: " << e.what() << ": the chain is analysed with the sparse LU instead\n";
+    a = analyse(ChainSolver::kSparseLU);
   }
   Barycentric b;
   start = std::numeric_limits<double>::quiet_NaN();
