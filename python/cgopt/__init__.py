@@ -39,6 +39,9 @@ from ._core import (  # noqa: F401
     ModelParams,
     PaperFigures,
     PolicyTable,
+    RimlessStepDetail,
+    RimlessWheel,
+    RimlessWheelParams,
     Riser,
     SimulatorParams,
     Solution,
@@ -62,13 +65,16 @@ from ._core import (  # noqa: F401
     TrialParams,
     TrialResult,
     TrialStep,
+    Walker,
     WalkerState,
+    WalkerStep,
     WalkOutcome,
     __version__,
     add_random_gaps,
     bisect_scale,
     build_stochastic_transitions,
     build_transitions,
+    build_walker_transitions,
     dynamics_bias,
     export_petsc_mdp,
     fixed_action_controller,
@@ -99,6 +105,7 @@ from ._core import (  # noqa: F401
     run_config,
     run_stochastic_walks,
     run_trial,
+    run_walker_walks,
     save_terrain_csv,
     standard_normal_quadrature,
     step_energy,
@@ -115,6 +122,7 @@ from ._core import (  # noqa: F401
     value_iteration,
     value_lookahead_controller,
     walker_points,
+    walker_transitions_identity,
     walking_set,
 )
 from .limit_cycle import FixedPoint, find_fixed_point, return_map  # noqa: F401
@@ -131,6 +139,7 @@ from .plots import (  # noqa: F401
 from .run_folder import RunFolder, load_config, load_run, plot_run, run  # noqa: F401
 from .terrain_plot import plot_terrain, save_terrain_plot, terrain_figure  # noqa: F401
 from .vocabulary import (  # noqa: F401  (the C++ enumerations' names as str enums)
+    ChainSolver,
     ControllerKind,
     IntegratorKind,
     SolverMethod,
@@ -143,5 +152,6 @@ from .vocabulary import (  # noqa: F401  (the C++ enumerations' names as str enu
     ToeExtension,
     ToeOffModel,
     Vocabulary,
+    WalkerKind,
     WalkingRule,
 )

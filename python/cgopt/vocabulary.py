@@ -54,5 +54,7 @@ WalkingRule = _make("WalkingRule")
 ControllerKind = _make("ControllerKind")
 IntegratorKind = _make("IntegratorKind")
 StepFailure = _make("StepFailure")
+WalkerKind = _make("WalkerKind")
+ChainSolver = _make("ChainSolver")
 
 __all__ = ["Vocabulary", *VOCABULARIES]

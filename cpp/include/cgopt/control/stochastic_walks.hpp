@@ -17,6 +17,7 @@
 /// (the chain's absorbing state), or after max_steps successful steps (censored).
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,10 @@ struct StochasticWalkParams {
   void validate() const { validate_fields(*this, "walks"); }
 };
 
+/// The generator seed of walk `walk` of a run seeded with `seed` (SplitMix64 of both: the walks'
+/// generators are decorrelated; run_stochastic_walks and run_walker_walks use it).
+std::uint64_t walk_seed(std::uint64_t seed, int walk);
+
 /// One walk's result.
 struct WalkOutcome {
   std::int64_t steps_to_fall = 0;  ///< steps attempted: successful steps + 1 unless censored
@@ -73,6 +78,11 @@ struct WalkOutcome {
   double time = 0.0;               ///< [s]
   std::uint8_t end = 0;            ///< StepFailure code, kWalkLeftMesh or kWalkCensored
 };
+
+/// walk(w) for every walk w in [0, walks) on `threads` OpenMP threads (0: OpenMP's default),
+/// dynamically scheduled; the first exception a walk throws is rethrown once all have stopped.
+std::vector<WalkOutcome> run_walks_in_parallel(int walks, int threads,
+                                               const std::function<WalkOutcome(int)>& walk);
 
 /// The walks' steps to fall as a Monte Carlo estimate of the MFPT. With `skip` = k > 0, only the
 /// walks still standing after k steps count, and each counts its steps to fall beyond k: once k
