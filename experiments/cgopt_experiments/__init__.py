@@ -78,6 +78,15 @@ def _metastability(ctx, out, quick=False):
     return study(ctx, out, quick)
 
 
+def _rimless_wheel(ctx, out, quick=False):
+    """The rimless wheel's exact check of the MFPT machinery (docs/rimless_wheel.md):
+    <out>/rimless_wheel/results.json, results.md and its figure (the wheel has no contact
+    conventions: ctx is not used)."""
+    from .rimless_wheel import study
+
+    return study(out / "rimless_wheel", quick)
+
+
 #: The studies by the name the command and docs/results.md use: name -> run(ctx, out, quick=False, ...),
 #: which writes <out>/<name>/results.csv, results.md and figures and returns the rows.
 STUDIES = {
@@ -90,4 +99,5 @@ STUDIES = {
     "airborne": airborne.run,
     "ledger": ledger.run,
     "metastability": _metastability,  # docs/metastability.md
+    "rimless_wheel": _rimless_wheel,  # docs/rimless_wheel.md
 }

@@ -11,6 +11,7 @@
     cgopt-experiments airborne       [--quick] [--out DIR]   (mesh states a toe-off lifts)
     cgopt-experiments ledger         [--quick] [--out DIR] [--mesh ...] [--one-step-scales ...]
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
+    cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
     cgopt-experiments all            [--quick] [--out DIR]
     every study: [--toe-extension at_vertical|when_clear] [--toe-off sequential|simultaneous|unchecked]
 

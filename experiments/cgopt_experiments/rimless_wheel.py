@@ -284,23 +284,30 @@ def markdown(results: dict) -> str:
     return "\n".join(out) + "\n"
 
 
+def study(out: Path, quick: bool = False, docs: Path | None = None) -> dict:
+    """Run the study into ``out`` (results.json, results.md, rimless_wheel_mfpt.png); with ``docs``,
+    also copy them to docs/data/rimless_wheel/ and docs/figures/. Returns the results."""
+    out.mkdir(parents=True, exist_ok=True)
+    results = run_study(quick)
+    (out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
+    plot(results, out / "rimless_wheel_mfpt.png")
+    (out / "results.md").write_text(markdown(results))
+    if docs is not None:
+        (docs / "data" / "rimless_wheel").mkdir(parents=True, exist_ok=True)
+        (docs / "figures").mkdir(parents=True, exist_ok=True)
+        shutil.copy(out / "results.json", docs / "data" / "rimless_wheel" / "results.json")
+        shutil.copy(out / "rimless_wheel_mfpt.png", docs / "figures" / "rimless_wheel_mfpt.png")
+        shutil.copy(out / "results.md", docs / "data" / "rimless_wheel" / "results.md")
+    return results
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", type=Path, default=Path("runs/rimless_wheel"))
     ap.add_argument("--docs", type=Path, default=None)
     args = ap.parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
-    results = run_study(args.quick)
-    (args.out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
-    plot(results, args.out / "rimless_wheel_mfpt.png")
-    (args.out / "results.md").write_text(markdown(results))
-    if args.docs is not None:
-        (args.docs / "data" / "rimless_wheel").mkdir(parents=True, exist_ok=True)
-        (args.docs / "figures").mkdir(parents=True, exist_ok=True)
-        shutil.copy(args.out / "results.json", args.docs / "data" / "rimless_wheel" / "results.json")
-        shutil.copy(args.out / "rimless_wheel_mfpt.png", args.docs / "figures" / "rimless_wheel_mfpt.png")
-        shutil.copy(args.out / "results.md", args.docs / "data" / "rimless_wheel" / "results.md")
+    study(args.out, args.quick, args.docs)
 
 
 if __name__ == "__main__":
