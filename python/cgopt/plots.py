@@ -571,12 +571,21 @@ def plot_qsd(spec, qsd, ax=None, title: str | None = None):
     X4 and the history nodes: where a walker that has not fallen is found (docs/metastability.md).
 
     spec: the stochastic mesh (``stochastic_mesh(mesh, history_nodes)``), qsd: one probability per
-    node (``chain_spectrum(Q).qsd``, qsd.npy). Returns the Figure.
+    node (``chain_spectrum(Q).qsd``, qsd.npy). A 1-D mesh (``MeshSpec.line``: the rimless wheel's
+    omega) is drawn as the probability per node against its coordinate. Returns the Figure.
     """
     qsd = np.asarray(qsd, dtype=float).reshape(-1)
     c = spec.count
     if qsd.size != spec.num_nodes:
         raise ValueError(f"qsd has {qsd.size} entries, the mesh has {spec.num_nodes} nodes")
+    if spec.dims == 1:
+        fig, ax = _figure_and_axes(ax, 5.5, 4.2)
+        ax.plot(np.linspace(spec.min[0], spec.max[0], c[0]), qsd, color="tab:blue")
+        ax.set_xlabel(r"$\omega$: post-collision stance-spoke speed [rad/s]")
+        ax.set_ylabel("probability per node")
+        ax.set_title(title or "quasi-stationary distribution")
+        fig.tight_layout()
+        return fig
     grid = qsd.reshape(c[3], c[2], c[1], c[0]).sum(axis=(0, 3))  # (X3, X2): X1m is fastest
     fig, ax = _figure_and_axes(ax, 5.5, 4.2)
     im = ax.imshow(

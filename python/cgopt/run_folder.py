@@ -149,9 +149,10 @@ def plot_run(
     run: RunFolder | str | Path, out_dir=None, states: bool = False, gif: bool = False
 ) -> list[Path]:
     """The standard figures of a run folder as PNGs: the walk on its terrain (footholds.png), and the
-    value, policy and walking-set slices when the run solved; with states, the trial's dynamic states (states.png, the first 10 s); with gif,
-    an animation of the walker (walker.gif, the first 15 s at 10 frames per second). Both replay the
-    trial (:func:`replay_trial`)."""
+    value, policy and walking-set slices when the run solved; with states, the trial's dynamic states
+    (states.png, the first 10 s); with gif, an animation of the walker (walker.gif, the first 15 s at
+    10 frames per second). Both replay the trial (:func:`replay_trial`). out_dir (default: the run
+    folder) is created if missing."""
     from . import plots
 
     if not isinstance(run, RunFolder):
@@ -260,6 +261,21 @@ def _plot_slices(run: RunFolder, out: Path, plots) -> list[Path]:
     return written
 
 
+def _stochastic_run_mesh(run: RunFolder):
+    """The chain's mesh of a stochastic run folder: the compass gait's stochastic mesh, or for
+    [model] walker = rimless_wheel the line over omega of config.resolved.ini's [rimless_wheel]."""
+    if run.summary.get("model", {}).get("walker", "compass_gait") != "rimless_wheel":
+        return _core.stochastic_mesh(run.config.mesh, run.config.stochastic.history_nodes)
+    import configparser
+
+    resolved = configparser.ConfigParser(inline_comment_prefixes=(";",))
+    resolved.read(run.path / "config.resolved.ini")
+    wheel = resolved["rimless_wheel"]
+    return _core.MeshSpec.line(
+        int(wheel["omega_count"]), float(wheel["omega_min"]), float(wheel["omega_max"])
+    )
+
+
 def _plot_stochastic_run(run: RunFolder, out: Path) -> list[Path]:
     """qsd.png and walks.png of a [terrain] type = stochastic run folder."""
     from . import plots
@@ -269,7 +285,7 @@ def _plot_stochastic_run(run: RunFolder, out: Path) -> list[Path]:
     objective = report[report["objective"]] if report else None
     qsd = run.path / "qsd.npy"
     if report and qsd.exists():
-        spec = _core.stochastic_mesh(run.config.mesh, run.config.stochastic.history_nodes)
+        spec = _stochastic_run_mesh(run)
         who = (
             "the fixed action"
             if report["objective"] == "fixed"

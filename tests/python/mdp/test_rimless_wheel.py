@@ -122,6 +122,14 @@ def test_cg_solve_runs_the_rimless_wheel(tmp_path):
     lo, hi = summary["walks"]["ci95"]
     assert lo - 0.5 * (hi - lo) < mfpt["fixed"]["mfpt_start"] < hi + 0.5 * (hi - lo)
     assert len(np.load(run / "mfpt.npy")) == 401
+    # The run folder's figures: the QSD over omega (one probability per node, the run's qsd.npy)
+    # and the walks' survival.
+    pytest.importorskip("matplotlib")
+    assert [p.name for p in cgopt.plot_run(run)] == ["qsd.png", "walks.png"]
+    qsd = np.load(run / "qsd.npy")
+    line = cgopt.plots.plot_qsd(cgopt.MeshSpec.line(401, 0.0, 4.0), qsd).axes[0].lines[0]
+    np.testing.assert_array_equal(line.get_ydata(), qsd)
+    np.testing.assert_allclose(line.get_xdata(), np.linspace(0.0, 4.0, 401))
 
 
 @pytest.mark.parametrize(
