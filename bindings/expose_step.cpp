@@ -46,6 +46,10 @@ void expose_step(py::module_& m) {
   py::class_<IntegratorParams> integrator(
       m, "IntegratorParams", described_doc<IntegratorParams>("Integrator choice and tolerances.").c_str());
   def_described(integrator);
+  integrator.def_readwrite(
+      "bound_grazes", &IntegratorParams::bound_grazes,
+      "Skip the graze samples a speed bound keeps clear of the ground (odeint; no result "
+      "changes, only the work). Not part of the transitions' identity.");
 
   py::class_<SimulatorParams>(m, "SimulatorParams")
       .def(py::init([](const IntegratorParams& integrator, double max_step_time) {

@@ -139,7 +139,8 @@ class CvodeIntegrator final : public SwingIntegrator {
       // A toe that dips into the ground and out again inside this step.
       const int graze_event = sys.graze_event();
       auto graze = graze_event < 0 ? std::nullopt
-                                   : locate_graze(sys, ta, ga[graze_event], t, params_.graze_samples, interp);
+                                   : locate_graze(sys, ta, ga[graze_event], t, 0.0, HUGE_VAL,
+                                                  params_.graze_samples, interp);
       if (dky_flag != CV_SUCCESS) {
         result.t = ta;
         return fail("CVodeGetDky", dky_flag);

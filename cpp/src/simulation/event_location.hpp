@@ -30,7 +30,6 @@ struct EventHit {
 template <class Interpolate>
 EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, double tb, double gb,
                       Interpolate&& interp) {
-  std::array<double, SwingSystem::kNumEvents> g{};
   SwingVector y{};
   int side = 0;
   double t_hit = tb;  // the fired end of the bracket, or a point where g vanished to rounding
@@ -39,8 +38,7 @@ EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, doubl
     double t = (ta * gb - tb * ga) / (gb - ga);
     if (!(t > ta && t < tb)) t = 0.5 * (ta + tb);
     interp(t, y);
-    sys.events(y, g);
-    const double gt = g[e];
+    const double gt = sys.event(e, y);
     if (sys.fires(e, ga, gt)) {  // root in (ta, t]
       tb = t;
       gb = gt;
@@ -60,13 +58,13 @@ EventHit refine_event(const SwingSystem& sys, int e, double ta, double ga, doubl
     if (tb - ta > 0.5 * width) {  // slow progress: bisect once
       const double tm = 0.5 * (ta + tb);
       interp(tm, y);
-      sys.events(y, g);
-      if (sys.fires(e, ga, g[e])) {
+      const double gm = sys.event(e, y);
+      if (sys.fires(e, ga, gm)) {
         tb = tm;
-        gb = g[e];
+        gb = gm;
       } else {
         ta = tm;
-        ga = g[e];
+        ga = gm;
       }
       side = 0;
       t_hit = tb;
@@ -85,38 +83,69 @@ inline double at_start(double g) { return std::abs(g) <= kStartZero ? 0.0 : g; }
 
 /// The first interior crossing of the phase's graze function (SwingSystem::graze_event: the
 /// swing-toe clearance when the toe is extended, the extension margin when it is retracted) in
-/// (ta, tb), found by `samples` evenly spaced checks given its value ga at ta; refined as above.
-/// If ga is already past the event's side (e.g. a clearance a rounding error below zero as a phase
-/// starts on the ground), the end-of-step test cannot fire, so the last sample to tb is checked too.
+/// (ta, tb), found by `samples` evenly spaced checks given its values ga at ta and gb at tb;
+/// refined as above. If ga is already past the event's side (e.g. a clearance a rounding error
+/// below zero as a phase starts on the ground), the end-of-step test cannot fire, so the last
+/// sample to tb is checked too.
+///
+/// `rate_bound` bounds |dg/dt| over the step (SwingSystem::graze_rate_bound; +infinity: none).
+/// A sample it keeps strictly on the armed side of the event (from ga or from gb) cannot fire
+/// and is not evaluated, unless the next sample fires: then it is evaluated after all, as the
+/// start of the bracket, so the result is the one every sample evaluated would give. Should the
+/// bound prove wrong there (the sample is not on the armed side), the step is checked again
+/// sample by sample.
 template <class Interpolate>
-std::optional<EventHit> locate_graze(const SwingSystem& sys, double ta, double ga, double tb, int samples,
-                                     Interpolate&& interp) {
+std::optional<EventHit> locate_graze(const SwingSystem& sys, double ta, double ga, double tb, double gb,
+                                     double rate_bound, int samples, Interpolate&& interp) {
   const int e = sys.graze_event();
   if (e < 0 || samples <= 0 || !std::isfinite(ga)) return std::nullopt;
   ga = at_start(ga);
   const bool armed = SwingSystem::kDirections[e] < 0 ? ga >= 0.0 : ga <= 0.0;
+  const double side = SwingSystem::kDirections[e] < 0 ? 1.0 : -1.0;  // sign of the armed side
+  const double h = (tb - ta) / (samples + 1);
+  // Where the bound leaves a sample's side open: from ga, sample j is on the armed side while
+  // side * ga > rate_bound * j * h; from gb, while side * gb > rate_bound * (samples + 1 - j) * h.
+  const bool bounded = armed && rate_bound < HUGE_VAL && std::isfinite(gb);
   SwingVector y{};
   double t_prev = ta, g_prev = ga;
+  bool prev_skipped = false;
   for (int j = 1; j <= samples + (armed ? 0 : 1); ++j) {
     const double t = j <= samples ? ta + (tb - ta) * j / (samples + 1) : tb;
+    if (bounded && (side * ga > rate_bound * j * h || side * gb > rate_bound * (samples + 1 - j) * h)) {
+      t_prev = t;
+      prev_skipped = true;
+      continue;
+    }
     interp(t, y);
     const double gt = sys.graze_function(y);
-    if (sys.fires(e, g_prev, gt)) return refine_event(sys, e, t_prev, g_prev, t, gt, interp);
+    // A skipped previous sample is strictly on the armed side, where fires() depends on gt alone.
+    const double g_from = prev_skipped ? side : g_prev;
+    if (sys.fires(e, g_from, gt)) {
+      if (prev_skipped) {
+        interp(t_prev, y);
+        g_prev = sys.graze_function(y);
+        if (!(side * g_prev > 0.0)) return locate_graze(sys, ta, ga, tb, gb, HUGE_VAL, samples, interp);
+      }
+      return refine_event(sys, e, t_prev, g_prev, t, gt, interp);
+    }
     t_prev = t;
     g_prev = gt;
+    prev_skipped = false;
   }
   return std::nullopt;
 }
 
-/// The earliest event in the step [ta, tb] with event values ga, gb at its ends.
+/// The earliest event in the step [ta, tb] with event values ga, gb at its ends; `graze_rate_bound`
+/// as in locate_graze.
 template <class Interpolate>
 std::optional<EventHit> locate_first_event(const SwingSystem& sys, double ta,
                                            const std::array<double, SwingSystem::kNumEvents>& ga, double tb,
                                            const std::array<double, SwingSystem::kNumEvents>& gb,
-                                           int graze_samples, Interpolate&& interp) {
+                                           double graze_rate_bound, int graze_samples, Interpolate&& interp) {
   const int graze = sys.graze_event();
   std::optional<EventHit> best =
-      graze < 0 ? std::nullopt : locate_graze(sys, ta, ga[graze], tb, graze_samples, interp);
+      graze < 0 ? std::nullopt
+                : locate_graze(sys, ta, ga[graze], tb, gb[graze], graze_rate_bound, graze_samples, interp);
   for (int e = 0; e < SwingSystem::kNumEvents; ++e) {
     const double g0 = at_start(ga[e]);
     if (!sys.fires(e, g0, gb[e])) continue;

@@ -25,6 +25,7 @@ class OdeintIntegrator final : public SwingIntegrator {
     auto interp = [this](double t, SwingVector& y) { stepper_.calc_state(t, y); };
     std::array<double, SwingSystem::kNumEvents> ga{}, gb{};
     sys.events(y0, ga);
+    SwingVector ya = y0;
     stepper_.initialize(y0, t0, std::min(1e-2, params_.max_step));
     if (trajectory && trajectory->t.empty()) {
       trajectory->t.push_back(t0);
@@ -48,7 +49,9 @@ class OdeintIntegrator final : public SwingIntegrator {
         result.t = tb;
         return result;
       }
-      if (auto hit = locate_first_event(sys, ta, ga, tb, gb, params_.graze_samples, interp);
+      const double graze_bound =
+          params_.bound_grazes && sys.graze_event() >= 0 ? sys.graze_rate_bound(ya, yb, tb - ta) : HUGE_VAL;
+      if (auto hit = locate_first_event(sys, ta, ga, tb, gb, graze_bound, params_.graze_samples, interp);
           hit && hit->t <= t_end) {
         if (trajectory) sample_trajectory(sys, ta, hit->t, *trajectory, interp);
         if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, hit->t, interp);
@@ -69,6 +72,7 @@ class OdeintIntegrator final : public SwingIntegrator {
       if (trajectory) sample_trajectory(sys, ta, tb, *trajectory, interp);
       if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, tb, interp);
       ga = gb;
+      ya = yb;
     }
     result.end = PhaseResult::End::kIntegratorFailure;
     result.message = "odeint: more than max_internal_steps steps in one phase";

@@ -189,6 +189,8 @@ void Terrain::check_bounds() const {
 }
 
 void Terrain::index_pieces() {
+  max_abs_slope_ = 0.0;
+  for (double s : bs_) max_abs_slope_ = std::max(max_abs_slope_, std::abs(s + grade_));
   bucket_piece_.clear();
   if (bx_.size() <= 1) return;
   const std::size_t buckets = 2 * bx_.size();

@@ -66,6 +66,9 @@ struct SwingSystem {
   void rhs(const SwingVector& y, SwingVector& dy) const;
   /// The phase's event functions at y.
   void events(const SwingVector& y, std::array<double, kNumEvents>& g) const;
+  /// Event function e alone at y: events(y, g)[e], bit for bit, at the cost of that one (the root
+  /// refinement's inner loop).
+  double event(int e, const SwingVector& y) const;
   /// Root directions of the events (the same in both phases).
   static constexpr std::array<int, kNumEvents> kDirections{-1, +1, -1, +1, -1};
   /// Swing-toe height above the terrain [m] (vertical distance).
@@ -78,6 +81,11 @@ struct SwingSystem {
   int graze_event() const;
   /// That event's function at y.
   double graze_function(const SwingVector& y) const;
+  /// A bound on how fast graze_function can change [1/s x its unit] over an integrator step of
+  /// length dt whose end states are ya and yb, or +infinity where it gives none (a step riser
+  /// within the swing toe's reach, or a non-finite state). The integrators skip the interior graze
+  /// samples this bound already keeps on the event's armed side (event_location.hpp).
+  double graze_rate_bound(const SwingVector& ya, const SwingVector& yb, double dt) const;
   /// Whether event `e` of this phase fires between values g0 -> g1.
   bool fires(int e, double g0, double g1) const;
 };

@@ -39,6 +39,10 @@ struct IntegratorParams {
   double max_step = 0.05;
   int graze_samples = 2;
   long max_internal_steps = 100000;
+  /// Odeint: skip the graze samples SwingSystem::graze_rate_bound keeps clear of the ground
+  /// (event_location.hpp). Not an INI key nor part of the transitions' identity: it changes no
+  /// result, only the work (tests compare both settings bit for bit).
+  bool bound_grazes = true;
 
   template <class Visit>
   static void describe_fields(Visit&& visit) {

@@ -109,6 +109,9 @@ class Terrain {
   double height_left(double x) const;
   /// dh/dx at x (right derivative at a knot or step).
   double slope(double x) const;
+  /// The largest |dh/dx| anywhere (grade included; risers, which are vertical, excluded): bounds
+  /// how fast a clearance above the ground can change (the integrators' graze checks).
+  double max_abs_slope() const { return max_abs_slope_; }
   /// Whether x lies in a no-go gap.
   bool in_gap(double x) const;
   /// The gaps meeting [x_begin, x_end], in absolute x, clipped to it, in order. O(log g + output).
@@ -160,7 +163,8 @@ class Terrain {
   // Bucketed piece lookup: the piece holding x = b * period / buckets narrows the search to a few
   // pieces (a binary search over all 700 knots was a tenth of a rough terrain's transition build).
   std::vector<std::uint32_t> bucket_piece_;
-  double bucket_scale_ = 0.0;  ///< buckets / period
+  double bucket_scale_ = 0.0;   ///< buckets / period
+  double max_abs_slope_ = 0.0;  ///< max |bs_k + grade|
   /// The derived pieces from the knots, steps and the jump of a step at x = 0 (from_knots).
   void build_pieces(double jump0);
   /// Throws if heights over one period leave the range of double.

@@ -1,0 +1,192 @@
+// The event location's shortcuts change no result: one event function evaluated alone
+// (SwingSystem::event) equals it among all (events), and the graze samples skipped under
+// SwingSystem::graze_rate_bound (IntegratorParams::bound_grazes) change no step's outcome, bit for
+// bit, because the bound holds along real swings.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cgopt/core/units.hpp"
+#include "cgopt/model/swing_system.hpp"
+#include "cgopt/simulation/step_simulator.hpp"
+#include "cgopt/terrain/terrain_presets.hpp"
+
+#include "test_helpers.hpp"
+
+using namespace cgopt;
+
+namespace {
+
+/// Random post-collision states over the paper's mesh ranges on terrain t (seeded).
+std::vector<WalkerState> mesh_states(const ModelParams& p, const Terrain& t, int n, unsigned seed) {
+  test_support::RandomMeshCoords random(seed);
+  std::vector<WalkerState> out;
+  while (static_cast<int>(out.size()) < n) {
+    try {
+      out.push_back(WalkerState::from_mesh(p, t, random.over(t.period())));
+    } catch (const std::invalid_argument&) {  // toes too far apart on this terrain
+    }
+  }
+  return out;
+}
+
+/// The rough preset with two steps added (a riser up and one down): the bound must step aside.
+Terrain rough_with_steps() {
+  const Terrain r = terrain_preset("rough").terrain;
+  return Terrain::from_knots(r.knot_x(), r.knot_h(), r.period(), r.grade(), {},
+                             {{1.005, 0.03}, {4.503, -0.04}});
+}
+
+std::vector<Terrain> terrains() {
+  return {Terrain::flat(),
+          terrain_preset("rough").terrain,
+          terrain_preset("mild_bumps").terrain,
+          terrain_preset("downhill").terrain,
+          terrain_preset("piecewise_gaps").terrain,
+          rough_with_steps()};
+}
+
+SimulatorParams odeint(bool bound_grazes) {
+  SimulatorParams sp = test_support::with_integrator(IntegratorKind::kOdeint);
+  sp.integrator.bound_grazes = bound_grazes;
+  return sp;
+}
+
+}  // namespace
+
+TEST(GrazeBound, SkippingSamplesChangesNoOutcomeBitForBit) {
+  int compared = 0, ok = 0;
+  for (ToeExtension extension : {ToeExtension::kWhenClear, ToeExtension::kAtVertical}) {
+    ModelParams p;
+    p.toe_extension = extension;
+    for (const Terrain& t : terrains()) {
+      StepSimulator with(p, ControlParams{}, t, odeint(true)), without(p, ControlParams{}, t, odeint(false));
+      with.set_measure_hip_work(true);
+      without.set_measure_hip_work(true);
+      for (const WalkerState& s : mesh_states(p, t, 120, 11)) {
+        for (double impulse : {0.0, 2.0}) {
+          for (double alpha_deg : {15.0, 30.0, 45.0}) {
+            const Action a{alpha_deg * kDeg, impulse};
+            const StepOutcome x = with.step(s, a), y = without.step(s, a);
+            ++compared;
+            ok += x.ok;
+            ASSERT_EQ(x.ok, y.ok);
+            ASSERT_EQ(x.failure, y.failure);
+            EXPECT_TRUE(test_support::bit_identical(x.end, y.end));
+            EXPECT_TRUE(test_support::bit_identical(x.next, y.next));
+            EXPECT_EQ(x.duration, y.duration);
+            EXPECT_EQ(x.extension_time, y.extension_time);
+            EXPECT_EQ(x.hip_work, y.hip_work);
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(compared, 2 * 6 * 120 * 6);
+  EXPECT_GT(ok, compared / 10);  // a comparison of failures only would prove little
+}
+
+TEST(GrazeBound, BoundsTheGrazeFunctionsRateAlongRealSwings) {
+  // Along swings sampled every millisecond, over windows up to 50 ms (the largest internal step),
+  // every sample's graze function stays within rate_bound * (t - t_start) of its value at the
+  // window's start and within rate_bound * (t_end - t) of its value at the end: what the skip uses.
+  ModelParams p;
+  int windows = 0;
+  for (const Terrain& t : terrains()) {
+    StepSimulator sim(p, ControlParams{}, t, odeint(true));
+    for (const WalkerState& s : mesh_states(p, t, 40, 5)) {
+      Trajectory tr;
+      tr.dt = 1e-3;
+      const StepOutcome o = sim.step(s, {30 * kDeg, 2.0}, &tr);
+      if (o.gate_time < 0.0) continue;
+      SwingSystem sys;
+      sys.model = &p;
+      const ControlParams control;
+      sys.control = &control;
+      sys.terrain = &t;
+      sys.toe_x = s.x;
+      sys.toe_y = t.height(s.x);
+      sys.alpha_des = 30 * kDeg;
+      for (SwingPhase phase : {SwingPhase::kRetracted, SwingPhase::kControlled}) {
+        sys.phase = phase;
+        const std::size_t n = tr.t.size();
+        for (std::size_t i = 0; i + 1 < n; i += 7) {
+          if (tr.t[i] < o.gate_time) continue;  // the passive phase has no graze function
+          for (std::size_t k : {i + 1, i + 10, i + 50}) {
+            if (k >= n) break;
+            const double bound = sys.graze_rate_bound(tr.y[i], tr.y[k], tr.t[k] - tr.t[i]);
+            if (!(bound < HUGE_VAL)) continue;  // a riser in reach: no bound is claimed
+            ++windows;
+            const double ga = sys.graze_function(tr.y[i]), gb = sys.graze_function(tr.y[k]);
+            for (std::size_t j = i + 1; j < k; ++j) {
+              const double g = sys.graze_function(tr.y[j]);
+              EXPECT_LE(std::abs(g - ga), bound * (tr.t[j] - tr.t[i]) + 1e-12) << "window " << i << ".." << k;
+              EXPECT_LE(std::abs(g - gb), bound * (tr.t[k] - tr.t[j]) + 1e-12) << "window " << i << ".." << k;
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(windows, 1000);
+}
+
+TEST(GrazeBound, NoBoundWithARiserInReachOrANonFiniteState) {
+  ModelParams p;
+  const ControlParams control;
+  const Terrain t = rough_with_steps();
+  SwingSystem sys;
+  sys.model = &p;
+  sys.control = &control;
+  sys.terrain = &t;
+  sys.phase = SwingPhase::kControlled;
+  // Legs 30 deg apart about the vertical, the swing toe l (2 sin 15 deg) = 0.518 m ahead of the
+  // stance toe, moving at 2 m/s at most (the bound's speed) for 10 ms: reach 2 cm.
+  const SwingVector y{M_PI / 2 - M_PI / 12, M_PI + M_PI / 6, -1.0, 1.0};
+  const double dx = p.leg_length() * 2 * std::sin(M_PI / 12);
+  sys.toe_x = 1.005 - dx - 0.01;  // the riser at 1.005 lies 1 cm ahead of the swing toe
+  EXPECT_EQ(sys.graze_rate_bound(y, y, 0.01), HUGE_VAL);
+  sys.toe_x = 1.005 - dx - 0.05;  // 5 cm behind it: out of reach
+  sys.toe_y = t.height(sys.toe_x);
+  const double bound = sys.graze_rate_bound(y, y, 0.01);
+  // Speed 2 l (|dtheta1| + |dtheta1 + dtheta2|) = 2 m/s, times 1 + the steepest slope.
+  EXPECT_DOUBLE_EQ(bound, 2.0 * p.leg_length() * (1.0 + t.max_abs_slope()));
+  EXPECT_GT(t.max_abs_slope(), 0.1);
+  SwingVector bad = y;
+  bad[2] = NAN;
+  EXPECT_EQ(sys.graze_rate_bound(y, bad, 0.01), HUGE_VAL);
+}
+
+TEST(SwingSystemEvent, EqualsTheFunctionAmongAllBitForBit) {
+  ModelParams p;
+  const ControlParams control;
+  int compared = 0;
+  for (const Terrain& t : terrains()) {
+    SwingSystem sys;
+    sys.model = &p;
+    sys.control = &control;
+    sys.terrain = &t;
+    test_support::RandomMeshCoords random(9);
+    for (int i = 0; i < 200; ++i) {
+      const MeshCoords m = random.over(t.period());
+      sys.toe_x = m.x1;
+      sys.toe_y = t.height(m.x1);
+      const SwingVector y{0.3 + 2.5 * (i % 17) / 17.0, M_PI + m.x2, m.dtheta1, m.dtheta2};
+      for (SwingPhase phase : {SwingPhase::kPassive, SwingPhase::kRetracted, SwingPhase::kControlled}) {
+        for (bool crossing : {true, false}) {
+          sys.phase = phase;
+          sys.watch_crossing = crossing;
+          std::array<double, SwingSystem::kNumEvents> g{};
+          sys.events(y, g);
+          for (int e = 0; e < SwingSystem::kNumEvents; ++e) {
+            EXPECT_EQ(sys.event(e, y), g[e]) << "event " << e;
+            ++compared;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(compared, 6 * 200 * 3 * 2 * 5);
+}
