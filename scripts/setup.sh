@@ -41,7 +41,7 @@ fi
 
 # Python build and test tools (and gymnasium, the optional dependency of cgopt.gym, whose tests
 # run too); reinstalled only when this list changes.
-requirements="scikit-build-core>=0.10 pybind11>=2.10 cmake>=3.25,<4 ninja numpy>=1.24 scipy>=1.10 matplotlib>=3.6 pytest>=7 hypothesis>=6 ruff>=0.6 gymnasium>=1.0"
+requirements="scikit-build-core>=0.10 pybind11>=2.10 cmake>=3.25,<4 ninja numpy>=1.24 scipy>=1.10 matplotlib>=3.6 pytest>=7 pytest-xdist>=3.2 hypothesis>=6 ruff>=0.6 gymnasium>=1.0"
 stamp=.venv/.cgopt-requirements
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$requirements" ]; then
   echo "setup: installing Python packages into .venv"

@@ -12,5 +12,7 @@ if command -v clang-format >/dev/null && git rev-parse --git-dir >/dev/null 2>&1
   git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run -Werror
 fi
 ctest --test-dir build/py --output-on-failure -j2
-# -rs: every skipped test is listed with its reason in the summary.
-python -m pytest -q -rs tests/python
+# -rs: every skipped test is listed with its reason in the summary. -n auto: one pytest-xdist
+# worker per core, each test on the worker that is free (worksteal): most tests wait on one core
+# (Python, plotting, a cg_solve subprocess), so two run at once on a 2-core machine.
+python -m pytest -q -rs -n auto --dist worksteal tests/python
