@@ -158,20 +158,30 @@ def main(argv=None) -> int:
         res[s] = runners[s](args)
     res["machine"]["load_average_end"] = load_average()
 
-    print(f"\nmachine: {res['machine']['cpu']}, {res['machine']['cores']} cores, load "
-          f"{res['machine']['load_average_start']} -> {res['machine']['load_average_end']}; "
-          f"tree {res['tree']['commit'][:10]}{' (local changes)' if res['tree']['local_changes'] else ''}")
+    print(
+        f"\nmachine: {res['machine']['cpu']}, {res['machine']['cores']} cores, load "
+        f"{res['machine']['load_average_start']} -> {res['machine']['load_average_end']}; "
+        f"tree {res['tree']['commit'][:10]}{' (local changes)' if res['tree']['local_changes'] else ''}"
+    )
     if "build" in res:
         for toe, b in res["build"].items():
-            print(f"build {toe:12s} {b['rows']:>10d} rows  {b['build_seconds']:7.1f} s  "
-                  f"{b['rows_per_second'] / 1e3:7.1f}k rows/s")
+            print(
+                f"build {toe:12s} {b['rows']:>10d} rows  {b['build_seconds']:7.1f} s  "
+                f"{b['rows_per_second'] / 1e3:7.1f}k rows/s"
+            )
     if "job" in res:
         j = res["job"]
-        print(f"default job  {j['wall_seconds']:7.1f} s end to end (build {j['build_seconds']:.1f} s); "
-              f"walked {j['walked_seconds']} s, {j['steps']} steps, {j['distance']} m")
+        print(
+            f"default job  {j['wall_seconds']:7.1f} s end to end (build {j['build_seconds']:.1f} s); "
+            f"walked {j['walked_seconds']} s, {j['steps']} steps, {j['distance']} m"
+        )
     if "tests" in res:
         print(f"test command {res['tests']['wall_seconds']:7.1f} s  ({res['tests']['pytest_summary']})")
-    out = Path(args.out) if args.out else HERE / "results" / ("bench_speed_quick.json" if args.quick else "bench_speed.json")
+    out = (
+        Path(args.out)
+        if args.out
+        else HERE / "results" / ("bench_speed_quick.json" if args.quick else "bench_speed.json")
+    )
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(res, indent=2) + "\n")
     print(f"written {out}")
