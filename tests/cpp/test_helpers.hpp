@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -75,6 +76,21 @@ class RandomMeshCoords {
  private:
   std::mt19937_64 rng_;
 };
+
+/// n seeded random post-collision states over the paper's mesh ranges on terrain t (coordinates
+/// whose toes cannot both touch t are drawn again).
+inline std::vector<WalkerState> random_mesh_states(const ModelParams& p, const Terrain& t, int n,
+                                                   unsigned seed) {
+  RandomMeshCoords random(seed);
+  std::vector<WalkerState> out;
+  while (static_cast<int>(out.size()) < n) {
+    try {
+      out.push_back(WalkerState::from_mesh(p, t, random.over(t.period())));
+    } catch (const std::invalid_argument&) {  // toes too far apart on this terrain
+    }
+  }
+  return out;
+}
 
 /// The swing toe relative to the stance toe (dx) and above the terrain (clearance) at state s.
 struct SwingToe {

@@ -19,18 +19,7 @@ using namespace cgopt;
 
 namespace {
 
-/// Random post-collision states over the paper's mesh ranges on terrain t (seeded).
-std::vector<WalkerState> mesh_states(const ModelParams& p, const Terrain& t, int n, unsigned seed) {
-  test_support::RandomMeshCoords random(seed);
-  std::vector<WalkerState> out;
-  while (static_cast<int>(out.size()) < n) {
-    try {
-      out.push_back(WalkerState::from_mesh(p, t, random.over(t.period())));
-    } catch (const std::invalid_argument&) {  // toes too far apart on this terrain
-    }
-  }
-  return out;
-}
+using test_support::random_mesh_states;
 
 /// The rough preset with two steps added (a riser up and one down): the bound must step aside.
 Terrain rough_with_steps() {
@@ -65,7 +54,7 @@ TEST(GrazeBound, SkippingSamplesChangesNoOutcomeBitForBit) {
       StepSimulator with(p, ControlParams{}, t, odeint(true)), without(p, ControlParams{}, t, odeint(false));
       with.set_measure_hip_work(true);
       without.set_measure_hip_work(true);
-      for (const WalkerState& s : mesh_states(p, t, 120, 11)) {
+      for (const WalkerState& s : random_mesh_states(p, t, 120, 11)) {
         for (double impulse : {0.0, 2.0}) {
           for (double alpha_deg : {15.0, 30.0, 45.0}) {
             const Action a{alpha_deg * kDeg, impulse};
@@ -96,7 +85,7 @@ TEST(GrazeBound, BoundsTheGrazeFunctionsRateAlongRealSwings) {
   int windows = 0;
   for (const Terrain& t : terrains()) {
     StepSimulator sim(p, ControlParams{}, t, odeint(true));
-    for (const WalkerState& s : mesh_states(p, t, 40, 5)) {
+    for (const WalkerState& s : random_mesh_states(p, t, 40, 5)) {
       Trajectory tr;
       tr.dt = 1e-3;
       const StepOutcome o = sim.step(s, {30 * kDeg, 2.0}, &tr);

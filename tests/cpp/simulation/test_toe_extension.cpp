@@ -28,18 +28,7 @@ using test_support::bit_identical;
 using test_support::swing_toe;
 using test_support::SwingToe;
 
-/// Random post-collision states over the paper's mesh ranges on terrain t (seeded).
-std::vector<WalkerState> mesh_states(const ModelParams& p, const Terrain& t, int n, unsigned seed) {
-  test_support::RandomMeshCoords random(seed);
-  std::vector<WalkerState> out;
-  while (static_cast<int>(out.size()) < n) {
-    try {
-      out.push_back(WalkerState::from_mesh(p, t, random.over(t.period())));
-    } catch (const std::invalid_argument&) {  // toes too far apart on this terrain
-    }
-  }
-  return out;
-}
+using test_support::random_mesh_states;
 
 // The flat-ground period-one gait at alpha_des = 28 deg under PD + 2 kg m/s with a telescoping
 // toe (found by cgopt.find_fixed_point): its legs cross after the stance leg is vertical.
@@ -59,7 +48,7 @@ TEST(ToeExtension, BothOptionsGiveBitIdenticalStepsWhenTheToeIsClearAtVertical) 
        {Terrain::flat(), terrain_preset("rough").terrain, terrain_preset("downhill").terrain}) {
     StepSimulator a(av, ControlParams{}, t), b(wc, ControlParams{}, t);
     int compared = 0;
-    for (const WalkerState& s : mesh_states(av, t, 400, 3)) {
+    for (const WalkerState& s : random_mesh_states(av, t, 400, 3)) {
       for (double impulse : {0.0, 2.0}) {
         const PassiveSwing passive = a.begin(s, impulse);
         if (!passive.reached_gate || passive.outcome.gate_time <= 0.0) continue;
@@ -124,7 +113,7 @@ TEST(ToeExtension, BothIntegratorsLocateTheExtensionInstant) {
   StepSimulator a(wc, ControlParams{}, t, integrator(IntegratorKind::kOdeint));
   StepSimulator b(wc, ControlParams{}, t, integrator(IntegratorKind::kCvode));
   int delayed = 0;
-  for (const WalkerState& s : mesh_states(wc, t, 600, 5)) {
+  for (const WalkerState& s : random_mesh_states(wc, t, 600, 5)) {
     const StepOutcome oa = a.step(s, {28 * kDeg, 2.0}), ob = b.step(s, {28 * kDeg, 2.0});
     if (oa.extension_time <= oa.gate_time || ob.extension_time <= ob.gate_time) continue;
     ++delayed;
