@@ -142,12 +142,12 @@ cgopt_layer(model USES terrain core SOURCES model_params.cpp action_set.cpp walk
 # step, its energy ledger
 cgopt_layer(simulation USES model terrain core SOURCES swing_integrator.cpp odeint_integrator.cpp
             cvode_integrator.cpp step_simulator.cpp energy_ledger.cpp)
-# mdp: mesh, transitions (rows, chunked build, checkpoint, file), value iteration; stochastic/:
+# mdp: mesh (uniform, and variable-resolution with the rows' landings), transitions (rows, chunked build, checkpoint, file), value iteration; stochastic/:
 # the stochastic-terrain transitions, their merged MDP and its first-passage analysis
-cgopt_layer(mdp USES simulation model terrain core SOURCES mesh.cpp transitions.cpp
+cgopt_layer(mdp USES simulation model terrain core SOURCES mesh.cpp variable_mesh.cpp landings.cpp transitions.cpp
             build_checkpoint.cpp transition_rows.cpp chunked_build.cpp transition_builder.cpp
             value_iteration.cpp stochastic/stochastic_transitions.cpp stochastic/stochastic_mdp.cpp
-            stochastic/first_passage.cpp stochastic/walker_chain.cpp)
+            stochastic/first_passage.cpp stochastic/walker_chain.cpp stochastic/chain_refinement.cpp)
 # control: high-level controllers, trials, their metrics, Monte Carlo walks on stochastic terrain
 cgopt_layer(control USES mdp simulation model terrain core SOURCES controllers.cpp trial.cpp
             trial_metrics.cpp stochastic_walks.cpp walker_walks.cpp)

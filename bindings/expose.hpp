@@ -23,4 +23,5 @@ void expose_stochastic(pybind11::module_& m);
 void expose_vocabulary(pybind11::module_& m);
 void expose_cache(pybind11::module_& m);
 void expose_walker(pybind11::module_& m);
+void expose_refinement(pybind11::module_& m);
 }  // namespace cgopt::python

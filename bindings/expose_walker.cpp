@@ -87,8 +87,10 @@ void expose_walker(py::module_& m) {
           "The next omega of each omega (NaN where the step fails), on one terrain sample (negative "
           "downhill).");
 
-  m.def("walker_transitions_identity", &walker_transitions_identity, py::arg("walker"), py::arg("samples"),
-        py::arg("mesh"));
+  m.def("walker_transitions_identity",
+        py::overload_cast<const Walker&, const std::vector<TerrainSample>&, const MeshSpec&>(
+            &walker_transitions_identity),
+        py::arg("walker"), py::arg("samples"), py::arg("mesh"));
   m.def(
       "build_walker_transitions",
       [](const Walker& walker, const std::vector<TerrainSample>& samples, const MeshSpec& mesh, int threads,

@@ -18,6 +18,7 @@ PYBIND11_MODULE(_core, m) {
   cgopt::python::expose_footstep(m);
   cgopt::python::expose_stochastic(m);
   cgopt::python::expose_walker(m);
+  cgopt::python::expose_refinement(m);
   cgopt::python::expose_vocabulary(m);
   cgopt::python::expose_cache(m);
 }

@@ -102,7 +102,8 @@ WalkerPoint Mesh::node_point(std::int64_t k) const {
 
 namespace {
 /// Cell index and fraction of coordinate u along a dimension; false if outside.
-bool locate(double u, double lo, double h, int n, bool periodic, double period, int& cell, double& frac) {
+bool locate_axis(double u, double lo, double h, int n, bool periodic, double period, int& cell,
+                 double& frac) {
   if (!std::isfinite(u)) return false;
   if (periodic) {
     double w = std::fmod(u - lo, period);
@@ -124,32 +125,29 @@ bool locate(double u, double lo, double h, int n, bool periodic, double period, 
 }
 }  // namespace
 
+bool Mesh::locate(const std::array<double, kMeshDims>& x, std::array<int, kMeshDims>& cell,
+                  std::array<double, kMeshDims>& frac) const {
+  for (int d = 0; d < dims_; ++d)
+    if (!locate_axis(x[d], spec_.min[d], h_[d], spec_.count[d], d == 0 && spec_.periodic, spec_.period(),
+                     cell[d], frac[d]))
+      return false;
+  return true;
+}
+
 bool Mesh::interpolate(const std::array<double, kMeshDims>& x, Barycentric& out) const {
-  const int D = dims_;
-  const bool periodic = spec_.periodic;
   std::array<int, kMeshDims> cell{};
   std::array<double, kMeshDims> f{};
-  for (int d = 0; d < D; ++d)
-    if (!locate(x[d], spec_.min[d], h_[d], spec_.count[d], d == 0 && periodic, spec_.period(), cell[d], f[d]))
-      return false;
-  // Dimensions by decreasing fraction; ties broken by dimension index (deterministic).
-  std::array<int, kMeshDims> order{0, 1, 2, 3};
-  std::sort(order.begin(), order.begin() + D,
-            [&f](int a, int b) { return f[a] > f[b] || (f[a] == f[b] && a < b); });
+  if (!locate(x, cell, f)) return false;
+  const bool periodic = spec_.periodic;
   std::array<int, kMeshDims> v = cell;
-  out.node[0] = static_cast<std::int32_t>(node_index(v));
-  out.weight[0] = 1.0 - f[order[0]];
-  for (int k = 0; k < D; ++k) {
-    const int d = order[k];
-    v[d] += 1;
-    if (d == 0 && periodic && v[d] == spec_.count[0]) v[d] = 0;  // wrap X1m
-    out.node[k + 1] = static_cast<std::int32_t>(node_index(v));
-    out.weight[k + 1] = f[d] - (k + 1 < D ? f[order[k + 1]] : 0.0);
-  }
-  for (int k = D + 1; k < kSimplexVertices; ++k) {  // a mesh of fewer dimensions: empty slots
-    out.node[k] = out.node[D];
-    out.weight[k] = 0.0;
-  }
+  kuhn_simplex(
+      f, dims_, static_cast<std::int32_t>(node_index(v)),
+      [&](int d) {
+        v[d] += 1;
+        if (d == 0 && periodic && v[d] == spec_.count[0]) v[d] = 0;  // wrap X1m
+        return static_cast<std::int32_t>(node_index(v));
+      },
+      out);
   return true;
 }
 
@@ -159,7 +157,7 @@ std::int64_t Mesh::nearest_node(const std::array<double, kMeshDims>& x) const {
     int cell = 0;
     double frac = 0.0;
     const bool wraps = d == 0 && spec_.periodic;
-    if (!locate(x[d], spec_.min[d], h_[d], spec_.count[d], wraps, spec_.period(), cell, frac)) return -1;
+    if (!locate_axis(x[d], spec_.min[d], h_[d], spec_.count[d], wraps, spec_.period(), cell, frac)) return -1;
     i[d] = cell + (frac >= 0.5 ? 1 : 0);
     if (wraps && i[d] == spec_.count[0]) i[d] = 0;
   }

@@ -22,6 +22,7 @@
 /// v0 = i, v_k = v_{k-1} + e_pk, with weights 1 - f_p1, f_p1 - f_p2, ..., f_p4. The weights are
 /// non-negative, sum to one, reproduce affine functions exactly and are continuous across cells.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
@@ -88,6 +89,31 @@ struct Barycentric {
   std::array<double, kSimplexVertices> weight{};
 };
 
+/// The Kuhn simplex of a point whose fractions in its box (cell) are f (in [0, 1] along each of
+/// the first `dims` dimensions), as the file's comment describes: the dimensions sorted by
+/// decreasing fraction (ties by index), the weights 1 - f_p1, f_p1 - f_p2, ..., f_pD. `first` is
+/// the box's lower corner node; up(d) moves a running vertex (starting at that corner) one box
+/// edge up along d and returns its node. Slots beyond dims repeat the last vertex with weight 0.
+/// Mesh and VariableMesh (variable_mesh.hpp) both interpolate with it.
+template <class Up>
+void kuhn_simplex(const std::array<double, kMeshDims>& f, int dims, std::int32_t first, Up&& up,
+                  Barycentric& out) {
+  std::array<int, kMeshDims> order{0, 1, 2, 3};
+  std::sort(order.begin(), order.begin() + dims,
+            [&f](int a, int b) { return f[a] > f[b] || (f[a] == f[b] && a < b); });
+  out.node[0] = first;
+  out.weight[0] = 1.0 - f[order[0]];
+  for (int k = 0; k < dims; ++k) {
+    const int d = order[k];
+    out.node[k + 1] = up(d);
+    out.weight[k + 1] = f[d] - (k + 1 < dims ? f[order[k + 1]] : 0.0);
+  }
+  for (int k = dims + 1; k < kSimplexVertices; ++k) {  // a mesh of fewer dimensions: empty slots
+    out.node[k] = out.node[dims];
+    out.weight[k] = 0.0;
+  }
+}
+
 class Mesh {
  public:
   explicit Mesh(const MeshSpec& spec);
@@ -108,6 +134,10 @@ class Mesh {
   /// Barycentric interpolation of point x (X1m wrapped by the period). Returns false if x lies
   /// outside the mesh in a non-periodic dimension (or is not finite): the fall state.
   bool interpolate(const std::array<double, kMeshDims>& x, Barycentric& out) const;
+  /// The cell holding x (per-dimension lower-corner indices) and x's fractions in it, as
+  /// interpolate() finds them; false outside the mesh.
+  bool locate(const std::array<double, kMeshDims>& x, std::array<int, kMeshDims>& cell,
+              std::array<double, kMeshDims>& frac) const;
   bool interpolate(const MeshCoords& m, Barycentric& out) const {
     return interpolate(std::array<double, kMeshDims>{m.x1, m.x2, m.dtheta1, m.dtheta2}, out);
   }

@@ -101,6 +101,27 @@ double inverse_iteration(const Solve& solve, const ColMajor& M, Eigen::VectorXd&
   lambda = best_lambda;
   return best;
 }
+
+/// (I - M) x = b with `solver`; std::domain_error(never) where the LU finds I - M singular.
+Eigen::VectorXd solve_identity_minus(const ColMajor& M, const Eigen::VectorXd& b, ChainSolver solver,
+                                     const char* who, const char* never) {
+  if (solver == ChainSolver::kIterative) {
+    Krylov k;
+    const ColMajor S = shifted(M, 1.0);
+    return krylov_solve(k, S, who)(b);
+  }
+  LU lu;
+  if (!factorise(lu, M, 1.0)) throw std::domain_error(never);
+  Eigen::VectorXd x = lu.solve(b);
+  if (lu.info() != Eigen::Success) throw std::domain_error(never);
+  return x;
+}
+
+void check_gamma(double gamma, const char* who) {
+  if (!(gamma > 0.0 && gamma <= 1.0))
+    throw std::invalid_argument(std::string(who) + ": gamma must lie in (0, 1], got " +
+                                std::to_string(gamma));
+}
 }  // namespace
 
 void validate_chain(const SparseChain& Q) {
@@ -123,24 +144,33 @@ void validate_chain(const SparseChain& Q) {
 
 std::vector<double> mfpt_per_state(const SparseChain& Q, double gamma, ChainSolver solver) {
   validate_chain(Q);
-  if (!(gamma > 0.0 && gamma <= 1.0))
-    throw std::invalid_argument("mfpt: gamma must lie in (0, 1], got " + std::to_string(gamma));
+  check_gamma(gamma, "mfpt");
   const Eigen::Index n = Q.rows();
   const ColMajor M = gamma * ColMajor(Q);
   const char* never = "mfpt: I - Q is singular: some nodes never fall; use gamma < 1";
-  if (solver == ChainSolver::kIterative) {
-    Krylov k;
-    const ColMajor S = shifted(M, 1.0);
-    const Eigen::VectorXd m = krylov_solve(k, S, "mfpt")(Eigen::VectorXd::Ones(n));
-    if (!m.allFinite() || (n > 0 && m.minCoeff() < 1.0 - 1e-9)) throw std::domain_error(never);
-    return {m.data(), m.data() + n};
-  }
-  LU lu;
-  if (!factorise(lu, M, 1.0)) throw std::domain_error(never);
-  const Eigen::VectorXd m = lu.solve(Eigen::VectorXd::Ones(n));
-  if (lu.info() != Eigen::Success || !m.allFinite() || (n > 0 && m.minCoeff() < 1.0 - 1e-9))
-    throw std::domain_error(never);
+  const Eigen::VectorXd m = solve_identity_minus(M, Eigen::VectorXd::Ones(n), solver, "mfpt", never);
+  if (!m.allFinite() || (n > 0 && m.minCoeff() < 1.0 - 1e-9)) throw std::domain_error(never);
   return {m.data(), m.data() + n};
+}
+
+std::vector<double> expected_visits(const SparseChain& Q, const std::vector<double>& start, double gamma,
+                                    ChainSolver solver) {
+  validate_chain(Q);
+  check_gamma(gamma, "expected_visits");
+  const Eigen::Index n = Q.rows();
+  if (static_cast<Eigen::Index>(start.size()) != n)
+    throw std::invalid_argument("expected_visits: start has " + std::to_string(start.size()) +
+                                " entries, Q " + std::to_string(n) + " nodes");
+  for (double p : start)
+    if (!(p >= 0.0) || !std::isfinite(p))
+      throw std::invalid_argument("expected_visits: start must be finite and >= 0");
+  const ColMajor M = gamma * ColMajor(Q.transpose());
+  const char* never = "expected_visits: I - Q is singular: some nodes never fall; use gamma < 1";
+  const Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(start.data(), n);
+  Eigen::VectorXd nu = solve_identity_minus(M, b, solver, "expected_visits", never);
+  if (!nu.allFinite()) throw std::domain_error(never);
+  nu = nu.cwiseMax(0.0);  // rounding's signs (the resolvent is >= 0)
+  return {nu.data(), nu.data() + n};
 }
 
 double ChainSpectrum::mfpt() const {

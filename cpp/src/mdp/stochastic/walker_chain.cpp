@@ -9,21 +9,23 @@
 
 namespace cgopt {
 
-std::string walker_transitions_identity(const Walker& walker, const std::vector<TerrainSample>& samples,
-                                        const MeshSpec& mesh) {
+namespace {
+std::string identity_text(const Walker& walker, const std::vector<TerrainSample>& samples,
+                          const std::string& mesh) {
   std::ostringstream s;
   s.precision(17);
   s << "cgopt walker chain\nwalker " << walker.name() << "\n"
-    << walker.identity() << "mesh " << mesh.describe() << "\nsamples ";
+    << walker.identity() << "mesh " << mesh << "\nsamples ";
   for (std::size_t i = 0; i < samples.size(); ++i)
     s << (i ? "," : "") << samples[i].value << ":" << samples[i].weight;
   s << "\n";
   return s.str();
 }
 
-StochasticTransitions build_walker_transitions(const Walker& walker,
-                                               const std::vector<TerrainSample>& samples,
-                                               const MeshSpec& spec, const BuildOptions& options) {
+/// Throws std::invalid_argument unless the mesh has the walker's dimension and the samples are
+/// usable; returns actions x samples, the columns of a node.
+int check_chain_inputs(const Walker& walker, const std::vector<TerrainSample>& samples,
+                       const MeshSpec& spec) {
   if (spec.dims != walker.state_dims())
     throw std::invalid_argument("walker chain: the mesh has " + std::to_string(spec.dims) +
                                 " dimensions, the " + walker.name() + "'s state " +
@@ -38,6 +40,26 @@ StochasticTransitions build_walker_transitions(const Walker& walker,
   if (static_cast<long>(actions) * K > kMaxActions)
     throw std::invalid_argument("walker chain: actions x samples = " + std::to_string(long{actions} * K) +
                                 " exceeds " + std::to_string(kMaxActions));
+  return actions * K;
+}
+}  // namespace
+
+std::string walker_transitions_identity(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                        const MeshSpec& mesh) {
+  return identity_text(walker, samples, mesh.describe());
+}
+
+std::string walker_transitions_identity(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                        const VariableMesh& mesh) {
+  return identity_text(walker, samples, mesh.describe());
+}
+
+StochasticTransitions build_walker_transitions(const Walker& walker,
+                                               const std::vector<TerrainSample>& samples,
+                                               const MeshSpec& spec, const BuildOptions& options) {
+  check_chain_inputs(walker, samples, spec);
+  const int K = static_cast<int>(samples.size());
+  const int actions = walker.num_actions();
   const Mesh mesh(spec);
   StochasticTransitions out;
   out.terrain = samples;
@@ -73,6 +95,41 @@ StochasticTransitions build_walker_transitions(const Walker& walker,
       }
   });
   chunks.finish();
+  return out;
+}
+
+std::int64_t simulate_walker_landings(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                      const VariableMesh& mesh, Landings& landings, int threads) {
+  const int columns = check_chain_inputs(walker, samples, mesh.spec());
+  if (landings.num_nodes == 0) landings.num_columns = columns;
+  if (landings.num_columns != columns)
+    throw std::invalid_argument("walker chain: the landings have " + std::to_string(landings.num_columns) +
+                                " columns, the walker and samples " + std::to_string(columns));
+  const std::int64_t first = landings.num_nodes, end = mesh.num_nodes();
+  landings.grow(end);
+  const int K = static_cast<int>(samples.size());
+  const int actions = walker.num_actions();
+  const int t = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 16) num_threads(t)
+  for (std::int64_t k = first; k < end; ++k) {
+    const WalkerPoint x = mesh.node_point(k);
+    for (int a = 0; a < actions; ++a)
+      for (int s = 0; s < K; ++s) {
+        const WalkerStep step = walker.step(x, a, samples[s].value);
+        landings.set(landings.row(k, a * K + s), step.ok, step.failure, step.next, step.distance);
+      }
+  }
+  return (end - first) * columns;
+}
+
+StochasticTransitions walker_transitions(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                         const VariableMesh& mesh, const Landings& landings, int threads) {
+  check_chain_inputs(walker, samples, mesh.spec());
+  StochasticTransitions out;
+  out.terrain = samples;
+  out.num_actions = walker.num_actions();
+  out.samples = interpolate_landings(landings, mesh, threads);
+  out.samples.identity = walker_transitions_identity(walker, samples, mesh);
   return out;
 }
 

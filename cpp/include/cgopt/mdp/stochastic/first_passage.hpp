@@ -50,6 +50,14 @@ void validate_chain(const SparseChain& Q);
 std::vector<double> mfpt_per_state(const SparseChain& Q, double gamma = 1.0,
                                    ChainSolver solver = ChainSolver::kSparseLU);
 
+/// Expected visits of each node before the fall, for a walk started from the distribution
+/// `start` over the nodes (the step-0 visit counted): nu = start (I - gamma Q)^-1, i.e.
+/// (I - gamma Q^T) nu = start; sum(nu) is the MFPT from `start` (at gamma = 1). Munos & Moore's
+/// influence of a node (chain_refinement.hpp). Throws as mfpt_per_state, and std::invalid_argument
+/// unless start has Q's size with entries >= 0.
+std::vector<double> expected_visits(const SparseChain& Q, const std::vector<double>& start,
+                                    double gamma = 1.0, ChainSolver solver = ChainSolver::kSparseLU);
+
 struct ChainSpectrum {
   double lambda2 = 0.0;     ///< the Perron root of Q
   double lambda3 = 0.0;     ///< modulus of the next eigenvalue (0 if none)

@@ -15,8 +15,10 @@
 #include <vector>
 
 #include "cgopt/mdp/build_options.hpp"
+#include "cgopt/mdp/landings.hpp"
 #include "cgopt/mdp/mesh.hpp"
 #include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/walker.hpp"
 #include "cgopt/terrain/stochastic_terrain.hpp"
 
@@ -25,6 +27,9 @@ namespace cgopt {
 /// What the chain is built from, as canonical text (the transitions' identity).
 std::string walker_transitions_identity(const Walker& walker, const std::vector<TerrainSample>& samples,
                                         const MeshSpec& mesh);
+/// The same on a variable mesh (VariableMesh::describe: the spec's text at depth 0).
+std::string walker_transitions_identity(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                        const VariableMesh& mesh);
 
 /// Throws std::invalid_argument unless mesh.dims == walker.state_dims(), the samples are
 /// non-empty with weights >= 0, and actions x samples <= kMaxActions; `options` as
@@ -32,5 +37,18 @@ std::string walker_transitions_identity(const Walker& walker, const std::vector<
 StochasticTransitions build_walker_transitions(const Walker& walker,
                                                const std::vector<TerrainSample>& samples,
                                                const MeshSpec& mesh, const BuildOptions& options = {});
+
+/// On a variable mesh (variable_mesh.hpp, landings.hpp): steps the rows of the nodes
+/// [landings.num_nodes, mesh.num_nodes()) (every node the first time; after splits, only the nodes
+/// they added) and stores their landings, columns a K + s as above. Returns the rows stepped.
+/// Throws as build_walker_transitions for a bad walker, mesh or samples. OpenMP over the nodes.
+std::int64_t simulate_walker_landings(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                      const VariableMesh& mesh, Landings& landings, int threads = 0);
+
+/// The chain of the landings on `mesh` (interpolate_landings: every row re-located and
+/// re-weighted), with walker_transitions_identity(walker, samples, mesh). On a depth-0 tree its rows
+/// and identity are build_walker_transitions' on mesh.spec(), bit for bit.
+StochasticTransitions walker_transitions(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                         const VariableMesh& mesh, const Landings& landings, int threads = 0);
 
 }  // namespace cgopt

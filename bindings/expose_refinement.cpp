@@ -1,0 +1,144 @@
+// The variable-resolution mesh and the refinement of a walker's chain (variable_mesh.hpp,
+// chain_refinement.hpp).
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "cgopt/mdp/stochastic/chain_refinement.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
+
+#include "expose.hpp"
+#include "numpy_arrays.hpp"
+
+namespace py = pybind11;
+
+namespace cgopt::python {
+namespace {
+std::array<double, 4> point_of(const std::vector<double>& x, int dims, const char* who) {
+  if (x.empty() || x.size() > 4 || static_cast<int>(x.size()) < dims)
+    throw py::value_error(std::string(who) + ": a point needs " + std::to_string(dims) +
+                          " to 4 coordinates, got " + std::to_string(x.size()));
+  std::array<double, 4> p{};
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!std::isfinite(x[i])) throw py::value_error(std::string(who) + ": coordinates must be finite");
+    p[i] = x[i];
+  }
+  return p;
+}
+}  // namespace
+
+void expose_refinement(py::module_& m) {
+  py::class_<VariableMesh>(
+      m, "VariableMesh",
+      "A kd-trie of boxes over a MeshSpec's dimensions (Munos & Moore): the uniform mesh "
+      "at depth 0, leaves halved by split(), Kuhn interpolation on each leaf's corners.")
+      .def(py::init<const MeshSpec&>(), py::arg("spec"))
+      .def_property_readonly("spec", &VariableMesh::spec)
+      .def_property_readonly("dims", &VariableMesh::dims)
+      .def_property_readonly("num_nodes", &VariableMesh::num_nodes)
+      .def_property_readonly("num_uniform_nodes", &VariableMesh::num_uniform_nodes)
+      .def_property_readonly("num_boxes", &VariableMesh::num_boxes)
+      .def_property_readonly("num_leaves", &VariableMesh::num_leaves)
+      .def(
+          "leaves", [](const VariableMesh& mesh) { return to_numpy(mesh.leaves()); }, "The leaf boxes' ids.")
+      .def(
+          "node_points",
+          [](const VariableMesh& mesh) {
+            py::array_t<double> out({static_cast<py::ssize_t>(mesh.num_nodes()), py::ssize_t{4}});
+            auto o = out.mutable_unchecked<2>();
+            for (std::int64_t k = 0; k < mesh.num_nodes(); ++k) {
+              const WalkerPoint x = mesh.node_point(k);
+              for (int d = 0; d < 4; ++d) o(k, d) = x[d];
+            }
+            return out;
+          },
+          "Mesh coordinates (num_nodes, 4) of every node (entries beyond dims are 0).")
+      .def(
+          "interpolate",
+          [](const VariableMesh& mesh, const std::vector<double>& x) -> py::object {
+            Barycentric b;
+            if (!mesh.interpolate(point_of(x, mesh.dims(), "interpolate"), b)) return py::none();
+            return py::make_tuple(py::array_t<std::int32_t>(5, b.node.data()),
+                                  py::array_t<double>(5, b.weight.data()));
+          },
+          py::arg("x"), "(nodes, weights) of x's simplex in its leaf, or None outside the mesh.")
+      .def(
+          "locate",
+          [](const VariableMesh& mesh, const std::vector<double>& x) {
+            return mesh.locate(point_of(x, mesh.dims(), "locate"));
+          },
+          py::arg("x"), "The leaf box holding x, or -1 outside the mesh.")
+      .def(
+          "nearest_node",
+          [](const VariableMesh& mesh, const std::vector<double>& x) {
+            return mesh.nearest_node(point_of(x, mesh.dims(), "nearest_node"));
+          },
+          py::arg("x"), "The corner of x's leaf nearest to x, or -1 outside the mesh.")
+      .def(
+          "split",
+          [](VariableMesh& mesh, std::int32_t box, int dim) {
+            return mesh.split(box, dim < 0 ? mesh.coarsest_dim(box) : dim);
+          },
+          py::arg("box"), py::arg("dim") = -1,
+          "Halves leaf `box` along `dim` (-1: its coarsest dimension); returns the ids of the nodes it "
+          "added.")
+      .def("box_lower", &VariableMesh::box_lower, py::arg("box"))
+      .def("box_upper", &VariableMesh::box_upper, py::arg("box"))
+      .def("box_centre", &VariableMesh::box_centre, py::arg("box"))
+      .def(
+          "box_depth", [](const VariableMesh& mesh, std::int32_t b) { return mesh.box(b).depth(); },
+          py::arg("box"), "Halvings from the root box.")
+      .def(
+          "box_corners",
+          [](const VariableMesh& mesh, std::int32_t b) {
+            std::array<std::int32_t, kMaxBoxCorners> c{};
+            const int n = mesh.box_corners(b, c);
+            return std::vector<std::int32_t>(c.begin(), c.begin() + n);
+          },
+          py::arg("box"), "The box's 2^dims corner nodes (bit d of the position: upper end along d).");
+
+  py::class_<ChainRefineRound>(m, "ChainRefineRound", "One round of refine_walker_chain.")
+      .def_readonly("nodes", &ChainRefineRound::nodes)
+      .def_readonly("leaves", &ChainRefineRound::leaves)
+      .def_readonly("mfpt_start", &ChainRefineRound::mfpt_start)
+      .def_readonly("mfpt_qsd", &ChainRefineRound::mfpt_qsd)
+      .def_readonly("estimated_error", &ChainRefineRound::estimated_error)
+      .def_readonly("rows_simulated", &ChainRefineRound::rows_simulated)
+      .def_readonly("rows_reweighted", &ChainRefineRound::rows_reweighted)
+      .def_readonly("centre_steps", &ChainRefineRound::centre_steps)
+      .def_readonly("splits", &ChainRefineRound::splits)
+      .def_readonly("seconds", &ChainRefineRound::seconds);
+  py::class_<RefinedChain>(m, "RefinedChain", "A walker's chain on a refined mesh (refine_walker_chain).")
+      .def_readonly("mesh", &RefinedChain::mesh)
+      .def_readonly("transitions", &RefinedChain::transitions)
+      .def_property_readonly("policy", [](const RefinedChain& r) { return to_numpy(r.policy); })
+      .def_readonly("analysis", &RefinedChain::analysis)
+      .def_readonly("mfpt_start", &RefinedChain::mfpt_start)
+      .def_readonly("rounds", &RefinedChain::rounds)
+      .def_readonly("stopped", &RefinedChain::stopped);
+  m.def(
+      "refine_walker_chain",
+      [](const Walker& walker, const std::vector<TerrainSample>& samples, const MeshSpec& spec,
+         const std::vector<double>& start, const std::string& criterion, std::int64_t budget_nodes,
+         int rounds, double growth, double tolerance, const std::string& solver, int threads) {
+        ChainRefineParams p;
+        p.start = point_of(start, spec.dims, "refine_walker_chain");
+        p.criterion = enum_from_name<ChainRefineCriterion>(criterion);
+        p.budget_nodes = budget_nodes;
+        p.rounds = rounds;
+        p.growth = growth;
+        p.tolerance = tolerance;
+        p.solver = enum_from_name<ChainSolver>(solver);
+        p.threads = threads;
+        py::gil_scoped_release release;
+        return refine_walker_chain(walker, samples, spec, p);
+      },
+      py::arg("walker"), py::arg("samples"), py::arg("spec"), py::arg("start"),
+      py::arg("criterion") = "mfpt_and_fall", py::arg("budget_nodes") = 0, py::arg("rounds") = 50,
+      py::arg("growth") = 0.25, py::arg("tolerance") = 0.0, py::arg("solver") = "iterative",
+      py::arg("threads") = 0,
+      "The walker's chain on the uniform mesh `spec`, refined where the MFPT from `start` is least well "
+      "represented (criterion mfpt, fall or mfpt_and_fall; chain_refinement.hpp) up to budget_nodes nodes "
+      "(0: 4x the uniform mesh's), re-simulating only new nodes' rows.");
+}
+
+}  // namespace cgopt::python

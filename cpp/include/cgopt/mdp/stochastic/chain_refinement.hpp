@@ -1,0 +1,109 @@
+#pragma once
+/// @file
+/// Refinement of a walker's stochastic chain (walker_chain.hpp) on a variable-resolution mesh
+/// (variable_mesh.hpp), after Munos & Moore ("Variable resolution discretization in optimal
+/// control", 2002): split the leaf boxes where the chain's MFPT is least well represented and where
+/// the probability flows, re-simulating only the rows of the nodes the splits add (landings.hpp).
+///
+/// The chain is the policy's: the only action of a walker with one, else the policy maximising
+/// the expected steps before the fall (solve_stochastic_policy, objective steps, kStepsDiscount).
+/// m is its per-node MFPT; the objective is m at the start state (interpolated on the mesh).
+///
+/// Scores of a leaf box b (ChainRefineCriterion):
+/// - **influence** (Munos & Moore's): the expected number of steps from the start that land in b
+///   before the fall, sum over nodes n, samples s of nu_n w_s [the policy's step from n on s lands
+///   in b], with nu = the start's barycentric weights (I - Q)^-1, the chain's expected visits
+///   (expected_visits, first_passage.hpp); the start's own interpolation counts one landing;
+/// - **mfpt**: influence x |m_sim(c) - m_int(c)| at the box centre c, where m_int interpolates m
+///   on b's corners and m_sim = 1 + sum_s w_s m_int(landing of c on s) (the policy's action at c
+///   being the best for the steps objective) is what one simulated step from c says: the error
+///   the interpolation makes at c, the estimate of b's contribution to the error of the MFPT;
+/// - **fall**: influence x sum_s w_s [b's corners disagree on whether the step on s falls] x
+///   m_int(c): where a sample's survival switches inside b the MFPT jumps by about w_s m, which no
+///   interpolation between b's corners resolves;
+/// - **mfpt_and_fall**: the larger of the two.
+///
+/// Each round splits leaves in decreasing score (along VariableMesh::coarsest_dim) until the
+/// round has added growth x the nodes it began with or the budget is reached; leaves of score 0
+/// are never split. Stopping rule: the node budget, the rounds, or an estimated relative error
+/// (sum of the leaves' mfpt scores / m at the start) at most `tolerance`. With rounds = 0 the result is the
+/// uniform chain, row for row the uniform build's (build_walker_transitions).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cgopt/core/enum_names.hpp"
+#include "cgopt/mdp/landings.hpp"
+#include "cgopt/mdp/stochastic/first_passage.hpp"
+#include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
+#include "cgopt/model/walker.hpp"
+#include "cgopt/terrain/stochastic_terrain.hpp"
+
+namespace cgopt {
+
+enum class ChainRefineCriterion { kMfpt, kFall, kMfptAndFall };
+template <>
+struct EnumNames<ChainRefineCriterion> {
+  static constexpr std::pair<ChainRefineCriterion, const char*> kNames[] = {
+      {ChainRefineCriterion::kMfpt, "mfpt"},
+      {ChainRefineCriterion::kFall, "fall"},
+      {ChainRefineCriterion::kMfptAndFall, "mfpt_and_fall"}};
+};
+
+struct ChainRefineParams {
+  ChainRefineCriterion criterion = ChainRefineCriterion::kMfptAndFall;
+  std::int64_t budget_nodes = 0;  ///< stop at this many nodes (0: four times the uniform mesh's)
+  int rounds = 50;                ///< at most this many rounds of splits
+  double growth = 0.25;           ///< a round adds at most this fraction of the nodes it began with
+  double tolerance = 0.0;         ///< stop once the estimated relative error of m(start) is at most this
+  WalkerPoint start{};            ///< the start state whose MFPT is the objective
+  ChainSolver solver = ChainSolver::kIterative;
+  int threads = 0;  ///< OpenMP threads (0: OpenMP's default)
+};
+
+/// One round: the chain on the mesh as it was, and what the round's splits did.
+struct ChainRefineRound {
+  std::int64_t nodes = 0, leaves = 0;  ///< of the mesh the round analysed
+  double mfpt_start = 0.0;             ///< m interpolated at the start [steps]
+  double mfpt_qsd = 0.0;               ///< 1 / (1 - lambda_2) [steps]
+  double estimated_error = 0.0;        ///< sum of the leaves' mfpt scores / mfpt_start
+  std::int64_t rows_simulated = 0;     ///< rows of new nodes stepped before this analysis
+  std::int64_t rows_reweighted = 0;    ///< rows of existing nodes re-located without stepping
+  std::int64_t centre_steps = 0;       ///< steps from box centres for the scores
+  std::int64_t splits = 0;             ///< boxes split after the analysis (0 in the last round)
+  double seconds = 0.0;                ///< wall time of the round
+};
+
+struct RefinedChain {
+  VariableMesh mesh;
+  Landings landings;
+  StochasticTransitions transitions;
+  std::vector<std::int32_t> policy;
+  ChainAnalysis analysis;
+  double mfpt_start = 0.0;
+  std::vector<ChainRefineRound> rounds;  ///< one per analysis; the last is the result's
+  std::string stopped;                   ///< why it stopped: "budget", "rounds", "tolerance" or "no score"
+};
+
+/// The leaves' scores (the criterion's, see above) and their influence, for the chain `chain` of
+/// policy `policy` with per-node MFPT m and expected visits nu. Box centres are stepped once and
+/// cached in `centres` (indexed by box; grown as needed); `centre_steps` counts the steps made.
+struct LeafScores {
+  std::vector<std::int32_t> leaf;
+  std::vector<double> influence, mfpt, fall;
+};
+LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& samples,
+                        const VariableMesh& mesh, const Landings& landings,
+                        const std::vector<std::int32_t>& policy, const std::vector<double>& m,
+                        const std::vector<double>& nu, const WalkerPoint& start, Landings& centres,
+                        std::vector<std::int64_t>& centre_row, std::int64_t& centre_steps, int threads = 0);
+
+/// Builds the chain on the uniform mesh `spec` and refines it (see above). Throws
+/// std::invalid_argument for bad parameters (growth <= 0, budget below the uniform mesh's nodes,
+/// a start outside the mesh) and what build_walker_transitions and analyse_chain throw.
+RefinedChain refine_walker_chain(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                 const MeshSpec& spec, const ChainRefineParams& params);
+
+}  // namespace cgopt
