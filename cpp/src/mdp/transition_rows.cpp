@@ -20,31 +20,51 @@ void RowFaults::merge(const RowFaults& other) {
   if (other.first_row >= 0) note(other.first_row, other.first_message);
 }
 
+void NodeRows::fail(std::int64_t r, std::uint8_t outcome) const {
+  if (L_) {
+    L_->set(r, false, outcome, WalkerPoint{}, 0.0);
+    return;
+  }
+  for (int v = 0; v < kSimplexVertices; ++v) {
+    T_->successor[kSimplexVertices * r + v] = v == 0 ? kFall : 0;
+    T_->weight[kSimplexVertices * r + v] = 0.0f;
+  }
+  T_->reward[r] = 0.0;
+  T_->outcome[r] = outcome;
+}
+
 void NodeRows::store(std::int64_t r, const StepOutcome& o, const Terrain& terrain, const RowLayout& layout,
                      RowFaults& faults) const {
   if (!o.ok) {
-    T_.outcome[r] = static_cast<std::uint8_t>(o.failure);
+    if (L_)
+      L_->set(r, false, static_cast<std::uint8_t>(o.failure), WalkerPoint{}, 0.0);
+    else
+      T_->outcome[r] = static_cast<std::uint8_t>(o.failure);
     if (o.failure == StepFailure::kIntegratorFailure) faults.note(r, o.message);
     return;
   }
   MeshCoords next = o.next.to_mesh(model_, terrain);
   if (layout.relative) next.x1 = layout.next_x1;
+  if (L_) {
+    L_->set(r, true, 0, WalkerPoint{next.x1, next.x2, next.dtheta1, next.dtheta2}, o.distance);
+    return;
+  }
   Barycentric b;
-  if (!mesh_.interpolate(next, b)) {
-    T_.outcome[r] = kLeftMesh;
+  if (!mesh_->interpolate(next, b)) {
+    T_->outcome[r] = kLeftMesh;
     return;
   }
   for (int v = 0; v < kSimplexVertices; ++v) {
-    T_.successor[kSimplexVertices * r + v] = b.node[v];
-    T_.weight[kSimplexVertices * r + v] = static_cast<float>(b.weight[v]);
+    T_->successor[kSimplexVertices * r + v] = b.node[v];
+    T_->weight[kSimplexVertices * r + v] = static_cast<float>(b.weight[v]);
   }
-  T_.reward[r] = o.distance;
-  T_.outcome[r] = static_cast<std::uint8_t>(StepFailure::kNone);
+  T_->reward[r] = o.distance;
+  T_->outcome[r] = static_cast<std::uint8_t>(StepFailure::kNone);
 }
 
 void NodeRows::build(StepSimulator& sim, std::int64_t k, RowFaults& faults, RowLayout layout) const {
   const int n_alpha = actions_.num_alpha();
-  MeshCoords mc = mesh_.node_coords(k);
+  MeshCoords mc = tree_ ? tree_->node_coords(k) : mesh_->node_coords(k);
   if (layout.relative) mc.x1 = 0.0;
   WalkerState s;
   bool valid = true;
@@ -55,9 +75,14 @@ void NodeRows::build(StepSimulator& sim, std::int64_t k, RowFaults& faults, RowL
   }
   for (int j = 0; j < actions_.num_impulse(); ++j) {
     // The row of impulse j and alpha_des i.
-    auto row = [&](int i) { return T_.row(k, (n_alpha * j + i) * layout.stride + layout.offset); };
+    auto row = [&](int i) { return this->row(k, (n_alpha * j + i) * layout.stride + layout.offset); };
     if (!valid) {
-      for (int i = 0; i < n_alpha; ++i) T_.outcome[row(i)] = kInvalidNode;
+      for (int i = 0; i < n_alpha; ++i) {
+        if (L_)
+          fail(row(i), kInvalidNode);
+        else
+          T_->outcome[row(i)] = kInvalidNode;
+      }
       continue;
     }
     try {
@@ -71,12 +96,7 @@ void NodeRows::build(StepSimulator& sim, std::int64_t k, RowFaults& faults, RowL
       ++faults.exceptions;
       for (int i = 0; i < n_alpha; ++i) {
         const std::int64_t r = row(i);
-        for (int v = 0; v < kSimplexVertices; ++v) {
-          T_.successor[kSimplexVertices * r + v] = v == 0 ? kFall : 0;
-          T_.weight[kSimplexVertices * r + v] = 0.0f;
-        }
-        T_.reward[r] = 0.0;
-        T_.outcome[r] = static_cast<std::uint8_t>(StepFailure::kIntegratorFailure);
+        fail(r, static_cast<std::uint8_t>(StepFailure::kIntegratorFailure));
         faults.note(r, std::string("exception: ") + e.what());
       }
     }

@@ -8,8 +8,10 @@
 #include <functional>
 #include <string>
 
+#include "cgopt/mdp/landings.hpp"
 #include "cgopt/mdp/mesh.hpp"
 #include "cgopt/mdp/transitions.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/action_set.hpp"
 #include "cgopt/model/model_params.hpp"
 #include "cgopt/simulation/step_simulator.hpp"
@@ -44,13 +46,17 @@ struct RowLayout {
   double next_x1 = 0.0;
 };
 
-/// Fills the rows of mesh nodes into transitions T (sized by Transitions::resize, all falls).
-/// Every row depends only on its node and action, so nodes may be built in any order and on
-/// any thread, each with its own simulator.
+/// Fills the rows of mesh nodes into transitions T (sized by Transitions::resize, all falls), or
+/// the landings of the nodes of a variable mesh (landings.hpp: the same steps, each next state
+/// stored before interpolation). Every row depends only on its node and action, so nodes may be
+/// built in any order and on any thread, each with its own simulator.
 class NodeRows {
  public:
   NodeRows(const ModelParams& model, const Mesh& mesh, const ActionSet& actions, Transitions& T)
-      : model_(model), mesh_(mesh), actions_(actions), T_(T) {}
+      : model_(model), mesh_(&mesh), actions_(actions), T_(&T) {}
+  /// Rows as landings of `tree`'s nodes, in `L` (grown to hold them).
+  NodeRows(const ModelParams& model, const VariableMesh& tree, const ActionSet& actions, Landings& L)
+      : model_(model), tree_(&tree), actions_(actions), L_(&L) {}
 
   /// The rows of node k for every action, stepped with `sim` (whose model is this builder's; the
   /// node's state stands on, and its successors are read on, the simulator's terrain), stored in
@@ -61,11 +67,16 @@ class NodeRows {
   /// Row r from the step's outcome: its successors and reward, or a fall and why.
   void store(std::int64_t r, const StepOutcome& o, const Terrain& terrain, const RowLayout& layout,
              RowFaults& faults) const;
+  /// Row r as a fall of outcome `outcome`.
+  void fail(std::int64_t r, std::uint8_t outcome) const;
+  std::int64_t row(std::int64_t k, int column) const { return T_ ? T_->row(k, column) : L_->row(k, column); }
 
   const ModelParams& model_;
-  const Mesh& mesh_;
+  const Mesh* mesh_ = nullptr;         // with T_
+  const VariableMesh* tree_ = nullptr;  // with L_
   const ActionSet& actions_;
-  Transitions& T_;
+  Transitions* T_ = nullptr;
+  Landings* L_ = nullptr;
 };
 
 /// Runs a build's nodes through `chunks` on `threads` threads, build_node(thread, node, faults)

@@ -32,8 +32,10 @@
 #include <vector>
 
 #include "cgopt/mdp/build_options.hpp"
+#include "cgopt/mdp/landings.hpp"
 #include "cgopt/mdp/mesh.hpp"
 #include "cgopt/mdp/transitions.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/action_set.hpp"
 #include "cgopt/model/model_params.hpp"
 #include "cgopt/simulation/step_simulator.hpp"
@@ -45,10 +47,32 @@ namespace cgopt {
 std::string transitions_identity(const ModelParams& model, const ControlParams& control,
                                  const Terrain& terrain, const SimulatorParams& simulator,
                                  const MeshSpec& mesh, const ActionSet& actions);
+/// The same on a variable mesh (VariableMesh::describe: the spec's text at depth 0, so a depth-0
+/// tree has the uniform build's identity).
+std::string transitions_identity(const ModelParams& model, const ControlParams& control,
+                                 const Terrain& terrain, const SimulatorParams& simulator,
+                                 const VariableMesh& mesh, const ActionSet& actions);
 
 Transitions build_transitions(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
                               const SimulatorParams& simulator, const MeshSpec& mesh,
                               const ActionSet& actions, const BuildOptions& options = {});
+
+/// On a variable mesh (variable_mesh.hpp): steps the rows of the nodes [landings.num_nodes,
+/// mesh.num_nodes()) (every node the first time; after splits only the nodes they added) as
+/// build_transitions steps them, and stores their landings (landings.hpp) instead of interpolating.
+/// OpenMP over those nodes, one simulator per thread; `report`, if given, receives the faults
+/// (exceptions, the lowest failed row) and built_nodes. Returns the rows stepped. Throws as
+/// build_transitions for bad inputs. No checkpoints (a refinement round's new nodes are few).
+std::int64_t build_landings(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                            const SimulatorParams& simulator, const VariableMesh& mesh, const ActionSet& actions,
+                            Landings& landings, int threads = 0, BuildReport* report = nullptr);
+
+/// The transitions of the landings on `mesh` (interpolate_landings: every row re-located and
+/// re-weighted) with the variable mesh's identity. On a depth-0 tree they are build_transitions'
+/// on mesh.spec(), bit for bit.
+Transitions landing_transitions(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                                const SimulatorParams& simulator, const VariableMesh& mesh,
+                                const ActionSet& actions, const Landings& landings, int threads = 0);
 
 /// Number of rows per outcome code (index: StepFailure code, kLeftMesh, kInvalidNode; size 256).
 std::vector<std::int64_t> outcome_counts(const Transitions& transitions);

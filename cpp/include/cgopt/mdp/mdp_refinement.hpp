@@ -1,0 +1,88 @@
+#pragma once
+/// @file
+/// Refinement of the compass gait's deterministic MDP (transition_builder.hpp) on a
+/// variable-resolution mesh (variable_mesh.hpp), after Munos & Moore: value iteration on the
+/// current tree's transitions (value_iteration.hpp, unchanged: it sees only Transitions), then
+/// the leaf boxes to split are those whose corners
+/// - **policy**: disagree on the greedy action (a decision boundary crosses the box), or
+/// - **fall**: disagree on falling (some corners' greedy rows are falls, others not: the edge of
+///   the walking set crosses the box);
+/// `policy_and_fall` takes both. Marked boxes are split in decreasing spread of the value over
+/// their corners (max - min; ties: the coarser box, then the lower id) along their coarsest
+/// dimension, until the round has added `growth` x the nodes it began with or the node budget is
+/// reached. Only the nodes a round adds are simulated (build_landings); every other row is
+/// re-located on the refined tree from its stored landing (landing_transitions). Stops at the
+/// budget, after `rounds` rounds, or when no box is marked.
+///
+/// With rounds = 0 the result is the uniform build and its solution, bit for bit.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cgopt/core/enum_names.hpp"
+#include "cgopt/mdp/landings.hpp"
+#include "cgopt/mdp/transitions.hpp"
+#include "cgopt/mdp/value_iteration.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
+#include "cgopt/model/action_set.hpp"
+#include "cgopt/model/model_params.hpp"
+#include "cgopt/simulation/step_simulator.hpp"
+#include "cgopt/terrain/terrain.hpp"
+
+namespace cgopt {
+
+enum class MdpRefineCriterion { kPolicy, kFall, kPolicyAndFall };
+template <>
+struct EnumNames<MdpRefineCriterion> {
+  static constexpr std::pair<MdpRefineCriterion, const char*> kNames[] = {
+      {MdpRefineCriterion::kPolicy, "policy"},
+      {MdpRefineCriterion::kFall, "fall"},
+      {MdpRefineCriterion::kPolicyAndFall, "policy_and_fall"}};
+};
+
+struct MdpRefineParams {
+  MdpRefineCriterion criterion = MdpRefineCriterion::kPolicyAndFall;
+  std::int64_t budget_nodes = 0;  ///< stop at this many nodes (0: twice the uniform mesh's)
+  int rounds = 10;                ///< at most this many rounds of splits
+  double growth = 0.25;           ///< a round adds at most this fraction of the nodes it began with
+  int threads = 0;                ///< OpenMP threads of the builds (0: OpenMP's default)
+};
+
+/// One round: the MDP on the mesh as it was, and what its splits did.
+struct MdpRefineRound {
+  std::int64_t nodes = 0, leaves = 0;
+  std::int64_t rows_simulated = 0;   ///< rows of new nodes stepped before this solve
+  std::int64_t rows_reweighted = 0;  ///< rows of existing nodes re-located without stepping
+  std::int64_t marked = 0;           ///< leaf boxes the criterion marked
+  std::int64_t splits = 0;           ///< boxes split after the solve
+  int solver_iterations = 0;
+  double seconds = 0.0;
+};
+
+struct RefinedMdp {
+  VariableMesh mesh;
+  Landings landings;
+  Transitions transitions;
+  Solution solution;
+  std::vector<MdpRefineRound> rounds;
+  std::string stopped;  ///< "budget", "rounds" or "no marked box"
+};
+
+/// The leaves whose corners disagree (per `criterion`) under the solution's greedy policy, and
+/// each one's value spread over its corners.
+struct MarkedLeaves {
+  std::vector<std::int32_t> leaf;
+  std::vector<double> spread;
+};
+MarkedLeaves mark_leaves(const VariableMesh& mesh, const Transitions& transitions, const Solution& solution,
+                         MdpRefineCriterion criterion);
+
+/// Builds the MDP on the uniform mesh `spec` and refines it (above). Throws std::invalid_argument
+/// for a budget below the uniform mesh's nodes, growth <= 0 or rounds < 0, and what
+/// build_transitions and value_iteration throw.
+RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                      const SimulatorParams& simulator, const MeshSpec& spec, const ActionSet& actions,
+                      const SolverParams& solver, const MdpRefineParams& params);
+
+}  // namespace cgopt

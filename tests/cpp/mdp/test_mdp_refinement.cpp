@@ -1,0 +1,119 @@
+// The compass gait's deterministic MDP on a variable-resolution mesh (transition_builder.hpp's
+// build_landings and landing_transitions, mdp_refinement.hpp): at depth 0 the uniform build's rows
+// and solution bit for bit; after splits only the new nodes are stepped and the re-weighted rows
+// equal a full rebuild; the refinement keeps its budget and marks exactly the boxes whose corners
+// disagree.
+#include <gtest/gtest.h>
+
+#include "cgopt/core/units.hpp"
+#include "cgopt/mdp/mdp_refinement.hpp"
+#include "cgopt/mdp/transition_builder.hpp"
+
+#include "../test_helpers.hpp"
+
+using namespace cgopt;
+using cgopt::test_support::invalid_argument_message;
+
+namespace {
+struct Problem {
+  ModelParams model;
+  ControlParams control;
+  Terrain terrain = Terrain::from_knots({0.0, 0.5, 1.0, 1.5}, {0.0, 0.03, -0.02, 0.01}, 2.0);
+  MeshSpec spec{{8, 5, 4, 4}, {0.0, -0.85, -3.0, -0.1}, {2.0, -0.15, -0.4, 5.1}};
+  ActionSet actions{{22.0 * kDeg, 30.0 * kDeg, 38.0 * kDeg}, {0.0, 2.0}};
+  SimulatorParams sim;
+};
+
+void expect_same_rows(const Transitions& a, const Transitions& b) {
+  EXPECT_EQ(a.num_nodes, b.num_nodes);
+  EXPECT_EQ(a.num_actions, b.num_actions);
+  EXPECT_EQ(a.successor, b.successor);
+  EXPECT_EQ(a.weight, b.weight);
+  EXPECT_EQ(a.reward, b.reward);
+  EXPECT_EQ(a.outcome, b.outcome);
+}
+}  // namespace
+
+TEST(MdpRefinement, DepthZeroLandingsGiveTheUniformBuildsRowsAndSolutionBitForBit) {
+  const Problem p;
+  const Transitions uniform = build_transitions(p.model, p.control, p.terrain, p.sim, p.spec, p.actions);
+  const VariableMesh mesh(p.spec);
+  Landings landings;
+  EXPECT_EQ(build_landings(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings),
+            p.spec.num_nodes() * p.actions.size());
+  const Transitions tree = landing_transitions(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings);
+  expect_same_rows(tree, uniform);
+  EXPECT_EQ(tree.identity, uniform.identity);
+  MdpRefineParams none;
+  none.rounds = 0;
+  const RefinedMdp r = refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, none);
+  const Solution s = value_iteration(uniform);
+  EXPECT_EQ(r.solution.value, s.value);
+  EXPECT_EQ(r.solution.policy, s.policy);
+  EXPECT_EQ(r.stopped, "rounds");
+}
+
+TEST(MdpRefinement, SplitsStepOnlyTheNewNodesAndReweightedRowsEqualAFullRebuild) {
+  const Problem p;
+  VariableMesh mesh(p.spec);
+  Landings landings;
+  build_landings(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings);
+  const std::int64_t before = mesh.num_nodes();
+  for (std::int32_t b : {5, 17, 40, 41, 70}) mesh.split(b, mesh.coarsest_dim(b));
+  mesh.split(mesh.box(17).child, 1);
+  const std::int64_t added = mesh.num_nodes() - before;
+  ASSERT_GT(added, 0);
+  BuildReport report;
+  EXPECT_EQ(build_landings(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings, 0, &report),
+            added * p.actions.size());
+  EXPECT_EQ(report.built_nodes, added);
+  const Transitions after = landing_transitions(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings);
+  Landings fresh;
+  build_landings(p.model, p.control, p.terrain, p.sim, mesh, p.actions, fresh, 1);
+  expect_same_rows(after, landing_transitions(p.model, p.control, p.terrain, p.sim, mesh, p.actions, fresh));
+  after.validate();
+  EXPECT_NE(after.identity, transitions_identity(p.model, p.control, p.terrain, p.sim, p.spec, p.actions));
+}
+
+TEST(MdpRefinement, MarksExactlyTheBoxesWhoseCornersDisagreeAndKeepsItsBudget) {
+  const Problem p;
+  MdpRefineParams params;
+  params.rounds = 0;
+  const RefinedMdp u = refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  const MarkedLeaves policy = mark_leaves(u.mesh, u.transitions, u.solution, MdpRefineCriterion::kPolicy);
+  const MarkedLeaves fall = mark_leaves(u.mesh, u.transitions, u.solution, MdpRefineCriterion::kFall);
+  const MarkedLeaves both = mark_leaves(u.mesh, u.transitions, u.solution, MdpRefineCriterion::kPolicyAndFall);
+  EXPECT_GT(policy.leaf.size(), 0u);
+  EXPECT_GT(fall.leaf.size(), 0u);
+  EXPECT_GE(both.leaf.size(), std::max(policy.leaf.size(), fall.leaf.size()));
+  EXPECT_LE(both.leaf.size(), policy.leaf.size() + fall.leaf.size());
+  // Recount the fall boundary by hand.
+  std::size_t edges = 0;
+  std::array<std::int32_t, kMaxBoxCorners> c{};
+  for (std::int32_t b : u.mesh.leaves()) {
+    const int n = u.mesh.box_corners(b, c);
+    int falls = 0;
+    for (int j = 0; j < n; ++j) falls += u.transitions.falls(u.transitions.row(c[j], u.solution.policy[c[j]]));
+    edges += falls > 0 && falls < n;
+  }
+  EXPECT_EQ(fall.leaf.size(), edges);
+  for (double s : both.spread) EXPECT_GE(s, 0.0);
+
+  params.rounds = 10;
+  params.budget_nodes = 700;
+  const RefinedMdp r = refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  EXPECT_LE(r.mesh.num_nodes(), 700);
+  EXPECT_GT(r.mesh.num_nodes(), p.spec.num_nodes());
+  ASSERT_GE(r.rounds.size(), 2u);
+  EXPECT_EQ(r.rounds[0].rows_simulated, p.spec.num_nodes() * p.actions.size());
+  for (std::size_t i = 1; i < r.rounds.size(); ++i) {
+    EXPECT_EQ(r.rounds[i].rows_simulated, (r.rounds[i].nodes - r.rounds[i - 1].nodes) * p.actions.size());
+    EXPECT_EQ(r.rounds[i].rows_reweighted, r.rounds[i - 1].nodes * p.actions.size());
+  }
+  EXPECT_EQ(r.solution.value.size(), static_cast<std::size_t>(r.mesh.num_nodes()));
+  params.budget_nodes = 10;
+  EXPECT_NE(invalid_argument_message([&] {
+              refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+            }).find("below"),
+            std::string::npos);
+}
