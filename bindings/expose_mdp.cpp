@@ -162,8 +162,11 @@ void expose_mdp(py::module_& m) {
   m.attr("INVALID_NODE") = kInvalidNode;
   py::register_exception<TransitionsFileError>(m, "TransitionsFileError", PyExc_IOError);
 
-  m.def("transitions_identity", &transitions_identity, py::arg("model"), py::arg("control"),
-        py::arg("terrain"), py::arg("simulator"), py::arg("mesh"), py::arg("actions"));
+  m.def("transitions_identity",
+        py::overload_cast<const ModelParams&, const ControlParams&, const Terrain&, const SimulatorParams&,
+                          const MeshSpec&, const ActionSet&>(&transitions_identity),
+        py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("simulator"), py::arg("mesh"),
+        py::arg("actions"));
   py::class_<BuildReport>(m, "BuildReport",
                           "What build_transitions did besides its rows (pass one as report=).")
       .def(py::init<>())

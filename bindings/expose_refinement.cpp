@@ -3,6 +3,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include "cgopt/mdp/mdp_refinement.hpp"
 #include "cgopt/mdp/stochastic/chain_refinement.hpp"
 #include "cgopt/mdp/variable_mesh.hpp"
 
@@ -139,6 +140,42 @@ void expose_refinement(py::module_& m) {
       "The walker's chain on the uniform mesh `spec`, refined where the MFPT from `start` is least well "
       "represented (criterion mfpt, fall or mfpt_and_fall; chain_refinement.hpp) up to budget_nodes nodes "
       "(0: 4x the uniform mesh's), re-simulating only new nodes' rows.");
+  py::class_<MdpRefineRound>(m, "MdpRefineRound", "One round of refine_mdp.")
+      .def_readonly("nodes", &MdpRefineRound::nodes)
+      .def_readonly("leaves", &MdpRefineRound::leaves)
+      .def_readonly("rows_simulated", &MdpRefineRound::rows_simulated)
+      .def_readonly("rows_reweighted", &MdpRefineRound::rows_reweighted)
+      .def_readonly("marked", &MdpRefineRound::marked)
+      .def_readonly("splits", &MdpRefineRound::splits)
+      .def_readonly("solver_iterations", &MdpRefineRound::solver_iterations)
+      .def_readonly("seconds", &MdpRefineRound::seconds);
+  py::class_<RefinedMdp>(m, "RefinedMdp", "The compass gait's MDP on a refined mesh (refine_mdp).")
+      .def_readonly("mesh", &RefinedMdp::mesh)
+      .def_readonly("transitions", &RefinedMdp::transitions)
+      .def_readonly("solution", &RefinedMdp::solution)
+      .def_readonly("rounds", &RefinedMdp::rounds)
+      .def_readonly("stopped", &RefinedMdp::stopped);
+  m.def(
+      "refine_mdp",
+      [](const ModelParams& model, const ControlParams& control, const Terrain& terrain, const MeshSpec& spec,
+         const ActionSet& actions, const SimulatorParams& simulator, const SolverParams& solver,
+         const std::string& criterion, std::int64_t budget_nodes, int rounds, double growth, int threads) {
+        MdpRefineParams p;
+        p.criterion = enum_from_name<MdpRefineCriterion>(criterion);
+        p.budget_nodes = budget_nodes;
+        p.rounds = rounds;
+        p.growth = growth;
+        p.threads = threads;
+        py::gil_scoped_release release;
+        return refine_mdp(model, control, terrain, simulator, spec, actions, solver, p);
+      },
+      py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
+      py::arg("simulator") = SimulatorParams{}, py::arg("solver") = SolverParams{},
+      py::arg("criterion") = "policy_and_fall", py::arg("budget_nodes") = 0, py::arg("rounds") = 10,
+      py::arg("growth") = 0.25, py::arg("threads") = 0,
+      "The MDP on the uniform mesh, solved, then refined where the corners of a box disagree on the greedy "
+      "action or on falling (criterion policy, fall or policy_and_fall; mdp_refinement.hpp) up to "
+      "budget_nodes nodes (0: twice the uniform mesh's), re-simulating only the new nodes' rows.");
 }
 
 }  // namespace cgopt::python

@@ -1,0 +1,85 @@
+"""The variable-resolution mesh and the refinements from Python (variable_mesh.hpp,
+chain_refinement.hpp, mdp_refinement.hpp; docs/variable_mesh.md): the bindings reach the C++ tree
+(depth 0 interpolates as the uniform Mesh, splits add shared corner nodes), and the refined chain
+and MDP report what they stepped and what they re-weighted."""
+
+import math
+
+import numpy as np
+import pytest
+
+import cgopt
+from cgopt import metastability as ms
+
+SMALL = cgopt.MeshSpec([8, 4, 4, 4], [0.0, -0.85, -3.0, -0.1], [7.0, -0.15, -0.4, 5.1])
+
+
+def wheel_samples(sd_deg=3.0, k=16):
+    t = cgopt.StochasticTerrainParams(
+        model="slope", mean_slope=-math.radians(8.0), slope_sd=math.radians(sd_deg), samples=k
+    )
+    return cgopt.terrain_samples(t)
+
+
+def test_depth_zero_interpolates_as_the_uniform_mesh():
+    mesh, tree = cgopt.Mesh(SMALL), cgopt.VariableMesh(SMALL)
+    assert tree.num_nodes == tree.num_uniform_nodes == SMALL.num_nodes
+    rng = np.random.default_rng(1)
+    for _ in range(300):
+        x = [rng.uniform(-1.0, 8.0), rng.uniform(-0.9, -0.1), rng.uniform(-3.1, -0.3), rng.uniform(-0.2, 5.2)]
+        a, b = mesh.interpolate(x), tree.interpolate(x)
+        assert (a is None) == (b is None)
+        if a is not None:
+            np.testing.assert_array_equal(a[0], b[0])
+            np.testing.assert_array_equal(a[1], b[1])
+    np.testing.assert_array_equal(tree.node_points(), mesh.node_coords(np.arange(SMALL.num_nodes)))
+
+
+def test_splits_add_corner_nodes_shared_with_neighbours():
+    tree = cgopt.VariableMesh(cgopt.MeshSpec.line(5, 0.0, 4.0))
+    assert tree.split(1) == [5]  # [1, 2] halved: node 5 at 1.5
+    assert tree.node_points()[5, 0] == 1.5
+    leaf = tree.locate([1.75])
+    assert tree.box_depth(leaf) == 1
+    assert tree.box_corners(leaf) == [5, 2]
+    nodes, weights = tree.interpolate([1.75])
+    assert nodes[0] == 5 and weights[0] == pytest.approx(0.5)
+    assert tree.nearest_node([1.6]) == 5
+    with pytest.raises(ValueError, match="not a leaf"):
+        tree.split(1)
+    plane = cgopt.VariableMesh(SMALL)
+    first = plane.split(0, 0)
+    assert len(first) == 8  # 2^(4-1) midpoints
+    assert plane.num_leaves == plane.num_boxes - 1
+
+
+def test_refined_chain_keeps_its_budget_and_steps_only_new_nodes():
+    wheel = cgopt.RimlessWheel()
+    samples = wheel_samples()
+    start = wheel.fixed_point(math.radians(8.0))
+    spec = cgopt.MeshSpec.line(41, 0.0, 4.0)
+    uniform = cgopt.refine_walker_chain(wheel, samples, spec, [start], rounds=0)
+    st = cgopt.build_walker_transitions(wheel, samples, spec)
+    a = ms.analyse(ms.policy_chain(ms.stochastic_mdp(st), np.zeros(41, dtype=np.int32)), solver="iterative")
+    nodes, weights = cgopt.Mesh(spec).interpolate([start, 0.0, 0.0, 0.0])
+    assert uniform.mfpt_start == pytest.approx(float(np.dot(weights, a.m[nodes])), rel=1e-12)
+    r = cgopt.refine_walker_chain(wheel, samples, spec, [start], budget_nodes=100)
+    assert r.mesh.num_nodes == 100 and r.stopped == "budget"
+    assert r.rounds[0].rows_simulated == 41 * 16
+    for prev, cur in zip(r.rounds, r.rounds[1:]):
+        assert cur.rows_simulated == (cur.nodes - prev.nodes) * 16
+        assert cur.rows_reweighted == prev.nodes * 16
+    assert len(r.analysis.m) == 100
+    with pytest.raises(ValueError, match="allowed: mfpt, fall, mfpt_and_fall"):
+        cgopt.refine_walker_chain(wheel, samples, spec, [start], criterion="nonsense")
+
+
+def test_refined_mdp_solves_every_round_on_the_tree():
+    model, control = cgopt.ModelParams(), cgopt.ControlParams()
+    actions = cgopt.ActionSet(np.radians([25.0, 32.0, 40.0]).tolist(), [2.0])
+    r = cgopt.refine_mdp(model, control, cgopt.Terrain.flat(), SMALL, actions, rounds=2, threads=2)
+    assert r.mesh.num_nodes > SMALL.num_nodes
+    assert len(r.solution.value) == r.mesh.num_nodes == r.transitions.num_nodes
+    assert r.rounds[0].rows_simulated == SMALL.num_nodes * 3
+    assert r.rounds[1].rows_simulated == (r.rounds[1].nodes - r.rounds[0].nodes) * 3
+    assert r.rounds[0].marked >= r.rounds[0].splits > 0
