@@ -1,15 +1,18 @@
 #pragma once
 // What several C++ test files need: an exception's message, a scratch folder, integrator settings,
-// random mesh states over the paper's ranges, the swing toe's position and exact state comparison.
+// random mesh states over the paper's ranges, the swing toe's position, exact state comparison and
+// exact transitions comparison.
 
 #include <filesystem>
 #include <random>
 #include <stdexcept>
 #include <string>
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/transitions.hpp"
 #include "cgopt/model/compass_gait.hpp"
 #include "cgopt/model/walker_state.hpp"
 #include "cgopt/simulation/step_simulator.hpp"
@@ -88,6 +91,17 @@ inline SwingToe swing_toe(const ModelParams& p, const Terrain& t, const WalkerSt
 inline bool bit_identical(const WalkerState& a, const WalkerState& b) {
   return a.x == b.x && a.theta1 == b.theta1 && a.theta2 == b.theta2 && a.dtheta1 == b.dtheta1 &&
          a.dtheta2 == b.dtheta2;
+}
+
+/// Expects a and b to be the same transitions: identity, shape and every row, bit for bit.
+inline void expect_identical_transitions(const Transitions& a, const Transitions& b) {
+  EXPECT_EQ(a.identity, b.identity);
+  EXPECT_EQ(a.num_nodes, b.num_nodes);
+  EXPECT_EQ(a.num_actions, b.num_actions);
+  EXPECT_EQ(a.successor, b.successor);
+  EXPECT_EQ(a.weight, b.weight);
+  EXPECT_EQ(a.reward, b.reward);
+  EXPECT_EQ(a.outcome, b.outcome);
 }
 
 }  // namespace cgopt::test_support

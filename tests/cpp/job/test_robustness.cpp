@@ -47,13 +47,6 @@ ActionSet two_actions() { return ActionSet{{28 * kDeg, 34 * kDeg}, {2.0}}; }
 
 fs::path scratch(const std::string& name) { return test_support::scratch_dir("robustness", name); }
 
-void expect_identical(const Transitions& a, const Transitions& b) {
-  EXPECT_EQ(a.identity, b.identity);
-  EXPECT_EQ(a.successor, b.successor);
-  EXPECT_EQ(a.weight, b.weight);
-  EXPECT_EQ(a.reward, b.reward);
-  EXPECT_EQ(a.outcome, b.outcome);
-}
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -225,7 +218,7 @@ TEST(IntegratorFaults, ABuildCountsThemAndNamesTheFirst) {
   o2.report = &r2;
   const Transitions a = build_transitions(p, stiff, t, sp, tiny_mesh(), two_actions(), o1);
   const Transitions b = build_transitions(p, stiff, t, sp, tiny_mesh(), two_actions(), o2);
-  expect_identical(a, b);
+  test_support::expect_identical_transitions(a, b);
   const auto counts = outcome_counts(a);
   const auto failures = counts[static_cast<int>(StepFailure::kIntegratorFailure)];
   EXPECT_GT(failures, 0);
@@ -292,7 +285,7 @@ TEST(BuildCheckpoint, AnInterruptedBuildResumesBitIdentically) {
   EXPECT_GT(report.built_nodes, 0);
   EXPECT_EQ(report.resumed_nodes + report.built_nodes, reference.num_nodes);
   EXPECT_NE(report.checkpoint.find("resuming"), std::string::npos) << report.checkpoint;
-  expect_identical(T, reference);
+  test_support::expect_identical_transitions(T, reference);
   EXPECT_FALSE(fs::exists(path));  // removed once complete
   fs::remove_all(dir);
 }
@@ -368,7 +361,7 @@ TEST(BuildCheckpoint, ATruncatedOrCorruptedRecordIsDiscardedAndRebuilt) {
     const Transitions T = f.resumed(file, report, 2);
     EXPECT_NE(report.checkpoint.find(v.message), std::string::npos) << v.name << ": " << report.checkpoint;
     EXPECT_LT(report.resumed_nodes, whole.resumed_nodes) << v.name;
-    expect_identical(T, reference);
+    test_support::expect_identical_transitions(T, reference);
   }
   fs::remove_all(dir);
 }
@@ -384,7 +377,7 @@ TEST(BuildCheckpoint, ACheckpointOfAnotherConfigurationIsNeverUsed) {
   const Transitions T = f.resumed(path, report);
   EXPECT_NE(report.checkpoint.find("different configuration"), std::string::npos) << report.checkpoint;
   EXPECT_EQ(report.resumed_nodes, 0);
-  expect_identical(T, reference);
+  test_support::expect_identical_transitions(T, reference);
   fs::remove_all(dir);
 }
 
@@ -396,7 +389,7 @@ TEST(BuildCheckpoint, AnUnwritableCheckpointOnlyDisablesResuming) {
   o.report = &report;
   const Transitions T = f.build(o);
   EXPECT_NE(report.checkpoint.find("checkpoint disabled"), std::string::npos) << report.checkpoint;
-  expect_identical(T, f.build({}));
+  test_support::expect_identical_transitions(T, f.build({}));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -462,7 +455,7 @@ TEST(NodeRanges, RangesBuiltApartComposeTheWholeBuildBitForBit) {
     part.save(shards.back());
   }
   save_shard_manifest(manifest, reference.identity, reference.num_nodes, reference.num_actions, b, shards);
-  expect_identical(Transitions::load(manifest, reference.identity), reference);
+  test_support::expect_identical_transitions(Transitions::load(manifest, reference.identity), reference);
   fs::remove_all(dir);
 }
 

@@ -18,6 +18,7 @@
 #include "../test_helpers.hpp"
 
 using namespace cgopt;
+using cgopt::test_support::expect_identical_transitions;
 using cgopt::test_support::invalid_argument_message;
 
 namespace {
@@ -27,15 +28,6 @@ std::vector<TerrainSample> slopes(double mean_deg, double sd_deg, int samples) {
   t.slope_sd = sd_deg * kDeg;
   t.samples = samples;
   return terrain_samples(t);
-}
-
-void expect_same_rows(const Transitions& a, const Transitions& b) {
-  EXPECT_EQ(a.num_nodes, b.num_nodes);
-  EXPECT_EQ(a.num_actions, b.num_actions);
-  EXPECT_EQ(a.successor, b.successor);
-  EXPECT_EQ(a.weight, b.weight);
-  EXPECT_EQ(a.reward, b.reward);
-  EXPECT_EQ(a.outcome, b.outcome);
 }
 
 /// Splits the leaf holding each point of xs (1-D).
@@ -61,8 +53,7 @@ TEST(ChainRefinement, DepthZeroLandingsGiveTheUniformBuildsRowsBitForBit) {
   Landings landings;
   EXPECT_EQ(simulate_walker_landings(wheel, samples, mesh, landings), 101 * 3 * 8);
   const StochasticTransitions tree = walker_transitions(wheel, samples, mesh, landings);
-  expect_same_rows(tree.samples, uniform.samples);
-  EXPECT_EQ(tree.samples.identity, uniform.samples.identity);
+  expect_identical_transitions(tree.samples, uniform.samples);
   EXPECT_EQ(tree.num_actions, uniform.num_actions);
   // Nothing new: nothing stepped.
   EXPECT_EQ(simulate_walker_landings(wheel, samples, mesh, landings), 0);
@@ -82,7 +73,7 @@ TEST(ChainRefinement, SplitsStepOnlyTheNewNodesAndReweightedRowsEqualAFullRebuil
   const StochasticTransitions after = walker_transitions(wheel, samples, mesh, landings);
   Landings fresh;
   simulate_walker_landings(wheel, samples, mesh, fresh);  // every node stepped again
-  expect_same_rows(after.samples, walker_transitions(wheel, samples, mesh, fresh).samples);
+  expect_identical_transitions(after.samples, walker_transitions(wheel, samples, mesh, fresh).samples);
   EXPECT_NE(after.samples.identity, before.samples.identity);  // the tree is part of the identity
   // Some old rows now land on new nodes: re-weighting changed them.
   int moved = 0;

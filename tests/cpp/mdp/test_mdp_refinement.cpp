@@ -12,6 +12,7 @@
 #include "../test_helpers.hpp"
 
 using namespace cgopt;
+using cgopt::test_support::expect_identical_transitions;
 using cgopt::test_support::invalid_argument_message;
 
 namespace {
@@ -24,14 +25,6 @@ struct Problem {
   SimulatorParams sim;
 };
 
-void expect_same_rows(const Transitions& a, const Transitions& b) {
-  EXPECT_EQ(a.num_nodes, b.num_nodes);
-  EXPECT_EQ(a.num_actions, b.num_actions);
-  EXPECT_EQ(a.successor, b.successor);
-  EXPECT_EQ(a.weight, b.weight);
-  EXPECT_EQ(a.reward, b.reward);
-  EXPECT_EQ(a.outcome, b.outcome);
-}
 }  // namespace
 
 TEST(MdpRefinement, DepthZeroLandingsGiveTheUniformBuildsRowsAndSolutionBitForBit) {
@@ -41,12 +34,13 @@ TEST(MdpRefinement, DepthZeroLandingsGiveTheUniformBuildsRowsAndSolutionBitForBi
   Landings landings;
   EXPECT_EQ(build_landings(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings),
             p.spec.num_nodes() * p.actions.size());
-  const Transitions tree = landing_transitions(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings);
-  expect_same_rows(tree, uniform);
-  EXPECT_EQ(tree.identity, uniform.identity);
+  const Transitions tree =
+      landing_transitions(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings);
+  expect_identical_transitions(tree, uniform);
   MdpRefineParams none;
   none.rounds = 0;
-  const RefinedMdp r = refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, none);
+  const RefinedMdp r =
+      refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, none);
   const Solution s = value_iteration(uniform);
   EXPECT_EQ(r.solution.value, s.value);
   EXPECT_EQ(r.solution.policy, s.policy);
@@ -67,10 +61,12 @@ TEST(MdpRefinement, SplitsStepOnlyTheNewNodesAndReweightedRowsEqualAFullRebuild)
   EXPECT_EQ(build_landings(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings, 0, &report),
             added * p.actions.size());
   EXPECT_EQ(report.built_nodes, added);
-  const Transitions after = landing_transitions(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings);
+  const Transitions after =
+      landing_transitions(p.model, p.control, p.terrain, p.sim, mesh, p.actions, landings);
   Landings fresh;
   build_landings(p.model, p.control, p.terrain, p.sim, mesh, p.actions, fresh, 1);
-  expect_same_rows(after, landing_transitions(p.model, p.control, p.terrain, p.sim, mesh, p.actions, fresh));
+  expect_identical_transitions(
+      after, landing_transitions(p.model, p.control, p.terrain, p.sim, mesh, p.actions, fresh));
   after.validate();
   EXPECT_NE(after.identity, transitions_identity(p.model, p.control, p.terrain, p.sim, p.spec, p.actions));
 }
@@ -79,10 +75,12 @@ TEST(MdpRefinement, MarksExactlyTheBoxesWhoseCornersDisagreeAndKeepsItsBudget) {
   const Problem p;
   MdpRefineParams params;
   params.rounds = 0;
-  const RefinedMdp u = refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  const RefinedMdp u =
+      refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
   const MarkedLeaves policy = mark_leaves(u.mesh, u.transitions, u.solution, MdpRefineCriterion::kPolicy);
   const MarkedLeaves fall = mark_leaves(u.mesh, u.transitions, u.solution, MdpRefineCriterion::kFall);
-  const MarkedLeaves both = mark_leaves(u.mesh, u.transitions, u.solution, MdpRefineCriterion::kPolicyAndFall);
+  const MarkedLeaves both =
+      mark_leaves(u.mesh, u.transitions, u.solution, MdpRefineCriterion::kPolicyAndFall);
   EXPECT_GT(policy.leaf.size(), 0u);
   EXPECT_GT(fall.leaf.size(), 0u);
   EXPECT_GE(both.leaf.size(), std::max(policy.leaf.size(), fall.leaf.size()));
@@ -93,7 +91,8 @@ TEST(MdpRefinement, MarksExactlyTheBoxesWhoseCornersDisagreeAndKeepsItsBudget) {
   for (std::int32_t b : u.mesh.leaves()) {
     const int n = u.mesh.box_corners(b, c);
     int falls = 0;
-    for (int j = 0; j < n; ++j) falls += u.transitions.falls(u.transitions.row(c[j], u.solution.policy[c[j]]));
+    for (int j = 0; j < n; ++j)
+      falls += u.transitions.falls(u.transitions.row(c[j], u.solution.policy[c[j]]));
     edges += falls > 0 && falls < n;
   }
   EXPECT_EQ(fall.leaf.size(), edges);
@@ -101,7 +100,8 @@ TEST(MdpRefinement, MarksExactlyTheBoxesWhoseCornersDisagreeAndKeepsItsBudget) {
 
   params.rounds = 10;
   params.budget_nodes = 700;
-  const RefinedMdp r = refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  const RefinedMdp r =
+      refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
   EXPECT_LE(r.mesh.num_nodes(), 700);
   EXPECT_GT(r.mesh.num_nodes(), p.spec.num_nodes());
   ASSERT_GE(r.rounds.size(), 2u);
