@@ -11,7 +11,9 @@ the uniform chain at 10^5 nodes.
 
     python -m cgopt_experiments.rimless_refinement [--quick] [--out runs/rimless_refinement] [--docs DIR]
 
-Writes <out>/results.json and <out>/results.md; with --docs also <docs>/data/variable_mesh/results.json.
+Writes <out>/results.json, <out>/results.md and <out>/variable_mesh_wheel_nodes.png (where the
+refined mesh put its nodes); with --docs also <docs>/data/variable_mesh/results.{json,md} and
+<docs>/figures/variable_mesh_wheel_nodes.png.
 """
 
 from __future__ import annotations
@@ -172,14 +174,73 @@ def markdown(results: dict) -> str:
     return "\n".join(out) + "\n"
 
 
+def plot_nodes(path: Path, sd: float = 2.0, nodes: int = 200) -> None:
+    """Where the refined chain of `nodes` nodes (from nodes / 4 uniform ones) puts them at slope SD
+    `sd`, against the QSD of the fine uniform chain and the vault thresholds of the K slopes; and
+    its per-node MFPT against the fine chain's."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    wheel = cgopt.RimlessWheel()
+    start = wheel.fixed_point(math.radians(MEAN_DEG))
+    samples = cgopt.terrain_samples(terrain(MEAN_DEG, sd))
+    refined = cgopt.refine_walker_chain(
+        wheel,
+        samples,
+        cgopt.MeshSpec.line(nodes // START_FRACTION, 0.0, OMEGA_MAX),
+        [start],
+        rounds=100,
+        budget_nodes=nodes,
+    )
+    fine = cgopt.refine_walker_chain(
+        wheel, samples, cgopt.MeshSpec.line(20001, 0.0, OMEGA_MAX), [start], rounds=0
+    )
+    w_ref = refined.mesh.node_points()[:, 0]
+    w_fine = fine.mesh.node_points()[:, 0]
+    fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    bins = np.linspace(0.0, OMEGA_MAX, 81)
+    ax[0].hist(w_ref, bins=bins, color="C0", alpha=0.7, label=f"refined mesh: nodes per bin ({nodes} nodes)")
+    qsd = np.asarray(fine.analysis.spectrum.qsd)
+    ax0 = ax[0].twinx()
+    ax0.plot(w_fine, qsd / qsd.max(), "k-", lw=1, label="QSD (uniform, 20001 nodes), scaled")
+    for k, s in enumerate(samples):
+        need = wheel.vault_omega_squared(-s.value)
+        if 0.0 < need < OMEGA_MAX**2:
+            ax[0].axvline(
+                math.sqrt(need), color="C3", lw=0.6, alpha=0.6, label="vault thresholds" if k == 0 else None
+            )
+    ax[0].set_ylabel("nodes per 0.05 rad/s")
+    ax0.set_ylabel("QSD (scaled)")
+    ax[0].legend(loc="upper left", fontsize=7)
+    ax0.legend(loc="upper right", fontsize=7)
+    order = np.argsort(w_ref)
+    ax[1].semilogy(w_fine, fine.analysis.m, "k-", lw=1, label="uniform, 20001 nodes")
+    ax[1].semilogy(w_ref[order], np.asarray(refined.analysis.m)[order], "C0.-", ms=3, lw=0.6, label="refined")
+    ax[1].axvline(start, color="C2", lw=0.8, label="start (fixed point on the mean slope)")
+    ax[1].set_xlabel("omega after the collision [rad/s]")
+    ax[1].set_ylabel("MFPT [steps]")
+    ax[1].legend(fontsize=7)
+    ax[0].set_title(f"rimless wheel, slopes N({MEAN_DEG:g} deg, {sd:g} deg), K = {len(samples)}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def study(out: Path, quick: bool = False, docs: Path | None = None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     results = run_study(quick)
     (out / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     (out / "results.md").write_text(markdown(results))
+    plot_nodes(out / "variable_mesh_wheel_nodes.png")
     if docs is not None:
         (docs / "data" / "variable_mesh").mkdir(parents=True, exist_ok=True)
-        shutil.copy(out / "results.json", docs / "data" / "variable_mesh" / "results.json")
+        (docs / "figures").mkdir(parents=True, exist_ok=True)
+        for name in ("results.json", "results.md"):
+            shutil.copy(out / name, docs / "data" / "variable_mesh" / name)
+        shutil.copy(out / "variable_mesh_wheel_nodes.png", docs / "figures" / "variable_mesh_wheel_nodes.png")
     return results
 
 

@@ -93,8 +93,9 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
       return mesh.box(marked.leaf[a]).depth() < mesh.box(marked.leaf[b]).depth();
     });
     const std::int64_t begin_nodes = mesh.num_nodes();
-    const std::int64_t limit = std::min(
-        budget, begin_nodes + std::max<std::int64_t>(max_new, static_cast<std::int64_t>(params.growth * begin_nodes)));
+    const std::int64_t limit =
+        std::min(budget, begin_nodes + std::max<std::int64_t>(
+                                           max_new, static_cast<std::int64_t>(params.growth * begin_nodes)));
     for (std::size_t i : order) {
       if (mesh.num_nodes() + max_new > limit) break;
       const std::int32_t b = marked.leaf[i];

@@ -39,7 +39,8 @@ std::string identity_text(const ModelParams& model, const ControlParams& control
 
 /// Validates the inputs of a build on `spec` (std::invalid_argument naming what is wrong).
 void check_build_inputs(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
-                        const SimulatorParams& simulator, const MeshSpec& mesh_spec, const ActionSet& actions) {
+                        const SimulatorParams& simulator, const MeshSpec& mesh_spec,
+                        const ActionSet& actions) {
   model.validate();
   control.validate();
   simulator.validate();
@@ -92,8 +93,8 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
 }
 
 std::int64_t build_landings(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
-                            const SimulatorParams& simulator, const VariableMesh& mesh, const ActionSet& actions,
-                            Landings& landings, int threads, BuildReport* report) {
+                            const SimulatorParams& simulator, const VariableMesh& mesh,
+                            const ActionSet& actions, Landings& landings, int threads, BuildReport* report) {
   check_build_inputs(model, control, terrain, simulator, mesh.spec(), actions);
   if (landings.num_nodes == 0) landings.num_columns = actions.size();
   if (landings.num_columns != actions.size())
@@ -103,7 +104,8 @@ std::int64_t build_landings(const ModelParams& model, const ControlParams& contr
   landings.grow(end);
   const int t = threads > 0 ? threads : omp_get_max_threads();
   std::vector<std::unique_ptr<StepSimulator>> pool;
-  for (int i = 0; i < t; ++i) pool.push_back(std::make_unique<StepSimulator>(model, control, terrain, simulator));
+  for (int i = 0; i < t; ++i)
+    pool.push_back(std::make_unique<StepSimulator>(model, control, terrain, simulator));
   const detail::NodeRows rows(model, mesh, actions, landings);
   std::vector<detail::RowFaults> faults(static_cast<std::size_t>(t));
 #pragma omp parallel for schedule(dynamic, 16) num_threads(t)
@@ -123,9 +125,10 @@ std::int64_t build_landings(const ModelParams& model, const ControlParams& contr
   return (end - first) * actions.size();
 }
 
-Transitions landing_transitions(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
-                                const SimulatorParams& simulator, const VariableMesh& mesh,
-                                const ActionSet& actions, const Landings& landings, int threads) {
+Transitions landing_transitions(const ModelParams& model, const ControlParams& control,
+                                const Terrain& terrain, const SimulatorParams& simulator,
+                                const VariableMesh& mesh, const ActionSet& actions, const Landings& landings,
+                                int threads) {
   Transitions T = interpolate_landings(landings, mesh, threads);
   T.identity = transitions_identity(model, control, terrain, simulator, mesh, actions);
   return T;

@@ -72,7 +72,7 @@ class NodeRows {
   std::int64_t row(std::int64_t k, int column) const { return T_ ? T_->row(k, column) : L_->row(k, column); }
 
   const ModelParams& model_;
-  const Mesh* mesh_ = nullptr;         // with T_
+  const Mesh* mesh_ = nullptr;          // with T_
   const VariableMesh* tree_ = nullptr;  // with L_
   const ActionSet& actions_;
   Transitions* T_ = nullptr;

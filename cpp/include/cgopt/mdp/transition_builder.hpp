@@ -64,15 +64,17 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
 /// (exceptions, the lowest failed row) and built_nodes. Returns the rows stepped. Throws as
 /// build_transitions for bad inputs. No checkpoints (a refinement round's new nodes are few).
 std::int64_t build_landings(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
-                            const SimulatorParams& simulator, const VariableMesh& mesh, const ActionSet& actions,
-                            Landings& landings, int threads = 0, BuildReport* report = nullptr);
+                            const SimulatorParams& simulator, const VariableMesh& mesh,
+                            const ActionSet& actions, Landings& landings, int threads = 0,
+                            BuildReport* report = nullptr);
 
 /// The transitions of the landings on `mesh` (interpolate_landings: every row re-located and
 /// re-weighted) with the variable mesh's identity. On a depth-0 tree they are build_transitions'
 /// on mesh.spec(), bit for bit.
-Transitions landing_transitions(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
-                                const SimulatorParams& simulator, const VariableMesh& mesh,
-                                const ActionSet& actions, const Landings& landings, int threads = 0);
+Transitions landing_transitions(const ModelParams& model, const ControlParams& control,
+                                const Terrain& terrain, const SimulatorParams& simulator,
+                                const VariableMesh& mesh, const ActionSet& actions, const Landings& landings,
+                                int threads = 0);
 
 /// Number of rows per outcome code (index: StepFailure code, kLeftMesh, kInvalidNode; size 256).
 std::vector<std::int64_t> outcome_counts(const Transitions& transitions);
