@@ -160,7 +160,7 @@ int run(
 
   if (print_defaults) {
     if (rank != 0) return 0;
-    std::cout << cgopt::Config::parse("", "<defaults>").to_ini();
+    std::cout << cgopt::Config::parse("", "<defaults>").to_ini(/*every_key=*/true);
     return 0;
   }
   if (config_path.empty()) {

@@ -28,7 +28,8 @@ void expose_config(py::module_& m) {
       .def_static("load", &Config::load, py::arg("path"), "Parse an INI file (raises ConfigError).")
       .def_static("parse", &Config::parse, py::arg("text"), py::arg("source") = "<string>",
                   "Parse INI text (raises ConfigError naming the line and key).")
-      .def("to_ini", &Config::to_ini, "Every key with its resolved value.")
+      .def("to_ini", &Config::to_ini, py::arg("every_key") = false,
+           "Every key with its resolved value (the options at their defaults left out unless every_key).")
       .def_readwrite("model", &Config::model)
       .def_readwrite("control", &Config::control)
       .def_readwrite("simulator", &Config::simulator)

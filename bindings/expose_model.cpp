@@ -48,14 +48,26 @@ void expose_model(py::module_& m) {
   def_described(model)
       .def_property_readonly("leg_length", &ModelParams::leg_length)
       .def_property_readonly("total_mass", &ModelParams::total_mass)
+      .def_property_readonly("leg_inertia", &ModelParams::leg_inertia,
+                             "Each leg's moment of inertia about its mass centre [kg m^2] (0: point masses).")
       .def_static("goswami", &ModelParams::goswami, "The classical passive walker (m = 5, mh = 10).")
+      .def_static("uniform_rods", &ModelParams::uniform_rods,
+                  "The paper's masses with uniform-rod legs (legs = uniform_rod, a = b = 0.5 m).")
+      .def_static("with_mass_distribution", &ModelParams::with_mass_distribution, py::arg("ratio"),
+                  py::arg("a_over_l"),
+                  "The paper's total mass (6 kg) and leg length (1 m) with mh / m = ratio and the leg mass "
+                  "at a = a_over_l * l from the toe.")
       .def("validate", &ModelParams::validate);
 
   py::class_<ControlParams> control(
       m, "ControlParams", described_doc<ControlParams>("PD hip-torque gains of the paper's Eq. 2.").c_str());
   def_described(control)
       .def_static("passive", &ControlParams::passive, "No hip torque (toe-off only).")
-      .def_property_readonly("hip_torque_enabled", &ControlParams::hip_torque_enabled);
+      .def_property_readonly("hip_torque_enabled", &ControlParams::hip_torque_enabled)
+      .def_property_readonly("torque_on_theta1", &ControlParams::torque_on_theta1,
+                             "The stance angle [rad] below which the torque acts (inf: from the strike).")
+      .def("pd_torque", &ControlParams::pd_torque, py::arg("alpha_des"), py::arg("alpha"), py::arg("dalpha"),
+           "The PD law of Eq. 2 [N m], saturated at torque_limit (> 0).");
 
   py::class_<Action> action(m, "Action", described_doc<Action>("The high-level action of one step.").c_str());
   def_described(action);

@@ -44,6 +44,11 @@ void expose_vocabulary(py::module_& m) {
   py::dict d;
   add<ToeExtension>(d, "ToeExtension");
   add<ToeOffModel>(d, "ToeOffModel");
+  add<LegMass>(d, "LegMass");
+  add<HipTorqueForces>(d, "HipTorqueForces");
+  add<ToeOffTiming>(d, "ToeOffTiming");
+  add<CollisionModel>(d, "CollisionModel");
+  add<TorqueWindow>(d, "TorqueWindow");
   add<TerrainType>(d, "TerrainType");
   add<TerrainFamily>(d, "TerrainFamily");
   add<StochasticModel>(d, "StochasticModel");

@@ -140,8 +140,11 @@ from .run_folder import RunFolder, load_config, load_run, plot_run, run  # noqa:
 from .terrain_plot import plot_terrain, save_terrain_plot, terrain_figure  # noqa: F401
 from .vocabulary import (  # noqa: F401  (the C++ enumerations' names as str enums)
     ChainSolver,
+    CollisionModel,
     ControllerKind,
+    HipTorqueForces,
     IntegratorKind,
+    LegMass,
     SolverMethod,
     StepFailure,
     StochasticModel,
@@ -151,6 +154,8 @@ from .vocabulary import (  # noqa: F401  (the C++ enumerations' names as str enu
     TerrainType,
     ToeExtension,
     ToeOffModel,
+    ToeOffTiming,
+    TorqueWindow,
     Vocabulary,
     WalkerKind,
     WalkingRule,

@@ -44,6 +44,11 @@ def _make(name: str) -> type[Vocabulary]:
 
 ToeExtension = _make("ToeExtension")
 ToeOffModel = _make("ToeOffModel")
+LegMass = _make("LegMass")
+HipTorqueForces = _make("HipTorqueForces")
+ToeOffTiming = _make("ToeOffTiming")
+CollisionModel = _make("CollisionModel")
+TorqueWindow = _make("TorqueWindow")
 TerrainType = _make("TerrainType")
 TerrainFamily = _make("TerrainFamily")
 StochasticModel = _make("StochasticModel")

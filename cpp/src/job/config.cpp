@@ -31,6 +31,7 @@ struct Key {
   std::function<std::string(const Config&)> get;
   /// What is deprecated about a value read ("" if nothing): a renamed enumeration value.
   std::function<std::string(const std::string&)> deprecation;
+  bool omit_at_default = false;  ///< Field::omit_at_default: a resolved file leaves it out at its default
 };
 
 /// The INI key of one described field of the struct that `sub` reaches from a Config.
@@ -42,6 +43,7 @@ Key key_of(const std::string& section, Sub sub, Get get, const Field& f) {
   k.section = section;
   k.name = std::string(f.name) + (f.degrees ? "_deg" : "");
   k.help = field_summary<T>(f, /*ini_units=*/true);
+  k.omit_at_default = f.omit_at_default;
   k.set = [ref, f](Config& c, const std::string& text) {
     if constexpr (std::is_floating_point_v<T>) {
       if (f.degrees) {  // written in degrees, stored in radians
@@ -431,16 +433,21 @@ Config Config::load(const std::string& path) {
   return parse(buf.str(), path);
 }
 
-std::string Config::to_ini() const {
+std::string Config::to_ini(bool every_key) const {
   std::vector<std::string> sections;  // in order of first appearance
   for (const Key& k : keys())
     if (std::find(sections.begin(), sections.end(), k.section) == sections.end())
       sections.push_back(k.section);
+  static const Config defaults;
   std::ostringstream out;
   for (std::size_t i = 0; i < sections.size(); ++i) {
     out << (i ? "\n" : "") << "[" << sections[i] << "]\n";
-    for (const Key& k : keys())
-      if (k.section == sections[i]) out << k.name << " = " << k.get(*this) << "    ; " << k.help << "\n";
+    for (const Key& k : keys()) {
+      if (k.section != sections[i]) continue;
+      const std::string value = k.get(*this);
+      if (!every_key && k.omit_at_default && value == k.get(defaults)) continue;
+      out << k.name << " = " << value << "    ; " << k.help << "\n";
+    }
   }
   return out.str();
 }

@@ -46,11 +46,15 @@ MassKinematics mass_kinematics(const ModelParams& p, const Eigen::Vector2d& q) {
 }
 
 /// Row vector L such that the walker's angular momentum about point c (relative to the stance toe)
-/// is L dq.
-Eigen::RowVector2d whole_momentum_row(const MassKinematics& k, const Eigen::Vector2d& c) {
+/// is L dq: the point masses' moments plus each leg's spin I omega about its mass centre (leg_inertia
+/// I; the stance leg turns at dtheta1, the swing leg at dtheta1 + dtheta2).
+Eigen::RowVector2d whole_momentum_row(const ModelParams& p, const MassKinematics& k, const Eigen::Vector2d& c) {
   Eigen::RowVector2d row = Eigen::RowVector2d::Zero();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 2; ++j) row[j] += k.mass[i] * cross(k.r[i] - c, k.J[i].col(j));
+  const double inertia = p.leg_inertia();
+  row[0] += 2.0 * inertia;
+  row[1] += inertia;
   return row;
 }
 }  // namespace
@@ -59,9 +63,10 @@ Eigen::Matrix2d mass_matrix(const ModelParams& p, double theta2) {
   const double l = p.leg_length();
   const double c2 = std::cos(theta2);
   Eigen::Matrix2d M;
-  M(0, 0) = p.m * p.a * p.a + (p.mh + p.m) * l * l + p.m * p.b * p.b + 2.0 * p.m * l * p.b * c2;
-  M(0, 1) = M(1, 0) = p.m * p.b * p.b + p.m * l * p.b * c2;
-  M(1, 1) = p.m * p.b * p.b;
+  const double inertia = p.leg_inertia();
+  M(0, 0) = p.m * p.a * p.a + (p.mh + p.m) * l * l + p.m * p.b * p.b + 2.0 * p.m * l * p.b * c2 + 2.0 * inertia;
+  M(0, 1) = M(1, 0) = p.m * p.b * p.b + p.m * l * p.b * c2 + inertia;
+  M(1, 1) = p.m * p.b * p.b + inertia;
   return M;
 }
 
@@ -84,12 +89,14 @@ void accelerations(const ModelParams& p, double theta1, double theta2, double dt
   fast_sincos(theta2, s2, c2);
   const double cphi = c1 * c2 - s1 * s2;  // cos(theta1 + theta2) without another cos
   const double mlb = p.m * l * p.b, mbb = p.m * p.b * p.b;
-  const double M11 = p.m * p.a * p.a + (p.mh + p.m) * l * l + mbb + 2.0 * mlb * c2;
-  const double M12 = mbb + mlb * c2;
-  const double M22 = mbb;
+  const double inertia = p.leg_inertia();
+  const double M11 = p.m * p.a * p.a + (p.mh + p.m) * l * l + mbb + 2.0 * mlb * c2 + 2.0 * inertia;
+  const double M12 = mbb + mlb * c2 + inertia;
+  const double M22 = mbb + inertia;
   const double h = -mlb * s2;
-  const double f1 = -(h * (2.0 * dtheta1 * dtheta2 + dtheta2 * dtheta2) +
-                      p.g * ((p.m * p.a + p.mh * l + p.m * l) * c1 + p.m * p.b * cphi));
+  double f1 = -(h * (2.0 * dtheta1 * dtheta2 + dtheta2 * dtheta2) +
+                p.g * ((p.m * p.a + p.mh * l + p.m * l) * c1 + p.m * p.b * cphi));
+  if (p.hip_torque_forces == HipTorqueForces::kSwingLegOnly) f1 += tau;  // the diagnostic's Q1 = tau
   const double f2 = tau - (-h * dtheta1 * dtheta1 + p.g * p.m * p.b * cphi);
   const double inv_det = 1.0 / (M11 * M22 - M12 * M12);
   ddtheta1 = (M22 * f1 - M12 * f2) * inv_det;
@@ -117,9 +124,10 @@ double potential_energy(const ModelParams& p, const WalkerState& s, double toe_y
 Eigen::Matrix2d pre_strike_momentum_map(const ModelParams& p, const Eigen::Vector2d& q) {
   const MassKinematics k = mass_kinematics(p, q);
   Eigen::Matrix2d H;
-  H.row(0) = whole_momentum_row(k, k.swing_toe);
-  // Stance leg about the hip: its mass sits at -b e(theta1) from the hip, moving with a dtheta1.
-  H.row(1) << -p.m * p.a * p.b, 0.0;
+  H.row(0) = whole_momentum_row(p, k, k.swing_toe);
+  // Stance leg about the hip: its mass sits at -b e(theta1) from the hip, moving with a dtheta1;
+  // plus its spin.
+  H.row(1) << -p.m * p.a * p.b + p.leg_inertia(), 0.0;
   return H;
 }
 
@@ -127,10 +135,15 @@ Eigen::Matrix2d post_strike_momentum_map(const ModelParams& p, const Eigen::Vect
   const MassKinematics k = mass_kinematics(p, q);
   const double l = p.leg_length();
   Eigen::Matrix2d H;
-  H.row(0) = whole_momentum_row(k, Eigen::Vector2d::Zero());
-  // Swing leg about the hip: m (b e(phi)) x (l e'(theta1) dtheta1 + b e'(phi) dphi).
-  H.row(1) << p.m * p.b * (l * std::cos(q[1]) + p.b), p.m * p.b * p.b;
+  H.row(0) = whole_momentum_row(p, k, Eigen::Vector2d::Zero());
+  // Swing leg about the hip: m (b e(phi)) x (l e'(theta1) dtheta1 + b e'(phi) dphi), plus its spin.
+  const double inertia = p.leg_inertia();
+  H.row(1) << p.m * p.b * (l * std::cos(q[1]) + p.b) + inertia, p.m * p.b * p.b + inertia;
   return H;
+}
+
+Eigen::Vector2d hip_torque_forces(const ModelParams& p, double tau) {
+  return {p.hip_torque_forces == HipTorqueForces::kSwingLegOnly ? tau : 0.0, tau};
 }
 
 Eigen::Vector2d swing_toe_velocity(const ModelParams& p, const WalkerState& s,

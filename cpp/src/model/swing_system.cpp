@@ -10,9 +10,13 @@
 namespace cgopt {
 
 double SwingSystem::torque(const SwingVector& y) const {
-  if (phase == SwingPhase::kPassive) return 0.0;
-  const double alpha = y[1] - M_PI;
-  return control->kp * (alpha_des - alpha) - control->kd * y[3];
+  if (phase == SwingPhase::kPassive && !torque_before_gate) return 0.0;
+  return control->pd_torque(alpha_des, y[1] - M_PI, y[3]);  // alpha = theta2 - pi
+}
+
+double SwingSystem::hip_power(const SwingVector& y) const {
+  const double tau = torque(y);
+  return model->hip_torque_forces == HipTorqueForces::kSwingLegOnly ? tau * (y[2] + y[3]) : tau * y[3];
 }
 
 void SwingSystem::rhs(const SwingVector& y, SwingVector& dy) const {
@@ -84,7 +88,7 @@ void SwingSystem::events(const SwingVector& y, std::array<double, kNumEvents>& g
   const double hip_clearance = toe_y + l * s1 - terrain->height_unchecked(toe_x + l * c1);
   switch (phase) {
     case SwingPhase::kPassive:
-      g[0] = y[0] - M_PI / 2;
+      g[0] = y[0] - gate_angle;
       g[1] = y[2];
       g[3] = 1.0;
       g[4] = M_PI - y[0];

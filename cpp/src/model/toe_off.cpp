@@ -44,6 +44,12 @@ FloatingBase floating_base(const ModelParams& p, const WalkerState& s) {
   FloatingBase f;
   f.M.setZero();
   for (int i = 0; i < 3; ++i) f.M += mass[i] * J[i].transpose() * J[i];
+  // Leg spin (uniform rods): the stance leg turns at dtheta1, the swing leg at dtheta1 + dtheta2.
+  const double inertia = p.leg_inertia();
+  if (inertia != 0.0) {
+    const Eigen::Vector4d stance_rate(0, 0, 1, 0), swing_rate(0, 0, 1, 1);
+    f.M += inertia * (stance_rate * stance_rate.transpose() + swing_rate * swing_rate.transpose());
+  }
   f.J_trail << 1, 0, 0, 0, 0, 1, 0, 0;
   f.J_lead << 1, 0, l * e1p.x() + l * efp.x(), l * efp.x(), 0, 1, l * e1p.y() + l * efp.y(), l * efp.y();
   return f;
@@ -90,6 +96,39 @@ ToeOffStrike toe_off_strike(const ModelParams& p, const WalkerState& pre, double
       break;
     case ToeOffModel::kUnchecked:
       break;
+  }
+  return out;
+}
+
+ToeOffStrike toe_off_after_strike(const ModelParams& p, const WalkerState& post, double impulse,
+                                  const Eigen::Vector2d& stance_normal, const Eigen::Vector2d& trail_normal) {
+  // floating_base's "trailing" toe is the base (x, y): here the stance toe, which the ground holds;
+  // its "leading" toe is the swing toe, which pushes.
+  const FloatingBase f = floating_base(p, post);
+  const Eigen::LDLT<Eigen::Matrix4d> M(f.M);
+  const double phi = post.theta1 + post.theta2;
+  const Eigen::Vector2d toward_hip(-std::cos(phi), -std::sin(phi));  // the swing leg, toe -> hip
+  const Eigen::Vector4d v_before(0.0, 0.0, post.dtheta1, post.dtheta2);
+  const Eigen::Vector4d v_push = v_before + M.solve(f.J_lead.transpose() * (impulse * toward_hip));
+  const Eigen::Matrix<double, 4, 2> MinvJs = M.solve(f.J_trail.transpose());
+  const Eigen::Matrix2d A = f.J_trail * MinvJs;
+  ToeOffStrike out;
+  out.lead_velocity_after_push = f.J_trail * v_push;  // the stance toe, were it free
+  out.ground_impulse = -A.ldlt().solve(out.lead_velocity_after_push);
+  out.velocity_after = v_push + MinvJs * out.ground_impulse;
+  out.trail_velocity_after = f.J_lead * out.velocity_after;
+  // The push's work: the impulse times the mean of the swing toe's velocity before and after (the
+  // stance toe is at rest before and after, so its ground impulse does no work).
+  out.toe_off_work = 0.5 * impulse * toward_hip.dot(f.J_lead * v_before + out.trail_velocity_after);
+  out.collision_loss = 0.0;
+  out.post = post;
+  out.post.dtheta1 = out.velocity_after[2];
+  out.post.dtheta2 = out.velocity_after[3];
+  if (p.toe_off != ToeOffModel::kUnchecked) {
+    if (out.ground_impulse.dot(stance_normal) <= 0.0)
+      out.airborne = AirborneReason::kGroundPulls;
+    else if (out.trail_velocity_after.dot(trail_normal) <= 0.0)
+      out.airborne = AirborneReason::kTrailingToeStays;
   }
   return out;
 }

@@ -126,13 +126,13 @@ std::optional<EventHit> locate_first_event(const SwingSystem& sys, double ta,
   return best;
 }
 
-/// Work of the hip torque over [ta, tb] [J]: the integral of tau * dtheta2 (the torque acts on the
-/// relative angle) by 3-point Gauss-Legendre quadrature on the dense output (order 6 in the step;
+/// Work of the hip torque over [ta, tb] [J]: the integral of its power (SwingSystem::hip_power: tau *
+/// dtheta2, the torque acting on the relative angle) by 3-point Gauss-Legendre quadrature on the dense output (order 6 in the step;
 /// the integrand is a product of interpolants, so not integrated exactly, but its error is far
 /// below the integrator's own: the ledger's residual shrinks with the tolerance, as tested).
 template <class Interpolate>
 double hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& interp) {
-  if (sys.phase == SwingPhase::kPassive || !(tb > ta)) return 0.0;
+  if (!sys.torque_acts() || !(tb > ta)) return 0.0;
   static constexpr double kNode = 0.7745966692414834;  // sqrt(3/5)
   static constexpr double kWeight[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
   const double mid = 0.5 * (ta + tb), half = 0.5 * (tb - ta);
@@ -141,7 +141,7 @@ double hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& inte
   double sum = 0.0;
   for (int i = 0; i < 3; ++i) {
     interp(nodes[i], y);
-    sum += kWeight[i] * sys.torque(y) * y[3];
+    sum += kWeight[i] * sys.hip_power(y);
   }
   return half * sum;
 }

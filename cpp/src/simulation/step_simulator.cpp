@@ -90,7 +90,9 @@ PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajecto
   StepOutcome& o = out.outcome;
   o.start = s;
   o.launch = s;
-  if (impulse > 0.0) {
+  const ToeOffTiming timing = model_.toe_off_timing;
+  if (impulse > 0.0 && timing == ToeOffTiming::kBeforeNextStrike) out.closing_impulse = impulse;
+  if (impulse > 0.0 && timing == ToeOffTiming::kRewound) {
     const WalkerState pre = rewind(model_, s);
     const Eigen::Vector2d lead_normal(-terrain_.slope(s.x), 1.0);
     const Eigen::Vector2d trail_normal(-terrain_.slope(pre.x), 1.0);
@@ -103,6 +105,26 @@ PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajecto
     }
     o.launch = strike.post;
     o.launch.x = s.x;  // the strike point is s's stance toe by construction
+  }
+  if (model_.collision == CollisionModel::kTrailingToeLifts) {  // the strike that launches the swing
+    const Eigen::Vector2d trail_normal(-terrain_.slope(s.x + o.launch.swing_toe_dx(model_)), 1.0);
+    if (swing_toe_velocity(model_, o.launch).dot(trail_normal) < 0.0) {
+      o.failure = StepFailure::kTrailingToeStays;
+      o.end = o.launch;
+      return out;
+    }
+  }
+  if (impulse > 0.0 && timing == ToeOffTiming::kAfterStrike) {  // a push at the trailing toe, no rewind
+    const Eigen::Vector2d stance_normal(-terrain_.slope(s.x), 1.0);
+    const Eigen::Vector2d trail_normal(-terrain_.slope(s.x + s.swing_toe_dx(model_)), 1.0);
+    const ToeOffStrike push = toe_off_after_strike(model_, s, impulse, stance_normal, trail_normal);
+    if (push.airborne != AirborneReason::kNone) {
+      o.failure = StepFailure::kAirborne;
+      o.message = "airborne: " + to_string(push.airborne);
+      o.end = s;
+      return out;
+    }
+    o.launch = push.post;
   }
   const SwingVector y0{o.launch.theta1, o.launch.theta2, o.launch.dtheta1, o.launch.dtheta2};
   if (!(y0[0] > 0.0 && y0[0] < M_PI)) {  // the stance leg starts past horizontal
@@ -121,11 +143,26 @@ PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajecto
     o.end = o.launch;
     return out;
   }
-  const SwingSystem sys = system(s.x, SwingPhase::kPassive, 0.0);
+  // A torque window open before vertical: the shared part ends where the torque turns on.
+  const bool early_torque = control_.torque_before_vertical();
+  const double torque_on = control_.torque_on_theta1();
+  if (early_torque && y0[0] < torque_on) {  // on from the strike
+    out.torque_on_before_gate = true;
+    out.torque_on_y = y0;
+    return out;
+  }
+  SwingSystem sys = system(s.x, SwingPhase::kPassive, 0.0);
+  if (early_torque) sys.gate_angle = torque_on;
   const PhaseResult r = integrator_->integrate(sys, 0.0, y0, params_.max_step_time, trajectory);
   o.duration = r.t;
   o.end = WalkerState::from_y(s.x, Eigen::Vector4d(r.y[0], r.y[1], r.y[2], r.y[3]));
   o.message = r.message;
+  if (r.end == PhaseResult::End::kEvent && r.event == 0 && early_torque) {  // the torque turns on
+    out.torque_on_before_gate = true;
+    out.torque_on_y = r.y;
+    out.torque_on_time = r.t;
+    return out;
+  }
   if (r.end == PhaseResult::End::kEvent && r.event == 0) {  // the gate opens
     out.gate_y = r.y;
     out.reached_gate = true;
@@ -152,10 +189,26 @@ bool StepSimulator::toe_clears_at_crossing(const SwingSystem& sys, const SwingVe
 StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des, Trajectory* trajectory) {
   if (!std::isfinite(alpha_des)) throw std::invalid_argument("alpha_des must be finite");
   StepOutcome o = passive.outcome;
-  if (!passive.reached_gate) return o;
+  if (!passive.reached_gate && !passive.torque_on_before_gate) return o;
   const double x = o.start.x;
+  SwingVector gate_y = passive.gate_y;
+  if (passive.torque_on_before_gate) {  // the powered swing from where the torque turned on to the gate
+    SwingSystem powered = system(x, SwingPhase::kPassive, alpha_des);
+    powered.torque_before_gate = true;
+    const PhaseResult r =
+        integrator_->integrate(powered, passive.torque_on_time, passive.torque_on_y, params_.max_step_time, trajectory);
+    o.hip_work += r.hip_work;
+    o.duration = r.t;
+    o.end = WalkerState::from_y(x, Eigen::Vector4d(r.y[0], r.y[1], r.y[2], r.y[3]));
+    o.message = r.message;
+    if (r.end != PhaseResult::End::kEvent || r.event != 0) {
+      o.failure = failure_of_phase_end(powered, r);
+      return o;
+    }
+    gate_y = r.y;
+    o.gate_time = r.t;
+  }
   SwingSystem sys = system(x, SwingPhase::kControlled, alpha_des);
-  const SwingVector& gate_y = passive.gate_y;
   o.legs_crossed_after_gate = gate_y[1] < M_PI;
   // When the toe extends: at_vertical at the gate, when it must not be in the ground; when_clear
   // at the gate only if it is ahead of the stance toe and above the terrain, else later (event 3).
@@ -232,7 +285,18 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
     o.failure = StepFailure::kLandedInGap;
     return o;
   }
-  o.next = heel_strike(model_, o.end);
+  if (passive.closing_impulse > 0.0) {  // toe_off_timing = before_next_strike: push, then strike
+    const Eigen::Vector2d lead_normal(-terrain_.slope(x + dx), 1.0), trail_normal(-terrain_.slope(x), 1.0);
+    const ToeOffStrike strike = toe_off_strike(model_, o.end, passive.closing_impulse, lead_normal, trail_normal);
+    if (strike.airborne != AirborneReason::kNone) {
+      o.failure = StepFailure::kAirborne;
+      o.message = "airborne: " + to_string(strike.airborne);
+      return o;
+    }
+    o.next = strike.post;
+  } else {
+    o.next = heel_strike(model_, o.end);
+  }
   o.ok = true;
   o.distance = o.next.x - o.start.x;
   return o;

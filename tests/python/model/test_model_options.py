@@ -14,6 +14,11 @@ from conftest import cg_solve_path
 from small_job import small_job_template
 
 
+#: The options of issues 28 and 30 (docs/model.md): omitted from records at their defaults.
+MODEL_OPTIONS = {"legs": "point", "hip_torque_forces": "with_reaction", "toe_off_timing": "rewound", "collision": "plastic"}
+CONTROL_OPTIONS = {"torque_window": "after_vertical", "torque_on_angle": math.radians(100.0), "torque_limit": 0.0}
+
+
 def test_model_params_take_both_options_and_refuse_unknown_names():
     m = cgopt.ModelParams(toe_extension="when_clear", toe_off="simultaneous")
     assert (m.toe_extension, m.toe_off) == ("when_clear", "simultaneous")
@@ -67,8 +72,11 @@ def test_cg_solve_records_the_model_and_the_energy_ledger(tmp_path):
     r = subprocess.run([cg_solve_path(), str(cfg)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert summary["model"] == cgopt.ModelParams(toe_extension="when_clear", toe_off="sequential").to_dict()
-    assert summary["control"] == cgopt.ControlParams().to_dict()
+    # Every field, but the options left out at their defaults (parameter_fields.hpp).
+    model = cgopt.ModelParams(toe_extension="when_clear", toe_off="sequential").to_dict()
+    assert summary["model"] == {k: v for k, v in model.items() if k not in MODEL_OPTIONS}
+    control = cgopt.ControlParams().to_dict()
+    assert summary["control"] == {k: v for k, v in control.items() if k not in CONTROL_OPTIONS}
     assert (
         "toe_extension=when_clear"
         in cgopt.Transitions.load(str(tmp_path / "run" / "transitions.trn")).identity
@@ -187,3 +195,112 @@ def test_the_toe_off_only_cycle_has_the_unstable_neighbour_the_docs_cite():
     # The numbers the docs print, rounded as printed.
     assert [round(v, 3) for v in unstable["z"]] == [-0.492, -1.076, 0.542]
     assert round(unstable["abs_eigenvalues"][0], 2) == 1.67
+
+
+def test_the_new_options_take_their_names_and_default_to_the_paper():
+    m, c = cgopt.ModelParams(), cgopt.ControlParams()
+    for name, default in MODEL_OPTIONS.items():
+        assert getattr(m, name) == default
+    for name, default in CONTROL_OPTIONS.items():
+        assert getattr(c, name) == pytest.approx(default, rel=1e-15)
+    assert cgopt.LegMass.names() == ["point", "uniform_rod"]
+    assert cgopt.HipTorqueForces.names() == ["with_reaction", "swing_leg_only"]
+    assert cgopt.ToeOffTiming.names() == ["rewound", "after_strike", "before_next_strike"]
+    assert cgopt.CollisionModel.names() == ["plastic", "trailing_toe_lifts"]
+    assert cgopt.TorqueWindow.names() == ["after_vertical", "from_strike", "from_stance_angle"]
+    rods = cgopt.ModelParams(legs=cgopt.LegMass.uniform_rod)
+    assert rods.leg_inertia == pytest.approx(2.0 / 12.0)
+    with pytest.raises(ValueError, match="a = b"):
+        cgopt.ModelParams(legs="uniform_rod", a=0.4, b=0.6).validate()
+    with pytest.raises(ValueError, match="allowed: after_vertical, from_strike, from_stance_angle"):
+        cgopt.ControlParams(torque_window="early")
+    with pytest.raises(ValueError, match="torque_limit"):
+        cgopt.ControlParams(torque_limit=-1.0)
+    limited = cgopt.ControlParams(torque_limit=5.0)
+    assert limited.pd_torque(0.5, 0.0, 0.0) == 5.0 and limited.pd_torque(0.5, 0.48, 0.0) == pytest.approx(2.0)
+    assert cgopt.ControlParams(torque_window="from_strike").torque_on_theta1 == math.inf
+    mix = cgopt.ModelParams.with_mass_distribution(4.0, 0.3)
+    assert mix.total_mass == pytest.approx(6.0) and mix.mh / mix.m == pytest.approx(4.0)
+    assert mix.a == pytest.approx(0.3) and mix.leg_length == pytest.approx(1.0)
+
+
+def _identity(model=None, control=None, actions=None):
+    return cgopt.transitions_identity(
+        model or cgopt.ModelParams(),
+        control or cgopt.ControlParams(),
+        cgopt.Terrain.flat(),
+        cgopt.SimulatorParams(),
+        cgopt.MeshSpec.paper(),
+        actions or cgopt.ActionSet.paper_default(),
+    )
+
+
+def test_the_identity_names_an_option_only_when_it_differs_from_the_paper():
+    paper = _identity()
+    for name in [*MODEL_OPTIONS, *CONTROL_OPTIONS]:
+        assert f" {name}=" not in paper
+    variants = {
+        "legs=uniform_rod": _identity(model=cgopt.ModelParams(legs="uniform_rod")),
+        "hip_torque_forces=swing_leg_only": _identity(model=cgopt.ModelParams(hip_torque_forces="swing_leg_only")),
+        "toe_off_timing=after_strike": _identity(model=cgopt.ModelParams(toe_off_timing="after_strike")),
+        "toe_off_timing=before_next_strike": _identity(model=cgopt.ModelParams(toe_off_timing="before_next_strike")),
+        "collision=trailing_toe_lifts": _identity(model=cgopt.ModelParams(collision="trailing_toe_lifts")),
+        "torque_window=from_strike": _identity(control=cgopt.ControlParams(torque_window="from_strike")),
+        "torque_limit=5": _identity(control=cgopt.ControlParams(torque_limit=5.0)),
+        "kp=50": _identity(control=cgopt.ControlParams(kp=50.0)),
+    }
+    for text, identity in variants.items():
+        assert text in identity
+    angle = _identity(control=cgopt.ControlParams(torque_window="from_stance_angle", torque_on_angle=math.radians(110)))
+    assert "torque_window=from_stance_angle" in angle and "torque_on_angle=" in angle
+    assert len({paper, angle, *variants.values()}) == len(variants) + 2
+    # Explicitly set to its default, an option is the paper's model: the same identity, the same cache.
+    assert _identity(model=cgopt.ModelParams(legs="point"), control=cgopt.ControlParams(torque_limit=0.0)) == paper
+
+
+def test_the_configuration_reads_the_options_and_resolves_defaults_as_before():
+    text = (
+        "[model]\nlegs = uniform_rod\ntoe_off_timing = before_next_strike\ncollision = trailing_toe_lifts\n"
+        "hip_torque_forces = swing_leg_only\n[control]\ntorque_window = from_stance_angle\n"
+        "torque_on_angle_deg = 110\ntorque_limit = 12\nkp = 80\n"
+        "[actions]\nimpulse_min = 0\nimpulse_max = 6\nimpulse_count = 5\n"
+    )
+    c = cgopt.Config.parse(text)
+    assert (c.model.legs, c.model.toe_off_timing, c.model.collision) == ("uniform_rod", "before_next_strike", "trailing_toe_lifts")
+    assert c.control.torque_on_angle == pytest.approx(math.radians(110)) and c.control.torque_limit == 12.0
+    assert list(c.actions.impulse) == [0.0, 1.5, 3.0, 4.5, 6.0]  # no cap at the paper's 2 kg m/s
+    resolved = c.to_ini()
+    for line in ("legs = uniform_rod", "torque_window = from_stance_angle", "torque_on_angle_deg = 110", "torque_limit = 12"):
+        assert line in resolved
+    again = cgopt.Config.parse(resolved)
+    assert again.control.torque_window == "from_stance_angle" and again.model.hip_torque_forces == "swing_leg_only"
+    default = cgopt.Config.parse("").to_ini()
+    assert "torque_window" not in default and "legs" not in default  # the resolved file of today's jobs
+    assert "torque_window = after_vertical" in cgopt.Config.parse("").to_ini(every_key=True)
+    with pytest.raises(cgopt.ConfigError, match="torque_on_angle_deg"):
+        cgopt.Config.parse("[control]\ntorque_on_angle_deg = 80\n")
+    with pytest.raises(cgopt.ConfigError, match="a = b"):
+        cgopt.Config.parse("[model]\nlegs = uniform_rod\na = 0.3\nb = 0.7\n")
+
+
+@pytest.mark.parametrize(
+    "model, control",
+    [
+        (dict(legs="uniform_rod"), {}),
+        (dict(toe_off_timing="after_strike"), {}),
+        (dict(toe_off_timing="before_next_strike"), {}),
+        ({}, dict(torque_window="from_strike", torque_limit=10.0)),
+        (dict(hip_torque_forces="swing_leg_only"), {}),
+    ],
+)
+def test_a_trial_under_an_option_keeps_its_energy_ledger_closed(model, control):
+    m, c = cgopt.ModelParams(**model), cgopt.ControlParams(**control)
+    terrain = cgopt.Terrain.flat()
+    sim = cgopt.StepSimulator(m, c, terrain)
+    s0 = cgopt.WalkerState.from_mesh(m, terrain, 0.0, -0.465, -1.0659, 0.6028)
+    trial = cgopt.run_trial(sim, s0, cgopt.Action(math.radians(28), 3.0), cgopt.TrialParams(duration=5.0))
+    assert len(trial.steps) >= 1
+    for step in trial.steps:
+        e = step.energy
+        assert abs(e.residual()) < 1e-5
+        assert e.toe_off_work >= 0.0

@@ -16,6 +16,12 @@
 ///
 /// Field types: double, int, long, std::uint64_t, bool, std::string, and enumerations with an
 /// EnumNames table (enum_names.hpp).
+///
+/// A field marked omitted_at_default() (a model or control variant added after the identity format
+/// was fixed) is left out of fields_text(), fields_json() and a resolved INI file while it holds
+/// its default, so that with every such option at its default the transitions identity, the
+/// caches and every output are those of the model without the option; `cg_solve --defaults` and
+/// the Python classes list it always.
 
 #include <cmath>
 #include <cstdint>
@@ -53,6 +59,7 @@ struct Field {
   bool non_empty = false;                           ///< strings: must not be empty
   const char* false_word = "false";                 ///< bools: the words for the two values
   const char* true_word = "true";
+  bool omit_at_default = false;  ///< left out of identity, summary.json and resolved INI at its default
 
   Field(const char* n, const char* h, const char* u = "") : name(n), help(h), unit(u) {}
   Field& positive() { return range_of(0.0, kInf, true, false); }
@@ -86,6 +93,11 @@ struct Field {
   Field& words(const char* when_false, const char* when_true) {
     false_word = when_false;
     true_word = when_true;
+    return *this;
+  }
+  /// An option added after the identity format was fixed (see the file's comment).
+  Field& omitted_at_default() {
+    omit_at_default = true;
     return *this;
   }
 
@@ -213,11 +225,24 @@ void validate_fields(const P& p, const std::string& prefix) {
   });
 }
 
-/// "name=value name=value ...", every field in description order (the transitions identity).
+/// Calls fn(field reference, Field) for every field of p that a record lists: all but those
+/// omitted_at_default() that hold their default (the value of a default-constructed P).
+template <class P, class Fn>
+void for_each_listed_field(const P& p, Fn&& fn) {
+  static const P defaults{};
+  P::describe_fields([&](auto get, const Field& f) {
+    const auto& value = std::invoke(get, const_cast<P&>(p));
+    if (f.omit_at_default && field_text(value, f) == field_text(std::invoke(get, const_cast<P&>(defaults)), f))
+      return;
+    fn(value, f);
+  });
+}
+
+/// "name=value name=value ...", every listed field in description order (the transitions identity).
 template <class P>
 std::string fields_text(const P& p) {
   std::string s;
-  for_each_field(p, [&](const auto& value, const Field& f) {
+  for_each_listed_field(p, [&](const auto& value, const Field& f) {
     s += (s.empty() ? "" : " ") + std::string(f.name) + "=" + field_text(value, f);
   });
   return s;

@@ -8,11 +8,12 @@
 
 namespace cgopt {
 
-/// {"name": value, ...}: numbers as numbers, enumerations by name, in description order.
+/// {"name": value, ...}: numbers as numbers, enumerations by name, in description order (the
+/// listed fields: for_each_listed_field).
 template <class P>
 nlohmann::json fields_json(const P& p) {
   nlohmann::json j = nlohmann::json::object();
-  for_each_field(p, [&](const auto& value, const Field& f) {
+  for_each_listed_field(p, [&](const auto& value, const Field& f) {
     using T = std::decay_t<decltype(value)>;
     if constexpr (std::is_enum_v<T>)
       j[f.name] = enum_name(value);

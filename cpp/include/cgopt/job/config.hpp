@@ -192,8 +192,10 @@ struct Config {
   /// Parse INI text; `source` names the file in messages.
   static Config parse(const std::string& text, const std::string& source = "<string>");
   static Config load(const std::string& path);
-  /// Every key with its resolved value, as INI text (parse(to_ini()) reproduces this Config).
-  std::string to_ini() const;
+  /// Every key with its resolved value, as INI text (parse(to_ini()) reproduces this Config). The
+  /// keys of options marked omitted_at_default() (parameter_fields.hpp) are left out while they hold
+  /// their default, unless `every_key` (cg_solve --defaults lists them all).
+  std::string to_ini(bool every_key = false) const;
 };
 
 }  // namespace cgopt

@@ -14,6 +14,15 @@
 /// torque acts on the relative angle theta2) and, with h = -m l b sin(theta2),
 ///   (C dq)_1 = h (2 dtheta1 dtheta2 + dtheta2^2),   (C dq)_2 = -h dtheta1^2,
 ///   G_1 = g [ (m a + mh l + m l) cos(theta1) + m b cos(phi) ],   G_2 = g m b cos(phi).
+///
+/// Uniform-rod legs (ModelParams::legs; a = b = l/2): each leg also has the moment of inertia
+/// I = m l^2 / 12 about its mass centre, which adds 1/2 I dtheta1^2 + 1/2 I (dtheta1 + dtheta2)^2
+/// to T, i.e. I [[2, 1], [1, 1]] to M (C and G are unchanged: I is constant), and I omega of each
+/// leg to every angular momentum (the impact maps below).
+///
+/// The hip torque's generalised forces are Q = B tau = (0, tau) (the torque acts between the legs,
+/// so on theta2, its reaction on the stance leg included). The diagnostic
+/// HipTorqueForces::kSwingLegOnly omits the reaction: Q = (tau, tau) (hip_torque_forces()).
 
 #include <Eigen/Core>
 
@@ -31,9 +40,14 @@ struct WalkerPoints {
 Eigen::Matrix2d mass_matrix(const ModelParams& p, double theta2);
 /// Dynamics bias C(q, dq) dq + G(q) (2-vector).
 Eigen::Vector2d dynamics_bias(const ModelParams& p, const Eigen::Vector2d& q, const Eigen::Vector2d& dq);
-/// Accelerations ddq under hip torque tau [N m] (2-vector). Allocation-free, scalar arithmetic.
+/// Accelerations ddq under hip torque tau [N m] (2-vector), its generalised forces as
+/// hip_torque_forces() gives them. Allocation-free, scalar arithmetic.
 void accelerations(const ModelParams& p, double theta1, double theta2, double dtheta1, double dtheta2,
                    double tau, double& ddtheta1, double& ddtheta2);
+
+/// Generalised forces Q (on theta1, theta2) of a hip torque tau [N m] under p.hip_torque_forces; its
+/// power is Q . dq.
+Eigen::Vector2d hip_torque_forces(const ModelParams& p, double tau);
 
 /// Absolute positions of the walker's points, stance toe at (x, toe_y).
 WalkerPoints walker_points(const ModelParams& p, const WalkerState& s, double toe_y);

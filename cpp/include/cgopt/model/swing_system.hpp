@@ -3,8 +3,10 @@
 /// The swing phase as an ODE with event functions, shared by every integrator.
 ///
 /// A swing has three phases.
-///   Passive: the stance leg has not yet passed vertical (theta1 > pi/2), no hip torque, and the
-///     swing toe is retracted (it cannot touch the ground).
+///   Passive: the stance leg has not yet passed vertical (theta1 > pi/2), no hip torque (unless
+///     `torque_before_gate`: a torque window that opens before vertical, ControlParams::
+///     torque_window), and the swing toe is retracted (it cannot touch the ground). Its event 0
+///     fires at theta1 = `gate_angle`: pi/2 (the gate), or where such a window opens.
 ///   Retracted: theta1 < pi/2, the PD hip torque of the paper's Eq. 2 acts, and the swing toe is
 ///     still retracted (ToeExtension::kWhenClear only: until it is ahead of the stance toe and clear
 ///     of the terrain).
@@ -12,7 +14,8 @@
 /// Each phase has five event functions; an event fires when its function crosses zero in the
 /// given direction (-1: decreasing, +1: increasing). An inactive event is a constant.
 ///
-///   passive:    0 theta1 - pi/2 (-1): the gate opens      1 dtheta1 (+1): falls backward
+///   passive:    0 theta1 - gate_angle (-1): the gate opens (or the torque turns on)
+///               1 dtheta1 (+1): falls backward
 ///               2 hip clearance (-1): hip hits the ground 3 (inactive)
 ///               4 pi - theta1 (-1): the stance leg passes horizontal backward
 ///   retracted:  0 (inactive)                             1 theta1 - pi/2 (+1): falls backward
@@ -59,9 +62,17 @@ struct SwingSystem {
   SwingPhase phase = SwingPhase::kPassive;
   bool watch_crossing = true;     ///< controlled phase: whether event 3 (legs cross) is active
   bool measure_hip_work = false;  ///< integrators add up the hip torque's work (PhaseResult)
+  bool torque_before_gate = false;  ///< passive phase: the PD torque acts (a window open before vertical)
+  double gate_angle = M_PI / 2;     ///< passive phase: event 0 fires at theta1 = this [rad]
 
-  /// Hip torque [N m] at state y (zero in the passive phase).
+  /// Hip torque [N m] at state y: ControlParams::pd_torque (saturated), zero in the passive phase
+  /// unless torque_before_gate.
   double torque(const SwingVector& y) const;
+  /// Whether the torque acts in this phase.
+  bool torque_acts() const { return phase != SwingPhase::kPassive || torque_before_gate; }
+  /// Power of the hip torque [W] at y: Q(tau) . dq (hip_torque_forces(): tau dtheta2, or with the
+  /// diagnostic swing_leg_only forces tau (dtheta1 + dtheta2)).
+  double hip_power(const SwingVector& y) const;
   /// dy/dt.
   void rhs(const SwingVector& y, SwingVector& dy) const;
   /// The phase's event functions at y.

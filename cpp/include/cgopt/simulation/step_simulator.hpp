@@ -5,9 +5,13 @@
 ///
 /// 1. With impulse P > 0, rewind s to its pre-collision state s-, apply the toe-off at the trailing
 ///    toe, check the leading toe still moves into the ground (else: airborne), and strike again:
-///    s+(P). With P = 0, s+ = s exactly.
+///    s+(P). With P = 0, s+ = s exactly. (ModelParams::toe_off_timing: after_strike pushes at s's
+///    trailing toe instead, no rewind; before_next_strike pushes at the end of step 3, just before
+///    the strike of step 4. ModelParams::collision = trailing_toe_lifts: the strike that launches
+///    the swing must leave the trailing toe moving off the ground, else kTrailingToeStays.)
 /// 2. Passive phase from s+ until the stance leg is vertical (theta1 = pi/2); the swing toe is
-///    retracted. Then the PD torque acts, and the toe extends (ModelParams::toe_extension):
+///    retracted (with a torque window open before vertical, ControlParams::torque_window, the PD
+///    torque acts from where the window opens). Then the PD torque acts, and the toe extends (ModelParams::toe_extension):
 ///    at_vertical: at once (if it is then below the ground: scuff); when_clear: at once if it is
 ///    ahead of the stance toe and above the terrain, else at the first instant it is (an event).
 /// 3. Controlled phase until the extended swing toe crosses the ground downward. Ahead of the
@@ -49,6 +53,7 @@ enum class StepFailure {
   kIntegratorFailure,  ///< the integrator reported an error
   kTrip,               ///< the swing toe met a step's riser below its top edge
   kFellForward,        ///< the stance leg passed horizontal (theta1 <= 0) before a heel strike
+  kTrailingToeStays,   ///< collision = trailing_toe_lifts: after the strike the trailing toe moves into the ground
 };
 template <>
 struct EnumNames<StepFailure> {
@@ -63,6 +68,7 @@ struct EnumNames<StepFailure> {
       {StepFailure::kIntegratorFailure, "integrator_failure"},
       {StepFailure::kTrip, "trip"},
       {StepFailure::kFellForward, "fell_forward"},
+      {StepFailure::kTrailingToeStays, "trailing_toe_stays"},
   };
 };
 inline constexpr int kNumStepFailures = static_cast<int>(std::size(EnumNames<StepFailure>::kNames));
@@ -102,11 +108,17 @@ struct StepOutcome {
 };
 
 /// The walker swing up to the gate (theta1 = pi/2), which does not depend on alpha_des: computed
-/// once and continued with several set points by StepSimulator::finish().
+/// once and continued with several set points by StepSimulator::finish(). With a torque window that
+/// opens before vertical (ControlParams::torque_before_vertical) only the swing up to where the
+/// torque turns on is shared: begin() stops there and finish() carries the powered swing to the gate.
 struct PassiveSwing {
   StepOutcome outcome;  ///< filled as far as the gate; outcome.failure set if it failed already
   SwingVector gate_y{};
   bool reached_gate = false;
+  bool torque_on_before_gate = false;  ///< begin() stopped where the torque turns on, before the gate
+  SwingVector torque_on_y{};           ///< the state there
+  double torque_on_time = 0.0;         ///< [s]
+  double closing_impulse = 0.0;        ///< toe_off_timing = before_next_strike: the push before the next strike
 };
 
 class StepSimulator {
@@ -116,7 +128,7 @@ class StepSimulator {
 
   /// One step from post-collision state s under action a; trajectory samples if requested.
   StepOutcome step(const WalkerState& s, const Action& a, Trajectory* trajectory = nullptr);
-  /// Steps 1-2 only: toe-off and passive swing up to the gate.
+  /// Steps 1-2 only: toe-off and passive swing up to the gate (or up to where the torque turns on).
   PassiveSwing begin(const WalkerState& s, double impulse, Trajectory* trajectory = nullptr);
   /// Steps 3-4 from the gate with set point alpha_des.
   StepOutcome finish(const PassiveSwing& passive, double alpha_des, Trajectory* trajectory = nullptr);
