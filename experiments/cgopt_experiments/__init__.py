@@ -23,6 +23,7 @@ single best node); "walks" means a trial reached the full duration without a fal
 
 from . import (  # noqa: E402
     airborne,
+    forensics,
     gaits,
     interpolation,
     ledger,
@@ -98,6 +99,7 @@ STUDIES = {
     "gaits": gaits.run,
     "airborne": airborne.run,
     "ledger": ledger.run,
+    "forensics": forensics.run,  # issue 30: the paper's cheap observations under each model variant
     "metastability": _metastability,  # docs/metastability.md
     "rimless_wheel": _rimless_wheel,  # docs/rimless_wheel.md
 }

@@ -10,6 +10,7 @@
     cgopt-experiments gaits          [--quick] [--out DIR]   (flat-ground period-one gaits)
     cgopt-experiments airborne       [--quick] [--out DIR]   (mesh states a toe-off lifts)
     cgopt-experiments ledger         [--quick] [--out DIR] [--mesh ...] [--one-step-scales ...]
+    cgopt-experiments forensics      [--quick] [--out DIR]   (the paper's gait observations per model variant)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
     cgopt-experiments all            [--quick] [--out DIR]

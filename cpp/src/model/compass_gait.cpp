@@ -48,7 +48,8 @@ MassKinematics mass_kinematics(const ModelParams& p, const Eigen::Vector2d& q) {
 /// Row vector L such that the walker's angular momentum about point c (relative to the stance toe)
 /// is L dq: the point masses' moments plus each leg's spin I omega about its mass centre (leg_inertia
 /// I; the stance leg turns at dtheta1, the swing leg at dtheta1 + dtheta2).
-Eigen::RowVector2d whole_momentum_row(const ModelParams& p, const MassKinematics& k, const Eigen::Vector2d& c) {
+Eigen::RowVector2d whole_momentum_row(const ModelParams& p, const MassKinematics& k,
+                                      const Eigen::Vector2d& c) {
   Eigen::RowVector2d row = Eigen::RowVector2d::Zero();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 2; ++j) row[j] += k.mass[i] * cross(k.r[i] - c, k.J[i].col(j));
@@ -64,7 +65,8 @@ Eigen::Matrix2d mass_matrix(const ModelParams& p, double theta2) {
   const double c2 = std::cos(theta2);
   Eigen::Matrix2d M;
   const double inertia = p.leg_inertia();
-  M(0, 0) = p.m * p.a * p.a + (p.mh + p.m) * l * l + p.m * p.b * p.b + 2.0 * p.m * l * p.b * c2 + 2.0 * inertia;
+  M(0, 0) =
+      p.m * p.a * p.a + (p.mh + p.m) * l * l + p.m * p.b * p.b + 2.0 * p.m * l * p.b * c2 + 2.0 * inertia;
   M(0, 1) = M(1, 0) = p.m * p.b * p.b + p.m * l * p.b * c2 + inertia;
   M(1, 1) = p.m * p.b * p.b + inertia;
   return M;

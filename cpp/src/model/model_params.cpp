@@ -34,9 +34,10 @@ ModelParams ModelParams::with_mass_distribution(double ratio, double a_over_l) {
 void ModelParams::validate() const {
   validate_fields(*this, "model");
   if (legs == LegMass::kUniformRod && a != b)
-    throw std::invalid_argument("model.legs = uniform_rod: a uniform rod's mass centre is at l/2, so a = b is "
-                                "needed (got a = " +
-                                std::to_string(a) + ", b = " + std::to_string(b) + ")");
+    throw std::invalid_argument(
+        "model.legs = uniform_rod: a uniform rod's mass centre is at l/2, so a = b is "
+        "needed (got a = " +
+        std::to_string(a) + ", b = " + std::to_string(b) + ")");
 }
 
 }  // namespace cgopt

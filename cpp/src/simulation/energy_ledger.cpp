@@ -25,7 +25,8 @@ StepEnergy step_energy(const ModelParams& model, const Terrain& terrain, const S
     e.end = energy(o.end, toe_y);
     if (o.ok) {
       const double next_toe_y = walker_points(model, o.end, toe_y).swing_toe.y();
-      const Eigen::Vector2d lead_normal(-terrain.slope(o.next.x), 1.0), trail_normal(-terrain.slope(s.x), 1.0);
+      const Eigen::Vector2d lead_normal(-terrain.slope(o.next.x), 1.0),
+          trail_normal(-terrain.slope(s.x), 1.0);
       const ToeOffStrike strike = toe_off_strike(model, o.end, impulse, lead_normal, trail_normal);
       e.toe_off_work = strike.toe_off_work;
       e.collision_loss = strike.collision_loss;
@@ -49,8 +50,10 @@ StepEnergy step_energy(const ModelParams& model, const Terrain& terrain, const S
   const Eigen::Vector2d lead_normal(-terrain.slope(s.x), 1.0), trail_normal(-terrain.slope(pre.x), 1.0);
   if (model.toe_off_timing == ToeOffTiming::kAfterStrike) {  // the plain strike, then the push
     e.collision_loss = toe_off_strike(model, pre, 0.0, lead_normal, trail_normal).collision_loss;
-    const bool pushed = impulse > 0.0 && o.failure != StepFailure::kTrailingToeStays;  // failed before the push
-    e.toe_off_work = pushed ? toe_off_after_strike(model, s, impulse, lead_normal, trail_normal).toe_off_work : 0.0;
+    const bool pushed =
+        impulse > 0.0 && o.failure != StepFailure::kTrailingToeStays;  // failed before the push
+    e.toe_off_work =
+        pushed ? toe_off_after_strike(model, s, impulse, lead_normal, trail_normal).toe_off_work : 0.0;
   } else {
     const ToeOffStrike strike = toe_off_strike(model, pre, impulse, lead_normal, trail_normal);
     e.toe_off_work = strike.toe_off_work;

@@ -127,9 +127,9 @@ std::optional<EventHit> locate_first_event(const SwingSystem& sys, double ta,
 }
 
 /// Work of the hip torque over [ta, tb] [J]: the integral of its power (SwingSystem::hip_power: tau *
-/// dtheta2, the torque acting on the relative angle) by 3-point Gauss-Legendre quadrature on the dense output (order 6 in the step;
-/// the integrand is a product of interpolants, so not integrated exactly, but its error is far
-/// below the integrator's own: the ledger's residual shrinks with the tolerance, as tested).
+/// dtheta2, the torque acting on the relative angle) by 3-point Gauss-Legendre quadrature on the dense output
+/// (order 6 in the step; the integrand is a product of interpolants, so not integrated exactly, but its error
+/// is far below the integrator's own: the ledger's residual shrinks with the tolerance, as tested).
 template <class Interpolate>
 double hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& interp) {
   if (!sys.torque_acts() || !(tb > ta)) return 0.0;

@@ -60,6 +60,14 @@ StepFailure failure_of_phase_end(const SwingSystem& sys, const PhaseResult& r) {
       return StepFailure::kIntegratorFailure;  // not reached: the caller handles the rest
   }
 }
+/// Whether the toe-off `strike` sent the walker airborne; if so, `o` fails there, ending at `end`.
+bool airborne(const ToeOffStrike& strike, const WalkerState& end, StepOutcome& o) {
+  if (strike.airborne == AirborneReason::kNone) return false;
+  o.failure = StepFailure::kAirborne;
+  o.message = "airborne: " + to_string(strike.airborne);
+  o.end = end;
+  return true;
+}
 }  // namespace
 
 void StepSimulator::check_start_state(const WalkerState& s) const {
@@ -97,12 +105,7 @@ PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajecto
     const Eigen::Vector2d lead_normal(-terrain_.slope(s.x), 1.0);
     const Eigen::Vector2d trail_normal(-terrain_.slope(pre.x), 1.0);
     const ToeOffStrike strike = toe_off_strike(model_, pre, impulse, lead_normal, trail_normal);
-    if (strike.airborne != AirborneReason::kNone) {
-      o.failure = StepFailure::kAirborne;
-      o.message = "airborne: " + to_string(strike.airborne);
-      o.end = pre;
-      return out;
-    }
+    if (airborne(strike, pre, o)) return out;
     o.launch = strike.post;
     o.launch.x = s.x;  // the strike point is s's stance toe by construction
   }
@@ -118,12 +121,7 @@ PassiveSwing StepSimulator::begin(const WalkerState& s, double impulse, Trajecto
     const Eigen::Vector2d stance_normal(-terrain_.slope(s.x), 1.0);
     const Eigen::Vector2d trail_normal(-terrain_.slope(s.x + s.swing_toe_dx(model_)), 1.0);
     const ToeOffStrike push = toe_off_after_strike(model_, s, impulse, stance_normal, trail_normal);
-    if (push.airborne != AirborneReason::kNone) {
-      o.failure = StepFailure::kAirborne;
-      o.message = "airborne: " + to_string(push.airborne);
-      o.end = s;
-      return out;
-    }
+    if (airborne(push, s, o)) return out;
     o.launch = push.post;
   }
   const SwingVector y0{o.launch.theta1, o.launch.theta2, o.launch.dtheta1, o.launch.dtheta2};
@@ -195,8 +193,8 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
   if (passive.torque_on_before_gate) {  // the powered swing from where the torque turned on to the gate
     SwingSystem powered = system(x, SwingPhase::kPassive, alpha_des);
     powered.torque_before_gate = true;
-    const PhaseResult r =
-        integrator_->integrate(powered, passive.torque_on_time, passive.torque_on_y, params_.max_step_time, trajectory);
+    const PhaseResult r = integrator_->integrate(powered, passive.torque_on_time, passive.torque_on_y,
+                                                 params_.max_step_time, trajectory);
     o.hip_work += r.hip_work;
     o.duration = r.t;
     o.end = WalkerState::from_y(x, Eigen::Vector4d(r.y[0], r.y[1], r.y[2], r.y[3]));
@@ -287,12 +285,9 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
   }
   if (passive.closing_impulse > 0.0) {  // toe_off_timing = before_next_strike: push, then strike
     const Eigen::Vector2d lead_normal(-terrain_.slope(x + dx), 1.0), trail_normal(-terrain_.slope(x), 1.0);
-    const ToeOffStrike strike = toe_off_strike(model_, o.end, passive.closing_impulse, lead_normal, trail_normal);
-    if (strike.airborne != AirborneReason::kNone) {
-      o.failure = StepFailure::kAirborne;
-      o.message = "airborne: " + to_string(strike.airborne);
-      return o;
-    }
+    const ToeOffStrike strike =
+        toe_off_strike(model_, o.end, passive.closing_impulse, lead_normal, trail_normal);
+    if (airborne(strike, o.end, o)) return o;
     o.next = strike.post;
   } else {
     o.next = heel_strike(model_, o.end);

@@ -12,6 +12,18 @@
 
 using namespace cgopt;
 
+namespace {
+/// A swing system of the given model, gains and phase, set point 0.5 rad (no terrain: torques only).
+SwingSystem swing(const ModelParams& p, const ControlParams& c, SwingPhase phase) {
+  SwingSystem sys;
+  sys.model = &p;
+  sys.control = &c;
+  sys.phase = phase;
+  sys.alpha_des = 0.5;
+  return sys;
+}
+}  // namespace
+
 TEST(HipTorqueForces, AccelerationsSolveTheEquationsOfMotionWithTheirGeneralisedForces) {
   for (HipTorqueForces forces : {HipTorqueForces::kWithReaction, HipTorqueForces::kSwingLegOnly}) {
     ModelParams p;
@@ -22,7 +34,8 @@ TEST(HipTorqueForces, AccelerationsSolveTheEquationsOfMotionWithTheirGeneralised
     const Eigen::Vector2d q(1.7, 3.6), dq(-1.2, 2.4);
     double dd1, dd2;
     accelerations(p, q[0], q[1], dq[0], dq[1], 7.0, dd1, dd2);
-    const Eigen::Vector2d ddq = mass_matrix(p, q[1]).lu().solve(hip_torque_forces(p, 7.0) - dynamics_bias(p, q, dq));
+    const Eigen::Vector2d ddq =
+        mass_matrix(p, q[1]).lu().solve(hip_torque_forces(p, 7.0) - dynamics_bias(p, q, dq));
     EXPECT_NEAR(dd1, ddq[0], 1e-6);  // accelerations() uses the polynomial sincos (~1e-9 relative)
     EXPECT_NEAR(dd2, ddq[1], 1e-6);
   }
@@ -30,12 +43,8 @@ TEST(HipTorqueForces, AccelerationsSolveTheEquationsOfMotionWithTheirGeneralised
 
 TEST(HipTorqueForces, PowerIsTheGeneralisedForcesTimesTheRates) {
   ModelParams p;
-  ControlParams c;
-  SwingSystem sys;
-  sys.model = &p;
-  sys.control = &c;
-  sys.phase = SwingPhase::kControlled;
-  sys.alpha_des = 0.5;
+  const ControlParams c;
+  const SwingSystem sys = swing(p, c, SwingPhase::kControlled);
   const SwingVector y{1.4, 3.3, -1.1, 2.0};
   const double tau = sys.torque(y);
   EXPECT_NE(tau, 0.0);
@@ -87,11 +96,7 @@ TEST(HipTorqueWindow, OpensAtTheStanceAngleOfItsOption) {
 TEST(HipTorqueWindow, PassivePhaseTorqueOnlyWhenTheWindowIsOpenBeforeTheGate) {
   const ModelParams p;
   const ControlParams c;
-  SwingSystem sys;
-  sys.model = &p;
-  sys.control = &c;
-  sys.phase = SwingPhase::kPassive;
-  sys.alpha_des = 0.5;
+  SwingSystem sys = swing(p, c, SwingPhase::kPassive);
   const SwingVector y{1.8, 3.3, -1.1, 2.0};
   EXPECT_EQ(sys.torque(y), 0.0);
   EXPECT_FALSE(sys.torque_acts());

@@ -93,23 +93,23 @@ TEST(Impact, HeelStrikeLosesKineticEnergy) {
 }
 
 TEST(Impact, RewindThenCollideIsTheIdentity) {
-  const ModelParams p;
   const Terrain flat = Terrain::flat();
-  for (double x2 : {-0.8, -0.5, -0.2})
-    for (double d1 : {-2.5, -1.0})
-      for (double d2 : {0.0, 2.0, 4.5}) {
-        const WalkerState s = WalkerState::from_mesh(p, flat, {2.0, x2, d1, d2});
-        const WalkerState back = heel_strike(p, rewind(p, s));
-        EXPECT_NEAR(back.x, s.x, 1e-12);
-        EXPECT_NEAR(back.theta1, s.theta1, 1e-12);
-        EXPECT_NEAR(back.theta2, s.theta2, 1e-12);
-        EXPECT_NEAR(back.dtheta1, s.dtheta1, 1e-12);
-        EXPECT_NEAR(back.dtheta2, s.dtheta2, 1e-12);
-        const WalkerState pre = rewind(p, s);
-        const WalkerState again = rewind(p, heel_strike(p, pre));
-        EXPECT_NEAR(again.dtheta1, pre.dtheta1, 1e-12);
-        EXPECT_NEAR(again.dtheta2, pre.dtheta2, 1e-12);
-      }
+  for (const ModelParams& p : {ModelParams{}, ModelParams::uniform_rods()})  // point masses and rods
+    for (double x2 : {-0.8, -0.5, -0.2})
+      for (double d1 : {-2.5, -1.0})
+        for (double d2 : {0.0, 2.0, 4.5}) {
+          const WalkerState s = WalkerState::from_mesh(p, flat, {2.0, x2, d1, d2});
+          const WalkerState back = heel_strike(p, rewind(p, s));
+          EXPECT_NEAR(back.x, s.x, 1e-12);
+          EXPECT_NEAR(back.theta1, s.theta1, 1e-12);
+          EXPECT_NEAR(back.theta2, s.theta2, 1e-12);
+          EXPECT_NEAR(back.dtheta1, s.dtheta1, 1e-12);
+          EXPECT_NEAR(back.dtheta2, s.dtheta2, 1e-12);
+          const WalkerState pre = rewind(p, s);
+          const WalkerState again = rewind(p, heel_strike(p, pre));
+          EXPECT_NEAR(again.dtheta1, pre.dtheta1, 1e-12);
+          EXPECT_NEAR(again.dtheta2, pre.dtheta2, 1e-12);
+        }
 }
 
 TEST(Impact, ToeOffAddsItsMomentAboutTheLeadingToeOnly) {

@@ -1,7 +1,7 @@
 // Uniform-rod legs (ModelParams::legs): the mass matrix, the impact maps and the floating-base
-// toe-off, checked against an independent model of each rod as two point masses m/2 at
-// l/2 -+ l/(2 sqrt 3) from its toe (the same mass, centre and moment of inertia m l^2/12, exactly);
-// and the mass distribution as a design variable.
+// toe-off (rewind o collide = identity: test_impact.cpp), checked against an independent model of each rod as
+// two point masses m/2 at l/2 -+ l/(2 sqrt 3) from its toe (the same mass, centre and moment of inertia m
+// l^2/12, exactly); and the mass distribution as a design variable.
 #include <cmath>
 #include <random>
 #include <vector>
@@ -32,7 +32,8 @@ struct Points {
 
 Points rod_points(const ModelParams& p, const WalkerState& s) {
   const double l = p.leg_length(), phi = s.theta1 + s.theta2;
-  const Eigen::Vector2d e1(std::cos(s.theta1), std::sin(s.theta1)), e1p(-std::sin(s.theta1), std::cos(s.theta1));
+  const Eigen::Vector2d e1(std::cos(s.theta1), std::sin(s.theta1)),
+      e1p(-std::sin(s.theta1), std::cos(s.theta1));
   const Eigen::Vector2d ef(std::cos(phi), std::sin(phi)), efp(-std::sin(phi), std::cos(phi));
   Points k;
   k.hip = l * e1;
@@ -98,7 +99,8 @@ TEST(UniformRodLegs, MassMatrixIsTheRodsKineticEnergy) {
 TEST(UniformRodLegs, PassiveSwingConservesEnergy) {
   const ModelParams p = ModelParams::uniform_rods();
   const Terrain t = Terrain::flat();
-  StepSimulator sim(p, ControlParams::passive(), t, test_support::with_integrator(IntegratorKind::kOdeint, 1e-11));
+  StepSimulator sim(p, ControlParams::passive(), t,
+                    test_support::with_integrator(IntegratorKind::kOdeint, 1e-11));
   StepSimulator point_sim(ModelParams{}, ControlParams::passive(), t);
   int swings = 0;
   for (const WalkerState& s : post_states(p, 40)) {
@@ -131,18 +133,11 @@ TEST(UniformRodLegs, HeelStrikeConservesBothAngularMomenta) {
   }
 }
 
-TEST(UniformRodLegs, RewindThenCollideIsTheIdentity) {
+TEST(UniformRodLegs, StrikeDiffersFromThePointMasses) {
+  // (rewind o collide = identity for rods: test_impact.cpp.) The rods' inertia changes the strike.
   const ModelParams p = ModelParams::uniform_rods();
-  for (const WalkerState& s : post_states(p, 50)) {
-    const WalkerState back = heel_strike(p, rewind(p, s));
-    EXPECT_NEAR(back.x, s.x, 1e-12);
-    EXPECT_NEAR(back.theta1, s.theta1, 1e-12);
-    EXPECT_NEAR(back.theta2, s.theta2, 1e-12);
-    EXPECT_NEAR(back.dtheta1, s.dtheta1, 1e-12);
-    EXPECT_NEAR(back.dtheta2, s.dtheta2, 1e-12);
-    // ... and the rods' strike is not the point masses' one.
+  for (const WalkerState& s : post_states(p, 20))
     EXPECT_GT(std::abs(rewind(p, s).dtheta2 - rewind(ModelParams{}, s).dtheta2), 1e-6);
-  }
 }
 
 TEST(UniformRodLegs, FloatingBaseToeOffAgreesWithTheMomentumMaps) {

@@ -56,12 +56,15 @@ std::vector<Variant> every_option() {
   add("defaults", [](ModelParams&, ControlParams&) {});
   add("uniform_rod", [](ModelParams& m, ControlParams&) { m.legs = LegMass::kUniformRod; });
   add("goswami masses", [](ModelParams& m, ControlParams&) { m = ModelParams::goswami(); });
-  add("mh/m = 4, a/l = 0.3", [](ModelParams& m, ControlParams&) { m = ModelParams::with_mass_distribution(4, 0.3); });
-  add("swing_leg_only", [](ModelParams& m, ControlParams&) { m.hip_torque_forces = HipTorqueForces::kSwingLegOnly; });
+  add("mh/m = 4, a/l = 0.3",
+      [](ModelParams& m, ControlParams&) { m = ModelParams::with_mass_distribution(4, 0.3); });
+  add("swing_leg_only",
+      [](ModelParams& m, ControlParams&) { m.hip_torque_forces = HipTorqueForces::kSwingLegOnly; });
   add("after_strike", [](ModelParams& m, ControlParams&) { m.toe_off_timing = ToeOffTiming::kAfterStrike; });
   add("before_next_strike",
       [](ModelParams& m, ControlParams&) { m.toe_off_timing = ToeOffTiming::kBeforeNextStrike; });
-  add("trailing_toe_lifts", [](ModelParams& m, ControlParams&) { m.collision = CollisionModel::kTrailingToeLifts; });
+  add("trailing_toe_lifts",
+      [](ModelParams& m, ControlParams&) { m.collision = CollisionModel::kTrailingToeLifts; });
   add("from_strike", [](ModelParams&, ControlParams& c) { c.torque_window = TorqueWindow::kFromStrike; });
   add("from_stance_angle 100", [](ModelParams&, ControlParams& c) {
     c.torque_window = TorqueWindow::kFromStanceAngle;
@@ -160,7 +163,8 @@ TEST(TorqueWindow, SharedStepsEqualSingleStepsUnderEveryWindow) {
   const ModelParams p;
   const Terrain t = terrain_preset("mild_bumps").terrain;
   const std::vector<double> alphas{20 * kDeg, 28 * kDeg, 36 * kDeg};
-  for (TorqueWindow w : {TorqueWindow::kAfterVertical, TorqueWindow::kFromStrike, TorqueWindow::kFromStanceAngle}) {
+  for (TorqueWindow w :
+       {TorqueWindow::kAfterVertical, TorqueWindow::kFromStrike, TorqueWindow::kFromStanceAngle}) {
     ControlParams c;
     c.torque_window = w;
     c.torque_on_angle = 105 * kDeg;
@@ -198,7 +202,8 @@ TEST(ToeOffTiming, ZeroImpulseIsNoToeOffUnderEveryTiming) {
     p.toe_off_timing = timing;
     StepSimulator sim(p, ControlParams{}, t);
     for (const WalkerState& s : mesh_states(p, t, 30, 8))
-      EXPECT_TRUE(same_outcome(sim.step(s, {28 * kDeg, 0.0}), paper.step(s, {28 * kDeg, 0.0}))) << to_string(timing);
+      EXPECT_TRUE(same_outcome(sim.step(s, {28 * kDeg, 0.0}), paper.step(s, {28 * kDeg, 0.0})))
+          << to_string(timing);
   }
 }
 
@@ -228,7 +233,7 @@ TEST(ToeOffTiming, BeforeNextStrikePushesAtTheEndOfTheStep) {
   const StepOutcome o = sim.step(s, {28 * kDeg, 2.0});
   const StepOutcome q = none.step(s, {28 * kDeg, 0.0});
   ASSERT_TRUE(o.ok && q.ok);
-  EXPECT_TRUE(bit_identical(o.launch, s));  // no push at the start ...
+  EXPECT_TRUE(bit_identical(o.launch, s));   // no push at the start ...
   EXPECT_TRUE(bit_identical(o.end, q.end));  // ... the same swing ...
   const WalkerState pushed = heel_strike(p, o.end, 2.0);
   EXPECT_TRUE(bit_identical(o.next, pushed));  // ... and the push just before the strike
@@ -284,13 +289,15 @@ TEST(EnergyLedgerOptions, ClosesUnderEveryOption) {
 
 TEST(EnergyLedgerOptions, EachStepStartsWithTheEnergyThePreviousOneEndedUnderEveryTiming) {
   const Terrain t = Terrain::flat();
-  for (ToeOffTiming timing : {ToeOffTiming::kRewound, ToeOffTiming::kAfterStrike, ToeOffTiming::kBeforeNextStrike}) {
+  for (ToeOffTiming timing :
+       {ToeOffTiming::kRewound, ToeOffTiming::kAfterStrike, ToeOffTiming::kBeforeNextStrike}) {
     ModelParams p;
     p.toe_off_timing = timing;
     StepSimulator sim(p, ControlParams{}, t, tight());
     TrialParams tp;
     tp.duration = 6.0;
-    const TrialResult r = run_trial(sim, WalkerState::from_mesh(p, t, kGaitStart), fixed_action({28 * kDeg, 2.0}), tp);
+    const TrialResult r =
+        run_trial(sim, WalkerState::from_mesh(p, t, kGaitStart), fixed_action({28 * kDeg, 2.0}), tp);
     ASSERT_GE(r.steps.size(), 3u) << to_string(timing) << " " << to_string(r.failure);
     for (std::size_t i = 0; i + 1 < r.steps.size(); ++i)
       EXPECT_NEAR(r.steps[i + 1].energy.pre_strike, r.steps[i].energy.end, 1e-10) << to_string(timing);

@@ -13,10 +13,18 @@ import cgopt
 from conftest import cg_solve_path
 from small_job import small_job_template
 
-
 #: The options of issues 28 and 30 (docs/model.md): omitted from records at their defaults.
-MODEL_OPTIONS = {"legs": "point", "hip_torque_forces": "with_reaction", "toe_off_timing": "rewound", "collision": "plastic"}
-CONTROL_OPTIONS = {"torque_window": "after_vertical", "torque_on_angle": math.radians(100.0), "torque_limit": 0.0}
+MODEL_OPTIONS = {
+    "legs": "point",
+    "hip_torque_forces": "with_reaction",
+    "toe_off_timing": "rewound",
+    "collision": "plastic",
+}
+CONTROL_OPTIONS = {
+    "torque_window": "after_vertical",
+    "torque_on_angle": math.radians(100.0),
+    "torque_limit": 0.0,
+}
 
 
 def test_model_params_take_both_options_and_refuse_unknown_names():
@@ -241,9 +249,13 @@ def test_the_identity_names_an_option_only_when_it_differs_from_the_paper():
         assert f" {name}=" not in paper
     variants = {
         "legs=uniform_rod": _identity(model=cgopt.ModelParams(legs="uniform_rod")),
-        "hip_torque_forces=swing_leg_only": _identity(model=cgopt.ModelParams(hip_torque_forces="swing_leg_only")),
+        "hip_torque_forces=swing_leg_only": _identity(
+            model=cgopt.ModelParams(hip_torque_forces="swing_leg_only")
+        ),
         "toe_off_timing=after_strike": _identity(model=cgopt.ModelParams(toe_off_timing="after_strike")),
-        "toe_off_timing=before_next_strike": _identity(model=cgopt.ModelParams(toe_off_timing="before_next_strike")),
+        "toe_off_timing=before_next_strike": _identity(
+            model=cgopt.ModelParams(toe_off_timing="before_next_strike")
+        ),
         "collision=trailing_toe_lifts": _identity(model=cgopt.ModelParams(collision="trailing_toe_lifts")),
         "torque_window=from_strike": _identity(control=cgopt.ControlParams(torque_window="from_strike")),
         "torque_limit=5": _identity(control=cgopt.ControlParams(torque_limit=5.0)),
@@ -251,11 +263,16 @@ def test_the_identity_names_an_option_only_when_it_differs_from_the_paper():
     }
     for text, identity in variants.items():
         assert text in identity
-    angle = _identity(control=cgopt.ControlParams(torque_window="from_stance_angle", torque_on_angle=math.radians(110)))
+    angle = _identity(
+        control=cgopt.ControlParams(torque_window="from_stance_angle", torque_on_angle=math.radians(110))
+    )
     assert "torque_window=from_stance_angle" in angle and "torque_on_angle=" in angle
     assert len({paper, angle, *variants.values()}) == len(variants) + 2
     # Explicitly set to its default, an option is the paper's model: the same identity, the same cache.
-    assert _identity(model=cgopt.ModelParams(legs="point"), control=cgopt.ControlParams(torque_limit=0.0)) == paper
+    assert (
+        _identity(model=cgopt.ModelParams(legs="point"), control=cgopt.ControlParams(torque_limit=0.0))
+        == paper
+    )
 
 
 def test_the_configuration_reads_the_options_and_resolves_defaults_as_before():
@@ -266,14 +283,26 @@ def test_the_configuration_reads_the_options_and_resolves_defaults_as_before():
         "[actions]\nimpulse_min = 0\nimpulse_max = 6\nimpulse_count = 5\n"
     )
     c = cgopt.Config.parse(text)
-    assert (c.model.legs, c.model.toe_off_timing, c.model.collision) == ("uniform_rod", "before_next_strike", "trailing_toe_lifts")
+    assert (c.model.legs, c.model.toe_off_timing, c.model.collision) == (
+        "uniform_rod",
+        "before_next_strike",
+        "trailing_toe_lifts",
+    )
     assert c.control.torque_on_angle == pytest.approx(math.radians(110)) and c.control.torque_limit == 12.0
     assert list(c.actions.impulse) == [0.0, 1.5, 3.0, 4.5, 6.0]  # no cap at the paper's 2 kg m/s
     resolved = c.to_ini()
-    for line in ("legs = uniform_rod", "torque_window = from_stance_angle", "torque_on_angle_deg = 110", "torque_limit = 12"):
+    for line in (
+        "legs = uniform_rod",
+        "torque_window = from_stance_angle",
+        "torque_on_angle_deg = 110",
+        "torque_limit = 12",
+    ):
         assert line in resolved
     again = cgopt.Config.parse(resolved)
-    assert again.control.torque_window == "from_stance_angle" and again.model.hip_torque_forces == "swing_leg_only"
+    assert (
+        again.control.torque_window == "from_stance_angle"
+        and again.model.hip_torque_forces == "swing_leg_only"
+    )
     default = cgopt.Config.parse("").to_ini()
     assert "torque_window" not in default and "legs" not in default  # the resolved file of today's jobs
     assert "torque_window = after_vertical" in cgopt.Config.parse("").to_ini(every_key=True)

@@ -232,7 +232,8 @@ void for_each_listed_field(const P& p, Fn&& fn) {
   static const P defaults{};
   P::describe_fields([&](auto get, const Field& f) {
     const auto& value = std::invoke(get, const_cast<P&>(p));
-    if (f.omit_at_default && field_text(value, f) == field_text(std::invoke(get, const_cast<P&>(defaults)), f))
+    if (f.omit_at_default &&
+        field_text(value, f) == field_text(std::invoke(get, const_cast<P&>(defaults)), f))
       return;
     fn(value, f);
   });

@@ -230,8 +230,9 @@ struct ControlParams {
               .between(M_PI / 2, M_PI)
               .in_degrees()
               .omitted_at_default());
-    visit(&ControlParams::torque_limit,
-          Field{"torque_limit", "saturation |tau| <= this (0: no limit)", "N m"}.non_negative().omitted_at_default());
+    visit(&ControlParams::torque_limit, Field{"torque_limit", "saturation |tau| <= this (0: no limit)", "N m"}
+                                            .non_negative()
+                                            .omitted_at_default());
   }
 
   /// No hip torque at all (the paper's impulse-only strategy).

@@ -60,8 +60,8 @@ struct SwingSystem {
   double toe_y = 0.0;
   double alpha_des = 0.0;  ///< PD set point [rad]
   SwingPhase phase = SwingPhase::kPassive;
-  bool watch_crossing = true;     ///< controlled phase: whether event 3 (legs cross) is active
-  bool measure_hip_work = false;  ///< integrators add up the hip torque's work (PhaseResult)
+  bool watch_crossing = true;       ///< controlled phase: whether event 3 (legs cross) is active
+  bool measure_hip_work = false;    ///< integrators add up the hip torque's work (PhaseResult)
   bool torque_before_gate = false;  ///< passive phase: the PD torque acts (a window open before vertical)
   double gate_angle = M_PI / 2;     ///< passive phase: event 0 fires at theta1 = this [rad]
 

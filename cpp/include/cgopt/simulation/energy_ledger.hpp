@@ -16,10 +16,10 @@
 /// timings (ModelParams::toe_off_timing) the same equation holds with: after_strike, the plain
 /// strike's loss and then the push's work (launch = s after the push); before_next_strike, the step
 /// opens at s itself (pre_strike = E(s) = launch, no opening strike) and closes with the push and the
-/// strike at its end (toe_off_work, collision_loss of that strike; end = E(s') on success). The push's work and the
-/// collision loss come from the impulses (toe_off.hpp), the hip work from a quadrature of
-/// tau * dtheta2 along the swing (StepSimulator::set_measure_hip_work): none of them is a
-/// difference of the energies they connect, so `residual()` is a real check.
+/// strike at its end (toe_off_work, collision_loss of that strike; end = E(s') on success). The push's work
+/// and the collision loss come from the impulses (toe_off.hpp), the hip work from a quadrature of tau *
+/// dtheta2 along the swing (StepSimulator::set_measure_hip_work): none of them is a difference of the
+/// energies they connect, so `residual()` is a real check.
 
 #include <limits>
 

@@ -11,9 +11,10 @@
 ///    the swing must leave the trailing toe moving off the ground, else kTrailingToeStays.)
 /// 2. Passive phase from s+ until the stance leg is vertical (theta1 = pi/2); the swing toe is
 ///    retracted (with a torque window open before vertical, ControlParams::torque_window, the PD
-///    torque acts from where the window opens). Then the PD torque acts, and the toe extends (ModelParams::toe_extension):
-///    at_vertical: at once (if it is then below the ground: scuff); when_clear: at once if it is
-///    ahead of the stance toe and above the terrain, else at the first instant it is (an event).
+///    torque acts from where the window opens). Then the PD torque acts, and the toe extends
+///    (ModelParams::toe_extension): at_vertical: at once (if it is then below the ground: scuff); when_clear:
+///    at once if it is ahead of the stance toe and above the terrain, else at the first instant it is (an
+///    event).
 /// 3. Controlled phase until the extended swing toe crosses the ground downward. Ahead of the
 ///    stance toe it is a heel strike (in a gap: failure; against a step's riser below its top
 ///    edge: a trip); behind or at it, a scuff. If the legs cross with the toe extended, the toe
@@ -53,7 +54,8 @@ enum class StepFailure {
   kIntegratorFailure,  ///< the integrator reported an error
   kTrip,               ///< the swing toe met a step's riser below its top edge
   kFellForward,        ///< the stance leg passed horizontal (theta1 <= 0) before a heel strike
-  kTrailingToeStays,   ///< collision = trailing_toe_lifts: after the strike the trailing toe moves into the ground
+  kTrailingToeStays,   ///< collision = trailing_toe_lifts: after the strike the trailing toe moves into the
+                       ///< ground
 };
 template <>
 struct EnumNames<StepFailure> {
@@ -118,7 +120,7 @@ struct PassiveSwing {
   bool torque_on_before_gate = false;  ///< begin() stopped where the torque turns on, before the gate
   SwingVector torque_on_y{};           ///< the state there
   double torque_on_time = 0.0;         ///< [s]
-  double closing_impulse = 0.0;        ///< toe_off_timing = before_next_strike: the push before the next strike
+  double closing_impulse = 0.0;  ///< toe_off_timing = before_next_strike: the push before the next strike
 };
 
 class StepSimulator {

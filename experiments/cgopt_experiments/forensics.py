@@ -1,0 +1,196 @@
+"""Study (issue 30): which model did the paper simulate? The paper's observations that need no
+value iteration, each measured under each implementation variant (docs/model.md, "Model and control
+options"), as a pass/fail table.
+
+Observations (the paper's claims, the criteria fixed before any run; nothing is tuned):
+  (i)   a stable 28 deg period-one gait with PD + 2 kg m/s on flat ground: a fixed point of the
+        step-to-step map at alpha_des = 28 deg, P = 2, with every Floquet multiplier |lambda| < 1;
+  (ii)  the toe-off-only P = 2 cycle is fragile: a stable flat-ground cycle without hip torque
+        exists, and from none of 14 places on the mild_bumps preset (the paper's bumps, 1/12 of
+        the rough terrain's) does it walk 60 s;
+  (iii) Fig. 3 on a 4 deg downhill slope: the PD walker's peak swing-leg angular velocity is more
+        than 2x the passive walker's, and it walks 9 % +- 4.5 % faster. The passive walker is the
+        variant's model without torque or toe-off; the PD walker has no toe-off and the paper's
+        nominal set point, 28 deg (the paper does not give Fig. 3's). Both are period-one gaits.
+The variants run one at a time, then a few pairs. Verdicts are computed here from the rows.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+import cgopt
+
+from .gaits import TIGHT, bumps_trial, flat_gait
+from .solving import Context
+from .tables import write_table
+
+#: The variants: name -> (ModelParams fields, ControlParams fields) beyond the context's model.
+VARIANTS = {
+    "paper (defaults)": ({}, {}),
+    "torque from_strike": ({}, {"torque_window": "from_strike"}),
+    "torque from 100 deg": ({}, {"torque_window": "from_stance_angle", "torque_on_angle": math.radians(100)}),
+    "swing_leg_only (diagnostic)": ({"hip_torque_forces": "swing_leg_only"}, {}),
+    "toe-off after_strike": ({"toe_off_timing": "after_strike"}, {}),
+    "toe-off before_next_strike": ({"toe_off_timing": "before_next_strike"}, {}),
+    "m = 5, mh = 10": ({"m": 5.0, "mh": 10.0}, {}),
+    "uniform_rod legs": ({"legs": "uniform_rod"}, {}),
+    "collision trailing_toe_lifts": ({"collision": "trailing_toe_lifts"}, {}),
+}
+#: Plausible pairs: two departures from the text a code could make together.
+PAIRS = {
+    "from_strike + uniform_rod": ({"legs": "uniform_rod"}, {"torque_window": "from_strike"}),
+    "from_strike + before_next_strike": (
+        {"toe_off_timing": "before_next_strike"},
+        {"torque_window": "from_strike"},
+    ),
+    "uniform_rod + before_next_strike": ({"legs": "uniform_rod", "toe_off_timing": "before_next_strike"}, {}),
+}
+
+NOMINAL_ALPHA = math.radians(28.0)
+SLOPE = math.radians(-4.0)
+#: A passive gait's neighbourhood on a few-degree slope (the classical walker's on 3 deg, DESIGN.md).
+SLOPE_SEEDS = [np.array([-0.5347, -1.0924, 0.7150]), np.array([-0.45, -1.2, 0.6])]
+
+
+def _model(ctx: Context, fields: dict) -> cgopt.ModelParams:
+    d = ctx.model.to_dict()
+    d.update(fields)
+    m = cgopt.ModelParams(**d)
+    m.validate()
+    return m
+
+
+def _control(fields: dict, passive: bool = False) -> cgopt.ControlParams:
+    c = cgopt.ControlParams(**fields)
+    if passive:
+        c.kp = c.kd = 0.0
+    return c
+
+
+def _gait(sim, alpha, impulse, seeds=()):
+    fp = flat_gait(sim, alpha, impulse, seeds)
+    return fp, (float(np.max(np.abs(fp.eigenvalues))) if fp is not None else math.nan)
+
+
+def observe_gait_28(model, control) -> dict:
+    """(i): the 28 deg PD + 2 kg m/s gait on flat ground."""
+    sim = cgopt.StepSimulator(model, control, cgopt.Terrain.flat(), TIGHT)
+    fp, lam = _gait(sim, NOMINAL_ALPHA, 2.0)
+    return {
+        "i_exists": fp is not None,
+        "i_max_abs_lambda": lam,
+        "i_step_m": fp.step_length if fp is not None else math.nan,
+        "i_pass": bool(fp is not None and fp.stable),
+    }
+
+
+def observe_toe_only(model, control, n_places: int) -> dict:
+    """(ii): the toe-off-only P = 2 cycle on flat ground, then put down on the mild bumps."""
+    passive = _control(control, passive=True)
+    sim = cgopt.StepSimulator(model, passive, cgopt.Terrain.flat(), TIGHT)
+    fp, lam = _gait(sim, NOMINAL_ALPHA, 2.0)
+    row = {
+        "ii_exists": fp is not None,
+        "ii_max_abs_lambda": lam,
+        "ii_stable": bool(fp is not None and fp.stable),
+    }
+    if fp is not None and fp.stable:
+        b = bumps_trial(model, passive, fp, NOMINAL_ALPHA, 2.0, n_places)
+        row.update(ii_bumps_walked_60s=b["bumps_walked_60s"], ii_bumps_median_steps=b["bumps_median_steps"])
+        row["ii_pass"] = b["bumps_walked_60s"] == 0
+    else:
+        row["ii_pass"] = False
+    return row
+
+
+def _peak_and_speed(sim, fp, alpha: float, impulse: float) -> tuple[float, float, float]:
+    """Peak |swing-leg angular velocity| (absolute, dtheta1 + dtheta2) and peak |dtheta2| [rad/s]
+    over one step of the gait, and its speed [m/s]."""
+    s = cgopt.WalkerState.from_mesh(sim.model, sim.terrain, 0.0, *map(float, fp.z))
+    outcome, tr = sim.step(s, alpha, impulse, trajectory=True, dt=0.0005)
+    y = tr["y"]
+    return (
+        float(np.max(np.abs(y[:, 2] + y[:, 3]))),
+        float(np.max(np.abs(y[:, 3]))),
+        outcome.distance / outcome.duration,
+    )
+
+
+def observe_fig3(model, control) -> dict:
+    """(iii): the passive and the PD walker (no toe-off, 28 deg) on the 4 deg downhill slope."""
+    slope = cgopt.Terrain.constant_slope(SLOPE)
+    passive_sim = cgopt.StepSimulator(model, _control(control, passive=True), slope, TIGHT)
+    pd_sim = cgopt.StepSimulator(model, _control(control), slope, TIGHT)
+    p_fp, p_lam = _gait(passive_sim, 0.0, 0.0, SLOPE_SEEDS)
+    d_fp, d_lam = _gait(pd_sim, NOMINAL_ALPHA, 0.0, SLOPE_SEEDS)
+    row = {
+        "iii_passive_gait": p_fp is not None,
+        "iii_passive_lambda": p_lam,
+        "iii_pd_gait": d_fp is not None,
+        "iii_pd_lambda": d_lam,
+    }
+    if p_fp is None or d_fp is None:
+        row["iii_pass"] = False
+        return row
+    p_peak, p_peak_rel, p_speed = _peak_and_speed(passive_sim, p_fp, 0.0, 0.0)
+    d_peak, d_peak_rel, d_speed = _peak_and_speed(pd_sim, d_fp, NOMINAL_ALPHA, 0.0)
+    row.update(
+        iii_peak_ratio=d_peak / p_peak,
+        iii_peak_ratio_dtheta2=d_peak_rel / p_peak_rel,
+        iii_speed_gain_pct=100.0 * (d_speed / p_speed - 1.0),
+        iii_passive_speed=p_speed,
+    )
+    row["iii_pass"] = bool(
+        p_fp.stable
+        and d_fp.stable
+        and row["iii_peak_ratio"] > 2.0
+        and abs(row["iii_speed_gain_pct"] - 9.0) <= 4.5
+    )
+    return row
+
+
+def verdict_table(rows: list[dict]) -> str:
+    """The variant x observation table of pass/fail, from the rows."""
+    lines = [
+        "| variant | (i) 28 deg gait | (ii) fragile toe-off cycle | (iii) Fig. 3 on 4 deg |",
+        "|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['variant']} | {'pass' if r['i_pass'] else 'fail'} | {'pass' if r['ii_pass'] else 'fail'} | "
+            f"{'pass' if r['iii_pass'] else 'fail'} |"
+        )
+    return "\n".join(lines)
+
+
+def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
+    """Every variant alone, then the pairs (quick: the variants alone, 4 places on the bumps)."""
+    out = Path(out) / "forensics"
+    out.mkdir(parents=True, exist_ok=True)
+    variants = dict(VARIANTS) if quick else {**VARIANTS, **PAIRS}
+    rows = []
+    for name, (model_fields, control_fields) in variants.items():
+        model, control = _model(ctx, model_fields), _control(control_fields)
+        row = {"variant": name}
+        row.update(observe_gait_28(model, control))
+        row.update(observe_toe_only(model, control, 4 if quick else 14))
+        row.update(observe_fig3(model, control))
+        rows.append(row)
+        ctx.log(
+            f"forensics {name}: (i) {row['i_pass']} |lambda| {row['i_max_abs_lambda']:.3g}; (ii) {row['ii_pass']}; "
+            f"(iii) {row['iii_pass']} peak ratio {row.get('iii_peak_ratio', math.nan):.3g}, "
+            f"speed {row.get('iii_speed_gain_pct', math.nan):+.3g} %"
+        )
+    write_table(
+        out,
+        rows,
+        "Forensics: the paper's cheap observations under each model variant",
+        __doc__.split("Observations")[1].strip() if __doc__ else "",
+        ctx.conventions,
+    )
+    (out / "verdicts.md").write_text(verdict_table(rows) + "\n")
+    return rows
