@@ -206,6 +206,18 @@ void expose_model(py::module_& m) {
       py::arg("model"), py::arg("pre"), py::arg("impulse"), py::arg("lead_normal"), py::arg("trail_normal"),
       "Toe-off P [kg m/s] and heel strike from a pre-collision state under model.toe_off; the "
       "normals are the terrain's upward normals at the leading and trailing toe.");
+  m.def(
+      "toe_off_after_strike",
+      [](const ModelParams& p, const WalkerState& post, double impulse, const Eigen::Vector2d& stance_normal,
+         const Eigen::Vector2d& trail_normal) {
+        return toe_off_after_strike(p, finite(post, "post"), finite(impulse, "impulse"),
+                                    finite(stance_normal, "stance_normal"),
+                                    finite(trail_normal, "trail_normal"));
+      },
+      py::arg("model"), py::arg("post"), py::arg("impulse"), py::arg("stance_normal"),
+      py::arg("trail_normal"),
+      "toe_off_timing = after_strike: the push P [kg m/s] along the trailing leg just after the strike "
+      "that gave the post-collision state `post`, the stance toe pinned (result.post: after the push).");
 }
 
 }  // namespace cgopt::python

@@ -124,12 +124,12 @@ ToeOffStrike toe_off_after_strike(const ModelParams& p, const WalkerState& post,
   out.post = post;
   out.post.dtheta1 = out.velocity_after[2];
   out.post.dtheta2 = out.velocity_after[3];
-  if (p.toe_off != ToeOffModel::kUnchecked) {
-    if (out.ground_impulse.dot(stance_normal) <= 0.0)
-      out.airborne = AirborneReason::kGroundPulls;
-    else if (out.trail_velocity_after.dot(trail_normal) <= 0.0)
-      out.airborne = AirborneReason::kTrailingToeStays;
-  }
+  // The stance toe is a bilateral pin here: a push along the trailing leg stretches the stance leg
+  // whenever the legs are less than 90 deg apart, so a unilateral contact would always be launched
+  // (the ground impulse pulls; it is reported, not tested). Only the pushing toe is tested.
+  (void)stance_normal;
+  if (p.toe_off != ToeOffModel::kUnchecked && out.trail_velocity_after.dot(trail_normal) <= 0.0)
+    out.airborne = AirborneReason::kTrailingToeStays;
   return out;
 }
 

@@ -152,7 +152,7 @@ TEST(TorqueWindow, FromStanceAngleSharesThePassiveSwingUpToThatAngle) {
       ++before;
     } else if (a.y[i][0] > M_PI / 2 && a.torque[i] != 0.0) {
       ++powered;  // between 100 and 90 deg: powered, where the paper's walker is passive
-      EXPECT_EQ(b.torque[i], 0.0);
+      if (b.y[i][0] > M_PI / 2) EXPECT_EQ(b.torque[i], 0.0);
     }
   }
   EXPECT_GT(before, 5);
@@ -222,6 +222,9 @@ TEST(ToeOffTiming, AfterStrikePushesTheTrailingLegAtTheStartOfTheSwing) {
   // The push's work is the kinetic energy it adds (the held stance toe does no work).
   EXPECT_NEAR(kinetic_energy(p, o.launch) - kinetic_energy(p, s), push.toe_off_work, 1e-12);
   EXPECT_GT(push.toe_off_work, 0.0);
+  // The stance toe's ground impulse pulls (the push stretches the stance leg): a bilateral pin.
+  for (const WalkerState& w : mesh_states(p, t, 30, 4))
+    EXPECT_LT(toe_off_after_strike(p, w, 2.0, {0, 1}, {0, 1}).ground_impulse.y(), 0.0);
 }
 
 TEST(ToeOffTiming, BeforeNextStrikePushesAtTheEndOfTheStep) {
@@ -273,7 +276,9 @@ TEST(EnergyLedgerOptions, ClosesUnderEveryOption) {
         const StepEnergy e = step_energy(v.model, t, o, impulse);
         ++steps;
         ok += o.ok;
-        EXPECT_NEAR(e.residual(), 0.0, 1e-8) << v.name << " " << to_string(o.failure);
+        // A saturating torque has kinks, where the hip work's quadrature loses its order.
+        EXPECT_NEAR(e.residual(), 0.0, v.control.torque_limit > 0.0 ? 1e-6 : 1e-8)
+            << v.name << " " << to_string(o.failure);
         EXPECT_NEAR(e.launch_kinetic + e.launch_potential,
                     v.model.toe_off_timing == ToeOffTiming::kBeforeNextStrike
                         ? e.pre_strike

@@ -19,7 +19,7 @@ fuzz = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[Hea
 
 # --- the configuration parser ---------------------------------------------------------------------
 
-DEFAULTS = cgopt.Config.parse("").to_ini()
+DEFAULTS = cgopt.Config.parse("").to_ini(every_key=True)  # every key, the options too
 SECTIONS = re.findall(r"^\[(\w+)\]$", DEFAULTS, re.M)
 KEYS = {}  # section -> [key]
 for block in DEFAULTS.split("\n["):

@@ -61,12 +61,15 @@ ToeOffStrike toe_off_strike(const ModelParams& p, const WalkerState& pre, double
 
 /// ToeOffTiming::kAfterStrike: the push P >= 0 [kg m/s] at the trailing (swing) toe along its leg
 /// (toe -> hip) just after the strike that gave the post-collision state `post`, the stance toe held
-/// by a ground impulse. In the result, `post` is the state after the push (x and angles of `post`),
-/// `ground_impulse` the impulse at the stance toe, `trail_velocity_after` the pushing toe's velocity
-/// after it, `toe_off_work` = 1/2 P u . (v_toe before + after) (= the kinetic energy gained), and
-/// collision_loss = 0. Unless p.toe_off is kUnchecked, airborne when the ground would have to pull on
-/// the stance toe (kGroundPulls) or the pushing toe still moves into the ground (kTrailingToeStays).
-/// stance_normal, trail_normal: the terrain's upward normals at the stance and the swing toe.
+/// by the ground as a bilateral pin. In the result, `post` is the state after the push (x and angles
+/// of `post`), `ground_impulse` the impulse at the stance toe, `trail_velocity_after` the pushing
+/// toe's velocity after it, `toe_off_work` = 1/2 P u . (v_toe before + after) (= the kinetic energy
+/// gained), and collision_loss = 0. The ground impulse is not tested: a push along the trailing leg
+/// stretches the stance leg whenever the legs are less than 90 deg apart, so it always pulls (a
+/// unilateral contact would always be launched; tested). Unless p.toe_off is kUnchecked, airborne
+/// (kTrailingToeStays) when the pushing toe still moves into the ground. stance_normal (kept for
+/// symmetry with toe_off_strike, unused), trail_normal: the terrain's upward normals at the stance
+/// and the swing toe.
 ToeOffStrike toe_off_after_strike(const ModelParams& p, const WalkerState& post, double impulse,
                                   const Eigen::Vector2d& stance_normal, const Eigen::Vector2d& trail_normal);
 
