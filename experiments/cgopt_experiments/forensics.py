@@ -12,6 +12,8 @@ Observations (the paper's claims, the criteria fixed before any run; nothing is 
         than 2x the passive walker's, and it walks 9 % +- 4.5 % faster. The passive walker is the
         variant's model without torque or toe-off; the PD walker has no toe-off and the paper's
         nominal set point, 28 deg (the paper does not give Fig. 3's). Both are period-one gaits.
+        Beside the verdict, iii_holds_at_alpha_deg lists the set points of 10..40 deg (step 2) at
+        which the same criterion holds: context, not a verdict.
 The variants run one at a time, then a few pairs. Verdicts are computed here from the rows.
 """
 
@@ -36,7 +38,7 @@ VARIANTS = {
     "swing_leg_only (diagnostic)": ({"hip_torque_forces": "swing_leg_only"}, {}),
     "toe-off after_strike": ({"toe_off_timing": "after_strike"}, {}),
     "toe-off before_next_strike": ({"toe_off_timing": "before_next_strike"}, {}),
-    "m = 5, mh = 10": ({"m": 5.0, "mh": 10.0}, {}),
+    "m = 5 kg / mh = 10 kg": ({"m": 5.0, "mh": 10.0}, {}),
     "uniform_rod legs": ({"legs": "uniform_rod"}, {}),
     "collision trailing_toe_lifts": ({"collision": "trailing_toe_lifts"}, {}),
 }
@@ -51,6 +53,8 @@ PAIRS = {
 }
 
 NOMINAL_ALPHA = math.radians(28.0)
+#: Set points [deg] of the PD walker swept for (iii)'s context column (not the verdict).
+SWEEP_DEG = list(range(10, 42, 2))
 SLOPE = math.radians(-4.0)
 #: A passive gait's neighbourhood on a few-degree slope (the classical walker's on 3 deg, DESIGN.md).
 SLOPE_SEEDS = [np.array([-0.5347, -1.0924, 0.7150]), np.array([-0.45, -1.2, 0.6])]
@@ -76,9 +80,9 @@ def _gait(sim, alpha, impulse, seeds=()):
     return fp, (float(np.max(np.abs(fp.eigenvalues))) if fp is not None else math.nan)
 
 
-def observe_gait_28(model, control) -> dict:
+def observe_gait_28(model, control_fields: dict) -> dict:
     """(i): the 28 deg PD + 2 kg m/s gait on flat ground."""
-    sim = cgopt.StepSimulator(model, control, cgopt.Terrain.flat(), TIGHT)
+    sim = cgopt.StepSimulator(model, _control(control_fields), cgopt.Terrain.flat(), TIGHT)
     fp, lam = _gait(sim, NOMINAL_ALPHA, 2.0)
     return {
         "i_exists": fp is not None,
@@ -88,9 +92,9 @@ def observe_gait_28(model, control) -> dict:
     }
 
 
-def observe_toe_only(model, control, n_places: int) -> dict:
+def observe_toe_only(model, control_fields: dict, n_places: int) -> dict:
     """(ii): the toe-off-only P = 2 cycle on flat ground, then put down on the mild bumps."""
-    passive = _control(control, passive=True)
+    passive = _control(control_fields, passive=True)
     sim = cgopt.StepSimulator(model, passive, cgopt.Terrain.flat(), TIGHT)
     fp, lam = _gait(sim, NOMINAL_ALPHA, 2.0)
     row = {
@@ -120,11 +124,11 @@ def _peak_and_speed(sim, fp, alpha: float, impulse: float) -> tuple[float, float
     )
 
 
-def observe_fig3(model, control) -> dict:
+def observe_fig3(model, control_fields: dict) -> dict:
     """(iii): the passive and the PD walker (no toe-off, 28 deg) on the 4 deg downhill slope."""
-    slope = cgopt.Terrain.constant_slope(SLOPE)
-    passive_sim = cgopt.StepSimulator(model, _control(control, passive=True), slope, TIGHT)
-    pd_sim = cgopt.StepSimulator(model, _control(control), slope, TIGHT)
+    slope = cgopt.Terrain.slope(SLOPE)
+    passive_sim = cgopt.StepSimulator(model, _control(control_fields, passive=True), slope, TIGHT)
+    pd_sim = cgopt.StepSimulator(model, _control(control_fields), slope, TIGHT)
     p_fp, p_lam = _gait(passive_sim, 0.0, 0.0, SLOPE_SEEDS)
     d_fp, d_lam = _gait(pd_sim, NOMINAL_ALPHA, 0.0, SLOPE_SEEDS)
     row = {
@@ -144,13 +148,24 @@ def observe_fig3(model, control) -> dict:
         iii_speed_gain_pct=100.0 * (d_speed / p_speed - 1.0),
         iii_passive_speed=p_speed,
     )
-    row["iii_pass"] = bool(
-        p_fp.stable
-        and d_fp.stable
-        and row["iii_peak_ratio"] > 2.0
-        and abs(row["iii_speed_gain_pct"] - 9.0) <= 4.5
-    )
+    row["iii_pass"] = _fig3_holds(p_fp, d_fp, row["iii_peak_ratio"], row["iii_speed_gain_pct"])
+    # Not a verdict (the paper gives no set point for Fig. 3): where else the criterion would hold.
+    holds, near = [], [d_fp.z]
+    for a_deg in SWEEP_DEG:
+        fp = flat_gait(pd_sim, math.radians(a_deg), 0.0, near)
+        if fp is None:
+            continue
+        near = [fp.z]
+        peak, _, speed = _peak_and_speed(pd_sim, fp, math.radians(a_deg), 0.0)
+        if _fig3_holds(p_fp, fp, peak / p_peak, 100.0 * (speed / p_speed - 1.0)):
+            holds.append(a_deg)
+    row["iii_holds_at_alpha_deg"] = " ".join(map(str, holds)) or "none"
     return row
+
+
+def _fig3_holds(passive_fp, pd_fp, peak_ratio: float, speed_gain_pct: float) -> bool:
+    """Fig. 3's claim: both gaits stable, peak ratio > 2, speed gain 9 % +- 4.5 %."""
+    return bool(passive_fp.stable and pd_fp.stable and peak_ratio > 2.0 and abs(speed_gain_pct - 9.0) <= 4.5)
 
 
 def verdict_table(rows: list[dict]) -> str:
@@ -174,11 +189,11 @@ def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
     variants = dict(VARIANTS) if quick else {**VARIANTS, **PAIRS}
     rows = []
     for name, (model_fields, control_fields) in variants.items():
-        model, control = _model(ctx, model_fields), _control(control_fields)
+        model = _model(ctx, model_fields)
         row = {"variant": name}
-        row.update(observe_gait_28(model, control))
-        row.update(observe_toe_only(model, control, 4 if quick else 14))
-        row.update(observe_fig3(model, control))
+        row.update(observe_gait_28(model, control_fields))
+        row.update(observe_toe_only(model, control_fields, 4 if quick else 14))
+        row.update(observe_fig3(model, control_fields))
         rows.append(row)
         ctx.log(
             f"forensics {name}: (i) {row['i_pass']} |lambda| {row['i_max_abs_lambda']:.3g}; (ii) {row['ii_pass']}; "

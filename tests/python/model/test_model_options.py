@@ -210,7 +210,9 @@ def test_the_new_options_take_their_names_and_default_to_the_paper():
     for name, default in MODEL_OPTIONS.items():
         assert getattr(m, name) == default
     for name, default in CONTROL_OPTIONS.items():
-        assert getattr(c, name) == pytest.approx(default, rel=1e-15)
+        assert getattr(c, name) == (
+            default if isinstance(default, str) else pytest.approx(default, rel=1e-15)
+        )
     assert cgopt.LegMass.names() == ["point", "uniform_rod"]
     assert cgopt.HipTorqueForces.names() == ["with_reaction", "swing_leg_only"]
     assert cgopt.ToeOffTiming.names() == ["rewound", "after_strike", "before_next_strike"]
@@ -331,5 +333,6 @@ def test_a_trial_under_an_option_keeps_its_energy_ledger_closed(model, control):
     assert len(trial.steps) >= 1
     for step in trial.steps:
         e = step.energy
-        assert abs(e.residual()) < 1e-5
+        # A saturating torque's kinks cost the hip work's quadrature its order (docs/model.md).
+        assert abs(e.residual()) < (1e-4 if c.torque_limit > 0 else 1e-5)
         assert e.toe_off_work >= 0.0

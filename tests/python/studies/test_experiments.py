@@ -306,7 +306,7 @@ def test_forensics_measures_each_observation_and_tabulates_the_verdicts_from_its
     from cgopt_experiments import forensics
 
     # (i) under the paper's reading: the 28 deg PD + 2 kg m/s gait exists and is stable (docs/model.md).
-    row = forensics.observe_gait_28(cgopt.ModelParams(), cgopt.ControlParams())
+    row = forensics.observe_gait_28(cgopt.ModelParams(), {})
     assert row["i_exists"] and row["i_pass"] and row["i_max_abs_lambda"] < 1.0
     assert 0.3 < row["i_step_m"] < 0.6
     # A variant's model carries its option, the context's contact conventions kept.
