@@ -204,7 +204,7 @@ def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
         out,
         rows,
         "Forensics: the paper's cheap observations under each model variant",
-        __doc__.split("Observations")[1].strip() if __doc__ else "",
+        "Observations " + __doc__.split("Observations", 1)[1].strip(),
         ctx.conventions,
     )
     (out / "verdicts.md").write_text(verdict_table(rows) + "\n")

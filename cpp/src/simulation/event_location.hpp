@@ -141,7 +141,9 @@ double hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& inte
   double sum = 0.0;
   for (int i = 0; i < 3; ++i) {
     interp(nodes[i], y);
-    sum += kWeight[i] * sys.hip_power(y);
+    // SwingSystem::hip_power, written out so that the product rounds as it always has: w * tau * rate.
+    const double rate = sys.model->hip_torque_forces == HipTorqueForces::kSwingLegOnly ? y[2] + y[3] : y[3];
+    sum += kWeight[i] * sys.torque(y) * rate;
   }
   return half * sum;
 }

@@ -227,6 +227,27 @@ TEST(ToeOffTiming, AfterStrikePushesTheTrailingLegAtTheStartOfTheSwing) {
     EXPECT_LT(toe_off_after_strike(p, w, 2.0, {0, 1}, {0, 1}).ground_impulse.y(), 0.0);
 }
 
+TEST(ToeOffTiming, AfterStrikeLaunchesAsTheRewoundPushWhereNeitherIsAirborne) {
+  // With the stance toe pinned either way, push-then-strike and strike-then-push solve one impulse
+  // problem (the same applied impulse along the same leg, the same constraint at the leading toe):
+  // the same launch state; the two timings differ in their airborne tests and in how the ledger
+  // splits the push's work and the strike's loss.
+  ModelParams after;
+  after.toe_off_timing = ToeOffTiming::kAfterStrike;
+  const Terrain t = Terrain::flat();
+  StepSimulator a(after, ControlParams{}, t), r(ModelParams{}, ControlParams{}, t);
+  int compared = 0;
+  for (const WalkerState& s : mesh_states(after, t, 60, 12)) {
+    const PassiveSwing x = a.begin(s, 2.0), y = r.begin(s, 2.0);
+    if (x.outcome.failure == StepFailure::kAirborne || y.outcome.failure == StepFailure::kAirborne) continue;
+    ++compared;
+    EXPECT_NEAR(x.outcome.launch.dtheta1, y.outcome.launch.dtheta1, 1e-12);
+    EXPECT_NEAR(x.outcome.launch.dtheta2, y.outcome.launch.dtheta2, 1e-12);
+    EXPECT_NEAR(x.outcome.launch.theta1, y.outcome.launch.theta1, 1e-12);  // rewound swaps twice
+  }
+  EXPECT_GT(compared, 10);
+}
+
 TEST(ToeOffTiming, BeforeNextStrikePushesAtTheEndOfTheStep) {
   ModelParams p;
   p.toe_off_timing = ToeOffTiming::kBeforeNextStrike;
