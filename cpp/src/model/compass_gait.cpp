@@ -18,6 +18,16 @@ Eigen::Vector2d unit_perp(double t) {  // d unit(t) / dt
 }
 double cross(const Eigen::Vector2d& u, const Eigen::Vector2d& v) { return u.x() * v.y() - u.y() * v.x(); }
 
+/// The legs' spin in the kinetic energy, per unit of leg inertia: 1/2 I (dtheta1^2 + (dtheta1 +
+/// dtheta2)^2) = 1/2 dq' (I kLegSpin) dq.
+const Eigen::Matrix2d kLegSpin = (Eigen::Matrix2d() << 2.0, 1.0, 1.0, 1.0).finished();
+
+/// Adds each leg's spin I omega to an angular-momentum row (I = leg_inertia; nothing for point
+/// masses: a separate statement, so that the point-mass arithmetic stays as it was, bit for bit).
+void add_leg_spin(const ModelParams& p, Eigen::RowVector2d& row) {
+  if (const double inertia = p.leg_inertia(); inertia != 0.0) row += inertia * kLegSpin.row(0);  // (2 I, I)
+}
+
 /// Positions relative to the stance toe and velocity Jacobians (columns: d/dtheta1, d/dtheta2) of
 /// the three point masses.
 struct MassKinematics {
@@ -53,9 +63,7 @@ Eigen::RowVector2d whole_momentum_row(const ModelParams& p, const MassKinematics
   Eigen::RowVector2d row = Eigen::RowVector2d::Zero();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 2; ++j) row[j] += k.mass[i] * cross(k.r[i] - c, k.J[i].col(j));
-  const double inertia = p.leg_inertia();
-  row[0] += 2.0 * inertia;
-  row[1] += inertia;
+  add_leg_spin(p, row);
   return row;
 }
 }  // namespace
@@ -64,11 +72,10 @@ Eigen::Matrix2d mass_matrix(const ModelParams& p, double theta2) {
   const double l = p.leg_length();
   const double c2 = std::cos(theta2);
   Eigen::Matrix2d M;
-  const double inertia = p.leg_inertia();
-  M(0, 0) =
-      p.m * p.a * p.a + (p.mh + p.m) * l * l + p.m * p.b * p.b + 2.0 * p.m * l * p.b * c2 + 2.0 * inertia;
-  M(0, 1) = M(1, 0) = p.m * p.b * p.b + p.m * l * p.b * c2 + inertia;
-  M(1, 1) = p.m * p.b * p.b + inertia;
+  M(0, 0) = p.m * p.a * p.a + (p.mh + p.m) * l * l + p.m * p.b * p.b + 2.0 * p.m * l * p.b * c2;
+  M(0, 1) = M(1, 0) = p.m * p.b * p.b + p.m * l * p.b * c2;
+  M(1, 1) = p.m * p.b * p.b;
+  if (const double inertia = p.leg_inertia(); inertia != 0.0) M += inertia * kLegSpin;
   return M;
 }
 
@@ -91,10 +98,16 @@ void accelerations(const ModelParams& p, double theta1, double theta2, double dt
   fast_sincos(theta2, s2, c2);
   const double cphi = c1 * c2 - s1 * s2;  // cos(theta1 + theta2) without another cos
   const double mlb = p.m * l * p.b, mbb = p.m * p.b * p.b;
-  const double inertia = p.leg_inertia();
-  const double M11 = p.m * p.a * p.a + (p.mh + p.m) * l * l + mbb + 2.0 * mlb * c2 + 2.0 * inertia;
-  const double M12 = mbb + mlb * c2 + inertia;
-  const double M22 = mbb + inertia;
+  double M11 = p.m * p.a * p.a + (p.mh + p.m) * l * l + mbb + 2.0 * mlb * c2;
+  double M12 = mbb + mlb * c2;
+  double M22 = mbb;
+  // Separate statements, skipped for point masses: this file contracts to fused multiply-adds, and
+  // the paper's model must keep its arithmetic bit for bit.
+  if (const double inertia = p.leg_inertia(); inertia != 0.0) {
+    M11 += 2.0 * inertia;
+    M12 += inertia;
+    M22 += inertia;
+  }
   const double h = -mlb * s2;
   double f1 = -(h * (2.0 * dtheta1 * dtheta2 + dtheta2 * dtheta2) +
                 p.g * ((p.m * p.a + p.mh * l + p.m * l) * c1 + p.m * p.b * cphi));
@@ -129,7 +142,8 @@ Eigen::Matrix2d pre_strike_momentum_map(const ModelParams& p, const Eigen::Vecto
   H.row(0) = whole_momentum_row(p, k, k.swing_toe);
   // Stance leg about the hip: its mass sits at -b e(theta1) from the hip, moving with a dtheta1;
   // plus its spin.
-  H.row(1) << -p.m * p.a * p.b + p.leg_inertia(), 0.0;
+  H.row(1) << -p.m * p.a * p.b, 0.0;
+  if (const double inertia = p.leg_inertia(); inertia != 0.0) H(1, 0) += inertia;
   return H;
 }
 
@@ -139,8 +153,9 @@ Eigen::Matrix2d post_strike_momentum_map(const ModelParams& p, const Eigen::Vect
   Eigen::Matrix2d H;
   H.row(0) = whole_momentum_row(p, k, Eigen::Vector2d::Zero());
   // Swing leg about the hip: m (b e(phi)) x (l e'(theta1) dtheta1 + b e'(phi) dphi), plus its spin.
-  const double inertia = p.leg_inertia();
-  H.row(1) << p.m * p.b * (l * std::cos(q[1]) + p.b) + inertia, p.m * p.b * p.b + inertia;
+  H.row(1) << p.m * p.b * (l * std::cos(q[1]) + p.b), p.m * p.b * p.b;
+  if (const double inertia = p.leg_inertia(); inertia != 0.0)
+    H.row(1) += Eigen::RowVector2d(inertia, inertia);
   return H;
 }
 

@@ -141,9 +141,12 @@ double hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& inte
   double sum = 0.0;
   for (int i = 0; i < 3; ++i) {
     interp(nodes[i], y);
-    // SwingSystem::hip_power, written out so that the product rounds as it always has: w * tau * rate.
-    const double rate = sys.model->hip_torque_forces == HipTorqueForces::kSwingLegOnly ? y[2] + y[3] : y[3];
-    sum += kWeight[i] * sys.torque(y) * rate;
+    // SwingSystem::hip_power, written out: the paper's model keeps its product w * tau * dtheta2
+    // exactly as it was (this file's callers contract to fused multiply-adds).
+    if (sys.model->hip_torque_forces == HipTorqueForces::kSwingLegOnly)
+      sum += kWeight[i] * sys.torque(y) * (y[2] + y[3]);
+    else
+      sum += kWeight[i] * sys.torque(y) * y[3];
   }
   return half * sum;
 }
