@@ -145,7 +145,7 @@ double SwingSystem::event(int e, const SwingVector& y) const {
   }
   switch (phase) {
     case SwingPhase::kPassive:
-      return e == 0 ? y[0] - M_PI / 2 : e == 1 ? y[2] : e == 3 ? 1.0 : M_PI - y[0];
+      return e == 0 ? y[0] - gate_angle : e == 1 ? y[2] : e == 3 ? 1.0 : M_PI - y[0];
     case SwingPhase::kRetracted:
       if (e == kExtensionEvent) {
         double s1, c1;

@@ -167,6 +167,7 @@ TEST(SwingSystemEvent, EqualsTheFunctionAmongAllBitForBit) {
         for (bool crossing : {true, false}) {
           sys.phase = phase;
           sys.watch_crossing = crossing;
+          sys.gate_angle = crossing ? M_PI / 2 : 1.9;  // the gate, or a torque window opening before it
           std::array<double, SwingSystem::kNumEvents> g{};
           sys.events(y, g);
           for (int e = 0; e < SwingSystem::kNumEvents; ++e) {
