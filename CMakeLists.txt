@@ -254,7 +254,7 @@ if(CGOPT_BUILD_TESTS)
   target_link_libraries(cgopt_tests PRIVATE cgopt GTest::gtest GTest::gtest_main)
   # Shared helpers (tests/cpp/test_helpers.hpp); the model layer's private fast_sincos.hpp.
   target_include_directories(cgopt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp
-                             ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/model)
+                             ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/model ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/simulation)
   if(CGOPT_FUSED_MULTIPLY_ADDS)
     # fast_sincos' test is compiled as its callers in the swing kernel are.
     set_source_files_properties(tests/cpp/model/test_fast_sincos.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)

@@ -13,6 +13,7 @@
 #include "cgopt/simulation/step_simulator.hpp"
 #include "cgopt/terrain/terrain_presets.hpp"
 
+#include "event_location.hpp"
 #include "test_helpers.hpp"
 
 using namespace cgopt;
@@ -179,4 +180,56 @@ TEST(SwingSystemEvent, EqualsTheFunctionAmongAllBitForBit) {
     }
   }
   EXPECT_EQ(compared, 6 * 200 * 3 * 2 * 5);
+}
+
+TEST(GrazeBound, SkipsTheSamplesItKeepsClearAndEvaluatesThemWhereTheNextFires) {
+  // locate_graze on a stand-in dense output (the state linear in t), counting its evaluations.
+  ModelParams p;
+  const ControlParams control;
+  const Terrain t = Terrain::flat();
+  SwingSystem sys;
+  sys.model = &p;
+  sys.control = &control;
+  sys.terrain = &t;
+  sys.phase = SwingPhase::kControlled;
+  const double dt = 0.01;
+  // Stance leg 10 deg past vertical, swing leg 35 deg from it: the toe 7.9 cm up.
+  const SwingVector ya{M_PI / 2 - 10 * kDeg, M_PI + 35 * kDeg, -1.0, 0.0};
+  int evaluations = 0;
+  const auto run = [&](const SwingVector& yb, double bound) {
+    evaluations = 0;
+    auto interp = [&](double time, SwingVector& y) {
+      ++evaluations;
+      for (int i = 0; i < 4; ++i) y[i] = ya[i] + (yb[i] - ya[i]) * time / dt;
+    };
+    return locate_graze(sys, 0.0, sys.graze_function(ya), dt, sys.graze_function(yb), bound, 2, interp);
+  };
+  // Consistent with its rates and clear of the ground: the bound skips both samples.
+  SwingVector yb = ya;
+  yb[0] -= dt;
+  const double bound = sys.graze_rate_bound(ya, yb, dt);
+  ASSERT_LT(bound * dt / 3, sys.graze_function(ya));
+  EXPECT_FALSE(run(yb, bound).has_value());
+  EXPECT_EQ(evaluations, 0);
+  EXPECT_FALSE(run(yb, HUGE_VAL).has_value());
+  EXPECT_EQ(evaluations, 2);
+  // The legs close (the toe dips below the ground by the second sample; the clearance is 1.9 cm at
+  // the first). With a rate bound that keeps only the first sample clear, the second fires and
+  // the first is evaluated after all as the bracket's start: the root every sample gives, bit for bit.
+  SwingVector closing = ya;
+  closing[1] = M_PI + 5 * kDeg;
+  const auto full = run(closing, HUGE_VAL);
+  ASSERT_TRUE(full.has_value());
+  const double g0 = sys.graze_function(ya), h = dt / 3;
+  const auto lazy = run(closing, 0.75 * g0 / h);  // g0 > B h, g0 < 2 B h: sample 1 skipped only
+  ASSERT_TRUE(lazy.has_value());
+  EXPECT_EQ(lazy->t, full->t);
+  EXPECT_EQ(lazy->event, full->event);
+  // A bound that wrongly skips a sample already in the ground: the step is sampled again in full.
+  SwingVector deep = ya;
+  deep[1] = M_PI - 10 * kDeg;
+  const auto full_deep = run(deep, HUGE_VAL);
+  const auto wrong = run(deep, 0.75 * g0 / h);
+  ASSERT_TRUE(full_deep.has_value() && wrong.has_value());
+  EXPECT_EQ(wrong->t, full_deep->t);
 }
