@@ -1,6 +1,7 @@
 """cgopt-experiments: the paper's studies from the shell (docs/results.md).
 
     cgopt-experiments paper          [--quick] [--out DIR] [--docs DIR] [--only SECTION ...] [--publish-only]
+                                     [--lanes 2]
     cgopt-experiments strategies     [--quick] [--out DIR] [--mesh N1xN2xN3xN4] [--strategies ...]
     cgopt-experiments one_step       [--quick] [--out DIR] [--mesh ...] [--one-step-scales 1 0.25 0.1]
     cgopt-experiments rough_limits   [--quick] [--out DIR] [--rough-scales 1 0.25]
@@ -21,7 +22,9 @@
 experiments/cgopt_experiments/paper.py lists the runs) into --out (runs/paper), then rewrites docs/data/<section>/,
 the figures of docs/figures/ and the tables between the `<!-- cgopt-experiments:... -->` markers
 of docs/results.md from the results (--docs, default docs; with --quick, <out>/docs). Transitions
-are shared between the studies in memory (--memory-gb), and kept in --cache DIR if given.
+are shared between the studies in memory (--memory-gb, per lane), and kept in --cache DIR if given.
+The jobs of the two toe extensions, which share no transitions, run at once in two processes
+(--lanes 1: one after the other); the command prints the time each study took at the end.
 
 A single study defaults to a 70x15x14x14 mesh (the scan to 35x15x14x14; flat ground always uses 4
 X1m nodes) and writes <out>/<study>/results.csv, results.md and figures; transitions are cached in
@@ -134,7 +137,21 @@ def parser() -> argparse.ArgumentParser:
         action="store_true",
         help="paper: rewrite the docs from the results already in --out, running nothing",
     )
+    ap.add_argument(
+        "--lanes",
+        type=_at_least_one,
+        default=2,
+        help="paper: run the jobs of the two toe extensions at once, in two processes (1: one after "
+        "the other; the results are the same)",
+    )
     return ap
+
+
+def _at_least_one(text: str) -> int:
+    n = int(text)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {n}")
+    return n
 
 
 def study_options(name: str, args) -> dict:
@@ -172,7 +189,7 @@ def main(argv=None) -> int:
     if is_paper:
         jobs = paper.select(args.only)
         if not args.publish_only:
-            paper.run_plan(ctx, out, jobs, quick=args.quick)
+            paper.run_plan(ctx, out, jobs, quick=args.quick, lanes=args.lanes)
         paper.publish(out, args.docs or (out / "docs" if args.quick else Path("docs")), jobs, log=log)
     else:
         log(f"model: toe_extension = {args.toe_extension}, toe_off = {args.toe_off}")

@@ -25,7 +25,10 @@ command twice writes the same tables.
 
 from __future__ import annotations
 
+import concurrent.futures
 import csv
+import multiprocessing
+import os
 import shutil
 import time
 from dataclasses import dataclass
@@ -34,8 +37,8 @@ from pathlib import Path
 from cgopt import ToeExtension, ToeOffModel
 
 from . import STUDIES, paper_tables
-from .solving import Context
-from .tables import marked_names, markers, read_table, replace_marked, write_table
+from .solving import Context, TransitionsStore, log
+from .tables import markdown_table, marked_names, markers, read_table, replace_marked, write_table
 from .vocabulary import DEFAULT_MESH, PAPER_MESH
 
 CONVENTIONS = (ToeExtension.when_clear, ToeExtension.at_vertical)  # docs/model.md; the default first
@@ -158,16 +161,70 @@ def select(sections=None) -> list[Job]:
     return [j for j in PLAN if not sections or j.section in sections]
 
 
-def run_plan(ctx: Context, out: Path, jobs: list[Job], quick: bool = False) -> list[dict]:
-    """Run the jobs into <out>, each under its conventions with ctx's store; returns (and writes to
-    <out>/timings.csv) one timing row per job."""
+def lanes_of(jobs: list[Job], lanes: int) -> list[list[Job]]:
+    """The jobs in at most `lanes` groups that share no transitions, each in plan order (which puts
+    the studies that share transitions next to each other): grouped by toe extension (part of every
+    transitions identity, so jobs under different extensions never share), the groups dealt
+    round-robin to the lanes."""
+    groups: dict[str, list[Job]] = {}
+    for job in jobs:
+        groups.setdefault(job.toe_extension, []).append(job)
+    out: list[list[Job]] = [[] for _ in range(max(1, min(lanes, len(groups))))]
+    for i, group in enumerate(groups.values()):
+        out[i % len(out)].extend(group)
+    order = {id(job): i for i, job in enumerate(jobs)}
+    return [sorted(lane, key=lambda job: order[id(job)]) for lane in out if lane]
+
+
+def run_plan(ctx: Context, out: Path, jobs: list[Job], quick: bool = False, lanes: int = 1) -> list[dict]:
+    """Run the jobs into <out>, each under its conventions; returns (and writes to <out>/timings.csv)
+    one timing row per job, in plan order, and writes <out>/transitions.csv (every request).
+
+    lanes = 1: one after the other with ctx's store. lanes > 1: the groups of :func:`lanes_of` run at
+    once, each in its own process with a store of ctx.store's settings, so that one lane's
+    single-threaded work (trials, figures, the serial parts of value iteration) overlaps the other's
+    builds. No result depends on this: each job's files come from its own inputs alone."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    timings = []
     t_all = time.perf_counter()
-    for i, job in enumerate(jobs):
+    index = {id(job): i for i, job in enumerate(jobs)}
+    groups = lanes_of(jobs, lanes)
+    if len(groups) == 1:
+        timings = _run_jobs(ctx, out, jobs, quick, index, len(jobs))
+        requests = ctx.store.requests
+    else:
+        timings, requests = _run_lanes(ctx, out, groups, quick, index, len(jobs))
+    _write_rows(out / "timings.csv", timings)
+    _write_rows(
+        out / "transitions.csv",
+        [
+            {
+                "label": r.label,
+                "identity_sha1": r.identity_sha1,
+                "rows": r.rows,
+                "source": r.source,
+                "seconds": round(r.seconds, 2),
+                "cpu_seconds": round(r.cpu_seconds, 2),
+            }
+            for r in requests
+        ],
+    )
+    elapsed = time.perf_counter() - t_all
+    ctx.log(
+        f"paper: {len(jobs)} runs in {elapsed:.0f} s ({len(groups)} lane(s)); timings in {out / 'timings.csv'}"
+    )
+    ctx.log(f"paper: time per study ({elapsed:.0f} s elapsed in all)\n" + time_table(timings))
+    return timings
+
+
+def _run_jobs(ctx: Context, out: Path, jobs: list[Job], quick: bool, index: dict, total: int) -> list[dict]:
+    """Run the jobs one after the other with ctx's store: their timing rows. Each row is also
+    written to <out>/timings.csv as it finishes when these are all the plan's jobs."""
+    timings = []
+    for job in jobs:
+        i = index[id(job)]
         jctx = ctx.with_conventions(job.toe_extension, job.toe_off)
-        ctx.log(f"paper [{i + 1}/{len(jobs)}] {job.section} ({job.study}, {job.variant})")
+        ctx.log(f"paper [{i + 1}/{total}] {job.section} ({job.study}, {job.variant})")
         first_request = len(ctx.store.requests)
         t0, c0 = time.perf_counter(), time.process_time()
         STUDIES[job.study](jctx, job.folder(out), quick=quick, **job.kwargs(quick))
@@ -176,6 +233,7 @@ def run_plan(ctx: Context, out: Path, jobs: list[Job], quick: bool = False) -> l
         built = [r for r in req if r.source in ("built", "resumed")]
         timings.append(
             {
+                "job": i + 1,
                 "section": job.section,
                 "study": job.study,
                 "variant": job.variant,
@@ -193,25 +251,89 @@ def run_plan(ctx: Context, out: Path, jobs: list[Job], quick: bool = False) -> l
             f"paper {job.section} {job.variant}: {seconds:.0f} s, {len(built)} builds "
             f"({timings[-1]['build_seconds']:.0f} s), {timings[-1]['from_memory']} from memory"
         )
-        _write_rows(out / "timings.csv", timings)
-    _write_rows(
-        out / "transitions.csv",
-        [
-            {
-                "label": r.label,
-                "identity_sha1": r.identity_sha1,
-                "rows": r.rows,
-                "source": r.source,
-                "seconds": round(r.seconds, 2),
-                "cpu_seconds": round(r.cpu_seconds, 2),
-            }
-            for r in ctx.store.requests
-        ],
-    )
-    ctx.log(
-        f"paper: {len(jobs)} runs in {time.perf_counter() - t_all:.0f} s; timings in {out / 'timings.csv'}"
-    )
+        if len(jobs) == total:
+            _write_rows(out / "timings.csv", timings)
     return timings
+
+
+@dataclass(frozen=True)
+class _LaneSettings:
+    """What a lane's process needs to make its own context: ctx's store settings and trial starts."""
+
+    folder: Path | None
+    memory_bytes: int
+    threads: int
+    starts_top: int
+    name: str
+
+    def context(self) -> Context:
+        def lane_log(msg: str) -> None:
+            log(f"({self.name}) {msg}")
+
+        store = TransitionsStore(self.folder, self.memory_bytes, self.threads, log_fn=lane_log)
+        return Context(store=store, starts_top=self.starts_top, log=lane_log)
+
+
+def _lane(settings: _LaneSettings, out: Path, jobs: list[Job], quick: bool, index: list[int], total: int):
+    """One lane's jobs in a process of its own: (timing rows, transitions requests)."""
+    ctx = settings.context()
+    timings = _run_jobs(ctx, out, jobs, quick, {id(j): i for j, i in zip(jobs, index)}, total)
+    return timings, ctx.store.requests
+
+
+def _run_lanes(ctx: Context, out: Path, groups: list[list[Job]], quick: bool, index: dict, total: int):
+    """The groups at once, one spawned process each (a fork would copy OpenMP's thread pool, which
+    does not survive it): the timing rows in plan order and every lane's requests."""
+    # The lanes' OpenMP threads outnumber the cores: waiting threads sleep rather than spin, or a
+    # spinning thread takes the core a working one needs (a value iteration on a loaded machine ran
+    # 7x slower spinning, docs/benchmarks.md). Read once by OpenMP as each lane's process starts.
+    policy = os.environ.get("OMP_WAIT_POLICY")
+    os.environ["OMP_WAIT_POLICY"] = policy or "PASSIVE"
+    store = ctx.store
+    try:
+        with concurrent.futures.ProcessPoolExecutor(
+            max_workers=len(groups), mp_context=multiprocessing.get_context("spawn")
+        ) as pool:
+            futures = [
+                pool.submit(
+                    _lane,
+                    _LaneSettings(
+                        store.folder, store.memory_bytes, store.threads, ctx.starts_top, f"lane {k + 1}"
+                    ),
+                    out,
+                    group,
+                    quick,
+                    [index[id(j)] for j in group],
+                    total,
+                )
+                for k, group in enumerate(groups)
+            ]
+            results = [f.result() for f in futures]
+    finally:
+        if policy is None:
+            del os.environ["OMP_WAIT_POLICY"]
+    timings = sorted((t for r in results for t in r[0]), key=lambda t: t["job"])
+    return timings, [req for r in results for req in r[1]]
+
+
+def time_table(timings: list[dict]) -> str:
+    """The runs' timing rows summed per study (section), in the order they ran, and their total:
+    wall and CPU seconds, transitions built and the seconds their builds took, requests served from
+    memory or the cache, and the rest (solving, trials, figures)."""
+    keys = ("seconds", "cpu_seconds", "transitions_built", "build_seconds", "from_memory", "from_cache")
+    per: dict[str, dict] = {}
+    for t in timings:
+        row = per.setdefault(t["section"], dict.fromkeys(keys, 0))
+        for k in keys:
+            row[k] += t[k]
+    total = {k: sum(r[k] for r in per.values()) for k in keys}
+    body = [[name, *(_time_cell(r[k]) for k in keys)] for name, r in [*per.items(), ("total", total)]]
+    header = ["study", "wall s", "CPU s", "builds", "build s", "from memory", "from cache"]
+    return markdown_table(header, body)
+
+
+def _time_cell(v) -> str:
+    return f"{v:.1f}" if isinstance(v, float) else str(v)
 
 
 def _write_rows(path: Path, rows: list[dict]) -> None:

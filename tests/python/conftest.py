@@ -5,6 +5,14 @@ import pytest
 import cgopt
 
 
+def pytest_collection_modifyitems(config, items):
+    """Tests marked ``slow`` (several seconds each) run first. pytest-xdist's worksteal scheduler
+    hands each worker a contiguous block of the collected tests and lets an idle worker take the
+    unstarted end of another's block; a long test collected late would run alone at the end of the
+    run while the other core idles (longest-first scheduling)."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)  # a stable sort
+
+
 @pytest.fixture
 def paper_model():
     return cgopt.ModelParams()

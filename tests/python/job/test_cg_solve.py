@@ -130,6 +130,7 @@ def test_configuration_errors_name_the_problem_and_write_nothing(tmp_path, text,
     assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.slow
 def test_python_front_end_gives_the_same_run(tmp_path):
     cfg = tmp_path / "small.ini"
     cfg.write_text(SMALL.format(dir=tmp_path / "shell"))
@@ -205,6 +206,7 @@ def test_python_front_end_gives_the_same_run(tmp_path):
         assert_png_is_figure(png, fig, dpi=100)
 
 
+@pytest.mark.slow
 def test_scan_stage_brackets_the_largest_walking_scale(tmp_path):
     cfg = tmp_path / "scan.ini"
     cfg.write_text(
@@ -234,6 +236,7 @@ def plot_run_command():
     pytest.skip("cgopt-plot-run not installed (pip install -e .)")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("start", ["given", "best_node"])
 def test_plot_run_draws_the_trial_of_a_run_folder(tmp_path, start):
     cfg = tmp_path / "small.ini"
@@ -265,6 +268,8 @@ def test_plot_run_draws_the_trial_of_a_run_folder(tmp_path, start):
     trial = cgopt.run_folder.replay_trial(folder)
     np.testing.assert_allclose([s.outcome.start.x for s in trial.steps], folder.steps["x"], atol=1e-9, rtol=0)
     assert trial.time == pytest.approx(folder.summary["trial"]["time"], abs=1e-9)
-    # A configuration file names its run folder; a folder without a trial is refused.
-    assert subprocess.run([plot_run_command(), str(cfg)], capture_output=True).returncode == 0
+    # A configuration file names its run folder (checked once: it draws every figure again); a
+    # folder without a trial is refused.
+    if not gif:
+        assert subprocess.run([plot_run_command(), str(cfg)], capture_output=True).returncode == 0
     assert subprocess.run([plot_run_command(), str(tmp_path)], capture_output=True).returncode == 2

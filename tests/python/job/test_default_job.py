@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import cgopt
 
@@ -31,6 +32,7 @@ def test_the_default_configuration_is_the_rough_terrain_with_the_policy_from_its
     assert list(cfg.mesh.count) == [140, 15, 14, 14] and cfg.trial.duration == 60
 
 
+@pytest.mark.slow
 def test_the_default_configuration_walks_its_stated_duration_on_the_test_mesh(tmp_path):
     cfg = cgopt.load_config(DEFAULT)
     cfg.mesh = cgopt.MeshSpec(TEST_COUNTS, cfg.mesh.min, cfg.mesh.max)

@@ -39,6 +39,7 @@ def test_transitions_have_valid_rows(flat_problem):
         T.reward[0, 0] = 1.0  # the views are read-only
 
 
+@pytest.mark.slow
 def test_transitions_are_identical_for_one_and_two_threads(flat_problem):
     model, control, terrain, acts, T2 = flat_problem
     T1 = cgopt.build_transitions(model, control, terrain, SMALL, acts, threads=1)

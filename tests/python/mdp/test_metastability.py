@@ -157,6 +157,7 @@ def chain_and_walks(history_nodes, walks=1000):
     return predicted, runs[False], runs[True]
 
 
+@pytest.mark.slow
 def test_predicted_mfpt_matches_monte_carlo_on_fresh_terrain():
     # With the previous step's slope kept (history_nodes = 5) the chain is the walker's, up to the
     # mesh: its MFPT lies inside the Monte Carlo mean's 95 % interval (measured: 5.8 vs 5.8 +- 0.3).

@@ -35,6 +35,7 @@ def reference(tmp_path_factory):
     return run
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("ranks", [1, 2, 3])
 def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, tmp_path, ranks):
     cfg, run = job(tmp_path, f"r{ranks}")
@@ -76,6 +77,7 @@ def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, tmp_pat
         assert "rank 1" not in r.stderr
 
 
+@pytest.mark.slow
 def test_a_second_run_under_mpirun_reuses_the_cache(reference, tmp_path):
     cfg, run = job(tmp_path, "again")
     assert mpirun(2, cfg, "-j1", "--stage", "build", "-q").returncode == 0
@@ -85,6 +87,7 @@ def test_a_second_run_under_mpirun_reuses_the_cache(reference, tmp_path):
     assert (run / "steps.csv").read_bytes() == (reference / "steps.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
     cfg, run = job(tmp_path, "killed", x1=56)  # 14 336 nodes (896 chunks) per rank: the holds are mid-build
     partials = [run / f"transitions.trn.partial.{r}of2" for r in range(2)]
@@ -125,6 +128,7 @@ def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
     assert_same_transitions(run / "transitions.trn", ref / "transitions.trn")
 
 
+@pytest.mark.slow
 def test_a_rank_interrupted_alone_stops_every_rank_alike_and_the_run_resumes(tmp_path):
     cfg, run = job(tmp_path, "sigterm", x1=56)
     # Rank 1 alone holds, once its checkpoint has 2 records (cg_solve's test hold), and is sent

@@ -102,6 +102,7 @@ def test_the_petsc_solve_gives_the_in_process_values_and_policy(reference, launc
     assert summary["trial"]["steps"] == ref_summary["trial"]["steps"]
 
 
+@pytest.mark.slow
 def test_a_petsc_solve_over_two_ranks_after_their_own_build(reference, tmp_path):
     """Build and solve in one mpirun: each rank solves on the rows it built, which never leave it;
     the cache is their shards."""
@@ -121,6 +122,7 @@ def test_a_petsc_solve_over_two_ranks_after_their_own_build(reference, tmp_path)
     assert np.abs(value - ref_value).max() <= bound
 
 
+@pytest.mark.slow
 def test_a_sharded_cache_serves_another_number_of_ranks_and_one_process(reference, tmp_path):
     """The shards of a 3-rank build: read by 2 ranks (other node ranges, rows from two shards)
     and by one process (every row), without a rebuild."""
@@ -153,6 +155,7 @@ def test_the_solve_stage_alone_over_two_ranks_on_a_one_process_cache(reference):
     assert not list(run.glob("*.partial*"))  # no rank built
 
 
+@pytest.mark.slow
 def test_a_rank_interrupted_during_the_petsc_solve_stops_every_rank_alike(tmp_path):
     """SIGTERM to rank 1 alone: both ranks stop after the same greedy step, status 130, no policy."""
     _need_petsc()

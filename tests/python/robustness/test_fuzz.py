@@ -124,6 +124,7 @@ def parse_or_config_error(text):
     return c
 
 
+@pytest.mark.slow
 @fuzz
 @given(ini_texts())
 def test_the_config_parser_accepts_or_names_the_problem(text):

@@ -331,6 +331,7 @@ def cg_solve(*args):
     return subprocess.run([cg_solve_path(), *map(str, args)], capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow
 def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
     cfg, run = job(tmp_path, "killed", x1=56)  # 28 672 nodes, 1792 chunks: the hold is mid-build
     partial = run / "transitions.trn.partial"
@@ -384,6 +385,7 @@ def test_cg_solve_ctrl_c_mid_build_keeps_a_checkpoint_and_exits_130(tmp_path):
     assert json.loads((run / "summary.json").read_text())["transitions"]["resumed_nodes"] == saved
 
 
+@pytest.mark.slow
 def test_cg_solve_rebuilds_a_corrupted_cache(tmp_path):
     cfg, run = job(tmp_path, "cache")
     assert cg_solve(cfg, "--stage", "build", "-q").returncode == 0
@@ -400,6 +402,7 @@ def test_cg_solve_rebuilds_a_corrupted_cache(tmp_path):
         assert (run / "transitions.trn").read_bytes() == good
 
 
+@pytest.mark.slow
 def test_cg_solve_gives_identical_files_for_one_and_two_threads(tmp_path):
     outputs = {}
     for threads in (1, 2):

@@ -24,6 +24,7 @@ def bench_modules():
         sys.path.remove(str(BENCH))
 
 
+@pytest.mark.slow
 def test_quick_work_precision_points_are_consistent(bench_modules, tmp_path):
     work_precision, _ = bench_modules
     out = tmp_path / "wp.json"

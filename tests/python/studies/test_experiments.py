@@ -96,6 +96,7 @@ def test_one_step_planner_from_the_papers_28_deg_walks_flat_ground_only_with_a_t
         assert from_28.fell and from_28.successful_steps <= 3
 
 
+@pytest.mark.slow
 def test_barycentric_policy_lands_in_gaps_where_value_lookahead_does_not(gaps_pd_toe):
     s = gaps_pd_toe
     ws = np.flatnonzero(np.asarray(cgopt.walking_set(s.T, list(s.sol.policy))))
@@ -111,6 +112,7 @@ def test_barycentric_policy_lands_in_gaps_where_value_lookahead_does_not(gaps_pd
     assert look["landed_in_gap"] < bary["landed_in_gap"]
 
 
+@pytest.mark.slow
 def test_scan_bisection_brackets_the_largest_walking_scale():
     # A case known to walk at scale 0 and fall at 1 on this small mesh (the toe extended at vertical).
     ctx = ex.Context(model=ex.model_params("at_vertical"), starts_top=3)
@@ -255,14 +257,43 @@ def test_every_marked_table_of_results_md_has_a_renderer():
     assert {paper_tables.SECTION_OF[n] for n in names} <= set(paper.SECTIONS)
 
 
+def test_paper_lanes_keep_the_plan_order_and_never_split_a_toe_extension():
+    from cgopt_experiments import paper
+
+    lanes = paper.lanes_of(paper.PLAN, 2)
+    assert len(lanes) == 2 and sum(map(len, lanes)) == len(paper.PLAN)
+    for lane in lanes:  # one extension per lane (jobs that could share transitions stay together)
+        assert len({j.toe_extension for j in lane}) == 1
+        assert lane == [j for j in paper.PLAN if j in lane]
+    assert paper.lanes_of(paper.PLAN, 1) == [paper.PLAN]
+    assert paper.lanes_of(paper.PLAN, 5) == lanes  # no more lanes than extensions
+
+
+def test_paper_time_table_sums_each_study_and_the_whole():
+    from cgopt_experiments import paper
+
+    def row(section, seconds, built):
+        keys = {"seconds": seconds, "cpu_seconds": 2 * seconds, "build_seconds": 0.5 * seconds}
+        return {"section": section, **keys, "transitions_built": built, "from_memory": 1, "from_cache": 0}
+
+    table = paper.time_table([row("a", 1.0, 1), row("b", 4.0, 0), row("a", 2.0, 3)]).splitlines()
+    assert table[2:] == [
+        "| a | 3.0 | 6.0 | 4 | 1.5 | 2 | 0 |",
+        "| b | 4.0 | 8.0 | 0 | 2.0 | 1 | 0 |",
+        "| total | 7.0 | 14.0 | 4 | 3.5 | 3 | 0 |",
+    ]
+
+
+@pytest.mark.slow
 def test_paper_quick_subset_writes_the_same_tables_twice(tmp_path):
-    # The paper command on a cheap subset, run twice from scratch: byte-identical tables and
-    # docs/results.md (which keeps its prose: only the marked tables change).
+    # The paper command on a cheap subset, run twice from scratch, its jobs one after the other and
+    # in two lanes at once: byte-identical tables and docs/results.md (which keeps its prose: only
+    # the marked tables change).
     from cgopt_experiments import cli
 
     page = (Path(__file__).resolve().parents[3] / "docs" / "results.md").read_text()
     written = {}
-    for name in ("a", "b"):
+    for name, lanes in (("a", "1"), ("b", "2")):
         docs = tmp_path / name / "docs"
         docs.mkdir(parents=True)
         (docs / "results.md").write_text(page)
@@ -277,6 +308,8 @@ def test_paper_quick_subset_writes_the_same_tables_twice(tmp_path):
                     str(tmp_path / name / "runs"),
                     "--docs",
                     str(docs),
+                    "--lanes",
+                    lanes,
                 ]
             )
             == 0
