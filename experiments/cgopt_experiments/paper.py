@@ -30,6 +30,7 @@ import csv
 import multiprocessing
 import os
 import shutil
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -190,7 +191,7 @@ def run_plan(ctx: Context, out: Path, jobs: list[Job], quick: bool = False, lane
     index = {id(job): i for i, job in enumerate(jobs)}
     groups = lanes_of(jobs, lanes)
     if len(groups) == 1:
-        timings = _run_jobs(ctx, out, jobs, quick, index, len(jobs))
+        timings = _run_jobs(ctx, out, jobs, quick, index, len(jobs), out / "timings.csv")
         requests = ctx.store.requests
     else:
         timings, requests = _run_lanes(ctx, out, groups, quick, index, len(jobs))
@@ -217,9 +218,11 @@ def run_plan(ctx: Context, out: Path, jobs: list[Job], quick: bool = False, lane
     return timings
 
 
-def _run_jobs(ctx: Context, out: Path, jobs: list[Job], quick: bool, index: dict, total: int) -> list[dict]:
-    """Run the jobs one after the other with ctx's store: their timing rows. Each row is also
-    written to <out>/timings.csv as it finishes when these are all the plan's jobs."""
+def _run_jobs(
+    ctx: Context, out: Path, jobs: list[Job], quick: bool, index: dict, total: int, progress: Path
+) -> list[dict]:
+    """Run the jobs one after the other with ctx's store: their timing rows, also written to
+    `progress` as each job finishes (so that a run stopped half-way says where its time went)."""
     timings = []
     for job in jobs:
         i = index[id(job)]
@@ -251,8 +254,7 @@ def _run_jobs(ctx: Context, out: Path, jobs: list[Job], quick: bool, index: dict
             f"paper {job.section} {job.variant}: {seconds:.0f} s, {len(built)} builds "
             f"({timings[-1]['build_seconds']:.0f} s), {timings[-1]['from_memory']} from memory"
         )
-        if len(jobs) == total:
-            _write_rows(out / "timings.csv", timings)
+        _write_rows(progress, timings)
     return timings
 
 
@@ -274,11 +276,36 @@ class _LaneSettings:
         return Context(store=store, starts_top=self.starts_top, log=lane_log)
 
 
-def _lane(settings: _LaneSettings, out: Path, jobs: list[Job], quick: bool, index: list[int], total: int):
+def _lane(
+    settings: _LaneSettings,
+    out: Path,
+    jobs: list[Job],
+    quick: bool,
+    index: list[int],
+    total: int,
+    progress: Path,
+):
     """One lane's jobs in a process of its own: (timing rows, transitions requests)."""
     ctx = settings.context()
-    timings = _run_jobs(ctx, out, jobs, quick, {id(j): i for j, i in zip(jobs, index)}, total)
+    timings = _run_jobs(ctx, out, jobs, quick, {id(j): i for j, i in zip(jobs, index)}, total, progress)
     return timings, ctx.store.requests
+
+
+def _lane_timings(out: Path, k: int) -> Path:
+    """Where lane k writes its timing rows while the run goes on."""
+    return out / f"timings.lane{k + 1}.csv"
+
+
+def _exit_with_parent(parent: int) -> None:
+    """In a lane's process: exit when the command that started it is gone (killed, say), instead of
+    running its jobs on with nobody to collect them."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
 
 
 def _run_lanes(ctx: Context, out: Path, groups: list[list[Job]], quick: bool, index: dict, total: int):
@@ -292,7 +319,10 @@ def _run_lanes(ctx: Context, out: Path, groups: list[list[Job]], quick: bool, in
     store = ctx.store
     try:
         with concurrent.futures.ProcessPoolExecutor(
-            max_workers=len(groups), mp_context=multiprocessing.get_context("spawn")
+            max_workers=len(groups),
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_exit_with_parent,
+            initargs=(os.getpid(),),
         ) as pool:
             futures = [
                 pool.submit(
@@ -305,6 +335,7 @@ def _run_lanes(ctx: Context, out: Path, groups: list[list[Job]], quick: bool, in
                     quick,
                     [index[id(j)] for j in group],
                     total,
+                    _lane_timings(out, k),
                 )
                 for k, group in enumerate(groups)
             ]
@@ -312,6 +343,8 @@ def _run_lanes(ctx: Context, out: Path, groups: list[list[Job]], quick: bool, in
     finally:
         if policy is None:
             del os.environ["OMP_WAIT_POLICY"]
+    for k in range(len(groups)):  # merged into <out>/timings.csv by the caller
+        _lane_timings(out, k).unlink(missing_ok=True)
     timings = sorted((t for r in results for t in r[0]), key=lambda t: t["job"])
     return timings, [req for r in results for req in r[1]]
 

@@ -284,6 +284,47 @@ def test_paper_time_table_sums_each_study_and_the_whole():
     ]
 
 
+def _spawned_children(pid: int) -> list[int]:
+    """The multiprocessing workers among a process's children (from /proc)."""
+    kids = []
+    for task in Path(f"/proc/{pid}/task").glob("*/children"):
+        kids += [int(k) for k in task.read_text().split()]
+    return [k for k in kids if b"spawn_main" in Path(f"/proc/{k}/cmdline").read_bytes()]
+
+
+def _running(pid: int) -> bool:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    return "\nState:\tZ" not in status  # a zombie has ended
+
+
+def test_paper_lanes_end_when_the_command_is_killed(tmp_path):
+    import signal
+    import sys
+    import time
+
+    out = tmp_path / "runs"
+    cmd = [sys.executable, "-m", "cgopt_experiments.cli", "paper", "--quick", "--only", "gaits", "airborne"]
+    proc = subprocess.Popen(
+        [*cmd, "--out", str(out), "--docs", str(tmp_path / "docs"), "--lanes", "2"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    deadline = time.time() + 60
+    while len(lanes := _spawned_children(proc.pid)) < 2 and time.time() < deadline:
+        time.sleep(0.05)
+    assert len(lanes) == 2, "the two lanes did not start"
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=30)
+    deadline = time.time() + 20
+    while any(map(_running, lanes)) and time.time() < deadline:
+        time.sleep(0.1)
+    assert not any(map(_running, lanes)), "a lane ran on after the command was killed"
+    assert not (out / "timings.csv").exists()  # killed before the end: no timing rows merged
+
+
 @pytest.mark.slow
 def test_paper_quick_subset_writes_the_same_tables_twice(tmp_path):
     # The paper command on a cheap subset, run twice from scratch, its jobs one after the other and
