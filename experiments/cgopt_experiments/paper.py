@@ -339,6 +339,12 @@ def _run_lanes(ctx: Context, out: Path, groups: list[list[Job]], quick: bool, in
                 )
                 for k, group in enumerate(groups)
             ]
+            concurrent.futures.wait(futures, return_when=concurrent.futures.FIRST_EXCEPTION)
+            failed = [f.exception() for f in futures if f.done() and f.exception() is not None]
+            if failed:  # stop the other lane now rather than when it is done
+                for p in multiprocessing.active_children():
+                    p.terminate()
+                raise failed[0]
             results = [f.result() for f in futures]
     finally:
         if policy is None:
