@@ -10,7 +10,8 @@
     cgopt-experiments gaits          [--quick] [--out DIR]   (flat-ground period-one gaits)
     cgopt-experiments airborne       [--quick] [--out DIR]   (mesh states a toe-off lifts)
     cgopt-experiments ledger         [--quick] [--out DIR] [--mesh ...] [--one-step-scales ...]
-    cgopt-experiments forensics      [--quick] [--out DIR]   (the paper's gait observations per model variant)
+    cgopt-experiments forensics      [--quick] [--out DIR] [--mesh 35x15x14x14] [--check-mesh 70x15x14x14 ...]
+                                     [--variants NAME ...]   (the paper's observations per model variant)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
     cgopt-experiments all            [--quick] [--out DIR]
@@ -23,7 +24,7 @@ the figures of docs/figures/ and the tables between the `<!-- cgopt-experiments:
 of docs/results.md from the results (--docs, default docs; with --quick, <out>/docs). Transitions
 are shared between the studies in memory (--memory-gb), and kept in --cache DIR if given.
 
-A single study defaults to a 70x15x14x14 mesh (the scan to 35x15x14x14; flat ground always uses 4
+A single study defaults to a 70x15x14x14 mesh (the scan and forensics to 35x15x14x14; flat ground always uses 4
 X1m nodes) and writes <out>/<study>/results.csv, results.md and figures; transitions are cached in
 <out>/cache/ (cg_solve's cache semantics, cgopt_experiments/solving.py), so a rerun only re-solves
 and re-simulates. --quick runs a small-mesh smoke version.
@@ -91,6 +92,20 @@ def parser() -> argparse.ArgumentParser:
         help="strategies: only these strategies (default: all of STRATEGY_CASES)",
     )
     ap.add_argument(
+        "--variants",
+        nargs="*",
+        default=None,
+        metavar="NAME",
+        help="forensics: only these variants (forensics.VARIANTS and PAIRS; default: all)",
+    )
+    ap.add_argument(
+        "--check-mesh",
+        type=_mesh,
+        nargs="*",
+        default=None,
+        help="forensics: finer meshes for the default model's (iv)-(viii) (default 70x15x14x14; the option alone: no check)",
+    )
+    ap.add_argument(
         "--one-step-scales",
         type=float,
         nargs="*",
@@ -147,6 +162,8 @@ def study_options(name: str, args) -> dict:
         return {"mesh": args.mesh, "starts": args.starts}
     if name == "rough_limits":
         return {"mesh": args.mesh, "scales": args.rough_scales}
+    if name == "forensics":
+        return {"mesh": args.mesh, "variants": args.variants, "check_meshes": args.check_mesh}
     if name == "scan":
         return {
             "mesh": args.mesh,

@@ -14,21 +14,27 @@ Observations (the paper's claims, the criteria fixed before any run; nothing is 
         nominal set point, 28 deg (the paper does not give Fig. 3's). Both are period-one gaits.
         Beside the verdict, iii_holds_at_alpha_deg lists the set points of 10..40 deg (step 2) at
         which the same criterion holds: context, not a verdict.
-The variants run one at a time, then a few pairs. Verdicts are computed here from the rows.
+  (iv)-(viii) need value iteration: forensics_policies.py states them and their criteria.
+The variants run one at a time, then a few pairs. Verdicts are computed here from the rows. The
+value-iteration observations use POLICY_MESH; the default model's are run again on CHECK_MESHES and
+compared (mesh_check/), which is what shows that the coarse mesh leaves its verdicts unchanged.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 import cgopt
 
+from . import forensics_policies as policies
 from .gaits import TIGHT, bumps_trial, flat_gait
 from .solving import Context
-from .tables import write_table
+from .tables import markdown_table, write_table
+from .vocabulary import mesh_name
 
 #: The variants: name -> (ModelParams fields, ControlParams fields) beyond the context's model.
 VARIANTS = {
@@ -51,6 +57,15 @@ PAIRS = {
     ),
     "uniform_rod + before_next_strike": ({"legs": "uniform_rod", "toe_off_timing": "before_next_strike"}, {}),
 }
+
+#: The mesh of (iv)-(viii) for every variant: the coarsest tried whose verdicts for the default
+#: model equal those on CHECK_MESHES (docs/forensics.md); X1m nodes 20 cm apart, the rest the paper's.
+POLICY_MESH = (35, 15, 14, 14)
+#: The finer meshes on which the default model's (iv)-(viii) are run again (70: X1m 10 cm apart).
+CHECK_MESHES = ((70, 15, 14, 14),)
+#: --quick: a smoke mesh, and one finer one to check it against.
+QUICK_POLICY_MESH = (12, 6, 6, 6)
+QUICK_CHECK_MESHES = ((16, 6, 6, 6),)
 
 NOMINAL_ALPHA = math.radians(28.0)
 #: Set points [deg] of the PD walker swept for (iii)'s context column (not the verdict).
@@ -168,44 +183,106 @@ def _fig3_holds(passive_fp, pd_fp, peak_ratio: float, speed_gain_pct: float) -> 
     return bool(passive_fp.stable and pd_fp.stable and peak_ratio > 2.0 and abs(speed_gain_pct - 9.0) <= 4.5)
 
 
+#: The verdict table's columns: (row key, header), (i)-(viii).
+VERDICT_COLUMNS = (
+    ("i_pass", "(i) 28 deg gait"),
+    ("ii_pass", "(ii) fragile toe-off cycle"),
+    ("iii_pass", "(iii) Fig. 3 on 4 deg"),
+    ("iv_pass", "(iv) PD, flat gaps"),
+    ("v_pass", "(v) PD, piecewise gaps"),
+    ("vi_pass", "(vi) PD + toe-off, rough"),
+    ("vii_pass", "(vii) one-step, rough"),
+    ("viii_pass", "(viii) statistics"),
+)
+
+
+def _word(passed) -> str:
+    return "pass" if passed else "fail"
+
+
 def verdict_table(rows: list[dict]) -> str:
-    """The variant x observation table of pass/fail, from the rows."""
-    lines = [
-        "| variant | (i) 28 deg gait | (ii) fragile toe-off cycle | (iii) Fig. 3 on 4 deg |",
-        "|---|---|---|---|",
-    ]
-    for r in rows:
-        lines.append(
-            f"| {r['variant']} | {'pass' if r['i_pass'] else 'fail'} | {'pass' if r['ii_pass'] else 'fail'} | "
-            f"{'pass' if r['iii_pass'] else 'fail'} |"
-        )
-    return "\n".join(lines)
+    """The variant x observation table of pass/fail, from the rows (the columns they have)."""
+    columns = [(k, h) for k, h in VERDICT_COLUMNS if any(k in r for r in rows)]
+    body = [[r["variant"]] + [_word(r[k]) if k in r else "" for k, _ in columns] for r in rows]
+    return markdown_table(["variant"] + [h for _, h in columns], body)
 
 
-def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
-    """Every variant alone, then the pairs (quick: the variants alone, 4 places on the bumps)."""
+def observe_variant(ctx: Context, model_fields: dict, control_fields: dict, counts, duration: float, n_places: int) -> dict:
+    """Every observation, (i)-(viii), of one variant: its measurements and verdicts."""
+    model = _model(ctx, model_fields)
+    row = {}
+    row.update(observe_gait_28(model, control_fields))
+    row.update(observe_toe_only(model, control_fields, n_places))
+    row.update(observe_fig3(model, control_fields))
+    row.update(policies.observe(replace(ctx, model=model), control_fields, counts, duration, n_places))
+    row.update(policies.verdicts(row))
+    return row
+
+
+def mesh_check(
+    ctx: Context, model_fields: dict, control_fields: dict, coarse_row: dict, meshes, duration: float, n_places: int
+) -> list[dict]:
+    """(iv)-(viii) of one variant on finer meshes after its row on the sweep's mesh: one row per mesh
+    (its verdicts, whether each equals the sweep mesh's, its measurements)."""
+    vctx = replace(ctx, model=_model(ctx, model_fields))
+    finer = []
+    for counts in meshes:
+        r = policies.observe(vctx, control_fields, counts, duration, n_places)
+        r.update(policies.verdicts(r))
+        finer.append(r)
+    keys = list(finer[0]) if finer else []
+    rows = []
+    for r in [{k: coarse_row[k] for k in keys}] + finer:
+        verdicts = {k: r[k] for k in keys if k.endswith("_pass")}
+        unchanged = all(v == coarse_row[k] for k, v in verdicts.items())
+        rows.append({"mesh": r["policy_mesh"], **verdicts, "unchanged": unchanged, **r})
+        ctx.log(f"forensics mesh check {r['policy_mesh']}: verdicts unchanged {unchanged}")
+    return rows
+
+
+def run(ctx: Context, out: Path, quick: bool = False, mesh=None, variants=None, check_meshes=None) -> list[dict]:
+    """Every variant alone, then the pairs, through (i)-(viii) on `mesh` (POLICY_MESH), then the default
+    model's (iv)-(viii) on `check_meshes` (CHECK_MESHES). variants: only these (names of VARIANTS or
+    PAIRS). quick: the variants alone, QUICK_POLICY_MESH and QUICK_CHECK_MESHES, 20 s trials, 4 places."""
     out = Path(out) / "forensics"
     out.mkdir(parents=True, exist_ok=True)
-    variants = dict(VARIANTS) if quick else {**VARIANTS, **PAIRS}
+    known = {**VARIANTS, **PAIRS}
+    unknown = [v for v in (variants or []) if v not in known]
+    if unknown:
+        raise ValueError(f"unknown forensics variant(s) {unknown}; known: {', '.join(known)}")
+    selected = {v: known[v] for v in variants} if variants else (dict(VARIANTS) if quick else known)
+    counts = tuple(mesh or (QUICK_POLICY_MESH if quick else POLICY_MESH))
+    checks = [tuple(c) for c in (check_meshes if check_meshes is not None else (QUICK_CHECK_MESHES if quick else CHECK_MESHES))]
+    duration = 20.0 if quick else policies.PAPER_DURATION
+    n_places = 4 if quick else 14
     rows = []
-    for name, (model_fields, control_fields) in variants.items():
-        model = _model(ctx, model_fields)
+    for name, (model_fields, control_fields) in selected.items():
         row = {"variant": name}
-        row.update(observe_gait_28(model, control_fields))
-        row.update(observe_toe_only(model, control_fields, 4 if quick else 14))
-        row.update(observe_fig3(model, control_fields))
+        row.update(observe_variant(ctx, model_fields, control_fields, counts, duration, n_places))
         rows.append(row)
-        ctx.log(
-            f"forensics {name}: (i) {row['i_pass']} |lambda| {row['i_max_abs_lambda']:.3g}; (ii) {row['ii_pass']}; "
-            f"(iii) {row['iii_pass']} peak ratio {row.get('iii_peak_ratio', math.nan):.3g}, "
-            f"speed {row.get('iii_speed_gain_pct', math.nan):+.3g} %"
+        ctx.log(f"forensics {name}: " + ", ".join(f"{h.split(')')[0]}) {_word(row[k])}" for k, h in VERDICT_COLUMNS))
+        _write(out, rows, ctx)
+    default = next(iter(VARIANTS))
+    if checks and default in selected:
+        model_fields, control_fields = selected[default]
+        coarse = next(r for r in rows if r["variant"] == default)
+        check_rows = mesh_check(ctx, model_fields, control_fields, coarse, checks, duration, n_places)
+        write_table(
+            out / "mesh_check",
+            check_rows,
+            f"Forensics: the default model's (iv)-(viii) on {mesh_name(counts)} and finer meshes",
+            "unchanged: every verdict equals the first row's (the sweep's mesh).",
+            ctx.conventions,
         )
+    return rows
+
+
+def _write(out: Path, rows: list[dict], ctx: Context) -> None:
     write_table(
         out,
         rows,
-        "Forensics: the paper's cheap observations under each model variant",
-        "Observations " + __doc__.split("Observations", 1)[1].strip(),
+        "Forensics: the paper's observations under each model variant",
+        "Observations " + __doc__.split("Observations", 1)[1].strip() + "\n\n" + policies.__doc__.strip(),
         ctx.conventions,
     )
     (out / "verdicts.md").write_text(verdict_table(rows) + "\n")
-    return rows

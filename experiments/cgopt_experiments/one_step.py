@@ -22,15 +22,18 @@ from .vocabulary import DEFAULT_MESH, QUICK_MESH, mesh_name, strategy, terrain_o
 DEFAULT_SCALES = (1.0, 0.25, 0.1)
 
 
-def flat_cycle_coords(model, nominal_deg: float = 30.0, steps: int = 30):
+def flat_cycle_coords(model, nominal_deg: float = 30.0, steps: int = 30, control=None):
     """(X2m, X3m, X4m) of the flat-ground PD + toe-off gait the one-step planner settles into
-    (30 deg: this model's gait, docs/model.md), after `steps` steps from the default start."""
-    control = cgopt.ControlParams()
+    (30 deg: this model's gait, docs/model.md), after `steps` steps from the default start.
+    control: the PD law (default cgopt.ControlParams()). Raises RuntimeError if the planner falls."""
+    control = control if control is not None else cgopt.ControlParams()
     flat = cgopt.Terrain.flat(7.0)
     sim = cgopt.StepSimulator(model, control, flat)
     s0 = cgopt.WalkerState.from_mesh(model, flat, 0.0, -0.4916, -1.0293, 0.6516)
     planner = cgopt.one_step_planner(sim, cgopt.paper_one_step_sequence(nominal_deg, 15, 1), 2.0)
     tr = cgopt.run_trial(sim, s0, planner, cgopt.TrialParams(duration=1e9, max_steps=steps))
+    if tr.fell:
+        raise RuntimeError(f"the one-step planner from {nominal_deg:g} deg fell on flat ground after {len(tr.steps)} steps")
     c = tr.steps[-1].outcome.next.to_mesh(model, flat)
     return c.x2, c.dtheta1, c.dtheta2
 
