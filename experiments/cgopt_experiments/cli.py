@@ -10,8 +10,9 @@
     cgopt-experiments gaits          [--quick] [--out DIR]   (flat-ground period-one gaits)
     cgopt-experiments airborne       [--quick] [--out DIR]   (mesh states a toe-off lifts)
     cgopt-experiments ledger         [--quick] [--out DIR] [--mesh ...] [--one-step-scales ...]
-    cgopt-experiments forensics      [--quick] [--out DIR] [--mesh 35x15x14x14] [--check-mesh 70x15x14x14 ...]
-                                     [--variants NAME ...]   (the paper's observations per model variant)
+    cgopt-experiments forensics      [--quick] [--out DIR] [--mesh 35x10x10x10] [--check-mesh 35x15x14x14 ...]
+                                     [--variants NAME ...] [--check-variants NAME ...]
+                                     (the paper's observations per model variant, docs/forensics.md)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
     cgopt-experiments all            [--quick] [--out DIR]
@@ -24,10 +25,10 @@ the figures of docs/figures/ and the tables between the `<!-- cgopt-experiments:
 of docs/results.md from the results (--docs, default docs; with --quick, <out>/docs). Transitions
 are shared between the studies in memory (--memory-gb), and kept in --cache DIR if given.
 
-A single study defaults to a 70x15x14x14 mesh (the scan and forensics to 35x15x14x14; flat ground always uses 4
-X1m nodes) and writes <out>/<study>/results.csv, results.md and figures; transitions are cached in
-<out>/cache/ (cg_solve's cache semantics, cgopt_experiments/solving.py), so a rerun only re-solves
-and re-simulates. --quick runs a small-mesh smoke version.
+A single study defaults to a 70x15x14x14 mesh (the scan to 35x15x14x14, forensics to 35x10x10x10;
+flat ground always uses 4 X1m nodes) and writes <out>/<study>/results.csv, results.md and figures;
+transitions are cached in <out>/cache/ (cg_solve's cache semantics, cgopt_experiments/solving.py),
+so a rerun only re-solves and re-simulates. --quick runs a small-mesh smoke version.
 """
 
 from __future__ import annotations
@@ -99,11 +100,18 @@ def parser() -> argparse.ArgumentParser:
         help="forensics: only these variants (forensics.VARIANTS and PAIRS; default: all)",
     )
     ap.add_argument(
+        "--check-variants",
+        nargs="*",
+        default=None,
+        metavar="NAME",
+        help="forensics: the variants whose (iv)-(viii) --check-mesh repeats (default: the paper's model)",
+    )
+    ap.add_argument(
         "--check-mesh",
         type=_mesh,
         nargs="*",
         default=None,
-        help="forensics: finer meshes for the default model's (iv)-(viii) (default 70x15x14x14; the option alone: no check)",
+        help="forensics: finer meshes for (iv)-(viii) (default 35x15x14x14 70x15x14x14; the option alone: none)",
     )
     ap.add_argument(
         "--one-step-scales",
@@ -163,7 +171,12 @@ def study_options(name: str, args) -> dict:
     if name == "rough_limits":
         return {"mesh": args.mesh, "scales": args.rough_scales}
     if name == "forensics":
-        return {"mesh": args.mesh, "variants": args.variants, "check_meshes": args.check_mesh}
+        return {
+            "mesh": args.mesh,
+            "variants": args.variants,
+            "check_meshes": args.check_mesh,
+            "check_variants": args.check_variants,
+        }
     if name == "scan":
         return {
             "mesh": args.mesh,

@@ -23,6 +23,7 @@ compared (mesh_check/), which is what shows that the coarse mesh leaves its verd
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -58,11 +59,12 @@ PAIRS = {
     "uniform_rod + before_next_strike": ({"legs": "uniform_rod", "toe_off_timing": "before_next_strike"}, {}),
 }
 
-#: The mesh of (iv)-(viii) for every variant: the coarsest tried whose verdicts for the default
-#: model equal those on CHECK_MESHES (docs/forensics.md); X1m nodes 20 cm apart, the rest the paper's.
-POLICY_MESH = (35, 15, 14, 14)
-#: The finer meshes on which the default model's (iv)-(viii) are run again (70: X1m 10 cm apart).
-CHECK_MESHES = ((70, 15, 14, 14),)
+#: The mesh of (iv)-(viii) for every variant (X1m nodes 20 cm apart, X2m 7.8 cm, 10 velocities
+#: each): the coarsest tried; docs/forensics.md compares its verdicts with CHECK_MESHES'.
+POLICY_MESH = (35, 10, 10, 10)
+#: The finer meshes on which the checked variants' (iv)-(viii) run again: the paper's X2m-X4m
+#: counts with X1m nodes 20 and 10 cm apart.
+CHECK_MESHES = ((35, 15, 14, 14), (70, 15, 14, 14))
 #: --quick: a smoke mesh, and one finer one to check it against.
 QUICK_POLICY_MESH = (12, 6, 6, 6)
 QUICK_CHECK_MESHES = ((16, 6, 6, 6),)
@@ -240,40 +242,55 @@ def mesh_check(
     return rows
 
 
-def run(ctx: Context, out: Path, quick: bool = False, mesh=None, variants=None, check_meshes=None) -> list[dict]:
-    """Every variant alone, then the pairs, through (i)-(viii) on `mesh` (POLICY_MESH), then the default
-    model's (iv)-(viii) on `check_meshes` (CHECK_MESHES). variants: only these (names of VARIANTS or
-    PAIRS). quick: the variants alone, QUICK_POLICY_MESH and QUICK_CHECK_MESHES, 20 s trials, 4 places."""
+def run(
+    ctx: Context,
+    out: Path,
+    quick: bool = False,
+    mesh=None,
+    variants=None,
+    check_meshes=None,
+    check_variants=None,
+) -> list[dict]:
+    """Every variant alone, then the pairs, through (i)-(viii) with (iv)-(viii) on `mesh`
+    (POLICY_MESH); right after each of `check_variants` (default: the paper's model), its
+    (iv)-(viii) again on `check_meshes` (CHECK_MESHES), into mesh_check/. variants: only these
+    (names of VARIANTS or PAIRS). quick: the variants alone, QUICK_POLICY_MESH checked on
+    QUICK_CHECK_MESHES, 20 s trials, 4 places."""
     out = Path(out) / "forensics"
     out.mkdir(parents=True, exist_ok=True)
     known = {**VARIANTS, **PAIRS}
-    unknown = [v for v in (variants or []) if v not in known]
+    unknown = [v for v in list(variants or []) + list(check_variants or []) if v not in known]
     if unknown:
         raise ValueError(f"unknown forensics variant(s) {unknown}; known: {', '.join(known)}")
     selected = {v: known[v] for v in variants} if variants else (dict(VARIANTS) if quick else known)
     counts = tuple(mesh or (QUICK_POLICY_MESH if quick else POLICY_MESH))
-    checks = [tuple(c) for c in (check_meshes if check_meshes is not None else (QUICK_CHECK_MESHES if quick else CHECK_MESHES))]
+    if check_meshes is None:
+        check_meshes = QUICK_CHECK_MESHES if quick else CHECK_MESHES
+    checked = set(check_variants) if check_variants else {next(iter(VARIANTS))}
     duration = 20.0 if quick else policies.PAPER_DURATION
     n_places = 4 if quick else 14
-    rows = []
+    rows, check_rows = [], []
     for name, (model_fields, control_fields) in selected.items():
+        t0, c0 = time.perf_counter(), time.process_time()
         row = {"variant": name}
         row.update(observe_variant(ctx, model_fields, control_fields, counts, duration, n_places))
         rows.append(row)
-        ctx.log(f"forensics {name}: " + ", ".join(f"{h.split(')')[0]}) {_word(row[k])}" for k, h in VERDICT_COLUMNS))
-        _write(out, rows, ctx)
-    default = next(iter(VARIANTS))
-    if checks and default in selected:
-        model_fields, control_fields = selected[default]
-        coarse = next(r for r in rows if r["variant"] == default)
-        check_rows = mesh_check(ctx, model_fields, control_fields, coarse, checks, duration, n_places)
-        write_table(
-            out / "mesh_check",
-            check_rows,
-            f"Forensics: the default model's (iv)-(viii) on {mesh_name(counts)} and finer meshes",
-            "unchanged: every verdict equals the first row's (the sweep's mesh).",
-            ctx.conventions,
+        verdicts = ", ".join(f"{h.split(' ')[0]} {_word(row[k])}" for k, h in VERDICT_COLUMNS)
+        ctx.log(
+            f"forensics {name}: {verdicts} ({time.perf_counter() - t0:.0f} s wall, "
+            f"{time.process_time() - c0:.0f} s CPU)"
         )
+        _write(out, rows, ctx)
+        if check_meshes and name in checked:
+            checks = mesh_check(ctx, model_fields, control_fields, row, check_meshes, duration, n_places)
+            check_rows += [{"variant": name, **r} for r in checks]
+            write_table(
+                out / "mesh_check",
+                check_rows,
+                "Forensics: (iv)-(viii) on the sweep's mesh and on finer meshes",
+                "unchanged: every verdict equals the variant's on the sweep's mesh (its first row).",
+                ctx.conventions,
+            )
     return rows
 
 

@@ -300,23 +300,3 @@ def test_paper_quick_subset_writes_the_same_tables_twice(tmp_path):
 
     assert prose(new_page) == prose(page)
     assert new_page != page  # the subset's tables were rewritten
-
-
-def test_forensics_measures_each_observation_and_tabulates_the_verdicts_from_its_rows():
-    from cgopt_experiments import forensics
-
-    # (i) under the paper's reading: the 28 deg PD + 2 kg m/s gait exists and is stable (docs/model.md).
-    row = forensics.observe_gait_28(cgopt.ModelParams(), {})
-    assert row["i_exists"] and row["i_pass"] and row["i_max_abs_lambda"] < 1.0
-    assert 0.3 < row["i_step_m"] < 0.6
-    # A variant's model carries its option, the context's contact conventions kept.
-    ctx = ex.Context(model=cgopt.ModelParams(toe_extension="at_vertical"))
-    m = forensics._model(ctx, {"legs": "uniform_rod"})
-    assert (m.legs, m.toe_extension) == ("uniform_rod", "at_vertical")
-    assert forensics._control({"torque_window": "from_strike"}, passive=True).hip_torque_enabled is False
-    rows = [
-        {"variant": "a", "i_pass": True, "ii_pass": False, "iii_pass": True},
-        {"variant": "b", "i_pass": False, "ii_pass": False, "iii_pass": False},
-    ]
-    table = forensics.verdict_table(rows)
-    assert "| a | pass | fail | pass |" in table and "| b | fail | fail | fail |" in table

@@ -1,0 +1,72 @@
+"""The forensics study (issue 30, docs/forensics.md): its observations, criteria and verdicts."""
+
+import csv
+
+import cgopt
+import cgopt_experiments as ex
+from cgopt_experiments import forensics
+from cgopt_experiments import forensics_policies as policies
+
+
+def test_forensics_measures_each_observation_and_tabulates_the_verdicts_from_its_rows():
+    # (i) under the paper's reading: the 28 deg PD + 2 kg m/s gait exists and is stable (docs/model.md).
+    row = forensics.observe_gait_28(cgopt.ModelParams(), {})
+    assert row["i_exists"] and row["i_pass"] and row["i_max_abs_lambda"] < 1.0
+    assert 0.3 < row["i_step_m"] < 0.6
+    # A variant's model carries its option, the context's contact conventions kept.
+    ctx = ex.Context(model=cgopt.ModelParams(toe_extension="at_vertical"))
+    m = forensics._model(ctx, {"legs": "uniform_rod"})
+    assert (m.legs, m.toe_extension) == ("uniform_rod", "at_vertical")
+    assert forensics._control({"torque_window": "from_strike"}, passive=True).hip_torque_enabled is False
+    rows = [
+        {"variant": "a", "i_pass": True, "ii_pass": False, "iii_pass": True},
+        {"variant": "b", "i_pass": False, "ii_pass": False, "iii_pass": False},
+    ]
+    table = forensics.verdict_table(rows)
+    assert "| a | pass | fail | pass |" in table and "| b | fail | fail | fail |" in table
+
+
+def _walks(prefix: str, bary: float, look: float, duration: float = 60.0) -> dict:
+    return {
+        f"{prefix}_barycentric_time_s": bary,
+        f"{prefix}_barycentric_failure": "none" if bary >= duration else "fell_backward",
+        f"{prefix}_lookahead_time_s": look,
+        f"{prefix}_lookahead_failure": "none" if look >= duration else "fell_backward",
+    }
+
+
+def _policy_row(**changes) -> dict:
+    """A row of (iv)-(viii) measurements that passes every criterion, with some changed."""
+    row = {"trial_s": 60.0, **_walks("iv", 60.2, 3.0), **_walks("v", 2.0, 60.1), **_walks("vi", 60.3, 60.1)}
+    row.update(vii_walked_full=1, viii_optimal_height_sd_cm=3.3 * 1.24, viii_optimal_alpha_sd_deg=5.9 * 0.76)
+    row.update(viii_one_step_height_sd_cm=5.0, viii_one_step_alpha_sd_deg=8.8)
+    row.update(viii_downhill_min_step_cm=32.9, viii_downhill_max_step_cm=58.1)
+    row.update(changes)
+    return row
+
+
+def test_forensics_policy_verdicts_follow_the_criteria_of_the_docstring():
+    assert all(policies.verdicts(_policy_row()).values())
+    assert not policies.verdicts(_policy_row(**_walks("iv", 59.9, 12.0)))["iv_pass"]
+    assert not policies.verdicts(_policy_row(vii_walked_full=0))["vii_pass"]
+    v = policies.verdicts(_policy_row(viii_optimal_height_sd_cm=3.3 * 1.26))
+    assert not v["viii_optimal_pass"] and not v["viii_pass"] and v["viii_one_step_pass"]
+    assert not policies.verdicts(_policy_row(viii_one_step_alpha_sd_deg=float("nan")))["viii_pass"]
+    assert not policies.verdicts(_policy_row(viii_downhill_max_step_cm=57.9))["viii_downhill_pass"]
+
+
+def test_forensics_quick_study_runs_and_its_verdicts_are_computed_from_its_rows(tmp_path):
+    ctx = ex.Context(log=ex.quiet)
+    rows = forensics.run(ctx, tmp_path, quick=True, variants=["paper (defaults)"])
+    (row,) = rows
+    measured = policies.verdicts(row)
+    assert {k: row[k] for k in measured} == measured
+    assert row["policy_mesh"] == "12x6x6x6" and row["trial_s"] == 20.0 and row["vii_starts"] == 5
+    out = tmp_path / "forensics"
+    assert (out / "verdicts.md").read_text() == forensics.verdict_table(rows) + "\n"
+    assert "| paper (defaults) |" in (out / "verdicts.md").read_text()
+    with open(out / "mesh_check" / "results.csv") as f:
+        check = list(csv.DictReader(f))
+    assert [c["mesh"] for c in check] == ["12x6x6x6", "16x6x6x6"]
+    assert all(check[0][k] == str(row[k]) for k in measured) and check[0]["unchanged"] == "True"
+    assert check[1]["unchanged"] == str(all(check[1][k] == check[0][k] for k in measured))
