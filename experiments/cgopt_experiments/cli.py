@@ -160,31 +160,34 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _picked(args, **attributes: str) -> dict:
+    """{keyword: args.<attribute>} for each keyword=attribute given."""
+    return {k: getattr(args, a) for k, a in attributes.items()}
+
+
 def study_options(name: str, args) -> dict:
     """The keyword arguments of one study's run() from the command line."""
     if name in ("strategies",):
         return {"mesh": args.mesh, "strategies": args.strategies, "gif": not args.no_gif}
     if name in ("one_step", "ledger"):
-        return {"mesh": args.mesh, "scales": args.one_step_scales}
+        return _picked(args, mesh="mesh", scales="one_step_scales")
     if name == "interpolation":
-        return {"mesh": args.mesh, "starts": args.starts}
+        return _picked(args, mesh="mesh", starts="starts")
     if name == "rough_limits":
-        return {"mesh": args.mesh, "scales": args.rough_scales}
+        return _picked(args, mesh="mesh", scales="rough_scales")
     if name == "forensics":
-        return {
-            "mesh": args.mesh,
-            "variants": args.variants,
-            "check_meshes": args.check_mesh,
-            "check_variants": args.check_variants,
-        }
+        return _picked(
+            args, mesh="mesh", variants="variants", check_meshes="check_mesh", check_variants="check_variants"
+        )
     if name == "scan":
-        return {
-            "mesh": args.mesh,
-            "iterations": args.iterations,
-            "max_scale": args.scan_hi,
-            "strategies": args.scan_strategies,
-            "terrains": args.scan_terrains,
-        }
+        return _picked(
+            args,
+            mesh="mesh",
+            iterations="iterations",
+            max_scale="scan_hi",
+            strategies="scan_strategies",
+            terrains="scan_terrains",
+        )
     return {}
 
 

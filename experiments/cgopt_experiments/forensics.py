@@ -35,7 +35,6 @@ from . import forensics_policies as policies
 from .gaits import TIGHT, bumps_trial, flat_gait
 from .solving import Context
 from .tables import markdown_table, write_table
-from .vocabulary import mesh_name
 
 #: The variants: name -> (ModelParams fields, ControlParams fields) beyond the context's model.
 VARIANTS = {
@@ -209,7 +208,9 @@ def verdict_table(rows: list[dict]) -> str:
     return markdown_table(["variant"] + [h for _, h in columns], body)
 
 
-def observe_variant(ctx: Context, model_fields: dict, control_fields: dict, counts, duration: float, n_places: int) -> dict:
+def observe_variant(
+    ctx: Context, model_fields: dict, control_fields: dict, counts, duration: float, n_places: int
+) -> dict:
     """Every observation, (i)-(viii), of one variant: its measurements and verdicts."""
     model = _model(ctx, model_fields)
     row = {}
@@ -222,7 +223,13 @@ def observe_variant(ctx: Context, model_fields: dict, control_fields: dict, coun
 
 
 def mesh_check(
-    ctx: Context, model_fields: dict, control_fields: dict, coarse_row: dict, meshes, duration: float, n_places: int
+    ctx: Context,
+    model_fields: dict,
+    control_fields: dict,
+    coarse_row: dict,
+    meshes,
+    duration: float,
+    n_places: int,
 ) -> list[dict]:
     """(iv)-(viii) of one variant on finer meshes after its row on the sweep's mesh: one row per mesh
     (its verdicts, whether each equals the sweep mesh's, its measurements)."""

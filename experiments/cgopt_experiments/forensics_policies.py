@@ -123,9 +123,7 @@ def observe_rough(ctx: Context, control_fields: dict, counts, duration: float, n
         ]
     except RuntimeError as e:  # the variant has no flat-ground gait to start from
         ctx.log(f"forensics: no cycle starts ({e})")
-    planner = cgopt.one_step_planner(
-        s.sim, cgopt.paper_one_step_sequence(ONE_STEP_NOMINAL_DEG, 15, 1), 2.0
-    )
+    planner = cgopt.one_step_planner(s.sim, cgopt.paper_one_step_sequence(ONE_STEP_NOMINAL_DEG, 15, 1), 2.0)
     trials = [cgopt.run_trial(s.sim, s0, planner, cgopt.TrialParams(duration=duration)) for s0 in starts]
     walks = [t for t in trials if _walked(t, duration)]
     row.update(

@@ -33,7 +33,9 @@ def flat_cycle_coords(model, nominal_deg: float = 30.0, steps: int = 30, control
     planner = cgopt.one_step_planner(sim, cgopt.paper_one_step_sequence(nominal_deg, 15, 1), 2.0)
     tr = cgopt.run_trial(sim, s0, planner, cgopt.TrialParams(duration=1e9, max_steps=steps))
     if tr.fell:
-        raise RuntimeError(f"the one-step planner from {nominal_deg:g} deg fell on flat ground after {len(tr.steps)} steps")
+        raise RuntimeError(
+            f"the one-step planner from {nominal_deg:g} deg fell on flat ground after {len(tr.steps)} steps"
+        )
     c = tr.steps[-1].outcome.next.to_mesh(model, flat)
     return c.x2, c.dtheta1, c.dtheta2
 
