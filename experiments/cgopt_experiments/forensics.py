@@ -65,8 +65,8 @@ POLICY_MESH = (35, 10, 10, 10)
 #: counts with X1m nodes 20 and 10 cm apart.
 CHECK_MESHES = ((35, 15, 14, 14), (70, 15, 14, 14))
 #: --quick: a smoke mesh, and one finer one to check it against.
-QUICK_POLICY_MESH = (12, 6, 6, 6)
-QUICK_CHECK_MESHES = ((16, 6, 6, 6),)
+QUICK_POLICY_MESH = (8, 5, 5, 5)
+QUICK_CHECK_MESHES = ((10, 5, 5, 5),)
 
 NOMINAL_ALPHA = math.radians(28.0)
 #: Set points [deg] of the PD walker swept for (iii)'s context column (not the verdict).
@@ -140,8 +140,9 @@ def _peak_and_speed(sim, fp, alpha: float, impulse: float) -> tuple[float, float
     )
 
 
-def observe_fig3(model, control_fields: dict) -> dict:
-    """(iii): the passive and the PD walker (no toe-off, 28 deg) on the 4 deg downhill slope."""
+def observe_fig3(model, control_fields: dict, sweep: bool = True) -> dict:
+    """(iii): the passive and the PD walker (no toe-off, 28 deg) on the 4 deg downhill slope; with
+    `sweep`, the set points of SWEEP_DEG at which the criterion would hold (context, not a verdict)."""
     slope = cgopt.Terrain.slope(SLOPE)
     passive_sim = cgopt.StepSimulator(model, _control(control_fields, passive=True), slope, TIGHT)
     pd_sim = cgopt.StepSimulator(model, _control(control_fields), slope, TIGHT)
@@ -165,6 +166,9 @@ def observe_fig3(model, control_fields: dict) -> dict:
         iii_passive_speed=p_speed,
     )
     row["iii_pass"] = _fig3_holds(p_fp, d_fp, row["iii_peak_ratio"], row["iii_speed_gain_pct"])
+    if not sweep:
+        row["iii_holds_at_alpha_deg"] = "not run"
+        return row
     # Not a verdict (the paper gives no set point for Fig. 3): where else the criterion would hold.
     holds, near = [], [d_fp.z]
     for a_deg in SWEEP_DEG:
@@ -209,14 +213,21 @@ def verdict_table(rows: list[dict]) -> str:
 
 
 def observe_variant(
-    ctx: Context, model_fields: dict, control_fields: dict, counts, duration: float, n_places: int
+    ctx: Context,
+    model_fields: dict,
+    control_fields: dict,
+    counts,
+    duration: float,
+    n_places: int,
+    quick: bool,
 ) -> dict:
-    """Every observation, (i)-(viii), of one variant: its measurements and verdicts."""
+    """Every observation, (i)-(viii), of one variant: its measurements and verdicts (quick: without
+    (iii)'s set-point sweep)."""
     model = _model(ctx, model_fields)
     row = {}
     row.update(observe_gait_28(model, control_fields))
     row.update(observe_toe_only(model, control_fields, n_places))
-    row.update(observe_fig3(model, control_fields))
+    row.update(observe_fig3(model, control_fields, sweep=not quick))
     row.update(policies.observe(replace(ctx, model=model), control_fields, counts, duration, n_places))
     row.update(policies.verdicts(row))
     return row
@@ -262,7 +273,7 @@ def run(
     (POLICY_MESH); right after each of `check_variants` (default: the paper's model), its
     (iv)-(viii) again on `check_meshes` (CHECK_MESHES), into mesh_check/. variants: only these
     (names of VARIANTS or PAIRS). quick: the variants alone, QUICK_POLICY_MESH checked on
-    QUICK_CHECK_MESHES, 20 s trials, 4 places."""
+    QUICK_CHECK_MESHES, 20 s trials, 4 places, no sweep of (iii)'s set points."""
     out = Path(out) / "forensics"
     out.mkdir(parents=True, exist_ok=True)
     known = {**VARIANTS, **PAIRS}
@@ -280,7 +291,7 @@ def run(
     for name, (model_fields, control_fields) in selected.items():
         t0, c0 = time.perf_counter(), time.process_time()
         row = {"variant": name}
-        row.update(observe_variant(ctx, model_fields, control_fields, counts, duration, n_places))
+        row.update(observe_variant(ctx, model_fields, control_fields, counts, duration, n_places, quick))
         rows.append(row)
         verdicts = ", ".join(f"{h.split(' ')[0]} {_word(row[k])}" for k, h in VERDICT_COLUMNS)
         ctx.log(

@@ -61,12 +61,12 @@ def test_forensics_quick_study_runs_and_its_verdicts_are_computed_from_its_rows(
     (row,) = rows
     measured = policies.verdicts(row)
     assert {k: row[k] for k in measured} == measured
-    assert row["policy_mesh"] == "12x6x6x6" and row["trial_s"] == 20.0 and row["vii_starts"] == 5
+    assert row["policy_mesh"] == "8x5x5x5" and row["trial_s"] == 20.0 and row["vii_starts"] == 5
     out = tmp_path / "forensics"
     assert (out / "verdicts.md").read_text() == forensics.verdict_table(rows) + "\n"
     assert "| paper (defaults) |" in (out / "verdicts.md").read_text()
     with open(out / "mesh_check" / "results.csv") as f:
         check = list(csv.DictReader(f))
-    assert [c["mesh"] for c in check] == ["12x6x6x6", "16x6x6x6"]
+    assert [c["mesh"] for c in check] == ["8x5x5x5", "10x5x5x5"]
     assert all(check[0][k] == str(row[k]) for k in measured) and check[0]["unchanged"] == "True"
     assert check[1]["unchanged"] == str(all(check[1][k] == check[0][k] for k in measured))
