@@ -34,7 +34,7 @@ import cgopt
 from . import forensics_policies as policies
 from .gaits import TIGHT, bumps_trial, flat_gait
 from .solving import Context
-from .tables import markdown_table, write_table
+from .tables import cell, markdown_table, write_table
 
 #: The variants: name -> (ModelParams fields, ControlParams fields) beyond the context's model.
 VARIANTS = {
@@ -212,6 +212,54 @@ def verdict_table(rows: list[dict]) -> str:
     return markdown_table(["variant"] + [h for _, h in columns], body)
 
 
+def _g(v) -> str:
+    """A measurement (a number, or its text as results.csv holds it) to 3 significant digits."""
+    return cell(float(v))
+
+
+def gait_numbers_table(rows: list[dict]) -> str:
+    """(i)-(iii)'s measurements per variant (rows as run() returns them or as results.csv reads them)."""
+    header = [
+        "variant",
+        "(i) max \\|λ\\|",
+        "(i) step [m]",
+        "(ii) max \\|λ\\|",
+        "(ii) median steps on the bumps",
+    ]
+    header += ["(iii) passive \\|λ\\|", "(iii) PD \\|λ\\|", "(iii) peak ratio", "(iii) speed gain [%]"]
+    header += ["(iii) holds at α_des [deg]"]
+    body = []
+    for r in rows:
+        cells = [r["variant"], _g(r["i_max_abs_lambda"]), _g(r["i_step_m"]), _g(r["ii_max_abs_lambda"])]
+        cells += [_g(r.get("ii_bumps_median_steps", math.nan)), _g(r["iii_passive_lambda"])]
+        cells += [_g(r["iii_pd_lambda"]), _g(r.get("iii_peak_ratio", math.nan))]
+        cells += [_g(r.get("iii_speed_gain_pct", math.nan)), str(r.get("iii_holds_at_alpha_deg", ""))]
+        body.append(cells)
+    return markdown_table(header, body)
+
+
+def policy_numbers_table(rows: list[dict]) -> str:
+    """(iv)-(viii)'s measurements per variant: walk times [s] (lookahead / barycentric), the
+    one-step planner's full walks / starts and longest walk, (viii)'s statistics (as above)."""
+    header = ["variant", "(iv) flat gaps [s]", "(v) piecewise gaps [s]", "(vi) rough [s]"]
+    header += ["(vii) walked / starts, longest [s]", "(viii a) optimal: height SD [cm] / α SD [deg]"]
+    header += ["(viii b) one-step: height SD / α SD", "(viii c) downhill: shortest–longest step [cm]"]
+    body = []
+    for r in rows:
+        walks = [
+            f"{_g(r[f'{o}_lookahead_time_s'])} / {_g(r[f'{o}_barycentric_time_s'])}"
+            for o in ("iv", "v", "vi")
+        ]
+        one_step = f"{r['vii_walked_full']} / {r['vii_starts']}, {_g(r['vii_best_time_s'])}"
+        stats = [
+            f"{_g(r[f'{p}_height_sd_cm'])} / {_g(r[f'{p}_alpha_sd_deg'])}"
+            for p in ("viii_optimal", "viii_one_step")
+        ]
+        steps = f"{_g(r['viii_downhill_min_step_cm'])}–{_g(r['viii_downhill_max_step_cm'])}"
+        body.append([r["variant"], *walks, one_step, *stats, steps])
+    return markdown_table(header, body)
+
+
 def observe_variant(
     ctx: Context,
     model_fields: dict,
@@ -321,3 +369,5 @@ def _write(out: Path, rows: list[dict], ctx: Context) -> None:
         ctx.conventions,
     )
     (out / "verdicts.md").write_text(verdict_table(rows) + "\n")
+    numbers = gait_numbers_table(rows) + "\n\n" + policy_numbers_table(rows)
+    (out / "numbers.md").write_text(numbers + "\n")

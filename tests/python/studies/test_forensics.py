@@ -65,6 +65,9 @@ def test_forensics_quick_study_runs_and_its_verdicts_are_computed_from_its_rows(
     out = tmp_path / "forensics"
     assert (out / "verdicts.md").read_text() == forensics.verdict_table(rows) + "\n"
     assert "| paper (defaults) |" in (out / "verdicts.md").read_text()
+    rows_read = ex.read_table(out)  # the docs' tables are drawn from results.csv as from the rows
+    numbers = forensics.gait_numbers_table(rows_read) + "\n\n" + forensics.policy_numbers_table(rows_read)
+    assert (out / "numbers.md").read_text() == numbers + "\n"
     with open(out / "mesh_check" / "results.csv") as f:
         check = list(csv.DictReader(f))
     assert [c["mesh"] for c in check] == ["8x5x5x5", "10x5x5x5"]
