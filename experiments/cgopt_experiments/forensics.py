@@ -260,6 +260,35 @@ def policy_numbers_table(rows: list[dict]) -> str:
     return markdown_table(header, body)
 
 
+def mesh_check_table(rows: list[dict]) -> str:
+    """The mesh check's verdicts and its main measurements, one line per (variant, mesh)."""
+    header = ["variant", "mesh", *(f"({o})" for o in policies.OBSERVATIONS), "(viii) a / b / c"]
+    header += ["unchanged", "(iv) / (v) / (vi) lookahead [s]", "(viii a) height SD [cm] / α SD [deg]"]
+    body = []
+    for r in rows:
+        parts = " / ".join(_word(_true(r[f"viii_{p}_pass"])) for p in ("optimal", "one_step", "downhill"))
+        times = " / ".join(_g(r[f"{o}_lookahead_time_s"]) for o in ("iv", "v", "vi"))
+        stats = f"{_g(r['viii_optimal_height_sd_cm'])} / {_g(r['viii_optimal_alpha_sd_deg'])}"
+        verdicts = [_word(_true(r[f"{o}_pass"])) for o in policies.OBSERVATIONS]
+        body.append(
+            [
+                r["variant"],
+                r["mesh"],
+                *verdicts,
+                parts,
+                "yes" if _true(r["unchanged"]) else "no",
+                times,
+                stats,
+            ]
+        )
+    return markdown_table(header, body)
+
+
+def _true(v) -> bool:
+    """A verdict, from a row (bool) or from results.csv (its text)."""
+    return v is True or v == "True"
+
+
 def observe_variant(
     ctx: Context,
     model_fields: dict,
@@ -357,6 +386,7 @@ def run(
                 "unchanged: every verdict equals the variant's on the sweep's mesh (its first row).",
                 ctx.conventions,
             )
+            (out / "mesh_check" / "verdicts.md").write_text(mesh_check_table(check_rows) + "\n")
     return rows
 
 

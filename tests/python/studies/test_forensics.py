@@ -73,3 +73,5 @@ def test_forensics_quick_study_runs_and_its_verdicts_are_computed_from_its_rows(
     assert [c["mesh"] for c in check] == ["8x5x5x5", "10x5x5x5"]
     assert all(check[0][k] == str(row[k]) for k in measured) and check[0]["unchanged"] == "True"
     assert check[1]["unchanged"] == str(all(check[1][k] == check[0][k] for k in measured))
+    table = (out / "mesh_check" / "verdicts.md").read_text()
+    assert table == forensics.mesh_check_table(check) + "\n" and "| paper (defaults) | 10x5x5x5 |" in table
