@@ -16,8 +16,9 @@ Observations (the paper's claims, the criteria fixed before any run; nothing is 
         which the same criterion holds: context, not a verdict.
   (iv)-(viii) need value iteration: forensics_policies.py states them and their criteria.
 The variants run one at a time, then a few pairs. Verdicts are computed here from the rows. The
-value-iteration observations use POLICY_MESH; the default model's are run again on CHECK_MESHES and
-compared (mesh_check/), which is what shows that the coarse mesh leaves its verdicts unchanged.
+value-iteration observations use POLICY_MESH; the checked variants' (the default model unless told)
+are run again on CHECK_MESHES and compared verdict by verdict (mesh_check/; docs/forensics.md says
+for which variants the coarse mesh leaves them unchanged and for which it does not).
 """
 
 from __future__ import annotations
