@@ -11,7 +11,9 @@
     cgopt-experiments gaits          [--quick] [--out DIR]   (flat-ground period-one gaits)
     cgopt-experiments airborne       [--quick] [--out DIR]   (mesh states a toe-off lifts)
     cgopt-experiments ledger         [--quick] [--out DIR] [--mesh ...] [--one-step-scales ...]
-    cgopt-experiments forensics      [--quick] [--out DIR]   (the paper's gait observations per model variant)
+    cgopt-experiments forensics      [--quick] [--out DIR] [--mesh 35x10x10x10] [--check-mesh 35x15x14x14 ...]
+                                     [--variants NAME ...] [--check-variants NAME ...]
+                                     (the paper's observations per model variant, docs/forensics.md)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
     cgopt-experiments all            [--quick] [--out DIR]
@@ -26,10 +28,10 @@ are shared between the studies in memory (--memory-gb, per lane), and kept in --
 The jobs of the two toe extensions, which share no transitions, run at once in two processes
 (--lanes 1: one after the other); the command prints the time each study took at the end.
 
-A single study defaults to a 70x15x14x14 mesh (the scan to 35x15x14x14; flat ground always uses 4
-X1m nodes) and writes <out>/<study>/results.csv, results.md and figures; transitions are cached in
-<out>/cache/ (cg_solve's cache semantics, cgopt_experiments/solving.py), so a rerun only re-solves
-and re-simulates. --quick runs a small-mesh smoke version.
+A single study defaults to a 70x15x14x14 mesh (the scan to 35x15x14x14, forensics to 35x10x10x10;
+flat ground always uses 4 X1m nodes) and writes <out>/<study>/results.csv, results.md and figures;
+transitions are cached in <out>/cache/ (cg_solve's cache semantics, cgopt_experiments/solving.py),
+so a rerun only re-solves and re-simulates. --quick runs a small-mesh smoke version.
 """
 
 from __future__ import annotations
@@ -94,6 +96,27 @@ def parser() -> argparse.ArgumentParser:
         help="strategies: only these strategies (default: all of STRATEGY_CASES)",
     )
     ap.add_argument(
+        "--variants",
+        nargs="*",
+        default=None,
+        metavar="NAME",
+        help="forensics: only these variants (forensics.VARIANTS and PAIRS; default: all)",
+    )
+    ap.add_argument(
+        "--check-variants",
+        nargs="*",
+        default=None,
+        metavar="NAME",
+        help="forensics: the variants whose (iv)-(viii) --check-mesh repeats (default: the paper's model)",
+    )
+    ap.add_argument(
+        "--check-mesh",
+        type=_mesh,
+        nargs="*",
+        default=None,
+        help="forensics: finer meshes for (iv)-(viii) (default 35x15x14x14 70x15x14x14; the option alone: none)",
+    )
+    ap.add_argument(
         "--one-step-scales",
         type=float,
         nargs="*",
@@ -154,24 +177,34 @@ def _at_least_one(text: str) -> int:
     return n
 
 
+def _picked(args, **attributes: str) -> dict:
+    """{keyword: args.<attribute>} for each keyword=attribute given."""
+    return {k: getattr(args, a) for k, a in attributes.items()}
+
+
 def study_options(name: str, args) -> dict:
     """The keyword arguments of one study's run() from the command line."""
     if name in ("strategies",):
         return {"mesh": args.mesh, "strategies": args.strategies, "gif": not args.no_gif}
     if name in ("one_step", "ledger"):
-        return {"mesh": args.mesh, "scales": args.one_step_scales}
+        return _picked(args, mesh="mesh", scales="one_step_scales")
     if name == "interpolation":
-        return {"mesh": args.mesh, "starts": args.starts}
+        return _picked(args, mesh="mesh", starts="starts")
     if name == "rough_limits":
-        return {"mesh": args.mesh, "scales": args.rough_scales}
+        return _picked(args, mesh="mesh", scales="rough_scales")
+    if name == "forensics":
+        return _picked(
+            args, mesh="mesh", variants="variants", check_meshes="check_mesh", check_variants="check_variants"
+        )
     if name == "scan":
-        return {
-            "mesh": args.mesh,
-            "iterations": args.iterations,
-            "max_scale": args.scan_hi,
-            "strategies": args.scan_strategies,
-            "terrains": args.scan_terrains,
-        }
+        return _picked(
+            args,
+            mesh="mesh",
+            iterations="iterations",
+            max_scale="scan_hi",
+            strategies="scan_strategies",
+            terrains="scan_terrains",
+        )
     return {}
 
 

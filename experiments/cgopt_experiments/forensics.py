@@ -14,21 +14,28 @@ Observations (the paper's claims, the criteria fixed before any run; nothing is 
         nominal set point, 28 deg (the paper does not give Fig. 3's). Both are period-one gaits.
         Beside the verdict, iii_holds_at_alpha_deg lists the set points of 10..40 deg (step 2) at
         which the same criterion holds: context, not a verdict.
-The variants run one at a time, then a few pairs. Verdicts are computed here from the rows.
+  (iv)-(viii) need value iteration: forensics_policies.py states them and their criteria.
+The variants run one at a time, then a few pairs. Verdicts are computed here from the rows. The
+value-iteration observations use POLICY_MESH; the checked variants' (the default model unless told)
+are run again on CHECK_MESHES and compared verdict by verdict (mesh_check/; docs/forensics.md says
+for which variants the coarse mesh leaves them unchanged and for which it does not).
 """
 
 from __future__ import annotations
 
 import math
+import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 import cgopt
 
+from . import forensics_policies as policies
 from .gaits import TIGHT, bumps_trial, flat_gait
 from .solving import Context
-from .tables import write_table
+from .tables import cell, markdown_table, write_table
 
 #: The variants: name -> (ModelParams fields, ControlParams fields) beyond the context's model.
 VARIANTS = {
@@ -51,6 +58,16 @@ PAIRS = {
     ),
     "uniform_rod + before_next_strike": ({"legs": "uniform_rod", "toe_off_timing": "before_next_strike"}, {}),
 }
+
+#: The mesh of (iv)-(viii) for every variant (X1m nodes 20 cm apart, X2m 7.8 cm, 10 velocities
+#: each): the coarsest tried; docs/forensics.md compares its verdicts with CHECK_MESHES'.
+POLICY_MESH = (35, 10, 10, 10)
+#: The finer meshes on which the checked variants' (iv)-(viii) run again: the paper's X2m-X4m
+#: counts with X1m nodes 20 and 10 cm apart.
+CHECK_MESHES = ((35, 15, 14, 14), (70, 15, 14, 14))
+#: --quick: a smoke mesh, and one finer one to check it against.
+QUICK_POLICY_MESH = (8, 5, 5, 5)
+QUICK_CHECK_MESHES = ((10, 5, 5, 5),)
 
 NOMINAL_ALPHA = math.radians(28.0)
 #: Set points [deg] of the PD walker swept for (iii)'s context column (not the verdict).
@@ -124,8 +141,9 @@ def _peak_and_speed(sim, fp, alpha: float, impulse: float) -> tuple[float, float
     )
 
 
-def observe_fig3(model, control_fields: dict) -> dict:
-    """(iii): the passive and the PD walker (no toe-off, 28 deg) on the 4 deg downhill slope."""
+def observe_fig3(model, control_fields: dict, sweep: bool = True) -> dict:
+    """(iii): the passive and the PD walker (no toe-off, 28 deg) on the 4 deg downhill slope; with
+    `sweep`, the set points of SWEEP_DEG at which the criterion would hold (context, not a verdict)."""
     slope = cgopt.Terrain.slope(SLOPE)
     passive_sim = cgopt.StepSimulator(model, _control(control_fields, passive=True), slope, TIGHT)
     pd_sim = cgopt.StepSimulator(model, _control(control_fields), slope, TIGHT)
@@ -149,6 +167,9 @@ def observe_fig3(model, control_fields: dict) -> dict:
         iii_passive_speed=p_speed,
     )
     row["iii_pass"] = _fig3_holds(p_fp, d_fp, row["iii_peak_ratio"], row["iii_speed_gain_pct"])
+    if not sweep:
+        row["iii_holds_at_alpha_deg"] = "not run"
+        return row
     # Not a verdict (the paper gives no set point for Fig. 3): where else the criterion would hold.
     holds, near = [], [d_fp.z]
     for a_deg in SWEEP_DEG:
@@ -168,44 +189,216 @@ def _fig3_holds(passive_fp, pd_fp, peak_ratio: float, speed_gain_pct: float) -> 
     return bool(passive_fp.stable and pd_fp.stable and peak_ratio > 2.0 and abs(speed_gain_pct - 9.0) <= 4.5)
 
 
+#: The verdict table's columns: (row key, header), (i)-(viii).
+VERDICT_COLUMNS = (
+    ("i_pass", "(i) 28 deg gait"),
+    ("ii_pass", "(ii) fragile toe-off cycle"),
+    ("iii_pass", "(iii) Fig. 3 on 4 deg"),
+    ("iv_pass", "(iv) PD, flat gaps"),
+    ("v_pass", "(v) PD, piecewise gaps"),
+    ("vi_pass", "(vi) PD + toe-off, rough"),
+    ("vii_pass", "(vii) one-step, rough"),
+    ("viii_pass", "(viii) statistics"),
+)
+
+
+def _word(passed) -> str:
+    return "pass" if passed else "fail"
+
+
 def verdict_table(rows: list[dict]) -> str:
-    """The variant x observation table of pass/fail, from the rows."""
-    lines = [
-        "| variant | (i) 28 deg gait | (ii) fragile toe-off cycle | (iii) Fig. 3 on 4 deg |",
-        "|---|---|---|---|",
+    """The variant x observation table of pass/fail, from the rows (the columns they have)."""
+    columns = [(k, h) for k, h in VERDICT_COLUMNS if any(k in r for r in rows)]
+    body = [[r["variant"]] + [_word(r[k]) if k in r else "" for k, _ in columns] for r in rows]
+    return markdown_table(["variant"] + [h for _, h in columns], body)
+
+
+def _g(v) -> str:
+    """A measurement (a number, or its text as results.csv holds it) to 3 significant digits."""
+    return cell(float(v))
+
+
+def gait_numbers_table(rows: list[dict]) -> str:
+    """(i)-(iii)'s measurements per variant (rows as run() returns them or as results.csv reads them)."""
+    header = [
+        "variant",
+        "(i) max \\|λ\\|",
+        "(i) step [m]",
+        "(ii) max \\|λ\\|",
+        "(ii) median steps on the bumps",
     ]
+    header += ["(iii) passive \\|λ\\|", "(iii) PD \\|λ\\|", "(iii) peak ratio", "(iii) speed gain [%]"]
+    header += ["(iii) holds at α_des [deg]"]
+    body = []
     for r in rows:
-        lines.append(
-            f"| {r['variant']} | {'pass' if r['i_pass'] else 'fail'} | {'pass' if r['ii_pass'] else 'fail'} | "
-            f"{'pass' if r['iii_pass'] else 'fail'} |"
+        cells = [r["variant"], _g(r["i_max_abs_lambda"]), _g(r["i_step_m"]), _g(r["ii_max_abs_lambda"])]
+        cells += [_g(r.get("ii_bumps_median_steps", math.nan)), _g(r["iii_passive_lambda"])]
+        cells += [_g(r["iii_pd_lambda"]), _g(r.get("iii_peak_ratio", math.nan))]
+        cells += [_g(r.get("iii_speed_gain_pct", math.nan)), str(r.get("iii_holds_at_alpha_deg", ""))]
+        body.append(cells)
+    return markdown_table(header, body)
+
+
+def policy_numbers_table(rows: list[dict]) -> str:
+    """(iv)-(viii)'s measurements per variant: walk times [s] (lookahead / barycentric), the
+    one-step planner's full walks / starts and longest walk, (viii)'s statistics (as above)."""
+    header = ["variant", "(iv) flat gaps [s]", "(v) piecewise gaps [s]", "(vi) rough [s]"]
+    header += ["(vii) walked / starts, longest [s]", "(viii a) optimal: height SD [cm] / α SD [deg]"]
+    header += ["(viii b) one-step: height SD / α SD", "(viii c) downhill: shortest–longest step [cm]"]
+    body = []
+    for r in rows:
+        walks = [
+            f"{_g(r[f'{o}_lookahead_time_s'])} / {_g(r[f'{o}_barycentric_time_s'])}"
+            for o in ("iv", "v", "vi")
+        ]
+        one_step = f"{r['vii_walked_full']} / {r['vii_starts']}, {_g(r['vii_best_time_s'])}"
+        stats = [
+            f"{_g(r[f'{p}_height_sd_cm'])} / {_g(r[f'{p}_alpha_sd_deg'])}"
+            for p in ("viii_optimal", "viii_one_step")
+        ]
+        steps = f"{_g(r['viii_downhill_min_step_cm'])}–{_g(r['viii_downhill_max_step_cm'])}"
+        body.append([r["variant"], *walks, one_step, *stats, steps])
+    return markdown_table(header, body)
+
+
+def mesh_check_table(rows: list[dict]) -> str:
+    """The mesh check's verdicts and its main measurements, one line per (variant, mesh)."""
+    header = ["variant", "mesh", *(f"({o})" for o in policies.OBSERVATIONS), "(viii) a / b / c"]
+    header += ["unchanged", "(iv) / (v) / (vi) lookahead [s]", "(viii a) height SD [cm] / α SD [deg]"]
+    body = []
+    for r in rows:
+        parts = " / ".join(_word(_true(r[f"viii_{p}_pass"])) for p in ("optimal", "one_step", "downhill"))
+        times = " / ".join(_g(r[f"{o}_lookahead_time_s"]) for o in ("iv", "v", "vi"))
+        stats = f"{_g(r['viii_optimal_height_sd_cm'])} / {_g(r['viii_optimal_alpha_sd_deg'])}"
+        verdicts = [_word(_true(r[f"{o}_pass"])) for o in policies.OBSERVATIONS]
+        body.append(
+            [
+                r["variant"],
+                r["mesh"],
+                *verdicts,
+                parts,
+                "yes" if _true(r["unchanged"]) else "no",
+                times,
+                stats,
+            ]
         )
-    return "\n".join(lines)
+    return markdown_table(header, body)
 
 
-def run(ctx: Context, out: Path, quick: bool = False) -> list[dict]:
-    """Every variant alone, then the pairs (quick: the variants alone, 4 places on the bumps)."""
+def _true(v) -> bool:
+    """A verdict, from a row (bool) or from results.csv (its text)."""
+    return v is True or v == "True"
+
+
+def observe_variant(
+    ctx: Context,
+    model_fields: dict,
+    control_fields: dict,
+    counts,
+    duration: float,
+    n_places: int,
+    quick: bool,
+) -> dict:
+    """Every observation, (i)-(viii), of one variant: its measurements and verdicts (quick: without
+    (iii)'s set-point sweep)."""
+    model = _model(ctx, model_fields)
+    row = {}
+    row.update(observe_gait_28(model, control_fields))
+    row.update(observe_toe_only(model, control_fields, n_places))
+    row.update(observe_fig3(model, control_fields, sweep=not quick))
+    row.update(policies.observe(replace(ctx, model=model), control_fields, counts, duration, n_places))
+    row.update(policies.verdicts(row))
+    return row
+
+
+def mesh_check(
+    ctx: Context,
+    model_fields: dict,
+    control_fields: dict,
+    coarse_row: dict,
+    meshes,
+    duration: float,
+    n_places: int,
+) -> list[dict]:
+    """(iv)-(viii) of one variant on finer meshes after its row on the sweep's mesh: one row per mesh
+    (its verdicts, whether each equals the sweep mesh's, its measurements)."""
+    vctx = replace(ctx, model=_model(ctx, model_fields))
+    finer = []
+    for counts in meshes:
+        r = policies.observe(vctx, control_fields, counts, duration, n_places)
+        r.update(policies.verdicts(r))
+        finer.append(r)
+    keys = list(finer[0]) if finer else []
+    rows = []
+    for r in [{k: coarse_row[k] for k in keys}] + finer:
+        verdicts = {k: r[k] for k in keys if k.endswith("_pass")}
+        unchanged = all(v == coarse_row[k] for k, v in verdicts.items())
+        rows.append({"mesh": r["policy_mesh"], **verdicts, "unchanged": unchanged, **r})
+        ctx.log(f"forensics mesh check {r['policy_mesh']}: verdicts unchanged {unchanged}")
+    return rows
+
+
+def run(
+    ctx: Context,
+    out: Path,
+    quick: bool = False,
+    mesh=None,
+    variants=None,
+    check_meshes=None,
+    check_variants=None,
+) -> list[dict]:
+    """Every variant alone, then the pairs, through (i)-(viii) with (iv)-(viii) on `mesh`
+    (POLICY_MESH); right after each of `check_variants` (default: the paper's model), its
+    (iv)-(viii) again on `check_meshes` (CHECK_MESHES), into mesh_check/. variants: only these
+    (names of VARIANTS or PAIRS). quick: the variants alone, QUICK_POLICY_MESH checked on
+    QUICK_CHECK_MESHES, 20 s trials, 4 places, no sweep of (iii)'s set points."""
     out = Path(out) / "forensics"
     out.mkdir(parents=True, exist_ok=True)
-    variants = dict(VARIANTS) if quick else {**VARIANTS, **PAIRS}
-    rows = []
-    for name, (model_fields, control_fields) in variants.items():
-        model = _model(ctx, model_fields)
+    known = {**VARIANTS, **PAIRS}
+    unknown = [v for v in list(variants or []) + list(check_variants or []) if v not in known]
+    if unknown:
+        raise ValueError(f"unknown forensics variant(s) {unknown}; known: {', '.join(known)}")
+    selected = {v: known[v] for v in variants} if variants else (dict(VARIANTS) if quick else known)
+    counts = tuple(mesh or (QUICK_POLICY_MESH if quick else POLICY_MESH))
+    if check_meshes is None:
+        check_meshes = QUICK_CHECK_MESHES if quick else CHECK_MESHES
+    checked = set(check_variants) if check_variants else {next(iter(VARIANTS))}
+    duration = 20.0 if quick else policies.PAPER_DURATION
+    n_places = 4 if quick else 14
+    rows, check_rows = [], []
+    for name, (model_fields, control_fields) in selected.items():
+        t0, c0 = time.perf_counter(), time.process_time()
         row = {"variant": name}
-        row.update(observe_gait_28(model, control_fields))
-        row.update(observe_toe_only(model, control_fields, 4 if quick else 14))
-        row.update(observe_fig3(model, control_fields))
+        row.update(observe_variant(ctx, model_fields, control_fields, counts, duration, n_places, quick))
         rows.append(row)
+        verdicts = ", ".join(f"{h.split(' ')[0]} {_word(row[k])}" for k, h in VERDICT_COLUMNS)
         ctx.log(
-            f"forensics {name}: (i) {row['i_pass']} |lambda| {row['i_max_abs_lambda']:.3g}; (ii) {row['ii_pass']}; "
-            f"(iii) {row['iii_pass']} peak ratio {row.get('iii_peak_ratio', math.nan):.3g}, "
-            f"speed {row.get('iii_speed_gain_pct', math.nan):+.3g} %"
+            f"forensics {name}: {verdicts} ({time.perf_counter() - t0:.0f} s wall, "
+            f"{time.process_time() - c0:.0f} s CPU)"
         )
+        _write(out, rows, ctx)
+        if check_meshes and name in checked:
+            checks = mesh_check(ctx, model_fields, control_fields, row, check_meshes, duration, n_places)
+            check_rows += [{"variant": name, **r} for r in checks]
+            write_table(
+                out / "mesh_check",
+                check_rows,
+                "Forensics: (iv)-(viii) on the sweep's mesh and on finer meshes",
+                "unchanged: every verdict equals the variant's on the sweep's mesh (its first row).",
+                ctx.conventions,
+            )
+            (out / "mesh_check" / "verdicts.md").write_text(mesh_check_table(check_rows) + "\n")
+    return rows
+
+
+def _write(out: Path, rows: list[dict], ctx: Context) -> None:
     write_table(
         out,
         rows,
-        "Forensics: the paper's cheap observations under each model variant",
-        "Observations " + __doc__.split("Observations", 1)[1].strip(),
+        "Forensics: the paper's observations under each model variant",
+        "Observations " + __doc__.split("Observations", 1)[1].strip() + "\n\n" + policies.__doc__.strip(),
         ctx.conventions,
     )
     (out / "verdicts.md").write_text(verdict_table(rows) + "\n")
-    return rows
+    numbers = gait_numbers_table(rows) + "\n\n" + policy_numbers_table(rows)
+    (out / "numbers.md").write_text(numbers + "\n")
