@@ -135,9 +135,9 @@ cgopt_layer(terrain USES core SOURCES terrain.cpp terrain_families.cpp terrain_p
 set_target_properties(cgopt_terrain PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
 # model: the walker interface; the compass gait's parameters, actions, coordinates, equations of
 # motion (mass matrix, bias, kinematics), the swing phase as an ODE with its events, impacts and
-# toe-off; the rimless wheel
+# toe-off; the rimless wheel (on slopes, and on a deterministic terrain)
 cgopt_layer(model USES terrain core SOURCES model_params.cpp action_set.cpp walker_state.cpp
-            compass_gait.cpp swing_system.cpp impact.cpp toe_off.cpp rimless_wheel.cpp)
+            compass_gait.cpp swing_system.cpp impact.cpp toe_off.cpp rimless_wheel.cpp rimless_wheel_on_terrain.cpp)
 # simulation: the integrators behind one interface (Boost.Odeint, CVODE), event location, one
 # step, its energy ledger
 cgopt_layer(simulation USES model terrain core SOURCES swing_integrator.cpp odeint_integrator.cpp
@@ -148,16 +148,17 @@ cgopt_layer(mdp USES simulation model terrain core SOURCES mesh.cpp variable_mes
             build_checkpoint.cpp transition_rows.cpp chunked_build.cpp transition_builder.cpp
             value_iteration.cpp mdp_refinement.cpp stochastic/stochastic_transitions.cpp stochastic/stochastic_mdp.cpp
             stochastic/first_passage.cpp stochastic/walker_chain.cpp stochastic/chain_refinement.cpp)
-# control: high-level controllers, trials, their metrics, Monte Carlo walks on stochastic terrain
+# control: high-level controllers, trials, their metrics, Monte Carlo walks on stochastic terrain;
+# a walker's policy lookup, walks and trials
 cgopt_layer(control USES mdp simulation model terrain core SOURCES controllers.cpp trial.cpp
-            trial_metrics.cpp stochastic_walks.cpp walker_walks.cpp)
+            trial_metrics.cpp stochastic_walks.cpp walker_policy.cpp walker_walks.cpp walker_trial.cpp)
 # parallel: the processes of a run (one, or MPI ranks: cgopt_parallel_mpi below) and the MDP in
 # PETSc's format (the PETSc solver: cgopt_parallel_petsc below)
 cgopt_layer(parallel USES mdp simulation model terrain core SOURCES process_group.cpp petsc_export.cpp)
 # job: the configuration and cg_solve's pipeline (a file per stage), the scan, progress
 cgopt_layer(job USES control parallel mdp simulation model terrain core SOURCES config.cpp
             controller_factory.cpp pipeline.cpp pipeline_transitions.cpp pipeline_solve.cpp
-            pipeline_simulate.cpp pipeline_stochastic.cpp transitions_cache.cpp scan.cpp scale_bisection.cpp
+            pipeline_simulate.cpp pipeline_stochastic.cpp pipeline_walker_terrain.cpp transitions_cache.cpp scan.cpp scale_bisection.cpp
             progress_reporter.cpp)
 
 # The swing kernel, where fused multiply-adds pay (with CGOPT_NATIVE): the swing's right-hand side

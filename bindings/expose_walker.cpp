@@ -1,13 +1,15 @@
 // Walkers behind the walker interface (cgopt/model/walker.hpp): the rimless wheel and its
-// closed-form step, the chain of any walker on its mesh (walker_chain.hpp) and its Monte Carlo
-// walks (walker_walks.hpp). The chain goes on through merge_terrain_samples, policy_chain and
+// closed-form step (on slopes, and on a deterministic terrain), the chain of any walker on its mesh
+// (walker_chain.hpp), its Monte Carlo walks (walker_walks.hpp) and its trials (walker_trial.hpp). The chain goes on through merge_terrain_samples, policy_chain and
 // analyse_chain (expose_stochastic.cpp), as the compass gait's does.
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include "cgopt/control/walker_trial.hpp"
 #include "cgopt/control/walker_walks.hpp"
 #include "cgopt/mdp/stochastic/walker_chain.hpp"
 #include "cgopt/model/rimless_wheel.hpp"
+#include "cgopt/model/rimless_wheel_on_terrain.hpp"
 #include "cgopt/model/walker.hpp"
 
 #include "described_class.hpp"
@@ -19,6 +21,30 @@ namespace py = pybind11;
 
 namespace cgopt::python {
 
+namespace {
+/// A walker's state from Python's list: state_dims numbers (`who` names the caller in the error).
+WalkerPoint walker_point(const Walker& w, const std::vector<double>& x, const char* who) {
+  if (static_cast<int>(x.size()) != w.state_dims())
+    throw py::value_error(std::string(who) + ": the state has " + std::to_string(x.size()) + " entries, the " +
+                          w.name() + "'s " + std::to_string(w.state_dims()));
+  WalkerPoint p{};
+  for (std::size_t i = 0; i < x.size(); ++i) p[i] = x[i];
+  return p;
+}
+
+/// A fixed action or a policy on a mesh, from Python's arguments.
+WalkerWalkPolicy walker_policy(int action, const py::object& mesh, std::vector<std::int32_t> policy,
+                               bool needs_mesh, const char* who) {
+  WalkerWalkPolicy p;
+  p.fixed_action = action;
+  if (!mesh.is_none()) p.mesh = mesh.cast<MeshSpec>();
+  p.policy = std::move(policy);
+  if ((!p.policy.empty() || needs_mesh) && mesh.is_none())
+    throw py::value_error(std::string(who) + ": a policy or mesh_exit_is_fall needs the mesh");
+  return p;
+}
+}  // namespace
+
 void expose_walker(py::module_& m) {
   py::class_<WalkerStep>(m, "WalkerStep", "One walker step: ok, failure code, next state, distance [m].")
       .def_readonly("ok", &WalkerStep::ok)
@@ -29,15 +55,12 @@ void expose_walker(py::module_& m) {
   py::class_<Walker>(m, "Walker", "The walker interface: a post-collision state, actions, one step.")
       .def_property_readonly("name", &Walker::name)
       .def_property_readonly("state_dims", &Walker::state_dims)
+      .def_property_readonly("state_names", &Walker::state_names)
       .def_property_readonly("num_actions", &Walker::num_actions)
       .def(
           "step",
           [](const Walker& w, std::vector<double> x, int action, double terrain_value) {
-            if (static_cast<int>(x.size()) != w.state_dims())
-              throw py::value_error("step: the state has " + std::to_string(x.size()) + " entries, the " +
-                                    w.name() + "'s " + std::to_string(w.state_dims()));
-            WalkerPoint p{};
-            for (std::size_t i = 0; i < x.size(); ++i) p[i] = x[i];
+            const WalkerPoint p = walker_point(w, x, "step");
             if (action < 0 || action >= w.num_actions()) throw py::value_error("step: action out of range");
             return w.step(p, action, terrain_value);
           },
@@ -59,7 +82,8 @@ void expose_walker(py::module_& m) {
       .def_readonly("vault_omega_squared", &RimlessStepDetail::vault_omega_squared)
       .def_readonly("vaults", &RimlessStepDetail::vaults)
       .def_readonly("omega_before_strike", &RimlessStepDetail::omega_before_strike)
-      .def_readonly("omega_next", &RimlessStepDetail::omega_next);
+      .def_readonly("omega_next", &RimlessStepDetail::omega_next)
+      .def_readonly("duration", &RimlessStepDetail::duration);
   py::class_<RimlessWheel, Walker>(
       m, "RimlessWheel", "The rimless wheel's closed-form step-to-step map (docs/rimless_wheel.md).")
       .def(py::init<const RimlessWheelParams&>(), py::arg("params") = RimlessWheelParams{})
@@ -87,6 +111,17 @@ void expose_walker(py::module_& m) {
           "The next omega of each omega (NaN where the step fails), on one terrain sample (negative "
           "downhill).");
 
+  py::class_<RimlessWheelOnTerrain, Walker>(
+      m, "RimlessWheelOnTerrain",
+      "The rimless wheel on a deterministic terrain, each step on the terrain's local slope at the foothold; "
+      "state (contact x, omega) on MeshSpec.periodic_and_line (docs/rimless_wheel.md).")
+      .def(py::init<const RimlessWheelParams&, const Terrain&>(), py::arg("params"), py::arg("terrain"))
+      .def_property_readonly("wheel", &RimlessWheelOnTerrain::wheel)
+      .def_property_readonly("terrain", &RimlessWheelOnTerrain::terrain)
+      .def("slope_at", &RimlessWheelOnTerrain::slope_at, py::arg("x"),
+           "The slope gamma [rad] (> 0 downhill) the step from contact x rolls on.");
+  m.attr("FOOTHOLD_IN_GAP") = kFootholdInGap;
+
   m.def("walker_transitions_identity",
         py::overload_cast<const Walker&, const std::vector<TerrainSample>&, const MeshSpec&>(
             &walker_transitions_identity),
@@ -111,17 +146,9 @@ void expose_walker(py::module_& m) {
       "run_walker_walks",
       [](const Walker& walker, const StochasticTerrainParams& terrain, std::vector<double> start, int action,
          py::object mesh, std::vector<std::int32_t> policy, const StochasticWalkParams& params) {
-        WalkerPoint x{};
-        if (static_cast<int>(start.size()) != walker.state_dims())
-          throw py::value_error("run_walker_walks: the start has " + std::to_string(start.size()) +
-                                " entries");
-        for (std::size_t i = 0; i < start.size(); ++i) x[i] = start[i];
-        WalkerWalkPolicy p;
-        p.fixed_action = action;
-        if (!mesh.is_none()) p.mesh = mesh.cast<MeshSpec>();
-        p.policy = std::move(policy);
-        if ((!p.policy.empty() || params.mesh_exit_is_fall) && mesh.is_none())
-          throw py::value_error("run_walker_walks: a policy or mesh_exit_is_fall needs the mesh");
+        const WalkerPoint x = walker_point(walker, start, "run_walker_walks");
+        const WalkerWalkPolicy p =
+            walker_policy(action, mesh, std::move(policy), params.mesh_exit_is_fall, "run_walker_walks");
         std::vector<WalkOutcome> out;
         {
           py::gil_scoped_release release;
@@ -134,6 +161,62 @@ void expose_walker(py::module_& m) {
       py::arg("params") = StochasticWalkParams{},
       "Monte Carlo walks of the walker's own map on freshly drawn terrain: a dict of arrays (steps_to_fall, "
       "distance, time, end) as run_stochastic_walks returns, for summarise_walks.");
+  m.def(
+      "run_walker_trial",
+      [](const Walker& walker, std::vector<double> start, int action, py::object mesh,
+         std::vector<std::int32_t> policy, const TrialParams& params, double terrain_value,
+         bool mesh_exit_is_fall) {
+        const WalkerPoint x = walker_point(walker, start, "run_walker_trial");
+        const WalkerWalkPolicy p = walker_policy(action, mesh, std::move(policy), mesh_exit_is_fall, "run_walker_trial");
+        WalkerTrialResult r;
+        {
+          py::gil_scoped_release release;
+          r = run_walker_trial(walker, x, p, params, terrain_value, mesh_exit_is_fall);
+        }
+        const auto n = static_cast<py::ssize_t>(r.steps.size());
+        const int dims = walker.state_dims();
+        py::array_t<double> states({n, static_cast<py::ssize_t>(dims)});
+        py::array_t<double> next({n, static_cast<py::ssize_t>(dims)});
+        std::vector<double> t_start, distance, duration;
+        std::vector<std::int32_t> actions, failure;
+        std::vector<bool> ok;
+        auto S = states.mutable_unchecked<2>();
+        auto N = next.mutable_unchecked<2>();
+        for (py::ssize_t i = 0; i < n; ++i) {
+          const WalkerTrialStep& s = r.steps[static_cast<std::size_t>(i)];
+          for (int d = 0; d < dims; ++d) {
+            S(i, d) = s.start[d];
+            N(i, d) = s.step.ok ? s.step.next[d] : std::nan("");
+          }
+          t_start.push_back(s.t_start);
+          actions.push_back(s.action);
+          ok.push_back(s.step.ok);
+          failure.push_back(s.step.failure);
+          distance.push_back(s.step.distance);
+          duration.push_back(s.step.duration);
+        }
+        py::dict out;
+        out["t_start"] = to_numpy(t_start);
+        out["start"] = states;
+        out["next"] = next;
+        out["action"] = to_numpy(actions);
+        out["ok"] = to_numpy_bool(ok);
+        out["failure"] = to_numpy(failure);
+        out["distance"] = to_numpy(distance);
+        out["duration"] = to_numpy(duration);
+        out["fell"] = r.fell;
+        out["failure_name"] = r.fell ? walker_trial_failure_name(walker, r.failure) : std::string("none");
+        out["time"] = r.time;
+        out["total_distance"] = r.distance;
+        out["successful_steps"] = r.successful_steps();
+        return out;
+      },
+      py::arg("walker"), py::arg("start"), py::arg("action") = 0, py::arg("mesh") = py::none(),
+      py::arg("policy") = std::vector<std::int32_t>{}, py::arg("params") = TrialParams{},
+      py::arg("terrain_value") = 0.0, py::arg("mesh_exit_is_fall") = false,
+      "A trial of the walker's own map from `start`, the fixed `action` or `policy` at the nearest node of "
+      "`mesh` (walker_trial.hpp): a dict of per-step arrays (t_start, start, next, action, ok, failure, "
+      "distance, duration) and the trial's fell, failure_name, time, total_distance, successful_steps.");
 }
 
 }  // namespace cgopt::python

@@ -1,54 +1,12 @@
 #include "cgopt/control/walker_walks.hpp"
 
-#include <algorithm>
 #include <cmath>
-#include <memory>
 #include <random>
 #include <stdexcept>
 
 namespace cgopt {
 
 namespace {
-
-/// The action at state x: fixed, or the policy's at the nearest node.
-class WalkerPolicyLookup {
- public:
-  WalkerPolicyLookup(const Walker& walker, const WalkerWalkPolicy& p, bool needs_mesh)
-      : p_(p), dims_(walker.state_dims()) {
-    if (p.fixed_action < 0 || p.fixed_action >= walker.num_actions())
-      throw std::invalid_argument("walks: the fixed action " + std::to_string(p.fixed_action) +
-                                  " is not in [0, " + std::to_string(walker.num_actions()) + ")");
-    if (p.policy.empty() && !needs_mesh) return;
-    if (p.mesh.dims != dims_)
-      throw std::invalid_argument("walks: the mesh has " + std::to_string(p.mesh.dims) + " dimensions, the " +
-                                  walker.name() + "'s state " + std::to_string(dims_));
-    mesh_ = std::make_unique<Mesh>(p.mesh);
-    if (p.policy.empty()) return;
-    if (static_cast<std::int64_t>(p.policy.size()) != mesh_->num_nodes())
-      throw std::invalid_argument("walks: the policy has " + std::to_string(p.policy.size()) +
-                                  " entries, the mesh " + std::to_string(mesh_->num_nodes()) + " nodes");
-    for (std::int32_t a : p.policy)
-      if (a < 0 || a >= walker.num_actions())
-        throw std::invalid_argument("walks: policy action " + std::to_string(a) + " is not in [0, " +
-                                    std::to_string(walker.num_actions()) + ")");
-  }
-  bool inside(const WalkerPoint& x) const {
-    for (int d = 0; d < dims_; ++d)
-      if (!(x[d] >= mesh_->spec().min[d] && x[d] <= mesh_->spec().max[d])) return false;
-    return true;
-  }
-  int action(const WalkerPoint& x) const {
-    if (p_.policy.empty()) return p_.fixed_action;
-    WalkerPoint c = x;
-    for (int d = 0; d < dims_; ++d) c[d] = std::clamp(c[d], mesh_->spec().min[d], mesh_->spec().max[d]);
-    return p_.policy[mesh_->nearest_node(c)];
-  }
-
- private:
-  const WalkerWalkPolicy& p_;
-  int dims_;
-  std::unique_ptr<Mesh> mesh_;
-};
 
 WalkOutcome walk(const Walker& walker, const StochasticTerrainParams& terrain, const WalkerPoint& start,
                  const WalkerPolicyLookup& lookup, const StochasticWalkParams& params, std::uint64_t seed) {

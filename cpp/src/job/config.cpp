@@ -256,8 +256,9 @@ void with_key_lines(const ParseState& st, std::initializer_list<const char*> sec
 }
 
 /// walker = rimless_wheel: its parameters, mesh, terrain (type = stochastic with model = slope and
-/// one history node, or type = slope), controller and start; the compass gait's sections are not
-/// checked (they are not used).
+/// one history node, type = slope, or a deterministic terrain without steps whose period is
+/// [terrain] period), controller and start; the compass gait's sections are not checked (they are
+/// not used).
 void check_rimless_wheel(Config& c, const ParseState& st) {
   with_key_lines(st, {"rimless_wheel"}, [&] { c.rimless.validate(); });
   with_key_lines(st, {"rimless_wheel"}, [&] {
@@ -277,10 +278,18 @@ void check_rimless_wheel(Config& c, const ParseState& st) {
             ": the rimless wheel's state (omega) does not depend on the ground "
             "behind it (history_nodes = 1)");
     });
-  } else if (c.terrain.type != terrain_type_of(TerrainFamily::kSlope)) {
-    throw std::invalid_argument(
-        "[terrain] type = " + enum_name(c.terrain.type) +
-        ": the rimless wheel walks on type = stochastic (random slopes) or type = slope");
+  } else if (c.walker_on_terrain()) {
+    with_key_lines(st, {"terrain"}, [&] {
+      const Terrain t = c.terrain.build();
+      if (!t.steps().empty())
+        throw std::invalid_argument(
+            "[terrain] type = " + enum_name(c.terrain.type) +
+            ": this terrain has steps, and the rimless wheel steps on the local slope at its foothold, "
+            "which does not see a riser between two contacts (use a terrain without steps)");
+      if (std::abs(t.period() - c.terrain.period) > 1e-12 * t.period())
+        throw std::invalid_argument("[terrain] period = " + std::to_string(c.terrain.period) +
+                                    " differs from the terrain's own period " + std::to_string(t.period()));
+    });
   }
   with_key_lines(st, {"walks"}, [&] {
     c.walks.validate();
@@ -290,20 +299,32 @@ void check_rimless_wheel(Config& c, const ParseState& st) {
   });
   if (c.controller != ControllerKind::kFixed && c.controller != ControllerKind::kPolicyNearest)
     throw std::invalid_argument("[trial] controller = " + to_string(c.controller) +
-                                ": the rimless wheel's walks use fixed (its one push) or policy_nearest");
+                                ": the rimless wheel's walks and trials use fixed (its one push) or "
+                                "policy_nearest");
+  if (c.walker_on_terrain()) with_key_lines(st, {"trial"}, [&] { c.trial.validate(); });
   if (c.controller == ControllerKind::kFixed && c.rimless.push_count != 1)
     throw std::invalid_argument(
         "[trial] controller = fixed analyses one action: set [rimless_wheel] push_count = 1 "
         "(the push push_min), or controller = policy_nearest");
   if (c.start_from_best_node)
     throw std::invalid_argument(
-        "[trial] start = best_node: the rimless wheel's walks start from [initial] omega");
+        "[trial] start = best_node: the rimless wheel starts from [initial] omega (and x1 on a terrain)");
 }
 
 }  // namespace
 
 MeshSpec Config::walker_mesh() const {
   return MeshSpec::line(rimless_omega_count, rimless_omega_min, rimless_omega_max);
+}
+
+bool Config::walker_on_terrain() const {
+  return walker == WalkerKind::kRimlessWheel && !terrain.stochastic() &&
+         terrain.type != terrain_type_of(TerrainFamily::kSlope);
+}
+
+MeshSpec Config::walker_terrain_mesh() const {
+  return MeshSpec::periodic_and_line(rimless_x_count, terrain.period, rimless_omega_count, rimless_omega_min,
+                                     rimless_omega_max);
 }
 
 StochasticTerrainParams Config::walker_terrain() const {

@@ -7,6 +7,7 @@
 #include "cgopt/core/parameter_json.hpp"
 #include "cgopt/core/run_files.hpp"
 #include "cgopt/core/version.hpp"
+#include "cgopt/model/rimless_wheel_on_terrain.hpp"
 
 #include "pipeline_stages.hpp"
 #include "stopwatch.hpp"
@@ -118,7 +119,7 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   const fs::path& dir = folder.dir;
   json summary = detail::summary_header(c, opt);
   const auto t_run = std::chrono::steady_clock::now();
-  if (c.walker == WalkerKind::kRimlessWheel) {
+  if (c.walker == WalkerKind::kRimlessWheel && !c.walker_on_terrain()) {
     detail::walker_stages(c, opt, dir, log, summary);
     if (!is_root(opt.processes.get())) return "";
     return detail::summary_stage(summary, t_run, dir, opt, log);
@@ -133,21 +134,29 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
     throw std::invalid_argument(
         "[solver] method = petsc needs cg_solve built with PETSc (docs/mpi.md); this one was not");
   const Terrain terrain = c.terrain.build();
+  // The rimless wheel on this terrain (Config::walker_on_terrain), or none: the compass gait.
+  std::unique_ptr<const Walker> walker;
+  if (c.walker == WalkerKind::kRimlessWheel) walker = std::make_unique<RimlessWheelOnTerrain>(c.rimless, terrain);
 
   const bool policy_needed =
       opt.solve || (opt.simulate && (needs_policy(c.controller) || c.start_from_best_node));
-  std::shared_ptr<PolicyTable> table;
+  std::shared_ptr<const Solution> sol;
   if (opt.build || policy_needed) {  // the transitions are freed before the trial
     // A distributed run keeps each rank's rows where they were built, unless an in-process
     // solver needs them all on rank 0.
     const auto place = petsc || !policy_needed ? RowsPlace::kRanks : RowsPlace::kRoot;
-    const Transitions T = detail::transitions_stage(c, terrain, opt, dir, log, summary, opt.build, place);
+    const Transitions T =
+        walker ? detail::walker_transitions_stage(c, *walker, opt, dir, log, summary, opt.build, place)
+               : detail::transitions_stage(c, terrain, opt, dir, log, summary, opt.build, place);
     // Rank 0 alone runs the later stages, but every rank takes part in a PETSc solve.
     if (!is_root(opt.processes.get()) && !(petsc && policy_needed)) return "";
-    if (policy_needed) table = detail::solve_stage(c, T, opt, dir, log, summary);
+    if (policy_needed) sol = detail::solve_stage(c, T, opt, dir, log, summary);
   }
   if (!is_root(opt.processes.get())) return "";  // no build: nothing for the other ranks
-  if (opt.simulate) detail::simulate_stage(c, terrain, table, opt, dir, log, summary);
+  if (opt.simulate && walker) detail::walker_trial_stage(c, *walker, sol, opt, dir, log, summary);
+  if (opt.simulate && !walker)
+    detail::simulate_stage(c, terrain, sol ? detail::compass_gait_policy(c, *sol) : nullptr, opt, dir, log,
+                           summary);
   return detail::summary_stage(summary, t_run, dir, opt, log);
 }
 

@@ -1,4 +1,4 @@
-// The pipeline's solve stage: value iteration and the policy's files.
+// The pipeline's solve stage: value iteration on any walker's transitions and the policy's files.
 #include <algorithm>
 #include <ostream>
 #include <vector>
@@ -24,9 +24,9 @@ std::vector<bool> walking_nodes(const Transitions& T, const Solution& sol, const
 }
 }  // namespace
 
-std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
-                                         const std::filesystem::path& dir, std::ostream& log,
-                                         nlohmann::json& summary) {
+std::shared_ptr<const Solution> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
+                                            const std::filesystem::path& dir, std::ostream& log,
+                                            nlohmann::json& summary) {
   SolverParams sp = c.solver;
   sp.threads = opt.threads;
   sp.progress = [&](int it, double residual) {
@@ -35,8 +35,9 @@ std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, 
   };
   // A PETSc solve: every rank with its block (in a distributed run) or the whole T.
   const bool petsc = c.solver.method == SolverMethod::kPetsc;
-  const Solution sol =
-      petsc ? opt.petsc_solver(row_span(T, T.first_node, T.end_node), sp) : value_iteration(T, sp);
+  const auto solution = std::make_shared<const Solution>(
+      petsc ? opt.petsc_solver(row_span(T, T.first_node, T.end_node), sp) : value_iteration(T, sp));
+  const Solution& sol = *solution;
   const std::vector<bool> walking = walking_nodes(T, sol, petsc ? opt.processes.get() : nullptr);
   if (!is_root(opt.processes.get())) return nullptr;  // a PETSc solve's other ranks: done
   if (opt.interrupted && opt.interrupted()) throw RunInterrupted("interrupted during value iteration");
@@ -68,6 +69,10 @@ std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, 
         << ", residual " << (sol.residuals.empty() ? 0.0 : sol.residuals.back())
         << (sol.converged ? " (converged)" : " (NOT converged)") << ", " << walking_count
         << " walking nodes, " << sol.seconds << " s\n";
+  return solution;
+}
+
+std::shared_ptr<PolicyTable> compass_gait_policy(const Config& c, const Solution& sol) {
   return std::make_shared<PolicyTable>(PolicyTable{c.mesh, c.actions, sol.policy, sol.value, c.solver.gamma});
 }
 

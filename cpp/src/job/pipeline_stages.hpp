@@ -20,6 +20,8 @@
 #include "cgopt/job/transitions_cache.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
 #include "cgopt/mdp/transitions.hpp"
+#include "cgopt/mdp/value_iteration.hpp"
+#include "cgopt/model/walker.hpp"
 #include "cgopt/terrain/terrain.hpp"
 
 namespace cgopt::detail {
@@ -76,13 +78,28 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const std::filesy
 void walker_stages(const Config& c, const RunOptions& opt, const std::filesystem::path& dir,
                    std::ostream& log, nlohmann::json& summary);
 
-/// Solve: value iteration on T -> value.npy, policy.npy, walking.npy, residuals.npy;
-/// summary["solve"]. Returns the policy table the controllers use. With [solver] method = petsc
-/// in a distributed run every rank calls it with its block (RowsPlace::kRanks) and the other
-/// ranks get null after the solve; otherwise T holds every row.
-std::shared_ptr<PolicyTable> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
-                                         const std::filesystem::path& dir, std::ostream& log,
-                                         nlohmann::json& summary);
+/// Solve: value iteration on T (any walker's transitions) -> value.npy, policy.npy, walking.npy,
+/// residuals.npy; summary["solve"]. Returns the solution. With [solver] method = petsc in a
+/// distributed run every rank calls it with its block (RowsPlace::kRanks) and the other ranks get
+/// null after the solve; otherwise T holds every row.
+std::shared_ptr<const Solution> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
+                                            const std::filesystem::path& dir, std::ostream& log,
+                                            nlohmann::json& summary);
+/// The compass gait's policy table of a solution (the controllers' input): [mesh], [actions].
+std::shared_ptr<PolicyTable> compass_gait_policy(const Config& c, const Solution& sol);
+
+/// walker = rimless_wheel on a deterministic terrain (Config::walker_on_terrain): the build stage
+/// of the walker's transitions (one sample of weight 1, walker_chain.hpp) on
+/// Config::walker_terrain_mesh.
+Transitions walker_transitions_stage(const Config& c, const Walker& walker, const RunOptions& opt,
+                                     const std::filesystem::path& dir, std::ostream& log,
+                                     nlohmann::json& summary, bool may_build, RowsPlace place);
+/// Its simulate stage: run_walker_trial (walker_trial.hpp) from [initial] (x1, omega) with the
+/// fixed action 0 or the solution's policy at the nearest node -> steps.csv (walker_trial_csv);
+/// summary["trial"].
+void walker_trial_stage(const Config& c, const Walker& walker, const std::shared_ptr<const Solution>& sol,
+                        const RunOptions& opt, const std::filesystem::path& dir, std::ostream& log,
+                        nlohmann::json& summary);
 
 /// Simulate: the configured trial -> steps.csv; summary["trial"]. `table` is the solved policy
 /// (null if the controller needs none and the trial starts from [initial]).

@@ -19,6 +19,16 @@ MeshSpec MeshSpec::line(int count, double lo, double hi) {
   return s;
 }
 
+MeshSpec MeshSpec::periodic_and_line(int periodic_count, double period, int count, double lo, double hi) {
+  MeshSpec s;
+  s.dims = 2;
+  s.periodic = true;
+  s.count = {periodic_count, count, 1, 1};
+  s.min = {0.0, lo, 0.0, 0.0};
+  s.max = {period, hi, 0.0, 0.0};
+  return s;
+}
+
 std::int64_t MeshSpec::num_nodes() const {
   std::int64_t n = 1;
   for (int d = 0; d < dims && d < kMeshDims; ++d) n *= count[d];

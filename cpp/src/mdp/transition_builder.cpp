@@ -21,16 +21,7 @@ std::string identity_text(const ModelParams& model, const ControlParams& control
   s << "cgopt-transitions format=1 cgopt=" << kVersion << "\n";
   s << "model " << fields_text(model) << "\n";
   s << "control " << fields_text(control) << "\n";
-  s << "terrain period=" << terrain.period() << " grade=" << terrain.grade() << " knots=";
-  for (std::size_t i = 0; i < terrain.knot_x().size(); ++i)
-    s << (i ? "," : "") << terrain.knot_x()[i] << ":" << terrain.knot_h()[i];
-  s << " gaps=";
-  for (std::size_t i = 0; i < terrain.gaps().size(); ++i)
-    s << (i ? "," : "") << terrain.gaps()[i].start << ":" << terrain.gaps()[i].end;
-  s << " steps=";
-  for (std::size_t i = 0; i < terrain.steps().size(); ++i)
-    s << (i ? "," : "") << terrain.steps()[i].x << ":" << terrain.steps()[i].jump;
-  s << "\n";
+  s << "terrain " << terrain.describe() << "\n";
   s << "simulator " << fields_text(sim.integrator) << " " << fields_text(sim) << "\n";
   s << "mesh " << mesh << "\n";
   s << "actions " << actions.describe() << "\n";

@@ -10,6 +10,38 @@
 
 namespace cgopt {
 
+namespace {
+/// The time [s] the inverted pendulum theta'' = k sin(theta) takes from theta0 up to theta1, starting
+/// at theta' = omega >= 0 and moving forward all the way (|theta| < pi). With phi = theta / 2 and
+/// c = omega^2 - 4 k sin^2(phi0), the speed at the vertical squared, theta'^2 = c + 4 k sin^2(phi):
+///   c > 0: t = 2 / sqrt(c + 4 k) [F(beta1, m) - F(beta0, m)], m = sqrt(n / (1 + n)), n = 4 k / c,
+///          sin(beta) = sqrt(1 + n) sin(phi) / sqrt(1 + n sin^2(phi))  (imaginary-modulus transformation);
+///   c < 0 (the hub starts past the vertical, theta0 > 0, and never had that speed):
+///          t = [F(beta0, m) - F(beta1, m)] / sqrt(k), m = sqrt(1 + c / (4 k)), sin(beta) = cos(phi) / m;
+///   c = 0: t = [ln tan(phi1 / 2) - ln tan(phi0 / 2)] / sqrt(k).
+/// F(beta, m) = std::ellint_1(m, beta), the incomplete elliptic integral of the first kind of modulus m.
+double pendulum_time(double k, double omega, double theta0, double theta1) {
+  const double phi0 = 0.5 * theta0, phi1 = 0.5 * theta1;
+  const double s0 = std::sin(phi0);
+  const double c = omega * omega - 4.0 * k * s0 * s0;
+  if (c > 0.0) {
+    const double n = 4.0 * k / c;
+    const double m = std::min(1.0, std::sqrt(n / (1.0 + n)));
+    const auto F = [&](double phi) {
+      const double s = std::sin(phi);
+      return std::ellint_1(m, std::asin(std::clamp(std::sqrt(1.0 + n) * s / std::sqrt(1.0 + n * s * s), -1.0, 1.0)));
+    };
+    return 2.0 / std::sqrt(c + 4.0 * k) * (F(phi1) - F(phi0));
+  }
+  if (c < 0.0) {
+    const double m = std::sqrt(1.0 + c / (4.0 * k));
+    const auto F = [&](double phi) { return std::ellint_1(m, std::asin(std::min(1.0, std::cos(phi) / m))); };
+    return (F(phi0) - F(phi1)) / std::sqrt(k);
+  }
+  return (std::log(std::tan(0.5 * phi1)) - std::log(std::tan(0.5 * phi0))) / std::sqrt(k);
+}
+}  // namespace
+
 void RimlessWheelParams::validate() const {
   validate_fields(*this, "rimless_wheel");
   if (push_count > 1 && !(push_max > push_min))
@@ -57,6 +89,7 @@ RimlessStepDetail RimlessWheel::step_detail(double omega, double push_energy, do
   const double minus2 = pushed2 + 2.0 * g_over_l_ * (std::cos(d.theta_start) - std::cos(d.theta_end));
   d.omega_before_strike = std::sqrt(std::max(0.0, minus2));
   d.omega_next = cos2a_ * d.omega_before_strike;
+  d.duration = pendulum_time(g_over_l_, d.omega_pushed, d.theta_start, d.theta_end);
   return d;
 }
 
@@ -81,6 +114,7 @@ WalkerStep RimlessWheel::step(const WalkerPoint& x, int action, double terrain_v
   s.ok = true;
   s.next[0] = d.omega_next;
   s.distance = 2.0 * p_.leg_length * std::sin(alpha_) * std::cos(gamma);
+  s.duration = d.duration;
   return s;
 }
 

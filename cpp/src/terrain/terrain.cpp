@@ -234,6 +234,18 @@ std::size_t Terrain::piece(double u) const {
   return static_cast<std::size_t>(it - bx_.begin()) - 1;
 }
 
+std::string Terrain::describe() const {
+  std::ostringstream s;
+  s.precision(17);
+  s << "period=" << period_ << " grade=" << grade_ << " knots=";
+  for (std::size_t i = 0; i < xs_.size(); ++i) s << (i ? "," : "") << xs_[i] << ":" << hs_[i];
+  s << " gaps=";
+  for (std::size_t i = 0; i < gaps_.size(); ++i) s << (i ? "," : "") << gaps_[i].start << ":" << gaps_[i].end;
+  s << " steps=";
+  for (std::size_t i = 0; i < steps_.size(); ++i) s << (i ? "," : "") << steps_[i].x << ":" << steps_[i].jump;
+  return s.str();
+}
+
 double Terrain::slope(double x) const {
   require_finite("slope", x);
   if (bx_.size() == 1) return bs_[0] + grade_;

@@ -14,20 +14,11 @@
 #include <vector>
 
 #include "cgopt/control/stochastic_walks.hpp"
-#include "cgopt/mdp/mesh.hpp"
+#include "cgopt/control/walker_policy.hpp"
 #include "cgopt/model/walker.hpp"
 #include "cgopt/terrain/stochastic_terrain.hpp"
 
 namespace cgopt {
-
-/// A fixed action, or a policy's action at the nearest node of `mesh` (coordinates clamped into
-/// the mesh box).
-struct WalkerWalkPolicy {
-  int fixed_action = 0;
-  MeshSpec mesh;                     ///< the walker's mesh (dims = state_dims()), for `policy` and
-                                     ///< mesh_exit_is_fall
-  std::vector<std::int32_t> policy;  ///< per node; empty: always fixed_action
-};
 
 /// Throws std::invalid_argument for bad parameters (reseat set, a policy not of the mesh's size or
 /// with actions out of range, a mesh of another dimension, a non-finite start).

@@ -104,7 +104,8 @@ struct Config {
   Action action;                                      ///< the fixed action of controller = fixed ([action])
   MeshCoords initial{0.0, -0.4916, -1.0293, 0.6516};  ///< initial post-collision state ([initial])
   RimlessWheelParams rimless;                         ///< [rimless_wheel]: walker = rimless_wheel
-  int rimless_omega_count = 2001;                     ///< [rimless_wheel] the 1-D mesh over omega
+  int rimless_omega_count = 2001;                     ///< [rimless_wheel] the mesh over omega
+  int rimless_x_count = 140;  ///< [rimless_wheel] mesh nodes along the contact x (walker_on_terrain)
   double rimless_omega_min = 0.0, rimless_omega_max = 4.0;
   ChainSolver rimless_chain_solver = ChainSolver::kIterative;  ///< [rimless_wheel] chain_solver
   double initial_omega = 1.4456;  ///< [initial] omega: the rimless wheel's start state [rad/s]
@@ -158,6 +159,11 @@ struct Config {
     visit(&Config::rimless_omega_count,
           Field{"omega_count", "mesh nodes along omega, the post-collision stance-spoke speed"}.between(
               2, 100000000));
+    visit(&Config::rimless_x_count,
+          Field{"x_count",
+                "on a deterministic terrain other than slope: mesh nodes along the contact point's x over "
+                "one terrain period (wraps)"}
+              .between(1, 100000));
     visit(&Config::rimless_omega_min, Field{"omega_min", "omega lower end", "rad/s"}.non_negative());
     visit(&Config::rimless_omega_max, Field{"omega_max", "omega upper end", "rad/s"}.positive());
     visit(&Config::rimless_chain_solver,
@@ -185,6 +191,13 @@ struct Config {
 
   /// walker = rimless_wheel: its 1-D mesh over omega ([rimless_wheel] omega_*).
   MeshSpec walker_mesh() const;
+  /// walker = rimless_wheel on a deterministic terrain other than a constant slope (type is neither
+  /// stochastic nor slope): the wheel steps on the terrain's local slope (RimlessWheelOnTerrain),
+  /// its policy comes from value iteration and the run is a trial (docs/rimless_wheel.md).
+  bool walker_on_terrain() const;
+  /// Its 2-D mesh: x_count nodes along the contact x over [0, terrain period) (periodic), then
+  /// omega as walker_mesh.
+  MeshSpec walker_terrain_mesh() const;
   /// walker = rimless_wheel: the slopes it walks on: [stochastic] for type = stochastic, or the
   /// constant slope of type = slope as one sample of SD 0.
   StochasticTerrainParams walker_terrain() const;

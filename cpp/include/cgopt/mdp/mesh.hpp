@@ -72,6 +72,9 @@ struct MeshSpec {
   static MeshSpec paper();
   /// A 1-D mesh of `count` nodes over [lo, hi], not periodic (the rimless wheel's omega).
   static MeshSpec line(int count, double lo, double hi);
+  /// A 2-D mesh: `periodic_count` nodes over [0, period) along dimension 0 (wraps), then `count`
+  /// nodes over [lo, hi] (the rimless wheel on a terrain: contact x, omega).
+  static MeshSpec periodic_and_line(int periodic_count, double period, int count, double lo, double hi);
   /// Dimension 0 spans one terrain period: min[0] = 0, max[0] = period.
   double period() const { return max[0] - min[0]; }
   std::int64_t num_nodes() const;

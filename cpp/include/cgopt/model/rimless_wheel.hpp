@@ -21,7 +21,9 @@
 ///   omega_-^2 = omega_+^2 + (2 g / l)(cos theta0 - cos theta1) = omega_+^2 + (4 g / l) sin alpha sin gamma
 ///                                                              (energy conserved between strikes)
 ///   omega'    = cos(2 alpha) omega_-                            (angular momentum about the new contact)
-/// The reward is the contact point's advance along +x, 2 l sin(alpha) cos(gamma).
+/// The reward is the contact point's advance along +x, 2 l sin(alpha) cos(gamma). The step's time,
+/// from theta0 to theta1 on the inverted pendulum theta'' = (g / l) sin(theta), is closed form in
+/// incomplete elliptic integrals of the first kind (docs/rimless_wheel.md derives it).
 
 #include <cstdint>
 #include <string>
@@ -70,6 +72,7 @@ struct RimlessStepDetail {
   bool vaults = false;
   double omega_before_strike = 0.0;  ///< omega_- [rad/s] (when it vaults)
   double omega_next = 0.0;           ///< omega' [rad/s] (when it vaults)
+  double duration = 0.0;             ///< time from theta0 to theta1 [s] (when it vaults)
 };
 
 class RimlessWheel final : public Walker {
@@ -92,6 +95,7 @@ class RimlessWheel final : public Walker {
 
   std::string name() const override { return "rimless_wheel"; }
   int state_dims() const override { return 1; }
+  std::vector<std::string> state_names() const override { return {"omega"}; }
   int num_actions() const override { return p_.push_count; }
   /// x[0] = omega; terrain_value = -gamma (negative downhill).
   WalkerStep step(const WalkerPoint& x, int action, double terrain_value) const override;

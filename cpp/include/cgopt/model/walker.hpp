@@ -12,13 +12,21 @@
 /// [rad], negative downhill, or a height [m]) and returns the next post-collision state, the
 /// step's reward (distance along +x [m]) or why it failed.
 ///
-/// Implementations: RimlessWheel (rimless_wheel.hpp). The compass gait keeps its own path
-/// (StepSimulator, stochastic_transitions.hpp, stochastic_walks.hpp): its state needs the ground
-/// behind the stance toe, which a scalar sample does not carry (docs/rimless_wheel.md).
+/// Value iteration (value_iteration.hpp) solves a walker's transitions as it solves the compass
+/// gait's, and run_walker_trial (walker_trial.hpp) walks its map step after step.
+///
+/// Implementations: RimlessWheel (rimless_wheel.hpp: on a slope, the sample) and
+/// RimlessWheelOnTerrain (rimless_wheel_on_terrain.hpp: on a deterministic terrain, the sample
+/// unused). The compass gait keeps its own path (StepSimulator, transition_builder.hpp,
+/// stochastic_transitions.hpp, stochastic_walks.hpp, trial.hpp): its stochastic state needs the
+/// ground behind the stance toe, which a scalar sample does not carry, and its build shares the
+/// swing before the PD gate across the actions of a node, which a step per action cannot
+/// (docs/rimless_wheel.md).
 
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "cgopt/core/enum_names.hpp"
 
@@ -44,7 +52,7 @@ struct WalkerStep {
   std::uint8_t failure = 0;  ///< the walker's failure code (0 when ok; 1..249, failure_name names it)
   WalkerPoint next{};        ///< the next post-collision state (when ok)
   double distance = 0.0;     ///< reward: the advance of the contact point along +x [m] (0 on failure)
-  double duration = 0.0;     ///< [s], 0 where the walker does not compute it
+  double duration = 0.0;     ///< the step's time [s] (0 on failure, or where the walker has none)
 };
 
 class Walker {
@@ -54,6 +62,12 @@ class Walker {
   virtual std::string name() const = 0;
   /// Number of post-collision mesh coordinates (1 .. kMaxWalkerDims).
   virtual int state_dims() const = 0;
+  /// The coordinates' names, state_dims() of them (trial tables' columns); x0, x1, ... unless named.
+  virtual std::vector<std::string> state_names() const {
+    std::vector<std::string> names;
+    for (int d = 0; d < state_dims(); ++d) names.push_back("x" + std::to_string(d));
+    return names;
+  }
   virtual int num_actions() const = 0;
   /// One step from post-collision state x with action `action` on a step whose terrain sample is
   /// `terrain_value`. Must not throw for any finite or non-finite x (a state it cannot step from

@@ -29,6 +29,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -97,6 +98,9 @@ class Terrain {
   // The queries below take absolute x [m] and throw std::invalid_argument for a NaN or infinite
   // x (and a height that overflows), never returning NaN silently.
 
+  /// Canonical text of the terrain (period, grade, knots, gaps, steps; 17 digits): the identity a
+  /// transitions file records of it.
+  std::string describe() const;
   /// x reduced to [0, period).
   double wrap(double x) const;
   /// Ground height at x [m] (right-continuous at a step).
