@@ -143,6 +143,18 @@ void expose_walker(py::module_& m) {
       "K terrain samples per (node, action) of a walker on its mesh (MeshSpec.line for the rimless wheel): a "
       "StochasticTransitions for merge_terrain_samples.");
   m.def(
+      "build_deterministic_walker_transitions",
+      [](const Walker& walker, const MeshSpec& mesh, int threads, py::object progress, py::object report) {
+        const BuildOptions opts = build_options(threads, py::none(), 30.0, 0.5);
+        return run_transition_build(opts, progress, report, [&](const BuildOptions& o) {
+          return build_deterministic_walker_transitions(walker, mesh, o);
+        });
+      },
+      py::arg("walker"), py::arg("mesh"), py::arg("threads") = 0, py::arg("progress") = py::none(),
+      py::arg("report") = py::none(),
+      "The transitions of a walker on its own deterministic terrain (RimlessWheelOnTerrain), one column per "
+      "action: the MDP for value_iteration.");
+  m.def(
       "run_walker_walks",
       [](const Walker& walker, const StochasticTerrainParams& terrain, std::vector<double> start, int action,
          py::object mesh, std::vector<std::int32_t> policy, const StochasticWalkParams& params) {

@@ -9,6 +9,7 @@ from . import (
     plots,  # noqa: F401  (cgopt.plots.plot_terrain returns a Figure)
 )
 from ._core import (  # noqa: F401
+    FOOTHOLD_IN_GAP,
     INVALID_NODE,
     LEFT_MESH,
     SCAN_GROW_LIMIT,
@@ -45,6 +46,7 @@ from ._core import (  # noqa: F401
     RefinedMdp,
     RimlessStepDetail,
     RimlessWheel,
+    RimlessWheelOnTerrain,
     RimlessWheelParams,
     Riser,
     SimulatorParams,
@@ -77,6 +79,7 @@ from ._core import (  # noqa: F401
     __version__,
     add_random_gaps,
     bisect_scale,
+    build_deterministic_walker_transitions,
     build_stochastic_transitions,
     build_transitions,
     build_walker_transitions,
@@ -112,6 +115,7 @@ from ._core import (  # noqa: F401
     run_config,
     run_stochastic_walks,
     run_trial,
+    run_walker_trial,
     run_walker_walks,
     save_terrain_csv,
     standard_normal_quadrature,

@@ -73,7 +73,9 @@ class RunFolder:
 
     def footholds(self) -> np.ndarray:
         """Stance-toe x of every foothold of the trial (the last step's landing included)."""
-        x, ok, length = self.steps["x"], self.steps["ok"], self.steps["step_length"]
+        # the compass gait's steps.csv has step_length, a walker trial's (walker_trial_csv) distance
+        length = self.steps["step_length"] if "step_length" in self.steps else self.steps["distance"]
+        x, ok = self.steps["x"], self.steps["ok"]
         if len(x) == 0:
             return x
         last = x[-1] + length[-1] if ok[-1] else x[-1]
@@ -162,6 +164,13 @@ def plot_run(
     if "stochastic" in run.summary:
         return _plot_stochastic_run(run, out)
     written = []
+    if run.summary.get("model", {}).get("walker") == "rimless_wheel":
+        # the wheel on a deterministic terrain: its footholds (no compass-gait slices or replay)
+        if run.steps:
+            fig = plots.plot_walk(run.terrain, run.footholds(), title=_walk_title(run))
+            written.append(out / "footholds.png")
+            fig.savefig(written[-1], dpi=100)
+        return written
     if run.steps:
         fig = plots.plot_walk(run.terrain, run.footholds(), title=_walk_title(run))
         written.append(out / "footholds.png")

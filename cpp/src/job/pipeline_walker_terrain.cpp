@@ -14,22 +14,15 @@
 
 namespace cgopt::detail {
 
-namespace {
-/// A deterministic walker's chain: its one sample (the walker reads its own terrain).
-const std::vector<TerrainSample> kOneSample{TerrainSample{0.0, 1.0}};
-}  // namespace
-
 Transitions walker_transitions_stage(const Config& c, const Walker& walker, const RunOptions& opt,
                                      const std::filesystem::path& dir, std::ostream& log,
                                      nlohmann::json& summary, bool may_build, RowsPlace place) {
   const MeshSpec mesh = c.walker_terrain_mesh();
   TransitionsRecipe recipe;
-  recipe.identity = walker_transitions_identity(walker, kOneSample, mesh);
+  recipe.identity = walker_transitions_identity(walker, deterministic_walker_samples(), mesh);
   recipe.nodes = mesh.num_nodes();
   recipe.columns = walker.num_actions();
-  recipe.build = [&](const BuildOptions& bo) {
-    return build_walker_transitions(walker, kOneSample, mesh, bo).samples;
-  };
+  recipe.build = [&](const BuildOptions& bo) { return build_deterministic_walker_transitions(walker, mesh, bo); };
   return transitions_stage(c, recipe, opt, dir, log, summary, may_build, place);
 }
 

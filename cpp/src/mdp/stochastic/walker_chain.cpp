@@ -98,6 +98,16 @@ StochasticTransitions build_walker_transitions(const Walker& walker,
   return out;
 }
 
+const std::vector<TerrainSample>& deterministic_walker_samples() {
+  static const std::vector<TerrainSample> one{TerrainSample{0.0, 1.0}};
+  return one;
+}
+
+Transitions build_deterministic_walker_transitions(const Walker& walker, const MeshSpec& mesh,
+                                                   const BuildOptions& options) {
+  return build_walker_transitions(walker, deterministic_walker_samples(), mesh, options).samples;
+}
+
 std::int64_t simulate_walker_landings(const Walker& walker, const std::vector<TerrainSample>& samples,
                                       const VariableMesh& mesh, Landings& landings, int threads) {
   const int columns = check_chain_inputs(walker, samples, mesh.spec());

@@ -38,6 +38,14 @@ StochasticTransitions build_walker_transitions(const Walker& walker,
                                                const std::vector<TerrainSample>& samples,
                                                const MeshSpec& mesh, const BuildOptions& options = {});
 
+/// The one sample of a deterministic walker (one that reads its own terrain and ignores the sample,
+/// as RimlessWheelOnTerrain): value 0, weight 1. Its chain has one column per action: the
+/// deterministic MDP that value_iteration (value_iteration.hpp) solves.
+const std::vector<TerrainSample>& deterministic_walker_samples();
+/// build_walker_transitions(walker, deterministic_walker_samples(), mesh, options).samples.
+Transitions build_deterministic_walker_transitions(const Walker& walker, const MeshSpec& mesh,
+                                                   const BuildOptions& options = {});
+
 /// On a variable mesh (variable_mesh.hpp, landings.hpp): steps the rows of the nodes
 /// [landings.num_nodes, mesh.num_nodes()) (every node the first time; after splits, only the nodes
 /// they added) and stores their landings, columns a K + s as above. Returns the rows stepped.
