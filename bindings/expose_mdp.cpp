@@ -53,8 +53,8 @@ void expose_mdp(py::module_& m) {
           "line", &MeshSpec::line, py::arg("count"), py::arg("lo"), py::arg("hi"),
           "A 1-D mesh of `count` nodes over [lo, hi], not periodic (a walker of one state, the rimless "
           "wheel's omega).")
-      .def_static("periodic_and_line", &MeshSpec::periodic_and_line, py::arg("periodic_count"), py::arg("period"),
-                  py::arg("count"), py::arg("lo"), py::arg("hi"),
+      .def_static("periodic_and_line", &MeshSpec::periodic_and_line, py::arg("periodic_count"),
+                  py::arg("period"), py::arg("count"), py::arg("lo"), py::arg("hi"),
                   "A 2-D mesh: periodic_count nodes over [0, period) along dimension 0 (wraps), then count "
                   "nodes over [lo, hi] (the rimless wheel on a terrain: contact x, omega).")
       .def_readonly("dims", &MeshSpec::dims, "dimensions used (4 for the compass gait)")

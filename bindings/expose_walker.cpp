@@ -1,7 +1,8 @@
 // Walkers behind the walker interface (cgopt/model/walker.hpp): the rimless wheel and its
 // closed-form step (on slopes, and on a deterministic terrain), the chain of any walker on its mesh
-// (walker_chain.hpp), its Monte Carlo walks (walker_walks.hpp) and its trials (walker_trial.hpp). The chain goes on through merge_terrain_samples, policy_chain and
-// analyse_chain (expose_stochastic.cpp), as the compass gait's does.
+// (walker_chain.hpp), its Monte Carlo walks (walker_walks.hpp) and its trials (walker_trial.hpp). The chain
+// goes on through merge_terrain_samples, policy_chain and analyse_chain (expose_stochastic.cpp), as the
+// compass gait's does.
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
@@ -25,8 +26,8 @@ namespace {
 /// A walker's state from Python's list: state_dims numbers (`who` names the caller in the error).
 WalkerPoint walker_point(const Walker& w, const std::vector<double>& x, const char* who) {
   if (static_cast<int>(x.size()) != w.state_dims())
-    throw py::value_error(std::string(who) + ": the state has " + std::to_string(x.size()) + " entries, the " +
-                          w.name() + "'s " + std::to_string(w.state_dims()));
+    throw py::value_error(std::string(who) + ": the state has " + std::to_string(x.size()) +
+                          " entries, the " + w.name() + "'s " + std::to_string(w.state_dims()));
   WalkerPoint p{};
   for (std::size_t i = 0; i < x.size(); ++i) p[i] = x[i];
   return p;
@@ -179,7 +180,8 @@ void expose_walker(py::module_& m) {
          std::vector<std::int32_t> policy, const TrialParams& params, double terrain_value,
          bool mesh_exit_is_fall) {
         const WalkerPoint x = walker_point(walker, start, "run_walker_trial");
-        const WalkerWalkPolicy p = walker_policy(action, mesh, std::move(policy), mesh_exit_is_fall, "run_walker_trial");
+        const WalkerWalkPolicy p =
+            walker_policy(action, mesh, std::move(policy), mesh_exit_is_fall, "run_walker_trial");
         WalkerTrialResult r;
         {
           py::gil_scoped_release release;

@@ -136,7 +136,8 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   const Terrain terrain = c.terrain.build();
   // The rimless wheel on this terrain (Config::walker_on_terrain), or none: the compass gait.
   std::unique_ptr<const Walker> walker;
-  if (c.walker == WalkerKind::kRimlessWheel) walker = std::make_unique<RimlessWheelOnTerrain>(c.rimless, terrain);
+  if (c.walker == WalkerKind::kRimlessWheel)
+    walker = std::make_unique<RimlessWheelOnTerrain>(c.rimless, terrain);
 
   const bool policy_needed =
       opt.solve || (opt.simulate && (needs_policy(c.controller) || c.start_from_best_node));

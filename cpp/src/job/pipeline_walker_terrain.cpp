@@ -22,7 +22,9 @@ Transitions walker_transitions_stage(const Config& c, const Walker& walker, cons
   recipe.identity = walker_transitions_identity(walker, deterministic_walker_samples(), mesh);
   recipe.nodes = mesh.num_nodes();
   recipe.columns = walker.num_actions();
-  recipe.build = [&](const BuildOptions& bo) { return build_deterministic_walker_transitions(walker, mesh, bo); };
+  recipe.build = [&](const BuildOptions& bo) {
+    return build_deterministic_walker_transitions(walker, mesh, bo);
+  };
   return transitions_stage(c, recipe, opt, dir, log, summary, may_build, place);
 }
 
@@ -33,7 +35,8 @@ void walker_trial_stage(const Config& c, const Walker& walker, const std::shared
   policy.mesh = c.walker_terrain_mesh();
   if (needs_policy(c.controller)) policy.policy = sol->policy;
   const auto t0 = std::chrono::steady_clock::now();
-  const WalkerTrialResult r = run_walker_trial(walker, WalkerPoint{c.initial.x1, c.initial_omega}, policy, c.trial);
+  const WalkerTrialResult r =
+      run_walker_trial(walker, WalkerPoint{c.initial.x1, c.initial_omega}, policy, c.trial);
   write_file_atomically((dir / "steps.csv").string(), walker_trial_csv(walker, r));
   summary["trial"] = {{"controller", to_string(c.controller)},
                       {"time", r.time},

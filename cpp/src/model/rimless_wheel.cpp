@@ -29,7 +29,8 @@ double pendulum_time(double k, double omega, double theta0, double theta1) {
     const double m = std::min(1.0, std::sqrt(n / (1.0 + n)));
     const auto F = [&](double phi) {
       const double s = std::sin(phi);
-      return std::ellint_1(m, std::asin(std::clamp(std::sqrt(1.0 + n) * s / std::sqrt(1.0 + n * s * s), -1.0, 1.0)));
+      return std::ellint_1(
+          m, std::asin(std::clamp(std::sqrt(1.0 + n) * s / std::sqrt(1.0 + n * s * s), -1.0, 1.0)));
     };
     return 2.0 / std::sqrt(c + 4.0 * k) * (F(phi1) - F(phi0));
   }

@@ -19,7 +19,7 @@ double RimlessWheelOnTerrain::slope_at(double x) const { return -std::atan(terra
 WalkerStep RimlessWheelOnTerrain::step(const WalkerPoint& x, int action, double) const {
   WalkerStep s;
   if (!std::isfinite(x[0])) return wheel_.step(WalkerPoint{x[0]}, action, 0.0);  // not a state: fails
-  if (terrain_.in_gap(x[0])) {  // no ground to stand on
+  if (terrain_.in_gap(x[0])) {                                                   // no ground to stand on
     s.failure = kFootholdInGap;
     return s;
   }

@@ -46,7 +46,8 @@ TEST(WalkerTrial, ReproducesTheClosedFormMapStepByStep) {
 TEST(WalkerTrial, AFallEndsTheTrialWithTheWalkersCode) {
   const RimlessWheel wheel(RimlessWheelParams{});
   // Uphill the passive wheel slows down step after step until it cannot vault.
-  const WalkerTrialResult r = run_walker_trial(wheel, WalkerPoint{2.0}, WalkerWalkPolicy{}, TrialParams{}, 2.0 * kDeg);
+  const WalkerTrialResult r =
+      run_walker_trial(wheel, WalkerPoint{2.0}, WalkerWalkPolicy{}, TrialParams{}, 2.0 * kDeg);
   ASSERT_TRUE(r.fell);
   EXPECT_EQ(r.failure, 1);
   EXPECT_EQ(walker_trial_failure_name(wheel, r.failure), "fell_backward");
@@ -101,12 +102,14 @@ TEST(WalkerTrial, BadInputsAreNamed) {
             std::string::npos);
   WalkerWalkPolicy bad;
   bad.fixed_action = 3;
-  EXPECT_NE(invalid_argument_message([&] { run_walker_trial(wheel, WalkerPoint{1.0}, bad, TrialParams{}); })
-                .find("fixed action 3"),
+  EXPECT_NE(invalid_argument_message([&] {
+              run_walker_trial(wheel, WalkerPoint{1.0}, bad, TrialParams{});
+            }).find("fixed action 3"),
             std::string::npos);
   TrialParams params;
   params.duration = -1.0;
-  EXPECT_NE(invalid_argument_message([&] { run_walker_trial(wheel, WalkerPoint{1.0}, WalkerWalkPolicy{}, params); })
-                .find("duration"),
+  EXPECT_NE(invalid_argument_message([&] {
+              run_walker_trial(wheel, WalkerPoint{1.0}, WalkerWalkPolicy{}, params);
+            }).find("duration"),
             std::string::npos);
 }

@@ -68,8 +68,8 @@ TEST(RimlessStepTime, ThePushActsBeforeTheSwingAndTheStepReportsItsTime) {
   const double gamma = 4.0 * kDeg, alpha = p.half_angle();
   const RimlessStepDetail d = w.step_detail(1.5, 2.0, gamma);
   ASSERT_TRUE(d.vaults);
-  EXPECT_NEAR(d.duration, integrated_time(p.gravity / p.leg_length, d.omega_pushed, gamma - alpha, gamma + alpha),
-              1e-9);
+  EXPECT_NEAR(d.duration,
+              integrated_time(p.gravity / p.leg_length, d.omega_pushed, gamma - alpha, gamma + alpha), 1e-9);
   const WalkerStep s = w.step(WalkerPoint{1.5}, 1, -gamma);
   EXPECT_EQ(s.duration, d.duration);
   const WalkerStep passive = w.step(WalkerPoint{1.5}, 0, -gamma);

@@ -55,7 +55,8 @@ TEST(RimlessWheelOnTerrain, EachStepTakesTheSlopeOfThePieceUnderItsFoothold) {
 TEST(RimlessWheelOnTerrain, AContactInAGapIsAFall) {
   const RimlessWheelParams p;
   const double reach = 2.0 * p.leg_length * std::sin(p.half_angle());  // on flat ground
-  const Terrain t = Terrain::from_knots({0.0}, {0.0}, 7.0, 0.0, {Gap{1.0 + reach - 0.01, 1.0 + reach + 0.01}});
+  const Terrain t =
+      Terrain::from_knots({0.0}, {0.0}, 7.0, 0.0, {Gap{1.0 + reach - 0.01, 1.0 + reach + 0.01}});
   const RimlessWheelOnTerrain w(p, t);
   const WalkerStep into = w.step(WalkerPoint{1.0, 3.0}, 0, 0.0);
   EXPECT_FALSE(into.ok);
@@ -69,8 +70,9 @@ TEST(RimlessWheelOnTerrain, AContactInAGapIsAFall) {
 
 TEST(RimlessWheelOnTerrain, ATerrainWithStepsIsRefusedAndNonFiniteStatesFail) {
   const Terrain stepped = Terrain::from_knots({0.0}, {0.0}, 7.0, 0.0, {}, {Step{2.0, 0.05}});
-  EXPECT_NE(invalid_argument_message([&] { RimlessWheelOnTerrain(RimlessWheelParams{}, stepped); })
-                .find("does not see a riser"),
+  EXPECT_NE(invalid_argument_message([&] {
+              RimlessWheelOnTerrain(RimlessWheelParams{}, stepped);
+            }).find("does not see a riser"),
             std::string::npos);
   const RimlessWheelOnTerrain w(RimlessWheelParams{}, Terrain::flat());
   EXPECT_FALSE(w.step(WalkerPoint{std::nan(""), 1.0}, 0, 0.0).ok);

@@ -1,10 +1,9 @@
 """The rimless wheel on deterministic terrains (docs/rimless_wheel.md, "Deterministic terrains"):
 its value-iteration policy against every fixed push on a terrain where each fixed push provably
 fails, trials that reproduce the closed-form map step by step, the step's closed-form time in the
-walks, and cg_solve's walker = rimless_wheel job on a preset terrain (build, value iteration,
-trial) with its errors."""
+walks, cg_solve's pipeline for walker = rimless_wheel on a preset terrain (build, value iteration,
+trial) and cg_solve's errors for the terrains that do not apply."""
 
-import json
 import math
 import subprocess
 
@@ -130,43 +129,26 @@ dir = {dir}
 """
 
 
-def test_cg_solve_runs_the_wheel_on_a_preset_terrain(tmp_path):
-    cfg = tmp_path / "rough.ini"
-    cfg.write_text(WHEEL_ON_ROUGH.format(dir=tmp_path / "run"))
-    r = subprocess.run([cg_solve_path(), str(cfg), "-q", "-j1"], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    run = tmp_path / "run"
-    summary = json.loads((run / "summary.json").read_text())
-    assert summary["transitions"]["rows"] == 70 * 41 * 3  # nodes x pushes
-    assert summary["solve"]["converged"]
-    policy = np.load(run / "policy.npy")
-    assert policy.shape == (70 * 41,)
-    # The trial cg_solve wrote is the one Python runs with the run's policy.
-    config = cgopt.Config.load(str(run / "config.resolved.ini"))
-    wheel = cgopt.RimlessWheelOnTerrain(cgopt.RimlessWheelParams(push_max=2, push_count=3), config.terrain())
+def test_the_pipeline_runs_the_wheel_on_a_preset_terrain(tmp_path):
+    # cg_solve's pipeline in-process (cgopt.run): build, value iteration, trial.
+    run = cgopt.run(cgopt.Config.parse(WHEEL_ON_ROUGH.format(dir=tmp_path / "run")), threads=1)
+    assert run.summary["transitions"]["rows"] == 70 * 41 * 3  # nodes x pushes
+    assert run.summary["solve"]["converged"]
+    assert run.policy.shape == (70 * 41,)
+    # The trial the pipeline wrote (steps.csv) is the one Python runs with the run's policy.
+    wheel = cgopt.RimlessWheelOnTerrain(cgopt.RimlessWheelParams(push_max=2, push_count=3), run.terrain)
     mesh = cgopt.MeshSpec.periodic_and_line(70, 7.0, 41, 0.0, 4.0)
     trial = cgopt.run_walker_trial(
-        wheel, [0.2, 2.0], mesh=mesh, policy=policy, params=cgopt.TrialParams(duration=10)
+        wheel, [0.2, 2.0], mesh=mesh, policy=run.policy, params=cgopt.TrialParams(duration=10)
     )
-    steps = np.atleast_1d(
-        np.genfromtxt(run / "steps.csv", delimiter=",", names=True, dtype=None, encoding="utf-8")
-    )
-    assert list(steps.dtype.names) == [
-        "step",
-        "t_start",
-        "x",
-        "omega",
-        "action",
-        "ok",
-        "failure",
-        "distance",
-        "duration",
-    ]
-    np.testing.assert_array_equal(steps["action"], trial["action"])
-    np.testing.assert_allclose(steps["x"], trial["start"][:, 0], rtol=1e-15)
-    np.testing.assert_allclose(steps["duration"], trial["duration"], rtol=1e-15)
-    assert summary["trial"]["distance"] == pytest.approx(trial["total_distance"], rel=1e-14)
-    assert summary["trial"]["fell"] == trial["fell"]
+    columns = ["step", "t_start", "x", "omega", "action", "ok", "failure", "distance", "duration"]
+    assert list(run.steps) == columns
+    np.testing.assert_array_equal(run.steps["action"], trial["action"])
+    np.testing.assert_array_equal(run.steps["ok"], trial["ok"])
+    np.testing.assert_allclose(run.steps["x"], trial["start"][:, 0], rtol=1e-15)
+    np.testing.assert_allclose(run.steps["duration"], trial["duration"], rtol=1e-15)
+    assert run.summary["trial"]["distance"] == pytest.approx(trial["total_distance"], rel=1e-14)
+    assert run.summary["trial"]["fell"] == trial["fell"]
     pytest.importorskip("matplotlib")
     assert [p.name for p in cgopt.plot_run(run)] == ["footholds.png"]
 
