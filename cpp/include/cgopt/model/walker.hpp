@@ -18,10 +18,10 @@
 /// Implementations: RimlessWheel (rimless_wheel.hpp: on a slope, the sample) and
 /// RimlessWheelOnTerrain (rimless_wheel_on_terrain.hpp: on a deterministic terrain, the sample
 /// unused). The compass gait keeps its own path (StepSimulator, transition_builder.hpp,
-/// stochastic_transitions.hpp, stochastic_walks.hpp, trial.hpp): its stochastic state needs the
-/// ground behind the stance toe, which a scalar sample does not carry, and its build shares the
-/// swing before the PD gate across the actions of a node, which a step per action cannot
-/// (docs/rimless_wheel.md).
+/// stochastic_transitions.hpp, stochastic_walks.hpp, trial.hpp): its build shares the swing
+/// before the PD gate across the actions of a node, which a step per action cannot, and its step
+/// needs an integrator with state per thread, which a const step() cannot hold
+/// (docs/rimless_wheel.md, "Not yet generic").
 
 #include <array>
 #include <cstdint>
