@@ -14,6 +14,6 @@ fi
 ctest --test-dir build/py --output-on-failure -j2
 # -rs: every skipped test is listed with its reason in the summary. -n auto: one pytest-xdist
 # worker per core, each test on the worker that is free (worksteal): most tests wait on one core
-# (Python, plotting, a cg_solve subprocess), so two run at once on a 2-core machine. Tests marked
-# slow start first (tests/python/conftest.py); --durations lists the ten slowest, to keep an eye on.
+# (Python, plotting, a cg_solve subprocess), so two run at once on a 2-core machine. Files with a
+# test marked slow start first (tests/python/conftest.py); --durations lists the ten slowest.
 python -m pytest -q -rs -n auto --dist worksteal --durations=10 tests/python

@@ -6,11 +6,14 @@ import cgopt
 
 
 def pytest_collection_modifyitems(config, items):
-    """Tests marked ``slow`` (several seconds each) run first. pytest-xdist's worksteal scheduler
-    hands each worker a contiguous block of the collected tests and lets an idle worker take the
-    unstarted end of another's block; a long test collected late would run alone at the end of the
-    run while the other core idles (longest-first scheduling)."""
-    items.sort(key=lambda item: item.get_closest_marker("slow") is None)  # a stable sort
+    """The files with a test marked ``slow`` (several seconds) run first, each file's tests kept
+    together and in order. pytest-xdist's worksteal scheduler hands each worker a contiguous block
+    of the collected tests and lets an idle worker take the unstarted end of another's block; a long
+    test collected late would run alone at the end while the other core idles (longest-first
+    scheduling). Whole files move, not single tests, so that a file's module-scoped fixtures are
+    not built a second time when the run comes back to it."""
+    slow_files = {item.path for item in items if item.get_closest_marker("slow") is not None}
+    items.sort(key=lambda item: item.path not in slow_files)  # a stable sort
 
 
 @pytest.fixture
