@@ -33,6 +33,16 @@ std::string invalid_argument_message(F&& f) {
 }
 
 /// A fresh, empty folder "cgopt_<suite>_<name>_<pid>" under the temporary directory.
+/// A small 4-D mesh the mesh tests share: 7 x 5 x 4 x 6 nodes over the paper's ranges (X1m one
+/// terrain period of 7 m).
+inline MeshSpec small_4d_mesh_spec() {
+  MeshSpec s;
+  s.count = {7, 5, 4, 6};
+  s.min = {0.0, -0.85, -3.0, -0.1};
+  s.max = {7.0, -0.15, -0.4, 5.1};
+  return s;
+}
+
 inline std::filesystem::path scratch_dir(const std::string& suite, const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() /
                    ("cgopt_" + suite + "_" + name + "_" + std::to_string(::getpid()));

@@ -6,16 +6,11 @@
 
 #include "cgopt/mdp/mesh.hpp"
 
+#include "../test_helpers.hpp"
+
 using namespace cgopt;
 
 namespace {
-MeshSpec small_spec() {
-  MeshSpec s;
-  s.count = {7, 5, 4, 6};
-  s.min = {0.0, -0.85, -3.0, -0.1};
-  s.max = {7.0, -0.15, -0.4, 5.1};
-  return s;
-}
 
 std::array<double, 4> random_point(const MeshSpec& s, std::mt19937_64& rng) {
   std::array<double, 4> x{};
@@ -42,12 +37,12 @@ TEST(Mesh, PaperTableHas411600Nodes) {
 }
 
 TEST(Mesh, NodeIndexRoundTrips) {
-  const Mesh mesh(small_spec());
+  const Mesh mesh(test_support::small_4d_mesh_spec());
   for (std::int64_t k = 0; k < mesh.num_nodes(); ++k) EXPECT_EQ(mesh.node_index(mesh.node_indices(k)), k);
 }
 
 TEST(Mesh, WeightsAreAPartitionOfUnityAndReproduceAffineFunctions) {
-  const MeshSpec spec = small_spec();
+  const MeshSpec spec = test_support::small_4d_mesh_spec();
   const Mesh mesh(spec);
   std::mt19937_64 rng(5);
   for (int n = 0; n < 2000; ++n) {
@@ -72,7 +67,7 @@ TEST(Mesh, WeightsAreAPartitionOfUnityAndReproduceAffineFunctions) {
 }
 
 TEST(Mesh, NodesInterpolateToThemselves) {
-  const Mesh mesh(small_spec());
+  const Mesh mesh(test_support::small_4d_mesh_spec());
   for (std::int64_t k = 0; k < mesh.num_nodes(); k += 7) {
     const MeshCoords c = mesh.node_coords(k);
     Barycentric b;
@@ -85,7 +80,7 @@ TEST(Mesh, NodesInterpolateToThemselves) {
 }
 
 TEST(Mesh, X1WrapsWithThePeriod) {
-  const MeshSpec spec = small_spec();
+  const MeshSpec spec = test_support::small_4d_mesh_spec();
   const Mesh mesh(spec);
   // The same point three periods ahead and one period behind: the same simplex and weights (to
   // the rounding of x1 + 21 and x1 - 7).
@@ -113,7 +108,7 @@ TEST(Mesh, X1WrapsWithThePeriod) {
 }
 
 TEST(Mesh, OutsideTheRangeIsTheFallStateNotClamped) {
-  const Mesh mesh(small_spec());
+  const Mesh mesh(test_support::small_4d_mesh_spec());
   Barycentric b;
   EXPECT_FALSE(mesh.interpolate(std::array<double, 4>{1.0, -0.9, -1.0, 2.0}, b));
   EXPECT_FALSE(mesh.interpolate(std::array<double, 4>{1.0, -0.5, -0.3, 2.0}, b));
@@ -124,7 +119,7 @@ TEST(Mesh, OutsideTheRangeIsTheFallStateNotClamped) {
 }
 
 TEST(Mesh, InterpolationIsContinuousAcrossCells) {
-  const Mesh mesh(small_spec());
+  const Mesh mesh(test_support::small_4d_mesh_spec());
   std::mt19937_64 rng(11);
   std::vector<double> f(mesh.num_nodes());
   for (double& v : f) v = std::uniform_real_distribution<double>(-1, 1)(rng);
@@ -142,14 +137,14 @@ TEST(Mesh, InterpolationIsContinuousAcrossCells) {
 }
 
 TEST(Mesh, BadSpecsAreRefused) {
-  MeshSpec s = small_spec();
+  MeshSpec s = test_support::small_4d_mesh_spec();
   s.count[2] = 1;
   EXPECT_THROW(Mesh{s}, std::invalid_argument);
-  s = small_spec();
+  s = test_support::small_4d_mesh_spec();
   s.min[1] = 0.0;
   s.max[1] = -1.0;
   EXPECT_THROW(Mesh{s}, std::invalid_argument);
-  s = small_spec();
+  s = test_support::small_4d_mesh_spec();
   s.min[0] = 1.0;
   EXPECT_THROW(Mesh{s}, std::invalid_argument);
 }

@@ -16,16 +16,9 @@ using namespace cgopt;
 using cgopt::test_support::invalid_argument_message;
 
 namespace {
-MeshSpec spec_4d() {
-  MeshSpec s;
-  s.count = {7, 5, 4, 6};
-  s.min = {0.0, -0.85, -3.0, -0.1};
-  s.max = {7.0, -0.15, -0.4, 5.1};
-  return s;
-}
 
 MeshSpec spec_2d() {
-  MeshSpec s = spec_4d();
+  MeshSpec s = test_support::small_4d_mesh_spec();
   s.dims = 2;
   s.count = {4, 3, 1, 1};
   return s;
@@ -87,18 +80,18 @@ void split_randomly(VariableMesh& tree, int splits, std::mt19937_64& rng) {
 
 TEST(VariableMesh, DepthZeroIsTheUniformMeshBitForBit) {
   expect_depth_zero_is_mesh(MeshSpec::line(13, 0.0, 4.0), 1);
-  expect_depth_zero_is_mesh(spec_4d(), 2);
+  expect_depth_zero_is_mesh(test_support::small_4d_mesh_spec(), 2);
   expect_depth_zero_is_mesh(spec_2d(), 3);
   MeshSpec one_cell = spec_2d();  // a periodic X1m of one node: its only cell wraps onto itself
   one_cell.count[0] = 1;
   expect_depth_zero_is_mesh(one_cell, 4);
-  MeshSpec open = spec_4d();
+  MeshSpec open = test_support::small_4d_mesh_spec();
   open.periodic = false;
   expect_depth_zero_is_mesh(open, 5);
 }
 
 TEST(VariableMesh, RootBoxesAreTheUniformCells) {
-  const MeshSpec spec = spec_4d();
+  const MeshSpec spec = test_support::small_4d_mesh_spec();
   const VariableMesh tree(spec);
   EXPECT_EQ(tree.num_root_boxes(), 7 * 4 * 3 * 5);  // periodic X1m: 7 cells of 7 nodes
   EXPECT_EQ(tree.num_leaves(), tree.num_root_boxes());
@@ -190,7 +183,7 @@ TEST(VariableMesh, LocatesPointsOnSplitFacesAndAcrossThePeriodicSeam) {
 }
 
 TEST(VariableMesh, WeightsArePartitionsOfUnityAndReproduceAffineFunctionsInEveryLeaf) {
-  for (const MeshSpec& spec : {spec_4d(), spec_2d(), MeshSpec::line(9, -1.0, 3.0)}) {
+  for (const MeshSpec& spec : {test_support::small_4d_mesh_spec(), spec_2d(), MeshSpec::line(9, -1.0, 3.0)}) {
     VariableMesh tree(spec);
     std::mt19937_64 rng(11);
     split_randomly(tree, 300, rng);
@@ -222,7 +215,7 @@ TEST(VariableMesh, WeightsArePartitionsOfUnityAndReproduceAffineFunctionsInEvery
 }
 
 TEST(VariableMesh, EveryLeafCornerIsANodeAndNodesAreUnique) {
-  VariableMesh tree(spec_4d());
+  VariableMesh tree(test_support::small_4d_mesh_spec());
   std::mt19937_64 rng(3);
   split_randomly(tree, 200, rng);
   std::array<std::int32_t, kMaxBoxCorners> corners{};
