@@ -99,7 +99,7 @@ STUDIES = {
     "gaits": gaits.run,
     "airborne": airborne.run,
     "ledger": ledger.run,
-    "forensics": forensics.run,  # issue 30: the paper's cheap observations under each model variant
+    "forensics": forensics.run,  # the paper's observations under each model variant
     "metastability": _metastability,  # docs/metastability.md
     "rimless_wheel": _rimless_wheel,  # docs/rimless_wheel.md
 }

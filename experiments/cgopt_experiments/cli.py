@@ -11,7 +11,7 @@
     cgopt-experiments gaits          [--quick] [--out DIR]   (flat-ground period-one gaits)
     cgopt-experiments airborne       [--quick] [--out DIR]   (mesh states a toe-off lifts)
     cgopt-experiments ledger         [--quick] [--out DIR] [--mesh ...] [--one-step-scales ...]
-    cgopt-experiments forensics      [--quick] [--out DIR] [--mesh 35x10x10x10] [--check-mesh 35x15x14x14 ...]
+    cgopt-experiments forensics      [--quick] [--out DIR] [--mesh 70x15x14x14] [--check-mesh 140x15x14x14 ...]
                                      [--variants NAME ...] [--check-variants NAME ...]
                                      (the paper's observations per model variant, docs/forensics.md)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
@@ -28,7 +28,7 @@ are shared between the studies in memory (--memory-gb, per lane), and kept in --
 The jobs of the two toe extensions, which share no transitions, run at once in two processes
 (--lanes 1: one after the other); the command prints the time each study took at the end.
 
-A single study defaults to a 70x15x14x14 mesh (the scan to 35x15x14x14, forensics to 35x10x10x10;
+A single study defaults to a 70x15x14x14 mesh (the scan to 35x15x14x14;
 flat ground always uses 4 X1m nodes) and writes <out>/<study>/results.csv, results.md and figures;
 transitions are cached in <out>/cache/ (cg_solve's cache semantics, cgopt_experiments/solving.py),
 so a rerun only re-solves and re-simulates. --quick runs a small-mesh smoke version.
@@ -107,14 +107,15 @@ def parser() -> argparse.ArgumentParser:
         nargs="*",
         default=None,
         metavar="NAME",
-        help="forensics: the variants whose (iv)-(viii) --check-mesh repeats (default: the paper's model)",
+        help="forensics: the variants whose (iv)-(viii) --check-mesh repeats (default: the paper's model; "
+        "all: every variant run)",
     )
     ap.add_argument(
         "--check-mesh",
         type=_mesh,
         nargs="*",
         default=None,
-        help="forensics: finer meshes for (iv)-(viii) (default 35x15x14x14 70x15x14x14; the option alone: none)",
+        help="forensics: finer meshes for (iv)-(viii) (default 140x15x14x14; the option alone: none)",
     )
     ap.add_argument(
         "--one-step-scales",

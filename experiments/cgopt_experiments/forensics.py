@@ -1,4 +1,4 @@
-"""Study (issue 30): which model did the paper simulate? The paper's observations that need no
+"""Study: which model did the paper simulate? The paper's observations that need no
 value iteration, each measured under each implementation variant (docs/model.md, "Model and control
 options"), as a pass/fail table.
 
@@ -16,9 +16,9 @@ Observations (the paper's claims, the criteria fixed before any run; nothing is 
         which the same criterion holds: context, not a verdict.
   (iv)-(viii) need value iteration: forensics_policies.py states them and their criteria.
 The variants run one at a time, then a few pairs. Verdicts are computed here from the rows. The
-value-iteration observations use POLICY_MESH; the checked variants' (the default model unless told)
-are run again on CHECK_MESHES and compared verdict by verdict (mesh_check/; docs/forensics.md says
-for which variants the coarse mesh leaves them unchanged and for which it does not).
+value-iteration observations use POLICY_MESH; the checked variants' (the default model unless told,
+every variant with check_variants=["all"]) are run again on CHECK_MESHES and compared verdict by
+verdict (mesh_check/; docs/forensics.md, "The mesh check").
 """
 
 from __future__ import annotations
@@ -59,12 +59,14 @@ PAIRS = {
     "uniform_rod + before_next_strike": ({"legs": "uniform_rod", "toe_off_timing": "before_next_strike"}, {}),
 }
 
-#: The mesh of (iv)-(viii) for every variant (X1m nodes 20 cm apart, X2m 7.8 cm, 10 velocities
-#: each): the coarsest tried; docs/forensics.md compares its verdicts with CHECK_MESHES'.
-POLICY_MESH = (35, 10, 10, 10)
-#: The finer meshes on which the checked variants' (iv)-(viii) run again: the paper's X2m-X4m
-#: counts with X1m nodes 20 and 10 cm apart.
-CHECK_MESHES = ((35, 15, 14, 14), (70, 15, 14, 14))
+#: The mesh of (iv)-(viii) for every variant: the paper's X2m-X4m counts with X1m nodes 10 cm apart.
+#: The coarsest whose verdicts the paper's mesh leaves unchanged under every variant
+#: (docs/forensics.md, "The mesh"); 35 x 10 x 10 x 10 turned two of them.
+POLICY_MESH = (70, 15, 14, 14)
+#: The finer mesh on which the checked variants' (iv)-(viii) run again: the paper's 140 x 15 x 14 x 14.
+CHECK_MESHES = ((140, 15, 14, 14),)
+#: check_variants=["all"]: every variant run is checked.
+CHECK_ALL = "all"
 #: --quick: a smoke mesh, and one finer one to check it against.
 QUICK_POLICY_MESH = (8, 5, 5, 5)
 QUICK_CHECK_MESHES = ((10, 5, 5, 5),)
@@ -203,7 +205,8 @@ VERDICT_COLUMNS = (
 
 
 def _word(passed) -> str:
-    return "pass" if passed else "fail"
+    """A verdict, a bool or its text as results.csv holds it, as pass/fail."""
+    return "pass" if _true(passed) else "fail"
 
 
 def verdict_table(rows: list[dict]) -> str:
@@ -267,10 +270,10 @@ def mesh_check_table(rows: list[dict]) -> str:
     header += ["unchanged", "(iv) / (v) / (vi) lookahead [s]", "(viii a) height SD [cm] / α SD [deg]"]
     body = []
     for r in rows:
-        parts = " / ".join(_word(_true(r[f"viii_{p}_pass"])) for p in ("optimal", "one_step", "downhill"))
+        parts = " / ".join(_word(r[f"viii_{p}_pass"]) for p in ("optimal", "one_step", "downhill"))
         times = " / ".join(_g(r[f"{o}_lookahead_time_s"]) for o in ("iv", "v", "vi"))
         stats = f"{_g(r['viii_optimal_height_sd_cm'])} / {_g(r['viii_optimal_alpha_sd_deg'])}"
-        verdicts = [_word(_true(r[f"{o}_pass"])) for o in policies.OBSERVATIONS]
+        verdicts = [_word(r[f"{o}_pass"]) for o in policies.OBSERVATIONS]
         body.append(
             [
                 r["variant"],
@@ -287,7 +290,7 @@ def mesh_check_table(rows: list[dict]) -> str:
 
 def _true(v) -> bool:
     """A verdict, from a row (bool) or from results.csv (its text)."""
-    return v is True or v == "True"
+    return v == "True" if isinstance(v, str) else bool(v)
 
 
 def observe_variant(
@@ -350,19 +353,26 @@ def run(
     """Every variant alone, then the pairs, through (i)-(viii) with (iv)-(viii) on `mesh`
     (POLICY_MESH); right after each of `check_variants` (default: the paper's model), its
     (iv)-(viii) again on `check_meshes` (CHECK_MESHES), into mesh_check/. variants: only these
-    (names of VARIANTS or PAIRS). quick: the variants alone, QUICK_POLICY_MESH checked on
-    QUICK_CHECK_MESHES, 20 s trials, 4 places, no sweep of (iii)'s set points."""
+    (names of VARIANTS or PAIRS); check_variants=["all"] checks every variant run. quick: the
+    variants alone, QUICK_POLICY_MESH checked on QUICK_CHECK_MESHES, 20 s trials, 4 places, no
+    sweep of (iii)'s set points."""
     out = Path(out) / "forensics"
     out.mkdir(parents=True, exist_ok=True)
     known = {**VARIANTS, **PAIRS}
-    unknown = [v for v in list(variants or []) + list(check_variants or []) if v not in known]
+    check_all = list(check_variants or []) == [CHECK_ALL]
+    unknown = [
+        v for v in list(variants or []) + ([] if check_all else list(check_variants or [])) if v not in known
+    ]
     if unknown:
         raise ValueError(f"unknown forensics variant(s) {unknown}; known: {', '.join(known)}")
     selected = {v: known[v] for v in variants} if variants else (dict(VARIANTS) if quick else known)
     counts = tuple(mesh or (QUICK_POLICY_MESH if quick else POLICY_MESH))
     if check_meshes is None:
         check_meshes = QUICK_CHECK_MESHES if quick else CHECK_MESHES
-    checked = set(check_variants) if check_variants else {next(iter(VARIANTS))}
+    if check_all:
+        checked = set(selected)
+    else:
+        checked = set(check_variants) if check_variants else {next(iter(VARIANTS))}
     duration = 20.0 if quick else policies.PAPER_DURATION
     n_places = 4 if quick else 14
     rows, check_rows = [], []

@@ -1,4 +1,4 @@
-"""Study (issue 30), the observations that need value iteration: the paper's walks on its terrains
+"""Study, the observations that need value iteration: the paper's walks on its terrains
 under one model variant (forensics.py runs every variant through them).
 
 Observations (the paper's claims, Section III; the criteria fixed from its text before any run,

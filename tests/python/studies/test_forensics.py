@@ -1,6 +1,7 @@
-"""The forensics study (issue 30, docs/forensics.md): its observations, criteria and verdicts."""
+"""The forensics study (docs/forensics.md): its observations, criteria and verdicts."""
 
 import csv
+from pathlib import Path
 
 import cgopt
 import cgopt_experiments as ex
@@ -57,8 +58,10 @@ def test_forensics_policy_verdicts_follow_the_criteria_of_the_docstring():
 
 def test_forensics_quick_study_runs_and_its_verdicts_are_computed_from_its_rows(tmp_path):
     ctx = ex.Context(log=ex.quiet)
-    rows = forensics.run(ctx, tmp_path, quick=True, variants=["paper (defaults)"])
-    (row,) = rows
+    rows = forensics.run(
+        ctx, tmp_path, quick=True, variants=["paper (defaults)", "torque from_strike"], check_variants=["all"]
+    )
+    row, other = rows
     measured = policies.verdicts(row)
     assert {k: row[k] for k in measured} == measured
     assert row["policy_mesh"] == "8x5x5x5" and row["trial_s"] == 20.0 and row["vii_starts"] == 5
@@ -70,8 +73,29 @@ def test_forensics_quick_study_runs_and_its_verdicts_are_computed_from_its_rows(
     assert (out / "numbers.md").read_text() == numbers + "\n"
     with open(out / "mesh_check" / "results.csv") as f:
         check = list(csv.DictReader(f))
-    assert [c["mesh"] for c in check] == ["8x5x5x5", "10x5x5x5"]
+    # check_variants=["all"]: each variant run, its sweep's mesh and then the finer one.
+    assert [(c["variant"], c["mesh"]) for c in check] == [
+        (v, m) for v in ("paper (defaults)", "torque from_strike") for m in ("8x5x5x5", "10x5x5x5")
+    ]
+    assert other["variant"] == "torque from_strike" and check[2]["unchanged"] == "True"
     assert all(check[0][k] == str(row[k]) for k in measured) and check[0]["unchanged"] == "True"
     assert check[1]["unchanged"] == str(all(check[1][k] == check[0][k] for k in measured))
     table = (out / "mesh_check" / "verdicts.md").read_text()
     assert table == forensics.mesh_check_table(check) + "\n" and "| paper (defaults) | 10x5x5x5 |" in table
+
+
+def test_the_forensics_page_shows_the_tables_of_its_committed_run():
+    # docs/forensics.md's tables are the renderings of the run's files in docs/data/forensics/
+    # (results.csv of the study, mesh_check/results.csv of the check of every variant).
+    docs = Path(__file__).resolve().parents[3] / "docs"
+    page = (docs / "forensics.md").read_text()
+    rows = ex.read_table(docs / "data" / "forensics")
+    assert len(rows) == len(forensics.VARIANTS) + len(forensics.PAIRS)
+    assert {r["policy_mesh"] for r in rows} == {"x".join(map(str, forensics.POLICY_MESH))}
+    for table in (
+        forensics.verdict_table(rows),
+        forensics.gait_numbers_table(rows),
+        forensics.policy_numbers_table(rows),
+        forensics.mesh_check_table(ex.read_table(docs / "data" / "forensics" / "mesh_check")),
+    ):
+        assert table in page
