@@ -88,6 +88,14 @@ def _rimless_wheel(ctx, out, quick=False):
     return study(out / "rimless_wheel", quick)
 
 
+def _rimless_refinement(ctx, out, quick=False):
+    """The rimless wheel's chain on a refined mesh against the uniform mesh (docs/variable_mesh.md):
+    <out>/rimless_refinement/results.json, results.md and its figure (ctx is not used)."""
+    from .rimless_refinement import study
+
+    return study(out / "rimless_refinement", quick)
+
+
 #: The studies by the name the command and docs/results.md use: name -> run(ctx, out, quick=False, ...),
 #: which writes <out>/<name>/results.csv, results.md and figures and returns the rows.
 STUDIES = {
@@ -102,4 +110,5 @@ STUDIES = {
     "forensics": forensics.run,  # the paper's observations under each model variant
     "metastability": _metastability,  # docs/metastability.md
     "rimless_wheel": _rimless_wheel,  # docs/rimless_wheel.md
+    "rimless_refinement": _rimless_refinement,  # docs/variable_mesh.md
 }

@@ -16,6 +16,8 @@
                                      (the paper's observations per model variant, docs/forensics.md)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
+    cgopt-experiments rimless_refinement [--quick] [--out DIR]   (the wheel's chain on a refined mesh,
+                                     docs/variable_mesh.md)
     cgopt-experiments all            [--quick] [--out DIR]
     every study: [--toe-extension at_vertical|when_clear] [--toe-off sequential|simultaneous|unchecked]
 

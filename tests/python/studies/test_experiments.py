@@ -374,3 +374,14 @@ def test_paper_quick_subset_writes_the_same_tables_twice(tmp_path):
 
     assert prose(new_page) == prose(page)
     assert new_page != page  # the subset's tables were rewritten
+
+
+def test_the_rimless_refinement_study_is_a_subcommand_writing_into_its_folder(tmp_path, monkeypatch):
+    # `cgopt-experiments rimless_refinement` runs rimless_refinement.study into <out>/rimless_refinement
+    # (the study itself: tests/python/studies/test_variable_mesh_docs.py and docs/variable_mesh.md).
+    from cgopt_experiments import cli, rimless_refinement
+
+    calls = []
+    monkeypatch.setattr(rimless_refinement, "study", lambda out, quick: calls.append((out, quick)) or {})
+    assert cli.main(["rimless_refinement", "--quick", "--out", str(tmp_path)]) == 0
+    assert calls == [(tmp_path / "rimless_refinement", True)]
