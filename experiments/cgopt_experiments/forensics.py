@@ -61,7 +61,7 @@ PAIRS = {
 
 #: The mesh of (iv)-(viii) for every variant: the paper's X2m-X4m counts with X1m nodes 10 cm apart.
 #: The coarsest whose verdicts the paper's mesh leaves unchanged under every variant
-#: (docs/forensics.md, "The mesh"); 35 x 10 x 10 x 10 turned two of them.
+#: (docs/forensics.md, "The mesh check"); 35 x 10 x 10 x 10 turned four of them.
 POLICY_MESH = (70, 15, 14, 14)
 #: The finer mesh on which the checked variants' (iv)-(viii) run again: the paper's 140 x 15 x 14 x 14.
 CHECK_MESHES = ((140, 15, 14, 14),)
@@ -356,15 +356,18 @@ def run(
     (names of VARIANTS or PAIRS); check_variants=["all"] checks every variant run. quick: the
     variants alone, QUICK_POLICY_MESH checked on QUICK_CHECK_MESHES, 20 s trials, 4 places, no
     sweep of (iii)'s set points."""
-    out = Path(out) / "forensics"
-    out.mkdir(parents=True, exist_ok=True)
     known = {**VARIANTS, **PAIRS}
     check_all = list(check_variants or []) == [CHECK_ALL]
     unknown = [
         v for v in list(variants or []) + ([] if check_all else list(check_variants or [])) if v not in known
     ]
     if unknown:
-        raise ValueError(f"unknown forensics variant(s) {unknown}; known: {', '.join(known)}")
+        raise ValueError(
+            f"unknown forensics variant(s) {unknown}; known: {', '.join(known)} "
+            f"(check_variants also takes {CHECK_ALL!r} alone)"
+        )
+    out = Path(out) / "forensics"
+    out.mkdir(parents=True, exist_ok=True)
     selected = {v: known[v] for v in variants} if variants else (dict(VARIANTS) if quick else known)
     counts = tuple(mesh or (QUICK_POLICY_MESH if quick else POLICY_MESH))
     if check_meshes is None:

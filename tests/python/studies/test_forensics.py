@@ -3,6 +3,8 @@
 import csv
 from pathlib import Path
 
+import pytest
+
 import cgopt
 import cgopt_experiments as ex
 from cgopt_experiments import forensics
@@ -99,3 +101,13 @@ def test_the_forensics_page_shows_the_tables_of_its_committed_run():
         forensics.mesh_check_table(ex.read_table(docs / "data" / "forensics" / "mesh_check")),
     ):
         assert table in page
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"variants": ["paper (defaults)", "no such variant"]}, {"check_variants": ["all", "paper (defaults)"]}],
+)
+def test_forensics_refuses_unknown_variants_by_name_before_writing_anything(tmp_path, kwargs):
+    with pytest.raises(ValueError, match="unknown forensics variant.*'(no such variant|all)'"):
+        forensics.run(ex.Context(log=ex.quiet), tmp_path, quick=True, **kwargs)
+    assert not any(tmp_path.iterdir())
