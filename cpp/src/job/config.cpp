@@ -135,10 +135,10 @@ struct ParseState {
   const std::string* text;
   std::size_t pos = 0;
   int line = 0;
-  std::string error;                         // first error, with file and line
-  bool indented = false;                     // the current line starts with a space or tab
-  std::map<std::string, int> section_lines;  // section -> line of its header
-  std::map<std::string, int> key_lines;      // "section]key" -> line that set it
+  std::string error{};                         // first error, with file and line
+  bool indented = false;                       // the current line starts with a space or tab
+  std::map<std::string, int> section_lines{};  // section -> line of its header
+  std::map<std::string, int> key_lines{};      // "section]key" -> line that set it
   int keys_set = 0;
 
   std::string where() const { return at(line) + ": "; }
