@@ -141,11 +141,11 @@ cgopt_layer(model USES terrain core SOURCES model_params.cpp action_set.cpp walk
 # simulation: the integrators behind one interface (Boost.Odeint, CVODE), event location, one
 # step, its energy ledger
 cgopt_layer(simulation USES model terrain core SOURCES swing_integrator.cpp odeint_integrator.cpp
-            cvode_integrator.cpp step_simulator.cpp energy_ledger.cpp)
+            cvode_integrator.cpp step_simulator.cpp energy_ledger.cpp compass_gait_walker.cpp)
 # mdp: mesh (uniform, and variable-resolution with the rows' landings), transitions (rows, chunked build, checkpoint, file), value iteration; stochastic/:
 # the stochastic-terrain transitions, their merged MDP and its first-passage analysis
 cgopt_layer(mdp USES simulation model terrain core SOURCES mesh.cpp variable_mesh.cpp landings.cpp transitions.cpp
-            build_checkpoint.cpp transition_rows.cpp chunked_build.cpp transition_builder.cpp
+            build_checkpoint.cpp walker_rows.cpp chunked_build.cpp transition_builder.cpp
             value_iteration.cpp mdp_refinement.cpp stochastic/stochastic_transitions.cpp stochastic/stochastic_mdp.cpp
             stochastic/first_passage.cpp stochastic/walker_chain.cpp stochastic/chain_refinement.cpp)
 # control: high-level controllers, trials, their metrics, Monte Carlo walks on stochastic terrain;

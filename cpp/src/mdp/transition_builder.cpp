@@ -1,15 +1,14 @@
 #include "cgopt/mdp/transition_builder.hpp"
 
 #include <cmath>
-#include <memory>
 #include <sstream>
 
-#include <omp.h>
-
 #include "cgopt/core/version.hpp"
+#include "cgopt/mdp/stochastic/walker_chain.hpp"
+#include "cgopt/simulation/compass_gait_walker.hpp"
 
 #include "chunked_build.hpp"
-#include "transition_rows.hpp"
+#include "walker_rows.hpp"
 
 namespace cgopt {
 
@@ -61,25 +60,12 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
                               const SimulatorParams& simulator, const MeshSpec& mesh_spec,
                               const ActionSet& actions, const BuildOptions& options) {
   check_build_inputs(model, control, terrain, simulator, mesh_spec, actions);
+  const CompassGaitOnTerrain walker(model, control, terrain, simulator, actions);
   const Mesh mesh(mesh_spec);
   Transitions T;
   detail::size_for_build(T, mesh.num_nodes(), actions.size(), options);
   T.identity = transitions_identity(model, control, terrain, simulator, mesh_spec, actions);
-
-  BuildReport local_report;
-  BuildReport& report = options.report ? *options.report : local_report;
-  report = BuildReport{};
-  detail::ChunkedBuild chunks(T, options, report);
-
-  // One simulator (one integrator) per thread, made here so a setup error throws outside OpenMP.
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  std::vector<std::unique_ptr<StepSimulator>> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.push_back(std::make_unique<StepSimulator>(model, control, terrain, simulator));
-  const detail::NodeRows rows(model, mesh, actions, T);
-  detail::build_node_rows(
-      chunks, report, threads,
-      [&](int thread, std::int64_t k, detail::RowFaults& faults) { rows.build(*pool[thread], k, faults); });
+  detail::build_walker_rows(walker, deterministic_walker_samples(), mesh, options, T);
   return T;
 }
 
@@ -91,29 +77,8 @@ std::int64_t build_landings(const ModelParams& model, const ControlParams& contr
   if (landings.num_columns != actions.size())
     throw std::invalid_argument("build_landings: the landings have " + std::to_string(landings.num_columns) +
                                 " columns, the actions " + std::to_string(actions.size()));
-  const std::int64_t first = landings.num_nodes, end = mesh.num_nodes();
-  landings.grow(end);
-  const int t = threads > 0 ? threads : omp_get_max_threads();
-  std::vector<std::unique_ptr<StepSimulator>> pool;
-  for (int i = 0; i < t; ++i)
-    pool.push_back(std::make_unique<StepSimulator>(model, control, terrain, simulator));
-  const detail::NodeRows rows(model, mesh, actions, landings);
-  std::vector<detail::RowFaults> faults(static_cast<std::size_t>(t));
-#pragma omp parallel for schedule(dynamic, 16) num_threads(t)
-  for (std::int64_t k = first; k < end; ++k) {
-    const int thread = omp_get_thread_num();
-    rows.build(*pool[static_cast<std::size_t>(thread)], k, faults[static_cast<std::size_t>(thread)]);
-  }
-  if (report) {
-    detail::RowFaults all;
-    for (const detail::RowFaults& f : faults) all.merge(f);
-    *report = BuildReport{};
-    report->built_nodes = end - first;
-    report->exceptions = all.exceptions;
-    report->first_failure_row = all.first_row;
-    report->first_failure_message = all.first_message;
-  }
-  return (end - first) * actions.size();
+  const CompassGaitOnTerrain walker(model, control, terrain, simulator, actions);
+  return detail::simulate_walker_rows(walker, deterministic_walker_samples(), mesh, landings, threads, report);
 }
 
 Transitions landing_transitions(const ModelParams& model, const ControlParams& control,

@@ -30,7 +30,7 @@ namespace cgopt {
 
 inline constexpr std::int32_t kFall = -1;
 inline constexpr std::uint8_t kLeftMesh = 250;
-inline constexpr std::uint8_t kInvalidNode = 251;
+inline constexpr std::uint8_t kInvalidNode = kInvalidState;  // walker.hpp: a node no step starts from
 inline constexpr std::int64_t kMaxNodes = (std::int64_t{1} << 31) - 1;  ///< MeshSpec's limit
 inline constexpr int kMaxActions = 65535;                               ///< ActionSet's limit
 

@@ -15,16 +15,19 @@
 /// Value iteration (value_iteration.hpp) solves a walker's transitions as it solves the compass
 /// gait's, and run_walker_trial (walker_trial.hpp) walks its map step after step.
 ///
+/// The transition builders step a node's actions together (step_all: one virtual call per node and
+/// terrain sample), so a walker can share work between them (the compass gait integrates the swing
+/// before the PD gate once per impulse for every alpha_des), and each builder thread owns one
+/// WalkerWorkspace (make_workspace: the compass gait's integrator), which a const step() cannot hold.
+///
 /// Implementations: RimlessWheel (rimless_wheel.hpp: on a slope, the sample) and
 /// RimlessWheelOnTerrain (rimless_wheel_on_terrain.hpp: on a deterministic terrain, the sample
-/// unused). The compass gait keeps its own path (StepSimulator, transition_builder.hpp,
-/// stochastic_transitions.hpp, stochastic_walks.hpp, trial.hpp): its build shares the swing
-/// before the PD gate across the actions of a node, which a step per action cannot, and its step
-/// needs an integrator with state per thread, which a const step() cannot hold
-/// (docs/rimless_wheel.md, "Not yet generic").
+/// unused) in this layer; the compass gait on a terrain or on stochastic terrain
+/// (simulation/compass_gait_walker.hpp), a layer up, since its step is StepSimulator's.
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -46,13 +49,40 @@ inline constexpr int kMaxWalkerDims = 4;
 /// A post-collision state in mesh coordinates; a walker uses the first state_dims() entries.
 using WalkerPoint = std::array<double, kMaxWalkerDims>;
 
+/// The failure code of every action of a state no step can start from (a mesh node that is no
+/// post-collision state; the transitions' kInvalidNode).
+inline constexpr std::uint8_t kInvalidState = 251;
+
 /// One step's result.
 struct WalkerStep {
   bool ok = false;
-  std::uint8_t failure = 0;  ///< the walker's failure code (0 when ok; 1..249, failure_name names it)
+  /// the walker's failure code (0 when ok; 1..249, failure_name names it; or kInvalidState)
+  std::uint8_t failure = 0;
   WalkerPoint next{};        ///< the next post-collision state (when ok)
   double distance = 0.0;     ///< reward: the advance of the contact point along +x [m] (0 on failure)
   double duration = 0.0;     ///< the step's time [s] (0 on failure, or where the walker has none)
+};
+
+/// What a walker keeps between steps on one thread (an integrator and its buffers): made by
+/// Walker::make_workspace, one per builder thread, passed back to step_all.
+class WalkerWorkspace {
+ public:
+  virtual ~WalkerWorkspace() = default;
+};
+
+/// What went wrong in one step_all call beyond the steps' failure codes: the steps the walker
+/// could not simulate (its integrator failed, or the simulation threw), for the build's report.
+struct NodeStepFaults {
+  std::int64_t exceptions = 0;  ///< groups of steps whose simulation threw (every step of one a failure)
+  int first_action = -1;        ///< the lowest action whose step could not be simulated, -1 if none
+  std::string first_message;    ///< its diagnostics
+  /// Action `action`'s step could not be simulated, for the reason `message`.
+  void note(int action, const std::string& message) {
+    if (first_action < 0 || action < first_action) {
+      first_action = action;
+      first_message = message;
+    }
+  }
 };
 
 class Walker {
@@ -73,6 +103,19 @@ class Walker {
   /// `terrain_value`. Must not throw for any finite or non-finite x (a state it cannot step from
   /// is a failure).
   virtual WalkerStep step(const WalkerPoint& x, int action, double terrain_value) const = 0;
+  /// A workspace for step_all on one thread; nullptr (the default) for a walker that needs none.
+  /// Throws std::invalid_argument if the walker's parameters cannot make one (an integrator setup).
+  virtual std::unique_ptr<WalkerWorkspace> make_workspace() const { return nullptr; }
+  /// Every action's step from x on a step of terrain sample `terrain_value`: out[a] for a in
+  /// [0, num_actions()), each what step(x, a, terrain_value) returns. `workspace` is this walker's
+  /// make_workspace() result of the calling thread. Steps it cannot simulate are failures, noted in
+  /// `faults`; throws only std::bad_alloc.
+  virtual void step_all(const WalkerPoint& x, double terrain_value, WalkerWorkspace* workspace,
+                        WalkerStep* out, NodeStepFaults& faults) const {
+    (void)workspace;
+    (void)faults;
+    for (int a = 0; a < num_actions(); ++a) out[a] = step(x, a, terrain_value);
+  }
   /// The name of a failure code step() returns.
   virtual std::string failure_name(std::uint8_t code) const = 0;
   /// Canonical text of everything step() depends on (parameters, actions): the transitions'

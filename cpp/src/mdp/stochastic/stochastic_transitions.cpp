@@ -1,14 +1,12 @@
 #include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
 
-#include <memory>
 #include <sstream>
 
-#include <omp.h>
-
 #include "cgopt/mdp/transition_builder.hpp"
+#include "cgopt/simulation/compass_gait_walker.hpp"
 
 #include "chunked_build.hpp"
-#include "transition_rows.hpp"
+#include "walker_rows.hpp"
 
 namespace cgopt {
 
@@ -47,17 +45,9 @@ StochasticTransitions build_stochastic_transitions(const ModelParams& model, con
                                                    const SimulatorParams& simulator,
                                                    const MeshSpec& mesh_spec, const ActionSet& actions,
                                                    const BuildOptions& options) {
-  model.validate();
-  control.validate();
-  terrain.validate();
-  simulator.validate();
-  actions.validate();
-  if (2.0 * model.leg_length() >= kStepGroundReach) {
-    std::ostringstream s;
-    s << "stochastic terrain: legs of " << model.leg_length() << " m reach beyond the step ground's "
-      << kStepGroundReach << " m";
-    throw std::invalid_argument(s.str());
-  }
+  // Validates every input; each (node, sample) gets a simulator on its own ground (the node's
+  // behind, the sample's ahead): a few microseconds against the ~0.3 ms of its actions' steps.
+  const CompassGaitOnStochasticTerrain walker(model, control, terrain, simulator, actions);
   const int K = terrain.samples;
   if (static_cast<long>(actions.size()) * K > kMaxActions)
     throw std::invalid_argument("stochastic transitions: actions x samples = " +
@@ -70,30 +60,7 @@ StochasticTransitions build_stochastic_transitions(const ModelParams& model, con
   Transitions& T = out.samples;
   detail::size_for_build(T, mesh.num_nodes(), actions.size() * K, options);
   T.identity = stochastic_transitions_identity(model, control, terrain, simulator, mesh_spec, actions);
-
-  BuildReport local_report;
-  BuildReport& report = options.report ? *options.report : local_report;
-  report = BuildReport{};
-  detail::ChunkedBuild chunks(T, options, report);
-
-  // Each node and sample is its own ground (the node's behind, the sample's ahead), so each gets
-  // its own simulator: a few microseconds against the ~0.3 ms of its actions' steps.
-  std::vector<GroundProfile> ahead;
-  std::vector<double> next_x1;
-  for (const TerrainSample& s : out.terrain) {
-    ahead.push_back(ground_ahead(terrain, s.value));
-    next_x1.push_back(history_coordinate(terrain, s.value));
-  }
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  const detail::NodeRows rows(model, mesh, actions, T);
-  detail::build_node_rows(chunks, report, threads, [&](int, std::int64_t k, detail::RowFaults& faults) {
-    const MeshCoords c = mesh.node_coords(k);
-    const GroundProfile behind = node_ground_behind(terrain, history_value(terrain, c.x1), c.x2);
-    for (int s = 0; s < K; ++s) {
-      StepSimulator sim(model, control, step_terrain(behind, ahead[s]), simulator);
-      rows.build(sim, k, faults, detail::RowLayout{K, s, true, next_x1[s]});
-    }
-  });
+  detail::build_walker_rows(walker, out.terrain, mesh, options, T);
   return out;
 }
 

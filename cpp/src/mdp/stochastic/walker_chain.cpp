@@ -3,9 +3,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <omp.h>
-
 #include "chunked_build.hpp"
+#include "walker_rows.hpp"
 
 namespace cgopt {
 
@@ -67,34 +66,7 @@ StochasticTransitions build_walker_transitions(const Walker& walker,
   Transitions& T = out.samples;
   detail::size_for_build(T, mesh.num_nodes(), actions * K, options);
   T.identity = walker_transitions_identity(walker, samples, spec);
-
-  BuildReport local_report;
-  BuildReport& report = options.report ? *options.report : local_report;
-  report = BuildReport{};
-  detail::ChunkedBuild chunks(T, options, report);
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  chunks.run(threads, [&](int, std::int64_t k) {
-    const WalkerPoint x = mesh.node_point(k);
-    Barycentric b;
-    for (int a = 0; a < actions; ++a)
-      for (int s = 0; s < K; ++s) {
-        const std::int64_t r = T.row(k, a * K + s);
-        std::int32_t* succ = &T.successor[kSimplexVertices * r];
-        float* w = &T.weight[kSimplexVertices * r];
-        const WalkerStep step = walker.step(x, a, samples[s].value);
-        if (!step.ok || !mesh.interpolate(step.next, b)) {  // a fall row (as sized: successor kFall)
-          T.outcome[r] = step.ok ? kLeftMesh : step.failure;
-          continue;
-        }
-        for (int v = 0; v < kSimplexVertices; ++v) {
-          succ[v] = b.node[v];
-          w[v] = static_cast<float>(b.weight[v]);
-        }
-        T.reward[r] = step.distance;
-        T.outcome[r] = 0;
-      }
-  });
-  chunks.finish();
+  detail::build_walker_rows(walker, samples, mesh, options, T);
   return out;
 }
 
@@ -115,21 +87,7 @@ std::int64_t simulate_walker_landings(const Walker& walker, const std::vector<Te
   if (landings.num_columns != columns)
     throw std::invalid_argument("walker chain: the landings have " + std::to_string(landings.num_columns) +
                                 " columns, the walker and samples " + std::to_string(columns));
-  const std::int64_t first = landings.num_nodes, end = mesh.num_nodes();
-  landings.grow(end);
-  const int K = static_cast<int>(samples.size());
-  const int actions = walker.num_actions();
-  const int t = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 16) num_threads(t)
-  for (std::int64_t k = first; k < end; ++k) {
-    const WalkerPoint x = mesh.node_point(k);
-    for (int a = 0; a < actions; ++a)
-      for (int s = 0; s < K; ++s) {
-        const WalkerStep step = walker.step(x, a, samples[s].value);
-        landings.set(landings.row(k, a * K + s), step.ok, step.failure, step.next, step.distance);
-      }
-  }
-  return (end - first) * columns;
+  return detail::simulate_walker_rows(walker, samples, mesh, landings, threads, nullptr);
 }
 
 StochasticTransitions walker_transitions(const Walker& walker, const std::vector<TerrainSample>& samples,
