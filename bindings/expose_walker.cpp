@@ -1,5 +1,6 @@
 // Walkers behind the walker interface (cgopt/model/walker.hpp): the rimless wheel and its
-// closed-form step (on slopes, and on a deterministic terrain), the chain of any walker on its mesh
+// closed-form step (on slopes, and on a deterministic terrain), the compass gait on a terrain and on
+// stochastic terrain (cgopt/simulation/compass_gait_walker.hpp), the chain of any walker on its mesh
 // (walker_chain.hpp), its Monte Carlo walks (walker_walks.hpp) and its trials (walker_trial.hpp). The chain
 // goes on through merge_terrain_samples, policy_chain and analyse_chain (expose_stochastic.cpp), as the
 // compass gait's does.
@@ -12,6 +13,7 @@
 #include "cgopt/model/rimless_wheel.hpp"
 #include "cgopt/model/rimless_wheel_on_terrain.hpp"
 #include "cgopt/model/walker.hpp"
+#include "cgopt/simulation/compass_gait_walker.hpp"
 
 #include "described_class.hpp"
 #include "expose.hpp"
@@ -68,6 +70,22 @@ void expose_walker(py::module_& m) {
           py::arg("x"), py::arg("action"), py::arg("terrain_value"),
           "One step from post-collision state x (state_dims numbers) with `action` on a step whose terrain "
           "sample is terrain_value (a slope: negative downhill).")
+      .def(
+          "step_all",
+          [](const Walker& w, std::vector<double> x, double terrain_value) {
+            const WalkerPoint p = walker_point(w, x, "step_all");
+            std::vector<WalkerStep> out(static_cast<std::size_t>(w.num_actions()));
+            NodeStepFaults faults;
+            {
+              py::gil_scoped_release release;
+              const std::unique_ptr<WalkerWorkspace> workspace = w.make_workspace();
+              w.step_all(p, terrain_value, workspace.get(), out.data(), faults);
+            }
+            return out;
+          },
+          py::arg("x"), py::arg("terrain_value"),
+          "Every action's step from x on one terrain sample, as the transition builders take them (the "
+          "compass gait shares the swing before the gate): a list of WalkerStep, one per action.")
       .def("failure_name", &Walker::failure_name, py::arg("code"))
       .def("identity", &Walker::identity);
 
@@ -122,6 +140,39 @@ void expose_walker(py::module_& m) {
       .def("slope_at", &RimlessWheelOnTerrain::slope_at, py::arg("x"),
            "The slope gamma [rad] (> 0 downhill) the step from contact x rolls on.");
   m.attr("FOOTHOLD_IN_GAP") = kFootholdInGap;
+
+  py::class_<CompassGaitWalker, Walker>(
+      m, "CompassGaitWalker",
+      "The compass gait behind the walker interface: state (x1, x2, dtheta1, dtheta2) in mesh coordinates, "
+      "the actions of an ActionSet, a step of StepSimulator (compass_gait_walker.hpp).")
+      .def_property_readonly("model", &CompassGaitWalker::model)
+      .def_property_readonly("control", &CompassGaitWalker::control)
+      .def_property_readonly("simulator", &CompassGaitWalker::simulator)
+      .def_property_readonly("actions", &CompassGaitWalker::actions);
+  py::class_<CompassGaitOnTerrain, CompassGaitWalker>(
+      m, "CompassGaitOnTerrain",
+      "The compass gait on a deterministic terrain (X1m: the stance toe's x; the terrain sample unused): "
+      "build_deterministic_walker_transitions gives build_transitions' rows.")
+      .def(py::init([](const ModelParams& model, const ControlParams& control, const Terrain& terrain,
+                       const ActionSet& actions, const SimulatorParams& simulator) {
+             return CompassGaitOnTerrain(model, control, terrain, simulator, actions);
+           }),
+           py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("actions"),
+           py::arg("simulator") = SimulatorParams{})
+      .def_property_readonly("terrain", &CompassGaitOnTerrain::terrain);
+  py::class_<CompassGaitOnStochasticTerrain, CompassGaitWalker>(
+      m, "CompassGaitOnStochasticTerrain",
+      "The compass gait on ground drawn afresh at every step (X1m: the history coordinate; the terrain "
+      "sample: the drawn value): build_walker_transitions on stochastic_mesh gives "
+      "build_stochastic_transitions' rows.")
+      .def(py::init([](const ModelParams& model, const ControlParams& control,
+                       const StochasticTerrainParams& terrain, const ActionSet& actions,
+                       const SimulatorParams& simulator) {
+             return CompassGaitOnStochasticTerrain(model, control, terrain, simulator, actions);
+           }),
+           py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("actions"),
+           py::arg("simulator") = SimulatorParams{})
+      .def_property_readonly("terrain", &CompassGaitOnStochasticTerrain::terrain);
 
   m.def("walker_transitions_identity",
         py::overload_cast<const Walker&, const std::vector<TerrainSample>&, const MeshSpec&>(

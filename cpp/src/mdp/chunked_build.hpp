@@ -4,7 +4,7 @@
 /// behaviour): nodes in chunks of kBuildChunkNodes spread over OpenMP threads (dynamic schedule),
 /// the checkpoint (resumed from, appended to every checkpoint_interval seconds and at the end),
 /// progress reports and cancellation from the calling thread, and the first exception that
-/// escapes a chunk. What a node's rows are is not its business: transition_rows.hpp.
+/// escapes a chunk. What a node's rows are is not its business: walker_rows.hpp.
 
 #include <atomic>
 #include <cstdint>

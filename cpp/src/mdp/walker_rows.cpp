@@ -44,7 +44,8 @@ void WalkerRows::build(WalkerWorkspace* workspace, std::int64_t k, RowFaults& fa
     walker_.step_all(x, samples_[s].value, workspace, steps.data(), node_faults);
     for (int a = 0; a < actions; ++a) store(row(a, s), steps[static_cast<std::size_t>(a)]);
     faults.exceptions += node_faults.exceptions;
-    if (node_faults.first_action >= 0) faults.note(row(node_faults.first_action, s), node_faults.first_message);
+    if (node_faults.first_action >= 0)
+      faults.note(row(node_faults.first_action, s), node_faults.first_message);
   }
 }
 

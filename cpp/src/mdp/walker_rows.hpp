@@ -43,7 +43,8 @@ struct RowFaults {
 /// built in any order and on any thread, each thread with its own workspace.
 class WalkerRows {
  public:
-  WalkerRows(const Walker& walker, const std::vector<TerrainSample>& samples, const Mesh& mesh, Transitions& T)
+  WalkerRows(const Walker& walker, const std::vector<TerrainSample>& samples, const Mesh& mesh,
+             Transitions& T)
       : walker_(walker), samples_(samples), mesh_(&mesh), T_(&T) {}
   /// Rows as landings of `tree`'s nodes, in `L` (grown to hold them).
   WalkerRows(const Walker& walker, const std::vector<TerrainSample>& samples, const VariableMesh& tree,

@@ -42,9 +42,7 @@ CompassGaitWalker::CompassGaitWalker(const ModelParams& model, const ControlPara
   actions_.validate();
 }
 
-std::vector<std::string> CompassGaitWalker::state_names() const {
-  return {"x1", "x2", "dtheta1", "dtheta2"};
-}
+std::vector<std::string> CompassGaitWalker::state_names() const { return {"x1", "x2", "dtheta1", "dtheta2"}; }
 
 std::string CompassGaitWalker::failure_name(std::uint8_t code) const {
   if (code == kInvalidState) return "invalid_node";
@@ -183,7 +181,8 @@ void CompassGaitOnStochasticTerrain::step_all(const WalkerPoint& x, double terra
   step_node(sim, node, true, history_coordinate(terrain_, terrain_value), out, faults);
 }
 
-WalkerStep CompassGaitOnStochasticTerrain::step(const WalkerPoint& x, int action, double terrain_value) const {
+WalkerStep CompassGaitOnStochasticTerrain::step(const WalkerPoint& x, int action,
+                                                double terrain_value) const {
   MeshCoords node = coords_of(x);
   if (!finite(node) || !std::isfinite(terrain_value)) return failed(kInvalidState);
   StepSimulator sim(model(), control(), ground(node, terrain_value), simulator());

@@ -2,7 +2,8 @@
 /// @file
 /// Builds the MDP's transitions: for every mesh node and action, one simulated step.
 ///
-/// OpenMP over nodes (dynamic schedule), one StepSimulator (so one integrator) per thread. Every
+/// OpenMP over nodes (dynamic schedule), one StepSimulator (so one integrator) per thread: the
+/// walker workspace of CompassGaitOnTerrain (compass_gait_walker.hpp). Every
 /// row depends only on its node and action, so the result is identical for any number of threads.
 /// The swing up to the PD gate does not depend on alpha_des: it is integrated once per node and
 /// impulse (StepSimulator::begin) and continued for each alpha_des (StepSimulator::finish).
@@ -24,7 +25,8 @@
 /// that finds a checkpoint of the same identity builds only the nodes it lacks; rows depend only
 /// on their node and action, so a resumed build is bit-identical to an uninterrupted one.
 ///
-/// Options and report: build_options.hpp. Inside (cpp/src/mdp): a node's rows are transition_rows.hpp, the
+/// Options and report: build_options.hpp. Inside (cpp/src/mdp): the steps are the compass gait's as a
+/// Walker (simulation/compass_gait_walker.hpp), a node's rows walker_rows.hpp (every walker's), the
 /// chunks, threads, checkpoint writes and progress around them chunked_build.hpp.
 
 #include <cstdint>

@@ -2,8 +2,9 @@
 /// @file
 /// The walker interface of the step-to-step machinery: what a walker must supply for the mesh, the
 /// chain of a stochastic terrain (walker_chain.hpp), its first-passage analysis and the Monte
-/// Carlo walks (walker_walks.hpp) to be built on it. One virtual call per *step*: a walker that
-/// integrates a swing keeps its integration loop monomorphic inside step().
+/// Carlo walks (walker_walks.hpp) to be built on it. One virtual call per *step* (or per node:
+/// step_all), never per integration step: a walker that integrates a swing keeps its integration
+/// loop monomorphic inside.
 ///
 /// A walker's post-collision state is given by its mesh coordinates, a point of state_dims()
 /// numbers (at most kMaxWalkerDims, the mesh's dimensions; the unused entries are ignored). Its
@@ -58,9 +59,9 @@ struct WalkerStep {
   bool ok = false;
   /// the walker's failure code (0 when ok; 1..249, failure_name names it; or kInvalidState)
   std::uint8_t failure = 0;
-  WalkerPoint next{};        ///< the next post-collision state (when ok)
-  double distance = 0.0;     ///< reward: the advance of the contact point along +x [m] (0 on failure)
-  double duration = 0.0;     ///< the step's time [s] (0 on failure, or where the walker has none)
+  WalkerPoint next{};     ///< the next post-collision state (when ok)
+  double distance = 0.0;  ///< reward: the advance of the contact point along +x [m] (0 on failure)
+  double duration = 0.0;  ///< the step's time [s] (0 on failure, or where the walker has none)
 };
 
 /// What a walker keeps between steps on one thread (an integrator and its buffers): made by
