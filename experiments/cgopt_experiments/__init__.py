@@ -22,6 +22,7 @@ single best node); "walks" means a trial reached the full duration without a fal
 """
 
 from . import (  # noqa: E402
+    actuation,
     airborne,
     forensics,
     gaits,
@@ -108,6 +109,7 @@ STUDIES = {
     "airborne": airborne.run,
     "ledger": ledger.run,
     "forensics": forensics.run,  # the paper's observations under each model variant
+    "actuation": actuation.run,  # the actuation frontier on the rough preset (issue 28)
     "metastability": _metastability,  # docs/metastability.md
     "rimless_wheel": _rimless_wheel,  # docs/rimless_wheel.md
     "rimless_refinement": _rimless_refinement,  # docs/variable_mesh.md

@@ -14,6 +14,9 @@
     cgopt-experiments forensics      [--quick] [--out DIR] [--mesh 70x15x14x14] [--check-mesh 140x15x14x14 ...]
                                      [--variants NAME ...] [--check-variants NAME ...]
                                      (the paper's observations per model variant, docs/forensics.md)
+    cgopt-experiments actuation      [--quick] [--out DIR] [--mesh 70x15x14x14] [--p-max 2 3 4 6]
+                                     [--torque-windows ...] [--torque-limits none half_peak] [--iterations 3]
+                                     (the largest rough-preset scale walked per actuation option)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
     cgopt-experiments rimless_refinement [--quick] [--out DIR]   (the wheel's chain on a refined mesh,
@@ -119,6 +122,21 @@ def parser() -> argparse.ArgumentParser:
         default=None,
         help="forensics: finer meshes for (iv)-(viii) (default 140x15x14x14; the option alone: none)",
     )
+    ap.add_argument("--p-max", type=float, nargs="*", default=None, help="actuation: largest impulses P_max")
+    ap.add_argument(
+        "--torque-windows",
+        nargs="*",
+        default=None,
+        choices=cgopt.TorqueWindow.names(),
+        help="actuation: hip-torque windows (default: all three)",
+    )
+    ap.add_argument(
+        "--torque-limits",
+        nargs="*",
+        default=None,
+        choices=["none", "half_peak"],
+        help="actuation: torque limits (half_peak: half the paper's flat-gait peak |tau|)",
+    )
     ap.add_argument(
         "--one-step-scales",
         type=float,
@@ -201,6 +219,15 @@ def study_options(name: str, args) -> dict:
     if name == "forensics":
         return _picked(
             args, mesh="mesh", variants="variants", check_meshes="check_mesh", check_variants="check_variants"
+        )
+    if name == "actuation":
+        return _picked(
+            args,
+            mesh="mesh",
+            p_max="p_max",
+            windows="torque_windows",
+            limits="torque_limits",
+            iterations="iterations",
         )
     if name == "scan":
         return _picked(
