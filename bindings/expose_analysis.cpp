@@ -24,6 +24,9 @@ void expose_analysis(py::module_& m) {
            ", failure='" + to_string(t.failure) + "')";
   });
 
+  m.def(
+      "cost_of_transport", &cost_of_transport, py::arg("metrics"), py::arg("model"),
+      "The mechanical cost of transport: positive actuator work / (m_total g distance) (trial_metrics.hpp).");
   m.def("trial_metrics", &trial_metrics, py::arg("trial"), py::arg("terrain"),
         "Metrics of a trial walked on `terrain` (see TrialMetrics and docs/analysis.md).");
 
@@ -50,6 +53,7 @@ void expose_analysis(py::module_& m) {
         d["launch_kinetic"] = to_numpy(t.launch_kinetic);
         d["launch_potential"] = to_numpy(t.launch_potential);
         d["hip_work"] = to_numpy(t.hip_work);
+        d["hip_positive_work"] = to_numpy(t.hip_positive_work);
         d["energy_end"] = to_numpy(t.energy_end);
         d["rise"] = to_numpy(t.rise);
         d["ledger_residual"] = to_numpy(t.ledger_residual);
@@ -63,7 +67,7 @@ void expose_analysis(py::module_& m) {
       "alpha_des [rad], impulse [kg m/s]; alpha_at_strike (theta2 - pi before the heel strike) [rad]; "
       "x1, x2, dtheta1, dtheta2: mesh coordinates of the post-collision state the step started "
       "from; the energy ledger [J] (energy_pre_strike, toe_off_work, collision_loss, "
-      "launch_kinetic, launch_potential, hip_work, energy_end, ledger_residual; see "
+      "launch_kinetic, launch_potential, hip_work, hip_positive_work, energy_end, ledger_residual; see "
       "energy_ledger.hpp) and rise [m]; ok (bool); failure (index into STEP_FAILURES). "
       "step_length, alpha_at_strike and rise are NaN in a failed row.");
 }

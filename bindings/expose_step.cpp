@@ -75,6 +75,8 @@ void expose_step(py::module_& m) {
       .def_readonly("legs_crossed_after_gate", &StepOutcome::legs_crossed_after_gate)
       .def_readonly("hip_work", &StepOutcome::hip_work,
                     "work of the hip torque [J] (StepSimulator.measure_hip_work)")
+      .def_readonly("hip_positive_work", &StepOutcome::hip_positive_work,
+                    "its positive part, the work the actuator puts in [J] (the same)")
       .def_readonly("duration", &StepOutcome::duration)
       .def_readonly("distance", &StepOutcome::distance)
       .def_readonly("message", &StepOutcome::message)

@@ -31,6 +31,8 @@ void expose_trial(py::module_& m) {
       .def_readonly("launch_kinetic", &StepEnergy::launch_kinetic)
       .def_readonly("launch_potential", &StepEnergy::launch_potential)
       .def_readonly("hip_work", &StepEnergy::hip_work)
+      .def_readonly("hip_positive_work", &StepEnergy::hip_positive_work,
+                    "the hip torque's positive work, what the actuator puts in [J]")
       .def_readonly("end", &StepEnergy::end)
       .def_readonly("rise", &StepEnergy::rise, "next stance toe's height minus this one's [m]")
       .def("residual", &StepEnergy::residual);

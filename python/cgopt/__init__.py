@@ -86,6 +86,7 @@ from ._core import (  # noqa: F401
     build_stochastic_transitions,
     build_transitions,
     build_walker_transitions,
+    cost_of_transport,
     dynamics_bias,
     export_petsc_mdp,
     fixed_action_controller,

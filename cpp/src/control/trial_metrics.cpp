@@ -43,7 +43,10 @@ TrialMetrics trial_metrics(const TrialResult& trial, const Terrain& terrain) {
     m.foothold_x.push_back(step.outcome.next.x);
     m.alpha_at_strike.push_back(step.outcome.end.alpha());
     m.alpha_des.push_back(step.action.alpha_des);
+    m.toe_off_work += step.energy.toe_off_work;
+    m.hip_positive_work += step.energy.hip_positive_work;
   }
+  m.positive_work = m.toe_off_work + m.hip_positive_work;
   m.foothold_h.reserve(m.foothold_x.size());
   m.foothold_phase.reserve(m.foothold_x.size());
   for (double x : m.foothold_x) {
@@ -63,6 +66,11 @@ TrialMetrics trial_metrics(const TrialResult& trial, const Terrain& terrain) {
   mean_sd(m.alpha_at_strike, m.alpha_mean, m.alpha_sd);
   mean_sd(m.alpha_des, m.alpha_des_mean, m.alpha_des_sd);
   return m;
+}
+
+double cost_of_transport(const TrialMetrics& metrics, const ModelParams& model) {
+  if (!(metrics.distance > 0.0)) return kNaN;
+  return metrics.positive_work / (model.total_mass() * model.g * metrics.distance);
 }
 
 TrialTable trial_table(const TrialResult& trial, const ModelParams& model, const Terrain& terrain) {
@@ -89,6 +97,7 @@ TrialTable trial_table(const TrialResult& trial, const ModelParams& model, const
     t.launch_kinetic.push_back(e.launch_kinetic);
     t.launch_potential.push_back(e.launch_potential);
     t.hip_work.push_back(e.hip_work);
+    t.hip_positive_work.push_back(e.hip_positive_work);
     t.energy_end.push_back(e.end);
     t.rise.push_back(e.rise);
     t.ledger_residual.push_back(e.residual());
@@ -103,7 +112,7 @@ std::string steps_csv(const TrialTable& t) {
   csv.precision(12);
   csv << "step,t_start,duration,x,foothold_h,step_length,alpha_des,impulse,ok,failure,x2,dtheta1,"
          "dtheta2,energy_pre_strike,toe_off_work,collision_loss,launch_kinetic,launch_potential,"
-         "hip_work,energy_end,rise,ledger_residual\n";
+         "hip_work,hip_positive_work,energy_end,rise,ledger_residual\n";
   for (std::size_t i = 0; i < t.size(); ++i) {
     // A failed step's length is StepOutcome::distance's 0 in the file (the table holds NaN).
     const double step_length = t.ok[i] ? t.step_length[i] : 0.0;
@@ -112,7 +121,8 @@ std::string steps_csv(const TrialTable& t) {
         << to_string(static_cast<StepFailure>(t.failure[i])) << "," << t.x2[i] << "," << t.dtheta1[i] << ","
         << t.dtheta2[i] << "," << t.energy_pre_strike[i] << "," << t.toe_off_work[i] << ","
         << t.collision_loss[i] << "," << t.launch_kinetic[i] << "," << t.launch_potential[i] << ","
-        << t.hip_work[i] << "," << t.energy_end[i] << "," << t.rise[i] << "," << t.ledger_residual[i] << "\n";
+        << t.hip_work[i] << "," << t.hip_positive_work[i] << "," << t.energy_end[i] << "," << t.rise[i] << ","
+        << t.ledger_residual[i] << "\n";
   }
   return csv.str();
 }

@@ -41,6 +41,8 @@ void simulate_stage(const Config& c, const Terrain& terrain, const std::shared_p
                            {"alpha_sd", tm.alpha_sd},
                            {"alpha_des_mean", tm.alpha_des_mean},
                            {"alpha_des_sd", tm.alpha_des_sd},
+                           {"positive_work", tm.positive_work},
+                           {"cost_of_transport", cost_of_transport(tm, c.model)},
                            {"seconds", seconds_since(t0)}});
   if (opt.verbosity > 1)
     for (std::size_t i = 0; i < r.steps.size(); ++i) {

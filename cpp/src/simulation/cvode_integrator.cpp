@@ -147,7 +147,7 @@ class CvodeIntegrator final : public SwingIntegrator {
       }
       if (graze) {
         if (trajectory) sample_trajectory(sys, ta, graze->t, *trajectory, interp);
-        if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, graze->t, interp);
+        if (sys.measure_hip_work) add_hip_work(result, hip_work(sys, ta, graze->t, interp));
         result.end = PhaseResult::End::kEvent;
         result.event = graze->event;
         result.t = graze->t;
@@ -155,7 +155,7 @@ class CvodeIntegrator final : public SwingIntegrator {
         return result;
       }
       if (trajectory) sample_trajectory(sys, ta, t, *trajectory, interp);
-      if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, t, interp);
+      if (sys.measure_hip_work) add_hip_work(result, hip_work(sys, ta, t, interp));
       result.t = t;
       result.y = {yv[0], yv[1], yv[2], yv[3]};
       if (flag == CV_ROOT_RETURN) {

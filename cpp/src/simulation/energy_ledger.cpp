@@ -21,6 +21,7 @@ StepEnergy step_energy(const ModelParams& model, const Terrain& terrain, const S
     e.launch_kinetic = kinetic_energy(model, o.launch);
     e.launch_potential = potential_energy(model, o.launch, toe_y);
     e.hip_work = o.hip_work;
+    e.hip_positive_work = o.hip_positive_work;
     e.toe_off_work = e.collision_loss = 0.0;
     e.end = energy(o.end, toe_y);
     if (o.ok) {
@@ -41,7 +42,7 @@ StepEnergy step_energy(const ModelParams& model, const Terrain& terrain, const S
   const WalkerState pre = rewind(model, s);
   e.pre_strike = energy(pre, pre_toe_y);
   if (o.failure == StepFailure::kAirborne) {
-    e.toe_off_work = e.collision_loss = e.hip_work = 0.0;
+    e.toe_off_work = e.collision_loss = e.hip_work = e.hip_positive_work = 0.0;
     e.launch_kinetic = kinetic_energy(model, pre);
     e.launch_potential = potential_energy(model, pre, pre_toe_y);
     e.end = e.pre_strike;
@@ -62,6 +63,7 @@ StepEnergy step_energy(const ModelParams& model, const Terrain& terrain, const S
   e.launch_kinetic = kinetic_energy(model, o.launch);
   e.launch_potential = potential_energy(model, o.launch, toe_y);
   e.hip_work = o.hip_work;
+  e.hip_positive_work = o.hip_positive_work;
   e.end = energy(o.end, toe_y);
   if (o.ok) e.rise = walker_points(model, o.end, toe_y).swing_toe.y() - toe_y;
   return e;

@@ -4,6 +4,7 @@
 /// at the ends of a step, interior samples of the graze function, bracketed root refinement), the
 /// hip torque's work, and trajectory samples.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -155,19 +156,29 @@ std::optional<EventHit> locate_first_event(const SwingSystem& sys, double ta,
   return best;
 }
 
-/// Work of the hip torque over [ta, tb] [J]: the integral of its power (SwingSystem::hip_power: tau *
+/// Work of the hip torque over an interval [J]: all of it, and its positive part (the work the
+/// actuator puts in, counted by the cost of transport; negative work is not recovered).
+struct HipWork {
+  double total = 0.0;
+  double positive = 0.0;
+};
+
+/// Work of the hip torque over [ta, tb]: the integral of its power (SwingSystem::hip_power: tau *
 /// dtheta2, the torque acting on the relative angle) by 3-point Gauss-Legendre quadrature on the dense output
 /// (order 6 in the step; the integrand is a product of interpolants, so not integrated exactly, but its error
-/// is far below the integrator's own: the ledger's residual shrinks with the tolerance, as tested).
+/// is far below the integrator's own: the ledger's residual shrinks with the tolerance, as tested). The
+/// positive part integrates max(power, 0) with the same nodes: where the power changes sign inside a
+/// step the integrand has a kink, and the rule is only first-order accurate there (measured against a
+/// fine trapezoid of the recorded trajectory, tested).
 template <class Interpolate>
-double hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& interp) {
-  if (!sys.torque_acts() || !(tb > ta)) return 0.0;
+HipWork hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& interp) {
+  if (!sys.torque_acts() || !(tb > ta)) return {};
   static constexpr double kNode = 0.7745966692414834;  // sqrt(3/5)
   static constexpr double kWeight[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
   const double mid = 0.5 * (ta + tb), half = 0.5 * (tb - ta);
   const double nodes[3] = {mid - half * kNode, mid, mid + half * kNode};
   SwingVector y{};
-  double sum = 0.0;
+  double sum = 0.0, positive = 0.0;
   for (int i = 0; i < 3; ++i) {
     interp(nodes[i], y);
     // SwingSystem::hip_power, written out: the paper's model keeps its product w * tau * dtheta2
@@ -176,8 +187,15 @@ double hip_work(const SwingSystem& sys, double ta, double tb, Interpolate&& inte
       sum += kWeight[i] * sys.torque(y) * (y[2] + y[3]);
     else
       sum += kWeight[i] * sys.torque(y) * y[3];
+    positive += kWeight[i] * std::max(sys.hip_power(y), 0.0);
   }
-  return half * sum;
+  return {half * sum, half * positive};
+}
+
+/// Adds an interval's hip work to a phase's.
+inline void add_hip_work(PhaseResult& result, const HipWork& w) {
+  result.hip_work += w.total;
+  result.hip_positive_work += w.positive;
 }
 
 /// Appends trajectory samples at multiples of trajectory.dt in (t_from, t_to].

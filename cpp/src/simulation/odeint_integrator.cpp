@@ -54,7 +54,7 @@ class OdeintIntegrator final : public SwingIntegrator {
       if (auto hit = locate_first_event(sys, ta, ga, tb, gb, graze_bound, params_.graze_samples, interp);
           hit && hit->t <= t_end) {
         if (trajectory) sample_trajectory(sys, ta, hit->t, *trajectory, interp);
-        if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, hit->t, interp);
+        if (sys.measure_hip_work) add_hip_work(result, hip_work(sys, ta, hit->t, interp));
         result.end = PhaseResult::End::kEvent;
         result.event = hit->event;
         result.t = hit->t;
@@ -63,14 +63,14 @@ class OdeintIntegrator final : public SwingIntegrator {
       }
       if (tb >= t_end) {
         if (trajectory) sample_trajectory(sys, ta, t_end, *trajectory, interp);
-        if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, t_end, interp);
+        if (sys.measure_hip_work) add_hip_work(result, hip_work(sys, ta, t_end, interp));
         result.end = PhaseResult::End::kTimeLimit;
         result.t = t_end;
         interp(t_end, result.y);
         return result;
       }
       if (trajectory) sample_trajectory(sys, ta, tb, *trajectory, interp);
-      if (sys.measure_hip_work) result.hip_work += hip_work(sys, ta, tb, interp);
+      if (sys.measure_hip_work) add_hip_work(result, hip_work(sys, ta, tb, interp));
       ga = gb;
       ya = yb;
     }

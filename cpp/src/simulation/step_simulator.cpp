@@ -196,6 +196,7 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
     const PhaseResult r = integrator_->integrate(powered, passive.torque_on_time, passive.torque_on_y,
                                                  params_.max_step_time, trajectory);
     o.hip_work += r.hip_work;
+    o.hip_positive_work += r.hip_positive_work;
     o.duration = r.t;
     o.end = WalkerState::from_y(x, Eigen::Vector4d(r.y[0], r.y[1], r.y[2], r.y[3]));
     o.message = r.message;
@@ -227,6 +228,7 @@ StepOutcome StepSimulator::finish(const PassiveSwing& passive, double alpha_des,
   for (;;) {  // ends: each continue leaves kRetracted or turns watch_crossing off, once each
     r = integrator_->integrate(sys, t, y, params_.max_step_time, trajectory);
     o.hip_work += r.hip_work;
+    o.hip_positive_work += r.hip_positive_work;
     t = r.t;
     y = r.y;
     if (r.end != PhaseResult::End::kEvent) break;

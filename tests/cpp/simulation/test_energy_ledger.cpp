@@ -90,3 +90,36 @@ TEST(EnergyLedger, PassiveWalkerDownASlopeLosesInTheStrikeWhatGravityGives) {
   const StepEnergy& next = r.steps[r.steps.size() - 1].energy;
   EXPECT_NEAR(next.collision_loss, -p.total_mass() * p.g * last.rise, 1e-4);
 }
+
+TEST(EnergyLedger, PositiveHipWorkIsTheIntegralOfThePowersPositivePart) {
+  // One step of the 28 deg gait, its hip power sampled finely along the recorded trajectory: the
+  // positive work (Gauss on max(power, 0)) against a trapezoid of that sampling, and its bounds.
+  ModelParams p;
+  StepSimulator sim(p, ControlParams{}, Terrain::flat());
+  sim.set_measure_hip_work(true);
+  const WalkerState s0 = WalkerState::from_mesh(p, Terrain::flat(), {0.0, -0.465, -1.0659, 0.6028});
+  Trajectory tr;
+  tr.dt = 1e-5;
+  const StepOutcome o = sim.step(s0, {28 * kDeg, 2.0}, &tr);
+  ASSERT_TRUE(o.ok);
+  double positive = 0.0, total = 0.0, absolute = 0.0;
+  for (std::size_t i = 0; i + 1 < tr.t.size(); ++i) {
+    const double h = tr.t[i + 1] - tr.t[i];
+    const double pa = tr.torque[i] * tr.y[i][3], pb = tr.torque[i + 1] * tr.y[i + 1][3];
+    positive += 0.5 * h * (std::max(pa, 0.0) + std::max(pb, 0.0));
+    total += 0.5 * h * (pa + pb);
+    absolute += 0.5 * h * (std::abs(pa) + std::abs(pb));
+  }
+  EXPECT_NEAR(o.hip_work, total, 1e-4 * absolute);
+  EXPECT_NEAR(o.hip_positive_work, positive, 1e-3 * absolute);
+  // The power changes sign in the step: positive work lies strictly between the net and |work|.
+  EXPECT_GT(o.hip_positive_work, std::max(o.hip_work, 0.0) + 0.01 * absolute);
+  EXPECT_LT(o.hip_positive_work, absolute);
+  // A trial's ledger carries it, and a passive walker does none.
+  ControlParams passive = ControlParams::passive();
+  StepSimulator psim(p, passive, Terrain::flat());
+  psim.set_measure_hip_work(true);
+  const StepOutcome po = psim.step(s0, {28 * kDeg, 2.0});
+  EXPECT_EQ(po.hip_positive_work, 0.0);
+  EXPECT_EQ(step_energy(p, Terrain::flat(), o, 2.0).hip_positive_work, o.hip_positive_work);
+}

@@ -336,3 +336,34 @@ def test_a_trial_under_an_option_keeps_its_energy_ledger_closed(model, control):
         # A saturating torque's kinks cost the hip work's quadrature its order (docs/model.md).
         assert abs(e.residual()) < (1e-4 if c.torque_limit > 0 else 1e-5)
         assert e.toe_off_work >= 0.0
+
+
+def test_cost_of_transport_is_the_actuators_positive_work_per_weight_and_distance():
+    model = cgopt.ModelParams()
+    flat = cgopt.Terrain.flat()
+    sim = cgopt.StepSimulator(model, cgopt.ControlParams(), flat)
+    s0 = cgopt.WalkerState.from_mesh(model, flat, 0.0, -0.465, -1.0659, 0.6028)
+    trial = cgopt.run_trial(sim, s0, cgopt.Action(math.radians(28), 2.0), cgopt.TrialParams(duration=10))
+    table = cgopt.trial_table(trial, model, flat)
+    m = cgopt.trial_metrics(trial, flat)
+    ok = table["ok"]
+    # The sums are the successful steps' ledgers; the hip's positive work bounds its net work.
+    assert m.toe_off_work == pytest.approx(table["toe_off_work"][ok].sum(), rel=1e-12)
+    assert m.hip_positive_work == pytest.approx(table["hip_positive_work"][ok].sum(), rel=1e-12)
+    assert np.all(table["hip_positive_work"] >= np.maximum(table["hip_work"], 0.0))
+    assert m.positive_work == pytest.approx(m.toe_off_work + m.hip_positive_work, rel=1e-15)
+    cot = cgopt.cost_of_transport(m, model)
+    assert cot == pytest.approx(m.positive_work / (model.total_mass * model.g * m.distance), rel=1e-15)
+    # This PD gait's hip works against itself: about 2.6 J in and nearly as much out per step.
+    assert m.hip_positive_work > 5 * m.toe_off_work and 0.05 < cot < 0.2  # measured 0.109 over 20 s
+    # A larger push adds the work the ledger says: toe-off work grows with the impulse.
+    weak = cgopt.run_trial(sim, s0, cgopt.Action(math.radians(28), 1.0), cgopt.TrialParams(duration=3))
+    assert weak.steps[0].energy.toe_off_work < trial.steps[0].energy.toe_off_work
+    # A passive walker has no hip work, and a trial without distance no cost of transport.
+    passive = cgopt.StepSimulator(model, cgopt.ControlParams.passive(), flat)
+    tp = cgopt.run_trial(passive, s0, cgopt.Action(math.radians(28), 0.0), cgopt.TrialParams(duration=3))
+    assert all(st.energy.hip_positive_work == 0.0 for st in tp.steps)
+    slow = cgopt.WalkerState.from_mesh(model, flat, 0.0, -0.465, -0.1, 0.0)  # falls back at once
+    fell = cgopt.run_trial(sim, slow, cgopt.Action(math.radians(28), 0.0), cgopt.TrialParams(duration=3))
+    assert fell.fell and fell.distance == 0.0
+    assert math.isnan(cgopt.cost_of_transport(cgopt.trial_metrics(fell, flat), model))

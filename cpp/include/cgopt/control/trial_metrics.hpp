@@ -18,6 +18,10 @@
 ///  - commanded alpha_des_i = steps[i].action.alpha_des of the same successful steps; alpha_des_sd
 ///    its SD (the set point, which Fig. 9 shows varying little under the one-step planner).
 ///  - foothold pattern: phase_k = x_k mod period in [0, period) (Figs 6 and 8).
+///  - actuator work of the successful steps (their energy ledgers, energy_ledger.hpp): toe_off_work
+///    = sum of the pushes' work, hip_positive_work = sum of the hip torque's positive work (negative
+///    work is not recovered), positive_work their sum; the mechanical cost of transport
+///    (cost_of_transport) is positive_work / (m_total g distance).
 /// A statistic of an empty set is NaN (no successful step: every SD and mean is NaN).
 
 #include <cstdint>
@@ -55,6 +59,9 @@ struct TrialMetrics {
   std::vector<double> alpha_des;
   double alpha_des_mean = 0.0;
   double alpha_des_sd = 0.0;
+  double toe_off_work = 0.0;
+  double hip_positive_work = 0.0;
+  double positive_work = 0.0;
 
   template <class Visit>
   static void describe_fields(Visit&& visit) {
@@ -83,12 +90,20 @@ struct TrialMetrics {
     visit(&S::alpha_des, Field{"alpha_des", "commanded alpha_des of each successful step (n)", "rad"});
     visit(&S::alpha_des_mean, Field{"alpha_des_mean", "mean commanded alpha_des", "rad"});
     visit(&S::alpha_des_sd, Field{"alpha_des_sd", "SD of the commanded alpha_des", "rad"});
+    visit(&S::toe_off_work, Field{"toe_off_work", "work of the toe-off pushes of the successful steps", "J"});
+    visit(&S::hip_positive_work,
+          Field{"hip_positive_work", "positive work of the hip torque over the successful steps", "J"});
+    visit(&S::positive_work, Field{"positive_work", "toe_off_work + hip_positive_work", "J"});
   }
 };
 
 /// Metrics of `trial` walked on `terrain` (the terrain its simulator used). A trial without any
 /// step (none recorded) has no initial foothold: its foothold arrays are empty.
 TrialMetrics trial_metrics(const TrialResult& trial, const Terrain& terrain);
+
+/// The mechanical cost of transport of a trial walked by `model`: positive_work / (m_total g
+/// distance) (dimensionless; NaN if the trial advanced no distance).
+double cost_of_transport(const TrialMetrics& metrics, const ModelParams& model);
 
 /// The trial step by step: row j is steps[j], the failed last step included. Columns that need a
 /// heel strike (step_length, alpha_at_strike) are NaN in a failed row.
@@ -106,7 +121,7 @@ struct TrialTable {
   std::vector<double> x1, x2, dtheta1, dtheta2;  ///< [m], [m], [rad/s], [rad/s]
   /// The step's energy ledger (energy_ledger.hpp) [J]; rise [m] is NaN in a failed row.
   std::vector<double> energy_pre_strike, toe_off_work, collision_loss, launch_kinetic, launch_potential,
-      hip_work, energy_end, rise, ledger_residual;
+      hip_work, hip_positive_work, energy_end, rise, ledger_residual;
   std::vector<std::uint8_t> ok;  ///< 1 if the step ended in a heel strike
   std::vector<int> failure;      ///< static_cast<int>(StepFailure), 0 = kNone
   std::size_t size() const { return t_start.size(); }
@@ -118,7 +133,8 @@ TrialTable trial_table(const TrialResult& trial, const ModelParams& model, const
 /// with 12 significant digits. Columns: step (the row index), t_start, duration, x, foothold_h,
 /// step_length (0, not NaN, in a failed row), alpha_des, impulse, ok (1 or 0), failure (the
 /// StepFailure's name), x2, dtheta1, dtheta2, then the ledger: energy_pre_strike, toe_off_work,
-/// collision_loss, launch_kinetic, launch_potential, hip_work, energy_end, rise, ledger_residual.
+/// collision_loss, launch_kinetic, launch_potential, hip_work, hip_positive_work, energy_end, rise,
+/// ledger_residual.
 std::string steps_csv(const TrialTable& table);
 
 }  // namespace cgopt

@@ -31,14 +31,15 @@ namespace cgopt {
 
 struct StepEnergy {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  double pre_strike = kNaN;        ///< E(s-), just before the step's opening strike [J]
-  double toe_off_work = kNaN;      ///< energy the toe-off push adds [J] (0 with no push)
-  double collision_loss = kNaN;    ///< kinetic energy the opening strike removes [J]
-  double launch_kinetic = kNaN;    ///< kinetic energy after the opening strike [J]
-  double launch_potential = kNaN;  ///< potential energy after the opening strike [J]
-  double hip_work = kNaN;          ///< work of the hip torque over the swing [J]
-  double end = kNaN;               ///< E where the step ended [J]
-  double rise = kNaN;              ///< height of the next stance toe minus this one's [m] (NaN if failed)
+  double pre_strike = kNaN;         ///< E(s-), just before the step's opening strike [J]
+  double toe_off_work = kNaN;       ///< energy the toe-off push adds [J] (0 with no push)
+  double collision_loss = kNaN;     ///< kinetic energy the opening strike removes [J]
+  double launch_kinetic = kNaN;     ///< kinetic energy after the opening strike [J]
+  double launch_potential = kNaN;   ///< potential energy after the opening strike [J]
+  double hip_work = kNaN;           ///< work of the hip torque over the swing [J]
+  double hip_positive_work = kNaN;  ///< its positive part, the work the actuator puts in [J] (>= hip_work)
+  double end = kNaN;                ///< E where the step ended [J]
+  double rise = kNaN;               ///< height of the next stance toe minus this one's [m] (NaN if failed)
   /// end - (pre_strike + toe_off_work - collision_loss + hip_work) [J]: zero to the tolerance.
   double residual() const { return end - (pre_strike + toe_off_work - collision_loss + hip_work); }
 };

@@ -103,10 +103,11 @@ struct StepOutcome {
   double gate_time = -1.0;       ///< time the stance leg passed vertical [s], -1 if never
   double extension_time = -1.0;  ///< time the swing toe extended [s], -1 if never
   bool legs_crossed_after_gate = false;  ///< the swing leg was behind the stance leg at the gate
-  double hip_work = 0.0;  ///< work of the hip torque over the step [J] (if measured, see below)
-  double duration = 0.0;  ///< [s]
-  double distance = 0.0;  ///< x(s') - x(s) [m], 0 unless ok
-  std::string message;    ///< integrator diagnostics, if any
+  double hip_work = 0.0;           ///< work of the hip torque over the step [J] (if measured, see below)
+  double hip_positive_work = 0.0;  ///< its positive part, the work the actuator puts in [J] (the same)
+  double duration = 0.0;           ///< [s]
+  double distance = 0.0;           ///< x(s') - x(s) [m], 0 unless ok
+  std::string message;             ///< integrator diagnostics, if any
 };
 
 /// The walker swing up to the gate (theta1 = pi/2), which does not depend on alpha_des: computed

@@ -76,11 +76,12 @@ struct Trajectory {
 struct PhaseResult {
   enum class End { kEvent, kTimeLimit, kIntegratorFailure };
   End end = End::kTimeLimit;
-  int event = -1;         ///< index of the event that fired (SwingSystem's numbering)
-  double t = 0.0;         ///< time at the end [s]
-  SwingVector y{};        ///< state at the end
-  double hip_work = 0.0;  ///< work of the hip torque over the phase [J] (if measure_hip_work)
-  std::string message;    ///< integrator diagnostics on failure
+  int event = -1;                  ///< index of the event that fired (SwingSystem's numbering)
+  double t = 0.0;                  ///< time at the end [s]
+  SwingVector y{};                 ///< state at the end
+  double hip_work = 0.0;           ///< work of the hip torque over the phase [J] (if measure_hip_work)
+  double hip_positive_work = 0.0;  ///< its positive part: the integral of max(power, 0) [J] (the same)
+  std::string message;             ///< integrator diagnostics on failure
 };
 
 class SwingIntegrator {
