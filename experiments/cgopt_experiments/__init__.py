@@ -97,6 +97,14 @@ def _rimless_refinement(ctx, out, quick=False):
     return study(out / "rimless_refinement", quick)
 
 
+def _compass_gait_refinement(ctx, out, quick=False):
+    """The compass gait's stochastic chain on refined and uniform meshes against Monte Carlo walks
+    (docs/variable_mesh.md): <out>/compass_gait_refinement/results.json and results.md (ctx's log only)."""
+    from .compass_gait_refinement import study
+
+    return study(out, quick, log=ctx.log)
+
+
 #: The studies by the name the command and docs/results.md use: name -> run(ctx, out, quick=False, ...),
 #: which writes <out>/<name>/results.csv, results.md and figures and returns the rows.
 STUDIES = {
@@ -113,4 +121,5 @@ STUDIES = {
     "metastability": _metastability,  # docs/metastability.md
     "rimless_wheel": _rimless_wheel,  # docs/rimless_wheel.md
     "rimless_refinement": _rimless_refinement,  # docs/variable_mesh.md
+    "compass_gait_refinement": _compass_gait_refinement,  # docs/variable_mesh.md
 }

@@ -21,6 +21,8 @@
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
     cgopt-experiments rimless_refinement [--quick] [--out DIR]   (the wheel's chain on a refined mesh,
                                      docs/variable_mesh.md)
+    cgopt-experiments compass_gait_refinement [--quick] [--out DIR]   (the compass gait's chain on a
+                                     refined mesh against uniform ones and Monte Carlo, docs/variable_mesh.md)
     cgopt-experiments all            [--quick] [--out DIR]
     every study: [--toe-extension at_vertical|when_clear] [--toe-off sequential|simultaneous|unchecked]
 

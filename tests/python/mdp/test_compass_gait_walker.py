@@ -144,3 +144,30 @@ def test_the_generic_trial_walks_the_compass_gait_as_its_own_trial_does(terrain)
     assert generic["successful_steps"] == own.successful_steps > 40
     assert generic["total_distance"] == pytest.approx(own.distance, rel=1e-11)
     assert generic["time"] == pytest.approx(own.time, rel=1e-11)
+
+
+def test_the_compass_gaits_stochastic_chain_refines_as_any_walkers_does():
+    from cgopt import metastability as ms
+
+    terrain = cgopt.StochasticTerrainParams(
+        model="slope", mean_slope=0.0, slope_sd=math.radians(3), samples=4
+    )
+    acts = cgopt.ActionSet([math.radians(30)], [2.0])
+    walker = cgopt.CompassGaitOnStochasticTerrain(MODEL, CONTROL, terrain, acts)
+    box = cgopt.MeshSpec([1, 6, 5, 5], [0.0, -0.75, -1.7, -0.1], [1.0, -0.25, -0.5, 2.5])
+    spec = cgopt.stochastic_mesh(box, 1)
+    start = [0.0, -0.49159122, -1.0292783, 0.65155971]
+    samples = cgopt.terrain_samples(terrain)
+    # Without rounds: the MFPT of build_stochastic_transitions' chain, interpolated at the start.
+    uniform = cgopt.refine_walker_chain(walker, samples, spec, start, rounds=0, threads=2)
+    st = cgopt.build_stochastic_transitions(MODEL, CONTROL, terrain, box, acts, threads=2)
+    a = ms.analyse(ms.policy_chain(ms.stochastic_mdp(st), np.zeros(spec.num_nodes, dtype=np.int32)))
+    nodes, weights = cgopt.Mesh(spec).interpolate(start)
+    assert uniform.mfpt_start == pytest.approx(float(np.dot(weights, a.m[nodes])), rel=1e-9)
+    # Refined: every round steps only the nodes it added, K rows each.
+    r = cgopt.refine_walker_chain(walker, samples, spec, start, budget_nodes=2 * spec.num_nodes, threads=2)
+    assert spec.num_nodes < r.mesh.num_nodes <= 2 * spec.num_nodes  # a split in 3-D adds several nodes
+    assert r.rounds[0].rows_simulated == spec.num_nodes * 4
+    for prev, cur in zip(r.rounds, r.rounds[1:]):
+        assert cur.rows_simulated == (cur.nodes - prev.nodes) * 4
+    assert np.isfinite(r.mfpt_start) and r.mfpt_start > 1

@@ -385,3 +385,27 @@ def test_the_rimless_refinement_study_is_a_subcommand_writing_into_its_folder(tm
     monkeypatch.setattr(rimless_refinement, "study", lambda out, quick: calls.append((out, quick)) or {})
     assert cli.main(["rimless_refinement", "--quick", "--out", str(tmp_path)]) == 0
     assert calls == [(tmp_path / "rimless_refinement", True)]
+
+
+def test_the_compass_gait_refinement_study_tabulates_chains_against_its_walks(tmp_path, monkeypatch):
+    # On meshes small enough for a test: every chain's error is against the walks' mean, and the
+    # docs' table (docs/variable_mesh.md) is the full run's results.json.
+    from cgopt_experiments import compass_gait_refinement as cgr
+
+    monkeypatch.setattr(cgr, "BASE", (6, 5, 5))
+    monkeypatch.setattr(cgr, "UNIFORM", [(6, 5, 5), (8, 7, 7)])
+    res = cgr.study(tmp_path, quick=True, walks=300, log=lambda m: None)
+    mc = res["monte_carlo"]
+    assert mc["walks"] == 300 and mc["mean"] > 1
+    assert [r["mesh"] for r in res["chains"]] == ["uniform 6x5x5", "uniform 8x7x7", "refined 2x"]
+    for r in res["chains"]:
+        assert r["error_pct"] == pytest.approx(100 * (r["mfpt"] / mc["mean"] - 1))
+        assert r["inside_mc_interval"] == (abs(r["mfpt"] - mc["mean"]) <= mc["half_width"])
+    assert (tmp_path / "compass_gait_refinement" / "results.md").exists()
+    page = (Path(__file__).parents[3] / "docs" / "variable_mesh.md").read_text()
+    full = json.loads(
+        (Path(__file__).parents[3] / "docs/data/variable_mesh/compass_gait_refinement.json").read_text()
+    )
+    assert f"**{full['monte_carlo']['mean']:.2f} ± {full['monte_carlo']['half_width']:.2f} steps**" in page
+    for r in full["chains"]:
+        assert f"{r['mfpt']:.2f}" in page and f"{r['error_pct']:+.1f} %" in page.replace("−", "-")

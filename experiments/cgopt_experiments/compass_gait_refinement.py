@@ -1,0 +1,119 @@
+"""Study: the compass gait's stochastic chain on a refined mesh against uniform meshes, both against
+Monte Carlo walks of the same walker map (docs/variable_mesh.md, "Measured: the compass gait's
+stochastic chain, refined").
+
+The compass gait is a Walker (CompassGaitOnStochasticTerrain), so refine_walker_chain refines its
+chain as it refines the rimless wheel's, and run_walker_walks walks the map its rows step (the state
+put back on the ground a node assumes after every step) with the chain's absorbing state
+(mesh_exit_is_fall): the walks are exact for the chain's map, and what separates them from the
+chain is the mesh's interpolation alone. The case: PD + toe-off (alpha_des 30 deg, P = 2) on slopes
+N(0, 3 deg), K = 8, one history node, the box of tests/python/mdp/test_metastability.py, the MFPT
+from the flat gait.
+
+    python -m cgopt_experiments.compass_gait_refinement [--quick] [--out DIR]
+    cgopt-experiments compass_gait_refinement [--quick]
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import cgopt
+from cgopt import metastability as ms
+
+from .tables import write_table
+
+GAIT = [-0.49159122, -1.0292783, 0.65155971]  # the flat-ground gait of 30 deg, P = 2
+LO, HI = [0.0, -0.75, -1.7, -0.1], [1.0, -0.25, -0.5, 2.5]
+BASE = (20, 18, 18)
+UNIFORM = [(20, 18, 18), (39, 35, 35), (58, 52, 52)]
+BUDGETS = (2, 4, 8)  # refined meshes: this many times the base mesh's nodes
+CRITERIA = ("mfpt_and_fall", "mfpt", "fall")
+
+
+def box(counts) -> cgopt.MeshSpec:
+    return cgopt.stochastic_mesh(cgopt.MeshSpec([1, *counts], LO, HI), 1)
+
+
+def case():
+    """(walker, terrain, samples) of the study's case."""
+    terrain = cgopt.StochasticTerrainParams(
+        model="slope", mean_slope=0.0, slope_sd=math.radians(3), samples=8, history_nodes=1, seed=1
+    )
+    acts = cgopt.ActionSet([math.radians(30)], [2.0])
+    walker = cgopt.CompassGaitOnStochasticTerrain(cgopt.ModelParams(), cgopt.ControlParams(), terrain, acts)
+    return walker, terrain, cgopt.terrain_samples(terrain)
+
+
+def study(out: Path, quick: bool = False, walks: int | None = None, log=print) -> dict:
+    """<out>/compass_gait_refinement/results.json and results.md: the walks' mean, each uniform
+    chain and each refined chain (quick: the base and one finer uniform mesh, budgets 2x, 2000 walks)."""
+    out = Path(out) / "compass_gait_refinement"
+    out.mkdir(parents=True, exist_ok=True)
+    walker, terrain, samples = case()
+    start = [0.0, *GAIT]
+    n_walks = walks or (2000 if quick else 20000)
+    t = time.time()
+    params = cgopt.StochasticWalkParams(walks=n_walks, max_steps=100000, mesh_exit_is_fall=True, threads=0)
+    s = ms.summarise_walks(cgopt.run_walker_walks(walker, terrain, start, mesh=box(BASE), params=params))
+    res = {
+        "monte_carlo": {
+            "mean": s.mean,
+            "half_width": s.half_width,
+            "walks": s.walks,
+            "seconds": time.time() - t,
+        }
+    }
+    log(f"compass_gait_refinement: walks {s.mean:.3f} +- {s.half_width:.3f}")
+    rows = []
+
+    def add(kind, criterion, nodes, mfpt, seconds):
+        rows.append(
+            {
+                "mesh": kind,
+                "criterion": criterion,
+                "nodes": nodes,
+                "mfpt": mfpt,
+                "error_pct": 100 * (mfpt / s.mean - 1),
+                "inside_mc_interval": abs(mfpt - s.mean) <= s.half_width,
+                "seconds": seconds,
+            }
+        )
+        log(f"compass_gait_refinement: {kind} {criterion} {nodes} nodes: {mfpt:.3f}")
+
+    for counts in UNIFORM[:2] if quick else UNIFORM:
+        t = time.time()
+        u = cgopt.refine_walker_chain(walker, samples, box(counts), start, rounds=0)
+        add("uniform " + "x".join(map(str, counts)), "", u.mesh.num_nodes, u.mfpt_start, time.time() - t)
+    base_nodes = box(BASE).num_nodes
+    for criterion in CRITERIA[:1] if quick else CRITERIA:
+        for budget in BUDGETS[:1] if quick else BUDGETS:
+            t = time.time()
+            r = cgopt.refine_walker_chain(
+                walker, samples, box(BASE), start, criterion=criterion, budget_nodes=budget * base_nodes
+            )
+            add(f"refined {budget}x", criterion, r.mesh.num_nodes, r.mfpt_start, time.time() - t)
+    res["chains"] = rows
+    (out / "results.json").write_text(json.dumps(res, indent=1) + "\n")
+    write_table(
+        out,
+        rows,
+        "The compass gait's stochastic chain: uniform and refined meshes against Monte Carlo",
+        f"PD + toe-off (30 deg, P = 2), slopes N(0, 3 deg), K = 8, one history node; MFPT from the flat "
+        f"gait; Monte Carlo: {s.walks} walks of the walker's map, {s.mean:.3f} +- {s.half_width:.3f} steps "
+        f"(95 %). Refined: from the uniform {'x'.join(map(str, BASE))} mesh up to the budget.",
+    )
+    return res
+
+
+if __name__ == "__main__":
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out", type=Path, default=Path("runs/experiments"))
+    a = ap.parse_args()
+    study(a.out, quick=a.quick)
