@@ -34,6 +34,7 @@ import numpy as np
 
 import cgopt
 
+from .ledger import vault_energy
 from .one_step import flat_cycle_coords
 from .scan import bisect_scale
 from .solving import Context, controller, solve
@@ -102,13 +103,11 @@ def walk_record(trial, model, terrain, with_ledger: bool = True) -> dict:
     }
     if with_ledger and trial.steps:
         last = trial.steps[-1]
-        e, o = last.energy, last.outcome
-        up = cgopt.WalkerState(o.launch.x, math.pi / 2, o.launch.theta2, 0.0, 0.0)
+        e = last.energy
         r.update(
             {
                 "last_kinetic_after_strike_J": e.launch_kinetic,
-                "last_vault_energy_J": cgopt.potential_energy(model, up, float(terrain.height(o.launch.x)))
-                - e.launch_potential,
+                "last_vault_energy_J": vault_energy(model, terrain, last),
                 "last_toe_off_work_J": e.toe_off_work,
                 "last_hip_work_J": e.hip_work,
                 "last_rise_cm": 100 * e.rise,

@@ -14,6 +14,14 @@ from .tables import savefig, write_table
 from .vocabulary import DEFAULT_MESH, QUICK_MESH, strategy, terrain_of
 
 
+def vault_energy(model, terrain, step) -> float:
+    """The potential energy the stance leg must gain to reach vertical with the legs as at the step's
+    launch [J]: a lower bound on the kinetic energy the step needs (the swing leg's motion aside)."""
+    o = step.outcome
+    up = cgopt.WalkerState(o.launch.x, math.pi / 2, o.launch.theta2, 0.0, 0.0)
+    return cgopt.potential_energy(model, up, float(terrain.height(o.launch.x))) - step.energy.launch_potential
+
+
 def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=DEFAULT_SCALES) -> list[dict]:
     """PD + toe-off, value lookahead from the best of the highest-value nodes, 60 s, one row per
     step (the last one is the failed step), at each scale of the rough preset (quick: scale 1,
@@ -30,12 +38,7 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=DEFAULT_
         weight = s.model.total_mass * s.model.g
         for i, st in enumerate(trial.steps):
             e, o = st.energy, st.outcome
-            # The potential energy the stance leg must gain to reach vertical with the legs as at launch:
-            # a lower bound on the kinetic energy the step needs (the swing leg's motion aside).
-            up = cgopt.WalkerState(o.launch.x, math.pi / 2, o.launch.theta2, 0.0, 0.0)
-            vault = (
-                cgopt.potential_energy(s.model, up, float(terrain.height(o.launch.x))) - e.launch_potential
-            )
+            vault = vault_energy(s.model, terrain, st)
             rows.append(
                 {
                     "scale": scale,
