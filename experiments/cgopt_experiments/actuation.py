@@ -325,3 +325,32 @@ def plot_frontier(rows: list[dict], path: Path) -> None:
     axes[-1].legend(fontsize=7)
     fig.tight_layout()
     savefig(fig, path)
+
+
+def docs_table(rows: list[dict]) -> str:
+    """docs/actuation.md's table of the frontier rows (from results.csv: values as text or numbers)."""
+
+    def num(v) -> float:
+        return float(v) if v not in ("", None) else float("nan")
+
+    lines = [
+        "| P_max [kg m/s] | window | torque limit [N m] | controller | largest scale walked | starts walking there "
+        "| peak torque there [N m] | largest push there [kg m/s] | first failing scale | fall there: kinetic "
+        "after strike / vault energy [J] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        limit = num(r["torque_limit_Nm"])
+        failing = num(r["first_failing_scale"])
+        fall = (
+            f"{r['limiting_failure']}: {num(r['last_kinetic_after_strike_J']):.2f} / {num(r['last_vault_energy_J']):.2f}"
+            if r.get("limiting_failure")
+            else "—"
+        )
+        lines.append(
+            f"| {num(r['P_max']):g} | {r['torque_window']} | {'none' if limit == 0 else f'{limit:.2f}'} "
+            f"| {r['controller']} | {num(r['largest_walking_scale']):g} | {int(num(r['starts_walked_at_largest']))} of "
+            f"{N_PLACES} | {num(r['peak_torque_Nm_at_largest']):.0f} | {num(r['max_impulse_at_largest']):g} "
+            f"| {'none (walks at 1)' if math.isnan(failing) else f'{failing:g}'} | {fall} |"
+        )
+    return "\n".join(lines)

@@ -102,3 +102,21 @@ def test_the_frontier_is_the_bisection_of_each_cells_verdicts(tmp_path, monkeypa
         r["largest_walking_scale"] for r in rows
     ]
     assert not math.isnan(by[(2.0, "one_step")]["first_failing_scale"])
+
+
+def test_the_docs_page_tabulates_the_runs_results():
+    from pathlib import Path
+
+    root = Path(__file__).parents[3]
+    with open(root / "docs" / "data" / "actuation" / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    page = (root / "docs" / "actuation.md").read_text()
+    table = page.split("<!-- actuation:frontier -->\n")[1].split("\n<!-- /actuation:frontier -->")[0]
+    assert table == actuation.docs_table(rows)
+    # The page's headline is the run's: the full terrain walked with P_max = 4 and 6, not with 2 or 3.
+    full = {
+        float(r["P_max"])
+        for r in rows
+        if r["controller"] == "optimal" and float(r["largest_walking_scale"]) >= 1
+    }
+    assert full == {4.0, 6.0}
