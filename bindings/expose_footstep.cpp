@@ -11,6 +11,7 @@
 #include <pybind11/stl.h>
 
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/simulation/energy_ledger.hpp"
 #include "cgopt/simulation/step_simulator.hpp"
 
 #include "expose.hpp"
@@ -51,6 +52,7 @@ class FootstepSession {
   FootstepSession(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
                   const SimulatorParams& params, const TerrainWindow& window)
       : sim_(model, control, terrain, params), window_(window) {
+    sim_.set_measure_hip_work(true);  // for last_positive_work; no outcome changes (step_simulator.hpp)
     if (window.count < 0 || window.count > TerrainWindow::kMaxCount)
       throw py::value_error("terrain window: count must be from 0 to " +
                             std::to_string(TerrainWindow::kMaxCount) + ", got " +
@@ -74,6 +76,8 @@ class FootstepSession {
     const Action a{alpha_des, impulse};
     a.validate();
     const StepOutcome o = sim_.step(state_, a);
+    const StepEnergy e = step_energy(sim_.model(), sim_.terrain(), o, impulse);
+    last_positive_work_ = o.ok ? e.toe_off_work + e.hip_positive_work : 0.0;
     if (o.ok) state_ = o.next;
     return py::make_tuple(observation(), static_cast<int>(o.failure), o.distance, o.duration);
   }
@@ -97,6 +101,9 @@ class FootstepSession {
   }
 
   int observation_size() const { return kMeshDims + window_.count; }
+  /// The actuators' positive work in the last step [J]: its toe-off work plus the hip torque's
+  /// positive work (energy_ledger.hpp), 0 if it failed (as trial_metrics counts it).
+  double last_positive_work() const { return last_positive_work_; }
   const WalkerState& state() const { return state_; }
   const StepSimulator& simulator() const { return sim_; }
   const TerrainWindow& window() const { return window_; }
@@ -105,6 +112,7 @@ class FootstepSession {
   StepSimulator sim_;
   TerrainWindow window_;
   WalkerState state_;
+  double last_positive_work_ = 0.0;
 };
 
 }  // namespace
@@ -138,6 +146,9 @@ void expose_footstep(py::module_& m) {
       .def("observation", &FootstepSession::observation,
            "(X1m wrapped, X2m, X3m, X4m, terrain window...) of the current state, a new array.")
       .def_property_readonly("observation_size", &FootstepSession::observation_size)
+      .def_property_readonly("last_positive_work", &FootstepSession::last_positive_work,
+                             "the actuators' positive work in the last step [J] (toe-off plus the hip's "
+                             "positive work; 0 if it failed)")
       .def_property_readonly(
           "state", [](const FootstepSession& f) { return f.state(); },
           "a copy of the current post-collision state")

@@ -12,7 +12,10 @@ period [m], X2m = swing-toe x relative to the stance toe [m], X3m = dtheta1, X4m
 [rad/s]), then optionally ``terrain_window`` terrain heights [m] ahead of the stance toe,
 ``terrain_spacing`` apart, relative to the stance toe's height (a point in a gap reads
 ``gap_height``). Reward: the distance the stance toe advanced [m] (the paper's reward; 0 for a
-failed step).
+failed step), or with ``reward="distance_minus_work"`` that distance less ``work_weight`` times the
+step's positive actuator work per weight, W / (m_total g) [m] (toe-off work plus the hip's positive
+work, as ``cgopt.cost_of_transport`` counts it: summed over an episode, distance (1 - work_weight
+CoT)); ``info["positive_work"]`` is that work [J] either way.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from .. import _core
 GAIT_START = (0.0, -0.49, -1.03, 0.65)
 #: Half-widths of the uniform noise around ``start`` that reset() draws (same units).
 DEFAULT_START_NOISE = (0.0, 0.02, 0.05, 0.05)
-REWARDS = ("distance",)
+REWARDS = ("distance", "distance_minus_work")
 #: How far past the action space's bounds an action is still taken as given [rad, kg m/s]: an
 #: interpolated policy's convex combination of actions at the bounds can round one ulp past them.
 BOUND_SLACK = 1e-9
@@ -141,6 +144,7 @@ class CompassGaitFootstepEnv(gymnasium.Env):
         max_time: float = 60.0,
         max_steps: int = 1_000_000,
         reward: str = "distance",
+        work_weight: float = 1.0,
         render_mode: str | None = None,
     ):
         self.model = model if model is not None else _core.ModelParams()
@@ -153,9 +157,10 @@ class CompassGaitFootstepEnv(gymnasium.Env):
         # Any Python integer: the C++ side refuses floats and counts beyond TerrainWindow.MAX_COUNT.
         self._window = _core.TerrainWindow(terrain_window, float(terrain_spacing), float(gap_height))
         if reward not in REWARDS:
-            raise ValueError(
-                f"reward must be one of {REWARDS} (cost of transport is not implemented yet), got {reward!r}"
-            )
+            raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
+        if not (work_weight >= 0 and math.isfinite(work_weight)):
+            raise ValueError(f"work_weight must be a finite number >= 0, got {work_weight!r}")
+        self.reward_kind, self.work_weight = reward, float(work_weight)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
@@ -296,12 +301,18 @@ class CompassGaitFootstepEnv(gymnasium.Env):
         self._steps += 1
         terminated = failure != 0
         truncated = not terminated and (self._time >= self.max_time or self._steps >= self.max_steps)
-        info = {"failure": _core.STEP_FAILURES[failure]} if terminated else {}
+        work = self._session.last_positive_work
+        info = {"positive_work": work}
+        if terminated:
+            info["failure"] = _core.STEP_FAILURES[failure]
+        reward = distance
+        if self.reward_kind == "distance_minus_work":
+            reward = distance - self.work_weight * work / (self.model.total_mass * self.model.g)
         if terminated:
             self._reset_needed = f"the episode ended (terminated: {info['failure']})"
         elif truncated:
             self._reset_needed = "the episode ended (truncated at the time or step limit)"
-        return obs, distance, terminated, truncated, info
+        return obs, reward, terminated, truncated, info
 
     # -- inspection and drawing ------------------------------------------------------------------
 

@@ -227,8 +227,10 @@ def test_bad_input_raises_errors_naming_it():
         CompassGaitFootstepEnv(terrain_family="rough", terrain_spec={"scale": -1.0})
     with pytest.raises(ValueError, match="must not set 'seed'"):
         CompassGaitFootstepEnv(terrain_family="rough", terrain_spec={"seed": 3})
-    with pytest.raises(ValueError, match="cost of transport"):
+    with pytest.raises(ValueError, match="reward must be one of .*distance_minus_work"):
         CompassGaitFootstepEnv(reward="energy")
+    with pytest.raises(ValueError, match="work_weight must be a finite number >= 0, got -1"):
+        CompassGaitFootstepEnv(reward="distance_minus_work", work_weight=-1)
     with pytest.raises(ValueError, match="alpha_range"):
         CompassGaitFootstepEnv(alpha_range=(0.5, 0.2))
     with pytest.raises(ValueError, match="terrain_window.* from 0 to 10000 heights, got -1"):
@@ -307,3 +309,34 @@ def test_actions_of_the_wrong_shape_or_type_are_refused_not_truncated():
             discrete.step(bad)
     discrete.step(np.int64(3))
     discrete.step(np.array(4))
+
+
+def test_the_work_reward_charges_the_ledgers_positive_work_per_weight():
+    # Driven by one fixed action, the environment's steps are run_trial's: each step's positive work
+    # is its ledger's toe-off work plus the hip's positive work, and the episode's rewards sum to the
+    # distance less work_weight x positive work / (m_total g), so distance (1 - work_weight x CoT).
+    model, control = cgopt.ModelParams(), cgopt.ControlParams()
+    terrain = cgopt.Terrain.flat()
+    action = cgopt.Action(math.radians(30), 2.0)
+    s0 = cgopt.WalkerState.from_mesh(model, terrain, 0.0, -0.49, -1.03, 0.65)
+    params = cgopt.TrialParams(duration=8.0)
+    trial = cgopt.run_trial(cgopt.StepSimulator(model, control, terrain), s0, action, params)
+    metrics = cgopt.trial_metrics(trial, terrain)
+    env = gymnasium.make(
+        ENV_ID, terrain=terrain, max_time=params.duration, reward="distance_minus_work", work_weight=0.5
+    )
+    env.reset(seed=0, options={"state": s0})
+    rewards, works, done = [], [], False
+    while not done:
+        _, reward, terminated, truncated, info = env.step(np.array([action.alpha_des, action.impulse]))
+        rewards.append(reward)
+        works.append(info["positive_work"])
+        done = terminated or truncated
+    assert len(works) == len(trial.steps) > 10
+    for w, step in zip(works, trial.steps):
+        assert w == step.energy.toe_off_work + step.energy.hip_positive_work
+    weight = model.total_mass * model.g
+    assert sum(works) == pytest.approx(metrics.positive_work, rel=1e-12)
+    assert sum(rewards) == pytest.approx(metrics.distance - 0.5 * metrics.positive_work / weight, rel=1e-12)
+    cot = cgopt.cost_of_transport(metrics, model)
+    assert sum(rewards) == pytest.approx(metrics.distance * (1 - 0.5 * cot), rel=1e-12)
