@@ -105,7 +105,9 @@ void CompassGaitWalker::step_node(StepSimulator& sim, const MeshCoords& node, bo
 
 WalkerStep CompassGaitWalker::step_one(StepSimulator& sim, const MeshCoords& node, int action, bool relative,
                                        double next_x1) const {
-  if (action < 0 || action >= actions_.size()) return failed(kInvalidState);
+  if (action < 0 || action >= actions_.size())  // a caller's error, not the walker's failure
+    throw std::invalid_argument("compass gait: action " + std::to_string(action) + " is not in [0, " +
+                                std::to_string(actions_.size()) + ")");
   WalkerState s;
   try {
     s = WalkerState::from_mesh(model_, sim.terrain(), node);

@@ -102,3 +102,17 @@ TEST(CompassGaitWalker, AStateNoStepStartsFromFailsEveryAction) {
     EXPECT_EQ(w->failure_name(kInvalidState), "invalid_node");
   }
 }
+
+TEST(CompassGaitWalker, AnActionOutOfRangeIsRefusedByName) {
+  const CompassGaitOnTerrain walker(ModelParams{}, ControlParams{}, kBumpy, SimulatorParams{}, kActions);
+  EXPECT_THROW(
+      {
+        try {
+          walker.step({0.25, -0.5, -1.5, 1.0}, kActions.size(), 0.0);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("action 6 is not in [0, 6)"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::invalid_argument);
+}

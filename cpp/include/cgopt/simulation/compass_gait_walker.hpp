@@ -62,7 +62,8 @@ class CompassGaitWalker : public Walker {
   /// comment); a successful step's next X1m is `next_x1` if `relative`, else read on the ground.
   void step_node(StepSimulator& sim, const MeshCoords& node, bool relative, double next_x1, WalkerStep* out,
                  NodeStepFaults& faults) const;
-  /// One action's step, with a simulator of its own.
+  /// One action's step on `sim`'s ground (as step_node, one action); std::invalid_argument for an
+  /// action out of range, as RimlessWheel::step.
   WalkerStep step_one(StepSimulator& sim, const MeshCoords& node, int action, bool relative,
                       double next_x1) const;
   /// The lines of the identity the grounds share: model, control, simulator, actions.
