@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/policy_ledger.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
 #include "cgopt/mdp/transitions.hpp"
 #include "cgopt/mdp/value_iteration.hpp"
@@ -261,6 +262,38 @@ void expose_mdp(py::module_& m) {
       py::arg("transitions"), py::arg("policy"), py::arg("rule") = "most_likely",
       "Nodes from which the policy never reaches the fall state on the discretized dynamics, "
       "following the most likely successor or all successors (see value_iteration.hpp).");
+  py::class_<PolicyLedger>(m, "PolicyLedger",
+                           "A policy's expected discounted distance [m] and positive work [J] per node.")
+      .def_property_readonly("distance", [](const PolicyLedger& l) { return to_numpy(l.distance); })
+      .def_property_readonly("work", [](const PolicyLedger& l) { return to_numpy(l.work); })
+      .def_readonly("sweeps", &PolicyLedger::sweeps);
+  m.def(
+      "policy_ledger",
+      [](const Walker& walker, const MeshSpec& spec, const Transitions& T, std::vector<std::int32_t> policy,
+         double gamma, double tol, int threads) {
+        py::gil_scoped_release release;
+        return policy_ledger(walker, Mesh(spec), T, policy, gamma, tol, threads);
+      },
+      py::arg("walker"), py::arg("mesh"), py::arg("transitions"), py::arg("policy"), py::arg("gamma"),
+      py::arg("tol") = 1e-9, py::arg("threads") = 0,
+      "The policy's expected discounted distance and positive work from each node "
+      "(cgopt/mdp/policy_ledger.hpp); the walker must measure work (control_measuring_work).");
+  m.def("control_measuring_work", &control_measuring_work, py::arg("control"),
+        "The same control with each step's positive work measured (rewards unchanged if the objective "
+        "was distance).");
+  m.def(
+      "predict_cost_of_transport",
+      [](const PolicyLedger& ledger, const MeshSpec& spec, std::vector<double> x, const ModelParams& model) {
+        if (x.size() != 4) throw py::value_error("predict_cost_of_transport: x has 4 mesh coordinates");
+        Barycentric b;
+        if (!Mesh(spec).interpolate(std::array<double, kMeshDims>{x[0], x[1], x[2], x[3]}, b))
+          throw py::value_error("predict_cost_of_transport: x lies outside the mesh");
+        const LedgerPrediction p = predict_at(ledger, b, model);
+        return py::dict(py::arg("distance") = p.distance, py::arg("work") = p.work,
+                        py::arg("cost_of_transport") = p.cost_of_transport);
+      },
+      py::arg("ledger"), py::arg("mesh"), py::arg("x"), py::arg("model"),
+      "The ledger interpolated at mesh point x: discounted distance, work and their cost of transport.");
 }
 
 }  // namespace cgopt::python

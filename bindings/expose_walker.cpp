@@ -49,12 +49,18 @@ WalkerWalkPolicy walker_policy(int action, const py::object& mesh, std::vector<s
 }  // namespace
 
 void expose_walker(py::module_& m) {
-  py::class_<WalkerStep>(m, "WalkerStep", "One walker step: ok, failure code, next state, distance [m].")
+  py::class_<WalkerStep>(m, "WalkerStep",
+                         "One walker step: ok, failure code, next state, distance [m], and where the "
+                         "objective charges work its positive work [J] and the reward [m].")
       .def_readonly("ok", &WalkerStep::ok)
       .def_readonly("failure", &WalkerStep::failure)
       .def_readonly("next", &WalkerStep::next)
       .def_readonly("distance", &WalkerStep::distance)
-      .def_readonly("duration", &WalkerStep::duration);
+      .def_readonly("duration", &WalkerStep::duration)
+      .def_readonly("work", &WalkerStep::work,
+                    "positive actuator work [J] (0 unless the objective charges it)")
+      .def_readonly("work_cost", &WalkerStep::work_cost, "the objective's charge for it [m]")
+      .def_property_readonly("reward", &WalkerStep::reward, "the row's reward: distance - work_cost [m]");
   py::class_<Walker>(m, "Walker", "The walker interface: a post-collision state, actions, one step.")
       .def_property_readonly("name", &Walker::name)
       .def_property_readonly("state_dims", &Walker::state_dims)

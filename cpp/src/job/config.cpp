@@ -260,6 +260,10 @@ void with_key_lines(const ParseState& st, std::initializer_list<const char*> sec
 /// [terrain] period), controller and start; the compass gait's sections are not checked (they are
 /// not used).
 void check_rimless_wheel(Config& c, const ParseState& st) {
+  if (c.control.charges_work())
+    throw std::invalid_argument(
+        "[control] objective = cost_of_transport: the rimless wheel does no actuator work to charge "
+        "(objective = distance)");
   with_key_lines(st, {"rimless_wheel"}, [&] { c.rimless.validate(); });
   with_key_lines(st, {"rimless_wheel"}, [&] {
     if (!(c.rimless_omega_max > c.rimless_omega_min))
@@ -412,6 +416,10 @@ Config Config::parse(const std::string& text, const std::string& source) {
   try {
     with_key_lines(st, {"model"}, [&] { c.model.validate(); });
     with_key_lines(st, {"control"}, [&] { c.control.validate(); });
+    if (c.control.charges_work() && c.controller == ControllerKind::kValueLookahead)
+      throw std::invalid_argument(
+          "[control] objective = cost_of_transport: [trial] controller = value_lookahead scores a step by "
+          "its distance alone; use policy_barycentric or policy_nearest");
     with_key_lines(st, {"simulator", "integrator"}, [&] { c.simulator.validate(); });
     with_key_lines(st, {"action"}, [&] { c.action.validate(); });
     with_key_lines(st, {"trial"}, [&] { c.trial.validate(); });

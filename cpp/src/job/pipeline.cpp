@@ -152,6 +152,9 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
     // Rank 0 alone runs the later stages, but every rank takes part in a PETSc solve.
     if (!is_root(opt.processes.get()) && !(petsc && policy_needed)) return "";
     if (policy_needed) sol = detail::solve_stage(c, T, opt, dir, log, summary);
+    if (sol && !walker && opt.simulate && needs_policy(c.controller) && T.whole() &&
+        is_root(opt.processes.get()))
+      detail::predict_stage(c, terrain, T, *sol, opt, log, summary);
   }
   if (!is_root(opt.processes.get())) return "";  // no build: nothing for the other ranks
   if (opt.simulate && walker) detail::walker_trial_stage(c, *walker, sol, opt, dir, log, summary);

@@ -13,17 +13,20 @@
 
 namespace cgopt::detail {
 
+MeshCoords trial_start(const Config& c, const std::vector<double>& value) {
+  if (!c.start_from_best_node) return c.initial;
+  return Mesh(c.mesh).node_coords(std::max_element(value.begin(), value.end()) - value.begin());
+}
+
 void simulate_stage(const Config& c, const Terrain& terrain, const std::shared_ptr<const PolicyTable>& table,
                     const RunOptions& opt, const std::filesystem::path& dir, std::ostream& log,
                     nlohmann::json& summary) {
   StepSimulator sim(c.model, c.control, terrain, c.simulator);
   const Controller controller = make_controller(c, sim, terrain, table);
-  MeshCoords start = c.initial;
-  if (c.start_from_best_node) {
-    const auto best = std::max_element(table->value.begin(), table->value.end()) - table->value.begin();
-    start = Mesh(c.mesh).node_coords(best);
-    summary["trial"]["start_node"] = best;
-  }
+  const MeshCoords start = trial_start(c, c.start_from_best_node ? table->value : std::vector<double>{});
+  if (c.start_from_best_node)
+    summary["trial"]["start_node"] =
+        std::max_element(table->value.begin(), table->value.end()) - table->value.begin();
   const WalkerState s0 = WalkerState::from_mesh(c.model, terrain, start);
   const auto t0 = std::chrono::steady_clock::now();
   const TrialResult r = run_trial(sim, s0, controller, c.trial);

@@ -101,6 +101,14 @@ void walker_trial_stage(const Config& c, const Walker& walker, const std::shared
                         const RunOptions& opt, const std::filesystem::path& dir, std::ostream& log,
                         nlohmann::json& summary);
 
+/// Where the configured trial starts: [initial], or the node of largest value (start = best_node).
+MeshCoords trial_start(const Config& c, const std::vector<double>& value);
+/// Predict: the solved policy's ledger (policy_ledger.hpp) at the trial's start -> summary["prediction"]
+/// (the discounted distance and positive work, and their cost of transport, which the trial's
+/// measured one is compared with). T holds every row.
+void predict_stage(const Config& c, const Terrain& terrain, const Transitions& T, const Solution& sol,
+                   const RunOptions& opt, std::ostream& log, nlohmann::json& summary);
+
 /// Simulate: the configured trial -> steps.csv; summary["trial"]. `table` is the solved policy
 /// (null if the controller needs none and the trial starts from [initial]).
 void simulate_stage(const Config& c, const Terrain& terrain, const std::shared_ptr<const PolicyTable>& table,

@@ -18,7 +18,7 @@ void RowFaults::merge(const RowFaults& other) {
 
 void WalkerRows::store(std::int64_t r, const WalkerStep& step) const {
   if (L_) {
-    L_->set(r, step.ok, step.failure, step.next, step.distance);
+    L_->set(r, step.ok, step.failure, step.next, step.reward());
     return;
   }
   Barycentric b;
@@ -29,7 +29,7 @@ void WalkerRows::store(std::int64_t r, const WalkerStep& step) const {
     succ[v] = landed ? b.node[v] : (v == 0 ? kFall : 0);
     w[v] = landed ? static_cast<float>(b.weight[v]) : 0.0f;
   }
-  T_->reward[r] = landed ? step.distance : 0.0;
+  T_->reward[r] = landed ? step.reward() : 0.0;
   T_->outcome[r] = landed ? 0 : (step.ok ? kLeftMesh : step.failure);
 }
 

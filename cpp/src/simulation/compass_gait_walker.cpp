@@ -7,14 +7,14 @@
 #include <stdexcept>
 
 #include "cgopt/simulation/action_steps.hpp"
+#include "cgopt/simulation/energy_ledger.hpp"
 
 namespace cgopt {
 
 namespace {
 /// The deterministic walker's workspace: its thread's simulator.
 struct SimulatorWorkspace final : WalkerWorkspace {
-  explicit SimulatorWorkspace(const CompassGaitOnTerrain& w)
-      : sim(w.model(), w.control(), w.terrain(), w.simulator()) {}
+  explicit SimulatorWorkspace(const CompassGaitOnTerrain& w) : sim(w.simulator_on(w.terrain())) {}
   StepSimulator sim;
 };
 
@@ -60,8 +60,16 @@ std::string CompassGaitWalker::parameters_text() const {
   return s.str();
 }
 
+StepSimulator CompassGaitWalker::simulator_on(const Terrain& ground) const {
+  StepSimulator sim(model_, control_, ground, simulator_);
+  // The hip work's quadrature reads the integrator's dense output after each step: it leaves the
+  // swing bit for bit as it was.
+  sim.set_measure_hip_work(control_.charges_work());
+  return sim;
+}
+
 WalkerStep CompassGaitWalker::walker_step(const StepOutcome& o, const Terrain& ground, bool relative,
-                                          double next_x1) const {
+                                          double next_x1, double impulse) const {
   if (!o.ok) return failed(static_cast<std::uint8_t>(o.failure));
   MeshCoords next = o.next.to_mesh(model_, ground);
   if (relative) next.x1 = next_x1;
@@ -70,6 +78,11 @@ WalkerStep CompassGaitWalker::walker_step(const StepOutcome& o, const Terrain& g
   s.next = WalkerPoint{next.x1, next.x2, next.dtheta1, next.dtheta2};
   s.distance = o.distance;
   s.duration = o.duration;
+  if (control_.charges_work()) {
+    const StepEnergy e = step_energy(model_, ground, o, impulse);
+    s.work = e.toe_off_work + e.hip_positive_work;
+    s.work_cost = control_.work_cost(s.work, model_.total_mass() * model_.g);
+  }
   return s;
 }
 
@@ -87,7 +100,7 @@ void CompassGaitWalker::step_node(StepSimulator& sim, const MeshCoords& node, bo
     try {
       for_each_alpha_step(sim, s, actions_.impulse[j], actions_.alpha_des, [&](int i, const StepOutcome& o) {
         const int a = n_alpha * j + i;
-        out[a] = walker_step(o, sim.terrain(), relative, next_x1);
+        out[a] = walker_step(o, sim.terrain(), relative, next_x1, actions_.impulse[j]);
         if (o.failure == StepFailure::kIntegratorFailure) faults.note(a, o.message);
       });
     } catch (const std::bad_alloc&) {
@@ -115,7 +128,8 @@ WalkerStep CompassGaitWalker::step_one(StepSimulator& sim, const MeshCoords& nod
     return failed(kInvalidState);
   }
   try {
-    return walker_step(sim.step(s, actions_.action(action)), sim.terrain(), relative, next_x1);
+    const Action act = actions_.action(action);
+    return walker_step(sim.step(s, act), sim.terrain(), relative, next_x1, act.impulse);
   } catch (const std::bad_alloc&) {
     throw;
   } catch (const std::exception&) {
@@ -143,8 +157,15 @@ void CompassGaitOnTerrain::step_all(const WalkerPoint& x, double, WalkerWorkspac
 }
 
 WalkerStep CompassGaitOnTerrain::step(const WalkerPoint& x, int action, double) const {
-  StepSimulator sim(model(), control(), terrain_, simulator());
+  StepSimulator sim = simulator_on(terrain_);
   return step_one(sim, coords_of(x), action, false, 0.0);
+}
+
+WalkerStep CompassGaitOnTerrain::step_in(WalkerWorkspace* workspace, const WalkerPoint& x, int action,
+                                         double terrain_value) const {
+  if (auto* w = dynamic_cast<SimulatorWorkspace*>(workspace))
+    return step_one(w->sim, coords_of(x), action, false, 0.0);
+  return step(x, action, terrain_value);
 }
 
 std::string CompassGaitOnTerrain::identity() const {
@@ -178,7 +199,7 @@ void CompassGaitOnStochasticTerrain::step_all(const WalkerPoint& x, double terra
     for (int a = 0; a < num_actions(); ++a) out[a] = failed(kInvalidState);
     return;
   }
-  StepSimulator sim(model(), control(), ground(node, terrain_value), simulator());
+  StepSimulator sim = simulator_on(ground(node, terrain_value));
   node.x1 = 0.0;  // the stance toe stands at x = 0 of its step's ground
   step_node(sim, node, true, history_coordinate(terrain_, terrain_value), out, faults);
 }
@@ -187,7 +208,7 @@ WalkerStep CompassGaitOnStochasticTerrain::step(const WalkerPoint& x, int action
                                                 double terrain_value) const {
   MeshCoords node = coords_of(x);
   if (!finite(node) || !std::isfinite(terrain_value)) return failed(kInvalidState);
-  StepSimulator sim(model(), control(), ground(node, terrain_value), simulator());
+  StepSimulator sim = simulator_on(ground(node, terrain_value));
   node.x1 = 0.0;
   return step_one(sim, node, action, true, history_coordinate(terrain_, terrain_value));
 }

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "cgopt/core/parameter_fields.hpp"
@@ -207,6 +208,18 @@ struct EnumNames<TorqueWindow> {
 };
 inline std::string to_string(TorqueWindow option) { return enum_name(option); }
 
+/// What the optimal policy maximises, step by step: the reward of a transition row.
+enum class Objective {
+  kDistance,         ///< the distance walked [m] (the paper)
+  kCostOfTransport,  ///< distance - work_weight * W+ / (M g) [m]: W+ the step's positive actuator work
+};
+template <>
+struct EnumNames<Objective> {
+  static constexpr std::pair<Objective, const char*> kNames[] = {
+      {Objective::kDistance, "distance"}, {Objective::kCostOfTransport, "cost_of_transport"}};
+};
+inline std::string to_string(Objective option) { return enum_name(option); }
+
 /// Gains of the PD hip torque of the paper's Eq. 2: tau = kp (alpha_des - alpha) - kd alpha_dot,
 /// applied only once the stance leg has passed vertical (theta1 < pi/2; torque_window), saturated
 /// at |tau| <= torque_limit when that is > 0. kp = kd = 0 is the "toe-off only" walker of Section
@@ -217,6 +230,12 @@ struct ControlParams {
   TorqueWindow torque_window = TorqueWindow::kAfterVertical;
   double torque_on_angle = 100.0 * kDeg;  ///< torque_window = from_stance_angle: on once theta1 < this [rad]
   double torque_limit = 0.0;              ///< |tau| <= this [N m]; 0: no limit
+  /// The reward the optimal controller maximises. It lives with the control because it defines the
+  /// transitions the controller is built from, so it belongs in their identity (omitted at default).
+  Objective objective = Objective::kDistance;
+  /// objective = cost_of_transport: metres of distance one unit of cost of transport is worth. A step
+  /// walking d with positive work W+ earns d - work_weight W+/(M g); its cost of transport is W+/(M g d).
+  double work_weight = 0.0;
 
   template <class Visit>
   static void describe_fields(Visit&& visit) {
@@ -233,6 +252,16 @@ struct ControlParams {
     visit(&ControlParams::torque_limit, Field{"torque_limit", "saturation |tau| <= this (0: no limit)", "N m"}
                                             .non_negative()
                                             .omitted_at_default());
+    visit(&ControlParams::objective,
+          Field{"objective",
+                "what the optimal policy maximises per step: distance, or cost_of_transport "
+                "(distance - work_weight * positive work / weight; docs/actuation.md)"}
+              .omitted_at_default());
+    visit(&ControlParams::work_weight,
+          Field{"work_weight",
+                "objective = cost_of_transport: the distance one unit of cost of transport costs", "m"}
+              .non_negative()
+              .omitted_at_default());
   }
 
   /// No hip torque at all (the paper's impulse-only strategy).
@@ -258,7 +287,18 @@ struct ControlParams {
     const double tau = kp * (alpha_des - alpha) - kd * dalpha;
     return torque_limit > 0.0 ? std::clamp(tau, -torque_limit, torque_limit) : tau;
   }
-  void validate() const { validate_fields(*this, "control"); }
+  /// Whether a step's reward charges its work (the builders then measure it).
+  bool charges_work() const { return objective == Objective::kCostOfTransport; }
+  /// What the objective charges for `work` J of positive actuator work by a walker of weight
+  /// `weight` N, in metres of distance (0 for objective = distance).
+  double work_cost(double work, double weight) const {
+    return charges_work() ? work_weight * work / weight : 0.0;
+  }
+  void validate() const {
+    validate_fields(*this, "control");
+    if (!charges_work() && work_weight != 0.0)
+      throw std::invalid_argument("control: work_weight applies only to objective = cost_of_transport");
+  }
 };
 
 }  // namespace cgopt

@@ -11,7 +11,8 @@
 /// actions are numbered 0 .. num_actions() - 1. One step takes the post-collision state, an action
 /// and the terrain sample of that step (the drawn value of StochasticTerrainParams: a slope angle
 /// [rad], negative downhill, or a height [m]) and returns the next post-collision state, the
-/// step's reward (distance along +x [m]) or why it failed.
+/// step's distance along +x [m] and reward (reward(): the distance, less what the objective charges
+/// for the step's work) or why it failed.
 ///
 /// Value iteration (value_iteration.hpp) solves a walker's transitions as it solves the compass
 /// gait's, and run_walker_trial (walker_trial.hpp) walks its map step after step.
@@ -60,8 +61,14 @@ struct WalkerStep {
   /// the walker's failure code (0 when ok; 1..249, failure_name names it; or kInvalidState)
   std::uint8_t failure = 0;
   WalkerPoint next{};     ///< the next post-collision state (when ok)
-  double distance = 0.0;  ///< reward: the advance of the contact point along +x [m] (0 on failure)
+  double distance = 0.0;  ///< the advance of the contact point along +x [m] (0 on failure)
   double duration = 0.0;  ///< the step's time [s] (0 on failure, or where the walker has none)
+  /// The step's positive actuator work [J], measured only where the objective charges it (else 0).
+  double work = 0.0;
+  /// What the objective charges for that work, in metres of distance (ControlParams::work_cost).
+  double work_cost = 0.0;
+  /// The transition row's reward [m]: the distance, less the work's charge.
+  double reward() const { return distance - work_cost; }
 };
 
 /// What a walker keeps between steps on one thread (an integrator and its buffers): made by
@@ -116,6 +123,13 @@ class Walker {
     (void)workspace;
     (void)faults;
     for (int a = 0; a < num_actions(); ++a) out[a] = step(x, a, terrain_value);
+  }
+  /// step(x, action, terrain_value) with this thread's make_workspace() result (a walker may reuse
+  /// its integrator there; the default ignores it).
+  virtual WalkerStep step_in(WalkerWorkspace* workspace, const WalkerPoint& x, int action,
+                             double terrain_value) const {
+    (void)workspace;
+    return step(x, action, terrain_value);
   }
   /// The name of a failure code step() returns.
   virtual std::string failure_name(std::uint8_t code) const = 0;

@@ -13,6 +13,10 @@
 /// cannot finish is a kIntegratorFailure with its message noted; a simulation that throws makes
 /// every action of its impulse a kIntegratorFailure (NodeStepFaults::exceptions counts it).
 ///
+/// The reward of a step is its distance, less what the control's objective charges for its work
+/// (ControlParams::objective): under cost_of_transport the walker measures each step's positive
+/// actuator work, the toe-off's work plus the hip torque's positive work (energy_ledger.hpp).
+///
 /// Two grounds:
 /// - CompassGaitOnTerrain: one deterministic terrain; X1m is the stance toe's x on it, the next
 ///   state's read on the same terrain; the terrain sample is unused. Its workspace is one
@@ -69,8 +73,16 @@ class CompassGaitWalker : public Walker {
   /// The lines of the identity the grounds share: model, control, simulator, actions.
   std::string parameters_text() const;
 
+ public:
+  /// A simulator on `ground` for this walker's steps (measuring the hip work where the objective
+  /// charges it).
+  StepSimulator simulator_on(const Terrain& ground) const;
+
  private:
-  WalkerStep walker_step(const StepOutcome& o, const Terrain& ground, bool relative, double next_x1) const;
+  /// The step's WalkerStep; its work (toe-off plus positive hip work, from the ledger) and the
+  /// objective's charge for it where the objective charges work.
+  WalkerStep walker_step(const StepOutcome& o, const Terrain& ground, bool relative, double next_x1,
+                         double impulse) const;
 
   ModelParams model_;
   ControlParams control_;
@@ -89,6 +101,9 @@ class CompassGaitOnTerrain final : public CompassGaitWalker {
   void step_all(const WalkerPoint& x, double terrain_value, WalkerWorkspace* workspace, WalkerStep* out,
                 NodeStepFaults& faults) const override;
   WalkerStep step(const WalkerPoint& x, int action, double terrain_value) const override;
+  /// step() on the workspace's simulator.
+  WalkerStep step_in(WalkerWorkspace* workspace, const WalkerPoint& x, int action,
+                     double terrain_value) const override;
   std::string identity() const override;
 
   const Terrain& terrain() const { return terrain_; }

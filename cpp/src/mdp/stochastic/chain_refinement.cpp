@@ -88,7 +88,7 @@ LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& 
       for (int a = 0; a < A; ++a)
         for (int s = 0; s < K; ++s) {
           const WalkerStep step = walker.step(c, a, samples[s].value);
-          centres.set(centres.row(first + i, a * K + s), step.ok, step.failure, step.next, step.distance);
+          centres.set(centres.row(first + i, a * K + s), step.ok, step.failure, step.next, step.reward());
         }
     }
     centre_steps += static_cast<std::int64_t>(todo.size()) * A * K;

@@ -30,7 +30,8 @@ using SparseChain = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 struct StochasticMdp {
   SparseChain P;                 ///< (nodes * actions) x nodes; row node * actions + action
   std::vector<double> fall;      ///< nodes * actions: probability of the absorbing fall state
-  std::vector<double> distance;  ///< nodes * actions: expected distance of the step [m]
+  std::vector<double> distance;  ///< nodes * actions: expected reward of the step [m] (its distance, less
+                                 ///< what objective = cost_of_transport charges for its work)
   std::int64_t num_nodes = 0;
   int num_actions = 0;
 };
