@@ -266,18 +266,20 @@ void expose_mdp(py::module_& m) {
                            "A policy's expected discounted distance [m] and positive work [J] per node.")
       .def_property_readonly("distance", [](const PolicyLedger& l) { return to_numpy(l.distance); })
       .def_property_readonly("work", [](const PolicyLedger& l) { return to_numpy(l.work); })
-      .def_readonly("sweeps", &PolicyLedger::sweeps);
+      .def_readonly("sweeps", &PolicyLedger::sweeps)
+      .def_readonly("stepped_nodes", &PolicyLedger::stepped_nodes);
   m.def(
       "policy_ledger",
       [](const Walker& walker, const MeshSpec& spec, const Transitions& T, std::vector<std::int32_t> policy,
-         double gamma, double tol, int threads) {
+         double gamma, double tol, int threads, std::vector<std::int64_t> from) {
         py::gil_scoped_release release;
-        return policy_ledger(walker, Mesh(spec), T, policy, gamma, tol, threads);
+        return policy_ledger(walker, Mesh(spec), T, policy, gamma, tol, threads, from);
       },
       py::arg("walker"), py::arg("mesh"), py::arg("transitions"), py::arg("policy"), py::arg("gamma"),
-      py::arg("tol") = 1e-9, py::arg("threads") = 0,
-      "The policy's expected discounted distance and positive work from each node "
-      "(cgopt/mdp/policy_ledger.hpp); the walker must measure work (control_measuring_work).");
+      py::arg("tol") = 1e-9, py::arg("threads") = 0, py::arg("from_nodes") = std::vector<std::int64_t>{},
+      "The policy's expected discounted distance and positive work from each node, or only at the "
+      "nodes its chain reaches from from_nodes (cgopt/mdp/policy_ledger.hpp); the walker must measure "
+      "work (control_measuring_work).");
   m.def("control_measuring_work", &control_measuring_work, py::arg("control"),
         "The same control with each step's positive work measured (rewards unchanged if the objective "
         "was distance).");

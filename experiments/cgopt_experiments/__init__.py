@@ -24,6 +24,7 @@ single best node); "walks" means a trial reached the full duration without a fal
 from . import (  # noqa: E402
     actuation,
     airborne,
+    cost_of_transport,
     forensics,
     gaits,
     interpolation,
@@ -118,6 +119,7 @@ STUDIES = {
     "ledger": ledger.run,
     "forensics": forensics.run,  # the paper's observations under each model variant
     "actuation": actuation.run,  # the actuation frontier on the rough preset (issue 28)
+    "cost_of_transport": cost_of_transport.run,  # cost-of-transport policies' Pareto front (issue 28)
     "metastability": _metastability,  # docs/metastability.md
     "rimless_wheel": _rimless_wheel,  # docs/rimless_wheel.md
     "rimless_refinement": _rimless_refinement,  # docs/variable_mesh.md

@@ -17,6 +17,8 @@
     cgopt-experiments actuation      [--quick] [--out DIR] [--mesh 70x15x14x14] [--p-max 2 3 4 6]
                                      [--torque-windows ...] [--torque-limits none half_peak] [--iterations 3]
                                      (the largest rough-preset scale walked per actuation option)
+    cgopt-experiments cost_of_transport [--quick] [--out DIR] [--mesh 35x15x14x14] [--work-weights 0 0.5 ...]
+                                     (cost-of-transport policies' Pareto front, docs/actuation.md)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
     cgopt-experiments rimless_refinement [--quick] [--out DIR]   (the wheel's chain on a refined mesh,
@@ -126,6 +128,13 @@ def parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--p-max", type=float, nargs="*", default=None, help="actuation: largest impulses P_max")
     ap.add_argument(
+        "--work-weights",
+        type=float,
+        nargs="*",
+        default=None,
+        help="cost_of_transport: the objective's work weights lambda (default 0 0.5 1 2 4 8)",
+    )
+    ap.add_argument(
         "--torque-windows",
         nargs="*",
         default=None,
@@ -231,6 +240,8 @@ def study_options(name: str, args) -> dict:
             limits="torque_limits",
             iterations="iterations",
         )
+    if name == "cost_of_transport":
+        return _picked(args, mesh="mesh", work_weights="work_weights")
     if name == "scan":
         return _picked(
             args,

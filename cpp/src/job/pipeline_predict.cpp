@@ -15,13 +15,17 @@ void predict_stage(const Config& c, const Terrain& terrain, const Transitions& T
   const CompassGaitOnTerrain walker(c.model, control_measuring_work(c.control), terrain, c.simulator,
                                     c.actions);
   const Mesh mesh(c.mesh);
-  const PolicyLedger ledger = policy_ledger(walker, mesh, T, sol.policy, c.solver.gamma, 1e-9, opt.threads);
   Barycentric b;
   if (!mesh.interpolate(trial_start(c, sol.value), b)) return;  // a start off the mesh: nothing to say
+  // Only what the chain reaches from the start's vertices matters to the prediction there.
+  const std::vector<std::int64_t> from(b.node.begin(), b.node.end());
+  const PolicyLedger ledger =
+      policy_ledger(walker, mesh, T, sol.policy, c.solver.gamma, 1e-9, opt.threads, from);
   const LedgerPrediction p = predict_at(ledger, b, c.model);
   summary["prediction"] = {{"discounted_distance", p.distance},
                            {"discounted_positive_work", p.work},
                            {"cost_of_transport", p.cost_of_transport},
+                           {"stepped_nodes", ledger.stepped_nodes},
                            {"seconds", seconds_since(t0)}};
   if (opt.verbosity > 0)
     log << "predict: from the trial's start the chain expects " << p.distance << " m (discounted) for "

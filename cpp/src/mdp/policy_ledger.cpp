@@ -11,7 +11,8 @@
 namespace cgopt {
 
 std::vector<double> evaluate_chain(const Transitions& chain, const std::vector<double>& reward, double gamma,
-                                   double tol, int* sweeps, int max_sweeps) {
+                                   double tol, int* sweeps, int max_sweeps,
+                                   const std::vector<std::int64_t>& nodes) {
   chain.require_whole("evaluate_chain");
   if (chain.num_actions != 1)
     throw std::invalid_argument("evaluate_chain: a policy's chain has one row per node, not " +
@@ -23,11 +24,21 @@ std::vector<double> evaluate_chain(const Transitions& chain, const std::vector<d
   if (!(gamma > 0.0 && gamma < 1.0))
     throw std::invalid_argument("evaluate_chain: gamma must lie in (0, 1), got " + std::to_string(gamma));
   if (!(tol > 0.0)) throw std::invalid_argument("evaluate_chain: tol must be > 0");
-  std::vector<double> v(reward), next(static_cast<std::size_t>(N));
+  const bool all = nodes.empty();
+  const auto count = static_cast<std::int64_t>(all ? N : static_cast<std::int64_t>(nodes.size()));
+  std::vector<double> v(static_cast<std::size_t>(N), 0.0);
+  for (std::int64_t i = 0; i < count; ++i) {
+    const std::int64_t k = all ? i : nodes[static_cast<std::size_t>(i)];
+    v[static_cast<std::size_t>(k)] = reward[static_cast<std::size_t>(k)];
+  }
+  std::vector<double> next(v);
   for (int sweep = 1; sweep <= max_sweeps; ++sweep) {
     double residual = 0.0;
-#pragma omp parallel for reduction(max : residual) schedule(static)
-    for (std::int64_t k = 0; k < N; ++k) {
+    // A sweep of a small chain is cheaper than waking the threads (and than their barrier when
+    // the cores are shared).
+#pragma omp parallel for reduction(max : residual) schedule(static) if (count >= 16384)
+    for (std::int64_t i = 0; i < count; ++i) {
+      const std::int64_t k = all ? i : nodes[static_cast<std::size_t>(i)];
       double x = reward[static_cast<std::size_t>(k)];
       if (!chain.falls(k)) {
         double sum = 0.0;
@@ -47,8 +58,41 @@ std::vector<double> evaluate_chain(const Transitions& chain, const std::vector<d
   throw std::runtime_error("evaluate_chain: no convergence in " + std::to_string(max_sweeps) + " sweeps");
 }
 
+std::vector<std::int64_t> reachable_nodes(const Transitions& chain, const std::vector<std::int64_t>& from) {
+  const std::int64_t N = chain.num_nodes;
+  std::vector<char> seen(static_cast<std::size_t>(N), 0);
+  std::vector<std::int64_t> stack;
+  for (std::int64_t k : from) {
+    if (k < 0 || k >= N)
+      throw std::invalid_argument("reachable_nodes: node " + std::to_string(k) + " is not in [0, " +
+                                  std::to_string(N) + ")");
+    if (!seen[static_cast<std::size_t>(k)]) {
+      seen[static_cast<std::size_t>(k)] = 1;
+      stack.push_back(k);
+    }
+  }
+  while (!stack.empty()) {
+    const std::int64_t k = stack.back();
+    stack.pop_back();
+    if (chain.falls(chain.row(k, 0))) continue;
+    for (int j = 0; j < kSimplexVertices; ++j) {
+      const std::int64_t r = kSimplexVertices * chain.row(k, 0) + j;
+      const std::int64_t n = chain.successor[static_cast<std::size_t>(r)];
+      if (chain.weight[static_cast<std::size_t>(r)] > 0.0f && !seen[static_cast<std::size_t>(n)]) {
+        seen[static_cast<std::size_t>(n)] = 1;
+        stack.push_back(n);
+      }
+    }
+  }
+  std::vector<std::int64_t> out;
+  for (std::int64_t k = 0; k < N; ++k)
+    if (seen[static_cast<std::size_t>(k)]) out.push_back(k);
+  return out;
+}
+
 PolicyLedger policy_ledger(const Walker& walker, const Mesh& mesh, const Transitions& T,
-                           const std::vector<std::int32_t>& policy, double gamma, double tol, int threads) {
+                           const std::vector<std::int32_t>& policy, double gamma, double tol, int threads,
+                           const std::vector<std::int64_t>& from) {
   T.require_whole("policy_ledger");
   if (T.num_nodes != mesh.num_nodes() || T.num_actions != walker.num_actions())
     throw std::invalid_argument("policy_ledger: transitions of " + std::to_string(T.num_nodes) + " nodes x " +
@@ -57,24 +101,31 @@ PolicyLedger policy_ledger(const Walker& walker, const Mesh& mesh, const Transit
                                 std::to_string(walker.num_actions()) + " actions");
   const Transitions chain = policy_rows(T, policy);  // checks the policy
   const std::int64_t N = T.num_nodes;
+  std::vector<std::int64_t> nodes;
+  if (!from.empty()) nodes = reachable_nodes(chain, from);
+  const auto count = static_cast<std::int64_t>(from.empty() ? N : static_cast<std::int64_t>(nodes.size()));
   std::vector<double> distance(static_cast<std::size_t>(N), 0.0), work(static_cast<std::size_t>(N), 0.0);
   const int t = threads > 0 ? threads : omp_get_max_threads();
   std::vector<std::unique_ptr<WalkerWorkspace>> pool;
   for (int i = 0; i < t; ++i) pool.push_back(walker.make_workspace());
-#pragma omp parallel for schedule(dynamic, 16) num_threads(t)
-  for (std::int64_t k = 0; k < N; ++k) {
+  std::int64_t stepped = 0;
+#pragma omp parallel for schedule(dynamic, 16) num_threads(t) reduction(+ : stepped)
+  for (std::int64_t i = 0; i < count; ++i) {
+    const std::int64_t k = from.empty() ? i : nodes[static_cast<std::size_t>(i)];
     if (chain.falls(k)) continue;  // a fall (or a step off the mesh) earns nothing
     WalkerWorkspace* workspace = pool[static_cast<std::size_t>(omp_get_thread_num())].get();
     const WalkerStep s =
         walker.step_in(workspace, mesh.node_point(k), policy[static_cast<std::size_t>(k)], 0.0);
     distance[static_cast<std::size_t>(k)] = s.distance;
     work[static_cast<std::size_t>(k)] = s.work;
+    ++stepped;
   }
   PolicyLedger ledger;
   int sweeps_d = 0, sweeps_w = 0;
-  ledger.distance = evaluate_chain(chain, distance, gamma, tol, &sweeps_d);
-  ledger.work = evaluate_chain(chain, work, gamma, tol, &sweeps_w);
+  ledger.distance = evaluate_chain(chain, distance, gamma, tol, &sweeps_d, 1000000, nodes);
+  ledger.work = evaluate_chain(chain, work, gamma, tol, &sweeps_w, 1000000, nodes);
   ledger.sweeps = std::max(sweeps_d, sweeps_w);
+  ledger.stepped_nodes = stepped;
   return ledger;
 }
 

@@ -9,6 +9,7 @@
 
 #include "cgopt/core/units.hpp"
 #include "cgopt/simulation/compass_gait_walker.hpp"
+#include "cgopt/simulation/energy_ledger.hpp"
 
 using namespace cgopt;
 
@@ -115,4 +116,43 @@ TEST(CompassGaitWalker, AnActionOutOfRangeIsRefusedByName) {
         }
       },
       std::invalid_argument);
+}
+
+// Under objective = cost_of_transport a step is the same step (measuring the hip work reads the
+// integrator's dense output only), and its reward is its distance less work_weight x its positive
+// work per weight, the work being the energy ledger's toe-off work plus the hip's positive work.
+TEST(CompassGaitWalker, TheCostOfTransportObjectiveChargesTheLedgersPositiveWork) {
+  const ModelParams model;
+  ControlParams charged;
+  charged.objective = Objective::kCostOfTransport;
+  charged.work_weight = 2.5;
+  const CompassGaitOnTerrain plain(model, ControlParams{}, kBumpy, SimulatorParams{}, kActions);
+  const CompassGaitOnTerrain walker(model, charged, kBumpy, SimulatorParams{}, kActions);
+  EXPECT_NE(plain.identity(), walker.identity());
+  EXPECT_NE(walker.identity().find("objective=cost_of_transport work_weight=2.5"), std::string::npos);
+  StepSimulator sim(model, ControlParams{}, kBumpy);
+  sim.set_measure_hip_work(true);
+  const double weight = model.total_mass() * model.g;
+  int charged_steps = 0;
+  for (const WalkerPoint& x : {WalkerPoint{0.25, -0.5, -1.5, 1.0}, WalkerPoint{1.1, -0.3, -1.0, 0.5}}) {
+    std::vector<WalkerStep> mine(kActions.size()), theirs(kActions.size());
+    NodeStepFaults faults;
+    walker.step_all(x, 0.0, walker.make_workspace().get(), mine.data(), faults);
+    plain.step_all(x, 0.0, plain.make_workspace().get(), theirs.data(), faults);
+    const WalkerState s = WalkerState::from_mesh(model, kBumpy, {x[0], x[1], x[2], x[3]});
+    for (int a = 0; a < kActions.size(); ++a) {
+      expect_same(mine[a], theirs[a]);
+      EXPECT_EQ(theirs[a].work, 0.0);  // distance: no work measured, reward = distance
+      EXPECT_EQ(theirs[a].reward(), theirs[a].distance);
+      if (!mine[a].ok) continue;
+      const Action act = kActions.action(a);
+      const StepEnergy e = step_energy(model, kBumpy, sim.step(s, act), act.impulse);
+      EXPECT_DOUBLE_EQ(mine[a].work, e.toe_off_work + e.hip_positive_work);
+      EXPECT_DOUBLE_EQ(mine[a].reward(), mine[a].distance - 2.5 * mine[a].work / weight);
+      EXPECT_EQ(mine[a].reward(), walker.step(x, a, 0.0).reward());
+      if (act.impulse > 0.0) EXPECT_GT(e.toe_off_work, 0.0);
+      charged_steps += mine[a].work > 0.0;
+    }
+  }
+  EXPECT_GT(charged_steps, 4);
 }

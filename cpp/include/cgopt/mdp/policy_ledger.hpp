@@ -22,24 +22,34 @@
 namespace cgopt {
 
 struct PolicyLedger {
-  std::vector<double> distance;  ///< per node: expected discounted distance [m]
-  std::vector<double> work;      ///< per node: expected discounted positive actuator work [J]
-  int sweeps = 0;                ///< evaluation sweeps until the residual fell below tol
+  std::vector<double> distance;    ///< per node: expected discounted distance [m]
+  std::vector<double> work;        ///< per node: expected discounted positive actuator work [J]
+  int sweeps = 0;                  ///< evaluation sweeps until the residual fell below tol
+  std::int64_t stepped_nodes = 0;  ///< nodes whose policy step was simulated
 };
 
 /// The discounted values v = r + gamma P v of per-node rewards r on a policy's chain (the
 /// one-action rows of policy_rows; a fall row earns its reward and stops). Jacobi sweeps until
-/// max |v_new - v| <= tol. Throws std::invalid_argument for a block that is not whole, rows that
-/// are not one action per node, a reward per node of the wrong size, gamma outside (0, 1) or
-/// tol <= 0, and std::runtime_error after max_sweeps.
+/// max |v_new - v| <= tol, over every node, or over `nodes` only if given (a set closed under the
+/// chain's successors, as reachable_nodes returns; the other values stay 0). Throws
+/// std::invalid_argument for a block that is not whole, rows that are not one action per node, a
+/// reward per node of the wrong size, gamma outside (0, 1) or tol <= 0, and std::runtime_error
+/// after max_sweeps.
 std::vector<double> evaluate_chain(const Transitions& chain, const std::vector<double>& reward, double gamma,
-                                   double tol, int* sweeps = nullptr, int max_sweeps = 1000000);
+                                   double tol, int* sweeps = nullptr, int max_sweeps = 1000000,
+                                   const std::vector<std::int64_t>& nodes = {});
 
-/// The ledger of `policy` (an action per node of the whole transitions T, built on `mesh` for
-/// `walker`): its distance and work per node, evaluated at discount gamma to tol.
+/// The nodes a chain reaches from `from` (themselves included) along successors of weight > 0,
+/// in increasing order. Throws std::invalid_argument for a node out of range.
+std::vector<std::int64_t> reachable_nodes(const Transitions& chain, const std::vector<std::int64_t>& from);
+
+/// The ledger of `policy` (an action per node of the whole transitions T, built on `mesh` for the
+/// deterministic `walker`, terrain sample 0): its distance and work per node, evaluated at discount
+/// gamma to tol. With `from` given, only at the nodes the policy's chain reaches from them (the
+/// rest 0): what a prediction at a state interpolated on `from` needs, at a fraction of the steps.
 PolicyLedger policy_ledger(const Walker& walker, const Mesh& mesh, const Transitions& T,
                            const std::vector<std::int32_t>& policy, double gamma, double tol = 1e-9,
-                           int threads = 0);
+                           int threads = 0, const std::vector<std::int64_t>& from = {});
 
 /// The same control with each step's positive work measured: objective = cost_of_transport at its
 /// work_weight, or at 0 (rewards unchanged) if it was distance.

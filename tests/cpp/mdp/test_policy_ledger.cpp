@@ -1,0 +1,56 @@
+// The policy ledger's evaluation (policy_ledger.hpp): a policy's chain evaluated with its own rows'
+// rewards is the value iteration's value; a two-node chain has its closed form; bad inputs are
+// refused by name.
+#include <cmath>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "cgopt/mdp/policy_ledger.hpp"
+#include "cgopt/mdp/value_iteration.hpp"
+
+#include "random_mdp.hpp"
+
+using namespace cgopt;
+
+TEST(PolicyLedger, EvaluatingTheOptimalPolicysRowsGivesItsValue) {
+  const Transitions T = cgopt::test_support::random_mdp(80, 3, 7);
+  SolverParams p;
+  p.gamma = 0.9;
+  p.tol = 1e-13;
+  const Solution s = value_iteration(T, p);
+  ASSERT_TRUE(s.converged);
+  const Transitions chain = policy_rows(T, s.policy);
+  std::vector<double> reward(80);
+  for (int k = 0; k < 80; ++k) reward[k] = chain.falls(k) ? 0.0 : chain.reward[k];
+  int sweeps = 0;
+  const std::vector<double> v = evaluate_chain(chain, reward, p.gamma, 1e-13, &sweeps);
+  EXPECT_GT(sweeps, 10);
+  for (int k = 0; k < 80; ++k) EXPECT_NEAR(v[k], s.value[k], 1e-10) << "node " << k;
+}
+
+TEST(PolicyLedger, ATwoNodeChainHasItsClosedForm) {
+  // Node 0 steps to node 1 (weight 0.25) or to itself (0.75); node 1 falls.
+  Transitions chain;
+  chain.resize(2, 1);
+  chain.successor[0] = 1;
+  chain.successor[1] = 0;
+  chain.weight[0] = 0.25f;
+  chain.weight[1] = 0.75f;
+  const double g = 0.5;
+  const std::vector<double> v = evaluate_chain(chain, {1.0, 3.0}, g, 1e-14);
+  // v1 = 3 (it falls after its reward); v0 = 1 + g (0.25 v1 + 0.75 v0).
+  EXPECT_DOUBLE_EQ(v[1], 3.0);
+  EXPECT_NEAR(v[0], (1.0 + g * 0.25 * 3.0) / (1.0 - g * 0.75), 1e-13);
+}
+
+TEST(PolicyLedger, RefusesWhatItCannotEvaluate) {
+  const Transitions T = cgopt::test_support::random_mdp(10, 2, 1);
+  const Transitions chain = policy_rows(T, std::vector<std::int32_t>(10, 0));
+  const std::vector<double> r(10, 1.0);
+  EXPECT_THROW(evaluate_chain(T, r, 0.9, 1e-9), std::invalid_argument);  // two actions a node
+  EXPECT_THROW(evaluate_chain(chain, std::vector<double>(9, 1.0), 0.9, 1e-9), std::invalid_argument);
+  EXPECT_THROW(evaluate_chain(chain, r, 1.0, 1e-9), std::invalid_argument);
+  EXPECT_THROW(evaluate_chain(chain, r, 0.9, 0.0), std::invalid_argument);
+  EXPECT_THROW(evaluate_chain(chain, r, 0.999999, 1e-15, nullptr, 3), std::runtime_error);
+}

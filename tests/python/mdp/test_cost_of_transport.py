@@ -1,0 +1,126 @@
+"""Cost of transport as the objective ([control] objective = cost_of_transport, docs/actuation.md):
+a row's reward is its distance less work_weight x its positive work per weight, the rows are the
+distance objective's otherwise; the policy ledger splits a policy's value into its discounted
+distance and work; work-charging policies trade distance for work monotonically, and cg_solve's
+prediction of a trial's cost of transport is what the trial measures."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import cgopt
+
+MODEL = cgopt.ModelParams()
+WEIGHT = MODEL.total_mass * MODEL.g
+FLAT = cgopt.Terrain.flat()
+# Flat ground: X1m does not matter (one node); pushes of 0 to 2 kg m/s, so the work can be saved.
+SPEC = cgopt.MeshSpec([1, 8, 8, 8], [0.0, -0.75, -2.4, -0.1], [FLAT.period, -0.2, -0.6, 3.0])
+ACTIONS = cgopt.ActionSet(np.radians([20.0, 26.0, 32.0, 38.0]).tolist(), [0.0, 1.0, 2.0])
+
+
+def charging(work_weight):
+    c = cgopt.ControlParams()
+    c.objective = "cost_of_transport"
+    c.work_weight = work_weight
+    return c
+
+
+@pytest.fixture(scope="module")
+def plain_rows():
+    return cgopt.build_transitions(MODEL, cgopt.ControlParams(), FLAT, SPEC, ACTIONS, threads=2)
+
+
+def test_the_objective_changes_the_rewards_only_by_the_ledgers_work(plain_rows):
+    charged = cgopt.build_transitions(MODEL, charging(2.0), FLAT, SPEC, ACTIONS, threads=2)
+    for field in ("successor", "weight", "outcome"):
+        np.testing.assert_array_equal(getattr(charged, field), getattr(plain_rows, field), err_msg=field)
+    walked = plain_rows.outcome == 0
+    work = (plain_rows.reward - charged.reward)[walked] * WEIGHT / 2.0
+    assert work.min() >= -1e-12 and work.max() > 1.0  # a push of 2 kg m/s does about 0.4 J
+    # The default objective leaves the identity as it was; the charged one names itself.
+    assert "objective" not in plain_rows.identity
+    assert "objective=cost_of_transport work_weight=2" in charged.identity
+    # Each row's work is the energy ledger's of the same step: toe-off work plus positive hip work.
+    sim = cgopt.StepSimulator(MODEL, cgopt.ControlParams(), FLAT)
+    sim.measure_hip_work = True
+    mesh = cgopt.Mesh(SPEC)
+    nodes, actions = np.nonzero(walked)
+    for k, a in list(zip(nodes, actions))[:: max(1, len(nodes) // 6)]:
+        x = mesh.node_coords(np.array([k]))[0]
+        action = ACTIONS.action(int(a))
+        outcome = sim.step(cgopt.WalkerState.from_mesh(MODEL, FLAT, *x), action.alpha_des, action.impulse)[0]
+        e = cgopt.step_energy(MODEL, FLAT, outcome, action.impulse)
+        row_work = (plain_rows.reward[k, a] - charged.reward[k, a]) * WEIGHT / 2.0
+        assert row_work == pytest.approx(e.toe_off_work + e.hip_positive_work, rel=1e-9, abs=1e-12)
+
+
+def test_the_ledger_splits_the_value_and_charging_work_trades_distance_for_it():
+    solver = cgopt.SolverParams(gamma=0.95, tol=1e-11)
+    walker = cgopt.CompassGaitOnTerrain(MODEL, cgopt.control_measuring_work(charging(0.0)), FLAT, ACTIONS)
+    fronts = []
+    for lam in (0.0, 1.0, 4.0):
+        T = cgopt.build_transitions(MODEL, charging(lam), FLAT, SPEC, ACTIONS, threads=2)
+        sol = cgopt.value_iteration(T, solver)
+        ledger = cgopt.policy_ledger(walker, SPEC, T, sol.policy, solver.gamma, tol=1e-12, threads=2)
+        # The value is the discounted distance less the charged discounted work, node by node.
+        np.testing.assert_allclose(sol.value, ledger.distance - lam * ledger.work / WEIGHT, atol=1e-8)
+        # From one node: the same numbers wherever its chain reaches, from fewer steps.
+        best = int(np.argmax(sol.value))
+        part = cgopt.policy_ledger(walker, SPEC, T, sol.policy, solver.gamma, 1e-12, 2, from_nodes=[best])
+        reached = part.distance != 0
+        assert reached[best] and part.stepped_nodes < ledger.stepped_nodes
+        np.testing.assert_allclose(part.distance[reached], ledger.distance[reached], atol=1e-9)
+        np.testing.assert_allclose(part.work[reached], ledger.work[reached], atol=1e-9)
+        fronts.append((ledger.distance, ledger.work))
+    # Optimal policies at every node: a larger work_weight never buys more work, nor more distance
+    # (exchange argument; to the solver's tolerance), and here it buys strictly less work somewhere.
+    for (d0, w0), (d1, w1) in zip(fronts, fronts[1:]):
+        assert np.all(w1 <= w0 + 1e-6) and np.all(d1 <= d0 + 1e-6)
+        assert np.any(w1 < w0 - 1e-3)
+
+
+def test_the_objective_is_refused_where_it_means_nothing():
+    bad = {
+        "[control]\nwork_weight = 1\n": "work_weight applies only to objective = cost_of_transport",
+        "[control]\nobjective = cost_of_transport\n[trial]\ncontroller = value_lookahead\n": "value_lookahead",
+        "[model]\nwalker = rimless_wheel\n[terrain]\ntype = slope\n[control]\nobjective = cost_of_transport\n": (
+            "rimless wheel does no actuator work"
+        ),
+    }
+    for text, message in bad.items():
+        with pytest.raises(cgopt.ConfigError, match=message):
+            cgopt.Config.parse(text, "<test>")
+
+
+def test_cg_solves_predicted_cost_of_transport_is_the_trials(tmp_path):
+    # The work-charging policy on flat ground, walked 30 s from its best node: the chain's discounted
+    # work per weight and distance is the cost of transport the trial measures (5 % target; measured
+    # 0.2 %). Under objective = distance the prediction is written too.
+    text = """
+[terrain]
+type = flat
+period = 1
+[mesh]
+x1_count = 1
+[actions]
+alpha_min_deg = 15
+alpha_max_deg = 45
+alpha_count = 11
+impulse_min = 0
+impulse_max = 2
+impulse_count = 5
+[control]
+objective = cost_of_transport
+work_weight = 1
+[trial]
+duration = 30
+controller = policy_barycentric
+start = best_node
+"""
+    summary = json.loads(cgopt.run_config(cgopt.Config.parse(text, "<test>"), str(tmp_path), threads=2))
+    trial, predicted = summary["trial"], summary["prediction"]
+    assert not trial["fell"] and trial["steps"] > 20
+    assert trial["cost_of_transport"] == pytest.approx(predicted["cost_of_transport"], rel=0.05)
+    assert 0.0 < trial["cost_of_transport"] < 0.1 and math.isfinite(predicted["discounted_distance"])
