@@ -299,7 +299,7 @@ def run(
 
 def plot_frontier(rows: list[dict], path: Path) -> None:
     """Largest walking scale against P_max, one panel per torque window, a line per limit and
-    controller."""
+    controller (the paper's one-step planner: a point at P_max = 2)."""
     from matplotlib.figure import Figure
 
     windows = list(dict.fromkeys(r["torque_window"] for r in rows))
@@ -308,7 +308,7 @@ def plot_frontier(rows: list[dict], path: Path) -> None:
     for ax, window in zip(axes, windows):
         mine = [r for r in rows if r["torque_window"] == window]
         for limit in dict.fromkeys(r["torque_limit_Nm"] for r in mine):
-            for ctl, style in (("optimal", "-o"), ("one_step", "--s")):
+            for ctl, style in (("optimal", "-o"), ("one_step_search", ":^"), ("one_step", "--s")):
                 pts = sorted(
                     (r["P_max"], r["largest_walking_scale"])
                     for r in mine

@@ -171,3 +171,27 @@ def plot_front(rows: list[dict], reference: dict, path: Path) -> None:
     ax.set_title("work weight at each point", fontsize=8)
     fig.tight_layout()
     savefig(fig, path)
+
+
+def docs_table(rows: list[dict]) -> str:
+    """docs/actuation.md's table of the front (from results.csv: values as text or numbers)."""
+
+    def num(v) -> float:
+        return float(v) if v not in ("", None) else float("nan")
+
+    lines = [
+        "| terrain | work weight | predicted CoT | trial CoT | error | speed [m/s] | step [cm] | mean α_des [°] "
+        "| mean push [kg m/s] | toe-off share of the work | trial | starts walking 60 s |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        terrain = "flat" if r["terrain"] == "flat" else f"rough × {num(r['scale']):g}"
+        fell = str(r["trial_fell"]) in ("True", "true", "1")
+        trial = f"fell at {num(r['trial_time_s']):.1f} s" if fell else f"{num(r['trial_time_s']):.0f} s"
+        lines.append(
+            f"| {terrain} | {num(r['work_weight']):g} | {num(r['predicted_cot']):.4f} | {num(r['trial_cot']):.4f} "
+            f"| {num(r['cot_error_pct']):+.1f} % | {num(r['speed_m_s']):.3f} | {num(r['step_length_cm']):.1f} "
+            f"| {num(r['alpha_des_mean_deg']):.1f} | {num(r['impulse_mean']):.2f} | {num(r['toe_off_work_share']):.2f} "
+            f"| {trial} | {int(num(r['starts_walked']))} of {N_PLACES} |"
+        )
+    return "\n".join(lines)
