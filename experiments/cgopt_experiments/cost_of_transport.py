@@ -12,7 +12,8 @@ alpha_des. Per policy:
   of transport W / (M g D);
 - the trial: 60 s with the barycentric policy from there, its measured cost of transport (toe-off
   work plus the hip's positive work over weight and distance), speed, step length, set points and
-  pushes, and the split of the work between toe-off and hip;
+  pushes, and the split of the work between toe-off and hip; and the cost of transport of 60 s
+  with the policy at the nearest node (the actions the ledger steps) from the same start;
 - how many of 14 starts walk the whole trial (the paper's flat gait put down along the terrain).
 
 The reference point is the passive walker's downhill gait (4 deg, metastability.py's): gravity pays
@@ -84,6 +85,9 @@ def policy_row(ctx: Context, terrain_name: str, scale: float, lam: float, counts
     trial = cgopt.run_trial(s.sim, s0, ctl, cgopt.TrialParams(duration=duration))
     m = cgopt.trial_metrics(trial, terrain)
     cot = cgopt.cost_of_transport(m, s.model)
+    # The chain's own policy: each node's action at the nearest node, as the ledger steps it.
+    nearest = cgopt.run_trial(s.sim, s0, controller(s, "nearest"), cgopt.TrialParams(duration=duration))
+    nearest_cot = cgopt.cost_of_transport(cgopt.trial_metrics(nearest, terrain), s.model)
     starts = cycle_starts(s.model, terrain, n_places)
     walked = sum(not cgopt.run_trial(s.sim, x, ctl, cgopt.TrialParams(duration=duration)).fell for x in starts)
     impulses = [st.action.impulse for st in trial.steps]
@@ -106,6 +110,10 @@ def policy_row(ctx: Context, terrain_name: str, scale: float, lam: float, counts
         "trial_cot": cot,
         "cot_error_pct": 100 * (cot - predicted["cost_of_transport"]) / predicted["cost_of_transport"],
         "starts_walked": walked,
+        "nearest_time_s": nearest.time,
+        "nearest_fell": nearest.fell,
+        "nearest_cot": nearest_cot,
+        "nearest_error_pct": 100 * (nearest_cot - predicted["cost_of_transport"]) / predicted["cost_of_transport"],
     }
 
 
@@ -181,8 +189,8 @@ def docs_table(rows: list[dict]) -> str:
 
     lines = [
         "| terrain | work weight | predicted CoT | trial CoT | error | speed [m/s] | step [cm] | mean α_des [°] "
-        "| mean push [kg m/s] | toe-off share of the work | trial | starts walking 60 s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| mean push [kg m/s] | toe-off share of the work | trial | starts walking 60 s | nearest-node trial CoT (error) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         terrain = "flat" if r["terrain"] == "flat" else f"rough × {num(r['scale']):g}"
@@ -192,6 +200,8 @@ def docs_table(rows: list[dict]) -> str:
             f"| {terrain} | {num(r['work_weight']):g} | {num(r['predicted_cot']):.4f} | {num(r['trial_cot']):.4f} "
             f"| {num(r['cot_error_pct']):+.1f} % | {num(r['speed_m_s']):.3f} | {num(r['step_length_cm']):.1f} "
             f"| {num(r['alpha_des_mean_deg']):.1f} | {num(r['impulse_mean']):.2f} | {num(r['toe_off_work_share']):.2f} "
-            f"| {trial} | {int(num(r['starts_walked']))} of {N_PLACES} |"
+            f"| {trial} | {int(num(r['starts_walked']))} of {N_PLACES} "
+            f"| {num(r['nearest_cot']):.4f} ({num(r['nearest_error_pct']):+.1f} %"
+            f"{', fell' if str(r['nearest_fell']) in ('True', 'true', '1') else ''}) |"
         )
     return "\n".join(lines)
