@@ -38,7 +38,7 @@ from .ledger import vault_energy
 from .one_step import flat_cycle_coords
 from .scan import bisect_scale
 from .solving import Context, controller, solve
-from .tables import savefig, write_table
+from .tables import csv_number, savefig, write_table
 from .vocabulary import DEFAULT_MESH, QUICK_MESH, counts_for, mesh_name, paper_alphas, terrain_of
 
 P_MAX = (2.0, 3.0, 4.0, 6.0)
@@ -329,9 +329,7 @@ def plot_frontier(rows: list[dict], path: Path) -> None:
 
 def docs_table(rows: list[dict]) -> str:
     """docs/actuation.md's table of the frontier rows (from results.csv: values as text or numbers)."""
-
-    def num(v) -> float:
-        return float(v) if v not in ("", None) else float("nan")
+    num = csv_number
 
     lines = [
         "| P_max [kg m/s] | window | torque limit [N m] | controller | largest scale walked | starts walking there "

@@ -32,7 +32,7 @@ import cgopt
 
 from .actuation import cell_actions, cycle_starts
 from .solving import Context, controller, solve
-from .tables import savefig, write_table
+from .tables import csv_number, savefig, write_table
 from .vocabulary import QUICK_MESH, counts_for, mesh_name, terrain_of
 
 #: Work weights lambda [m per unit of cost of transport], 0 first.
@@ -89,7 +89,9 @@ def policy_row(ctx: Context, terrain_name: str, scale: float, lam: float, counts
     nearest = cgopt.run_trial(s.sim, s0, controller(s, "nearest"), cgopt.TrialParams(duration=duration))
     nearest_cot = cgopt.cost_of_transport(cgopt.trial_metrics(nearest, terrain), s.model)
     starts = cycle_starts(s.model, terrain, n_places)
-    walked = sum(not cgopt.run_trial(s.sim, x, ctl, cgopt.TrialParams(duration=duration)).fell for x in starts)
+    walked = sum(
+        not cgopt.run_trial(s.sim, x, ctl, cgopt.TrialParams(duration=duration)).fell for x in starts
+    )
     impulses = [st.action.impulse for st in trial.steps]
     return {
         "terrain": terrain_name,
@@ -113,7 +115,9 @@ def policy_row(ctx: Context, terrain_name: str, scale: float, lam: float, counts
         "nearest_time_s": nearest.time,
         "nearest_fell": nearest.fell,
         "nearest_cot": nearest_cot,
-        "nearest_error_pct": 100 * (nearest_cot - predicted["cost_of_transport"]) / predicted["cost_of_transport"],
+        "nearest_error_pct": 100
+        * (nearest_cot - predicted["cost_of_transport"])
+        / predicted["cost_of_transport"],
     }
 
 
@@ -167,10 +171,20 @@ def plot_front(rows: list[dict], reference: dict, path: Path) -> None:
         label = "flat" if key[0] == "flat" else f"rough x{key[1]:g}"
         ax.plot([r["trial_cot"] for r in mine], [r["speed_m_s"] for r in mine], "-o", label=label)
         for r in mine:
-            ax.annotate(f"{r['work_weight']:g}", (r["trial_cot"], r["speed_m_s"]), fontsize=7,
-                        textcoords="offset points", xytext=(3, 3))
-    ax.plot([reference["cost_of_transport"]], [reference["speed_m_s"]], "k*", ms=10,
-            label=f"passive gait, {-PASSIVE_SLOPE_DEG:g} deg downhill")
+            ax.annotate(
+                f"{r['work_weight']:g}",
+                (r["trial_cot"], r["speed_m_s"]),
+                fontsize=7,
+                textcoords="offset points",
+                xytext=(3, 3),
+            )
+    ax.plot(
+        [reference["cost_of_transport"]],
+        [reference["speed_m_s"]],
+        "k*",
+        ms=10,
+        label=f"passive gait, {-PASSIVE_SLOPE_DEG:g} deg downhill",
+    )
     ax.set_xlabel("cost of transport (trial, positive work / (M g d))")
     ax.set_ylabel("speed [m/s]")
     ax.set_xlim(left=0)
@@ -183,9 +197,7 @@ def plot_front(rows: list[dict], reference: dict, path: Path) -> None:
 
 def docs_table(rows: list[dict]) -> str:
     """docs/actuation.md's table of the front (from results.csv: values as text or numbers)."""
-
-    def num(v) -> float:
-        return float(v) if v not in ("", None) else float("nan")
+    num = csv_number
 
     lines = [
         "| terrain | work weight | predicted CoT | trial CoT | error | speed [m/s] | step [cm] | mean α_des [°] "

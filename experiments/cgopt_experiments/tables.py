@@ -66,6 +66,11 @@ def read_table(folder: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
+def csv_number(v) -> float:
+    """A results.csv cell (text, or a number already) as a float; an empty cell is NaN."""
+    return float(v) if v not in ("", None) else float("nan")
+
+
 def savefig(fig, path: Path, dpi: int = 80) -> None:
     """Write a matplotlib Figure (PNG metadata without the software version, so reruns match)."""
     fig.savefig(path, dpi=dpi, metadata={"Software": None})

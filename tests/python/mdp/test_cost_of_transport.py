@@ -129,9 +129,13 @@ start = best_node
 def test_the_stochastic_chain_charges_the_same_work():
     # On random slopes each (node, sample) row is charged its own step's work: the rows are the
     # distance objective's, the rewards less work_weight x work / weight, work >= 0.
-    terrain = cgopt.StochasticTerrainParams(model="slope", mean_slope=0.0, slope_sd=math.radians(1), samples=3)
+    terrain = cgopt.StochasticTerrainParams(
+        model="slope", mean_slope=0.0, slope_sd=math.radians(1), samples=3
+    )
     spec = cgopt.MeshSpec([1, 5, 4, 4], [0.0, -0.75, -2.4, 0.0], [1.0, -0.2, -0.6, 2.8])
-    plain = cgopt.build_stochastic_transitions(MODEL, cgopt.ControlParams(), terrain, spec, ACTIONS, threads=2)
+    plain = cgopt.build_stochastic_transitions(
+        MODEL, cgopt.ControlParams(), terrain, spec, ACTIONS, threads=2
+    )
     charged = cgopt.build_stochastic_transitions(MODEL, charging(3.0), terrain, spec, ACTIONS, threads=2)
     a, b = plain.samples, charged.samples
     for field in ("successor", "weight", "outcome"):

@@ -30,6 +30,8 @@ def test_the_docs_page_tabulates_the_runs_results():
     with open(ROOT / "docs" / "data" / "cost_of_transport" / "results.csv") as f:
         rows = list(csv.DictReader(f))
     page = (ROOT / "docs" / "actuation.md").read_text()
-    table = page.split("<!-- cost_of_transport:front -->\n")[1].split("\n<!-- /cost_of_transport:front -->")[0]
+    table = page.split("<!-- cost_of_transport:front -->\n")[1].split("\n<!-- /cost_of_transport:front -->")[
+        0
+    ]
     assert table == cot.docs_table(rows)
     assert {r["terrain"] for r in rows} == {"flat", "rough"} and len(rows) == 18
