@@ -60,6 +60,9 @@ class CompassGaitWalker : public Walker {
   const ControlParams& control() const { return control_; }
   const SimulatorParams& simulator() const { return simulator_; }
   const ActionSet& actions() const { return actions_; }
+  /// A simulator on `ground` for this walker's steps (measuring the hip work where the objective
+  /// charges it).
+  StepSimulator simulator_on(const Terrain& ground) const;
 
  protected:
   /// Every action's step from the node at mesh coordinates `node` on `sim`'s ground (see the file
@@ -72,11 +75,6 @@ class CompassGaitWalker : public Walker {
                       double next_x1) const;
   /// The lines of the identity the grounds share: model, control, simulator, actions.
   std::string parameters_text() const;
-
- public:
-  /// A simulator on `ground` for this walker's steps (measuring the hip work where the objective
-  /// charges it).
-  StepSimulator simulator_on(const Terrain& ground) const;
 
  private:
   /// The step's WalkerStep; its work (toe-off plus positive hip work, from the ledger) and the
