@@ -18,6 +18,7 @@
                                      [--torque-windows ...] [--torque-limits none half_peak] [--iterations 3]
                                      (the largest rough-preset scale walked per actuation option)
     cgopt-experiments cost_of_transport [--quick] [--out DIR] [--mesh 35x15x14x14] [--work-weights 0 0.5 ...]
+                                     [--cot-terrains flat rough:0.25 rough:0.5]
                                      (cost-of-transport policies' Pareto front, docs/actuation.md)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
@@ -135,6 +136,12 @@ def parser() -> argparse.ArgumentParser:
         help="cost_of_transport: the objective's work weights lambda (default 0 0.5 1 2 4 8)",
     )
     ap.add_argument(
+        "--cot-terrains",
+        nargs="*",
+        default=None,
+        help="cost_of_transport: flat and/or rough:<scale> (default flat rough:0.25 rough:0.5)",
+    )
+    ap.add_argument(
         "--torque-windows",
         nargs="*",
         default=None,
@@ -241,7 +248,7 @@ def study_options(name: str, args) -> dict:
             iterations="iterations",
         )
     if name == "cost_of_transport":
-        return _picked(args, mesh="mesh", work_weights="work_weights")
+        return _picked(args, mesh="mesh", work_weights="work_weights", terrains="cot_terrains")
     if name == "scan":
         return _picked(
             args,

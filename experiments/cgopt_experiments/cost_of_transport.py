@@ -121,16 +121,32 @@ def policy_row(ctx: Context, terrain_name: str, scale: float, lam: float, counts
     }
 
 
-def run(ctx: Context, out: Path, quick: bool = False, mesh=None, work_weights=None) -> list[dict]:
-    """The front: one row per (terrain, work weight). Defaults: WORK_WEIGHTS on MESH, 60 s, 14 starts
-    (quick: flat and rough 0.25, lambda 0, 1, 4, QUICK_MESH, 20 s, 4 starts)."""
+def parse_terrain(text: str) -> tuple[str, float]:
+    """'flat' or 'rough:<scale>' -> (name, scale)."""
+    if text == "flat":
+        return ("flat", 0.0)
+    name, _, scale = text.partition(":")
+    if name != "rough" or not scale:
+        raise ValueError(f"a terrain is 'flat' or 'rough:<scale>', got {text!r}")
+    return ("rough", float(scale))
+
+
+def run(
+    ctx: Context, out: Path, quick: bool = False, mesh=None, work_weights=None, terrains=None
+) -> list[dict]:
+    """The front: one row per (terrain, work weight). Defaults: TERRAINS and WORK_WEIGHTS on MESH,
+    60 s, 14 starts (quick: flat and rough 0.25, lambda 0, 1, 4, QUICK_MESH, 20 s, 4 starts).
+    terrains: 'flat' or 'rough:<scale>' strings."""
     out = Path(out) / "cost_of_transport"
     out.mkdir(parents=True, exist_ok=True)
     counts = mesh or (QUICK_MESH if quick else MESH)
     duration = 20.0 if quick else DURATION
     n_places = 4 if quick else N_PLACES
     lams = work_weights or ((0.0, 1.0, 4.0) if quick else WORK_WEIGHTS)
-    terrains = TERRAINS[:2] if quick else TERRAINS
+    if terrains:
+        terrains = [parse_terrain(t) for t in terrains]
+    else:
+        terrains = TERRAINS[:2] if quick else TERRAINS
     reference = passive_reference(ctx.model)
     rows = []
     for name, scale in terrains:

@@ -35,3 +35,11 @@ def test_the_docs_page_tabulates_the_runs_results():
     ]
     assert table == cot.docs_table(rows)
     assert {r["terrain"] for r in rows} == {"flat", "rough"} and len(rows) == 18
+
+
+def test_terrains_are_named_flat_or_rough_at_a_scale():
+    assert cot.parse_terrain("flat") == ("flat", 0.0)
+    assert cot.parse_terrain("rough:0.5") == ("rough", 0.5)
+    for bad in ("rough", "bumpy:1", "rough:"):
+        with pytest.raises(ValueError, match="flat' or 'rough:<scale>'"):
+            cot.parse_terrain(bad)
