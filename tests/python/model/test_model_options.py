@@ -13,7 +13,8 @@ import cgopt
 from conftest import cg_solve_path
 from small_job import small_job_template
 
-#: The options of issues 28 and 30 (docs/model.md): omitted from records at their defaults.
+#: The options of issues 28 and 30 (docs/model.md; the objective: docs/actuation.md): omitted from
+#: records at their defaults.
 MODEL_OPTIONS = {
     "legs": "point",
     "hip_torque_forces": "with_reaction",
@@ -24,6 +25,8 @@ CONTROL_OPTIONS = {
     "torque_window": "after_vertical",
     "torque_on_angle": math.radians(100.0),
     "torque_limit": 0.0,
+    "objective": "distance",
+    "work_weight": 0.0,
 }
 
 
@@ -262,6 +265,9 @@ def test_the_identity_names_an_option_only_when_it_differs_from_the_paper():
         "torque_window=from_strike": _identity(control=cgopt.ControlParams(torque_window="from_strike")),
         "torque_limit=5": _identity(control=cgopt.ControlParams(torque_limit=5.0)),
         "kp=50": _identity(control=cgopt.ControlParams(kp=50.0)),
+        "objective=cost_of_transport work_weight=2": _identity(
+            control=cgopt.ControlParams(objective="cost_of_transport", work_weight=2.0)
+        ),
     }
     for text, identity in variants.items():
         assert text in identity
