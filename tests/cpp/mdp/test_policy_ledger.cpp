@@ -54,3 +54,28 @@ TEST(PolicyLedger, RefusesWhatItCannotEvaluate) {
   EXPECT_THROW(evaluate_chain(chain, r, 0.9, 0.0), std::invalid_argument);
   EXPECT_THROW(evaluate_chain(chain, r, 0.999999, 1e-15, nullptr, 3), std::runtime_error);
 }
+
+TEST(PolicyLedger, ReachableNodesAreClosedAndTheirEvaluationIsTheWholeOnes) {
+  // A chain 0 -> {1, 2}, 1 -> 1, 2 falls, 3 -> 0 (3 is not reached from 0); node 4 -> 4.
+  Transitions chain;
+  chain.resize(5, 1);
+  auto set = [&](int k, std::vector<std::pair<int, float>> to) {
+    for (std::size_t j = 0; j < to.size(); ++j) {
+      chain.successor[5 * k + j] = to[j].first;
+      chain.weight[5 * k + j] = to[j].second;
+    }
+  };
+  set(0, {{1, 0.5f}, {2, 0.5f}});
+  set(1, {{1, 1.0f}});
+  set(3, {{0, 1.0f}});
+  set(4, {{4, 0.0f}, {4, 1.0f}});
+  EXPECT_EQ(reachable_nodes(chain, {0}), (std::vector<std::int64_t>{0, 1, 2}));
+  EXPECT_EQ(reachable_nodes(chain, {3, 4}), (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
+  EXPECT_THROW(reachable_nodes(chain, {5}), std::invalid_argument);
+  const std::vector<double> r{1.0, 2.0, 4.0, 8.0, 16.0};
+  const std::vector<double> all = evaluate_chain(chain, r, 0.9, 1e-13);
+  const std::vector<double> part = evaluate_chain(chain, r, 0.9, 1e-13, nullptr, 1000000, {0, 1, 2});
+  for (int k : {0, 1, 2}) EXPECT_NEAR(part[k], all[k], 1e-11) << k;
+  EXPECT_EQ(part[3], 0.0);
+  EXPECT_NEAR(all[1], 2.0 / (1.0 - 0.9), 1e-10);
+}
