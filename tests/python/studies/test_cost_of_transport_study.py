@@ -26,15 +26,17 @@ def test_the_reference_is_the_passive_gait_whose_work_gravity_pays():
     assert 0.2 < ref["speed_m_s"] < 1.0 and 20 < ref["step_length_cm"] < 80
 
 
-def test_the_docs_page_tabulates_the_runs_results():
-    with open(ROOT / "docs" / "data" / "cost_of_transport" / "results.csv") as f:
+@pytest.mark.parametrize(
+    "folder, marker, count",
+    [("cost_of_transport", "front", 18), ("cost_of_transport_paper_mesh", "paper_mesh", 6)],
+)
+def test_the_docs_page_tabulates_the_runs_results(folder, marker, count):
+    with open(ROOT / "docs" / "data" / folder / "results.csv") as f:
         rows = list(csv.DictReader(f))
     page = (ROOT / "docs" / "actuation.md").read_text()
-    table = page.split("<!-- cost_of_transport:front -->\n")[1].split("\n<!-- /cost_of_transport:front -->")[
-        0
-    ]
-    assert table == cot.docs_table(rows)
-    assert {r["terrain"] for r in rows} == {"flat", "rough"} and len(rows) == 18
+    begin, end = f"<!-- cost_of_transport:{marker} -->\n", f"\n<!-- /cost_of_transport:{marker} -->"
+    assert page.split(begin)[1].split(end)[0] == cot.docs_table(rows)
+    assert len(rows) == count and {float(r["work_weight"]) for r in rows} == set(cot.WORK_WEIGHTS)
 
 
 def test_terrains_are_named_flat_or_rough_at_a_scale():
