@@ -7,6 +7,8 @@
 #include <pybind11/stl.h>
 
 #include "cgopt/control/stochastic_walks.hpp"
+#include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/policy_ledger.hpp"
 #include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
@@ -38,8 +40,16 @@ std::vector<WalkOutcome> walks_from_dict(const py::dict& d) {
   if (distance.size() != n || time.size() != n || end.size() != n)
     throw py::value_error(
         "summarise_walks: the arrays steps_to_fall, distance, time and end differ in length");
+  // positive_work is optional: walks recorded without it count no work.
+  const auto work =
+      d.contains("positive_work")
+          ? d["positive_work"].cast<py::array_t<double, py::array::forcecast>>()
+          : py::array_t<double>(n, std::vector<double>(static_cast<std::size_t>(n), 0.0).data());
+  if (work.size() != n)
+    throw py::value_error("summarise_walks: positive_work differs in length from steps_to_fall");
   std::vector<WalkOutcome> out(static_cast<std::size_t>(n));
-  for (py::ssize_t i = 0; i < n; ++i) out[i] = {steps.at(i), distance.at(i), time.at(i), end.at(i)};
+  for (py::ssize_t i = 0; i < n; ++i)
+    out[i] = {steps.at(i), distance.at(i), time.at(i), end.at(i), work.at(i)};
   return out;
 }
 
@@ -47,19 +57,21 @@ std::vector<WalkOutcome> walks_from_dict(const py::dict& d) {
 
 py::dict walks_dict(const std::vector<WalkOutcome>& walks) {
   std::vector<std::int64_t> steps;
-  std::vector<double> distance, time;
+  std::vector<double> distance, time, work;
   std::vector<std::uint8_t> end;
   for (const WalkOutcome& o : walks) {
     steps.push_back(o.steps_to_fall);
     distance.push_back(o.distance);
     time.push_back(o.time);
     end.push_back(o.end);
+    work.push_back(o.positive_work);
   }
   py::dict d;
   d["steps_to_fall"] = to_numpy(steps);
   d["distance"] = to_numpy(distance);
   d["time"] = to_numpy(time);
   d["end"] = to_numpy(end);
+  d["positive_work"] = to_numpy(work);
   return d;
 }
 
@@ -107,6 +119,28 @@ void expose_first_passage(py::module_& m) {
       py::arg("Q"), py::arg("gamma") = 1.0, py::arg("solver") = "sparse_lu",
       "Expected steps to the fall from each node, the falling step counted: (I - gamma Q) m = 1 (solver "
       "sparse_lu or iterative: restarted GMRES). ValueError naming 'never fall' if I - gamma Q is singular.");
+  m.def(
+      "chain_values",
+      [solver_of](const SparseChain& Q, const std::vector<double>& reward, double gamma,
+                  const std::string& solver) { return chain_values(Q, reward, gamma, solver_of(solver)); },
+      py::arg("Q"), py::arg("reward"), py::arg("gamma") = 1.0, py::arg("solver") = "sparse_lu",
+      "The expected sum of per-node rewards until the fall from each node: (I - gamma Q) v = r "
+      "(mfpt_per_state is r = 1). ValueError naming 'never fall' if I - gamma Q is singular.");
+  m.def(
+      "stochastic_policy_ledger",
+      [solver_of](const Walker& walker, const MeshSpec& mesh, const StochasticTransitions& T,
+                  const StochasticMdp& mdp, std::vector<std::int32_t> policy, double gamma,
+                  const std::string& solver, int threads) {
+        const ChainSolver chain_solver = solver_of(solver);
+        py::gil_scoped_release release;
+        return stochastic_policy_ledger(walker, Mesh(mesh), T, mdp, policy, gamma, chain_solver, threads);
+      },
+      py::arg("walker"), py::arg("mesh"), py::arg("transitions"), py::arg("mdp"), py::arg("policy"),
+      py::arg("gamma") = 1.0, py::arg("solver") = "sparse_lu", py::arg("threads") = 0,
+      "A stochastic chain's policy ledger: each node's expected distance and positive work until the fall "
+      "(gamma = 1), its step averaged over the terrain samples (cgopt/mdp/policy_ledger.hpp). mesh: the "
+      "chain's own (stochastic_mesh(spec, history_nodes)); the walker must measure work "
+      "(control_measuring_work).");
   py::class_<ChainSpectrum>(m, "ChainSpectrum")
       .def_readonly("lambda2", &ChainSpectrum::lambda2, "the Perron root of Q")
       .def_readonly("lambda3", &ChainSpectrum::lambda3, "modulus of the next eigenvalue")
@@ -147,7 +181,11 @@ void expose_first_passage(py::module_& m) {
       .def_readonly("walks", &WalkSummary::walks)
       .def_readonly("censored", &WalkSummary::censored)
       .def_readonly("speed", &WalkSummary::speed)
-      .def_readonly("skip", &WalkSummary::skip);
+      .def_readonly("skip", &WalkSummary::skip)
+      .def_readonly("distance", &WalkSummary::distance, "total distance of the walks counted [m]")
+      .def_readonly("positive_work", &WalkSummary::positive_work, "their total positive actuator work [J]")
+      .def("cost_of_transport", &WalkSummary::cost_of_transport, py::arg("weight"),
+           "positive_work / (weight distance) for a walker of weight M g [N] (NaN without distance)");
   m.def(
       "summarise_walks",
       [](const py::dict& walks, std::int64_t skip) { return summarise_walks(walks_from_dict(walks), skip); },
@@ -260,7 +298,8 @@ void expose_stochastic(py::module_& m) {
       .def_readonly("steps_to_fall", &WalkOutcome::steps_to_fall)
       .def_readonly("distance", &WalkOutcome::distance)
       .def_readonly("time", &WalkOutcome::time)
-      .def_readonly("end", &WalkOutcome::end);
+      .def_readonly("end", &WalkOutcome::end)
+      .def_readonly("positive_work", &WalkOutcome::positive_work);
   m.attr("WALK_CENSORED") = kWalkCensored;
   m.attr("WALK_LEFT_MESH") = kWalkLeftMesh;
   m.def(
@@ -288,7 +327,8 @@ void expose_stochastic(py::module_& m) {
       py::arg("policy") = std::vector<std::int32_t>{}, py::arg("params") = StochasticWalkParams{},
       py::arg("simulator") = SimulatorParams{},
       "Monte Carlo walks on fresh terrain (OpenMP over walks, seeded by terrain.seed): a dict of "
-      "arrays steps_to_fall, distance, time, end (StepFailure code, WALK_LEFT_MESH, WALK_CENSORED). "
+      "arrays steps_to_fall, distance, time, end (StepFailure code, WALK_LEFT_MESH, WALK_CENSORED) and "
+      "positive_work (the successful steps' toe-off and positive hip work [J]). "
       "With a policy (on stochastic_mesh(mesh, terrain.history_nodes)) the nearest node's action, else "
       "`action`.");
   expose_first_passage(m);

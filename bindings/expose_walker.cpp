@@ -230,7 +230,8 @@ void expose_walker(py::module_& m) {
       py::arg("mesh") = py::none(), py::arg("policy") = std::vector<std::int32_t>{},
       py::arg("params") = StochasticWalkParams{},
       "Monte Carlo walks of the walker's own map on freshly drawn terrain: a dict of arrays (steps_to_fall, "
-      "distance, time, end) as run_stochastic_walks returns, for summarise_walks.");
+      "distance, time, end, positive_work: the steps' WalkerStep.work) as run_stochastic_walks returns, for "
+      "summarise_walks.");
   m.def(
       "run_walker_trial",
       [](const Walker& walker, std::vector<double> start, int action, py::object mesh,

@@ -130,6 +130,7 @@ from ._core import (  # noqa: F401
     step_energy,
     step_terrain,
     stochastic_mesh,
+    stochastic_policy_ledger,
     stochastic_transitions_identity,
     terrain_preset,
     terrain_samples,

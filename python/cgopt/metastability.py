@@ -59,6 +59,16 @@ def mfpt_per_state(Q, gamma: float = 1.0, solver: str = "sparse_lu") -> np.ndarr
     return np.asarray(_core.mfpt_per_state(Q, gamma, solver))
 
 
+def chain_values(Q, reward, gamma: float = 1.0, solver: str = "sparse_lu") -> np.ndarray:
+    """The expected sum of per-node rewards until the fall, from each node: (I - gamma Q) v = r.
+
+    ``mfpt_per_state`` is r = 1; with r a node's expected step distance, v is the expected distance
+    walked before the fall (``cgopt.stochastic_policy_ledger`` does this for distance and work).
+    Raises ValueError as ``mfpt_per_state``, and for a reward not of Q's size or not finite.
+    """
+    return np.asarray(_core.chain_values(Q, np.asarray(reward, dtype=float), gamma, solver))
+
+
 def spectrum(Q, solver: str = "sparse_lu") -> Spectrum:
     """lambda_2, |lambda_3| and the quasi-stationary distribution of Q.
 
@@ -129,6 +139,14 @@ class MonteCarlo:
     walks: int
     censored: int  # walks that reached max_steps (their counts make the mean a lower bound)
     speed: float  # total distance / total time [m/s]
+    distance: float = 0.0  # total distance of the walks counted [m]
+    positive_work: float = 0.0  # their total positive actuator work [J]
+
+    def cost_of_transport(self, model) -> float:
+        """The walks' pooled mechanical cost of transport, positive work / (M g distance)."""
+        if self.distance <= 0.0:
+            return float("nan")
+        return self.positive_work / (model.total_mass * model.g * self.distance)
 
     def as_dict(self) -> dict:
         return {
@@ -145,4 +163,4 @@ def summarise_walks(walks: dict, *, skip: int = 0) -> MonteCarlo:
     ``skip`` = k: of the walks standing after k steps, their steps beyond k (once k is a few mixing
     times, a Monte Carlo estimate of 1 / (1 - lambda2))."""
     s = _core.summarise_walks(walks, skip=skip)
-    return MonteCarlo(s.mean, s.half_width, s.walks, s.censored, s.speed)
+    return MonteCarlo(s.mean, s.half_width, s.walks, s.censored, s.speed, s.distance, s.positive_work)

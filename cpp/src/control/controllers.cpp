@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "cgopt/core/units.hpp"
 #include "cgopt/simulation/action_steps.hpp"
+#include "cgopt/simulation/energy_ledger.hpp"
 
 namespace cgopt {
 
@@ -98,13 +100,24 @@ Controller value_lookahead_controller(const StepSimulator& simulator,
   if (table->value.empty()) throw std::invalid_argument("value lookahead needs the value function");
   auto mesh = std::make_shared<const Mesh>(table->mesh);
   auto sim = own_simulator(simulator);
-  return [sim, mesh, table](const WalkerState& s) {
-    double best = -1.0;
+  // A step is scored by the reward the value was solved for: its distance, less what the
+  // objective charges for its positive work (measured from the dense output: no step changes).
+  const bool charged = sim->control().charges_work();
+  sim->set_measure_hip_work(charged);
+  const auto reward = [sim, charged](const StepOutcome& o, double impulse) {
+    if (!charged) return o.distance;
+    const StepEnergy e = step_energy(sim->model(), sim->terrain(), o, impulse);
+    return o.distance - sim->control().work_cost(e.toe_off_work + e.hip_positive_work,
+                                                 sim->model().total_mass() * sim->model().g);
+  };
+  return [sim, mesh, table, reward](const WalkerState& s) {
+    double best = -std::numeric_limits<double>::infinity();
     Action best_action = table->actions.action(0);
     for_each_action_step(*sim, s, table->actions, [&](int i, int j, const StepOutcome& o) {
-      const double q = o.ok ? o.distance + table->gamma * interpolated_value(*mesh, *table, sim->model(),
-                                                                             sim->terrain(), o.next)
-                            : 0.0;
+      const double q =
+          o.ok ? reward(o, table->actions.impulse[j]) +
+                     table->gamma * interpolated_value(*mesh, *table, sim->model(), sim->terrain(), o.next)
+               : 0.0;
       if (q > best) {
         best = q;
         best_action = Action{table->actions.alpha_des[i], table->actions.impulse[j]};

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
 #include <omp.h>
 
 #include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
+#include "cgopt/simulation/energy_ledger.hpp"
 
 namespace cgopt {
 
@@ -78,9 +80,11 @@ WalkOutcome walk(const ModelParams& model, const ControlParams& control,
     const double value = draw_terrain_value(terrain, rng);
     const GroundProfile ahead = ground_ahead(terrain, value);
     StepSimulator sim(model, control, step_terrain(behind, ahead), simulator);
+    sim.set_measure_hip_work(true);
     const std::array<double, kMeshDims> x{history_coordinate(terrain, previous), s.swing_toe_dx(model),
                                           s.dtheta1, s.dtheta2};
-    const StepOutcome o = sim.step(s, lookup.action(x));
+    const Action action = lookup.action(x);
+    const StepOutcome o = sim.step(s, action);
     ++out.steps_to_fall;
     if (!o.ok) {
       out.end = static_cast<std::uint8_t>(o.failure);
@@ -88,6 +92,8 @@ WalkOutcome walk(const ModelParams& model, const ControlParams& control,
     }
     out.distance += o.distance;
     out.time += o.duration;
+    const StepEnergy e = step_energy(model, sim.terrain(), o, action.impulse);
+    out.positive_work += e.toe_off_work + e.hip_positive_work;
     WalkerState next = o.next;
     next.x = 0.0;  // the next step's ground has its stance toe at the origin
     const std::array<double, kMeshDims> y{0.0, next.swing_toe_dx(model), next.dtheta1, next.dtheta2};
@@ -167,6 +173,7 @@ WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks, std::int64_t 
     squares += excess * excess;
     distance += w.distance;
     time += w.time;
+    out.positive_work += w.positive_work;
     out.censored += w.end == kWalkCensored;
   }
   if (out.walks == 0) return out;
@@ -176,7 +183,12 @@ WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks, std::int64_t 
       out.walks > 1 ? std::max(0.0, (squares - n * out.mean * out.mean) / (n - 1.0)) : 0.0;
   out.half_width = 1.959963984540054 * std::sqrt(variance / n);
   out.speed = time > 0.0 ? distance / time : 0.0;
+  out.distance = distance;
   return out;
+}
+
+double WalkSummary::cost_of_transport(double weight) const {
+  return distance > 0.0 ? positive_work / (weight * distance) : std::numeric_limits<double>::quiet_NaN();
 }
 
 std::string walk_end_name(std::uint8_t end) {

@@ -26,6 +26,7 @@ WalkOutcome walk(const Walker& walker, const StochasticTerrainParams& terrain, c
     }
     out.distance += s.distance;
     out.time += s.duration;
+    out.positive_work += s.work;
     if (params.mesh_exit_is_fall && !lookup.inside(s.next)) {
       out.end = kWalkLeftMesh;
       return out;

@@ -416,10 +416,6 @@ Config Config::parse(const std::string& text, const std::string& source) {
   try {
     with_key_lines(st, {"model"}, [&] { c.model.validate(); });
     with_key_lines(st, {"control"}, [&] { c.control.validate(); });
-    if (c.control.charges_work() && c.controller == ControllerKind::kValueLookahead)
-      throw std::invalid_argument(
-          "[control] objective = cost_of_transport: [trial] controller = value_lookahead scores a step by "
-          "its distance alone; use policy_barycentric or policy_nearest");
     with_key_lines(st, {"simulator", "integrator"}, [&] { c.simulator.validate(); });
     with_key_lines(st, {"action"}, [&] { c.action.validate(); });
     with_key_lines(st, {"trial"}, [&] { c.trial.validate(); });

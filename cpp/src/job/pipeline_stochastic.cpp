@@ -186,7 +186,7 @@ ChosenPolicy solve_and_analyse(const Config& c, const ChainStart& at, const Stoc
 }
 
 void walks_report(const std::vector<WalkOutcome>& walks, bool fixed, const ChosenPolicy& chosen,
-                  std::chrono::steady_clock::time_point t0, const fs::path& dir, int verbosity,
+                  double weight, std::chrono::steady_clock::time_point t0, const fs::path& dir, int verbosity,
                   std::ostream& log, json& summary);
 
 /// The simulate stage: Monte Carlo walks on freshly drawn terrain from [initial], with the fixed
@@ -205,12 +205,13 @@ void walks_stage(const Config& c, const RunOptions& opt, bool fixed, const Chose
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<WalkOutcome> walks =
       run_stochastic_walks(c.model, c.control, c.stochastic, c.simulator, c.initial, wp, params);
-  walks_report(walks, fixed, chosen, t0, dir, opt.verbosity, log, summary);
+  walks_report(walks, fixed, chosen, c.model.total_mass() * c.model.g, t0, dir, opt.verbosity, log, summary);
 }
 
-/// walks.csv and summary["walks"] of the walks run since t0, beside what the chain predicts.
+/// walks.csv and summary["walks"] of the walks run since t0, beside what the chain predicts; with
+/// the walker's weight M g [N] (NaN: a walker without actuators), their cost of transport.
 void walks_report(const std::vector<WalkOutcome>& walks, bool fixed, const ChosenPolicy& chosen,
-                  std::chrono::steady_clock::time_point t0, const fs::path& dir, int verbosity,
+                  double weight, std::chrono::steady_clock::time_point t0, const fs::path& dir, int verbosity,
                   std::ostream& log, json& summary) {
   write_walks_csv(dir / "walks.csv", walks);
   const WalkSummary s = summarise_walks(walks);
@@ -222,6 +223,8 @@ void walks_report(const std::vector<WalkOutcome>& walks, bool fixed, const Chose
                       {"controller", fixed ? "fixed" : "policy_nearest"},
                       {"seconds", seconds_since(t0)}};
   if (std::isfinite(chosen.predicted)) summary["walks"]["mfpt_predicted"] = chosen.predicted;
+  if (std::isfinite(weight))
+    summary["walks"]["cost_of_transport"] = finite_or_null(s.cost_of_transport(weight));
   if (std::isfinite(chosen.mixing)) {
     // The walks still standing after 5 mixing times: their further steps estimate 1 / (1 - lambda_2).
     const WalkSummary late =
@@ -306,7 +309,8 @@ void walker_stages(const Config& c, const RunOptions& opt, const fs::path& dir, 
   params.threads = opt.threads;
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<WalkOutcome> walks = run_walker_walks(wheel, terrain, {c.initial_omega}, wp, params);
-  walks_report(walks, fixed, chosen, t0, dir, opt.verbosity, log, summary);
+  walks_report(walks, fixed, chosen, std::numeric_limits<double>::quiet_NaN(), t0, dir, opt.verbosity, log,
+               summary);
 }
 
 }  // namespace cgopt::detail

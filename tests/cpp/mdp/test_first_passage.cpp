@@ -81,6 +81,28 @@ TEST(FirstPassage, TwoStateChainMatchesTheClosedForm) {
   EXPECT_NEAR(s.mixing_time(), 1 / std::log(0.8 / 0.3), 1e-11);
 }
 
+TEST(FirstPassage, ChainValuesSumTheRewardsToTheFall) {
+  // The two-state chain above with rewards r = (1, 2): (I - Q) v = r, v = (0.4 + 0.6, 0.2 + 1.0) / 0.14.
+  Eigen::MatrixXd Q(2, 2);
+  Q << 0.5, 0.3, 0.2, 0.6;
+  const std::vector<double> v = chain_values(sparse(Q), {1.0, 2.0});
+  EXPECT_NEAR(v[0], 1.0 / 0.14, 1e-12);
+  EXPECT_NEAR(v[1], 1.2 / 0.14, 1e-12);
+  // Discounted: (I - 0.5 Q) v = r.
+  const std::vector<double> d = chain_values(sparse(Q), {1.0, 2.0}, 0.5);
+  const Eigen::Vector2d want = (Eigen::Matrix2d::Identity() - 0.5 * Q).inverse() * Eigen::Vector2d(1.0, 2.0);
+  EXPECT_NEAR(d[0], want[0], 1e-13);
+  EXPECT_NEAR(d[1], want[1], 1e-13);
+  // Rewards of one are the MFPT, bit for bit, on a random chain too.
+  const SparseChain R = sparse(random_chain(40, 5, 11));
+  EXPECT_EQ(chain_values(R, std::vector<double>(40, 1.0)), mfpt_per_state(R));
+  EXPECT_THROW(chain_values(R, std::vector<double>(39, 1.0)), std::invalid_argument);
+  EXPECT_THROW(chain_values(R, std::vector<double>(40, NAN)), std::invalid_argument);
+  Eigen::MatrixXd closed(2, 2);
+  closed << 0.0, 1.0, 1.0, 0.0;
+  EXPECT_THROW(chain_values(sparse(closed), {1.0, 1.0}), std::domain_error);
+}
+
 TEST(FirstPassage, SpectrumMatchesDenseEigenvaluesOnRandomChains) {
   for (unsigned seed : {1u, 2u, 3u}) {
     const Eigen::MatrixXd Q = random_chain(60, 4, seed);

@@ -1,13 +1,16 @@
 // The policy ledger's evaluation (policy_ledger.hpp): a policy's chain evaluated with its own rows'
 // rewards is the value iteration's value; a two-node chain has its closed form; bad inputs are
-// refused by name.
+// refused by name; a stochastic chain's ledger re-steps what its merged rows earn.
 #include <cmath>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
 
+#include "cgopt/core/units.hpp"
 #include "cgopt/mdp/policy_ledger.hpp"
+#include "cgopt/mdp/stochastic/walker_chain.hpp"
 #include "cgopt/mdp/value_iteration.hpp"
+#include "cgopt/model/rimless_wheel.hpp"
 
 #include "random_mdp.hpp"
 
@@ -78,4 +81,40 @@ TEST(PolicyLedger, ReachableNodesAreClosedAndTheirEvaluationIsTheWholeOnes) {
   for (int k : {0, 1, 2}) EXPECT_NEAR(part[k], all[k], 1e-11) << k;
   EXPECT_EQ(part[3], 0.0);
   EXPECT_NEAR(all[1], 2.0 / (1.0 - 0.9), 1e-10);
+}
+
+TEST(PolicyLedger, TheStochasticLedgerReStepsWhatTheMergedRowsEarn) {
+  // The rimless wheel on slopes N(-8 deg, 5 deg): its re-stepped distances, averaged over the
+  // samples (falls and steps off the mesh earning nothing), summed along the distance-optimal
+  // policy's chain, are that policy's value; a passive wheel does no work.
+  RimlessWheelParams p;
+  p.push_max = 1.0;
+  p.push_count = 3;
+  const RimlessWheel wheel(p);
+  StochasticTerrainParams slopes;
+  slopes.mean_slope = -8.0 * kDeg;
+  slopes.slope_sd = 5.0 * kDeg;
+  slopes.samples = 8;
+  const MeshSpec spec = MeshSpec::line(41, 0.0, 4.0);
+  const StochasticTransitions T = build_walker_transitions(wheel, terrain_samples(slopes), spec);
+  const StochasticMdp mdp = merge_terrain_samples(T);
+  const StochasticPolicy best = solve_stochastic_policy(mdp, StochasticObjective::kDistance, 0.9);
+  const PolicyLedger ledger = stochastic_policy_ledger(wheel, Mesh(spec), T, mdp, best.policy, 0.9);
+  ASSERT_GT(ledger.stepped_nodes, 41);  // several samples a node land
+  for (int k = 0; k < 41; ++k) {
+    EXPECT_NEAR(ledger.distance[k], best.value[k], 1e-10 * (1.0 + best.value[k])) << "node " << k;
+    EXPECT_EQ(ledger.work[k], 0.0);
+  }
+  // To the fall, the distance is the chain's values of the policy's expected step distance.
+  const SparseChain Q = policy_chain(mdp, best.policy);
+  std::vector<double> step(41);
+  for (int k = 0; k < 41; ++k) step[k] = mdp.distance[k * mdp.num_actions + best.policy[k]];
+  const std::vector<double> to_fall = chain_values(Q, step);
+  const PolicyLedger whole = stochastic_policy_ledger(wheel, Mesh(spec), T, mdp, best.policy);
+  for (int k = 0; k < 41; ++k) EXPECT_NEAR(whole.distance[k], to_fall[k], 1e-9 * (1.0 + to_fall[k]));
+  // Inputs that are not each other's are refused.
+  EXPECT_THROW(stochastic_policy_ledger(wheel, Mesh(MeshSpec::line(40, 0.0, 4.0)), T, mdp, best.policy),
+               std::invalid_argument);
+  EXPECT_THROW(stochastic_policy_ledger(wheel, Mesh(spec), T, mdp, std::vector<std::int32_t>(41, 7)),
+               std::invalid_argument);
 }

@@ -84,7 +84,6 @@ def test_the_ledger_splits_the_value_and_charging_work_trades_distance_for_it():
 def test_the_objective_is_refused_where_it_means_nothing():
     bad = {
         "[control]\nwork_weight = 1\n": "work_weight applies only to objective = cost_of_transport",
-        "[control]\nobjective = cost_of_transport\n[trial]\ncontroller = value_lookahead\n": "value_lookahead",
         "[model]\nwalker = rimless_wheel\n[terrain]\ntype = slope\n[control]\nobjective = cost_of_transport\n": (
             "rimless wheel does no actuator work"
         ),
@@ -92,6 +91,39 @@ def test_the_objective_is_refused_where_it_means_nothing():
     for text, message in bad.items():
         with pytest.raises(cgopt.ConfigError, match=message):
             cgopt.Config.parse(text, "<test>")
+
+
+def test_the_value_lookahead_scores_a_step_by_the_objectives_reward(plain_rows):
+    # Under a heavy work weight the lookahead takes, at each state, the action whose charged reward
+    # plus discounted value of its landing is largest, recomputed here from the ledger of each step.
+    lam, gamma = 8.0, 0.95
+    T = cgopt.build_transitions(MODEL, charging(lam), FLAT, SPEC, ACTIONS, threads=2)
+    sol = cgopt.value_iteration(T, cgopt.SolverParams(gamma=gamma, tol=1e-11))
+    table = cgopt.PolicyTable(SPEC, ACTIONS, sol.policy, sol.value, gamma)
+    mesh = cgopt.Mesh(SPEC)
+    charged = cgopt.value_lookahead_controller(cgopt.StepSimulator(MODEL, charging(lam), FLAT), table)
+    plain = cgopt.value_lookahead_controller(cgopt.StepSimulator(MODEL, cgopt.ControlParams(), FLAT), table)
+    sim = cgopt.StepSimulator(MODEL, cgopt.ControlParams(), FLAT)
+    sim.measure_hip_work = True
+    differ = 0
+    for x in ([0.0, -0.49, -1.03, 0.65], [0.0, -0.45, -1.2, 0.4], [0.0, -0.55, -0.9, 0.9]):
+        s = cgopt.WalkerState.from_mesh(MODEL, FLAT, *x)
+        scores = []
+        for a in range(ACTIONS.size):
+            action = ACTIONS.action(a)
+            o = sim.step(s, action.alpha_des, action.impulse)[0]
+            if not o.ok:
+                scores.append(0.0)
+                continue
+            e = cgopt.step_energy(MODEL, FLAT, o, action.impulse)
+            landing = mesh.interpolate(o.next.to_mesh(MODEL, FLAT).as_array().tolist())
+            v = 0.0 if landing is None else float(np.dot(landing[1], sol.value[landing[0]]))
+            scores.append(o.distance - lam * (e.toe_off_work + e.hip_positive_work) / WEIGHT + gamma * v)
+        want = ACTIONS.action(int(np.argmax(scores)))
+        got = charged(s)
+        assert (got.alpha_des, got.impulse) == (want.alpha_des, want.impulse)
+        differ += (plain(s).alpha_des, plain(s).impulse) != (got.alpha_des, got.impulse)
+    assert differ > 0  # scoring by distance alone would choose otherwise somewhere
 
 
 def test_cg_solves_predicted_cost_of_transport_is_the_trials(tmp_path):
@@ -143,3 +175,66 @@ def test_the_stochastic_chain_charges_the_same_work():
     work = (a.reward - b.reward)[a.outcome == 0] * WEIGHT / 3.0
     assert work.min() >= -1e-12 and work.max() > 1.0
     assert "objective=cost_of_transport" in b.identity and "objective" not in a.identity
+
+
+def test_walks_on_random_ground_count_each_steps_work():
+    # With slope SD 0 a walk is the trial on level ground: the same steps, so the same positive work
+    # (the energy ledger's toe-off and positive hip work), and the walks' pooled cost of transport.
+    x0 = [0.0, -0.4916, -1.0293, 0.6516]
+    level = cgopt.StochasticTerrainParams(model="slope", mean_slope=0.0, slope_sd=0.0, samples=1)
+    action = cgopt.Action(math.radians(30), 2.0)
+    walks = cgopt.run_stochastic_walks(
+        MODEL,
+        cgopt.ControlParams(),
+        level,
+        cgopt.MeshCoords(*x0),
+        action=action,
+        params=cgopt.StochasticWalkParams(walks=3, max_steps=5),
+    )
+    sim = cgopt.StepSimulator(MODEL, cgopt.ControlParams(), cgopt.Terrain.flat(7.0))
+    trial = cgopt.run_trial(
+        sim,
+        cgopt.WalkerState.from_mesh(MODEL, cgopt.Terrain.flat(7.0), *x0),
+        action,
+        cgopt.TrialParams(duration=100.0, max_steps=5),
+    )
+    steps = trial.steps[:5]
+    work = sum(st.energy.toe_off_work + st.energy.hip_positive_work for st in steps)
+    np.testing.assert_allclose(walks["positive_work"], work, rtol=1e-9)
+    np.testing.assert_allclose(walks["distance"], sum(st.outcome.distance for st in steps), rtol=1e-9)
+    pooled = cgopt.metastability.summarise_walks(walks)
+    assert pooled.cost_of_transport(MODEL) == pytest.approx(work / (WEIGHT * walks["distance"][0]), rel=1e-12)
+    # Walks recorded without their work count none.
+    del walks["positive_work"]
+    assert cgopt.metastability.summarise_walks(walks).positive_work == 0.0
+
+
+def test_the_stochastic_ledger_splits_the_value_and_sums_to_the_fall():
+    # On random slopes, per node: the work-charging policy's value is its discounted distance less
+    # the charged discounted work, each from the walker's own steps averaged over the samples; at
+    # gamma = 1 the sums run to the fall, (I - Q) v = r.
+    lam, gamma = 1.0, 0.95
+    terrain = cgopt.StochasticTerrainParams(
+        model="slope", mean_slope=0.0, slope_sd=math.radians(2), samples=4
+    )
+    spec = cgopt.MeshSpec([1, 8, 7, 7], [0.0, -0.75, -2.4, 0.0], [1.0, -0.2, -0.6, 2.8])
+    st = cgopt.build_stochastic_transitions(MODEL, charging(lam), terrain, spec, ACTIONS, threads=2)
+    mdp = cgopt.metastability.stochastic_mdp(st)
+    best = cgopt.metastability.solve_policy(mdp, "distance", gamma)
+    walker = cgopt.CompassGaitOnStochasticTerrain(
+        MODEL, cgopt.control_measuring_work(charging(lam)), terrain, ACTIONS
+    )
+    mesh = cgopt.stochastic_mesh(spec, 1)
+    ledger = cgopt.stochastic_policy_ledger(walker, mesh, st, mdp, best.policy, gamma, threads=2)
+    np.testing.assert_allclose(best.value, ledger.distance - lam * ledger.work / WEIGHT, atol=1e-10)
+    assert ledger.work.max() > 1.0 and ledger.stepped_nodes > mdp.num_nodes
+    Q = cgopt.metastability.policy_chain(mdp, best.policy)
+    whole = cgopt.stochastic_policy_ledger(walker, mesh, st, mdp, best.policy, threads=2)
+    step_work = ledger.work - gamma * (Q @ ledger.work)  # each node's own expected step work
+    np.testing.assert_allclose(
+        whole.work, cgopt.metastability.chain_values(Q, step_work), rtol=1e-8, atol=1e-8
+    )
+    assert np.all(whole.distance >= ledger.distance - 1e-12)
+    np.testing.assert_array_equal(
+        cgopt.metastability.chain_values(Q, np.ones(mdp.num_nodes)), cgopt.metastability.mfpt_per_state(Q)
+    )

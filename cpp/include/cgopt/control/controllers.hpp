@@ -9,8 +9,10 @@
 ///    flat ground already drags alpha_des toward the lowest action and trips the walker.
 ///  - policy_controller(kPolicyNearest): the action of the nearest node.
 ///  - value_lookahead_controller: simulate every candidate action from the actual state and take the
-///    one with the best reward + gamma * interpolated value of where it lands (a fall scores 0): the
-///    remedy for the interpolation failure of the paper's Section IV (medium steps into gaps).
+///    one with the best reward + gamma * interpolated value of where it lands (a fall scores 0; the
+///    reward is the step's distance, less what the simulator's control charges for its positive work
+///    under objective = cost_of_transport): the remedy for the interpolation failure of the paper's
+///    Section IV (medium steps into gaps).
 ///  - one_step_planner: the paper's Section II-E: try the nominal alpha_des first, then a prescribed
 ///    sequence of alternatives, and take the first that completes the step.
 ///  - n_step_planner: exhaustive search over action sequences of n steps (n = 1..3) maximising

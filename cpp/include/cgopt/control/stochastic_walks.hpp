@@ -77,6 +77,9 @@ struct WalkOutcome {
   double distance = 0.0;           ///< [m] along x
   double time = 0.0;               ///< [s]
   std::uint8_t end = 0;            ///< StepFailure code, kWalkLeftMesh or kWalkCensored
+  /// [J] positive actuator work of the successful steps (the toe-off's plus the hip torque's
+  /// positive work, energy_ledger.hpp; 0 for a walker without actuators)
+  double positive_work = 0.0;
 };
 
 /// walk(w) for every walk w in [0, walks) on `threads` OpenMP threads (0: OpenMP's default),
@@ -95,6 +98,11 @@ struct WalkSummary {
   std::int64_t censored = 0;  ///< of them, walks that reached max_steps: the mean is then a lower bound
   double speed = 0.0;         ///< total distance / total time of the walks counted [m/s]
   std::int64_t skip = 0;
+  double distance = 0.0;       ///< total distance of the walks counted, every step of theirs [m]
+  double positive_work = 0.0;  ///< their total positive actuator work [J]
+  /// The walks' pooled mechanical cost of transport, positive_work / (weight distance), for a
+  /// walker of weight M g [N] (NaN without distance).
+  double cost_of_transport(double weight) const;
 };
 WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks, std::int64_t skip = 0);
 /// A walk's end as text: a StepFailure name, "left_mesh" or "censored".
@@ -106,7 +114,8 @@ void check_walk_start(const ModelParams& model, const ControlParams& control,
                       const StochasticTerrainParams& terrain, const SimulatorParams& simulator,
                       const MeshCoords& start);
 
-/// Runs the walks from `start` (X1m ignored) on the reference ground. Throws std::invalid_argument
+/// Runs the walks from `start` (X1m ignored) on the reference ground, each step's positive work
+/// measured (the hip work's quadrature reads the dense output: no step changes). Throws std::invalid_argument
 /// for bad parameters, a start state off the ground, or a policy not of the mesh's size.
 std::vector<WalkOutcome> run_stochastic_walks(const ModelParams& model, const ControlParams& control,
                                               const StochasticTerrainParams& terrain,

@@ -10,11 +10,18 @@
 /// left the mesh, earns nothing, as in value iteration. Both sums are evaluations of the same
 /// linear chain, so for objective = cost_of_transport the value is distance - work_weight * work /
 /// (M g) exactly, to the evaluation's tolerance.
+///
+/// On stochastic terrain (stochastic_policy_ledger) each node's step is averaged over the chain's
+/// terrain samples, and the sums run to the fall (gamma = 1): the expected distance and work of a
+/// walk, whose ratio is what Monte Carlo walks of the policy measure pooled
+/// (WalkSummary::cost_of_transport).
 
 #include <cstdint>
 #include <vector>
 
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/stochastic/first_passage.hpp"
+#include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/transitions.hpp"
 #include "cgopt/model/model_params.hpp"
 #include "cgopt/model/walker.hpp"
@@ -24,8 +31,8 @@ namespace cgopt {
 struct PolicyLedger {
   std::vector<double> distance;    ///< per node: expected discounted distance [m]
   std::vector<double> work;        ///< per node: expected discounted positive actuator work [J]
-  int sweeps = 0;                  ///< evaluation sweeps until the residual fell below tol
-  std::int64_t stepped_nodes = 0;  ///< nodes whose policy step was simulated
+  int sweeps = 0;                  ///< evaluation sweeps until the residual fell below tol (0: LU)
+  std::int64_t stepped_nodes = 0;  ///< walker steps simulated: a node's policy step, per terrain sample
 };
 
 /// The discounted values v = r + gamma P v of per-node rewards r on a policy's chain (the
@@ -50,6 +57,19 @@ std::vector<std::int64_t> reachable_nodes(const Transitions& chain, const std::v
 PolicyLedger policy_ledger(const Walker& walker, const Mesh& mesh, const Transitions& T,
                            const std::vector<std::int32_t>& policy, double gamma, double tol = 1e-9,
                            int threads = 0, const std::vector<std::int64_t>& from = {});
+
+/// The ledger of a stochastic chain's `policy`: T the chain's sample rows, built for `walker` on
+/// `mesh` with the samples T.terrain (build_walker_transitions; for the compass gait a
+/// CompassGaitOnStochasticTerrain whose control measures the work), and mdp their merge
+/// (merge_terrain_samples). Each node's distance and work are its policy step's, averaged over the
+/// samples with their weights (a sample row that falls or leaves the mesh earns nothing), summed
+/// along the policy's chain Q by (I - gamma Q) v = r (chain_values: gamma = 1 sums to the fall).
+/// Throws std::invalid_argument for inputs of mismatched sizes or a bad policy, and as
+/// chain_values.
+PolicyLedger stochastic_policy_ledger(const Walker& walker, const Mesh& mesh, const StochasticTransitions& T,
+                                      const StochasticMdp& mdp, const std::vector<std::int32_t>& policy,
+                                      double gamma = 1.0, ChainSolver solver = ChainSolver::kSparseLU,
+                                      int threads = 0);
 
 /// The same control with each step's positive work measured: objective = cost_of_transport at its
 /// work_weight, or at 0 (rewards unchanged) if it was distance.

@@ -142,15 +142,40 @@ void validate_chain(const SparseChain& Q) {
   }
 }
 
-std::vector<double> mfpt_per_state(const SparseChain& Q, double gamma, ChainSolver solver) {
+namespace {
+/// (I - gamma Q) v = b for `who`, after checking Q and gamma; std::domain_error naming "never fall"
+/// where I - gamma Q is singular or v is not finite.
+Eigen::VectorXd solve_chain(const SparseChain& Q, const Eigen::VectorXd& b, double gamma, ChainSolver solver,
+                            const std::string& who) {
   validate_chain(Q);
-  check_gamma(gamma, "mfpt");
-  const Eigen::Index n = Q.rows();
+  check_gamma(gamma, who.c_str());
   const ColMajor M = gamma * ColMajor(Q);
-  const char* never = "mfpt: I - Q is singular: some nodes never fall; use gamma < 1";
-  const Eigen::VectorXd m = solve_identity_minus(M, Eigen::VectorXd::Ones(n), solver, "mfpt", never);
-  if (!m.allFinite() || (n > 0 && m.minCoeff() < 1.0 - 1e-9)) throw std::domain_error(never);
+  const std::string never = who + ": I - Q is singular: some nodes never fall; use gamma < 1";
+  Eigen::VectorXd v = solve_identity_minus(M, b, solver, who.c_str(), never.c_str());
+  if (!v.allFinite()) throw std::domain_error(never);
+  return v;
+}
+}  // namespace
+
+std::vector<double> mfpt_per_state(const SparseChain& Q, double gamma, ChainSolver solver) {
+  const Eigen::Index n = Q.rows();
+  const Eigen::VectorXd m = solve_chain(Q, Eigen::VectorXd::Ones(n), gamma, solver, "mfpt");
+  if (n > 0 && m.minCoeff() < 1.0 - 1e-9)
+    throw std::domain_error("mfpt: I - Q is singular: some nodes never fall; use gamma < 1");
   return {m.data(), m.data() + n};
+}
+
+std::vector<double> chain_values(const SparseChain& Q, const std::vector<double>& reward, double gamma,
+                                 ChainSolver solver) {
+  const Eigen::Index n = Q.rows();
+  if (static_cast<Eigen::Index>(reward.size()) != n)
+    throw std::invalid_argument("chain_values: " + std::to_string(reward.size()) +
+                                " rewards for a chain of " + std::to_string(n) + " nodes");
+  for (double r : reward)
+    if (!std::isfinite(r)) throw std::invalid_argument("chain_values: the rewards must be finite");
+  const Eigen::VectorXd v =
+      solve_chain(Q, Eigen::Map<const Eigen::VectorXd>(reward.data(), n), gamma, solver, "chain_values");
+  return {v.data(), v.data() + n};
 }
 
 std::vector<double> expected_visits(const SparseChain& Q, const std::vector<double>& start, double gamma,

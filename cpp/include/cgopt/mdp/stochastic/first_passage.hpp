@@ -50,6 +50,14 @@ void validate_chain(const SparseChain& Q);
 std::vector<double> mfpt_per_state(const SparseChain& Q, double gamma = 1.0,
                                    ChainSolver solver = ChainSolver::kSparseLU);
 
+/// (I - gamma Q) v = r: the expected (at gamma < 1 discounted) sum of per-node rewards r earned
+/// until the fall, from every node, each node's reward counted at every visit; mfpt_per_state is
+/// r = 1. Throws as mfpt_per_state for a bad Q or gamma, std::invalid_argument for r not of Q's size
+/// or not finite, and std::domain_error naming "never fall" if I - gamma Q is singular or v is not
+/// finite.
+std::vector<double> chain_values(const SparseChain& Q, const std::vector<double>& reward, double gamma = 1.0,
+                                 ChainSolver solver = ChainSolver::kSparseLU);
+
 /// Expected visits of each node before the fall, for a walk started from the distribution
 /// `start` over the nodes (the step-0 visit counted): nu = start (I - gamma Q)^-1, i.e.
 /// (I - gamma Q^T) nu = start; sum(nu) is the MFPT from `start` (at gamma = 1). Munos & Moore's
