@@ -81,6 +81,14 @@ def _metastability(ctx, out, quick=False):
     return study(ctx, out, quick)
 
 
+def _cost_of_transport_slopes(ctx, out, quick=False, work_weights=None, slope_sds=None):
+    """Cost-of-transport policies on random slopes against their MFPT (imported on use: it uses the
+    metastability study's walkers)."""
+    from .cost_of_transport_slopes import run
+
+    return run(ctx, out, quick, work_weights, slope_sds)
+
+
 def _rimless_wheel(ctx, out, quick=False):
     """The rimless wheel's exact check of the MFPT machinery (docs/rimless_wheel.md):
     <out>/rimless_wheel/results.json, results.md and its figure (the wheel has no contact
@@ -120,6 +128,7 @@ STUDIES = {
     "forensics": forensics.run,  # the paper's observations under each model variant
     "actuation": actuation.run,  # the actuation frontier on the rough preset (issue 28)
     "cost_of_transport": cost_of_transport.run,  # cost-of-transport policies' Pareto front (issue 28)
+    "cost_of_transport_slopes": _cost_of_transport_slopes,  # the same on random slopes, against MFPT
     "metastability": _metastability,  # docs/metastability.md
     "rimless_wheel": _rimless_wheel,  # docs/rimless_wheel.md
     "rimless_refinement": _rimless_refinement,  # docs/variable_mesh.md

@@ -20,6 +20,9 @@
     cgopt-experiments cost_of_transport [--quick] [--out DIR] [--mesh 35x15x14x14] [--work-weights 0 0.5 ...]
                                      [--cot-terrains flat rough:0.25 rough:0.5]
                                      (cost-of-transport policies' Pareto front, docs/actuation.md)
+    cgopt-experiments cost_of_transport_slopes [--quick] [--out DIR] [--work-weights 0 0.5 ...]
+                                     [--cot-slope-sds 1 2]
+                                     (the same policies on random slopes, against their MFPT)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
     cgopt-experiments rimless_refinement [--quick] [--out DIR]   (the wheel's chain on a refined mesh,
@@ -133,13 +136,20 @@ def parser() -> argparse.ArgumentParser:
         type=float,
         nargs="*",
         default=None,
-        help="cost_of_transport: the objective's work weights lambda (default 0 0.5 1 2 4 8)",
+        help="cost_of_transport(_slopes): the objective's work weights lambda (default 0 0.5 1 2 4 8)",
     )
     ap.add_argument(
         "--cot-terrains",
         nargs="*",
         default=None,
         help="cost_of_transport: flat and/or rough:<scale> (default flat rough:0.25 rough:0.5)",
+    )
+    ap.add_argument(
+        "--cot-slope-sds",
+        type=float,
+        nargs="*",
+        default=None,
+        help="cost_of_transport_slopes: slope SDs [deg] of the random slopes (default 1 2)",
     )
     ap.add_argument(
         "--torque-windows",
@@ -249,6 +259,8 @@ def study_options(name: str, args) -> dict:
         )
     if name == "cost_of_transport":
         return _picked(args, mesh="mesh", work_weights="work_weights", terrains="cot_terrains")
+    if name == "cost_of_transport_slopes":
+        return _picked(args, work_weights="work_weights", slope_sds="cot_slope_sds")
     if name == "scan":
         return _picked(
             args,

@@ -45,3 +45,24 @@ def test_terrains_are_named_flat_or_rough_at_a_scale():
     for bad in ("rough", "bumpy:1", "rough:"):
         with pytest.raises(ValueError, match="flat' or 'rough:<scale>'"):
             cot.parse_terrain(bad)
+
+
+def test_the_slope_front_runs_and_its_numbers_hang_together(tmp_path):
+    # The quick slope study (a 7 x 6 x 6 chain, 200 walks a policy): the command writes its table,
+    # each prediction is the ledger's work per weight and distance, and the walks' cost of
+    # transport is their pooled work over their distance.
+    from cgopt_experiments.cli import main
+
+    assert main(["cost_of_transport_slopes", "--quick", "--out", str(tmp_path), "--threads", "2"]) == 0
+    folder = tmp_path / "cost_of_transport_slopes"
+    with open(folder / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [float(r["work_weight"]) for r in rows] == [0.0, 4.0]
+    assert (folder / "front.png").stat().st_size > 0 and (folder / "results.md").exists()
+    weight = cgopt.ModelParams().total_mass * cgopt.ModelParams().g
+    for r in rows:
+        d, w = float(r["predicted_distance_m"]), float(r["predicted_work_J"])
+        assert float(r["predicted_cot"]) == pytest.approx(w / (weight * d), rel=1e-12)
+        assert 1.0 < float(r["mfpt_start"]) and float(r["mc_ci_low"]) < float(r["mc_mean"]) < float(r["mc_ci_high"])
+        assert 0.0 < float(r["mc_cot"]) < 1.0 and int(r["mc_censored"]) == 0
+        assert 0.0 <= float(r["qsd_impulse"]) <= cot.P_MAX
