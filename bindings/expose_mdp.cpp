@@ -9,6 +9,7 @@
 #include "cgopt/mdp/policy_ledger.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
 #include "cgopt/mdp/transitions.hpp"
+#include "cgopt/mdp/unreachable_nodes.hpp"
 #include "cgopt/mdp/value_iteration.hpp"
 #include "cgopt/model/action_set.hpp"
 
@@ -280,6 +281,40 @@ void expose_mdp(py::module_& m) {
       "The policy's expected discounted distance and positive work from each node, or only at the "
       "nodes its chain reaches from from_nodes (cgopt/mdp/policy_ledger.hpp); the walker must measure "
       "work (control_measuring_work).");
+  m.def(
+      "unreachable_nodes",
+      [](const Walker& walker, const py::array_t<double, py::array::c_style | py::array::forcecast>& points,
+         double terrain_value, int threads) {
+        if (points.ndim() != 2 || points.shape(1) != walker.state_dims())
+          throw py::value_error("unreachable_nodes: points must be (n, " +
+                                std::to_string(walker.state_dims()) + ")");
+        std::vector<WalkerPoint> p(static_cast<std::size_t>(points.shape(0)), WalkerPoint{});
+        const auto v = points.unchecked<2>();
+        for (py::ssize_t i = 0; i < points.shape(0); ++i)
+          for (py::ssize_t d = 0; d < points.shape(1); ++d) p[static_cast<std::size_t>(i)][d] = v(i, d);
+        std::vector<char> out;
+        {
+          py::gil_scoped_release release;
+          out = unreachable_nodes(walker, p, terrain_value, threads);
+        }
+        return to_numpy_bool(std::vector<bool>(out.begin(), out.end()));
+      },
+      py::arg("walker"), py::arg("points"), py::arg("terrain_value") = 0.0, py::arg("threads") = 0,
+      "Per point (rows of an (n, dims) array): True where no step of the walker ends there "
+      "(Walker.strike_produces is false; cgopt/mdp/unreachable_nodes.hpp).");
+  m.def(
+      "drop_unreachable_successors",
+      [](const Transitions& T, const py::array_t<bool, py::array::forcecast>& unreachable) {
+        Transitions out = T;
+        std::vector<char> flags(static_cast<std::size_t>(unreachable.size()));
+        for (py::ssize_t i = 0; i < unreachable.size(); ++i)
+          flags[static_cast<std::size_t>(i)] = unreachable.at(i);
+        const std::int64_t changed = drop_unreachable_successors(out, flags);
+        return py::make_tuple(std::move(out), changed);
+      },
+      py::arg("transitions"), py::arg("unreachable"),
+      "A copy of the transitions with every landed row's weight on unreachable nodes dropped and the "
+      "rest renormalised, and the number of rows changed (cgopt/mdp/unreachable_nodes.hpp).");
   m.def("control_measuring_work", &control_measuring_work, py::arg("control"),
         "The same control with each step's positive work measured (rewards unchanged if the objective "
         "was distance).");

@@ -105,6 +105,7 @@ void expose_refinement(py::module_& m) {
       .def_readonly("estimated_error", &ChainRefineRound::estimated_error)
       .def_readonly("rows_simulated", &ChainRefineRound::rows_simulated)
       .def_readonly("rows_reweighted", &ChainRefineRound::rows_reweighted)
+      .def_readonly("rows_renormalised", &ChainRefineRound::rows_renormalised)
       .def_readonly("centre_steps", &ChainRefineRound::centre_steps)
       .def_readonly("splits", &ChainRefineRound::splits)
       .def_readonly("seconds", &ChainRefineRound::seconds);
@@ -120,8 +121,13 @@ void expose_refinement(py::module_& m) {
       "refine_walker_chain",
       [](const Walker& walker, const std::vector<TerrainSample>& samples, const MeshSpec& spec,
          const std::vector<double>& start, const std::string& criterion, std::int64_t budget_nodes,
-         int rounds, double growth, double tolerance, const std::string& solver, int threads) {
+         int rounds, double growth, double tolerance, const std::string& solver, int threads,
+         const std::string& unreachable) {
+        if (unreachable != "fall" && unreachable != "no_information")
+          throw py::value_error("refine_walker_chain: unreachable is 'fall' or 'no_information', not '" +
+                                unreachable + "'");
         ChainRefineParams p;
+        p.unreachable_as_no_information = unreachable == "no_information";
         p.start = point_of(start, spec.dims, "refine_walker_chain");
         p.criterion = enum_from_name<ChainRefineCriterion>(criterion);
         p.budget_nodes = budget_nodes;
@@ -136,10 +142,11 @@ void expose_refinement(py::module_& m) {
       py::arg("walker"), py::arg("samples"), py::arg("spec"), py::arg("start"),
       py::arg("criterion") = "mfpt_and_fall", py::arg("budget_nodes") = 0, py::arg("rounds") = 50,
       py::arg("growth") = 0.25, py::arg("tolerance") = 0.0, py::arg("solver") = "iterative",
-      py::arg("threads") = 0,
+      py::arg("threads") = 0, py::arg("unreachable") = "fall",
       "The walker's chain on the uniform mesh `spec`, refined where the MFPT from `start` is least well "
       "represented (criterion mfpt, fall or mfpt_and_fall; chain_refinement.hpp) up to budget_nodes nodes "
-      "(0: 4x the uniform mesh's), re-simulating only new nodes' rows.");
+      "(0: 4x the uniform mesh's), re-simulating only new nodes' rows. unreachable = no_information: "
+      "nodes no step ends in are dropped from every row's interpolation (unreachable_nodes.hpp).");
   py::class_<MdpRefineRound>(m, "MdpRefineRound", "One round of refine_mdp.")
       .def_readonly("nodes", &MdpRefineRound::nodes)
       .def_readonly("leaves", &MdpRefineRound::leaves)

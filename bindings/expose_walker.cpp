@@ -92,6 +92,14 @@ void expose_walker(py::module_& m) {
           py::arg("x"), py::arg("terrain_value"),
           "Every action's step from x on one terrain sample, as the transition builders take them (the "
           "compass gait shares the swing before the gate): a list of WalkerStep, one per action.")
+      .def(
+          "strike_produces",
+          [](const Walker& w, std::vector<double> x, double terrain_value) {
+            return w.strike_produces(walker_point(w, x, "strike_produces"), terrain_value);
+          },
+          py::arg("x"), py::arg("terrain_value") = 0.0,
+          "Whether some step can end in state x: False for a point of the mesh box that is no post-collision "
+          "state (the compass gait: airborne at any push), which cgopt.unreachable_nodes marks.")
       .def("failure_name", &Walker::failure_name, py::arg("code"))
       .def("identity", &Walker::identity);
 

@@ -8,7 +8,8 @@ put back on the ground a node assumes after every step) with the chain's absorbi
 (mesh_exit_is_fall): the walks are exact for the chain's map, and what separates them from the
 chain is the mesh's interpolation alone. The case: PD + toe-off (alpha_des 30 deg, P = 2) on slopes
 N(0, 3 deg), K = 8, one history node, the box of tests/python/mdp/test_metastability.py, the MFPT
-from the flat gait.
+from the flat gait. Every chain twice: with the mesh nodes no strike produces (airborne at any push)
+interpolated as falls, as built, and as no information (cgopt/mdp/unreachable_nodes.hpp).
 
     python -m cgopt_experiments.compass_gait_refinement [--quick] [--out DIR]
     cgopt-experiments compass_gait_refinement [--quick]
@@ -32,6 +33,7 @@ BASE = (20, 18, 18)
 UNIFORM = [(20, 18, 18), (39, 35, 35), (58, 52, 52)]
 BUDGETS = (2, 4, 8)  # refined meshes: this many times the base mesh's nodes
 CRITERIA = ("mfpt_and_fall", "mfpt", "fall")
+UNREACHABLE = ("fall", "no_information")
 
 
 def box(counts) -> cgopt.MeshSpec:
@@ -70,32 +72,47 @@ def study(out: Path, quick: bool = False, walks: int | None = None, log=print) -
     log(f"compass_gait_refinement: walks {s.mean:.3f} +- {s.half_width:.3f}")
     rows = []
 
-    def add(kind, criterion, nodes, mfpt, seconds):
+    def add(kind, criterion, unreachable, chain, seconds):
+        mfpt = chain.mfpt_start
         rows.append(
             {
                 "mesh": kind,
                 "criterion": criterion,
-                "nodes": nodes,
+                "unreachable": unreachable,
+                "nodes": chain.mesh.num_nodes,
                 "mfpt": mfpt,
                 "error_pct": 100 * (mfpt / s.mean - 1),
                 "inside_mc_interval": abs(mfpt - s.mean) <= s.half_width,
+                "rows_renormalised": chain.rounds[-1].rows_renormalised,
                 "seconds": seconds,
             }
         )
-        log(f"compass_gait_refinement: {kind} {criterion} {nodes} nodes: {mfpt:.3f}")
+        log(
+            f"compass_gait_refinement: {kind} {criterion} {unreachable} {chain.mesh.num_nodes} nodes: {mfpt:.3f}"
+        )
 
-    for counts in UNIFORM[:2] if quick else UNIFORM:
-        t = time.time()
-        u = cgopt.refine_walker_chain(walker, samples, box(counts), start, rounds=0)
-        add("uniform " + "x".join(map(str, counts)), "", u.mesh.num_nodes, u.mfpt_start, time.time() - t)
-    base_nodes = box(BASE).num_nodes
-    for criterion in CRITERIA[:1] if quick else CRITERIA:
-        for budget in BUDGETS[:1] if quick else BUDGETS:
+    for unreachable in UNREACHABLE:
+        for counts in UNIFORM[:2] if quick else UNIFORM:
             t = time.time()
-            r = cgopt.refine_walker_chain(
-                walker, samples, box(BASE), start, criterion=criterion, budget_nodes=budget * base_nodes
+            u = cgopt.refine_walker_chain(
+                walker, samples, box(counts), start, rounds=0, unreachable=unreachable
             )
-            add(f"refined {budget}x", criterion, r.mesh.num_nodes, r.mfpt_start, time.time() - t)
+            add("uniform " + "x".join(map(str, counts)), "", unreachable, u, time.time() - t)
+    base_nodes = box(BASE).num_nodes
+    for unreachable in UNREACHABLE:
+        for criterion in CRITERIA[:1] if quick else CRITERIA:
+            for budget in BUDGETS[:1] if quick else BUDGETS:
+                t = time.time()
+                r = cgopt.refine_walker_chain(
+                    walker,
+                    samples,
+                    box(BASE),
+                    start,
+                    criterion=criterion,
+                    budget_nodes=budget * base_nodes,
+                    unreachable=unreachable,
+                )
+                add(f"refined {budget}x", criterion, unreachable, r, time.time() - t)
     res["chains"] = rows
     (out / "results.json").write_text(json.dumps(res, indent=1) + "\n")
     write_table(
@@ -104,7 +121,8 @@ def study(out: Path, quick: bool = False, walks: int | None = None, log=print) -
         "The compass gait's stochastic chain: uniform and refined meshes against Monte Carlo",
         f"PD + toe-off (30 deg, P = 2), slopes N(0, 3 deg), K = 8, one history node; MFPT from the flat "
         f"gait; Monte Carlo: {s.walks} walks of the walker's map, {s.mean:.3f} +- {s.half_width:.3f} steps "
-        f"(95 %). Refined: from the uniform {'x'.join(map(str, BASE))} mesh up to the budget.",
+        f"(95 %). Refined: from the uniform {'x'.join(map(str, BASE))} mesh up to the budget. unreachable: "
+        f"the nodes no strike produces interpolated as falls or as no information.",
     )
     return res
 

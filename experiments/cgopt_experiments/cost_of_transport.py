@@ -32,7 +32,7 @@ import cgopt
 
 from .actuation import cell_actions, cycle_starts
 from .solving import Context, controller, solve
-from .tables import csv_number, savefig, write_table
+from .tables import csv_number, save_front, write_table
 from .vocabulary import QUICK_MESH, counts_for, mesh_name, terrain_of
 
 #: Work weights lambda [m per unit of cost of transport], 0 first.
@@ -203,12 +203,7 @@ def plot_front(rows: list[dict], reference: dict, path: Path) -> None:
     )
     ax.set_xlabel("cost of transport (trial, positive work / (M g d))")
     ax.set_ylabel("speed [m/s]")
-    ax.set_xlim(left=0)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title("work weight at each point", fontsize=8)
-    fig.tight_layout()
-    savefig(fig, path)
+    save_front(fig, ax, "work weight at each point", path)
 
 
 def docs_table(rows: list[dict]) -> str:

@@ -33,7 +33,7 @@ from .actuation import cell_actions
 from .cost_of_transport import P_MAX, WORK_WEIGHTS, charging, passive_reference
 from .metastability import WALKERS, fixed_point, mesh_spec, terrain_params
 from .solving import Context
-from .tables import csv_number, savefig, write_table
+from .tables import csv_number, save_front, write_table
 
 SLOPE_SDS_DEG = (1.0, 2.0)
 COUNTS = (15, 14, 14)
@@ -188,12 +188,7 @@ def plot_front(rows: list[dict], reference: dict, path: Path) -> None:
     ax.set_xlabel("cost of transport (positive work / (M g d))")
     ax.set_ylabel("mean first-passage time [steps]")
     ax.set_yscale("log")
-    ax.set_xlim(left=0)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title("slopes N(0, SD); work weight at each point", fontsize=8)
-    fig.tight_layout()
-    savefig(fig, path)
+    save_front(fig, ax, "slopes N(0, SD); work weight at each point", path)
 
 
 def docs_table(rows: list[dict]) -> str:

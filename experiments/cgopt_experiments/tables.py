@@ -76,6 +76,16 @@ def savefig(fig, path: Path, dpi: int = 80) -> None:
     fig.savefig(path, dpi=dpi, metadata={"Software": None})
 
 
+def save_front(fig, ax, title: str, path: Path) -> None:
+    """A cost-of-transport front's last touches (x from 0, grid, legend, small title), saved."""
+    ax.set_xlim(left=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title(title, fontsize=8)
+    fig.tight_layout()
+    savefig(fig, path)
+
+
 # ---------------------------------------------------------------------------------------------
 # Generated tables inside hand-written Markdown
 

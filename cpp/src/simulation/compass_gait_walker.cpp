@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cgopt/model/impact.hpp"
+#include "cgopt/model/toe_off.hpp"
 #include "cgopt/simulation/action_steps.hpp"
 #include "cgopt/simulation/energy_ledger.hpp"
 
@@ -43,6 +45,19 @@ CompassGaitWalker::CompassGaitWalker(const ModelParams& model, const ControlPara
 }
 
 std::vector<std::string> CompassGaitWalker::state_names() const { return {"x1", "x2", "dtheta1", "dtheta2"}; }
+
+bool CompassGaitWalker::struck_on(const Terrain& ground, const MeshCoords& node) const {
+  if (!finite(node)) return false;
+  WalkerState s;
+  try {
+    s = WalkerState::from_mesh(model_, ground, node);
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+  const WalkerState pre = rewind(model_, s);
+  const Eigen::Vector2d lead_normal(-ground.slope(s.x), 1.0), trail_normal(-ground.slope(pre.x), 1.0);
+  return toe_off_strike(model_, pre, 1e-9, lead_normal, trail_normal).airborne == AirborneReason::kNone;
+}
 
 std::string CompassGaitWalker::failure_name(std::uint8_t code) const {
   if (code == kInvalidState) return "invalid_node";
@@ -161,6 +176,10 @@ WalkerStep CompassGaitOnTerrain::step(const WalkerPoint& x, int action, double) 
   return step_one(sim, coords_of(x), action, false, 0.0);
 }
 
+bool CompassGaitOnTerrain::strike_produces(const WalkerPoint& x, double) const {
+  return struck_on(terrain_, coords_of(x));
+}
+
 WalkerStep CompassGaitOnTerrain::step_in(WalkerWorkspace* workspace, const WalkerPoint& x, int action,
                                          double terrain_value) const {
   if (auto* w = dynamic_cast<SimulatorWorkspace*>(workspace))
@@ -211,6 +230,15 @@ WalkerStep CompassGaitOnStochasticTerrain::step(const WalkerPoint& x, int action
   StepSimulator sim = simulator_on(ground(node, terrain_value));
   node.x1 = 0.0;
   return step_one(sim, node, action, true, history_coordinate(terrain_, terrain_value));
+}
+
+bool CompassGaitOnStochasticTerrain::strike_produces(const WalkerPoint& x, double) const {
+  MeshCoords node = coords_of(x);
+  if (!finite(node)) return false;
+  // The strike that left the node happened on the ground behind it: that ground, continued ahead.
+  const Terrain g = ground(node, history_value(terrain_, node.x1));
+  node.x1 = 0.0;
+  return struck_on(g, node);
 }
 
 std::string CompassGaitOnStochasticTerrain::identity() const {

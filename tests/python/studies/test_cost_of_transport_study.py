@@ -63,6 +63,21 @@ def test_the_slope_front_runs_and_its_numbers_hang_together(tmp_path):
     for r in rows:
         d, w = float(r["predicted_distance_m"]), float(r["predicted_work_J"])
         assert float(r["predicted_cot"]) == pytest.approx(w / (weight * d), rel=1e-12)
-        assert 1.0 < float(r["mfpt_start"]) and float(r["mc_ci_low"]) < float(r["mc_mean"]) < float(r["mc_ci_high"])
+        assert 1.0 < float(r["mfpt_start"]) and float(r["mc_ci_low"]) < float(r["mc_mean"]) < float(
+            r["mc_ci_high"]
+        )
         assert 0.0 < float(r["mc_cot"]) < 1.0 and int(r["mc_censored"]) == 0
         assert 0.0 <= float(r["qsd_impulse"]) <= cot.P_MAX
+
+
+def test_the_docs_page_tabulates_the_slope_runs_results():
+    from cgopt_experiments import cost_of_transport_slopes as slopes
+
+    with open(ROOT / "docs" / "data" / "cost_of_transport_slopes" / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    page = (ROOT / "docs" / "actuation.md").read_text()
+    begin, end = "<!-- cost_of_transport:slopes -->\n", "\n<!-- /cost_of_transport:slopes -->"
+    assert page.split(begin)[1].split(end)[0] == slopes.docs_table(rows)
+    assert {(float(r["slope_sd_deg"]), float(r["work_weight"])) for r in rows} == {
+        (sd, lam) for sd in slopes.SLOPE_SDS_DEG for lam in cot.WORK_WEIGHTS
+    }

@@ -397,7 +397,10 @@ def test_the_compass_gait_refinement_study_tabulates_chains_against_its_walks(tm
     res = cgr.study(tmp_path, quick=True, walks=300, log=lambda m: None)
     mc = res["monte_carlo"]
     assert mc["walks"] == 300 and mc["mean"] > 1
-    assert [r["mesh"] for r in res["chains"]] == ["uniform 6x5x5", "uniform 8x7x7", "refined 2x"]
+    assert [(r["mesh"], r["unreachable"]) for r in res["chains"]] == [
+        (m, u) for u in ("fall", "no_information") for m in ("uniform 6x5x5", "uniform 8x7x7")
+    ] + [("refined 2x", u) for u in ("fall", "no_information")]
+    assert all(r["rows_renormalised"] == 0 for r in res["chains"] if r["unreachable"] == "fall")
     for r in res["chains"]:
         assert r["error_pct"] == pytest.approx(100 * (r["mfpt"] / mc["mean"] - 1))
         assert r["inside_mc_interval"] == (abs(r["mfpt"] - mc["mean"]) <= mc["half_width"])

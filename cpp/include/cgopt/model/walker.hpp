@@ -28,6 +28,7 @@
 /// (simulation/compass_gait_walker.hpp), a layer up, since its step is StepSimulator's.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -133,6 +134,15 @@ class Walker {
   }
   /// The name of a failure code step() returns.
   virtual std::string failure_name(std::uint8_t code) const = 0;
+  /// Whether some step of this walker can end in state x (on a step of terrain sample
+  /// `terrain_value`): false for a point of the mesh box that is no post-collision state, which
+  /// interpolation may then take as no information (unreachable_nodes.hpp). The default: every
+  /// finite state.
+  virtual bool strike_produces(const WalkerPoint& x, double terrain_value) const {
+    for (int d = 0; d < state_dims(); ++d)
+      if (!std::isfinite(x[d])) return false;
+    return std::isfinite(terrain_value);
+  }
   /// Canonical text of everything step() depends on (parameters, actions): the transitions'
   /// identity.
   virtual std::string identity() const = 0;

@@ -75,6 +75,12 @@ class CompassGaitWalker : public Walker {
                       double next_x1) const;
   /// The lines of the identity the grounds share: model, control, simulator, actions.
   std::string parameters_text() const;
+  /// Whether a heel strike on `ground` can leave the walker at mesh coordinates `node`: the node is
+  /// a valid state and, rewound to before the strike, the toe-off test of the model passes at a
+  /// vanishing push (1e-9 kg m/s): under the sequential model the leading toe moves into the ground.
+  /// The mesh nodes that fail it, 15 % of the paper's mesh, are airborne at any push
+  /// (docs/results.md, section 7).
+  bool struck_on(const Terrain& ground, const MeshCoords& node) const;
 
  private:
   /// The step's WalkerStep; its work (toe-off plus positive hip work, from the ledger) and the
@@ -103,6 +109,7 @@ class CompassGaitOnTerrain final : public CompassGaitWalker {
   WalkerStep step_in(WalkerWorkspace* workspace, const WalkerPoint& x, int action,
                      double terrain_value) const override;
   std::string identity() const override;
+  bool strike_produces(const WalkerPoint& x, double terrain_value) const override;
 
   const Terrain& terrain() const { return terrain_; }
 
@@ -122,6 +129,10 @@ class CompassGaitOnStochasticTerrain final : public CompassGaitWalker {
                 NodeStepFaults& faults) const override;
   WalkerStep step(const WalkerPoint& x, int action, double terrain_value) const override;
   std::string identity() const override;
+  /// On the ground of the strike that left the node: the ground behind it (its X1m history value),
+  /// continued ahead; the terrain sample is unused (a step's own toe-off test, which reads the
+  /// slope ahead of the stance toe, can differ per sample).
+  bool strike_produces(const WalkerPoint& x, double terrain_value) const override;
 
   const StochasticTerrainParams& terrain() const { return terrain_; }
 

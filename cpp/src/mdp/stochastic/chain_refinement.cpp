@@ -11,6 +11,7 @@
 
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/stochastic/walker_chain.hpp"
+#include "cgopt/mdp/unreachable_nodes.hpp"
 
 namespace cgopt {
 namespace {
@@ -163,6 +164,13 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
     r.rows_simulated = simulate_walker_landings(walker, samples, mesh, out.landings, params.threads);
     r.rows_reweighted = old_rows;
     out.transitions = walker_transitions(walker, samples, mesh, out.landings, params.threads);
+    if (params.unreachable_as_no_information) {
+      std::vector<WalkerPoint> points(static_cast<std::size_t>(mesh.num_nodes()));
+      for (std::int64_t k = 0; k < mesh.num_nodes(); ++k)
+        points[static_cast<std::size_t>(k)] = mesh.node_point(k);
+      r.rows_renormalised = drop_unreachable_successors(
+          out.transitions.samples, unreachable_nodes(walker, points, samples.front().value, params.threads));
+    }
     const StochasticMdp mdp = merge_terrain_samples(out.transitions);
     out.policy = A == 1 ? std::vector<std::int32_t>(static_cast<std::size_t>(mdp.num_nodes), 0)
                         : solve_stochastic_policy(mdp, StochasticObjective::kSteps, kStepsDiscount).policy;

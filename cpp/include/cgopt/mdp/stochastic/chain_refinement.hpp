@@ -61,6 +61,9 @@ struct ChainRefineParams {
   WalkerPoint start{};            ///< the start state whose MFPT is the objective
   ChainSolver solver = ChainSolver::kIterative;
   int threads = 0;  ///< OpenMP threads (0: OpenMP's default)
+  /// Nodes no step ends in (Walker::strike_produces) as no information in every row's
+  /// interpolation, not as falls (unreachable_nodes.hpp); the scores' box centres keep them.
+  bool unreachable_as_no_information = false;
 };
 
 /// One round: the chain on the mesh as it was, and what the round's splits did.
@@ -71,6 +74,7 @@ struct ChainRefineRound {
   double estimated_error = 0.0;        ///< sum of the leaves' mfpt scores / mfpt_start
   std::int64_t rows_simulated = 0;     ///< rows of new nodes stepped before this analysis
   std::int64_t rows_reweighted = 0;    ///< rows of existing nodes re-located without stepping
+  std::int64_t rows_renormalised = 0;  ///< rows re-weighted off unreachable nodes (if asked)
   std::int64_t centre_steps = 0;       ///< steps from box centres for the scores
   std::int64_t splits = 0;             ///< boxes split after the analysis (0 in the last round)
   double seconds = 0.0;                ///< wall time of the round
