@@ -33,6 +33,7 @@ from . import (  # noqa: E402
     rough_limits,
     scan,
     strategies,
+    unreachable,
 )
 from .interpolation import gap_study  # noqa: F401
 from .scan import bisect_scale, walks_at  # noqa: F401
@@ -129,6 +130,7 @@ STUDIES = {
     "actuation": actuation.run,  # the actuation frontier on the rough preset (issue 28)
     "cost_of_transport": cost_of_transport.run,  # cost-of-transport policies' Pareto front (issue 28)
     "cost_of_transport_slopes": _cost_of_transport_slopes,  # the same on random slopes, against MFPT
+    "unreachable": unreachable.run,  # unreachable mesh nodes as falls or as no information (issue 25)
     "metastability": _metastability,  # docs/metastability.md
     "rimless_wheel": _rimless_wheel,  # docs/rimless_wheel.md
     "rimless_refinement": _rimless_refinement,  # docs/variable_mesh.md

@@ -23,6 +23,8 @@
     cgopt-experiments cost_of_transport_slopes [--quick] [--out DIR] [--work-weights 0 0.5 ...]
                                      [--cot-slope-sds 1 2]
                                      (the same policies on random slopes, against their MFPT)
+    cgopt-experiments unreachable    [--quick] [--out DIR] [--mesh 70x15x14x14]
+                                     (unreachable mesh nodes as falls or as no information, docs/variable_mesh.md)
     cgopt-experiments metastability  [--quick] [--out DIR]   (MFPT on stochastic slopes, docs/metastability.md)
     cgopt-experiments rimless_wheel  [--quick] [--out DIR]   (the wheel's exact MFPT check, docs/rimless_wheel.md)
     cgopt-experiments rimless_refinement [--quick] [--out DIR]   (the wheel's chain on a refined mesh,
@@ -259,6 +261,8 @@ def study_options(name: str, args) -> dict:
         )
     if name == "cost_of_transport":
         return _picked(args, mesh="mesh", work_weights="work_weights", terrains="cot_terrains")
+    if name == "unreachable":
+        return _picked(args, mesh="mesh")
     if name == "cost_of_transport_slopes":
         return _picked(args, work_weights="work_weights", slope_sds="cot_slope_sds")
     if name == "scan":
