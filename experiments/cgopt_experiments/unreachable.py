@@ -95,3 +95,22 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None) -> list[dict]:
             ctx.conventions,
         )
     return rows
+
+
+def docs_table(rows: list[dict]) -> str:
+    """docs/variable_mesh.md's table (from results.csv)."""
+    from .tables import csv_number as num
+
+    lines = [
+        "| scale | unreachable nodes | treated as | rows renormalised | value at the best node [m] | mean value [m] "
+        "| walking set | policy changed | starts walking 60 s: barycentric / lookahead |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {num(r['scale']):g} | {num(r['unreachable_nodes_pct']):.1f} % | {r['unreachable'].replace('_', ' ')} "
+            f"| {int(num(r['rows_renormalised']))} of {int(num(r['landed_rows']))} | {num(r['value_max_m']):.2f} "
+            f"| {num(r['value_mean_m']):.2f} | {num(r['walking_pct']):.1f} % | {num(r['policy_changed_pct']):.1f} % "
+            f"| {int(num(r['barycentric_walked']))} / {int(num(r['lookahead_walked']))} of {N_PLACES} |"
+        )
+    return "\n".join(lines)

@@ -412,3 +412,30 @@ def test_the_compass_gait_refinement_study_tabulates_chains_against_its_walks(tm
     assert f"**{full['monte_carlo']['mean']:.2f} ± {full['monte_carlo']['half_width']:.2f} steps**" in page
     for r in full["chains"]:
         assert f"{r['mfpt']:.2f}" in page and f"{r['error_pct']:+.1f} %" in page.replace("−", "-")
+
+
+def test_the_unreachable_study_solves_the_same_rows_both_ways(tmp_path):
+    # A small mesh: as built nothing is renormalised and the policy is the reference; as no
+    # information some landed rows are, and the table has both rows per scale.
+    from cgopt_experiments import unreachable
+
+    ctx = ex.Context(store=ex.TransitionsStore(None, threads=2), log=lambda m: None)
+    rows = unreachable.run(ctx, tmp_path, quick=True, mesh=(10, 6, 5, 5))
+    assert [r["unreachable"] for r in rows] == ["fall", "no_information"]
+    fall, none = rows
+    assert fall["rows_renormalised"] == 0 and fall["policy_changed_pct"] == 0.0
+    assert 0 < none["rows_renormalised"] < none["landed_rows"]
+    assert 5.0 < fall["unreachable_nodes_pct"] == none["unreachable_nodes_pct"] < 50.0
+    assert (tmp_path / "unreachable" / "results.csv").exists()
+    assert unreachable.docs_table(rows).count("\n") == 3
+
+
+def test_the_docs_page_tabulates_the_unreachable_runs_results():
+    from cgopt_experiments import unreachable
+
+    root = Path(__file__).parents[3]
+    rows = ex.read_table(root / "docs" / "data" / "unreachable")
+    page = (root / "docs" / "variable_mesh.md").read_text()
+    begin, end = "<!-- unreachable:table -->\n", "\n<!-- /unreachable:table -->"
+    assert page.split(begin)[1].split(end)[0] == unreachable.docs_table(rows)
+    assert {float(r["scale"]) for r in rows} == set(unreachable.SCALES)
