@@ -36,6 +36,8 @@ def test_unreachable_nodes_are_those_a_vanishing_push_sends_airborne():
     # Every state a real heel strike leaves is reachable.
     landed = [s for p in points[::7] for s in walker.step_all(p.tolist(), 0.0) if s.ok]
     assert len(landed) > 20 and all(walker.strike_produces(list(s.next)) for s in landed)
+    with pytest.raises(ValueError, match=r"points must be \(n, 4\)"):
+        cgopt.unreachable_nodes(walker, points[:, :3])
 
 
 def test_dropping_them_renormalises_only_the_rows_that_lean_on_them():
