@@ -188,6 +188,9 @@ WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks, std::int64_t 
 }
 
 double WalkSummary::cost_of_transport(double weight) const {
+  if (!(weight > 0.0) || !std::isfinite(weight))
+    throw std::invalid_argument("cost_of_transport: the weight must be finite and > 0 N, got " +
+                                std::to_string(weight));
   return distance > 0.0 ? positive_work / (weight * distance) : std::numeric_limits<double>::quiet_NaN();
 }
 

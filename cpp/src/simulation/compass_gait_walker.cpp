@@ -54,9 +54,16 @@ bool CompassGaitWalker::struck_on(const Terrain& ground, const MeshCoords& node)
   } catch (const std::invalid_argument&) {
     return false;
   }
+  // A push before the next strike makes the node a pushed strike's outcome, whose preimage depends
+  // on the push: no test without it.
+  if (model_.toe_off_timing == ToeOffTiming::kBeforeNextStrike) return true;
+  // The plain strike's preimage; the question is physical, so the sequential test whatever the
+  // model's toe-off test: did the leading toe move into the ground?
+  ModelParams sequential = model_;
+  sequential.toe_off = ToeOffModel::kSequential;
   const WalkerState pre = rewind(model_, s);
   const Eigen::Vector2d lead_normal(-ground.slope(s.x), 1.0), trail_normal(-ground.slope(pre.x), 1.0);
-  return toe_off_strike(model_, pre, 1e-9, lead_normal, trail_normal).airborne == AirborneReason::kNone;
+  return toe_off_strike(sequential, pre, 1e-9, lead_normal, trail_normal).airborne == AirborneReason::kNone;
 }
 
 std::string CompassGaitWalker::failure_name(std::uint8_t code) const {

@@ -96,6 +96,9 @@ TEST(FirstPassage, ChainValuesSumTheRewardsToTheFall) {
   // Rewards of one are the MFPT, bit for bit, on a random chain too.
   const SparseChain R = sparse(random_chain(40, 5, 11));
   EXPECT_EQ(chain_values(R, std::vector<double>(40, 1.0)), mfpt_per_state(R));
+  // No reward, no value, with either solver (the Krylov solvers' residual is relative to r).
+  EXPECT_EQ(chain_values(R, std::vector<double>(40, 0.0), 1.0, ChainSolver::kIterative),
+            std::vector<double>(40, 0.0));
   EXPECT_THROW(chain_values(R, std::vector<double>(39, 1.0)), std::invalid_argument);
   EXPECT_THROW(chain_values(R, std::vector<double>(40, NAN)), std::invalid_argument);
   Eigen::MatrixXd closed(2, 2);

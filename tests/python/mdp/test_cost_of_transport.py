@@ -204,6 +204,8 @@ def test_walks_on_random_ground_count_each_steps_work():
     np.testing.assert_allclose(walks["distance"], sum(st.outcome.distance for st in steps), rtol=1e-9)
     pooled = cgopt.metastability.summarise_walks(walks)
     assert pooled.cost_of_transport(MODEL) == pytest.approx(work / (WEIGHT * walks["distance"][0]), rel=1e-12)
+    with pytest.raises(ValueError, match="weight must be finite and > 0"):
+        cgopt.metastability._core.summarise_walks(walks, skip=0).cost_of_transport(0.0)
     # Walks recorded without their work count none.
     del walks["positive_work"]
     assert cgopt.metastability.summarise_walks(walks).positive_work == 0.0

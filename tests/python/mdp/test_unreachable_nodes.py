@@ -40,6 +40,33 @@ def test_unreachable_nodes_are_those_a_vanishing_push_sends_airborne():
         cgopt.unreachable_nodes(walker, points[:, :3])
 
 
+def test_the_test_is_the_strikes_not_the_toe_off_models():
+    # Whether a strike left the node is physics: the same nodes under the simultaneous toe-off test;
+    # with the push before the next strike a node's preimage depends on the push, so only the
+    # invalid nodes are marked.
+    points = points_of(SPEC)
+
+    def marked(model):
+        walker = cgopt.CompassGaitOnTerrain(model, cgopt.ControlParams(), FLAT, ACTIONS)
+        return cgopt.unreachable_nodes(walker, points)
+
+    default = marked(MODEL)
+    np.testing.assert_array_equal(marked(cgopt.ModelParams(toe_off="simultaneous")), default)
+    later = cgopt.ModelParams()
+    later.toe_off_timing = "before_next_strike"
+    invalid = np.array([_invalid(p) for p in points])
+    np.testing.assert_array_equal(marked(later), invalid)
+    assert invalid.sum() < default.sum()
+
+
+def _invalid(x) -> bool:
+    try:
+        cgopt.WalkerState.from_mesh(MODEL, FLAT, *map(float, x))
+    except ValueError:
+        return True
+    return False
+
+
 def test_dropping_them_renormalises_only_the_rows_that_lean_on_them():
     walker = cgopt.CompassGaitOnTerrain(MODEL, cgopt.ControlParams(), FLAT, ACTIONS)
     unreachable = cgopt.unreachable_nodes(walker, points_of(SPEC))

@@ -78,7 +78,9 @@ struct WalkOutcome {
   double time = 0.0;               ///< [s]
   std::uint8_t end = 0;            ///< StepFailure code, kWalkLeftMesh or kWalkCensored
   /// [J] positive actuator work of the successful steps (the toe-off's plus the hip torque's
-  /// positive work, energy_ledger.hpp; 0 for a walker without actuators)
+  /// positive work, energy_ledger.hpp): always measured by run_stochastic_walks; run_walker_walks
+  /// sums WalkerStep::work, 0 unless the walker measures it (a compass gait whose control charges
+  /// work, control_measuring_work; a walker without actuators)
   double positive_work = 0.0;
 };
 
@@ -101,7 +103,7 @@ struct WalkSummary {
   double distance = 0.0;       ///< total distance of the walks counted, every step of theirs [m]
   double positive_work = 0.0;  ///< their total positive actuator work [J]
   /// The walks' pooled mechanical cost of transport, positive_work / (weight distance), for a
-  /// walker of weight M g [N] (NaN without distance).
+  /// walker of weight M g [N] (NaN without distance; std::invalid_argument unless weight > 0).
   double cost_of_transport(double weight) const;
 };
 WalkSummary summarise_walks(const std::vector<WalkOutcome>& walks, std::int64_t skip = 0);

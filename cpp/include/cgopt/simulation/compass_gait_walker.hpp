@@ -76,10 +76,11 @@ class CompassGaitWalker : public Walker {
   /// The lines of the identity the grounds share: model, control, simulator, actions.
   std::string parameters_text() const;
   /// Whether a heel strike on `ground` can leave the walker at mesh coordinates `node`: the node is
-  /// a valid state and, rewound to before the strike, the toe-off test of the model passes at a
-  /// vanishing push (1e-9 kg m/s): under the sequential model the leading toe moves into the ground.
-  /// The mesh nodes that fail it, 15 % of the paper's mesh, are airborne at any push
-  /// (docs/results.md, section 7).
+  /// a valid state and, rewound to before a plain strike, its leading toe moves into the ground
+  /// (the sequential toe-off test at a vanishing push, 1e-9 kg m/s, whatever the model's toe-off
+  /// test). The mesh nodes that fail it, 15 % of the paper's mesh, are airborne at any push
+  /// (docs/results.md, section 7). With toe_off_timing = before_next_strike a node is a pushed
+  /// strike's outcome, whose preimage depends on the push: every valid node passes.
   bool struck_on(const Terrain& ground, const MeshCoords& node) const;
 
  private:

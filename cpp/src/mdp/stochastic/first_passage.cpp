@@ -171,8 +171,17 @@ std::vector<double> chain_values(const SparseChain& Q, const std::vector<double>
   if (static_cast<Eigen::Index>(reward.size()) != n)
     throw std::invalid_argument("chain_values: " + std::to_string(reward.size()) +
                                 " rewards for a chain of " + std::to_string(n) + " nodes");
-  for (double r : reward)
+  bool zero = true;
+  for (double r : reward) {
     if (!std::isfinite(r)) throw std::invalid_argument("chain_values: the rewards must be finite");
+    zero = zero && r == 0.0;
+  }
+  // No reward, no value (and no relative residual for the Krylov solvers to test).
+  if (zero) {
+    validate_chain(Q);
+    check_gamma(gamma, "chain_values");
+    return std::vector<double>(reward.size(), 0.0);
+  }
   const Eigen::VectorXd v =
       solve_chain(Q, Eigen::Map<const Eigen::VectorXd>(reward.data(), n), gamma, solver, "chain_values");
   return {v.data(), v.data() + n};
