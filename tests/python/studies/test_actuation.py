@@ -113,10 +113,18 @@ def test_the_docs_page_tabulates_the_runs_results():
     page = (root / "docs" / "actuation.md").read_text()
     table = page.split("<!-- actuation:frontier -->\n")[1].split("\n<!-- /actuation:frontier -->")[0]
     assert table == actuation.docs_table(rows)
-    # The page's headline is the run's: the full terrain walked with P_max = 4 and 6, not with 2 or 3.
-    full = {
-        float(r["P_max"])
-        for r in rows
-        if r["controller"] == "optimal" and float(r["largest_walking_scale"]) >= 1
-    }
-    assert full == {4.0, 6.0}
+
+    # The page's headlines are the run's: the full terrain walked with P_max = 4 and 6 after
+    # vertical, and from P_max = 3 with the torque on from the strike, without a limit.
+    def full(window):
+        return {
+            float(r["P_max"])
+            for r in rows
+            if r["controller"] == "optimal"
+            and r["torque_window"] == window
+            and float(r["torque_limit_Nm"]) == 0.0
+            and float(r["largest_walking_scale"]) >= 1
+        }
+
+    assert full("after_vertical") == {4.0, 6.0}
+    assert full("from_strike") == {3.0, 4.0, 6.0}
