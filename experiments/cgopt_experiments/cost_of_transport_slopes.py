@@ -15,7 +15,10 @@ distance - lambda W+ / (M g) per step (gamma 0.99, policy iteration on the merge
   ratio W / (M g D) is the cost of transport the walks should measure pooled;
 - what the policy does where the walker lives: alpha_des and the push averaged over the QSD;
 - Monte Carlo: WALKS walks on freshly drawn terrain with the policy at the nearest node, their mean
-  steps to fall with its 95 % interval, speed, distance per step and pooled cost of transport.
+  steps to fall with its 95 % interval, speed, distance per step and pooled cost of transport; and
+  as many with the action of a simplex corner drawn by its barycentric weight (lookup
+  sampled_corner: how the chain executes the policy), which separates the policy's execution from
+  the mesh's interpolation of the state.
 """
 
 from __future__ import annotations
@@ -89,6 +92,20 @@ def policy_row(
     )
     mc = ms.summarise_walks(w)
     walked_cot = mc.cost_of_transport(model)
+    sampled = ms.summarise_walks(
+        cgopt.run_stochastic_walks(
+            model,
+            control,
+            terrain_params(walker, sd, samples, history_nodes, seed=7),
+            cgopt.MeshCoords(0, *z0),
+            mesh=spec,
+            actions=actions,
+            policy=best.policy.astype(np.int32).tolist(),
+            params=cgopt.StochasticWalkParams(walks=walks, max_steps=MAX_STEPS, threads=ctx.store.threads),
+            lookup="sampled_corner",
+        )
+    )
+    sampled_cot = sampled.cost_of_transport(model)
     return {
         "slope_sd_deg": sd,
         "work_weight": lam,
@@ -110,6 +127,13 @@ def policy_row(
         "mc_cot": walked_cot,
         "cot_error_pct": 100 * (walked_cot - predicted["cost_of_transport"]) / predicted["cost_of_transport"],
         "mfpt_error_pct": 100 * (an.at(mesh, *z0, history=history) - mc.mean) / mc.mean,
+        "sampled_mean": sampled.mean,
+        "sampled_ci_low": sampled.mean - sampled.half_width,
+        "sampled_ci_high": sampled.mean + sampled.half_width,
+        "sampled_cot": sampled_cot,
+        "sampled_cot_error_pct": 100
+        * (sampled_cot - predicted["cost_of_transport"])
+        / predicted["cost_of_transport"],
     }
 
 
@@ -142,7 +166,8 @@ def run(ctx: Context, out: Path, quick: bool = False, work_weights=None, slope_s
             f"alpha_des. mfpt_*: the policy's chain (start: the flat gait; qsd: 1/(1 - lambda_2)); "
             f"predicted_*: the stochastic policy ledger to the fall from the start; qsd_*: the policy's "
             f"alpha_des and push averaged over the QSD; mc_*: {walks} walks with the policy at the nearest "
-            f"node (pooled cost of transport). Reference: the passive gait {reference['speed_m_s']:.3f} m/s "
+            f"node (pooled cost of transport); sampled_*: as many walks with a simplex corner's action drawn by its "
+            f"barycentric weight (the chain's execution of the policy). Reference: the passive gait {reference['speed_m_s']:.3f} m/s "
             f"at cost of transport {reference['cost_of_transport']:.4f} (4 deg downhill, no noise).",
             ctx.conventions,
         )
@@ -196,8 +221,9 @@ def docs_table(rows: list[dict]) -> str:
     num = csv_number
     lines = [
         "| slope SD [°] | work weight | chain MFPT | walks' MFPT (95 %) | predicted CoT | walks' CoT | error | speed [m/s] "
-        "| distance/step [cm] | QSD mean α_des [°] | QSD mean push [kg m/s] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| distance/step [cm] | QSD mean α_des [°] | QSD mean push [kg m/s] "
+        "| sampled corners: walks' MFPT (95 %) | their CoT (error) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         lines.append(
@@ -205,6 +231,7 @@ def docs_table(rows: list[dict]) -> str:
             f"[{num(r['mc_ci_low']):.1f}, {num(r['mc_ci_high']):.1f}] | {num(r['predicted_cot']):.4f} "
             f"| {num(r['mc_cot']):.4f} | {num(r['cot_error_pct']):+.1f} % | {num(r['mc_speed_m_s']):.3f} "
             f"| {100 * num(r['mc_distance_per_step_m']):.1f} | {num(r['qsd_alpha_des_deg']):.1f} "
-            f"| {num(r['qsd_impulse']):.2f} |"
+            f"| {num(r['qsd_impulse']):.2f} | {num(r['sampled_mean']):.1f} [{num(r['sampled_ci_low']):.1f}, "
+            f"{num(r['sampled_ci_high']):.1f}] | {num(r['sampled_cot']):.4f} ({num(r['sampled_cot_error_pct']):+.1f} %) |"
         )
     return "\n".join(lines)

@@ -51,11 +51,20 @@ class PolicyLookup {
       if (!(x[d] >= mesh_.spec().min[d] && x[d] <= mesh_.spec().max[d])) return false;
     return true;
   }
-  Action action(const std::array<double, kMeshDims>& x) const {
+  Action action(const std::array<double, kMeshDims>& x, std::mt19937_64& rng) const {
     if (p_.policy.empty()) return p_.fixed;
     std::array<double, kMeshDims> c = x;
     for (int d = 1; d < kMeshDims; ++d) c[d] = std::clamp(c[d], mesh_.spec().min[d], mesh_.spec().max[d]);
-    return p_.actions.action(p_.policy[mesh_.nearest_node(c)]);
+    if (!p_.sample_corners) return p_.actions.action(p_.policy[mesh_.nearest_node(c)]);
+    Barycentric b;
+    if (!mesh_.interpolate(c, b)) return p_.actions.action(p_.policy[mesh_.nearest_node(c)]);
+    double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    int last = 0;  // the last corner of positive weight takes what rounding leaves
+    for (int v = 0; v < kSimplexVertices; ++v)
+      if (b.weight[v] > 0.0) last = v;
+    int j = 0;
+    while (j < last && (u -= b.weight[j]) >= 0.0) ++j;
+    return p_.actions.action(p_.policy[b.node[j]]);
   }
 
  private:
@@ -83,7 +92,7 @@ WalkOutcome walk(const ModelParams& model, const ControlParams& control,
     sim.set_measure_hip_work(true);
     const std::array<double, kMeshDims> x{history_coordinate(terrain, previous), s.swing_toe_dx(model),
                                           s.dtheta1, s.dtheta2};
-    const Action action = lookup.action(x);
+    const Action action = lookup.action(x, rng);
     const StepOutcome o = sim.step(s, action);
     ++out.steps_to_fall;
     if (!o.ok) {

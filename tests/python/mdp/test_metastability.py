@@ -198,3 +198,40 @@ def test_a_stopped_stochastic_build_resumes_from_its_checkpoint_bit_identically(
     for field in ("successor", "weight", "reward", "outcome"):
         np.testing.assert_array_equal(getattr(st.samples, field), getattr(reference.samples, field))
     assert not path.exists()
+
+
+def test_walks_can_execute_the_policy_as_the_chain_does():
+    # lookup = sampled_corner takes the action of a simplex corner drawn by its barycentric weight.
+    # On ground with no noise a policy of one action walks exactly as the nearest-node lookup does;
+    # a policy of two actions gives walks that are reproducible and independent of the threads.
+    spec = cgopt.MeshSpec([1, 6, 5, 5], [0.0, -0.75, -1.7, -0.1], [1.0, -0.25, -0.5, 2.5])
+    acts = cgopt.ActionSet([math.radians(28), math.radians(32)], [2.0])
+    level = cgopt.StochasticTerrainParams(model="slope", mean_slope=0.0, slope_sd=0.0, samples=1)
+    model, control = cgopt.ModelParams(), cgopt.ControlParams()
+    n = cgopt.Mesh(cgopt.stochastic_mesh(spec, 1)).num_nodes
+    start = cgopt.MeshCoords(0, *GAIT)
+
+    def walks(policy, lookup, threads=2, terrain=level):
+        params = cgopt.StochasticWalkParams(walks=20, max_steps=40, threads=threads)
+        return cgopt.run_stochastic_walks(
+            model,
+            control,
+            terrain,
+            start,
+            mesh=spec,
+            actions=acts,
+            policy=policy,
+            params=params,
+            lookup=lookup,
+        )
+
+    one = [1] * n
+    for key, value in walks(one, "nearest").items():
+        np.testing.assert_array_equal(walks(one, "sampled_corner")[key], value, err_msg=key)
+    two = [k % 2 for k in range(n)]
+    slopes = cgopt.StochasticTerrainParams(model="slope", mean_slope=0.0, slope_sd=math.radians(1), samples=4)
+    a, b = walks(two, "sampled_corner", 1, slopes), walks(two, "sampled_corner", 2, slopes)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    with pytest.raises(ValueError, match="'nearest' or 'sampled_corner'"):
+        walks(one, "barycentric")

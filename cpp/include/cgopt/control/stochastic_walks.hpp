@@ -35,13 +35,19 @@ inline constexpr std::uint8_t kWalkCensored = 254;  ///< WalkOutcome::end: reach
 inline constexpr std::uint8_t kWalkLeftMesh = 250;  ///< the same code as transitions' kLeftMesh
 
 /// What the walker does at each step: a fixed action, or the action of the nearest node of a
-/// policy on the stochastic mesh (coordinates clamped into the mesh box; X1m is the history
-/// coordinate of the previous step's drawn value).
+/// policy on the stochastic mesh (or of a corner drawn by its barycentric weight, sample_corners;
+/// coordinates clamped into the mesh box; X1m is the history coordinate of the previous step's
+/// drawn value).
 struct WalkPolicy {
   Action fixed;
   MeshSpec mesh;                     ///< stochastic_mesh(mesh, history_nodes) is applied to it
   ActionSet actions;                 ///< with `policy`
   std::vector<std::int32_t> policy;  ///< empty: always `fixed`
+  /// Instead of the nearest node's action, the action of a corner of the state's simplex drawn
+  /// with probability its barycentric weight (from the walk's generator): how the chain itself
+  /// executes the policy (a state interpolated with weights b steps as node j with probability
+  /// b_j), so the walks separate the policy's execution from the mesh's interpolation of the state.
+  bool sample_corners = false;
 };
 
 struct StochasticWalkParams {
