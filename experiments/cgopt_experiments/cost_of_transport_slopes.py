@@ -80,20 +80,10 @@ def policy_row(
     predicted = cgopt.predict_cost_of_transport(ledger, chain_spec, start, model)
     qsd = an.spectrum.qsd
     chosen = [actions.action(int(a)) for a in best.policy]
-    w = cgopt.run_stochastic_walks(
-        model,
-        control,
-        terrain_params(walker, sd, samples, history_nodes, seed=7),
-        cgopt.MeshCoords(0, *z0),
-        mesh=spec,
-        actions=actions,
-        policy=best.policy.astype(np.int32).tolist(),
-        params=cgopt.StochasticWalkParams(walks=walks, max_steps=MAX_STEPS, threads=ctx.store.threads),
-    )
-    mc = ms.summarise_walks(w)
-    walked_cot = mc.cost_of_transport(model)
-    sampled = ms.summarise_walks(
-        cgopt.run_stochastic_walks(
+
+    def walks_with(lookup: str) -> dict:
+        """The policy's walks on freshly drawn slopes (seed 7), each step's action by `lookup`."""
+        return cgopt.run_stochastic_walks(
             model,
             control,
             terrain_params(walker, sd, samples, history_nodes, seed=7),
@@ -102,9 +92,13 @@ def policy_row(
             actions=actions,
             policy=best.policy.astype(np.int32).tolist(),
             params=cgopt.StochasticWalkParams(walks=walks, max_steps=MAX_STEPS, threads=ctx.store.threads),
-            lookup="sampled_corner",
+            lookup=lookup,
         )
-    )
+
+    w = walks_with("nearest")
+    mc = ms.summarise_walks(w)
+    walked_cot = mc.cost_of_transport(model)
+    sampled = ms.summarise_walks(walks_with("sampled_corner"))
     sampled_cot = sampled.cost_of_transport(model)
     return {
         "slope_sd_deg": sd,
