@@ -40,6 +40,9 @@ void expose_config(py::module_& m) {
       .def_readwrite("initial", &Config::initial)
       .def_readwrite("stochastic", &Config::stochastic)
       .def_readwrite("walks", &Config::walks)
+      .def_readwrite("action", &Config::action, "[action]: the fixed action of controller = fixed")
+      .def_readonly("mesh_refine", &Config::mesh_refine,
+                    "[mesh] refine: none, or the criterion of the refined chain (mfpt, fall, mfpt_and_fall)")
       .def_readwrite("output_dir", &Config::output_dir)
       .def_readonly("warnings", &Config::warnings,
                     "What parsing accepted but found deprecated, each with file:line.")

@@ -82,6 +82,32 @@ void expose_refinement(py::module_& m) {
           py::arg("box"), py::arg("dim") = -1,
           "Halves leaf `box` along `dim` (-1: its coarsest dimension); returns the ids of the nodes it "
           "added.")
+      .def(
+          "splits",
+          [](const VariableMesh& mesh) {
+            const std::vector<VariableMesh::Split> history = mesh.splits();
+            py::array_t<std::int32_t> out({static_cast<py::ssize_t>(history.size()), py::ssize_t{2}});
+            auto o = out.mutable_unchecked<2>();
+            for (std::size_t i = 0; i < history.size(); ++i) {
+              o(i, 0) = history[i].box;
+              o(i, 1) = history[i].dim;
+            }
+            return out;
+          },
+          "Every split made, in order, as rows (box, dim): from_splits(spec, splits()) rebuilds the tree.")
+      .def_static(
+          "from_splits",
+          [](const MeshSpec& spec,
+             const py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>& a) {
+            if (a.ndim() != 2 || a.shape(1) != 2)
+              throw py::value_error("VariableMesh.from_splits: splits must be an (n, 2) array of (box, dim)");
+            std::vector<VariableMesh::Split> history(static_cast<std::size_t>(a.shape(0)));
+            auto r = a.unchecked<2>();
+            for (std::size_t i = 0; i < history.size(); ++i) history[i] = {r(i, 0), r(i, 1)};
+            return VariableMesh::from_splits(spec, history);
+          },
+          py::arg("spec"), py::arg("splits"),
+          "The tree of `spec` after `splits` ((n, 2) rows of box, dim, in order: VariableMesh.splits).")
       .def("box_lower", &VariableMesh::box_lower, py::arg("box"))
       .def("box_upper", &VariableMesh::box_upper, py::arg("box"))
       .def("box_centre", &VariableMesh::box_centre, py::arg("box"))

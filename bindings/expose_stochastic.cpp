@@ -307,7 +307,7 @@ void expose_stochastic(py::module_& m) {
       [](const ModelParams& model, const ControlParams& control, const StochasticTerrainParams& terrain,
          const MeshCoords& start, const Action& action, py::object mesh, py::object actions,
          std::vector<std::int32_t> policy, const StochasticWalkParams& params,
-         const SimulatorParams& simulator, const std::string& lookup) {
+         const SimulatorParams& simulator, const std::string& lookup, py::object refined) {
         if (lookup != "nearest" && lookup != "sampled_corner")
           throw py::value_error("run_stochastic_walks: lookup is 'nearest' or 'sampled_corner', not '" +
                                 lookup + "'");
@@ -317,6 +317,8 @@ void expose_stochastic(py::module_& m) {
         if (!mesh.is_none()) p.mesh = mesh.cast<MeshSpec>();
         if (!actions.is_none()) p.actions = actions.cast<ActionSet>();
         p.policy = std::move(policy);
+        if (!refined.is_none())
+          p.refined = std::make_shared<const VariableMesh>(refined.cast<VariableMesh>());
         if (!p.policy.empty() && (mesh.is_none() || actions.is_none()))
           throw py::value_error("run_stochastic_walks: a policy needs its mesh and actions");
         std::vector<WalkOutcome> out;
@@ -330,13 +332,14 @@ void expose_stochastic(py::module_& m) {
       py::arg("action") = Action{}, py::arg("mesh") = py::none(), py::arg("actions") = py::none(),
       py::arg("policy") = std::vector<std::int32_t>{}, py::arg("params") = StochasticWalkParams{},
       py::arg("simulator") = SimulatorParams{}, py::arg("lookup") = "nearest",
+      py::arg("refined") = py::none(),
       "Monte Carlo walks on fresh terrain (OpenMP over walks, seeded by terrain.seed): a dict of "
       "arrays steps_to_fall, distance, time, end (StepFailure code, WALK_LEFT_MESH, WALK_CENSORED) and "
       "positive_work (the successful steps' toe-off and positive hip work [J]). "
       "With a policy (on stochastic_mesh(mesh, terrain.history_nodes)) the nearest node's action (lookup "
       "sampled_corner: a corner of the state's simplex drawn by its barycentric weight, as the chain "
-      "executes "
-      "the policy), else `action`.");
+      "executes the policy), else `action`; `refined`: the VariableMesh the policy is of (its spec "
+      "stochastic_mesh(mesh, terrain.history_nodes); refine_walker_chain's mesh).");
   expose_first_passage(m);
 }
 

@@ -603,6 +603,66 @@ def plot_qsd(spec, qsd, ax=None, title: str | None = None):
     return fig
 
 
+_AXIS_LABELS = {
+    1: "X2: swing toe relative to stance toe [m]",
+    2: "X3: stance-leg angular velocity [rad/s]",
+    3: "X4: swing-leg relative angular velocity [rad/s]",
+}
+
+
+def plot_leaf_boxes(mesh, at, dims=(1, 2), qsd=None, ax=None, title: str | None = None):
+    """The leaf boxes of a refined mesh (``VariableMesh``, a refined run's mesh_splits.npy) that the
+    2-D slice through the point ``at`` along ``dims`` cuts, drawn as rectangles coloured by their
+    depth (halvings from the uniform cell): where the refinement spent its nodes. With ``qsd`` (one
+    probability per node, qsd.npy), the nodes on the slice are marked with their probability.
+    Returns the Figure.
+    """
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Rectangle
+
+    at = np.asarray(at, dtype=float)
+    if at.size != mesh.dims or len(dims) != 2 or not all(0 <= d < mesh.dims for d in dims):
+        raise ValueError(f"plot_leaf_boxes: a point of {mesh.dims} coordinates and two of its dimensions")
+    others = [d for d in range(mesh.dims) if d not in dims]
+    rects, depths = [], []
+    for b in mesh.leaves():
+        lo, hi = np.asarray(mesh.box_lower(int(b))), np.asarray(mesh.box_upper(int(b)))
+        if all(lo[d] <= at[d] <= hi[d] for d in others):
+            i, j = dims
+            rects.append(Rectangle((lo[i], lo[j]), hi[i] - lo[i], hi[j] - lo[j]))
+            depths.append(mesh.box_depth(int(b)))
+    if not rects:
+        raise ValueError("plot_leaf_boxes: the slice through `at` cuts no leaf (is it inside the mesh?)")
+    fig, ax = _figure_and_axes(ax, 6.0, 4.6)
+    boxes = PatchCollection(rects, cmap="viridis", edgecolor="0.3", linewidth=0.3)
+    boxes.set_array(np.asarray(depths, dtype=float))
+    ax.add_collection(boxes)
+    fig.colorbar(boxes, ax=ax, label="depth (halvings of the uniform cell)")
+    if qsd is not None:
+        qsd = np.asarray(qsd, dtype=float).reshape(-1)
+        if qsd.size != mesh.num_nodes:
+            raise ValueError(f"qsd has {qsd.size} entries, the mesh has {mesh.num_nodes} nodes")
+        points = mesh.node_points()[:, : mesh.dims]
+        on = np.all(np.isclose(points[:, others], at[others]), axis=1) & (qsd > 0)
+        ax.scatter(
+            points[on, dims[0]],
+            points[on, dims[1]],
+            s=400 * qsd[on] / qsd.max(),
+            color="tab:red",
+            label="QSD on the slice (area)",
+        )
+        ax.legend(loc="upper right", fontsize=8)
+    spec = mesh.spec
+    ax.set_xlim(spec.min[dims[0]], spec.max[dims[0]])
+    ax.set_ylim(spec.min[dims[1]], spec.max[dims[1]])
+    ax.set_xlabel(_AXIS_LABELS.get(dims[0], f"mesh dimension {dims[0]}"))
+    ax.set_ylabel(_AXIS_LABELS.get(dims[1], f"mesh dimension {dims[1]}"))
+    fixed = ", ".join(f"x{d + 1} = {at[d]:.3g}" for d in others)
+    ax.set_title(title or f"{len(rects)} leaf boxes on the slice {fixed}")
+    fig.tight_layout()
+    return fig
+
+
 def plot_walk_survival(
     steps_to_fall,
     lambda2: float | None = None,

@@ -293,7 +293,25 @@ def _plot_stochastic_run(run: RunFolder, out: Path) -> list[Path]:
     report = run.summary.get("mfpt")  # absent when the run did not solve (the arrays may be stale)
     objective = report[report["objective"]] if report else None
     qsd = run.path / "qsd.npy"
-    if report and qsd.exists():
+    splits = run.path / "mesh_splits.npy"
+    if report and qsd.exists() and splits.exists():  # a refined chain ([mesh] refine)
+        tree = _core.VariableMesh.from_splits(_stochastic_run_mesh(run), np.load(splits))
+        c = run.config
+        start = [
+            _core.history_coordinate(c.stochastic, c.stochastic.mean()),
+            c.initial.x2,
+            c.initial.dtheta1,
+            c.initial.dtheta2,
+        ]
+        fig = plots.plot_leaf_boxes(
+            tree,
+            start,
+            qsd=np.load(qsd),
+            title=(f"refined mesh ({tree.num_nodes} nodes) through [initial], with the QSD"),
+        )
+        written.append(out / "mesh_leaves.png")
+        fig.savefig(written[-1], dpi=100)
+    elif report and qsd.exists():
         spec = _stochastic_run_mesh(run)
         who = (
             "the fixed action"

@@ -31,16 +31,22 @@ std::uint64_t walk_seed(std::uint64_t seed, int walk) {
 
 namespace {
 
-/// The action for state s (stance toe at x = 0 of its ground).
+/// The action for state s (stance toe at x = 0 of its ground), on the policy's uniform mesh or
+/// its refined one (the same nodes and weights at depth 0, but Mesh's lookup is the cheaper).
 class PolicyLookup {
  public:
   PolicyLookup(const WalkPolicy& p, int history_nodes)
-      : p_(p), mesh_(stochastic_mesh(p.mesh, history_nodes)) {
+      : p_(p), mesh_(stochastic_mesh(p.mesh, history_nodes)), refined_(p.refined.get()) {
     if (p.policy.empty()) return;
     p.actions.validate();
-    if (static_cast<std::int64_t>(p.policy.size()) != mesh_.num_nodes())
+    if (refined_ && refined_->spec().describe() != mesh_.spec().describe())
+      throw std::invalid_argument("walks: the refined mesh is of " + refined_->spec().describe() +
+                                  ", the walks' stochastic mesh is " + mesh_.spec().describe());
+    const std::int64_t nodes = refined_ ? refined_->num_nodes() : mesh_.num_nodes();
+    if (static_cast<std::int64_t>(p.policy.size()) != nodes)
       throw std::invalid_argument("walks: the policy has " + std::to_string(p.policy.size()) +
-                                  " entries, the 3-D mesh " + std::to_string(mesh_.num_nodes()) + " nodes");
+                                  " entries, the " + (refined_ ? "refined" : "3-D") + " mesh " +
+                                  std::to_string(nodes) + " nodes");
     for (std::int32_t a : p.policy)
       if (a < 0 || a >= p.actions.size())
         throw std::invalid_argument("walks: policy action " + std::to_string(a) + " is not in [0, " +
@@ -55,9 +61,15 @@ class PolicyLookup {
     if (p_.policy.empty()) return p_.fixed;
     std::array<double, kMeshDims> c = x;
     for (int d = 1; d < kMeshDims; ++d) c[d] = std::clamp(c[d], mesh_.spec().min[d], mesh_.spec().max[d]);
-    if (!p_.sample_corners) return p_.actions.action(p_.policy[mesh_.nearest_node(c)]);
+    return refined_ ? action_on(*refined_, c, rng) : action_on(mesh_, c, rng);
+  }
+
+ private:
+  template <class AnyMesh>
+  Action action_on(const AnyMesh& mesh, const std::array<double, kMeshDims>& c, std::mt19937_64& rng) const {
+    if (!p_.sample_corners) return p_.actions.action(p_.policy[mesh.nearest_node(c)]);
     Barycentric b;
-    if (!mesh_.interpolate(c, b)) return p_.actions.action(p_.policy[mesh_.nearest_node(c)]);
+    if (!mesh.interpolate(c, b)) return p_.actions.action(p_.policy[mesh.nearest_node(c)]);
     double u = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
     int last = 0;  // the last corner of positive weight takes what rounding leaves
     for (int v = 0; v < kSimplexVertices; ++v)
@@ -67,9 +79,9 @@ class PolicyLookup {
     return p_.actions.action(p_.policy[b.node[j]]);
   }
 
- private:
   const WalkPolicy& p_;
   Mesh mesh_;
+  const VariableMesh* refined_;
 };
 
 WalkOutcome walk(const ModelParams& model, const ControlParams& control,

@@ -19,6 +19,7 @@
 
 #include "cgopt/core/units.hpp"
 #include "cgopt/core/utf8.hpp"
+#include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
 #include "cgopt/terrain/terrain_csv.hpp"
 
 namespace cgopt {
@@ -114,6 +115,8 @@ const std::vector<Key>& keys() {
     add_struct<TrialParams>(t, "trial", [](Config& c) -> TrialParams& { return c.trial; });
     add_section<Config>(t, "trial", whole, [](auto&& visit) { Config::describe_trial(visit); });
     add_struct<MeshSpec>(t, "mesh", [](Config& c) -> MeshSpec& { return c.mesh; });
+    add_section<Config>(t, "mesh", whole, [](auto&& visit) { Config::describe_mesh(visit); });
+    add_struct<ChainRefineParams>(t, "mesh", [](Config& c) -> ChainRefineParams& { return c.refine; });
     add_struct<ActionGrid>(t, "actions", [](Config& c) -> ActionGrid& { return c.action_grid; });
     add_struct<SolverParams>(t, "solver", [](Config& c) -> SolverParams& { return c.solver; });
     add_struct<RimlessWheelParams>(t, "rimless_wheel",
@@ -255,11 +258,34 @@ void with_key_lines(const ParseState& st, std::initializer_list<const char*> sec
   }
 }
 
+/// [mesh] refine: a stochastic job's chain, of its fixed action or its MFPT-optimal policy (the
+/// one refine_walker_chain refines), with a budget of at least the uniform mesh's nodes.
+void check_refinement(const Config& c) {
+  const std::string refine = "refine = " + c.mesh_refine;
+  if (!c.terrain.stochastic())
+    throw std::invalid_argument(
+        refine +
+        ": cg_solve refines the chain of [terrain] type = stochastic (a deterministic "
+        "terrain's MDP: cgopt.refine_mdp; its trials need the uniform mesh)");
+  if (c.controller != ControllerKind::kFixed && c.stochastic_objective != StochasticObjective::kSteps)
+    throw std::invalid_argument(refine +
+                                ": the refined chain's policy maximises the steps before the fall: set "
+                                "[stochastic] objective = steps, or controller = fixed");
+  const std::int64_t uniform = stochastic_mesh(c.mesh, c.stochastic.history_nodes).num_nodes();
+  if (c.refine.budget_nodes > 0 && c.refine.budget_nodes < uniform)
+    throw std::invalid_argument("refine_budget_nodes = " + std::to_string(c.refine.budget_nodes) +
+                                " is below the " + std::to_string(uniform) + " nodes of the uniform mesh");
+}
+
 /// walker = rimless_wheel: its parameters, mesh, terrain (type = stochastic with model = slope and
 /// one history node, type = slope, or a deterministic terrain without steps whose period is
 /// [terrain] period), controller and start; the compass gait's sections are not checked (they are
 /// not used).
 void check_rimless_wheel(Config& c, const ParseState& st) {
+  if (c.refined())
+    throw std::invalid_argument("[mesh] refine = " + c.mesh_refine +
+                                ": cg_solve refines the compass gait's chain; the rimless wheel's is refined "
+                                "with cgopt.refine_walker_chain (docs/variable_mesh.md)");
   if (c.control.charges_work())
     throw std::invalid_argument(
         "[control] objective = cost_of_transport: the rimless wheel does no actuator work to charge "
@@ -316,6 +342,12 @@ void check_rimless_wheel(Config& c, const ParseState& st) {
 }
 
 }  // namespace
+
+std::vector<std::string> Config::mesh_refine_names() {
+  std::vector<std::string> names{"none"};
+  for (const auto& [value, name] : EnumNames<ChainRefineCriterion>::kNames) names.emplace_back(name);
+  return names;
+}
 
 MeshSpec Config::walker_mesh() const {
   return MeshSpec::line(rimless_omega_count, rimless_omega_min, rimless_omega_max);
@@ -438,6 +470,7 @@ Config Config::parse(const std::string& text, const std::string& source) {
     } else {
       with_key_lines(st, {"terrain"}, [&] { c.terrain.build(); });
     }
+    if (c.refined()) with_key_lines(st, {"mesh", "stochastic", "trial"}, [&] { check_refinement(c); });
   } catch (const std::invalid_argument& e) {
     throw ConfigError(source + ": " + e.what());
   }
@@ -458,6 +491,9 @@ Config Config::load(const std::string& path) {
   return parse(buf.str(), path);
 }
 
+/// The longest line the reader accepts (inih's line buffer, less the newline and the NUL).
+constexpr std::size_t kLongestLine = INI_MAX_LINE - 2;
+
 std::string Config::to_ini(bool every_key) const {
   std::vector<std::string> sections;  // in order of first appearance
   for (const Key& k : keys())
@@ -471,7 +507,22 @@ std::string Config::to_ini(bool every_key) const {
       if (k.section != sections[i]) continue;
       const std::string value = k.get(*this);
       if (!every_key && k.omit_at_default && value == k.get(defaults)) continue;
-      out << k.name << " = " << value << "    ; " << k.help << "\n";
+      const std::string line = k.name + " = " + value + "    ; " + k.help;
+      if (line.size() <= kLongestLine) {
+        out << line << "\n";
+        continue;
+      }
+      // Too long for the reader: the help goes on comment lines of its own, above the key.
+      std::istringstream words(k.help);
+      std::string word, comment = ";";
+      while (words >> word) {
+        if (comment.size() + 1 + word.size() > 100) {
+          out << comment << "\n";
+          comment = ";";
+        }
+        comment += " " + word;
+      }
+      out << comment << "\n" << k.name << " = " << value << "\n";
     }
   }
   return out.str();

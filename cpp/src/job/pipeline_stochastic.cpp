@@ -1,10 +1,12 @@
 // The pipeline on stochastic terrain ([terrain] type = stochastic): the stochastic build, the
 // policy and its first-passage analysis, and the Monte Carlo walks that check the prediction; for
-// the compass gait (stochastic_stages) and for a Walker (walker_stages: the rimless wheel).
+// the compass gait (stochastic_stages, on the uniform mesh or refined: [mesh] refine) and for a
+// Walker (walker_stages: the rimless wheel).
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -13,11 +15,13 @@
 #include "cgopt/control/walker_walks.hpp"
 #include "cgopt/core/parameter_json.hpp"
 #include "cgopt/core/run_files.hpp"
+#include "cgopt/mdp/stochastic/chain_refinement.hpp"
 #include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
 #include "cgopt/mdp/stochastic/walker_chain.hpp"
 #include "cgopt/model/rimless_wheel.hpp"
+#include "cgopt/simulation/compass_gait_walker.hpp"
 
 #include "pipeline_stages.hpp"
 #include "stopwatch.hpp"
@@ -64,6 +68,8 @@ ChainStart compass_gait_start(const Config& c) {
           ChainSolver::kSparseLU};
 }
 
+void chain_entry(const ChainAnalysis& a, double start, json& entry);
+
 /// The first-passage analysis of one policy's chain (at gamma = 1, or kStepsDiscount where a set of
 /// nodes never falls), and mfpt.json's entry for it; `start` is the per-node MFPT interpolated at
 /// the walks' start (NaN outside the mesh).
@@ -94,6 +100,12 @@ ChainAnalysis analyse_policy(const ChainStart& at, const StochasticMdp& mdp, con
     log << "warning: [initial] lies outside the mesh: no predicted MFPT at the start\n";
   }
   entry["policy_iterations"] = sol.iterations;
+  chain_entry(a, start, entry);
+  return a;
+}
+
+/// mfpt.json's entry for a policy's chain analysis `a`, with `start` its MFPT at [initial].
+void chain_entry(const ChainAnalysis& a, double start, json& entry) {
   entry["mfpt_discount"] = a.gamma;
   entry["lambda2"] = a.spectrum.lambda2;
   entry["lambda3"] = a.spectrum.lambda3;
@@ -104,7 +116,6 @@ ChainAnalysis analyse_policy(const ChainStart& at, const StochasticMdp& mdp, con
   entry["mfpt_start"] = finite_or_null(start);
   entry["fall_probability_qsd"] = a.fall_probability_qsd();
   entry["spectrum_residual"] = a.spectrum.residual;
-  return a;
 }
 
 void write_walks_csv(const fs::path& path, const std::vector<WalkOutcome>& walks) {
@@ -120,10 +131,24 @@ void write_walks_csv(const fs::path& path, const std::vector<WalkOutcome>& walks
 /// chain predicts (NaN when nothing was solved).
 struct ChosenPolicy {
   std::vector<std::int32_t> policy;
+  std::shared_ptr<const VariableMesh> refined;  ///< the refined mesh `policy` is of (null: uniform)
   double predicted = std::numeric_limits<double>::quiet_NaN();   ///< MFPT from [initial]
   double mixing = std::numeric_limits<double>::quiet_NaN();      ///< mixing time [steps]
   double mfpt_eigen = std::numeric_limits<double>::quiet_NaN();  ///< 1 / (1 - lambda2)
 };
+
+/// The chain's run files, policy.npy (unless `policy` is empty), mfpt.npy, qsd.npy, fall.npy and
+/// mfpt.json (`report`, also summary["mfpt"]).
+void write_chain_files(const ChainAnalysis& chain, const std::vector<std::int32_t>& policy,
+                       const json& report, const fs::path& dir, json& summary) {
+  const auto n = static_cast<std::int64_t>(chain.mfpt.size());
+  if (!policy.empty()) write_file_atomically((dir / "policy.npy").string(), npy_bytes(policy, {n}));
+  write_file_atomically((dir / "mfpt.npy").string(), npy_bytes(chain.mfpt, {n}));
+  write_file_atomically((dir / "qsd.npy").string(), npy_bytes(chain.spectrum.qsd, {n}));
+  write_file_atomically((dir / "fall.npy").string(), npy_bytes(chain.fall, {n}));
+  write_file_atomically((dir / "mfpt.json").string(), report.dump(2) + "\n");
+  summary["mfpt"] = report;
+}
 
 /// The solve stage: the policies of the merged MDP (the fixed action; or the distance-optimal and,
 /// with objective = steps, the MFPT-optimal one), their chains analysed, the run files written
@@ -165,15 +190,8 @@ ChosenPolicy solve_and_analyse(const Config& c, const ChainStart& at, const Stoc
   out.mixing = spectrum.mixing_time();
   out.mfpt_eigen = spectrum.mfpt();
   const auto n = static_cast<std::int64_t>(mdp.num_nodes);
-  if (!fixed) {
-    write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
-    write_file_atomically((dir / "policy.npy").string(), npy_bytes(chosen.policy, {n}));
-  }
-  write_file_atomically((dir / "mfpt.npy").string(), npy_bytes(chosen_chain.mfpt, {n}));
-  write_file_atomically((dir / "qsd.npy").string(), npy_bytes(spectrum.qsd, {n}));
-  write_file_atomically((dir / "fall.npy").string(), npy_bytes(chosen_chain.fall, {n}));
-  write_file_atomically((dir / "mfpt.json").string(), report.dump(2) + "\n");
-  summary["mfpt"] = report;
+  if (!fixed) write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
+  write_chain_files(chosen_chain, fixed ? std::vector<std::int32_t>{} : chosen.policy, report, dir, summary);
   if (verbosity > 0)
     log << "solve: "
         << (fixed ? "the fixed action"
@@ -199,6 +217,7 @@ void walks_stage(const Config& c, const RunOptions& opt, bool fixed, const Chose
     wp.mesh = c.mesh;
     wp.actions = c.actions;
     wp.policy = chosen.policy;
+    wp.refined = chosen.refined;
   }
   StochasticWalkParams params = c.walks;
   params.threads = opt.threads;
@@ -243,6 +262,103 @@ void walks_report(const std::vector<WalkOutcome>& walks, bool fixed, const Chose
   }
 }
 
+/// A refined run's tree: mesh_splits.npy (the splits in order, rows box, dim:
+/// VariableMesh::from_splits of the stochastic mesh rebuilds it) and mesh_nodes.npy (each node's
+/// mesh coordinates, (nodes, 4)).
+void write_tree_files(const VariableMesh& mesh, const fs::path& dir) {
+  const std::vector<VariableMesh::Split> history = mesh.splits();
+  std::vector<std::int32_t> splits;
+  for (const VariableMesh::Split& sp : history) splits.insert(splits.end(), {sp.box, sp.dim});
+  write_file_atomically((dir / "mesh_splits.npy").string(),
+                        npy_bytes(splits, {static_cast<std::int64_t>(history.size()), 2}));
+  std::vector<double> nodes;
+  nodes.reserve(static_cast<std::size_t>(mesh.num_nodes()) * kMeshDims);
+  for (std::int64_t k = 0; k < mesh.num_nodes(); ++k) {
+    const WalkerPoint x = mesh.node_point(k);
+    nodes.insert(nodes.end(), x.begin(), x.end());
+  }
+  write_file_atomically((dir / "mesh_nodes.npy").string(), npy_bytes(nodes, {mesh.num_nodes(), kMeshDims}));
+}
+
+json round_json(const ChainRefineRound& r) {
+  return {{"nodes", r.nodes},
+          {"leaves", r.leaves},
+          {"mfpt_start", r.mfpt_start},
+          {"mfpt_qsd", finite_or_null(r.mfpt_qsd)},
+          {"estimated_error", finite_or_null(r.estimated_error)},
+          {"rows_simulated", r.rows_simulated},
+          {"rows_reweighted", r.rows_reweighted},
+          {"rows_renormalised", r.rows_renormalised},
+          {"centre_steps", r.centre_steps},
+          {"splits", r.splits},
+          {"seconds", r.seconds}};
+}
+
+/// The build and solve stages on a refined mesh ([mesh] refine): refine_walker_chain builds the
+/// chain of the fixed action or of the MFPT-optimal policy on the uniform mesh and refines it,
+/// analysing it every round; the last round's chain gives the run files of solve_and_analyse
+/// (policy.npy, mfpt.npy, qsd.npy, fall.npy, mfpt.json; no value.npy: no distance objective is
+/// solved), with the tree (write_tree_files) and summary["refine"]. One process; no cache or
+/// checkpoint (an interrupted refinement writes nothing).
+ChosenPolicy refine_and_analyse(const Config& c, const ActionSet& actions, bool fixed,
+                                const std::string& chosen_name, const RunOptions& opt, const fs::path& dir,
+                                std::ostream& log, json& summary) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const CompassGaitOnStochasticTerrain walker(c.model, c.control, c.stochastic, c.simulator, actions);
+  const ChainStart at = compass_gait_start(c);
+  ChainRefineParams p = c.refine;
+  p.criterion = enum_from_name<ChainRefineCriterion>(c.mesh_refine);
+  p.start = at.point;
+  p.threads = opt.threads;
+  p.interrupted = opt.interrupted;
+  if (opt.verbosity > 0)
+    p.after_round = [&log](const ChainRefineRound& r) {
+      log << "refine: " << r.nodes << " nodes, " << r.rows_simulated << " rows simulated, "
+          << r.rows_reweighted << " re-weighted; MFPT " << r.mfpt_start << " steps from [initial]";
+      if (std::isfinite(r.estimated_error)) log << " (estimated error " << r.estimated_error << ")";
+      log << "\n";
+    };
+  const RefinedChain r = refine_walker_chain(walker, terrain_samples(c.stochastic), at.mesh.spec(), p);
+  if (r.stopped == "interrupted") throw RunInterrupted("interrupted during the refinement: nothing written");
+  json report;
+  report["nodes"] = r.mesh.num_nodes();
+  report["actions"] = actions.size();
+  report["samples"] = c.stochastic.samples;
+  report["objective"] = chosen_name;
+  json& entry = report[chosen_name];
+  chain_entry(r.analysis, r.mfpt_start, entry);
+  report["seconds"] = seconds_since(t0);
+  write_tree_files(r.mesh, dir);
+  write_chain_files(r.analysis, fixed ? std::vector<std::int32_t>{} : r.policy, report, dir, summary);
+  json rounds = json::array();
+  std::int64_t simulated = 0;
+  for (const ChainRefineRound& round : r.rounds) {
+    rounds.push_back(round_json(round));
+    simulated += round.rows_simulated;
+  }
+  summary["refine"] = {{"criterion", c.mesh_refine},
+                       {"unreachable", c.refine.unreachable_as_no_information ? "no_information" : "fall"},
+                       {"uniform_nodes", r.mesh.num_uniform_nodes()},
+                       {"nodes", r.mesh.num_nodes()},
+                       {"leaves", r.mesh.num_leaves()},
+                       {"rows", r.transitions.samples.num_rows()},
+                       {"rows_simulated", simulated},
+                       {"stopped", r.stopped},
+                       {"rounds", rounds},
+                       {"seconds", seconds_since(t0)}};
+  ChosenPolicy out;
+  out.predicted = r.mfpt_start;
+  out.mixing = r.analysis.spectrum.mixing_time();
+  out.mfpt_eigen = r.analysis.spectrum.mfpt();
+  out.policy = r.policy;
+  out.refined = std::make_shared<const VariableMesh>(r.mesh);
+  if (opt.verbosity > 0)
+    log << "refine: stopped (" << r.stopped << ") at " << r.mesh.num_nodes() << " nodes ("
+        << r.mesh.num_uniform_nodes() << " uniform), " << simulated << " rows simulated: MFPT "
+        << r.mfpt_start << " steps from [initial], " << out.mfpt_eigen << " from the QSD\n";
+  return out;
+}
+
 }  // namespace
 
 void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& dir, std::ostream& log,
@@ -257,6 +373,15 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
   summary["stochastic"]["objective"] = chosen_name;
   const bool solve = opt.solve || (opt.simulate && !fixed);
   ChosenPolicy chosen;
+  if (c.refined()) {  // the build and the solve are one refinement
+    if (opt.processes && opt.processes->size() > 1)
+      throw std::invalid_argument(
+          "[mesh] refine: a refined chain is built in one process (run without mpirun)");
+    if (opt.build || solve)
+      chosen = refine_and_analyse(c, actions, fixed, chosen_name, opt, dir, log, summary);
+    if (opt.simulate) walks_stage(c, opt, fixed, chosen, dir, log, summary);
+    return;
+  }
   if (opt.build || solve) {
     // The analysis runs in one process (rank 0); a build alone leaves each rank's rows where they are.
     const StochasticTransitions st = stochastic_build(c, actions, opt, dir, log, summary, opt.build,

@@ -1,5 +1,6 @@
 #include "cgopt/mdp/variable_mesh.hpp"
 
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -244,6 +245,29 @@ std::vector<std::int32_t> VariableMesh::split(std::int32_t b, int dim) {
   boxes_.push_back(upper);
   leaves_ += 1;
   return added;
+}
+
+std::vector<VariableMesh::Split> VariableMesh::splits() const {
+  std::vector<Split> out;
+  for (std::size_t b = 0; b < boxes_.size(); ++b)
+    if (!boxes_[b].leaf()) out.push_back({static_cast<std::int32_t>(b), boxes_[b].split_dim});
+  std::sort(out.begin(), out.end(), [this](const Split& a, const Split& b) {
+    return boxes_[static_cast<std::size_t>(a.box)].child < boxes_[static_cast<std::size_t>(b.box)].child;
+  });
+  return out;
+}
+
+VariableMesh VariableMesh::from_splits(const MeshSpec& spec, const std::vector<Split>& splits) {
+  VariableMesh mesh(spec);
+  for (std::size_t i = 0; i < splits.size(); ++i) {
+    try {
+      mesh.split(splits[i].box, splits[i].dim);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("variable mesh: split " + std::to_string(i) + " of " +
+                                  std::to_string(splits.size()) + ": " + e.what());
+    }
+  }
+  return mesh;
 }
 
 std::string VariableMesh::describe() const {

@@ -209,3 +209,30 @@ TEST(ChainRefinement, RefinementKeepsItsBudgetAndReportsWhatItSteppedAndReweight
   EXPECT_NE(invalid_argument_message([&] { refine_walker_chain(wheel, samples, spec, p); }).find("outside"),
             std::string::npos);
 }
+
+TEST(ChainRefinement, EveryRoundIsReportedAndAnInterruptionStopsAfterARound) {
+  const RimlessWheel wheel(RimlessWheelParams{});
+  const auto samples = slopes(8.0, 3.0, 16);
+  const MeshSpec spec = MeshSpec::line(51, 0.0, 4.0);
+  ChainRefineParams p;
+  p.start = {1.4456};
+  p.budget_nodes = 120;
+  std::vector<ChainRefineRound> seen;
+  p.after_round = [&seen](const ChainRefineRound& r) { seen.push_back(r); };
+  const RefinedChain whole = refine_walker_chain(wheel, samples, spec, p);
+  ASSERT_EQ(seen.size(), whole.rounds.size());
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].nodes, whole.rounds[i].nodes);
+    EXPECT_EQ(seen[i].splits, whole.rounds[i].splits);
+    EXPECT_EQ(std::isfinite(seen[i].estimated_error), i + 1 < seen.size())
+        << "round " << i;  // last: unscored
+  }
+  // Interrupted after the second analysis: two rounds, the mesh of the second, nothing split after.
+  int polls = 0;
+  p.interrupted = [&polls] { return ++polls >= 2; };
+  const RefinedChain stopped = refine_walker_chain(wheel, samples, spec, p);
+  EXPECT_EQ(stopped.stopped, "interrupted");
+  ASSERT_EQ(stopped.rounds.size(), 2u);
+  EXPECT_EQ(stopped.mesh.num_nodes(), whole.rounds[1].nodes);
+  EXPECT_EQ(stopped.mfpt_start, whole.rounds[1].mfpt_start);
+}

@@ -262,3 +262,35 @@ TEST(VariableMesh, SplitRefusesWhatCannotBeSplit) {
   EXPECT_NE(invalid_argument_message([&] { tree.split(b, 0); }).find("the most"), std::string::npos);
   EXPECT_EQ(tree.coarsest_dim(b), 0);
 }
+
+TEST(VariableMesh, SplitsReplayedFromTheSpecRebuildTheSameTree) {
+  // Splits made out of box order (a leaf made late split before one made early), so that replaying
+  // in box order would number the children differently: splits() must give the order they were made.
+  const MeshSpec spec = test_support::small_4d_mesh_spec();
+  VariableMesh tree(spec);
+  std::mt19937_64 rng(11);
+  split_randomly(tree, 40, rng);
+  tree.split(3, 1);
+  const std::vector<VariableMesh::Split> history = tree.splits();
+  ASSERT_EQ(static_cast<std::int64_t>(history.size()), (tree.num_boxes() - tree.num_root_boxes()) / 2);
+  EXPECT_EQ(history.back().box, 3);
+  const VariableMesh again = VariableMesh::from_splits(spec, history);
+  ASSERT_EQ(again.num_nodes(), tree.num_nodes());
+  ASSERT_EQ(again.num_boxes(), tree.num_boxes());
+  EXPECT_EQ(again.describe(), tree.describe());
+  for (std::int64_t k = 0; k < tree.num_nodes(); ++k) ASSERT_EQ(again.node_point(k), tree.node_point(k));
+  for (int n = 0; n < 2000; ++n) {
+    const std::array<double, 4> x = random_point(spec, rng);
+    Barycentric a, b;
+    const bool inside = tree.interpolate(x, a);
+    ASSERT_EQ(again.interpolate(x, b), inside);
+    if (inside) ASSERT_TRUE(same_bits(a, b)) << "point " << n;
+  }
+  // A history that does not fit the spec names the split that fails.
+  std::vector<VariableMesh::Split> bad = history;
+  bad.push_back({history.front().box, 0});  // no longer a leaf
+  EXPECT_NE(invalid_argument_message([&] {
+              VariableMesh::from_splits(spec, bad);
+            }).find("split " + std::to_string(history.size()) + " of"),
+            std::string::npos);
+}

@@ -16,3 +16,25 @@ def test_the_configuration_reference_is_current():
     assert block.group(1) == expected, (
         "docs/configuration.md is stale: replace its ```ini block with the output of `cg_solve --defaults`"
     )
+
+
+def test_a_resolved_configuration_with_every_option_set_reads_back():
+    # The reader refuses lines longer than 198 characters; a key whose help would make its line
+    # longer (an option written only when set, such as the cost-of-transport objective) has its
+    # help on comment lines above it.
+    texts = [
+        "[control]\nobjective = cost_of_transport\nwork_weight = 2\n[trial]\ncontroller = policy_nearest\n",
+        "[terrain]\ntype = stochastic\n[stochastic]\nobjective = steps\n[trial]\ncontroller = policy_nearest\n"
+        "[mesh]\nrefine = mfpt_and_fall\nrefine_unreachable = no_information\n",
+    ]
+    for text in texts:
+        for every_key in (False, True):
+            resolved = cgopt.Config.parse(text, "set.ini").to_ini(every_key=every_key)
+            assert max(len(line) for line in resolved.splitlines()) <= 198
+            again = cgopt.Config.parse(resolved, "resolved.ini")
+            assert again.to_ini(every_key=every_key) == resolved
+    cost = cgopt.Config.parse(texts[0], "set.ini").to_ini()
+    assert (
+        "\n; what the optimal policy maximises per step" in cost
+        and "\nobjective = cost_of_transport\n" in cost
+    )

@@ -18,11 +18,13 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "cgopt/core/parameter_fields.hpp"
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/action.hpp"
 #include "cgopt/model/action_set.hpp"
 #include "cgopt/model/model_params.hpp"
@@ -43,6 +45,9 @@ struct WalkPolicy {
   MeshSpec mesh;                     ///< stochastic_mesh(mesh, history_nodes) is applied to it
   ActionSet actions;                 ///< with `policy`
   std::vector<std::int32_t> policy;  ///< empty: always `fixed`
+  /// The refined mesh `policy` is of (chain_refinement.hpp), whose spec must be
+  /// stochastic_mesh(mesh, history_nodes); null: that uniform mesh.
+  std::shared_ptr<const VariableMesh> refined;
   /// Instead of the nearest node's action, the action of a corner of the state's simplex drawn
   /// with probability its barycentric weight (from the walk's generator): how the chain itself
   /// executes the policy (a state interpolated with weights b steps as node j with probability

@@ -16,6 +16,7 @@
 #include "cgopt/control/trial.hpp"
 #include "cgopt/job/terrain_type.hpp"
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/stochastic/chain_refinement.hpp"
 #include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/value_iteration.hpp"
@@ -94,7 +95,12 @@ struct Config {
   ControlParams control;
   TerrainConfig terrain;
   SimulatorParams simulator;
-  MeshSpec mesh;                                   ///< [mesh]; x1 spans the terrain period
+  MeshSpec mesh;  ///< [mesh]; x1 spans the terrain period
+  /// [mesh] refine: "none", or the criterion (chain_refinement.hpp) by which a stochastic job
+  /// refines its chain's mesh; [mesh] refine_* the rest of `refine` (its criterion, start, threads
+  /// and hooks are set by the job).
+  std::string mesh_refine = "none";
+  ChainRefineParams refine;
   ActionGrid action_grid;                          ///< [actions] as written
   ActionSet actions = ActionSet::paper_default();  ///< [actions] as built from action_grid
   StochasticTerrainParams stochastic;              ///< [stochastic], with [terrain] type = stochastic
@@ -150,6 +156,18 @@ struct Config {
                 "type = stochastic: what the policy maximises, distance (expected discounted, [solver] "
                 "gamma) or steps (expected steps before the fall, gamma 1 - 1e-9)"});
   }
+  template <class Visit>
+  static void describe_mesh(Visit&& visit) {
+    visit(&Config::mesh_refine,
+          Field{"refine",
+                "type = stochastic: none, or the criterion refining the chain's mesh (docs/variable_mesh.md)"}
+              .one_of(&mesh_refine_names)
+              .omitted_at_default());
+  }
+  /// [mesh] refine's values: none, then ChainRefineCriterion's names.
+  static std::vector<std::string> mesh_refine_names();
+  bool refined() const { return mesh_refine != "none"; }
+
   template <class Visit>
   static void describe_walker(Visit&& visit) {
     visit(&Config::walker, Field{"walker", "the walker: compass_gait, or rimless_wheel ([rimless_wheel])"});

@@ -118,6 +118,19 @@ class VariableMesh {
   /// along it.
   std::vector<std::int32_t> split(std::int32_t b, int dim);
 
+  /// One split of the tree's history: leaf `box` halved along `dim`.
+  struct Split {
+    std::int32_t box = 0;
+    int dim = 0;
+  };
+  /// Every split made, in the order made (children are numbered in that order, so sorting the
+  /// split boxes by their first child recovers it): from_splits(spec(), splits()) rebuilds this
+  /// tree with the same box and node ids.
+  std::vector<Split> splits() const;
+  /// The tree of `spec` after `splits` in order (split() for each; what it throws, naming the
+  /// split's position).
+  static VariableMesh from_splits(const MeshSpec& spec, const std::vector<Split>& splits);
+
   /// Canonical text of the mesh for transitions' identities: MeshSpec::describe() at depth 0; after
   /// splits followed by ";tree nodes=N boxes=B fnv1a=H", H the FNV-1a hash of every box's split
   /// dimension in box order (which, with the spec, determines the tree).

@@ -184,12 +184,21 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
     r.leaves = mesh.num_leaves();
     r.mfpt_start = out.mfpt_start;
     r.mfpt_qsd = out.analysis.spectrum.mfpt();
+    // The round's record, reported; `why` (if any) ends the refinement.
+    const auto finish = [&](const char* why) {
+      r.seconds = seconds_since(t0);
+      out.rounds.push_back(r);
+      if (params.after_round) params.after_round(r);
+      if (why) out.stopped = why;
+    };
     const bool last_round = round >= params.rounds;
     const bool full = mesh.num_nodes() + max_new > budget;
     if (last_round || full) {
-      out.stopped = full ? "budget" : "rounds";
-      r.seconds = seconds_since(t0);
-      out.rounds.push_back(r);
+      finish(full ? "budget" : "rounds");
+      break;
+    }
+    if (params.interrupted && params.interrupted()) {
+      finish("interrupted");
       break;
     }
     std::vector<double> pi0(static_cast<std::size_t>(mesh.num_nodes()), 0.0);
@@ -200,9 +209,7 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
                                        params.start, centres, centre_row, r.centre_steps, params.threads);
     r.estimated_error = std::accumulate(sc.mfpt.begin(), sc.mfpt.end(), 0.0) / out.mfpt_start;
     if (params.tolerance > 0.0 && r.estimated_error <= params.tolerance) {
-      out.stopped = "tolerance";
-      r.seconds = seconds_since(t0);
-      out.rounds.push_back(r);
+      finish("tolerance");
       break;
     }
     std::vector<double> score(sc.leaf.size());
@@ -235,12 +242,8 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
       mesh.split(b, dim);
       ++r.splits;
     }
-    r.seconds = seconds_since(t0);
-    out.rounds.push_back(r);
-    if (r.splits == 0) {
-      out.stopped = "no score";
-      break;
-    }
+    finish(r.splits == 0 ? "no score" : nullptr);
+    if (r.splits == 0) break;
   }
   return out;
 }

@@ -30,10 +30,13 @@
 /// uniform chain, row for row the uniform build's (build_walker_transitions).
 
 #include <cstdint>
+#include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "cgopt/core/enum_names.hpp"
+#include "cgopt/core/parameter_fields.hpp"
 #include "cgopt/mdp/landings.hpp"
 #include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
@@ -52,6 +55,21 @@ struct EnumNames<ChainRefineCriterion> {
       {ChainRefineCriterion::kMfptAndFall, "mfpt_and_fall"}};
 };
 
+/// One round: the chain on the mesh as it was, and what the round's splits did.
+struct ChainRefineRound {
+  std::int64_t nodes = 0, leaves = 0;  ///< of the mesh the round analysed
+  double mfpt_start = 0.0;             ///< m interpolated at the start [steps]
+  double mfpt_qsd = 0.0;               ///< 1 / (1 - lambda_2) [steps]
+  /// sum of the leaves' mfpt scores / mfpt_start (NaN in a last round, which stops before scoring)
+  double estimated_error = std::numeric_limits<double>::quiet_NaN();
+  std::int64_t rows_simulated = 0;     ///< rows of new nodes stepped before this analysis
+  std::int64_t rows_reweighted = 0;    ///< rows of existing nodes re-located without stepping
+  std::int64_t rows_renormalised = 0;  ///< rows re-weighted off unreachable nodes (if asked)
+  std::int64_t centre_steps = 0;       ///< steps from box centres for the scores
+  std::int64_t splits = 0;             ///< boxes split after the analysis (0 in the last round)
+  double seconds = 0.0;                ///< wall time of the round
+};
+
 struct ChainRefineParams {
   ChainRefineCriterion criterion = ChainRefineCriterion::kMfptAndFall;
   std::int64_t budget_nodes = 0;  ///< stop at this many nodes (0: four times the uniform mesh's)
@@ -64,20 +82,39 @@ struct ChainRefineParams {
   /// Nodes no step ends in (Walker::strike_produces) as no information in every row's
   /// interpolation, not as falls (unreachable_nodes.hpp); the scores' box centres keep them.
   bool unreachable_as_no_information = false;
-};
+  /// Called after each round's analysis (the round's splits not yet counted): progress reports.
+  std::function<void(const ChainRefineRound&)> after_round;
+  /// Polled after each round's analysis: true stops the refinement there (stopped = "interrupted").
+  std::function<bool()> interrupted;
 
-/// One round: the chain on the mesh as it was, and what the round's splits did.
-struct ChainRefineRound {
-  std::int64_t nodes = 0, leaves = 0;  ///< of the mesh the round analysed
-  double mfpt_start = 0.0;             ///< m interpolated at the start [steps]
-  double mfpt_qsd = 0.0;               ///< 1 / (1 - lambda_2) [steps]
-  double estimated_error = 0.0;        ///< sum of the leaves' mfpt scores / mfpt_start
-  std::int64_t rows_simulated = 0;     ///< rows of new nodes stepped before this analysis
-  std::int64_t rows_reweighted = 0;    ///< rows of existing nodes re-located without stepping
-  std::int64_t rows_renormalised = 0;  ///< rows re-weighted off unreachable nodes (if asked)
-  std::int64_t centre_steps = 0;       ///< steps from box centres for the scores
-  std::int64_t splits = 0;             ///< boxes split after the analysis (0 in the last round)
-  double seconds = 0.0;                ///< wall time of the round
+  /// The keys of cg_solve's [mesh] section (docs/configuration.md); the criterion is [mesh] refine.
+  template <class Visit>
+  static void describe_fields(Visit&& visit) {
+    using P = ChainRefineParams;
+    visit(&P::budget_nodes,
+          Field{"refine_budget_nodes", "refine: stop at this many nodes (0: four times the uniform mesh's)"}
+              .between(0, 2e9)
+              .omitted_at_default());
+    visit(&P::rounds, Field{"refine_rounds", "refine: at most this many rounds of splits"}
+                          .between(0, 100000)
+                          .omitted_at_default());
+    visit(&P::growth, Field{"refine_growth", "refine: a round adds at most this fraction of its nodes"}
+                          .above(0, 1000)
+                          .omitted_at_default());
+    visit(&P::tolerance, Field{"refine_tolerance",
+                               "refine: stop once the estimated relative error of the MFPT at [initial] is "
+                               "at most this (0: never)"}
+                             .non_negative()
+                             .omitted_at_default());
+    visit(&P::unreachable_as_no_information,
+          Field{"refine_unreachable",
+                "refine: nodes no strike produces, interpolated as falls or as no information (renormalised)"}
+              .words("fall", "no_information")
+              .omitted_at_default());
+    visit(&P::solver, Field{"refine_chain_solver",
+                            "refine: the chain's linear solves, iterative (GMRES) or sparse_lu (fills in)"}
+                          .omitted_at_default());
+  }
 };
 
 struct RefinedChain {
@@ -88,7 +125,7 @@ struct RefinedChain {
   ChainAnalysis analysis;
   double mfpt_start = 0.0;
   std::vector<ChainRefineRound> rounds;  ///< one per analysis; the last is the result's
-  std::string stopped;                   ///< why it stopped: "budget", "rounds", "tolerance" or "no score"
+  std::string stopped;  ///< why it stopped: "budget", "rounds", "tolerance", "no score" or "interrupted"
 };
 
 /// The leaves' scores (the criterion's, see above) and their influence, for the chain `chain` of

@@ -1,0 +1,248 @@
+"""cg_solve on a refined mesh ([mesh] refine, docs/variable_mesh.md): without rounds it is the
+uniform run; refined, its tree reloads from the run folder, every row is simulated once, its numbers
+are refine_walker_chain's on the same configuration and its policy is walked on the refined mesh;
+configurations it cannot run are refused by name before anything is written."""
+
+import csv
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import cgopt
+from conftest import cg_solve_path
+
+BASE = """
+[terrain]
+type = stochastic
+[stochastic]
+model = slope
+mean_slope_deg = 0
+slope_sd_deg = 1.5
+samples = 4
+history_nodes = 2
+objective = steps
+[walks]
+walks = 200
+max_steps = 20000
+[mesh]
+x2_count = 8
+x2_min = -0.75
+x2_max = -0.2
+dtheta1_count = 7
+dtheta1_min = -2.4
+dtheta1_max = -0.6
+dtheta2_count = 7
+dtheta2_min = 0
+dtheta2_max = 2.8
+{refine}
+[action]
+alpha_des_deg = 30
+impulse = 2
+[actions]
+alpha_min_deg = 25
+alpha_max_deg = 35
+alpha_count = 3
+[trial]
+controller = {controller}
+[initial]
+x2 = -0.4916
+dtheta1 = -1.0293
+dtheta2 = 0.6516
+[output]
+dir = {dir}
+"""
+UNIFORM_NODES = 2 * 8 * 7 * 7
+
+
+def run(args):
+    return subprocess.run([cg_solve_path(), *args], capture_output=True, text=True)
+
+
+def solve(tmp_path, name, refine="", controller="fixed"):
+    cfg = tmp_path / f"{name}.ini"
+    cfg.write_text(BASE.format(refine=refine, controller=controller, dir=tmp_path / name))
+    r = run([str(cfg), "--threads", "2"])
+    assert r.returncode == 0, r.stderr
+    return cfg, tmp_path / name
+
+
+def walks_steps(run_dir):
+    with open(run_dir / "walks.csv") as f:
+        return [int(row["steps_to_fall"]) for row in csv.DictReader(f)]
+
+
+def test_without_rounds_the_refined_run_is_the_uniform_run(tmp_path):
+    _, uniform = solve(tmp_path, "uniform")
+    _, refined = solve(
+        tmp_path, "refined", "refine = mfpt\nrefine_rounds = 0\nrefine_chain_solver = sparse_lu"
+    )
+    for name in ("mfpt.npy", "qsd.npy", "fall.npy"):
+        np.testing.assert_array_equal(np.load(refined / name), np.load(uniform / name), err_msg=name)
+    a, b = (json.loads((d / "mfpt.json").read_text()) for d in (uniform, refined))
+    for report in (a, b):
+        report.pop("seconds")
+        report["fixed"].pop("policy_iterations", None)
+    assert a == b
+    assert walks_steps(refined) == walks_steps(uniform)
+    assert np.load(refined / "mesh_splits.npy").shape == (0, 2)
+    summary = json.loads((refined / "summary.json").read_text())
+    assert summary["refine"]["nodes"] == UNIFORM_NODES and summary["refine"]["stopped"] == "rounds"
+    assert "transitions" not in summary and not (refined / "transitions.trn").exists()
+
+
+@pytest.fixture(scope="module")
+def refined_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("refined")
+    return solve(tmp, "run", f"refine = mfpt_and_fall\nrefine_budget_nodes = {3 * UNIFORM_NODES}")
+
+
+def reload_tree(cfg, run_dir):
+    c = cgopt.Config.load(str(cfg))
+    spec = cgopt.stochastic_mesh(c.mesh, c.stochastic.history_nodes)
+    return c, cgopt.VariableMesh.from_splits(spec, np.load(run_dir / "mesh_splits.npy"))
+
+
+def test_the_tree_reloads_from_the_run_folder_and_every_row_is_simulated_once(refined_run):
+    cfg, run_dir = refined_run
+    c, tree = reload_tree(cfg, run_dir)
+    summary = json.loads((run_dir / "summary.json").read_text())
+    ref = summary["refine"]
+    assert UNIFORM_NODES < tree.num_nodes == ref["nodes"] <= 3 * UNIFORM_NODES
+    assert ref["stopped"] == "budget" and tree.num_leaves == ref["leaves"]
+    np.testing.assert_array_equal(tree.node_points(), np.load(run_dir / "mesh_nodes.npy"))
+    mfpt = np.load(run_dir / "mfpt.npy")
+    assert mfpt.shape == (tree.num_nodes,) and np.load(run_dir / "qsd.npy").shape == mfpt.shape
+    # Each round steps only the rows of the nodes it added; the rest are re-weighted.
+    K = c.stochastic.samples
+    rounds = ref["rounds"]
+    assert rounds[0]["rows_simulated"] == UNIFORM_NODES * K and rounds[0]["rows_reweighted"] == 0
+    for before, now in zip(rounds, rounds[1:]):
+        assert now["rows_simulated"] == (now["nodes"] - before["nodes"]) * K
+        assert now["rows_reweighted"] == before["nodes"] * K
+    assert ref["rows_simulated"] == ref["rows"] == tree.num_nodes * K
+    # The MFPT at [initial] is mfpt.npy interpolated on the reloaded tree.
+    nodes, weights = tree.interpolate([cgopt.history_coordinate(c.stochastic, 0.0), -0.4916, -1.0293, 0.6516])
+    report = json.loads((run_dir / "mfpt.json").read_text())
+    assert report["fixed"]["mfpt_start"] == pytest.approx(float(np.dot(weights, mfpt[nodes])), rel=1e-12)
+    assert summary["walks"]["mfpt_predicted"] == report["fixed"]["mfpt_start"] == rounds[-1]["mfpt_start"]
+
+
+def test_the_refined_run_is_refine_walker_chain_on_its_configuration(refined_run):
+    cfg, run_dir = refined_run
+    c, tree = reload_tree(cfg, run_dir)
+    walker = cgopt.CompassGaitOnStochasticTerrain(
+        c.model,
+        c.control,
+        c.stochastic,
+        cgopt.ActionSet([c.action.alpha_des], [c.action.impulse]),
+        c.simulator,
+    )
+    start = [cgopt.history_coordinate(c.stochastic, 0.0), c.initial.x2, c.initial.dtheta1, c.initial.dtheta2]
+    chain = cgopt.refine_walker_chain(
+        walker,
+        cgopt.terrain_samples(c.stochastic),
+        cgopt.stochastic_mesh(c.mesh, c.stochastic.history_nodes),
+        start,
+        criterion="mfpt_and_fall",
+        budget_nodes=3 * UNIFORM_NODES,
+        threads=2,
+    )
+    np.testing.assert_array_equal(chain.mesh.splits(), tree.splits())
+    np.testing.assert_array_equal(chain.analysis.m, np.load(run_dir / "mfpt.npy"))
+    assert chain.mfpt_start == json.loads((run_dir / "mfpt.json").read_text())["fixed"]["mfpt_start"]
+
+
+def test_a_refined_policy_is_walked_on_its_refined_mesh(tmp_path):
+    cfg, run_dir = solve(
+        tmp_path, "policy", f"refine = mfpt\nrefine_budget_nodes = {2 * UNIFORM_NODES}", "policy_nearest"
+    )
+    c, tree = reload_tree(cfg, run_dir)
+    policy = np.load(run_dir / "policy.npy")
+    assert policy.shape == (tree.num_nodes,) and set(policy.tolist()) <= {0, 1, 2}
+    assert not (run_dir / "value.npy").exists()
+    report = json.loads((run_dir / "mfpt.json").read_text())
+    assert report["objective"] == "steps" and report["actions"] == 3
+    w = cgopt.run_stochastic_walks(
+        c.model,
+        c.control,
+        c.stochastic,
+        c.initial,
+        mesh=c.mesh,
+        actions=c.actions,
+        policy=policy.tolist(),
+        params=c.walks,
+        simulator=c.simulator,
+        refined=tree,
+    )
+    np.testing.assert_array_equal(w["steps_to_fall"], walks_steps(run_dir))
+    # The policy's refined nodes matter: on the uniform mesh the walks need a uniform-sized policy.
+    with pytest.raises(ValueError, match="refined mesh"):
+        cgopt.run_stochastic_walks(
+            c.model,
+            c.control,
+            c.stochastic,
+            c.initial,
+            mesh=c.mesh,
+            actions=c.actions,
+            policy=policy.tolist(),
+            params=c.walks,
+            simulator=c.simulator,
+            refined=cgopt.VariableMesh(cgopt.stochastic_mesh(c.mesh, 1)),
+        )
+
+
+@pytest.mark.parametrize(
+    "refine, controller, message",
+    [
+        ("refine = finest", "fixed", "allowed: none, mfpt, fall, mfpt_and_fall"),
+        ("refine = mfpt\nrefine_budget_nodes = 100", "fixed", "below the 784 nodes"),
+        ("refine = mfpt\nrefine_growth = 0", "fixed", "refine_growth"),
+        ("refine = fall\nrefine_unreachable = ignore", "fixed", "fall, no_information"),
+    ],
+)
+def test_refined_configuration_errors_name_the_problem_and_write_nothing(
+    tmp_path, refine, controller, message
+):
+    cfg = tmp_path / "bad.ini"
+    cfg.write_text(BASE.format(refine=refine, controller=controller, dir=tmp_path / "run"))
+    r = run([str(cfg)])
+    assert r.returncode == 2, r.stderr
+    assert message in r.stderr and "bad.ini" in r.stderr
+    assert not (tmp_path / "run").exists()
+
+
+def test_what_cannot_be_refined_is_refused_by_name(tmp_path):
+    distance = BASE.format(refine="refine = mfpt", controller="policy_nearest", dir=tmp_path / "run")
+    deterministic = distance.replace("type = stochastic", "type = flat").split("[stochastic]")[0] + (
+        "[mesh]\nrefine = mfpt\n[output]\ndir = " + str(tmp_path / "run") + "\n"
+    )
+    wheel = (
+        "[model]\nwalker = rimless_wheel\n[terrain]\ntype = slope\nslope_deg = -8\n[mesh]\nrefine = mfpt\n"
+    )
+    cases = [
+        (distance.replace("objective = steps", "objective = distance"), "set [stochastic] objective = steps"),
+        (deterministic, "cg_solve refines the chain of [terrain] type = stochastic"),
+        (wheel + f"[output]\ndir = {tmp_path / 'run'}\n", "cgopt.refine_walker_chain"),
+    ]
+    for i, (text, message) in enumerate(cases):
+        cfg = tmp_path / f"bad{i}.ini"
+        cfg.write_text(text)
+        r = run([str(cfg)])
+        assert r.returncode == 2 and message in r.stderr, (i, r.stderr)
+        assert not (tmp_path / "run").exists()
+
+
+def test_the_resolved_configuration_reproduces_the_refined_run(refined_run, tmp_path):
+    cfg, run_dir = refined_run
+    resolved = (run_dir / "config.resolved.ini").read_text()
+    assert "refine = mfpt_and_fall" in resolved and f"refine_budget_nodes = {3 * UNIFORM_NODES}" in resolved
+    (tmp_path / "resolved.ini").write_text(resolved.replace(str(run_dir), str(tmp_path / "again")))
+    r = run([str(tmp_path / "resolved.ini"), "--threads", "2"])
+    assert r.returncode == 0, r.stderr
+    for name in ("mesh_splits.npy", "mfpt.npy", "qsd.npy"):
+        np.testing.assert_array_equal(
+            np.load(tmp_path / "again" / name), np.load(run_dir / name), err_msg=name
+        )
+    assert walks_steps(tmp_path / "again") == walks_steps(run_dir)
