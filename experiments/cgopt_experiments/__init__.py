@@ -30,6 +30,7 @@ from . import (  # noqa: E402
     interpolation,
     ledger,
     one_step,
+    refinement,
     rough_limits,
     scan,
     strategies,
@@ -135,4 +136,5 @@ STUDIES = {
     "rimless_wheel": _rimless_wheel,  # docs/rimless_wheel.md
     "rimless_refinement": _rimless_refinement,  # docs/variable_mesh.md
     "compass_gait_refinement": _compass_gait_refinement,  # docs/variable_mesh.md
+    "refinement": refinement.run,  # issue 25's stochastic cases, refined against uniform and the walks
 }

@@ -31,6 +31,8 @@
                                      docs/variable_mesh.md)
     cgopt-experiments compass_gait_refinement [--quick] [--out DIR]   (the compass gait's chain on a
                                      refined mesh against uniform ones and Monte Carlo, docs/variable_mesh.md)
+    cgopt-experiments refinement     [--quick] [--out DIR]   (issue 25's stochastic cases: refined and uniform
+                                     chains against Monte Carlo walks, docs/variable_mesh.md)
     cgopt-experiments all            [--quick] [--out DIR]
     every study: [--toe-extension at_vertical|when_clear] [--toe-off sequential|simultaneous|unchecked]
 

@@ -614,7 +614,8 @@ def plot_leaf_boxes(mesh, at, dims=(1, 2), qsd=None, ax=None, title: str | None 
     """The leaf boxes of a refined mesh (``VariableMesh``, a refined run's mesh_splits.npy) that the
     2-D slice through the point ``at`` along ``dims`` cuts, drawn as rectangles coloured by their
     depth (halvings from the uniform cell): where the refinement spent its nodes. With ``qsd`` (one
-    probability per node, qsd.npy), the nodes on the slice are marked with their probability.
+    probability per node, qsd.npy), every node holding probability is marked, projected onto the
+    slice's plane, with an area proportional to it: where the walker that has not fallen is.
     Returns the Figure.
     """
     from matplotlib.collections import PatchCollection
@@ -642,14 +643,16 @@ def plot_leaf_boxes(mesh, at, dims=(1, 2), qsd=None, ax=None, title: str | None 
         qsd = np.asarray(qsd, dtype=float).reshape(-1)
         if qsd.size != mesh.num_nodes:
             raise ValueError(f"qsd has {qsd.size} entries, the mesh has {mesh.num_nodes} nodes")
-        points = mesh.node_points()[:, : mesh.dims]
-        on = np.all(np.isclose(points[:, others], at[others]), axis=1) & (qsd > 0)
+        points = mesh.node_points()
+        on = qsd > 1e-3 * qsd.max()
         ax.scatter(
             points[on, dims[0]],
             points[on, dims[1]],
-            s=400 * qsd[on] / qsd.max(),
+            s=60 * qsd[on] / qsd.max(),
             color="tab:red",
-            label="QSD on the slice (area)",
+            alpha=0.5,
+            linewidths=0,
+            label="QSD, every node projected (area)",
         )
         ax.legend(loc="upper right", fontsize=8)
     spec = mesh.spec

@@ -246,3 +246,23 @@ def test_the_resolved_configuration_reproduces_the_refined_run(refined_run, tmp_
             np.load(tmp_path / "again" / name), np.load(run_dir / name), err_msg=name
         )
     assert walks_steps(tmp_path / "again") == walks_steps(run_dir)
+
+
+def test_the_leaf_figure_tiles_its_slice_and_plot_run_draws_it(refined_run, tmp_path):
+    from matplotlib.collections import PatchCollection
+
+    from cgopt import plots, run_folder
+
+    cfg, run_dir = refined_run
+    _, tree = reload_tree(cfg, run_dir)
+    spec = tree.spec
+    fig = plots.plot_leaf_boxes(tree, [0.3, -0.47, -1.13, 0.71], qsd=np.load(run_dir / "qsd.npy"))
+    (boxes,) = [c for c in fig.axes[0].collections if isinstance(c, PatchCollection)]
+    # A slice off every box face is tiled by the leaves it cuts, each drawn once.
+    rects = [p.get_extents() for p in boxes.get_paths()]
+    area = sum(r.width * r.height for r in rects)
+    assert area == pytest.approx((spec.max[1] - spec.min[1]) * (spec.max[2] - spec.min[2]), rel=1e-9)
+    assert max(boxes.get_array()) > 0  # the slice crosses refined boxes
+    written = run_folder.main([str(run_dir), "--out", str(tmp_path)])
+    assert written == 0 and (tmp_path / "mesh_leaves.png").exists() and (tmp_path / "walks.png").exists()
+    assert not (tmp_path / "qsd.png").exists()  # the uniform QSD image needs the uniform mesh

@@ -439,3 +439,31 @@ def test_the_docs_page_tabulates_the_unreachable_runs_results():
     begin, end = "<!-- unreachable:table -->\n", "\n<!-- /unreachable:table -->"
     assert page.split(begin)[1].split(end)[0] == unreachable.docs_table(rows)
     assert {float(r["scale"]) for r in rows} == set(unreachable.SCALES)
+
+
+def test_the_refinement_study_compares_each_chain_with_the_walks(tmp_path):
+    # Quick: one case on small meshes; every comparison column is computed from the row's numbers.
+    from cgopt_experiments import refinement
+
+    ctx = ex.Context(store=ex.TransitionsStore(None, threads=2), log=lambda m: None)
+    (row,) = refinement.run(ctx, tmp_path, quick=True)
+    assert row["uniform_nodes"] == 8 * 7 * 7 * refinement.HISTORY
+    assert row["uniform_nodes"] < row["refined_nodes"] <= refinement.QUICK["budget"]
+    assert row["refined_rows_simulated"] == row["refined_nodes"] * refinement.SAMPLES  # each row once
+    for kind in ("uniform", "refined"):
+        assert row[f"{kind}_error_pct"] == pytest.approx(100 * (row[f"{kind}_mfpt"] / row["mc_mean"] - 1))
+        assert row[f"{kind}_inside"] == (abs(row[f"{kind}_mfpt"] - row["mc_mean"]) <= row["mc_half_width"])
+    assert row["mc_walks"] == refinement.QUICK["walks"] and 10 < row["mc_mean"] < 100
+    assert (tmp_path / "refinement" / "results.md").exists()
+    assert refinement.docs_table(ex.read_table(tmp_path / "refinement")).count("\n") == 2
+
+
+def test_the_docs_page_tabulates_the_refinement_studys_results():
+    from cgopt_experiments import refinement
+
+    root = Path(__file__).parents[3]
+    rows = ex.read_table(root / "docs" / "data" / "refinement")
+    page = (root / "docs" / "variable_mesh.md").read_text()
+    begin, end = "<!-- refinement:stochastic -->\n", "\n<!-- /refinement:stochastic -->"
+    assert page.split(begin)[1].split(end)[0] == refinement.docs_table(rows)
+    assert [(r["walker"], float(r["sd"])) for r in rows] == refinement.CASES
