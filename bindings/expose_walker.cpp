@@ -223,10 +223,13 @@ void expose_walker(py::module_& m) {
   m.def(
       "run_walker_walks",
       [](const Walker& walker, const StochasticTerrainParams& terrain, std::vector<double> start, int action,
-         py::object mesh, std::vector<std::int32_t> policy, const StochasticWalkParams& params) {
+         py::object mesh, std::vector<std::int32_t> policy, const StochasticWalkParams& params,
+         py::object refined) {
         const WalkerPoint x = walker_point(walker, start, "run_walker_walks");
-        const WalkerWalkPolicy p =
+        WalkerWalkPolicy p =
             walker_policy(action, mesh, std::move(policy), params.mesh_exit_is_fall, "run_walker_walks");
+        if (!refined.is_none())
+          p.refined = std::make_shared<const VariableMesh>(refined.cast<VariableMesh>());
         std::vector<WalkOutcome> out;
         {
           py::gil_scoped_release release;
@@ -236,10 +239,10 @@ void expose_walker(py::module_& m) {
       },
       py::arg("walker"), py::arg("terrain"), py::arg("start"), py::arg("action") = 0,
       py::arg("mesh") = py::none(), py::arg("policy") = std::vector<std::int32_t>{},
-      py::arg("params") = StochasticWalkParams{},
+      py::arg("params") = StochasticWalkParams{}, py::arg("refined") = py::none(),
       "Monte Carlo walks of the walker's own map on freshly drawn terrain: a dict of arrays (steps_to_fall, "
       "distance, time, end, positive_work: the steps' WalkerStep.work) as run_stochastic_walks returns, for "
-      "summarise_walks.");
+      "summarise_walks. `refined`: the VariableMesh the policy is of (its spec `mesh`).");
   m.def(
       "run_walker_trial",
       [](const Walker& walker, std::vector<double> start, int action, py::object mesh,

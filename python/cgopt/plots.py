@@ -616,11 +616,14 @@ def plot_leaf_boxes(mesh, at, dims=(1, 2), qsd=None, ax=None, title: str | None 
     depth (halvings from the uniform cell): where the refinement spent its nodes. With ``qsd`` (one
     probability per node, qsd.npy), every node holding probability is marked, projected onto the
     slice's plane, with an area proportional to it: where the walker that has not fallen is.
-    Returns the Figure.
+    A 1-D mesh (the rimless wheel's omega) is drawn as its leaf intervals' depths, with the QSD's
+    density (each node's probability over the interval it stands for). Returns the Figure.
     """
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Rectangle
 
+    if mesh.dims == 1:
+        return _plot_leaf_intervals(mesh, qsd, ax, title)
     at = np.asarray(at, dtype=float)
     if at.size != mesh.dims or len(dims) != 2 or not all(0 <= d < mesh.dims for d in dims):
         raise ValueError(f"plot_leaf_boxes: a point of {mesh.dims} coordinates and two of its dimensions")
@@ -662,6 +665,31 @@ def plot_leaf_boxes(mesh, at, dims=(1, 2), qsd=None, ax=None, title: str | None 
     ax.set_ylabel(_AXIS_LABELS.get(dims[1], f"mesh dimension {dims[1]}"))
     fixed = ", ".join(f"x{d + 1} = {at[d]:.3g}" for d in others)
     ax.set_title(title or f"{len(rects)} leaf boxes on the slice {fixed}")
+    fig.tight_layout()
+    return fig
+
+
+def _plot_leaf_intervals(mesh, qsd, ax, title):
+    """plot_leaf_boxes of a 1-D mesh: each leaf interval's depth, and the QSD's density."""
+    leaves = mesh.leaves()
+    lo = np.array([mesh.box_lower(int(b))[0] for b in leaves])
+    hi = np.array([mesh.box_upper(int(b))[0] for b in leaves])
+    depth = np.array([mesh.box_depth(int(b)) for b in leaves])
+    fig, ax = _figure_and_axes(ax, 6.0, 4.2)
+    ax.bar(lo, depth, width=hi - lo, align="edge", color="tab:blue", alpha=0.6, label="leaf depth")
+    ax.set_xlabel(r"$\omega$: post-collision stance-spoke speed [rad/s]")
+    ax.set_ylabel("depth (halvings of the uniform cell)")
+    if qsd is not None:
+        x = mesh.node_points()[:, 0]
+        order = np.argsort(x)
+        x, p = x[order], np.asarray(qsd, dtype=float)[order]
+        # A node's probability over the interval it stands for (half-way to its neighbours): the
+        # density, which does not depend on how densely the nodes lie.
+        width = np.gradient(x)
+        q = ax.twinx()
+        q.plot(x, p / width, color="tab:red", label="QSD density")
+        q.set_ylabel("QSD density [per rad/s]")
+    ax.set_title(title or f"{len(leaves)} leaf intervals, {mesh.num_nodes} nodes")
     fig.tight_layout()
     return fig
 

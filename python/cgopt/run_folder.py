@@ -303,11 +303,9 @@ def _plot_stochastic_run(run: RunFolder, out: Path) -> list[Path]:
             c.initial.dtheta1,
             c.initial.dtheta2,
         ]
+        title = f"refined mesh ({tree.num_nodes} nodes)" + (" through [initial]" if tree.dims > 1 else "")
         fig = plots.plot_leaf_boxes(
-            tree,
-            start,
-            qsd=np.load(qsd),
-            title=(f"refined mesh ({tree.num_nodes} nodes) through [initial], with the QSD"),
+            tree, start[: tree.dims], qsd=np.load(qsd), title=title + ", with the QSD"
         )
         written.append(out / "mesh_leaves.png")
         fig.savefig(written[-1], dpi=100)

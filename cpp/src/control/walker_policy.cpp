@@ -17,9 +17,14 @@ WalkerPolicyLookup::WalkerPolicyLookup(const Walker& walker, const WalkerWalkPol
                                 walker.name() + "'s state " + std::to_string(dims_));
   mesh_ = std::make_unique<Mesh>(p.mesh);
   if (p.policy.empty()) return;
-  if (static_cast<std::int64_t>(p.policy.size()) != mesh_->num_nodes())
+  if (p.refined && p.refined->spec().describe() != p.mesh.describe())
+    throw std::invalid_argument("walks: the refined mesh is of " + p.refined->spec().describe() +
+                                ", the walker's mesh is " + p.mesh.describe());
+  const std::int64_t nodes = p.refined ? p.refined->num_nodes() : mesh_->num_nodes();
+  if (static_cast<std::int64_t>(p.policy.size()) != nodes)
     throw std::invalid_argument("walks: the policy has " + std::to_string(p.policy.size()) +
-                                " entries, the mesh " + std::to_string(mesh_->num_nodes()) + " nodes");
+                                " entries, the " + (p.refined ? "refined " : "") + "mesh " +
+                                std::to_string(nodes) + " nodes");
   for (std::int32_t a : p.policy)
     if (a < 0 || a >= walker.num_actions())
       throw std::invalid_argument("walks: policy action " + std::to_string(a) + " is not in [0, " +
@@ -38,7 +43,7 @@ int WalkerPolicyLookup::action(const WalkerPoint& x) const {
   const MeshSpec& s = mesh_->spec();
   WalkerPoint c = x;  // nearest_node wraps a periodic X1m itself
   for (int d = s.periodic ? 1 : 0; d < dims_; ++d) c[d] = std::clamp(c[d], s.min[d], s.max[d]);
-  const std::int64_t node = mesh_->nearest_node(c);
+  const std::int64_t node = p_.refined ? p_.refined->nearest_node(c) : mesh_->nearest_node(c);
   return node < 0 ? p_.fixed_action : p_.policy[node];  // a non-finite state has no node
 }
 

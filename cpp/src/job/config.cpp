@@ -258,20 +258,23 @@ void with_key_lines(const ParseState& st, std::initializer_list<const char*> sec
   }
 }
 
-/// [mesh] refine: a stochastic job's chain, of its fixed action or its MFPT-optimal policy (the
-/// one refine_walker_chain refines), with a budget of at least the uniform mesh's nodes.
+/// [mesh] refine: a stochastic job's chain (the compass gait's on [terrain] type = stochastic, the
+/// rimless wheel's on random or constant slopes), of its fixed action or its MFPT-optimal policy
+/// (the one refine_walker_chain refines), with a budget of at least the uniform mesh's nodes.
 void check_refinement(const Config& c) {
   const std::string refine = "refine = " + c.mesh_refine;
-  if (!c.terrain.stochastic())
-    throw std::invalid_argument(
-        refine +
-        ": cg_solve refines the chain of [terrain] type = stochastic (a deterministic "
-        "terrain's MDP: cgopt.refine_mdp; its trials need the uniform mesh)");
+  const bool wheel = c.walker == WalkerKind::kRimlessWheel;
+  if (wheel ? c.walker_on_terrain() : !c.terrain.stochastic())
+    throw std::invalid_argument(refine + ": cg_solve refines the chain of [terrain] type = stochastic" +
+                                (wheel ? " or slope (the rimless wheel on this terrain is an MDP with trials)"
+                                       : " (a deterministic terrain's MDP: cgopt.refine_mdp; its trials need "
+                                         "the uniform mesh)"));
   if (c.controller != ControllerKind::kFixed && c.stochastic_objective != StochasticObjective::kSteps)
     throw std::invalid_argument(refine +
                                 ": the refined chain's policy maximises the steps before the fall: set "
                                 "[stochastic] objective = steps, or controller = fixed");
-  const std::int64_t uniform = stochastic_mesh(c.mesh, c.stochastic.history_nodes).num_nodes();
+  const std::int64_t uniform =
+      wheel ? c.walker_mesh().num_nodes() : stochastic_mesh(c.mesh, c.stochastic.history_nodes).num_nodes();
   if (c.refine.budget_nodes > 0 && c.refine.budget_nodes < uniform)
     throw std::invalid_argument("refine_budget_nodes = " + std::to_string(c.refine.budget_nodes) +
                                 " is below the " + std::to_string(uniform) + " nodes of the uniform mesh");
@@ -282,10 +285,6 @@ void check_refinement(const Config& c) {
 /// [terrain] period), controller and start; the compass gait's sections are not checked (they are
 /// not used).
 void check_rimless_wheel(Config& c, const ParseState& st) {
-  if (c.refined())
-    throw std::invalid_argument("[mesh] refine = " + c.mesh_refine +
-                                ": cg_solve refines the compass gait's chain; the rimless wheel's is refined "
-                                "with cgopt.refine_walker_chain (docs/variable_mesh.md)");
   if (c.control.charges_work())
     throw std::invalid_argument(
         "[control] objective = cost_of_transport: the rimless wheel does no actuator work to charge "
@@ -339,6 +338,7 @@ void check_rimless_wheel(Config& c, const ParseState& st) {
   if (c.start_from_best_node)
     throw std::invalid_argument(
         "[trial] start = best_node: the rimless wheel starts from [initial] omega (and x1 on a terrain)");
+  if (c.refined()) with_key_lines(st, {"mesh", "stochastic", "trial"}, [&] { check_refinement(c); });
 }
 
 }  // namespace

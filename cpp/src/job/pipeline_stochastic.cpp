@@ -295,17 +295,19 @@ json round_json(const ChainRefineRound& r) {
 }
 
 /// The build and solve stages on a refined mesh ([mesh] refine): refine_walker_chain builds the
-/// chain of the fixed action or of the MFPT-optimal policy on the uniform mesh and refines it,
-/// analysing it every round; the last round's chain gives the run files of solve_and_analyse
-/// (policy.npy, mfpt.npy, qsd.npy, fall.npy, mfpt.json; no value.npy: no distance objective is
-/// solved), with the tree (write_tree_files) and summary["refine"]. One process; no cache or
-/// checkpoint (an interrupted refinement writes nothing).
-ChosenPolicy refine_and_analyse(const Config& c, const ActionSet& actions, bool fixed,
+/// walker's chain (of its one action or of the MFPT-optimal policy) on the uniform mesh of `at`
+/// and refines it, analysing it every round; the last round's chain gives the run files of
+/// solve_and_analyse (policy.npy, mfpt.npy, qsd.npy, fall.npy, mfpt.json; no value.npy: no
+/// distance objective is solved), with the tree (write_tree_files) and summary["refine"]. One
+/// process; no cache or checkpoint (an interrupted refinement writes nothing).
+ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
+                                const std::vector<TerrainSample>& samples, const ChainStart& at, bool fixed,
                                 const std::string& chosen_name, const RunOptions& opt, const fs::path& dir,
                                 std::ostream& log, json& summary) {
   const auto t0 = std::chrono::steady_clock::now();
-  const CompassGaitOnStochasticTerrain walker(c.model, c.control, c.stochastic, c.simulator, actions);
-  const ChainStart at = compass_gait_start(c);
+  if (opt.processes && opt.processes->size() > 1)
+    throw std::invalid_argument(
+        "[mesh] refine: a refined chain is built in one process (run without mpirun)");
   ChainRefineParams p = c.refine;
   p.criterion = enum_from_name<ChainRefineCriterion>(c.mesh_refine);
   p.start = at.point;
@@ -318,12 +320,12 @@ ChosenPolicy refine_and_analyse(const Config& c, const ActionSet& actions, bool 
       if (std::isfinite(r.estimated_error)) log << " (estimated error " << r.estimated_error << ")";
       log << "\n";
     };
-  const RefinedChain r = refine_walker_chain(walker, terrain_samples(c.stochastic), at.mesh.spec(), p);
+  const RefinedChain r = refine_walker_chain(walker, samples, at.mesh.spec(), p);
   if (r.stopped == "interrupted") throw RunInterrupted("interrupted during the refinement: nothing written");
   json report;
   report["nodes"] = r.mesh.num_nodes();
-  report["actions"] = actions.size();
-  report["samples"] = c.stochastic.samples;
+  report["actions"] = walker.num_actions();
+  report["samples"] = samples.size();
   report["objective"] = chosen_name;
   json& entry = report[chosen_name];
   chain_entry(r.analysis, r.mfpt_start, entry);
@@ -374,11 +376,11 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
   const bool solve = opt.solve || (opt.simulate && !fixed);
   ChosenPolicy chosen;
   if (c.refined()) {  // the build and the solve are one refinement
-    if (opt.processes && opt.processes->size() > 1)
-      throw std::invalid_argument(
-          "[mesh] refine: a refined chain is built in one process (run without mpirun)");
-    if (opt.build || solve)
-      chosen = refine_and_analyse(c, actions, fixed, chosen_name, opt, dir, log, summary);
+    if (opt.build || solve) {
+      const CompassGaitOnStochasticTerrain walker(c.model, c.control, c.stochastic, c.simulator, actions);
+      chosen = refine_and_analyse(c, walker, terrain_samples(c.stochastic), compass_gait_start(c), fixed,
+                                  chosen_name, opt, dir, log, summary);
+    }
     if (opt.simulate) walks_stage(c, opt, fixed, chosen, dir, log, summary);
     return;
   }
@@ -406,8 +408,11 @@ void walker_stages(const Config& c, const RunOptions& opt, const fs::path& dir, 
   summary["stochastic"] = fields_json(terrain);
   summary["stochastic"]["objective"] = chosen_name;
   const bool solve = opt.solve || (opt.simulate && !fixed);
+  const ChainStart at{Mesh(mesh), WalkerPoint{c.initial_omega}, c.rimless_chain_solver};
   ChosenPolicy chosen;
-  if (opt.build || solve) {
+  if (c.refined() && (opt.build || solve)) {  // the build and the solve are one refinement
+    chosen = refine_and_analyse(c, wheel, samples, at, fixed, chosen_name, opt, dir, log, summary);
+  } else if (opt.build || solve) {
     TransitionsRecipe recipe;
     recipe.identity = walker_transitions_identity(wheel, samples, mesh);
     recipe.nodes = mesh.num_nodes();
@@ -421,15 +426,15 @@ void walker_stages(const Config& c, const RunOptions& opt, const fs::path& dir, 
     st.terrain = samples;
     st.num_actions = wheel.num_actions();
     if (!is_root(opt.processes.get())) return;
-    if (solve)
-      chosen =
-          solve_and_analyse(c, ChainStart{Mesh(mesh), WalkerPoint{c.initial_omega}, c.rimless_chain_solver},
-                            st, fixed, chosen_name, dir, opt.verbosity, log, summary);
+    if (solve) chosen = solve_and_analyse(c, at, st, fixed, chosen_name, dir, opt.verbosity, log, summary);
   }
   if (!opt.simulate || !is_root(opt.processes.get())) return;
   WalkerWalkPolicy wp;
   wp.mesh = mesh;
-  if (!fixed) wp.policy = chosen.policy;
+  if (!fixed) {
+    wp.policy = chosen.policy;
+    wp.refined = chosen.refined;
+  }
   StochasticWalkParams params = c.walks;
   params.threads = opt.threads;
   const auto t0 = std::chrono::steady_clock::now();

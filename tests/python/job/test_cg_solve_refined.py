@@ -164,22 +164,9 @@ def test_a_refined_policy_is_walked_on_its_refined_mesh(tmp_path):
     assert not (run_dir / "value.npy").exists()
     report = json.loads((run_dir / "mfpt.json").read_text())
     assert report["objective"] == "steps" and report["actions"] == 3
-    w = cgopt.run_stochastic_walks(
-        c.model,
-        c.control,
-        c.stochastic,
-        c.initial,
-        mesh=c.mesh,
-        actions=c.actions,
-        policy=policy.tolist(),
-        params=c.walks,
-        simulator=c.simulator,
-        refined=tree,
-    )
-    np.testing.assert_array_equal(w["steps_to_fall"], walks_steps(run_dir))
-    # The policy's refined nodes matter: on the uniform mesh the walks need a uniform-sized policy.
-    with pytest.raises(ValueError, match="refined mesh"):
-        cgopt.run_stochastic_walks(
+
+    def walks(refined):
+        return cgopt.run_stochastic_walks(
             c.model,
             c.control,
             c.stochastic,
@@ -189,8 +176,13 @@ def test_a_refined_policy_is_walked_on_its_refined_mesh(tmp_path):
             policy=policy.tolist(),
             params=c.walks,
             simulator=c.simulator,
-            refined=cgopt.VariableMesh(cgopt.stochastic_mesh(c.mesh, 1)),
+            refined=refined,
         )
+
+    np.testing.assert_array_equal(walks(tree)["steps_to_fall"], walks_steps(run_dir))
+    # A tree of another mesh (one history node instead of two) is refused by name.
+    with pytest.raises(ValueError, match="refined mesh is of"):
+        walks(cgopt.VariableMesh(cgopt.stochastic_mesh(c.mesh, 1)))
 
 
 @pytest.mark.parametrize(
@@ -219,12 +211,13 @@ def test_what_cannot_be_refined_is_refused_by_name(tmp_path):
         "[mesh]\nrefine = mfpt\n[output]\ndir = " + str(tmp_path / "run") + "\n"
     )
     wheel = (
-        "[model]\nwalker = rimless_wheel\n[terrain]\ntype = slope\nslope_deg = -8\n[mesh]\nrefine = mfpt\n"
+        "[model]\nwalker = rimless_wheel\n[terrain]\ntype = preset\npreset = mild_bumps\n[trial]\ncontroller = fixed\n"
+        "[mesh]\nrefine = mfpt\n"
     )
     cases = [
         (distance.replace("objective = steps", "objective = distance"), "set [stochastic] objective = steps"),
         (deterministic, "cg_solve refines the chain of [terrain] type = stochastic"),
-        (wheel + f"[output]\ndir = {tmp_path / 'run'}\n", "cgopt.refine_walker_chain"),
+        (wheel + f"[output]\ndir = {tmp_path / 'run'}\n", "or slope (the rimless wheel on this terrain"),
     ]
     for i, (text, message) in enumerate(cases):
         cfg = tmp_path / f"bad{i}.ini"
@@ -266,3 +259,55 @@ def test_the_leaf_figure_tiles_its_slice_and_plot_run_draws_it(refined_run, tmp_
     written = run_folder.main([str(run_dir), "--out", str(tmp_path)])
     assert written == 0 and (tmp_path / "mesh_leaves.png").exists() and (tmp_path / "walks.png").exists()
     assert not (tmp_path / "qsd.png").exists()  # the uniform QSD image needs the uniform mesh
+
+
+WHEEL = """
+[model]
+walker = rimless_wheel
+[rimless_wheel]
+omega_count = {count}
+[terrain]
+type = stochastic
+[stochastic]
+model = slope
+mean_slope_deg = -8
+slope_sd_deg = 3
+samples = 32
+[walks]
+walks = 200
+[trial]
+controller = fixed
+[initial]
+omega = 1.4456
+[mesh]
+{refine}
+[output]
+dir = {dir}
+"""
+
+
+def test_the_rimless_wheels_refined_chain_reaches_the_fine_uniform_chains_mfpt(tmp_path):
+    def wheel(name, count, refine=""):
+        cfg = tmp_path / f"{name}.ini"
+        cfg.write_text(WHEEL.format(count=count, refine=refine, dir=tmp_path / name))
+        r = run([str(cfg), "--threads", "2"])
+        assert r.returncode == 0, r.stderr
+        return json.loads((tmp_path / name / "mfpt.json").read_text())["fixed"]["mfpt_start"]
+
+    coarse = wheel("coarse", 101)
+    assert wheel("rounds0", 101, "refine = mfpt\nrefine_rounds = 0") == pytest.approx(coarse, rel=1e-12)
+    for name in ("mfpt.npy", "qsd.npy", "fall.npy"):
+        np.testing.assert_array_equal(
+            np.load(tmp_path / "rounds0" / name), np.load(tmp_path / "coarse" / name)
+        )
+    # From 101 nodes to 400 the refined chain meets the uniform chain of 10 001 nodes (0.07 % apart,
+    # measured), where the uniform 101 is 1.8 % short.
+    fine = wheel("fine", 10001)
+    refined = wheel("refined", 101, "refine = mfpt_and_fall\nrefine_budget_nodes = 400")
+    assert abs(refined / fine - 1) < 0.005 < abs(coarse / fine - 1)
+    assert json.loads((tmp_path / "refined" / "summary.json").read_text())["refine"]["nodes"] == 400
+    assert walks_steps(tmp_path / "refined") == walks_steps(tmp_path / "coarse")  # the same fixed push
+    from cgopt import run_folder
+
+    assert run_folder.main([str(tmp_path / "refined")]) == 0
+    assert (tmp_path / "refined" / "mesh_leaves.png").exists()  # the 1-D tree's leaf intervals

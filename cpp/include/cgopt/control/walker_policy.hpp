@@ -9,17 +9,20 @@
 #include <vector>
 
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/walker.hpp"
 
 namespace cgopt {
 
-/// A fixed action, or a policy's action at the nearest node of `mesh` (a periodic X1m wrapped, the
-/// other coordinates clamped into the mesh box).
+/// A fixed action, or a policy's action at the nearest node of `mesh` or of its refinement (a
+/// periodic X1m wrapped, the other coordinates clamped into the mesh box).
 struct WalkerWalkPolicy {
   int fixed_action = 0;
   MeshSpec mesh;                     ///< the walker's mesh (dims = state_dims()), for `policy` and
                                      ///< mesh_exit_is_fall
   std::vector<std::int32_t> policy;  ///< per node; empty: always fixed_action
+  /// The refined mesh `policy` is of (chain_refinement.hpp), whose spec must be `mesh`; null: `mesh`.
+  std::shared_ptr<const VariableMesh> refined;
 };
 
 /// A WalkerWalkPolicy checked against its walker, ready to look actions up.
