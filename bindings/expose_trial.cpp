@@ -76,14 +76,18 @@ void expose_trial(py::module_& m) {
   py::class_<PolicyTable, std::shared_ptr<PolicyTable>>(
       m, "PolicyTable", "A solved policy: mesh, actions, action index and value per node.")
       .def(py::init([](const MeshSpec& mesh, const ActionSet& actions, std::vector<std::int32_t> policy,
-                       std::vector<double> value, double gamma) {
+                       std::vector<double> value, double gamma, py::object refined) {
              auto t = std::make_shared<PolicyTable>(
-                 PolicyTable{mesh, actions, std::move(policy), std::move(value), gamma});
+                 PolicyTable{mesh, actions, std::move(policy), std::move(value), gamma, nullptr});
+             if (!refined.is_none())
+               t->refined = std::make_shared<const VariableMesh>(refined.cast<VariableMesh>());
              t->validate();
              return t;
            }),
            py::arg("mesh"), py::arg("actions"), py::arg("policy"), py::arg("value"),
-           py::arg("gamma") = PolicyTable{}.gamma)
+           py::arg("gamma") = PolicyTable{}.gamma, py::arg("refined") = py::none(),
+           "`refined`: the VariableMesh (of spec `mesh`) the policy and value are of, e.g. refine_mdp's.")
+      .def_property_readonly("num_nodes", &PolicyTable::num_nodes)
       .def_readonly("mesh", &PolicyTable::mesh)
       .def_readonly("actions", &PolicyTable::actions)
       .def_readonly("gamma", &PolicyTable::gamma);
@@ -119,7 +123,9 @@ void expose_trial(py::module_& m) {
         auto pv = points.unchecked<2>();
         auto ov = out.mutable_unchecked<2>();
         for (py::ssize_t i = 0; i < n; ++i) {
-          const Action a = policy_action(mesh, table, pi, fallback, {pv(i, 0), pv(i, 1), pv(i, 2), pv(i, 3)});
+          const std::array<double, kMeshDims> x{pv(i, 0), pv(i, 1), pv(i, 2), pv(i, 3)};
+          const Action a = table.refined ? policy_action(*table.refined, table, pi, fallback, x)
+                                         : policy_action(mesh, table, pi, fallback, x);
           ov(i, 0) = a.alpha_des;
           ov(i, 1) = a.impulse;
         }

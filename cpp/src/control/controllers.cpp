@@ -14,7 +14,10 @@ namespace cgopt {
 void PolicyTable::validate() const {
   mesh.validate();
   actions.validate();
-  const auto n = static_cast<std::size_t>(mesh.num_nodes());
+  if (refined && refined->spec().describe() != mesh.describe())
+    throw std::invalid_argument("policy table: the refined mesh is of " + refined->spec().describe() +
+                                ", the table's mesh is " + mesh.describe());
+  const auto n = static_cast<std::size_t>(num_nodes());
   if (policy.size() != n)
     throw std::invalid_argument("policy table: policy has " + std::to_string(policy.size()) +
                                 " entries, the mesh " + std::to_string(n) + " nodes");
@@ -42,7 +45,8 @@ std::array<double, kMeshDims> mesh_point(const ModelParams& model, const Terrain
 }
 
 /// Interpolated value of a post-collision state (0 outside the mesh: the fall state).
-double interpolated_value(const Mesh& mesh, const PolicyTable& table, const ModelParams& model,
+template <class AnyMesh>
+double interpolated_value(const AnyMesh& mesh, const PolicyTable& table, const ModelParams& model,
                           const Terrain& terrain, const WalkerState& s) {
   Barycentric b;
   if (!mesh.interpolate(mesh_point(model, terrain, s), b)) return 0.0;
@@ -50,17 +54,10 @@ double interpolated_value(const Mesh& mesh, const PolicyTable& table, const Mode
   for (int k = 0; k < kSimplexVertices; ++k) v += b.weight[k] * table.value[b.node[k]];
   return v;
 }
-}  // namespace
 
-void require_policy_interpolation(ControllerKind kind) {
-  if (!is_policy_interpolation(kind))
-    throw std::invalid_argument("'" + to_string(kind) +
-                                "' is not a policy interpolation; allowed: policy_barycentric, "
-                                "policy_barycentric_raw, policy_nearest");
-}
-
-Action policy_action(const Mesh& mesh, const PolicyTable& table, ControllerKind kind, const Action& fallback,
-                     const std::array<double, kMeshDims>& x) {
+template <class AnyMesh>
+Action policy_action_on(const AnyMesh& mesh, const PolicyTable& table, ControllerKind kind,
+                        const Action& fallback, const std::array<double, kMeshDims>& x) {
   if (kind == ControllerKind::kPolicyNearest) {
     const std::int64_t k = mesh.nearest_node(x);
     return k < 0 ? fallback : table.actions.action(table.policy[k]);
@@ -83,22 +80,47 @@ Action policy_action(const Mesh& mesh, const PolicyTable& table, ControllerKind 
   return a;
 }
 
+/// A copy of the table's lookup mesh: the refined one, else Mesh(table.mesh), for a controller to keep.
+template <class Make>
+auto with_lookup_mesh(const std::shared_ptr<const PolicyTable>& table, Make&& make) {
+  if (table->refined) return make(table->refined);
+  return make(std::make_shared<const Mesh>(table->mesh));
+}
+}  // namespace
+
+void require_policy_interpolation(ControllerKind kind) {
+  if (!is_policy_interpolation(kind))
+    throw std::invalid_argument("'" + to_string(kind) +
+                                "' is not a policy interpolation; allowed: policy_barycentric, "
+                                "policy_barycentric_raw, policy_nearest");
+}
+
+Action policy_action(const Mesh& mesh, const PolicyTable& table, ControllerKind kind, const Action& fallback,
+                     const std::array<double, kMeshDims>& x) {
+  return policy_action_on(mesh, table, kind, fallback, x);
+}
+
+Action policy_action(const VariableMesh& mesh, const PolicyTable& table, ControllerKind kind,
+                     const Action& fallback, const std::array<double, kMeshDims>& x) {
+  return policy_action_on(mesh, table, kind, fallback, x);
+}
+
 Controller policy_controller(const ModelParams& model, const Terrain& terrain,
                              std::shared_ptr<const PolicyTable> table, ControllerKind kind,
                              const Action& fallback) {
   require_policy_interpolation(kind);
   table->validate();
-  auto mesh = std::make_shared<const Mesh>(table->mesh);
-  return [model, terrain, table, mesh, kind, fallback](const WalkerState& s) {
-    return policy_action(*mesh, *table, kind, fallback, mesh_point(model, terrain, s));
-  };
+  return with_lookup_mesh(table, [&](auto mesh) -> Controller {
+    return [model, terrain, table, mesh, kind, fallback](const WalkerState& s) {
+      return policy_action_on(*mesh, *table, kind, fallback, mesh_point(model, terrain, s));
+    };
+  });
 }
 
 Controller value_lookahead_controller(const StepSimulator& simulator,
                                       std::shared_ptr<const PolicyTable> table) {
   table->validate();
   if (table->value.empty()) throw std::invalid_argument("value lookahead needs the value function");
-  auto mesh = std::make_shared<const Mesh>(table->mesh);
   auto sim = own_simulator(simulator);
   // A step is scored by the reward the value was solved for: its distance, less what the
   // objective charges for its positive work (measured from the dense output: no step changes).
@@ -110,21 +132,23 @@ Controller value_lookahead_controller(const StepSimulator& simulator,
     return o.distance - sim->control().work_cost(e.toe_off_work + e.hip_positive_work,
                                                  sim->model().total_mass() * sim->model().g);
   };
-  return [sim, mesh, table, reward](const WalkerState& s) {
-    double best = -std::numeric_limits<double>::infinity();
-    Action best_action = table->actions.action(0);
-    for_each_action_step(*sim, s, table->actions, [&](int i, int j, const StepOutcome& o) {
-      const double q =
-          o.ok ? reward(o, table->actions.impulse[j]) +
-                     table->gamma * interpolated_value(*mesh, *table, sim->model(), sim->terrain(), o.next)
-               : 0.0;
-      if (q > best) {
-        best = q;
-        best_action = Action{table->actions.alpha_des[i], table->actions.impulse[j]};
-      }
-    });
-    return best_action;
-  };
+  return with_lookup_mesh(table, [&](auto mesh) -> Controller {
+    return [sim, mesh, table, reward](const WalkerState& s) {
+      double best = -std::numeric_limits<double>::infinity();
+      Action best_action = table->actions.action(0);
+      for_each_action_step(*sim, s, table->actions, [&](int i, int j, const StepOutcome& o) {
+        const double q =
+            o.ok ? reward(o, table->actions.impulse[j]) +
+                       table->gamma * interpolated_value(*mesh, *table, sim->model(), sim->terrain(), o.next)
+                 : 0.0;
+        if (q > best) {
+          best = q;
+          best_action = Action{table->actions.alpha_des[i], table->actions.impulse[j]};
+        }
+      });
+      return best_action;
+    };
+  });
 }
 
 std::vector<double> paper_one_step_sequence(double nominal_deg, double spread_deg, double step_deg) {

@@ -83,3 +83,53 @@ def test_refined_mdp_solves_every_round_on_the_tree():
     assert r.rounds[0].rows_simulated == SMALL.num_nodes * 3
     assert r.rounds[1].rows_simulated == (r.rounds[1].nodes - r.rounds[0].nodes) * 3
     assert r.rounds[0].marked >= r.rounds[0].splits > 0
+
+
+def test_the_controllers_look_a_refined_policy_up_on_its_leaves():
+    model, control, terrain = cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat()
+    actions = cgopt.ActionSet(np.radians([25.0, 32.0, 40.0]).tolist(), [2.0])
+    sim = cgopt.StepSimulator(model, control, terrain)
+    start = cgopt.WalkerState.from_mesh(model, terrain, 0.3, -0.4916, -1.0293, 0.6516)
+    params = cgopt.TrialParams(duration=5)
+
+    def trials(table):
+        return [
+            cgopt.run_trial(sim, start, cgopt.policy_controller(model, terrain, table, kind), params)
+            for kind in ("policy_barycentric", "policy_nearest")
+        ] + [cgopt.run_trial(sim, start, cgopt.value_lookahead_controller(sim, table), params)]
+
+    def actions_taken(trial):
+        return [(s.action.alpha_des, s.action.impulse) for s in trial.steps]
+
+    # Without rounds the refined table is the uniform one: the same trials, step for step.
+    r0 = cgopt.refine_mdp(model, control, terrain, SMALL, actions, rounds=0, threads=2)
+    uniform = cgopt.PolicyTable(SMALL, actions, r0.solution.policy, r0.solution.value)
+    tree0 = cgopt.PolicyTable(SMALL, actions, r0.solution.policy, r0.solution.value, refined=r0.mesh)
+    for a, b in zip(trials(uniform), trials(tree0)):
+        assert actions_taken(a) == actions_taken(b) and a.time == b.time and len(a.steps) > 1
+    # Refined: at every node, the new ones included, the nearest-node policy is the node's own action.
+    r = cgopt.refine_mdp(model, control, terrain, SMALL, actions, rounds=2, threads=2)
+    table = cgopt.PolicyTable(SMALL, actions, r.solution.policy, r.solution.value, refined=r.mesh)
+    assert table.num_nodes == r.mesh.num_nodes > SMALL.num_nodes
+    taken = cgopt.policy_actions(table, r.mesh.node_points(), kind="policy_nearest")
+    own = [actions.action(int(a)).alpha_des for a in r.solution.policy]
+    np.testing.assert_array_equal(taken[:, 0], own)
+    # The controller takes what policy_actions gives at the state's mesh coordinates.
+    ctrl = cgopt.policy_controller(model, terrain, table, "policy_barycentric")
+    for p in r.mesh.node_points()[SMALL.num_nodes :: 97]:
+        s = cgopt.WalkerState.from_mesh(model, terrain, *p)
+        m = s.to_mesh(model, terrain)
+        expected = cgopt.policy_actions(table, np.array([[m.x1, m.x2, m.dtheta1, m.dtheta2]]))[0]
+        assert (ctrl(s).alpha_des, ctrl(s).impulse) == tuple(expected)
+    assert all(t.time > 0 for t in trials(table))
+    # A table whose tree is of another mesh, or whose policy is of the uniform mesh, is refused.
+    with pytest.raises(ValueError, match="refined mesh is of"):
+        cgopt.PolicyTable(
+            SMALL,
+            actions,
+            r.solution.policy,
+            r.solution.value,
+            refined=cgopt.VariableMesh(cgopt.MeshSpec([8, 4, 4, 5], SMALL.min, SMALL.max)),
+        )
+    with pytest.raises(ValueError, match="entries, the mesh"):
+        cgopt.PolicyTable(SMALL, actions, r0.solution.policy, r0.solution.value, refined=r.mesh)

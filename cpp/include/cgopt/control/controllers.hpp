@@ -17,7 +17,8 @@
 ///    sequence of alternatives, and take the first that completes the step.
 ///  - n_step_planner: exhaustive search over action sequences of n steps (n = 1..3) maximising
 ///    the distance walked without falling; the first action of the best sequence is taken.
-/// A state outside the mesh has no policy: the policy controllers then use `fallback`.
+/// A state outside the mesh has no policy: the policy controllers then use `fallback`. A table on a
+/// refined mesh (PolicyTable::refined) is looked up on its leaves, as the uniform table on its cells.
 
 #include <memory>
 #include <vector>
@@ -25,6 +26,7 @@
 #include "cgopt/control/controller_kind.hpp"
 #include "cgopt/control/trial.hpp"
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/action_set.hpp"
 #include "cgopt/simulation/step_simulator.hpp"
 
@@ -37,6 +39,10 @@ struct PolicyTable {
   std::vector<std::int32_t> policy;  ///< action index per node
   std::vector<double> value;         ///< J per node [m]
   double gamma = 0.99;
+  /// The refined mesh (variable_mesh.hpp) `policy` and `value` are of, whose spec is `mesh`; null:
+  /// the uniform Mesh(mesh).
+  std::shared_ptr<const VariableMesh> refined;
+  std::int64_t num_nodes() const { return refined ? refined->num_nodes() : mesh.num_nodes(); }
   void validate() const;
 };
 
@@ -51,6 +57,9 @@ Controller policy_controller(const ModelParams& model, const Terrain& terrain,
 /// `kind` must be a policy interpolation (require_policy_interpolation checks it once).
 Action policy_action(const Mesh& mesh, const PolicyTable& table, ControllerKind kind, const Action& fallback,
                      const std::array<double, kMeshDims>& x);
+/// The same on the table's refined mesh (`mesh` must be *table.refined).
+Action policy_action(const VariableMesh& mesh, const PolicyTable& table, ControllerKind kind,
+                     const Action& fallback, const std::array<double, kMeshDims>& x);
 /// Throws std::invalid_argument unless `kind` is one of the policy_* kinds.
 void require_policy_interpolation(ControllerKind kind);
 
