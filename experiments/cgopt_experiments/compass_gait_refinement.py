@@ -12,6 +12,7 @@ from the flat gait. Every chain twice: with the mesh nodes no strike produces (a
 interpolated as falls, as built, and as no information (cgopt/mdp/unreachable_nodes.hpp).
 
     python -m cgopt_experiments.compass_gait_refinement [--quick] [--out DIR]
+    python -m cgopt_experiments.compass_gait_refinement --quadrature [--out DIR]   (the quadrature check)
     cgopt-experiments compass_gait_refinement [--quick]
 """
 
@@ -48,6 +49,54 @@ def case():
     acts = cgopt.ActionSet([math.radians(30)], [2.0])
     walker = cgopt.CompassGaitOnStochasticTerrain(cgopt.ModelParams(), cgopt.ControlParams(), terrain, acts)
     return walker, terrain, cgopt.terrain_samples(terrain)
+
+
+#: The terrain quadratures of the quadrature check: (quadrature, K)
+QUADRATURES = [("gauss_hermite", K) for K in (8, 16, 32, 64)] + [("stratified", K) for K in (8, 16, 32, 64)]
+
+
+def quadrature_check(out: Path, log=print) -> list[dict]:
+    """The refined chain (mfpt_and_fall, 4 x the base mesh's nodes) of the study's case on K terrain
+    samples of each quadrature: how far the terrain's quadrature alone moves the MFPT, beside the
+    mesh's interpolation. <out>/compass_gait_refinement/quadrature.json."""
+    out = Path(out) / "compass_gait_refinement"
+    out.mkdir(parents=True, exist_ok=True)
+    walker0, terrain0, _ = case()
+    rows = []
+    for quadrature, K in QUADRATURES:
+        terrain = cgopt.StochasticTerrainParams(
+            model="slope",
+            mean_slope=0.0,
+            slope_sd=terrain0.slope_sd,
+            samples=K,
+            history_nodes=1,
+            seed=1,
+            quadrature=quadrature,
+        )
+        walker = cgopt.CompassGaitOnStochasticTerrain(
+            cgopt.ModelParams(), cgopt.ControlParams(), terrain, cgopt.ActionSet([math.radians(30)], [2.0])
+        )
+        t = time.time()
+        r = cgopt.refine_walker_chain(
+            walker,
+            cgopt.terrain_samples(terrain),
+            box(BASE),
+            [0.0, *GAIT],
+            criterion="mfpt_and_fall",
+            budget_nodes=4 * box(BASE).num_nodes,
+        )
+        rows.append(
+            {
+                "quadrature": quadrature,
+                "samples": K,
+                "nodes": r.mesh.num_nodes,
+                "mfpt": r.mfpt_start,
+                "seconds": time.time() - t,
+            }
+        )
+        log(f"compass_gait_refinement: {quadrature} K = {K}: {r.mfpt_start:.3f}")
+    (out / "quadrature.json").write_text(json.dumps(rows, indent=1) + "\n")
+    return rows
 
 
 def study(out: Path, quick: bool = False, walks: int | None = None, log=print) -> dict:
@@ -133,5 +182,6 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", type=Path, default=Path("runs/experiments"))
+    ap.add_argument("--quadrature", action="store_true", help="only the terrain-quadrature check")
     a = ap.parse_args()
-    study(a.out, quick=a.quick)
+    quadrature_check(a.out) if a.quadrature else study(a.out, quick=a.quick)

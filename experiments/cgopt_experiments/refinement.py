@@ -41,6 +41,11 @@ CASES = [
     ("passive", 0.3),
     ("passive", 0.5),
 ]
+LABELS = {
+    "pd_toe_off": "PD + toe-off, slopes",
+    "pd_toe_off_steps": "PD + toe-off, footholds",
+    "passive": "passive, slopes",
+}
 HISTORY, SAMPLES = 5, 8
 UNIFORM, BASE, BUDGET = (29, 27, 27), (15, 14, 14), 240_000
 #: node counts at which the refinement's rounds are reported (the round with the most nodes not above)
@@ -138,7 +143,7 @@ def docs_table(rows: list[dict]) -> str:
         mean, hw = num(r["mc_mean"]), num(r["mc_half_width"])
         steps = " / ".join(f"{num(r[f'rounds_{m}_mfpt']):.1f}" for m in MILESTONES)
         lines.append(
-            f"| {r['walker'].replace('_', ' ')} | {num(r['sd']):g}{unit} | {mean:.1f} [{mean - hw:.1f}, {mean + hw:.1f}] "
+            f"| {LABELS[r['walker']]} | {num(r['sd']):g}{unit} | {mean:.1f} [{mean - hw:.1f}, {mean + hw:.1f}] "
             f"| {num(r['uniform_mfpt']):.1f} | {num(r['uniform_error_pct']):+.0f} % | {int(num(r['refined_nodes']))} "
             f"| {num(r['refined_mfpt']):.1f} | {num(r['refined_error_pct']):+.1f} % "
             f"| {'yes' if r['refined_inside'] in (True, 'True') else 'no'} | {steps} "
