@@ -73,7 +73,8 @@ std::shared_ptr<const Solution> solve_stage(const Config& c, const Transitions& 
 }
 
 std::shared_ptr<PolicyTable> compass_gait_policy(const Config& c, const Solution& sol) {
-  return std::make_shared<PolicyTable>(PolicyTable{c.mesh, c.actions, sol.policy, sol.value, c.solver.gamma, nullptr});
+  return std::make_shared<PolicyTable>(
+      PolicyTable{c.mesh, c.actions, sol.policy, sol.value, c.solver.gamma, nullptr});
 }
 
 }  // namespace cgopt::detail
