@@ -61,7 +61,7 @@ def quadrature_check(out: Path, log=print) -> list[dict]:
     mesh's interpolation. <out>/compass_gait_refinement/quadrature.json."""
     out = Path(out) / "compass_gait_refinement"
     out.mkdir(parents=True, exist_ok=True)
-    walker0, terrain0, _ = case()
+    _, terrain0, _ = case()
     rows = []
     for quadrature, K in QUADRATURES:
         terrain = cgopt.StochasticTerrainParams(

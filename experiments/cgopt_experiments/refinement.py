@@ -109,7 +109,8 @@ def run_case(name, sd, model, uniform, base, budget, walks, log) -> dict:
 
 
 def run(ctx, out: Path, quick: bool = False) -> list[dict]:
-    """<out>/refinement/results.csv, results.md and results.json (with every refinement round)."""
+    """<out>/refinement/results.csv, results.md and results.json (the same rows: each case with its
+    refinement's MFPT at the MILESTONES node counts)."""
     out = Path(out) / "refinement"
     q = QUICK if quick else dict(cases=CASES, uniform=UNIFORM, base=BASE, budget=BUDGET, walks=2000)
     rows = [

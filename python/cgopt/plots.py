@@ -628,10 +628,13 @@ def plot_leaf_boxes(mesh, at, dims=(1, 2), qsd=None, ax=None, title: str | None 
     if at.size != mesh.dims or len(dims) != 2 or not all(0 <= d < mesh.dims for d in dims):
         raise ValueError(f"plot_leaf_boxes: a point of {mesh.dims} coordinates and two of its dimensions")
     others = [d for d in range(mesh.dims) if d not in dims]
+    spec = mesh.spec
     rects, depths = [], []
     for b in mesh.leaves():
         lo, hi = np.asarray(mesh.box_lower(int(b))), np.asarray(mesh.box_upper(int(b)))
-        if all(lo[d] <= at[d] <= hi[d] for d in others):
+        # Half-open, as VariableMesh.locate: a point on a face belongs to the upper box (the last
+        # box of a dimension keeps its upper face).
+        if all(lo[d] <= at[d] < hi[d] or at[d] == hi[d] == spec.max[d] for d in others):
             i, j = dims
             rects.append(Rectangle((lo[i], lo[j]), hi[i] - lo[i], hi[j] - lo[j]))
             depths.append(mesh.box_depth(int(b)))
@@ -658,7 +661,6 @@ def plot_leaf_boxes(mesh, at, dims=(1, 2), qsd=None, ax=None, title: str | None 
             label="QSD, every node projected (area)",
         )
         ax.legend(loc="upper right", fontsize=8)
-    spec = mesh.spec
     ax.set_xlim(spec.min[dims[0]], spec.max[dims[0]])
     ax.set_ylim(spec.min[dims[1]], spec.max[dims[1]])
     ax.set_xlabel(_AXIS_LABELS.get(dims[0], f"mesh dimension {dims[0]}"))

@@ -294,7 +294,7 @@ def _plot_stochastic_run(run: RunFolder, out: Path) -> list[Path]:
     objective = report[report["objective"]] if report else None
     qsd = run.path / "qsd.npy"
     splits = run.path / "mesh_splits.npy"
-    if report and qsd.exists() and splits.exists():  # a refined chain ([mesh] refine)
+    if report and qsd.exists() and "refine" in run.summary:  # a refined chain ([mesh] refine)
         tree = _core.VariableMesh.from_splits(_stochastic_run_mesh(run), np.load(splits))
         c = run.config
         start = [

@@ -273,8 +273,15 @@ void check_refinement(const Config& c) {
     throw std::invalid_argument(refine +
                                 ": the refined chain's policy maximises the steps before the fall: set "
                                 "[stochastic] objective = steps, or controller = fixed");
-  const std::int64_t uniform =
-      wheel ? c.walker_mesh().num_nodes() : stochastic_mesh(c.mesh, c.stochastic.history_nodes).num_nodes();
+  const MeshSpec spec = wheel ? c.walker_mesh() : stochastic_mesh(c.mesh, c.stochastic.history_nodes);
+  const WalkerPoint start = wheel ? WalkerPoint{c.initial_omega}
+                                  : WalkerPoint{history_coordinate(c.stochastic, c.stochastic.mean()),
+                                                c.initial.x2, c.initial.dtheta1, c.initial.dtheta2};
+  Barycentric b;
+  if (!Mesh(spec).interpolate(start, b))
+    throw std::invalid_argument(
+        refine + ": [initial] lies outside the mesh, and the refinement's objective is the MFPT there");
+  const std::int64_t uniform = spec.num_nodes();
   if (c.refine.budget_nodes > 0 && c.refine.budget_nodes < uniform)
     throw std::invalid_argument("refine_budget_nodes = " + std::to_string(c.refine.budget_nodes) +
                                 " is below the " + std::to_string(uniform) + " nodes of the uniform mesh");
@@ -508,6 +515,11 @@ std::string Config::to_ini(bool every_key) const {
       const std::string value = k.get(*this);
       if (!every_key && k.omit_at_default && value == k.get(defaults)) continue;
       const std::string line = k.name + " = " + value + "    ; " + k.help;
+      if (k.name.size() + 3 + value.size() > kLongestLine)
+        throw std::invalid_argument("[" + k.section + "] " + k.name +
+                                    ": the value is too long for a configuration line (" +
+                                    std::to_string(value.size()) + " characters; the reader takes " +
+                                    std::to_string(kLongestLine) + " per line)");
       if (line.size() <= kLongestLine) {
         out << line << "\n";
         continue;

@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <memory>
 #include <ostream>
@@ -76,21 +77,10 @@ void chain_entry(const ChainAnalysis& a, double start, json& entry);
 ChainAnalysis analyse_policy(const ChainStart& at, const StochasticMdp& mdp, const StochasticPolicy& sol,
                              json& entry, double& start, std::ostream& log) {
   const SparseChain Q = policy_chain(mdp, sol.policy);
-  const auto analyse = [&Q](ChainSolver solver) {
-    try {
-      return analyse_chain(Q, 1.0, solver);
-    } catch (const std::domain_error&) {  // a set of nodes that never falls: counted to 1e9 steps
-      return analyse_chain(Q, kStepsDiscount, solver);
-    }
-  };
-  ChainAnalysis a;
-  try {
-    a = analyse(at.solver);
-  } catch (const std::runtime_error& e) {  // the Krylov solvers did not converge: the LU is exact
-    if (at.solver != ChainSolver::kIterative) throw;
-    log << "warning: " << e.what() << ": the chain is analysed with the sparse LU instead\n";
-    a = analyse(ChainSolver::kSparseLU);
-  }
+  ChainSolver solver = at.solver;
+  std::string note;  // a set of nodes that never falls is counted to 1e9 steps (kStepsDiscount)
+  const ChainAnalysis a = analyse_chain_or_fall_back(Q, solver, kStepsDiscount, &note);
+  if (!note.empty()) log << "warning: " << note << "\n";
   Barycentric b;
   start = std::numeric_limits<double>::quiet_NaN();
   if (at.mesh.interpolate(at.point, b)) {
@@ -136,6 +126,13 @@ struct ChosenPolicy {
   double mixing = std::numeric_limits<double>::quiet_NaN();      ///< mixing time [steps]
   double mfpt_eigen = std::numeric_limits<double>::quiet_NaN();  ///< 1 / (1 - lambda2)
 };
+
+/// Removes the files `names` of `dir` that an earlier run of another kind wrote there and this
+/// run does not (they would describe another mesh).
+void remove_stale_files(const fs::path& dir, std::initializer_list<const char*> names) {
+  std::error_code ec;
+  for (const char* name : names) fs::remove(dir / name, ec);
+}
 
 /// The chain's run files, policy.npy (unless `policy` is empty), mfpt.npy, qsd.npy, fall.npy and
 /// mfpt.json (`report`, also summary["mfpt"]).
@@ -190,6 +187,7 @@ ChosenPolicy solve_and_analyse(const Config& c, const ChainStart& at, const Stoc
   out.mixing = spectrum.mixing_time();
   out.mfpt_eigen = spectrum.mfpt();
   const auto n = static_cast<std::int64_t>(mdp.num_nodes);
+  remove_stale_files(dir, {"mesh_splits.npy", "mesh_nodes.npy"});  // a refined run's into the same folder
   if (!fixed) write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
   write_chain_files(chosen_chain, fixed ? std::vector<std::int32_t>{} : chosen.policy, report, dir, summary);
   if (verbosity > 0)
@@ -305,9 +303,6 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
                                 const std::string& chosen_name, const RunOptions& opt, const fs::path& dir,
                                 std::ostream& log, json& summary) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (opt.processes && opt.processes->size() > 1)
-    throw std::invalid_argument(
-        "[mesh] refine: a refined chain is built in one process (run without mpirun)");
   ChainRefineParams p = c.refine;
   p.criterion = enum_from_name<ChainRefineCriterion>(c.mesh_refine);
   p.start = at.point;
@@ -330,6 +325,7 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
   json& entry = report[chosen_name];
   chain_entry(r.analysis, r.mfpt_start, entry);
   report["seconds"] = seconds_since(t0);
+  remove_stale_files(dir, {"value.npy"});  // a uniform run's into the same folder
   write_tree_files(r.mesh, dir);
   write_chain_files(r.analysis, fixed ? std::vector<std::int32_t>{} : r.policy, report, dir, summary);
   json rounds = json::array();

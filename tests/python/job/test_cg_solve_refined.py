@@ -214,8 +214,10 @@ def test_what_cannot_be_refined_is_refused_by_name(tmp_path):
         "[model]\nwalker = rimless_wheel\n[terrain]\ntype = preset\npreset = mild_bumps\n[trial]\ncontroller = fixed\n"
         "[mesh]\nrefine = mfpt\n"
     )
+    outside = BASE.format(refine="refine = mfpt", controller="fixed", dir=tmp_path / "run")
     cases = [
         (distance.replace("objective = steps", "objective = distance"), "set [stochastic] objective = steps"),
+        (outside.replace("dtheta2 = 0.6516", "dtheta2 = 3.5"), "[initial] lies outside the mesh"),
         (deterministic, "cg_solve refines the chain of [terrain] type = stochastic"),
         (wheel + f"[output]\ndir = {tmp_path / 'run'}\n", "or slope (the rimless wheel on this terrain"),
     ]
@@ -249,13 +251,16 @@ def test_the_leaf_figure_tiles_its_slice_and_plot_run_draws_it(refined_run, tmp_
     cfg, run_dir = refined_run
     _, tree = reload_tree(cfg, run_dir)
     spec = tree.spec
-    fig = plots.plot_leaf_boxes(tree, [0.3, -0.47, -1.13, 0.71], qsd=np.load(run_dir / "qsd.npy"))
-    (boxes,) = [c for c in fig.axes[0].collections if isinstance(c, PatchCollection)]
-    # A slice off every box face is tiled by the leaves it cuts, each drawn once.
-    rects = [p.get_extents() for p in boxes.get_paths()]
-    area = sum(r.width * r.height for r in rects)
-    assert area == pytest.approx((spec.max[1] - spec.min[1]) * (spec.max[2] - spec.min[2]), rel=1e-9)
-    assert max(boxes.get_array()) > 0  # the slice crosses refined boxes
+    # A slice is tiled by the leaves it cuts, each drawn once: off every box face, and on the face
+    # between two history cells (where run_folder's slice through [initial] lies for an odd
+    # number of history nodes), where a point belongs to the upper box alone.
+    for at in ([0.3, -0.47, -1.13, 0.71], [1.0, -0.47, -1.13, 0.71]):
+        fig = plots.plot_leaf_boxes(tree, at, qsd=np.load(run_dir / "qsd.npy"))
+        (boxes,) = [c for c in fig.axes[0].collections if isinstance(c, PatchCollection)]
+        rects = [p.get_extents() for p in boxes.get_paths()]
+        area = sum(r.width * r.height for r in rects)
+        assert area == pytest.approx((spec.max[1] - spec.min[1]) * (spec.max[2] - spec.min[2]), rel=1e-9), at
+        assert max(boxes.get_array()) > 0  # the slice crosses refined boxes
     written = run_folder.main([str(run_dir), "--out", str(tmp_path)])
     assert written == 0 and (tmp_path / "mesh_leaves.png").exists() and (tmp_path / "walks.png").exists()
     assert not (tmp_path / "qsd.png").exists()  # the uniform QSD image needs the uniform mesh
@@ -306,8 +311,71 @@ def test_the_rimless_wheels_refined_chain_reaches_the_fine_uniform_chains_mfpt(t
     refined = wheel("refined", 101, "refine = mfpt_and_fall\nrefine_budget_nodes = 400")
     assert abs(refined / fine - 1) < 0.005 < abs(coarse / fine - 1)
     assert json.loads((tmp_path / "refined" / "summary.json").read_text())["refine"]["nodes"] == 400
-    assert walks_steps(tmp_path / "refined") == walks_steps(tmp_path / "coarse")  # the same fixed push
     from cgopt import run_folder
 
     assert run_folder.main([str(tmp_path / "refined")]) == 0
     assert (tmp_path / "refined" / "mesh_leaves.png").exists()  # the 1-D tree's leaf intervals
+
+
+def test_a_refined_wheel_on_a_constant_slope_and_with_a_policy_walks_on_its_tree(tmp_path):
+    # A constant slope (one sample of SD 0) and a three-push policy: chains whose MFPT needs the
+    # job's fallbacks (the sparse LU, nodes that never fall). The walks look the policy up on the tree.
+    text = WHEEL.format(
+        count=101, refine="refine = mfpt_and_fall\nrefine_budget_nodes = 300", dir=tmp_path / "slope"
+    )
+    slope = text.replace("type = stochastic", "type = slope\nslope_deg = -8").replace(
+        "[stochastic]\nmodel = slope\nmean_slope_deg = -8\nslope_sd_deg = 3\nsamples = 32\n", ""
+    )
+    (tmp_path / "slope.ini").write_text(slope)
+    r = run([str(tmp_path / "slope.ini"), "--threads", "2"])
+    assert r.returncode == 0, r.stderr
+    assert json.loads((tmp_path / "slope" / "summary.json").read_text())["refine"]["nodes"] > 101
+    pushes = text.replace("omega_count = 101", "omega_count = 101\npush_max = 0.5\npush_count = 3").replace(
+        "controller = fixed", "controller = policy_nearest"
+    )
+    pushes = pushes.replace("samples = 32\n", "samples = 32\nobjective = steps\n")
+    pushes = pushes.replace("walks = 200\n", "walks = 200\nmax_steps = 2000\n").replace(
+        str(tmp_path / "slope"), str(tmp_path / "pushes")
+    )
+    (tmp_path / "pushes.ini").write_text(pushes)
+    r = run([str(tmp_path / "pushes.ini"), "--threads", "2"])
+    assert r.returncode == 0, r.stderr
+    run_dir = tmp_path / "pushes"
+    c = cgopt.Config.load(str(tmp_path / "pushes.ini"))
+    params = cgopt.RimlessWheelParams()
+    params.push_max, params.push_count = 0.5, 3
+    wheel = cgopt.RimlessWheel(params)
+    tree = cgopt.VariableMesh.from_splits(
+        cgopt.MeshSpec.line(101, 0.0, 4.0), np.load(run_dir / "mesh_splits.npy")
+    )
+    policy = np.load(run_dir / "policy.npy")
+    assert policy.shape == (tree.num_nodes,)
+
+    def walks(policy):
+        line = cgopt.MeshSpec.line(101, 0.0, 4.0)
+        w = cgopt.run_walker_walks(
+            wheel, c.stochastic, [1.4456], mesh=line, policy=list(policy), params=c.walks, refined=tree
+        )
+        return w["steps_to_fall"].tolist()
+
+    assert walks(policy) == walks_steps(run_dir)
+    # The tree's own nodes are consulted: no push at the nodes the refinement added changes the walks.
+    assert walks([0 if k >= 101 else a for k, a in enumerate(policy)]) != walks(policy)
+
+
+def test_a_run_folder_reused_by_the_other_kind_of_run_keeps_only_its_own_files(tmp_path):
+    from cgopt import run_folder
+
+    cfg = tmp_path / "a.ini"
+    refined = BASE.format(
+        refine="refine = mfpt\nrefine_rounds = 1", controller="policy_nearest", dir=tmp_path / "a"
+    )
+    uniform = BASE.format(refine="", controller="policy_nearest", dir=tmp_path / "a")
+    for text, has_tree in ((refined, True), (uniform, False), (refined, True)):
+        cfg.write_text(text)
+        r = run([str(cfg), "--threads", "2"])
+        assert r.returncode == 0, r.stderr
+        names = {p.name for p in (tmp_path / "a").iterdir()}
+        assert ("mesh_splits.npy" in names) == ("mesh_nodes.npy" in names) == has_tree
+        assert ("value.npy" in names) != has_tree
+        assert run_folder.main([str(tmp_path / "a")]) == 0  # its figures are of its own mesh

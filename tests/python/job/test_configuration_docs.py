@@ -3,6 +3,8 @@
 import re
 from pathlib import Path
 
+import pytest
+
 import cgopt
 
 DOC = Path(__file__).resolve().parents[3] / "docs" / "configuration.md"
@@ -38,3 +40,12 @@ def test_a_resolved_configuration_with_every_option_set_reads_back():
         "\n; what the optimal policy maximises per step" in cost
         and "\nobjective = cost_of_transport\n" in cost
     )
+
+
+def test_a_value_too_long_for_a_line_is_refused_by_name():
+    long_dir = "runs/" + "d" * 200
+    cfg = cgopt.Config.parse(f"[output]\ndir = {long_dir[:150]}\n", "ok.ini")
+    assert cgopt.Config.parse(cfg.to_ini(), "resolved.ini").output_dir == long_dir[:150]
+    cfg.output_dir = long_dir
+    with pytest.raises(ValueError, match=r"\[output\] dir: the value is too long for a configuration line"):
+        cfg.to_ini()

@@ -225,7 +225,9 @@ struct Config {
   static Config load(const std::string& path);
   /// Every key with its resolved value, as INI text (parse(to_ini()) reproduces this Config). The
   /// keys of options marked omitted_at_default() (parameter_fields.hpp) are left out while they hold
-  /// their default, unless `every_key` (cg_solve --defaults lists them all).
+  /// their default, unless `every_key` (cg_solve --defaults lists them all). A key's help follows its
+  /// value on the line, or goes on comment lines above it where the line would be longer than the
+  /// reader takes; a value that alone is too long throws std::invalid_argument naming the key.
   std::string to_ini(bool every_key = false) const;
 };
 

@@ -175,7 +175,8 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
     out.policy = A == 1 ? std::vector<std::int32_t>(static_cast<std::size_t>(mdp.num_nodes), 0)
                         : solve_stochastic_policy(mdp, StochasticObjective::kSteps, kStepsDiscount).policy;
     const SparseChain Q = policy_chain(mdp, out.policy);
-    out.analysis = analyse_chain(Q, 1.0, params.solver);
+    ChainSolver solver = params.solver;  // the sparse LU where the iterative solver fails
+    out.analysis = analyse_chain_or_fall_back(Q, solver, kStepsDiscount);
     mesh.interpolate(params.start, start);
     out.mfpt_start = 0.0;
     for (int k = 0; k < kSimplexVertices; ++k)
@@ -204,7 +205,7 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
     std::vector<double> pi0(static_cast<std::size_t>(mesh.num_nodes()), 0.0);
     for (int k = 0; k < kSimplexVertices; ++k)
       pi0[static_cast<std::size_t>(start.node[k])] += start.weight[k];
-    const std::vector<double> nu = expected_visits(Q, pi0, 1.0, params.solver);
+    const std::vector<double> nu = expected_visits(Q, pi0, out.analysis.gamma, solver);
     const LeafScores sc = score_leaves(walker, samples, mesh, out.landings, out.policy, out.analysis.mfpt, nu,
                                        params.start, centres, centre_row, r.centre_steps, params.threads);
     r.estimated_error = std::accumulate(sc.mfpt.begin(), sc.mfpt.end(), 0.0) / out.mfpt_start;

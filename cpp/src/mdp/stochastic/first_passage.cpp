@@ -309,4 +309,23 @@ ChainAnalysis analyse_chain(const SparseChain& Q, double gamma, ChainSolver solv
   return a;
 }
 
+ChainAnalysis analyse_chain_or_fall_back(const SparseChain& Q, ChainSolver& solver, double fallback_gamma,
+                                         std::string* note) {
+  const auto analyse = [&Q, fallback_gamma](ChainSolver s) {
+    try {
+      return analyse_chain(Q, 1.0, s);
+    } catch (const std::domain_error&) {  // a set of nodes that never falls
+      return analyse_chain(Q, fallback_gamma, s);
+    }
+  };
+  try {
+    return analyse(solver);
+  } catch (const std::runtime_error& e) {  // the Krylov solvers did not converge: the LU is exact
+    if (solver != ChainSolver::kIterative) throw;
+    if (note) *note = std::string(e.what()) + ": the chain is analysed with the sparse LU instead";
+    solver = ChainSolver::kSparseLU;
+    return analyse(solver);
+  }
+}
+
 }  // namespace cgopt

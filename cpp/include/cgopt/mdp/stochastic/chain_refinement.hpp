@@ -82,9 +82,10 @@ struct ChainRefineParams {
   /// Nodes no step ends in (Walker::strike_produces) as no information in every row's
   /// interpolation, not as falls (unreachable_nodes.hpp); the scores' box centres keep them.
   bool unreachable_as_no_information = false;
-  /// Called after each round's analysis (the round's splits not yet counted): progress reports.
+  /// Called with each round's record once the round is over (its splits counted): progress reports.
   std::function<void(const ChainRefineRound&)> after_round;
-  /// Polled after each round's analysis: true stops the refinement there (stopped = "interrupted").
+  /// Polled after each round's analysis, except the last one's: true stops the refinement there,
+  /// before that round scores or splits (stopped = "interrupted"). A round's build is not polled.
   std::function<bool()> interrupted;
 
   /// The keys of cg_solve's [mesh] section (docs/configuration.md); the criterion is [mesh] refine.

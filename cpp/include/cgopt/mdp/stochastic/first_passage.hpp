@@ -21,6 +21,7 @@
 /// An MFPT near 1 / (n epsilon) is limited by rounding: a set of nodes whose rows sum to 1 within
 /// rounding is a set that never falls, as far as float64 can tell.
 
+#include <string>
 #include <vector>
 
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
@@ -101,5 +102,12 @@ struct ChainAnalysis {
 /// mfpt_per_state, chain_spectrum and the fall probabilities of Q.
 ChainAnalysis analyse_chain(const SparseChain& Q, double gamma = 1.0,
                             ChainSolver solver = ChainSolver::kSparseLU);
+
+/// analyse_chain at gamma = 1 with the fallbacks a job needs: where a set of nodes never falls
+/// (std::domain_error) at `fallback_gamma` instead; where the iterative solver does not converge
+/// (std::runtime_error) with the sparse LU, `solver` then set to kSparseLU and `note` (if given)
+/// told why. Other errors propagate.
+ChainAnalysis analyse_chain_or_fall_back(const SparseChain& Q, ChainSolver& solver, double fallback_gamma,
+                                         std::string* note = nullptr);
 
 }  // namespace cgopt
