@@ -116,7 +116,8 @@ std::string summary_stage(json& summary, std::chrono::steady_clock::time_point t
 
 std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& log) {
   if (c.refined() && opt.processes && opt.processes->size() > 1)
-    throw std::invalid_argument("[mesh] refine: a refined chain is built in one process (run without mpirun)");
+    throw std::invalid_argument(
+        "[mesh] refine: a refined chain is built in one process (run without mpirun)");
   const detail::RunFolder folder = detail::prepare_run_folder(c, opt);
   const fs::path& dir = folder.dir;
   json summary = detail::summary_header(c, opt);
