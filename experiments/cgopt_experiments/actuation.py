@@ -87,10 +87,14 @@ def cycle_starts(model, terrain, n: int):
 
 
 def walk_record(trial, model, terrain, with_ledger: bool = True) -> dict:
-    """A walk's numbers: time, steps, failure, peak |tau|, the largest and mean impulse used, and
-    (with_ledger) the energy ledger of its last step, the failed one if it fell [J]."""
+    """A walk's numbers: time, steps, failure, peak |tau|, the largest and mean impulse used, its
+    mechanical cost of transport (positive work per weight and distance, from every step's ledger),
+    and (with_ledger) the energy ledger of its last step, the failed one if it fell [J]."""
     r = {
         "time_s": trial.time,
+        "cost_of_transport": cgopt.cost_of_transport(cgopt.trial_metrics(trial, terrain), model)
+        if trial.steps
+        else float("nan"),
         "steps": trial.successful_steps,
         "failure": trial.failure if trial.fell else "none",
         "peak_torque_Nm": float(np.max(np.abs(trial.trajectory["torque"])))
@@ -267,6 +271,10 @@ def run(
                         "starts_walked_at_largest": walking["walked"] if walking else 0,
                         "peak_torque_Nm_at_largest": walking["peak_torque_Nm"] if walking else float("nan"),
                         "max_impulse_at_largest": walking["max_impulse"] if walking else float("nan"),
+                        # Probes logged before the cost of transport was recorded have none.
+                        "cost_of_transport_at_largest": walking.get("cost_of_transport", float("nan"))
+                        if walking
+                        else float("nan"),
                         "trace": "; ".join(f"{sc:.3g}:{'W' if ok else 'F'}" for sc, ok in probes),
                     }
                     if failing and "fell_failure" in failing:
