@@ -31,6 +31,7 @@ from . import (  # noqa: E402
     ledger,
     one_step,
     refinement,
+    refinement_mdp,
     rough_limits,
     scan,
     strategies,
@@ -137,4 +138,5 @@ STUDIES = {
     "rimless_refinement": _rimless_refinement,  # docs/variable_mesh.md
     "compass_gait_refinement": _compass_gait_refinement,  # docs/variable_mesh.md
     "refinement": refinement.run,  # issue 25's stochastic cases, refined against uniform and the walks
+    "refinement_mdp": refinement_mdp.run,  # issue 25's deterministic problems, refined against uniform
 }

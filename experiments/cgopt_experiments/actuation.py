@@ -35,7 +35,7 @@ import numpy as np
 import cgopt
 
 from .ledger import vault_energy
-from .one_step import flat_cycle_coords
+from .one_step import cycle_starts, flat_cycle_coords
 from .scan import bisect_scale
 from .solving import Context, controller, solve
 from .tables import csv_number, savefig, write_table
@@ -75,15 +75,6 @@ def cell_control(window: str, torque_limit: float):
 def cell_actions(p_max: float, count: int = IMPULSE_VALUES):
     """The paper's 21 alpha_des x `count` impulses 0 .. p_max."""
     return cgopt.ActionSet(paper_alphas(), list(np.linspace(0.0, p_max, count)))
-
-
-def cycle_starts(model, terrain, n: int):
-    """The paper's flat-ground gait put down at n places along the terrain (every period / n)."""
-    x2, d1, d2 = flat_cycle_coords(model)
-    return [
-        cgopt.WalkerState.from_mesh(model, terrain, float(x1), x2, d1, d2)
-        for x1 in np.arange(n) * terrain.period / n
-    ]
 
 
 def walk_record(trial, model, terrain, with_ledger: bool = True) -> dict:

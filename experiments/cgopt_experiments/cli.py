@@ -33,6 +33,9 @@
                                      refined mesh against uniform ones and Monte Carlo, docs/variable_mesh.md)
     cgopt-experiments refinement     [--quick] [--out DIR]   (issue 25's stochastic cases: refined and uniform
                                      chains against Monte Carlo walks, docs/variable_mesh.md)
+    cgopt-experiments refinement_mdp [--quick] [--out DIR] [--refine-terrains rough:0.5 rough:1 piecewise_gaps]
+                                     (issue 25's deterministic problems: the optimal policy on refined and
+                                     uniform meshes, trials from the cycle starts, docs/variable_mesh.md)
     cgopt-experiments all            [--quick] [--out DIR]
     every study: [--toe-extension at_vertical|when_clear] [--toe-off sequential|simultaneous|unchecked]
 
@@ -149,6 +152,12 @@ def parser() -> argparse.ArgumentParser:
         help="cost_of_transport: flat and/or rough:<scale> (default flat rough:0.25 rough:0.5)",
     )
     ap.add_argument(
+        "--refine-terrains",
+        nargs="*",
+        default=None,
+        help="refinement_mdp: <preset>[:<scale>] (default rough:0.5 rough:1 piecewise_gaps)",
+    )
+    ap.add_argument(
         "--cot-slope-sds",
         type=float,
         nargs="*",
@@ -263,6 +272,8 @@ def study_options(name: str, args) -> dict:
         )
     if name == "cost_of_transport":
         return _picked(args, mesh="mesh", work_weights="work_weights", terrains="cot_terrains")
+    if name == "refinement_mdp":
+        return _picked(args, terrains="refine_terrains")
     if name == "unreachable":
         return _picked(args, mesh="mesh")
     if name == "cost_of_transport_slopes":

@@ -30,7 +30,8 @@ import numpy as np
 
 import cgopt
 
-from .actuation import cell_actions, cycle_starts
+from .actuation import cell_actions
+from .one_step import cycle_starts
 from .solving import Context, controller, solve
 from .tables import csv_number, save_front, write_table
 from .vocabulary import QUICK_MESH, counts_for, mesh_name, terrain_of

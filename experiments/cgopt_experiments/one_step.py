@@ -40,6 +40,16 @@ def flat_cycle_coords(model, nominal_deg: float = 30.0, steps: int = 30, control
     return c.x2, c.dtheta1, c.dtheta2
 
 
+def cycle_starts(model, terrain, n: int):
+    """The flat-ground gait (:func:`flat_cycle_coords`) put down at n places along the terrain,
+    every period / n: the studies' "cycle" starts."""
+    x2, d1, d2 = flat_cycle_coords(model)
+    return [
+        cgopt.WalkerState.from_mesh(model, terrain, float(x1), x2, d1, d2)
+        for x1 in np.arange(n) * terrain.period / n
+    ]
+
+
 def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=DEFAULT_SCALES) -> list[dict]:
     """Per scale of the rough preset: the optimal policy (barycentric, lookahead, lookahead with
     gamma 0.999), the one-step planners from 28 and 30 deg and the 2-step planner, 60 s trials
@@ -51,7 +61,6 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=DEFAULT_
     scales = [1.0] if quick else list(scales)
     n_places = 4 if quick else 14
     control, actions = strategy("pd_toe")
-    cyc = flat_cycle_coords(ctx.model)
     rows = []
     for scale in scales:
         terrain = terrain_of("rough", scale)
@@ -68,13 +77,10 @@ def run(ctx: Context, out: Path, quick: bool = False, mesh=None, scales=DEFAULT_
         if not quick:
             planners["n_step_2"] = cgopt.n_step_planner(s.sim, actions, 2)
         argmax_start = start_state(s, int(top_nodes(s.sol, 1)[0]))
-        cycle_starts = [
-            cgopt.WalkerState.from_mesh(s.model, terrain, float(x1), *cyc)
-            for x1 in np.arange(n_places) * terrain.period / n_places
-        ]
+        starts_on_cycle = cycle_starts(s.model, terrain, n_places)
         best_trials = {}
         for name, ctl in planners.items():
-            for start_kind, starts in (("argmax", [argmax_start]), ("cycle", cycle_starts)):
+            for start_kind, starts in (("argmax", [argmax_start]), ("cycle", starts_on_cycle)):
                 trials = [
                     cgopt.run_trial(s.sim, s0, ctl, cgopt.TrialParams(duration=duration)) for s0 in starts
                 ]

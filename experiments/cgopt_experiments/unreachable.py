@@ -21,7 +21,7 @@ import numpy as np
 
 import cgopt
 
-from .actuation import cycle_starts
+from .one_step import cycle_starts
 from .solving import Context, controller, solve
 from .tables import write_table
 from .vocabulary import DEFAULT_MESH, QUICK_MESH, counts_for, mesh_name, strategy, terrain_of

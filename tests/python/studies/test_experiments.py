@@ -467,3 +467,35 @@ def test_the_docs_page_tabulates_the_refinement_studys_results():
     begin, end = "<!-- refinement:stochastic -->\n", "\n<!-- /refinement:stochastic -->"
     assert page.split(begin)[1].split(end)[0] == refinement.docs_table(rows)
     assert [(r["walker"], float(r["sd"])) for r in rows] == refinement.CASES
+
+
+def test_the_deterministic_refinement_study_walks_every_mesh_from_the_same_starts(tmp_path):
+    # Quick: the rough preset at 0.5 on meshes small enough for a test. The refined mesh steps each of
+    # its nodes' rows once, and the value at the starts is the interpolation a uniform Mesh gives.
+    from cgopt_experiments import refinement_mdp as rm
+
+    ctx = ex.Context(store=ex.TransitionsStore(None, threads=2), log=lambda m: None)
+    rows = rm.run(ctx, tmp_path, quick=True)
+    assert [r["mesh"] for r in rows] == ["uniform 12x5x5x5", "uniform 24x5x5x5", "refined to 1 x 24x5x5x5"]
+    base, uniform, refined = rows
+    assert base["nodes"] < refined["nodes"] <= uniform["nodes"] == 24 * 5 * 5 * 5
+    assert refined["rows_simulated"] == refined["nodes"] * 21 and refined["rows_reweighted"] > 0
+    assert refined["stopped"] == "budget"
+    for r in rows:
+        assert r["best_walked"] == max(r[f"{k}_walked"] for k in rm.CONTROLLERS) <= rm.QUICK["starts"]
+    # The value at the starts on the depth-zero tree is the uniform mesh's barycentric interpolation.
+    control, actions = ex.strategy("pd_toe")
+    terrain = ex.terrain_of("rough", 0.5)
+    s = ex.solve(ctx, terrain, control, actions, (24, 5, 5, 5))
+    starts = rm.cycle_starts(ctx.model, terrain, rm.QUICK["starts"])
+    mesh = cgopt.Mesh(s.spec)
+    expected = []
+    for s0 in starts:
+        m = s0.to_mesh(ctx.model, terrain)
+        nodes, weights = mesh.interpolate([m.x1, m.x2, m.dtheta1, m.dtheta2])
+        expected.append(float(np.dot(np.asarray(s.sol.value)[nodes], weights)))
+    got = rm.start_values(cgopt.VariableMesh(s.spec), s.sol.value, ctx.model, terrain, starts)
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+    assert uniform["value_start_mean"] == pytest.approx(np.mean(expected), rel=1e-12)
+    with pytest.raises(ValueError, match="preset"):
+        rm.parse_terrain("rough:-1")

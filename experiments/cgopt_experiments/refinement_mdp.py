@@ -1,0 +1,183 @@
+"""Study: issue 25's deterministic problems, the optimal policy on a refined mesh against uniform
+meshes (docs/variable_mesh.md, "Measured: the deterministic MDP refined").
+
+PD + toe-off (the paper's 21 alpha_des, P = 2), gamma 0.99, on the rough preset at scales 0.5 and 1
+and on the piecewise-gap preset. For each terrain:
+- **Uniform:** the single-study mesh 70 x 15 x 14 x 14 (205 800 nodes) and the paper's
+  140 x 15 x 14 x 14 (411 600 nodes).
+- **Refined:** `cgopt.refine_mdp` (criterion policy_and_fall, growth 0.25) from 70 x 15 x 14 x 14
+  up to 1, 2 and 4 times the paper mesh's nodes: the first is the comparison at equal node count,
+  the doubling budgets the convergence.
+- **Measured for each mesh:** the value at the 14 cycle starts (the paper's flat gait put down every
+  0.5 m, as in the one-step study), interpolated on the mesh's own leaves (the uniform mesh is the
+  tree of depth zero), and 60 s trials from each start with the barycentric policy, the nearest
+  node's action and the value lookahead; the rows stepped and re-weighted per refinement, and
+  build-and-solve seconds.
+
+    cgopt-experiments refinement_mdp [--quick] [--out DIR] [--refine-terrains rough:0.5 ...]
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+import cgopt
+
+from .one_step import cycle_starts
+from .solving import Solved, controller, solve
+from .tables import write_table
+from .vocabulary import DEFAULT_MESH, PAPER_MESH, mesh_name, mesh_spec, strategy, terrain_of
+
+#: (preset, scale) of issue 25's deterministic problems
+TERRAINS = (("rough", 0.5), ("rough", 1.0), ("piecewise_gaps", 1.0))
+#: the refinements' budgets, in multiples of the paper mesh's nodes
+BUDGET_FACTORS = (1, 2, 4)
+CONTROLLERS = ("barycentric", "nearest", "lookahead")
+GAMMA, GROWTH, CRITERION, ROUNDS = 0.99, 0.25, "policy_and_fall", 40
+DURATION, N_STARTS = 60.0, 14
+QUICK = dict(
+    terrains=(("rough", 0.5),),
+    base=(12, 5, 5, 5),
+    uniform=(24, 5, 5, 5),
+    factors=(1,),
+    duration=10.0,
+    starts=4,
+)
+
+
+def parse_terrain(text: str) -> tuple[str, float]:
+    """'<preset>' or '<preset>:<scale>' -> (preset, scale)."""
+    name, _, scale = text.partition(":")
+    try:
+        value = float(scale) if scale else 1.0
+    except ValueError:
+        raise ValueError(f"a terrain is '<preset>' or '<preset>:<scale>', got {text!r}") from None
+    if not name or value <= 0.0:
+        raise ValueError(f"a terrain is '<preset>' or '<preset>:<scale>' with scale > 0, got {text!r}")
+    return name, value
+
+
+def start_values(tree, value, model, terrain, starts) -> list[float]:
+    """The value interpolated on the tree's leaves at each start's mesh coordinates (NaN outside)."""
+    out = []
+    for s in starts:
+        m = s.to_mesh(model, terrain)
+        b = tree.interpolate([m.x1, m.x2, m.dtheta1, m.dtheta2])
+        out.append(float("nan") if b is None else float(np.dot(np.asarray(value)[b[0]], b[1])))
+    return out
+
+
+def measure(s: Solved, tree, starts, duration: float) -> dict:
+    """The value at the starts and each controller's trials from them."""
+    v = start_values(tree, s.sol.value, s.model, s.terrain, starts)
+    r = {"value_start_mean": float(np.nanmean(v)), "value_start_min": float(np.nanmin(v))}
+    for kind in CONTROLLERS:
+        ctl = controller(s, kind)
+        trials = [cgopt.run_trial(s.sim, s0, ctl, cgopt.TrialParams(duration=duration)) for s0 in starts]
+        r[f"{kind}_walked"] = int(sum(not t.fell for t in trials))
+        r[f"{kind}_median_s"] = float(np.median([t.time for t in trials]))
+    r["best_walked"] = max(r[f"{k}_walked"] for k in CONTROLLERS)
+    return r
+
+
+def refined_solved(ctx, terrain, control, actions, base, budget: int, threads: int):
+    """refine_mdp from the uniform `base` up to `budget` nodes, as a Solved on its tree."""
+    spec = mesh_spec(base)
+    r = cgopt.refine_mdp(
+        ctx.model,
+        control,
+        terrain,
+        spec,
+        actions,
+        solver=cgopt.SolverParams(gamma=GAMMA, tol=1e-6),
+        criterion=CRITERION,
+        budget_nodes=budget,
+        rounds=ROUNDS,
+        growth=GROWTH,
+        threads=threads,
+    )
+    table = cgopt.PolicyTable(
+        spec, actions, list(r.solution.policy), list(r.solution.value), GAMMA, refined=r.mesh
+    )
+    sim = cgopt.StepSimulator(ctx.model, control, terrain)
+    return r, Solved(terrain, control, actions, spec, r.transitions, r.solution, table, sim, GAMMA)
+
+
+def run_terrain(ctx, name, scale, base, uniform, factors, duration, n_starts) -> list[dict]:
+    terrain = terrain_of(name, scale)
+    control, actions = strategy("pd_toe")
+    starts = cycle_starts(ctx.model, terrain, n_starts)
+    head = {"terrain": name, "scale": scale}
+    rows = []
+    for counts in (base, uniform):
+        t = time.time()
+        s = solve(
+            ctx, terrain, control, actions, counts, gamma=GAMMA, label=f"refinement_mdp {name} x{scale:g}"
+        )
+        seconds = time.time() - t
+        tree = cgopt.VariableMesh(s.spec)
+        row = {**head, "mesh": f"uniform {mesh_name(counts)}", "nodes": tree.num_nodes, "seconds": seconds}
+        rows.append({**row, **measure(s, tree, starts, duration)})
+        ctx.log(f"refinement_mdp {name} x{scale:g} {row['mesh']}: {rows[-1]['best_walked']}/{n_starts} walk")
+    paper_nodes = int(np.prod(uniform))
+    for f in factors:
+        t = time.time()
+        r, s = refined_solved(ctx, terrain, control, actions, base, f * paper_nodes, ctx.store.threads)
+        seconds = time.time() - t
+        row = {
+            **head,
+            "mesh": f"refined to {f} x {mesh_name(uniform)}",
+            "nodes": r.mesh.num_nodes,
+            "seconds": seconds,
+            "leaves": r.mesh.num_leaves,
+            "rounds": len(r.rounds),
+            "stopped": r.stopped,
+            "rows_simulated": int(sum(x.rows_simulated for x in r.rounds)),
+            "rows_reweighted": int(sum(x.rows_reweighted for x in r.rounds)),
+        }
+        rows.append({**row, **measure(s, r.mesh, starts, duration)})
+        ctx.log(
+            f"refinement_mdp {name} x{scale:g} {row['mesh']}: {row['nodes']} nodes, {seconds:.0f} s, "
+            f"{rows[-1]['best_walked']}/{n_starts} walk"
+        )
+    return rows
+
+
+def run(ctx, out: Path, quick: bool = False, terrains=None) -> list[dict]:
+    """<out>/refinement_mdp/results.csv, results.md and results.json."""
+    out = Path(out) / "refinement_mdp"
+    q = (
+        QUICK
+        if quick
+        else dict(
+            terrains=TERRAINS,
+            base=DEFAULT_MESH,
+            uniform=PAPER_MESH,
+            factors=BUDGET_FACTORS,
+            duration=DURATION,
+            starts=N_STARTS,
+        )
+    )
+    chosen = [parse_terrain(t) for t in terrains] if terrains else q["terrains"]
+    rows = []
+    for name, scale in chosen:
+        rows += run_terrain(
+            ctx, name, scale, q["base"], q["uniform"], q["factors"], q["duration"], q["starts"]
+        )
+        write_table(
+            out,
+            rows,
+            "The deterministic MDP refined: issue 25's deterministic problems",
+            f"PD + toe-off (21 alpha_des, P = 2), gamma {GAMMA}; uniform {mesh_name(q['base'])} and "
+            f"{mesh_name(q['uniform'])}; refined ({CRITERION}, growth {GROWTH}) from {mesh_name(q['base'])} "
+            f"to {', '.join(map(str, q['factors']))} x the nodes of {mesh_name(q['uniform'])}. "
+            f"value_start_*: the value [m] interpolated at the {q['starts']} cycle starts; *_walked: "
+            f"starts whose trial walked {q['duration']:g} s.",
+            ctx.conventions,
+        )
+        (out / "results.json").write_text(json.dumps(rows, indent=1) + "\n")
+    return rows
