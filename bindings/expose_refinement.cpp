@@ -180,6 +180,7 @@ void expose_refinement(py::module_& m) {
       .def_readonly("rows_reweighted", &MdpRefineRound::rows_reweighted)
       .def_readonly("marked", &MdpRefineRound::marked)
       .def_readonly("splits", &MdpRefineRound::splits)
+      .def_readonly("centre_steps", &MdpRefineRound::centre_steps)
       .def_readonly("solver_iterations", &MdpRefineRound::solver_iterations)
       .def_readonly("seconds", &MdpRefineRound::seconds);
   py::class_<RefinedMdp>(m, "RefinedMdp", "The compass gait's MDP on a refined mesh (refine_mdp).")
@@ -192,9 +193,11 @@ void expose_refinement(py::module_& m) {
       "refine_mdp",
       [](const ModelParams& model, const ControlParams& control, const Terrain& terrain, const MeshSpec& spec,
          const ActionSet& actions, const SimulatorParams& simulator, const SolverParams& solver,
-         const std::string& criterion, std::int64_t budget_nodes, int rounds, double growth, int threads) {
+         const std::string& criterion, std::int64_t budget_nodes, int rounds, double growth, int threads,
+         const std::vector<std::vector<double>>& starts) {
         MdpRefineParams p;
         p.criterion = enum_from_name<MdpRefineCriterion>(criterion);
+        for (const std::vector<double>& x : starts) p.starts.push_back(point_of(x, spec.dims, "refine_mdp"));
         p.budget_nodes = budget_nodes;
         p.rounds = rounds;
         p.growth = growth;
@@ -206,9 +209,23 @@ void expose_refinement(py::module_& m) {
       py::arg("simulator") = SimulatorParams{}, py::arg("solver") = SolverParams{},
       py::arg("criterion") = "policy_and_fall", py::arg("budget_nodes") = 0, py::arg("rounds") = 10,
       py::arg("growth") = 0.25, py::arg("threads") = 0,
+      py::arg("starts") = std::vector<std::vector<double>>{},
       "The MDP on the uniform mesh, solved, then refined where the corners of a box disagree on the greedy "
-      "action or on falling (criterion policy, fall or policy_and_fall; mdp_refinement.hpp) up to "
-      "budget_nodes nodes (0: twice the uniform mesh's), re-simulating only the new nodes' rows.");
+      "action or on falling (criterion policy, fall or policy_and_fall), or where the value's interpolation "
+      "error weighted by the greedy policy's occupation from `starts` (mesh coordinates) is largest "
+      "(criterion value; mdp_refinement.hpp), up to budget_nodes nodes (0: twice the uniform mesh's), "
+      "re-simulating only the new nodes' rows.");
+  m.def(
+      "policy_occupation",
+      [](const VariableMesh& mesh, const Transitions& T, const std::vector<std::int32_t>& policy,
+         double gamma, const std::vector<std::vector<double>>& starts) {
+        std::vector<WalkerPoint> points;
+        for (const std::vector<double>& x : starts)
+          points.push_back(point_of(x, mesh.dims(), "policy_occupation"));
+        return to_numpy(policy_occupation(mesh, T, policy, gamma, points));
+      },
+      py::arg("mesh"), py::arg("transitions"), py::arg("policy"), py::arg("gamma"), py::arg("starts"),
+      "The greedy policy's discounted occupation of each node from the starts (mdp_refinement.hpp).");
 }
 
 }  // namespace cgopt::python

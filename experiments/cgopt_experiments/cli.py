@@ -34,6 +34,7 @@
     cgopt-experiments refinement     [--quick] [--out DIR]   (issue 25's stochastic cases: refined and uniform
                                      chains against Monte Carlo walks, docs/variable_mesh.md)
     cgopt-experiments refinement_mdp [--quick] [--out DIR] [--refine-terrains rough:0.5 rough:1 piecewise_gaps]
+                                     [--refine-criteria value policy_and_fall] [--refine-budgets 1 2 4]
                                      (issue 25's deterministic problems: the optimal policy on refined and
                                      uniform meshes, trials from the cycle starts, docs/variable_mesh.md)
     cgopt-experiments all            [--quick] [--out DIR]
@@ -158,6 +159,20 @@ def parser() -> argparse.ArgumentParser:
         help="refinement_mdp: <preset>[:<scale>] (default rough:0.5 rough:1 piecewise_gaps)",
     )
     ap.add_argument(
+        "--refine-criteria",
+        nargs="*",
+        default=None,
+        choices=["value", "policy_and_fall", "policy", "fall"],
+        help="refinement_mdp: refine_mdp's criteria (default value policy_and_fall)",
+    )
+    ap.add_argument(
+        "--refine-budgets",
+        type=int,
+        nargs="*",
+        default=None,
+        help="refinement_mdp: budgets in multiples of the paper mesh's nodes (default 1 2 4)",
+    )
+    ap.add_argument(
         "--cot-slope-sds",
         type=float,
         nargs="*",
@@ -273,7 +288,7 @@ def study_options(name: str, args) -> dict:
     if name == "cost_of_transport":
         return _picked(args, mesh="mesh", work_weights="work_weights", terrains="cot_terrains")
     if name == "refinement_mdp":
-        return _picked(args, terrains="refine_terrains")
+        return _picked(args, terrains="refine_terrains", criteria="refine_criteria", budgets="refine_budgets")
     if name == "unreachable":
         return _picked(args, mesh="mesh")
     if name == "cost_of_transport_slopes":

@@ -5,9 +5,12 @@ PD + toe-off (the paper's 21 alpha_des, P = 2), gamma 0.99, on the rough preset 
 and on the piecewise-gap preset. For each terrain:
 - **Uniform:** the single-study mesh 70 x 15 x 14 x 14 (205 800 nodes) and the paper's
   140 x 15 x 14 x 14 (411 600 nodes).
-- **Refined:** `cgopt.refine_mdp` (criterion policy_and_fall, growth 0.25) from 70 x 15 x 14 x 14
-  up to 1, 2 and 4 times the paper mesh's nodes: the first is the comparison at equal node count,
-  the doubling budgets the convergence.
+- **Refined:** `cgopt.refine_mdp` (growth 0.25) from 70 x 15 x 14 x 14 up to 1, 2 and 4 times the
+  paper mesh's nodes (the first is the comparison at equal node count, the doubling budgets the
+  convergence), by each criterion: `value` (Munos & Moore's influence x variance: the greedy
+  policy's discounted occupation from the 14 cycle starts times the value's interpolation error at
+  each leaf's centre) and `policy_and_fall` (boxes whose corners disagree on the greedy action or on
+  falling, by value spread).
 - **Measured for each mesh:** the value at the 14 cycle starts (the paper's flat gait put down every
   0.5 m, as in the one-step study), interpolated on the mesh's own leaves (the uniform mesh is the
   tree of depth zero), and 60 s trials from each start with the barycentric policy, the nearest
@@ -15,6 +18,7 @@ and on the piecewise-gap preset. For each terrain:
   build-and-solve seconds.
 
     cgopt-experiments refinement_mdp [--quick] [--out DIR] [--refine-terrains rough:0.5 ...]
+                                     [--refine-criteria value policy_and_fall] [--refine-budgets 1 2 4]
 """
 
 from __future__ import annotations
@@ -36,15 +40,17 @@ from .vocabulary import DEFAULT_MESH, PAPER_MESH, mesh_name, mesh_spec, strategy
 TERRAINS = (("rough", 0.5), ("rough", 1.0), ("piecewise_gaps", 1.0))
 #: the refinements' budgets, in multiples of the paper mesh's nodes
 BUDGET_FACTORS = (1, 2, 4)
+CRITERIA = ("value", "policy_and_fall")
 CONTROLLERS = ("barycentric", "nearest", "lookahead")
-GAMMA, GROWTH, CRITERION, ROUNDS = 0.99, 0.25, "policy_and_fall", 40
+GAMMA, GROWTH, ROUNDS = 0.99, 0.25, 40
 DURATION, N_STARTS = 60.0, 14
 QUICK = dict(
     terrains=(("rough", 0.5),),
     base=(12, 5, 5, 5),
     uniform=(24, 5, 5, 5),
     factors=(1,),
-    duration=10.0,
+    criteria=CRITERIA,
+    duration=5.0,
     starts=4,
 )
 
@@ -65,8 +71,7 @@ def start_values(tree, value, model, terrain, starts) -> list[float]:
     """The value interpolated on the tree's leaves at each start's mesh coordinates (NaN outside)."""
     out = []
     for s in starts:
-        m = s.to_mesh(model, terrain)
-        b = tree.interpolate([m.x1, m.x2, m.dtheta1, m.dtheta2])
+        b = tree.interpolate(mesh_point(model, terrain, s))
         out.append(float("nan") if b is None else float(np.dot(np.asarray(value)[b[0]], b[1])))
     return out
 
@@ -84,8 +89,15 @@ def measure(s: Solved, tree, starts, duration: float) -> dict:
     return r
 
 
-def refined_solved(ctx, terrain, control, actions, base, budget: int, threads: int):
-    """refine_mdp from the uniform `base` up to `budget` nodes, as a Solved on its tree."""
+def mesh_point(model, terrain, state) -> list[float]:
+    """A walker state's mesh coordinates (X1m, X2m, X3m, X4m)."""
+    m = state.to_mesh(model, terrain)
+    return [m.x1, m.x2, m.dtheta1, m.dtheta2]
+
+
+def refined_solved(ctx, terrain, control, actions, base, budget: int, criterion: str, starts, threads: int):
+    """refine_mdp from the uniform `base` up to `budget` nodes by `criterion` (value: the occupation
+    from `starts`), as a Solved on its tree."""
     spec = mesh_spec(base)
     r = cgopt.refine_mdp(
         ctx.model,
@@ -94,11 +106,12 @@ def refined_solved(ctx, terrain, control, actions, base, budget: int, threads: i
         spec,
         actions,
         solver=cgopt.SolverParams(gamma=GAMMA, tol=1e-6),
-        criterion=CRITERION,
+        criterion=criterion,
         budget_nodes=budget,
         rounds=ROUNDS,
         growth=GROWTH,
         threads=threads,
+        starts=[mesh_point(ctx.model, terrain, s0) for s0 in starts],
     )
     table = cgopt.PolicyTable(
         spec, actions, list(r.solution.policy), list(r.solution.value), GAMMA, refined=r.mesh
@@ -107,48 +120,58 @@ def refined_solved(ctx, terrain, control, actions, base, budget: int, threads: i
     return r, Solved(terrain, control, actions, spec, r.transitions, r.solution, table, sim, GAMMA)
 
 
-def run_terrain(ctx, name, scale, base, uniform, factors, duration, n_starts) -> list[dict]:
+def run_terrain(ctx, name, scale, base, uniform, factors, criteria, duration, n_starts, done, add) -> None:
+    """The rows of one terrain not in `done` ((terrain, scale, mesh) -> row), each given to `add`."""
     terrain = terrain_of(name, scale)
     control, actions = strategy("pd_toe")
     starts = cycle_starts(ctx.model, terrain, n_starts)
     head = {"terrain": name, "scale": scale}
-    rows = []
+
+    def finished(row, s, tree):
+        row = {**head, **row, **measure(s, tree, starts, duration)}
+        add(row)
+        ctx.log(
+            f"refinement_mdp {name} x{scale:g} {row['mesh']}: {row['nodes']} nodes, {row['seconds']:.0f} s, "
+            f"{row['best_walked']}/{n_starts} walk"
+        )
+
     for counts in (base, uniform):
+        label = f"uniform {mesh_name(counts)}"
+        if (name, scale, label) in done:
+            continue
         t = time.time()
         s = solve(
             ctx, terrain, control, actions, counts, gamma=GAMMA, label=f"refinement_mdp {name} x{scale:g}"
         )
-        seconds = time.time() - t
         tree = cgopt.VariableMesh(s.spec)
-        row = {**head, "mesh": f"uniform {mesh_name(counts)}", "nodes": tree.num_nodes, "seconds": seconds}
-        rows.append({**row, **measure(s, tree, starts, duration)})
-        ctx.log(f"refinement_mdp {name} x{scale:g} {row['mesh']}: {rows[-1]['best_walked']}/{n_starts} walk")
+        finished({"mesh": label, "nodes": tree.num_nodes, "seconds": time.time() - t}, s, tree)
     paper_nodes = int(np.prod(uniform))
-    for f in factors:
-        t = time.time()
-        r, s = refined_solved(ctx, terrain, control, actions, base, f * paper_nodes, ctx.store.threads)
-        seconds = time.time() - t
-        row = {
-            **head,
-            "mesh": f"refined to {f} x {mesh_name(uniform)}",
-            "nodes": r.mesh.num_nodes,
-            "seconds": seconds,
-            "leaves": r.mesh.num_leaves,
-            "rounds": len(r.rounds),
-            "stopped": r.stopped,
-            "rows_simulated": int(sum(x.rows_simulated for x in r.rounds)),
-            "rows_reweighted": int(sum(x.rows_reweighted for x in r.rounds)),
-        }
-        rows.append({**row, **measure(s, r.mesh, starts, duration)})
-        ctx.log(
-            f"refinement_mdp {name} x{scale:g} {row['mesh']}: {row['nodes']} nodes, {seconds:.0f} s, "
-            f"{rows[-1]['best_walked']}/{n_starts} walk"
-        )
-    return rows
+    for criterion in criteria:
+        for f in factors:
+            label = f"refined ({criterion}) to {f} x {mesh_name(uniform)}"
+            if (name, scale, label) in done:
+                continue
+            t = time.time()
+            r, s = refined_solved(
+                ctx, terrain, control, actions, base, f * paper_nodes, criterion, starts, ctx.store.threads
+            )
+            row = {
+                "mesh": label,
+                "nodes": r.mesh.num_nodes,
+                "seconds": time.time() - t,
+                "leaves": r.mesh.num_leaves,
+                "rounds": len(r.rounds),
+                "stopped": r.stopped,
+                "rows_simulated": int(sum(x.rows_simulated for x in r.rounds)),
+                "rows_reweighted": int(sum(x.rows_reweighted for x in r.rounds)),
+                "centre_steps": int(sum(x.centre_steps for x in r.rounds)),
+            }
+            finished(row, s, r.mesh)
 
 
-def run(ctx, out: Path, quick: bool = False, terrains=None) -> list[dict]:
-    """<out>/refinement_mdp/results.csv, results.md and results.json."""
+def run(ctx, out: Path, quick: bool = False, terrains=None, criteria=None, budgets=None) -> list[dict]:
+    """<out>/refinement_mdp/results.csv, results.md and results.json (every row so far: a rerun adds
+    the rows it does not find there)."""
     out = Path(out) / "refinement_mdp"
     q = (
         QUICK
@@ -158,26 +181,47 @@ def run(ctx, out: Path, quick: bool = False, terrains=None) -> list[dict]:
             base=DEFAULT_MESH,
             uniform=PAPER_MESH,
             factors=BUDGET_FACTORS,
+            criteria=CRITERIA,
             duration=DURATION,
             starts=N_STARTS,
         )
     )
     chosen = [parse_terrain(t) for t in terrains] if terrains else q["terrains"]
-    rows = []
-    for name, scale in chosen:
-        rows += run_terrain(
-            ctx, name, scale, q["base"], q["uniform"], q["factors"], q["duration"], q["starts"]
-        )
+    criteria = tuple(criteria or q["criteria"])
+    factors = tuple(int(f) for f in budgets) if budgets else q["factors"]
+    # Rows already in <out>/refinement_mdp/results.json are kept, not recomputed: a stopped run
+    # resumes, and runs of other terrains, criteria or budgets add to the same table.
+    saved = out / "results.json"
+    rows = json.loads(saved.read_text()) if saved.exists() else []
+    done = {(r["terrain"], r["scale"], r["mesh"]) for r in rows}
+
+    def add(row):
+        rows.append(row)
+        out.mkdir(parents=True, exist_ok=True)
+        saved.write_text(json.dumps(rows, indent=1) + "\n")
         write_table(
             out,
             rows,
             "The deterministic MDP refined: issue 25's deterministic problems",
             f"PD + toe-off (21 alpha_des, P = 2), gamma {GAMMA}; uniform {mesh_name(q['base'])} and "
-            f"{mesh_name(q['uniform'])}; refined ({CRITERION}, growth {GROWTH}) from {mesh_name(q['base'])} "
-            f"to {', '.join(map(str, q['factors']))} x the nodes of {mesh_name(q['uniform'])}. "
-            f"value_start_*: the value [m] interpolated at the {q['starts']} cycle starts; *_walked: "
-            f"starts whose trial walked {q['duration']:g} s.",
+            f"{mesh_name(q['uniform'])}; refined (growth {GROWTH}) from {mesh_name(q['base'])} to multiples "
+            f"of the nodes of {mesh_name(q['uniform'])}. value_start_*: the value [m] interpolated at the "
+            f"{q['starts']} cycle starts; *_walked: starts whose trial walked {q['duration']:g} s.",
             ctx.conventions,
         )
-        (out / "results.json").write_text(json.dumps(rows, indent=1) + "\n")
+
+    for name, scale in chosen:
+        run_terrain(
+            ctx,
+            name,
+            scale,
+            q["base"],
+            q["uniform"],
+            factors,
+            criteria,
+            q["duration"],
+            q["starts"],
+            done,
+            add,
+        )
     return rows

@@ -112,6 +112,7 @@ from ._core import (  # noqa: F401
     policy_actions,
     policy_controller,
     policy_ledger,
+    policy_occupation,
     post_strike_momentum_map,
     potential_energy,
     pre_strike_momentum_map,

@@ -6,8 +6,9 @@ The same INI file drives ``cg_solve`` and :func:`run`; both call the C++ pipelin
 ``cgopt-plot-run RUN_DIR [--gif]`` (:func:`main`; scripts/run.sh calls it after cg_solve) draws a
 run folder's figures into it: footholds.png (the walk on its terrain), states.png (the trial's dynamic
 states), the value, policy and walking-set slices at the trial's most visited (X3m, X4m) when the run
-solved, and walker.gif with --gif; for [terrain] type = stochastic,
-qsd.png (the policy's quasi-stationary distribution) and walks.png (the walks' survival against the
+solved (on a refined mesh, [mesh] refine: mesh_leaves.png, its leaf boxes on that slice, instead),
+and walker.gif with --gif; for [terrain] type = stochastic, qsd.png (the policy's quasi-stationary
+distribution; a refined chain: mesh_leaves.png) and walks.png (the walks' survival against the
 chain's prediction).
 """
 
@@ -119,7 +120,9 @@ def replay_trial(run: RunFolder | str | Path):
     cfg, terrain = run.config, run.terrain
     sim = _core.StepSimulator(cfg.model, cfg.control, terrain, cfg.simulator)
     node = run.summary.get("trial", {}).get("start_node")
-    if node is not None:
+    if node is not None and "refine" in run.summary:  # a node of the refined mesh
+        start = np.load(run.path / "mesh_nodes.npy")[node]
+    elif node is not None:
         start = _core.Mesh(cfg.mesh).node_coords(np.array([node], dtype=np.int64))[0]
     else:
         start = cfg.initial.as_array()
@@ -151,7 +154,8 @@ def plot_run(
     run: RunFolder | str | Path, out_dir=None, states: bool = False, gif: bool = False
 ) -> list[Path]:
     """The standard figures of a run folder as PNGs: the walk on its terrain (footholds.png), and the
-    value, policy and walking-set slices when the run solved; with states, the trial's dynamic states
+    value, policy and walking-set slices when the run solved (a refined mesh's leaf boxes,
+    mesh_leaves.png, instead); with states, the trial's dynamic states
     (states.png, the first 10 s); with gif, an animation of the walker (walker.gif, the first 15 s at
     10 frames per second). Both replay the trial (:func:`replay_trial`). out_dir (default: the run
     folder) is created if missing."""
@@ -175,7 +179,9 @@ def plot_run(
         fig = plots.plot_walk(run.terrain, run.footholds(), title=_walk_title(run))
         written.append(out / "footholds.png")
         fig.savefig(written[-1], dpi=100)
-    if run.value is not None:
+    if run.value is not None and "refine" in run.summary:  # the MDP on a refined mesh ([mesh] refine)
+        written.append(_plot_refined_leaves(run, out, plots))
+    elif run.value is not None:
         written += _plot_slices(run, out, plots)
     if run.steps and (states or gif):
         trial = replay_trial(run)
@@ -268,6 +274,24 @@ def _plot_slices(run: RunFolder, out: Path, plots) -> list[Path]:
         written.append(out / name)
         fig.savefig(written[-1], dpi=100)
     return written
+
+
+def _plot_refined_leaves(run: RunFolder, out: Path, plots) -> Path:
+    """mesh_leaves.png of a refined deterministic run: the leaf boxes over (X1m, X2m) at the trial's
+    most visited (X3m, X4m) (the mesh's middle without a trial), coloured by depth."""
+    spec = run.config.mesh
+    tree = _core.VariableMesh.from_splits(spec, np.load(run.path / "mesh_splits.npy"))
+    visited = most_visited_velocities(run)
+    if visited is not None:
+        velocities, where = (visited.dtheta1, visited.dtheta2), "the trial's most visited (X3m, X4m)"
+    else:
+        velocities, where = tuple(0.5 * (spec.min[d] + spec.max[d]) for d in (2, 3)), "the mesh's middle"
+    at = [spec.min[0], spec.min[1], *velocities]
+    title = f"refined mesh ({tree.num_nodes} nodes) at {where} = ({velocities[0]:.2f}, {velocities[1]:.2f}) rad/s"
+    fig = plots.plot_leaf_boxes(tree, at, dims=(0, 1), title=title)
+    fig.axes[0].title.set_fontsize("small")
+    fig.savefig(out / "mesh_leaves.png", dpi=100)
+    return out / "mesh_leaves.png"
 
 
 def _stochastic_run_mesh(run: RunFolder):

@@ -258,17 +258,63 @@ void with_key_lines(const ParseState& st, std::initializer_list<const char*> sec
   }
 }
 
-/// [mesh] refine: a stochastic job's chain (the compass gait's on [terrain] type = stochastic, the
-/// rimless wheel's on random or constant slopes), of its fixed action or its MFPT-optimal policy
-/// (the one refine_walker_chain refines), with a budget of at least the uniform mesh's nodes.
+/// The refinement's budget against the uniform mesh it starts from.
+void check_refine_budget(const Config& c, std::int64_t uniform) {
+  if (c.refine.budget_nodes > 0 && c.refine.budget_nodes < uniform)
+    throw std::invalid_argument("refine_budget_nodes = " + std::to_string(c.refine.budget_nodes) +
+                                " is below the " + std::to_string(uniform) + " nodes of the uniform mesh");
+}
+
+/// [mesh] refine on a deterministic terrain: the compass gait's MDP (refine_mdp), whose criteria
+/// are ChainRefineCriterion's only where they share a name (fall), for a policy controller; the
+/// chain's own keys (tolerance, unreachable, chain solver) do not apply and are refused if set.
+void check_mdp_refinement(const Config& c) {
+  const std::string refine = "refine = " + c.mesh_refine;
+  if (!is_enum_name<MdpRefineCriterion>(c.mesh_refine))
+    throw std::invalid_argument(
+        refine +
+        ": a deterministic terrain's MDP is refined by policy, fall, policy_and_fall or value "
+        "(mfpt and mfpt_and_fall refine a stochastic chain)");
+  if (!needs_policy(c.controller))
+    throw std::invalid_argument(refine + ": the refined MDP serves a policy; [trial] controller = " +
+                                to_string(c.controller) + " uses none");
+  if (c.solver.method == SolverMethod::kPetsc)
+    throw std::invalid_argument(refine +
+                                ": a refined MDP is solved in one process (method = value_iteration "
+                                "or policy_iteration, not petsc)");
+  const ChainRefineParams chain;
+  if (c.refine.tolerance != chain.tolerance ||
+      c.refine.unreachable_as_no_information != chain.unreachable_as_no_information ||
+      c.refine.solver != chain.solver)
+    throw std::invalid_argument(refine +
+                                ": refine_tolerance, refine_unreachable and refine_chain_solver are a "
+                                "stochastic chain's; a deterministic MDP's refinement has no use for them");
+  if (c.mesh_refine == enum_name(MdpRefineCriterion::kValue)) {
+    Barycentric b;
+    if (!Mesh(c.mesh).interpolate(c.initial, b))
+      throw std::invalid_argument(refine +
+                                  ": [initial] lies outside the mesh, and the value criterion weighs the "
+                                  "leaves by the policy's occupation from there");
+  }
+  check_refine_budget(c, c.mesh.num_nodes());
+}
+
+/// [mesh] refine: a deterministic terrain's MDP (check_mdp_refinement), or a stochastic job's chain
+/// (the compass gait's on [terrain] type = stochastic, the rimless wheel's on random or constant
+/// slopes), of its fixed action or its MFPT-optimal policy (the one refine_walker_chain refines),
+/// with a budget of at least the uniform mesh's nodes.
 void check_refinement(const Config& c) {
   const std::string refine = "refine = " + c.mesh_refine;
   const bool wheel = c.walker == WalkerKind::kRimlessWheel;
-  if (wheel ? c.walker_on_terrain() : !c.terrain.stochastic())
-    throw std::invalid_argument(refine + ": cg_solve refines the chain of [terrain] type = stochastic" +
-                                (wheel ? " or slope (the rimless wheel on this terrain is an MDP with trials)"
-                                       : " (a deterministic terrain's MDP: cgopt.refine_mdp; its trials need "
-                                         "the uniform mesh)"));
+  if (wheel && c.walker_on_terrain())
+    throw std::invalid_argument(refine +
+                                ": cg_solve refines the rimless wheel's chain on [terrain] type = "
+                                "stochastic or slope (on this terrain it is an MDP with trials)");
+  if (!wheel && !c.terrain.stochastic()) return check_mdp_refinement(c);
+  if (!is_enum_name<ChainRefineCriterion>(c.mesh_refine))
+    throw std::invalid_argument(refine +
+                                ": a stochastic chain is refined by mfpt, fall or mfpt_and_fall "
+                                "(policy, policy_and_fall and value refine a deterministic terrain's MDP)");
   if (c.controller != ControllerKind::kFixed && c.stochastic_objective != StochasticObjective::kSteps)
     throw std::invalid_argument(refine +
                                 ": the refined chain's policy maximises the steps before the fall: set "
@@ -281,10 +327,7 @@ void check_refinement(const Config& c) {
   if (!Mesh(spec).interpolate(start, b))
     throw std::invalid_argument(
         refine + ": [initial] lies outside the mesh, and the refinement's objective is the MFPT there");
-  const std::int64_t uniform = spec.num_nodes();
-  if (c.refine.budget_nodes > 0 && c.refine.budget_nodes < uniform)
-    throw std::invalid_argument("refine_budget_nodes = " + std::to_string(c.refine.budget_nodes) +
-                                " is below the " + std::to_string(uniform) + " nodes of the uniform mesh");
+  check_refine_budget(c, spec.num_nodes());
 }
 
 /// walker = rimless_wheel: its parameters, mesh, terrain (type = stochastic with model = slope and
@@ -353,6 +396,8 @@ void check_rimless_wheel(Config& c, const ParseState& st) {
 std::vector<std::string> Config::mesh_refine_names() {
   std::vector<std::string> names{"none"};
   for (const auto& [value, name] : EnumNames<ChainRefineCriterion>::kNames) names.emplace_back(name);
+  for (const auto& [value, name] : EnumNames<MdpRefineCriterion>::kNames)
+    if (!is_enum_name<ChainRefineCriterion>(name)) names.emplace_back(name);
   return names;
 }
 

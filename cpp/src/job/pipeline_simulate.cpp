@@ -13,9 +13,12 @@
 
 namespace cgopt::detail {
 
-MeshCoords trial_start(const Config& c, const std::vector<double>& value) {
+MeshCoords trial_start(const Config& c, const std::vector<double>& value, const VariableMesh* tree) {
   if (!c.start_from_best_node) return c.initial;
-  return Mesh(c.mesh).node_coords(std::max_element(value.begin(), value.end()) - value.begin());
+  const std::int64_t best = std::max_element(value.begin(), value.end()) - value.begin();
+  if (!tree) return Mesh(c.mesh).node_coords(best);
+  const WalkerPoint x = tree->node_point(best);
+  return MeshCoords{x[0], x[1], x[2], x[3]};
 }
 
 void simulate_stage(const Config& c, const Terrain& terrain, const std::shared_ptr<const PolicyTable>& table,
@@ -23,7 +26,8 @@ void simulate_stage(const Config& c, const Terrain& terrain, const std::shared_p
                     nlohmann::json& summary) {
   StepSimulator sim(c.model, c.control, terrain, c.simulator);
   const Controller controller = make_controller(c, sim, terrain, table);
-  const MeshCoords start = trial_start(c, c.start_from_best_node ? table->value : std::vector<double>{});
+  const MeshCoords start = trial_start(c, c.start_from_best_node ? table->value : std::vector<double>{},
+                                       table ? table->refined.get() : nullptr);
   if (c.start_from_best_node)
     summary["trial"]["start_node"] =
         std::max_element(table->value.begin(), table->value.end()) - table->value.begin();

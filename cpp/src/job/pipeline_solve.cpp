@@ -1,6 +1,7 @@
 // The pipeline's solve stage: value iteration on any walker's transitions and the policy's files.
 #include <algorithm>
 #include <ostream>
+#include <utility>
 #include <vector>
 
 #include "cgopt/core/run_files.hpp"
@@ -41,6 +42,14 @@ std::shared_ptr<const Solution> solve_stage(const Config& c, const Transitions& 
   const std::vector<bool> walking = walking_nodes(T, sol, petsc ? opt.processes.get() : nullptr);
   if (!is_root(opt.processes.get())) return nullptr;  // a PETSc solve's other ranks: done
   if (opt.interrupted && opt.interrupted()) throw RunInterrupted("interrupted during value iteration");
+  remove_stale_files(dir, {"mesh_splits.npy", "mesh_nodes.npy"});  // a refined run's into the same folder
+  write_solution_files(c, sol, walking, opt, dir, log, summary);
+  return solution;
+}
+
+void write_solution_files(const Config& c, const Solution& sol, const std::vector<bool>& walking,
+                          const RunOptions& opt, const std::filesystem::path& dir, std::ostream& log,
+                          nlohmann::json& summary) {
   std::vector<std::uint8_t> walking_u8(walking.begin(), walking.end());
   const auto n = static_cast<std::int64_t>(sol.value.size());
   write_file_atomically((dir / "value.npy").string(), npy_bytes(sol.value, {n}));
@@ -69,12 +78,12 @@ std::shared_ptr<const Solution> solve_stage(const Config& c, const Transitions& 
         << ", residual " << (sol.residuals.empty() ? 0.0 : sol.residuals.back())
         << (sol.converged ? " (converged)" : " (NOT converged)") << ", " << walking_count
         << " walking nodes, " << sol.seconds << " s\n";
-  return solution;
 }
 
-std::shared_ptr<PolicyTable> compass_gait_policy(const Config& c, const Solution& sol) {
+std::shared_ptr<PolicyTable> compass_gait_policy(const Config& c, const Solution& sol,
+                                                 std::shared_ptr<const VariableMesh> refined) {
   return std::make_shared<PolicyTable>(
-      PolicyTable{c.mesh, c.actions, sol.policy, sol.value, c.solver.gamma, nullptr});
+      PolicyTable{c.mesh, c.actions, sol.policy, sol.value, c.solver.gamma, std::move(refined)});
 }
 
 }  // namespace cgopt::detail

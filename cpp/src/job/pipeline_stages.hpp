@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <initializer_list>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -21,6 +22,7 @@
 #include "cgopt/mdp/transition_builder.hpp"
 #include "cgopt/mdp/transitions.hpp"
 #include "cgopt/mdp/value_iteration.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/walker.hpp"
 #include "cgopt/terrain/terrain.hpp"
 
@@ -88,8 +90,31 @@ void walker_stages(const Config& c, const RunOptions& opt, const std::filesystem
 std::shared_ptr<const Solution> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
                                             const std::filesystem::path& dir, std::ostream& log,
                                             nlohmann::json& summary);
-/// The compass gait's policy table of a solution (the controllers' input): [mesh], [actions].
-std::shared_ptr<PolicyTable> compass_gait_policy(const Config& c, const Solution& sol);
+/// The solve stage's files and report of a solution on `walking` (its walking set, one entry per
+/// node): value.npy, policy.npy, walking.npy, residuals.npy; summary["solve"].
+void write_solution_files(const Config& c, const Solution& sol, const std::vector<bool>& walking,
+                          const RunOptions& opt, const std::filesystem::path& dir, std::ostream& log,
+                          nlohmann::json& summary);
+/// The compass gait's policy table of a solution (the controllers' input): [mesh], [actions], and
+/// the refined mesh the solution is of (null: the uniform [mesh]).
+std::shared_ptr<PolicyTable> compass_gait_policy(const Config& c, const Solution& sol,
+                                                 std::shared_ptr<const VariableMesh> refined = nullptr);
+
+/// [mesh] refine on a deterministic terrain: the build and solve stages are one refinement
+/// (refine_mdp, mdp_refinement.hpp: one process, no cache or checkpoint; an interrupted refinement
+/// writes nothing) -> the solve stage's files on the refined mesh (write_solution_files), the tree
+/// (write_tree_files) and summary["refine"]. Returns the policy table on the tree.
+std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Terrain& terrain,
+                                                      const RunOptions& opt, const std::filesystem::path& dir,
+                                                      std::ostream& log, nlohmann::json& summary);
+
+/// A refined run's tree: mesh_splits.npy (the splits in order, rows box, dim:
+/// VariableMesh::from_splits of the uniform mesh rebuilds it) and mesh_nodes.npy (each node's
+/// mesh coordinates, (nodes, 4)).
+void write_tree_files(const VariableMesh& mesh, const std::filesystem::path& dir);
+/// Removes the files `names` of `dir` that an earlier run of another kind wrote there and this
+/// run does not (they would describe another mesh).
+void remove_stale_files(const std::filesystem::path& dir, std::initializer_list<const char*> names);
 
 /// walker = rimless_wheel on a deterministic terrain (Config::walker_on_terrain): the build stage
 /// of the walker's transitions (one sample of weight 1, walker_chain.hpp) on
@@ -104,8 +129,9 @@ void walker_trial_stage(const Config& c, const Walker& walker, const std::shared
                         const RunOptions& opt, const std::filesystem::path& dir, std::ostream& log,
                         nlohmann::json& summary);
 
-/// Where the configured trial starts: [initial], or the node of largest value (start = best_node).
-MeshCoords trial_start(const Config& c, const std::vector<double>& value);
+/// Where the configured trial starts: [initial], or the node of largest value (start = best_node)
+/// of the uniform [mesh] or of the refined mesh `tree` the value is of.
+MeshCoords trial_start(const Config& c, const std::vector<double>& value, const VariableMesh* tree = nullptr);
 /// Predict: the solved policy's ledger (policy_ledger.hpp) at the trial's start -> summary["prediction"]
 /// (the discounted distance and positive work, and their cost of transport, which the trial's
 /// measured one is compared with). T holds every row.

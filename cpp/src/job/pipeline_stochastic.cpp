@@ -127,13 +127,6 @@ struct ChosenPolicy {
   double mfpt_eigen = std::numeric_limits<double>::quiet_NaN();  ///< 1 / (1 - lambda2)
 };
 
-/// Removes the files `names` of `dir` that an earlier run of another kind wrote there and this
-/// run does not (they would describe another mesh).
-void remove_stale_files(const fs::path& dir, std::initializer_list<const char*> names) {
-  std::error_code ec;
-  for (const char* name : names) fs::remove(dir / name, ec);
-}
-
 /// The chain's run files, policy.npy (unless `policy` is empty), mfpt.npy, qsd.npy, fall.npy and
 /// mfpt.json (`report`, also summary["mfpt"]).
 void write_chain_files(const ChainAnalysis& chain, const std::vector<std::int32_t>& policy,
@@ -258,24 +251,6 @@ void walks_report(const std::vector<WalkOutcome>& walks, bool fixed, const Chose
     if (std::isfinite(chosen.predicted)) log << "; the chain predicts " << chosen.predicted;
     log << "\n";
   }
-}
-
-/// A refined run's tree: mesh_splits.npy (the splits in order, rows box, dim:
-/// VariableMesh::from_splits of the stochastic mesh rebuilds it) and mesh_nodes.npy (each node's
-/// mesh coordinates, (nodes, 4)).
-void write_tree_files(const VariableMesh& mesh, const fs::path& dir) {
-  const std::vector<VariableMesh::Split> history = mesh.splits();
-  std::vector<std::int32_t> splits;
-  for (const VariableMesh::Split& sp : history) splits.insert(splits.end(), {sp.box, sp.dim});
-  write_file_atomically((dir / "mesh_splits.npy").string(),
-                        npy_bytes(splits, {static_cast<std::int64_t>(history.size()), 2}));
-  std::vector<double> nodes;
-  nodes.reserve(static_cast<std::size_t>(mesh.num_nodes()) * kMeshDims);
-  for (std::int64_t k = 0; k < mesh.num_nodes(); ++k) {
-    const WalkerPoint x = mesh.node_point(k);
-    nodes.insert(nodes.end(), x.begin(), x.end());
-  }
-  write_file_atomically((dir / "mesh_nodes.npy").string(), npy_bytes(nodes, {mesh.num_nodes(), kMeshDims}));
 }
 
 json round_json(const ChainRefineRound& r) {

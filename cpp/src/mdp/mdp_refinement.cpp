@@ -1,15 +1,155 @@
 #include "cgopt/mdp/mdp_refinement.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <stdexcept>
 #include <string>
 
+#include <omp.h>
+
+#include "cgopt/mdp/stochastic/walker_chain.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
+#include "cgopt/simulation/compass_gait_walker.hpp"
 
 namespace cgopt {
+namespace {
+/// v interpolated at x on the mesh; false outside it.
+bool value_at(const VariableMesh& mesh, const std::vector<double>& v, const WalkerPoint& x, double& out) {
+  Barycentric b;
+  if (!mesh.interpolate(x, b)) return false;
+  out = 0.0;
+  for (int k = 0; k < kSimplexVertices; ++k) out += b.weight[k] * v[static_cast<std::size_t>(b.node[k])];
+  return true;
+}
+
+/// The steps from leaf centres the value criterion scores with: every action's, once per box.
+struct CentreSteps {
+  Landings steps;                       ///< a node per stepped centre, a column per action
+  std::vector<std::int64_t> centre_of;  ///< per box: its node in `steps`, -1 if not stepped
+};
+
+/// The value criterion's marks: each leaf the chain's landings reach from the starts, scored by
+/// influence x |simulated backup - interpolated value| at its centre (mdp_refinement.hpp).
+MarkedLeaves mark_by_value(const VariableMesh& mesh, const Landings& landings, const Transitions& T,
+                           const Solution& solution, const CompassGaitOnTerrain& walker, double gamma,
+                           const std::vector<WalkerPoint>& starts, CentreSteps& centres,
+                           std::int64_t& centre_steps, int threads) {
+  const std::vector<double> nu = policy_occupation(mesh, T, solution.policy, gamma, starts);
+  const std::vector<std::int32_t> leaves = mesh.leaves();
+  std::vector<std::int32_t> position(static_cast<std::size_t>(mesh.num_boxes()), -1);
+  for (std::size_t i = 0; i < leaves.size(); ++i)
+    position[static_cast<std::size_t>(leaves[i])] = static_cast<std::int32_t>(i);
+  // Influence: the discounted expected landings in each leaf (the starts count as landings).
+  std::vector<double> influence(leaves.size(), 0.0);
+  const auto land = [&](const WalkerPoint& x, double w) {
+    const std::int32_t b = mesh.locate(x);
+    if (b >= 0) influence[static_cast<std::size_t>(position[static_cast<std::size_t>(b)])] += w;
+  };
+  for (std::int64_t n = 0; n < mesh.num_nodes(); ++n) {
+    const double w = nu[static_cast<std::size_t>(n)];
+    if (!(w > 0.0)) continue;
+    const auto r = static_cast<std::size_t>(landings.row(n, solution.policy[static_cast<std::size_t>(n)]));
+    if (landings.outcome[r] == 0) land(landings.point[r], gamma * w);
+  }
+  for (const WalkerPoint& x : starts) land(x, 1.0);
+  // The influenced leaves' centres not stepped yet: every action, shared set-point phases (step_all).
+  centres.centre_of.resize(static_cast<std::size_t>(mesh.num_boxes()), -1);
+  std::vector<std::int32_t> todo;
+  for (std::size_t i = 0; i < leaves.size(); ++i)
+    if (influence[i] > 0.0 && centres.centre_of[static_cast<std::size_t>(leaves[i])] < 0) {
+      centres.centre_of[static_cast<std::size_t>(leaves[i])] =
+          centres.steps.num_nodes + static_cast<std::int64_t>(todo.size());
+      todo.push_back(leaves[i]);
+    }
+  const int A = walker.num_actions();
+  if (!todo.empty()) {
+    const std::int64_t first = centres.steps.num_nodes;
+    centres.steps.num_columns = A;
+    centres.steps.grow(first + static_cast<std::int64_t>(todo.size()));
+    const int t = threads > 0 ? threads : omp_get_max_threads();
+    const double ground = deterministic_walker_samples().front().value;  // as build_landings steps
+#pragma omp parallel num_threads(t)
+    {
+      const std::unique_ptr<WalkerWorkspace> ws = walker.make_workspace();
+      std::vector<WalkerStep> out(static_cast<std::size_t>(A));
+#pragma omp for schedule(dynamic, 4)
+      for (std::int64_t i = 0; i < static_cast<std::int64_t>(todo.size()); ++i) {
+        NodeStepFaults faults;  // a step that could not be simulated is a failure: nothing to report here
+        walker.step_all(mesh.box_centre(todo[static_cast<std::size_t>(i)]), ground, ws.get(), out.data(),
+                        faults);
+        for (int a = 0; a < A; ++a) {
+          const WalkerStep& st = out[static_cast<std::size_t>(a)];
+          centres.steps.set(centres.steps.row(first + i, a), st.ok, st.failure, st.next, st.reward());
+        }
+      }
+    }
+    centre_steps += static_cast<std::int64_t>(todo.size()) * A;
+  }
+  MarkedLeaves out;
+  for (std::size_t i = 0; i < leaves.size(); ++i) {
+    if (!(influence[i] > 0.0)) continue;
+    const std::int32_t b = leaves[i];
+    double interpolated = 0.0;
+    value_at(mesh, solution.value, mesh.box_centre(b), interpolated);
+    const std::int64_t c = centres.centre_of[static_cast<std::size_t>(b)];
+    double backup = 0.0;  // every action falling: a fall's value, 0
+    for (int a = 0; a < A; ++a) {
+      const auto r = static_cast<std::size_t>(centres.steps.row(c, a));
+      if (centres.steps.outcome[r] != 0) continue;
+      double next = 0.0;  // a landing outside the mesh: a fall
+      value_at(mesh, solution.value, centres.steps.point[r], next);
+      backup = std::max(backup, centres.steps.reward[r] + gamma * next);
+    }
+    const double score = influence[i] * std::abs(backup - interpolated);
+    if (score > 0.0) {
+      out.leaf.push_back(b);
+      out.score.push_back(score);
+    }
+  }
+  return out;
+}
+}  // namespace
+
+std::vector<double> policy_occupation(const VariableMesh& mesh, const Transitions& T,
+                                      const std::vector<std::int32_t>& policy, double gamma,
+                                      const std::vector<WalkerPoint>& starts) {
+  T.require_whole("policy_occupation");
+  const auto N = static_cast<std::size_t>(mesh.num_nodes());
+  if (static_cast<std::size_t>(T.num_nodes) != N || policy.size() != N)
+    throw std::invalid_argument("policy_occupation: the transitions and the policy must hold the mesh's " +
+                                std::to_string(N) + " nodes");
+  std::vector<double> d(N, 0.0), next(N, 0.0);
+  Barycentric b;
+  for (const WalkerPoint& x : starts)
+    if (mesh.interpolate(x, b))
+      for (int k = 0; k < kSimplexVertices; ++k) d[static_cast<std::size_t>(b.node[k])] += b.weight[k];
+  std::vector<double> nu = d;
+  const double mass0 = std::accumulate(d.begin(), d.end(), 0.0);
+  for (int sweep = 0; sweep < 100000 && mass0 > 0.0; ++sweep) {
+    std::fill(next.begin(), next.end(), 0.0);
+    for (std::size_t n = 0; n < N; ++n) {
+      if (d[n] == 0.0) continue;
+      const std::int64_t r = T.row(static_cast<std::int64_t>(n), policy[n]);
+      if (T.falls(r)) continue;
+      for (int k = 0; k < kSimplexVertices; ++k) {
+        const auto j = static_cast<std::size_t>(kSimplexVertices * r + k);
+        next[static_cast<std::size_t>(T.successor[j])] += gamma * T.weight[j] * d[n];
+      }
+    }
+    double mass = 0.0;
+    for (std::size_t n = 0; n < N; ++n) {
+      nu[n] += next[n];
+      mass += next[n];
+    }
+    d.swap(next);
+    if (mass < 1e-12 * mass0) break;
+  }
+  return nu;
+}
 
 MarkedLeaves mark_leaves(const VariableMesh& mesh, const Transitions& T, const Solution& solution,
                          MdpRefineCriterion criterion) {
@@ -40,7 +180,7 @@ MarkedLeaves mark_leaves(const VariableMesh& mesh, const Transitions& T, const S
     const bool decision = !same_action && falls < n;
     if ((by_policy && decision) || (by_fall && fall_edge)) {
       out.leaf.push_back(b);
-      out.spread.push_back(hi - lo);
+      out.score.push_back(hi - lo);
     }
   }
   return out;
@@ -58,6 +198,14 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
   if (budget < mesh.num_uniform_nodes())
     throw std::invalid_argument("refine: budget_nodes " + std::to_string(budget) + " is below the " +
                                 std::to_string(mesh.num_uniform_nodes()) + " nodes of the uniform mesh");
+  const bool by_value = params.criterion == MdpRefineCriterion::kValue;
+  if (by_value) {
+    bool inside = false;
+    for (const WalkerPoint& x : params.starts) inside = inside || mesh.locate(x) >= 0;
+    if (!inside) throw std::invalid_argument("refine: criterion value needs a start inside the mesh");
+  }
+  const CompassGaitOnTerrain walker(model, control, terrain, simulator, actions);
+  CentreSteps centres;
   const int max_new = 1 << (mesh.dims() - 1);
   for (int round = 0;; ++round) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -71,10 +219,14 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
     r.nodes = mesh.num_nodes();
     r.leaves = mesh.num_leaves();
     r.solver_iterations = out.solution.iterations;
-    const auto done = [&](const char* why) {
-      out.stopped = why;
+    const auto finish = [&] {
       r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       out.rounds.push_back(r);
+      if (params.after_round) params.after_round(out.rounds.back());
+    };
+    const auto done = [&](const char* why) {
+      out.stopped = why;
+      finish();
     };
     if (round >= params.rounds) {
       done("rounds");
@@ -84,12 +236,19 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
       done("budget");
       break;
     }
-    const MarkedLeaves marked = mark_leaves(mesh, out.transitions, out.solution, params.criterion);
+    if (params.interrupted && params.interrupted()) {
+      done("interrupted");
+      break;
+    }
+    const MarkedLeaves marked =
+        by_value ? mark_by_value(mesh, out.landings, out.transitions, out.solution, walker, solver.gamma,
+                                 params.starts, centres, r.centre_steps, params.threads)
+                 : mark_leaves(mesh, out.transitions, out.solution, params.criterion);
     r.marked = static_cast<std::int64_t>(marked.leaf.size());
     std::vector<std::size_t> order(marked.leaf.size());
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      if (marked.spread[a] != marked.spread[b]) return marked.spread[a] > marked.spread[b];
+      if (marked.score[a] != marked.score[b]) return marked.score[a] > marked.score[b];
       return mesh.box(marked.leaf[a]).depth() < mesh.box(marked.leaf[b]).depth();
     });
     const std::int64_t begin_nodes = mesh.num_nodes();
@@ -108,8 +267,7 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
       done("no marked box");
       break;
     }
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out.rounds.push_back(r);
+    finish();
   }
   return out;
 }

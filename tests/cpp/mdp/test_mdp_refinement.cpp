@@ -96,7 +96,7 @@ TEST(MdpRefinement, MarksExactlyTheBoxesWhoseCornersDisagreeAndKeepsItsBudget) {
     edges += falls > 0 && falls < n;
   }
   EXPECT_EQ(fall.leaf.size(), edges);
-  for (double s : both.spread) EXPECT_GE(s, 0.0);
+  for (double s : both.score) EXPECT_GE(s, 0.0);
 
   params.rounds = 10;
   params.budget_nodes = 700;

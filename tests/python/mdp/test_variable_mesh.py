@@ -133,3 +133,52 @@ def test_the_controllers_look_a_refined_policy_up_on_its_leaves():
         )
     with pytest.raises(ValueError, match="entries, the mesh"):
         cgopt.PolicyTable(SMALL, actions, r0.solution.policy, r0.solution.value, refined=r.mesh)
+
+
+def test_the_policy_occupation_is_the_discounted_chain_from_the_starts():
+    # On a uniform tree: nu = d0 + gamma P^T nu, d0 the starts' barycentric weights, solved densely.
+    model, control = cgopt.ModelParams(), cgopt.ControlParams()
+    actions = cgopt.ActionSet(np.radians([25.0, 32.0, 40.0]).tolist(), [2.0])
+    r = cgopt.refine_mdp(model, control, cgopt.Terrain.flat(), SMALL, actions, rounds=0, threads=2)
+    T, policy, gamma = r.transitions, np.asarray(r.solution.policy), 0.9
+    starts = [[0.3, -0.4916, -1.0293, 0.6516], [1.1, -0.45, -1.2, 0.5]]
+    nu = cgopt.policy_occupation(r.mesh, T, policy, gamma, starts)
+    n = r.mesh.num_nodes
+    P = np.zeros((n, n))
+    succ, weight = np.asarray(T.successor).reshape(-1, 5), np.asarray(T.weight).reshape(-1, 5)
+    for k in range(n):
+        row = k * T.num_actions + policy[k]
+        if succ[row, 0] >= 0:
+            np.add.at(P[k], succ[row], weight[row])
+    d0 = np.zeros(n)
+    for x in starts:
+        nodes, w = r.mesh.interpolate(x)
+        np.add.at(d0, nodes, w)
+    expected = np.linalg.solve(np.eye(n) - gamma * P.T, d0)
+    np.testing.assert_allclose(nu, expected, rtol=1e-8, atol=1e-12)
+    assert nu.sum() > d0.sum() == pytest.approx(len(starts))
+
+
+def test_the_value_criterion_refines_where_the_policy_goes_from_its_starts():
+    model, control = cgopt.ModelParams(), cgopt.ControlParams()
+    actions = cgopt.ActionSet(np.radians([25.0, 32.0, 40.0]).tolist(), [2.0])
+    start = [0.3, -0.4916, -1.0293, 0.6516]
+    r = cgopt.refine_mdp(
+        model,
+        control,
+        cgopt.Terrain.flat(),
+        SMALL,
+        actions,
+        criterion="value",
+        rounds=2,
+        threads=2,
+        starts=[start],
+    )
+    assert r.mesh.num_nodes > SMALL.num_nodes and r.rounds[0].splits > 0
+    assert r.rounds[0].rows_simulated == SMALL.num_nodes * 3
+    # Only the leaves the chain reaches from the start are scored: far fewer centres than leaves,
+    # and a centre is stepped once (the second round steps only new leaves' centres).
+    assert 0 < r.rounds[0].centre_steps < 3 * r.rounds[0].leaves
+    assert r.rounds[1].centre_steps < r.rounds[0].centre_steps + 3 * r.rounds[1].leaves
+    with pytest.raises(ValueError, match="start inside the mesh"):
+        cgopt.refine_mdp(model, control, cgopt.Terrain.flat(), SMALL, actions, criterion="value", rounds=1)

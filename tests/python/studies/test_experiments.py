@@ -476,11 +476,19 @@ def test_the_deterministic_refinement_study_walks_every_mesh_from_the_same_start
 
     ctx = ex.Context(store=ex.TransitionsStore(None, threads=2), log=lambda m: None)
     rows = rm.run(ctx, tmp_path, quick=True)
-    assert [r["mesh"] for r in rows] == ["uniform 12x5x5x5", "uniform 24x5x5x5", "refined to 1 x 24x5x5x5"]
-    base, uniform, refined = rows
-    assert base["nodes"] < refined["nodes"] <= uniform["nodes"] == 24 * 5 * 5 * 5
-    assert refined["rows_simulated"] == refined["nodes"] * 21 and refined["rows_reweighted"] > 0
-    assert refined["stopped"] == "budget"
+    assert [r["mesh"] for r in rows] == [
+        "uniform 12x5x5x5",
+        "uniform 24x5x5x5",
+        "refined (value) to 1 x 24x5x5x5",
+        "refined (policy_and_fall) to 1 x 24x5x5x5",
+    ]
+    base, uniform, *refined = rows
+    for r in refined:
+        assert base["nodes"] < r["nodes"] <= uniform["nodes"] == 24 * 5 * 5 * 5
+        assert r["rows_simulated"] == r["nodes"] * 21 and r["rows_reweighted"] > 0
+        assert r["stopped"] == "budget"
+    # The value criterion steps the centres of the leaves it scores; the corner criteria step none.
+    assert refined[0]["centre_steps"] > 0 and refined[1]["centre_steps"] == 0
     for r in rows:
         assert r["best_walked"] == max(r[f"{k}_walked"] for k in rm.CONTROLLERS) <= rm.QUICK["starts"]
     # The value at the starts on the depth-zero tree is the uniform mesh's barycentric interpolation.

@@ -56,6 +56,14 @@ std::string enum_names_joined(const char* separator = ", ") {
   return joined;
 }
 
+/// True if `name` is the name of one of E's values (aliases not counted).
+template <class E>
+bool is_enum_name(const std::string& name) {
+  for (const auto& entry : EnumNames<E>::kNames)
+    if (name == entry.second) return true;
+  return false;
+}
+
 template <class E>
 std::string enum_name(E value) {
   for (const auto& [v, name] : EnumNames<E>::kNames)

@@ -15,6 +15,7 @@
 #include "cgopt/control/stochastic_walks.hpp"
 #include "cgopt/control/trial.hpp"
 #include "cgopt/job/terrain_type.hpp"
+#include "cgopt/mdp/mdp_refinement.hpp"
 #include "cgopt/mdp/mesh.hpp"
 #include "cgopt/mdp/stochastic/chain_refinement.hpp"
 #include "cgopt/mdp/stochastic/first_passage.hpp"
@@ -96,9 +97,10 @@ struct Config {
   TerrainConfig terrain;
   SimulatorParams simulator;
   MeshSpec mesh;  ///< [mesh]; x1 spans the terrain period
-  /// [mesh] refine: "none", or the criterion (chain_refinement.hpp) by which a stochastic job
-  /// refines its chain's mesh; [mesh] refine_* the rest of `refine` (its criterion, start, threads
-  /// and hooks are set by the job).
+  /// [mesh] refine: "none", or the criterion by which the job refines its mesh: a stochastic
+  /// chain's (chain_refinement.hpp) or a deterministic MDP's (mdp_refinement.hpp); [mesh]
+  /// refine_* the rest of `refine` (its criterion, start, threads and hooks are set by the job; a
+  /// deterministic MDP uses its budget, rounds and growth).
   std::string mesh_refine = "none";
   ChainRefineParams refine;
   ActionGrid action_grid;                          ///< [actions] as written
@@ -158,13 +160,15 @@ struct Config {
   }
   template <class Visit>
   static void describe_mesh(Visit&& visit) {
-    visit(&Config::mesh_refine,
-          Field{"refine",
-                "type = stochastic: none, or the criterion refining the chain's mesh (docs/variable_mesh.md)"}
-              .one_of(&mesh_refine_names)
-              .omitted_at_default());
+    visit(
+        &Config::mesh_refine,
+        Field{"refine",
+              "none, or the criterion refining the mesh: a stochastic chain's (mfpt, fall, mfpt_and_fall) or "
+              "a deterministic MDP's (policy, fall, policy_and_fall, value; docs/variable_mesh.md)"}
+            .one_of(&mesh_refine_names)
+            .omitted_at_default());
   }
-  /// [mesh] refine's values: none, then ChainRefineCriterion's names.
+  /// [mesh] refine's values: none, ChainRefineCriterion's names, then MdpRefineCriterion's others.
   static std::vector<std::string> mesh_refine_names();
   bool refined() const { return mesh_refine != "none"; }
 

@@ -10,13 +10,20 @@
 /// `policy_and_fall` takes both. Marked boxes are split in decreasing spread of the value over
 /// their corners (max - min; ties: the coarser box, then the lower id) along their coarsest
 /// dimension, until the round has added `growth` x the nodes it began with or the node budget is
-/// reached. Only the nodes a round adds are simulated (build_landings); every other row is
+/// reached. Or, Munos & Moore's influence x variance,
+/// - **value**: every leaf the greedy policy's chain visits from the `starts` is scored by its
+///   influence (the discounted expected landings in it: the occupation of the chain from the
+///   starts, each of weight 1, through the rows' stored landings) times the value's interpolation
+///   error at its centre (|max over actions of the simulated step's reward + gamma V(landing) - V
+///   interpolated at the centre|; a centre is stepped once, kept across rounds); leaves are split
+///   in decreasing score. Only the nodes a round adds are simulated (build_landings); every other row is
 /// re-located on the refined tree from its stored landing (landing_transitions). Stops at the
 /// budget, after `rounds` rounds, or when no box is marked.
 ///
 /// With rounds = 0 the result is the uniform build and its solution, bit for bit.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -32,21 +39,14 @@
 
 namespace cgopt {
 
-enum class MdpRefineCriterion { kPolicy, kFall, kPolicyAndFall };
+enum class MdpRefineCriterion { kPolicy, kFall, kPolicyAndFall, kValue };
 template <>
 struct EnumNames<MdpRefineCriterion> {
   static constexpr std::pair<MdpRefineCriterion, const char*> kNames[] = {
       {MdpRefineCriterion::kPolicy, "policy"},
       {MdpRefineCriterion::kFall, "fall"},
-      {MdpRefineCriterion::kPolicyAndFall, "policy_and_fall"}};
-};
-
-struct MdpRefineParams {
-  MdpRefineCriterion criterion = MdpRefineCriterion::kPolicyAndFall;
-  std::int64_t budget_nodes = 0;  ///< stop at this many nodes (0: twice the uniform mesh's)
-  int rounds = 10;                ///< at most this many rounds of splits
-  double growth = 0.25;           ///< a round adds at most this fraction of the nodes it began with
-  int threads = 0;                ///< OpenMP threads of the builds (0: OpenMP's default)
+      {MdpRefineCriterion::kPolicyAndFall, "policy_and_fall"},
+      {MdpRefineCriterion::kValue, "value"}};
 };
 
 /// One round: the MDP on the mesh as it was, and what its splits did.
@@ -56,8 +56,25 @@ struct MdpRefineRound {
   std::int64_t rows_reweighted = 0;  ///< rows of existing nodes re-located without stepping
   std::int64_t marked = 0;           ///< leaf boxes the criterion marked
   std::int64_t splits = 0;           ///< boxes split after the solve
+  std::int64_t centre_steps = 0;     ///< value: steps simulated from new leaves' centres for the scores
   int solver_iterations = 0;
   double seconds = 0.0;
+};
+
+struct MdpRefineParams {
+  MdpRefineCriterion criterion = MdpRefineCriterion::kPolicyAndFall;
+  std::int64_t budget_nodes = 0;  ///< stop at this many nodes (0: twice the uniform mesh's)
+  int rounds = 10;                ///< at most this many rounds of splits
+  double growth = 0.25;           ///< a round adds at most this fraction of the nodes it began with
+  int threads = 0;                ///< OpenMP threads of the builds (0: OpenMP's default)
+  /// value: the states (mesh coordinates) whose occupation weights the leaves; needed (non-empty,
+  /// inside the mesh) for it, unused by the other criteria.
+  std::vector<WalkerPoint> starts;
+  /// Called with each round's record once the round is over (its splits counted): progress reports.
+  std::function<void(const MdpRefineRound&)> after_round;
+  /// Polled after each round's solve, except the last one's: true stops the refinement there,
+  /// before that round marks or splits (stopped = "interrupted"). A round's build is not polled.
+  std::function<bool()> interrupted;
 };
 
 struct RefinedMdp {
@@ -66,21 +83,30 @@ struct RefinedMdp {
   Transitions transitions;
   Solution solution;
   std::vector<MdpRefineRound> rounds;
-  std::string stopped;  ///< "budget", "rounds" or "no marked box"
+  std::string stopped;  ///< "budget", "rounds", "no marked box" or "interrupted"
 };
 
-/// The leaves whose corners disagree (per `criterion`) under the solution's greedy policy, and
-/// each one's value spread over its corners.
+/// The leaves a criterion marks and each one's score (the larger is split first): for policy,
+/// fall and policy_and_fall the value spread over its corners, for value its influence x error.
 struct MarkedLeaves {
   std::vector<std::int32_t> leaf;
-  std::vector<double> spread;
+  std::vector<double> score;
 };
+/// For policy, fall and policy_and_fall: the leaves whose corners disagree (per `criterion`)
+/// under the solution's greedy policy, scored by the value spread over their corners.
 MarkedLeaves mark_leaves(const VariableMesh& mesh, const Transitions& transitions, const Solution& solution,
                          MdpRefineCriterion criterion);
 
+/// The greedy policy's discounted occupation from `starts` (each start's barycentric weights, one
+/// in all per start inside the mesh): sum over k of gamma^k (P^T)^k d0 on the policy's rows,
+/// summed until a sweep adds less than 1e-12 of the starts' mass (at most 100 000 sweeps).
+std::vector<double> policy_occupation(const VariableMesh& mesh, const Transitions& transitions,
+                                      const std::vector<std::int32_t>& policy, double gamma,
+                                      const std::vector<WalkerPoint>& starts);
+
 /// Builds the MDP on the uniform mesh `spec` and refines it (above). Throws std::invalid_argument
-/// for a budget below the uniform mesh's nodes, growth <= 0 or rounds < 0, and what
-/// build_transitions and value_iteration throw.
+/// for a budget below the uniform mesh's nodes, growth <= 0, rounds < 0, criterion value without a
+/// start inside the mesh, and what build_transitions and value_iteration throw.
 RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
                       const SimulatorParams& simulator, const MeshSpec& spec, const ActionSet& actions,
                       const SolverParams& solver, const MdpRefineParams& params);

@@ -1,0 +1,77 @@
+// The pipeline's build and solve stages on a refined mesh for a deterministic terrain ([mesh]
+// refine = policy | fall | policy_and_fall | value): the compass gait's MDP refined by refine_mdp.
+#include <chrono>
+#include <memory>
+#include <ostream>
+
+#include "cgopt/mdp/mdp_refinement.hpp"
+
+#include "pipeline_stages.hpp"
+#include "stopwatch.hpp"
+
+namespace cgopt::detail {
+using json = nlohmann::json;
+
+namespace {
+json round_json(const MdpRefineRound& r) {
+  return {{"nodes", r.nodes},
+          {"leaves", r.leaves},
+          {"rows_simulated", r.rows_simulated},
+          {"rows_reweighted", r.rows_reweighted},
+          {"marked", r.marked},
+          {"splits", r.splits},
+          {"solver_iterations", r.solver_iterations},
+          {"seconds", r.seconds}};
+}
+}  // namespace
+
+std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Terrain& terrain,
+                                                      const RunOptions& opt, const std::filesystem::path& dir,
+                                                      std::ostream& log, json& summary) {
+  const auto t0 = std::chrono::steady_clock::now();
+  MdpRefineParams p;
+  p.criterion = enum_from_name<MdpRefineCriterion>(c.mesh_refine);
+  // The key's default (0) is four times the uniform mesh's nodes, as for a stochastic chain.
+  p.budget_nodes = c.refine.budget_nodes > 0 ? c.refine.budget_nodes : 4 * c.mesh.num_nodes();
+  p.rounds = c.refine.rounds;
+  p.growth = c.refine.growth;
+  p.threads = opt.threads;
+  p.starts = {WalkerPoint{c.initial.x1, c.initial.x2, c.initial.dtheta1, c.initial.dtheta2}};  // value's
+  p.interrupted = opt.interrupted;
+  if (opt.verbosity > 0)
+    p.after_round = [&log](const MdpRefineRound& r) {
+      log << "refine: " << r.nodes << " nodes, " << r.rows_simulated << " rows simulated, "
+          << r.rows_reweighted << " re-weighted; " << r.solver_iterations << " greedy sweeps, " << r.marked
+          << " boxes marked, " << r.splits << " split\n";
+    };
+  SolverParams sp = c.solver;
+  sp.threads = opt.threads;
+  sp.progress = [&opt](int, double) { return !(opt.interrupted && opt.interrupted()); };
+  const RefinedMdp r = refine_mdp(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);
+  if (r.stopped == "interrupted" || (opt.interrupted && opt.interrupted()))
+    throw RunInterrupted("interrupted during the refinement: nothing written");
+  write_tree_files(r.mesh, dir);
+  write_solution_files(c, r.solution, walking_set(r.transitions, r.solution.policy), opt, dir, log, summary);
+  json rounds = json::array();
+  std::int64_t simulated = 0;
+  for (const MdpRefineRound& round : r.rounds) {
+    rounds.push_back(round_json(round));
+    simulated += round.rows_simulated;
+  }
+  summary["refine"] = {{"criterion", c.mesh_refine},
+                       {"uniform_nodes", r.mesh.num_uniform_nodes()},
+                       {"budget_nodes", p.budget_nodes},
+                       {"nodes", r.mesh.num_nodes()},
+                       {"leaves", r.mesh.num_leaves()},
+                       {"rows", r.landings.num_rows()},
+                       {"rows_simulated", simulated},
+                       {"stopped", r.stopped},
+                       {"rounds", rounds},
+                       {"seconds", seconds_since(t0)}};
+  if (opt.verbosity > 0)
+    log << "refine: stopped (" << r.stopped << ") at " << r.mesh.num_nodes() << " nodes ("
+        << r.mesh.num_uniform_nodes() << " uniform), " << simulated << " rows simulated\n";
+  return compass_gait_policy(c, r.solution, std::make_shared<const VariableMesh>(r.mesh));
+}
+
+}  // namespace cgopt::detail

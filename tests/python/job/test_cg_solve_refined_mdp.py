@@ -1,0 +1,167 @@
+"""cg_solve on a refined mesh for a deterministic terrain ([mesh] refine = policy | fall |
+policy_and_fall, docs/variable_mesh.md): without rounds it is the uniform run, file for file; refined,
+its tree reloads from the run folder, every row is simulated once, its value and policy are
+refine_mdp's on the same configuration and its trial is the refined policy table's; what it cannot
+run is refused by name before anything is written."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import cgopt
+from conftest import cg_solve_path
+
+BASE = """
+[terrain]
+preset = rough
+scale = 0.25
+[mesh]
+x1_count = 12
+x2_count = 6
+x2_min = -0.75
+x2_max = -0.2
+dtheta1_count = 5
+dtheta1_min = -2.4
+dtheta1_max = -0.6
+dtheta2_count = 5
+dtheta2_min = 0
+dtheta2_max = 2.8
+{refine}
+[actions]
+alpha_min_deg = 25
+alpha_max_deg = 35
+alpha_count = 3
+[trial]
+controller = {controller}
+duration = 8
+{start}
+[initial]
+x2 = -0.4916
+dtheta1 = -1.0293
+dtheta2 = 0.6516
+[output]
+dir = {dir}
+"""
+UNIFORM_NODES = 12 * 6 * 5 * 5
+ACTIONS = 3
+
+
+def write_config(tmp_path, name, refine="", controller="policy_barycentric", start=""):
+    cfg = tmp_path / f"{name}.ini"
+    cfg.write_text(BASE.format(refine=refine, controller=controller, start=start, dir=tmp_path / name))
+    return cfg
+
+
+def solve(tmp_path, name, refine="", controller="policy_barycentric", start=""):
+    cfg = write_config(tmp_path, name, refine, controller, start)
+    r = subprocess.run([cg_solve_path(), str(cfg), "--threads", "2"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return cfg, tmp_path / name
+
+
+def test_without_rounds_the_refined_run_is_the_uniform_run(tmp_path):
+    _, uniform = solve(tmp_path, "uniform")
+    _, refined = solve(tmp_path, "refined", "refine = policy_and_fall\nrefine_rounds = 0")
+    for name in ("value.npy", "policy.npy", "walking.npy", "residuals.npy"):
+        np.testing.assert_array_equal(np.load(refined / name), np.load(uniform / name), err_msg=name)
+    assert (refined / "steps.csv").read_text() == (uniform / "steps.csv").read_text()
+    assert np.load(refined / "mesh_splits.npy").shape == (0, 2)
+    summary = json.loads((refined / "summary.json").read_text())
+    assert summary["refine"]["nodes"] == UNIFORM_NODES and summary["refine"]["stopped"] == "rounds"
+    assert summary["refine"]["rows_simulated"] == UNIFORM_NODES * ACTIONS
+    assert "transitions" not in summary and not (refined / "transitions.trn").exists()
+
+
+@pytest.fixture(scope="module")
+def refined_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("refined_mdp")
+    keys = f"refine = policy_and_fall\nrefine_budget_nodes = {3 * UNIFORM_NODES}\nrefine_rounds = 6\nrefine_growth = 0.3"
+    return solve(tmp, "run", keys)
+
+
+def test_the_refined_run_is_refine_mdp_and_walks_its_tree(refined_run):
+    cfg, run_dir = refined_run
+    c = cgopt.Config.load(str(cfg))
+    tree = cgopt.VariableMesh.from_splits(c.mesh, np.load(run_dir / "mesh_splits.npy"))
+    summary = json.loads((run_dir / "summary.json").read_text())
+    ref = summary["refine"]
+    assert UNIFORM_NODES < tree.num_nodes == ref["nodes"] <= ref["budget_nodes"] == 3 * UNIFORM_NODES
+    assert ref["stopped"] == "budget" and tree.num_leaves == ref["leaves"]
+    np.testing.assert_array_equal(tree.node_points(), np.load(run_dir / "mesh_nodes.npy"))
+    # Each round steps only the rows of the nodes it added; the rest are re-weighted.
+    rounds = ref["rounds"]
+    assert rounds[0]["rows_simulated"] == UNIFORM_NODES * ACTIONS and rounds[0]["rows_reweighted"] == 0
+    for a, b in zip(rounds, rounds[1:]):
+        assert b["rows_simulated"] == (b["nodes"] - a["nodes"]) * ACTIONS
+        assert b["rows_reweighted"] == a["nodes"] * ACTIONS
+    assert ref["rows_simulated"] == ref["rows"] == tree.num_nodes * ACTIONS
+    # The same refinement from Python: the same value and policy, node for node.
+    r = cgopt.refine_mdp(
+        c.model,
+        c.control,
+        c.terrain(),
+        c.mesh,
+        c.actions,
+        simulator=c.simulator,
+        solver=c.solver,
+        criterion="policy_and_fall",
+        budget_nodes=3 * UNIFORM_NODES,
+        rounds=6,
+        growth=0.3,
+        threads=2,
+    )
+    np.testing.assert_array_equal(np.load(run_dir / "value.npy"), r.solution.value)
+    np.testing.assert_array_equal(np.load(run_dir / "policy.npy"), r.solution.policy)
+    assert np.load(run_dir / "walking.npy").shape == (tree.num_nodes,)
+    # The trial is the refined table's barycentric controller from [initial].
+    terrain = c.terrain()
+    table = cgopt.PolicyTable(
+        c.mesh, c.actions, r.solution.policy, r.solution.value, c.solver.gamma, refined=tree
+    )
+    sim = cgopt.StepSimulator(c.model, c.control, terrain, c.simulator)
+    trial = cgopt.run_trial(
+        sim,
+        cgopt.WalkerState.from_mesh(c.model, terrain, *c.initial.as_array()),
+        cgopt.policy_controller(c.model, terrain, table, "policy_barycentric"),
+        c.trial,
+    )
+    assert summary["trial"]["steps"] == trial.successful_steps > 0
+    assert summary["trial"]["time"] == pytest.approx(trial.time, abs=1e-9)
+
+
+def test_a_refined_run_starts_from_its_trees_best_node_and_replays(tmp_path):
+    _, run_dir = solve(
+        tmp_path,
+        "best",
+        f"refine = policy\nrefine_budget_nodes = {2 * UNIFORM_NODES}",
+        start="start = best_node",
+    )
+    summary = json.loads((run_dir / "summary.json").read_text())
+    node = summary["trial"]["start_node"]
+    assert node == int(np.argmax(np.load(run_dir / "value.npy")))
+    run = cgopt.load_run(run_dir)
+    trial = cgopt.run_folder.replay_trial(run)  # from mesh_nodes.npy's node
+    assert trial.successful_steps == summary["trial"]["steps"]
+    written = cgopt.plot_run(run)
+    assert run_dir / "mesh_leaves.png" in written and not (run_dir / "value_slice.png").exists()
+
+
+@pytest.mark.parametrize(
+    "refine, controller, match",
+    [
+        ("refine = mfpt", "policy_barycentric", "policy, fall, policy_and_fall or value"),
+        ("refine = policy", "fixed", "serves a policy"),
+        ("refine = policy\n[solver]\nmethod = petsc", "policy_barycentric", "one process"),
+        ("refine = fall\nrefine_tolerance = 0.01", "policy_barycentric", "stochastic chain's"),
+        ("refine = fall\nrefine_budget_nodes = 100", "policy_barycentric", "below the 1800 nodes"),
+    ],
+)
+def test_what_a_refined_mdp_cannot_run_is_refused_before_anything_is_written(
+    tmp_path, refine, controller, match
+):
+    cfg = write_config(tmp_path, "bad", refine, controller)
+    r = subprocess.run([cg_solve_path(), str(cfg)], capture_output=True, text=True)
+    assert r.returncode != 0 and match in r.stderr, r.stderr
+    assert not (tmp_path / "bad").exists()
