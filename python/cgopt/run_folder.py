@@ -287,7 +287,9 @@ def _plot_refined_leaves(run: RunFolder, out: Path, plots) -> Path:
     else:
         velocities, where = tuple(0.5 * (spec.min[d] + spec.max[d]) for d in (2, 3)), "the mesh's middle"
     at = [spec.min[0], spec.min[1], *velocities]
-    title = f"refined mesh ({tree.num_nodes} nodes) at {where} = ({velocities[0]:.2f}, {velocities[1]:.2f}) rad/s"
+    title = (
+        f"refined mesh ({tree.num_nodes} nodes) at {where} = ({velocities[0]:.2f}, {velocities[1]:.2f}) rad/s"
+    )
     fig = plots.plot_leaf_boxes(tree, at, dims=(0, 1), title=title)
     fig.axes[0].title.set_fontsize("small")
     fig.savefig(out / "mesh_leaves.png", dpi=100)

@@ -218,8 +218,11 @@ def test_what_cannot_be_refined_is_refused_by_name(tmp_path):
     cases = [
         (distance.replace("objective = steps", "objective = distance"), "set [stochastic] objective = steps"),
         (outside.replace("dtheta2 = 0.6516", "dtheta2 = 3.5"), "[initial] lies outside the mesh"),
-        (deterministic, "cg_solve refines the chain of [terrain] type = stochastic"),
-        (wheel + f"[output]\ndir = {tmp_path / 'run'}\n", "or slope (the rimless wheel on this terrain"),
+        (deterministic, "a deterministic terrain's MDP is refined by policy, fall, policy_and_fall or value"),
+        (
+            wheel + f"[output]\ndir = {tmp_path / 'run'}\n",
+            "stochastic or slope (on this terrain it is an MDP",
+        ),
     ]
     for i, (text, message) in enumerate(cases):
         cfg = tmp_path / f"bad{i}.ini"

@@ -160,13 +160,12 @@ struct Config {
   }
   template <class Visit>
   static void describe_mesh(Visit&& visit) {
-    visit(
-        &Config::mesh_refine,
-        Field{"refine",
-              "none, or the criterion refining the mesh: a stochastic chain's (mfpt, fall, mfpt_and_fall) or "
-              "a deterministic MDP's (policy, fall, policy_and_fall, value; docs/variable_mesh.md)"}
-            .one_of(&mesh_refine_names)
-            .omitted_at_default());
+    visit(&Config::mesh_refine,
+          Field{"refine",
+                "none, or the criterion refining the mesh (mfpt*, fall: a stochastic chain; policy*, fall, "
+                "value: a deterministic MDP; docs/variable_mesh.md)"}
+              .one_of(&mesh_refine_names)
+              .omitted_at_default());
   }
   /// [mesh] refine's values: none, ChainRefineCriterion's names, then MdpRefineCriterion's others.
   static std::vector<std::string> mesh_refine_names();

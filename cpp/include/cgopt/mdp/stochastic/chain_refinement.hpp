@@ -102,19 +102,21 @@ struct ChainRefineParams {
     visit(&P::growth, Field{"refine_growth", "refine: a round adds at most this fraction of its nodes"}
                           .above(0, 1000)
                           .omitted_at_default());
-    visit(&P::tolerance, Field{"refine_tolerance",
-                               "refine: stop once the estimated relative error of the MFPT at [initial] is "
-                               "at most this (0: never)"}
-                             .non_negative()
-                             .omitted_at_default());
+    visit(&P::tolerance,
+          Field{"refine_tolerance",
+                "refine (a stochastic chain): stop once the estimated relative error of the MFPT "
+                "at [initial] is at most this (0: never)"}
+              .non_negative()
+              .omitted_at_default());
     visit(&P::unreachable_as_no_information,
           Field{"refine_unreachable",
-                "refine: nodes no strike produces, interpolated as falls or as no information (renormalised)"}
+                "refine (a stochastic chain): nodes no strike produces, as falls or as no information"}
               .words("fall", "no_information")
               .omitted_at_default());
-    visit(&P::solver, Field{"refine_chain_solver",
-                            "refine: the chain's linear solves, iterative (GMRES) or sparse_lu (fills in)"}
-                          .omitted_at_default());
+    visit(&P::solver,
+          Field{"refine_chain_solver",
+                "refine (a stochastic chain): its linear solves, iterative (GMRES) or sparse_lu (fills in)"}
+              .omitted_at_default());
   }
 };
 
