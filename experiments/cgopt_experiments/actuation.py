@@ -232,7 +232,10 @@ def run(
 
                     def probe(scale, ctl_name=ctl_name, control=control, actions=actions, cell=cell):
                         rec = log.get(cell, ctl_name, scale)
-                        if rec is None:
+                        # A one-step probe logged before walks recorded their cost of transport
+                        # is walked again (seconds, the same verdict); an optimal one keeps its
+                        # record (its cost of transport is NaN in the table).
+                        if rec is None or (ctl_name != "optimal" and "cost_of_transport" not in rec):
                             if ctl_name == "optimal":
                                 r = optimal_probe(ctx, control, actions, scale, counts, n_places, duration)
                             else:
@@ -332,13 +335,14 @@ def docs_table(rows: list[dict]) -> str:
 
     lines = [
         "| P_max [kg m/s] | window | torque limit [N m] | controller | largest scale walked | starts walking there "
-        "| peak torque there [N m] | largest push there [kg m/s] | first failing scale | fall there: kinetic "
-        "after strike / vault energy [J] |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| peak torque there [N m] | largest push there [kg m/s] | cost of transport there | first failing scale "
+        "| fall there: kinetic after strike / vault energy [J] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         limit = num(r["torque_limit_Nm"])
         failing = num(r["first_failing_scale"])
+        cot = num(r.get("cost_of_transport_at_largest", "nan"))
         fall = (
             f"{r['limiting_failure']}: {num(r['last_kinetic_after_strike_J']):.2f} / {num(r['last_vault_energy_J']):.2f}"
             if r.get("limiting_failure")
@@ -348,6 +352,7 @@ def docs_table(rows: list[dict]) -> str:
             f"| {num(r['P_max']):g} | {r['torque_window']} | {'none' if limit == 0 else f'{limit:.2f}'} "
             f"| {r['controller']} | {num(r['largest_walking_scale']):g} | {int(num(r['starts_walked_at_largest']))} of "
             f"{N_PLACES} | {num(r['peak_torque_Nm_at_largest']):.0f} | {num(r['max_impulse_at_largest']):g} "
+            f"| {'—' if math.isnan(cot) else f'{cot:.3f}'} "
             f"| {'none (walks at 1)' if math.isnan(failing) else f'{failing:g}'} | {fall} |"
         )
     return "\n".join(lines)

@@ -2,6 +2,7 @@
 log, the bisection wiring and the table it writes, with the probes replaced by a known frontier."""
 
 import csv
+import json
 import math
 
 import numpy as np
@@ -49,6 +50,7 @@ def test_the_frontier_is_the_bisection_of_each_cells_verdicts(tmp_path, monkeypa
             "time_s": 60.0,
             "failure": "none",
             "peak_torque_Nm": 20.0 + scale,
+            "cost_of_transport": 0.1 + scale,
             "max_impulse": 2.0,
             "mean_impulse": 1.0,
             "fell_failure": "fell_backward",
@@ -102,6 +104,25 @@ def test_the_frontier_is_the_bisection_of_each_cells_verdicts(tmp_path, monkeypa
         r["largest_walking_scale"] for r in rows
     ]
     assert not math.isnan(by[(2.0, "one_step")]["first_failing_scale"])
+    assert by[(2.0, "optimal")]["cost_of_transport_at_largest"] == 0.35
+    # A probe logged before walks recorded their cost of transport: a one-step one is walked again
+    # (it is cheap), an optimal one keeps its record and its cost is NaN.
+    path = tmp_path / "actuation" / "probes.jsonl"
+    lines = [json.loads(line) for line in path.read_text().splitlines()]
+    path.write_text(
+        "".join(json.dumps({k: v for k, v in r.items() if k != "cost_of_transport"}) + "\n" for r in lines)
+    )
+    calls.clear()
+    old = actuation.run(
+        ctx, tmp_path, p_max=(2.0,), windows=("after_vertical",), limits=("none",), iterations=3
+    )
+    assert calls and all(kind != "optimal" for kind, *_ in calls)
+    by_old = {r["controller"]: r for r in old}
+    assert math.isnan(by_old["optimal"]["cost_of_transport_at_largest"])
+    assert (
+        by_old["one_step"]["cost_of_transport_at_largest"]
+        == 0.1 + by_old["one_step"]["largest_walking_scale"]
+    )
 
 
 def test_the_docs_page_tabulates_the_runs_results():
