@@ -14,16 +14,8 @@ namespace cgopt {
 void PolicyTable::validate() const {
   mesh.validate();
   actions.validate();
-  if (refined && refined->spec().describe() != mesh.describe())
-    throw std::invalid_argument("policy table: the refined mesh is of " + refined->spec().describe() +
-                                ", the table's mesh is " + mesh.describe());
-  const auto n = static_cast<std::size_t>(num_nodes());
-  if (policy.size() != n)
-    throw std::invalid_argument("policy table: policy has " + std::to_string(policy.size()) +
-                                " entries, the mesh " + std::to_string(n) + " nodes");
-  if (!value.empty() && value.size() != n)
-    throw std::invalid_argument("policy table: value has " + std::to_string(value.size()) +
-                                " entries, the mesh " + std::to_string(n) + " nodes");
+  require_node_entries("policy table", mesh, refined.get(), policy.size(), "policy");
+  if (!value.empty()) require_node_entries("policy table", mesh, refined.get(), value.size(), "value");
   for (std::int32_t a : policy)
     if (a < 0 || a >= actions.size()) throw std::invalid_argument("policy table: action index out of range");
   for (double v : value)

@@ -39,14 +39,7 @@ class PolicyLookup {
       : p_(p), mesh_(stochastic_mesh(p.mesh, history_nodes)), refined_(p.refined.get()) {
     if (p.policy.empty()) return;
     p.actions.validate();
-    if (refined_ && refined_->spec().describe() != mesh_.spec().describe())
-      throw std::invalid_argument("walks: the refined mesh is of " + refined_->spec().describe() +
-                                  ", the walks' stochastic mesh is " + mesh_.spec().describe());
-    const std::int64_t nodes = refined_ ? refined_->num_nodes() : mesh_.num_nodes();
-    if (static_cast<std::int64_t>(p.policy.size()) != nodes)
-      throw std::invalid_argument("walks: the policy has " + std::to_string(p.policy.size()) +
-                                  " entries, the " + (refined_ ? "refined" : "3-D") + " mesh " +
-                                  std::to_string(nodes) + " nodes");
+    require_node_entries("walks", mesh_.spec(), refined_, p.policy.size(), "the policy");
     for (std::int32_t a : p.policy)
       if (a < 0 || a >= p.actions.size())
         throw std::invalid_argument("walks: policy action " + std::to_string(a) + " is not in [0, " +

@@ -17,14 +17,7 @@ WalkerPolicyLookup::WalkerPolicyLookup(const Walker& walker, const WalkerWalkPol
                                 walker.name() + "'s state " + std::to_string(dims_));
   mesh_ = std::make_unique<Mesh>(p.mesh);
   if (p.policy.empty()) return;
-  if (p.refined && p.refined->spec().describe() != p.mesh.describe())
-    throw std::invalid_argument("walks: the refined mesh is of " + p.refined->spec().describe() +
-                                ", the walker's mesh is " + p.mesh.describe());
-  const std::int64_t nodes = p.refined ? p.refined->num_nodes() : mesh_->num_nodes();
-  if (static_cast<std::int64_t>(p.policy.size()) != nodes)
-    throw std::invalid_argument("walks: the policy has " + std::to_string(p.policy.size()) +
-                                " entries, the " + (p.refined ? "refined " : "") + "mesh " +
-                                std::to_string(nodes) + " nodes");
+  require_node_entries("walks", p.mesh, p.refined.get(), p.policy.size(), "the policy");
   for (std::int32_t a : p.policy)
     if (a < 0 || a >= walker.num_actions())
       throw std::invalid_argument("walks: policy action " + std::to_string(a) + " is not in [0, " +

@@ -280,4 +280,16 @@ std::string VariableMesh::describe() const {
   return s.str();
 }
 
+void require_node_entries(const std::string& who, const MeshSpec& spec, const VariableMesh* refined,
+                          std::size_t entries, const std::string& what) {
+  if (refined && refined->spec().describe() != spec.describe())
+    throw std::invalid_argument(who + ": the refined mesh is of " + refined->spec().describe() +
+                                ", the mesh is " + spec.describe());
+  const std::int64_t nodes = refined ? refined->num_nodes() : spec.num_nodes();
+  if (static_cast<std::int64_t>(entries) != nodes)
+    throw std::invalid_argument(who + ": " + what + " has " + std::to_string(entries) +
+                                " entries, the mesh " + std::to_string(nodes) + " nodes" +
+                                (refined ? " (refined)" : ""));
+}
+
 }  // namespace cgopt

@@ -157,4 +157,11 @@ class VariableMesh {
   std::unordered_map<Lattice, std::int32_t, LatticeHash> extra_ids_;
 };
 
+/// Checks that `entries` values, one per node, of `what` (a policy, a value) are of the uniform
+/// mesh `spec`, or of `refined` (non-null) when it is a tree of `spec`. Throws
+/// std::invalid_argument "<who>: the refined mesh is of ..., the mesh is ..." or "<who>: <what>
+/// has P entries, the mesh N nodes (refined)". For the tables and walks that look a policy up.
+void require_node_entries(const std::string& who, const MeshSpec& spec, const VariableMesh* refined,
+                          std::size_t entries, const std::string& what);
+
 }  // namespace cgopt
