@@ -24,6 +24,7 @@ and on the piecewise-gap preset. For each terrain:
 from __future__ import annotations
 
 import json
+import math
 import time
 from pathlib import Path
 
@@ -33,7 +34,7 @@ import cgopt
 
 from .one_step import cycle_starts
 from .solving import Solved, controller, solve
-from .tables import write_table
+from .tables import csv_number, write_table
 from .vocabulary import DEFAULT_MESH, PAPER_MESH, mesh_name, mesh_spec, strategy, terrain_of
 
 #: (preset, scale) of issue 25's deterministic problems
@@ -225,3 +226,25 @@ def run(ctx, out: Path, quick: bool = False, terrains=None, criteria=None, budge
             add,
         )
     return rows
+
+
+def docs_table(rows: list[dict]) -> str:
+    """docs/variable_mesh.md's table of the study's rows (from results.csv: values as text or numbers)."""
+    num = csv_number
+    lines = [
+        "| terrain | mesh | nodes | rows stepped (+ centre steps) | mean value at the starts [m] | starts "
+        "walking 60 s: barycentric / nearest / lookahead | median barycentric trial [s] | build and solve [s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        nodes = int(num(r["nodes"]))
+        stepped = num(r.get("rows_simulated", ""))
+        centres = num(r.get("centre_steps", ""))
+        extra = f" (+ {int(centres)})" if centres > 0 else ""
+        lines.append(
+            f"| {r['terrain']} × {num(r['scale']):g} | {r['mesh']} | {nodes} "
+            f"| {nodes * 21 if math.isnan(stepped) else int(stepped)}{extra} | {num(r['value_start_mean']):.2f} "
+            f"| {int(num(r['barycentric_walked']))} / {int(num(r['nearest_walked']))} / "
+            f"{int(num(r['lookahead_walked']))} | {num(r['barycentric_median_s']):.1f} | {num(r['seconds']):.0f} |"
+        )
+    return "\n".join(lines)

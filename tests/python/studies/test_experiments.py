@@ -507,3 +507,13 @@ def test_the_deterministic_refinement_study_walks_every_mesh_from_the_same_start
     assert uniform["value_start_mean"] == pytest.approx(np.mean(expected), rel=1e-12)
     with pytest.raises(ValueError, match="preset"):
         rm.parse_terrain("rough:-1")
+
+
+def test_the_docs_page_tabulates_the_deterministic_refinement_runs():
+    from cgopt_experiments import refinement_mdp as rm
+
+    root = Path(__file__).parents[3]
+    rows = ex.read_table(root / "docs" / "data" / "refinement_mdp")
+    page = (root / "docs" / "variable_mesh.md").read_text()
+    begin, end = "<!-- refinement_mdp:table -->\n", "\n<!-- /refinement_mdp:table -->"
+    assert page.split(begin)[1].split(end)[0] == rm.docs_table(rows)
