@@ -117,3 +117,35 @@ TEST(MdpRefinement, MarksExactlyTheBoxesWhoseCornersDisagreeAndKeepsItsBudget) {
             }).find("below"),
             std::string::npos);
 }
+
+TEST(MdpRefinement, TheRoundHooksReportEachRoundAndAnInterruptionStopsAfterASolve) {
+  const Problem p;
+  MdpRefineParams params;
+  params.rounds = 3;
+  std::vector<std::int64_t> reported;
+  params.after_round = [&](const MdpRefineRound& r) { reported.push_back(r.nodes); };
+  const RefinedMdp all =
+      refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  ASSERT_EQ(reported.size(), all.rounds.size());
+  for (std::size_t i = 0; i < reported.size(); ++i) EXPECT_EQ(reported[i], all.rounds[i].nodes);
+  int polls = 0;
+  params.after_round = nullptr;
+  params.interrupted = [&] { return ++polls == 2; };  // the second round's solve is the last
+  const RefinedMdp stopped =
+      refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  EXPECT_EQ(stopped.stopped, "interrupted");
+  ASSERT_EQ(stopped.rounds.size(), 2u);
+  EXPECT_EQ(stopped.rounds[1].splits, 0);
+  EXPECT_EQ(stopped.mesh.num_nodes(), all.rounds[1].nodes);  // the first round's splits, no more
+}
+
+TEST(MdpRefinement, TheValueCriterionNeedsAStartInsideTheMesh) {
+  const Problem p;
+  MdpRefineParams params;
+  params.criterion = MdpRefineCriterion::kValue;
+  params.starts = {WalkerPoint{0.3, 5.0, -1.0, 0.6}};  // X2m outside [-0.85, -0.15]
+  EXPECT_NE(invalid_argument_message([&] {
+              refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+            }).find("criterion value needs a start inside the mesh"),
+            std::string::npos);
+}
