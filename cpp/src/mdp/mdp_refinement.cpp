@@ -17,14 +17,6 @@
 
 namespace cgopt {
 namespace {
-/// v interpolated at x on the mesh; false outside it.
-bool value_at(const VariableMesh& mesh, const std::vector<double>& v, const WalkerPoint& x, double& out) {
-  Barycentric b;
-  if (!mesh.interpolate(x, b)) return false;
-  out = 0.0;
-  for (int k = 0; k < kSimplexVertices; ++k) out += b.weight[k] * v[static_cast<std::size_t>(b.node[k])];
-  return true;
-}
 
 /// The steps from leaf centres the value criterion scores with: every action's, once per box.
 struct CentreSteps {
@@ -94,14 +86,14 @@ MarkedLeaves mark_by_value(const VariableMesh& mesh, const Landings& landings, c
     if (!(influence[i] > 0.0)) continue;
     const std::int32_t b = leaves[i];
     double interpolated = 0.0;
-    value_at(mesh, solution.value, mesh.box_centre(b), interpolated);
+    interpolate_value(mesh, solution.value, mesh.box_centre(b), interpolated);
     const std::int64_t c = centres.centre_of[static_cast<std::size_t>(b)];
     double backup = 0.0;  // every action falling: a fall's value, 0
     for (int a = 0; a < A; ++a) {
       const auto r = static_cast<std::size_t>(centres.steps.row(c, a));
       if (centres.steps.outcome[r] != 0) continue;
       double next = 0.0;  // a landing outside the mesh: a fall
-      value_at(mesh, solution.value, centres.steps.point[r], next);
+      interpolate_value(mesh, solution.value, centres.steps.point[r], next);
       backup = std::max(backup, centres.steps.reward[r] + gamma * next);
     }
     const double score = influence[i] * std::abs(backup - interpolated);

@@ -280,6 +280,15 @@ std::string VariableMesh::describe() const {
   return s.str();
 }
 
+bool interpolate_value(const VariableMesh& mesh, const std::vector<double>& v, const WalkerPoint& x,
+                       double& out) {
+  Barycentric b;
+  if (!mesh.interpolate(x, b)) return false;
+  out = 0.0;
+  for (int k = 0; k < kSimplexVertices; ++k) out += b.weight[k] * v[static_cast<std::size_t>(b.node[k])];
+  return true;
+}
+
 void require_node_entries(const std::string& who, const MeshSpec& spec, const VariableMesh* refined,
                           std::size_t entries, const std::string& what) {
   if (refined && refined->spec().describe() != spec.describe())

@@ -157,6 +157,11 @@ class VariableMesh {
   std::unordered_map<Lattice, std::int32_t, LatticeHash> extra_ids_;
 };
 
+/// v (one value per node) interpolated at x on the mesh's leaves into `out`; false (out untouched)
+/// outside the mesh.
+bool interpolate_value(const VariableMesh& mesh, const std::vector<double>& v, const WalkerPoint& x,
+                       double& out);
+
 /// Checks that `entries` values, one per node, of `what` (a policy, a value) are of the uniform
 /// mesh `spec`, or of `refined` (non-null) when it is a tree of `spec`. Throws
 /// std::invalid_argument "<who>: the refined mesh is of ..., the mesh is ..." or "<who>: <what>

@@ -15,14 +15,6 @@
 
 namespace cgopt {
 namespace {
-/// v interpolated at x on the mesh; false outside it.
-bool value_at(const VariableMesh& mesh, const std::vector<double>& v, const WalkerPoint& x, double& out) {
-  Barycentric b;
-  if (!mesh.interpolate(x, b)) return false;
-  out = 0.0;
-  for (int k = 0; k < kSimplexVertices; ++k) out += b.weight[k] * v[static_cast<std::size_t>(b.node[k])];
-  return true;
-}
 
 /// Whether row r of the landings falls (a failed step, or a landing outside the mesh).
 bool row_falls(const VariableMesh& mesh, const Landings& L, std::int64_t r) {
@@ -103,7 +95,7 @@ LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& 
     if (!(out.influence[li] > 0.0)) continue;
     const std::int32_t b = out.leaf[li];
     double m_int = 0.0;
-    value_at(mesh, m, mesh.box_centre(b), m_int);
+    interpolate_value(mesh, m, mesh.box_centre(b), m_int);
     // One simulated step from the centre: the best action for the steps objective.
     const std::int64_t c = centre_row[static_cast<std::size_t>(b)];
     double m_sim = 0.0;
@@ -112,7 +104,7 @@ LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& 
       for (int s = 0; s < K; ++s) {
         const auto r = static_cast<std::size_t>(centres.row(c, a * K + s));
         double next = 0.0;
-        if (centres.outcome[r] == 0 && value_at(mesh, m, centres.point[r], next))
+        if (centres.outcome[r] == 0 && interpolate_value(mesh, m, centres.point[r], next))
           v += samples[s].weight * next;
       }
       m_sim = std::max(m_sim, v);
