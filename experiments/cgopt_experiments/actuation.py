@@ -342,7 +342,9 @@ def docs_table(rows: list[dict]) -> str:
     for r in rows:
         limit = num(r["torque_limit_Nm"])
         failing = num(r["first_failing_scale"])
-        cot = num(r.get("cost_of_transport_at_largest", "nan"))
+        # The cost of a walk that walked: none where no scale was walked from enough starts.
+        walked = num(r["starts_walked_at_largest"]) >= (N_PLACES + 1) // 2
+        cot = num(r.get("cost_of_transport_at_largest", "nan")) if walked else float("nan")
         fall = (
             f"{r['limiting_failure']}: {num(r['last_kinetic_after_strike_J']):.2f} / {num(r['last_vault_energy_J']):.2f}"
             if r.get("limiting_failure")
