@@ -1,5 +1,5 @@
 """Study: issue 25's deterministic problems, the optimal policy on a refined mesh against uniform
-meshes (docs/variable_mesh.md, "Measured: the deterministic MDP refined").
+meshes (docs/variable_mesh.md, "Measured: the deterministic problems").
 
 PD + toe-off (the paper's 21 alpha_des, P = 2), gamma 0.99, on the rough preset at scales 0.5 and 1
 and on the piecewise-gap preset. For each terrain:

@@ -20,6 +20,7 @@ json round_json(const MdpRefineRound& r) {
           {"rows_reweighted", r.rows_reweighted},
           {"marked", r.marked},
           {"splits", r.splits},
+          {"centre_steps", r.centre_steps},
           {"solver_iterations", r.solver_iterations},
           {"seconds", r.seconds}};
 }

@@ -97,6 +97,7 @@ def test_the_refined_run_is_refine_mdp_and_walks_its_tree(refined_run):
         assert b["rows_simulated"] == (b["nodes"] - a["nodes"]) * ACTIONS
         assert b["rows_reweighted"] == a["nodes"] * ACTIONS
     assert ref["rows_simulated"] == ref["rows"] == tree.num_nodes * ACTIONS
+    assert all(x["centre_steps"] == 0 for x in rounds)  # policy_and_fall steps no centres
     # The same refinement from Python: the same value and policy, node for node.
     r = cgopt.refine_mdp(
         c.model,
@@ -153,7 +154,11 @@ def test_a_refined_run_starts_from_its_trees_best_node_and_replays(tmp_path):
     [
         ("refine = mfpt", "policy_barycentric", "policy, fall, policy_and_fall or value"),
         ("refine = policy", "fixed", "serves a policy"),
-        ("refine = policy\n[solver]\nmethod = petsc", "policy_barycentric", "one process"),
+        (
+            "refine = policy\n[solver]\nmethod = petsc",
+            "policy_barycentric",
+            "gauss_seidel or modified_pi, not petsc",
+        ),
         ("refine = fall\nrefine_tolerance = 0.01", "policy_barycentric", "stochastic chain's"),
         ("refine = fall\nrefine_budget_nodes = 100", "policy_barycentric", "below the 1800 nodes"),
     ],
