@@ -158,7 +158,7 @@ cgopt_layer(parallel USES mdp simulation model terrain core SOURCES process_grou
 # job: the configuration and cg_solve's pipeline (a file per stage), the scan, progress
 cgopt_layer(job USES control parallel mdp simulation model terrain core SOURCES config.cpp
             controller_factory.cpp pipeline.cpp pipeline_transitions.cpp pipeline_solve.cpp pipeline_predict.cpp
-            pipeline_simulate.cpp pipeline_stochastic.cpp pipeline_refined_mdp.cpp pipeline_tree_files.cpp pipeline_walker_terrain.cpp transitions_cache.cpp scan.cpp scale_bisection.cpp
+            pipeline_simulate.cpp pipeline_stochastic.cpp pipeline_refined_mdp.cpp pipeline_tree_files.cpp pipeline_walker_terrain.cpp run_outputs.cpp transitions_cache.cpp scan.cpp scale_bisection.cpp
             progress_reporter.cpp)
 
 # The swing kernel, where fused multiply-adds pay (with CGOPT_NATIVE): the swing's right-hand side

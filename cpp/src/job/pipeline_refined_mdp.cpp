@@ -51,6 +51,7 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   const RefinedMdp r = refine_mdp(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);
   if (r.stopped == "interrupted" || (opt.interrupted && opt.interrupted()))
     throw RunInterrupted("interrupted during the refinement: nothing written");
+  remove_other_runs_files(dir, RunKind::kMdp, /*refined=*/true);
   write_tree_files(r.mesh, dir);
   write_solution_files(c, r.solution, walking_set(r.transitions, r.solution.policy), opt, dir, log, summary);
   json rounds = json::array();

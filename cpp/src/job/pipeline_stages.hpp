@@ -112,9 +112,16 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
 /// VariableMesh::from_splits of the uniform mesh rebuilds it) and mesh_nodes.npy (each node's
 /// mesh coordinates, (nodes, 4)).
 void write_tree_files(const VariableMesh& mesh, const std::filesystem::path& dir);
-/// Removes the files `names` of `dir` that an earlier run of another kind wrote there and this
-/// run does not (they would describe another mesh).
-void remove_stale_files(const std::filesystem::path& dir, std::initializer_list<const char*> names);
+/// The two kinds of run and the files each writes into its run folder: a deterministic terrain's MDP
+/// (value, policy, walking, residuals, the trial's steps.csv) and a stochastic terrain's chain
+/// (mfpt, qsd, fall, mfpt.json, walks.csv, and with a solved policy its policy and, on the uniform
+/// mesh, its value). A refined run also writes its tree (write_tree_files).
+enum class RunKind { kMdp, kChain };
+/// Removes from `dir` the run outputs (run_outputs.cpp) that this run does not write (`policy`: a
+/// chain's solved policy, false for the fixed action): an earlier run of the other kind or on the
+/// other mesh left them, and they would describe it beside this run.
+void remove_other_runs_files(const std::filesystem::path& dir, RunKind kind, bool refined,
+                             bool policy = true);
 
 /// walker = rimless_wheel on a deterministic terrain (Config::walker_on_terrain): the build stage
 /// of the walker's transitions (one sample of weight 1, walker_chain.hpp) on

@@ -180,7 +180,7 @@ ChosenPolicy solve_and_analyse(const Config& c, const ChainStart& at, const Stoc
   out.mixing = spectrum.mixing_time();
   out.mfpt_eigen = spectrum.mfpt();
   const auto n = static_cast<std::int64_t>(mdp.num_nodes);
-  remove_stale_files(dir, {"mesh_splits.npy", "mesh_nodes.npy"});  // a refined run's into the same folder
+  remove_other_runs_files(dir, RunKind::kChain, /*refined=*/false, !fixed);
   if (!fixed) write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
   write_chain_files(chosen_chain, fixed ? std::vector<std::int32_t>{} : chosen.policy, report, dir, summary);
   if (verbosity > 0)
@@ -300,7 +300,7 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
   json& entry = report[chosen_name];
   chain_entry(r.analysis, r.mfpt_start, entry);
   report["seconds"] = seconds_since(t0);
-  remove_stale_files(dir, {"value.npy"});  // a uniform run's into the same folder
+  remove_other_runs_files(dir, RunKind::kChain, /*refined=*/true, !fixed);
   write_tree_files(r.mesh, dir);
   write_chain_files(r.analysis, fixed ? std::vector<std::int32_t>{} : r.policy, report, dir, summary);
   json rounds = json::array();

@@ -1,6 +1,5 @@
 // The run-folder files of a refined mesh, shared by the refined stochastic chain and the refined
 // deterministic MDP.
-#include <system_error>
 #include <vector>
 
 #include "cgopt/core/run_files.hpp"
@@ -23,11 +22,6 @@ void write_tree_files(const VariableMesh& mesh, const fs::path& dir) {
     nodes.insert(nodes.end(), x.begin(), x.end());
   }
   write_file_atomically((dir / "mesh_nodes.npy").string(), npy_bytes(nodes, {mesh.num_nodes(), kMeshDims}));
-}
-
-void remove_stale_files(const fs::path& dir, std::initializer_list<const char*> names) {
-  std::error_code ec;
-  for (const char* name : names) fs::remove(dir / name, ec);
 }
 
 }  // namespace cgopt::detail

@@ -92,8 +92,8 @@ MarkedLeaves mark_by_value(const VariableMesh& mesh, const Landings& landings, c
     for (int a = 0; a < A; ++a) {
       const auto r = static_cast<std::size_t>(centres.steps.row(c, a));
       if (centres.steps.outcome[r] != 0) continue;
-      double next = 0.0;  // a landing outside the mesh: a fall
-      interpolate_value(mesh, solution.value, centres.steps.point[r], next);
+      double next = 0.0;  // a landing outside the mesh is a fall, with no reward (interpolate_landings)
+      if (!interpolate_value(mesh, solution.value, centres.steps.point[r], next)) continue;
       backup = std::max(backup, centres.steps.reward[r] + gamma * next);
     }
     const double score = influence[i] * std::abs(backup - interpolated);

@@ -2,9 +2,11 @@
 policy_and_fall, docs/variable_mesh.md): without rounds it is the uniform run, file for file; refined,
 its tree reloads from the run folder, every row is simulated once, its value and policy are
 refine_mdp's on the same configuration and its trial is the refined policy table's; what it cannot
-run is refused by name before anything is written."""
+run is refused by name before anything is written, Ctrl-C writes nothing, and a run folder reused
+by another kind of run keeps only the last run's files."""
 
 import json
+import signal
 import subprocess
 
 import numpy as np
@@ -170,3 +172,69 @@ def test_what_a_refined_mdp_cannot_run_is_refused_before_anything_is_written(
     r = subprocess.run([cg_solve_path(), str(cfg)], capture_output=True, text=True)
     assert r.returncode != 0 and match in r.stderr, r.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_ctrl_c_stops_the_refinement_after_a_round_and_writes_nothing(tmp_path):
+    # Rounds enough for a minute of refinement: Ctrl-C, sent once the first round is reported,
+    # stops it at the end of the round in progress.
+    rounds = 60
+    keys = f"refine = policy_and_fall\nrefine_budget_nodes = {60 * UNIFORM_NODES}\nrefine_rounds = {rounds}"
+    cfg = write_config(tmp_path, "sigint", keys + "\nrefine_growth = 0.3")
+    p = subprocess.Popen(
+        [cg_solve_path(), str(cfg), "--threads", "2"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    seen = []
+    for line in p.stderr:
+        seen.append(line)
+        if line.startswith("refine: ") and " nodes, " in line:
+            break
+    p.send_signal(signal.SIGINT)
+    err = "".join(seen) + p.communicate(timeout=300)[1]
+    assert p.returncode == 130, err
+    assert "interrupted during the refinement: nothing written" in err
+    reported = [x for x in err.splitlines() if x.startswith("refine: ") and " nodes, " in x]
+    assert 1 <= len(reported) < rounds, err
+    run_dir = tmp_path / "sigint"
+    outputs = ("value.npy", "policy.npy", "walking.npy", "mesh_splits.npy", "steps.csv", "summary.json")
+    assert not [n for n in outputs if (run_dir / n).exists()]
+
+
+def test_a_reused_run_folder_keeps_only_the_last_runs_files(tmp_path):
+    chain = {"mfpt.npy", "qsd.npy", "fall.npy", "mfpt.json", "walks.csv"}
+    mdp = {"value.npy", "policy.npy", "walking.npy", "residuals.npy", "steps.csv"}
+    tree = {"mesh_splits.npy", "mesh_nodes.npy"}
+    run_dir = tmp_path / "run"
+    # The stochastic chain on the same (3-D) mesh: slopes, a few walks.
+    stochastic = (
+        BASE.format(refine="", controller="policy_nearest", start="", dir=run_dir)
+        .replace(
+            "preset = rough\nscale = 0.25", "type = stochastic\n[stochastic]\nslope_sd_deg = 1\nsamples = 3"
+        )
+        .replace("x1_count = 12\n", "")
+        .replace("[trial]", "[walks]\nwalks = 20\nmax_steps = 2000\n[trial]")
+    )
+    kinds = {
+        "chain": (stochastic, chain | {"policy.npy", "value.npy"}),
+        "refined_chain": (
+            stochastic.replace("[actions]", "refine = mfpt\n[actions]"),
+            chain | tree | {"policy.npy"},
+        ),
+        "refined_mdp": (
+            BASE.format(refine="refine = policy", controller="policy_barycentric", start="", dir=run_dir),
+            mdp | tree,
+        ),
+        "mdp": (BASE.format(refine="", controller="policy_barycentric", start="", dir=run_dir), mdp),
+    }
+    # Each kind after each other kind.
+    order = ("chain", "refined_mdp", "chain", "mdp", "refined_mdp", "mdp", "refined_chain", "refined_mdp")
+    for kind in order + ("refined_chain", "chain", "refined_chain", "mdp", "chain"):
+        text, files = kinds[kind]
+        cfg = tmp_path / f"{kind}.ini"
+        cfg.write_text(text)
+        r = subprocess.run([cg_solve_path(), str(cfg), "--threads", "2"], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        outputs = {f.name for f in run_dir.iterdir()} & (chain | mdp | tree)
+        assert outputs == files, kind
