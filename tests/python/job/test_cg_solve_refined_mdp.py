@@ -3,7 +3,7 @@ policy_and_fall, docs/variable_mesh.md): without rounds it is the uniform run, f
 its tree reloads from the run folder, every row is simulated once, its value and policy are
 refine_mdp's on the same configuration and its trial is the refined policy table's; what it cannot
 run is refused by name before anything is written, Ctrl-C writes nothing, and a run folder reused
-by another kind of run keeps only the last run's files."""
+by another kind of run keeps none of its files."""
 
 import json
 import signal
@@ -202,7 +202,7 @@ def test_ctrl_c_stops_the_refinement_after_a_round_and_writes_nothing(tmp_path):
     assert not [n for n in outputs if (run_dir / n).exists()]
 
 
-def test_a_reused_run_folder_keeps_only_the_last_runs_files(tmp_path):
+def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):
     chain = {"mfpt.npy", "qsd.npy", "fall.npy", "mfpt.json", "walks.csv"}
     mdp = {"value.npy", "policy.npy", "walking.npy", "residuals.npy", "steps.csv"}
     tree = {"mesh_splits.npy", "mesh_nodes.npy"}
@@ -238,3 +238,11 @@ def test_a_reused_run_folder_keeps_only_the_last_runs_files(tmp_path):
         assert r.returncode == 0, r.stderr
         outputs = {f.name for f in run_dir.iterdir()} & (chain | mdp | tree)
         assert outputs == files, kind
+    # A fixed controller's trial (no solve) after the chain: its steps.csv alone.
+    fixed = (
+        BASE.format(refine="", controller="fixed", start="", dir=run_dir) + "[action]\nalpha_des_deg = 30\n"
+    )
+    (tmp_path / "fixed.ini").write_text(fixed)
+    r = subprocess.run([cg_solve_path(), str(tmp_path / "fixed.ini")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert {f.name for f in run_dir.iterdir()} & (chain | mdp | tree) == {"steps.csv"}
