@@ -219,7 +219,9 @@ def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):
     kinds = {
         "chain": (stochastic, chain | {"policy.npy", "value.npy"}),
         "refined_chain": (
-            stochastic.replace("[actions]", "refine = mfpt\n[actions]"),
+            stochastic.replace("[actions]", "refine = mfpt\n[actions]").replace(
+                "[stochastic]", "[stochastic]\nobjective = steps"
+            ),
             chain | tree | {"policy.npy"},
         ),
         "refined_mdp": (
@@ -238,11 +240,18 @@ def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):
         assert r.returncode == 0, r.stderr
         outputs = {f.name for f in run_dir.iterdir()} & (chain | mdp | tree)
         assert outputs == files, kind
-    # A fixed controller's trial (no solve) after the chain: its steps.csv alone.
+    # A trial alone (--stage simulate, a fixed controller: no solve) after the chain removes the
+    # chain's own files; value.npy and policy.npy, named alike in both kinds, stay.
     fixed = (
         BASE.format(refine="", controller="fixed", start="", dir=run_dir) + "[action]\nalpha_des_deg = 30\n"
     )
     (tmp_path / "fixed.ini").write_text(fixed)
-    r = subprocess.run([cg_solve_path(), str(tmp_path / "fixed.ini")], capture_output=True, text=True)
+    r = subprocess.run(
+        [cg_solve_path(), str(tmp_path / "fixed.ini"), "--stage", "simulate"], capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stderr
-    assert {f.name for f in run_dir.iterdir()} & (chain | mdp | tree) == {"steps.csv"}
+    assert {f.name for f in run_dir.iterdir()} & (chain | mdp | tree) == {
+        "steps.csv",
+        "value.npy",
+        "policy.npy",
+    }

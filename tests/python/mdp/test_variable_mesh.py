@@ -159,6 +159,27 @@ def test_the_policy_occupation_is_the_discounted_chain_from_the_starts():
     assert nu.sum() > d0.sum() == pytest.approx(len(starts))
 
 
+def test_the_value_criterion_counts_a_landing_outside_the_mesh_as_a_fall():
+    # X2m in [-0.30, -0.25]: from the start's leaf every action's step lands longer, outside the
+    # mesh, where the MDP counts a fall worth 0; its centre's backup is then 0, as is the value
+    # interpolated there, and nothing is marked. (Scored as the step's reward, the leaf was split.)
+    model, control, terrain = cgopt.ModelParams(), cgopt.ControlParams(), cgopt.Terrain.flat()
+    spec = cgopt.MeshSpec([8, 3, 4, 4], [0.0, -0.30, -3.0, -0.1], [7.0, -0.25, -0.4, 5.1])
+    actions = cgopt.ActionSet(np.radians([22.0, 30.0, 38.0]).tolist(), [2.0])
+    start = [0.3, -0.275, -1.0, 0.6]
+    r = cgopt.refine_mdp(model, control, terrain, spec, actions, criterion="value", rounds=1, starts=[start])
+    tree = cgopt.VariableMesh(spec)
+    centre = tree.box_centre(tree.locate(start))
+    nodes, w = tree.interpolate(centre)
+    assert np.dot(w, np.asarray(r.solution.value)[nodes]) == 0.0
+    sim = cgopt.StepSimulator(model, control, terrain)
+    for alpha in actions.alpha_des:
+        out, _ = sim.step(cgopt.WalkerState.from_mesh(model, terrain, *centre), alpha, 2.0)
+        assert out.ok and out.distance > 0.3
+        assert tree.locate(list(out.next.to_mesh(model, terrain).as_array())) == -1
+    assert r.rounds[0].marked == 0 and r.stopped == "no marked box"
+
+
 def test_the_value_criterion_refines_where_the_policy_goes_from_its_starts():
     model, control = cgopt.ModelParams(), cgopt.ControlParams()
     actions = cgopt.ActionSet(np.radians([25.0, 32.0, 40.0]).tolist(), [2.0])
