@@ -364,21 +364,3 @@ def test_a_refined_wheel_on_a_constant_slope_and_with_a_policy_walks_on_its_tree
     assert walks(policy) == walks_steps(run_dir)
     # The tree's own nodes are consulted: no push at the nodes the refinement added changes the walks.
     assert walks([0 if k >= 101 else a for k, a in enumerate(policy)]) != walks(policy)
-
-
-def test_a_run_folder_reused_by_the_other_kind_of_run_keeps_only_its_own_files(tmp_path):
-    from cgopt import run_folder
-
-    cfg = tmp_path / "a.ini"
-    refined = BASE.format(
-        refine="refine = mfpt\nrefine_rounds = 1", controller="policy_nearest", dir=tmp_path / "a"
-    )
-    uniform = BASE.format(refine="", controller="policy_nearest", dir=tmp_path / "a")
-    for text, has_tree in ((refined, True), (uniform, False), (refined, True)):
-        cfg.write_text(text)
-        r = run([str(cfg), "--threads", "2"])
-        assert r.returncode == 0, r.stderr
-        names = {p.name for p in (tmp_path / "a").iterdir()}
-        assert ("mesh_splits.npy" in names) == ("mesh_nodes.npy" in names) == has_tree
-        assert ("value.npy" in names) != has_tree
-        assert run_folder.main([str(tmp_path / "a")]) == 0  # its figures are of its own mesh

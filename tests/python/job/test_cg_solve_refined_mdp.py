@@ -214,7 +214,7 @@ def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):
             "preset = rough\nscale = 0.25", "type = stochastic\n[stochastic]\nslope_sd_deg = 1\nsamples = 3"
         )
         .replace("x1_count = 12\n", "")
-        .replace("[trial]", "[walks]\nwalks = 20\nmax_steps = 2000\n[trial]")
+        .replace("[trial]", "[walks]\nwalks = 10\nmax_steps = 50\n[trial]")
     )
     kinds = {
         "chain": (stochastic, chain | {"policy.npy", "value.npy"}),
@@ -232,6 +232,7 @@ def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):
     }
     # Each kind after each other kind.
     order = ("chain", "refined_mdp", "chain", "mdp", "refined_mdp", "mdp", "refined_chain", "refined_mdp")
+    previous = None
     for kind in order + ("refined_chain", "chain", "refined_chain", "mdp", "chain"):
         text, files = kinds[kind]
         cfg = tmp_path / f"{kind}.ini"
@@ -240,6 +241,9 @@ def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):
         assert r.returncode == 0, r.stderr
         outputs = {f.name for f in run_dir.iterdir()} & (chain | mdp | tree)
         assert outputs == files, kind
+        if {kind, previous} == {"chain", "refined_chain"}:  # its figures are of its own mesh
+            assert cgopt.run_folder.main([str(run_dir)]) == 0
+        previous = kind
     # A trial alone (--stage simulate, a fixed controller: no solve) after the chain removes the
     # chain's own files; value.npy and policy.npy, named alike in both kinds, stay.
     fixed = (
