@@ -282,6 +282,17 @@ void expose_mdp(py::module_& m) {
       "nodes its chain reaches from from_nodes (cgopt/mdp/policy_ledger.hpp); the walker must measure "
       "work (control_measuring_work).");
   m.def(
+      "policy_ledger",
+      [](const Walker& walker, const VariableMesh& mesh, const Transitions& T,
+         std::vector<std::int32_t> policy, double gamma, double tol, int threads,
+         std::vector<std::int64_t> from) {
+        py::gil_scoped_release release;
+        return policy_ledger(walker, mesh, T, policy, gamma, tol, threads, from);
+      },
+      py::arg("walker"), py::arg("mesh"), py::arg("transitions"), py::arg("policy"), py::arg("gamma"),
+      py::arg("tol") = 1e-9, py::arg("threads") = 0, py::arg("from_nodes") = std::vector<std::int64_t>{},
+      "The same on a refined mesh (a VariableMesh: refine_mdp's mesh and transitions).");
+  m.def(
       "unreachable_nodes",
       [](const Walker& walker, const py::array_t<double, py::array::c_style | py::array::forcecast>& points,
          double terrain_value, int threads) {

@@ -73,6 +73,8 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   if (opt.verbosity > 0)
     log << "refine: stopped (" << r.stopped << ") at " << r.mesh.num_nodes() << " nodes ("
         << r.mesh.num_uniform_nodes() << " uniform), " << simulated << " rows simulated\n";
+  if (opt.simulate && needs_policy(c.controller))  // as the uniform run's predict stage
+    predict_stage(c, terrain, r.transitions, r.solution, opt, log, summary, &r.mesh);
   return compass_gait_policy(c, r.solution, std::make_shared<const VariableMesh>(r.mesh));
 }
 

@@ -141,9 +141,11 @@ void walker_trial_stage(const Config& c, const Walker& walker, const std::shared
 MeshCoords trial_start(const Config& c, const std::vector<double>& value, const VariableMesh* tree = nullptr);
 /// Predict: the solved policy's ledger (policy_ledger.hpp) at the trial's start -> summary["prediction"]
 /// (the discounted distance and positive work, and their cost of transport, which the trial's
-/// measured one is compared with). T holds every row.
+/// measured one is compared with). T holds every row, of the uniform [mesh] or of the refined
+/// mesh `tree`.
 void predict_stage(const Config& c, const Terrain& terrain, const Transitions& T, const Solution& sol,
-                   const RunOptions& opt, std::ostream& log, nlohmann::json& summary);
+                   const RunOptions& opt, std::ostream& log, nlohmann::json& summary,
+                   const VariableMesh* tree = nullptr);
 
 /// Simulate: the configured trial -> steps.csv; summary["trial"]. `table` is the solved policy
 /// (null if the controller needs none and the trial starts from [initial]).

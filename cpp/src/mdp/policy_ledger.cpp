@@ -103,8 +103,9 @@ struct PolicySteps {
   std::int64_t stepped = 0;  ///< walker steps simulated
 };
 
-template <class Lands>
-PolicySteps step_policy(const Walker& walker, const Mesh& mesh, const std::vector<TerrainSample>& samples,
+/// MeshT: a uniform Mesh or a VariableMesh (num_nodes, node_point).
+template <class MeshT, class Lands>
+PolicySteps step_policy(const Walker& walker, const MeshT& mesh, const std::vector<TerrainSample>& samples,
                         const std::vector<std::int32_t>& policy, const std::vector<std::int64_t>& nodes,
                         int threads, const Lands& lands) {
   const std::int64_t N = mesh.num_nodes();
@@ -138,8 +139,9 @@ PolicySteps step_policy(const Walker& walker, const Mesh& mesh, const std::vecto
   return out;
 }
 
-void check_ledger_inputs(const Walker& walker, const Mesh& mesh, const Transitions& T, int columns_per_action,
-                         const char* who) {
+template <class MeshT>
+void check_ledger_inputs(const Walker& walker, const MeshT& mesh, const Transitions& T,
+                         int columns_per_action, const char* who) {
   T.require_whole(who);
   if (T.num_nodes != mesh.num_nodes() || T.num_actions != walker.num_actions() * columns_per_action)
     throw std::invalid_argument(std::string(who) + ": transitions of " + std::to_string(T.num_nodes) +
@@ -149,11 +151,10 @@ void check_ledger_inputs(const Walker& walker, const Mesh& mesh, const Transitio
                                 std::to_string(columns_per_action) + " terrain samples");
 }
 
-}  // namespace
-
-PolicyLedger policy_ledger(const Walker& walker, const Mesh& mesh, const Transitions& T,
-                           const std::vector<std::int32_t>& policy, double gamma, double tol, int threads,
-                           const std::vector<std::int64_t>& from) {
+template <class MeshT>
+PolicyLedger deterministic_ledger(const Walker& walker, const MeshT& mesh, const Transitions& T,
+                                  const std::vector<std::int32_t>& policy, double gamma, double tol,
+                                  int threads, const std::vector<std::int64_t>& from) {
   check_ledger_inputs(walker, mesh, T, 1, "policy_ledger");
   const Transitions chain = policy_rows(T, policy);  // checks the policy
   std::vector<std::int64_t> nodes;
@@ -168,6 +169,20 @@ PolicyLedger policy_ledger(const Walker& walker, const Mesh& mesh, const Transit
   ledger.sweeps = std::max(sweeps_d, sweeps_w);
   ledger.stepped_nodes = steps.stepped;
   return ledger;
+}
+
+}  // namespace
+
+PolicyLedger policy_ledger(const Walker& walker, const Mesh& mesh, const Transitions& T,
+                           const std::vector<std::int32_t>& policy, double gamma, double tol, int threads,
+                           const std::vector<std::int64_t>& from) {
+  return deterministic_ledger(walker, mesh, T, policy, gamma, tol, threads, from);
+}
+
+PolicyLedger policy_ledger(const Walker& walker, const VariableMesh& mesh, const Transitions& T,
+                           const std::vector<std::int32_t>& policy, double gamma, double tol, int threads,
+                           const std::vector<std::int64_t>& from) {
+  return deterministic_ledger(walker, mesh, T, policy, gamma, tol, threads, from);
 }
 
 PolicyLedger stochastic_policy_ledger(const Walker& walker, const Mesh& mesh, const StochasticTransitions& T,

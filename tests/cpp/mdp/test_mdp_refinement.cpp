@@ -7,7 +7,9 @@
 
 #include "cgopt/core/units.hpp"
 #include "cgopt/mdp/mdp_refinement.hpp"
+#include "cgopt/mdp/policy_ledger.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
+#include "cgopt/simulation/compass_gait_walker.hpp"
 
 #include "../test_helpers.hpp"
 
@@ -148,4 +150,29 @@ TEST(MdpRefinement, TheValueCriterionNeedsAStartInsideTheMesh) {
               refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
             }).find("criterion value needs a start inside the mesh"),
             std::string::npos);
+}
+
+TEST(MdpRefinement, TheLedgerOnTheTreeIsTheUniformOnesAtDepthZeroAndTheValueWhenRefined) {
+  const Problem p;
+  const CompassGaitOnTerrain walker(p.model, control_measuring_work(p.control), p.terrain, p.sim, p.actions);
+  SolverParams solver;
+  solver.tol = 1e-10;
+  MdpRefineParams params;
+  params.rounds = 0;
+  const RefinedMdp flat = refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, solver, params);
+  const PolicyLedger uniform =
+      policy_ledger(walker, Mesh(p.spec), flat.transitions, flat.solution.policy, solver.gamma);
+  const PolicyLedger tree =
+      policy_ledger(walker, flat.mesh, flat.transitions, flat.solution.policy, solver.gamma);
+  EXPECT_EQ(tree.distance, uniform.distance);
+  EXPECT_EQ(tree.work, uniform.work);
+  // Refined, the distance-optimal policy's discounted distance is its value at every node.
+  params.rounds = 2;
+  const RefinedMdp r = refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, solver, params);
+  ASSERT_GT(r.mesh.num_nodes(), p.spec.num_nodes());
+  const PolicyLedger refined = policy_ledger(walker, r.mesh, r.transitions, r.solution.policy, solver.gamma);
+  ASSERT_EQ(refined.distance.size(), r.solution.value.size());
+  for (std::size_t k = 0; k < refined.distance.size(); ++k)
+    EXPECT_NEAR(refined.distance[k], r.solution.value[k], 1e-7) << "node " << k;
+  EXPECT_GT(refined.stepped_nodes, 0);
 }

@@ -132,6 +132,12 @@ def test_the_refined_run_is_refine_mdp_and_walks_its_tree(refined_run):
     )
     assert summary["trial"]["steps"] == trial.successful_steps > 0
     assert summary["trial"]["time"] == pytest.approx(trial.time, abs=1e-9)
+    # The ledger's prediction from [initial], on the tree: for the distance-optimal policy its
+    # discounted distance is the value interpolated there.
+    nodes, w = tree.interpolate(c.initial.as_array())
+    prediction = summary["prediction"]
+    assert prediction["discounted_distance"] == pytest.approx(np.dot(w, r.solution.value[nodes]), rel=1e-5)
+    assert prediction["discounted_positive_work"] > 0 and prediction["stepped_nodes"] > 0
 
 
 def test_a_refined_run_starts_from_its_trees_best_node_and_replays(tmp_path):

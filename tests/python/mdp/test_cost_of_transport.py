@@ -56,6 +56,18 @@ def test_the_objective_changes_the_rewards_only_by_the_ledgers_work(plain_rows):
         assert row_work == pytest.approx(e.toe_off_work + e.hip_positive_work, rel=1e-9, abs=1e-12)
 
 
+def test_on_a_refined_mesh_the_ledger_splits_the_value_node_by_node():
+    solver = cgopt.SolverParams(gamma=0.95, tol=1e-11)
+    walker = cgopt.CompassGaitOnTerrain(MODEL, cgopt.control_measuring_work(charging(0.0)), FLAT, ACTIONS)
+    r = cgopt.refine_mdp(
+        MODEL, charging(1.0), FLAT, SPEC, ACTIONS, solver=solver, criterion="policy", rounds=2, threads=2
+    )
+    assert r.mesh.num_nodes > SPEC.num_nodes
+    ledger = cgopt.policy_ledger(walker, r.mesh, r.transitions, r.solution.policy, solver.gamma, 1e-12, 2)
+    assert ledger.distance.shape == (r.mesh.num_nodes,) and ledger.work.max() > 0
+    np.testing.assert_allclose(r.solution.value, ledger.distance - ledger.work / WEIGHT, atol=1e-8)
+
+
 def test_the_ledger_splits_the_value_and_charging_work_trades_distance_for_it():
     solver = cgopt.SolverParams(gamma=0.95, tol=1e-11)
     walker = cgopt.CompassGaitOnTerrain(MODEL, cgopt.control_measuring_work(charging(0.0)), FLAT, ACTIONS)

@@ -23,6 +23,7 @@
 #include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/transitions.hpp"
+#include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/model_params.hpp"
 #include "cgopt/model/walker.hpp"
 
@@ -55,6 +56,10 @@ std::vector<std::int64_t> reachable_nodes(const Transitions& chain, const std::v
 /// gamma to tol. With `from` given, only at the nodes the policy's chain reaches from them (the
 /// rest 0): what a prediction at a state interpolated on `from` needs, at a fraction of the steps.
 PolicyLedger policy_ledger(const Walker& walker, const Mesh& mesh, const Transitions& T,
+                           const std::vector<std::int32_t>& policy, double gamma, double tol = 1e-9,
+                           int threads = 0, const std::vector<std::int64_t>& from = {});
+/// The same on a refined mesh: T built on `mesh`'s nodes (refine_mdp's transitions).
+PolicyLedger policy_ledger(const Walker& walker, const VariableMesh& mesh, const Transitions& T,
                            const std::vector<std::int32_t>& policy, double gamma, double tol = 1e-9,
                            int threads = 0, const std::vector<std::int64_t>& from = {});
 
