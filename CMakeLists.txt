@@ -146,7 +146,7 @@ cgopt_layer(simulation USES model terrain core SOURCES swing_integrator.cpp odei
 # the stochastic-terrain transitions, their merged MDP and its first-passage analysis
 cgopt_layer(mdp USES simulation model terrain core SOURCES mesh.cpp variable_mesh.cpp landings.cpp transitions.cpp
             build_checkpoint.cpp walker_rows.cpp chunked_build.cpp transition_builder.cpp
-            value_iteration.cpp policy_ledger.cpp unreachable_nodes.cpp mdp_refinement.cpp stochastic/stochastic_transitions.cpp stochastic/stochastic_mdp.cpp
+            value_iteration.cpp policy_ledger.cpp unreachable_nodes.cpp mdp_refinement.cpp refinement_checkpoint.cpp stochastic/stochastic_transitions.cpp stochastic/stochastic_mdp.cpp
             stochastic/first_passage.cpp stochastic/walker_chain.cpp stochastic/chain_refinement.cpp)
 # control: high-level controllers, trials, their metrics, Monte Carlo walks on stochastic terrain;
 # a walker's policy lookup, walks and trials

@@ -1,10 +1,18 @@
 // The pipeline's build and solve stages on a refined mesh for a deterministic terrain ([mesh]
 // refine = policy | fall | policy_and_fall | value): the compass gait's MDP refined by refine_mdp.
 #include <chrono>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <ostream>
+#include <string>
+#include <system_error>
 
+#include "cgopt/core/file_writes.hpp"
+#include "cgopt/core/parameter_fields.hpp"
 #include "cgopt/mdp/mdp_refinement.hpp"
+#include "cgopt/mdp/refinement_checkpoint.hpp"
+#include "cgopt/mdp/transition_builder.hpp"
 
 #include "pipeline_stages.hpp"
 #include "stopwatch.hpp"
@@ -23,6 +31,17 @@ json round_json(const MdpRefineRound& r) {
           {"centre_steps", r.centre_steps},
           {"solver_iterations", r.solver_iterations},
           {"seconds", r.seconds}};
+}
+
+/// What the refinement's result depends on: the uniform build's identity, the criterion and its
+/// parameters, the starts and the solver (not the threads: the result does not depend on them).
+std::string refinement_identity(const Config& c, const Terrain& terrain, const MdpRefineParams& p) {
+  std::string id = transitions_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions) +
+                   "\nrefine criterion=" + c.mesh_refine + " budget_nodes=" + std::to_string(p.budget_nodes) +
+                   " rounds=" + std::to_string(p.rounds) + " growth=" + format_number(p.growth) + " starts=";
+  for (const WalkerPoint& x : p.starts)
+    for (double v : x) id += format_number(v) + ",";
+  return id + "\nsolver " + fields_text(c.solver);
 }
 }  // namespace
 
@@ -48,9 +67,41 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   SolverParams sp = c.solver;
   sp.threads = opt.threads;
   sp.progress = [&opt](int, double) { return !(opt.interrupted && opt.interrupted()); };
-  const RefinedMdp r = refine_mdp(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);
-  if (r.stopped == "interrupted" || (opt.interrupted && opt.interrupted()))
-    throw RunInterrupted("interrupted during the refinement: nothing written");
+  // The checkpoint (refinement_checkpoint.hpp): resumed if it is this refinement's, saved in a
+  // round once its new nodes are stepped (at most every checkpoint_interval) and on Ctrl-C.
+  const std::string partial = (dir / "refine.partial").string();
+  const std::string identity = refinement_identity(c, terrain, p);
+  std::string why;
+  const std::optional<MdpRefineCheckpoint> saved = read_refinement_checkpoint(partial, identity, c.mesh, why);
+  if (saved) {
+    p.resume = &*saved;
+    if (opt.verbosity > 0)
+      log << "refine: resuming from " << partial << ": " << saved->state.rounds.size() << " rounds done, "
+          << saved->state.mesh.num_nodes() << " nodes stepped\n";
+  } else if (!why.empty() && opt.verbosity > 0) {
+    log << "refine: " << partial << " is " << why << ": not used, starting afresh\n";
+  }
+  const auto save = [&](const RefinedMdp& state, const MdpRefineRound& round) {
+    require_free_space(dir.string(), refinement_checkpoint_bytes(state, identity.size()),
+                       "the refinement checkpoint");
+    write_refinement_checkpoint(partial, identity, state, round);
+  };
+  auto last_save = std::chrono::steady_clock::now();
+  p.stepped = [&](const RefinedMdp& state, const MdpRefineRound& round) {
+    if (seconds_since(last_save) < opt.checkpoint_interval) return;
+    save(state, round);
+    last_save = std::chrono::steady_clock::now();
+  };
+  RefinedMdp r = refine_mdp(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);
+  if (r.stopped == "interrupted" || (opt.interrupted && opt.interrupted())) {
+    // The round it stopped in has its new nodes stepped: that round is saved as in progress.
+    const MdpRefineRound in_progress = r.rounds.back();
+    r.rounds.pop_back();
+    save(r, in_progress);
+    throw RunInterrupted("interrupted during the refinement: its " + std::to_string(r.rounds.size()) +
+                         " finished rounds and " + std::to_string(r.landings.num_rows()) +
+                         " stepped rows are saved in " + partial + "; running again resumes there");
+  }
   remove_other_runs_files(dir, RunKind::kMdp, /*refined=*/true);
   write_tree_files(r.mesh, dir);
   write_solution_files(c, r.solution, walking_set(r.transitions, r.solution.policy), opt, dir, log, summary);
@@ -73,6 +124,8 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   if (opt.verbosity > 0)
     log << "refine: stopped (" << r.stopped << ") at " << r.mesh.num_nodes() << " nodes ("
         << r.mesh.num_uniform_nodes() << " uniform), " << simulated << " rows simulated\n";
+  std::error_code ec;
+  std::filesystem::remove(partial, ec);            // the result is written: nothing left to resume
   if (opt.simulate && needs_policy(c.controller))  // as the uniform run's predict stage
     predict_stage(c, terrain, r.transitions, r.solution, opt, log, summary, &r.mesh);
   return compass_gait_policy(c, r.solution, std::make_shared<const VariableMesh>(r.mesh));

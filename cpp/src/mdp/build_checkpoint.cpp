@@ -13,12 +13,16 @@
 
 #include "cgopt/core/file_writes.hpp"
 
+#include "binary_io.hpp"
 #include "fnv1a.hpp"
 
 namespace cgopt {
 namespace fs = std::filesystem;
 
 namespace {
+using detail::Input;
+using detail::put;
+using detail::put_range;
 
 constexpr char kMagic[8] = {'C', 'G', 'O', 'P', 'T', 'C', 'K', 'P'};
 constexpr std::uint32_t kFormatVersion = 1;
@@ -28,15 +32,6 @@ constexpr std::uint64_t kRowBytes =
     kSimplexVertices * (sizeof(std::int32_t) + sizeof(float)) + sizeof(double) + sizeof(std::uint8_t);
 constexpr std::uint64_t kRecordOverhead =
     sizeof(std::uint32_t) + 2 * sizeof(std::int64_t) + sizeof(std::uint64_t);
-
-template <class T>
-void put(std::string& buf, const T& v) {
-  buf.append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-template <class T>
-void put_range(std::string& buf, const std::vector<T>& v, std::size_t begin, std::size_t n) {
-  buf.append(reinterpret_cast<const char*>(v.data() + begin), n * sizeof(T));
-}
 
 std::string header_bytes(const Transitions& T) {
   std::string buf(kMagic, sizeof kMagic);
@@ -50,46 +45,6 @@ std::string header_bytes(const Transitions& T) {
   put(buf, sum.h);
   return buf;
 }
-
-/// Sequential reads with a running checksum; false when the file ends first.
-class Input {
- public:
-  explicit Input(const std::string& path) : in_(path, std::ios::binary) {
-    if (in_) {
-      in_.seekg(0, std::ios::end);
-      size_ = static_cast<std::uint64_t>(in_.tellg());
-      in_.seekg(0);
-    }
-  }
-  bool is_open() const { return static_cast<bool>(in_); }
-  std::uint64_t size() const { return size_; }
-  std::uint64_t position() const { return pos_; }
-  std::uint64_t left() const { return size_ - pos_; }
-  void restart_sum() { sum_ = detail::Fnv1a{}; }
-  std::uint64_t sum() const { return sum_.h; }
-  bool read(void* data, std::size_t n) {
-    if (n > left()) return false;
-    in_.read(static_cast<char*>(data), static_cast<std::streamsize>(n));
-    if (!in_) return false;
-    sum_.add(data, n);
-    pos_ += n;
-    return true;
-  }
-  template <class T>
-  bool value(T& v) {
-    return read(&v, sizeof v);
-  }
-  template <class T>
-  bool array(std::vector<T>& v, std::size_t n) {
-    v.resize(n);
-    return read(v.data(), n * sizeof(T));
-  }
-
- private:
-  std::ifstream in_;
-  std::uint64_t size_ = 0, pos_ = 0;
-  detail::Fnv1a sum_;
-};
 
 /// Why the header does not fit T ("" if it does).
 std::string check_header(Input& in, const Transitions& T) {

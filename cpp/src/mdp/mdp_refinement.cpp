@@ -18,12 +18,6 @@
 namespace cgopt {
 namespace {
 
-/// The steps from leaf centres the value criterion scores with: every action's, once per box.
-struct CentreSteps {
-  Landings steps;                       ///< a node per stepped centre, a column per action
-  std::vector<std::int64_t> centre_of;  ///< per box: its node in `steps`, -1 if not stepped
-};
-
 /// The value criterion's marks: each leaf the chain's landings reach from the starts, scored by
 /// influence x |simulated backup - interpolated value| at its centre (mdp_refinement.hpp).
 MarkedLeaves mark_by_value(const VariableMesh& mesh, const Landings& landings, const Transitions& T,
@@ -184,7 +178,12 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
   if (!(params.growth > 0.0) || !std::isfinite(params.growth))
     throw std::invalid_argument("refine: growth must be > 0, got " + std::to_string(params.growth));
   if (params.rounds < 0) throw std::invalid_argument("refine: rounds must be >= 0");
-  RefinedMdp out{VariableMesh(spec), {}, {}, {}, {}, ""};
+  const MdpRefineCheckpoint* resume = params.resume;
+  if (resume && (resume->state.mesh.spec().describe() != spec.describe() ||
+                 resume->state.landings.num_nodes != resume->state.mesh.num_nodes()))
+    throw std::invalid_argument(
+        "refine: the checkpoint to resume is of another mesh, or its rows do not cover its tree");
+  RefinedMdp out = resume ? resume->state : RefinedMdp{VariableMesh(spec), {}, {}, {}, {}, "", {}};
   VariableMesh& mesh = out.mesh;
   const std::int64_t budget = params.budget_nodes > 0 ? params.budget_nodes : 2 * mesh.num_uniform_nodes();
   if (budget < mesh.num_uniform_nodes())
@@ -197,14 +196,22 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
     if (!inside) throw std::invalid_argument("refine: criterion value needs a start inside the mesh");
   }
   const CompassGaitOnTerrain walker(model, control, terrain, simulator, actions);
-  CentreSteps centres;
+  CentreSteps& centres = out.centres;
   const int max_new = 1 << (mesh.dims() - 1);
-  for (int round = 0;; ++round) {
+  for (int round = static_cast<int>(out.rounds.size());; ++round) {
     const auto t0 = std::chrono::steady_clock::now();
     MdpRefineRound r;
-    r.rows_reweighted = out.landings.num_rows();
-    r.rows_simulated =
+    // The round a checkpoint was saved in has its new nodes stepped already: its rows are kept.
+    const bool resumed = resume && round == static_cast<int>(resume->state.rounds.size());
+    if (resumed) {
+      r.rows_simulated = resume->round.rows_simulated;
+      r.rows_reweighted = resume->round.rows_reweighted;
+    } else {
+      r.rows_reweighted = out.landings.num_rows();
+    }
+    r.rows_simulated +=
         build_landings(model, control, terrain, simulator, mesh, actions, out.landings, params.threads);
+    if (params.stepped) params.stepped(out, r);
     out.transitions =
         landing_transitions(model, control, terrain, simulator, mesh, actions, out.landings, params.threads);
     out.solution = value_iteration(out.transitions, solver);

@@ -2,12 +2,19 @@
 // build_landings and landing_transitions, mdp_refinement.hpp): at depth 0 the uniform build's rows
 // and solution bit for bit; after splits only the new nodes are stepped and the re-weighted rows
 // equal a full rebuild; the refinement keeps its budget and marks exactly the boxes whose corners
-// disagree.
+// disagree; a checkpoint saved in a round resumes to the same refinement; the ledger on the tree.
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "cgopt/core/units.hpp"
 #include "cgopt/mdp/mdp_refinement.hpp"
 #include "cgopt/mdp/policy_ledger.hpp"
+#include "cgopt/mdp/refinement_checkpoint.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
 #include "cgopt/simulation/compass_gait_walker.hpp"
 
@@ -175,4 +182,64 @@ TEST(MdpRefinement, TheLedgerOnTheTreeIsTheUniformOnesAtDepthZeroAndTheValueWhen
   for (std::size_t k = 0; k < refined.distance.size(); ++k)
     EXPECT_NEAR(refined.distance[k], r.solution.value[k], 1e-7) << "node " << k;
   EXPECT_GT(refined.stepped_nodes, 0);
+}
+
+TEST(MdpRefinement, ACheckpointSavedInARoundResumesToTheSameRefinementBitForBit) {
+  const Problem p;
+  MdpRefineParams params;
+  params.criterion = MdpRefineCriterion::kValue;
+  params.starts = {WalkerPoint{0.3, -0.5, -1.0, 0.6}};
+  params.rounds = 3;
+  const std::string path = testing::TempDir() + "mdp_refinement_test.partial";
+  params.stepped = [&](const RefinedMdp& state, const MdpRefineRound& round) {
+    if (state.rounds.size() == 2) write_refinement_checkpoint(path, "the problem", state, round);
+  };
+  const RefinedMdp whole =
+      refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  ASSERT_EQ(whole.rounds.size(), 4u);
+  ASSERT_GT(whole.rounds[2].centre_steps, 0);
+  std::string why;
+  EXPECT_FALSE(read_refinement_checkpoint(path, "another problem", p.spec, why));
+  EXPECT_EQ(why, "of another configuration");
+  const std::optional<MdpRefineCheckpoint> saved =
+      read_refinement_checkpoint(path, "the problem", p.spec, why);
+  ASSERT_TRUE(saved) << why;
+  EXPECT_EQ(saved->state.rounds.size(), 2u);
+  EXPECT_EQ(saved->round.rows_simulated, whole.rounds[2].rows_simulated);
+  params.stepped = nullptr;
+  params.resume = &*saved;
+  const RefinedMdp resumed =
+      refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  EXPECT_EQ(resumed.mesh.describe(), whole.mesh.describe());
+  EXPECT_EQ(resumed.landings.point, whole.landings.point);
+  EXPECT_EQ(resumed.landings.reward, whole.landings.reward);
+  EXPECT_EQ(resumed.centres.steps.point, whole.centres.steps.point);
+  EXPECT_EQ(resumed.solution.value, whole.solution.value);
+  EXPECT_EQ(resumed.solution.policy, whole.solution.policy);
+  ASSERT_EQ(resumed.rounds.size(), whole.rounds.size());
+  for (std::size_t i = 0; i < whole.rounds.size(); ++i) {
+    EXPECT_EQ(resumed.rounds[i].nodes, whole.rounds[i].nodes) << "round " << i;
+    EXPECT_EQ(resumed.rounds[i].rows_simulated, whole.rounds[i].rows_simulated) << "round " << i;
+    EXPECT_EQ(resumed.rounds[i].rows_reweighted, whole.rounds[i].rows_reweighted) << "round " << i;
+    EXPECT_EQ(resumed.rounds[i].splits, whole.rounds[i].splits) << "round " << i;
+    EXPECT_EQ(resumed.rounds[i].centre_steps, whole.rounds[i].centre_steps) << "round " << i;
+  }
+  // A damaged file (one byte changed, or cut short) is refused, not used.
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  for (const std::string& damaged : {bytes.substr(0, bytes.size() - 9), [&] {
+                                       std::string b = bytes;
+                                       b[b.size() / 2] ^= 1;
+                                       return b;
+                                     }()}) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << damaged;
+    EXPECT_FALSE(read_refinement_checkpoint(path, "the problem", p.spec, why));
+    EXPECT_EQ(why.rfind("damaged", 0), 0u) << why;
+  }
+  std::remove(path.c_str());
+  EXPECT_FALSE(read_refinement_checkpoint(path, "the problem", p.spec, why));
+  EXPECT_EQ(why, "");
 }

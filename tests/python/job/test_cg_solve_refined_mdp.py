@@ -180,14 +180,15 @@ def test_what_a_refined_mdp_cannot_run_is_refused_before_anything_is_written(
     assert not (tmp_path / "bad").exists()
 
 
-def test_ctrl_c_stops_the_refinement_after_a_round_and_writes_nothing(tmp_path):
+def test_ctrl_c_saves_the_refinement_and_the_next_run_resumes_it_bit_for_bit(tmp_path):
     # Rounds enough for a minute of refinement: Ctrl-C, sent once the first round is reported,
-    # stops it at the end of the round in progress.
+    # stops it at the end of the round in progress, which is saved with every stepped row.
     rounds = 60
-    keys = f"refine = policy_and_fall\nrefine_budget_nodes = {60 * UNIFORM_NODES}\nrefine_rounds = {rounds}"
-    cfg = write_config(tmp_path, "sigint", keys + "\nrefine_growth = 0.3")
+    keys = f"refine = value\nrefine_budget_nodes = {8 * UNIFORM_NODES}\nrefine_rounds = {rounds}"
+    cfg = write_config(tmp_path, "sigint", keys + "\nrefine_growth = 0.1")
+    run_dir = tmp_path / "sigint"
     p = subprocess.Popen(
-        [cg_solve_path(), str(cfg), "--threads", "2"],
+        [cg_solve_path(), str(cfg), "--threads", "2", "--checkpoint-interval", "1000"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
@@ -200,12 +201,46 @@ def test_ctrl_c_stops_the_refinement_after_a_round_and_writes_nothing(tmp_path):
     p.send_signal(signal.SIGINT)
     err = "".join(seen) + p.communicate(timeout=300)[1]
     assert p.returncode == 130, err
-    assert "interrupted during the refinement: nothing written" in err
-    reported = [x for x in err.splitlines() if x.startswith("refine: ") and " nodes, " in x]
-    assert 1 <= len(reported) < rounds, err
-    run_dir = tmp_path / "sigint"
+    assert "stepped rows are saved in" in err and "running again resumes there" in err
+    done = [x for x in err.splitlines() if x.startswith("refine: ") and " nodes, " in x]
+    assert 1 <= len(done) < rounds, err
     outputs = ("value.npy", "policy.npy", "walking.npy", "mesh_splits.npy", "steps.csv", "summary.json")
-    assert not [n for n in outputs if (run_dir / n).exists()]
+    assert not [n for n in outputs if (run_dir / n).exists()] and (run_dir / "refine.partial").exists()
+    # The next run resumes in the round it stopped in, steps nothing again, and ends where an
+    # uninterrupted refinement does.
+    r = subprocess.run([cg_solve_path(), str(cfg), "--threads", "2"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    finished = int(err.split("interrupted during the refinement: its ")[1].split()[0])
+    assert finished == len(done) - 1  # the round it stopped in is reported, and saved in progress
+    assert f"resuming from {run_dir / 'refine.partial'}: {finished} rounds done" in r.stderr
+    assert not (run_dir / "refine.partial").exists()
+    cfg_whole = write_config(tmp_path, "whole", keys + "\nrefine_growth = 0.1")
+    r = subprocess.run([cg_solve_path(), str(cfg_whole), "--threads", "2"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for name in ("mesh_splits.npy", "value.npy", "policy.npy", "walking.npy"):
+        np.testing.assert_array_equal(
+            np.load(run_dir / name), np.load(tmp_path / "whole" / name), err_msg=name
+        )
+    assert (run_dir / "steps.csv").read_text() == (tmp_path / "whole" / "steps.csv").read_text()
+    resumed, whole = (
+        json.loads((d / "summary.json").read_text())["refine"] for d in (run_dir, tmp_path / "whole")
+    )
+    assert resumed["rows_simulated"] == whole["rows_simulated"] == whole["rows"]
+    for a, b in zip(resumed["rounds"], whole["rounds"], strict=True):
+        assert {k: v for k, v in a.items() if k != "seconds"} == {
+            k: v for k, v in b.items() if k != "seconds"
+        }
+
+
+def test_a_refinement_checkpoint_of_another_configuration_is_not_used(tmp_path):
+    keys = f"refine = policy\nrefine_budget_nodes = {2 * UNIFORM_NODES}"
+    cfg = write_config(tmp_path, "run", keys)
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / "refine.partial").write_bytes(b"CGOPTRFN" + bytes(64))
+    r = subprocess.run([cg_solve_path(), str(cfg)], capture_output=True, text=True)
+    assert r.returncode == 0 and "refine.partial is damaged" in r.stderr and "starting afresh" in r.stderr
+    assert not (run_dir / "refine.partial").exists()
 
 
 def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):

@@ -21,6 +21,12 @@
 /// budget, after `rounds` rounds, or when no box is marked.
 ///
 /// With rounds = 0 the result is the uniform build and its solution, bit for bit.
+///
+/// A refinement stopped in a round (interrupted, killed) resumes from its checkpoint
+/// (refinement_checkpoint.hpp): the tree, every stepped row, the value criterion's centre steps and
+/// the rounds so far, saved once the round's new nodes were stepped (the `stepped` hook). Resumed,
+/// it steps nothing again and ends with the uninterrupted refinement's tree, rows, value and
+/// policy, bit for bit (only the rounds' seconds differ).
 
 #include <cstdint>
 #include <functional>
@@ -61,6 +67,18 @@ struct MdpRefineRound {
   double seconds = 0.0;
 };
 
+/// The value criterion's steps from leaf centres: every action's, once per box, kept across rounds.
+struct CentreSteps {
+  Landings steps;                       ///< a node per stepped centre, a column per action
+  std::vector<std::int64_t> centre_of;  ///< per box: its node in `steps`, -1 if not stepped
+};
+
+struct RefinedMdp;
+/// What a refinement resumes from: `state`'s tree, rows (landings), centre steps and finished
+/// rounds (its transitions and solution unused), and `round`, the round in progress, whose new
+/// nodes are already stepped (its rows simulated and re-weighted).
+struct MdpRefineCheckpoint;
+
 struct MdpRefineParams {
   MdpRefineCriterion criterion = MdpRefineCriterion::kPolicyAndFall;
   std::int64_t budget_nodes = 0;  ///< stop at this many nodes (0: twice the uniform mesh's)
@@ -75,6 +93,13 @@ struct MdpRefineParams {
   /// Polled after each round's solve, except the last one's: true stops the refinement there,
   /// before that round marks or splits (stopped = "interrupted"). A round's build is not polled.
   std::function<bool()> interrupted;
+  /// Called in each round once its new nodes are stepped, before its solve, with the refinement's
+  /// state (tree, rows, centre steps, finished rounds) and the round so far: what a checkpoint
+  /// saves (write_refinement_checkpoint).
+  std::function<void(const RefinedMdp& state, const MdpRefineRound& round)> stepped;
+  /// Go on from a checkpoint of this refinement (same problem and parameters) instead of the
+  /// uniform mesh; null: start afresh.
+  const MdpRefineCheckpoint* resume = nullptr;
 };
 
 struct RefinedMdp {
@@ -84,6 +109,12 @@ struct RefinedMdp {
   Solution solution;
   std::vector<MdpRefineRound> rounds;
   std::string stopped;  ///< "budget", "rounds", "no marked box" or "interrupted"
+  CentreSteps centres;  ///< the value criterion's (empty for the others)
+};
+
+struct MdpRefineCheckpoint {
+  RefinedMdp state;
+  MdpRefineRound round;
 };
 
 /// The leaves a criterion marks and each one's score (the larger is split first): for policy,
@@ -106,7 +137,8 @@ std::vector<double> policy_occupation(const VariableMesh& mesh, const Transition
 
 /// Builds the MDP on the uniform mesh `spec` and refines it (above). Throws std::invalid_argument
 /// for a budget below the uniform mesh's nodes, growth <= 0, rounds < 0, criterion value without a
-/// start inside the mesh, and what build_transitions and value_iteration throw.
+/// start inside the mesh, a checkpoint to resume of another mesh or whose rows do not cover its
+/// tree, and what build_transitions and value_iteration throw.
 RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
                       const SimulatorParams& simulator, const MeshSpec& spec, const ActionSet& actions,
                       const SolverParams& solver, const MdpRefineParams& params);
