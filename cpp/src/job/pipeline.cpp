@@ -165,8 +165,9 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
       detail::predict_stage(c, terrain, T, *sol, opt, log, summary);
   }
   if (!is_root(opt.processes.get())) return "";  // no build: nothing for the other ranks
-  // A trial with no solve (a fixed controller): the solve stage did not clear the other kind's files.
-  if (opt.simulate && !sol) detail::remove_other_runs_files(dir, detail::RunKind::kMdp, /*refined=*/false);
+  // A trial alone (a fixed controller, no solve): its steps.csv is the run folder's only output.
+  if (opt.simulate && !sol)
+    detail::remove_other_runs_files(dir, detail::RunOutputs{detail::RunKind::kMdp, /*solve=*/false});
   if (opt.simulate && walker) detail::walker_trial_stage(c, *walker, sol, opt, dir, log, summary);
   if (opt.simulate && !walker)
     detail::simulate_stage(c, terrain, sol ? detail::compass_gait_policy(c, *sol) : nullptr, opt, dir, log,

@@ -34,13 +34,17 @@ json round_json(const MdpRefineRound& r) {
 }
 
 /// What the refinement's result depends on: the uniform build's identity, the criterion and its
-/// parameters, the starts and the solver (not the threads: the result does not depend on them).
+/// parameters, the value criterion's starts and the solver (not the threads: the result does not
+/// depend on them).
 std::string refinement_identity(const Config& c, const Terrain& terrain, const MdpRefineParams& p) {
   std::string id = transitions_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions) +
                    "\nrefine criterion=" + c.mesh_refine + " budget_nodes=" + std::to_string(p.budget_nodes) +
-                   " rounds=" + std::to_string(p.rounds) + " growth=" + format_number(p.growth) + " starts=";
-  for (const WalkerPoint& x : p.starts)
-    for (double v : x) id += format_number(v) + ",";
+                   " rounds=" + std::to_string(p.rounds) + " growth=" + format_number(p.growth);
+  if (p.criterion == MdpRefineCriterion::kValue) {  // the other criteria do not look at the starts
+    id += " starts=";
+    for (const WalkerPoint& x : p.starts)
+      for (double v : x) id += format_number(v) + ",";
+  }
   return id + "\nsolver " + fields_text(c.solver);
 }
 }  // namespace
@@ -72,12 +76,13 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   const std::string partial = (dir / "refine.partial").string();
   const std::string identity = refinement_identity(c, terrain, p);
   std::string why;
-  const std::optional<MdpRefineCheckpoint> saved = read_refinement_checkpoint(partial, identity, c.mesh, why);
+  std::optional<MdpRefineCheckpoint> saved =
+      read_refinement_checkpoint(partial, identity, c.mesh, c.actions.size(), why);
   if (saved) {
-    p.resume = &*saved;
     if (opt.verbosity > 0)
       log << "refine: resuming from " << partial << ": " << saved->state.rounds.size() << " rounds done, "
           << saved->state.mesh.num_nodes() << " nodes stepped\n";
+    p.resume = &*saved;  // moved from by refine_mdp
   } else if (!why.empty() && opt.verbosity > 0) {
     log << "refine: " << partial << " is " << why << ": not used, starting afresh\n";
   }
@@ -102,7 +107,7 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
                          " finished rounds and " + std::to_string(r.landings.num_rows()) +
                          " stepped rows are saved in " + partial + "; running again resumes there");
   }
-  remove_other_runs_files(dir, RunKind::kMdp, /*refined=*/true);
+  remove_other_runs_files(dir, RunOutputs{RunKind::kMdp, /*solve=*/true, /*refined=*/true});
   write_tree_files(r.mesh, dir);
   write_solution_files(c, r.solution, walking_set(r.transitions, r.solution.policy), opt, dir, log, summary);
   json rounds = json::array();

@@ -42,7 +42,7 @@ std::shared_ptr<const Solution> solve_stage(const Config& c, const Transitions& 
   const std::vector<bool> walking = walking_nodes(T, sol, petsc ? opt.processes.get() : nullptr);
   if (!is_root(opt.processes.get())) return nullptr;  // a PETSc solve's other ranks: done
   if (opt.interrupted && opt.interrupted()) throw RunInterrupted("interrupted during value iteration");
-  remove_other_runs_files(dir, RunKind::kMdp, /*refined=*/false);
+  remove_other_runs_files(dir, RunOutputs{RunKind::kMdp});
   write_solution_files(c, sol, walking, opt, dir, log, summary);
   return solution;
 }

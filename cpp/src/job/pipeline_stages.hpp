@@ -112,16 +112,23 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
 /// VariableMesh::from_splits of the uniform mesh rebuilds it) and mesh_nodes.npy (each node's
 /// mesh coordinates, (nodes, 4)).
 void write_tree_files(const VariableMesh& mesh, const std::filesystem::path& dir);
-/// The two kinds of run and the files each writes into its run folder: a deterministic terrain's MDP
-/// (value, policy, walking, residuals, the trial's steps.csv) and a stochastic terrain's chain
-/// (mfpt, qsd, fall, mfpt.json, walks.csv, and with a solved policy its policy and, on the uniform
-/// mesh, its value). A refined run also writes its tree (write_tree_files).
+/// The two kinds of run: a deterministic terrain's MDP and a stochastic terrain's chain.
 enum class RunKind { kMdp, kChain };
-/// Removes from `dir` the run outputs (run_outputs.cpp) that this run does not write (`policy`: a
-/// chain's solved policy, false for the fixed action): an earlier run of the other kind or on the
-/// other mesh left them, and they would describe it beside this run.
-void remove_other_runs_files(const std::filesystem::path& dir, RunKind kind, bool refined,
-                             bool policy = true);
+/// What a run writes into its run folder (run_outputs.cpp): its trial's file (steps.csv; a chain's
+/// walks.csv) and, unless it is a trial alone, its solve's (an MDP's value, policy, walking and
+/// residuals; a chain's mfpt, qsd, fall and mfpt.json, with a solved policy its policy and, on the
+/// uniform mesh, its value; on a refined mesh the tree, write_tree_files). A solve without the
+/// simulate stage keeps the trial of an earlier run of its kind (the next simulate replaces it).
+struct RunOutputs {
+  RunKind kind = RunKind::kMdp;
+  bool solve = true;     ///< the solve's files (false: a trial alone)
+  bool refined = false;  ///< the solve is on a refined mesh
+  bool policy = true;    ///< a chain's solved policy (false: the fixed action)
+};
+/// Removes from `dir` every run output that `run` does not write: an earlier run of the other kind
+/// or on the other mesh left it (or, before a trial alone, any solve), and it would describe that
+/// run beside this one.
+void remove_other_runs_files(const std::filesystem::path& dir, const RunOutputs& run);
 
 /// walker = rimless_wheel on a deterministic terrain (Config::walker_on_terrain): the build stage
 /// of the walker's transitions (one sample of weight 1, walker_chain.hpp) on

@@ -122,6 +122,7 @@ void write_walks_csv(const fs::path& path, const std::vector<WalkOutcome>& walks
 struct ChosenPolicy {
   std::vector<std::int32_t> policy;
   std::shared_ptr<const VariableMesh> refined;  ///< the refined mesh `policy` is of (null: uniform)
+  bool analysed = false;                        ///< this run solved and analysed the chain (wrote its files)
   double predicted = std::numeric_limits<double>::quiet_NaN();   ///< MFPT from [initial]
   double mixing = std::numeric_limits<double>::quiet_NaN();      ///< mixing time [steps]
   double mfpt_eigen = std::numeric_limits<double>::quiet_NaN();  ///< 1 / (1 - lambda2)
@@ -175,12 +176,13 @@ ChosenPolicy solve_and_analyse(const Config& c, const ChainStart& at, const Stoc
     report["mfpt_gain_at_start"] = starts[1] / starts[0];
   report["seconds"] = seconds_since(t0);
   ChosenPolicy out;
+  out.analysed = true;
   out.predicted = starts.back();
   const ChainSpectrum& spectrum = chosen_chain.spectrum;
   out.mixing = spectrum.mixing_time();
   out.mfpt_eigen = spectrum.mfpt();
   const auto n = static_cast<std::int64_t>(mdp.num_nodes);
-  remove_other_runs_files(dir, RunKind::kChain, /*refined=*/false, !fixed);
+  remove_other_runs_files(dir, RunOutputs{RunKind::kChain, /*solve=*/true, /*refined=*/false, !fixed});
   if (!fixed) write_file_atomically((dir / "value.npy").string(), npy_bytes(chosen.value, {n}));
   write_chain_files(chosen_chain, fixed ? std::vector<std::int32_t>{} : chosen.policy, report, dir, summary);
   if (verbosity > 0)
@@ -223,6 +225,8 @@ void walks_stage(const Config& c, const RunOptions& opt, bool fixed, const Chose
 void walks_report(const std::vector<WalkOutcome>& walks, bool fixed, const ChosenPolicy& chosen,
                   double weight, std::chrono::steady_clock::time_point t0, const fs::path& dir, int verbosity,
                   std::ostream& log, json& summary) {
+  // Walks alone (a fixed action, no analysis in this run): walks.csv is the folder's only output.
+  if (!chosen.analysed) remove_other_runs_files(dir, RunOutputs{RunKind::kChain, /*solve=*/false});
   write_walks_csv(dir / "walks.csv", walks);
   const WalkSummary s = summarise_walks(walks);
   summary["walks"] = {{"walks", s.walks},
@@ -300,7 +304,7 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
   json& entry = report[chosen_name];
   chain_entry(r.analysis, r.mfpt_start, entry);
   report["seconds"] = seconds_since(t0);
-  remove_other_runs_files(dir, RunKind::kChain, /*refined=*/true, !fixed);
+  remove_other_runs_files(dir, RunOutputs{RunKind::kChain, /*solve=*/true, /*refined=*/true, !fixed});
   write_tree_files(r.mesh, dir);
   write_chain_files(r.analysis, fixed ? std::vector<std::int32_t>{} : r.policy, report, dir, summary);
   json rounds = json::array();
@@ -320,6 +324,7 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
                        {"rounds", rounds},
                        {"seconds", seconds_since(t0)}};
   ChosenPolicy out;
+  out.analysed = true;
   out.predicted = r.mfpt_start;
   out.mixing = r.analysis.spectrum.mixing_time();
   out.mfpt_eigen = r.analysis.spectrum.mfpt();

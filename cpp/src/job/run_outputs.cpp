@@ -16,22 +16,24 @@ constexpr const char* kRunOutputs[] = {"value.npy", "policy.npy", "walking.npy",
                                        "steps.csv", "mfpt.npy",   "qsd.npy",         "fall.npy",
                                        "mfpt.json", "walks.csv",  "mesh_splits.npy", "mesh_nodes.npy"};
 
-std::set<std::string> files_written(RunKind kind, bool refined, bool policy) {
+std::set<std::string> files_written(const RunOutputs& run) {
+  const bool chain = run.kind == RunKind::kChain;
   std::set<std::string> out;
-  if (kind == RunKind::kChain) {
-    out = {"mfpt.npy", "qsd.npy", "fall.npy", "mfpt.json", "walks.csv"};
-    if (policy) out.insert("policy.npy");
-    if (policy && !refined) out.insert("value.npy");  // the refined chain keeps no value
-  } else {
-    out = {"value.npy", "policy.npy", "walking.npy", "residuals.npy", "steps.csv"};
+  if (run.solve && chain) {
+    out = {"mfpt.npy", "qsd.npy", "fall.npy", "mfpt.json"};
+    if (run.policy) out.insert("policy.npy");
+    if (run.policy && !run.refined) out.insert("value.npy");  // the refined chain keeps no value
+  } else if (run.solve) {
+    out = {"value.npy", "policy.npy", "walking.npy", "residuals.npy"};
   }
-  if (refined) out.insert({"mesh_splits.npy", "mesh_nodes.npy"});
+  if (run.solve && run.refined) out.insert({"mesh_splits.npy", "mesh_nodes.npy"});
+  out.insert(chain ? "walks.csv" : "steps.csv");
   return out;
 }
 }  // namespace
 
-void remove_other_runs_files(const fs::path& dir, RunKind kind, bool refined, bool policy) {
-  const std::set<std::string> keep = files_written(kind, refined, policy);
+void remove_other_runs_files(const fs::path& dir, const RunOutputs& run) {
+  const std::set<std::string> keep = files_written(run);
   std::error_code ec;
   for (const char* name : kRunOutputs)
     if (!keep.count(name)) fs::remove(dir / name, ec);

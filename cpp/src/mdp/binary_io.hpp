@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "cgopt/core/file_writes.hpp"
+
 #include "fnv1a.hpp"
 
 namespace cgopt::detail {
@@ -49,6 +51,7 @@ class Input {
   }
   template <class T>
   bool array(std::vector<T>& v, std::size_t n) {
+    if (n > left() / sizeof(T)) return false;  // before allocating: the file holds no more
     v.resize(n);
     return read(v.data(), n * sizeof(T));
   }
@@ -56,6 +59,33 @@ class Input {
  private:
   std::ifstream in_;
   std::uint64_t size_ = 0, pos_ = 0;
+  detail::Fnv1a sum_;
+};
+
+/// Writes through an AtomicFile (file_writes.hpp), summing every byte; commit() appends the sum.
+class ChecksummedOutput {
+ public:
+  explicit ChecksummedOutput(const std::string& path) : file_(path) {}
+  void write(const void* data, std::size_t n) {
+    sum_.add(data, n);
+    file_.write(data, n);
+  }
+  template <class T>
+  void value(const T& v) {
+    write(&v, sizeof v);
+  }
+  template <class T>
+  void array(const std::vector<T>& v) {
+    write(v.data(), v.size() * sizeof(T));
+  }
+  void commit() {
+    const std::uint64_t h = sum_.h;
+    file_.write(&h, sizeof h);
+    file_.commit();
+  }
+
+ private:
+  AtomicFile file_;
   detail::Fnv1a sum_;
 };
 

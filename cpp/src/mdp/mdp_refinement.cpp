@@ -8,6 +8,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include <omp.h>
 
@@ -178,12 +179,15 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
   if (!(params.growth > 0.0) || !std::isfinite(params.growth))
     throw std::invalid_argument("refine: growth must be > 0, got " + std::to_string(params.growth));
   if (params.rounds < 0) throw std::invalid_argument("refine: rounds must be >= 0");
-  const MdpRefineCheckpoint* resume = params.resume;
+  MdpRefineCheckpoint* resume = params.resume;
   if (resume && (resume->state.mesh.spec().describe() != spec.describe() ||
                  resume->state.landings.num_nodes != resume->state.mesh.num_nodes()))
     throw std::invalid_argument(
         "refine: the checkpoint to resume is of another mesh, or its rows do not cover its tree");
-  RefinedMdp out = resume ? resume->state : RefinedMdp{VariableMesh(spec), {}, {}, {}, {}, "", {}};
+  // The round a checkpoint was saved in: its new nodes (and any centres it scored) are stepped.
+  const int resumed_round = resume ? static_cast<int>(resume->state.rounds.size()) : -1;
+  const MdpRefineRound resumed_record = resume ? resume->round : MdpRefineRound{};
+  RefinedMdp out = resume ? std::move(resume->state) : RefinedMdp{VariableMesh(spec), {}, {}, {}, {}, "", {}};
   VariableMesh& mesh = out.mesh;
   const std::int64_t budget = params.budget_nodes > 0 ? params.budget_nodes : 2 * mesh.num_uniform_nodes();
   if (budget < mesh.num_uniform_nodes())
@@ -201,17 +205,17 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
   for (int round = static_cast<int>(out.rounds.size());; ++round) {
     const auto t0 = std::chrono::steady_clock::now();
     MdpRefineRound r;
-    // The round a checkpoint was saved in has its new nodes stepped already: its rows are kept.
-    const bool resumed = resume && round == static_cast<int>(resume->state.rounds.size());
-    if (resumed) {
-      r.rows_simulated = resume->round.rows_simulated;
-      r.rows_reweighted = resume->round.rows_reweighted;
+    const bool resumed = round == resumed_round;
+    if (resumed) {  // what the saved round stepped counts as this round's
+      r.rows_simulated = resumed_record.rows_simulated;
+      r.rows_reweighted = resumed_record.rows_reweighted;
+      r.centre_steps = resumed_record.centre_steps;
     } else {
       r.rows_reweighted = out.landings.num_rows();
     }
     r.rows_simulated +=
         build_landings(model, control, terrain, simulator, mesh, actions, out.landings, params.threads);
-    if (params.stepped) params.stepped(out, r);
+    if (params.stepped && !resumed) params.stepped(out, r);  // a resumed round is saved already
     out.transitions =
         landing_transitions(model, control, terrain, simulator, mesh, actions, out.landings, params.threads);
     out.solution = value_iteration(out.transitions, solver);

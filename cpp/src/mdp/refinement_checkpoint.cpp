@@ -4,8 +4,6 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "cgopt/core/file_writes.hpp"
-
 #include "binary_io.hpp"
 
 namespace cgopt {
@@ -17,32 +15,7 @@ constexpr std::uint32_t kFormatVersion = 1;
 constexpr std::uint64_t kRowBytes = sizeof(WalkerPoint) + sizeof(double) + sizeof(std::uint8_t);
 constexpr std::uint64_t kRoundBytes = 7 * sizeof(std::int64_t) + sizeof(std::int32_t) + sizeof(double);
 
-/// Writes through an AtomicFile, summing every byte.
-class Output {
- public:
-  explicit Output(const std::string& path) : file_(path) {}
-  void write(const void* data, std::size_t n) {
-    sum_.add(data, n);
-    file_.write(data, n);
-  }
-  template <class T>
-  void value(const T& v) {
-    write(&v, sizeof v);
-  }
-  template <class T>
-  void array(const std::vector<T>& v) {
-    write(v.data(), v.size() * sizeof(T));
-  }
-  void commit() {
-    const std::uint64_t h = sum_.h;
-    file_.write(&h, sizeof h);
-    file_.commit();
-  }
-
- private:
-  AtomicFile file_;
-  detail::Fnv1a sum_;
-};
+using Output = detail::ChecksummedOutput;
 
 void write_landings(Output& out, const Landings& l) {
   out.value(static_cast<std::int32_t>(l.num_columns));
@@ -57,7 +30,8 @@ bool read_landings(Input& in, Landings& l, std::string& why) {
   std::int64_t nodes = 0;
   if (!in.value(columns) || !in.value(nodes)) return false;
   if (columns < 0 || nodes < 0 || (nodes > 0 && columns < 1) ||
-      static_cast<std::uint64_t>(nodes) * static_cast<std::uint64_t>(columns) > in.left() / kRowBytes) {
+      (columns > 0 &&
+       static_cast<std::uint64_t>(nodes) > in.left() / kRowBytes / static_cast<std::uint64_t>(columns))) {
     why = "rows of an impossible shape";
     return false;
   }
@@ -123,7 +97,8 @@ void write_refinement_checkpoint(const std::string& path, const std::string& ide
 
 std::optional<MdpRefineCheckpoint> read_refinement_checkpoint(const std::string& path,
                                                               const std::string& identity,
-                                                              const MeshSpec& spec, std::string& why) {
+                                                              const MeshSpec& spec, int actions,
+                                                              std::string& why) {
   why.clear();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return std::nullopt;
@@ -162,6 +137,8 @@ std::optional<MdpRefineCheckpoint> read_refinement_checkpoint(const std::string&
   std::string shape;
   if (!read_landings(in, landings, shape) || !read_landings(in, centre_steps, shape))
     return damaged(shape.empty() ? "truncated" : shape);
+  for (const Landings* l : {&landings, &centre_steps})
+    if (l->num_nodes > 0 && l->num_columns != actions) return damaged("rows of another action count");
   if (!in.value(boxes) || boxes < 0 || static_cast<std::uint64_t>(boxes) > in.left() / sizeof(std::int64_t) ||
       !in.array(centre_of, static_cast<std::size_t>(boxes)))
     return damaged("truncated");

@@ -199,10 +199,12 @@ TEST(MdpRefinement, ACheckpointSavedInARoundResumesToTheSameRefinementBitForBit)
   ASSERT_EQ(whole.rounds.size(), 4u);
   ASSERT_GT(whole.rounds[2].centre_steps, 0);
   std::string why;
-  EXPECT_FALSE(read_refinement_checkpoint(path, "another problem", p.spec, why));
+  EXPECT_FALSE(read_refinement_checkpoint(path, "another problem", p.spec, p.actions.size(), why));
   EXPECT_EQ(why, "of another configuration");
-  const std::optional<MdpRefineCheckpoint> saved =
-      read_refinement_checkpoint(path, "the problem", p.spec, why);
+  EXPECT_FALSE(read_refinement_checkpoint(path, "the problem", p.spec, p.actions.size() + 1, why));
+  EXPECT_EQ(why, "damaged (rows of another action count)");
+  std::optional<MdpRefineCheckpoint> saved =
+      read_refinement_checkpoint(path, "the problem", p.spec, p.actions.size(), why);
   ASSERT_TRUE(saved) << why;
   EXPECT_EQ(saved->state.rounds.size(), 2u);
   EXPECT_EQ(saved->round.rows_simulated, whole.rounds[2].rows_simulated);
@@ -236,10 +238,10 @@ TEST(MdpRefinement, ACheckpointSavedInARoundResumesToTheSameRefinementBitForBit)
                                        return b;
                                      }()}) {
     std::ofstream(path, std::ios::binary | std::ios::trunc) << damaged;
-    EXPECT_FALSE(read_refinement_checkpoint(path, "the problem", p.spec, why));
+    EXPECT_FALSE(read_refinement_checkpoint(path, "the problem", p.spec, p.actions.size(), why));
     EXPECT_EQ(why.rfind("damaged", 0), 0u) << why;
   }
   std::remove(path.c_str());
-  EXPECT_FALSE(read_refinement_checkpoint(path, "the problem", p.spec, why));
+  EXPECT_FALSE(read_refinement_checkpoint(path, "the problem", p.spec, p.actions.size(), why));
   EXPECT_EQ(why, "");
 }

@@ -6,6 +6,7 @@ run is refused by name before anything is written, Ctrl-C writes nothing, and a 
 by another kind of run keeps none of its files."""
 
 import json
+import shutil
 import signal
 import subprocess
 
@@ -206,6 +207,12 @@ def test_ctrl_c_saves_the_refinement_and_the_next_run_resumes_it_bit_for_bit(tmp
     assert 1 <= len(done) < rounds, err
     outputs = ("value.npy", "policy.npy", "walking.npy", "mesh_splits.npy", "steps.csv", "summary.json")
     assert not [n for n in outputs if (run_dir / n).exists()] and (run_dir / "refine.partial").exists()
+    # Under another configuration (another growth) the checkpoint is not used.
+    other = write_config(tmp_path, "other", keys + "\nrefine_growth = 0.2")
+    (tmp_path / "other").mkdir()
+    shutil.copy(run_dir / "refine.partial", tmp_path / "other" / "refine.partial")
+    r = subprocess.run([cg_solve_path(), str(other), "--threads", "2"], capture_output=True, text=True)
+    assert r.returncode == 0 and "refine.partial is of another configuration: not used" in r.stderr, r.stderr
     # The next run resumes in the round it stopped in, steps nothing again, and ends where an
     # uninterrupted refinement does.
     r = subprocess.run([cg_solve_path(), str(cfg), "--threads", "2"], capture_output=True, text=True)
@@ -285,8 +292,7 @@ def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):
         if {kind, previous} == {"chain", "refined_chain"}:  # its figures are of its own mesh
             assert cgopt.run_folder.main([str(run_dir)]) == 0
         previous = kind
-    # A trial alone (--stage simulate, a fixed controller: no solve) after the chain removes the
-    # chain's own files; value.npy and policy.npy, named alike in both kinds, stay.
+    # A trial alone (a fixed controller's --stage simulate: no solve) keeps nothing but its own.
     fixed = (
         BASE.format(refine="", controller="fixed", start="", dir=run_dir) + "[action]\nalpha_des_deg = 30\n"
     )
@@ -295,8 +301,4 @@ def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):
         [cg_solve_path(), str(tmp_path / "fixed.ini"), "--stage", "simulate"], capture_output=True, text=True
     )
     assert r.returncode == 0, r.stderr
-    assert {f.name for f in run_dir.iterdir()} & (chain | mdp | tree) == {
-        "steps.csv",
-        "value.npy",
-        "policy.npy",
-    }
+    assert {f.name for f in run_dir.iterdir()} & (chain | mdp | tree) == {"steps.csv"}

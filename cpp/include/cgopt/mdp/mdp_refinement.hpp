@@ -98,8 +98,8 @@ struct MdpRefineParams {
   /// saves (write_refinement_checkpoint).
   std::function<void(const RefinedMdp& state, const MdpRefineRound& round)> stepped;
   /// Go on from a checkpoint of this refinement (same problem and parameters) instead of the
-  /// uniform mesh; null: start afresh.
-  const MdpRefineCheckpoint* resume = nullptr;
+  /// uniform mesh; its state is moved from (the rows are not copied). Null: start afresh.
+  MdpRefineCheckpoint* resume = nullptr;
 };
 
 struct RefinedMdp {

@@ -31,11 +31,13 @@ void write_refinement_checkpoint(const std::string& path, const std::string& ide
 /// The file's size [bytes] for `state` and an identity of `identity_bytes` bytes.
 std::uint64_t refinement_checkpoint_bytes(const RefinedMdp& state, std::size_t identity_bytes);
 
-/// The checkpoint at `path` if it is a whole checkpoint of `identity` on a tree over `spec`; else
-/// nothing, with `why` saying what was found ("" if there is no file; "of another configuration";
-/// "damaged: ...").
+/// The checkpoint at `path` if it is a whole checkpoint of `identity` on a tree over `spec` with
+/// rows of `actions` columns; else nothing, with `why` saying what was found ("" if there is no
+/// file; "of another configuration"; "damaged (...)": cut short, a checksum, shape or tree that
+/// does not hold).
 std::optional<MdpRefineCheckpoint> read_refinement_checkpoint(const std::string& path,
                                                               const std::string& identity,
-                                                              const MeshSpec& spec, std::string& why);
+                                                              const MeshSpec& spec, int actions,
+                                                              std::string& why);
 
 }  // namespace cgopt
