@@ -62,13 +62,14 @@ class Input {
   detail::Fnv1a sum_;
 };
 
-/// Writes through an AtomicFile (file_writes.hpp), summing every byte; commit() appends the sum.
-class ChecksummedOutput {
+/// Writes through an AtomicFile (file_writes.hpp), summing every byte; finish() appends the sum
+/// and renames the file into place.
+class ChecksummedWriter {
  public:
-  explicit ChecksummedOutput(const std::string& path) : file_(path) {}
+  explicit ChecksummedWriter(const std::string& path) : file_(path) {}
   void write(const void* data, std::size_t n) {
-    sum_.add(data, n);
     file_.write(data, n);
+    sum_.add(data, n);
   }
   template <class T>
   void value(const T& v) {
@@ -78,15 +79,20 @@ class ChecksummedOutput {
   void array(const std::vector<T>& v) {
     write(v.data(), v.size() * sizeof(T));
   }
-  void commit() {
-    const std::uint64_t h = sum_.h;
-    file_.write(&h, sizeof h);
+  /// u64 length, then the text.
+  void text(const std::string& t) {
+    value(static_cast<std::uint64_t>(t.size()));
+    write(t.data(), t.size());
+  }
+  void finish() {
+    const std::uint64_t checksum = sum_.h;
+    file_.write(&checksum, sizeof checksum);
     file_.commit();
   }
 
  private:
   AtomicFile file_;
-  detail::Fnv1a sum_;
+  Fnv1a sum_;
 };
 
 }  // namespace cgopt::detail

@@ -15,7 +15,7 @@ constexpr std::uint32_t kFormatVersion = 1;
 constexpr std::uint64_t kRowBytes = sizeof(WalkerPoint) + sizeof(double) + sizeof(std::uint8_t);
 constexpr std::uint64_t kRoundBytes = 7 * sizeof(std::int64_t) + sizeof(std::int32_t) + sizeof(double);
 
-using Output = detail::ChecksummedOutput;
+using Output = detail::ChecksummedWriter;
 
 void write_landings(Output& out, const Landings& l) {
   out.value(static_cast<std::int32_t>(l.num_columns));
@@ -77,8 +77,7 @@ void write_refinement_checkpoint(const std::string& path, const std::string& ide
   Output out(path);
   out.write(kMagic, sizeof kMagic);
   out.value(kFormatVersion);
-  out.value(static_cast<std::uint64_t>(identity.size()));
-  out.write(identity.data(), identity.size());
+  out.text(identity);
   const std::vector<VariableMesh::Split> splits = state.mesh.splits();
   out.value(static_cast<std::int64_t>(splits.size()));
   for (const VariableMesh::Split& sp : splits) {
@@ -92,7 +91,7 @@ void write_refinement_checkpoint(const std::string& path, const std::string& ide
   out.value(static_cast<std::int64_t>(state.rounds.size()));
   for (const MdpRefineRound& r : state.rounds) write_round(out, r);
   write_round(out, round);
-  out.commit();
+  out.finish();
 }
 
 std::optional<MdpRefineCheckpoint> read_refinement_checkpoint(const std::string& path,

@@ -11,6 +11,7 @@
 #include "cgopt/core/memory_budget.hpp"
 #include "cgopt/core/message.hpp"
 
+#include "binary_io.hpp"
 #include "fnv1a.hpp"
 
 namespace cgopt {
@@ -27,36 +28,7 @@ constexpr std::uint64_t kRowBytes =
 namespace fs = std::filesystem;
 using detail::Fnv1a;
 
-class Writer {
- public:
-  explicit Writer(const std::string& path) : file_(path) {}
-  void write(const void* data, std::size_t n) {
-    file_.write(data, n);
-    sum_.add(data, n);
-  }
-  template <class T>
-  void value(const T& v) {
-    write(&v, sizeof v);
-  }
-  template <class T>
-  void array(const std::vector<T>& v) {
-    write(v.data(), v.size() * sizeof(T));
-  }
-  void text(const std::string& t) {
-    value(static_cast<std::uint64_t>(t.size()));
-    write(t.data(), t.size());
-  }
-  /// Appends the checksum and renames the file into place.
-  void finish() {
-    const std::uint64_t checksum = sum_.h;
-    file_.write(&checksum, sizeof checksum);
-    file_.commit();
-  }
-
- private:
-  AtomicFile file_;
-  Fnv1a sum_;
-};
+using Writer = detail::ChecksummedWriter;
 
 /// Writes `path` through a temporary file and a rename (file_writes.hpp), so that `path` is whole
 /// or absent; a failed write removes the temporary file and throws TransitionsFileError with the
