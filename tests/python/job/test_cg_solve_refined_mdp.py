@@ -181,6 +181,7 @@ def test_what_a_refined_mdp_cannot_run_is_refused_before_anything_is_written(
     assert not (tmp_path / "bad").exists()
 
 
+@pytest.mark.slow
 def test_ctrl_c_saves_the_refinement_and_the_next_run_resumes_it_bit_for_bit(tmp_path):
     # Rounds enough for a minute of refinement: Ctrl-C, sent once the first round is reported,
     # stops it at the end of the round in progress, which is saved with every stepped row.
@@ -250,6 +251,7 @@ def test_a_refinement_checkpoint_of_another_configuration_is_not_used(tmp_path):
     assert not (run_dir / "refine.partial").exists()
 
 
+@pytest.mark.slow
 def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):
     chain = {"mfpt.npy", "qsd.npy", "fall.npy", "mfpt.json", "walks.csv"}
     mdp = {"value.npy", "policy.npy", "walking.npy", "residuals.npy", "steps.csv"}
