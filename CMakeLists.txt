@@ -146,7 +146,8 @@ cgopt_layer(simulation USES model terrain core SOURCES swing_integrator.cpp odei
 # the stochastic-terrain transitions, their merged MDP and its first-passage analysis
 cgopt_layer(mdp USES simulation model terrain core SOURCES mesh.cpp variable_mesh.cpp landings.cpp transitions.cpp
             build_checkpoint.cpp walker_rows.cpp chunked_build.cpp transition_builder.cpp
-            value_iteration.cpp policy_ledger.cpp unreachable_nodes.cpp mdp_refinement.cpp refinement_checkpoint.cpp stochastic/stochastic_transitions.cpp stochastic/stochastic_mdp.cpp
+            value_iteration.cpp policy_ledger.cpp unreachable_nodes.cpp row_sharing.cpp mdp_refinement.cpp refinement_checkpoint.cpp
+            stochastic/stochastic_transitions.cpp stochastic/stochastic_mdp.cpp
             stochastic/first_passage.cpp stochastic/walker_chain.cpp stochastic/chain_refinement.cpp)
 # control: high-level controllers, trials, their metrics, Monte Carlo walks on stochastic terrain;
 # a walker's policy lookup, walks and trials
@@ -154,7 +155,8 @@ cgopt_layer(control USES mdp simulation model terrain core SOURCES controllers.c
             trial_metrics.cpp stochastic_walks.cpp walker_policy.cpp walker_walks.cpp walker_trial.cpp)
 # parallel: the processes of a run (one, or MPI ranks: cgopt_parallel_mpi below) and the MDP in
 # PETSc's format (the PETSc solver: cgopt_parallel_petsc below)
-cgopt_layer(parallel USES mdp simulation model terrain core SOURCES process_group.cpp petsc_export.cpp)
+cgopt_layer(parallel USES mdp simulation model terrain core SOURCES process_group.cpp rank_row_sharing.cpp
+            petsc_export.cpp)
 # job: the configuration and cg_solve's pipeline (a file per stage), the scan, progress
 cgopt_layer(job USES control parallel mdp simulation model terrain core SOURCES config.cpp
             controller_factory.cpp pipeline.cpp pipeline_transitions.cpp pipeline_solve.cpp pipeline_predict.cpp

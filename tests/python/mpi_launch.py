@@ -1,6 +1,7 @@
 """Running cg_solve alone and under mpirun, for the MPI and PETSc tests (skipped where cg_solve
 was built without MPI or mpirun is absent)."""
 
+import json
 import os
 import shutil
 import subprocess
@@ -65,3 +66,29 @@ def assert_same_transitions(a, b):
     assert (ta.first_node, ta.end_node) == (tb.first_node, tb.end_node) == (0, ta.num_nodes)
     for name in ("successor", "weight", "reward", "outcome"):
         assert np.array_equal(getattr(ta, name), getattr(tb, name)), name
+
+
+#: summary.json and mfpt.json keys that measure the run, not its result.
+TIMING_KEYS = {"seconds", "build_seconds", "solve_seconds", "steps_per_second", "threads", "rss"}
+
+
+def without_timings(value):
+    """A JSON value with the TIMING_KEYS dropped at every level."""
+    if isinstance(value, dict):
+        return {k: without_timings(v) for k, v in value.items() if k not in TIMING_KEYS}
+    if isinstance(value, list):
+        return [without_timings(v) for v in value]
+    return value
+
+
+def assert_same_run_folder(a: Path, b: Path):
+    """Run folders `a` and `b` hold the same files, byte for byte, except config.resolved.ini (its
+    own folder), run.lock and the JSON files' timings."""
+    names = sorted(p.name for p in a.iterdir() if p.name not in ("run.lock", "config.resolved.ini"))
+    assert names == sorted(p.name for p in b.iterdir() if p.name not in ("run.lock", "config.resolved.ini"))
+    for name in names:
+        if name.endswith(".json"):
+            ja, jb = (without_timings(json.loads((d / name).read_text())) for d in (a, b))
+            assert ja == jb, name
+        else:
+            assert (a / name).read_bytes() == (b / name).read_bytes(), name

@@ -115,8 +115,6 @@ std::string summary_stage(json& summary, std::chrono::steady_clock::time_point t
 }  // namespace detail
 
 std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& log) {
-  if (c.refined() && opt.processes && opt.processes->size() > 1)
-    throw std::invalid_argument("[mesh] refine: a refined mesh is built in one process (run without mpirun)");
   const detail::RunFolder folder = detail::prepare_run_folder(c, opt);
   const fs::path& dir = folder.dir;
   json summary = detail::summary_header(c, opt);
@@ -146,6 +144,7 @@ std::string run_pipeline(const Config& c, const RunOptions& opt, std::ostream& l
   if (c.refined()) {  // the compass gait's MDP: the build and the solve are one refinement
     std::shared_ptr<const PolicyTable> table;
     if (opt.build || policy_needed) table = detail::refined_mdp_stages(c, terrain, opt, dir, log, summary);
+    if (!is_root(opt.processes.get())) return "";  // the other ranks only step the refinement's rows
     if (opt.simulate) detail::simulate_stage(c, terrain, table, opt, dir, log, summary);
     return detail::summary_stage(summary, t_run, dir, opt, log);
   }

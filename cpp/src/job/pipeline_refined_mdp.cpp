@@ -15,6 +15,7 @@
 #include "cgopt/mdp/transition_builder.hpp"
 
 #include "pipeline_stages.hpp"
+#include "refinement_ranks.hpp"
 #include "stopwatch.hpp"
 
 namespace cgopt::detail {
@@ -61,7 +62,10 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   p.growth = c.refine.growth;
   p.threads = opt.threads;
   p.starts = {WalkerPoint{c.initial.x1, c.initial.x2, c.initial.dtheta1, c.initial.dtheta2}};  // value's
-  p.interrupted = opt.interrupted;
+  // Over ranks, each steps its share of the rows, and an interruption stops all at the same point.
+  const RefinementRanks ranks(opt);
+  p.sharing = ranks.sharing();
+  p.interrupted = [&ranks] { return ranks.interrupted(); };
   if (opt.verbosity > 0)
     p.after_round = [&log](const MdpRefineRound& r) {
       log << "refine: " << r.nodes << " nodes, " << r.rows_simulated << " rows simulated, "
@@ -70,14 +74,21 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
     };
   SolverParams sp = c.solver;
   sp.threads = opt.threads;
-  sp.progress = [&opt](int, double) { return !(opt.interrupted && opt.interrupted()); };
+  sp.progress = [&ranks](int, double) { return !ranks.interrupted(); };  // polled alike by every rank
   // The checkpoint (refinement_checkpoint.hpp): resumed if it is this refinement's, saved in a
-  // round once its new nodes are stepped (at most every checkpoint_interval) and on Ctrl-C.
+  // round once its new nodes are stepped (at most every checkpoint_interval) and on Ctrl-C. Every
+  // rank reads it (the run folder is shared, as for the build's checkpoints); rank 0 saves it.
   const std::string partial = (dir / "refine.partial").string();
   const std::string identity = refinement_identity(c, terrain, p);
   std::string why;
   std::optional<MdpRefineCheckpoint> saved =
       read_refinement_checkpoint(partial, identity, c.mesh, c.actions.size(), why);
+  if (p.sharing)
+    p.sharing->agree(saved ? refinement_fingerprint(saved->state.mesh, saved->state.solution.value) ^
+                                 static_cast<std::uint64_t>(saved->state.landings.num_rows())
+                           : 0,
+                     "the refinement checkpoint to resume, " + partial +
+                         " (the ranks must share the run folder; without it, every rank starts afresh)");
   if (saved) {
     if (opt.verbosity > 0)
       log << "refine: resuming from " << partial << ": " << saved->state.rounds.size() << " rounds done, "
@@ -87,6 +98,7 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
     log << "refine: " << partial << " is " << why << ": not used, starting afresh\n";
   }
   const auto save = [&](const RefinedMdp& state, const MdpRefineRound& round) {
+    if (!ranks.root()) return;
     require_free_space(dir.string(), refinement_checkpoint_bytes(state, identity.size()),
                        "the refinement checkpoint");
     write_refinement_checkpoint(partial, identity, state, round);
@@ -98,15 +110,16 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
     last_save = std::chrono::steady_clock::now();
   };
   RefinedMdp r = refine_mdp(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);
-  if (r.stopped == "interrupted" || (opt.interrupted && opt.interrupted())) {
+  if (r.stopped == "interrupted" || ranks.interrupted()) {
     // The round it stopped in has its new nodes stepped: that round is saved as in progress.
     const MdpRefineRound in_progress = r.rounds.back();
     r.rounds.pop_back();
     save(r, in_progress);
-    throw RunInterrupted("interrupted during the refinement: its " + std::to_string(r.rounds.size()) +
-                         " finished rounds and " + std::to_string(r.landings.num_rows()) +
-                         " stepped rows are saved in " + partial + "; running again resumes there");
+    ranks.stop_interrupted("interrupted during the refinement: its " + std::to_string(r.rounds.size()) +
+                           " finished rounds and " + std::to_string(r.landings.num_rows()) +
+                           " stepped rows are saved in " + partial + "; running again resumes there");
   }
+  if (!ranks.root()) return nullptr;  // rank 0 alone writes the run folder and runs the later stages
   remove_other_runs_files(dir, RunOutputs{RunKind::kMdp, /*solve=*/true, /*refined=*/true});
   write_tree_files(r.mesh, dir);
   write_solution_files(c, r.solution, walking_set(r.transitions, r.solution.policy), opt, dir, log, summary);

@@ -25,6 +25,7 @@
 #include "cgopt/simulation/compass_gait_walker.hpp"
 
 #include "pipeline_stages.hpp"
+#include "refinement_ranks.hpp"
 #include "stopwatch.hpp"
 
 namespace cgopt::detail {
@@ -275,8 +276,9 @@ json round_json(const ChainRefineRound& r) {
 /// walker's chain (of its one action or of the MFPT-optimal policy) on the uniform mesh of `at`
 /// and refines it, analysing it every round; the last round's chain gives the run files of
 /// solve_and_analyse (policy.npy, mfpt.npy, qsd.npy, fall.npy, mfpt.json; no value.npy: no
-/// distance objective is solved), with the tree (write_tree_files) and summary["refine"]. One
-/// process; no cache or checkpoint (an interrupted refinement writes nothing).
+/// distance objective is solved), with the tree (write_tree_files) and summary["refine"]. Over the
+/// ranks of a distributed run each steps its share of the rows, and rank 0 alone writes (the others
+/// return an empty choice). No cache or checkpoint (an interrupted refinement writes nothing).
 ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
                                 const std::vector<TerrainSample>& samples, const ChainStart& at, bool fixed,
                                 const std::string& chosen_name, const RunOptions& opt, const fs::path& dir,
@@ -286,7 +288,10 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
   p.criterion = enum_from_name<ChainRefineCriterion>(c.mesh_refine);
   p.start = at.point;
   p.threads = opt.threads;
-  p.interrupted = opt.interrupted;
+  // Over ranks, each steps its share of the rows, and an interruption stops all at the same point.
+  const RefinementRanks ranks(opt);
+  p.sharing = ranks.sharing();
+  p.interrupted = [&ranks] { return ranks.interrupted(); };
   if (opt.verbosity > 0)
     p.after_round = [&log](const ChainRefineRound& r) {
       log << "refine: " << r.nodes << " nodes, " << r.rows_simulated << " rows simulated, "
@@ -295,7 +300,8 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
       log << "\n";
     };
   const RefinedChain r = refine_walker_chain(walker, samples, at.mesh.spec(), p);
-  if (r.stopped == "interrupted") throw RunInterrupted("interrupted during the refinement: nothing written");
+  if (r.stopped == "interrupted") ranks.stop_interrupted("interrupted during the refinement: nothing written");
+  if (!ranks.root()) return {};  // rank 0 alone writes the run folder and runs the later stages
   json report;
   report["nodes"] = r.mesh.num_nodes();
   report["actions"] = walker.num_actions();
@@ -357,7 +363,7 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const fs::path& d
       chosen = refine_and_analyse(c, walker, terrain_samples(c.stochastic), compass_gait_start(c), fixed,
                                   chosen_name, opt, dir, log, summary);
     }
-    if (opt.simulate) walks_stage(c, opt, fixed, chosen, dir, log, summary);
+    if (opt.simulate && is_root(opt.processes.get())) walks_stage(c, opt, fixed, chosen, dir, log, summary);
     return;
   }
   if (opt.build || solve) {

@@ -24,7 +24,7 @@ namespace {
 MarkedLeaves mark_by_value(const VariableMesh& mesh, const Landings& landings, const Transitions& T,
                            const Solution& solution, const CompassGaitOnTerrain& walker, double gamma,
                            const std::vector<WalkerPoint>& starts, CentreSteps& centres,
-                           std::int64_t& centre_steps, int threads) {
+                           std::int64_t& centre_steps, int threads, const RowSharing* sharing) {
   const std::vector<double> nu = policy_occupation(mesh, T, solution.policy, gamma, starts);
   const std::vector<std::int32_t> leaves = mesh.leaves();
   std::vector<std::int32_t> position(static_cast<std::size_t>(mesh.num_boxes()), -1);
@@ -55,8 +55,10 @@ MarkedLeaves mark_by_value(const VariableMesh& mesh, const Landings& landings, c
   const int A = walker.num_actions();
   if (!todo.empty()) {
     const std::int64_t first = centres.steps.num_nodes;
+    const auto count = static_cast<std::int64_t>(todo.size());
     centres.steps.num_columns = A;
-    centres.steps.grow(first + static_cast<std::int64_t>(todo.size()));
+    centres.steps.grow(first + count);
+    const auto [mine, mine_end] = my_rows(sharing, 0, count);  // this process's centres
     const int t = threads > 0 ? threads : omp_get_max_threads();
     const double ground = deterministic_walker_samples().front().value;  // as build_landings steps
 #pragma omp parallel num_threads(t)
@@ -64,7 +66,7 @@ MarkedLeaves mark_by_value(const VariableMesh& mesh, const Landings& landings, c
       const std::unique_ptr<WalkerWorkspace> ws = walker.make_workspace();
       std::vector<WalkerStep> out(static_cast<std::size_t>(A));
 #pragma omp for schedule(dynamic, 4)
-      for (std::int64_t i = 0; i < static_cast<std::int64_t>(todo.size()); ++i) {
+      for (std::int64_t i = mine; i < mine_end; ++i) {
         NodeStepFaults faults;  // a step that could not be simulated is a failure: nothing to report here
         walker.step_all(mesh.box_centre(todo[static_cast<std::size_t>(i)]), ground, ws.get(), out.data(),
                         faults);
@@ -74,7 +76,8 @@ MarkedLeaves mark_by_value(const VariableMesh& mesh, const Landings& landings, c
         }
       }
     }
-    centre_steps += static_cast<std::int64_t>(todo.size()) * A;
+    if (sharing) sharing->share(centres.steps, first, count);
+    centre_steps += count * A;
   }
   MarkedLeaves out;
   for (std::size_t i = 0; i < leaves.size(); ++i) {
@@ -214,11 +217,14 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
       r.rows_reweighted = out.landings.num_rows();
     }
     r.rows_simulated +=
-        build_landings(model, control, terrain, simulator, mesh, actions, out.landings, params.threads);
+        build_landings(model, control, terrain, simulator, mesh, actions, out.landings, params.threads,
+                       nullptr, params.sharing);
     if (params.stepped && !resumed) params.stepped(out, r);  // a resumed round is saved already
     out.transitions =
         landing_transitions(model, control, terrain, simulator, mesh, actions, out.landings, params.threads);
     out.solution = value_iteration(out.transitions, solver);
+    // Every process decides what follows from the same tree and values (checked, not assumed).
+    if (params.sharing) params.sharing->agree(refinement_fingerprint(mesh, out.solution.value), "the refined MDP");
     r.nodes = mesh.num_nodes();
     r.leaves = mesh.num_leaves();
     r.solver_iterations = out.solution.iterations;
@@ -245,7 +251,7 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
     }
     const MarkedLeaves marked =
         by_value ? mark_by_value(mesh, out.landings, out.transitions, out.solution, walker, solver.gamma,
-                                 params.starts, centres, r.centre_steps, params.threads)
+                                 params.starts, centres, r.centre_steps, params.threads, params.sharing)
                  : mark_leaves(mesh, out.transitions, out.solution, params.criterion);
     r.marked = static_cast<std::int64_t>(marked.leaf.size());
     std::vector<std::size_t> order(marked.leaf.size());

@@ -71,7 +71,8 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
 
 std::int64_t build_landings(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
                             const SimulatorParams& simulator, const VariableMesh& mesh,
-                            const ActionSet& actions, Landings& landings, int threads, BuildReport* report) {
+                            const ActionSet& actions, Landings& landings, int threads, BuildReport* report,
+                            const RowSharing* sharing) {
   check_build_inputs(model, control, terrain, simulator, mesh.spec(), actions);
   if (landings.num_nodes == 0) landings.num_columns = actions.size();
   if (landings.num_columns != actions.size())
@@ -79,7 +80,7 @@ std::int64_t build_landings(const ModelParams& model, const ControlParams& contr
                                 " columns, the actions " + std::to_string(actions.size()));
   const CompassGaitOnTerrain walker(model, control, terrain, simulator, actions);
   return detail::simulate_walker_rows(walker, deterministic_walker_samples(), mesh, landings, threads,
-                                      report);
+                                      report, sharing);
 }
 
 Transitions landing_transitions(const ModelParams& model, const ControlParams& control,

@@ -80,25 +80,27 @@ void build_walker_rows(const Walker& walker, const std::vector<TerrainSample>& s
 
 std::int64_t simulate_walker_rows(const Walker& walker, const std::vector<TerrainSample>& samples,
                                   const VariableMesh& mesh, Landings& landings, int threads,
-                                  BuildReport* report) {
+                                  BuildReport* report, const RowSharing* sharing) {
   const int columns = walker.num_actions() * static_cast<int>(samples.size());
   if (landings.num_nodes == 0) landings.num_columns = columns;
   const std::int64_t first = landings.num_nodes, end = mesh.num_nodes();
   landings.grow(end);
+  const auto [mine, mine_end] = my_rows(sharing, first, end);
   const int t = threads > 0 ? threads : omp_get_max_threads();
   const auto pool = make_workspaces(walker, t);
   const WalkerRows rows(walker, samples, mesh, landings);
   std::vector<RowFaults> faults(static_cast<std::size_t>(t));
 #pragma omp parallel for schedule(dynamic, 16) num_threads(t)
-  for (std::int64_t k = first; k < end; ++k) {
+  for (std::int64_t k = mine; k < mine_end; ++k) {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num());
     rows.build(pool[thread].get(), k, faults[thread]);
   }
+  if (sharing) sharing->share(landings, first, end - first);
   if (report) {
     RowFaults all;
     for (const RowFaults& f : faults) all.merge(f);
     *report = BuildReport{};
-    report->built_nodes = end - first;
+    report->built_nodes = mine_end - mine;
     report->exceptions = all.exceptions;
     report->first_failure_row = all.first_row;
     report->first_failure_message = all.first_message;

@@ -16,6 +16,7 @@
 #include "cgopt/mdp/build_options.hpp"
 #include "cgopt/mdp/landings.hpp"
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/row_sharing.hpp"
 #include "cgopt/mdp/transitions.hpp"
 #include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/walker.hpp"
@@ -79,11 +80,12 @@ void build_walker_rows(const Walker& walker, const std::vector<TerrainSample>& s
                        const BuildOptions& options, Transitions& T);
 
 /// The landings of the nodes [landings.num_nodes, mesh.num_nodes()) (landings grown to hold them,
-/// num_columns set if it is 0), OpenMP over those nodes; `report`, if given, receives the faults and
-/// built_nodes. Returns the rows stepped. The caller checks that the landings' columns are the
-/// walker's actions x samples.
+/// num_columns set if it is 0), OpenMP over those nodes; with `sharing`, this process steps its
+/// slice of them and then holds every process's (row_sharing.hpp). `report`, if given, receives
+/// the faults and built_nodes of this process's slice. Returns the rows of the new nodes, stepped
+/// here or elsewhere. The caller checks that the landings' columns are the walker's actions x samples.
 std::int64_t simulate_walker_rows(const Walker& walker, const std::vector<TerrainSample>& samples,
                                   const VariableMesh& mesh, Landings& landings, int threads,
-                                  BuildReport* report);
+                                  BuildReport* report, const RowSharing* sharing = nullptr);
 
 }  // namespace cgopt::detail

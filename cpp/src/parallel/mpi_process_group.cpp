@@ -74,6 +74,13 @@ int MpiProcessGroup::max_over_ranks(int value) const {
   return out;
 }
 
+void MpiProcessGroup::broadcast_bytes(void* data, std::int64_t bytes, int root) const {
+  auto* p = static_cast<char*>(data);
+  for (std::int64_t at = 0; at < bytes; at += kPieceBytes)
+    check(MPI_Bcast(p + at, static_cast<int>(std::min(kPieceBytes, bytes - at)), MPI_BYTE, root, MPI_COMM_WORLD),
+          "MPI_Bcast");
+}
+
 std::vector<std::vector<double>> MpiProcessGroup::gather(const std::vector<double>& values) const {
   const int n = static_cast<int>(values.size());
   std::vector<double> all(rank_ == 0 ? static_cast<std::size_t>(n) * size_ : 0);

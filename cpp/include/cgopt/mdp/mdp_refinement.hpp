@@ -27,6 +27,12 @@
 /// the rounds so far, saved once the round's new nodes were stepped (the `stepped` hook). Resumed,
 /// it steps nothing again and ends with the uninterrupted refinement's tree, rows, value and
 /// policy, bit for bit (only the rounds' seconds differ).
+///
+/// Over the processes of a distributed run (`sharing`, row_sharing.hpp), each process steps its
+/// slice of each round's new nodes and of the value criterion's centres, every process then holds
+/// every row and runs the same solve, marks and splits; they are checked to agree after each
+/// round's solve (the tree and the value, refinement_fingerprint). The result is the one-process
+/// refinement's on every process, bit for bit.
 
 #include <cstdint>
 #include <functional>
@@ -35,6 +41,7 @@
 
 #include "cgopt/core/enum_names.hpp"
 #include "cgopt/mdp/landings.hpp"
+#include "cgopt/mdp/row_sharing.hpp"
 #include "cgopt/mdp/transitions.hpp"
 #include "cgopt/mdp/value_iteration.hpp"
 #include "cgopt/mdp/variable_mesh.hpp"
@@ -100,6 +107,8 @@ struct MdpRefineParams {
   /// Go on from a checkpoint of this refinement (same problem and parameters) instead of the
   /// uniform mesh; its state is moved from (the rows are not copied). Null: start afresh.
   MdpRefineCheckpoint* resume = nullptr;
+  /// The processes that share the steps (above); null: this process steps every row.
+  const RowSharing* sharing = nullptr;
 };
 
 struct RefinedMdp {

@@ -36,6 +36,7 @@
 #include "cgopt/mdp/build_options.hpp"
 #include "cgopt/mdp/landings.hpp"
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/row_sharing.hpp"
 #include "cgopt/mdp/transitions.hpp"
 #include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/action_set.hpp"
@@ -63,12 +64,14 @@ Transitions build_transitions(const ModelParams& model, const ControlParams& con
 /// mesh.num_nodes()) (every node the first time; after splits only the nodes they added) as
 /// build_transitions steps them, and stores their landings (landings.hpp) instead of interpolating.
 /// OpenMP over those nodes, one simulator per thread; `report`, if given, receives the faults
-/// (exceptions, the lowest failed row) and built_nodes. Returns the rows stepped. Throws as
-/// build_transitions for bad inputs. No checkpoints (a refinement round's new nodes are few).
+/// (exceptions, the lowest failed row) and built_nodes. With `sharing`, this process steps its
+/// slice of the new nodes and then holds every process's rows (row_sharing.hpp; `report` is then
+/// of its slice). Returns the rows of the new nodes. Throws as build_transitions for bad inputs.
+/// No checkpoints (a refinement round's new nodes are few).
 std::int64_t build_landings(const ModelParams& model, const ControlParams& control, const Terrain& terrain,
                             const SimulatorParams& simulator, const VariableMesh& mesh,
                             const ActionSet& actions, Landings& landings, int threads = 0,
-                            BuildReport* report = nullptr);
+                            BuildReport* report = nullptr, const RowSharing* sharing = nullptr);
 
 /// The transitions of the landings on `mesh` (interpolate_landings: every row re-located and
 /// re-weighted) with the variable mesh's identity. On a depth-0 tree they are build_transitions'

@@ -25,6 +25,7 @@ class MpiProcessGroup final : public ProcessGroup {
   int size() const override { return size_; }
   bool broadcast(bool value) const override;
   int max_over_ranks(int value) const override;
+  void broadcast_bytes(void* data, std::int64_t bytes, int root) const override;
   std::vector<std::vector<double>> gather(const std::vector<double>& values) const override;
   Transitions gather_rows(Transitions mine, const std::vector<std::int64_t>& ranges) const override;
   std::vector<std::int32_t> scatter(const std::vector<std::int32_t>& whole,

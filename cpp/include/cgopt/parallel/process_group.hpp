@@ -29,6 +29,9 @@ class ProcessGroup {
   virtual bool broadcast(bool value) const = 0;
   /// The largest of the ranks' `value`s, on every rank (collective).
   virtual int max_over_ranks(int value) const = 0;
+  /// Rank `root`'s `bytes` bytes at `data`, into `data` on every rank (collective; the ranks
+  /// pass the same `bytes`).
+  virtual void broadcast_bytes(void* data, std::int64_t bytes, int root) const = 0;
   /// Every rank's `values` (of the same length on every rank) on rank 0, in rank order; empty on
   /// the other ranks (collective).
   virtual std::vector<std::vector<double>> gather(const std::vector<double>& values) const = 0;

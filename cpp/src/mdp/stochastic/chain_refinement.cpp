@@ -31,7 +31,8 @@ LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& 
                         const VariableMesh& mesh, const Landings& landings,
                         const std::vector<std::int32_t>& policy, const std::vector<double>& m,
                         const std::vector<double>& nu, const WalkerPoint& start, Landings& centres,
-                        std::vector<std::int64_t>& centre_row, std::int64_t& centre_steps, int threads) {
+                        std::vector<std::int64_t>& centre_row, std::int64_t& centre_steps, int threads,
+                        const RowSharing* sharing) {
   const int K = static_cast<int>(samples.size());
   const int A = walker.num_actions();
   const auto N = static_cast<std::size_t>(mesh.num_nodes());
@@ -73,10 +74,12 @@ LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& 
     }
   if (!todo.empty()) {
     const std::int64_t first = centres.num_nodes;
+    const auto count = static_cast<std::int64_t>(todo.size());
     centres.num_columns = A * K;
-    centres.grow(first + static_cast<std::int64_t>(todo.size()));
+    centres.grow(first + count);
+    const auto [mine, mine_end] = my_rows(sharing, 0, count);  // this process's centres
 #pragma omp parallel for schedule(dynamic, 16) num_threads(t)
-    for (std::int64_t i = 0; i < static_cast<std::int64_t>(todo.size()); ++i) {
+    for (std::int64_t i = mine; i < mine_end; ++i) {
       const WalkerPoint c = mesh.box_centre(todo[static_cast<std::size_t>(i)]);
       for (int a = 0; a < A; ++a)
         for (int s = 0; s < K; ++s) {
@@ -84,7 +87,8 @@ LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& 
           centres.set(centres.row(first + i, a * K + s), step.ok, step.failure, step.next, step.reward());
         }
     }
-    centre_steps += static_cast<std::int64_t>(todo.size()) * A * K;
+    if (sharing) sharing->share(centres, first, count);
+    centre_steps += count * A * K;
   }
 
   out.mfpt.assign(L, 0.0);
@@ -153,7 +157,8 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
     const auto t0 = std::chrono::steady_clock::now();
     ChainRefineRound r;
     const std::int64_t old_rows = out.landings.num_rows();
-    r.rows_simulated = simulate_walker_landings(walker, samples, mesh, out.landings, params.threads);
+    r.rows_simulated =
+        simulate_walker_landings(walker, samples, mesh, out.landings, params.threads, params.sharing);
     r.rows_reweighted = old_rows;
     out.transitions = walker_transitions(walker, samples, mesh, out.landings, params.threads);
     if (params.unreachable_as_no_information) {
@@ -169,6 +174,8 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
     const SparseChain Q = policy_chain(mdp, out.policy);
     ChainSolver solver = params.solver;  // the sparse LU where the iterative solver fails
     out.analysis = analyse_chain_or_fall_back(Q, solver, kStepsDiscount);
+    // Every process decides what follows from the same tree and MFPT (checked, not assumed).
+    if (params.sharing) params.sharing->agree(refinement_fingerprint(mesh, out.analysis.mfpt), "the refined chain");
     mesh.interpolate(params.start, start);
     out.mfpt_start = 0.0;
     for (int k = 0; k < kSimplexVertices; ++k)
@@ -199,7 +206,8 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
       pi0[static_cast<std::size_t>(start.node[k])] += start.weight[k];
     const std::vector<double> nu = expected_visits(Q, pi0, out.analysis.gamma, solver);
     const LeafScores sc = score_leaves(walker, samples, mesh, out.landings, out.policy, out.analysis.mfpt, nu,
-                                       params.start, centres, centre_row, r.centre_steps, params.threads);
+                                       params.start, centres, centre_row, r.centre_steps, params.threads,
+                                       params.sharing);
     r.estimated_error = std::accumulate(sc.mfpt.begin(), sc.mfpt.end(), 0.0) / out.mfpt_start;
     if (params.tolerance > 0.0 && r.estimated_error <= params.tolerance) {
       finish("tolerance");

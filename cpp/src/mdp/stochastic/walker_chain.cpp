@@ -81,13 +81,14 @@ Transitions build_deterministic_walker_transitions(const Walker& walker, const M
 }
 
 std::int64_t simulate_walker_landings(const Walker& walker, const std::vector<TerrainSample>& samples,
-                                      const VariableMesh& mesh, Landings& landings, int threads) {
+                                      const VariableMesh& mesh, Landings& landings, int threads,
+                                      const RowSharing* sharing) {
   const int columns = check_chain_inputs(walker, samples, mesh.spec());
   if (landings.num_nodes == 0) landings.num_columns = columns;
   if (landings.num_columns != columns)
     throw std::invalid_argument("walker chain: the landings have " + std::to_string(landings.num_columns) +
                                 " columns, the walker and samples " + std::to_string(columns));
-  return detail::simulate_walker_rows(walker, samples, mesh, landings, threads, nullptr);
+  return detail::simulate_walker_rows(walker, samples, mesh, landings, threads, nullptr, sharing);
 }
 
 StochasticTransitions walker_transitions(const Walker& walker, const std::vector<TerrainSample>& samples,

@@ -28,6 +28,12 @@
 /// are never split. Stopping rule: the node budget, the rounds, or an estimated relative error
 /// (sum of the leaves' mfpt scores / m at the start) at most `tolerance`. With rounds = 0 the result is the
 /// uniform chain, row for row the uniform build's (build_walker_transitions).
+///
+/// Over the processes of a distributed run (`sharing`, row_sharing.hpp), each process steps its
+/// slice of each round's new nodes and of the scores' box centres; every process then holds every
+/// row and runs the same analysis, scores and splits, checked to agree after each round's
+/// analysis (the tree and the MFPT, refinement_fingerprint): the one-process result on every
+/// process, bit for bit.
 
 #include <cstdint>
 #include <functional>
@@ -38,6 +44,7 @@
 #include "cgopt/core/enum_names.hpp"
 #include "cgopt/core/parameter_fields.hpp"
 #include "cgopt/mdp/landings.hpp"
+#include "cgopt/mdp/row_sharing.hpp"
 #include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
 #include "cgopt/mdp/variable_mesh.hpp"
@@ -87,6 +94,8 @@ struct ChainRefineParams {
   /// Polled after each round's analysis, except the last one's: true stops the refinement there,
   /// before that round scores or splits (stopped = "interrupted"). A round's build is not polled.
   std::function<bool()> interrupted;
+  /// The processes that share the steps (above); null: this process steps every row.
+  const RowSharing* sharing = nullptr;
 
   /// The keys of cg_solve's [mesh] section (docs/configuration.md); the criterion is [mesh] refine.
   template <class Visit>
@@ -133,7 +142,8 @@ struct RefinedChain {
 
 /// The leaves' scores (the criterion's, see above) and their influence, for the chain `chain` of
 /// policy `policy` with per-node MFPT m and expected visits nu. Box centres are stepped once and
-/// cached in `centres` (indexed by box; grown as needed); `centre_steps` counts the steps made.
+/// cached in `centres` (indexed by box; grown as needed); `centre_steps` counts the steps made
+/// (with `sharing`, by every process: each steps its slice of the new centres).
 struct LeafScores {
   std::vector<std::int32_t> leaf;
   std::vector<double> influence, mfpt, fall;
@@ -142,7 +152,8 @@ LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& 
                         const VariableMesh& mesh, const Landings& landings,
                         const std::vector<std::int32_t>& policy, const std::vector<double>& m,
                         const std::vector<double>& nu, const WalkerPoint& start, Landings& centres,
-                        std::vector<std::int64_t>& centre_row, std::int64_t& centre_steps, int threads = 0);
+                        std::vector<std::int64_t>& centre_row, std::int64_t& centre_steps, int threads = 0,
+                        const RowSharing* sharing = nullptr);
 
 /// Builds the chain on the uniform mesh `spec` and refines it (see above). Throws
 /// std::invalid_argument for bad parameters (growth <= 0, budget below the uniform mesh's nodes,

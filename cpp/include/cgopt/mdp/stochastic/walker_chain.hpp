@@ -17,6 +17,7 @@
 #include "cgopt/mdp/build_options.hpp"
 #include "cgopt/mdp/landings.hpp"
 #include "cgopt/mdp/mesh.hpp"
+#include "cgopt/mdp/row_sharing.hpp"
 #include "cgopt/mdp/stochastic/stochastic_transitions.hpp"
 #include "cgopt/mdp/variable_mesh.hpp"
 #include "cgopt/model/walker.hpp"
@@ -48,10 +49,13 @@ Transitions build_deterministic_walker_transitions(const Walker& walker, const M
 
 /// On a variable mesh (variable_mesh.hpp, landings.hpp): steps the rows of the nodes
 /// [landings.num_nodes, mesh.num_nodes()) (every node the first time; after splits, only the nodes
-/// they added) and stores their landings, columns a K + s as above. Returns the rows stepped.
-/// Throws as build_walker_transitions for a bad walker, mesh or samples. OpenMP over the nodes.
+/// they added) and stores their landings, columns a K + s as above. Returns the rows of the new
+/// nodes. Throws as build_walker_transitions for a bad walker, mesh or samples. OpenMP over the
+/// nodes; with `sharing`, this process steps its slice of them and then holds every process's
+/// rows (row_sharing.hpp).
 std::int64_t simulate_walker_landings(const Walker& walker, const std::vector<TerrainSample>& samples,
-                                      const VariableMesh& mesh, Landings& landings, int threads = 0);
+                                      const VariableMesh& mesh, Landings& landings, int threads = 0,
+                                      const RowSharing* sharing = nullptr);
 
 /// The chain of the landings on `mesh` (interpolate_landings: every row re-located and
 /// re-weighted), with walker_transitions_identity(walker, samples, mesh). On a depth-0 tree its rows
