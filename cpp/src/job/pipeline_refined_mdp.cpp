@@ -3,18 +3,15 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <ostream>
 #include <string>
-#include <system_error>
 
-#include "cgopt/core/file_writes.hpp"
 #include "cgopt/core/parameter_fields.hpp"
 #include "cgopt/mdp/mdp_refinement.hpp"
-#include "cgopt/mdp/refinement_checkpoint.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
 
 #include "pipeline_stages.hpp"
+#include "refinement_checkpoint_file.hpp"
 #include "refinement_ranks.hpp"
 #include "stopwatch.hpp"
 
@@ -75,50 +72,14 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   SolverParams sp = c.solver;
   sp.threads = opt.threads;
   sp.progress = [&ranks](int, double) { return !ranks.interrupted(); };  // polled alike by every rank
-  // The checkpoint (refinement_checkpoint.hpp): resumed if it is this refinement's, saved in a
-  // round once its new nodes are stepped (at most every checkpoint_interval) and on Ctrl-C. Every
-  // rank reads it (the run folder is shared, as for the build's checkpoints); rank 0 saves it.
-  const std::string partial = (dir / "refine.partial").string();
-  const std::string identity = refinement_identity(c, terrain, p);
-  std::string why;
-  std::optional<MdpRefineCheckpoint> saved =
-      read_refinement_checkpoint(partial, identity, c.mesh, c.actions.size(), why);
-  if (p.sharing)
-    p.sharing->agree(saved ? refinement_fingerprint(saved->state.mesh, saved->state.solution.value) ^
-                                 static_cast<std::uint64_t>(saved->state.landings.num_rows())
-                           : 0,
-                     "the refinement checkpoint to resume, " + partial +
-                         " (the ranks must share the run folder; without it, every rank starts afresh)");
-  if (saved) {
-    if (opt.verbosity > 0)
-      log << "refine: resuming from " << partial << ": " << saved->state.rounds.size() << " rounds done, "
-          << saved->state.mesh.num_nodes() << " nodes stepped\n";
-    p.resume = &*saved;  // moved from by refine_mdp
-  } else if (!why.empty() && opt.verbosity > 0) {
-    log << "refine: " << partial << " is " << why << ": not used, starting afresh\n";
-  }
-  const auto save = [&](const RefinedMdp& state, const MdpRefineRound& round) {
-    if (!ranks.root()) return;
-    require_free_space(dir.string(), refinement_checkpoint_bytes(state, identity.size()),
-                       "the refinement checkpoint");
-    write_refinement_checkpoint(partial, identity, state, round);
-  };
-  auto last_save = std::chrono::steady_clock::now();
-  p.stepped = [&](const RefinedMdp& state, const MdpRefineRound& round) {
-    if (seconds_since(last_save) < opt.checkpoint_interval) return;
-    save(state, round);
-    last_save = std::chrono::steady_clock::now();
-  };
+  // The checkpoint, refine.partial: resumed if it is this refinement's, saved in a round once its
+  // new nodes are stepped and when interrupted.
+  RefinementCheckpointFile<MdpRefineCheckpoint> checkpoint(dir, refinement_identity(c, terrain, p), c.mesh,
+                                                           c.actions.size(), opt, ranks, log);
+  p.resume = checkpoint.resume();
+  p.stepped = checkpoint.stepped_hook();
   RefinedMdp r = refine_mdp(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);
-  if (r.stopped == "interrupted" || ranks.interrupted()) {
-    // The round it stopped in has its new nodes stepped: that round is saved as in progress.
-    const MdpRefineRound in_progress = r.rounds.back();
-    r.rounds.pop_back();
-    save(r, in_progress);
-    ranks.stop_interrupted("interrupted during the refinement: its " + std::to_string(r.rounds.size()) +
-                           " finished rounds and " + std::to_string(r.landings.num_rows()) +
-                           " stepped rows are saved in " + partial + "; running again resumes there");
-  }
+  if (r.stopped == "interrupted" || ranks.interrupted()) checkpoint.save_and_stop(r);
   if (!ranks.root()) return nullptr;  // rank 0 alone writes the run folder and runs the later stages
   remove_other_runs_files(dir, RunOutputs{RunKind::kMdp, /*solve=*/true, /*refined=*/true});
   write_tree_files(r.mesh, dir);
@@ -142,8 +103,7 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   if (opt.verbosity > 0)
     log << "refine: stopped (" << r.stopped << ") at " << r.mesh.num_nodes() << " nodes ("
         << r.mesh.num_uniform_nodes() << " uniform), " << simulated << " rows simulated\n";
-  std::error_code ec;
-  std::filesystem::remove(partial, ec);            // the result is written: nothing left to resume
+  checkpoint.remove();                             // the result is written: nothing left to resume
   if (opt.simulate && needs_policy(c.controller))  // as the uniform run's predict stage
     predict_stage(c, terrain, r.transitions, r.solution, opt, log, summary, &r.mesh);
   return compass_gait_policy(c, r.solution, std::make_shared<const VariableMesh>(r.mesh));

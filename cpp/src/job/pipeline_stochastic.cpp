@@ -14,6 +14,7 @@
 
 #include "cgopt/control/stochastic_walks.hpp"
 #include "cgopt/control/walker_walks.hpp"
+#include "cgopt/core/parameter_fields.hpp"
 #include "cgopt/core/parameter_json.hpp"
 #include "cgopt/core/run_files.hpp"
 #include "cgopt/mdp/stochastic/chain_refinement.hpp"
@@ -25,6 +26,7 @@
 #include "cgopt/simulation/compass_gait_walker.hpp"
 
 #include "pipeline_stages.hpp"
+#include "refinement_checkpoint_file.hpp"
 #include "refinement_ranks.hpp"
 #include "stopwatch.hpp"
 
@@ -272,13 +274,26 @@ json round_json(const ChainRefineRound& r) {
           {"seconds", r.seconds}};
 }
 
+/// What a chain refinement's result depends on: the uniform chain's identity (the walker, its
+/// terrain samples and the mesh), the criterion and its parameters and the start (not the threads,
+/// nor the ranks: the result depends on neither).
+std::string chain_refinement_identity(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                      const MeshSpec& spec, const std::string& criterion,
+                                      const ChainRefineParams& p) {
+  std::string id = walker_transitions_identity(walker, samples, spec) +
+                   "\nrefine chain criterion=" + criterion + " " + fields_text(p) + " start=";
+  for (double v : p.start) id += format_number(v) + ",";
+  return id;
+}
+
 /// The build and solve stages on a refined mesh ([mesh] refine): refine_walker_chain builds the
 /// walker's chain (of its one action or of the MFPT-optimal policy) on the uniform mesh of `at`
 /// and refines it, analysing it every round; the last round's chain gives the run files of
 /// solve_and_analyse (policy.npy, mfpt.npy, qsd.npy, fall.npy, mfpt.json; no value.npy: no
 /// distance objective is solved), with the tree (write_tree_files) and summary["refine"]. Over the
 /// ranks of a distributed run each steps its share of the rows, and rank 0 alone writes (the others
-/// return an empty choice). No cache or checkpoint (an interrupted refinement writes nothing).
+/// return an empty choice). No transitions cache; the refinement's checkpoint is refine.partial
+/// (RefinementCheckpointFile, of chain_refinement_identity).
 ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
                                 const std::vector<TerrainSample>& samples, const ChainStart& at, bool fixed,
                                 const std::string& chosen_name, const RunOptions& opt, const fs::path& dir,
@@ -299,8 +314,13 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
       if (std::isfinite(r.estimated_error)) log << " (estimated error " << r.estimated_error << ")";
       log << "\n";
     };
-  const RefinedChain r = refine_walker_chain(walker, samples, at.mesh.spec(), p);
-  if (r.stopped == "interrupted") ranks.stop_interrupted("interrupted during the refinement: nothing written");
+  RefinementCheckpointFile<ChainRefineCheckpoint> checkpoint(
+      dir, chain_refinement_identity(walker, samples, at.mesh.spec(), c.mesh_refine, p), at.mesh.spec(),
+      walker.num_actions() * static_cast<int>(samples.size()), opt, ranks, log);
+  p.resume = checkpoint.resume();
+  p.stepped = checkpoint.stepped_hook();
+  RefinedChain r = refine_walker_chain(walker, samples, at.mesh.spec(), p);
+  if (r.stopped == "interrupted" || ranks.interrupted()) checkpoint.save_and_stop(r);
   if (!ranks.root()) return {};  // rank 0 alone writes the run folder and runs the later stages
   json report;
   report["nodes"] = r.mesh.num_nodes();
@@ -340,6 +360,7 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
     log << "refine: stopped (" << r.stopped << ") at " << r.mesh.num_nodes() << " nodes ("
         << r.mesh.num_uniform_nodes() << " uniform), " << simulated << " rows simulated: MFPT "
         << r.mfpt_start << " steps from [initial], " << out.mfpt_eigen << " from the QSD\n";
+  checkpoint.remove();  // the results are written: nothing left to resume
   return out;
 }
 

@@ -216,15 +216,15 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
     } else {
       r.rows_reweighted = out.landings.num_rows();
     }
-    r.rows_simulated +=
-        build_landings(model, control, terrain, simulator, mesh, actions, out.landings, params.threads,
-                       nullptr, params.sharing);
+    r.rows_simulated += build_landings(model, control, terrain, simulator, mesh, actions, out.landings,
+                                       params.threads, nullptr, params.sharing);
     if (params.stepped && !resumed) params.stepped(out, r);  // a resumed round is saved already
     out.transitions =
         landing_transitions(model, control, terrain, simulator, mesh, actions, out.landings, params.threads);
     out.solution = value_iteration(out.transitions, solver);
     // Every process decides what follows from the same tree and values (checked, not assumed).
-    if (params.sharing) params.sharing->agree(refinement_fingerprint(mesh, out.solution.value), "the refined MDP");
+    if (params.sharing)
+      params.sharing->agree(refinement_fingerprint(mesh, out.solution.value), "the refined MDP");
     r.nodes = mesh.num_nodes();
     r.leaves = mesh.num_leaves();
     r.solver_iterations = out.solution.iterations;

@@ -79,8 +79,8 @@ std::int64_t build_landings(const ModelParams& model, const ControlParams& contr
     throw std::invalid_argument("build_landings: the landings have " + std::to_string(landings.num_columns) +
                                 " columns, the actions " + std::to_string(actions.size()));
   const CompassGaitOnTerrain walker(model, control, terrain, simulator, actions);
-  return detail::simulate_walker_rows(walker, deterministic_walker_samples(), mesh, landings, threads,
-                                      report, sharing);
+  return detail::simulate_walker_rows(walker, deterministic_walker_samples(), mesh, landings, threads, report,
+                                      sharing);
 }
 
 Transitions landing_transitions(const ModelParams& model, const ControlParams& control,

@@ -77,7 +77,8 @@ int MpiProcessGroup::max_over_ranks(int value) const {
 void MpiProcessGroup::broadcast_bytes(void* data, std::int64_t bytes, int root) const {
   auto* p = static_cast<char*>(data);
   for (std::int64_t at = 0; at < bytes; at += kPieceBytes)
-    check(MPI_Bcast(p + at, static_cast<int>(std::min(kPieceBytes, bytes - at)), MPI_BYTE, root, MPI_COMM_WORLD),
+    check(MPI_Bcast(p + at, static_cast<int>(std::min(kPieceBytes, bytes - at)), MPI_BYTE, root,
+                    MPI_COMM_WORLD),
           "MPI_Bcast");
 }
 

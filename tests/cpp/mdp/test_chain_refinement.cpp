@@ -3,12 +3,16 @@
 // nodes are stepped and the re-weighted rows equal a full rebuild; the influence sums to the MFPT;
 // the fall criterion marks exactly the boxes holding a sample's vault threshold.
 #include <cmath>
+#include <cstdio>
 #include <numeric>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "cgopt/core/units.hpp"
+#include "cgopt/mdp/refinement_checkpoint.hpp"
 #include "cgopt/mdp/stochastic/chain_refinement.hpp"
 #include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
@@ -122,11 +126,9 @@ TEST(ChainRefinement, InfluenceSumsToTheMfptAndTheFallCriterionMarksVaultThresho
   }
   const std::vector<double> nu = expected_visits(Q, pi0);
   const std::vector<std::int32_t> policy(static_cast<std::size_t>(mesh.num_nodes()), 0);
-  Landings centres;
-  std::vector<std::int64_t> centre_row;
+  CentreSteps centres;
   std::int64_t steps = 0;
-  const LeafScores sc =
-      score_leaves(wheel, samples, mesh, landings, policy, m, nu, start, centres, centre_row, steps);
+  const LeafScores sc = score_leaves(wheel, samples, mesh, landings, policy, m, nu, start, centres, steps);
   ASSERT_EQ(sc.leaf.size(), static_cast<std::size_t>(mesh.num_leaves()));
   EXPECT_EQ(steps, mesh.num_leaves() * 16);
   const double influence = std::accumulate(sc.influence.begin(), sc.influence.end(), 0.0);
@@ -147,7 +149,7 @@ TEST(ChainRefinement, InfluenceSumsToTheMfptAndTheFallCriterionMarksVaultThresho
   }
   EXPECT_GT(marked, 0);
   // Scoring again steps no centre twice.
-  score_leaves(wheel, samples, mesh, landings, policy, m, nu, start, centres, centre_row, steps);
+  score_leaves(wheel, samples, mesh, landings, policy, m, nu, start, centres, steps);
   EXPECT_EQ(steps, mesh.num_leaves() * 16);
 }
 
@@ -235,4 +237,62 @@ TEST(ChainRefinement, EveryRoundIsReportedAndAnInterruptionStopsAfterARound) {
   ASSERT_EQ(stopped.rounds.size(), 2u);
   EXPECT_EQ(stopped.mesh.num_nodes(), whole.rounds[1].nodes);
   EXPECT_EQ(stopped.mfpt_start, whole.rounds[1].mfpt_start);
+}
+
+TEST(ChainRefinement, ACheckpointSavedInARoundResumesToTheSameRefinementBitForBit) {
+  const RimlessWheel wheel(RimlessWheelParams{});
+  const auto samples = slopes(8.0, 3.0, 16);
+  const MeshSpec spec = MeshSpec::line(51, 0.0, 4.0);
+  ChainRefineParams p;
+  p.start = {1.4456};
+  p.budget_nodes = 120;
+  const std::string path = testing::TempDir() + "chain_refinement_test.partial";
+  p.stepped = [&](const RefinedChain& state, const ChainRefineRound& round) {
+    if (state.rounds.size() == 2) write_refinement_checkpoint(path, "the chain", state, round);
+  };
+  const RefinedChain whole = refine_walker_chain(wheel, samples, spec, p);
+  ASSERT_GE(whole.rounds.size(), 4u);
+  ASSERT_GT(whole.rounds[1].centre_steps, 0);
+  std::string why;
+  EXPECT_FALSE(read_refinement_checkpoint<ChainRefineCheckpoint>(path, "another chain", spec, 16, why));
+  EXPECT_EQ(why, "of another configuration");
+  EXPECT_FALSE(read_refinement_checkpoint<ChainRefineCheckpoint>(path, "the chain", spec, 15, why));
+  EXPECT_EQ(why, "damaged (rows of another action count)");
+  std::optional<ChainRefineCheckpoint> saved =
+      read_refinement_checkpoint<ChainRefineCheckpoint>(path, "the chain", spec, 16, why);
+  ASSERT_TRUE(saved) << why;
+  EXPECT_EQ(saved->state.rounds.size(), 2u);
+  EXPECT_EQ(saved->state.rounds[1].mfpt_start, whole.rounds[1].mfpt_start);
+  EXPECT_EQ(saved->round.rows_simulated, whole.rounds[2].rows_simulated);
+  EXPECT_GT(saved->state.centres.steps.num_nodes, 0);
+  p.stepped = nullptr;
+  p.resume = &*saved;
+  const RefinedChain resumed = refine_walker_chain(wheel, samples, spec, p);
+  EXPECT_EQ(resumed.mesh.describe(), whole.mesh.describe());
+  EXPECT_EQ(resumed.landings.point, whole.landings.point);
+  EXPECT_EQ(resumed.landings.outcome, whole.landings.outcome);
+  EXPECT_EQ(resumed.centres.steps.point, whole.centres.steps.point);
+  EXPECT_EQ(resumed.centres.centre_of, whole.centres.centre_of);
+  EXPECT_EQ(resumed.analysis.mfpt, whole.analysis.mfpt);
+  EXPECT_EQ(resumed.mfpt_start, whole.mfpt_start);
+  EXPECT_EQ(resumed.stopped, whole.stopped);
+  ASSERT_EQ(resumed.rounds.size(), whole.rounds.size());
+  for (std::size_t i = 0; i < whole.rounds.size(); ++i) {
+    EXPECT_EQ(resumed.rounds[i].nodes, whole.rounds[i].nodes) << "round " << i;
+    EXPECT_EQ(resumed.rounds[i].rows_simulated, whole.rounds[i].rows_simulated) << "round " << i;
+    EXPECT_EQ(resumed.rounds[i].rows_reweighted, whole.rounds[i].rows_reweighted) << "round " << i;
+    EXPECT_EQ(resumed.rounds[i].centre_steps, whole.rounds[i].centre_steps) << "round " << i;
+    EXPECT_EQ(resumed.rounds[i].splits, whole.rounds[i].splits) << "round " << i;
+    EXPECT_EQ(resumed.rounds[i].mfpt_start, whole.rounds[i].mfpt_start) << "round " << i;
+  }
+  // A checkpoint of another mesh is refused by the refinement.
+  std::optional<ChainRefineCheckpoint> again =
+      read_refinement_checkpoint<ChainRefineCheckpoint>(path, "the chain", spec, 16, why);
+  ASSERT_TRUE(again) << why;
+  p.resume = &*again;
+  EXPECT_NE(invalid_argument_message([&] {
+              refine_walker_chain(wheel, samples, MeshSpec::line(52, 0.0, 4.0), p);
+            }).find("another mesh"),
+            std::string::npos);
+  std::remove(path.c_str());
 }

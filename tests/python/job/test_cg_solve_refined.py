@@ -5,6 +5,7 @@ configurations it cannot run are refused by name before anything is written."""
 
 import csv
 import json
+import signal
 import subprocess
 
 import numpy as np
@@ -364,3 +365,46 @@ def test_a_refined_wheel_on_a_constant_slope_and_with_a_policy_walks_on_its_tree
     assert walks(policy) == walks_steps(run_dir)
     # The tree's own nodes are consulted: no push at the nodes the refinement added changes the walks.
     assert walks([0 if k >= 101 else a for k, a in enumerate(policy)]) != walks(policy)
+
+
+@pytest.mark.slow
+def test_ctrl_c_saves_the_chain_refinement_and_the_next_run_resumes_it_bit_for_bit(tmp_path):
+    # Rounds enough for seconds of refinement: Ctrl-C, sent once the first round is reported,
+    # stops it after the round in progress, which is saved with every stepped row.
+    keys = "refine = mfpt_and_fall\nrefine_rounds = 30\nrefine_growth = 0.05\nrefine_budget_nodes = 20000"
+    cfg = tmp_path / "sigint.ini"
+    cfg.write_text(BASE.format(refine=keys, controller="fixed", dir=tmp_path / "sigint"))
+    run_dir = tmp_path / "sigint"
+    p = subprocess.Popen(
+        [cg_solve_path(), str(cfg), "--threads", "2", "--checkpoint-interval", "1000"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    seen = []
+    for line in p.stderr:
+        seen.append(line)
+        if line.startswith("refine: ") and " nodes, " in line:
+            break
+    p.send_signal(signal.SIGINT)
+    err = "".join(seen) + p.communicate(timeout=300)[1]
+    assert p.returncode == 130, err
+    assert "stepped rows are saved in" in err and "running again resumes there" in err
+    assert sorted(f.name for f in run_dir.iterdir()) == ["config.resolved.ini", "refine.partial", "run.lock"]
+    finished = int(err.split("interrupted during the refinement: its ")[1].split()[0])
+    r = run([str(cfg), "--threads", "2"])
+    assert r.returncode == 0, r.stderr
+    assert f"resuming from {run_dir / 'refine.partial'}: {finished} rounds done" in r.stderr
+    assert not (run_dir / "refine.partial").exists()
+    # The resumed run's files are the uninterrupted run's (the rounds' seconds aside).
+    _, whole = solve(tmp_path, "whole", keys)
+    for name in ("mesh_splits.npy", "mesh_nodes.npy", "mfpt.npy", "qsd.npy", "fall.npy", "walks.csv"):
+        assert (run_dir / name).read_bytes() == (whole / name).read_bytes(), name
+    resumed, uninterrupted = (
+        json.loads((d / "summary.json").read_text())["refine"] for d in (run_dir, whole)
+    )
+    for record in (resumed, uninterrupted):
+        del record["seconds"]
+        for r in record["rounds"]:
+            del r["seconds"]
+    assert resumed == uninterrupted and len(resumed["rounds"]) > finished + 1

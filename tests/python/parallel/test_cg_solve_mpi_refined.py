@@ -43,7 +43,14 @@ REFINED_MDP = small_job_template(
 REFINED_CHAIN = small_job_template(
     {
         "terrain": {"type": "stochastic"},
-        "stochastic": {"model": "slope", "mean_slope_deg": 0, "slope_sd_deg": 1.5, "samples": 4, "history_nodes": 2, "objective": "steps"},
+        "stochastic": {
+            "model": "slope",
+            "mean_slope_deg": 0,
+            "slope_sd_deg": 1.5,
+            "samples": 4,
+            "history_nodes": 2,
+            "objective": "steps",
+        },
         "walks": {"walks": 50, "max_steps": 2000},
         "mesh": {
             **{k: v for k, v in MESH.items() if not k.startswith("x1")},

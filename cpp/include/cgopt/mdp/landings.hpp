@@ -38,6 +38,13 @@ struct Landings {
   void set(std::int64_t r, bool ok, std::uint8_t failure, const WalkerPoint& next, double distance);
 };
 
+/// A refinement's steps from leaf box centres (its scores: the interpolation error there), every
+/// column's, once per box, kept across rounds.
+struct CentreSteps {
+  Landings steps;                       ///< a node per stepped centre, its columns the rows'
+  std::vector<std::int64_t> centre_of;  ///< per box: its node in `steps`, -1 if not stepped
+};
+
 /// The transitions of the landings' rows on `mesh`: every row re-located and re-weighted
 /// (VariableMesh::interpolate), a fall with the row's outcome where the step failed and with
 /// kLeftMesh where its landing lies outside the mesh. Needs landings.num_nodes == mesh.num_nodes()

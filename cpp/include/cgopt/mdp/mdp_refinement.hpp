@@ -74,12 +74,6 @@ struct MdpRefineRound {
   double seconds = 0.0;
 };
 
-/// The value criterion's steps from leaf centres: every action's, once per box, kept across rounds.
-struct CentreSteps {
-  Landings steps;                       ///< a node per stepped centre, a column per action
-  std::vector<std::int64_t> centre_of;  ///< per box: its node in `steps`, -1 if not stepped
-};
-
 struct RefinedMdp;
 /// What a refinement resumes from: `state`'s tree, rows (landings), centre steps and finished
 /// rounds (its transitions and solution unused), and `round`, the round in progress, whose new

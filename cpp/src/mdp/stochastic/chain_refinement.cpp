@@ -30,9 +30,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& samples,
                         const VariableMesh& mesh, const Landings& landings,
                         const std::vector<std::int32_t>& policy, const std::vector<double>& m,
-                        const std::vector<double>& nu, const WalkerPoint& start, Landings& centres,
-                        std::vector<std::int64_t>& centre_row, std::int64_t& centre_steps, int threads,
-                        const RowSharing* sharing) {
+                        const std::vector<double>& nu, const WalkerPoint& start, CentreSteps& stepped_centres,
+                        std::int64_t& centre_steps, int threads, const RowSharing* sharing) {
+  Landings& centres = stepped_centres.steps;
+  std::vector<std::int64_t>& centre_row = stepped_centres.centre_of;
   const int K = static_cast<int>(samples.size());
   const int A = walker.num_actions();
   const auto N = static_cast<std::size_t>(mesh.num_nodes());
@@ -137,7 +138,16 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
     throw std::invalid_argument("refine: growth must be > 0, got " + std::to_string(params.growth));
   if (params.rounds < 0) throw std::invalid_argument("refine: rounds must be >= 0");
   if (!(params.tolerance >= 0.0)) throw std::invalid_argument("refine: tolerance must be >= 0");
-  RefinedChain out{VariableMesh(spec), {}, {}, {}, {}, 0.0, {}, ""};
+  ChainRefineCheckpoint* resume = params.resume;
+  if (resume && (resume->state.mesh.spec().describe() != spec.describe() ||
+                 resume->state.landings.num_nodes != resume->state.mesh.num_nodes()))
+    throw std::invalid_argument(
+        "refine: the checkpoint to resume is of another mesh, or its rows do not cover its tree");
+  // The round a checkpoint was saved in: its new nodes are stepped.
+  const int resumed_round = resume ? static_cast<int>(resume->state.rounds.size()) : -1;
+  const ChainRefineRound resumed_record = resume ? resume->round : ChainRefineRound{};
+  RefinedChain out =
+      resume ? std::move(resume->state) : RefinedChain{VariableMesh(spec), {}, {}, {}, {}, 0.0, {}, "", {}};
   VariableMesh& mesh = out.mesh;
   const std::int64_t budget = params.budget_nodes > 0 ? params.budget_nodes : 4 * mesh.num_uniform_nodes();
   if (budget < mesh.num_uniform_nodes())
@@ -148,18 +158,24 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
     throw std::invalid_argument("refine: the start state lies outside the mesh");
   const int K = static_cast<int>(samples.size());
   const int A = walker.num_actions();
-  out.landings.num_columns = A * K;
-  Landings centres;
-  centres.num_columns = A * K;
-  std::vector<std::int64_t> centre_row;
+  if (!resume) {
+    out.landings.num_columns = A * K;
+    out.centres.steps.num_columns = A * K;
+  }
   const int max_new = 1 << (mesh.dims() - 1);  // nodes one split adds at most
-  for (int round = 0;; ++round) {
+  for (int round = static_cast<int>(out.rounds.size());; ++round) {
     const auto t0 = std::chrono::steady_clock::now();
     ChainRefineRound r;
-    const std::int64_t old_rows = out.landings.num_rows();
-    r.rows_simulated =
+    const bool resumed = round == resumed_round;
+    if (resumed) {  // what the saved round stepped counts as this round's
+      r.rows_simulated = resumed_record.rows_simulated;
+      r.rows_reweighted = resumed_record.rows_reweighted;
+    } else {
+      r.rows_reweighted = out.landings.num_rows();
+    }
+    r.rows_simulated +=
         simulate_walker_landings(walker, samples, mesh, out.landings, params.threads, params.sharing);
-    r.rows_reweighted = old_rows;
+    if (params.stepped && !resumed) params.stepped(out, r);  // a resumed round is saved already
     out.transitions = walker_transitions(walker, samples, mesh, out.landings, params.threads);
     if (params.unreachable_as_no_information) {
       std::vector<WalkerPoint> points(static_cast<std::size_t>(mesh.num_nodes()));
@@ -175,7 +191,8 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
     ChainSolver solver = params.solver;  // the sparse LU where the iterative solver fails
     out.analysis = analyse_chain_or_fall_back(Q, solver, kStepsDiscount);
     // Every process decides what follows from the same tree and MFPT (checked, not assumed).
-    if (params.sharing) params.sharing->agree(refinement_fingerprint(mesh, out.analysis.mfpt), "the refined chain");
+    if (params.sharing)
+      params.sharing->agree(refinement_fingerprint(mesh, out.analysis.mfpt), "the refined chain");
     mesh.interpolate(params.start, start);
     out.mfpt_start = 0.0;
     for (int k = 0; k < kSimplexVertices; ++k)
@@ -205,9 +222,9 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
     for (int k = 0; k < kSimplexVertices; ++k)
       pi0[static_cast<std::size_t>(start.node[k])] += start.weight[k];
     const std::vector<double> nu = expected_visits(Q, pi0, out.analysis.gamma, solver);
-    const LeafScores sc = score_leaves(walker, samples, mesh, out.landings, out.policy, out.analysis.mfpt, nu,
-                                       params.start, centres, centre_row, r.centre_steps, params.threads,
-                                       params.sharing);
+    const LeafScores sc =
+        score_leaves(walker, samples, mesh, out.landings, out.policy, out.analysis.mfpt, nu, params.start,
+                     out.centres, r.centre_steps, params.threads, params.sharing);
     r.estimated_error = std::accumulate(sc.mfpt.begin(), sc.mfpt.end(), 0.0) / out.mfpt_start;
     if (params.tolerance > 0.0 && r.estimated_error <= params.tolerance) {
       finish("tolerance");

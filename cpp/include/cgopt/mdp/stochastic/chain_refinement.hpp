@@ -77,6 +77,9 @@ struct ChainRefineRound {
   double seconds = 0.0;                ///< wall time of the round
 };
 
+struct RefinedChain;
+struct ChainRefineCheckpoint;
+
 struct ChainRefineParams {
   ChainRefineCriterion criterion = ChainRefineCriterion::kMfptAndFall;
   std::int64_t budget_nodes = 0;  ///< stop at this many nodes (0: four times the uniform mesh's)
@@ -94,6 +97,14 @@ struct ChainRefineParams {
   /// Polled after each round's analysis, except the last one's: true stops the refinement there,
   /// before that round scores or splits (stopped = "interrupted"). A round's build is not polled.
   std::function<bool()> interrupted;
+  /// Called in each round once its new nodes are stepped, before its analysis, with the
+  /// refinement's state (tree, rows, centre steps, finished rounds) and the round so far: what a
+  /// checkpoint saves (refinement_checkpoint.hpp).
+  std::function<void(const RefinedChain& state, const ChainRefineRound& round)> stepped;
+  /// Go on from a checkpoint of this refinement (same walker, samples, mesh and parameters)
+  /// instead of the uniform mesh; its state is moved from. Null: start afresh. Resumed, the
+  /// refinement steps nothing again and ends with the uninterrupted one's tree, rows and analysis.
+  ChainRefineCheckpoint* resume = nullptr;
   /// The processes that share the steps (above); null: this process steps every row.
   const RowSharing* sharing = nullptr;
 
@@ -138,12 +149,21 @@ struct RefinedChain {
   double mfpt_start = 0.0;
   std::vector<ChainRefineRound> rounds;  ///< one per analysis; the last is the result's
   std::string stopped;  ///< why it stopped: "budget", "rounds", "tolerance", "no score" or "interrupted"
+  CentreSteps centres;  ///< the scores' steps from box centres
+};
+
+/// What a refinement resumes from: `state`'s tree, rows (landings), centre steps and finished
+/// rounds (its transitions and analysis unused), and `round`, the round in progress, whose new
+/// nodes are already stepped.
+struct ChainRefineCheckpoint {
+  RefinedChain state;
+  ChainRefineRound round;
 };
 
 /// The leaves' scores (the criterion's, see above) and their influence, for the chain `chain` of
 /// policy `policy` with per-node MFPT m and expected visits nu. Box centres are stepped once and
-/// cached in `centres` (indexed by box; grown as needed); `centre_steps` counts the steps made
-/// (with `sharing`, by every process: each steps its slice of the new centres).
+/// kept in `centres` (grown as needed); `centre_steps` counts the steps made (with `sharing`, by
+/// every process: each steps its slice of the new centres).
 struct LeafScores {
   std::vector<std::int32_t> leaf;
   std::vector<double> influence, mfpt, fall;
@@ -151,13 +171,13 @@ struct LeafScores {
 LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& samples,
                         const VariableMesh& mesh, const Landings& landings,
                         const std::vector<std::int32_t>& policy, const std::vector<double>& m,
-                        const std::vector<double>& nu, const WalkerPoint& start, Landings& centres,
-                        std::vector<std::int64_t>& centre_row, std::int64_t& centre_steps, int threads = 0,
-                        const RowSharing* sharing = nullptr);
+                        const std::vector<double>& nu, const WalkerPoint& start, CentreSteps& centres,
+                        std::int64_t& centre_steps, int threads = 0, const RowSharing* sharing = nullptr);
 
 /// Builds the chain on the uniform mesh `spec` and refines it (see above). Throws
 /// std::invalid_argument for bad parameters (growth <= 0, budget below the uniform mesh's nodes,
-/// a start outside the mesh) and what build_walker_transitions and analyse_chain throw.
+/// a start outside the mesh, a checkpoint to resume of another mesh or whose rows do not cover its
+/// tree) and what build_walker_transitions and analyse_chain throw.
 RefinedChain refine_walker_chain(const Walker& walker, const std::vector<TerrainSample>& samples,
                                  const MeshSpec& spec, const ChainRefineParams& params);
 
