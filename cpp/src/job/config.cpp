@@ -280,8 +280,8 @@ void check_mdp_refinement(const Config& c) {
                                 to_string(c.controller) + " uses none");
   if (c.solver.method == SolverMethod::kPetsc)
     throw std::invalid_argument(refine +
-                                ": a refined MDP is solved in one process (method = jacobi, gauss_seidel "
-                                "or modified_pi, not petsc)");
+                                ": a refined MDP is solved in process, by every rank under mpirun (method = "
+                                "jacobi, gauss_seidel or modified_pi, not petsc)");
   const ChainRefineParams chain;
   if (c.refine.tolerance != chain.tolerance ||
       c.refine.unreachable_as_no_information != chain.unreachable_as_no_information ||
