@@ -1,14 +1,19 @@
 // The variable-resolution mesh and the refinement of a walker's chain (variable_mesh.hpp,
 // chain_refinement.hpp).
+#include <memory>
+
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include "cgopt/core/file_lock.hpp"
 #include "cgopt/mdp/mdp_refinement.hpp"
+#include "cgopt/mdp/refinement_checkpoint.hpp"
 #include "cgopt/mdp/stochastic/chain_refinement.hpp"
 #include "cgopt/mdp/variable_mesh.hpp"
 
 #include "expose.hpp"
 #include "numpy_arrays.hpp"
+#include "progress_hook.hpp"
 
 namespace py = pybind11;
 
@@ -24,6 +29,52 @@ std::array<double, 4> point_of(const std::vector<double>& x, int dims, const cha
     p[i] = x[i];
   }
   return p;
+}
+
+/// Runs refine(params), a refinement, with the GIL released and Ctrl-C polled after each round.
+/// With a `checkpoint` path (not None) the refinement resumes from that file if it is this
+/// refinement's (`identity`; another one's is named in a warning and replaced), saves it every
+/// `interval` seconds and when Ctrl-C stops it (then KeyboardInterrupt is raised), and removes it
+/// once the result is returned; the file is locked ('<path>.lock') meanwhile, as cg_solve locks
+/// its run folder; log(message), if not None, is told when it resumes. Without one, Ctrl-C raises
+/// KeyboardInterrupt and nothing is kept.
+template <class Checkpoint, class Params, class Refine>
+decltype(Checkpoint::state) run_refinement(const py::object& checkpoint, double interval,
+                                           const py::object& log, const std::string& identity,
+                                           const MeshSpec& spec, int columns, Params& params,
+                                           Refine&& refine) {
+  params.interrupted = [] {
+    py::gil_scoped_acquire gil;
+    return PyErr_CheckSignals() != 0;
+  };
+  const std::string path = path_or_empty(checkpoint);
+  std::unique_ptr<FileLock> lock;
+  std::unique_ptr<RefinementCheckpointFile<Checkpoint>> file;
+  if (!path.empty()) {
+    lock = std::make_unique<FileLock>(path + ".lock", "the refinement checkpoint " + path);
+    file = std::make_unique<RefinementCheckpointFile<Checkpoint>>(path, identity, spec, columns, interval);
+    if (!file->why_not_resumed().empty()) {
+      const std::string warning = "refinement checkpoint " + path + " is " + file->why_not_resumed() +
+                                  ": not used, starting afresh (it is replaced)";
+      if (PyErr_WarnEx(PyExc_UserWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
+    }
+    if (const Checkpoint* saved = file->resume(); saved && !log.is_none())
+      log("refine: resuming from " + path + ": " + std::to_string(saved->state.rounds.size()) +
+          " rounds done, " + std::to_string(saved->state.mesh.num_nodes()) + " nodes stepped");
+    params.resume = file->resume();
+    params.stepped = file->stepped_hook();
+  }
+  decltype(Checkpoint::state) out = [&] {
+    py::gil_scoped_release release;
+    return refine(params);
+  }();
+  if (out.stopped == "interrupted") {
+    if (file) file->save_interrupted(out);
+    if (PyErr_Occurred()) throw py::error_already_set();  // KeyboardInterrupt
+    throw py::value_error("refinement interrupted");
+  }
+  if (file) file->remove();
+  return out;
 }
 }  // namespace
 
@@ -148,7 +199,8 @@ void expose_refinement(py::module_& m) {
       [](const Walker& walker, const std::vector<TerrainSample>& samples, const MeshSpec& spec,
          const std::vector<double>& start, const std::string& criterion, std::int64_t budget_nodes,
          int rounds, double growth, double tolerance, const std::string& solver, int threads,
-         const std::string& unreachable) {
+         const std::string& unreachable, const py::object& checkpoint, double checkpoint_interval,
+         const py::object& log) {
         if (unreachable != "fall" && unreachable != "no_information")
           throw py::value_error("refine_walker_chain: unreachable is 'fall' or 'no_information', not '" +
                                 unreachable + "'");
@@ -162,17 +214,24 @@ void expose_refinement(py::module_& m) {
         p.tolerance = tolerance;
         p.solver = enum_from_name<ChainSolver>(solver);
         p.threads = threads;
-        py::gil_scoped_release release;
-        return refine_walker_chain(walker, samples, spec, p);
+        const int columns = walker.num_actions() * static_cast<int>(samples.size());
+        return run_refinement<ChainRefineCheckpoint>(
+            checkpoint, checkpoint_interval, log, chain_refinement_identity(walker, samples, spec, p), spec,
+            columns, p, [&](ChainRefineParams& q) { return refine_walker_chain(walker, samples, spec, q); });
       },
       py::arg("walker"), py::arg("samples"), py::arg("spec"), py::arg("start"),
       py::arg("criterion") = "mfpt_and_fall", py::arg("budget_nodes") = 0, py::arg("rounds") = 50,
       py::arg("growth") = 0.25, py::arg("tolerance") = 0.0, py::arg("solver") = "iterative",
-      py::arg("threads") = 0, py::arg("unreachable") = "fall",
+      py::arg("threads") = 0, py::arg("unreachable") = "fall", py::arg("checkpoint") = py::none(),
+      py::arg("checkpoint_interval") = 30.0, py::arg("log") = py::none(),
       "The walker's chain on the uniform mesh `spec`, refined where the MFPT from `start` is least well "
       "represented (criterion mfpt, fall or mfpt_and_fall; chain_refinement.hpp) up to budget_nodes nodes "
       "(0: 4x the uniform mesh's), re-simulating only new nodes' rows. unreachable = no_information: "
-      "nodes no step ends in are dropped from every row's interpolation (unreachable_nodes.hpp).");
+      "nodes no step ends in are dropped from every row's interpolation (unreachable_nodes.hpp). "
+      "checkpoint: a file path (None: none): a refinement interrupted (Ctrl-C, after a round: "
+      "KeyboardInterrupt) or killed resumes from it in a later call with the same inputs, to the same "
+      "result; saved every checkpoint_interval seconds, deleted once the result is returned "
+      "(refinement_checkpoint.hpp); log(message) is told when it resumes.");
   py::class_<MdpRefineRound>(m, "MdpRefineRound", "One round of refine_mdp.")
       .def_readonly("nodes", &MdpRefineRound::nodes)
       .def_readonly("leaves", &MdpRefineRound::leaves)
@@ -194,7 +253,8 @@ void expose_refinement(py::module_& m) {
       [](const ModelParams& model, const ControlParams& control, const Terrain& terrain, const MeshSpec& spec,
          const ActionSet& actions, const SimulatorParams& simulator, const SolverParams& solver,
          const std::string& criterion, std::int64_t budget_nodes, int rounds, double growth, int threads,
-         const std::vector<std::vector<double>>& starts) {
+         const std::vector<std::vector<double>>& starts, const py::object& checkpoint,
+         double checkpoint_interval, const py::object& log) {
         MdpRefineParams p;
         p.criterion = enum_from_name<MdpRefineCriterion>(criterion);
         for (const std::vector<double>& x : starts) p.starts.push_back(point_of(x, spec.dims, "refine_mdp"));
@@ -202,19 +262,28 @@ void expose_refinement(py::module_& m) {
         p.rounds = rounds;
         p.growth = growth;
         p.threads = threads;
-        py::gil_scoped_release release;
-        return refine_mdp(model, control, terrain, simulator, spec, actions, solver, p);
+        return run_refinement<MdpRefineCheckpoint>(
+            checkpoint, checkpoint_interval, log,
+            mdp_refinement_identity(model, control, terrain, simulator, spec, actions, solver, p), spec,
+            actions.size(), p, [&](MdpRefineParams& q) {
+              return refine_mdp(model, control, terrain, simulator, spec, actions, solver, q);
+            });
       },
       py::arg("model"), py::arg("control"), py::arg("terrain"), py::arg("mesh"), py::arg("actions"),
       py::arg("simulator") = SimulatorParams{}, py::arg("solver") = SolverParams{},
       py::arg("criterion") = "policy_and_fall", py::arg("budget_nodes") = 0, py::arg("rounds") = 10,
       py::arg("growth") = 0.25, py::arg("threads") = 0,
-      py::arg("starts") = std::vector<std::vector<double>>{},
+      py::arg("starts") = std::vector<std::vector<double>>{}, py::arg("checkpoint") = py::none(),
+      py::arg("checkpoint_interval") = 30.0, py::arg("log") = py::none(),
       "The MDP on the uniform mesh, solved, then refined where the corners of a box disagree on the greedy "
       "action or on falling (criterion policy, fall or policy_and_fall), or where the value's interpolation "
       "error weighted by the greedy policy's occupation from `starts` (mesh coordinates) is largest "
       "(criterion value; mdp_refinement.hpp), up to budget_nodes nodes (0: twice the uniform mesh's), "
-      "re-simulating only the new nodes' rows.");
+      "re-simulating only the new nodes' rows. checkpoint: a file path (None: none): a refinement "
+      "interrupted (Ctrl-C, after a round's solve: KeyboardInterrupt) or killed resumes from it in a "
+      "later call with the same inputs, to the same result; saved every checkpoint_interval seconds, "
+      "deleted once the result is returned (refinement_checkpoint.hpp); log(message) is told when it "
+      "resumes.");
   m.def(
       "policy_occupation",
       [](const VariableMesh& mesh, const Transitions& T, const std::vector<std::int32_t>& policy,

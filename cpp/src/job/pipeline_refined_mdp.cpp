@@ -8,10 +8,10 @@
 
 #include "cgopt/core/parameter_fields.hpp"
 #include "cgopt/mdp/mdp_refinement.hpp"
+#include "cgopt/mdp/refinement_checkpoint.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
 
 #include "pipeline_stages.hpp"
-#include "refinement_checkpoint_file.hpp"
 #include "refinement_ranks.hpp"
 #include "stopwatch.hpp"
 
@@ -31,20 +31,6 @@ json round_json(const MdpRefineRound& r) {
           {"seconds", r.seconds}};
 }
 
-/// What the refinement's result depends on: the uniform build's identity, the criterion and its
-/// parameters, the value criterion's starts and the solver (not the threads: the result does not
-/// depend on them).
-std::string refinement_identity(const Config& c, const Terrain& terrain, const MdpRefineParams& p) {
-  std::string id = transitions_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions) +
-                   "\nrefine criterion=" + c.mesh_refine + " budget_nodes=" + std::to_string(p.budget_nodes) +
-                   " rounds=" + std::to_string(p.rounds) + " growth=" + format_number(p.growth);
-  if (p.criterion == MdpRefineCriterion::kValue) {  // the other criteria do not look at the starts
-    id += " starts=";
-    for (const WalkerPoint& x : p.starts)
-      for (double v : x) id += format_number(v) + ",";
-  }
-  return id + "\nsolver " + fields_text(c.solver);
-}
 }  // namespace
 
 std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Terrain& terrain,
@@ -74,12 +60,16 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   sp.progress = [&ranks](int, double) { return !ranks.interrupted(); };  // polled alike by every rank
   // The checkpoint, refine.partial: resumed if it is this refinement's, saved in a round once its
   // new nodes are stepped and when interrupted.
-  RefinementCheckpointFile<MdpRefineCheckpoint> checkpoint(dir, refinement_identity(c, terrain, p), c.mesh,
-                                                           c.actions.size(), opt, ranks, log);
+  RefinementCheckpointFile<MdpRefineCheckpoint> checkpoint(
+      (dir / "refine.partial").string(),
+      mdp_refinement_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p), c.mesh,
+      c.actions.size(), opt.checkpoint_interval, ranks.root(), ranks.sharing());
+  log_checkpoint_found(checkpoint, opt, log);
   p.resume = checkpoint.resume();
   p.stepped = checkpoint.stepped_hook();
   RefinedMdp r = refine_mdp(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);
-  if (r.stopped == "interrupted" || ranks.interrupted()) checkpoint.save_and_stop(r);
+  if (r.stopped == "interrupted" || ranks.interrupted())
+    ranks.stop_interrupted(checkpoint.save_interrupted(r));
   if (!ranks.root()) return nullptr;  // rank 0 alone writes the run folder and runs the later stages
   remove_other_runs_files(dir, RunOutputs{RunKind::kMdp, /*solve=*/true, /*refined=*/true});
   write_tree_files(r.mesh, dir);

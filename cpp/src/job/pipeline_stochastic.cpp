@@ -17,6 +17,7 @@
 #include "cgopt/core/parameter_fields.hpp"
 #include "cgopt/core/parameter_json.hpp"
 #include "cgopt/core/run_files.hpp"
+#include "cgopt/mdp/refinement_checkpoint.hpp"
 #include "cgopt/mdp/stochastic/chain_refinement.hpp"
 #include "cgopt/mdp/stochastic/first_passage.hpp"
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
@@ -26,7 +27,6 @@
 #include "cgopt/simulation/compass_gait_walker.hpp"
 
 #include "pipeline_stages.hpp"
-#include "refinement_checkpoint_file.hpp"
 #include "refinement_ranks.hpp"
 #include "stopwatch.hpp"
 
@@ -274,18 +274,6 @@ json round_json(const ChainRefineRound& r) {
           {"seconds", r.seconds}};
 }
 
-/// What a chain refinement's result depends on: the uniform chain's identity (the walker, its
-/// terrain samples and the mesh), the criterion and its parameters and the start (not the threads,
-/// nor the ranks: the result depends on neither).
-std::string chain_refinement_identity(const Walker& walker, const std::vector<TerrainSample>& samples,
-                                      const MeshSpec& spec, const std::string& criterion,
-                                      const ChainRefineParams& p) {
-  std::string id = walker_transitions_identity(walker, samples, spec) +
-                   "\nrefine chain criterion=" + criterion + " " + fields_text(p) + " start=";
-  for (double v : p.start) id += format_number(v) + ",";
-  return id;
-}
-
 /// The build and solve stages on a refined mesh ([mesh] refine): refine_walker_chain builds the
 /// walker's chain (of its one action or of the MFPT-optimal policy) on the uniform mesh of `at`
 /// and refines it, analysing it every round; the last round's chain gives the run files of
@@ -293,7 +281,7 @@ std::string chain_refinement_identity(const Walker& walker, const std::vector<Te
 /// distance objective is solved), with the tree (write_tree_files) and summary["refine"]. Over the
 /// ranks of a distributed run each steps its share of the rows, and rank 0 alone writes (the others
 /// return an empty choice). No transitions cache; the refinement's checkpoint is refine.partial
-/// (RefinementCheckpointFile, of chain_refinement_identity).
+/// (RefinementCheckpointFile, refinement_checkpoint.hpp).
 ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
                                 const std::vector<TerrainSample>& samples, const ChainStart& at, bool fixed,
                                 const std::string& chosen_name, const RunOptions& opt, const fs::path& dir,
@@ -315,12 +303,15 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
       log << "\n";
     };
   RefinementCheckpointFile<ChainRefineCheckpoint> checkpoint(
-      dir, chain_refinement_identity(walker, samples, at.mesh.spec(), c.mesh_refine, p), at.mesh.spec(),
-      walker.num_actions() * static_cast<int>(samples.size()), opt, ranks, log);
+      (dir / "refine.partial").string(), chain_refinement_identity(walker, samples, at.mesh.spec(), p),
+      at.mesh.spec(), walker.num_actions() * static_cast<int>(samples.size()), opt.checkpoint_interval,
+      ranks.root(), ranks.sharing());
+  log_checkpoint_found(checkpoint, opt, log);
   p.resume = checkpoint.resume();
   p.stepped = checkpoint.stepped_hook();
   RefinedChain r = refine_walker_chain(walker, samples, at.mesh.spec(), p);
-  if (r.stopped == "interrupted" || ranks.interrupted()) checkpoint.save_and_stop(r);
+  if (r.stopped == "interrupted" || ranks.interrupted())
+    ranks.stop_interrupted(checkpoint.save_interrupted(r));
   if (!ranks.root()) return {};  // rank 0 alone writes the run folder and runs the later stages
   json report;
   report["nodes"] = r.mesh.num_nodes();

@@ -2,11 +2,14 @@
 // The processes of a run as a refinement stage sees them (pipeline_refined_mdp.cpp,
 // pipeline_stochastic.cpp): one process, or the ranks of a distributed run, which share the
 // refinement's steps (RankRowSharing) and so must agree on when it stops: an interruption
-// anywhere stops every rank at the same point of the refinement.
+// anywhere stops every rank at the same point of the refinement. And what both stages say of
+// their checkpoint.
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include "cgopt/job/pipeline.hpp"
+#include "cgopt/mdp/refinement_checkpoint.hpp"
 #include "cgopt/parallel/process_group.hpp"
 #include "cgopt/parallel/rank_row_sharing.hpp"
 
@@ -37,5 +40,18 @@ class RefinementRanks {
   const RunOptions& opt_;
   std::optional<RankRowSharing> sharing_;
 };
+
+/// Says in `log` (verbosity > 0) whether a refinement resumes from its checkpoint or why it does not.
+template <class Checkpoint>
+void log_checkpoint_found(RefinementCheckpointFile<Checkpoint>& checkpoint, const RunOptions& opt,
+                          std::ostream& log) {
+  if (opt.verbosity <= 0) return;
+  if (const Checkpoint* saved = checkpoint.resume())
+    log << "refine: resuming from " << checkpoint.path() << ": " << saved->state.rounds.size()
+        << " rounds done, " << saved->state.mesh.num_nodes() << " nodes stepped\n";
+  else if (!checkpoint.why_not_resumed().empty())
+    log << "refine: " << checkpoint.path() << " is " << checkpoint.why_not_resumed()
+        << ": not used, starting afresh\n";
+}
 
 }  // namespace cgopt::detail

@@ -12,6 +12,7 @@
 
 #include <omp.h>
 
+#include "cgopt/core/parameter_fields.hpp"
 #include "cgopt/mdp/stochastic/walker_chain.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
 #include "cgopt/simulation/compass_gait_walker.hpp"
@@ -174,6 +175,25 @@ MarkedLeaves mark_leaves(const VariableMesh& mesh, const Transitions& T, const S
     }
   }
   return out;
+}
+
+std::string mdp_refinement_identity(const ModelParams& model, const ControlParams& control,
+                                    const Terrain& terrain, const SimulatorParams& simulator,
+                                    const MeshSpec& spec, const ActionSet& actions,
+                                    const SolverParams& solver, const MdpRefineParams& p) {
+  using detail::format_number;
+  std::string id = transitions_identity(model, control, terrain, simulator, spec, actions) +
+                   "\nrefine criterion=" + enum_name(p.criterion) +
+                   " budget_nodes=" + std::to_string(p.budget_nodes) + " rounds=" + std::to_string(p.rounds) +
+                   " growth=" + format_number(p.growth);
+  if (p.criterion == MdpRefineCriterion::kValue) {  // the other criteria do not look at the starts
+    id += " starts=";
+    for (const WalkerPoint& x : p.starts)
+      for (double v : x) id += format_number(v) + ",";
+  }
+  SolverParams s = solver;
+  s.threads = 0;  // the result does not depend on them
+  return id + "\nsolver " + fields_text(s);
 }
 
 RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, const Terrain& terrain,

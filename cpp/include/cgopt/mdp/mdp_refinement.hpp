@@ -138,6 +138,14 @@ std::vector<double> policy_occupation(const VariableMesh& mesh, const Transition
                                       const std::vector<std::int32_t>& policy, double gamma,
                                       const std::vector<WalkerPoint>& starts);
 
+/// What a refinement's result depends on, as text (a checkpoint's identity): the uniform build's
+/// transitions_identity, the criterion, budget, rounds and growth, the value criterion's starts, and
+/// the solver's parameters (not its threads, nor the processes: the result depends on neither).
+std::string mdp_refinement_identity(const ModelParams& model, const ControlParams& control,
+                                    const Terrain& terrain, const SimulatorParams& simulator,
+                                    const MeshSpec& spec, const ActionSet& actions,
+                                    const SolverParams& solver, const MdpRefineParams& params);
+
 /// Builds the MDP on the uniform mesh `spec` and refines it (above). Throws std::invalid_argument
 /// for a budget below the uniform mesh's nodes, growth <= 0, rounds < 0, criterion value without a
 /// start inside the mesh, a checkpoint to resume of another mesh or whose rows do not cover its

@@ -9,6 +9,7 @@
 
 #include <omp.h>
 
+#include "cgopt/core/parameter_fields.hpp"
 #include "cgopt/mdp/stochastic/stochastic_mdp.hpp"
 #include "cgopt/mdp/stochastic/walker_chain.hpp"
 #include "cgopt/mdp/unreachable_nodes.hpp"
@@ -130,6 +131,14 @@ LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& 
     out.fall[li] = out.influence[li] * disagree * m_int;
   }
   return out;
+}
+
+std::string chain_refinement_identity(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                      const MeshSpec& spec, const ChainRefineParams& p) {
+  std::string id = walker_transitions_identity(walker, samples, spec) +
+                   "\nrefine chain criterion=" + enum_name(p.criterion) + " " + fields_text(p) + " start=";
+  for (double v : p.start) id += detail::format_number(v) + ",";
+  return id;
 }
 
 RefinedChain refine_walker_chain(const Walker& walker, const std::vector<TerrainSample>& samples,

@@ -174,6 +174,12 @@ LeafScores score_leaves(const Walker& walker, const std::vector<TerrainSample>& 
                         const std::vector<double>& nu, const WalkerPoint& start, CentreSteps& centres,
                         std::int64_t& centre_steps, int threads = 0, const RowSharing* sharing = nullptr);
 
+/// What a refinement's result depends on, as text (a checkpoint's identity): the uniform chain's
+/// walker_transitions_identity (the walker, the samples, the mesh), the criterion, the [mesh]
+/// refine_* parameters and the start (not the threads, nor the processes).
+std::string chain_refinement_identity(const Walker& walker, const std::vector<TerrainSample>& samples,
+                                      const MeshSpec& spec, const ChainRefineParams& params);
+
 /// Builds the chain on the uniform mesh `spec` and refines it (see above). Throws
 /// std::invalid_argument for bad parameters (growth <= 0, budget below the uniform mesh's nodes,
 /// a start outside the mesh, a checkpoint to resume of another mesh or whose rows do not cover its

@@ -1,0 +1,118 @@
+"""The Python API's refinement checkpoints (cgopt.refine_mdp and cgopt.refine_walker_chain with
+`checkpoint=`, refinement_checkpoint.hpp): Ctrl-C stops a refinement after a round with
+KeyboardInterrupt and its checkpoint saved; the next call resumes it to the uninterrupted result,
+bit for bit, and removes the file; a checkpoint of another refinement is named in a warning and
+not used."""
+
+import _thread
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import cgopt
+
+MESH = cgopt.MeshSpec([12, 6, 5, 5], [0.0, -0.75, -2.4, 0.0], [7.0, -0.2, -0.6, 2.8])
+START = [0.0, -0.4916, -1.0293, 0.6516]
+
+
+def interrupt_once_saved(path):
+    """Ctrl-C for the main thread as soon as `path` exists (the refinement's first save)."""
+
+    def watch():
+        deadline = time.monotonic() + 60
+        while not path.exists() and time.monotonic() < deadline:
+            time.sleep(0.001)
+        _thread.interrupt_main()
+
+    thread = threading.Thread(target=watch, daemon=True)
+    thread.start()
+    return thread
+
+
+def refine(rounds=60, **kw):
+    actions = cgopt.ActionSet(np.radians([25.0, 30.0, 35.0]).tolist(), [2.0])
+    terrain = cgopt.terrain_preset("rough", 0.25).terrain
+    return cgopt.refine_mdp(
+        cgopt.ModelParams(),
+        cgopt.ControlParams(),
+        terrain,
+        MESH,
+        actions,
+        criterion="value",
+        rounds=rounds,
+        growth=0.05,
+        budget_nodes=12 * MESH.num_nodes,
+        starts=[START],
+        threads=2,
+        **kw,
+    )
+
+
+def assert_same_refinement(a, b):
+    np.testing.assert_array_equal(a.mesh.splits(), b.mesh.splits())
+    np.testing.assert_array_equal(a.solution.value, b.solution.value)
+    np.testing.assert_array_equal(a.solution.policy, b.solution.policy)
+    assert [(r.nodes, r.rows_simulated, r.rows_reweighted, r.splits, r.centre_steps) for r in a.rounds] == [
+        (r.nodes, r.rows_simulated, r.rows_reweighted, r.splits, r.centre_steps) for r in b.rounds
+    ]
+    assert a.stopped == b.stopped
+
+
+def test_an_interrupted_mdp_refinement_resumes_from_its_checkpoint_to_the_same_result(tmp_path):
+    whole = refine()
+    path = tmp_path / "refine.partial"
+    watcher = interrupt_once_saved(path)
+    with pytest.raises(KeyboardInterrupt):
+        refine(checkpoint=path, checkpoint_interval=0)
+    watcher.join()
+    assert path.exists()
+    said = []
+    resumed = refine(checkpoint=path, log=said.append)
+    assert len(said) == 1 and said[0].startswith(f"refine: resuming from {path}: "), said
+    assert not path.exists()
+    assert_same_refinement(resumed, whole)
+    assert len(whole.rounds) > 3
+
+
+def test_a_checkpoint_of_another_refinement_is_named_and_not_used(tmp_path):
+    path = tmp_path / "refine.partial"
+    path.write_bytes(b"not a checkpoint")
+    with pytest.warns(UserWarning, match="damaged"):
+        r = refine(rounds=2, checkpoint=path)
+    assert_same_refinement(r, refine(rounds=2))
+    assert not path.exists()
+
+
+def refine_chain(**kw):
+    # The compass gait at a fixed 30 deg on slopes N(0, 1.5 deg): a chain over 1 x 8 x 7 x 7 nodes.
+    terrain = cgopt.StochasticTerrainParams(
+        model="slope", slope_sd=np.radians(1.5), samples=4, history_nodes=1
+    )
+    walker = cgopt.CompassGaitOnStochasticTerrain(
+        cgopt.ModelParams(), cgopt.ControlParams(), terrain, cgopt.ActionSet([np.radians(30.0)], [2.0])
+    )
+    spec = cgopt.stochastic_mesh(cgopt.MeshSpec([1, 8, 7, 7], [0, -0.75, -2.4, 0], [1, -0.2, -0.6, 2.8]), 1)
+    return cgopt.refine_walker_chain(
+        walker, cgopt.terrain_samples(terrain), spec, START, rounds=30, growth=0.05, budget_nodes=20000, **kw
+    )
+
+
+def test_an_interrupted_chain_refinement_resumes_from_its_checkpoint_to_the_same_result(tmp_path):
+    whole = refine_chain()
+    path = tmp_path / "chain.partial"
+    watcher = interrupt_once_saved(path)
+    with pytest.raises(KeyboardInterrupt):
+        refine_chain(checkpoint=path, checkpoint_interval=0)
+    watcher.join()
+    said = []
+    resumed = refine_chain(checkpoint=path, log=said.append)
+    assert len(said) == 1 and said[0].startswith(f"refine: resuming from {path}: "), said
+    assert not path.exists()
+    np.testing.assert_array_equal(resumed.mesh.splits(), whole.mesh.splits())
+    np.testing.assert_array_equal(resumed.analysis.m, whole.analysis.m)
+    assert resumed.mfpt_start == whole.mfpt_start and resumed.stopped == whole.stopped
+    assert [(r.nodes, r.rows_simulated, r.centre_steps, r.mfpt_start) for r in resumed.rounds] == [
+        (r.nodes, r.rows_simulated, r.centre_steps, r.mfpt_start) for r in whole.rounds
+    ]
