@@ -52,15 +52,22 @@ decltype(Checkpoint::state) run_refinement(const py::object& checkpoint, double 
   std::unique_ptr<RefinementCheckpointFile<Checkpoint>> file;
   if (!path.empty()) {
     lock = std::make_unique<FileLock>(path + ".lock", "the refinement checkpoint " + path);
-    file = std::make_unique<RefinementCheckpointFile<Checkpoint>>(path, identity, spec, columns, interval);
+    // A failed save is said (it runs with the GIL released) and the refinement goes on.
+    const auto failed = [](const std::string& why) {
+      py::gil_scoped_acquire gil;
+      const std::string warning =
+          "the refinement checkpoint was not saved (" + why + "); going on without it";
+      if (PyErr_WarnEx(PyExc_RuntimeWarning, warning.c_str(), 1) != 0)
+        PyErr_Clear();  // a warning, not an error
+    };
+    file = std::make_unique<RefinementCheckpointFile<Checkpoint>>(path, identity, spec, columns, interval,
+                                                                  true, nullptr, failed);
     if (!file->why_not_resumed().empty()) {
-      const std::string warning = "refinement checkpoint " + path + " is " + file->why_not_resumed() +
-                                  ": not used, starting afresh (it is replaced)";
+      const std::string warning = "refinement checkpoint " + file->found() + " (it is replaced)";
       if (PyErr_WarnEx(PyExc_UserWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
+    } else if (file->resume() && !log.is_none()) {
+      log("refine: " + file->found());
     }
-    if (const Checkpoint* saved = file->resume(); saved && !log.is_none())
-      log("refine: resuming from " + path + ": " + std::to_string(saved->state.rounds.size()) +
-          " rounds done, " + std::to_string(saved->state.mesh.num_nodes()) + " nodes stepped");
     params.resume = file->resume();
     params.stepped = file->stepped_hook();
   }
@@ -69,11 +76,15 @@ decltype(Checkpoint::state) run_refinement(const py::object& checkpoint, double 
     return refine(params);
   }();
   if (out.stopped == "interrupted") {
-    if (file) file->save_interrupted(out);
-    if (PyErr_Occurred()) throw py::error_already_set();  // KeyboardInterrupt
-    throw py::value_error("refinement interrupted");
+    // The poll left KeyboardInterrupt set: fetched before the save runs, raised after it.
+    py::error_already_set interrupt;
+    if (file) {
+      const std::string said = file->save_interrupted(out);
+      if (!log.is_none()) log("refine: " + said);
+    }
+    throw interrupt;
   }
-  if (file) file->remove();
+  if (file) file->remove();  // if this call resumed from it or saved it
   return out;
 }
 }  // namespace

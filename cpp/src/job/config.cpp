@@ -280,7 +280,7 @@ void check_mdp_refinement(const Config& c) {
                                 to_string(c.controller) + " uses none");
   if (c.solver.method == SolverMethod::kPetsc)
     throw std::invalid_argument(refine +
-                                ": a refined MDP is solved in process, by every rank under mpirun (method = "
+                                ": a refined MDP is solved in process, by rank 0 under mpirun (method = "
                                 "jacobi, gauss_seidel or modified_pi, not petsc)");
   const ChainRefineParams chain;
   if (c.refine.tolerance != chain.tolerance ||

@@ -57,14 +57,13 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
     };
   SolverParams sp = c.solver;
   sp.threads = opt.threads;
-  sp.progress = [&ranks](int, double) { return !ranks.interrupted(); };  // polled alike by every rank
+  // Polled by the one process that solves (rank 0): its own Ctrl-C; the ranks agree after the round.
+  sp.progress = [&opt](int, double) { return !(opt.interrupted && opt.interrupted()); };
   // The checkpoint, refine.partial: resumed if it is this refinement's, saved in a round once its
   // new nodes are stepped and when interrupted.
-  RefinementCheckpointFile<MdpRefineCheckpoint> checkpoint(
-      (dir / "refine.partial").string(),
-      mdp_refinement_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p), c.mesh,
-      c.actions.size(), opt.checkpoint_interval, ranks.root(), ranks.sharing());
-  log_checkpoint_found(checkpoint, opt, log);
+  StageCheckpoint<MdpRefineCheckpoint> checkpoint(
+      dir, mdp_refinement_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p),
+      c.mesh, c.actions.size(), opt, ranks, log);
   p.resume = checkpoint.resume();
   p.stepped = checkpoint.stepped_hook();
   RefinedMdp r = refine_mdp(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);
@@ -93,7 +92,7 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   if (opt.verbosity > 0)
     log << "refine: stopped (" << r.stopped << ") at " << r.mesh.num_nodes() << " nodes ("
         << r.mesh.num_uniform_nodes() << " uniform), " << simulated << " rows simulated\n";
-  checkpoint.remove();                             // the result is written: nothing left to resume
+  checkpoint.remove(/*any=*/true);                 // the result is written: nothing left to resume
   if (opt.simulate && needs_policy(c.controller))  // as the uniform run's predict stage
     predict_stage(c, terrain, r.transitions, r.solution, opt, log, summary, &r.mesh);
   return compass_gait_policy(c, r.solution, std::make_shared<const VariableMesh>(r.mesh));

@@ -101,10 +101,11 @@ std::shared_ptr<PolicyTable> compass_gait_policy(const Config& c, const Solution
                                                  std::shared_ptr<const VariableMesh> refined = nullptr);
 
 /// [mesh] refine on a deterministic terrain: the build and solve stages are one refinement
-/// (refine_mdp, mdp_refinement.hpp: one process, no cache; its checkpoint refine.partial, saved on
-/// the way and when interrupted, is resumed by the next run) -> the solve stage's files on the refined mesh
-/// (write_solution_files), the tree (write_tree_files) and summary["refine"]. Returns the policy table on the
-/// tree.
+/// (refine_mdp, mdp_refinement.hpp: no cache; under mpirun the ranks share its steps; its checkpoint
+/// refine.partial, saved on the way and when interrupted, is resumed by the next run) -> the solve
+/// stage's files on the refined mesh (write_solution_files), the tree (write_tree_files) and
+/// summary["refine"]. Returns the policy table on the tree (rank 0; null on the other ranks, which
+/// write nothing).
 std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Terrain& terrain,
                                                       const RunOptions& opt, const std::filesystem::path& dir,
                                                       std::ostream& log, nlohmann::json& summary);

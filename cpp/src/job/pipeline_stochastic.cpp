@@ -302,11 +302,9 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
       if (std::isfinite(r.estimated_error)) log << " (estimated error " << r.estimated_error << ")";
       log << "\n";
     };
-  RefinementCheckpointFile<ChainRefineCheckpoint> checkpoint(
-      (dir / "refine.partial").string(), chain_refinement_identity(walker, samples, at.mesh.spec(), p),
-      at.mesh.spec(), walker.num_actions() * static_cast<int>(samples.size()), opt.checkpoint_interval,
-      ranks.root(), ranks.sharing());
-  log_checkpoint_found(checkpoint, opt, log);
+  StageCheckpoint<ChainRefineCheckpoint> checkpoint(
+      dir, chain_refinement_identity(walker, samples, at.mesh.spec(), p), at.mesh.spec(),
+      walker.num_actions() * static_cast<int>(samples.size()), opt, ranks, log);
   p.resume = checkpoint.resume();
   p.stepped = checkpoint.stepped_hook();
   RefinedChain r = refine_walker_chain(walker, samples, at.mesh.spec(), p);
@@ -351,7 +349,7 @@ ChosenPolicy refine_and_analyse(const Config& c, const Walker& walker,
     log << "refine: stopped (" << r.stopped << ") at " << r.mesh.num_nodes() << " nodes ("
         << r.mesh.num_uniform_nodes() << " uniform), " << simulated << " rows simulated: MFPT "
         << r.mfpt_start << " steps from [initial], " << out.mfpt_eigen << " from the QSD\n";
-  checkpoint.remove();  // the results are written: nothing left to resume
+  checkpoint.remove(/*any=*/true);  // the results are written: nothing left to resume
   return out;
 }
 

@@ -4,6 +4,7 @@
 // refinement's steps (RankRowSharing) and so must agree on when it stops: an interruption
 // anywhere stops every rank at the same point of the refinement. And what both stages say of
 // their checkpoint.
+#include <filesystem>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -41,17 +42,22 @@ class RefinementRanks {
   std::optional<RankRowSharing> sharing_;
 };
 
-/// Says in `log` (verbosity > 0) whether a refinement resumes from its checkpoint or why it does not.
+/// A refinement stage's checkpoint, <dir>/refine.partial (refinement_checkpoint.hpp), read by every
+/// rank and saved by rank 0, whose failed saves `log` is told of (verbosity > 0); say_found() then
+/// tells it whether the refinement resumes.
 template <class Checkpoint>
-void log_checkpoint_found(RefinementCheckpointFile<Checkpoint>& checkpoint, const RunOptions& opt,
-                          std::ostream& log) {
-  if (opt.verbosity <= 0) return;
-  if (const Checkpoint* saved = checkpoint.resume())
-    log << "refine: resuming from " << checkpoint.path() << ": " << saved->state.rounds.size()
-        << " rounds done, " << saved->state.mesh.num_nodes() << " nodes stepped\n";
-  else if (!checkpoint.why_not_resumed().empty())
-    log << "refine: " << checkpoint.path() << " is " << checkpoint.why_not_resumed()
-        << ": not used, starting afresh\n";
-}
+class StageCheckpoint : public RefinementCheckpointFile<Checkpoint> {
+ public:
+  StageCheckpoint(const std::filesystem::path& dir, std::string identity, const MeshSpec& spec, int columns,
+                  const RunOptions& opt, const RefinementRanks& ranks, std::ostream& log)
+      : RefinementCheckpointFile<Checkpoint>(
+            (dir / "refine.partial").string(), std::move(identity), spec, columns, opt.checkpoint_interval,
+            ranks.root(), ranks.sharing(), [&log, say = opt.verbosity > 0](const std::string& why) {
+              if (say)
+                log << "refine: warning: the checkpoint was not saved (" << why << "); going on without it\n";
+            }) {
+    if (opt.verbosity > 0 && !this->found().empty()) log << "refine: " << this->found() << "\n";
+  }
+};
 
 }  // namespace cgopt::detail

@@ -241,10 +241,13 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
     if (params.stepped && !resumed) params.stepped(out, r);  // a resumed round is saved already
     out.transitions =
         landing_transitions(model, control, terrain, simulator, mesh, actions, out.landings, params.threads);
-    out.solution = value_iteration(out.transitions, solver);
-    // Every process decides what follows from the same tree and values (checked, not assumed).
-    if (params.sharing)
+    // Over processes one solves and shares its solution: every process then marks and splits from
+    // the same values (and the tree is checked to be the same).
+    if (!params.sharing || params.sharing->solves()) out.solution = value_iteration(out.transitions, solver);
+    if (params.sharing) {
+      params.sharing->share(out.solution);
       params.sharing->agree(refinement_fingerprint(mesh, out.solution.value), "the refined MDP");
+    }
     r.nodes = mesh.num_nodes();
     r.leaves = mesh.num_leaves();
     r.solver_iterations = out.solution.iterations;

@@ -8,6 +8,8 @@
 #include <iterator>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -54,6 +56,48 @@ TEST(MdpRefinement, DepthZeroLandingsGiveTheUniformBuildsRowsAndSolutionBitForBi
   EXPECT_EQ(r.solution.value, s.value);
   EXPECT_EQ(r.solution.policy, s.policy);
   EXPECT_EQ(r.stopped, "rounds");
+}
+
+namespace {
+/// A process of a run over two whose partner never answers: it steps the first half of the nodes
+/// it is given, and its exchanges and agreements are no-ops.
+class FirstOfTwo final : public RowSharing {
+ public:
+  std::pair<std::int64_t, std::int64_t> part(std::int64_t count) const override { return {0, count / 2}; }
+  void share(Landings&, std::int64_t first, std::int64_t count) const override {
+    shared.emplace_back(first, count);
+  }
+  bool solves() const override { return true; }
+  void share(Solution&) const override {}
+  void agree(std::uint64_t, const std::string&) const override {}
+  mutable std::vector<std::pair<std::int64_t, std::int64_t>> shared;
+};
+}  // namespace
+
+TEST(MdpRefinement, WithSharingAProcessStepsOnlyItsSliceOfTheNewNodesThenExchangesThem) {
+  const Problem p;
+  const VariableMesh mesh(p.spec);
+  Landings whole, half;
+  build_landings(p.model, p.control, p.terrain, p.sim, mesh, p.actions, whole);
+  const FirstOfTwo sharing;
+  BuildReport report;
+  const std::int64_t N = mesh.num_nodes(), A = p.actions.size();
+  // Every new row counts (some process steps it); this process stepped the first half.
+  EXPECT_EQ(build_landings(p.model, p.control, p.terrain, p.sim, mesh, p.actions, half, 0, &report, &sharing),
+            N * A);
+  EXPECT_EQ(report.built_nodes, N / 2);
+  ASSERT_EQ(sharing.shared.size(), 1u);
+  EXPECT_EQ(sharing.shared[0], std::make_pair(std::int64_t{0}, N));
+  for (std::int64_t r = 0; r < N * A; ++r) {
+    const auto i = static_cast<std::size_t>(r);
+    if (r < N / 2 * A) {
+      EXPECT_EQ(half.outcome[i], whole.outcome[i]) << "row " << r;
+      EXPECT_EQ(half.point[i], whole.point[i]) << "row " << r;
+      EXPECT_EQ(half.reward[i], whole.reward[i]) << "row " << r;
+    } else {
+      EXPECT_EQ(half.outcome[i], kInvalidNode) << "row " << r << ": another process's";
+    }
+  }
 }
 
 TEST(MdpRefinement, SplitsStepOnlyTheNewNodesAndReweightedRowsEqualAFullRebuild) {

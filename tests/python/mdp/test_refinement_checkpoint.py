@@ -1,10 +1,11 @@
 """The Python API's refinement checkpoints (cgopt.refine_mdp and cgopt.refine_walker_chain with
 `checkpoint=`, refinement_checkpoint.hpp): Ctrl-C stops a refinement after a round with
 KeyboardInterrupt and its checkpoint saved; the next call resumes it to the uninterrupted result,
-bit for bit, and removes the file; a checkpoint of another refinement is named in a warning and
-not used."""
+bit for bit, and removes the file; a checkpoint of another refinement, or a damaged file, is named in
+a warning, not used, and left as it was by a call that saves nothing."""
 
 import _thread
+import shutil
 import threading
 import time
 
@@ -76,13 +77,13 @@ def test_an_interrupted_mdp_refinement_resumes_from_its_checkpoint_to_the_same_r
     assert len(whole.rounds) > 3
 
 
-def test_a_checkpoint_of_another_refinement_is_named_and_not_used(tmp_path):
+def test_a_damaged_checkpoint_is_named_and_not_used(tmp_path):
     path = tmp_path / "refine.partial"
     path.write_bytes(b"not a checkpoint")
     with pytest.warns(UserWarning, match="damaged"):
         r = refine(rounds=2, checkpoint=path)
     assert_same_refinement(r, refine(rounds=2))
-    assert not path.exists()
+    assert path.read_bytes() == b"not a checkpoint"  # not this call's: it saved nothing
 
 
 def refine_chain(**kw):
@@ -95,7 +96,11 @@ def refine_chain(**kw):
     )
     spec = cgopt.stochastic_mesh(cgopt.MeshSpec([1, 8, 7, 7], [0, -0.75, -2.4, 0], [1, -0.2, -0.6, 2.8]), 1)
     return cgopt.refine_walker_chain(
-        walker, cgopt.terrain_samples(terrain), spec, START, rounds=30, growth=0.05, budget_nodes=20000, **kw
+        walker,
+        cgopt.terrain_samples(terrain),
+        spec,
+        START,
+        **{"rounds": 30, "growth": 0.05, "budget_nodes": 20000, **kw},
     )
 
 
@@ -106,6 +111,12 @@ def test_an_interrupted_chain_refinement_resumes_from_its_checkpoint_to_the_same
     with pytest.raises(KeyboardInterrupt):
         refine_chain(checkpoint=path, checkpoint_interval=0)
     watcher.join()
+    # Another refinement's checkpoint (another growth) is named, not used, and left as it was.
+    other = tmp_path / "other.partial"
+    shutil.copy(path, other)
+    with pytest.warns(UserWarning, match="of another configuration"):
+        refine_chain(growth=0.1, checkpoint=other, checkpoint_interval=1e6)
+    assert other.read_bytes() == path.read_bytes()
     said = []
     resumed = refine_chain(checkpoint=path, log=said.append)
     assert len(said) == 1 and said[0].startswith(f"refine: resuming from {path}: "), said

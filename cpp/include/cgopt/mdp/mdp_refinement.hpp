@@ -29,10 +29,11 @@
 /// policy, bit for bit (only the rounds' seconds differ).
 ///
 /// Over the processes of a distributed run (`sharing`, row_sharing.hpp), each process steps its
-/// slice of each round's new nodes and of the value criterion's centres, every process then holds
-/// every row and runs the same solve, marks and splits; they are checked to agree after each
-/// round's solve (the tree and the value, refinement_fingerprint). The result is the one-process
-/// refinement's on every process, bit for bit.
+/// slice of each round's new nodes and of the value criterion's centres, and every process then
+/// holds every row; one process solves each round's MDP (`solver.progress` is polled there alone)
+/// and shares the solution, and every process marks and splits from it. They are checked to agree
+/// after each round's solve (the tree and the value, refinement_fingerprint). The result is the
+/// one-process refinement's on every process, bit for bit.
 
 #include <cstdint>
 #include <functional>

@@ -58,9 +58,11 @@ std::optional<Checkpoint> read_refinement_checkpoint(const std::string& path, co
 /// `checkpoint`): read on construction and resumed if it is this refinement's (resume()), saved in
 /// a round once the round's new nodes are stepped, at most every `interval` seconds
 /// (stepped_hook()), and when the refinement is interrupted (save_interrupted()), and removed once
-/// the results are kept (remove()). Over the processes of a distributed run (`sharing`), every
-/// process reads the file (they share the run folder) and they check that they resume the same
-/// one; only the process that `writes` (rank 0) saves.
+/// the results are kept (remove()). A save that fails (a full disk, a read-only folder) does not
+/// stop the refinement: `on_save_failure` is told why, and the refinement goes on without it, as
+/// a transition build does. Over the processes of a distributed run (`sharing`), every process
+/// reads the file (they share the run folder) and they check that they resume the same one; only
+/// the process that `writes` (rank 0) saves.
 template <class Checkpoint>
 class RefinementCheckpointFile {
  public:
@@ -70,23 +72,41 @@ class RefinementCheckpointFile {
   /// Reads `path` if it is a checkpoint of `identity` on `spec` with rows of `columns` columns
   /// (why_not_resumed() says why not, "" if there is no file).
   RefinementCheckpointFile(std::string path, std::string identity, const MeshSpec& spec, int columns,
-                           double interval, bool writes = true, const RowSharing* sharing = nullptr)
+                           double interval, bool writes = true, const RowSharing* sharing = nullptr,
+                           std::function<void(const std::string&)> on_save_failure = {})
       : path_(std::move(path)),
         identity_(std::move(identity)),
         interval_(interval),
         writes_(writes),
+        on_save_failure_(std::move(on_save_failure)),
         last_save_(std::chrono::steady_clock::now()) {
     saved_ = read_refinement_checkpoint<Checkpoint>(path_, identity_, spec, columns, why_);
-    if (sharing)
-      sharing->agree(saved_ ? refinement_fingerprint(saved_->state.mesh, {}) ^
-                                  static_cast<std::uint64_t>(saved_->state.landings.num_rows())
-                            : 0,
-                     "the refinement checkpoint to resume, " + path_ +
-                         " (the ranks must share the run folder; without it, every rank starts afresh)");
+    used_ = saved_.has_value();
+    if (sharing) {
+      std::uint64_t fingerprint = 0;  // no checkpoint
+      if (saved_) {
+        const State& s = saved_->state;
+        fingerprint = refinement_fingerprint(s.mesh, s.landings.reward) ^
+                      static_cast<std::uint64_t>(s.rounds.size() * 31 + s.centres.steps.num_nodes);
+      }
+      sharing->agree(fingerprint, "the refinement checkpoint to resume: the ranks read different files at " +
+                                      path_ +
+                                      " (run them on a folder they share, or remove it to start afresh)");
+    }
   }
+  RefinementCheckpointFile(const RefinementCheckpointFile&) = delete;  // stepped_hook() holds `this`
+  RefinementCheckpointFile& operator=(const RefinementCheckpointFile&) = delete;
 
   const std::string& path() const { return path_; }
   const std::string& why_not_resumed() const { return why_; }
+  /// What a log says of the file found: "resuming from ...: N rounds done, M nodes stepped", "...
+  /// is <why>: not used, starting afresh", or "" (no file).
+  std::string found() const {
+    if (saved_)
+      return "resuming from " + path_ + ": " + std::to_string(saved_->state.rounds.size()) +
+             " rounds done, " + std::to_string(saved_->state.mesh.num_nodes()) + " nodes stepped";
+    return why_.empty() ? "" : path_ + " is " + why_ + ": not used, starting afresh";
+  }
   /// The checkpoint to resume (the refinement's `resume`: moved from by it), or null.
   Checkpoint* resume() { return saved_ ? &*saved_ : nullptr; }
   /// The refinement's `stepped` hook: saves at most every `interval` seconds.
@@ -94,39 +114,55 @@ class RefinementCheckpointFile {
     return [this](const State& state, const Round& round) {
       if (std::chrono::duration<double>(std::chrono::steady_clock::now() - last_save_).count() < interval_)
         return;
-      save(state, round);
+      try_save(state, round);
       last_save_ = std::chrono::steady_clock::now();
     };
   }
-  /// Saves `state` with `round` in progress (if this process writes), after checking that the disk
-  /// has room for it (FileWriteError otherwise, as for any failed write).
-  void save(const State& state, const Round& round) const {
-    if (!writes_) return;
-    const std::filesystem::path folder = std::filesystem::path(path_).parent_path();
-    require_free_space(folder.empty() ? "." : folder.string(),
-                       refinement_checkpoint_bytes(state, identity_.size()), "the refinement checkpoint");
-    write_refinement_checkpoint(path_, identity_, state, round);
-  }
   /// An interrupted refinement `r`: saves it with the round it stopped in (its new nodes stepped,
-  /// r's last record) as in progress, and returns the message that says what is saved.
-  std::string save_interrupted(State& r) const {
+  /// r's last record) as in progress, and returns the message that says what is kept.
+  std::string save_interrupted(State& r) {
     const Round in_progress = r.rounds.back();
     r.rounds.pop_back();
-    save(r, in_progress);
-    return "interrupted during the refinement: its " + std::to_string(r.rounds.size()) +
-           " finished rounds and " + std::to_string(r.landings.num_rows()) + " stepped rows are saved in " +
-           path_ + "; running again resumes there";
+    const std::string what = std::to_string(r.rounds.size()) + " finished rounds and " +
+                             std::to_string(r.landings.num_rows()) + " stepped rows";
+    if (!writes_) return "interrupted during the refinement: rank 0 saves its " + what + " in " + path_;
+    if (const std::string failed = try_save(r, in_progress); !failed.empty())
+      return "interrupted during the refinement: its " + what + " could not be saved (" + failed +
+             "); running again starts afresh";
+    return "interrupted during the refinement: its " + what + " are saved in " + path_ +
+           "; running again resumes there";
   }
-  /// Removes the file: the results are kept, nothing is left to resume.
-  void remove() const {
+  /// Removes the file once the results are kept: if this run resumed from it or saved it, or
+  /// (`any`) whatever it holds.
+  void remove(bool any = false) const {
+    if (!used_ && !any) return;
     std::error_code ec;
     std::filesystem::remove(path_, ec);
   }
 
  private:
+  /// Saves `state` with `round` in progress (if this process writes), after checking that the disk
+  /// has room for it; returns "" or why it failed (also told to on_save_failure).
+  std::string try_save(const State& state, const Round& round) {
+    if (!writes_) return "";
+    try {
+      const std::filesystem::path folder = std::filesystem::path(path_).parent_path();
+      require_free_space(folder.empty() ? "." : folder.string(),
+                         refinement_checkpoint_bytes(state, identity_.size()), "the refinement checkpoint");
+      write_refinement_checkpoint(path_, identity_, state, round);
+      used_ = true;
+      return "";
+    } catch (const FileWriteError& e) {  // no room, or the write failed
+      if (on_save_failure_) on_save_failure_(e.what());
+      return e.what();
+    }
+  }
+
   std::string path_, identity_, why_;
   double interval_;
   bool writes_;
+  bool used_ = false;  ///< resumed from or saved by this run
+  std::function<void(const std::string&)> on_save_failure_;
   std::chrono::steady_clock::time_point last_save_;
   std::optional<Checkpoint> saved_;
 };

@@ -1,13 +1,15 @@
 #pragma once
 /// @file
-/// How the processes of a distributed run share a refinement's steps (mdp_refinement.hpp,
-/// chain_refinement.hpp): the rows of each round's new nodes, and of the box centres its scores
-/// step. Each process steps its part of them, one contiguous slice, and then every process holds
-/// them all; so every process goes on with the same rows, and the solve, the scores and the
-/// splits that follow depend on nothing else: each process computes them alike, and the
-/// refinement checks once a round that they agree (refinement_fingerprint). No sharing (a null
-/// pointer, the default): one process steps every row. The implementation over the ranks of an
-/// MPI run is the parallel layer's (parallel/rank_row_sharing.hpp).
+/// How the processes of a distributed run share a refinement's work (mdp_refinement.hpp,
+/// chain_refinement.hpp). The rows of each round's new nodes, and of the box centres its scores
+/// step, are shared out: each process steps its part of them, one contiguous slice, and then every
+/// process holds them all. The refined MDP's solve runs on one process (a threaded Gauss-Seidel
+/// sweep need not give two processes the same bits) and its solution is shared; the chain's
+/// analysis, which is deterministic, runs on every process. So every process marks and splits
+/// from the same numbers, and the refinement checks that they agree: once a round
+/// (refinement_fingerprint), and before each exchange of rows (share). No sharing (a null pointer,
+/// the default): one process does everything. The implementation over the ranks of an MPI run is
+/// the parallel layer's (parallel/rank_row_sharing.hpp).
 
 #include <cstdint>
 #include <string>
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "cgopt/mdp/landings.hpp"
+#include "cgopt/mdp/value_iteration.hpp"
 #include "cgopt/mdp/variable_mesh.hpp"
 
 namespace cgopt {
@@ -26,8 +29,13 @@ class RowSharing {
   /// cover [0, count) in process order).
   virtual std::pair<std::int64_t, std::int64_t> part(std::int64_t count) const = 0;
   /// Once every process has stepped its slice, part(count), of the nodes [first, first + count)
-  /// of `rows`: every process's slices in every process's `rows` (collective).
+  /// of `rows`: every process's slices in every process's `rows` (collective; the processes first
+  /// check that they exchange the same nodes, as agree()).
   virtual void share(Landings& rows, std::int64_t first, std::int64_t count) const = 0;
+  /// Whether this process runs the refined MDP's solve (one process does).
+  virtual bool solves() const = 0;
+  /// The solving process's `solution` in every process's (collective).
+  virtual void share(Solution& solution) const = 0;
   /// Returns if every process passes the same `fingerprint`; else throws on every process alike,
   /// naming `what` (collective).
   virtual void agree(std::uint64_t fingerprint, const std::string& what) const = 0;
@@ -41,8 +49,8 @@ inline std::pair<std::int64_t, std::int64_t> my_rows(const RowSharing* sharing, 
   return {first + b, first + e};
 }
 
-/// What a refinement's processes must agree on after a round: the tree (VariableMesh::describe,
-/// which hashes every split) and `values`, bit for bit (FNV-1a, 64 bit).
+/// What a refinement's processes must agree on after a round: the tree (every split made, in
+/// order: VariableMesh::splits) and `values`, bit for bit (FNV-1a, 64 bit).
 std::uint64_t refinement_fingerprint(const VariableMesh& mesh, const std::vector<double>& values);
 
 }  // namespace cgopt
