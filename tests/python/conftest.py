@@ -88,3 +88,18 @@ def wait_until_held(proc, ready_files, timeout=120.0):
             pytest.fail(f"the build was not held within {timeout} s")
         time.sleep(0.01)
     return [tuple(int(v) for v in f.read_text().split()) for f in ready_files]
+
+
+def start_refinement(cmd):
+    """Starts `cmd`, a cg_solve on a refined mesh (or mpirun of one), and reads its stderr until it
+    reports its first round ("refine: N nodes, ..."): (the process, the lines read). The caller
+    interrupts it, then reads the rest with communicate()."""
+    import subprocess
+
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    seen = []
+    for line in p.stderr:
+        seen.append(line)
+        if line.startswith("refine: ") and " nodes, " in line:
+            break
+    return p, seen

@@ -17,6 +17,8 @@
 #include "cgopt/mdp/transition_builder.hpp"
 #include "cgopt/simulation/compass_gait_walker.hpp"
 
+#include "refinement_resume.hpp"
+
 namespace cgopt {
 namespace {
 
@@ -203,13 +205,7 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
     throw std::invalid_argument("refine: growth must be > 0, got " + std::to_string(params.growth));
   if (params.rounds < 0) throw std::invalid_argument("refine: rounds must be >= 0");
   MdpRefineCheckpoint* resume = params.resume;
-  if (resume && (resume->state.mesh.spec().describe() != spec.describe() ||
-                 resume->state.landings.num_nodes != resume->state.mesh.num_nodes()))
-    throw std::invalid_argument(
-        "refine: the checkpoint to resume is of another mesh, or its rows do not cover its tree");
-  // The round a checkpoint was saved in: its new nodes (and any centres it scored) are stepped.
-  const int resumed_round = resume ? static_cast<int>(resume->state.rounds.size()) : -1;
-  const MdpRefineRound resumed_record = resume ? resume->round : MdpRefineRound{};
+  const detail::Resumption<MdpRefineCheckpoint> resumption(resume, spec);
   RefinedMdp out = resume ? std::move(resume->state) : RefinedMdp{VariableMesh(spec), {}, {}, {}, {}, "", {}};
   VariableMesh& mesh = out.mesh;
   const std::int64_t budget = params.budget_nodes > 0 ? params.budget_nodes : 2 * mesh.num_uniform_nodes();
@@ -228,14 +224,7 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
   for (int round = static_cast<int>(out.rounds.size());; ++round) {
     const auto t0 = std::chrono::steady_clock::now();
     MdpRefineRound r;
-    const bool resumed = round == resumed_round;
-    if (resumed) {  // what the saved round stepped counts as this round's
-      r.rows_simulated = resumed_record.rows_simulated;
-      r.rows_reweighted = resumed_record.rows_reweighted;
-      r.centre_steps = resumed_record.centre_steps;
-    } else {
-      r.rows_reweighted = out.landings.num_rows();
-    }
+    const bool resumed = resumption.start(r, round, out.landings.num_rows());
     r.rows_simulated += build_landings(model, control, terrain, simulator, mesh, actions, out.landings,
                                        params.threads, nullptr, params.sharing);
     if (params.stepped && !resumed) params.stepped(out, r);  // a resumed round is saved already

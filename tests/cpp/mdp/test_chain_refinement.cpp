@@ -39,6 +39,24 @@ void split_at(VariableMesh& mesh, const std::vector<double>& xs) {
   for (double x : xs) mesh.split(mesh.locate({x, 0, 0, 0}), 0);
 }
 
+/// The refinements' case: the default rimless wheel on slopes N(-8 deg, 3 deg), 16 samples, its
+/// omega line in 51 nodes over [0, 4], from omega = 1.4456.
+struct WheelCase {
+  static constexpr double kStart = 1.4456;
+  RimlessWheel wheel{RimlessWheelParams{}};
+  std::vector<TerrainSample> samples = slopes(8.0, 3.0, 16);
+  MeshSpec spec = MeshSpec::line(51, 0.0, 4.0);
+  /// The refinement's parameters from the case's start (the others at their defaults).
+  ChainRefineParams params() const {
+    ChainRefineParams p;
+    p.start = {kStart};
+    return p;
+  }
+  RefinedChain refine(const ChainRefineParams& p) const {
+    return refine_walker_chain(wheel, samples, spec, p);
+  }
+};
+
 SparseChain passive_chain(const StochasticTransitions& st) {
   const StochasticMdp mdp = merge_terrain_samples(st);
   return policy_chain(mdp, std::vector<std::int32_t>(static_cast<std::size_t>(mdp.num_nodes), 0));
@@ -154,37 +172,34 @@ TEST(ChainRefinement, InfluenceSumsToTheMfptAndTheFallCriterionMarksVaultThresho
 }
 
 TEST(ChainRefinement, RefinementKeepsItsBudgetAndReportsWhatItSteppedAndReweighted) {
-  const RimlessWheel wheel(RimlessWheelParams{});
-  const auto samples = slopes(8.0, 3.0, 16);
-  const MeshSpec spec = MeshSpec::line(51, 0.0, 4.0);
-  ChainRefineParams p;
-  p.start = {1.4456};
+  const WheelCase c;
+  ChainRefineParams p = c.params();
   p.rounds = 0;
-  const RefinedChain uniform = refine_walker_chain(wheel, samples, spec, p);
+  const RefinedChain uniform = c.refine(p);
   EXPECT_EQ(uniform.mesh.num_nodes(), 51);
   EXPECT_EQ(uniform.stopped, "rounds");
   // Rounds = 0 is the uniform chain.
-  const SparseChain Q = passive_chain(build_walker_transitions(wheel, samples, spec));
+  const SparseChain Q = passive_chain(build_walker_transitions(c.wheel, c.samples, c.spec));
   const std::vector<double> m = analyse_chain(Q, 1.0, ChainSolver::kIterative).mfpt;
   Barycentric b;
-  Mesh(spec).interpolate(WalkerPoint{1.4456}, b);
+  Mesh(c.spec).interpolate(WalkerPoint{WheelCase::kStart}, b);
   double m_start = 0.0;
   for (int k = 0; k < kSimplexVertices; ++k) m_start += b.weight[k] * m[b.node[k]];
   EXPECT_EQ(uniform.mfpt_start, m_start);
 
   p.rounds = 50;
   p.budget_nodes = 120;
-  for (ChainRefineCriterion c :
+  for (ChainRefineCriterion criterion :
        {ChainRefineCriterion::kMfpt, ChainRefineCriterion::kFall, ChainRefineCriterion::kMfptAndFall}) {
-    p.criterion = c;
-    const RefinedChain r = refine_walker_chain(wheel, samples, spec, p);
-    if (c == ChainRefineCriterion::kFall) {
+    p.criterion = criterion;
+    const RefinedChain r = c.refine(p);
+    if (criterion == ChainRefineCriterion::kFall) {
       // The fall criterion alone halves the few boxes holding a threshold the walks reach until
       // they are as fine as the lattice allows, then has nothing left to split.
       EXPECT_TRUE(r.stopped == "budget" || r.stopped == "no score") << r.stopped;
       EXPECT_LE(r.mesh.num_nodes(), 120);
     } else {
-      EXPECT_EQ(r.stopped, "budget") << enum_name(c);
+      EXPECT_EQ(r.stopped, "budget") << enum_name(criterion);
       EXPECT_EQ(r.mesh.num_nodes(), 120);
     }
     ASSERT_GE(r.rounds.size(), 2u);
@@ -200,28 +215,22 @@ TEST(ChainRefinement, RefinementKeepsItsBudgetAndReportsWhatItSteppedAndReweight
     EXPECT_GT(r.mfpt_start, 100.0);  // MFPT ~ 370 steps at sd = 3 deg
   }
   p.budget_nodes = 10;
-  EXPECT_NE(invalid_argument_message([&] { refine_walker_chain(wheel, samples, spec, p); }).find("below"),
-            std::string::npos);
+  EXPECT_NE(invalid_argument_message([&] { c.refine(p); }).find("below"), std::string::npos);
   p.budget_nodes = 0;
   p.growth = 0.0;
-  EXPECT_NE(invalid_argument_message([&] { refine_walker_chain(wheel, samples, spec, p); }).find("growth"),
-            std::string::npos);
+  EXPECT_NE(invalid_argument_message([&] { c.refine(p); }).find("growth"), std::string::npos);
   p.growth = 0.25;
   p.start = {5.0};
-  EXPECT_NE(invalid_argument_message([&] { refine_walker_chain(wheel, samples, spec, p); }).find("outside"),
-            std::string::npos);
+  EXPECT_NE(invalid_argument_message([&] { c.refine(p); }).find("outside"), std::string::npos);
 }
 
 TEST(ChainRefinement, EveryRoundIsReportedAndAnInterruptionStopsAfterARound) {
-  const RimlessWheel wheel(RimlessWheelParams{});
-  const auto samples = slopes(8.0, 3.0, 16);
-  const MeshSpec spec = MeshSpec::line(51, 0.0, 4.0);
-  ChainRefineParams p;
-  p.start = {1.4456};
+  const WheelCase c;
+  ChainRefineParams p = c.params();
   p.budget_nodes = 120;
   std::vector<ChainRefineRound> seen;
   p.after_round = [&seen](const ChainRefineRound& r) { seen.push_back(r); };
-  const RefinedChain whole = refine_walker_chain(wheel, samples, spec, p);
+  const RefinedChain whole = c.refine(p);
   ASSERT_EQ(seen.size(), whole.rounds.size());
   for (std::size_t i = 0; i < seen.size(); ++i) {
     EXPECT_EQ(seen[i].nodes, whole.rounds[i].nodes);
@@ -232,7 +241,7 @@ TEST(ChainRefinement, EveryRoundIsReportedAndAnInterruptionStopsAfterARound) {
   // Interrupted after the second analysis: two rounds, the mesh of the second, nothing split after.
   int polls = 0;
   p.interrupted = [&polls] { return ++polls >= 2; };
-  const RefinedChain stopped = refine_walker_chain(wheel, samples, spec, p);
+  const RefinedChain stopped = c.refine(p);
   EXPECT_EQ(stopped.stopped, "interrupted");
   ASSERT_EQ(stopped.rounds.size(), 2u);
   EXPECT_EQ(stopped.mesh.num_nodes(), whole.rounds[1].nodes);
@@ -240,26 +249,23 @@ TEST(ChainRefinement, EveryRoundIsReportedAndAnInterruptionStopsAfterARound) {
 }
 
 TEST(ChainRefinement, ACheckpointSavedInARoundResumesToTheSameRefinementBitForBit) {
-  const RimlessWheel wheel(RimlessWheelParams{});
-  const auto samples = slopes(8.0, 3.0, 16);
-  const MeshSpec spec = MeshSpec::line(51, 0.0, 4.0);
-  ChainRefineParams p;
-  p.start = {1.4456};
+  const WheelCase c;
+  ChainRefineParams p = c.params();
   p.budget_nodes = 120;
   const std::string path = testing::TempDir() + "chain_refinement_test.partial";
   p.stepped = [&](const RefinedChain& state, const ChainRefineRound& round) {
     if (state.rounds.size() == 2) write_refinement_checkpoint(path, "the chain", state, round);
   };
-  const RefinedChain whole = refine_walker_chain(wheel, samples, spec, p);
+  const RefinedChain whole = c.refine(p);
   ASSERT_GE(whole.rounds.size(), 4u);
   ASSERT_GT(whole.rounds[1].centre_steps, 0);
   std::string why;
-  EXPECT_FALSE(read_refinement_checkpoint<ChainRefineCheckpoint>(path, "another chain", spec, 16, why));
+  EXPECT_FALSE(read_refinement_checkpoint<ChainRefineCheckpoint>(path, "another chain", c.spec, 16, why));
   EXPECT_EQ(why, "of another configuration");
-  EXPECT_FALSE(read_refinement_checkpoint<ChainRefineCheckpoint>(path, "the chain", spec, 15, why));
+  EXPECT_FALSE(read_refinement_checkpoint<ChainRefineCheckpoint>(path, "the chain", c.spec, 15, why));
   EXPECT_EQ(why, "damaged (rows of another action count)");
   std::optional<ChainRefineCheckpoint> saved =
-      read_refinement_checkpoint<ChainRefineCheckpoint>(path, "the chain", spec, 16, why);
+      read_refinement_checkpoint<ChainRefineCheckpoint>(path, "the chain", c.spec, 16, why);
   ASSERT_TRUE(saved) << why;
   EXPECT_EQ(saved->state.rounds.size(), 2u);
   EXPECT_EQ(saved->state.rounds[1].mfpt_start, whole.rounds[1].mfpt_start);
@@ -267,7 +273,7 @@ TEST(ChainRefinement, ACheckpointSavedInARoundResumesToTheSameRefinementBitForBi
   EXPECT_GT(saved->state.centres.steps.num_nodes, 0);
   p.stepped = nullptr;
   p.resume = &*saved;
-  const RefinedChain resumed = refine_walker_chain(wheel, samples, spec, p);
+  const RefinedChain resumed = c.refine(p);
   EXPECT_EQ(resumed.mesh.describe(), whole.mesh.describe());
   EXPECT_EQ(resumed.landings.point, whole.landings.point);
   EXPECT_EQ(resumed.landings.outcome, whole.landings.outcome);
@@ -287,11 +293,11 @@ TEST(ChainRefinement, ACheckpointSavedInARoundResumesToTheSameRefinementBitForBi
   }
   // A checkpoint of another mesh is refused by the refinement.
   std::optional<ChainRefineCheckpoint> again =
-      read_refinement_checkpoint<ChainRefineCheckpoint>(path, "the chain", spec, 16, why);
+      read_refinement_checkpoint<ChainRefineCheckpoint>(path, "the chain", c.spec, 16, why);
   ASSERT_TRUE(again) << why;
   p.resume = &*again;
   EXPECT_NE(invalid_argument_message([&] {
-              refine_walker_chain(wheel, samples, MeshSpec::line(52, 0.0, 4.0), p);
+              refine_walker_chain(c.wheel, c.samples, MeshSpec::line(52, 0.0, 4.0), p);
             }).find("another mesh"),
             std::string::npos);
   std::remove(path.c_str());

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import cgopt
-from conftest import cg_solve_path
+from conftest import cg_solve_path, start_refinement
 
 BASE = """
 [terrain]
@@ -189,17 +189,7 @@ def test_ctrl_c_saves_the_refinement_and_the_next_run_resumes_it_bit_for_bit(tmp
     keys = f"refine = value\nrefine_budget_nodes = {8 * UNIFORM_NODES}\nrefine_rounds = {rounds}"
     cfg = write_config(tmp_path, "sigint", keys + "\nrefine_growth = 0.1")
     run_dir = tmp_path / "sigint"
-    p = subprocess.Popen(
-        [cg_solve_path(), str(cfg), "--threads", "2", "--checkpoint-interval", "1000"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    seen = []
-    for line in p.stderr:
-        seen.append(line)
-        if line.startswith("refine: ") and " nodes, " in line:
-            break
+    p, seen = start_refinement([cg_solve_path(), str(cfg), "--threads", "2", "--checkpoint-interval", "1000"])
     p.send_signal(signal.SIGINT)
     err = "".join(seen) + p.communicate(timeout=300)[1]
     assert p.returncode == 130, err

@@ -18,8 +18,9 @@ MESH = cgopt.MeshSpec([12, 6, 5, 5], [0.0, -0.75, -2.4, 0.0], [7.0, -0.2, -0.6, 
 START = [0.0, -0.4916, -1.0293, 0.6516]
 
 
-def interrupt_once_saved(path):
-    """Ctrl-C for the main thread as soon as `path` exists (the refinement's first save)."""
+def interrupt_once_saved(refine, path):
+    """refine(checkpoint=path, checkpoint_interval=0), saving every round, stopped by Ctrl-C (for
+    the main thread) as soon as the file exists: it raises KeyboardInterrupt and keeps the file."""
 
     def watch():
         deadline = time.monotonic() + 60
@@ -29,7 +30,10 @@ def interrupt_once_saved(path):
 
     thread = threading.Thread(target=watch, daemon=True)
     thread.start()
-    return thread
+    with pytest.raises(KeyboardInterrupt):
+        refine(checkpoint=path, checkpoint_interval=0)
+    thread.join()
+    assert path.exists()
 
 
 def refine(rounds=60, **kw):
@@ -64,11 +68,7 @@ def assert_same_refinement(a, b):
 def test_an_interrupted_mdp_refinement_resumes_from_its_checkpoint_to_the_same_result(tmp_path):
     whole = refine()
     path = tmp_path / "refine.partial"
-    watcher = interrupt_once_saved(path)
-    with pytest.raises(KeyboardInterrupt):
-        refine(checkpoint=path, checkpoint_interval=0)
-    watcher.join()
-    assert path.exists()
+    interrupt_once_saved(refine, path)
     said = []
     resumed = refine(checkpoint=path, log=said.append)
     assert len(said) == 1 and said[0].startswith(f"refine: resuming from {path}: "), said
@@ -107,10 +107,7 @@ def refine_chain(**kw):
 def test_an_interrupted_chain_refinement_resumes_from_its_checkpoint_to_the_same_result(tmp_path):
     whole = refine_chain()
     path = tmp_path / "chain.partial"
-    watcher = interrupt_once_saved(path)
-    with pytest.raises(KeyboardInterrupt):
-        refine_chain(checkpoint=path, checkpoint_interval=0)
-    watcher.join()
+    interrupt_once_saved(refine_chain, path)
     # Another refinement's checkpoint (another growth) is named, not used, and left as it was.
     other = tmp_path / "other.partial"
     shutil.copy(path, other)

@@ -7,12 +7,11 @@ Skipped where cg_solve was built without MPI or mpirun is absent."""
 import json
 import os
 import signal
-import subprocess
 
 import numpy as np
 import pytest
 
-from conftest import cg_solve_path
+from conftest import cg_solve_path, start_refinement
 from mpi_launch import assert_same_run_folder, cg_solve, mpirun, mpirun_prefix, rank_pids
 from small_job import small_job_template
 
@@ -106,17 +105,9 @@ def test_a_rank_interrupted_alone_stops_every_refining_rank_alike_and_the_run_re
     # reported the first round.
     fields = {"budget": 8 * 1800, "rounds": 60}
     cfg, run = write(tmp_path, "sigterm", REFINED_MDP, **fields)
-    p = subprocess.Popen(
-        [*mpirun_prefix(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "1000"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
+    p, seen = start_refinement(
+        [*mpirun_prefix(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "1000"]
     )
-    seen = []
-    for line in p.stderr:
-        seen.append(line)
-        if line.startswith("refine: ") and " nodes, " in line:
-            break
     pids = rank_pids(cfg)
     assert 1 in pids, pids
     os.kill(pids[1], signal.SIGTERM)  # as Ctrl-C, but to rank 1 only

@@ -14,6 +14,8 @@
 #include "cgopt/mdp/stochastic/walker_chain.hpp"
 #include "cgopt/mdp/unreachable_nodes.hpp"
 
+#include "refinement_resume.hpp"
+
 namespace cgopt {
 namespace {
 
@@ -148,13 +150,7 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
   if (params.rounds < 0) throw std::invalid_argument("refine: rounds must be >= 0");
   if (!(params.tolerance >= 0.0)) throw std::invalid_argument("refine: tolerance must be >= 0");
   ChainRefineCheckpoint* resume = params.resume;
-  if (resume && (resume->state.mesh.spec().describe() != spec.describe() ||
-                 resume->state.landings.num_nodes != resume->state.mesh.num_nodes()))
-    throw std::invalid_argument(
-        "refine: the checkpoint to resume is of another mesh, or its rows do not cover its tree");
-  // The round a checkpoint was saved in: its new nodes are stepped.
-  const int resumed_round = resume ? static_cast<int>(resume->state.rounds.size()) : -1;
-  const ChainRefineRound resumed_record = resume ? resume->round : ChainRefineRound{};
+  const detail::Resumption<ChainRefineCheckpoint> resumption(resume, spec);
   RefinedChain out =
       resume ? std::move(resume->state) : RefinedChain{VariableMesh(spec), {}, {}, {}, {}, 0.0, {}, "", {}};
   VariableMesh& mesh = out.mesh;
@@ -175,13 +171,7 @@ RefinedChain refine_walker_chain(const Walker& walker, const std::vector<Terrain
   for (int round = static_cast<int>(out.rounds.size());; ++round) {
     const auto t0 = std::chrono::steady_clock::now();
     ChainRefineRound r;
-    const bool resumed = round == resumed_round;
-    if (resumed) {  // what the saved round stepped counts as this round's
-      r.rows_simulated = resumed_record.rows_simulated;
-      r.rows_reweighted = resumed_record.rows_reweighted;
-    } else {
-      r.rows_reweighted = out.landings.num_rows();
-    }
+    const bool resumed = resumption.start(r, round, out.landings.num_rows());
     r.rows_simulated +=
         simulate_walker_landings(walker, samples, mesh, out.landings, params.threads, params.sharing);
     if (params.stepped && !resumed) params.stepped(out, r);  // a resumed round is saved already
