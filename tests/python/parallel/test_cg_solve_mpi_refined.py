@@ -87,6 +87,17 @@ def test_a_refined_mdp_over_r_ranks_gives_the_one_process_run_file_for_file(tmp_
     assert r.stderr.count("refine: stopped") == 1  # rank 0 alone reports
 
 
+def test_a_threaded_gauss_seidel_refinement_over_two_ranks_keeps_the_ranks_in_step(tmp_path):
+    # With threads and 4096 nodes or more a Gauss-Seidel sweep's bits depend on the threads'
+    # timing, so ranks solving alike could disagree; rank 0 solves and shares its solution.
+    template = REFINED_MDP.replace("x1_count = 12\n", "x1_count = 24\n") + "[solver]\nmethod = gauss_seidel\n"
+    cfg, run = write(tmp_path, "gs", template, budget=12000, rounds=4)
+    r = mpirun(2, cfg, "-j2")
+    assert r.returncode == 0, r.stderr
+    refine = json.loads((run / "summary.json").read_text())["refine"]
+    assert len(refine["rounds"]) == 5 and refine["rounds"][-1]["nodes"] > 4096, refine
+
+
 def test_a_refined_chain_over_two_ranks_gives_the_one_process_run_file_for_file(tmp_path):
     one_cfg, one = write(tmp_path, "one", REFINED_CHAIN)
     r = cg_solve(one_cfg, "-j2", "-q")
