@@ -4,10 +4,12 @@ KeyboardInterrupt and its checkpoint saved; the next call resumes it to the unin
 bit for bit, and removes the file; a checkpoint of another refinement, or a damaged file, is named in
 a warning, not used, and left as it was by a call that saves nothing."""
 
-import _thread
 import shutil
-import threading
+import signal
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,20 +21,25 @@ START = [0.0, -0.4916, -1.0293, 0.6516]
 
 
 def interrupt_once_saved(refine, path):
-    """refine(checkpoint=path, checkpoint_interval=0), saving every round, stopped by Ctrl-C (for
-    the main thread) as soon as the file exists: it raises KeyboardInterrupt and keeps the file."""
-
-    def watch():
-        deadline = time.monotonic() + 60
-        while not path.exists() and time.monotonic() < deadline:
-            time.sleep(0.001)
-        _thread.interrupt_main()
-
-    thread = threading.Thread(target=watch, daemon=True)
-    thread.start()
-    with pytest.raises(KeyboardInterrupt):
-        refine(checkpoint=path, checkpoint_interval=0)
-    thread.join()
+    """refine(checkpoint=path, checkpoint_interval=0), this module's function, saving every round,
+    in a Python process of its own (Ctrl-C reaches the main thread only, and a pytest-xdist worker
+    runs its tests in another), sent SIGINT as soon as the file exists: it ends with
+    KeyboardInterrupt and keeps the file."""
+    script = (
+        f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r})\n"
+        "import test_refinement_checkpoint as t\n"
+        "try:\n"
+        f"    t.{refine.__name__}(checkpoint={str(path)!r}, checkpoint_interval=0)\n"
+        "except KeyboardInterrupt:\n"
+        "    sys.exit(130)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not path.exists() and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.001)
+    p.send_signal(signal.SIGINT)
+    err = p.communicate(timeout=120)[1]
+    assert p.returncode == 130, err
     assert path.exists()
 
 
@@ -108,11 +115,12 @@ def test_an_interrupted_chain_refinement_resumes_from_its_checkpoint_to_the_same
     whole = refine_chain()
     path = tmp_path / "chain.partial"
     interrupt_once_saved(refine_chain, path)
-    # Another refinement's checkpoint (another growth) is named, not used, and left as it was.
+    # Another refinement's checkpoint (of 30 rounds, given to one of 1) is named, not used, and
+    # left as it was.
     other = tmp_path / "other.partial"
     shutil.copy(path, other)
     with pytest.warns(UserWarning, match="of another configuration"):
-        refine_chain(growth=0.1, checkpoint=other, checkpoint_interval=1e6)
+        refine_chain(rounds=1, checkpoint=other, checkpoint_interval=1e6)
     assert other.read_bytes() == path.read_bytes()
     said = []
     resumed = refine_chain(checkpoint=path, log=said.append)
