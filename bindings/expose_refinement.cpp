@@ -33,11 +33,11 @@ std::array<double, 4> point_of(const std::vector<double>& x, int dims, const cha
 
 /// Runs refine(params), a refinement, with the GIL released and Ctrl-C polled after each round.
 /// With a `checkpoint` path (not None) the refinement resumes from that file if it is this
-/// refinement's (`identity`; another one's is named in a warning and replaced), saves it every
-/// `interval` seconds and when Ctrl-C stops it (then KeyboardInterrupt is raised), and removes it
-/// once the result is returned; the file is locked ('<path>.lock') meanwhile, as cg_solve locks
-/// its run folder; log(message), if not None, is told when it resumes. Without one, Ctrl-C raises
-/// KeyboardInterrupt and nothing is kept.
+/// refinement's (another one's is named in a warning, and replaced only if this one saves), saves
+/// it every `interval` seconds and when Ctrl-C stops it (then KeyboardInterrupt is raised), and
+/// removes it once the result is returned if it resumed from it or saved it. The file is locked
+/// ('<path>.lock') meanwhile, as cg_solve locks its run folder; log(message), if not None, is told
+/// when it resumes. Without a checkpoint, Ctrl-C raises KeyboardInterrupt and nothing is kept.
 template <class Checkpoint, class Params, class Refine>
 decltype(Checkpoint::state) run_refinement(const py::object& checkpoint, double interval,
                                            const py::object& log, const std::string& identity,
@@ -63,7 +63,8 @@ decltype(Checkpoint::state) run_refinement(const py::object& checkpoint, double 
     file = std::make_unique<RefinementCheckpointFile<Checkpoint>>(path, identity, spec, columns, interval,
                                                                   true, nullptr, failed);
     if (!file->why_not_resumed().empty()) {
-      const std::string warning = "refinement checkpoint " + file->found() + " (it is replaced)";
+      const std::string warning =
+          "refinement checkpoint " + file->found() + " (replaced if this refinement saves)";
       if (PyErr_WarnEx(PyExc_UserWarning, warning.c_str(), 1) != 0) throw py::error_already_set();
     } else if (file->resume() && !log.is_none()) {
       log("refine: " + file->found());

@@ -24,9 +24,12 @@ def interrupt_once_saved(refine, path):
     """refine(checkpoint=path, checkpoint_interval=0), this module's function, saving every round,
     in a Python process of its own (Ctrl-C reaches the main thread only, and a pytest-xdist worker
     runs its tests in another), sent SIGINT as soon as the file exists: it ends with
-    KeyboardInterrupt and keeps the file."""
+    KeyboardInterrupt and keeps the file. The process installs Python's SIGINT handler itself: one
+    started in the background inherits SIGINT ignored, and Python then installs none."""
     script = (
-        f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r})\n"
+        "import signal, sys\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        f"sys.path.insert(0, {str(Path(__file__).parent)!r})\n"
         "import test_refinement_checkpoint as t\n"
         "try:\n"
         f"    t.{refine.__name__}(checkpoint={str(path)!r}, checkpoint_interval=0)\n"
