@@ -71,7 +71,8 @@ Transitions transitions_stage(const Config& c, const Terrain& terrain, const Run
 /// first-passage analysis -> value.npy, policy.npy (not for a fixed action), mfpt.npy, qsd.npy,
 /// fall.npy, mfpt.json; the Monte Carlo walks of [walks] from [initial] -> walks.csv.
 /// summary["transitions"], ["stochastic"], ["mfpt"], ["walks"]. With [mesh] refine the build and
-/// the solve are one refinement (refine_walker_chain: one process, no cache), which adds
+/// the solve are one refinement (refine_walker_chain: no cache; under mpirun the ranks share its
+/// steps; its checkpoint is refine.partial), which adds
 /// mesh_splits.npy, mesh_nodes.npy and summary["refine"] (no value.npy, no summary["transitions"]),
 /// and the walks look the policy up on the refined mesh.
 void stochastic_stages(const Config& c, const RunOptions& opt, const std::filesystem::path& dir,

@@ -1,7 +1,8 @@
 """cg_solve on a refined mesh ([mesh] refine, docs/variable_mesh.md): without rounds it is the
 uniform run; refined, its tree reloads from the run folder, every row is simulated once, its numbers
 are refine_walker_chain's on the same configuration and its policy is walked on the refined mesh;
-configurations it cannot run are refused by name before anything is written."""
+configurations it cannot run are refused by name before anything is written; Ctrl-C saves the
+refinement for the next run to resume, to the uninterrupted run's files."""
 
 import csv
 import json

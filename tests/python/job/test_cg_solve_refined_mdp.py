@@ -2,8 +2,8 @@
 policy_and_fall, docs/variable_mesh.md): without rounds it is the uniform run, file for file; refined,
 its tree reloads from the run folder, every row is simulated once, its value and policy are
 refine_mdp's on the same configuration and its trial is the refined policy table's; what it cannot
-run is refused by name before anything is written, Ctrl-C writes nothing, and a run folder reused
-by another kind of run keeps none of its files."""
+run is refused by name before anything is written, Ctrl-C saves the refinement (and nothing else)
+for the next run to resume, and a run folder reused by another kind of run keeps none of its files."""
 
 import json
 import shutil
