@@ -35,6 +35,20 @@ std::string invalid_argument_message(F&& f) {
 /// A fresh, empty folder "cgopt_<suite>_<name>_<pid>" under the temporary directory.
 /// A small 4-D mesh the mesh tests share: 7 x 5 x 4 x 6 nodes over the paper's ranges (X1m one
 /// terrain period of 7 m).
+/// Two refinements' rounds (MdpRefineRound or ChainRefineRound) count the same in every round:
+/// nodes, rows simulated and re-weighted, splits and centre steps.
+template <class Round>
+void expect_same_round_counts(const std::vector<Round>& a, const std::vector<Round>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    EXPECT_EQ(a[i].nodes, b[i].nodes) << "round " << i;
+    EXPECT_EQ(a[i].rows_simulated, b[i].rows_simulated) << "round " << i;
+    EXPECT_EQ(a[i].rows_reweighted, b[i].rows_reweighted) << "round " << i;
+    EXPECT_EQ(a[i].splits, b[i].splits) << "round " << i;
+    EXPECT_EQ(a[i].centre_steps, b[i].centre_steps) << "round " << i;
+  }
+}
+
 inline MeshSpec small_4d_mesh_spec() {
   MeshSpec s;
   s.count = {7, 5, 4, 6};

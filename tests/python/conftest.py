@@ -103,3 +103,17 @@ def start_refinement(cmd):
         if line.startswith("refine: ") and " nodes, " in line:
             break
     return p, seen
+
+
+def interrupt_refinement(cfg):
+    """cg_solve `cfg` (a refined mesh; 2 threads, no periodic save) sent SIGINT once it reports its
+    first round: it ends with status 130 saying that its refinement is saved. Returns its stderr
+    and the number of finished rounds it says are saved."""
+    import signal
+
+    p, seen = start_refinement([cg_solve_path(), str(cfg), "--threads", "2", "--checkpoint-interval", "1000"])
+    p.send_signal(signal.SIGINT)
+    err = "".join(seen) + p.communicate(timeout=300)[1]
+    assert p.returncode == 130, err
+    assert "stepped rows are saved in" in err and "running again resumes there" in err
+    return err, int(err.split("interrupted during the refinement: its ")[1].split()[0])

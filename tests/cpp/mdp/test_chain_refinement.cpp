@@ -23,6 +23,7 @@
 
 using namespace cgopt;
 using cgopt::test_support::expect_identical_transitions;
+using cgopt::test_support::expect_same_round_counts;
 using cgopt::test_support::invalid_argument_message;
 
 namespace {
@@ -282,15 +283,9 @@ TEST(ChainRefinement, ACheckpointSavedInARoundResumesToTheSameRefinementBitForBi
   EXPECT_EQ(resumed.analysis.mfpt, whole.analysis.mfpt);
   EXPECT_EQ(resumed.mfpt_start, whole.mfpt_start);
   EXPECT_EQ(resumed.stopped, whole.stopped);
-  ASSERT_EQ(resumed.rounds.size(), whole.rounds.size());
-  for (std::size_t i = 0; i < whole.rounds.size(); ++i) {
-    EXPECT_EQ(resumed.rounds[i].nodes, whole.rounds[i].nodes) << "round " << i;
-    EXPECT_EQ(resumed.rounds[i].rows_simulated, whole.rounds[i].rows_simulated) << "round " << i;
-    EXPECT_EQ(resumed.rounds[i].rows_reweighted, whole.rounds[i].rows_reweighted) << "round " << i;
-    EXPECT_EQ(resumed.rounds[i].centre_steps, whole.rounds[i].centre_steps) << "round " << i;
-    EXPECT_EQ(resumed.rounds[i].splits, whole.rounds[i].splits) << "round " << i;
+  expect_same_round_counts(resumed.rounds, whole.rounds);
+  for (std::size_t i = 0; i < whole.rounds.size() && i < resumed.rounds.size(); ++i)
     EXPECT_EQ(resumed.rounds[i].mfpt_start, whole.rounds[i].mfpt_start) << "round " << i;
-  }
   // A checkpoint of another mesh is refused by the refinement.
   std::optional<ChainRefineCheckpoint> again =
       read_refinement_checkpoint<ChainRefineCheckpoint>(path, "the chain", c.spec, 16, why);

@@ -262,14 +262,7 @@ TEST(MdpRefinement, ACheckpointSavedInARoundResumesToTheSameRefinementBitForBit)
   EXPECT_EQ(resumed.centres.steps.point, whole.centres.steps.point);
   EXPECT_EQ(resumed.solution.value, whole.solution.value);
   EXPECT_EQ(resumed.solution.policy, whole.solution.policy);
-  ASSERT_EQ(resumed.rounds.size(), whole.rounds.size());
-  for (std::size_t i = 0; i < whole.rounds.size(); ++i) {
-    EXPECT_EQ(resumed.rounds[i].nodes, whole.rounds[i].nodes) << "round " << i;
-    EXPECT_EQ(resumed.rounds[i].rows_simulated, whole.rounds[i].rows_simulated) << "round " << i;
-    EXPECT_EQ(resumed.rounds[i].rows_reweighted, whole.rounds[i].rows_reweighted) << "round " << i;
-    EXPECT_EQ(resumed.rounds[i].splits, whole.rounds[i].splits) << "round " << i;
-    EXPECT_EQ(resumed.rounds[i].centre_steps, whole.rounds[i].centre_steps) << "round " << i;
-  }
+  test_support::expect_same_round_counts(resumed.rounds, whole.rounds);
   // A damaged file (one byte changed, or cut short) is refused, not used.
   std::string bytes;
   {

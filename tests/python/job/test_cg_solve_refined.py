@@ -6,14 +6,13 @@ refinement for the next run to resume, to the uninterrupted run's files."""
 
 import csv
 import json
-import signal
 import subprocess
 
 import numpy as np
 import pytest
 
 import cgopt
-from conftest import cg_solve_path, start_refinement
+from conftest import cg_solve_path, interrupt_refinement
 
 BASE = """
 [terrain]
@@ -376,13 +375,8 @@ def test_ctrl_c_saves_the_chain_refinement_and_the_next_run_resumes_it_bit_for_b
     cfg = tmp_path / "sigint.ini"
     cfg.write_text(BASE.format(refine=keys, controller="fixed", dir=tmp_path / "sigint"))
     run_dir = tmp_path / "sigint"
-    p, seen = start_refinement([cg_solve_path(), str(cfg), "--threads", "2", "--checkpoint-interval", "1000"])
-    p.send_signal(signal.SIGINT)
-    err = "".join(seen) + p.communicate(timeout=300)[1]
-    assert p.returncode == 130, err
-    assert "stepped rows are saved in" in err and "running again resumes there" in err
+    _, finished = interrupt_refinement(cfg)
     assert sorted(f.name for f in run_dir.iterdir()) == ["config.resolved.ini", "refine.partial", "run.lock"]
-    finished = int(err.split("interrupted during the refinement: its ")[1].split()[0])
     r = run([str(cfg), "--threads", "2"])
     assert r.returncode == 0, r.stderr
     assert f"resuming from {run_dir / 'refine.partial'}: {finished} rounds done" in r.stderr

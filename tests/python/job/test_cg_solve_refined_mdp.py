@@ -7,14 +7,13 @@ for the next run to resume, and a run folder reused by another kind of run keeps
 
 import json
 import shutil
-import signal
 import subprocess
 
 import numpy as np
 import pytest
 
 import cgopt
-from conftest import cg_solve_path, start_refinement
+from conftest import cg_solve_path, interrupt_refinement
 
 BASE = """
 [terrain]
@@ -189,11 +188,7 @@ def test_ctrl_c_saves_the_refinement_and_the_next_run_resumes_it_bit_for_bit(tmp
     keys = f"refine = value\nrefine_budget_nodes = {8 * UNIFORM_NODES}\nrefine_rounds = {rounds}"
     cfg = write_config(tmp_path, "sigint", keys + "\nrefine_growth = 0.1")
     run_dir = tmp_path / "sigint"
-    p, seen = start_refinement([cg_solve_path(), str(cfg), "--threads", "2", "--checkpoint-interval", "1000"])
-    p.send_signal(signal.SIGINT)
-    err = "".join(seen) + p.communicate(timeout=300)[1]
-    assert p.returncode == 130, err
-    assert "stepped rows are saved in" in err and "running again resumes there" in err
+    err, finished = interrupt_refinement(cfg)
     done = [x for x in err.splitlines() if x.startswith("refine: ") and " nodes, " in x]
     assert 1 <= len(done) < rounds, err
     outputs = ("value.npy", "policy.npy", "walking.npy", "mesh_splits.npy", "steps.csv", "summary.json")
@@ -208,7 +203,6 @@ def test_ctrl_c_saves_the_refinement_and_the_next_run_resumes_it_bit_for_bit(tmp
     # uninterrupted refinement does.
     r = subprocess.run([cg_solve_path(), str(cfg), "--threads", "2"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    finished = int(err.split("interrupted during the refinement: its ")[1].split()[0])
     assert finished == len(done) - 1  # the round it stopped in is reported, and saved in progress
     assert f"resuming from {run_dir / 'refine.partial'}: {finished} rounds done" in r.stderr
     assert not (run_dir / "refine.partial").exists()
