@@ -278,10 +278,6 @@ void check_mdp_refinement(const Config& c) {
   if (!needs_policy(c.controller))
     throw std::invalid_argument(refine + ": the refined MDP serves a policy; [trial] controller = " +
                                 to_string(c.controller) + " uses none");
-  if (c.solver.method == SolverMethod::kPetsc)
-    throw std::invalid_argument(refine +
-                                ": a refined MDP is solved in process, by rank 0 under mpirun (method = "
-                                "jacobi, gauss_seidel or modified_pi, not petsc)");
   const ChainRefineParams chain;
   if (c.refine.tolerance != chain.tolerance ||
       c.refine.unreachable_as_no_information != chain.unreachable_as_no_information ||

@@ -2,6 +2,7 @@
 // refine = policy | fall | policy_and_fall | value): the compass gait's MDP refined by refine_mdp.
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -10,6 +11,7 @@
 #include "cgopt/mdp/mdp_refinement.hpp"
 #include "cgopt/mdp/refinement_checkpoint.hpp"
 #include "cgopt/mdp/transition_builder.hpp"
+#include "cgopt/parallel/process_group.hpp"
 
 #include "pipeline_stages.hpp"
 #include "refinement_ranks.hpp"
@@ -19,6 +21,26 @@ namespace cgopt::detail {
 using json = nlohmann::json;
 
 namespace {
+/// [solver] method = petsc: each round's MDP solved on PETSc over every rank (each with its slice of
+/// the nodes, the slices of the rows' sharing), rank 0's solution then shared. An interruption
+/// stops the solve on every rank alike (AgreedStop 130): the round's solution is then an
+/// unconverged empty one, and the refinement, which polls the same interruption next, stops there.
+std::function<Solution(const Transitions&, const SolverParams&)> petsc_round_solve(
+    const RunOptions& opt, const RowSharing* sharing) {
+  return [&opt, sharing](const Transitions& T, const SolverParams& sp) {
+    const auto [first, end] = my_rows(sharing, 0, T.num_nodes);
+    Solution solution;
+    try {
+      solution = opt.petsc_solver(row_span(T, first, end), sp);
+    } catch (const AgreedStop& stop) {
+      if (stop.status != 130) throw;
+      solution = Solution{};
+    }
+    if (sharing) sharing->share(solution);
+    return solution;
+  };
+}
+
 json round_json(const MdpRefineRound& r) {
   return {{"nodes", r.nodes},
           {"leaves", r.leaves},
@@ -57,13 +79,22 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
     };
   SolverParams sp = c.solver;
   sp.threads = opt.threads;
-  // Polled by the one process that solves (rank 0): its own Ctrl-C; the ranks agree after the round.
-  sp.progress = [&opt](int, double) { return !(opt.interrupted && opt.interrupted()); };
+  // Polled by the process that solves (rank 0; every rank in a PETSc solve): its own Ctrl-C; the
+  // ranks agree after the round.
+  sp.progress = [&opt, &log](int it, double residual) {
+    if (opt.verbosity > 1) log << "solve: sweep " << it << " residual " << residual << "\n";
+    return !(opt.interrupted && opt.interrupted());
+  };
+  std::string identity =
+      mdp_refinement_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);
+  if (c.solver.method == SolverMethod::kPetsc) {
+    p.solve = petsc_round_solve(opt, p.sharing);
+    // Its block-Jacobi preconditioner, and so the values' last bits, depend on the ranks' blocks.
+    identity += "\npetsc ranks " + std::to_string(opt.processes ? opt.processes->size() : 1);
+  }
   // The checkpoint, refine.partial: resumed if it is this refinement's, saved in a round once its
   // new nodes are stepped and when interrupted.
-  StageCheckpoint<MdpRefineCheckpoint> checkpoint(
-      dir, mdp_refinement_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p),
-      c.mesh, c.actions.size(), opt, ranks, log);
+  StageCheckpoint<MdpRefineCheckpoint> checkpoint(dir, identity, c.mesh, c.actions.size(), opt, ranks, log);
   p.resume = checkpoint.resume();
   p.stepped = checkpoint.stepped_hook();
   RefinedMdp r = refine_mdp(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);

@@ -230,11 +230,14 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
     if (params.stepped && !resumed) params.stepped(out, r);  // a resumed round is saved already
     out.transitions =
         landing_transitions(model, control, terrain, simulator, mesh, actions, out.landings, params.threads);
-    // Over processes one solves and shares its solution: every process then marks and splits from
-    // the same values (and the tree is checked to be the same).
-    if (!params.sharing || params.sharing->solves()) out.solution = value_iteration(out.transitions, solver);
+    // Over processes one solves and shares its solution (or all take part in a distributed solve):
+    // every process then marks and splits from the same values (and the tree is checked to be the same).
+    if (params.solve)
+      out.solution = params.solve(out.transitions, solver);
+    else if (!params.sharing || params.sharing->solves())
+      out.solution = value_iteration(out.transitions, solver);
     if (params.sharing) {
-      params.sharing->share(out.solution);
+      if (!params.solve) params.sharing->share(out.solution);
       params.sharing->agree(refinement_fingerprint(mesh, out.solution.value), "the refined MDP");
     }
     r.nodes = mesh.num_nodes();

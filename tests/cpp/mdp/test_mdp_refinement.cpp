@@ -192,6 +192,28 @@ TEST(MdpRefinement, TheRoundHooksReportEachRoundAndAnInterruptionStopsAfterASolv
   EXPECT_EQ(stopped.mesh.num_nodes(), all.rounds[1].nodes);  // the first round's splits, no more
 }
 
+TEST(MdpRefinement, ASolveHookSolvesEachRoundsMdpInPlaceOfTheInProcessSolve) {
+  // cg_solve's PETSc solve is such a hook; here it is value_iteration itself, so the refinement
+  // must be the one without it, bit for bit, having called it once a round on that round's MDP.
+  const Problem p;
+  MdpRefineParams params;
+  params.rounds = 3;
+  const RefinedMdp plain =
+      refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  std::vector<std::int64_t> solved;
+  params.solve = [&](const Transitions& T, const SolverParams& s) {
+    solved.push_back(T.num_nodes);
+    return value_iteration(T, s);
+  };
+  const RefinedMdp hooked =
+      refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  ASSERT_EQ(solved.size(), plain.rounds.size());
+  for (std::size_t i = 0; i < solved.size(); ++i) EXPECT_EQ(solved[i], plain.rounds[i].nodes);
+  EXPECT_EQ(hooked.mesh.describe(), plain.mesh.describe());
+  EXPECT_EQ(hooked.solution.value, plain.solution.value);
+  EXPECT_EQ(hooked.solution.policy, plain.solution.policy);
+}
+
 TEST(MdpRefinement, TheValueCriterionNeedsAStartInsideTheMesh) {
   const Problem p;
   MdpRefineParams params;

@@ -34,6 +34,10 @@
 /// and shares the solution, and every process marks and splits from it. They are checked to agree
 /// after each round's solve (the tree and the value, refinement_fingerprint). The result is the
 /// one-process refinement's on every process, bit for bit.
+///
+/// A `solve` hook replaces that in-process solve by a distributed one (cg_solve's [solver]
+/// method = petsc, parallel/petsc_solver.hpp): every process then takes part in each round's solve
+/// and gets its solution, and the result depends on the number of processes as the solve does.
 
 #include <cstdint>
 #include <functional>
@@ -104,6 +108,10 @@ struct MdpRefineParams {
   MdpRefineCheckpoint* resume = nullptr;
   /// The processes that share the steps (above); null: this process steps every row.
   const RowSharing* sharing = nullptr;
+  /// Each round's solve, if not value_iteration on the solving process (above): called on every
+  /// process with the round's MDP, it returns the solution on every process (collective). If it
+  /// stops short (interrupted), `interrupted` must say so after it, as for an in-process solve.
+  std::function<Solution(const Transitions&, const SolverParams&)> solve;
 };
 
 struct RefinedMdp {
@@ -141,7 +149,8 @@ std::vector<double> policy_occupation(const VariableMesh& mesh, const Transition
 
 /// What a refinement's result depends on, as text (a checkpoint's identity): the uniform build's
 /// transitions_identity, the criterion, budget, rounds and growth, the value criterion's starts, and
-/// the solver's parameters (not its threads, nor the processes: the result depends on neither).
+/// the solver's parameters (not its threads, nor the processes: an in-process solve's result
+/// depends on neither; cg_solve adds a PETSc solve's ranks).
 std::string mdp_refinement_identity(const ModelParams& model, const ControlParams& control,
                                     const Terrain& terrain, const SimulatorParams& simulator,
                                     const MeshSpec& spec, const ActionSet& actions,
