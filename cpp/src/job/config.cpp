@@ -291,6 +291,10 @@ void check_mdp_refinement(const Config& c) {
       throw std::invalid_argument(refine +
                                   ": [initial] lies outside the mesh, and the value criterion weighs the "
                                   "leaves by the policy's occupation from there");
+  } else if (c.refine_starts != 1) {
+    throw std::invalid_argument("refine_starts = " + std::to_string(c.refine_starts) +
+                                ": only refine = value " +
+                                "weighs the leaves by the occupation from starts (" + refine + " does not)");
   }
   check_refine_budget(c, c.mesh.num_nodes());
 }
@@ -307,6 +311,10 @@ void check_refinement(const Config& c) {
                                 ": cg_solve refines the rimless wheel's chain on [terrain] type = "
                                 "stochastic or slope (on this terrain it is an MDP with trials)");
   if (!wheel && !c.terrain.stochastic()) return check_mdp_refinement(c);
+  if (c.refine_starts != 1)
+    throw std::invalid_argument("refine_starts = " + std::to_string(c.refine_starts) +
+                                ": a deterministic MDP's (refine = value); a chain's objective is the MFPT "
+                                "from [initial]");
   if (!is_enum_name<ChainRefineCriterion>(c.mesh_refine))
     throw std::invalid_argument(refine +
                                 ": a stochastic chain is refined by mfpt, fall or mfpt_and_fall "
@@ -395,6 +403,18 @@ std::vector<std::string> Config::mesh_refine_names() {
   for (const auto& [value, name] : EnumNames<MdpRefineCriterion>::kNames)
     if (!is_enum_name<ChainRefineCriterion>(name)) names.emplace_back(name);
   return names;
+}
+
+std::vector<MeshCoords> Config::value_refinement_starts() const {
+  const double period = mesh.max[0] - mesh.min[0];
+  std::vector<MeshCoords> starts;
+  for (int k = 0; k < refine_starts; ++k) {
+    MeshCoords x = initial;
+    x.x1 += period * k / refine_starts;
+    if (x.x1 >= mesh.max[0]) x.x1 -= period;  // X1m wraps
+    starts.push_back(x);
+  }
+  return starts;
 }
 
 MeshSpec Config::walker_mesh() const {

@@ -66,7 +66,8 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
   p.rounds = c.refine.rounds;
   p.growth = c.refine.growth;
   p.threads = opt.threads;
-  p.starts = {WalkerPoint{c.initial.x1, c.initial.x2, c.initial.dtheta1, c.initial.dtheta2}};  // value's
+  for (const MeshCoords& x : c.value_refinement_starts())  // the value criterion's
+    p.starts.push_back(WalkerPoint{x.x1, x.x2, x.dtheta1, x.dtheta2});
   // Over ranks, each steps its share of the rows, and an interruption stops all at the same point.
   const RefinementRanks ranks(opt);
   p.sharing = ranks.sharing();

@@ -193,6 +193,7 @@ def test_a_refined_policy_is_walked_on_its_refined_mesh(tmp_path):
         ("refine = mfpt\nrefine_budget_nodes = 100", "fixed", "below the 784 nodes"),
         ("refine = mfpt\nrefine_growth = 0", "fixed", "refine_growth"),
         ("refine = fall\nrefine_unreachable = ignore", "fixed", "fall, no_information"),
+        ("refine = mfpt\nrefine_starts = 3", "fixed", "a chain's objective is the MFPT from [initial]"),
     ],
 )
 def test_refined_configuration_errors_name_the_problem_and_write_nothing(
@@ -324,9 +325,11 @@ def test_the_rimless_wheels_refined_chain_reaches_the_fine_uniform_chains_mfpt(t
 def test_a_refined_wheel_on_a_constant_slope_and_with_a_policy_walks_on_its_tree(tmp_path):
     # A constant slope (one sample of SD 0) and a three-push policy: chains whose MFPT needs the
     # job's fallbacks (the sparse LU, nodes that never fall). The walks look the policy up on the tree.
+    # Both runs' walks stop at 2000 steps (on the constant slope the wheel never falls: every walk is
+    # censored there, at max_steps).
     text = WHEEL.format(
         count=101, refine="refine = mfpt_and_fall\nrefine_budget_nodes = 300", dir=tmp_path / "slope"
-    )
+    ).replace("walks = 200\n", "walks = 200\nmax_steps = 2000\n")
     slope = text.replace("type = stochastic", "type = slope\nslope_deg = -8").replace(
         "[stochastic]\nmodel = slope\nmean_slope_deg = -8\nslope_sd_deg = 3\nsamples = 32\n", ""
     )
@@ -338,9 +341,7 @@ def test_a_refined_wheel_on_a_constant_slope_and_with_a_policy_walks_on_its_tree
         "controller = fixed", "controller = policy_nearest"
     )
     pushes = pushes.replace("samples = 32\n", "samples = 32\nobjective = steps\n")
-    pushes = pushes.replace("walks = 200\n", "walks = 200\nmax_steps = 2000\n").replace(
-        str(tmp_path / "slope"), str(tmp_path / "pushes")
-    )
+    pushes = pushes.replace(str(tmp_path / "slope"), str(tmp_path / "pushes"))
     (tmp_path / "pushes.ini").write_text(pushes)
     r = run([str(tmp_path / "pushes.ini"), "--threads", "2"])
     assert r.returncode == 0, r.stderr
@@ -369,8 +370,8 @@ def test_a_refined_wheel_on_a_constant_slope_and_with_a_policy_walks_on_its_tree
 
 @pytest.mark.slow
 def test_ctrl_c_saves_the_chain_refinement_and_the_next_run_resumes_it_bit_for_bit(tmp_path):
-    # Rounds enough for seconds of refinement: Ctrl-C, sent once the first round is reported,
-    # stops it after the round in progress, which is saved with every stepped row.
+    # Rounds enough for a second of refinement after the first: Ctrl-C, sent once the first round
+    # is reported, stops it after the round in progress, which is saved with every stepped row.
     keys = "refine = mfpt_and_fall\nrefine_rounds = 30\nrefine_growth = 0.05\nrefine_budget_nodes = 20000"
     cfg = tmp_path / "sigint.ini"
     cfg.write_text(BASE.format(refine=keys, controller="fixed", dir=tmp_path / "sigint"))

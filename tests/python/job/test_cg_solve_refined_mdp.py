@@ -157,16 +157,49 @@ def test_a_refined_run_starts_from_its_trees_best_node_and_replays(tmp_path):
     assert run_dir / "mesh_leaves.png" in written and not (run_dir / "value_slice.png").exists()
 
 
+def test_the_value_criterion_weighs_the_occupation_from_refine_starts_places_along_x1(tmp_path):
+    # refine_starts = 3: [initial] put down at X1m = 0, P/3 and 2P/3; the refinement is refine_mdp's
+    # from those three starts, bit for bit, and not the one from [initial] alone.
+    keys = (
+        f"refine = value\nrefine_budget_nodes = {2 * UNIFORM_NODES}\nrefine_rounds = 10\nrefine_growth = 0.25"
+    )
+    cfg, run_dir = solve(tmp_path, "three", keys + "\nrefine_starts = 3")
+    c = cgopt.Config.load(str(cfg))
+    period = c.mesh.max[0] - c.mesh.min[0]
+    starts = [
+        [c.initial.x1 + k * period / 3, c.initial.x2, c.initial.dtheta1, c.initial.dtheta2] for k in range(3)
+    ]
+    refined = {
+        n: cgopt.refine_mdp(
+            c.model,
+            c.control,
+            c.terrain(),
+            c.mesh,
+            c.actions,
+            simulator=c.simulator,
+            solver=c.solver,
+            criterion="value",
+            budget_nodes=2 * UNIFORM_NODES,
+            rounds=10,
+            growth=0.25,
+            starts=starts[:n],
+            threads=2,
+        )
+        for n in (1, 3)
+    }
+    splits = np.load(run_dir / "mesh_splits.npy")
+    np.testing.assert_array_equal(np.load(run_dir / "value.npy"), refined[3].solution.value)
+    np.testing.assert_array_equal(splits, refined[3].mesh.splits())
+    assert refined[1].mesh.splits().tolist() != splits.tolist()
+    assert "refine_starts = 3" in (run_dir / "config.resolved.ini").read_text()
+
+
 @pytest.mark.parametrize(
     "refine, controller, match",
     [
         ("refine = mfpt", "policy_barycentric", "policy, fall, policy_and_fall or value"),
         ("refine = policy", "fixed", "serves a policy"),
-        (
-            "refine = policy\n[solver]\nmethod = petsc",
-            "policy_barycentric",
-            "gauss_seidel or modified_pi, not petsc",
-        ),
+        ("refine = policy\nrefine_starts = 3", "policy_barycentric", "only refine = value weighs"),
         ("refine = fall\nrefine_tolerance = 0.01", "policy_barycentric", "stochastic chain's"),
         ("refine = fall\nrefine_budget_nodes = 100", "policy_barycentric", "below the 1800 nodes"),
     ],
@@ -182,10 +215,11 @@ def test_what_a_refined_mdp_cannot_run_is_refused_before_anything_is_written(
 
 @pytest.mark.slow
 def test_ctrl_c_saves_the_refinement_and_the_next_run_resumes_it_bit_for_bit(tmp_path):
-    # Rounds enough for a minute of refinement: Ctrl-C, sent once the first round is reported,
-    # stops it at the end of the round in progress, which is saved with every stepped row.
+    # Rounds enough for most of a second of refinement after the first (17 rounds to the budget):
+    # Ctrl-C, sent once the first round is reported, stops it at the end of the round in progress,
+    # which is saved with every stepped row.
     rounds = 60
-    keys = f"refine = value\nrefine_budget_nodes = {8 * UNIFORM_NODES}\nrefine_rounds = {rounds}"
+    keys = f"refine = value\nrefine_budget_nodes = {4 * UNIFORM_NODES}\nrefine_rounds = {rounds}"
     cfg = write_config(tmp_path, "sigint", keys + "\nrefine_growth = 0.1")
     run_dir = tmp_path / "sigint"
     err, finished = interrupt_refinement(cfg)
@@ -250,16 +284,22 @@ def test_a_reused_run_folder_keeps_no_other_kinds_files(tmp_path):
         .replace("x1_count = 12\n", "")
         .replace("[trial]", "[walks]\nwalks = 10\nmax_steps = 50\n[trial]")
     )
+    # The refined kinds refine for one round: a tree, with its files.
     kinds = {
         "chain": (stochastic, chain | {"policy.npy", "value.npy"}),
         "refined_chain": (
-            stochastic.replace("[actions]", "refine = mfpt\n[actions]").replace(
+            stochastic.replace("[actions]", "refine = mfpt\nrefine_rounds = 1\n[actions]").replace(
                 "[stochastic]", "[stochastic]\nobjective = steps"
             ),
             chain | tree | {"policy.npy"},
         ),
         "refined_mdp": (
-            BASE.format(refine="refine = policy", controller="policy_barycentric", start="", dir=run_dir),
+            BASE.format(
+                refine="refine = policy\nrefine_rounds = 1",
+                controller="policy_barycentric",
+                start="",
+                dir=run_dir,
+            ),
             mdp | tree,
         ),
         "mdp": (BASE.format(refine="", controller="policy_barycentric", start="", dir=run_dir), mdp),

@@ -103,6 +103,9 @@ struct Config {
   /// deterministic MDP uses its budget, rounds and growth).
   std::string mesh_refine = "none";
   ChainRefineParams refine;
+  /// [mesh] refine_starts: refine = value weighs the leaves by the policy's occupation from this many
+  /// starts, [initial] put down every X1m period / N along X1m (1: [initial] alone).
+  int refine_starts = 1;
   ActionGrid action_grid;                          ///< [actions] as written
   ActionSet actions = ActionSet::paper_default();  ///< [actions] as built from action_grid
   StochasticTerrainParams stochastic;              ///< [stochastic], with [terrain] type = stochastic
@@ -166,7 +169,16 @@ struct Config {
                 "value: a deterministic MDP; docs/variable_mesh.md)"}
               .one_of(&mesh_refine_names)
               .omitted_at_default());
+    visit(&Config::refine_starts,
+          Field{"refine_starts",
+                "refine = value (a deterministic MDP): the policy's occupation weighing the leaves is from "
+                "[initial] put down at this many places, every period / N along X1m"}
+              .between(1, 100000)
+              .omitted_at_default());
   }
+  /// refine = value's starts (mesh coordinates): [initial] at refine_starts places along X1m, the
+  /// first [initial] itself.
+  std::vector<MeshCoords> value_refinement_starts() const;
   /// [mesh] refine's values: none, ChainRefineCriterion's names, then MdpRefineCriterion's others.
   static std::vector<std::string> mesh_refine_names();
   bool refined() const { return mesh_refine != "none"; }
