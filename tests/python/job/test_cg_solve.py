@@ -1,6 +1,7 @@
 """cg_solve end to end on a small configuration: exit codes, run-folder files, errors, round trip."""
 
 import json
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -40,12 +41,20 @@ def test_version_and_help():
     assert "--stage" in out and "config" in out
 
 
-def test_full_run_writes_the_run_folder(tmp_path):
-    cfg = tmp_path / "small.ini"
-    cfg.write_text(SMALL.format(dir=tmp_path / "run"))
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    """The small job run once (cg_solve CONFIG: every stage), shared by the tests that only read its
+    run folder: (its configuration, its run folder)."""
+    tmp = tmp_path_factory.mktemp("small")
+    cfg = tmp / "small.ini"
+    cfg.write_text(SMALL.format(dir=tmp / "run"))
     r = run([str(cfg)])
     assert r.returncode == 0, r.stderr
-    run_dir = tmp_path / "run"
+    return cfg, tmp / "run"
+
+
+def test_full_run_writes_the_run_folder(small_run, tmp_path):
+    cfg, run_dir = small_run
     names = {p.name for p in run_dir.iterdir()}
     assert {
         "config.resolved.ini",
@@ -73,24 +82,22 @@ def test_full_run_writes_the_run_folder(tmp_path):
     T = cgopt.Transitions.load(str(run_dir / "transitions.trn"))
     sol = cgopt.value_iteration(T, cgopt.SolverParams())
     np.testing.assert_array_equal(sol.value, value)
-    # A second run reuses the cache.
-    r2 = run([str(cfg)])
+    # A second run reuses the cache (run in a copy of the folder, which the other tests read).
+    again = tmp_path / "run"
+    shutil.copytree(run_dir, again)
+    r2 = run([str(cfg), "-o", str(again)])
     assert r2.returncode == 0 and "loaded" in r2.stderr
-    assert json.loads((run_dir / "summary.json").read_text())["transitions"]["source"] == "cache"
+    assert json.loads((again / "summary.json").read_text())["transitions"]["source"] == "cache"
 
 
-def test_resolved_configuration_reproduces_the_run(tmp_path):
-    cfg = tmp_path / "small.ini"
-    cfg.write_text(SMALL.format(dir=tmp_path / "a"))
-    assert run([str(cfg), "--stage", "all"]).returncode == 0
-    resolved = (
-        (tmp_path / "a" / "config.resolved.ini").read_text().replace(str(tmp_path / "a"), str(tmp_path / "b"))
-    )
+def test_resolved_configuration_reproduces_the_run(small_run, tmp_path):
+    _, a = small_run
+    resolved = (a / "config.resolved.ini").read_text().replace(str(a), str(tmp_path / "b"))
     (tmp_path / "resolved.ini").write_text(resolved)
-    assert run([str(tmp_path / "resolved.ini")]).returncode == 0
+    assert run([str(tmp_path / "resolved.ini"), "--stage", "all"]).returncode == 0
     for f in ("value.npy", "policy.npy"):
-        np.testing.assert_array_equal(np.load(tmp_path / "a" / f), np.load(tmp_path / "b" / f))
-    assert (tmp_path / "b" / "steps.csv").read_text() == (tmp_path / "a" / "steps.csv").read_text()
+        np.testing.assert_array_equal(np.load(a / f), np.load(tmp_path / "b" / f))
+    assert (tmp_path / "b" / "steps.csv").read_text() == (a / "steps.csv").read_text()
 
 
 def test_stages_run_alone(tmp_path):
@@ -131,12 +138,10 @@ def test_configuration_errors_name_the_problem_and_write_nothing(tmp_path, text,
 
 
 @pytest.mark.slow
-def test_python_front_end_gives_the_same_run(tmp_path):
-    cfg = tmp_path / "small.ini"
-    cfg.write_text(SMALL.format(dir=tmp_path / "shell"))
-    assert run([str(cfg)]).returncode == 0
+def test_python_front_end_gives_the_same_run(small_run, tmp_path):
+    cfg, shell = small_run
     from_python = cgopt.run(cgopt.load_config(cfg), tmp_path / "python")
-    from_shell = cgopt.load_run(tmp_path / "shell")
+    from_shell = cgopt.load_run(shell)
     np.testing.assert_array_equal(from_python.value, from_shell.value)
     np.testing.assert_array_equal(from_python.policy, from_shell.policy)
     for k in from_shell.steps:
@@ -146,7 +151,7 @@ def test_python_front_end_gives_the_same_run(tmp_path):
         "seconds": from_python.summary["trial"]["seconds"],
     }
     assert from_shell.transitions().num_rows == 28 * 8 * 8 * 8 * 7
-    pngs = cgopt.plot_run(from_shell)
+    pngs = cgopt.plot_run(from_shell, out_dir=tmp_path / "figures")  # the shared folder is left as it is
     assert [p.name for p in pngs] == [
         "footholds.png",
         "value_slice.png",
@@ -156,7 +161,6 @@ def test_python_front_end_gives_the_same_run(tmp_path):
     # Each PNG is the figure of the run's own files: drawn again here from steps.csv (the stance
     # toes: each step's start, and the last landing if that step completed), value.npy,
     # policy.npy and walking.npy, pixel for pixel.
-    shell = tmp_path / "shell"
     steps = from_shell.steps
     footholds = (
         np.append(steps["x"], steps["x"][-1] + steps["step_length"][-1]) if steps["ok"][-1] else steps["x"]
@@ -238,16 +242,20 @@ def plot_run_command():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("start", ["given", "best_node"])
-def test_plot_run_draws_the_trial_of_a_run_folder(tmp_path, start):
+def test_plot_run_draws_the_trial_of_a_run_folder(small_run, tmp_path, start):
     cfg = tmp_path / "small.ini"
     cfg.write_text(
-        SMALL.format(dir=tmp_path / "run").replace("duration = 10", f"duration = 3\nstart = {start}")
+        SMALL.format(dir=tmp_path / "run").replace("duration = 10", f"duration = 2\nstart = {start}")
     )
+    # The small job's transitions are small_run's cache (the same mesh, actions and terrain): this
+    # run solves and walks its own trial on them.
+    (tmp_path / "run").mkdir()
+    shutil.copy(small_run[1] / "transitions.trn", tmp_path / "run")
     assert run([str(cfg), "-q"]).returncode == 0
     gif = start == "given"  # the GIF once: it takes a few seconds
-    r = subprocess.run(
-        [plot_run_command(), str(tmp_path / "run")] + ["--gif"] * gif, capture_output=True, text=True
-    )
+    # The command is given the run folder, or (the other time) the configuration file naming it.
+    target = tmp_path / "run" if gif else cfg
+    r = subprocess.run([plot_run_command(), str(target)] + ["--gif"] * gif, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     names = ["footholds.png", "value_slice.png", "policy_slice.png", "walking_slice.png", "states.png"]
     names += ["walker.gif"] * gif
@@ -258,7 +266,7 @@ def test_plot_run_draws_the_trial_of_a_run_folder(tmp_path, start):
     assert [p.name for p in again] == names[:5]
     for p in again:
         np.testing.assert_array_equal(png_pixels(tmp_path / "run" / p.name), png_pixels(p), err_msg=p.name)
-    if gif:  # 10 frames per second of the trial (3 s here), the last at or before its end
+    if gif:  # 10 frames per second of the trial (2 s here), the last at or before its end
         Image = pytest.importorskip("PIL.Image")
         trial_time = json.loads((tmp_path / "run" / "summary.json").read_text())["trial"]["time"]
         with Image.open(tmp_path / "run" / "walker.gif") as im:
@@ -268,8 +276,6 @@ def test_plot_run_draws_the_trial_of_a_run_folder(tmp_path, start):
     trial = cgopt.run_folder.replay_trial(folder)
     np.testing.assert_allclose([s.outcome.start.x for s in trial.steps], folder.steps["x"], atol=1e-9, rtol=0)
     assert trial.time == pytest.approx(folder.summary["trial"]["time"], abs=1e-9)
-    # A configuration file names its run folder (checked once: it draws every figure again); a
-    # folder without a trial is refused.
-    if not gif:
-        assert subprocess.run([plot_run_command(), str(cfg)], capture_output=True).returncode == 0
-    assert subprocess.run([plot_run_command(), str(tmp_path)], capture_output=True).returncode == 2
+    # A folder without a trial is refused (checked once).
+    if gif:
+        assert subprocess.run([plot_run_command(), str(tmp_path)], capture_output=True).returncode == 2

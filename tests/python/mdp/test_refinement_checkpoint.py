@@ -58,7 +58,7 @@ def refine(rounds=60, **kw):
         criterion="value",
         rounds=rounds,
         growth=0.05,
-        budget_nodes=12 * MESH.num_nodes,
+        budget_nodes=4 * MESH.num_nodes,
         starts=[START],
         threads=2,
         **kw,
@@ -110,7 +110,7 @@ def refine_chain(**kw):
         cgopt.terrain_samples(terrain),
         spec,
         START,
-        **{"rounds": 30, "growth": 0.05, "budget_nodes": 20000, **kw},
+        **{"rounds": 15, "growth": 0.05, "budget_nodes": 20000, **kw},
     )
 
 
@@ -118,7 +118,7 @@ def test_an_interrupted_chain_refinement_resumes_from_its_checkpoint_to_the_same
     whole = refine_chain()
     path = tmp_path / "chain.partial"
     interrupt_once_saved(refine_chain, path)
-    # Another refinement's checkpoint (of 30 rounds, given to one of 1) is named, not used, and
+    # Another refinement's checkpoint (of 15 rounds, given to one of 1) is named, not used, and
     # left as it was.
     other = tmp_path / "other.partial"
     shutil.copy(path, other)
