@@ -15,8 +15,8 @@ DEFAULT = Path(__file__).resolve().parents[3] / "configs" / "default.ini"
 
 #: The test's mesh: X1m nodes 10 cm apart instead of the default's 5 cm (70 instead of 140; the
 #: other axes as the default's), so the build has half the default's 8.6 M rows. Coarser meshes do
-#: not walk this terrain (measured at scale 0.5: 35 X1m nodes fall after 20 steps; 70 x 12 x 10 x 10
-#: after 18, 70 x 8 x 8 x 8 after 10).
+#: not walk this terrain (measured at scale 0.5: 35 X1m nodes fall after 20 steps, and so do 60, at
+#: 8.75 s; 70 x 12 x 10 x 10 after 18, 70 x 8 x 8 x 8 after 10).
 TEST_COUNTS = [70, 15, 14, 14]
 
 
