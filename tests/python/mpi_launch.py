@@ -24,8 +24,9 @@ def mpirun_prefix():
         pytest.skip("mpirun not found")
     if "MPI: yes" not in cg_solve_version():
         pytest.skip("cg_solve was built without MPI")
-    # Two cores here and R up to 3: --oversubscribe; CI runs as root.
-    flags = ["--oversubscribe", "--bind-to", "none"]
+    # Two cores here and R up to 3: --oversubscribe; CI runs as root. A rank waiting for another
+    # yields its core (Open MPI does so by itself only when oversubscribed, not for R = 2).
+    flags = ["--oversubscribe", "--bind-to", "none", "--mca", "mpi_yield_when_idle", "1"]
     if os.geteuid() == 0:
         flags.append("--allow-run-as-root")
     return [exe, *flags]

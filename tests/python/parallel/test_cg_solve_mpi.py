@@ -5,6 +5,7 @@ mpirun is absent."""
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 
@@ -19,7 +20,7 @@ from small_job import small_job_template
 JOB = small_job_template({"mesh": {"x1_count": "{x1}"}})
 
 
-def job(tmp_path, name, x1=28):
+def job(tmp_path, name, x1=14):
     cfg = tmp_path / f"{name}.ini"
     cfg.write_text(JOB.format(x1=x1, dir=tmp_path / name))
     return cfg, tmp_path / name
@@ -27,7 +28,7 @@ def job(tmp_path, name, x1=28):
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
-    """The one-process run (no mpirun): its cache file, value and trial."""
+    """The one-process run (no mpirun) of the job (7168 nodes): its cache file, value and trial."""
     tmp = tmp_path_factory.mktemp("mpi_reference")
     cfg, run = job(tmp, "one_process")
     r = cg_solve(cfg, "-j2", "-q")
@@ -35,16 +36,31 @@ def reference(tmp_path_factory):
     return run
 
 
+@pytest.fixture(scope="module")
+def over_ranks(tmp_path_factory):
+    """run(R): the job run under mpirun over R ranks into a folder holding a stale checkpoint and a
+    stale shard of other R: (its folder, the CompletedProcess, the stale shard's path). Each R runs
+    once for the module: its test checks the run; the second run's test reuses the cache of R = 2."""
+    runs = {}
+
+    def run_over(ranks):
+        if ranks not in runs:
+            cfg, run = job(tmp_path_factory.mktemp(f"over_{ranks}_ranks"), f"r{ranks}")
+            run.mkdir()
+            stale = run / "transitions.trn.partial.0of5"  # left by an interrupted run with another R
+            stale.write_bytes(b"CGOPTCKP")
+            stale_shard = run / "transitions.trn.shard.4of5"  # of an earlier build with another R
+            stale_shard.write_bytes(b"CGOPTTRN")
+            runs[ranks] = run, mpirun(ranks, cfg, "-j1"), stale_shard
+        return runs[ranks]
+
+    return run_over
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("ranks", [1, 2, 3])
-def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, tmp_path, ranks):
-    cfg, run = job(tmp_path, f"r{ranks}")
-    run.mkdir()
-    stale = run / "transitions.trn.partial.0of5"  # left by an interrupted run with another R
-    stale.write_bytes(b"CGOPTCKP")
-    stale_shard = run / "transitions.trn.shard.4of5"  # of an earlier build with another R
-    stale_shard.write_bytes(b"CGOPTTRN")
-    r = mpirun(ranks, cfg, "-j1")
+def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, over_ranks, ranks):
+    run, r, stale_shard = over_ranks(ranks)
     assert r.returncode == 0, r.stderr
     if ranks == 1:  # one rank writes one file, as one process does
         assert (run / "transitions.trn").read_bytes() == (reference / "transitions.trn").read_bytes()
@@ -56,7 +72,7 @@ def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, tmp_pat
     for name in ("value.npy", "policy.npy", "steps.csv"):
         assert (run / name).read_bytes() == (reference / name).read_bytes(), name
     info = json.loads((run / "summary.json").read_text())["transitions"]
-    nodes = 28 * 8 * 8 * 8
+    nodes = 14 * 8 * 8 * 8
     assert info["processes"] == ranks
     if ranks > 1:
         bounds = [(k["first_node"], k["end_node"]) for k in info["ranks"]]
@@ -78,9 +94,14 @@ def test_a_build_over_r_ranks_is_bit_identical_to_one_process(reference, tmp_pat
 
 
 @pytest.mark.slow
-def test_a_second_run_under_mpirun_reuses_the_cache(reference, tmp_path):
+def test_a_second_run_under_mpirun_reuses_the_cache(reference, over_ranks, tmp_path):
+    # The cache (the manifest and its shards) that a first run over two ranks built.
+    first, first_run, _ = over_ranks(2)
+    assert first_run.returncode == 0, first_run.stderr
     cfg, run = job(tmp_path, "again")
-    assert mpirun(2, cfg, "-j1", "--stage", "build", "-q").returncode == 0
+    run.mkdir()
+    for f in first.glob("transitions.trn*"):
+        shutil.copy(f, run / f.name)
     r = mpirun(2, cfg, "-j1")
     assert r.returncode == 0, r.stderr
     assert json.loads((run / "summary.json").read_text())["transitions"]["source"] == "cache"
@@ -88,11 +109,13 @@ def test_a_second_run_under_mpirun_reuses_the_cache(reference, tmp_path):
 
 
 @pytest.mark.slow
-def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
-    cfg, run = job(tmp_path, "killed", x1=56)  # 14 336 nodes (896 chunks) per rank: the holds are mid-build
+def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(reference, tmp_path):
+    cfg, run = job(tmp_path, "killed")  # 3584 nodes (224 chunks) per rank: the holds are mid-build
     partials = [run / f"transitions.trn.partial.{r}of2" for r in range(2)]
-    # Both ranks hold once their checkpoints have 4 records each (cg_solve's test hold); rank 1 is
-    # killed there, for certain mid-build with records on both ranks, however fast the machine.
+    # With a checkpoint interval of 0 each rank appends a record after each of its chunks (one
+    # thread); both ranks hold once their checkpoints have 4 records each (cg_solve's test hold);
+    # rank 1 is killed there, for certain mid-build with records on both ranks, however fast the
+    # machine.
     p = subprocess.Popen(
         [
             *mpirun_prefix(),
@@ -103,7 +126,7 @@ def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
             "-j1",
             "-q",
             "--checkpoint-interval",
-            "0.05",
+            "0",
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
@@ -123,18 +146,17 @@ def test_a_killed_rank_resumes_with_every_finished_node_of_every_rank(tmp_path):
     assert info["source"] == "resumed"
     assert all(k["resumed_nodes"] > 0 for k in info["ranks"]), info["ranks"]
     assert not any(f.exists() for f in partials)
-    ref_cfg, ref = job(tmp_path, "reference", x1=56)
-    assert cg_solve(ref_cfg, "-j2", "--stage", "build", "-q").returncode == 0
-    assert_same_transitions(run / "transitions.trn", ref / "transitions.trn")
+    assert_same_transitions(run / "transitions.trn", reference / "transitions.trn")
 
 
 @pytest.mark.slow
 def test_a_rank_interrupted_alone_stops_every_rank_alike_and_the_run_resumes(tmp_path):
-    cfg, run = job(tmp_path, "sigterm", x1=56)
-    # Rank 1 alone holds, once its checkpoint has 2 records (cg_solve's test hold), and is sent
-    # SIGTERM there; rank 0 builds its whole share meanwhile.
+    cfg, run = job(tmp_path, "sigterm")  # 3584 nodes (224 chunks) per rank
+    # Rank 1 alone holds, once its checkpoint has 2 records (cg_solve's test hold; a checkpoint
+    # interval of 0: a record after each chunk), and is sent SIGTERM there; rank 0 builds its whole
+    # share meanwhile.
     p = subprocess.Popen(
-        [*mpirun_prefix(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "0.05"],
+        [*mpirun_prefix(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "0"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,

@@ -72,11 +72,21 @@ def write(tmp_path, name, template, **fields):
     return cfg, tmp_path / name
 
 
-@pytest.mark.parametrize("ranks", [2, 3])
-def test_a_refined_mdp_over_r_ranks_gives_the_one_process_run_file_for_file(tmp_path, ranks):
-    one_cfg, one = write(tmp_path, "one", REFINED_MDP, budget=6000, rounds=4)
+@pytest.fixture(scope="module")
+def one_process_refined_mdp(tmp_path_factory):
+    """The one-process run folder (no mpirun) of the refined MDP with a budget of 6000 nodes and 4
+    rounds, which the runs over R ranks must give."""
+    one_cfg, one = write(tmp_path_factory.mktemp("refined_mdp"), "one", REFINED_MDP, budget=6000, rounds=4)
     r = cg_solve(one_cfg, "-j2", "-q")
     assert r.returncode == 0, r.stderr
+    return one
+
+
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_a_refined_mdp_over_r_ranks_gives_the_one_process_run_file_for_file(
+    one_process_refined_mdp, tmp_path, ranks
+):
+    one = one_process_refined_mdp
     cfg, run = write(tmp_path, "ranks", REFINED_MDP, budget=6000, rounds=4)
     r = mpirun(ranks, cfg, "-j1")
     assert r.returncode == 0, r.stderr
@@ -112,9 +122,10 @@ def test_a_refined_chain_over_two_ranks_gives_the_one_process_run_file_for_file(
 
 @pytest.mark.slow
 def test_a_rank_interrupted_alone_stops_every_refining_rank_alike_and_the_run_resumes(tmp_path):
-    # Rounds enough for many seconds of refinement; rank 1 alone gets SIGTERM once rank 0 has
-    # reported the first round.
-    fields = {"budget": 8 * 1800, "rounds": 60}
+    # Rounds enough that the refinement goes on well after its first round (the budget stops it
+    # after 14 rounds, measured 0.7 s after the first over two ranks); rank 1 alone gets SIGTERM
+    # once rank 0 has reported the first round.
+    fields = {"budget": 4 * 1800, "rounds": 60}
     cfg, run = write(tmp_path, "sigterm", REFINED_MDP, **fields)
     p, seen = start_refinement(
         [*mpirun_prefix(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "1000"]

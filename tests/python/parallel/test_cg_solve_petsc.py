@@ -20,6 +20,7 @@ from small_job import small_job_template
 
 JOB = small_job_template(
     {
+        "mesh": {"x1_count": 14},
         "terrain": {"type": "preset", "preset": "{preset}"},
         "solver": {"method": "{method}"},
         "trial": {"start": "best_node"},

@@ -38,8 +38,8 @@ dir = {dir}
 {extra}"""
 
 
-def job(tmp_path, name, x1=14, n=6, extra=""):
-    """A small job (14 x 6 x 6 x 6 nodes x 7 actions: 21 000 rows, a fraction of a second)."""
+def job(tmp_path, name, x1=7, n=6, extra=""):
+    """A small job (7 x 6 x 6 x 6 nodes x 7 actions: 10 584 rows, a fraction of a second)."""
     cfg = tmp_path / f"{name}.ini"
     cfg.write_text(JOB.format(x1=x1, n=n, dir=tmp_path / name, extra=extra))
     return cfg, tmp_path / name
@@ -206,7 +206,7 @@ def _file_size_limit(limit):
 
 
 def test_a_cache_write_that_fails_mid_file_removes_its_temporary_and_names_the_reason(tmp_path):
-    cfg, run = job(tmp_path, "fsize")  # a 1 MB cache; files may not grow past 256 kB
+    cfg, run = job(tmp_path, "fsize")  # a 0.5 MB cache; files may not grow past 256 kB
     r = cg_solve(cfg, "--stage", "build", preexec_fn=_file_size_limit(1 << 18))
     assert r.returncode == 1, r.stderr
     assert (

@@ -333,12 +333,13 @@ def cg_solve(*args):
 
 @pytest.mark.slow
 def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
-    cfg, run = job(tmp_path, "killed", x1=56)  # 28 672 nodes, 1792 chunks: the hold is mid-build
+    cfg, run = job(tmp_path, "killed", x1=7)  # 3584 nodes, 224 chunks: the hold is mid-build
     partial = run / "transitions.trn.partial"
-    # The build holds once its checkpoint has 8 records (cg_solve's test hold): killed there, for
-    # certain mid-build and with records to resume from, however fast the machine.
+    # With a checkpoint interval of 0 the calling thread appends every finished chunk after each of
+    # its own; the build holds once its checkpoint has 8 records (cg_solve's test hold): killed
+    # there, for certain mid-build and with records to resume from, however fast the machine.
     p = subprocess.Popen(
-        [cg_solve_path(), str(cfg), "-j2", "-q", "--checkpoint-interval", "0.05"],
+        [cg_solve_path(), str(cfg), "-j2", "-q", "--checkpoint-interval", "0"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         env=held_build_env(tmp_path / "ready", "records:8"),
@@ -354,31 +355,31 @@ def test_cg_solve_killed_with_sigkill_mid_build_resumes(tmp_path):
     summary = json.loads((run / "summary.json").read_text())["transitions"]
     assert summary["source"] == "resumed" and summary["resumed_nodes"] > 0
     assert not partial.exists()
-    ref_cfg, ref = job(tmp_path, "reference", x1=56)
+    ref_cfg, ref = job(tmp_path, "reference", x1=7)
     assert cg_solve(ref_cfg, "-j2", "--stage", "build", "-q").returncode == 0
     assert (run / "transitions.trn").read_bytes() == (ref / "transitions.trn").read_bytes()
 
 
 def test_cg_solve_ctrl_c_mid_build_keeps_a_checkpoint_and_exits_130(tmp_path):
-    cfg, run = job(tmp_path, "sigint", x1=56)
+    cfg, run = job(tmp_path, "sigint", x1=7)  # 3584 nodes
     partial = run / "transitions.trn.partial"
     # One thread, no checkpoint write due during the build (interval 1000 s); the build holds after
-    # 4000 nodes (cg_solve's test hold) and Ctrl-C reaches it there, mid-build for certain.
+    # 2000 nodes (cg_solve's test hold) and Ctrl-C reaches it there, mid-build for certain.
     p = subprocess.Popen(
         [cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "1000"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
-        env=held_build_env(tmp_path / "ready", "nodes:4000"),
+        env=held_build_env(tmp_path / "ready", "nodes:2000"),
     )
     [(built, records)] = wait_until_held(p, [tmp_path / "ready.0"])
-    assert built >= 4000 and records == 0
+    assert built >= 2000 and records == 0
     p.send_signal(signal.SIGINT)
     err = p.communicate(timeout=60)[1]
     assert p.returncode == 130, err
     assert "saved in the checkpoint" in err and "resumes" in err
     # The nodes finished when it stopped, all of them, were written on the way out.
-    saved = int(err.split(" of 28672 nodes are saved")[0].split()[-1])
+    saved = int(err.split(" of 3584 nodes are saved")[0].split()[-1])
     assert saved == built and partial.exists()
     r = cg_solve(cfg, "-j2", "--stage", "build")
     assert r.returncode == 0 and "resuming with" in r.stderr, r.stderr
@@ -387,7 +388,7 @@ def test_cg_solve_ctrl_c_mid_build_keeps_a_checkpoint_and_exits_130(tmp_path):
 
 @pytest.mark.slow
 def test_cg_solve_rebuilds_a_corrupted_cache(tmp_path):
-    cfg, run = job(tmp_path, "cache")
+    cfg, run = job(tmp_path, "cache", x1=2)  # 1024 nodes: a 0.35 MB cache
     assert cg_solve(cfg, "--stage", "build", "-q").returncode == 0
     good = (run / "transitions.trn").read_bytes()
     for damaged in (
@@ -406,7 +407,8 @@ def test_cg_solve_rebuilds_a_corrupted_cache(tmp_path):
 def test_cg_solve_gives_identical_files_for_one_and_two_threads(tmp_path):
     outputs = {}
     for threads in (1, 2):
-        cfg, run = job(tmp_path, f"j{threads}")
+        # 7168 nodes: at least the 4096 from which the solvers' loops over the nodes use the threads.
+        cfg, run = job(tmp_path, f"j{threads}", x1=14)
         assert cg_solve(cfg, f"-j{threads}", "-q").returncode == 0
         outputs[threads, "modified_pi"] = {
             f: (run / f).read_bytes()
