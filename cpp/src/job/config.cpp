@@ -410,8 +410,10 @@ std::vector<MeshCoords> Config::value_refinement_starts() const {
   std::vector<MeshCoords> starts;
   for (int k = 0; k < refine_starts; ++k) {
     MeshCoords x = initial;
-    x.x1 += period * k / refine_starts;
-    if (x.x1 >= mesh.max[0]) x.x1 -= period;  // X1m wraps
+    if (k > 0) {  // X1m wraps: the others into [min, max); the first is [initial] as given
+      x.x1 = std::fmod(initial.x1 + period * k / refine_starts - mesh.min[0], period);
+      x.x1 += x.x1 < 0 ? period + mesh.min[0] : mesh.min[0];
+    }
     starts.push_back(x);
   }
   return starts;

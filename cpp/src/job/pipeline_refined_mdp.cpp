@@ -1,6 +1,7 @@
 // The pipeline's build and solve stages on a refined mesh for a deterministic terrain ([mesh]
 // refine = policy | fall | policy_and_fall | value): the compass gait's MDP refined by refine_mdp.
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -21,10 +22,10 @@ namespace cgopt::detail {
 using json = nlohmann::json;
 
 namespace {
-/// [solver] method = petsc: each round's MDP solved on PETSc over every rank (each with its slice of
-/// the nodes, the slices of the rows' sharing), rank 0's solution then shared. An interruption
-/// stops the solve on every rank alike (AgreedStop 130): the round's solution is then an
-/// unconverged empty one, and the refinement, which polls the same interruption next, stops there.
+/// [solver] method = petsc: each round's MDP solved on PETSc over every rank (each with a contiguous
+/// slice of all the round's nodes, split as the sharing splits its steps), rank 0's solution then
+/// shared. An interruption stops the solve on every rank alike (AgreedStop 130): the round's
+/// solution is then empty on every rank, and the refinement stops in that round.
 std::function<Solution(const Transitions&, const SolverParams&)> petsc_round_solve(
     const RunOptions& opt, const RowSharing* sharing) {
   return [&opt, sharing](const Transitions& T, const SolverParams& sp) {
@@ -80,18 +81,18 @@ std::shared_ptr<const PolicyTable> refined_mdp_stages(const Config& c, const Ter
     };
   SolverParams sp = c.solver;
   sp.threads = opt.threads;
-  // Polled by the process that solves (rank 0; every rank in a PETSc solve): its own Ctrl-C; the
-  // ranks agree after the round.
-  sp.progress = [&opt, &log](int it, double residual) {
-    if (opt.verbosity > 1) log << "solve: sweep " << it << " residual " << residual << "\n";
-    return !(opt.interrupted && opt.interrupted());
-  };
+  // Polled by the process that solves (rank 0; every rank in a PETSc solve, which agrees on its
+  // stop after a greedy step): its own Ctrl-C; the ranks agree after the round.
+  sp.progress = solve_progress(opt, log);
   std::string identity =
       mdp_refinement_identity(c.model, c.control, terrain, c.simulator, c.mesh, c.actions, sp, p);
   if (c.solver.method == SolverMethod::kPetsc) {
     p.solve = petsc_round_solve(opt, p.sharing);
-    // Its block-Jacobi preconditioner, and so the values' last bits, depend on the ranks' blocks.
-    identity += "\npetsc ranks " + std::to_string(opt.processes ? opt.processes->size() : 1);
+    // Its values' last bits depend on the ranks' blocks (block-Jacobi) and on PETSC_OPTIONS (the
+    // Krylov method, the preconditioner), and the later rounds' splits on those values.
+    const char* options = std::getenv("PETSC_OPTIONS");
+    identity += "\npetsc ranks " + std::to_string(opt.processes ? opt.processes->size() : 1) + " options " +
+                (options ? options : "");
   }
   // The checkpoint, refine.partial: resumed if it is this refinement's, saved in a round once its
   // new nodes are stepped and when interrupted.

@@ -25,15 +25,19 @@ std::vector<bool> walking_nodes(const Transitions& T, const Solution& sol, const
 }
 }  // namespace
 
+std::function<bool(int, double)> solve_progress(const RunOptions& opt, std::ostream& log) {
+  return [&opt, &log](int it, double residual) {
+    if (opt.verbosity > 1) log << "solve: sweep " << it << " residual " << residual << "\n";
+    return !(opt.interrupted && opt.interrupted());
+  };
+}
+
 std::shared_ptr<const Solution> solve_stage(const Config& c, const Transitions& T, const RunOptions& opt,
                                             const std::filesystem::path& dir, std::ostream& log,
                                             nlohmann::json& summary) {
   SolverParams sp = c.solver;
   sp.threads = opt.threads;
-  sp.progress = [&](int it, double residual) {
-    if (opt.verbosity > 1) log << "solve: sweep " << it << " residual " << residual << "\n";
-    return !(opt.interrupted && opt.interrupted());
-  };
+  sp.progress = solve_progress(opt, log);
   // A PETSc solve: every rank with its block (in a distributed run) or the whole T.
   const bool petsc = c.solver.method == SolverMethod::kPetsc;
   const auto solution = std::make_shared<const Solution>(

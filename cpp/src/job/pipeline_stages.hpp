@@ -84,6 +84,10 @@ void stochastic_stages(const Config& c, const RunOptions& opt, const std::filesy
 void walker_stages(const Config& c, const RunOptions& opt, const std::filesystem::path& dir,
                    std::ostream& log, nlohmann::json& summary);
 
+/// The solvers' progress (SolverParams::progress) of a run: each greedy sweep logged at -v, and
+/// false (stop) once the run is interrupted.
+std::function<bool(int, double)> solve_progress(const RunOptions& opt, std::ostream& log);
+
 /// Solve: value iteration on T (any walker's transitions) -> value.npy, policy.npy, walking.npy,
 /// residuals.npy; summary["solve"]. Returns the solution. With [solver] method = petsc in a
 /// distributed run every rank calls it with its block (RowsPlace::kRanks) and the other ranks get

@@ -252,6 +252,12 @@ RefinedMdp refine_mdp(const ModelParams& model, const ControlParams& control, co
       out.stopped = why;
       finish();
     };
+    // A distributed solve that was interrupted returns no solution (on every process alike): the
+    // refinement stops in this round, whatever else would have stopped it.
+    if (out.solution.value.size() != static_cast<std::size_t>(mesh.num_nodes())) {
+      done("interrupted");
+      break;
+    }
     if (round >= params.rounds) {
       done("rounds");
       break;

@@ -212,6 +212,14 @@ TEST(MdpRefinement, ASolveHookSolvesEachRoundsMdpInPlaceOfTheInProcessSolve) {
   EXPECT_EQ(hooked.mesh.describe(), plain.mesh.describe());
   EXPECT_EQ(hooked.solution.value, plain.solution.value);
   EXPECT_EQ(hooked.solution.policy, plain.solution.policy);
+  // A hook interrupted in the second round returns no solution: the refinement stops there.
+  params.solve = [&](const Transitions& T, const SolverParams& s) {
+    return T.num_nodes == plain.rounds[0].nodes ? value_iteration(T, s) : Solution{};
+  };
+  const RefinedMdp stopped =
+      refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+  EXPECT_EQ(stopped.stopped, "interrupted");
+  EXPECT_EQ(stopped.rounds.size(), 2u);
 }
 
 TEST(MdpRefinement, TheValueCriterionNeedsAStartInsideTheMesh) {

@@ -252,6 +252,7 @@ def test_ctrl_c_saves_the_refinement_and_the_next_run_resumes_it_bit_for_bit(tmp
         json.loads((d / "summary.json").read_text())["refine"] for d in (run_dir, tmp_path / "whole")
     )
     assert resumed["rows_simulated"] == whole["rows_simulated"] == whole["rows"]
+    assert finished < len(whole["rounds"]) - 1  # it stopped with rounds left to step, not in the last
     for a, b in zip(resumed["rounds"], whole["rounds"], strict=True):
         assert {k: v for k, v in a.items() if k != "seconds"} == {
             k: v for k, v in b.items() if k != "seconds"

@@ -123,9 +123,9 @@ def test_a_refined_chain_over_two_ranks_gives_the_one_process_run_file_for_file(
 @pytest.mark.slow
 def test_a_rank_interrupted_alone_stops_every_refining_rank_alike_and_the_run_resumes(tmp_path):
     # Rounds enough that the refinement goes on well after its first round (the budget stops it
-    # after 14 rounds, measured 0.7 s after the first over two ranks); rank 1 alone gets SIGTERM
+    # after 18 rounds, measured 1.6 s after the first over two ranks); rank 1 alone gets SIGTERM
     # once rank 0 has reported the first round.
-    fields = {"budget": 4 * 1800, "rounds": 60}
+    fields = {"budget": 8 * 1800, "rounds": 60}
     cfg, run = write(tmp_path, "sigterm", REFINED_MDP, **fields)
     p, seen = start_refinement(
         [*mpirun_prefix(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "1000"]
@@ -148,3 +148,5 @@ def test_a_rank_interrupted_alone_stops_every_refining_rank_alike_and_the_run_re
     r = cg_solve(whole_cfg, "-j2", "-q")
     assert r.returncode == 0, r.stderr
     assert_same_run_folder(whole, run)
+    # It stopped with rounds left to step, not in the last one.
+    assert finished < len(json.loads((whole / "summary.json").read_text())["refine"]["rounds"]) - 1

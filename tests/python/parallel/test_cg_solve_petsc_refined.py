@@ -2,8 +2,9 @@
 each round's solve runs over every rank, alone and over 2 and 3 ranks, and the refinement then
 splits the boxes an in-process solve has it split, with its policy and its values to the solvers'
 tolerance; an interruption inside a round's PETSc solve stops every rank alike with the
-refinement saved, which the next run of as many ranks resumes and a run of another number does
-not. Skipped where cg_solve was built without PETSc."""
+refinement saved, which the next run of as many ranks takes up ("resuming from", then stopped
+again: a PETSc refinement resumed to its end is not compared here) and a run of another number
+does not. Skipped where cg_solve was built without PETSc."""
 
 import json
 import os
@@ -110,6 +111,7 @@ def test_a_petsc_refinement_splits_the_in_process_boxes_with_its_policy_and_valu
     rounds = [(x["nodes"], x["marked"], x["splits"]) for x in summary["refine"]["rounds"]]
     assert rounds == [(x["nodes"], x["marked"], x["splits"]) for x in ref_summary["refine"]["rounds"]]
     assert len(rounds) == 3 and rounds[-1][0] > 3 * rounds[0][0]  # two rounds of splits
+    assert all(marked == splits for _, marked, splits in rounds)  # each of every marked box
     np.testing.assert_array_equal(points, ref_points)  # the same tree
     # Each solve is within gamma / (1 - gamma) * residual of the fixed point.
     bound = GAMMA / (1 - GAMMA) * (solve["residual"] + ref_summary["solve"]["residual"])
@@ -164,7 +166,7 @@ def _stop(p, cfg, rank, seen):
 
 
 @pytest.mark.slow
-def test_a_rank_interrupted_in_a_rounds_petsc_solve_stops_every_rank_and_the_refinement_resumes(tmp_path):
+def test_a_rank_interrupted_in_a_rounds_petsc_solve_stops_every_rank_and_as_many_ranks_resume(tmp_path):
     _need_petsc()
     run = tmp_path / "stop"
     # Flat ground (a long horizon) and gamma 0.9999: the first round's solve converges, the

@@ -172,8 +172,8 @@ struct Config {
     visit(&Config::refine_starts,
           Field{"refine_starts",
                 "refine = value (a deterministic MDP): the policy's occupation weighing the leaves is from "
-                "[initial] put down at this many places, every period / N along X1m"}
-              .between(1, 100000)
+                "[initial] put down at N (this) places, every period / N along X1m"}
+              .between(1, 1000)
               .omitted_at_default());
   }
   /// refine = value's starts (mesh coordinates): [initial] at refine_starts places along X1m, the

@@ -109,8 +109,9 @@ struct MdpRefineParams {
   /// The processes that share the steps (above); null: this process steps every row.
   const RowSharing* sharing = nullptr;
   /// Each round's solve, if not value_iteration on the solving process (above): called on every
-  /// process with the round's MDP, it returns the solution on every process (collective). If it
-  /// stops short (interrupted), `interrupted` must say so after it, as for an in-process solve.
+  /// process with the round's MDP, it returns the solution on every process (collective), or, if
+  /// it was interrupted, an empty one on every process: the refinement then stops in that round
+  /// (stopped = "interrupted").
   std::function<Solution(const Transitions&, const SolverParams&)> solve;
 };
 

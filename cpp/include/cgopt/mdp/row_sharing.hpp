@@ -4,7 +4,8 @@
 /// chain_refinement.hpp). The rows of each round's new nodes, and of the box centres its scores
 /// step, are shared out: each process steps its part of them, one contiguous slice, and then every
 /// process holds them all. The refined MDP's solve runs on one process (a threaded Gauss-Seidel
-/// sweep need not give two processes the same bits) and its solution is shared; the chain's
+/// sweep need not give two processes the same bits) and its solution is shared, unless a
+/// distributed solve takes every process (MdpRefineParams::solve, which shares it itself); the chain's
 /// analysis, which is deterministic, runs on every process. So every process marks and splits
 /// from the same numbers, and the refinement checks that they agree: once a round
 /// (refinement_fingerprint), and before each exchange of rows (share). No sharing (a null pointer,
