@@ -18,6 +18,12 @@ def cg_solve_version():
     return subprocess.run([cg_solve_path(), "--version"], capture_output=True, text=True).stdout
 
 
+def need_petsc():
+    """Skips the test where cg_solve was built without PETSc."""
+    if "PETSc: yes" not in cg_solve_version():
+        pytest.skip("cg_solve was built without PETSc")
+
+
 def mpirun_prefix():
     exe = shutil.which("mpirun")
     if exe is None:
@@ -39,6 +45,15 @@ def mpirun(ranks, *args, **kwargs):
 
 def cg_solve(*args):
     return subprocess.run([cg_solve_path(), *map(str, args)], capture_output=True, text=True, timeout=300)
+
+
+#: cg_solve alone (PETSc's own one-process MPI: -j2) and over 2 and 3 ranks (-j1), by name: how the
+#: PETSc tests launch a configuration.
+LAUNCHES = {
+    "alone": lambda cfg: cg_solve(cfg, "-j2", "-q"),
+    "two_ranks": lambda cfg: mpirun(2, cfg, "-j1", "-q"),
+    "three_ranks": lambda cfg: mpirun(3, cfg, "-j1", "-q"),
+}
 
 
 def rank_pids(cfg):

@@ -24,3 +24,40 @@ def small_job_template(overrides: dict[str, dict[str, object]] | None = None) ->
     return "".join(
         f"[{s}]\n" + "".join(f"{k} = {v}\n" for k, v in keys.items()) for s, keys in sections.items()
     )
+
+
+#: A small refined-MDP job (1800 uniform nodes: 12 x 6 x 5 x 5 on narrowed X2m, X3m, X4m ranges;
+#: 3 set points; the rough preset at 0.25; an 8 s trial from the flat gait), as INI text for
+#: ``str.format`` with ``refine`` (its [mesh] refine lines), ``controller``, ``start`` (more
+#: [trial] lines) and ``dir``: the refined MDP's cg_solve tests and their PETSc ones run it.
+SMALL_REFINED_MDP = """
+[terrain]
+preset = rough
+scale = 0.25
+[mesh]
+x1_count = 12
+x2_count = 6
+x2_min = -0.75
+x2_max = -0.2
+dtheta1_count = 5
+dtheta1_min = -2.4
+dtheta1_max = -0.6
+dtheta2_count = 5
+dtheta2_min = 0
+dtheta2_max = 2.8
+{refine}
+[actions]
+alpha_min_deg = 25
+alpha_max_deg = 35
+alpha_count = 3
+[trial]
+controller = {controller}
+duration = 8
+{start}
+[initial]
+x2 = -0.4916
+dtheta1 = -1.0293
+dtheta2 = 0.6516
+[output]
+dir = {dir}
+"""

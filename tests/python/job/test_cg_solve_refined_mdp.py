@@ -14,38 +14,9 @@ import pytest
 
 import cgopt
 from conftest import cg_solve_path, interrupt_refinement
+from small_job import SMALL_REFINED_MDP
 
-BASE = """
-[terrain]
-preset = rough
-scale = 0.25
-[mesh]
-x1_count = 12
-x2_count = 6
-x2_min = -0.75
-x2_max = -0.2
-dtheta1_count = 5
-dtheta1_min = -2.4
-dtheta1_max = -0.6
-dtheta2_count = 5
-dtheta2_min = 0
-dtheta2_max = 2.8
-{refine}
-[actions]
-alpha_min_deg = 25
-alpha_max_deg = 35
-alpha_count = 3
-[trial]
-controller = {controller}
-duration = 8
-{start}
-[initial]
-x2 = -0.4916
-dtheta1 = -1.0293
-dtheta2 = 0.6516
-[output]
-dir = {dir}
-"""
+BASE = SMALL_REFINED_MDP
 UNIFORM_NODES = 12 * 6 * 5 * 5
 ACTIONS = 3
 

@@ -15,7 +15,15 @@ import pytest
 
 import cgopt
 from conftest import cg_solve_path
-from mpi_launch import assert_same_transitions, cg_solve, cg_solve_version, mpirun, mpirun_prefix, rank_pids
+from mpi_launch import (
+    LAUNCHES,
+    assert_same_transitions,
+    cg_solve,
+    mpirun,
+    mpirun_prefix,
+    need_petsc,
+    rank_pids,
+)
 from small_job import small_job_template
 
 JOB = small_job_template(
@@ -29,15 +37,10 @@ JOB = small_job_template(
 GAMMA = 0.99  # the default
 
 
-def _need_petsc():
-    if "PETSc: yes" not in cg_solve_version():
-        pytest.skip("cg_solve was built without PETSc")
-
-
 @pytest.fixture(scope="module", params=["rough", "flat_gaps"])
 def reference(request, tmp_path_factory):
     """The in-process solve (method = modified_pi, one process) of a small job on a rough terrain."""
-    _need_petsc()
+    need_petsc()
     tmp = tmp_path_factory.mktemp(f"petsc_{request.param}")
     cfg = tmp / "mpi.ini"
     cfg.write_text(JOB.format(preset=request.param, method="modified_pi", dir=tmp / "mpi"))
@@ -62,13 +65,6 @@ def _run_petsc(reference, name, launch):
 def _load(run):
     summary = json.loads((run / "summary.json").read_text())
     return summary, np.load(run / "value.npy"), np.load(run / "policy.npy")
-
-
-LAUNCHES = {
-    "alone": lambda cfg: cg_solve(cfg, "-j2", "-q"),
-    "two_ranks": lambda cfg: mpirun(2, cfg, "-j1", "-q"),
-    "three_ranks": lambda cfg: mpirun(3, cfg, "-j1", "-q"),
-}
 
 
 @pytest.mark.parametrize("launch", LAUNCHES)
@@ -159,7 +155,7 @@ def test_the_solve_stage_alone_over_two_ranks_on_a_one_process_cache(reference):
 @pytest.mark.slow
 def test_a_rank_interrupted_during_the_petsc_solve_stops_every_rank_alike(tmp_path):
     """SIGTERM to rank 1 alone: both ranks stop after the same greedy step, status 130, no policy."""
-    _need_petsc()
+    need_petsc()
     run = tmp_path / "stop"
     cfg = tmp_path / "stop.ini"
     # Flat ground (a long horizon), one unpreconditioned GMRES iteration per evaluation and an

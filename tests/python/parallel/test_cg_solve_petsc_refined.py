@@ -17,57 +17,25 @@ import pytest
 
 import cgopt
 from conftest import cg_solve_path
-from mpi_launch import cg_solve, cg_solve_version, mpirun, mpirun_prefix, rank_pids
+from mpi_launch import LAUNCHES, cg_solve, mpirun, mpirun_prefix, need_petsc, rank_pids
+from small_job import SMALL_REFINED_MDP
 
-# The refined-MDP job of tests/python/job/test_cg_solve_refined_mdp.py (1800 uniform nodes, 3 set
-# points), every marked box split in each of two rounds (growth 20, a budget never reached): the
-# tree then depends on which boxes are marked, not on the order of their scores, which a solve
-# to a tolerance can swap where two are within it.
-JOB = """
-[terrain]
-{terrain}
-[mesh]
-x1_count = 12
-x2_count = 6
-x2_min = -0.75
-x2_max = -0.2
-dtheta1_count = 5
-dtheta1_min = -2.4
-dtheta1_max = -0.6
-dtheta2_count = 5
-dtheta2_min = 0
-dtheta2_max = 2.8
-refine = policy_and_fall
-refine_budget_nodes = 50000
-refine_rounds = {rounds}
-refine_growth = 20
-[actions]
-alpha_min_deg = 25
-alpha_max_deg = 35
-alpha_count = 3
-[solver]
-method = {method}
-[trial]
-duration = 8
-[initial]
-x2 = -0.4916
-dtheta1 = -1.0293
-dtheta2 = 0.6516
-[output]
-dir = {dir}
-"""
-ROUGH = "preset = rough\nscale = 0.25"
+# The refined-MDP job of tests/python/small_job.py, every marked box split in each of two rounds
+# (growth 20, a budget never reached): the tree then depends on which boxes are marked, not on
+# the order of their scores, which a solve to a tolerance can swap where two are within it.
+REFINE = "refine = policy_and_fall\nrefine_budget_nodes = 50000\nrefine_rounds = {rounds}\nrefine_growth = 20"
 GAMMA = 0.99  # the default
 
 
-def _need_petsc():
-    if "PETSc: yes" not in cg_solve_version():
-        pytest.skip("cg_solve was built without PETSc")
-
-
-def _write(tmp, name, method, terrain=ROUGH, rounds=2):
+def _write(tmp, name, method, flat=False, rounds=2):
     cfg = tmp / f"{name}.ini"
-    cfg.write_text(JOB.format(terrain=terrain, rounds=rounds, method=method, dir=tmp / name))
+    text = SMALL_REFINED_MDP.format(
+        refine=REFINE.format(rounds=rounds), controller="policy_barycentric", start="", dir=tmp / name
+    )
+    if flat:
+        assert "preset = rough\nscale = 0.25" in text
+        text = text.replace("preset = rough\nscale = 0.25", "type = flat")
+    cfg.write_text(text + f"[solver]\nmethod = {method}\n")
     return cfg
 
 
@@ -84,18 +52,11 @@ def _load(run, spec):
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
     """The refinement with the in-process solver (modified_pi, one process)."""
-    _need_petsc()
+    need_petsc()
     tmp = tmp_path_factory.mktemp("petsc_refined")
     r = cg_solve(_write(tmp, "in_process", "modified_pi"), "-j2", "-q")
     assert r.returncode == 0, r.stderr
     return tmp
-
-
-LAUNCHES = {
-    "alone": lambda cfg: cg_solve(cfg, "-j2", "-q"),
-    "two_ranks": lambda cfg: mpirun(2, cfg, "-j1", "-q"),
-    "three_ranks": lambda cfg: mpirun(3, cfg, "-j1", "-q"),
-}
 
 
 @pytest.mark.parametrize("launch", LAUNCHES)
@@ -125,7 +86,7 @@ def test_a_petsc_refinement_splits_the_in_process_boxes_with_its_policy_and_valu
 
 def test_a_petsc_refinement_over_two_ranks_is_reproducible(tmp_path):
     # The same ranks give the same bits: the partition, and so the preconditioner, is the same.
-    _need_petsc()
+    need_petsc()
     for name in ("first", "again"):
         assert mpirun(2, _write(tmp_path, name, "petsc"), "-j1", "-q").returncode == 0
     for name in ("mesh_splits.npy", "value.npy", "policy.npy", "steps.csv"):
@@ -167,12 +128,12 @@ def _stop(p, cfg, rank, seen):
 
 @pytest.mark.slow
 def test_a_rank_interrupted_in_a_rounds_petsc_solve_stops_every_rank_and_as_many_ranks_resume(tmp_path):
-    _need_petsc()
+    need_petsc()
     run = tmp_path / "stop"
     # Flat ground (a long horizon) and gamma 0.9999: the first round's solve converges, the
     # second's (3384 nodes) runs until it is stopped.
     method = "petsc\ngamma = 0.9999\ntol = 1e-14\nmax_iterations = 1000000"
-    cfg = _write(tmp_path, "stop", method, terrain="type = flat", rounds=1)
+    cfg = _write(tmp_path, "stop", method, flat=True, rounds=1)
     p = _start(cfg, 2)
     err = _stop(p, cfg, 1, _read_until(p, "refine: 1800 nodes") + _read_until(p, "solve: sweep 20 "))
     assert p.returncode == 130, err
