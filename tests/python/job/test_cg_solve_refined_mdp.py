@@ -34,6 +34,21 @@ def solve(tmp_path, name, refine="", controller="policy_barycentric", start=""):
     return cfg, tmp_path / name
 
 
+def refine_mdp_of(c, **refinement):
+    """cgopt.refine_mdp of the configuration `c`'s problem (on 2 threads) with these parameters."""
+    return cgopt.refine_mdp(
+        c.model,
+        c.control,
+        c.terrain(),
+        c.mesh,
+        c.actions,
+        simulator=c.simulator,
+        solver=c.solver,
+        threads=2,
+        **refinement,
+    )
+
+
 def test_without_rounds_the_refined_run_is_the_uniform_run(tmp_path):
     _, uniform = solve(tmp_path, "uniform")
     _, refined = solve(tmp_path, "refined", "refine = policy_and_fall\nrefine_rounds = 0")
@@ -72,20 +87,7 @@ def test_the_refined_run_is_refine_mdp_and_walks_its_tree(refined_run):
     assert ref["rows_simulated"] == ref["rows"] == tree.num_nodes * ACTIONS
     assert all(x["centre_steps"] == 0 for x in rounds)  # policy_and_fall steps no centres
     # The same refinement from Python: the same value and policy, node for node.
-    r = cgopt.refine_mdp(
-        c.model,
-        c.control,
-        c.terrain(),
-        c.mesh,
-        c.actions,
-        simulator=c.simulator,
-        solver=c.solver,
-        criterion="policy_and_fall",
-        budget_nodes=3 * UNIFORM_NODES,
-        rounds=6,
-        growth=0.3,
-        threads=2,
-    )
+    r = refine_mdp_of(c, criterion="policy_and_fall", budget_nodes=3 * UNIFORM_NODES, rounds=6, growth=0.3)
     np.testing.assert_array_equal(np.load(run_dir / "value.npy"), r.solution.value)
     np.testing.assert_array_equal(np.load(run_dir / "policy.npy"), r.solution.policy)
     assert np.load(run_dir / "walking.npy").shape == (tree.num_nodes,)
@@ -141,20 +143,8 @@ def test_the_value_criterion_weighs_the_occupation_from_refine_starts_places_alo
         [c.initial.x1 + k * period / 3, c.initial.x2, c.initial.dtheta1, c.initial.dtheta2] for k in range(3)
     ]
     refined = {
-        n: cgopt.refine_mdp(
-            c.model,
-            c.control,
-            c.terrain(),
-            c.mesh,
-            c.actions,
-            simulator=c.simulator,
-            solver=c.solver,
-            criterion="value",
-            budget_nodes=2 * UNIFORM_NODES,
-            rounds=10,
-            growth=0.25,
-            starts=starts[:n],
-            threads=2,
+        n: refine_mdp_of(
+            c, criterion="value", budget_nodes=2 * UNIFORM_NODES, rounds=10, growth=0.25, starts=starts[:n]
         )
         for n in (1, 3)
     }
