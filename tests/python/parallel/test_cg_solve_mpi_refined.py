@@ -1,7 +1,8 @@
 """cg_solve's refined meshes under mpirun (docs/mpi.md, docs/variable_mesh.md): the ranks share each
 round's steps and go on alike, so a refined MDP over R ranks and a refined stochastic chain over two
 give the one-process run folder, file for file; a rank interrupted alone stops every rank at the
-same point, rank 0 saves the refinement, and the ranks resume it to the uninterrupted result.
+same point, rank 0 saves the refinement, and the ranks resume it to the uninterrupted result, with
+each round solved in process or on PETSc.
 Skipped where cg_solve was built without MPI or mpirun is absent."""
 
 import json
@@ -12,7 +13,7 @@ import numpy as np
 import pytest
 
 from conftest import cg_solve_path, start_refinement
-from mpi_launch import assert_same_run_folder, cg_solve, mpirun, mpirun_prefix, rank_pids
+from mpi_launch import assert_same_run_folder, cg_solve, mpirun, mpirun_prefix, need_petsc, rank_pids
 from small_job import small_job_template
 
 #: The refined MDP of tests/python/job/test_cg_solve_refined_mdp.py: 1800 uniform nodes, 3 set points.
@@ -121,12 +122,18 @@ def test_a_refined_chain_over_two_ranks_gives_the_one_process_run_file_for_file(
 
 
 @pytest.mark.slow
-def test_a_rank_interrupted_alone_stops_every_refining_rank_alike_and_the_run_resumes(tmp_path):
+@pytest.mark.parametrize("solve", ["in_process", "petsc"])
+def test_a_rank_interrupted_alone_stops_every_refining_rank_alike_and_the_run_resumes(tmp_path, solve):
     # Rounds enough that the refinement goes on well after its first round (the budget stops it
     # after 18 rounds, measured 1.6 s after the first over two ranks); rank 1 alone gets SIGTERM
-    # once rank 0 has reported the first round.
+    # once rank 0 has reported the first round. Each round solved by rank 0 in process, or on
+    # PETSc over both ranks (whose values, and so the refinement, depend on the ranks: its
+    # uninterrupted run is one over two ranks too).
+    if solve == "petsc":
+        need_petsc()
+    template = REFINED_MDP + ("[solver]\nmethod = petsc\n" if solve == "petsc" else "")
     fields = {"budget": 8 * 1800, "rounds": 60}
-    cfg, run = write(tmp_path, "sigterm", REFINED_MDP, **fields)
+    cfg, run = write(tmp_path, "sigterm", template, **fields)
     p, seen = start_refinement(
         [*mpirun_prefix(), "-n", "2", cg_solve_path(), str(cfg), "-j1", "--checkpoint-interval", "1000"]
     )
@@ -144,8 +151,8 @@ def test_a_rank_interrupted_alone_stops_every_refining_rank_alike_and_the_run_re
     assert r.returncode == 0, r.stderr
     assert f"resuming from {run / 'refine.partial'}: {finished} rounds done" in r.stderr
     assert not (run / "refine.partial").exists()
-    whole_cfg, whole = write(tmp_path, "whole", REFINED_MDP, **fields)
-    r = cg_solve(whole_cfg, "-j2", "-q")
+    whole_cfg, whole = write(tmp_path, "whole", template, **fields)
+    r = cg_solve(whole_cfg, "-j2", "-q") if solve == "in_process" else mpirun(2, whole_cfg, "-j1", "-q")
     assert r.returncode == 0, r.stderr
     assert_same_run_folder(whole, run)
     # It stopped with rounds left to step, not in the last one.

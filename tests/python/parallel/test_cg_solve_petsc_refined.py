@@ -2,9 +2,8 @@
 each round's solve runs over every rank, alone and over 2 and 3 ranks, and the refinement then
 splits the boxes an in-process solve has it split, with its policy and its values to the solvers'
 tolerance; an interruption inside a round's PETSc solve stops every rank alike with the
-refinement saved, which the next run of as many ranks takes up ("resuming from", then stopped
-again: a PETSc refinement resumed to its end is not compared here) and a run of another number
-does not. Skipped where cg_solve was built without PETSc."""
+refinement saved, which the next run of as many ranks takes up and a run of another number does
+not (a PETSc refinement stopped between rounds and resumed to its end: test_cg_solve_mpi_refined.py). Skipped where cg_solve was built without PETSc."""
 
 import json
 import os
