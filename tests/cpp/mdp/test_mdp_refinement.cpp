@@ -72,6 +72,17 @@ class FirstOfTwo final : public RowSharing {
   void agree(std::uint64_t, const std::string&) const override {}
   mutable std::vector<std::pair<std::int64_t, std::int64_t>> shared;
 };
+
+/// A sharing whose one process steps every row and counts the solutions shared and the agreements.
+class Counting final : public RowSharing {
+ public:
+  std::pair<std::int64_t, std::int64_t> part(std::int64_t count) const override { return {0, count}; }
+  void share(Landings&, std::int64_t, std::int64_t) const override {}
+  bool solves() const override { return true; }
+  void share(Solution&) const override { ++solutions; }
+  void agree(std::uint64_t, const std::string&) const override { ++agreements; }
+  mutable int solutions = 0, agreements = 0;
+};
 }  // namespace
 
 TEST(MdpRefinement, WithSharingAProcessStepsOnlyItsSliceOfTheNewNodesThenExchangesThem) {
@@ -220,6 +231,20 @@ TEST(MdpRefinement, ASolveHookSolvesEachRoundsMdpInPlaceOfTheInProcessSolve) {
       refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
   EXPECT_EQ(stopped.stopped, "interrupted");
   EXPECT_EQ(stopped.rounds.size(), 2u);
+  // Under a sharing the refinement shares the solving process's solution itself, once a round,
+  // but not a hook's (which shares it); it checks the agreement once a round either way.
+  for (const bool hook : {false, true}) {
+    const Counting sharing;
+    params.sharing = &sharing;
+    params.solve = nullptr;
+    if (hook)
+      params.solve = [](const Transitions& T, const SolverParams& s) { return value_iteration(T, s); };
+    const RefinedMdp r =
+        refine_mdp(p.model, p.control, p.terrain, p.sim, p.spec, p.actions, SolverParams{}, params);
+    EXPECT_EQ(r.mesh.describe(), plain.mesh.describe()) << "hook " << hook;
+    EXPECT_EQ(sharing.solutions, hook ? 0 : static_cast<int>(plain.rounds.size())) << "hook " << hook;
+    EXPECT_EQ(sharing.agreements, static_cast<int>(plain.rounds.size())) << "hook " << hook;
+  }
 }
 
 TEST(MdpRefinement, TheValueCriterionNeedsAStartInsideTheMesh) {
